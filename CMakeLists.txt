@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(cedar VERSION 0.1.0 DESCRIPTION "Clipped signed Euclidean distance representation of shapes"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CEDAR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CEDAR_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+option(CEDAR_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+option(CEDAR_WERROR "Treat compiler warnings as errors" OFF)
+option(CEDAR_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings for every target of the project.
+add_library(cedar_warnings INTERFACE)
+target_compile_options(cedar_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough)
+if(CEDAR_WERROR)
+  target_compile_options(cedar_warnings INTERFACE -Werror)
+endif()
+
+# Certified arithmetic (SPEC §1) relies on the rounding mode: the compiler must not fold
+# -((-a)*b) into a*b, nor evaluate constant expressions in round-to-nearest, nor contract
+# a*b+c into an fma (which would make results differ between machines). Every target that
+# runs interval kernels gets these flags; see docs/decisions.md "Rounding technique".
+add_library(cedar_fp INTERFACE)
+target_compile_options(cedar_fp INTERFACE -frounding-math -fno-fast-math -ffp-contract=off)
+
+if(CEDAR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+configure_file(include/cedar/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cedar/version.hpp @ONLY)
+
+add_subdirectory(src)
+add_subdirectory(apps/cedar)
+
+if(CEDAR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CEDAR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(CEDAR_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

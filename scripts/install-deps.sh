@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages cedar's build, tests and benchmarks
+# need. Idempotent: asks apt only for what is missing. Run as root (or with sudo).
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++            # the platform
+  nlohmann-json3-dev               # scene files, JSON reports
+  libcli11-dev                     # the command line
+  libgtest-dev libgmock-dev        # tests
+  libmpfi-dev libmpfr-dev libgmp-dev  # the interval-arithmetic oracle (tests only)
+  libbenchmark-dev                 # bench/
+  libboost-dev                     # bench/: Boost.Interval, the peer the interval kernel is measured against
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed$'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

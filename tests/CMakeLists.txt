@@ -1,0 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# MPFI / MPFR / GMP: the independent high-precision oracles (tests only).
+find_path(MPFI_INCLUDE_DIR mpfi.h REQUIRED)
+find_library(MPFI_LIBRARY mpfi REQUIRED)
+find_library(MPFR_LIBRARY mpfr REQUIRED)
+find_library(GMP_LIBRARY gmp REQUIRED)
+add_library(cedar_mpfi INTERFACE)
+target_include_directories(cedar_mpfi INTERFACE ${MPFI_INCLUDE_DIR})
+target_link_libraries(cedar_mpfi INTERFACE ${MPFI_LIBRARY} ${MPFR_LIBRARY} ${GMP_LIBRARY})
+
+# Independent oracles: they read scene JSON themselves and never call cedar's shape code.
+file(GLOB CEDAR_ORACLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/oracles/*.cpp)
+if(CEDAR_ORACLE_SOURCES)
+  add_library(cedar_oracles STATIC ${CEDAR_ORACLE_SOURCES})
+  target_include_directories(cedar_oracles PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(cedar_oracles PUBLIC cedar_mpfi nlohmann_json::nlohmann_json PRIVATE cedar_warnings)
+else()
+  add_library(cedar_oracles INTERFACE)
+  target_include_directories(cedar_oracles INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
+# cedar_test(<name> SOURCES <files...> [LABELS <labels...>] [LONG])
+#   Builds one GoogleTest executable; each TEST becomes a ctest entry (label "unit").
+#   LONG also registers the whole executable once more with CEDAR_TEST_FULL=1 and label "long"
+#   (run with: ctest --test-dir build/release -L long).
+function(cedar_test name)
+  cmake_parse_arguments(T "LONG" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE cedar cedar_oracles cedar_mpfi cedar_warnings cedar_fp
+                        GTest::gtest GTest::gmock GTest::gtest_main ${T_LIBS})
+  gtest_discover_tests(${name} PROPERTIES LABELS "unit;${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  if(T_LONG)
+    add_test(NAME ${name}.full COMMAND ${name})
+    set_tests_properties(${name}.full PROPERTIES LABELS long ENVIRONMENT CEDAR_TEST_FULL=1)
+  endif()
+endfunction()
+
+# ---- the tests (one executable per source file they mirror) ----

@@ -1,5 +1,8 @@
 add_library(cedar
   interval.cpp
+  shape.cpp
+  scene.cpp
+  tape.cpp
 )
 add_library(cedar::cedar ALIAS cedar)
 target_include_directories(cedar PUBLIC

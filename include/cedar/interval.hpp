@@ -59,6 +59,8 @@ struct Interval {
   }
 
   constexpr bool is_empty() const noexcept { return !(lo <= hi); }
+  /// Bound-wise equality (so −0 == +0); all empty intervals built here are canonical.
+  constexpr bool operator==(const Interval&) const = default;
   /// True when the interval is a single real number.
   constexpr bool is_point() const noexcept { return lo == hi; }
 

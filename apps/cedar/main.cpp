@@ -1,0 +1,35 @@
+// The cedar command-line tool. Errors print "cedar: error: …" on stderr; usage errors exit 2,
+// failures of the work itself exit 1 (DESIGN "Reliability").
+
+#include <exception>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cedar/error.hpp"
+#include "cedar/version.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cedar: certified clipped signed Euclidean distance representations (CDR) of shapes"};
+  app.name("cedar");
+  app.set_version_flag("--version", std::string("cedar ") + cedar::version_string);
+  app.require_subcommand(1);
+  app.fallthrough();
+  cedar::cli::add_scene_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "cedar: error: " << e.what() << "\n"
+              << "Run 'cedar --help' (or 'cedar <command> --help') for usage.\n";
+    return 2;
+  } catch (const cedar::Error& e) {
+    std::cerr << "cedar: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "cedar: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

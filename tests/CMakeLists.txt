@@ -31,6 +31,7 @@ function(cedar_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE cedar cedar_oracles cedar_mpfi cedar_warnings cedar_fp
                         GTest::gtest GTest::gmock GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS "unit;${T_LABELS}" DISCOVERY_TIMEOUT 60)
   if(T_LONG)
     add_test(NAME ${name}.full COMMAND ${name})
@@ -39,3 +40,7 @@ function(cedar_test name)
 endfunction()
 
 # ---- the tests (one executable per source file they mirror) ----
+cedar_test(scene_test SOURCES scene_test.cpp)
+cedar_test(cli_test SOURCES cli_test.cpp)
+target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(cli_test cedar_cli)

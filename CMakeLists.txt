@@ -42,11 +42,15 @@ find_package(CLI11 REQUIRED)
 
 configure_file(include/cedar/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cedar/version.hpp @ONLY)
 
-add_subdirectory(src)
-add_subdirectory(apps/cedar)
-
 if(CEDAR_BUILD_TESTS)
   enable_testing()
+endif()
+
+add_subdirectory(src)
+add_subdirectory(apps/cedar)
+add_subdirectory(examples)
+
+if(CEDAR_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(CEDAR_BUILD_BENCH)

@@ -19,7 +19,7 @@ namespace {
 using upward::opaque;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Interval pin(Interval a) noexcept { return Interval::raw(opaque(a.lo), opaque(a.hi)); }
+Interval pin(Interval a) noexcept { return Interval::raw(upward::fence(a.lo), upward::fence(a.hi)); }
 
 template <class F>
 Interval upward_unary(const Interval& a, F f) noexcept {
@@ -44,15 +44,15 @@ void sincos_base_degrees(double t, Interval& c, Interval& s) noexcept {
   {
     const RoundingScope scope(RoundingScope::Mode::nearest);
     constexpr double kDegree = 0.017453292519943295;  // RN(π/180)
-    rad = opaque(opaque(t) * kDegree);
-    cv = opaque(std::cos(rad));
-    sv = opaque(std::sin(rad));
+    rad = upward::fence(upward::fence(t) * kDegree);
+    cv = upward::fence(std::cos(rad));
+    sv = upward::fence(std::sin(rad));
   }
   const RoundingScope scope(RoundingScope::Mode::upward);
   // |rad − t·π/180| ≤ t·|kDegree − π/180| + ulp(rad)/2 ≤ rad·2⁻⁵² (1 + 2⁻⁵⁰); cos and sin are
   // 1-Lipschitz. libm's error is ≤ 1 ulp; results lie in [0, 1], so 1 ulp ≤ 2⁻⁵². Budget:
   // rad·2⁻⁵¹ + 2·2⁻⁵² + the smallest normal, all rounded up.
-  const double e = opaque(rad) * 0x1p-51 + 0x1p-51 + std::numeric_limits<double>::min();
+  const double e = upward::fence(rad) * 0x1p-51 + 0x1p-51 + std::numeric_limits<double>::min();
   const double clo = -(opaque(-cv) + e), chi = cv + e;
   const double slo = -(opaque(-sv) + e), shi = sv + e;
   c = Interval::raw(upward::fmax2(clo, 0.0), upward::fmin2(chi, 1.0));
@@ -92,7 +92,7 @@ void sincos_point_degrees(double deg, Interval& c, Interval& s) noexcept {
 // Is some angle φ + 360k inside [a, b] (degrees, b − a < 360)? Answers true when unsure.
 bool may_contain_angle(double a, double b, double phi) noexcept {
   const RoundingScope scope(RoundingScope::Mode::nearest);
-  const double k = std::floor((opaque(a) - phi) / 360.0);
+  const double k = std::floor((upward::fence(a) - phi) / 360.0);
   const double tol = 1e-9 * (1.0 + std::fabs(a) + std::fabs(b));
   for (double j = k - 1.0; j <= k + 2.0; j += 1.0) {
     const double x = phi + 360.0 * j;
@@ -102,7 +102,11 @@ bool may_contain_angle(double a, double b, double phi) noexcept {
 }
 
 enum class Trig { cos, sin };
-Interval trig_degrees(const Interval& deg, Trig which) noexcept {
+Interval trig_degrees(const Interval& degrees, Trig which) noexcept {
+  // The reduction and the tests below must not run in the caller's environment: with
+  // denormals-are-zero a subnormal angle compared equal to 0 and got the exact results of 0°.
+  const RoundingScope scope(RoundingScope::Mode::nearest);
+  const Interval deg = pin(degrees);
   if (deg.is_empty()) return Interval::empty();
   if (!std::isfinite(deg.lo) || !std::isfinite(deg.hi) || width(deg) >= 360.0) {
     return Interval::raw(-1.0, 1.0);
@@ -111,12 +115,12 @@ Interval trig_degrees(const Interval& deg, Trig which) noexcept {
   sincos_point_degrees(deg.lo, c0, s0);
   sincos_point_degrees(deg.hi, c1, s1);
   Interval r = which == Trig::cos ? hull(c0, c1) : hull(s0, s1);
-  if (deg.lo == deg.hi) return r;
+  if (deg.lo == deg.hi) return pin(r);
   const double at_max = which == Trig::cos ? 0.0 : 90.0;
   const double at_min = which == Trig::cos ? 180.0 : 270.0;
   if (may_contain_angle(deg.lo, deg.hi, at_max)) r.hi = 1.0;
   if (may_contain_angle(deg.lo, deg.hi, at_min)) r.lo = -1.0;
-  return r;
+  return pin(r);
 }
 
 }  // namespace
@@ -160,7 +164,7 @@ Interval distance(std::span<const Interval> p, std::span<const Interval> q) noex
 double mid(const Interval& a) noexcept {
   if (a.is_empty()) return std::numeric_limits<double>::quiet_NaN();
   const RoundingScope scope(RoundingScope::Mode::nearest);
-  const double lo = opaque(a.lo), hi = opaque(a.hi);
+  const double lo = upward::fence(a.lo), hi = upward::fence(a.hi);
   if (lo == -kInf) return hi == kInf ? 0.0 : -std::numeric_limits<double>::max();
   if (hi == kInf) return std::numeric_limits<double>::max();
   if (lo == hi) return lo;
@@ -168,13 +172,13 @@ double mid(const Interval& a) noexcept {
   double m = std::isfinite(d) ? lo + 0.5 * d : 0.5 * lo + 0.5 * hi;
   if (m < lo) m = lo;  // subnormal halving can step outside
   if (m > hi) m = hi;
-  return opaque(m);
+  return upward::fence(m);
 }
 
 double width(const Interval& a) noexcept {
   if (a.is_empty()) return 0.0;
   const RoundingScope scope(RoundingScope::Mode::upward);
-  return opaque(opaque(a.hi) - opaque(a.lo));
+  return upward::fence(upward::fence(a.hi) - upward::fence(a.lo));
 }
 
 Interval cos_degrees(const Interval& degrees) noexcept { return trig_degrees(degrees, Trig::cos); }

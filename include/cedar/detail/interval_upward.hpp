@@ -23,9 +23,25 @@
 
 namespace cedar::upward {
 
-/// Returns x, but the compiler may not assume anything about the value (it cannot fold or
-/// reorder arithmetic through it, nor move it across another barrier or a rounding-mode change).
+/// Returns x, but the compiler may not assume anything about the value, so it cannot cancel
+/// the two negations of −((−a) ⊛ b). Not volatile: it may still be scheduled freely, which is
+/// safe because kernels run in non-inlined functions called inside the rounding scope.
 inline double opaque(double x) noexcept {
+#if defined(__SSE2__)
+  asm("" : "+x"(x));
+#elif defined(__aarch64__)
+  asm("" : "+w"(x));
+#else
+  volatile double v = x;
+  x = v;
+#endif
+  return x;
+}
+
+/// Like opaque, and also ordered with respect to the rounding-mode switches (volatile asm is
+/// never reordered across other volatile asm): values passed through fence() after entering a
+/// RoundingScope are computed on inside it.
+inline double fence(double x) noexcept {
 #if defined(__SSE2__)
   asm volatile("" : "+x"(x));
 #elif defined(__aarch64__)
@@ -85,31 +101,36 @@ inline double mul_up(double a, double b) noexcept { return nan_to_zero(a * b); }
 /// a/b rounded down (no 0/0 or ∞/∞ in the callers).
 inline double div_down(double a, double b) noexcept { return -(opaque(-a) / b); }
 
+// ---- unchecked kernels: PRECONDITION also that no operand is empty -------------------------
+// The shape interpreter uses these: a non-empty box never yields an empty intermediate there
+// (sqrt only sees sums of squares; divisors are validated never to be {0}).
+namespace unchecked {
+
 inline Interval add(Interval a, Interval b) noexcept {
-  if (a.is_empty() || b.is_empty()) return Interval::empty();
   return Interval::raw(-(opaque(-a.lo) - b.lo), a.hi + b.hi);
 }
 inline Interval sub(Interval a, Interval b) noexcept {
-  if (a.is_empty() || b.is_empty()) return Interval::empty();
   return Interval::raw(-(opaque(-a.lo) + b.hi), a.hi - b.lo);
 }
-inline Interval add(Interval a, double b) noexcept { return upward::add(a, Interval::raw(b, b)); }
-inline Interval sub(Interval a, double b) noexcept { return upward::sub(a, Interval::raw(b, b)); }
-inline Interval neg(Interval a) noexcept { return -a; }
-
+/// Moore's sign cases: two products in eight of the nine cases, four when both straddle 0.
 inline Interval mul(Interval a, Interval b) noexcept {
-  if (a.is_empty() || b.is_empty()) return Interval::empty();
-  const double hi = fmax2(fmax2(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
-                          fmax2(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)));
-  const double na = opaque(-a.lo), nb = opaque(-a.hi);
-  const double nlo = fmax2(fmax2(nan_to_zero(na * b.lo), nan_to_zero(na * b.hi)),
-                           fmax2(nan_to_zero(nb * b.lo), nan_to_zero(nb * b.hi)));
-  return Interval::raw(-nlo, hi);
+  if (a.lo >= 0.0) {
+    if (b.lo >= 0.0) return Interval::raw(mul_down(a.lo, b.lo), mul_up(a.hi, b.hi));
+    if (b.hi <= 0.0) return Interval::raw(mul_down(a.hi, b.lo), mul_up(a.lo, b.hi));
+    return Interval::raw(mul_down(a.hi, b.lo), mul_up(a.hi, b.hi));
+  }
+  if (a.hi <= 0.0) {
+    if (b.lo >= 0.0) return Interval::raw(mul_down(a.lo, b.hi), mul_up(a.hi, b.lo));
+    if (b.hi <= 0.0) return Interval::raw(mul_down(a.hi, b.hi), mul_up(a.lo, b.lo));
+    return Interval::raw(mul_down(a.lo, b.hi), mul_up(a.lo, b.lo));
+  }
+  if (b.lo >= 0.0) return Interval::raw(mul_down(a.lo, b.hi), mul_up(a.hi, b.hi));
+  if (b.hi <= 0.0) return Interval::raw(mul_down(a.hi, b.lo), mul_up(a.lo, b.lo));
+  return Interval::raw(fmin2(mul_down(a.lo, b.hi), mul_down(a.hi, b.lo)),
+                       fmax2(mul_up(a.lo, b.lo), mul_up(a.hi, b.hi)));
 }
-
 inline Interval div(Interval a, Interval b) noexcept {
   constexpr double inf = std::numeric_limits<double>::infinity();
-  if (a.is_empty() || b.is_empty()) return Interval::empty();
   if (b.lo > 0.0) {
     if (a.lo >= 0.0) return Interval::raw(div_down(a.lo, b.hi), a.hi / b.lo);
     if (a.hi <= 0.0) return Interval::raw(div_down(a.lo, b.lo), a.hi / b.hi);
@@ -135,32 +156,66 @@ inline Interval div(Interval a, Interval b) noexcept {
   }
   return Interval::whole();
 }
-inline Interval div(Interval a, double b) noexcept { return upward::div(a, Interval(b)); }
-
+/// [mig², mag²]; no 0·∞ can occur (both factors are the same bound).
 inline Interval sqr(Interval a) noexcept {
-  if (a.is_empty()) return Interval::empty();
   const double mig = fmax2(fmax2(a.lo, -a.hi), 0.0);
   const double mag = fmax2(-a.lo, a.hi);
-  return Interval::raw(mul_down(mig, mig), mag * mag);
+  return Interval::raw(-(opaque(-mig) * mig), mag * mag);
+}
+/// sqr for a ≥ 0 (e.g. the result of max(·, 0)).
+inline Interval sqr_nonnegative(Interval a) noexcept {
+  return Interval::raw(-(opaque(-a.lo) * a.lo), a.hi * a.hi);
 }
 inline Interval sqrt(Interval a) noexcept {
-  if (a.is_empty() || a.hi < 0.0) return Interval::empty();
   return Interval::raw(sqrt_down(fmax2(a.lo, 0.0)), sqrt_up(a.hi));
+}
+inline Interval abs(Interval a) noexcept {
+  return Interval::raw(fmax2(fmax2(a.lo, -a.hi), 0.0), fmax2(-a.lo, a.hi));
+}
+inline Interval max(Interval a, Interval b) noexcept {
+  return Interval::raw(fmax2(a.lo, b.lo), fmax2(a.hi, b.hi));
+}
+inline Interval min(Interval a, Interval b) noexcept {
+  return Interval::raw(fmin2(a.lo, b.lo), fmin2(a.hi, b.hi));
+}
+
+}  // namespace unchecked
+
+// ---- checked kernels: empty in ⇒ empty out ---------------------------------------------------
+
+inline Interval add(Interval a, Interval b) noexcept {
+  return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::add(a, b);
+}
+inline Interval sub(Interval a, Interval b) noexcept {
+  return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::sub(a, b);
+}
+inline Interval add(Interval a, double b) noexcept { return upward::add(a, Interval::raw(b, b)); }
+inline Interval sub(Interval a, double b) noexcept { return upward::sub(a, Interval::raw(b, b)); }
+inline Interval neg(Interval a) noexcept { return -a; }
+inline Interval mul(Interval a, Interval b) noexcept {
+  return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::mul(a, b);
+}
+inline Interval div(Interval a, Interval b) noexcept {
+  return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::div(a, b);
+}
+inline Interval div(Interval a, double b) noexcept { return upward::div(a, Interval(b)); }
+inline Interval sqr(Interval a) noexcept {
+  return a.is_empty() ? Interval::empty() : unchecked::sqr(a);
+}
+inline Interval sqrt(Interval a) noexcept {
+  return a.is_empty() || a.hi < 0.0 ? Interval::empty() : unchecked::sqrt(a);
 }
 /// seed Alg 1.
 inline Interval abs(Interval a) noexcept {
-  if (a.is_empty()) return Interval::empty();
-  return Interval::raw(fmax2(fmax2(a.lo, -a.hi), 0.0), fmax2(-a.lo, a.hi));
+  return a.is_empty() ? Interval::empty() : unchecked::abs(a);
 }
 /// seed Alg 2.
 inline Interval max(Interval a, Interval b) noexcept {
-  if (a.is_empty() || b.is_empty()) return Interval::empty();
-  return Interval::raw(fmax2(a.lo, b.lo), fmax2(a.hi, b.hi));
+  return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::max(a, b);
 }
 /// seed Alg 3.
 inline Interval min(Interval a, Interval b) noexcept {
-  if (a.is_empty() || b.is_empty()) return Interval::empty();
-  return Interval::raw(fmin2(a.lo, b.lo), fmin2(a.hi, b.hi));
+  return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::min(a, b);
 }
 /// max(a, 0) and min(a, 0), the clamps of seed Alg 6.
 inline Interval max0(Interval a) noexcept { return upward::max(a, Interval::raw(0.0, 0.0)); }

@@ -1,0 +1,7 @@
+add_executable(tour tour.cpp)
+target_link_libraries(tour PRIVATE cedar cedar_warnings)
+target_compile_definitions(tour PRIVATE CEDAR_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+if(CEDAR_BUILD_TESTS)
+  add_test(NAME examples.tour COMMAND tour)
+  set_tests_properties(examples.tour PROPERTIES LABELS unit)
+endif()

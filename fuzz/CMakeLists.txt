@@ -1,0 +1,14 @@
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "CEDAR_BUILD_FUZZ needs clang (libFuzzer): use the 'fuzz' preset")
+endif()
+
+# cedar_fuzz(<name> <source>): one libFuzzer target per reader.
+function(cedar_fuzz name source)
+  add_executable(${name} ${source})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE cedar cedar_warnings)
+endfunction()
+
+# The library is instrumented too: the fuzz preset sets -fsanitize=fuzzer-no-link,address,undefined
+# for every target.
+cedar_fuzz(scene_fuzz scene_fuzz.cpp)

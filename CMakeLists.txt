@@ -27,10 +27,12 @@ endif()
 
 # Certified arithmetic (SPEC §1) relies on the rounding mode: the compiler must not fold
 # -((-a)*b) into a*b, nor evaluate constant expressions in round-to-nearest, nor contract
-# a*b+c into an fma (which would make results differ between machines). Every target that
+# a*b+c into an fma (which would make results differ between machines); sqrt compiles to the
+# bare instruction (no errno branch). Every target that
 # runs interval kernels gets these flags; see docs/decisions.md "Rounding technique".
 add_library(cedar_fp INTERFACE)
-target_compile_options(cedar_fp INTERFACE -frounding-math -fno-fast-math -ffp-contract=off)
+target_compile_options(cedar_fp INTERFACE -frounding-math -fno-fast-math -ffp-contract=off
+                       -fno-math-errno)
 
 if(CEDAR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

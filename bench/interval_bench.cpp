@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 #include <string>
@@ -181,7 +182,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   // Median over repetitions of the time per evaluation, in ns (the default time unit).
   double median_ns(const std::string& name) const {
-    auto v = times_.at(name);
+    const auto it = times_.find(name);
+    if (it == times_.end()) return std::numeric_limits<double>::quiet_NaN();  // filtered out
+    auto v = it->second;
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   }

@@ -1,9 +1,13 @@
-add_library(cedar
+set(CEDAR_LIBRARY_SOURCES
   interval.cpp
   shape.cpp
   scene.cpp
   tape.cpp
 )
+list(TRANSFORM CEDAR_LIBRARY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+set(CEDAR_LIBRARY_SOURCES ${CEDAR_LIBRARY_SOURCES} PARENT_SCOPE)  # tests/ builds a sabotaged copy
+
+add_library(cedar ${CEDAR_LIBRARY_SOURCES})
 add_library(cedar::cedar ALIAS cedar)
 target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -40,7 +40,46 @@ function(cedar_test name)
 endfunction()
 
 # ---- the tests (one executable per source file they mirror) ----
+cedar_test(interval_test SOURCES interval_test.cpp LONG)
+cedar_test(tape_test SOURCES tape_test.cpp LONG)
+cedar_test(shape_test SOURCES shape_test.cpp LONG)
 cedar_test(scene_test SOURCES scene_test.cpp)
 cedar_test(cli_test SOURCES cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(cli_test cedar_cli)
+cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
+
+# The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
+# (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
+# each rounding-dependent test below passes only if it prints its violation message.
+add_library(cedar_sabotaged STATIC ${CEDAR_LIBRARY_SOURCES})
+target_compile_definitions(cedar_sabotaged PUBLIC CEDAR_SABOTAGE_ROUNDING)
+target_include_directories(cedar_sabotaged PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(cedar_sabotaged PUBLIC nlohmann_json::nlohmann_json PRIVATE cedar_warnings cedar_fp)
+function(cedar_sabotaged_test name source)
+  add_executable(${name} ${source})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE cedar_sabotaged cedar_oracles cedar_mpfi cedar_warnings cedar_fp
+                        GTest::gtest GTest::gtest_main)
+endfunction()
+
+cedar_sabotaged_test(interval_test_sabotaged interval_test.cpp)
+foreach(t IntervalContainment.Add IntervalContainment.Sub IntervalContainment.Mul
+          IntervalContainment.Div IntervalContainment.Sqr IntervalContainment.Sqrt
+          IntervalContainment.Distance IntervalContainment.Width IntervalContainment.UpwardAdd
+          IntervalContainment.UpwardSub IntervalContainment.UpwardMul IntervalContainment.UpwardDiv
+          IntervalContainment.UpwardSqr IntervalContainment.UpwardSqrt
+          IntervalContainment.UpwardDistance IntervalContainment.UpwardNorm
+          IntervalRoundingModes.Downward IntervalRoundingModes.Upward
+          IntervalRoundingModes.TowardZero IntervalRoundingModes.FlushToZeroDenormalsAreZero)
+  add_test(NAME interval_test_sabotaged.${t} COMMAND interval_test_sabotaged --gtest_filter=${t})
+  set_tests_properties(interval_test_sabotaged.${t} PROPERTIES LABELS "unit;sabotage"
+                       ENVIRONMENT CEDAR_INTERVAL_TEST_CASES=3000
+                       PASS_REGULAR_EXPRESSION "containment violated")
+endforeach()
+
+cedar_sabotaged_test(shape_test_sabotaged shape_test.cpp)
+add_test(NAME shape_test_sabotaged.ExactPrimitives COMMAND shape_test_sabotaged --gtest_filter=*Exact*)
+set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "unit;sabotage"
+                     PASS_REGULAR_EXPRESSION "not in the interval")

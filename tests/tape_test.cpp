@@ -103,7 +103,7 @@ void check_point_vs_degenerate_box(std::uint64_t salt) {
       ASSERT_LE(u, 4.0) << "point " << v << " mid " << mid(x) << " of " << x << "\n" << shape.describe();
     }
   }
-  RecordProperty("worst_ulps", std::to_string(worst_ulps));
+  ::testing::Test::RecordProperty("worst_ulps", std::to_string(worst_ulps));
   std::printf("[ info ] n=%d worst |point - mid| = %.3g ulps of the input magnitude\n", n, worst_ulps);
 }
 

@@ -13,6 +13,7 @@
 // interpreter) use the faster inline forms of detail/interval_upward.hpp inside one
 // RoundingScope instead.
 
+#include <bit>
 #include <cstdint>
 #include <iosfwd>
 #include <limits>
@@ -26,6 +27,22 @@
 #endif
 
 namespace cedar {
+
+namespace detail {
+/// A signed integer that orders doubles as the reals they denote (−0 and +0 get the same key;
+/// ±∞ are the extremes). Comparing keys instead of doubles keeps the inline exact operations
+/// right when the caller runs with denormals-are-zero (set by code linked with -ffast-math),
+/// under which the processor's own comparisons read subnormal bounds as 0.
+constexpr std::int64_t order_key(double x) noexcept {
+  const auto b = std::bit_cast<std::int64_t>(x);
+  return b >= 0 ? b : -(b & INT64_MAX);
+}
+constexpr bool less(double a, double b) noexcept { return order_key(a) < order_key(b); }
+constexpr bool less_equal(double a, double b) noexcept { return order_key(a) <= order_key(b); }
+constexpr bool is_nan(double x) noexcept {
+  return (std::bit_cast<std::uint64_t>(x) & ~(std::uint64_t{1} << 63)) > 0x7FF0000000000000u;
+}
+}  // namespace detail
 
 /// A closed interval of reals with double bounds. See the file comment for the contract.
 struct Interval {
@@ -58,11 +75,13 @@ struct Interval {
     return r;
   }
 
-  constexpr bool is_empty() const noexcept { return !(lo <= hi); }
-  /// Bound-wise equality (so −0 == +0); all empty intervals built here are canonical.
-  constexpr bool operator==(const Interval&) const = default;
+  constexpr bool is_empty() const noexcept { return !detail::less_equal(lo, hi); }
+  /// Bound-wise equality of the reals (so −0 == +0); all empty intervals built here are canonical.
+  constexpr bool operator==(const Interval& b) const noexcept {
+    return detail::order_key(lo) == detail::order_key(b.lo) && detail::order_key(hi) == detail::order_key(b.hi);
+  }
   /// True when the interval is a single real number.
-  constexpr bool is_point() const noexcept { return lo == hi; }
+  constexpr bool is_point() const noexcept { return detail::order_key(lo) == detail::order_key(hi); }
 
   Interval& operator+=(const Interval& b) noexcept;
   Interval& operator-=(const Interval& b) noexcept;
@@ -72,16 +91,16 @@ struct Interval {
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr void normalise() noexcept {
-    if (lo != lo) lo = -kInf;  // NaN: unknown lower bound
-    if (hi != hi) hi = kInf;
-    if (!(lo <= hi) || lo == kInf || hi == -kInf) {
+    if (detail::is_nan(lo)) lo = -kInf;  // NaN: unknown lower bound
+    if (detail::is_nan(hi)) hi = kInf;
+    if (!detail::less_equal(lo, hi) || lo == kInf || hi == -kInf) {
       lo = kInf;
       hi = -kInf;
     }
   }
 };
 
-// ---- Exact operations (no rounding involved) --------------------------------------------------
+// ---- Exact operations (no rounding involved; integer comparisons, see detail::order_key) -------
 
 /// Negation, exact: −[lo, hi] = [−hi, −lo].
 constexpr Interval operator-(const Interval& a) noexcept {
@@ -93,33 +112,37 @@ constexpr Interval operator+(const Interval& a) noexcept { return a; }
 constexpr Interval hull(const Interval& a, const Interval& b) noexcept {
   if (a.is_empty()) return b;
   if (b.is_empty()) return a;
-  return Interval::raw(a.lo < b.lo ? a.lo : b.lo, a.hi > b.hi ? a.hi : b.hi);
+  return Interval::raw(detail::less(a.lo, b.lo) ? a.lo : b.lo, detail::less(b.hi, a.hi) ? a.hi : b.hi);
 }
 /// The intersection as a set (empty if they do not meet).
 constexpr Interval intersect(const Interval& a, const Interval& b) noexcept {
   if (a.is_empty() || b.is_empty()) return Interval::empty();
-  const double lo = a.lo > b.lo ? a.lo : b.lo;
-  const double hi = a.hi < b.hi ? a.hi : b.hi;
-  return lo <= hi ? Interval::raw(lo, hi) : Interval::empty();
+  const double lo = detail::less(b.lo, a.lo) ? a.lo : b.lo;
+  const double hi = detail::less(a.hi, b.hi) ? a.hi : b.hi;
+  return detail::less_equal(lo, hi) ? Interval::raw(lo, hi) : Interval::empty();
 }
 
 /// True when the real x lies in a.
-constexpr bool contains(const Interval& a, double x) noexcept { return a.lo <= x && x <= a.hi; }
+constexpr bool contains(const Interval& a, double x) noexcept {
+  return !detail::is_nan(x) && detail::less_equal(a.lo, x) && detail::less_equal(x, a.hi);
+}
 /// True when inner ⊆ outer (the empty set is contained in everything).
 constexpr bool contains(const Interval& outer, const Interval& inner) noexcept {
-  return inner.is_empty() || (outer.lo <= inner.lo && inner.hi <= outer.hi);
+  return inner.is_empty() ||
+         (detail::less_equal(outer.lo, inner.lo) && detail::less_equal(inner.hi, outer.hi));
 }
 /// True when the two intervals share at least one real number.
 constexpr bool overlaps(const Interval& a, const Interval& b) noexcept {
-  return !a.is_empty() && !b.is_empty() && a.lo <= b.hi && b.lo <= a.hi;
+  return !a.is_empty() && !b.is_empty() && detail::less_equal(a.lo, b.hi) &&
+         detail::less_equal(b.lo, a.hi);
 }
 /// Every member is > 0.
-constexpr bool certainly_positive(const Interval& a) noexcept { return a.lo > 0.0; }
+constexpr bool certainly_positive(const Interval& a) noexcept { return detail::less(0.0, a.lo); }
 /// Every member is < 0.
-constexpr bool certainly_negative(const Interval& a) noexcept { return a.hi < 0.0; }
+constexpr bool certainly_negative(const Interval& a) noexcept { return detail::less(a.hi, 0.0); }
 /// Same bounds, bit for bit apart from the sign of zero (equality of the represented sets).
 constexpr bool same_set(const Interval& a, const Interval& b) noexcept {
-  return (a.is_empty() && b.is_empty()) || (a.lo == b.lo && a.hi == b.hi);
+  return (a.is_empty() && b.is_empty()) || a == b;
 }
 
 // ---- Rounded operations (out of line; each sets and restores the rounding mode) ---------------
@@ -187,6 +210,8 @@ class RoundingScope {
     csr |= 0x1F80u;  // mask all exceptions: ±∞ are ordinary bounds here
 #if !defined(CEDAR_SABOTAGE_ROUNDING)
     if (mode == Mode::upward) csr |= 0x4000u;
+#else
+    (void)mode;  // test hook: stay in round-to-nearest to show the oracles catch it
 #endif
     asm volatile("ldmxcsr %0" : : "m"(csr) : "memory");
 #else

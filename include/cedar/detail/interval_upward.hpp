@@ -17,16 +17,16 @@
 #error "cedar/detail/interval_upward.hpp must not be compiled with -ffast-math"
 #endif
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+/// Kernels are small and called in the innermost loops: force inlining (g++ -O2 otherwise keeps
+/// the larger ones, such as the sign-case multiplication, out of line).
+#define CEDAR_KERNEL __attribute__((always_inline)) inline
 
 namespace cedar::upward {
 
 /// Returns x, but the compiler may not assume anything about the value, so it cannot cancel
 /// the two negations of −((−a) ⊛ b). Not volatile: it may still be scheduled freely, which is
 /// safe because kernels run in non-inlined functions called inside the rounding scope.
-inline double opaque(double x) noexcept {
+CEDAR_KERNEL double opaque(double x) noexcept {
 #if defined(__SSE2__)
   asm("" : "+x"(x));
 #elif defined(__aarch64__)
@@ -41,7 +41,7 @@ inline double opaque(double x) noexcept {
 /// Like opaque, and also ordered with respect to the rounding-mode switches (volatile asm is
 /// never reordered across other volatile asm): values passed through fence() after entering a
 /// RoundingScope are computed on inside it.
-inline double fence(double x) noexcept {
+CEDAR_KERNEL double fence(double x) noexcept {
 #if defined(__SSE2__)
   asm volatile("" : "+x"(x));
 #elif defined(__aarch64__)
@@ -53,67 +53,69 @@ inline double fence(double x) noexcept {
   return x;
 }
 
-inline double fmax2(double a, double b) noexcept {
+// max / min as single maxsd / minsd instructions: a > b ? a : b and a < b ? a : b exactly (no NaN
+// is ever involved). Written in asm because g++ -O2 turns the conditional into unpredictable
+// branches in these kernels (2–3x slower, anchors/interval/RESULTS.md), and the SSE intrinsics
+// add moves that clear the upper lane.
+CEDAR_KERNEL double fmax2(double a, double b) noexcept {
 #if defined(__SSE2__)
-  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b)));  // branch-free maxsd
+  asm("maxsd %1, %0" : "+x"(a) : "x"(b));
+  return a;
 #else
   return a > b ? a : b;
 #endif
 }
-inline double fmin2(double a, double b) noexcept {
+CEDAR_KERNEL double fmin2(double a, double b) noexcept {
 #if defined(__SSE2__)
-  return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(a), _mm_set_sd(b)));
+  asm("minsd %1, %0" : "+x"(a) : "x"(b));
+  return a;
 #else
   return a < b ? a : b;
 #endif
 }
 /// 0·∞ is NaN in IEEE arithmetic but 0 in interval arithmetic (the bound ∞ is never attained).
-inline double nan_to_zero(double r) noexcept {
+CEDAR_KERNEL double nan_to_zero(double r) noexcept {
 #if defined(__SSE2__)
-  const __m128d v = _mm_set_sd(r);
-  return _mm_cvtsd_f64(_mm_and_pd(_mm_cmpord_sd(v, v), v));
+  double ordered = r;
+  asm("cmpordsd %0, %0" : "+x"(ordered));  // all ones unless r is NaN
+  asm("andpd %1, %0" : "+x"(r) : "x"(ordered));
+  return r;
 #else
   return r == r ? r : 0.0;
 #endif
 }
-/// sqrt rounded upward (the current mode).
-inline double sqrt_up(double x) noexcept {
-#if defined(__SSE2__)
-  return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_setzero_pd(), _mm_set_sd(x)));
-#else
-  return __builtin_sqrt(x);
-#endif
-}
+/// sqrt rounded in the current mode (sqrtsd; the build uses -fno-math-errno, so no errno path).
+CEDAR_KERNEL double sqrt_up(double x) noexcept { return __builtin_sqrt(x); }
 /// The largest double below a positive double or +∞.
-inline double pred_positive(double x) noexcept {
+CEDAR_KERNEL double pred_positive(double x) noexcept {
   return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) - 1);
 }
 /// sqrt rounded downward, for x ≥ 0: RU(√x) if its square does not exceed x, else one step
 /// below it (RD(√x) ≥ pred(RU(√x))). Exact squares such as 0, 1, 4 stay exact.
-inline double sqrt_down(double x) noexcept {
+CEDAR_KERNEL double sqrt_down(double x) noexcept {
   const double s = sqrt_up(x);
-  const double sq = opaque(s) * s;  // rounded up: sq ≥ s², so sq ≤ x proves s ≤ √x
-  return sq <= x ? s : pred_positive(s);
+  const double squared = opaque(s) * s;  // rounded up: squared ≥ s², so squared ≤ x proves s ≤ √x
+  return squared <= x ? s : pred_positive(s);
 }
 /// a·b rounded down, a·b rounded up.
-inline double mul_down(double a, double b) noexcept { return -nan_to_zero(opaque(-a) * b); }
-inline double mul_up(double a, double b) noexcept { return nan_to_zero(a * b); }
+CEDAR_KERNEL double mul_down(double a, double b) noexcept { return -nan_to_zero(opaque(-a) * b); }
+CEDAR_KERNEL double mul_up(double a, double b) noexcept { return nan_to_zero(a * b); }
 /// a/b rounded down (no 0/0 or ∞/∞ in the callers).
-inline double div_down(double a, double b) noexcept { return -(opaque(-a) / b); }
+CEDAR_KERNEL double div_down(double a, double b) noexcept { return -(opaque(-a) / b); }
 
 // ---- unchecked kernels: PRECONDITION also that no operand is empty -------------------------
 // The shape interpreter uses these: a non-empty box never yields an empty intermediate there
 // (sqrt only sees sums of squares; divisors are validated never to be {0}).
 namespace unchecked {
 
-inline Interval add(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval add(Interval a, Interval b) noexcept {
   return Interval::raw(-(opaque(-a.lo) - b.lo), a.hi + b.hi);
 }
-inline Interval sub(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval sub(Interval a, Interval b) noexcept {
   return Interval::raw(-(opaque(-a.lo) + b.hi), a.hi - b.lo);
 }
 /// Moore's sign cases: two products in eight of the nine cases, four when both straddle 0.
-inline Interval mul(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval mul(Interval a, Interval b) noexcept {
   if (a.lo >= 0.0) {
     if (b.lo >= 0.0) return Interval::raw(mul_down(a.lo, b.lo), mul_up(a.hi, b.hi));
     if (b.hi <= 0.0) return Interval::raw(mul_down(a.hi, b.lo), mul_up(a.lo, b.hi));
@@ -129,7 +131,7 @@ inline Interval mul(Interval a, Interval b) noexcept {
   return Interval::raw(fmin2(mul_down(a.lo, b.hi), mul_down(a.hi, b.lo)),
                        fmax2(mul_up(a.lo, b.lo), mul_up(a.hi, b.hi)));
 }
-inline Interval div(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval div(Interval a, Interval b) noexcept {
   constexpr double inf = std::numeric_limits<double>::infinity();
   if (b.lo > 0.0) {
     if (a.lo >= 0.0) return Interval::raw(div_down(a.lo, b.hi), a.hi / b.lo);
@@ -157,25 +159,25 @@ inline Interval div(Interval a, Interval b) noexcept {
   return Interval::whole();
 }
 /// [mig², mag²]; no 0·∞ can occur (both factors are the same bound).
-inline Interval sqr(Interval a) noexcept {
+CEDAR_KERNEL Interval sqr(Interval a) noexcept {
   const double mig = fmax2(fmax2(a.lo, -a.hi), 0.0);
   const double mag = fmax2(-a.lo, a.hi);
   return Interval::raw(-(opaque(-mig) * mig), mag * mag);
 }
 /// sqr for a ≥ 0 (e.g. the result of max(·, 0)).
-inline Interval sqr_nonnegative(Interval a) noexcept {
+CEDAR_KERNEL Interval sqr_nonnegative(Interval a) noexcept {
   return Interval::raw(-(opaque(-a.lo) * a.lo), a.hi * a.hi);
 }
-inline Interval sqrt(Interval a) noexcept {
+CEDAR_KERNEL Interval sqrt(Interval a) noexcept {
   return Interval::raw(sqrt_down(fmax2(a.lo, 0.0)), sqrt_up(a.hi));
 }
-inline Interval abs(Interval a) noexcept {
+CEDAR_KERNEL Interval abs(Interval a) noexcept {
   return Interval::raw(fmax2(fmax2(a.lo, -a.hi), 0.0), fmax2(-a.lo, a.hi));
 }
-inline Interval max(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval max(Interval a, Interval b) noexcept {
   return Interval::raw(fmax2(a.lo, b.lo), fmax2(a.hi, b.hi));
 }
-inline Interval min(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval min(Interval a, Interval b) noexcept {
   return Interval::raw(fmin2(a.lo, b.lo), fmin2(a.hi, b.hi));
 }
 
@@ -183,54 +185,54 @@ inline Interval min(Interval a, Interval b) noexcept {
 
 // ---- checked kernels: empty in ⇒ empty out ---------------------------------------------------
 
-inline Interval add(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval add(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::add(a, b);
 }
-inline Interval sub(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval sub(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::sub(a, b);
 }
-inline Interval add(Interval a, double b) noexcept { return upward::add(a, Interval::raw(b, b)); }
-inline Interval sub(Interval a, double b) noexcept { return upward::sub(a, Interval::raw(b, b)); }
-inline Interval neg(Interval a) noexcept { return -a; }
-inline Interval mul(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval add(Interval a, double b) noexcept { return upward::add(a, Interval::raw(b, b)); }
+CEDAR_KERNEL Interval sub(Interval a, double b) noexcept { return upward::sub(a, Interval::raw(b, b)); }
+CEDAR_KERNEL Interval neg(Interval a) noexcept { return -a; }
+CEDAR_KERNEL Interval mul(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::mul(a, b);
 }
-inline Interval div(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval div(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::div(a, b);
 }
-inline Interval div(Interval a, double b) noexcept { return upward::div(a, Interval(b)); }
-inline Interval sqr(Interval a) noexcept {
+CEDAR_KERNEL Interval div(Interval a, double b) noexcept { return upward::div(a, Interval(b)); }
+CEDAR_KERNEL Interval sqr(Interval a) noexcept {
   return a.is_empty() ? Interval::empty() : unchecked::sqr(a);
 }
-inline Interval sqrt(Interval a) noexcept {
+CEDAR_KERNEL Interval sqrt(Interval a) noexcept {
   return a.is_empty() || a.hi < 0.0 ? Interval::empty() : unchecked::sqrt(a);
 }
 /// seed Alg 1.
-inline Interval abs(Interval a) noexcept {
+CEDAR_KERNEL Interval abs(Interval a) noexcept {
   return a.is_empty() ? Interval::empty() : unchecked::abs(a);
 }
 /// seed Alg 2.
-inline Interval max(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval max(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::max(a, b);
 }
 /// seed Alg 3.
-inline Interval min(Interval a, Interval b) noexcept {
+CEDAR_KERNEL Interval min(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::min(a, b);
 }
 /// max(a, 0) and min(a, 0), the clamps of seed Alg 6.
-inline Interval max0(Interval a) noexcept { return upward::max(a, Interval::raw(0.0, 0.0)); }
-inline Interval min0(Interval a) noexcept { return upward::min(a, Interval::raw(0.0, 0.0)); }
+CEDAR_KERNEL Interval max0(Interval a) noexcept { return upward::max(a, Interval::raw(0.0, 0.0)); }
+CEDAR_KERNEL Interval min0(Interval a) noexcept { return upward::min(a, Interval::raw(0.0, 0.0)); }
 
 /// seed Alg 4: sqrt(Σ sqr(p_i − q_i)) over n coordinates.
 template <class P, class Q>
-inline Interval distance(const P& p, const Q& q, int n) noexcept {
+CEDAR_KERNEL Interval distance(const P& p, const Q& q, int n) noexcept {
   Interval s = upward::sqr(upward::sub(p[0], q[0]));
   for (int i = 1; i < n; ++i) s = upward::add(s, upward::sqr(upward::sub(p[i], q[i])));
   return upward::sqrt(s);
 }
 /// The Euclidean norm sqrt(Σ sqr(v_i)).
 template <class V>
-inline Interval norm(const V& v, int n) noexcept {
+CEDAR_KERNEL Interval norm(const V& v, int n) noexcept {
   Interval s = upward::sqr(v[0]);
   for (int i = 1; i < n; ++i) s = upward::add(s, upward::sqr(v[i]));
   return upward::sqrt(s);

@@ -21,48 +21,48 @@ namespace cedar::detail {
 // Point arithmetic, round to nearest.
 struct PointArith {
   using T = double;
-  static double add(double a, double b) noexcept { return a + b; }
-  static double sub(double a, double b) noexcept { return a - b; }
-  static double mul(double a, double b) noexcept { return a * b; }
-  static double div(double a, double b) noexcept { return a / b; }
-  static double neg(double a) noexcept { return -a; }
-  static double sqr(double a) noexcept { return a * a; }
-  static double sqr_nonnegative(double a) noexcept { return a * a; }
-  static double sqrt(double a) noexcept { return upward::sqrt_up(a); }  // sqrtsd, current mode
-  static double abs(double a) noexcept { return std::fabs(a); }
-  static double max(double a, double b) noexcept { return upward::fmax2(a, b); }
-  static double min(double a, double b) noexcept { return upward::fmin2(a, b); }
-  static double max0(double a) noexcept { return upward::fmax2(a, 0.0); }
-  static double min0(double a) noexcept { return upward::fmin2(a, 0.0); }
+  CEDAR_KERNEL static double add(double a, double b) noexcept { return a + b; }
+  CEDAR_KERNEL static double sub(double a, double b) noexcept { return a - b; }
+  CEDAR_KERNEL static double mul(double a, double b) noexcept { return a * b; }
+  CEDAR_KERNEL static double div(double a, double b) noexcept { return a / b; }
+  CEDAR_KERNEL static double neg(double a) noexcept { return -a; }
+  CEDAR_KERNEL static double sqr(double a) noexcept { return a * a; }
+  CEDAR_KERNEL static double sqr_nonnegative(double a) noexcept { return a * a; }
+  CEDAR_KERNEL static double sqrt(double a) noexcept { return upward::sqrt_up(a); }  // sqrtsd, current mode
+  CEDAR_KERNEL static double abs(double a) noexcept { return std::fabs(a); }
+  CEDAR_KERNEL static double max(double a, double b) noexcept { return upward::fmax2(a, b); }
+  CEDAR_KERNEL static double min(double a, double b) noexcept { return upward::fmin2(a, b); }
+  CEDAR_KERNEL static double max0(double a) noexcept { return upward::fmax2(a, 0.0); }
+  CEDAR_KERNEL static double min0(double a) noexcept { return upward::fmin2(a, 0.0); }
 };
 
 // Interval arithmetic; valid inside RoundingScope(upward) and for non-empty operands (the
 // callers reject empty input boxes; no operation of a valid tape makes an empty intermediate).
 struct IntervalArith {
   using T = Interval;
-  static Interval add(Interval a, Interval b) noexcept { return upward::unchecked::add(a, b); }
-  static Interval sub(Interval a, Interval b) noexcept { return upward::unchecked::sub(a, b); }
-  static Interval mul(Interval a, Interval b) noexcept { return upward::unchecked::mul(a, b); }
-  static Interval div(Interval a, Interval b) noexcept { return upward::unchecked::div(a, b); }
-  static Interval neg(Interval a) noexcept { return -a; }
-  static Interval sqr(Interval a) noexcept { return upward::unchecked::sqr(a); }
-  static Interval sqr_nonnegative(Interval a) noexcept { return upward::unchecked::sqr_nonnegative(a); }
-  static Interval sqrt(Interval a) noexcept { return upward::unchecked::sqrt(a); }
-  static Interval abs(Interval a) noexcept { return upward::unchecked::abs(a); }
-  static Interval max(Interval a, Interval b) noexcept { return upward::unchecked::max(a, b); }
-  static Interval min(Interval a, Interval b) noexcept { return upward::unchecked::min(a, b); }
-  static Interval max0(Interval a) noexcept { return max(a, Interval::raw(0.0, 0.0)); }
-  static Interval min0(Interval a) noexcept { return min(a, Interval::raw(0.0, 0.0)); }
+  CEDAR_KERNEL static Interval add(Interval a, Interval b) noexcept { return upward::unchecked::add(a, b); }
+  CEDAR_KERNEL static Interval sub(Interval a, Interval b) noexcept { return upward::unchecked::sub(a, b); }
+  CEDAR_KERNEL static Interval mul(Interval a, Interval b) noexcept { return upward::unchecked::mul(a, b); }
+  CEDAR_KERNEL static Interval div(Interval a, Interval b) noexcept { return upward::unchecked::div(a, b); }
+  CEDAR_KERNEL static Interval neg(Interval a) noexcept { return -a; }
+  CEDAR_KERNEL static Interval sqr(Interval a) noexcept { return upward::unchecked::sqr(a); }
+  CEDAR_KERNEL static Interval sqr_nonnegative(Interval a) noexcept { return upward::unchecked::sqr_nonnegative(a); }
+  CEDAR_KERNEL static Interval sqrt(Interval a) noexcept { return upward::unchecked::sqrt(a); }
+  CEDAR_KERNEL static Interval abs(Interval a) noexcept { return upward::unchecked::abs(a); }
+  CEDAR_KERNEL static Interval max(Interval a, Interval b) noexcept { return upward::unchecked::max(a, b); }
+  CEDAR_KERNEL static Interval min(Interval a, Interval b) noexcept { return upward::unchecked::min(a, b); }
+  CEDAR_KERNEL static Interval max0(Interval a) noexcept { return max(a, Interval::raw(0.0, 0.0)); }
+  CEDAR_KERNEL static Interval min0(Interval a) noexcept { return min(a, Interval::raw(0.0, 0.0)); }
 };
 
 template <class A, class T = typename A::T>
-T dot(const T* u, const T* v, int n) noexcept {
+CEDAR_KERNEL T dot(const T* u, const T* v, int n) noexcept {
   T s = A::mul(u[0], v[0]);
   for (int i = 1; i < n; ++i) s = A::add(s, A::mul(u[i], v[i]));
   return s;
 }
 template <class A, class T = typename A::T>
-T norm(const T* v, int n) noexcept {
+CEDAR_KERNEL T norm(const T* v, int n) noexcept {
   T s = A::sqr(v[0]);
   for (int i = 1; i < n; ++i) s = A::add(s, A::sqr(v[i]));
   return A::sqrt(s);
@@ -70,7 +70,7 @@ T norm(const T* v, int n) noexcept {
 
 // seed Alg 6: ‖max(a, 0)‖ + min(maxᵢ aᵢ, 0), aᵢ = |pᵢ − cᵢ| − hᵢ.
 template <class A, int n, class T = typename A::T>
-T box_distance(const Vec<n, T>& p, const T* c, const T* h) noexcept {
+CEDAR_KERNEL T box_distance(const Vec<n, T>& p, const T* c, const T* h) noexcept {
   T a = A::sub(A::abs(A::sub(p[0], c[0])), h[0]);
   T largest = a;
   T t2 = A::sqr_nonnegative(A::max0(a));
@@ -84,7 +84,7 @@ T box_distance(const Vec<n, T>& p, const T* c, const T* h) noexcept {
 
 // Axial coordinate y = w·u and radial distance x = ‖w − y·u‖ of w = p − c about the unit axis u.
 template <class A, class T = typename A::T>
-void axial_radial(const Vec<3, T>& p, const T* c, const T* u, T& y, T& x) noexcept {
+CEDAR_KERNEL void axial_radial(const Vec<3, T>& p, const T* c, const T* u, T& y, T& x) noexcept {
   T w[3], r[3];
   for (int k = 0; k < 3; ++k) w[k] = A::sub(p[k], c[k]);
   y = dot<A>(w, u, 3);

@@ -12,6 +12,7 @@ target_link_libraries(cedar_mpfi INTERFACE ${MPFI_LIBRARY} ${MPFR_LIBRARY} ${GMP
 
 # Independent oracles: they read scene JSON themselves and never call cedar's shape code.
 file(GLOB CEDAR_ORACLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/oracles/*.cpp)
+list(FILTER CEDAR_ORACLE_SOURCES EXCLUDE REGEX "_selftest\\.cpp$")  # the oracles' own tests
 if(CEDAR_ORACLE_SOURCES)
   add_library(cedar_oracles STATIC ${CEDAR_ORACLE_SOURCES})
   target_include_directories(cedar_oracles PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -83,14 +83,29 @@ double magnitude(const Tape<n>& tape, const Vec<n>& p) {
 }
 double ulp(double x) { return std::nextafter(std::fabs(x), INFINITY) - std::fabs(x); }
 
+// True when every parameter of the tape is a point. Rotation matrices, unit normals and axes are
+// outward-rounded enclosures of irrational numbers, so a degenerate box evaluates to an interval
+// as wide as those parameters make it, and its midpoint is no closer to the point value than
+// that width allows.
+template <int n>
+bool point_parameters(const Tape<n>& tape) {
+  for (const Interval& x : tape.interval_params()) {
+    if (!x.is_point()) return false;
+  }
+  return true;
+}
+
 template <int n>
 void check_point_vs_degenerate_box(std::uint64_t salt) {
   auto rng = test::rng_for(salt);
   SCOPED_TRACE(test::seed_note());
   const std::size_t scenes = test::cases(300, 3000);
-  double worst_ulps = 0.0;
+  double worst_ulps = 0.0, worst_ulps_interval_params = 0.0;
+  std::size_t point_tapes = 0;
   for (std::size_t s = 0; s < scenes; ++s) {
     const Shape<n> shape = random_shape<n>(rng);
+    const bool exact_params = point_parameters<n>(shape.tape());
+    point_tapes += exact_params;
     for (int k = 0; k < 40; ++k) {
       const Vec<n> p = random_point<n>(rng);
       const double v = shape.eval(p);
@@ -99,12 +114,19 @@ void check_point_vs_degenerate_box(std::uint64_t salt) {
       // operation between the directed roundings, so it lies inside the interval evaluation.
       ASSERT_TRUE(contains(x, v)) << "point value " << v << " outside " << x << "\n" << shape.describe();
       const double u = std::fabs(v - mid(x)) / ulp(magnitude<n>(shape.tape(), p));
+      if (!exact_params) {
+        worst_ulps_interval_params = std::max(worst_ulps_interval_params, u);
+        continue;
+      }
       worst_ulps = std::max(worst_ulps, u);
       ASSERT_LE(u, 4.0) << "point " << v << " mid " << mid(x) << " of " << x << "\n" << shape.describe();
     }
   }
+  EXPECT_GT(point_tapes, scenes / 20) << "too few tapes with point parameters to test the 4-ulp bound";
   ::testing::Test::RecordProperty("worst_ulps", std::to_string(worst_ulps));
-  std::printf("[ info ] n=%d worst |point - mid| = %.3g ulps of the input magnitude\n", n, worst_ulps);
+  std::printf("[ info ] n=%d worst |point - mid| = %.3g ulps of the input magnitude over %zu tapes with "
+              "point parameters; %.3g ulps with rotations or unit vectors\n",
+              n, worst_ulps, point_tapes, worst_ulps_interval_params);
 }
 
 TEST(Tape, PointEvaluationIsTheMidOfTheDegenerateBox2D) { check_point_vs_degenerate_box<2>(11); }

@@ -5,6 +5,8 @@ set -euo pipefail
 
 packages=(
   cmake ninja-build g++            # the platform
+  libtbb-dev                       # threads: oneTBB work stealing (what OpenVDB uses)
+  libzstd-dev libxxhash-dev        # the native file format: compression and its checksum
   nlohmann-json3-dev               # scene files, JSON reports
   libcli11-dev                     # the command line
   libgtest-dev libgmock-dev        # tests

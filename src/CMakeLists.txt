@@ -1,4 +1,11 @@
 set(CEDAR_LIBRARY_SOURCES
+  convert/surround.cpp
+  convert/to_bir.cpp
+  convert/to_cdr.cpp
+  convert/to_tir.cpp
+  frame.cpp
+  grid.cpp
+  image.cpp
   interval.cpp
   shape.cpp
   scene.cpp
@@ -12,4 +19,4 @@ add_library(cedar::cedar ALIAS cedar)
 target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json PRIVATE cedar_warnings cedar_fp)
+target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_warnings cedar_fp)

@@ -14,43 +14,7 @@ namespace {
 using detail::IntervalArith;
 using detail::PointArith;
 using detail::run;
-
-template <class U, std::size_t N>
-struct Uninitialised {
-  union {
-    U data[N];
-  };
-  Uninitialised() noexcept {}
-  ~Uninitialised() {}
-};
-
-// Slots for one run: inline storage for short tapes, the heap for long ones.
-template <int n, class T>
-class Slots {
- public:
-  explicit Slots(std::size_t size) {
-    if (size <= kInline) {
-      points_ = inline_points_.data;
-      values_ = inline_values_.data;
-    } else {
-      heap_points_.resize(size);
-      heap_values_.resize(size);
-      points_ = heap_points_.data();
-      values_ = heap_values_.data();
-    }
-  }
-  Vec<n, T>* points() noexcept { return points_; }
-  T* values() noexcept { return values_; }
-
- private:
-  static constexpr std::size_t kInline = 48;
-  Uninitialised<Vec<n, T>, kInline> inline_points_;
-  Uninitialised<T, kInline> inline_values_;
-  std::vector<Vec<n, T>> heap_points_;
-  std::vector<T> heap_values_;
-  Vec<n, T>* points_ = nullptr;
-  T* values_ = nullptr;
-};
+using detail::Slots;
 
 // The kernels run in separate, non-inlined functions so no arithmetic can be scheduled across
 // the rounding-mode switches of their callers (anchors/interval/RESULTS.md).

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "cedar/detail/interval_upward.hpp"
 #include "cedar/tape.hpp"
@@ -182,5 +183,67 @@ T run(std::span<const Instruction> code, const T* params, const Vec<n, T>& in, V
   }
   return vals[size - 1];
 }
+
+template <class U, std::size_t N>
+struct Uninitialised {
+  union {
+    U data[N];
+  };
+  Uninitialised() noexcept {}
+  ~Uninitialised() {}
+};
+
+// Slots for one run: inline storage for short tapes, the heap for long ones.
+template <int n, class T>
+class Slots {
+ public:
+  explicit Slots(std::size_t size) {
+    if (size <= kInline) {
+      points_ = inline_points_.data;
+      values_ = inline_values_.data;
+    } else {
+      heap_points_.resize(size);
+      heap_values_.resize(size);
+      points_ = heap_points_.data();
+      values_ = heap_values_.data();
+    }
+  }
+  Vec<n, T>* points() noexcept { return points_; }
+  T* values() noexcept { return values_; }
+
+ private:
+  static constexpr std::size_t kInline = 48;
+  Uninitialised<Vec<n, T>, kInline> inline_points_;
+  Uninitialised<T, kInline> inline_values_;
+  std::vector<Vec<n, T>> heap_points_;
+  std::vector<T> heap_values_;
+  Vec<n, T>* points_ = nullptr;
+  T* values_ = nullptr;
+};
+
+/// Evaluates tapes on interval boxes inside an existing RoundingScope(upward), reusing its slot
+/// storage: for conversion kernels that evaluate many boxes between two mode switches.
+template <int n>
+class IntervalKernel {
+ public:
+  explicit IntervalKernel(std::size_t max_tape_size) : slots_(max_tape_size) {}
+  /// PRECONDITION: inside RoundingScope(upward); tape.size() ≤ the size given at construction;
+  /// no coordinate of the box is empty.
+  Interval operator()(const Tape<n>& tape, const IBox<n>& box) noexcept {
+    return run<n, IntervalArith>(tape.instructions(), tape.interval_params().data(), box, slots_.points(),
+                                 slots_.values());
+  }
+  /// The same for a batch of boxes, in one tight loop.
+  void operator()(const Tape<n>& tape, std::span<const IBox<n>> boxes, std::span<Interval> out) noexcept {
+    const std::span<const Instruction> code = tape.instructions();
+    const Interval* params = tape.interval_params().data();
+    for (std::size_t j = 0; j < boxes.size(); ++j) {
+      out[j] = run<n, IntervalArith>(code, params, boxes[j], slots_.points(), slots_.values());
+    }
+  }
+
+ private:
+  Slots<n, Interval> slots_;
+};
 
 }  // namespace cedar::detail

@@ -1,0 +1,73 @@
+// SPEC §4 and §3.1, seed §7.1: IDR → CDR. x = h̃(enclosure of ċ(p));
+// u = +min(m, ⌊x.lo/γ + ½⌋) if x.lo > 0, −min(m, ⌊−x.hi/γ + ½⌋) if x.hi < 0, else 0,
+// with every rounding downward so that rad(u) = γ(|u| − ½) never exceeds the certified bound.
+
+#include "rasterize.hpp"
+
+namespace cedar {
+namespace {
+
+// PRECONDITION: inside RoundingScope(upward).
+// ℓ > 0 a certified lower bound of the distance; the largest u with γ(u − ½) ≤ ℓ, capped at m:
+// t = RD(RD(ℓ/γ) + ½) ≤ ℓ/γ + ½, so ⌊t⌋ ≤ ⌊ℓ/γ + ½⌋ (never an overestimate).
+inline std::int32_t magnitude(double lower, double gamma, std::int32_t m) noexcept {
+  using upward::opaque;
+  const double q = -(opaque(-lower) / gamma);
+  const double t = -(opaque(-q) - 0.5);  // ≥ ½, so truncation is the floor
+  return t >= static_cast<double>(m) ? m : static_cast<std::int32_t>(t);
+}
+
+// SPEC §4's quantisation of an enclosure x of the signed distance (inside RoundingScope(upward)).
+struct Quantizer {
+  std::int32_t m;
+  double gamma;
+  explicit Quantizer(const Quant& q) noexcept : m(q.m), gamma(q.gamma) {}
+  std::int32_t operator()(const Interval& x) const noexcept {
+    if (x.lo > 0.0) return magnitude(x.lo, gamma, m);
+    if (x.hi < 0.0) return -magnitude(-x.hi, gamma, m);
+    return 0;
+  }
+  std::int32_t of_bound(double bound) const noexcept { return bound > 0.0 ? magnitude(bound, gamma, m) : 0; }
+};
+
+template <int n>
+struct CdrRule : detail::CentreBoxes<n> {
+  Quantizer q;
+  bool uniform(const Interval& x, std::int32_t& v) const noexcept {
+    v = q(x);
+    return v == q.m || v == -q.m;
+  }
+  // A sub-box quantises to ±m only if the bound at the matching end of x already does.
+  bool may_decide(const Interval& x) const noexcept { return q.of_bound(x.hi) == q.m || q.of_bound(-x.lo) == q.m; }
+  std::int32_t cell(const Interval& x) const noexcept { return q(x); }
+};
+
+}  // namespace
+
+std::int32_t quantize(const Interval& x, const Quant& quant) noexcept {
+  if (x.is_empty()) return 0;
+  const RoundingScope scope(RoundingScope::Mode::upward);
+  const Interval y = Interval::raw(upward::fence(x.lo), upward::fence(x.hi));
+  return Quantizer(quant)(y);
+}
+
+template <int n>
+Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant, const ConvertOptions& options,
+              ConvertStats* stats) {
+  const double claim = quant.rad(quant.m).hi;
+  const std::int32_t surround = detail::certified_surround<n>(shape, frame, claim, false, quant.m, -quant.m, "to_cdr");
+  Cdr<n> out;
+  out.frame = frame;
+  out.surround = surround;
+  out.quant = quant;
+  const CdrRule<n> rule{{}, Quantizer(quant)};
+  out.grid = detail::rasterize<n>(shape.tape(), frame, rule, Grid<n>::width_for(quant.m), surround, options, stats);
+  return out;
+}
+
+template Cdr<1> to_cdr<1>(const Shape<1>&, const Frame<1>&, const Quant&, const ConvertOptions&, ConvertStats*);
+template Cdr<2> to_cdr<2>(const Shape<2>&, const Frame<2>&, const Quant&, const ConvertOptions&, ConvertStats*);
+template Cdr<3> to_cdr<3>(const Shape<3>&, const Frame<3>&, const Quant&, const ConvertOptions&, ConvertStats*);
+template Cdr<4> to_cdr<4>(const Shape<4>&, const Frame<4>&, const Quant&, const ConvertOptions&, ConvertStats*);
+
+}  // namespace cedar

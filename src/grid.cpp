@@ -1,0 +1,338 @@
+// DESIGN "Core types": the sparse tiled grid (see grid.hpp for the layout).
+
+#include "cedar/grid.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "cedar/error.hpp"
+
+namespace cedar {
+namespace {
+
+template <int n>
+std::int64_t linear(const Index<n>& p, const Index<n>& extent) noexcept {
+  std::int64_t k = 0;
+  for (int i = n - 1; i >= 0; --i) k = k * extent[i] + p[i];
+  return k;
+}
+
+// Index of a cell inside its tile, or of a tile inside its chunk (8 per axis, axis 0 fastest).
+template <int n>
+int local8(const Index<n>& p, int shift) noexcept {
+  int k = 0;
+  for (int i = n - 1; i >= 0; --i) k = (k << 3) | static_cast<int>((p[i] >> shift) & 7);
+  return k;
+}
+
+std::int32_t load(const std::byte* at, int width) noexcept {
+  switch (width) {
+    case 1: { std::int8_t x; std::memcpy(&x, at, 1); return x; }
+    case 2: { std::int16_t x; std::memcpy(&x, at, 2); return x; }
+    default: { std::int32_t x; std::memcpy(&x, at, 4); return x; }
+  }
+}
+
+}  // namespace
+
+// ---- ChunkBuilder ---------------------------------------------------------------------------
+
+template <int n>
+Grid<n>::ChunkBuilder::ChunkBuilder(int value_bytes, std::int32_t fill)
+    : width_(value_bytes), entries_(static_cast<std::size_t>(kTilesPerChunk), -1), palette_{fill} {}
+
+template <int n>
+void Grid<n>::ChunkBuilder::set_uniform(int tile, std::int32_t value) {
+  auto it = std::find(palette_.begin(), palette_.end(), value);
+  if (it == palette_.end()) it = palette_.insert(palette_.end(), value);
+  entries_[static_cast<std::size_t>(tile)] = -static_cast<std::int32_t>(it - palette_.begin()) - 1;
+}
+
+namespace {
+template <class T>
+void store_tile(std::byte* at, std::span<const std::int32_t> values, std::span<const std::uint8_t> in_grid) noexcept {
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const T v = static_cast<T>(in_grid[k] ? values[k] : 0);
+    std::memcpy(at + k * sizeof(T), &v, sizeof(T));
+  }
+}
+}  // namespace
+
+template <int n>
+void Grid<n>::ChunkBuilder::set_values(int tile, std::span<const std::int32_t> values,
+                                       std::span<const std::uint8_t> in_grid) {
+  std::size_t first = 0;
+  while (first < values.size() && !in_grid[first]) ++first;
+  const std::int32_t v0 = first < values.size() ? values[first] : 0;
+  bool same = true;
+  for (std::size_t k = first; k < values.size() && same; ++k) same = !in_grid[k] || values[k] == v0;
+  if (same) {
+    set_uniform(tile, v0);
+    return;
+  }
+  const std::size_t bytes = static_cast<std::size_t>(kTileCells) * static_cast<std::size_t>(width_);
+  const std::size_t at = dense_.size();
+  dense_.resize(at + bytes);
+  switch (width_) {
+    case 1: store_tile<std::int8_t>(dense_.data() + at, values, in_grid); break;
+    case 2: store_tile<std::int16_t>(dense_.data() + at, values, in_grid); break;
+    default: store_tile<std::int32_t>(dense_.data() + at, values, in_grid); break;
+  }
+  entries_[static_cast<std::size_t>(tile)] = static_cast<std::int32_t>(at / bytes);
+}
+
+template <int n>
+bool Grid<n>::ChunkBuilder::uniform(std::int32_t& value) const noexcept {
+  const std::int32_t e0 = entries_[0];
+  if (e0 >= 0) return false;
+  value = uniform_value(e0);
+  for (const std::int32_t e : entries_) {
+    if (e >= 0 || uniform_value(e) != value) return false;
+  }
+  return true;
+}
+
+template <int n>
+std::int32_t Grid<n>::ChunkBuilder::dense_value(std::int32_t entry, int cell) const noexcept {
+  const std::size_t at = (static_cast<std::size_t>(entry) * static_cast<std::size_t>(kTileCells) +
+                          static_cast<std::size_t>(cell)) * static_cast<std::size_t>(width_);
+  return load(dense_.data() + at, width_);
+}
+
+// ---- Grid -----------------------------------------------------------------------------------
+
+template <int n>
+Grid<n>::Grid(const Index<n>& size, int value_bytes, std::int32_t fill) : size_(size), value_bytes_(value_bytes) {
+  if (value_bytes != 1 && value_bytes != 2 && value_bytes != 4) throw Error("grid: value width must be 1, 2 or 4 bytes");
+  std::int64_t count = 1;
+  for (int i = 0; i < n; ++i) {
+    if (size[i] < 1) throw Error("grid: size must be >= 1 on every axis");
+    chunks_per_axis_[i] = (size[i] + kChunkSide - 1) / kChunkSide;
+    count *= chunks_per_axis_[i];
+  }
+  chunks_.resize(static_cast<std::size_t>(count));
+  for (Chunk& c : chunks_) c.uniform = fill;
+}
+
+template <int n>
+Grid<n>::Grid(const Grid& other)
+    : size_(other.size_), chunks_per_axis_(other.chunks_per_axis_), value_bytes_(other.value_bytes_),
+      chunks_(other.chunks_.size()) {
+  for (std::size_t k = 0; k < chunks_.size(); ++k) {
+    chunks_[k].uniform = other.chunks_[k].uniform;
+    if (other.chunks_[k].tiles) chunks_[k].tiles = std::make_unique<ChunkBuilder>(*other.chunks_[k].tiles);
+  }
+}
+
+template <int n>
+Grid<n>& Grid<n>::operator=(const Grid& other) {
+  if (this != &other) *this = Grid(other);
+  return *this;
+}
+
+template <int n>
+int Grid<n>::width_for(std::int64_t max_magnitude) noexcept {
+  if (max_magnitude <= 127) return 1;
+  if (max_magnitude <= 32767) return 2;
+  return 4;
+}
+
+template <int n>
+std::int64_t Grid<n>::chunk_index(const Index<n>& c) const noexcept {
+  return linear<n>(c, chunks_per_axis_);
+}
+
+template <int n>
+const typename Grid<n>::Chunk& Grid<n>::chunk_of(const Index<n>& p, int& tile, int& cell) const noexcept {
+  Index<n> c;
+  for (int i = 0; i < n; ++i) c[i] = p[i] >> 6;
+  tile = local8<n>(p, 3);
+  cell = local8<n>(p, 0);
+  return chunks_[static_cast<std::size_t>(chunk_index(c))];
+}
+
+template <int n>
+std::int32_t Grid<n>::get(const Index<n>& p) const noexcept {
+  int tile, cell;
+  const Chunk& c = chunk_of(p, tile, cell);
+  if (!c.tiles) return c.uniform;
+  const std::int32_t e = c.tiles->entry(tile);
+  return e < 0 ? c.tiles->uniform_value(e) : c.tiles->dense_value(e, cell);
+}
+
+template <int n>
+Index<n> Grid<n>::tile_counts() const noexcept {
+  Index<n> t;
+  for (int i = 0; i < n; ++i) t[i] = (size_[i] + kTileSide - 1) / kTileSide;
+  return t;
+}
+
+template <int n>
+std::int64_t Grid<n>::tile_count() const noexcept {
+  std::int64_t k = 1;
+  const Index<n> t = tile_counts();
+  for (int i = 0; i < n; ++i) k *= t[i];
+  return k;
+}
+
+template <int n>
+Index<n> Grid<n>::chunk_counts() const noexcept {
+  return chunks_per_axis_;
+}
+
+template <int n>
+std::int64_t Grid<n>::chunk_count() const noexcept {
+  return static_cast<std::int64_t>(chunks_.size());
+}
+
+template <int n>
+bool Grid<n>::chunk_uniform(const Index<n>& c, std::int32_t& value) const noexcept {
+  const Chunk& chunk = chunks_[static_cast<std::size_t>(chunk_index(c))];
+  if (chunk.tiles) return false;
+  value = chunk.uniform;
+  return true;
+}
+
+template <int n>
+bool Grid<n>::tile_uniform(const Index<n>& t) const noexcept {
+  Index<n> p;
+  for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide;
+  int tile, cell;
+  const Chunk& c = chunk_of(p, tile, cell);
+  return !c.tiles || c.tiles->entry(tile) < 0;
+}
+
+template <int n>
+std::int32_t Grid<n>::tile_value(const Index<n>& t) const noexcept {
+  Index<n> p;
+  for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide;
+  return get(p);
+}
+
+template <int n>
+void Grid<n>::read_tile(const Index<n>& t, std::span<std::int32_t> values) const noexcept {
+  Index<n> p;
+  for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide;
+  int tile, cell;
+  const Chunk& c = chunk_of(p, tile, cell);
+  const std::int32_t e = c.tiles ? c.tiles->entry(tile) : -1;
+  if (e >= 0) {
+    for (int k = 0; k < kTileCells; ++k) values[static_cast<std::size_t>(k)] = c.tiles->dense_value(e, k);
+    return;
+  }
+  const std::int32_t v = c.tiles ? c.tiles->uniform_value(e) : c.uniform;
+  // Padding cells read as 0 in uniform tiles too, so that tile reads are canonical.
+  std::array<std::uint8_t, kTileCells> mask;
+  Index<n> chunk;
+  for (int i = 0; i < n; ++i) chunk[i] = t[i] / kChunkTiles;
+  in_grid_mask(chunk, tile, mask);
+  for (int k = 0; k < kTileCells; ++k) values[static_cast<std::size_t>(k)] = mask[static_cast<std::size_t>(k)] ? v : 0;
+}
+
+template <int n>
+void Grid<n>::in_grid_mask(const Index<n>& c, int tile, std::span<std::uint8_t> mask) const noexcept {
+  Index<n> base;
+  for (int i = 0; i < n; ++i) base[i] = c[i] * kChunkSide + ((tile >> (3 * i)) & 7) * kTileSide;
+  for (int k = 0; k < kTileCells; ++k) {
+    bool inside = true;
+    for (int i = 0; i < n; ++i) inside = inside && base[i] + ((k >> (3 * i)) & 7) < size_[i];
+    mask[static_cast<std::size_t>(k)] = inside ? 1 : 0;
+  }
+}
+
+template <int n>
+void Grid<n>::set_chunk(const Index<n>& c, ChunkBuilder&& chunk) {
+  Chunk& slot = chunks_[static_cast<std::size_t>(chunk_index(c))];
+  std::int32_t v;
+  if (chunk.uniform(v)) {
+    slot.uniform = v;
+    slot.tiles.reset();
+  } else {
+    chunk.dense_.shrink_to_fit();  // growth by doubling would otherwise waste up to half
+    chunk.palette_.shrink_to_fit();
+    slot.tiles = std::make_unique<ChunkBuilder>(std::move(chunk));
+  }
+}
+
+template <int n>
+void Grid<n>::set(const Index<n>& p, std::int32_t value) {
+  Index<n> c, t;
+  for (int i = 0; i < n; ++i) {
+    c[i] = p[i] >> 6;
+    t[i] = p[i] >> 3;
+  }
+  Chunk& slot = chunks_[static_cast<std::size_t>(chunk_index(c))];
+  if (!slot.tiles) {
+    if (slot.uniform == value) return;
+    slot.tiles = std::make_unique<ChunkBuilder>(value_bytes_, slot.uniform);
+  }
+  const int tile = local8<n>(p, 3), cell = local8<n>(p, 0);
+  std::array<std::int32_t, kTileCells> values;
+  read_tile(t, values);
+  values[static_cast<std::size_t>(cell)] = value;
+  std::array<std::uint8_t, kTileCells> mask;
+  in_grid_mask(c, tile, mask);
+  slot.tiles->set_values(tile, values, mask);
+  std::int32_t v;
+  if (slot.tiles->uniform(v)) {
+    slot.uniform = v;
+    slot.tiles.reset();
+  }
+}
+
+template <int n>
+std::int64_t Grid<n>::dense_tiles() const noexcept {
+  std::int64_t k = 0;
+  for (const Chunk& c : chunks_) {
+    if (!c.tiles) continue;
+    for (const std::int32_t e : c.tiles->entries_) k += e >= 0;
+  }
+  return k;
+}
+
+template <int n>
+std::int64_t Grid<n>::uniform_tiles() const noexcept {
+  return tile_count() - dense_tiles();
+}
+
+template <int n>
+std::size_t Grid<n>::memory_bytes() const noexcept {
+  std::size_t bytes = sizeof(*this) + chunks_.capacity() * sizeof(Chunk);
+  for (const Chunk& c : chunks_) {
+    if (!c.tiles) continue;
+    bytes += sizeof(ChunkBuilder) + c.tiles->entries_.capacity() * sizeof(std::int32_t) +
+             c.tiles->palette_.capacity() * sizeof(std::int32_t) + c.tiles->dense_.capacity();
+  }
+  return bytes;
+}
+
+template <int n>
+bool Grid<n>::operator==(const Grid& other) const noexcept {
+  if (size_ != other.size_) return false;
+  const Index<n> tiles = tile_counts();
+  std::array<std::int32_t, kTileCells> a, b;
+  Index<n> t{};
+  const std::int64_t count = tile_count();
+  for (std::int64_t k = 0; k < count; ++k) {
+    std::int64_t rest = k;
+    for (int i = 0; i < n; ++i) {
+      t[i] = rest % tiles[i];
+      rest /= tiles[i];
+    }
+    if (tile_uniform(t) && other.tile_uniform(t)) {
+      if (tile_value(t) != other.tile_value(t)) return false;
+      continue;
+    }
+    read_tile(t, a);
+    other.read_tile(t, b);
+    if (a != b) return false;
+  }
+  return true;
+}
+
+template class Grid<1>;
+template class Grid<2>;
+template class Grid<3>;
+template class Grid<4>;
+
+}  // namespace cedar

@@ -1,0 +1,76 @@
+// SPEC §4 "Hierarchical pruning", DESIGN "Performance design": pruned and unpruned conversions
+// agree bit for bit, and so do 1 and 2 threads, for all three kinds on random scenes in 1–4 D;
+// pruning does less work; progress is reported.
+
+#include <gtest/gtest.h>
+
+#include "convert/convert_fixtures.hpp"
+
+namespace cedar::test {
+namespace {
+
+template <int n>
+void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  for (std::size_t s = 0; s < count; ++s) {
+    const nlohmann::json scene = n <= 3 ? rasterizable_csg_scene<n>(rng)
+                                        : oracle::random_primitive_scene(n, "ball", rng, false, false);
+    SCOPED_TRACE(scene.dump());
+    const Shape<n> shape = shape_of<n>(scene);
+    const Quant q = Quant::from_delta(2 * sigma, s % 2 ? 8 : 3);
+    const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
+    ConvertOptions one, two, flat;
+    one.threads = 1;
+    two.threads = 2;
+    flat.prune = false;
+    ConvertStats pruned_stats, flat_stats;
+    const Cdr<n> a = to_cdr<n>(shape, frame, q, one, &pruned_stats);
+    ASSERT_TRUE(a == to_cdr<n>(shape, frame, q, two));
+    ASSERT_TRUE(a == to_cdr<n>(shape, frame, q, flat, &flat_stats));
+    EXPECT_LE(pruned_stats.cell_evaluations, flat_stats.cell_evaluations);
+    EXPECT_EQ(flat_stats.cell_evaluations, frame.cell_count());
+    const Tir<n> t = to_tir<n>(shape, frame, one);
+    ASSERT_TRUE(t == to_tir<n>(shape, frame, two));
+    ASSERT_TRUE(t == to_tir<n>(shape, frame, flat));
+    const Bir<n> b = to_bir<n>(shape, frame, one);
+    ASSERT_TRUE(b == to_bir<n>(shape, frame, two));
+    ASSERT_TRUE(b == to_bir<n>(shape, frame, flat));
+  }
+}
+
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter1D) { check_equivalence<1>(31, 20, 1.0 / 64); }
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter2D) { check_equivalence<2>(32, cases(40, 400), 0.125); }
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter3D) { check_equivalence<3>(33, cases(12, 120), 0.25); }
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter4D) { check_equivalence<4>(34, 3, 1.0); }
+
+TEST(Rasterize, PruningFollowsTheBoundaryNotTheVolume) {
+  const auto s = parse_scene_as<3>(R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
+  std::int64_t previous = 0;
+  for (const double res : {8.0, 16.0}) {
+    const Frame<3> frame = frame_covering<3>(Box<3>{{{0, 0, 0}}, {{16, 16, 16}}}, 1 / res);
+    ConvertStats stats;
+    (void)to_cdr<3>(s.shape, frame, Quant::from_delta(2 / res, 8), {}, &stats);
+    // Cells evaluated grow like the surface (×4 per halving of σ), not the volume (×8).
+    if (previous) {
+      EXPECT_LT(stats.cell_evaluations, previous * 5);
+    }
+    previous = stats.cell_evaluations;
+    EXPECT_LT(stats.cell_evaluations, frame.cell_count() / 4);
+  }
+}
+
+TEST(Rasterize, ProgressReachesOne) {
+  const auto s = parse_scene_as<3>(R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
+  const Frame<3> frame = frame_covering<3>(Box<3>{{{0, 0, 0}}, {{16, 16, 16}}}, 1.0 / 16);
+  std::vector<double> reports;
+  ConvertOptions o;
+  o.progress = [&](double f) { reports.push_back(f); };
+  (void)to_tir<3>(s.shape, frame, o);
+  ASSERT_FALSE(reports.empty());
+  EXPECT_EQ(reports.back(), 1.0);
+  for (std::size_t k = 1; k < reports.size(); ++k) EXPECT_GE(reports[k], reports[k - 1]);
+}
+
+}  // namespace
+}  // namespace cedar::test

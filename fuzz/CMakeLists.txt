@@ -12,3 +12,4 @@ endfunction()
 # The library is instrumented too: the fuzz preset sets -fsanitize=fuzzer-no-link,address,undefined
 # for every target.
 cedar_fuzz(scene_fuzz scene_fuzz.cpp)
+cedar_fuzz(native_fuzz native_fuzz.cpp)

@@ -13,6 +13,7 @@ packages=(
   libmpfi-dev libmpfr-dev libgmp-dev  # the interval-arithmetic oracle (tests only)
   libbenchmark-dev                 # bench/
   libboost-dev                     # bench/: Boost.Interval, the peer the interval kernel is measured against
+  libopenvdb-dev                   # bench/peers: OpenVDB, the peer of the conversions (optional for the library)
   clang libclang-rt-14-dev         # fuzz/: libFuzzer, run by .ci/run
 )
 

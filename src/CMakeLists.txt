@@ -7,6 +7,7 @@ set(CEDAR_LIBRARY_SOURCES
   grid.cpp
   image.cpp
   interval.cpp
+  io/native.cpp
   shape.cpp
   scene.cpp
   tape.cpp
@@ -14,9 +15,18 @@ set(CEDAR_LIBRARY_SOURCES
 list(TRANSFORM CEDAR_LIBRARY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(CEDAR_LIBRARY_SOURCES ${CEDAR_LIBRARY_SOURCES} PARENT_SCOPE)  # tests/ builds a sabotaged copy
 
+# The native file format (io/native.cpp): zstd compression and the XXH64 checksum. An interface
+# target, so that tests/ can link the same into the sabotaged copy of the library.
+find_package(zstd REQUIRED)
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+add_library(cedar_native_deps INTERFACE)
+target_include_directories(cedar_native_deps INTERFACE ${XXHASH_INCLUDE_DIR})
+target_link_libraries(cedar_native_deps INTERFACE zstd::libzstd_shared ${XXHASH_LIBRARY})
+
 add_library(cedar ${CEDAR_LIBRARY_SOURCES})
 add_library(cedar::cedar ALIAS cedar)
 target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_warnings cedar_fp)
+target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)

@@ -14,7 +14,7 @@ template <int n>
 Frame<n> Frame<n>::make(double sigma, const Vec<n>& origin, const Index<n>& size) {
   using detail::format_number;
   if (!std::isfinite(sigma) || !(sigma > 0.0)) throw Error("sigma: must be a finite number > 0, got " + format_number(sigma));
-  std::int64_t cells = 1;
+  std::int64_t cells = 1, chunks = 1;
   for (int i = 0; i < n; ++i) {
     const std::string at = "[" + std::to_string(i) + "]";
     if (!std::isfinite(origin[i])) throw Error("origin" + at + ": must be finite, got " + format_number(origin[i]));
@@ -29,6 +29,14 @@ Frame<n> Frame<n>::make(double sigma, const Vec<n>& origin, const Index<n>& size
     if (!std::isfinite(origin[i] + sigma * static_cast<double>(size[i]))) {
       throw Error("size" + at + ": the domain's far corner overflows");
     }
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t per_axis = (size[i] + kChunkSide - 1) / kChunkSide;
+    if (chunks > kMaxChunks / per_axis) {
+      throw Error("size: more than " + std::to_string(kMaxChunks) + " chunks of " + std::to_string(kChunkSide) +
+                  "^n cells (the limit of an image: its bookkeeping alone would exceed 64 MiB)");
+    }
+    chunks *= per_axis;
   }
   return Frame{sigma, origin, size};
 }

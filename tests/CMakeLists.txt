@@ -55,6 +55,7 @@ cedar_test(to_cdr_test SOURCES convert/to_cdr_test.cpp LONG)
 cedar_test(to_tir_test SOURCES convert/to_tir_test.cpp LONG)
 cedar_test(to_bir_test SOURCES convert/to_bir_test.cpp LONG)
 cedar_test(rasterize_test SOURCES convert/rasterize_test.cpp LONG)
+cedar_test(native_test SOURCES io/native_test.cpp LONG)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
@@ -62,7 +63,7 @@ cedar_test(rasterize_test SOURCES convert/rasterize_test.cpp LONG)
 add_library(cedar_sabotaged STATIC ${CEDAR_LIBRARY_SOURCES})
 target_compile_definitions(cedar_sabotaged PUBLIC CEDAR_SABOTAGE_ROUNDING)
 target_include_directories(cedar_sabotaged PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(cedar_sabotaged PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_warnings cedar_fp)
+target_link_libraries(cedar_sabotaged PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
 function(cedar_sabotaged_test name source)
   add_executable(${name} ${source})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <string>
 
 #include <sys/wait.h>
@@ -92,6 +94,140 @@ TEST(Cli, UsageErrorsExitTwo) {
   const Result r = cedar("scene");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err.rfind("cedar: error: ", 0), 0u) << r.err;
+}
+
+}  // namespace
+
+// ---- make / info / dump (SPEC §4, §9) ---------------------------------------------------------
+
+#include "cedar/cdr.hpp"
+#include "oracles/scene_oracle.hpp"
+#include "support/image_checks.hpp"
+#include "support/test_support.hpp"
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("cedar_cli_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+// The image a dump describes, as a frame and a value lookup (surround outside).
+template <int n>
+struct Dumped {
+  cedar::Frame<n> frame;
+  cedar::Quant quant;
+  std::int32_t surround;
+  std::vector<std::int32_t> values;
+  std::int32_t value(const cedar::Index<n>& p) const {
+    if (!frame.contains(p)) return surround;
+    std::int64_t k = 0;
+    for (int i = n - 1; i >= 0; --i) k = k * frame.size[i] + p[i];
+    return values[static_cast<std::size_t>(k)];
+  }
+};
+
+template <int n>
+Dumped<n> parse_dump(const nlohmann::json& j) {
+  Dumped<n> d;
+  cedar::Vec<n> origin;
+  cedar::Index<n> size;
+  for (int i = 0; i < n; ++i) {
+    origin[i] = j["origin"][static_cast<std::size_t>(i)];
+    size[i] = j["size"][static_cast<std::size_t>(i)];
+  }
+  d.frame = cedar::Frame<n>::make(j["sigma"], origin, size);
+  if (!j["m"].is_null()) d.quant = cedar::Quant::make(j["gamma"], j["m"], cedar::Quant::bits_for(j["m"]));
+  d.surround = j["surround"];
+  d.values = j["values"].get<std::vector<std::int32_t>>();
+  return d;
+}
+
+// Every image made by `cedar make` from the analytic examples passes the cell-by-cell validity
+// checks when read back through `cedar dump`.
+template <int n>
+void check_dumped(const std::string& scene_file, const std::string& kind, const std::string& res) {
+  SCOPED_TRACE(scene_file + " " + kind + " --res " + res);
+  const std::string out = temp_path(kind + ".cedar");
+  const Result made = cedar("make " + kExamples + scene_file + " --kind " + kind + " --res " + res + " -o " + out);
+  ASSERT_EQ(made.status, 0) << made.err;
+  EXPECT_NE(made.out.find("wrote " + out), std::string::npos) << made.out;
+  const Result dumped = cedar("dump --json " + out);
+  ASSERT_EQ(dumped.status, 0) << dumped.err;
+  const auto j = nlohmann::json::parse(dumped.out);
+  EXPECT_EQ(j["kind"], kind);
+  const Dumped<n> d = parse_dump<n>(j);
+  const std::function<std::int32_t(const cedar::Index<n>&)> value = [&d](const cedar::Index<n>& p) { return d.value(p); };
+  std::ifstream in(kExamples + scene_file);
+  const auto scene = nlohmann::json::parse(in);
+  auto rng = cedar::test::rng_for(7);
+  // A tolerance scene: every member must be satisfied; three are checked.
+  for (int member = 0; member < 3; ++member) {
+    const cedar::oracle::Oracle exact(cedar::oracle::instantiate(scene["shape"], n, rng), n);
+    cedar::test::CheckReport r;
+    if (kind == "cdr") r = cedar::test::check_cdr_exact<n>(d.frame, d.quant, value, exact);
+    if (kind == "tir") r = cedar::test::check_tir<n>(d.frame, value, exact, nullptr, rng);
+    const bool tolerances = scene_file == "tolerance.json";
+    if (kind == "bir") r = cedar::test::check_bir_exact<n>(d.frame, value, exact, 1, !tolerances);
+    EXPECT_EQ(r.violated, 0u) << r.first;
+    EXPECT_GT(r.checked, 0u);
+  }
+  std::filesystem::remove(out);
+}
+
+TEST(Cli, MadeImagesOfTheAnalyticExamplesAreValid) {
+  for (const char* kind : {"cdr", "tir", "bir"}) {
+    check_dumped<3>("ball.json", kind, "4");
+    check_dumped<2>("disk.json", kind, "4");
+    check_dumped<3>("tolerance.json", kind, "2");
+  }
+}
+
+TEST(Cli, InfoDescribesTheFile) {
+  const std::string out = temp_path("info.cedar");
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 8 -o " + out).status, 0);
+  const Result r = cedar("info --json " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "cdr");
+  EXPECT_EQ(j["n"], 3);
+  EXPECT_EQ(j["size"][0], 128);
+  EXPECT_EQ(j["m"], 127);
+  EXPECT_EQ(j["bits"], 8);
+  EXPECT_EQ(j["surround"], 127);
+  EXPECT_EQ(j["tiles"]["uniform"].get<std::int64_t>() + j["tiles"]["dense"].get<std::int64_t>(), 16 * 16 * 16);
+  EXPECT_GT(j["bytes_on_disk"].get<std::int64_t>(), 0);
+  EXPECT_LT(j["bytes_on_disk"].get<std::int64_t>(), j["bytes_in_memory"].get<std::int64_t>());
+  std::int64_t total = 0;
+  for (const auto& [v, count] : j["histogram"].items()) total += count.get<std::int64_t>();
+  EXPECT_EQ(total, 128 * 128 * 128);
+  const Result text = cedar("info " + out);
+  EXPECT_NE(text.out.find("quant      gamma"), std::string::npos) << text.out;
+  std::filesystem::remove(out);
+}
+
+TEST(Cli, MakeAndDumpErrors) {
+  const std::string out = temp_path("err.cedar");
+  EXPECT_EQ(cedar("make " + kExamples + "ball.json -o " + out).status, 2);  // no --res / --sigma
+  EXPECT_EQ(cedar("make " + kExamples + "ball.json --res 4 --sigma 1 -o " + out).status, 2);
+  EXPECT_EQ(cedar("make " + kExamples + "ball.json --kind tir --bits 4 --res 4 -o " + out).status, 2);
+  EXPECT_EQ(cedar("make " + kExamples + "ball.json --bits 40 --res 4 -o " + out).status, 2);
+  // A scene whose domain leaves no room for the surround's claim.
+  const std::string scene = temp_path("tight.json");
+  std::ofstream(scene) << R"({"dimension": 2, "domain": {"min": [0, 0], "max": [10, 10]}, "shape": {"ball": {"center": [5, 5], "radius": 4.9}}})";
+  const Result r = cedar("make " + scene + " --res 4 -o " + out);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("cannot certify the value of the cells outside the domain"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "a failed make must not leave an output file";
+  // dump refuses big images and needs --json.
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 16 --kind bir -o " + out).status, 0);
+  EXPECT_EQ(cedar("dump " + out).status, 2);
+  std::ofstream(scene) << R"({"dimension": 3, "domain": {"min": [0, 0, 0], "max": [16, 16, 16]}, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})";
+  ASSERT_EQ(cedar("make " + scene + " --res 16 -o " + out).status, 0);  // 256³ = 1.7e7 cells
+  const Result big = cedar("dump --json " + out);
+  EXPECT_EQ(big.status, 1);
+  EXPECT_NE(big.err.find("refuses images over 10000000 cells"), std::string::npos) << big.err;
+  std::filesystem::remove(out);
+  std::filesystem::remove(scene);
 }
 
 }  // namespace

@@ -65,7 +65,9 @@ TEST(Frame, MakeRejectsBadFields) {
   EXPECT_EQ(message([] { Frame<2>::make(1.0, Vec<2>{{INFINITY, 0}}, Index<2>{{4, 4}}); }).rfind("origin[0]:", 0), 0u);
   EXPECT_EQ(message([] { Frame<2>::make(1.0, {}, Index<2>{{0, 4}}); }).rfind("size[0]:", 0), 0u);
   EXPECT_NE(message([] { Frame<3>::make(1.0, {}, Index<3>{{1 << 20, 1 << 20, 1 << 20}}); }).find("cells in all"), std::string::npos);
+  EXPECT_NE(message([] { Frame<2>::make(1.0, {}, Index<2>{{1 << 20, 1 << 20}}); }).find("chunks of 64^n cells"), std::string::npos);
   EXPECT_EQ(Frame<3>::make(1.0, {}, Index<3>{{2, 3, 4}}).cell_count(), 24);
+  EXPECT_EQ(Frame<3>::make(1.0, {}, Index<3>{{10240, 10240, 10240}}).cell_count(), std::int64_t{10240} * 10240 * 10240);
 }
 
 }  // namespace

@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   cedar::cli::add_scene_command(app);
+  cedar::cli::add_make_command(app);
+  cedar::cli::add_info_command(app);
+  cedar::cli::add_dump_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -29,6 +29,7 @@ class Grid {
   static constexpr int kTileCells = 1 << (3 * n);            ///< 8ⁿ
   static constexpr int kChunkTiles = 8;                      ///< tiles per chunk per axis
   static constexpr int kChunkSide = kTileSide * kChunkTiles;  ///< 64 cells per chunk per axis
+  static_assert(kChunkSide == cedar::kChunkSide);
   static constexpr int kTilesPerChunk = 1 << (3 * n);        ///< 8ⁿ
 
   Grid() = default;

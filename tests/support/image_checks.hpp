@@ -181,18 +181,19 @@ CheckReport check_tir(const Frame<n>& frame, const std::function<std::int32_t(co
   return r;
 }
 
-/// seed Alg 8: B = 1 iff h̃(ċ).hi ≤ 0. Against an exact shape: B = 1 ⇒ d(ċ) ≤ 0, and B = 0 ⇒
-/// d(ċ) > −1e-9 (B = 0 deep inside would mean a badly loose interval).
+/// seed Alg 8: B = 1 iff h̃(ċ).hi ≤ 0. Against an exact shape: B = 1 ⇒ d(ċ) ≤ 0, and, for a shape
+/// without tolerances (`zero_too`), B = 0 ⇒ d(ċ) > −1e-9 (B = 0 deep inside would mean a badly
+/// loose interval; with tolerances B = 0 only says some member may have the centre outside).
 template <int n>
 CheckReport check_bir_exact(const Frame<n>& frame, const std::function<std::int32_t(const Index<n>&)>& value,
-                            const oracle::Oracle& exact, int ring = 1) {
+                            const oracle::Oracle& exact, int ring = 1, bool zero_too = true) {
   CheckReport r;
   for_each_cell<n>(frame, ring, [&](const Index<n>& p) {
     const std::int32_t b = value(p);
     ++r.checked;
     const Vec<n> c = frame.centre_point(p);
     const oracle::Bracket d = exact.exact_distance(as_vector<n>(c));
-    if (b == 1 ? d.lo > 0 : d.hi < -1e-9) r.violation(cell_text<n>(p, c, b) + ": wrong side");
+    if (b == 1 ? d.lo > 0 : zero_too && d.hi < -1e-9) r.violation(cell_text<n>(p, c, b) + ": wrong side");
   });
   return r;
 }

@@ -1,0 +1,77 @@
+// cedar dump FILE --json: an image as one JSON object {kind, n, size, sigma, origin, surround,
+// gamma, m, values}, values the flat array of cell values, axis 0 varying fastest (for debugging
+// and interop with small images; refuses images over 10⁷ cells).
+
+#include <iostream>
+#include <memory>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "cedar/error.hpp"
+#include "cedar/io/native.hpp"
+#include "commands.hpp"
+
+namespace cedar::cli {
+namespace {
+
+constexpr std::int64_t kDumpLimit = 10'000'000;
+
+template <class Image>
+void dump(const std::string& path, const Image& image) {
+  constexpr int n = decltype(image.frame.size)::size();
+  const std::int64_t cells = image.frame.cell_count();
+  if (cells > kDumpLimit) {
+    throw Error(path + ": " + std::to_string(cells) + " cells; cedar dump refuses images over " +
+                std::to_string(kDumpLimit) + " cells (use cedar info, or convert to .nrrd)");
+  }
+  nlohmann::json j;
+  j["kind"] = image_kind_name(Image::kind);
+  j["n"] = n;
+  j["size"] = std::vector<std::int64_t>(image.frame.size.c.begin(), image.frame.size.c.end());
+  j["sigma"] = image.frame.sigma;
+  j["origin"] = std::vector<double>(image.frame.origin.c.begin(), image.frame.origin.c.end());
+  j["surround"] = image.surround;
+  if constexpr (Image::kind == ImageKind::cdr) {
+    j["gamma"] = image.quant.gamma;
+    j["m"] = image.quant.m;
+  } else {
+    j["gamma"] = nullptr;
+    j["m"] = nullptr;
+  }
+  std::vector<std::int32_t> values;
+  values.reserve(static_cast<std::size_t>(cells));
+  Index<n> p{};
+  for (std::int64_t k = 0; k < cells; ++k) {
+    std::int64_t rest = k;
+    for (int i = 0; i < n; ++i) {
+      p[i] = rest % image.frame.size[i];
+      rest /= image.frame.size[i];
+    }
+    values.push_back(image.grid.get(p));
+  }
+  j["values"] = std::move(values);
+  std::cout << j.dump() << "\n";
+}
+
+}  // namespace
+
+void add_dump_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("dump", "Print an image's cell values as JSON (images of at most 10^7 cells)");
+  auto path = std::make_shared<std::string>();
+  auto as_json = std::make_shared<bool>(false);
+  cmd->add_option("FILE", *path, "Image file")->required();
+  cmd->add_flag("--json", *as_json, "Print one JSON object (the only output format)")->required();
+  cmd->callback([path] {
+    const NativeInfo info = read_native_info(*path);  // checks the size before decoding anything
+    if (info.cells > kDumpLimit) {
+      throw Error(*path + ": " + std::to_string(info.cells) + " cells; cedar dump refuses images over " +
+                  std::to_string(kDumpLimit) + " cells (use cedar info)");
+    }
+    const AnyImage image = read_native(*path);
+    std::visit([&](const auto& im) { dump(*path, im); }, image);
+  });
+}
+
+}  // namespace cedar::cli

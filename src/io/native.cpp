@@ -1,0 +1,1176 @@
+// SPEC §9, DESIGN "Reliability": the native file format. docs/format.md is the specification of
+// every byte; the offsets below are its table. Decoding validates in the order the document
+// gives, so that a malformed file is described by the first field that is wrong, and nothing is
+// allocated from a header's claims before they have been checked against the limits of
+// frame.hpp and against the real size of the file.
+
+#include "cedar/io/native.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <xxhash.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <system_error>
+
+#include "cedar/detail/format.hpp"
+
+namespace cedar {
+namespace {
+
+using detail::format_number;
+
+// ---- the layout (docs/format.md, "Header") -----------------------------------------------------
+constexpr std::array<std::uint8_t, 10> kMagic = {0x89, 'C',  'E',  'D',  'A',
+                                                 'R',  '\r', '\n', 0x1A, '\n'};
+constexpr std::size_t kOffVersion = 10;             // u16
+constexpr std::size_t kOffKind = 12;                // u8
+constexpr std::size_t kOffDimension = 13;           // u8
+constexpr std::size_t kOffBits = 14;                // u8
+constexpr std::size_t kOffReserved = 15;            // u8
+constexpr std::size_t kOffSigma = 16;               // f64
+constexpr std::size_t kOffOrigin = 24;              // f64[4]
+constexpr std::size_t kOffSize = 56;                // u64[4]
+constexpr std::size_t kOffSurround = 88;            // i32
+constexpr std::size_t kOffM = 92;                   // i32
+constexpr std::size_t kOffGamma = 96;               // f64
+constexpr std::size_t kOffTiledChunks = 104;        // u64
+constexpr std::size_t kOffUniformTileValues = 112;  // u64
+constexpr std::size_t kOffDenseTiles = 120;         // u64
+constexpr std::size_t kOffDenseCells = 128;         // u64
+constexpr std::size_t kOffPayloadBytes = 136;       // u64
+constexpr std::size_t kOffCompressedBytes = 144;    // u64
+constexpr std::size_t kOffPayloadHash = 152;        // u64
+constexpr std::size_t kOffHeaderHash = 160;         // u64
+static_assert(kOffHeaderHash + 8 == kNativeHeaderBytes);
+
+constexpr int kTileSide = 8;
+constexpr int kChunkSide = 64;
+/// No zstd frame decompresses to more than 32768 times its size: a block regenerates at most
+/// 128 KiB and costs at least 4 bytes (a 3-byte block header and an RLE byte).
+constexpr std::uint64_t kZstdMaxExpansion = 32768;
+/// Fixed, so that the same image always gives the same bytes (docs/format.md, "Compression").
+constexpr int kZstdLevel = 9;
+
+// ---- little-endian fields -------------------------------------------------------------------
+std::uint64_t load_le(const std::byte* at, int bytes) noexcept {
+  std::uint64_t x = 0;
+  for (int k = bytes - 1; k >= 0; --k) x = (x << 8) | std::to_integer<std::uint64_t>(at[k]);
+  return x;
+}
+void store_le(std::byte* at, std::uint64_t x, int bytes) noexcept {
+  for (int k = 0; k < bytes; ++k) at[k] = static_cast<std::byte>((x >> (8 * k)) & 0xFF);
+}
+double load_f64(const std::byte* at) noexcept {
+  return std::bit_cast<double>(load_le(at, 8));
+}
+void store_f64(std::byte* at, double x) noexcept {
+  store_le(at, std::bit_cast<std::uint64_t>(x), 8);
+}
+
+std::uint64_t xxh64(const void* data, std::size_t bytes) noexcept {
+  return XXH64(data, bytes, 0);
+}
+
+std::string hex(std::uint64_t x) {
+  char buf[19];
+  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(x));
+  return buf;
+}
+std::string num(std::uint64_t x) {
+  return std::to_string(x);
+}
+
+// ---- bit streams (LSB first) ----------------------------------------------------------------
+class BitWriter {
+ public:
+  void put(std::uint32_t value, int bits) {
+    acc_ |= static_cast<std::uint64_t>(value) << filled_;
+    filled_ += bits;
+    while (filled_ >= 8) {
+      bytes_.push_back(static_cast<std::byte>(acc_ & 0xFF));
+      acc_ >>= 8;
+      filled_ -= 8;
+    }
+  }
+  /// Pads the last byte with zero bits and returns the bytes.
+  std::vector<std::byte>& finish() {
+    if (filled_ > 0) bytes_.push_back(static_cast<std::byte>(acc_ & 0xFF));
+    acc_ = 0;
+    filled_ = 0;
+    return bytes_;
+  }
+
+ private:
+  std::vector<std::byte> bytes_;
+  std::uint64_t acc_ = 0;
+  int filled_ = 0;
+};
+
+/// Reads `count` values of `bits` bits from a section. The buffer has 8 readable bytes beyond
+/// every section, so a read never needs a bounds check beyond the count.
+class BitReader {
+ public:
+  BitReader() = default;
+  BitReader(const std::byte* section, std::uint64_t section_bytes, std::uint64_t count, int bits)
+      : at_(section),
+        bytes_(section_bytes),
+        left_(count),
+        bits_(bits),
+        mask_(bits == 32 ? 0xFFFFFFFFu : (std::uint64_t{1} << bits) - 1) {}
+  std::uint64_t left() const noexcept { return left_; }
+  std::uint32_t get() noexcept {
+    std::uint64_t word;
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(&word, at_ + (pos_ >> 3), 8);
+    } else {
+      word = load_le(at_ + (pos_ >> 3), 8);
+    }
+    const std::uint32_t v = static_cast<std::uint32_t>((word >> (pos_ & 7)) & mask_);
+    pos_ += static_cast<std::uint64_t>(bits_);
+    --left_;
+    return v;
+  }
+  /// After the last value: the bits that pad the section's last byte must be zero.
+  bool padding_is_zero() const noexcept {
+    if ((pos_ & 7) == 0) return true;
+    const auto last = std::to_integer<std::uint32_t>(at_[bytes_ - 1]);
+    return (last >> (pos_ & 7)) == 0;
+  }
+
+ private:
+  const std::byte* at_ = nullptr;
+  std::uint64_t bytes_ = 0;
+  std::uint64_t left_ = 0;
+  std::uint64_t pos_ = 0;
+  int bits_ = 1;
+  std::uint64_t mask_ = 1;
+};
+
+std::uint64_t packed_bytes(std::uint64_t count, int bits) noexcept {
+  return (count * static_cast<std::uint64_t>(bits) + 7) / 8;
+}
+
+// ---- kinds ----------------------------------------------------------------------------------
+/// Values of a kind: lo..hi, stored as value − lo (BIR 0..1, TIR −1..1 as 0..2, CDR −m..m as
+/// 0..2m).
+struct ValueRange {
+  std::int64_t lo = 0;
+  std::int64_t hi = 1;
+  bool contains(std::int64_t v) const noexcept { return v >= lo && v <= hi; }
+  std::string text() const { return std::to_string(lo) + ".." + std::to_string(hi); }
+};
+
+ValueRange range_of(ImageKind kind, std::int32_t m) noexcept {
+  switch (kind) {
+    case ImageKind::bir:
+      return {0, 1};
+    case ImageKind::tir:
+      return {-1, 1};
+    case ImageKind::cdr:
+      return {-static_cast<std::int64_t>(m), m};
+  }
+  return {0, 0};
+}
+
+bool surround_valid(ImageKind kind, std::int32_t m, std::int64_t v) noexcept {
+  switch (kind) {
+    case ImageKind::bir:
+      return v == 0 || v == 1;
+    case ImageKind::tir:
+      return v == -1 || v == 1;
+    case ImageKind::cdr:
+      return v == m || v == -static_cast<std::int64_t>(m);
+  }
+  return false;
+}
+
+std::string surround_rule(ImageKind kind, std::int32_t m) {
+  switch (kind) {
+    case ImageKind::bir:
+      return "0 or 1 for a bir";
+    case ImageKind::tir:
+      return "-1 or +1 for a tir";
+    case ImageKind::cdr:
+      return "-m or +m for a cdr (" + std::to_string(-static_cast<std::int64_t>(m)) + " or " +
+             std::to_string(m) + ")";
+  }
+  return "?";
+}
+
+// ---- grid geometry --------------------------------------------------------------------------
+template <int n>
+Index<n> div_up(const Index<n>& a, std::int64_t d) noexcept {
+  Index<n> r;
+  for (int i = 0; i < n; ++i) r[i] = (a[i] + d - 1) / d;
+  return r;
+}
+
+template <int n>
+std::int64_t product(const Index<n>& a) noexcept {
+  std::int64_t p = 1;
+  for (int i = 0; i < n; ++i) p *= a[i];
+  return p;
+}
+
+/// Steps p through 0 ≤ p < extent, axis 0 fastest; false after the last.
+template <int n>
+bool next_index(Index<n>& p, const Index<n>& extent) noexcept {
+  for (int i = 0; i < n; ++i) {
+    if (++p[i] < extent[i]) return true;
+    p[i] = 0;
+  }
+  return false;
+}
+
+template <int n>
+std::string index_text(const Index<n>& p) {
+  std::string s = "(";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + std::to_string(p[i]);
+  return s + ")";
+}
+
+/// The tile of chunk c with local index l (axis 0 fastest, 3 bits per axis); false if it lies
+/// beyond the grid.
+template <int n>
+bool tile_of(const Index<n>& c, int l, const Index<n>& tiles, Index<n>& t) noexcept {
+  for (int i = 0; i < n; ++i) {
+    t[i] = c[i] * (kChunkSide / kTileSide) + ((l >> (3 * i)) & 7);
+    if (t[i] >= tiles[i]) return false;
+  }
+  return true;
+}
+
+/// Which of a tile's 8ⁿ cells (axis 0 fastest) lie inside a grid of size N; returns their count.
+template <int n>
+int tile_mask(const Index<n>& t, const Index<n>& size, std::span<std::uint8_t> mask) noexcept {
+  std::array<int, 4> extent{};
+  bool full = true;
+  for (int i = 0; i < n; ++i) {
+    extent[static_cast<std::size_t>(i)] =
+        static_cast<int>(std::min<std::int64_t>(kTileSide, size[i] - t[i] * kTileSide));
+    full = full && extent[static_cast<std::size_t>(i)] == kTileSide;
+  }
+  constexpr int cells = 1 << (3 * n);
+  if (full) {
+    std::fill(mask.begin(), mask.end(), std::uint8_t{1});
+    return cells;
+  }
+  int count = 0;
+  for (int k = 0; k < cells; ++k) {
+    bool inside = true;
+    for (int i = 0; i < n; ++i)
+      inside = inside && ((k >> (3 * i)) & 7) < extent[static_cast<std::size_t>(i)];
+    mask[static_cast<std::size_t>(k)] = inside ? 1 : 0;
+    count += inside;
+  }
+  return count;
+}
+
+// ---- the header -----------------------------------------------------------------------------
+struct Header {
+  ImageKind kind = ImageKind::bir;
+  int n = 1;
+  int bits = 1;
+  double sigma = 1.0;
+  std::array<double, 4> origin{};
+  std::array<std::int64_t, 4> size{};
+  std::int32_t surround = 0;
+  std::int32_t m = 0;
+  double gamma = 0.0;
+  std::int64_t cells = 0, chunks = 0, tiles = 0;
+  std::uint64_t tiled_chunks = 0, uniform_tile_values = 0, dense_tiles = 0, dense_cells = 0;
+  std::uint64_t payload_bytes = 0, compressed_bytes = 0, payload_xxh64 = 0;
+  std::array<std::uint64_t, 5>
+      section_bytes{};  // chunk map, chunk values, tile map, tile values, cells
+};
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw Error(source + ": " + what);
+}
+
+template <int n>
+void check_frame(const Header& h, const std::string& source) {
+  Vec<n> origin;
+  Index<n> size;
+  for (int i = 0; i < n; ++i) {
+    origin[i] = h.origin[static_cast<std::size_t>(i)];
+    size[i] = h.size[static_cast<std::size_t>(i)];
+  }
+  try {
+    (void)Frame<n>::make(h.sigma, origin, size);
+  } catch (const Error& e) {
+    fail(source, std::string("header.") + e.what());
+  }
+}
+
+void check_frame_any(const Header& h, const std::string& source) {
+  switch (h.n) {
+    case 1:
+      check_frame<1>(h, source);
+      break;
+    case 2:
+      check_frame<2>(h, source);
+      break;
+    case 3:
+      check_frame<3>(h, source);
+      break;
+    default:
+      check_frame<4>(h, source);
+      break;
+  }
+}
+
+/// Validates the header (docs/format.md, "Validation", steps 1–7). `head` holds the file's first
+/// bytes (all of them if fewer than a header), `file_bytes` the whole file's size.
+Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
+                    const std::string& source) {
+  const std::size_t have = head.size();
+  // 1. Magic: a prefix of it is a truncated file, anything else is not ours.
+  for (std::size_t k = 0; k < std::min(have, kMagic.size()); ++k) {
+    if (std::to_integer<std::uint8_t>(head[k]) != kMagic[k]) {
+      fail(source,
+           "header.magic: not a cedar native file (it must start with the 10 bytes "
+           "89 43 45 44 41 52 0D 0A 1A 0A, \"\\x89CEDAR\\r\\n\\x1a\\n\")");
+    }
+  }
+  const auto truncated = [&] {
+    fail(source, "header: truncated: the file has " + num(file_bytes) + " bytes, a version-" +
+                     std::to_string(kNativeVersion) + " header has " + num(kNativeHeaderBytes));
+  };
+  if (have < kOffVersion + 2) truncated();
+  // 2. Version.
+  const auto version = load_le(head.data() + kOffVersion, 2);
+  if (version != static_cast<std::uint64_t>(kNativeVersion)) {
+    fail(source, "header.version: unsupported version " + num(version) +
+                     " (this reader reads version " + std::to_string(kNativeVersion) + ")");
+  }
+  if (have < kNativeHeaderBytes) truncated();
+  const std::byte* b = head.data();
+
+  // 3. Kind, dimension, bits, reserved.
+  Header h;
+  const auto kind = load_le(b + kOffKind, 1);
+  if (kind < 1 || kind > 3)
+    fail(source, "header.kind: must be 1 (bir), 2 (tir) or 3 (cdr), got " + num(kind));
+  h.kind = static_cast<ImageKind>(kind);
+  const std::string kind_name = image_kind_name(h.kind);
+  const auto dimension = load_le(b + kOffDimension, 1);
+  if (dimension < 1 || dimension > 4)
+    fail(source, "header.dimension: must be from 1 to 4, got " + num(dimension));
+  h.n = static_cast<int>(dimension);
+  const auto reserved = load_le(b + kOffReserved, 1);
+  if (reserved != 0) fail(source, "header.reserved: must be 0, got " + num(reserved));
+  const auto bits = load_le(b + kOffBits, 1);
+  if (h.kind == ImageKind::bir && bits != 1)
+    fail(source, "header.bits: must be 1 for a bir, got " + num(bits));
+  if (h.kind == ImageKind::tir && bits != 2)
+    fail(source, "header.bits: must be 2 for a tir, got " + num(bits));
+  if (h.kind == ImageKind::cdr && (bits < 2 || bits > 32)) {
+    fail(source, "header.bits: must be from 2 to 32 for a cdr, got " + num(bits));
+  }
+  h.bits = static_cast<int>(bits);
+
+  // 4. The frame: unused slots zero, then the same rules as Frame::make.
+  h.sigma = load_f64(b + kOffSigma);
+  for (int i = 0; i < 4; ++i) {
+    const std::string at = "[" + std::to_string(i) + "]";
+    const auto o = load_le(b + kOffOrigin + 8 * static_cast<std::size_t>(i), 8);
+    const auto s = load_le(b + kOffSize + 8 * static_cast<std::size_t>(i), 8);
+    if (i >= h.n) {
+      if (o != 0)
+        fail(source, "header.origin" + at + ": must be 0 (all bits) beyond the dimension " +
+                         std::to_string(h.n));
+      if (s != 0)
+        fail(source, "header.size" + at + ": must be 0 beyond the dimension " +
+                         std::to_string(h.n) + ", got " + num(s));
+      continue;
+    }
+    if (s < 1 || s > static_cast<std::uint64_t>(kMaxCellsPerAxis)) {
+      fail(source, "header.size" + at + ": must be from 1 to " + std::to_string(kMaxCellsPerAxis) +
+                       ", got " + num(s));
+    }
+    h.origin[static_cast<std::size_t>(i)] = std::bit_cast<double>(o);
+    h.size[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s);
+  }
+  check_frame_any(h, source);
+
+  // 5. Quantisation and surround.
+  const auto m_raw = static_cast<std::int32_t>(static_cast<std::uint32_t>(load_le(b + kOffM, 4)));
+  const auto gamma_raw = load_le(b + kOffGamma, 8);
+  h.gamma = std::bit_cast<double>(gamma_raw);
+  if (h.kind == ImageKind::cdr) {
+    try {
+      const Quant q = Quant::make(h.gamma, m_raw, h.bits);
+      h.m = q.m;
+    } catch (const Error& e) {
+      fail(source, std::string("header.") + e.what());
+    }
+  } else {
+    if (m_raw != 0)
+      fail(source, "header.m: must be 0 for a " + kind_name + ", got " + std::to_string(m_raw));
+    if (gamma_raw != 0)
+      fail(source,
+           "header.gamma: must be 0 for a " + kind_name + ", got " + format_number(h.gamma));
+  }
+  h.surround = static_cast<std::int32_t>(static_cast<std::uint32_t>(load_le(b + kOffSurround, 4)));
+  if (!surround_valid(h.kind, h.m, h.surround)) {
+    fail(source, "header.surround: must be " + surround_rule(h.kind, h.m) + ", got " +
+                     std::to_string(h.surround));
+  }
+
+  // 6. Counts, against what the frame allows, and the payload size they imply.
+  h.cells = 1;
+  h.chunks = 1;
+  h.tiles = 1;
+  for (int i = 0; i < h.n; ++i) {
+    const std::int64_t s = h.size[static_cast<std::size_t>(i)];
+    h.cells *= s;  // ≤ kMaxCells (checked by Frame::make)
+    h.chunks *= (s + kChunkSide - 1) / kChunkSide;
+    h.tiles *= (s + kTileSide - 1) / kTileSide;
+  }
+  const auto tiles_per_chunk = std::uint64_t{1} << (3 * h.n);
+  const auto cells_per_tile = std::uint64_t{1} << (3 * h.n);
+  h.tiled_chunks = load_le(b + kOffTiledChunks, 8);
+  h.uniform_tile_values = load_le(b + kOffUniformTileValues, 8);
+  h.dense_tiles = load_le(b + kOffDenseTiles, 8);
+  h.dense_cells = load_le(b + kOffDenseCells, 8);
+  const auto chunks = static_cast<std::uint64_t>(h.chunks);
+  const auto tiles = static_cast<std::uint64_t>(h.tiles);
+  const auto cells = static_cast<std::uint64_t>(h.cells);
+  if (h.tiled_chunks > chunks) {
+    fail(source, "header.tiled_chunks: must be at most " + num(chunks) +
+                     " (the chunks of the grid), got " + num(h.tiled_chunks));
+  }
+  if (h.uniform_tile_values > tiles) {
+    fail(source, "header.uniform_tile_values: must be at most " + num(tiles) +
+                     " (the tiles of the grid), got " + num(h.uniform_tile_values));
+  }
+  if (h.dense_tiles > tiles) {
+    fail(source, "header.dense_tiles: must be at most " + num(tiles) +
+                     " (the tiles of the grid), got " + num(h.dense_tiles));
+  }
+  const std::uint64_t listed = h.uniform_tile_values + h.dense_tiles;  // ≤ 2^41: no overflow
+  const std::uint64_t listed_max = std::min(tiles, h.tiled_chunks * tiles_per_chunk);
+  if (listed < h.tiled_chunks || listed > listed_max) {
+    fail(source, "header.uniform_tile_values: with header.dense_tiles = " + num(h.dense_tiles) +
+                     ", the " + num(h.tiled_chunks) + " tiled chunks would list " + num(listed) +
+                     " tiles; they list from " + num(h.tiled_chunks) + " to " + num(listed_max));
+  }
+  const std::uint64_t cells_max = std::min(cells, h.dense_tiles * cells_per_tile);
+  if (h.dense_cells < 2 * h.dense_tiles || h.dense_cells > cells_max) {
+    fail(source, "header.dense_cells: " + num(h.dense_tiles) + " dense tiles hold from " +
+                     num(2 * h.dense_tiles) + " to " + num(cells_max) + " in-grid cells, got " +
+                     num(h.dense_cells));
+  }
+  h.section_bytes = {packed_bytes(chunks, 1), packed_bytes(chunks - h.tiled_chunks, h.bits),
+                     packed_bytes(listed, 1), packed_bytes(h.uniform_tile_values, h.bits),
+                     packed_bytes(h.dense_cells, h.bits)};
+  std::uint64_t expected = 0;
+  for (const std::uint64_t s : h.section_bytes) expected += s;
+  h.payload_bytes = load_le(b + kOffPayloadBytes, 8);
+  if (h.payload_bytes != expected) {
+    fail(source, "header.payload_bytes: must be " + num(expected) +
+                     " (what the counts take), got " + num(h.payload_bytes));
+  }
+
+  // 7. The header's checksum, then the sizes against the file.
+  const std::uint64_t stored = load_le(b + kOffHeaderHash, 8);
+  const std::uint64_t computed = xxh64(b, kOffHeaderHash);
+  if (stored != computed) {
+    fail(source, "header.header_xxh64: checksum mismatch (stored " + hex(stored) +
+                     ", the header hashes to " + hex(computed) + "): the header is corrupt");
+  }
+  h.compressed_bytes = load_le(b + kOffCompressedBytes, 8);
+  const std::uint64_t after = file_bytes - kNativeHeaderBytes;
+  if (h.compressed_bytes > after) {
+    fail(source, "payload: truncated: header.compressed_bytes says " + num(h.compressed_bytes) +
+                     " bytes, the file has " + num(after) + " after the header");
+  }
+  if (h.compressed_bytes < after) {
+    fail(source, "payload: " + num(after - h.compressed_bytes) + " trailing bytes after the " +
+                     num(h.compressed_bytes) + " of header.compressed_bytes");
+  }
+  // payload_bytes ≤ 32768 · compressed_bytes, divided rather than multiplied: no overflow.
+  if ((h.payload_bytes + kZstdMaxExpansion - 1) / kZstdMaxExpansion > h.compressed_bytes) {
+    fail(source, "header.payload_bytes: " + num(h.payload_bytes) +
+                     " bytes cannot come from a zstd frame of " + num(h.compressed_bytes) +
+                     " bytes (it expands at most " + num(kZstdMaxExpansion) + " times)");
+  }
+  h.payload_xxh64 = load_le(b + kOffPayloadHash, 8);
+  return h;
+}
+
+NativeInfo info_of(const Header& h, std::uint64_t file_bytes) {
+  NativeInfo info;
+  info.version = kNativeVersion;
+  info.kind = h.kind;
+  info.dimension = h.n;
+  info.sigma = h.sigma;
+  info.origin.assign(h.origin.begin(), h.origin.begin() + h.n);
+  info.size.assign(h.size.begin(), h.size.begin() + h.n);
+  info.surround = h.surround;
+  info.gamma = h.gamma;
+  info.m = h.m;
+  info.bits = h.bits;
+  info.cells = h.cells;
+  info.chunks = h.chunks;
+  info.tiled_chunks = static_cast<std::int64_t>(h.tiled_chunks);
+  info.uniform_chunks = h.chunks - info.tiled_chunks;
+  info.tiles = h.tiles;
+  info.dense_tiles = static_cast<std::int64_t>(h.dense_tiles);
+  info.uniform_tiles = h.tiles - info.dense_tiles;
+  info.dense_cells = static_cast<std::int64_t>(h.dense_cells);
+  info.file_bytes = file_bytes;
+  info.compressed_bytes = h.compressed_bytes;
+  info.payload_bytes = h.payload_bytes;
+  info.payload_xxh64 = h.payload_xxh64;
+  return info;
+}
+
+// ---- the payload ----------------------------------------------------------------------------
+/// Decompresses and verifies the payload (docs/format.md, "Validation", step 8). The result has 8
+/// zero bytes beyond the payload for the bit readers.
+std::vector<std::byte> decompress_payload(const Header& h, std::span<const std::byte> frame,
+                                          const std::string& source) {
+  const unsigned long long declared = ZSTD_getFrameContentSize(frame.data(), frame.size());
+  if (declared == ZSTD_CONTENTSIZE_ERROR) fail(source, "payload: not a zstd frame");
+  if (declared == ZSTD_CONTENTSIZE_UNKNOWN)
+    fail(source, "payload: the zstd frame does not declare its content size");
+  if (declared != h.payload_bytes) {
+    fail(source, "payload: the zstd frame declares " + num(declared) +
+                     " bytes, header.payload_bytes says " + num(h.payload_bytes));
+  }
+  const std::size_t frame_bytes = ZSTD_findFrameCompressedSize(frame.data(), frame.size());
+  if (ZSTD_isError(frame_bytes))
+    fail(source, std::string("payload: zstd: ") + ZSTD_getErrorName(frame_bytes));
+  if (frame_bytes != frame.size()) {
+    fail(source,
+         "payload: " + num(frame.size() - frame_bytes) + " bytes after the end of the zstd frame");
+  }
+  // Checked above: payload_bytes ≤ 32768 × the file's real size.
+  std::vector<std::byte> payload(static_cast<std::size_t>(h.payload_bytes) + 8);
+  const std::size_t got = ZSTD_decompress(payload.data(), static_cast<std::size_t>(h.payload_bytes),
+                                          frame.data(), frame.size());
+  if (ZSTD_isError(got)) fail(source, std::string("payload: zstd: ") + ZSTD_getErrorName(got));
+  if (got != h.payload_bytes) {
+    fail(source, "payload: the zstd frame holds " + num(got) +
+                     " bytes, header.payload_bytes says " + num(h.payload_bytes));
+  }
+  const std::uint64_t computed = xxh64(payload.data(), got);
+  if (computed != h.payload_xxh64) {
+    fail(source, "payload: checksum mismatch (header.payload_xxh64 is " + hex(h.payload_xxh64) +
+                     ", the payload hashes to " + hex(computed) + "): the file is corrupt");
+  }
+  return payload;
+}
+
+template <int n>
+void decode_grid(const Header& h, const std::vector<std::byte>& payload, ImageBase<n>& out,
+                 const std::string& source) {
+  constexpr int cells_per_tile = 1 << (3 * n);
+  constexpr int tiles_per_chunk = 1 << (3 * n);
+  Index<n> size;
+  Vec<n> origin;
+  for (int i = 0; i < n; ++i) {
+    size[i] = h.size[static_cast<std::size_t>(i)];
+    origin[i] = h.origin[static_cast<std::size_t>(i)];
+  }
+  out.frame = Frame<n>::make(h.sigma, origin, size);
+  out.surround = h.surround;
+  const int width = h.kind == ImageKind::cdr ? Grid<n>::width_for(h.m) : 1;
+  out.grid = Grid<n>(size, width, h.surround);
+  Grid<n>& grid = out.grid;
+
+  const ValueRange range = range_of(h.kind, h.m);
+  std::array<BitReader, 5> section;
+  const std::array<std::uint64_t, 5> counts = {
+      static_cast<std::uint64_t>(h.chunks), static_cast<std::uint64_t>(h.chunks) - h.tiled_chunks,
+      h.uniform_tile_values + h.dense_tiles, h.uniform_tile_values, h.dense_cells};
+  std::uint64_t at = 0;
+  for (std::size_t k = 0; k < 5; ++k) {
+    section[k] = BitReader(payload.data() + at, h.section_bytes[k], counts[k],
+                           k == 0 || k == 2 ? 1 : h.bits);
+    at += h.section_bytes[k];
+  }
+  BitReader& chunk_map = section[0];
+  BitReader& chunk_values = section[1];
+  BitReader& tile_map = section[2];
+  BitReader& tile_values = section[3];
+  BitReader& dense_cells = section[4];
+  std::uint64_t tiled_seen = 0;
+
+  const auto value = [&](BitReader& r, const auto& where) -> std::int32_t {
+    const std::int64_t v = static_cast<std::int64_t>(r.get()) + range.lo;
+    if (!range.contains(v)) {
+      fail(source, "payload: " + where() + " holds the stored value " +
+                       std::to_string(v - range.lo) + ", which is " + std::to_string(v) +
+                       ", outside the " + image_kind_name(h.kind) + " range " + range.text());
+    }
+    return static_cast<std::int32_t>(v);
+  };
+
+  const Index<n> chunk_counts = grid.chunk_counts();
+  const Index<n> tile_counts = grid.tile_counts();
+  std::array<std::int32_t, cells_per_tile> values;
+  std::array<std::uint8_t, cells_per_tile> mask;
+  Index<n> c{};
+  do {
+    const std::uint32_t tiled = chunk_map.get();
+    if (tiled == 0) {
+      if (chunk_values.left() == 0) {
+        fail(source, "payload: more uniform chunks than the " + num(counts[1]) +
+                         " that header.tiled_chunks leaves");
+      }
+      const std::int32_t v = value(chunk_values, [&] { return "chunk " + index_text<n>(c); });
+      if (v != h.surround) grid.set_chunk(c, grid.chunk_builder(v));
+      continue;
+    }
+    if (++tiled_seen > h.tiled_chunks) {
+      fail(source, "payload: more tiled chunks than header.tiled_chunks = " + num(h.tiled_chunks));
+    }
+    auto builder = grid.chunk_builder(h.surround);
+    bool any_dense = false, first = true;
+    std::int32_t common = 0;
+    bool all_same = true;
+    Index<n> t;
+    for (int l = 0; l < tiles_per_chunk; ++l) {
+      if (!tile_of<n>(c, l, tile_counts, t)) continue;
+      if (tile_map.left() == 0) {
+        fail(source,
+             "payload: the tiled chunks list more tiles than header.uniform_tile_values + "
+             "header.dense_tiles = " +
+                 num(counts[2]));
+      }
+      if (tile_map.get() == 0) {
+        if (tile_values.left() == 0) {
+          fail(source, "payload: more uniform tiles than header.uniform_tile_values = " +
+                           num(h.uniform_tile_values));
+        }
+        const std::int32_t v = value(tile_values, [&] { return "tile " + index_text<n>(t); });
+        builder.set_uniform(l, v);
+        all_same = all_same && (first || v == common);
+        common = first ? v : common;
+        first = false;
+        continue;
+      }
+      any_dense = true;
+      const int inside = tile_mask<n>(t, size, mask);
+      if (dense_cells.left() < static_cast<std::uint64_t>(inside)) {
+        fail(source, "payload: the dense tiles hold more cells than header.dense_cells = " +
+                         num(h.dense_cells));
+      }
+      bool varied = false;
+      std::int32_t v0 = 0;
+      bool have_v0 = false;
+      for (int k = 0; k < cells_per_tile; ++k) {
+        if (!mask[static_cast<std::size_t>(k)]) {
+          values[static_cast<std::size_t>(k)] = 0;
+          continue;
+        }
+        const std::int32_t v = value(dense_cells, [&] {
+          Index<n> p;
+          for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
+          return "cell " + index_text<n>(p);
+        });
+        values[static_cast<std::size_t>(k)] = v;
+        varied = varied || (have_v0 && v != v0);
+        if (!have_v0) v0 = v;
+        have_v0 = true;
+      }
+      if (!varied) {
+        fail(source, "payload: tile " + index_text<n>(t) +
+                         " is stored dense but all its cells hold " + std::to_string(v0) +
+                         " (it must be stored as one value)");
+      }
+      builder.set_values(l, values, mask);
+    }
+    if (!any_dense && all_same) {
+      fail(source, "payload: chunk " + index_text<n>(c) +
+                       " is stored tile by tile but all its tiles hold " + std::to_string(common) +
+                       " (it must be stored as one value)");
+    }
+    grid.set_chunk(c, std::move(builder));
+  } while (next_index<n>(c, chunk_counts));
+
+  if (tiled_seen != h.tiled_chunks) {
+    fail(source, "payload: " + num(tiled_seen) + " tiled chunks, header.tiled_chunks says " +
+                     num(h.tiled_chunks));
+  }
+  static constexpr std::array<const char*, 5> names = {
+      "the chunk map", "the chunk values", "the tile map", "the tile values", "the dense cells"};
+  static constexpr std::array<const char*, 5> fields = {
+      "tiled_chunks", "tiled_chunks", "dense_tiles", "uniform_tile_values", "dense_cells"};
+  for (std::size_t k = 0; k < 5; ++k) {
+    if (section[k].left() != 0) {
+      fail(source, std::string("payload: ") + num(section[k].left()) + " of the " + num(counts[k]) +
+                       " values of " + names[k] + " that header." + fields[k] +
+                       " announces were not used");
+    }
+    if (!section[k].padding_is_zero()) {
+      fail(source,
+           std::string("payload: the bits that pad ") + names[k] + " to a whole byte must be 0");
+    }
+  }
+}
+
+template <int n>
+AnyImage decode_as(const Header& h, const std::vector<std::byte>& payload,
+                   const std::string& source) {
+  switch (h.kind) {
+    case ImageKind::bir: {
+      Bir<n> out;
+      decode_grid<n>(h, payload, out, source);
+      return out;
+    }
+    case ImageKind::tir: {
+      Tir<n> out;
+      decode_grid<n>(h, payload, out, source);
+      return out;
+    }
+    default: {
+      Cdr<n> out;
+      out.quant = Quant::make(h.gamma, h.m, h.bits);
+      decode_grid<n>(h, payload, out, source);
+      return out;
+    }
+  }
+}
+
+AnyImage decode_payload(const Header& h, std::span<const std::byte> frame,
+                        const std::string& source) {
+  const std::vector<std::byte> payload = decompress_payload(h, frame, source);
+  switch (h.n) {
+    case 1:
+      return decode_as<1>(h, payload, source);
+    case 2:
+      return decode_as<2>(h, payload, source);
+    case 3:
+      return decode_as<3>(h, payload, source);
+    default:
+      return decode_as<4>(h, payload, source);
+  }
+}
+
+// ---- encoding -------------------------------------------------------------------------------
+std::vector<std::byte> compress(std::span<const std::byte> payload, const std::string& name) {
+  std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> cctx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
+  if (!cctx) fail(name, "cannot encode: zstd: out of memory");
+  const auto set = [&](ZSTD_cParameter p, int v) {
+    const std::size_t r = ZSTD_CCtx_setParameter(cctx.get(), p, v);
+    if (ZSTD_isError(r)) fail(name, std::string("cannot encode: zstd: ") + ZSTD_getErrorName(r));
+  };
+  set(ZSTD_c_compressionLevel, kZstdLevel);
+  set(ZSTD_c_nbWorkers, 0);        // one thread: the output does not depend on the machine
+  set(ZSTD_c_checksumFlag, 0);     // the header's XXH64 covers the payload
+  set(ZSTD_c_contentSizeFlag, 1);  // the reader checks the declared size against the header
+  set(ZSTD_c_dictIDFlag, 0);
+  std::vector<std::byte> out(ZSTD_compressBound(payload.size()));
+  const std::size_t r =
+      ZSTD_compress2(cctx.get(), out.data(), out.size(), payload.data(), payload.size());
+  if (ZSTD_isError(r)) fail(name, std::string("cannot encode: zstd: ") + ZSTD_getErrorName(r));
+  out.resize(r);
+  return out;
+}
+
+struct Encoding {
+  ImageKind kind;
+  int bits;
+  std::int32_t m;
+  double gamma;
+};
+
+template <int n>
+std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e,
+                                    const std::string& name) {
+  constexpr int cells_per_tile = 1 << (3 * n);
+  constexpr int tiles_per_chunk = 1 << (3 * n);
+  const Frame<n>& frame = image.frame;
+  const Grid<n>& grid = image.grid;
+  try {
+    (void)Frame<n>::make(frame.sigma, frame.origin, frame.size);
+  } catch (const Error& err) {
+    fail(name, std::string("image.") + err.what());
+  }
+  if (grid.size() != frame.size) {
+    fail(name, "image.grid: its size " + index_text<n>(grid.size()) + " differs from the frame's " +
+                   index_text<n>(frame.size));
+  }
+  if (!surround_valid(e.kind, e.m, image.surround)) {
+    fail(name, "image.surround: must be " + surround_rule(e.kind, e.m) + ", got " +
+                   std::to_string(image.surround));
+  }
+  const ValueRange range = range_of(e.kind, e.m);
+  const auto stored = [&](std::int32_t v, const auto& where) -> std::uint32_t {
+    if (!range.contains(v)) {
+      fail(name, "image: " + where() + " holds " + std::to_string(v) + ", outside the " +
+                     image_kind_name(e.kind) + " range " + range.text());
+    }
+    return static_cast<std::uint32_t>(static_cast<std::int64_t>(v) - range.lo);
+  };
+
+  BitWriter chunk_map, chunk_values, tile_map, tile_values, dense_cells;
+  std::uint64_t tiled_chunks = 0, uniform_tile_values = 0, dense_tiles = 0, dense_cell_count = 0;
+  struct Entry {
+    bool dense;
+    std::int32_t value;        // uniform tiles
+    std::size_t first, count;  // dense tiles: their in-grid cells in `cells`
+  };
+  std::vector<Entry> entries;
+  std::vector<std::int32_t> cells;
+  std::array<std::int32_t, cells_per_tile> values;
+  std::array<std::uint8_t, cells_per_tile> mask;
+  const Index<n> chunk_counts = grid.chunk_counts();
+  const Index<n> tile_counts = grid.tile_counts();
+  Index<n> c{};
+  do {
+    std::int32_t v;
+    bool uniform = grid.chunk_uniform(c, v);
+    if (!uniform) {
+      entries.clear();
+      cells.clear();
+      Index<n> t;
+      for (int l = 0; l < tiles_per_chunk; ++l) {
+        if (!tile_of<n>(c, l, tile_counts, t)) continue;
+        if (grid.tile_uniform(t)) {
+          entries.push_back({false, grid.tile_value(t), 0, 0});
+          continue;
+        }
+        grid.read_tile(t, values);
+        tile_mask<n>(t, frame.size, mask);
+        const std::size_t first = cells.size();
+        for (int k = 0; k < cells_per_tile; ++k) {
+          if (!mask[static_cast<std::size_t>(k)]) continue;
+          const std::int32_t x = values[static_cast<std::size_t>(k)];
+          (void)stored(x, [&] {
+            Index<n> p;
+            for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
+            return "cell " + index_text<n>(p);
+          });
+          cells.push_back(x);
+        }
+        const bool same =
+            std::all_of(cells.begin() + static_cast<std::ptrdiff_t>(first), cells.end(),
+                        [&](std::int32_t x) { return x == cells[first]; });
+        if (same) {  // canonical: a tile whose in-grid cells are equal is stored as one value
+          entries.push_back({false, cells[first], 0, 0});
+          cells.resize(first);
+        } else {
+          entries.push_back({true, 0, first, cells.size() - first});
+        }
+      }
+      uniform = std::all_of(entries.begin(), entries.end(), [&](const Entry& x) {
+        return !x.dense && x.value == entries.front().value;
+      });
+      v = entries.front().value;
+    }
+    if (uniform) {
+      chunk_map.put(0, 1);
+      chunk_values.put(stored(v, [&] { return "chunk " + index_text<n>(c); }), e.bits);
+      continue;
+    }
+    chunk_map.put(1, 1);
+    ++tiled_chunks;
+    std::size_t entry = 0;
+    Index<n> t;
+    for (int l = 0; l < tiles_per_chunk; ++l) {
+      if (!tile_of<n>(c, l, tile_counts, t)) continue;
+      const Entry& x = entries[entry++];
+      tile_map.put(x.dense ? 1 : 0, 1);
+      if (!x.dense) {
+        tile_values.put(stored(x.value, [&] { return "tile " + index_text<n>(t); }), e.bits);
+        ++uniform_tile_values;
+        continue;
+      }
+      ++dense_tiles;
+      dense_cell_count += x.count;
+      for (std::size_t k = 0; k < x.count; ++k) {  // in range: checked when they were collected
+        dense_cells.put(
+            static_cast<std::uint32_t>(static_cast<std::int64_t>(cells[x.first + k]) - range.lo),
+            e.bits);
+      }
+    }
+  } while (next_index<n>(c, chunk_counts));
+
+  std::vector<std::byte> payload;
+  for (BitWriter* w : {&chunk_map, &chunk_values, &tile_map, &tile_values, &dense_cells}) {
+    const std::vector<std::byte>& bytes = w->finish();
+    payload.insert(payload.end(), bytes.begin(), bytes.end());
+  }
+  const std::vector<std::byte> frame_bytes = compress(payload, name);
+
+  std::vector<std::byte> out(kNativeHeaderBytes + frame_bytes.size());
+  std::byte* b = out.data();
+  for (std::size_t k = 0; k < kMagic.size(); ++k) b[k] = static_cast<std::byte>(kMagic[k]);
+  store_le(b + kOffVersion, kNativeVersion, 2);
+  store_le(b + kOffKind, static_cast<std::uint64_t>(e.kind), 1);
+  store_le(b + kOffDimension, n, 1);
+  store_le(b + kOffBits, static_cast<std::uint64_t>(e.bits), 1);
+  store_le(b + kOffReserved, 0, 1);
+  store_f64(b + kOffSigma, frame.sigma);
+  for (int i = 0; i < n; ++i) {
+    store_f64(b + kOffOrigin + 8 * static_cast<std::size_t>(i), frame.origin[i]);
+    store_le(b + kOffSize + 8 * static_cast<std::size_t>(i),
+             static_cast<std::uint64_t>(frame.size[i]), 8);
+  }
+  store_le(b + kOffSurround, static_cast<std::uint32_t>(image.surround), 4);
+  store_le(b + kOffM, static_cast<std::uint32_t>(e.m), 4);
+  store_f64(b + kOffGamma, e.gamma);
+  store_le(b + kOffTiledChunks, tiled_chunks, 8);
+  store_le(b + kOffUniformTileValues, uniform_tile_values, 8);
+  store_le(b + kOffDenseTiles, dense_tiles, 8);
+  store_le(b + kOffDenseCells, dense_cell_count, 8);
+  store_le(b + kOffPayloadBytes, payload.size(), 8);
+  store_le(b + kOffCompressedBytes, frame_bytes.size(), 8);
+  store_le(b + kOffPayloadHash, xxh64(payload.data(), payload.size()), 8);
+  store_le(b + kOffHeaderHash, xxh64(b, kOffHeaderHash), 8);
+  std::copy(frame_bytes.begin(), frame_bytes.end(),
+            out.begin() + static_cast<std::ptrdiff_t>(kNativeHeaderBytes));
+  return out;
+}
+
+// ---- files ----------------------------------------------------------------------------------
+std::string errno_text(int e) {
+  return std::error_code(e, std::generic_category()).message();
+}
+
+/// A file descriptor that closes itself.
+class Fd {
+ public:
+  explicit Fd(int fd) noexcept : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int get() const noexcept { return fd_; }
+  /// Closes now; returns 0 or the errno of close.
+  int close() noexcept {
+    const int r = ::close(fd_);
+    fd_ = -1;
+    return r == 0 ? 0 : errno;
+  }
+
+ private:
+  int fd_;
+};
+
+std::string unique_suffix() {
+  static std::atomic<std::uint64_t> counter{0};
+  thread_local std::mt19937_64 rng{std::random_device{}()};
+  char buf[64];
+  std::snprintf(buf, sizeof buf, ".tmp-%ld-%llu-%08llx", static_cast<long>(::getpid()),
+                static_cast<unsigned long long>(counter.fetch_add(1)),
+                static_cast<unsigned long long>(rng() & 0xFFFFFFFFu));
+  return buf;
+}
+
+void write_file_atomic(const std::string& path, std::span<const std::byte> bytes) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  if (path.empty() || !target.has_filename())
+    fail(path.empty() ? std::string("\"\"") : path, "cannot write: not a file name");
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string temp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    temp = (dir / ("." + target.filename().string() + unique_suffix())).string();
+    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) break;
+  }
+  if (fd < 0) {
+    fail(path, "cannot write: cannot create a temporary file in " + dir.string() + ": " +
+                   errno_text(errno));
+  }
+  Fd file(fd);
+  const auto abandon = [&](const std::string& what, int err) {
+    if (file.get() >= 0) file.close();
+    ::unlink(temp.c_str());
+    fail(path, "cannot write: " + what + ": " + errno_text(err));
+  };
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      abandon("writing " + temp, errno);
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  if (::fsync(fd) != 0) abandon("flushing " + temp, errno);
+  if (const int err = file.close(); err != 0) abandon("closing " + temp, err);
+  if (::rename(temp.c_str(), path.c_str()) != 0) abandon("renaming " + temp + " over it", errno);
+  // Make the rename itself durable; a failure here leaves a complete file, so it is not an error.
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    (void)::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+/// Reads exactly `bytes` bytes at `offset`.
+void read_exact(int fd, std::byte* into, std::size_t bytes, std::uint64_t offset,
+                const std::string& path) {
+  std::size_t done = 0;
+  while (done < bytes) {
+    const ssize_t r = ::pread(fd, into + done, bytes - done, static_cast<off_t>(offset + done));
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      fail(path, "cannot read: " + errno_text(errno));
+    }
+    if (r == 0) fail(path, "cannot read: the file shrank while it was read");
+    done += static_cast<std::size_t>(r);
+  }
+}
+
+struct OpenFile {
+  std::unique_ptr<Fd> fd;
+  std::uint64_t bytes = 0;
+  std::vector<std::byte> head;
+  Header header;
+};
+
+OpenFile open_and_parse(const std::string& path) {
+  OpenFile f;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(path, "cannot open: " + errno_text(errno));
+  f.fd = std::make_unique<Fd>(fd);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail(path, "cannot open: " + errno_text(errno));
+  if (!S_ISREG(st.st_mode)) fail(path, "cannot read: not a regular file");
+  f.bytes = static_cast<std::uint64_t>(st.st_size);
+  f.head.resize(static_cast<std::size_t>(std::min<std::uint64_t>(f.bytes, kNativeHeaderBytes)));
+  read_exact(fd, f.head.data(), f.head.size(), 0, path);
+  f.header = parse_header(f.head, f.bytes, path);
+  return f;
+}
+
+}  // namespace
+
+// ---- public ---------------------------------------------------------------------------------
+template <int n>
+std::vector<std::byte> encode_native(const Bir<n>& image, const std::string& name) {
+  return encode_image<n>(image, {ImageKind::bir, 1, 0, 0.0}, name);
+}
+template <int n>
+std::vector<std::byte> encode_native(const Tir<n>& image, const std::string& name) {
+  return encode_image<n>(image, {ImageKind::tir, 2, 0, 0.0}, name);
+}
+template <int n>
+std::vector<std::byte> encode_native(const Cdr<n>& image, const std::string& name) {
+  Quant q;
+  try {
+    q = Quant::make(image.quant.gamma, image.quant.m, image.quant.bits);
+  } catch (const Error& err) {
+    fail(name, std::string("image.quant.") + err.what());
+  }
+  return encode_image<n>(image, {ImageKind::cdr, q.bits, q.m, q.gamma}, name);
+}
+
+template <int n>
+void write_native(const std::string& path, const Bir<n>& image) {
+  write_file_atomic(path, encode_native<n>(image, path));
+}
+template <int n>
+void write_native(const std::string& path, const Tir<n>& image) {
+  write_file_atomic(path, encode_native<n>(image, path));
+}
+template <int n>
+void write_native(const std::string& path, const Cdr<n>& image) {
+  write_file_atomic(path, encode_native<n>(image, path));
+}
+
+AnyImage decode_native(std::span<const std::byte> bytes, const std::string& source_name) {
+  const Header h = parse_header(bytes.first(std::min(bytes.size(), kNativeHeaderBytes)),
+                                bytes.size(), source_name);
+  return decode_payload(h, bytes.subspan(kNativeHeaderBytes), source_name);
+}
+
+NativeInfo decode_native_info(std::span<const std::byte> bytes, const std::string& source_name) {
+  const Header h = parse_header(bytes.first(std::min(bytes.size(), kNativeHeaderBytes)),
+                                bytes.size(), source_name);
+  return info_of(h, bytes.size());
+}
+
+AnyImage read_native(const std::string& path) {
+  OpenFile f = open_and_parse(path);
+  // The header has been checked against the file's real size: this is what the file holds.
+  std::vector<std::byte> frame(static_cast<std::size_t>(f.header.compressed_bytes));
+  read_exact(f.fd->get(), frame.data(), frame.size(), kNativeHeaderBytes, path);
+  return decode_payload(f.header, frame, path);
+}
+
+NativeInfo read_native_info(const std::string& path) {
+  const OpenFile f = open_and_parse(path);
+  return info_of(f.header, f.bytes);
+}
+
+namespace detail {
+
+std::string describe_kind(ImageKind kind, int dimension) {
+  return std::string(kind == ImageKind::bir   ? "a bir"
+                     : kind == ImageKind::tir ? "a tir"
+                                              : "a cdr") +
+         " of dimension " + std::to_string(dimension);
+}
+
+std::optional<std::vector<std::byte>> native_payload(std::span<const std::byte> file,
+                                                     std::size_t max_bytes) {
+  if (file.size() < kNativeHeaderBytes) return std::nullopt;
+  const std::span<const std::byte> frame = file.subspan(kNativeHeaderBytes);
+  const unsigned long long declared = ZSTD_getFrameContentSize(frame.data(), frame.size());
+  if (declared == ZSTD_CONTENTSIZE_ERROR || declared == ZSTD_CONTENTSIZE_UNKNOWN ||
+      declared > max_bytes) {
+    return std::nullopt;
+  }
+  std::vector<std::byte> out(static_cast<std::size_t>(declared));
+  const std::size_t got = ZSTD_decompress(out.data(), out.size(), frame.data(), frame.size());
+  if (ZSTD_isError(got)) return std::nullopt;
+  out.resize(got);
+  return out;
+}
+
+std::vector<std::byte> native_reseal(std::span<const std::byte> file,
+                                     const std::vector<std::byte>* payload) {
+  std::vector<std::byte> out(file.begin(), file.end());
+  if (out.size() < kNativeHeaderBytes) return out;
+  if (payload) {
+    const std::vector<std::byte> frame = compress(*payload, "reseal");
+    out.resize(kNativeHeaderBytes);
+    out.insert(out.end(), frame.begin(), frame.end());
+    store_le(out.data() + kOffPayloadBytes, payload->size(), 8);
+    store_le(out.data() + kOffCompressedBytes, frame.size(), 8);
+    store_le(out.data() + kOffPayloadHash, xxh64(payload->data(), payload->size()), 8);
+  }
+  store_le(out.data() + kOffHeaderHash, xxh64(out.data(), kOffHeaderHash), 8);
+  return out;
+}
+
+}  // namespace detail
+
+#define CEDAR_NATIVE_INSTANTIATE(n)                                                    \
+  template std::vector<std::byte> encode_native<n>(const Bir<n>&, const std::string&); \
+  template std::vector<std::byte> encode_native<n>(const Tir<n>&, const std::string&); \
+  template std::vector<std::byte> encode_native<n>(const Cdr<n>&, const std::string&); \
+  template void write_native<n>(const std::string&, const Bir<n>&);                    \
+  template void write_native<n>(const std::string&, const Tir<n>&);                    \
+  template void write_native<n>(const std::string&, const Cdr<n>&);
+CEDAR_NATIVE_INSTANTIATE(1)
+CEDAR_NATIVE_INSTANTIATE(2)
+CEDAR_NATIVE_INSTANTIATE(3)
+CEDAR_NATIVE_INSTANTIATE(4)
+#undef CEDAR_NATIVE_INSTANTIATE
+
+}  // namespace cedar

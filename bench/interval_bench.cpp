@@ -165,8 +165,10 @@ void cross_check() {
       inside += a < 0;
       outside += a > 0;
     }
-    std::printf("%-12s %zu instructions; %zu boxes inside, %zu outside, %zu classified differently by Boost\n",
-                name.c_str(), w.tape.size(), inside, outside, disagree);
+    std::printf(
+        "%-12s %zu instructions; %zu boxes inside, %zu outside, %zu classified differently by "
+        "Boost\n",
+        name.c_str(), w.tape.size(), inside, outside, disagree);
   }
 }
 
@@ -177,7 +179,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
-      times_[r.run_name.function_name].push_back(r.GetAdjustedRealTime() / static_cast<double>(g_boxes));
+      times_[r.run_name.function_name].push_back(r.GetAdjustedRealTime() /
+                                                 static_cast<double>(g_boxes));
     }
   }
   // Median over repetitions of the time per evaluation, in ns (the default time unit).
@@ -201,11 +204,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--boxes=", 8) == 0) g_boxes = std::stoul(argv[i] + 8);
     reps = reps || std::strncmp(argv[i], "--benchmark_repetitions", 23) == 0;
-    interleave = interleave || std::strncmp(argv[i], "--benchmark_enable_random_interleaving", 38) == 0;
+    interleave =
+        interleave || std::strncmp(argv[i], "--benchmark_enable_random_interleaving", 38) == 0;
   }
-  args.erase(std::remove_if(args.begin() + 1, args.end(), [](char* a) { return std::strncmp(a, "--boxes=", 8) == 0; }),
+  args.erase(std::remove_if(args.begin() + 1, args.end(),
+                            [](char* a) { return std::strncmp(a, "--boxes=", 8) == 0; }),
              args.end());
-  static char rep_arg[] = "--benchmark_repetitions=5", inter_arg[] = "--benchmark_enable_random_interleaving=true";
+  static char rep_arg[] = "--benchmark_repetitions=5",
+              inter_arg[] = "--benchmark_enable_random_interleaving=true";
   if (!reps) args.push_back(rep_arg);
   if (!interleave) args.push_back(inter_arg);
   int count = static_cast<int>(args.size());
@@ -213,9 +219,12 @@ int main(int argc, char** argv) {
   cross_check();
   for (const auto& [name, text] : kScenes) {
     (void)text;
-    benchmark::RegisterBenchmark(("double/" + std::string(name)).c_str(), BM_double, std::string(name));
-    benchmark::RegisterBenchmark(("cedar/" + std::string(name)).c_str(), BM_cedar, std::string(name));
-    benchmark::RegisterBenchmark(("boost/" + std::string(name)).c_str(), BM_boost, std::string(name));
+    benchmark::RegisterBenchmark(("double/" + std::string(name)).c_str(), BM_double,
+                                 std::string(name));
+    benchmark::RegisterBenchmark(("cedar/" + std::string(name)).c_str(), BM_cedar,
+                                 std::string(name));
+    benchmark::RegisterBenchmark(("boost/" + std::string(name)).c_str(), BM_boost,
+                                 std::string(name));
   }
   benchmark::Initialize(&count, args.data());
   RatioReporter reporter;
@@ -229,7 +238,8 @@ int main(int argc, char** argv) {
                  b = reporter.median_ns("boost/" + s);
     std::printf("%-12s %12.2f %12.2f %12.2f %15.2fx %15.2fx\n", name, d, c, b, c / d, b / c);
   }
-  std::printf("(medians of the interleaved repetitions, ns per evaluation; %zu boxes per pass)\n", g_boxes);
+  std::printf("(medians of the interleaved repetitions, ns per evaluation; %zu boxes per pass)\n",
+              g_boxes);
   benchmark::Shutdown();
   return 0;
 }

@@ -14,8 +14,9 @@ int main() {
   const IBox<3> cell{{Interval(1.5, 2.0), Interval(8.0, 8.5), Interval(8.0, 8.5)}};
   const Interval d = part.eval(cell);
   std::printf("on the box: %s -> %s\n", to_string(d).c_str(),
-              d.lo > 0 ? "outside, that far from the boundary at least"
-              : d.hi < 0 ? "inside, that deep at least" : "undecided");
+              d.lo > 0   ? "outside, that far from the boundary at least"
+              : d.hi < 0 ? "inside, that deep at least"
+                         : "undecided");
   std::printf("%s", part.describe().c_str());
   // The same from a scene file.
   const AnyScene scene = load_scene(CEDAR_EXAMPLES_DIR "/ball.json");

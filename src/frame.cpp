@@ -13,16 +13,20 @@ namespace cedar {
 template <int n>
 Frame<n> Frame<n>::make(double sigma, const Vec<n>& origin, const Index<n>& size) {
   using detail::format_number;
-  if (!std::isfinite(sigma) || !(sigma > 0.0)) throw Error("sigma: must be a finite number > 0, got " + format_number(sigma));
+  if (!std::isfinite(sigma) || !(sigma > 0.0))
+    throw Error("sigma: must be a finite number > 0, got " + format_number(sigma));
   std::int64_t cells = 1, chunks = 1;
   for (int i = 0; i < n; ++i) {
     const std::string at = "[" + std::to_string(i) + "]";
-    if (!std::isfinite(origin[i])) throw Error("origin" + at + ": must be finite, got " + format_number(origin[i]));
+    if (!std::isfinite(origin[i]))
+      throw Error("origin" + at + ": must be finite, got " + format_number(origin[i]));
     if (size[i] < 1 || size[i] > kMaxCellsPerAxis) {
-      throw Error("size" + at + ": must be from 1 to " + std::to_string(kMaxCellsPerAxis) + ", got " + std::to_string(size[i]));
+      throw Error("size" + at + ": must be from 1 to " + std::to_string(kMaxCellsPerAxis) +
+                  ", got " + std::to_string(size[i]));
     }
     if (cells > kMaxCells / size[i]) {
-      throw Error("size: more than " + std::to_string(kMaxCells) + " cells in all (the limit of an image)");
+      throw Error("size: more than " + std::to_string(kMaxCells) +
+                  " cells in all (the limit of an image)");
     }
     cells *= size[i];
     // The far corner must stay finite.
@@ -33,7 +37,8 @@ Frame<n> Frame<n>::make(double sigma, const Vec<n>& origin, const Index<n>& size
   for (int i = 0; i < n; ++i) {
     const std::int64_t per_axis = (size[i] + kChunkSide - 1) / kChunkSide;
     if (chunks > kMaxChunks / per_axis) {
-      throw Error("size: more than " + std::to_string(kMaxChunks) + " chunks of " + std::to_string(kChunkSide) +
+      throw Error("size: more than " + std::to_string(kMaxChunks) + " chunks of " +
+                  std::to_string(kChunkSide) +
                   "^n cells (the limit of an image: its bookkeeping alone would exceed 64 MiB)");
     }
     chunks *= per_axis;
@@ -78,7 +83,8 @@ template <int n>
 Vec<n> Frame<n>::centre_point(const Index<n>& p) const noexcept {
   const RoundingScope scope(RoundingScope::Mode::nearest);
   Vec<n> c;
-  for (int i = 0; i < n; ++i) c[i] = upward::fence(origin[i] + sigma * (static_cast<double>(p[i]) + 0.5));
+  for (int i = 0; i < n; ++i)
+    c[i] = upward::fence(origin[i] + sigma * (static_cast<double>(p[i]) + 0.5));
   return c;
 }
 

@@ -27,9 +27,21 @@ int local8(const Index<n>& p, int shift) noexcept {
 
 std::int32_t load(const std::byte* at, int width) noexcept {
   switch (width) {
-    case 1: { std::int8_t x; std::memcpy(&x, at, 1); return x; }
-    case 2: { std::int16_t x; std::memcpy(&x, at, 2); return x; }
-    default: { std::int32_t x; std::memcpy(&x, at, 4); return x; }
+    case 1: {
+      std::int8_t x;
+      std::memcpy(&x, at, 1);
+      return x;
+    }
+    case 2: {
+      std::int16_t x;
+      std::memcpy(&x, at, 2);
+      return x;
+    }
+    default: {
+      std::int32_t x;
+      std::memcpy(&x, at, 4);
+      return x;
+    }
   }
 }
 
@@ -50,7 +62,8 @@ void Grid<n>::ChunkBuilder::set_uniform(int tile, std::int32_t value) {
 
 namespace {
 template <class T>
-void store_tile(std::byte* at, std::span<const std::int32_t> values, std::span<const std::uint8_t> in_grid) noexcept {
+void store_tile(std::byte* at, std::span<const std::int32_t> values,
+                std::span<const std::uint8_t> in_grid) noexcept {
   for (std::size_t k = 0; k < values.size(); ++k) {
     const T v = static_cast<T>(in_grid[k] ? values[k] : 0);
     std::memcpy(at + k * sizeof(T), &v, sizeof(T));
@@ -74,9 +87,15 @@ void Grid<n>::ChunkBuilder::set_values(int tile, std::span<const std::int32_t> v
   const std::size_t at = dense_.size();
   dense_.resize(at + bytes);
   switch (width_) {
-    case 1: store_tile<std::int8_t>(dense_.data() + at, values, in_grid); break;
-    case 2: store_tile<std::int16_t>(dense_.data() + at, values, in_grid); break;
-    default: store_tile<std::int32_t>(dense_.data() + at, values, in_grid); break;
+    case 1:
+      store_tile<std::int8_t>(dense_.data() + at, values, in_grid);
+      break;
+    case 2:
+      store_tile<std::int16_t>(dense_.data() + at, values, in_grid);
+      break;
+    default:
+      store_tile<std::int32_t>(dense_.data() + at, values, in_grid);
+      break;
   }
   entries_[static_cast<std::size_t>(tile)] = static_cast<std::int32_t>(at / bytes);
 }
@@ -95,15 +114,18 @@ bool Grid<n>::ChunkBuilder::uniform(std::int32_t& value) const noexcept {
 template <int n>
 std::int32_t Grid<n>::ChunkBuilder::dense_value(std::int32_t entry, int cell) const noexcept {
   const std::size_t at = (static_cast<std::size_t>(entry) * static_cast<std::size_t>(kTileCells) +
-                          static_cast<std::size_t>(cell)) * static_cast<std::size_t>(width_);
+                          static_cast<std::size_t>(cell)) *
+                         static_cast<std::size_t>(width_);
   return load(dense_.data() + at, width_);
 }
 
 // ---- Grid -----------------------------------------------------------------------------------
 
 template <int n>
-Grid<n>::Grid(const Index<n>& size, int value_bytes, std::int32_t fill) : size_(size), value_bytes_(value_bytes) {
-  if (value_bytes != 1 && value_bytes != 2 && value_bytes != 4) throw Error("grid: value width must be 1, 2 or 4 bytes");
+Grid<n>::Grid(const Index<n>& size, int value_bytes, std::int32_t fill)
+    : size_(size), value_bytes_(value_bytes) {
+  if (value_bytes != 1 && value_bytes != 2 && value_bytes != 4)
+    throw Error("grid: value width must be 1, 2 or 4 bytes");
   std::int64_t count = 1;
   for (int i = 0; i < n; ++i) {
     if (size[i] < 1) throw Error("grid: size must be >= 1 on every axis");
@@ -116,11 +138,14 @@ Grid<n>::Grid(const Index<n>& size, int value_bytes, std::int32_t fill) : size_(
 
 template <int n>
 Grid<n>::Grid(const Grid& other)
-    : size_(other.size_), chunks_per_axis_(other.chunks_per_axis_), value_bytes_(other.value_bytes_),
+    : size_(other.size_),
+      chunks_per_axis_(other.chunks_per_axis_),
+      value_bytes_(other.value_bytes_),
       chunks_(other.chunks_.size()) {
   for (std::size_t k = 0; k < chunks_.size(); ++k) {
     chunks_[k].uniform = other.chunks_[k].uniform;
-    if (other.chunks_[k].tiles) chunks_[k].tiles = std::make_unique<ChunkBuilder>(*other.chunks_[k].tiles);
+    if (other.chunks_[k].tiles)
+      chunks_[k].tiles = std::make_unique<ChunkBuilder>(*other.chunks_[k].tiles);
   }
 }
 
@@ -143,7 +168,8 @@ std::int64_t Grid<n>::chunk_index(const Index<n>& c) const noexcept {
 }
 
 template <int n>
-const typename Grid<n>::Chunk& Grid<n>::chunk_of(const Index<n>& p, int& tile, int& cell) const noexcept {
+const typename Grid<n>::Chunk& Grid<n>::chunk_of(const Index<n>& p, int& tile,
+                                                 int& cell) const noexcept {
   Index<n> c;
   for (int i = 0; i < n; ++i) c[i] = p[i] >> 6;
   tile = local8<n>(p, 3);
@@ -217,7 +243,8 @@ void Grid<n>::read_tile(const Index<n>& t, std::span<std::int32_t> values) const
   const Chunk& c = chunk_of(p, tile, cell);
   const std::int32_t e = c.tiles ? c.tiles->entry(tile) : -1;
   if (e >= 0) {
-    for (int k = 0; k < kTileCells; ++k) values[static_cast<std::size_t>(k)] = c.tiles->dense_value(e, k);
+    for (int k = 0; k < kTileCells; ++k)
+      values[static_cast<std::size_t>(k)] = c.tiles->dense_value(e, k);
     return;
   }
   const std::int32_t v = c.tiles ? c.tiles->uniform_value(e) : c.uniform;
@@ -226,11 +253,13 @@ void Grid<n>::read_tile(const Index<n>& t, std::span<std::int32_t> values) const
   Index<n> chunk;
   for (int i = 0; i < n; ++i) chunk[i] = t[i] / kChunkTiles;
   in_grid_mask(chunk, tile, mask);
-  for (int k = 0; k < kTileCells; ++k) values[static_cast<std::size_t>(k)] = mask[static_cast<std::size_t>(k)] ? v : 0;
+  for (int k = 0; k < kTileCells; ++k)
+    values[static_cast<std::size_t>(k)] = mask[static_cast<std::size_t>(k)] ? v : 0;
 }
 
 template <int n>
-void Grid<n>::in_grid_mask(const Index<n>& c, int tile, std::span<std::uint8_t> mask) const noexcept {
+void Grid<n>::in_grid_mask(const Index<n>& c, int tile,
+                           std::span<std::uint8_t> mask) const noexcept {
   Index<n> base;
   for (int i = 0; i < n; ++i) base[i] = c[i] * kChunkSide + ((tile >> (3 * i)) & 7) * kTileSide;
   for (int k = 0; k < kTileCells; ++k) {

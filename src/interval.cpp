@@ -19,7 +19,9 @@ namespace {
 using upward::opaque;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Interval pin(Interval a) noexcept { return Interval::raw(upward::fence(a.lo), upward::fence(a.hi)); }
+Interval pin(Interval a) noexcept {
+  return Interval::raw(upward::fence(a.lo), upward::fence(a.hi));
+}
 
 template <class F>
 Interval upward_unary(const Interval& a, F f) noexcept {
@@ -81,10 +83,18 @@ void sincos_point_degrees(double deg, Interval& c, Interval& s) noexcept {
     sincos_base_degrees(t, cb, sb);
   }
   switch (quadrant) {
-    case 0: c = cb, s = sb; break;
-    case 1: c = -sb, s = cb; break;
-    case 2: c = -cb, s = -sb; break;
-    default: c = sb, s = -cb; break;
+    case 0:
+      c = cb, s = sb;
+      break;
+    case 1:
+      c = -sb, s = cb;
+      break;
+    case 2:
+      c = -cb, s = -sb;
+      break;
+    default:
+      c = sb, s = -cb;
+      break;
   }
   if (negative) s = -s;
 }
@@ -157,7 +167,8 @@ Interval distance(std::span<const Interval> p, std::span<const Interval> q) noex
   const RoundingScope scope(RoundingScope::Mode::upward);
   Interval s = Interval::raw(0.0, 0.0);
   const std::size_t n = p.size() < q.size() ? p.size() : q.size();
-  for (std::size_t i = 0; i < n; ++i) s = upward::add(s, upward::sqr(upward::sub(pin(p[i]), pin(q[i]))));
+  for (std::size_t i = 0; i < n; ++i)
+    s = upward::add(s, upward::sqr(upward::sub(pin(p[i]), pin(q[i]))));
   return pin(upward::sqrt(s));
 }
 
@@ -181,8 +192,12 @@ double width(const Interval& a) noexcept {
   return upward::fence(upward::fence(a.hi) - upward::fence(a.lo));
 }
 
-Interval cos_degrees(const Interval& degrees) noexcept { return trig_degrees(degrees, Trig::cos); }
-Interval sin_degrees(const Interval& degrees) noexcept { return trig_degrees(degrees, Trig::sin); }
+Interval cos_degrees(const Interval& degrees) noexcept {
+  return trig_degrees(degrees, Trig::cos);
+}
+Interval sin_degrees(const Interval& degrees) noexcept {
+  return trig_degrees(degrees, Trig::sin);
+}
 
 std::string to_string(const Interval& a) {
   if (a.is_empty()) return "[]";
@@ -190,6 +205,8 @@ std::string to_string(const Interval& a) {
   std::snprintf(buf, sizeof buf, "[%.17g, %.17g]", a.lo, a.hi);
   return buf;
 }
-std::ostream& operator<<(std::ostream& os, const Interval& a) { return os << to_string(a); }
+std::ostream& operator<<(std::ostream& os, const Interval& a) {
+  return os << to_string(a);
+}
 
 }  // namespace cedar

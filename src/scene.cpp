@@ -153,7 +153,8 @@ class Parser {
     if (root.contains("domain")) domain = parse_domain(root["domain"], "domain");
     std::string description;
     if (root.contains("description")) {
-      if (!root["description"].is_string()) fail("description", "must be a string, got " + type_of(root["description"]));
+      if (!root["description"].is_string())
+        fail("description", "must be a string, got " + type_of(root["description"]));
       description = root["description"].get<std::string>();
     }
     Shape<n> shape = node(root["shape"], "shape");
@@ -168,7 +169,8 @@ class Parser {
   }
 
   // The object must have every key of `required`, and no keys beyond `required` + `optional`.
-  void check_keys(const json& j, const std::string& path, std::initializer_list<const char*> required,
+  void check_keys(const json& j, const std::string& path,
+                  std::initializer_list<const char*> required,
                   std::initializer_list<const char*> optional = {}) const {
     const std::string at = path.empty() ? "" : path + ".";
     if (!j.is_object()) fail(path.empty() ? "scene" : path, "must be an object, got " + type_of(j));
@@ -198,8 +200,8 @@ class Parser {
     if (j.is_array() && j.size() == 2 && j[0].is_number() && j[1].is_number()) {
       const double lo = number(j[0], path + "[0]"), hi = number(j[1], path + "[1]");
       if (!(lo <= hi)) {
-        fail(path, "an interval [lo, hi] needs lo <= hi, got [" + detail::format_number(lo) +
-                       ", " + detail::format_number(hi) + "]");
+        fail(path, "an interval [lo, hi] needs lo <= hi, got [" + detail::format_number(lo) + ", " +
+                       detail::format_number(hi) + "]");
       }
       return Interval(lo, hi);
     }
@@ -208,10 +210,12 @@ class Parser {
 
   IBox<n> vector(const json& j, const std::string& path) const {
     if (!j.is_array() || j.size() != static_cast<std::size_t>(n)) {
-      fail(path, "must be an array of " + std::to_string(n) + " scalars (the scene's dimension), got " + type_of(j));
+      fail(path, "must be an array of " + std::to_string(n) +
+                     " scalars (the scene's dimension), got " + type_of(j));
     }
     IBox<n> v;
-    for (int i = 0; i < n; ++i) v[i] = scalar(j[static_cast<std::size_t>(i)], path + "[" + std::to_string(i) + "]");
+    for (int i = 0; i < n; ++i)
+      v[i] = scalar(j[static_cast<std::size_t>(i)], path + "[" + std::to_string(i) + "]");
     return v;
   }
 
@@ -222,7 +226,8 @@ class Parser {
       const json& v = j[side];
       const std::string p = path + "." + side;
       if (!v.is_array() || v.size() != static_cast<std::size_t>(n)) {
-        fail(p, "must be an array of " + std::to_string(n) + " numbers (the scene's dimension), got " + type_of(v));
+        fail(p, "must be an array of " + std::to_string(n) +
+                    " numbers (the scene's dimension), got " + type_of(v));
       }
       for (int i = 0; i < n; ++i) {
         const double x = number(v[static_cast<std::size_t>(i)], p + "[" + std::to_string(i) + "]");
@@ -231,8 +236,9 @@ class Parser {
     }
     for (int i = 0; i < n; ++i) {
       if (!(b.lo[i] < b.hi[i])) {
-        fail(path + ".max[" + std::to_string(i) + "]", "must be > domain.min[" + std::to_string(i) +
-                 "] (" + detail::format_number(b.lo[i]) + "), got " + detail::format_number(b.hi[i]));
+        fail(path + ".max[" + std::to_string(i) + "]",
+             "must be > domain.min[" + std::to_string(i) + "] (" + detail::format_number(b.lo[i]) +
+                 "), got " + detail::format_number(b.hi[i]));
       }
     }
     return b;
@@ -255,7 +261,8 @@ class Parser {
     if (!j.is_array()) fail(path, std::string("must be an array of shapes, got ") + type_of(j));
     if (j.size() < at_least) fail(path, what);
     std::vector<Shape<n>> r;
-    for (std::size_t i = 0; i < j.size(); ++i) r.push_back(node(j[i], path + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < j.size(); ++i)
+      r.push_back(node(j[i], path + "[" + std::to_string(i) + "]"));
     return r;
   }
 
@@ -267,7 +274,8 @@ class Parser {
         if (!j.empty()) {
           got += " (";
           bool first = true;
-          for (const auto& [key, value] : j.items()) got += (first ? "" : ", ") + key, first = false;
+          for (const auto& [key, value] : j.items())
+            got += (first ? "" : ", ") + key, first = false;
           got += ")";
         }
       }
@@ -280,27 +288,36 @@ class Parser {
 
     if (type == "ball") {
       check_keys(body, p, {"center", "radius"});
-      return build(p, [&] { return ball<n>(vector(body["center"], at("center")), scalar(body["radius"], at("radius"))); });
+      return build(p, [&] {
+        return ball<n>(vector(body["center"], at("center")), scalar(body["radius"], at("radius")));
+      });
     }
     if (type == "box") {
       check_keys(body, p, {"center", "half"});
-      return build(p, [&] { return box<n>(vector(body["center"], at("center")), vector(body["half"], at("half"))); });
+      return build(p, [&] {
+        return box<n>(vector(body["center"], at("center")), vector(body["half"], at("half")));
+      });
     }
     if (type == "rounded_box") {
       check_keys(body, p, {"center", "half", "radius"});
       return build(p, [&] {
-        return rounded_box<n>(vector(body["center"], at("center")), vector(body["half"], at("half")),
+        return rounded_box<n>(vector(body["center"], at("center")),
+                              vector(body["half"], at("half")),
                               scalar(body["radius"], at("radius")));
       });
     }
     if (type == "half_space") {
       check_keys(body, p, {"normal", "offset"});
-      return build(p, [&] { return half_space<n>(vector(body["normal"], at("normal")), scalar(body["offset"], at("offset"))); });
+      return build(p, [&] {
+        return half_space<n>(vector(body["normal"], at("normal")),
+                             scalar(body["offset"], at("offset")));
+      });
     }
     if (type == "capsule") {
       check_keys(body, p, {"a", "b", "radius"});
       return build(p, [&] {
-        return capsule<n>(vector(body["a"], at("a")), vector(body["b"], at("b")), scalar(body["radius"], at("radius")));
+        return capsule<n>(vector(body["a"], at("a")), vector(body["b"], at("b")),
+                          scalar(body["radius"], at("radius")));
       });
     }
     if (type == "cylinder" || type == "torus") {
@@ -309,7 +326,8 @@ class Parser {
           check_keys(body, p, {"center", "axis", "radius", "half_length"});
           return build(p, [&] {
             return cylinder(vector(body["center"], at("center")), vector(body["axis"], at("axis")),
-                            scalar(body["radius"], at("radius")), scalar(body["half_length"], at("half_length")));
+                            scalar(body["radius"], at("radius")),
+                            scalar(body["half_length"], at("half_length")));
           });
         }
         check_keys(body, p, {"center", "axis", "major", "minor"});
@@ -318,7 +336,8 @@ class Parser {
                        scalar(body["major"], at("major")), scalar(body["minor"], at("minor")));
         });
       } else {
-        fail(p, type + " is defined only in 3 dimensions; this scene has dimension " + std::to_string(n));
+        fail(p, type + " is defined only in 3 dimensions; this scene has dimension " +
+                    std::to_string(n));
       }
     }
     if (type == "union") {
@@ -330,7 +349,8 @@ class Parser {
       return build(p, [&] { return intersection<n>(parts); });
     }
     if (type == "difference") {
-      auto parts = list(body, p, 2, "must list the shape and at least one shape to subtract from it");
+      auto parts =
+          list(body, p, 2, "must list the shape and at least one shape to subtract from it");
       return build(p, [&] {
         return difference<n>(parts[0], std::vector<Shape<n>>(parts.begin() + 1, parts.end()));
       });
@@ -358,10 +378,12 @@ class Parser {
         check_keys(body, p, {"axis", "degrees", "shape"});
         Shape<3> inner = node(body["shape"], at("shape"));
         return build(p, [&] {
-          return rotate(inner, vector(body["axis"], at("axis")), scalar(body["degrees"], at("degrees")));
+          return rotate(inner, vector(body["axis"], at("axis")),
+                        scalar(body["degrees"], at("degrees")));
         });
       } else {
-        fail(p, "rotate is defined in 2 and 3 dimensions; this scene has dimension " + std::to_string(n));
+        fail(p, "rotate is defined in 2 and 3 dimensions; this scene has dimension " +
+                    std::to_string(n));
       }
     }
     if (type == "scale") {
@@ -369,7 +391,9 @@ class Parser {
       Shape<n> inner = node(body["shape"], at("shape"));
       const json& by = body["by"];
       if (by.is_number()) return build(p, [&] { return scale<n>(inner, scalar(by, at("by"))); });
-      if (!by.is_array()) fail(at("by"), "must be a number (uniform) or an array of " + std::to_string(n) + " scalars (per axis), got " + type_of(by));
+      if (!by.is_array())
+        fail(at("by"), "must be a number (uniform) or an array of " + std::to_string(n) +
+                           " scalars (per axis), got " + type_of(by));
       return build(p, [&] { return scale<n>(inner, vector(by, at("by"))); });
     }
     fail(path, "unknown shape type '" + type + "' (expected one of: " + kShapeTypes + ")");
@@ -395,10 +419,14 @@ AnyScene parse_scene(std::string_view text, const std::string& source) {
     throw Error(source + ": dimension: must be an integer from 1 to 4, got " + type_of(d));
   }
   switch (d.get<long long>()) {
-    case 1: return parse_as<1>(root, source);
-    case 2: return parse_as<2>(root, source);
-    case 3: return parse_as<3>(root, source);
-    case 4: return parse_as<4>(root, source);
+    case 1:
+      return parse_as<1>(root, source);
+    case 2:
+      return parse_as<2>(root, source);
+    case 3:
+      return parse_as<3>(root, source);
+    case 4:
+      return parse_as<4>(root, source);
     default:
       throw Error(source + ": dimension: must be an integer from 1 to 4, got " + d.dump());
   }

@@ -16,21 +16,36 @@ namespace cedar {
 
 const char* node_name(NodeKind kind) noexcept {
   switch (kind) {
-    case NodeKind::ball: return "ball";
-    case NodeKind::box: return "box";
-    case NodeKind::rounded_box: return "rounded_box";
-    case NodeKind::half_space: return "half_space";
-    case NodeKind::capsule: return "capsule";
-    case NodeKind::cylinder: return "cylinder";
-    case NodeKind::torus: return "torus";
-    case NodeKind::union_of: return "union";
-    case NodeKind::intersection: return "intersection";
-    case NodeKind::difference: return "difference";
-    case NodeKind::complement: return "complement";
-    case NodeKind::offset: return "offset";
-    case NodeKind::translate: return "translate";
-    case NodeKind::rotate: return "rotate";
-    case NodeKind::scale: return "scale";
+    case NodeKind::ball:
+      return "ball";
+    case NodeKind::box:
+      return "box";
+    case NodeKind::rounded_box:
+      return "rounded_box";
+    case NodeKind::half_space:
+      return "half_space";
+    case NodeKind::capsule:
+      return "capsule";
+    case NodeKind::cylinder:
+      return "cylinder";
+    case NodeKind::torus:
+      return "torus";
+    case NodeKind::union_of:
+      return "union";
+    case NodeKind::intersection:
+      return "intersection";
+    case NodeKind::difference:
+      return "difference";
+    case NodeKind::complement:
+      return "complement";
+    case NodeKind::offset:
+      return "offset";
+    case NodeKind::translate:
+      return "translate";
+    case NodeKind::rotate:
+      return "rotate";
+    case NodeKind::scale:
+      return "scale";
   }
   return "?";
 }
@@ -45,9 +60,13 @@ using NodePtr = std::shared_ptr<const Node>;
 [[noreturn]] void fail(const std::string& field, const std::string& problem) {
   throw Error(field + ": " + problem);
 }
-std::string indexed(const char* field, int i) { return std::string(field) + "[" + std::to_string(i) + "]"; }
+std::string indexed(const char* field, int i) {
+  return std::string(field) + "[" + std::to_string(i) + "]";
+}
 
-bool finite(const Interval& x) { return !x.is_empty() && std::isfinite(x.lo) && std::isfinite(x.hi); }
+bool finite(const Interval& x) {
+  return !x.is_empty() && std::isfinite(x.lo) && std::isfinite(x.hi);
+}
 
 void check_finite(const Interval& x, const std::string& field) {
   if (!finite(x)) fail(field, "must be a finite number or interval, got " + format_scalar(x));
@@ -148,8 +167,8 @@ std::vector<Interval> rotation_matrix(const Node& node) {
     const Interval t = Interval(1.0) - c;
     // Rodrigues: R = c·I + s·[k]× + (1 − c)·k kᵀ.
     const Interval kx = k[0], ky = k[1], kz = k[2];
-    return {c + t * kx * kx,  t * kx * ky - s * kz, t * kx * kz + s * ky,
-            t * ky * kx + s * kz, c + t * ky * ky,  t * ky * kz - s * kx,
+    return {c + t * kx * kx,      t * kx * ky - s * kz, t * kx * kz + s * ky,
+            t * ky * kx + s * kz, c + t * ky * ky,      t * ky * kz - s * kx,
             t * kz * kx - s * ky, t * kz * ky + s * kx, c + t * kz * kz};
   } else {
     (void)node;
@@ -190,9 +209,12 @@ class Compiler {
   std::uint32_t node(const Node& nd, std::uint32_t point) {
     const std::vector<Interval>& p = nd.params;
     switch (nd.kind) {
-      case NodeKind::ball: return emit(Op::ball, point, 0, p);
-      case NodeKind::box: return emit(Op::box, point, 0, p);
-      case NodeKind::rounded_box: return emit(Op::rounded_box, point, 0, p);
+      case NodeKind::ball:
+        return emit(Op::ball, point, 0, p);
+      case NodeKind::box:
+        return emit(Op::box, point, 0, p);
+      case NodeKind::rounded_box:
+        return emit(Op::rounded_box, point, 0, p);
       case NodeKind::half_space: {
         // (ν·p − o)/‖ν‖ = u·p − o/‖ν‖ with u = ν/‖ν‖.
         const IBox<n> normal = vec_param<n>(nd, 0);
@@ -246,15 +268,18 @@ class Compiler {
         }
         return fold(Op::maximum, v);
       }
-      case NodeKind::complement: return emit(Op::negate, node(*nd.children[0], point), {});
-      case NodeKind::offset: return emit(Op::offset, node(*nd.children[0], point), {p[0]});
+      case NodeKind::complement:
+        return emit(Op::negate, node(*nd.children[0], point), {});
+      case NodeKind::offset:
+        return emit(Op::offset, node(*nd.children[0], point), {p[0]});
       case NodeKind::translate:
         return node(*nd.children[0], emit(Op::translate, point, 0, p));
       case NodeKind::rotate: {
         const std::vector<Interval> r = rotation_matrix<n>(nd);
         std::vector<Interval> rt(r.size());  // Rᵀ, row-major: the child sees Rᵀp = R⁻¹p
         for (int i = 0; i < n; ++i)
-          for (int j = 0; j < n; ++j) rt[static_cast<std::size_t>(i * n + j)] = r[static_cast<std::size_t>(j * n + i)];
+          for (int j = 0; j < n; ++j)
+            rt[static_cast<std::size_t>(i * n + j)] = r[static_cast<std::size_t>(j * n + i)];
         return node(*nd.children[0], emit(Op::rotate, point, 0, rt));
       }
       case NodeKind::scale: {
@@ -302,14 +327,17 @@ Bounds<n> node_bounds(const Node& nd) {
     return e;
   };
   switch (nd.kind) {
-    case NodeKind::ball: return bounded<n>(around(vec_param<n>(nd, 0), uniform(p[n])));
-    case NodeKind::box: return bounded<n>(around(vec_param<n>(nd, 0), vec_param<n>(nd, n)));
+    case NodeKind::ball:
+      return bounded<n>(around(vec_param<n>(nd, 0), uniform(p[n])));
+    case NodeKind::box:
+      return bounded<n>(around(vec_param<n>(nd, 0), vec_param<n>(nd, n)));
     case NodeKind::rounded_box: {
       IBox<n> e = vec_param<n>(nd, n);
       for (int i = 0; i < n; ++i) e[i] = e[i] + p[2 * n];
       return bounded<n>(around(vec_param<n>(nd, 0), e));
     }
-    case NodeKind::half_space: return Bounds<n>{};
+    case NodeKind::half_space:
+      return Bounds<n>{};
     case NodeKind::capsule: {
       const IBox<n> a = vec_param<n>(nd, 0), b = vec_param<n>(nd, n);
       IBox<n> h;
@@ -369,7 +397,8 @@ Bounds<n> node_bounds(const Node& nd) {
       }
       return r;
     }
-    case NodeKind::difference: return node_bounds<n>(*nd.children[0]);
+    case NodeKind::difference:
+      return node_bounds<n>(*nd.children[0]);
     case NodeKind::complement: {
       const Node& c = *nd.children[0];
       if (c.kind == NodeKind::complement) return node_bounds<n>(*c.children[0]);
@@ -435,29 +464,37 @@ std::string parameters_text(const Node& nd) {
   const auto& p = nd.params;
   const auto v = [&](int offset) { return vector_text<n>(nd, offset, n); };
   switch (nd.kind) {
-    case NodeKind::ball: return "center " + v(0) + " radius " + format_scalar(p[n]);
-    case NodeKind::box: return "center " + v(0) + " half " + v(n);
+    case NodeKind::ball:
+      return "center " + v(0) + " radius " + format_scalar(p[n]);
+    case NodeKind::box:
+      return "center " + v(0) + " half " + v(n);
     case NodeKind::rounded_box:
       return "center " + v(0) + " half " + v(n) + " radius " + format_scalar(p[2 * n]);
-    case NodeKind::half_space: return "normal " + v(0) + " offset " + format_scalar(p[n]);
-    case NodeKind::capsule: return "a " + v(0) + " b " + v(n) + " radius " + format_scalar(p[2 * n]);
+    case NodeKind::half_space:
+      return "normal " + v(0) + " offset " + format_scalar(p[n]);
+    case NodeKind::capsule:
+      return "a " + v(0) + " b " + v(n) + " radius " + format_scalar(p[2 * n]);
     case NodeKind::cylinder:
       return "center " + v(0) + " axis " + v(n) + " radius " + format_scalar(p[2 * n]) +
              " half_length " + format_scalar(p[2 * n + 1]);
     case NodeKind::torus:
       return "center " + v(0) + " axis " + v(n) + " major " + format_scalar(p[2 * n]) + " minor " +
              format_scalar(p[2 * n + 1]);
-    case NodeKind::offset: return "by " + format_scalar(p[0]);
-    case NodeKind::translate: return "by " + v(0);
+    case NodeKind::offset:
+      return "by " + format_scalar(p[0]);
+    case NodeKind::translate:
+      return "by " + v(0);
     case NodeKind::rotate:
       if (n == 3) return "axis " + v(0) + " degrees " + format_scalar(p[3]);
       return "degrees " + format_scalar(p[0]);
     case NodeKind::scale: {
       bool same = true;
-      for (int i = 1; i < n; ++i) same = same && same_set(p[static_cast<std::size_t>(i)], p[0]) && p[0].is_point();
+      for (int i = 1; i < n; ++i)
+        same = same && same_set(p[static_cast<std::size_t>(i)], p[0]) && p[0].is_point();
       return same ? "by " + format_scalar(p[0]) : "by " + v(0);
     }
-    default: return "";
+    default:
+      return "";
   }
 }
 
@@ -587,7 +624,8 @@ template <int n>
 Shape<n> unite(const std::vector<Shape<n>>& shapes) {
   if (shapes.empty()) throw Error("union: must list at least one shape");
   auto node = make_operator<n>(NodeKind::union_of, roots<n>(shapes));
-  node->upper = std::all_of(shapes.begin(), shapes.end(), [](const Shape<n>& s) { return s.root().upper; });
+  node->upper =
+      std::all_of(shapes.begin(), shapes.end(), [](const Shape<n>& s) { return s.root().upper; });
   node->lower = shapes.size() == 1 && shapes[0].root().lower;
   node->convex = shapes.size() == 1 && shapes[0].root().convex;
   return Shape<n>(node);
@@ -597,20 +635,23 @@ template <int n>
 Shape<n> intersection(const std::vector<Shape<n>>& shapes) {
   if (shapes.empty()) throw Error("intersection: must list at least one shape");
   auto node = make_operator<n>(NodeKind::intersection, roots<n>(shapes));
-  node->lower = std::all_of(shapes.begin(), shapes.end(), [](const Shape<n>& s) { return s.root().lower; });
+  node->lower =
+      std::all_of(shapes.begin(), shapes.end(), [](const Shape<n>& s) { return s.root().lower; });
   node->upper = shapes.size() == 1 && shapes[0].root().upper;
-  node->convex = std::all_of(shapes.begin(), shapes.end(), [](const Shape<n>& s) { return s.root().convex; });
+  node->convex =
+      std::all_of(shapes.begin(), shapes.end(), [](const Shape<n>& s) { return s.root().convex; });
   return Shape<n>(node);
 }
 
 template <int n>
 Shape<n> difference(const Shape<n>& first, const std::vector<Shape<n>>& others) {
-  if (others.empty()) throw Error("difference: must list the shape and at least one shape to subtract");
+  if (others.empty())
+    throw Error("difference: must list the shape and at least one shape to subtract");
   std::vector<NodePtr> children{first.root_ptr()};
   for (const Shape<n>& s : others) children.push_back(s.root_ptr());
   auto node = make_operator<n>(NodeKind::difference, std::move(children));
-  node->lower = first.root().lower &&
-                std::all_of(others.begin(), others.end(), [](const Shape<n>& s) { return s.root().upper; });
+  node->lower = first.root().lower && std::all_of(others.begin(), others.end(),
+                                                  [](const Shape<n>& s) { return s.root().upper; });
   node->upper = false;
   node->convex = false;
   return Shape<n>(node);
@@ -631,14 +672,16 @@ Shape<n> offset(const Shape<n>& shape, Interval r) {
   const Node& c = shape.root();
   if (r.hi > 0.0 && !c.upper) {
     fail("by", std::string("cannot dilate (by > 0) a shape whose interval distance is not an upper "
-                           "bound (here: ") + node_name(c.kind) +
+                           "bound (here: ") +
+                   node_name(c.kind) +
                    "); it may under-report exterior distances, and the dilation would then claim "
                    "interior it cannot certify. Dilate the parts before combining them "
                    "(docs/scene.md, \"offset\")");
   }
   if (r.lo < 0.0 && !c.lower) {
     fail("by", std::string("cannot erode (by < 0) a shape whose interval distance is not a lower "
-                           "bound (here: ") + node_name(c.kind) +
+                           "bound (here: ") +
+                   node_name(c.kind) +
                    "); it may under-report interior depths, and the erosion would then claim "
                    "exterior it cannot certify. Erode the parts before combining them "
                    "(docs/scene.md, \"offset\")");
@@ -653,7 +696,8 @@ Shape<n> offset(const Shape<n>& shape, Interval r) {
 template <int n>
 Shape<n> translate(const Shape<n>& shape, const IBox<n>& by) {
   check_finite<n>(by, "by");
-  auto node = make_operator<n>(NodeKind::translate, {shape.root_ptr()}, std::vector<Interval>(by.c.begin(), by.c.end()));
+  auto node = make_operator<n>(NodeKind::translate, {shape.root_ptr()},
+                               std::vector<Interval>(by.c.begin(), by.c.end()));
   node->upper = shape.root().upper;
   node->lower = shape.root().lower;
   node->convex = shape.root().convex;
@@ -690,7 +734,8 @@ Shape<n> scale(const Shape<n>& shape, Interval s) {
   if (s.lo <= 0.0 && s.hi >= 0.0) fail("by", "must be nonzero, got " + format_scalar(s));
   if (!s.is_point()) {
     // An interval uniform factor: the family {s·A}; |s|·h(p/s) still encloses every member.
-    auto node = make_operator<n>(NodeKind::scale, {shape.root_ptr()}, std::vector<Interval>(v.c.begin(), v.c.end()));
+    auto node = make_operator<n>(NodeKind::scale, {shape.root_ptr()},
+                                 std::vector<Interval>(v.c.begin(), v.c.end()));
     node->upper = shape.root().upper;
     node->lower = shape.root().lower;
     node->convex = shape.root().convex;
@@ -704,30 +749,32 @@ Shape<n> scale(const Shape<n>& shape, const IBox<n>& s) {
   check_finite<n>(s, "by");
   bool uniform = s[0].is_point();
   for (int i = 0; i < n; ++i) {
-    if (s[i].lo <= 0.0 && s[i].hi >= 0.0) fail(indexed("by", i), "must be nonzero, got " + format_scalar(s[i]));
+    if (s[i].lo <= 0.0 && s[i].hi >= 0.0)
+      fail(indexed("by", i), "must be nonzero, got " + format_scalar(s[i]));
     uniform = uniform && s[i].is_point() && s[i].lo == s[0].lo;
   }
-  auto node = make_operator<n>(NodeKind::scale, {shape.root_ptr()}, std::vector<Interval>(s.c.begin(), s.c.end()));
+  auto node = make_operator<n>(NodeKind::scale, {shape.root_ptr()},
+                               std::vector<Interval>(s.c.begin(), s.c.end()));
   node->upper = uniform && shape.root().upper;
   node->lower = uniform && shape.root().lower;
   node->convex = shape.root().convex;
   return Shape<n>(node);
 }
 
-#define CEDAR_INSTANTIATE_SHAPE(N)                                                            \
-  template class Shape<N>;                                                                     \
-  template Shape<N> ball<N>(const IBox<N>&, Interval);                                         \
-  template Shape<N> box<N>(const IBox<N>&, const IBox<N>&);                                    \
-  template Shape<N> rounded_box<N>(const IBox<N>&, const IBox<N>&, Interval);                  \
-  template Shape<N> half_space<N>(const IBox<N>&, Interval);                                   \
-  template Shape<N> capsule<N>(const IBox<N>&, const IBox<N>&, Interval);                      \
-  template Shape<N> unite<N>(const std::vector<Shape<N>>&);                                    \
-  template Shape<N> intersection<N>(const std::vector<Shape<N>>&);                             \
-  template Shape<N> difference<N>(const Shape<N>&, const std::vector<Shape<N>>&);              \
-  template Shape<N> complement<N>(const Shape<N>&);                                            \
-  template Shape<N> offset<N>(const Shape<N>&, Interval);                                      \
-  template Shape<N> translate<N>(const Shape<N>&, const IBox<N>&);                             \
-  template Shape<N> scale<N>(const Shape<N>&, Interval);                                       \
+#define CEDAR_INSTANTIATE_SHAPE(N)                                                \
+  template class Shape<N>;                                                        \
+  template Shape<N> ball<N>(const IBox<N>&, Interval);                            \
+  template Shape<N> box<N>(const IBox<N>&, const IBox<N>&);                       \
+  template Shape<N> rounded_box<N>(const IBox<N>&, const IBox<N>&, Interval);     \
+  template Shape<N> half_space<N>(const IBox<N>&, Interval);                      \
+  template Shape<N> capsule<N>(const IBox<N>&, const IBox<N>&, Interval);         \
+  template Shape<N> unite<N>(const std::vector<Shape<N>>&);                       \
+  template Shape<N> intersection<N>(const std::vector<Shape<N>>&);                \
+  template Shape<N> difference<N>(const Shape<N>&, const std::vector<Shape<N>>&); \
+  template Shape<N> complement<N>(const Shape<N>&);                               \
+  template Shape<N> offset<N>(const Shape<N>&, Interval);                         \
+  template Shape<N> translate<N>(const Shape<N>&, const IBox<N>&);                \
+  template Shape<N> scale<N>(const Shape<N>&, Interval);                          \
   template Shape<N> scale<N>(const Shape<N>&, const IBox<N>&);
 
 CEDAR_INSTANTIATE_SHAPE(1)

@@ -51,7 +51,8 @@ template <int n>
 }  // namespace
 
 template <int n>
-Tape<n>::Tape(std::vector<Instruction> code, std::vector<Interval> params) : code_(std::move(code)) {
+Tape<n>::Tape(std::vector<Instruction> code, std::vector<Interval> params)
+    : code_(std::move(code)) {
   std::vector<double> mids(params.size());
   for (std::size_t i = 0; i < params.size(); ++i) mids[i] = mid(params[i]);
   iparams_ = std::make_shared<const std::vector<Interval>>(std::move(params));

@@ -24,10 +24,12 @@ struct Result {
 
 // Runs the cedar binary with arguments (a shell fragment), capturing stdout and stderr.
 Result cedar(const std::string& args) {
-  const auto dir = std::filesystem::temp_directory_path() / ("cedar_cli_test_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("cedar_cli_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto out = dir / "out", err = dir / "err";
-  const std::string cmd = std::string(CEDAR_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd =
+      std::string(CEDAR_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int rc = std::system(cmd.c_str());
   const auto slurp = [](const std::filesystem::path& p) {
     std::string s;
@@ -108,7 +110,9 @@ TEST(Cli, UsageErrorsExitTwo) {
 namespace {
 
 std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("cedar_cli_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("cedar_cli_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 // The image a dump describes, as a frame and a value lookup (surround outside).
@@ -136,7 +140,8 @@ Dumped<n> parse_dump(const nlohmann::json& j) {
     size[i] = j["size"][static_cast<std::size_t>(i)];
   }
   d.frame = cedar::Frame<n>::make(j["sigma"], origin, size);
-  if (!j["m"].is_null()) d.quant = cedar::Quant::make(j["gamma"], j["m"], cedar::Quant::bits_for(j["m"]));
+  if (!j["m"].is_null())
+    d.quant = cedar::Quant::make(j["gamma"], j["m"], cedar::Quant::bits_for(j["m"]));
   d.surround = j["surround"];
   d.values = j["values"].get<std::vector<std::int32_t>>();
   return d;
@@ -148,7 +153,8 @@ template <int n>
 void check_dumped(const std::string& scene_file, const std::string& kind, const std::string& res) {
   SCOPED_TRACE(scene_file + " " + kind + " --res " + res);
   const std::string out = temp_path(kind + ".cedar");
-  const Result made = cedar("make " + kExamples + scene_file + " --kind " + kind + " --res " + res + " -o " + out);
+  const Result made =
+      cedar("make " + kExamples + scene_file + " --kind " + kind + " --res " + res + " -o " + out);
   ASSERT_EQ(made.status, 0) << made.err;
   EXPECT_NE(made.out.find("wrote " + out), std::string::npos) << made.out;
   const Result dumped = cedar("dump --json " + out);
@@ -156,7 +162,9 @@ void check_dumped(const std::string& scene_file, const std::string& kind, const 
   const auto j = nlohmann::json::parse(dumped.out);
   EXPECT_EQ(j["kind"], kind);
   const Dumped<n> d = parse_dump<n>(j);
-  const std::function<std::int32_t(const cedar::Index<n>&)> value = [&d](const cedar::Index<n>& p) { return d.value(p); };
+  const std::function<std::int32_t(const cedar::Index<n>&)> value = [&d](const cedar::Index<n>& p) {
+    return d.value(p);
+  };
   std::ifstream in(kExamples + scene_file);
   const auto scene = nlohmann::json::parse(in);
   auto rng = cedar::test::rng_for(7);
@@ -194,7 +202,8 @@ TEST(Cli, InfoDescribesTheFile) {
   EXPECT_EQ(j["m"], 127);
   EXPECT_EQ(j["bits"], 8);
   EXPECT_EQ(j["surround"], 127);
-  EXPECT_EQ(j["tiles"]["uniform"].get<std::int64_t>() + j["tiles"]["dense"].get<std::int64_t>(), 16 * 16 * 16);
+  EXPECT_EQ(j["tiles"]["uniform"].get<std::int64_t>() + j["tiles"]["dense"].get<std::int64_t>(),
+            16 * 16 * 16);
   EXPECT_GT(j["bytes_on_disk"].get<std::int64_t>(), 0);
   EXPECT_LT(j["bytes_on_disk"].get<std::int64_t>(), j["bytes_in_memory"].get<std::int64_t>());
   std::int64_t total = 0;
@@ -209,19 +218,24 @@ TEST(Cli, MakeAndDumpErrors) {
   const std::string out = temp_path("err.cedar");
   EXPECT_EQ(cedar("make " + kExamples + "ball.json -o " + out).status, 2);  // no --res / --sigma
   EXPECT_EQ(cedar("make " + kExamples + "ball.json --res 4 --sigma 1 -o " + out).status, 2);
-  EXPECT_EQ(cedar("make " + kExamples + "ball.json --kind tir --bits 4 --res 4 -o " + out).status, 2);
+  EXPECT_EQ(cedar("make " + kExamples + "ball.json --kind tir --bits 4 --res 4 -o " + out).status,
+            2);
   EXPECT_EQ(cedar("make " + kExamples + "ball.json --bits 40 --res 4 -o " + out).status, 2);
   // A scene whose domain leaves no room for the surround's claim.
   const std::string scene = temp_path("tight.json");
-  std::ofstream(scene) << R"({"dimension": 2, "domain": {"min": [0, 0], "max": [10, 10]}, "shape": {"ball": {"center": [5, 5], "radius": 4.9}}})";
+  std::ofstream(scene)
+      << R"({"dimension": 2, "domain": {"min": [0, 0], "max": [10, 10]}, "shape": {"ball": {"center": [5, 5], "radius": 4.9}}})";
   const Result r = cedar("make " + scene + " --res 4 -o " + out);
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("cannot certify the value of the cells outside the domain"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot certify the value of the cells outside the domain"),
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(out)) << "a failed make must not leave an output file";
   // dump refuses big images and needs --json.
   ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 16 --kind bir -o " + out).status, 0);
   EXPECT_EQ(cedar("dump " + out).status, 2);
-  std::ofstream(scene) << R"({"dimension": 3, "domain": {"min": [0, 0, 0], "max": [16, 16, 16]}, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})";
+  std::ofstream(scene)
+      << R"({"dimension": 3, "domain": {"min": [0, 0, 0], "max": [16, 16, 16]}, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})";
   ASSERT_EQ(cedar("make " + scene + " --res 16 -o " + out).status, 0);  // 256³ = 1.7e7 cells
   const Result big = cedar("dump --json " + out);
   EXPECT_EQ(big.status, 1);

@@ -29,8 +29,10 @@ TEST(Frame, EnclosuresContainTheExactCentresAndCorners) {
   SCOPED_TRACE(test::seed_note());
   std::uniform_real_distribution<double> u(-100.0, 100.0), s(1e-3, 3.0);
   for (int k = 0; k < 20000; ++k) {
-    const Frame<3> f = Frame<3>::make(s(rng), Vec<3>{{u(rng), u(rng), u(rng)}}, Index<3>{{1000, 1000, 1000}});
-    const Index<3> p{{static_cast<std::int64_t>(rng() % 1000), static_cast<std::int64_t>(rng() % 1000), 999}};
+    const Frame<3> f =
+        Frame<3>::make(s(rng), Vec<3>{{u(rng), u(rng), u(rng)}}, Index<3>{{1000, 1000, 1000}});
+    const Index<3> p{
+        {static_cast<std::int64_t>(rng() % 1000), static_cast<std::int64_t>(rng() % 1000), 999}};
     const IBox<3> c = f.centre(p), box = f.cell_box(p);
     for (int i = 0; i < 3; ++i) {
       ASSERT_TRUE(encloses(c[i], f.origin[i], f.sigma, static_cast<double>(p[i]) + 0.5));
@@ -60,14 +62,30 @@ TEST(Frame, MakeRejectsBadFields) {
     }
     return std::string("(no error)");
   };
-  EXPECT_EQ(message([] { Frame<2>::make(-1.0, {}, Index<2>{{4, 4}}); }).rfind("sigma: must be a finite number > 0", 0), 0u);
-  EXPECT_EQ(message([] { Frame<2>::make(std::nan(""), {}, Index<2>{{4, 4}}); }).rfind("sigma:", 0), 0u);
-  EXPECT_EQ(message([] { Frame<2>::make(1.0, Vec<2>{{INFINITY, 0}}, Index<2>{{4, 4}}); }).rfind("origin[0]:", 0), 0u);
+  EXPECT_EQ(message([] {
+              Frame<2>::make(-1.0, {}, Index<2>{{4, 4}});
+            }).rfind("sigma: must be a finite number > 0", 0),
+            0u);
+  EXPECT_EQ(message([] {
+              Frame<2>::make(std::nan(""), {}, Index<2>{{4, 4}});
+            }).rfind("sigma:", 0),
+            0u);
+  EXPECT_EQ(message([] {
+              Frame<2>::make(1.0, Vec<2>{{INFINITY, 0}}, Index<2>{{4, 4}});
+            }).rfind("origin[0]:", 0),
+            0u);
   EXPECT_EQ(message([] { Frame<2>::make(1.0, {}, Index<2>{{0, 4}}); }).rfind("size[0]:", 0), 0u);
-  EXPECT_NE(message([] { Frame<3>::make(1.0, {}, Index<3>{{1 << 20, 1 << 20, 1 << 20}}); }).find("cells in all"), std::string::npos);
-  EXPECT_NE(message([] { Frame<2>::make(1.0, {}, Index<2>{{1 << 20, 1 << 20}}); }).find("chunks of 64^n cells"), std::string::npos);
+  EXPECT_NE(message([] {
+              Frame<3>::make(1.0, {}, Index<3>{{1 << 20, 1 << 20, 1 << 20}});
+            }).find("cells in all"),
+            std::string::npos);
+  EXPECT_NE(message([] {
+              Frame<2>::make(1.0, {}, Index<2>{{1 << 20, 1 << 20}});
+            }).find("chunks of 64^n cells"),
+            std::string::npos);
   EXPECT_EQ(Frame<3>::make(1.0, {}, Index<3>{{2, 3, 4}}).cell_count(), 24);
-  EXPECT_EQ(Frame<3>::make(1.0, {}, Index<3>{{10240, 10240, 10240}}).cell_count(), std::int64_t{10240} * 10240 * 10240);
+  EXPECT_EQ(Frame<3>::make(1.0, {}, Index<3>{{10240, 10240, 10240}}).cell_count(),
+            std::int64_t{10240} * 10240 * 10240);
 }
 
 }  // namespace

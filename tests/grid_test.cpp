@@ -36,8 +36,10 @@ void check_against_dense(std::uint64_t salt, std::int64_t max_side, int width) {
     // Random writes clustered in a few blobs, so that some tiles stay uniform.
     for (int k = 0; k < 2000; ++k) {
       Index<n> p;
-      for (int i = 0; i < n; ++i) p[i] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>((size[i] + 3) / 4));
-      const std::int32_t v = static_cast<std::int32_t>(rng() % 2 ? limit : -limit + static_cast<std::int32_t>(rng() % 5));
+      for (int i = 0; i < n; ++i)
+        p[i] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>((size[i] + 3) / 4));
+      const std::int32_t v = static_cast<std::int32_t>(
+          rng() % 2 ? limit : -limit + static_cast<std::int32_t>(rng() % 5));
       grid.set(p, v);
       dense[static_cast<std::size_t>(linear<n>(p, size))] = v;
     }
@@ -64,10 +66,18 @@ void check_against_dense(std::uint64_t salt, std::int64_t max_side, int width) {
   }
 }
 
-TEST(Grid, MatchesDenseReference1D) { check_against_dense<1>(1, 1000, 1); }
-TEST(Grid, MatchesDenseReference2D) { check_against_dense<2>(2, 150, 2); }
-TEST(Grid, MatchesDenseReference3D) { check_against_dense<3>(3, 40, 4); }
-TEST(Grid, MatchesDenseReference4D) { check_against_dense<4>(4, 12, 1); }
+TEST(Grid, MatchesDenseReference1D) {
+  check_against_dense<1>(1, 1000, 1);
+}
+TEST(Grid, MatchesDenseReference2D) {
+  check_against_dense<2>(2, 150, 2);
+}
+TEST(Grid, MatchesDenseReference3D) {
+  check_against_dense<3>(3, 40, 4);
+}
+TEST(Grid, MatchesDenseReference4D) {
+  check_against_dense<4>(4, 12, 1);
+}
 
 TEST(Grid, UniformTilesCostNothing) {
   const Index<3> size{{1024, 1024, 1024}};

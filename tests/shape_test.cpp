@@ -45,13 +45,15 @@ std::vector<std::array<double, n>> sample_points(const IBox<n>& box, int random_
   std::vector<std::array<double, n>> pts;
   for (int corner = 0; corner < (1 << n); ++corner) {
     std::array<double, n> p;
-    for (int i = 0; i < n; ++i) p[static_cast<std::size_t>(i)] = (corner >> i & 1) ? box[i].hi : box[i].lo;
+    for (int i = 0; i < n; ++i)
+      p[static_cast<std::size_t>(i)] = (corner >> i & 1) ? box[i].hi : box[i].lo;
     pts.push_back(p);
   }
   for (int k = 0; k < random_points; ++k) {
     std::array<double, n> p;
     for (int i = 0; i < n; ++i) {
-      p[static_cast<std::size_t>(i)] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
+      p[static_cast<std::size_t>(i)] =
+          std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
     }
     pts.push_back(p);
   }
@@ -74,7 +76,8 @@ void check_exact_primitive(const std::string& kind, std::uint64_t salt) {
   std::size_t checked = 0;
   for (std::size_t b = 0; b < boxes; ++b) {
     const bool tolerances = b % 3 == 0;
-    const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, /*transforms=*/true, tolerances);
+    const nlohmann::json scene =
+        oracle::random_primitive_scene(n, kind, rng, /*transforms=*/true, tolerances);
     const Shape<n> shape = parse<n>(scene);
     ASSERT_TRUE(shape.exact()) << scene.dump();
     const IBox<n> box = random_box<n>(rng, b % 2 ? 0.5 : 4.0);
@@ -84,14 +87,15 @@ void check_exact_primitive(const std::string& kind, std::uint64_t salt) {
     // (endpoints included), four members per box.
     std::vector<oracle::Oracle> members;
     for (int m = 0; m < (tolerances ? 4 : 1); ++m) {
-      members.emplace_back(tolerances ? oracle::instantiate(scene["shape"], n, rng) : scene["shape"], n);
+      members.emplace_back(
+          tolerances ? oracle::instantiate(scene["shape"], n, rng) : scene["shape"], n);
       ASSERT_TRUE(members.back().has_exact_distance());
     }
     for (std::size_t k = 0; k < points.size(); ++k) {
       const oracle::Bracket d = members[k % members.size()].exact_distance(points[k]);
-      ASSERT_TRUE(x.lo <= d.lo && d.hi <= x.hi)
-          << "exact distance [" << d.lo << ", " << d.hi << "] at point " << k << " not in the interval\n"
-          << where<n>(scene, box, x);
+      ASSERT_TRUE(x.lo <= d.lo && d.hi <= x.hi) << "exact distance [" << d.lo << ", " << d.hi
+                                                << "] at point " << k << " not in the interval\n"
+                                                << where<n>(scene, box, x);
       ++checked;
     }
   }
@@ -100,18 +104,27 @@ void check_exact_primitive(const std::string& kind, std::uint64_t salt) {
 
 class ExactPrimitive2D : public ::testing::TestWithParam<std::string> {};
 class ExactPrimitive3D : public ::testing::TestWithParam<std::string> {};
-TEST_P(ExactPrimitive2D, ExactDistanceLiesInTheInterval) { check_exact_primitive<2>(GetParam(), 100 + GetParam().size()); }
-TEST_P(ExactPrimitive3D, ExactDistanceLiesInTheInterval) { check_exact_primitive<3>(GetParam(), 200 + GetParam().size()); }
-std::string kind_name(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
-INSTANTIATE_TEST_SUITE_P(Shape, ExactPrimitive2D, ::testing::ValuesIn(oracle::primitive_kinds(2)), kind_name);
-INSTANTIATE_TEST_SUITE_P(Shape, ExactPrimitive3D, ::testing::ValuesIn(oracle::primitive_kinds(3)), kind_name);
+TEST_P(ExactPrimitive2D, ExactDistanceLiesInTheInterval) {
+  check_exact_primitive<2>(GetParam(), 100 + GetParam().size());
+}
+TEST_P(ExactPrimitive3D, ExactDistanceLiesInTheInterval) {
+  check_exact_primitive<3>(GetParam(), 200 + GetParam().size());
+}
+std::string kind_name(const ::testing::TestParamInfo<std::string>& info) {
+  return info.param;
+}
+INSTANTIATE_TEST_SUITE_P(Shape, ExactPrimitive2D, ::testing::ValuesIn(oracle::primitive_kinds(2)),
+                         kind_name);
+INSTANTIATE_TEST_SUITE_P(Shape, ExactPrimitive3D, ::testing::ValuesIn(oracle::primitive_kinds(3)),
+                         kind_name);
 
 // (b) -----------------------------------------------------------------------------------------
 
 // A box whose centre lies within 1.5 of the boundary (where claims are tight and mistakes show),
 // or anywhere when none is found quickly.
 template <int n>
-IBox<n> box_near_boundary(const oracle::BoundarySampler& boundary, std::mt19937_64& rng, double max_side) {
+IBox<n> box_near_boundary(const oracle::BoundarySampler& boundary, std::mt19937_64& rng,
+                          double max_side) {
   IBox<n> box = random_box<n>(rng, max_side);
   for (int tries = 0; tries < 50; ++tries) {
     std::array<double, n> c;
@@ -144,19 +157,24 @@ void check_weak_contract(std::uint64_t salt, double spacing) {
         ASSERT_FALSE(boundary.refutes(p, sign, bound))
             << "claim " << (sign > 0 ? "outside" : "inside") << " at distance >= " << bound
             << " refuted: boundary within " << boundary.upper_distance(p) << ", membership "
-            << exact.membership(p) << "\n" << where<n>(scene, box, x);
+            << exact.membership(p) << "\n"
+            << where<n>(scene, box, x);
         ++points_checked;
       }
     }
   }
   // Not vacuous: a good share of the random boxes must have been certified.
   EXPECT_GT(certified, boxes / 5) << certified << " of " << boxes << " boxes certified";
-  std::printf("[ info ] n=%d: %zu trees, %zu of %zu boxes certified, %zu points checked\n", n, trees,
-              certified, boxes, points_checked);
+  std::printf("[ info ] n=%d: %zu trees, %zu of %zu boxes certified, %zu points checked\n", n,
+              trees, certified, boxes, points_checked);
 }
 
-TEST(Shape, WeakOperatorsKeepTheContract2D) { check_weak_contract<2>(301, 1.0 / 16); }
-TEST(Shape, WeakOperatorsKeepTheContract3D) { check_weak_contract<3>(302, 0.25); }
+TEST(Shape, WeakOperatorsKeepTheContract2D) {
+  check_weak_contract<2>(301, 1.0 / 16);
+}
+TEST(Shape, WeakOperatorsKeepTheContract3D) {
+  check_weak_contract<3>(302, 0.25);
+}
 
 // (c) -----------------------------------------------------------------------------------------
 
@@ -181,14 +199,19 @@ void check_bounds(std::uint64_t salt) {
       }
       if (inside_box) continue;
       ++outside_samples;
-      ASSERT_GE(exact.membership(p), 0) << "a point of the shape lies outside its bounds\n" << scene.dump();
+      ASSERT_GE(exact.membership(p), 0) << "a point of the shape lies outside its bounds\n"
+                                        << scene.dump();
     }
   }
   EXPECT_GT(outside_samples, 1000u);
 }
 
-TEST(Shape, BoundsEncloseTheShape2D) { check_bounds<2>(401); }
-TEST(Shape, BoundsEncloseTheShape3D) { check_bounds<3>(402); }
+TEST(Shape, BoundsEncloseTheShape2D) {
+  check_bounds<2>(401);
+}
+TEST(Shape, BoundsEncloseTheShape3D) {
+  check_bounds<3>(402);
+}
 
 }  // namespace
 }  // namespace cedar

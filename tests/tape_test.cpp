@@ -23,8 +23,12 @@
 namespace cedar {
 namespace {
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
-bool same_bits(const Interval& a, const Interval& b) { return same_bits(a.lo, b.lo) && same_bits(a.hi, b.hi); }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+bool same_bits(const Interval& a, const Interval& b) {
+  return same_bits(a.lo, b.lo) && same_bits(a.hi, b.hi);
+}
 
 template <int n>
 Shape<n> random_shape(std::mt19937_64& rng) {
@@ -67,7 +71,8 @@ IBox<n> random_sub_box(const IBox<n>& outer, std::mt19937_64& rng) {
 template <int n>
 Vec<n> random_point_in(const IBox<n>& box, std::mt19937_64& rng) {
   Vec<n> p;
-  for (int i = 0; i < n; ++i) p[i] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
+  for (int i = 0; i < n; ++i)
+    p[i] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
   return p;
 }
 
@@ -81,7 +86,9 @@ double magnitude(const Tape<n>& tape, const Vec<n>& p) {
   for (double x : tape.point_params()) m = std::max(m, std::fabs(x));
   return m;
 }
-double ulp(double x) { return std::nextafter(std::fabs(x), INFINITY) - std::fabs(x); }
+double ulp(double x) {
+  return std::nextafter(std::fabs(x), INFINITY) - std::fabs(x);
+}
 
 // True when every parameter of the tape is a point. Rotation matrices, unit normals and axes are
 // outward-rounded enclosures of irrational numbers, so a degenerate box evaluates to an interval
@@ -112,25 +119,33 @@ void check_point_vs_degenerate_box(std::uint64_t salt) {
       const Interval x = shape.eval(to_ibox<n>(p));
       // The round-to-nearest evaluation uses members of every parameter interval and rounds each
       // operation between the directed roundings, so it lies inside the interval evaluation.
-      ASSERT_TRUE(contains(x, v)) << "point value " << v << " outside " << x << "\n" << shape.describe();
+      ASSERT_TRUE(contains(x, v)) << "point value " << v << " outside " << x << "\n"
+                                  << shape.describe();
       const double u = std::fabs(v - mid(x)) / ulp(magnitude<n>(shape.tape(), p));
       if (!exact_params) {
         worst_ulps_interval_params = std::max(worst_ulps_interval_params, u);
         continue;
       }
       worst_ulps = std::max(worst_ulps, u);
-      ASSERT_LE(u, 4.0) << "point " << v << " mid " << mid(x) << " of " << x << "\n" << shape.describe();
+      ASSERT_LE(u, 4.0) << "point " << v << " mid " << mid(x) << " of " << x << "\n"
+                        << shape.describe();
     }
   }
-  EXPECT_GT(point_tapes, scenes / 20) << "too few tapes with point parameters to test the 4-ulp bound";
+  EXPECT_GT(point_tapes, scenes / 20)
+      << "too few tapes with point parameters to test the 4-ulp bound";
   ::testing::Test::RecordProperty("worst_ulps", std::to_string(worst_ulps));
-  std::printf("[ info ] n=%d worst |point - mid| = %.3g ulps of the input magnitude over %zu tapes with "
-              "point parameters; %.3g ulps with rotations or unit vectors\n",
-              n, worst_ulps, point_tapes, worst_ulps_interval_params);
+  std::printf(
+      "[ info ] n=%d worst |point - mid| = %.3g ulps of the input magnitude over %zu tapes with "
+      "point parameters; %.3g ulps with rotations or unit vectors\n",
+      n, worst_ulps, point_tapes, worst_ulps_interval_params);
 }
 
-TEST(Tape, PointEvaluationIsTheMidOfTheDegenerateBox2D) { check_point_vs_degenerate_box<2>(11); }
-TEST(Tape, PointEvaluationIsTheMidOfTheDegenerateBox3D) { check_point_vs_degenerate_box<3>(12); }
+TEST(Tape, PointEvaluationIsTheMidOfTheDegenerateBox2D) {
+  check_point_vs_degenerate_box<2>(11);
+}
+TEST(Tape, PointEvaluationIsTheMidOfTheDegenerateBox3D) {
+  check_point_vs_degenerate_box<3>(12);
+}
 
 template <int n>
 void check_prune(std::uint64_t salt) {
@@ -149,19 +164,25 @@ void check_prune(std::uint64_t salt) {
       for (int k = 0; k < 20; ++k) {
         const IBox<n> sub = random_sub_box<n>(box, rng);
         const Interval want = shape.eval(sub), got = pruned.eval(sub);
-        ASSERT_TRUE(same_bits(want, got)) << want << " vs pruned " << got << "\n" << shape.describe();
+        ASSERT_TRUE(same_bits(want, got)) << want << " vs pruned " << got << "\n"
+                                          << shape.describe();
         const Vec<n> p = random_point_in<n>(box, rng);
         ASSERT_TRUE(same_bits(shape.eval(p), pruned.eval(p))) << shape.describe();
       }
     }
   }
   // The property above holds trivially if pruning never drops anything: require that it does.
-  EXPECT_GT(shortened, total / 10) << "pruning shortened only " << shortened << " of " << total << " tapes";
+  EXPECT_GT(shortened, total / 10)
+      << "pruning shortened only " << shortened << " of " << total << " tapes";
   std::printf("[ info ] n=%d pruning shortened %zu of %zu tapes\n", n, shortened, total);
 }
 
-TEST(Tape, PrunedTapeIsBitIdenticalOnSubBoxes2D) { check_prune<2>(21); }
-TEST(Tape, PrunedTapeIsBitIdenticalOnSubBoxes3D) { check_prune<3>(22); }
+TEST(Tape, PrunedTapeIsBitIdenticalOnSubBoxes2D) {
+  check_prune<2>(21);
+}
+TEST(Tape, PrunedTapeIsBitIdenticalOnSubBoxes3D) {
+  check_prune<3>(22);
+}
 
 TEST(Tape, PruningKeepsOnlyTheNearbyBallOfAFarApartUnion) {
   std::vector<Shape<3>> balls;
@@ -199,8 +220,12 @@ void check_batch(std::uint64_t salt) {
     }
   }
 }
-TEST(Tape, BatchEvaluationEqualsSingle2D) { check_batch<2>(31); }
-TEST(Tape, BatchEvaluationEqualsSingle3D) { check_batch<3>(32); }
+TEST(Tape, BatchEvaluationEqualsSingle2D) {
+  check_batch<2>(31);
+}
+TEST(Tape, BatchEvaluationEqualsSingle3D) {
+  check_batch<3>(32);
+}
 
 #if defined(__SSE2__)
 // Evaluation must give the same bits whatever floating-point state the caller left behind

@@ -58,7 +58,8 @@ void dump(const std::string& path, const Image& image) {
 }  // namespace
 
 void add_dump_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("dump", "Print an image's cell values as JSON (images of at most 10^7 cells)");
+  auto* cmd = app.add_subcommand(
+      "dump", "Print an image's cell values as JSON (images of at most 10^7 cells)");
   auto path = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "Image file")->required();
@@ -66,8 +67,9 @@ void add_dump_command(CLI::App& app) {
   cmd->callback([path] {
     const NativeInfo info = read_native_info(*path);  // checks the size before decoding anything
     if (info.cells > kDumpLimit) {
-      throw Error(*path + ": " + std::to_string(info.cells) + " cells; cedar dump refuses images over " +
-                  std::to_string(kDumpLimit) + " cells (use cedar info)");
+      throw Error(*path + ": " + std::to_string(info.cells) +
+                  " cells; cedar dump refuses images over " + std::to_string(kDumpLimit) +
+                  " cells (use cedar info)");
     }
     const AnyImage image = read_native(*path);
     std::visit([&](const auto& im) { dump(*path, im); }, image);

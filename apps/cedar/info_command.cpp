@@ -30,7 +30,8 @@ std::map<std::int32_t, std::int64_t> histogram(const Grid<n>& grid) {
     for (int i = 0; i < n; ++i) {
       t[i] = rest % tiles[i];
       rest /= tiles[i];
-      inside *= std::min<std::int64_t>(Grid<n>::kTileSide, grid.size()[i] - t[i] * Grid<n>::kTileSide);
+      inside *=
+          std::min<std::int64_t>(Grid<n>::kTileSide, grid.size()[i] - t[i] * Grid<n>::kTileSide);
     }
     if (grid.tile_uniform(t)) {
       h[grid.tile_value(t)] += inside;
@@ -39,7 +40,8 @@ std::map<std::int32_t, std::int64_t> histogram(const Grid<n>& grid) {
     grid.read_tile(t, values);
     for (int c = 0; c < Grid<n>::kTileCells; ++c) {
       bool in = true;
-      for (int i = 0; i < n; ++i) in = in && t[i] * Grid<n>::kTileSide + ((c >> (3 * i)) & 7) < grid.size()[i];
+      for (int i = 0; i < n; ++i)
+        in = in && t[i] * Grid<n>::kTileSide + ((c >> (3 * i)) & 7) < grid.size()[i];
       if (in) ++h[values[static_cast<std::size_t>(c)]];
     }
   }
@@ -63,7 +65,8 @@ void print_info(const std::string& path, const NativeInfo& info, const Image& im
   j["delta"] = cdr ? nlohmann::json(info.gamma * info.m) : nlohmann::json(nullptr);
   j["bits"] = info.bits;
   j["cells"] = info.cells;
-  j["tiles"] = {{"total", info.tiles}, {"uniform", info.uniform_tiles}, {"dense", info.dense_tiles}};
+  j["tiles"] = {
+      {"total", info.tiles}, {"uniform", info.uniform_tiles}, {"dense", info.dense_tiles}};
   j["bytes_in_memory"] = image.grid.memory_bytes();
   j["bytes_on_disk"] = info.file_bytes;
   nlohmann::json values = nlohmann::json::object();
@@ -94,8 +97,10 @@ void print_info(const std::string& path, const NativeInfo& info, const Image& im
               << format_number(info.gamma * info.m) << ", " << info.bits << " bits\n"
               << "band       " << j["band_cells"].get<std::int64_t>() << " cells with |u| < m\n";
   }
-  std::cout << "tiles      " << info.tiles << " (" << info.uniform_tiles << " uniform, " << info.dense_tiles << " dense)\n"
-            << "bytes      " << image.grid.memory_bytes() << " in memory, " << info.file_bytes << " on disk\n"
+  std::cout << "tiles      " << info.tiles << " (" << info.uniform_tiles << " uniform, "
+            << info.dense_tiles << " dense)\n"
+            << "bytes      " << image.grid.memory_bytes() << " in memory, " << info.file_bytes
+            << " on disk\n"
             << "values    ";
   // The extremes and the most frequent values.
   std::multimap<std::int64_t, std::int32_t, std::greater<>> by_count;
@@ -103,7 +108,8 @@ void print_info(const std::string& path, const NativeInfo& info, const Image& im
   int shown = 0;
   for (const auto& [count, v] : by_count) {
     if (shown++ == 6) {
-      std::cout << " ... (" << h.size() << " distinct values, from " << h.begin()->first << " to " << h.rbegin()->first << ")";
+      std::cout << " ... (" << h.size() << " distinct values, from " << h.begin()->first << " to "
+                << h.rbegin()->first << ")";
       break;
     }
     std::cout << " " << v << ": " << count;

@@ -11,7 +11,8 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"cedar: certified clipped signed Euclidean distance representations (CDR) of shapes"};
+  CLI::App app{
+      "cedar: certified clipped signed Euclidean distance representations (CDR) of shapes"};
   app.name("cedar");
   app.set_version_flag("--version", std::string("cedar ") + cedar::version_string);
   app.require_subcommand(1);

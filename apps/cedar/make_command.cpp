@@ -55,7 +55,9 @@ std::string megabytes(double bytes) {
 template <int n>
 void make(const Scene<n>& scene, const MakeArgs& a) {
   const double sigma = a.sigma > 0 ? a.sigma : 1.0 / a.res;
-  const double delta = a.delta > 0 ? a.delta : a.delta_cells > 0 ? a.delta_cells * sigma : 2 * sigma;
+  const double delta = a.delta > 0         ? a.delta
+                       : a.delta_cells > 0 ? a.delta_cells * sigma
+                                           : 2 * sigma;
   const Frame<n> frame = frame_for<n>(scene, sigma, delta + 2 * sigma);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
@@ -90,36 +92,51 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
     dense = image.grid.dense_tiles();
     what = "bir";
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const NativeInfo info = read_native_info(a.output);
-  std::cout << "wrote " << a.output << ": " << what << ", " << n << "-D, " << size_text<n>(frame) << " cells, sigma "
-            << format_number(sigma) << "\n"
-            << "  " << dense << " dense tiles, " << megabytes(static_cast<double>(memory)) << " in memory, "
-            << megabytes(static_cast<double>(info.file_bytes)) << " on disk; " << stats.cell_evaluations
-            << " cells and " << stats.block_evaluations << " blocks evaluated in " << format_number(std::round(seconds * 1000) / 1000)
+  std::cout << "wrote " << a.output << ": " << what << ", " << n << "-D, " << size_text<n>(frame)
+            << " cells, sigma " << format_number(sigma) << "\n"
+            << "  " << dense << " dense tiles, " << megabytes(static_cast<double>(memory))
+            << " in memory, " << megabytes(static_cast<double>(info.file_bytes)) << " on disk; "
+            << stats.cell_evaluations << " cells and " << stats.block_evaluations
+            << " blocks evaluated in " << format_number(std::round(seconds * 1000) / 1000)
             << " s\n";
 }
 
 }  // namespace
 
 void add_make_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("make", "Rasterise a scene into a CDR, TIR or BIR image file (.cedar)");
+  auto* cmd =
+      app.add_subcommand("make", "Rasterise a scene into a CDR, TIR or BIR image file (.cedar)");
   auto a = std::make_shared<MakeArgs>();
   cmd->add_option("SCENE", a->scene, "Scene file (JSON, see docs/scene.md)")->required();
   cmd->add_option("-o,--output", a->output, "Output image file (.cedar)")->required();
-  cmd->add_option("--kind", a->kind, "Image kind")->check(CLI::IsMember({"cdr", "tir", "bir"}))->capture_default_str();
-  auto* res = cmd->add_option("--res", a->res, "Resolution: cells per unit of length (1/sigma)")->check(CLI::PositiveNumber);
-  auto* sigma = cmd->add_option("--sigma", a->sigma, "Cell size sigma, in world units")->check(CLI::PositiveNumber);
-  res->excludes(sigma);
-  auto* delta = cmd->add_option("--delta", a->delta, "CDR clip distance delta, in world units (default 2 sigma)")
+  cmd->add_option("--kind", a->kind, "Image kind")
+      ->check(CLI::IsMember({"cdr", "tir", "bir"}))
+      ->capture_default_str();
+  auto* res = cmd->add_option("--res", a->res, "Resolution: cells per unit of length (1/sigma)")
+                  ->check(CLI::PositiveNumber);
+  auto* sigma = cmd->add_option("--sigma", a->sigma, "Cell size sigma, in world units")
                     ->check(CLI::PositiveNumber);
-  auto* cells = cmd->add_option("--delta-cells", a->delta_cells, "CDR clip distance delta, in cells")->check(CLI::PositiveNumber);
+  res->excludes(sigma);
+  auto* delta = cmd->add_option("--delta", a->delta,
+                                "CDR clip distance delta, in world units (default 2 sigma)")
+                    ->check(CLI::PositiveNumber);
+  auto* cells =
+      cmd->add_option("--delta-cells", a->delta_cells, "CDR clip distance delta, in cells")
+          ->check(CLI::PositiveNumber);
   delta->excludes(cells);
-  cmd->add_option("--bits", a->bits, "CDR bits per value b (m = 2^(b-1) - 1)")->check(CLI::Range(2, 32))->capture_default_str();
-  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--bits", a->bits, "CDR bits per value b (m = 2^(b-1) - 1)")
+      ->check(CLI::Range(2, 32))
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->callback([a, cmd] {
     if (a->res <= 0 && a->sigma <= 0) throw CLI::RequiredError("--res or --sigma");
-    if (a->kind != "cdr" && (cmd->count("--bits") || cmd->count("--delta") || cmd->count("--delta-cells"))) {
+    if (a->kind != "cdr" &&
+        (cmd->count("--bits") || cmd->count("--delta") || cmd->count("--delta-cells"))) {
       throw CLI::ValidationError("--bits, --delta and --delta-cells apply to --kind cdr only");
     }
     const AnyScene scene = load_scene(a->scene);

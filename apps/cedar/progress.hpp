@@ -23,8 +23,10 @@ class ProgressBar {
     if (fraction < 1.0 && now - last_ < std::chrono::milliseconds(100)) return;
     last_ = now;
     const int width = 40, filled = static_cast<int>(fraction * width + 0.5);
-    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label_.c_str(), std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), static_cast<int>(fraction * 100 + 0.5));
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label_.c_str(),
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), ' ').c_str(),
+                 static_cast<int>(fraction * 100 + 0.5));
     std::fflush(stderr);
     drawn_ = true;
   }

@@ -38,8 +38,10 @@ nlohmann::json box_json(const Box<n>& b) {
 
 const char* certification_text(const Node& root) {
   if (root.exact()) return "exact: the interval contains the signed distance";
-  if (root.upper) return "weak, upper bound: certifies inside and outside; may under-report distances inside";
-  if (root.lower) return "weak, lower bound: certifies inside and outside; may under-report distances outside";
+  if (root.upper)
+    return "weak, upper bound: certifies inside and outside; may under-report distances inside";
+  if (root.lower)
+    return "weak, lower bound: certifies inside and outside; may under-report distances outside";
   return "weak: certifies inside and outside; may under-report distances";
 }
 
@@ -55,7 +57,9 @@ void print_scene(const Scene<n>& scene, const std::string& path, bool as_json) {
     j["description"] = scene.description;
     j["domain"] = scene.domain ? box_json<n>(*scene.domain) : nlohmann::json(nullptr);
     nlohmann::json b;
-    b["kind"] = bounds.kind == Kind::bounded ? "bounded" : bounds.kind == Kind::empty ? "empty" : "unbounded";
+    b["kind"] = bounds.kind == Kind::bounded ? "bounded"
+                : bounds.kind == Kind::empty ? "empty"
+                                             : "unbounded";
     if (bounds.kind == Kind::bounded) b.update(box_json<n>(bounds.box));
     j["bounds"] = b;
     j["exact"] = scene.shape.exact();
@@ -70,13 +74,19 @@ void print_scene(const Scene<n>& scene, const std::string& path, bool as_json) {
   std::cout << "scene      " << path << "\n";
   if (!scene.description.empty()) std::cout << "about      " << scene.description << "\n";
   std::cout << "dimension  " << n << "\n";
-  std::cout << "domain     " << (scene.domain ? box_text<n>(*scene.domain) : "(not set in the scene)") << "\n";
+  std::cout << "domain     "
+            << (scene.domain ? box_text<n>(*scene.domain) : "(not set in the scene)") << "\n";
   std::cout << "bounds     ";
   switch (bounds.kind) {
-    case Kind::bounded: std::cout << box_text<n>(bounds.box) << "  (certified enclosure of the shape)"; break;
-    case Kind::empty: std::cout << "empty (the shape has no points)"; break;
+    case Kind::bounded:
+      std::cout << box_text<n>(bounds.box) << "  (certified enclosure of the shape)";
+      break;
+    case Kind::empty:
+      std::cout << "empty (the shape has no points)";
+      break;
     case Kind::unbounded:
-      std::cout << "unbounded (no certified bounding box: the shape contains a half-space or a complement)";
+      std::cout << "unbounded (no certified bounding box: the shape contains a half-space or a "
+                   "complement)";
       break;
   }
   std::cout << "\n";
@@ -96,7 +106,8 @@ void print_scene(const Scene<n>& scene, const std::string& path, bool as_json) {
 }  // namespace
 
 void add_scene_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("scene", "Validate a scene file and print its tree, domain and bounding box");
+  auto* cmd = app.add_subcommand(
+      "scene", "Validate a scene file and print its tree, domain and bounding box");
   auto path = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "Scene file (JSON, see docs/scene.md)")->required();

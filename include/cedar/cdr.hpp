@@ -36,7 +36,8 @@ struct Cdr : ImageBase<n> {
   static constexpr ImageKind kind = ImageKind::cdr;
   Quant quant;
   bool operator==(const Cdr& o) const noexcept {
-    return this->frame == o.frame && this->surround == o.surround && quant == o.quant && this->grid == o.grid;
+    return this->frame == o.frame && this->surround == o.surround && quant == o.quant &&
+           this->grid == o.grid;
   }
 };
 

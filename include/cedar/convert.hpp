@@ -25,8 +25,8 @@
 namespace cedar {
 
 struct ConvertOptions {
-  int threads = 0;     ///< worker threads; 0 = all the machine has
-  bool prune = true;   ///< hierarchical interval pruning (false: every cell on its own; for tests)
+  int threads = 0;    ///< worker threads; 0 = all the machine has
+  bool prune = true;  ///< hierarchical interval pruning (false: every cell on its own; for tests)
   /// Called with the fraction done (0..1), from the calling thread's context under a lock; keep
   /// it short. May be empty.
   std::function<void(double)> progress;

@@ -25,12 +25,12 @@ namespace cedar {
 template <int n>
 class Grid {
  public:
-  static constexpr int kTileSide = 8;                        ///< cells per tile per axis
-  static constexpr int kTileCells = 1 << (3 * n);            ///< 8ⁿ
-  static constexpr int kChunkTiles = 8;                      ///< tiles per chunk per axis
+  static constexpr int kTileSide = 8;                         ///< cells per tile per axis
+  static constexpr int kTileCells = 1 << (3 * n);             ///< 8ⁿ
+  static constexpr int kChunkTiles = 8;                       ///< tiles per chunk per axis
   static constexpr int kChunkSide = kTileSide * kChunkTiles;  ///< 64 cells per chunk per axis
   static_assert(kChunkSide == cedar::kChunkSide);
-  static constexpr int kTilesPerChunk = 1 << (3 * n);        ///< 8ⁿ
+  static constexpr int kTilesPerChunk = 1 << (3 * n);  ///< 8ⁿ
 
   Grid() = default;
   /// A grid of the given size whose every cell holds `fill`. value_bytes ∈ {1, 2, 4}.
@@ -77,7 +77,8 @@ class Grid {
     /// Stores a tile's 8ⁿ values (axis 0 fastest); `in_grid` marks the cells inside the grid,
     /// the others are padding and are stored as 0. A tile whose in-grid cells are all equal is
     /// stored uniform.
-    void set_values(int tile, std::span<const std::int32_t> values, std::span<const std::uint8_t> in_grid);
+    void set_values(int tile, std::span<const std::int32_t> values,
+                    std::span<const std::uint8_t> in_grid);
     /// True when every tile is uniform with the same value (the chunk collapses to it).
     bool uniform(std::int32_t& value) const noexcept;
 
@@ -112,8 +113,8 @@ class Grid {
 
  private:
   struct Chunk {
-    std::int32_t uniform = 0;                  // the value when `tiles` is null
-    std::unique_ptr<ChunkBuilder> tiles;       // null: uniform chunk
+    std::int32_t uniform = 0;             // the value when `tiles` is null
+    std::unique_ptr<ChunkBuilder> tiles;  // null: uniform chunk
   };
   std::int64_t chunk_index(const Index<n>& c) const noexcept;
   const Chunk& chunk_of(const Index<n>& p, int& tile, int& cell) const noexcept;

@@ -21,7 +21,9 @@ struct ImageBase {
   std::int32_t surround = 0;
 
   /// The value of any cell of ℤⁿ: the grid inside the domain, the surround outside.
-  std::int32_t value(const Index<n>& p) const noexcept { return frame.contains(p) ? grid.get(p) : surround; }
+  std::int32_t value(const Index<n>& p) const noexcept {
+    return frame.contains(p) ? grid.get(p) : surround;
+  }
 };
 
 }  // namespace cedar

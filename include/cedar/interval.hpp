@@ -37,8 +37,12 @@ constexpr std::int64_t order_key(double x) noexcept {
   const auto b = std::bit_cast<std::int64_t>(x);
   return b >= 0 ? b : -(b & INT64_MAX);
 }
-constexpr bool less(double a, double b) noexcept { return order_key(a) < order_key(b); }
-constexpr bool less_equal(double a, double b) noexcept { return order_key(a) <= order_key(b); }
+constexpr bool less(double a, double b) noexcept {
+  return order_key(a) < order_key(b);
+}
+constexpr bool less_equal(double a, double b) noexcept {
+  return order_key(a) <= order_key(b);
+}
 constexpr bool is_nan(double x) noexcept {
   return (std::bit_cast<std::uint64_t>(x) & ~(std::uint64_t{1} << 63)) > 0x7FF0000000000000u;
 }
@@ -78,10 +82,13 @@ struct Interval {
   constexpr bool is_empty() const noexcept { return !detail::less_equal(lo, hi); }
   /// Bound-wise equality of the reals (so −0 == +0); all empty intervals built here are canonical.
   constexpr bool operator==(const Interval& b) const noexcept {
-    return detail::order_key(lo) == detail::order_key(b.lo) && detail::order_key(hi) == detail::order_key(b.hi);
+    return detail::order_key(lo) == detail::order_key(b.lo) &&
+           detail::order_key(hi) == detail::order_key(b.hi);
   }
   /// True when the interval is a single real number.
-  constexpr bool is_point() const noexcept { return detail::order_key(lo) == detail::order_key(hi); }
+  constexpr bool is_point() const noexcept {
+    return detail::order_key(lo) == detail::order_key(hi);
+  }
 
   Interval& operator+=(const Interval& b) noexcept;
   Interval& operator-=(const Interval& b) noexcept;
@@ -106,13 +113,16 @@ struct Interval {
 constexpr Interval operator-(const Interval& a) noexcept {
   return a.is_empty() ? Interval::empty() : Interval::raw(-a.hi, -a.lo);
 }
-constexpr Interval operator+(const Interval& a) noexcept { return a; }
+constexpr Interval operator+(const Interval& a) noexcept {
+  return a;
+}
 
 /// The smallest interval containing both (an empty operand is ignored).
 constexpr Interval hull(const Interval& a, const Interval& b) noexcept {
   if (a.is_empty()) return b;
   if (b.is_empty()) return a;
-  return Interval::raw(detail::less(a.lo, b.lo) ? a.lo : b.lo, detail::less(b.hi, a.hi) ? a.hi : b.hi);
+  return Interval::raw(detail::less(a.lo, b.lo) ? a.lo : b.lo,
+                       detail::less(b.hi, a.hi) ? a.hi : b.hi);
 }
 /// The intersection as a set (empty if they do not meet).
 constexpr Interval intersect(const Interval& a, const Interval& b) noexcept {
@@ -137,9 +147,13 @@ constexpr bool overlaps(const Interval& a, const Interval& b) noexcept {
          detail::less_equal(b.lo, a.hi);
 }
 /// Every member is > 0.
-constexpr bool certainly_positive(const Interval& a) noexcept { return detail::less(0.0, a.lo); }
+constexpr bool certainly_positive(const Interval& a) noexcept {
+  return detail::less(0.0, a.lo);
+}
 /// Every member is < 0.
-constexpr bool certainly_negative(const Interval& a) noexcept { return detail::less(a.hi, 0.0); }
+constexpr bool certainly_negative(const Interval& a) noexcept {
+  return detail::less(a.hi, 0.0);
+}
 /// Same bounds, bit for bit apart from the sign of zero (equality of the represented sets).
 constexpr bool same_set(const Interval& a, const Interval& b) noexcept {
   return (a.is_empty() && b.is_empty()) || a == b;
@@ -180,10 +194,18 @@ double width(const Interval& a) noexcept;
 Interval cos_degrees(const Interval& degrees) noexcept;
 Interval sin_degrees(const Interval& degrees) noexcept;
 
-inline Interval& Interval::operator+=(const Interval& b) noexcept { return *this = *this + b; }
-inline Interval& Interval::operator-=(const Interval& b) noexcept { return *this = *this - b; }
-inline Interval& Interval::operator*=(const Interval& b) noexcept { return *this = *this * b; }
-inline Interval& Interval::operator/=(const Interval& b) noexcept { return *this = *this / b; }
+inline Interval& Interval::operator+=(const Interval& b) noexcept {
+  return *this = *this + b;
+}
+inline Interval& Interval::operator-=(const Interval& b) noexcept {
+  return *this = *this - b;
+}
+inline Interval& Interval::operator*=(const Interval& b) noexcept {
+  return *this = *this * b;
+}
+inline Interval& Interval::operator/=(const Interval& b) noexcept {
+  return *this = *this / b;
+}
 
 /// "[lo, hi]" with enough digits to round-trip, or "[]" for the empty interval.
 std::string to_string(const Interval& a);

@@ -32,7 +32,9 @@ AnyScene parse_scene(std::string_view text, const std::string& source);
 AnyScene load_scene(const std::string& path);
 
 /// The dimension n of a parsed scene.
-inline int dimension(const AnyScene& scene) noexcept { return static_cast<int>(scene.index()) + 1; }
+inline int dimension(const AnyScene& scene) noexcept {
+  return static_cast<int>(scene.index()) + 1;
+}
 
 /// parse_scene for a known dimension; a scene of another dimension is an error.
 template <int n>

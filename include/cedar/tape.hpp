@@ -38,7 +38,9 @@ enum class Op : std::uint8_t {
 };
 
 /// True for the operations whose slot holds a point.
-constexpr bool is_point_op(Op op) noexcept { return op <= Op::scale; }
+constexpr bool is_point_op(Op op) noexcept {
+  return op <= Op::scale;
+}
 
 struct Instruction {
   Op op;

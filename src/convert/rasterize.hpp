@@ -22,11 +22,11 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <utility>
-#include <vector>
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <utility>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -56,7 +56,8 @@ class Rasterizer {
  public:
   using G = Grid<n>;
 
-  Rasterizer(const Tape<n>& tape, const Frame<n>& frame, const Rule& rule, const ConvertOptions& options)
+  Rasterizer(const Tape<n>& tape, const Frame<n>& frame, const Rule& rule,
+             const ConvertOptions& options)
       : tape_(tape), frame_(frame), rule_(rule), options_(options) {}
 
   Grid<n> run(int value_bytes, std::int32_t fill, ConvertStats* stats) {
@@ -67,35 +68,37 @@ class Rasterizer {
     std::mutex progress_lock;
     std::int64_t reported = -1;
     const auto work = [&] {
-      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, chunks, 1), [&](const tbb::blocked_range<std::int64_t>& r) {
-        Counters local;
-        for (std::int64_t k = r.begin(); k < r.end(); ++k) {
-          Index<n> c;
-          std::int64_t rest = k;
-          for (int i = 0; i < n; ++i) {
-            c[i] = rest % per_axis[i];
-            rest /= per_axis[i];
-          }
-          typename G::ChunkBuilder builder = grid.chunk_builder(fill);
-          {
-            const RoundingScope scope(RoundingScope::Mode::upward);
-            chunk(grid, c, builder, local);
-          }
-          grid.set_chunk(c, std::move(builder));
-          const std::int64_t finished = ++done;
-          if (options_.progress) {
-            const std::int64_t percent = finished * 100 / chunks;
-            const std::lock_guard<std::mutex> lock(progress_lock);
-            if (percent > reported) {
-              reported = percent;
-              options_.progress(static_cast<double>(finished) / static_cast<double>(chunks));
+      tbb::parallel_for(
+          tbb::blocked_range<std::int64_t>(0, chunks, 1),
+          [&](const tbb::blocked_range<std::int64_t>& r) {
+            Counters local;
+            for (std::int64_t k = r.begin(); k < r.end(); ++k) {
+              Index<n> c;
+              std::int64_t rest = k;
+              for (int i = 0; i < n; ++i) {
+                c[i] = rest % per_axis[i];
+                rest /= per_axis[i];
+              }
+              typename G::ChunkBuilder builder = grid.chunk_builder(fill);
+              {
+                const RoundingScope scope(RoundingScope::Mode::upward);
+                chunk(grid, c, builder, local);
+              }
+              grid.set_chunk(c, std::move(builder));
+              const std::int64_t finished = ++done;
+              if (options_.progress) {
+                const std::int64_t percent = finished * 100 / chunks;
+                const std::lock_guard<std::mutex> lock(progress_lock);
+                if (percent > reported) {
+                  reported = percent;
+                  options_.progress(static_cast<double>(finished) / static_cast<double>(chunks));
+                }
+              }
             }
-          }
-        }
-        blocks_ += local.blocks;
-        cells_ += local.cells;
-        prunings_ += local.prunings;
-      });
+            blocks_ += local.blocks;
+            cells_ += local.cells;
+            prunings_ += local.prunings;
+          });
     };
     if (options_.threads > 0) {
       tbb::task_arena arena(options_.threads);
@@ -133,8 +136,8 @@ class Rasterizer {
   };
 
   // Runs inside RoundingScope(upward); not inlined so no arithmetic crosses the mode switch.
-  [[gnu::noinline]] void chunk(const Grid<n>& grid, const Index<n>& c, typename G::ChunkBuilder& builder,
-                               Counters& count) const {
+  [[gnu::noinline]] void chunk(const Grid<n>& grid, const Index<n>& c,
+                               typename G::ChunkBuilder& builder, Counters& count) const {
     IntervalKernel<n> kernel(tape_.size());
     Index<n> base, extent;
     for (int i = 0; i < n; ++i) {
@@ -189,7 +192,8 @@ class Rasterizer {
     }
     if (options_.prune) {
       count.blocks += tiles;
-      kernel(*chunk_tape, std::span<const IBox<n>>(scratch->boxes.data(), static_cast<std::size_t>(tiles)),
+      kernel(*chunk_tape,
+             std::span<const IBox<n>>(scratch->boxes.data(), static_cast<std::size_t>(tiles)),
              std::span<Interval>(scratch->tile_x.data(), static_cast<std::size_t>(tiles)));
     }
     for (int j = 0; j < tiles; ++j) {
@@ -212,7 +216,8 @@ class Rasterizer {
         }
         if (worth_pruning(*chunk_tape)) {
           Index<n> thi;
-          for (int i = 0; i < n; ++i) thi[i] = std::min<std::int64_t>(tlo[i] + G::kTileSide, extent[i]);
+          for (int i = 0; i < n; ++i)
+            thi[i] = std::min<std::int64_t>(tlo[i] + G::kTileSide, extent[i]);
           tile_pruned = chunk_tape->prune(edges.box(tlo, thi));
           tile_tape = &tile_pruned;
           ++count.prunings;
@@ -225,14 +230,16 @@ class Rasterizer {
         in_grid = mask.data();
       }
       tile(kernel, *tile_tape, edges, tlo, extent, whole, tile_x, values, in_grid, *scratch, count);
-      builder.set_values(t, values, std::span<const std::uint8_t>(in_grid, static_cast<std::size_t>(kTileCells)));
+      builder.set_values(
+          t, values, std::span<const std::uint8_t>(in_grid, static_cast<std::size_t>(kTileCells)));
     }
   }
 
   // Per tile scratch: the blocks of one level waiting to be refined, and a batch of boxes.
   struct Pending {
-    std::array<int, static_cast<std::size_t>(kTileCells)> corner;  // offset of the block's first cell
-    std::array<Interval, static_cast<std::size_t>(kTileCells)> x;   // enclosure on the block
+    std::array<int, static_cast<std::size_t>(kTileCells)>
+        corner;  // offset of the block's first cell
+    std::array<Interval, static_cast<std::size_t>(kTileCells)> x;  // enclosure on the block
     int size = 0;
   };
   struct Scratch {
@@ -240,7 +247,8 @@ class Rasterizer {
     std::array<IBox<n>, static_cast<std::size_t>(kTileCells)> boxes;
     std::array<Interval, static_cast<std::size_t>(kTileCells)> results;
     std::array<int, static_cast<std::size_t>(kTileCells)> where;
-    std::array<int, static_cast<std::size_t>(kTileCells)> tile_index;  // the chunk's tiles in the grid
+    std::array<int, static_cast<std::size_t>(kTileCells)>
+        tile_index;  // the chunk's tiles in the grid
     std::array<Interval, static_cast<std::size_t>(kTileCells)> tile_x;  // and their enclosures
   };
 
@@ -255,7 +263,8 @@ class Rasterizer {
           const int per_axis = 1 << (p - c);
           for (int j = 0; j < (1 << ((p - c) * n)); ++j) {
             int k = 0;
-            for (int i = n - 1; i >= 0; --i) k = k * 8 + ((j >> ((p - c) * i)) & (per_axis - 1)) * (1 << c);
+            for (int i = n - 1; i >= 0; --i)
+              k = k * 8 + ((j >> ((p - c) * i)) & (per_axis - 1)) * (1 << c);
             t[static_cast<std::size_t>(p)][static_cast<std::size_t>(c)].push_back(k);
           }
         }
@@ -273,9 +282,9 @@ class Rasterizer {
   // open are collected, evaluated as one batch, and those the rule decides are filled; a block
   // whose parent's enclosure already shows that no part of it can be decided (deep in a CDR's
   // band, say) is not evaluated but refined at once.
-  void tile(IntervalKernel<n>& kernel, const Tape<n>& tape, const Edges& edges, const Index<n>& origin,
-            const Index<n>& extent, bool whole, Interval x, TileValues& values, const std::uint8_t* in_grid,
-            Scratch& s, Counters& count) const {
+  void tile(IntervalKernel<n>& kernel, const Tape<n>& tape, const Edges& edges,
+            const Index<n>& origin, const Index<n>& extent, bool whole, Interval x,
+            TileValues& values, const std::uint8_t* in_grid, Scratch& s, Counters& count) const {
     Pending* open = &s.a;
     Pending* next = &s.b;
     next->size = 0;
@@ -283,7 +292,8 @@ class Rasterizer {
     open->corner[0] = 0;
     open->x[0] = x;
     int parent = 3;
-    for (std::size_t step = options_.prune ? 0 : kLevels.size() - 1; step < kLevels.size(); ++step) {
+    for (std::size_t step = options_.prune ? 0 : kLevels.size() - 1; step < kLevels.size();
+         ++step) {
       const int level = kLevels[step];
       const int side = 1 << level;
       const std::vector<int>& children = sub_blocks(parent, level);
@@ -315,11 +325,13 @@ class Rasterizer {
         }
       }
       const auto batch = static_cast<std::size_t>(m);
-      kernel(tape, std::span<const IBox<n>>(s.boxes.data(), batch), std::span<Interval>(s.results.data(), batch));
+      kernel(tape, std::span<const IBox<n>>(s.boxes.data(), batch),
+             std::span<Interval>(s.results.data(), batch));
       if (level == 0) {
         count.cells += m;
         for (int j = 0; j < m; ++j) {
-          values[static_cast<std::size_t>(s.where[static_cast<std::size_t>(j)])] = rule_.cell(s.results[static_cast<std::size_t>(j)]);
+          values[static_cast<std::size_t>(s.where[static_cast<std::size_t>(j)])] =
+              rule_.cell(s.results[static_cast<std::size_t>(j)]);
         }
         return;
       }
@@ -329,7 +341,8 @@ class Rasterizer {
         std::int32_t v;
         const int k = s.where[static_cast<std::size_t>(j)];
         if (rule_.uniform(s.results[static_cast<std::size_t>(j)], v)) {
-          for (const int c : cells) values[static_cast<std::size_t>(k + c)] = v;  // padding is masked later
+          for (const int c : cells)
+            values[static_cast<std::size_t>(k + c)] = v;  // padding is masked later
         } else {
           next->corner[static_cast<std::size_t>(next->size)] = k;
           next->x[static_cast<std::size_t>(next->size++)] = s.results[static_cast<std::size_t>(j)];
@@ -393,7 +406,8 @@ struct CellBoxes {
 /// box to stay strictly inside the domain (TIR: the outside cells' closed boxes are claimed);
 /// outside / inside are the values to return for an exterior / interior surround.
 template <int n>
-std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, double margin, bool strict,
-                                std::int32_t outside, std::int32_t inside, const char* kind);
+std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, double margin,
+                                bool strict, std::int32_t outside, std::int32_t inside,
+                                const char* kind);
 
 }  // namespace cedar::detail

@@ -16,7 +16,8 @@ template <int n>
 std::string box_text(const Box<n>& b) {
   std::string s;
   for (int i = 0; i < n; ++i) {
-    s += std::string(i ? " x " : "") + "[" + format_number(b.lo[i]) + ", " + format_number(b.hi[i]) + "]";
+    s += std::string(i ? " x " : "") + "[" + format_number(b.lo[i]) + ", " +
+         format_number(b.hi[i]) + "]";
   }
   return s;
 }
@@ -28,7 +29,8 @@ template <int n>
 bool keeps_away(const Box<n>& b, const Frame<n>& frame, double margin, bool strict) {
   const Interval need = Interval(margin) - Interval(frame.sigma) * Interval(0.5);
   for (int i = 0; i < n; ++i) {
-    const Interval far = Interval(frame.origin[i]) + Interval(frame.sigma) * Interval(static_cast<double>(frame.size[i]));
+    const Interval far = Interval(frame.origin[i]) +
+                         Interval(frame.sigma) * Interval(static_cast<double>(frame.size[i]));
     const Interval below = Interval(b.lo[i]) - Interval(frame.origin[i]);
     const Interval above = far - Interval(b.hi[i]);
     if (strict) {
@@ -43,15 +45,18 @@ bool keeps_away(const Box<n>& b, const Frame<n>& frame, double margin, bool stri
 }  // namespace
 
 template <int n>
-std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, double margin, bool strict,
-                                std::int32_t outside, std::int32_t inside, const char* kind) {
+std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, double margin,
+                                bool strict, std::int32_t outside, std::int32_t inside,
+                                const char* kind) {
   using Kind = typename Bounds<n>::Kind;
   const Bounds<n> set = shape.bounds();
-  if (set.kind == Kind::empty || (set.kind == Kind::bounded && keeps_away<n>(set.box, frame, margin, strict))) {
+  if (set.kind == Kind::empty ||
+      (set.kind == Kind::bounded && keeps_away<n>(set.box, frame, margin, strict))) {
     return outside;
   }
   const Bounds<n> rest = complement<n>(shape).bounds();
-  if (rest.kind == Kind::empty || (rest.kind == Kind::bounded && keeps_away<n>(rest.box, frame, margin, strict))) {
+  if (rest.kind == Kind::empty ||
+      (rest.kind == Kind::bounded && keeps_away<n>(rest.box, frame, margin, strict))) {
     return inside;
   }
   Box<n> domain;
@@ -62,13 +67,13 @@ std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, do
   }
   std::string why;
   if (set.kind == Kind::bounded) {
-    why = "the shape's certified bounding box " + box_text<n>(set.box) + " comes within " + format_number(margin) +
-          " of the border of the domain " + box_text<n>(domain);
+    why = "the shape's certified bounding box " + box_text<n>(set.box) + " comes within " +
+          format_number(margin) + " of the border of the domain " + box_text<n>(domain);
   } else {
     why = "the shape and its complement are both unbounded (a half-space, or a complement)";
   }
-  throw Error(std::string(kind) + ": cannot certify the value of the cells outside the domain: " + why +
-              "; enlarge the domain (or give none, so that the shape's box is padded)");
+  throw Error(std::string(kind) + ": cannot certify the value of the cells outside the domain: " +
+              why + "; enlarge the domain (or give none, so that the shape's box is padded)");
 }
 
 }  // namespace detail
@@ -78,12 +83,14 @@ Frame<n> frame_covering(const Box<n>& domain, double sigma) {
   Index<n> size;
   for (int i = 0; i < n; ++i) {
     const double extent = domain.hi[i] - domain.lo[i];
-    if (!(extent > 0.0) || !std::isfinite(extent)) throw Error("domain: max must exceed min on every axis");
+    if (!(extent > 0.0) || !std::isfinite(extent))
+      throw Error("domain: max must exceed min on every axis");
     double k = std::ceil(extent / sigma);
     while (domain.lo[i] + k * sigma < domain.hi[i]) k += 1.0;
     if (!(k <= static_cast<double>(kMaxCellsPerAxis))) {
       throw Error("domain: " + detail::format_number(k) + " cells along axis " + std::to_string(i) +
-                  " at sigma " + detail::format_number(sigma) + " (at most " + std::to_string(kMaxCellsPerAxis) + ")");
+                  " at sigma " + detail::format_number(sigma) + " (at most " +
+                  std::to_string(kMaxCellsPerAxis) + ")");
     }
     size[i] = static_cast<std::int64_t>(k);
   }
@@ -93,9 +100,11 @@ Frame<n> frame_covering(const Box<n>& domain, double sigma) {
 template <int n>
 Frame<n> frame_around(const Shape<n>& shape, double sigma, double pad) {
   const Bounds<n> b = shape.bounds();
-  if (b.kind == Bounds<n>::Kind::empty) throw Error("shape: empty (no point belongs to it): no domain to rasterise");
+  if (b.kind == Bounds<n>::Kind::empty)
+    throw Error("shape: empty (no point belongs to it): no domain to rasterise");
   if (b.kind == Bounds<n>::Kind::unbounded) {
-    throw Error("shape: unbounded (it contains a half-space or a complement): give the scene a domain");
+    throw Error(
+        "shape: unbounded (it contains a half-space or a complement): give the scene a domain");
   }
   Box<n> domain;
   for (int i = 0; i < n; ++i) {
@@ -108,10 +117,10 @@ Frame<n> frame_around(const Shape<n>& shape, double sigma, double pad) {
   return frame_covering<n>(domain, sigma);
 }
 
-#define CEDAR_INSTANTIATE(N)                                                                      \
-  template std::int32_t detail::certified_surround<N>(const Shape<N>&, const Frame<N>&, double, bool, \
-                                                      std::int32_t, std::int32_t, const char*);   \
-  template Frame<N> frame_covering<N>(const Box<N>&, double);                                     \
+#define CEDAR_INSTANTIATE(N)                                                                    \
+  template std::int32_t detail::certified_surround<N>(                                          \
+      const Shape<N>&, const Frame<N>&, double, bool, std::int32_t, std::int32_t, const char*); \
+  template Frame<N> frame_covering<N>(const Box<N>&, double);                                   \
   template Frame<N> frame_around<N>(const Shape<N>&, double, double);
 CEDAR_INSTANTIATE(1)
 CEDAR_INSTANTIATE(2)

@@ -21,8 +21,10 @@ struct BirRule : detail::CentreBoxes<n> {
 }  // namespace
 
 template <int n>
-Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options, ConvertStats* stats) {
-  const std::int32_t surround = detail::certified_surround<n>(shape, frame, 0.0, false, 0, 1, "to_bir");
+Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options,
+              ConvertStats* stats) {
+  const std::int32_t surround =
+      detail::certified_surround<n>(shape, frame, 0.0, false, 0, 1, "to_bir");
   Bir<n> out;
   out.frame = frame;
   out.surround = surround;

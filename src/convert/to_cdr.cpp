@@ -27,7 +27,9 @@ struct Quantizer {
     if (x.hi < 0.0) return -magnitude(-x.hi, gamma, m);
     return 0;
   }
-  std::int32_t of_bound(double bound) const noexcept { return bound > 0.0 ? magnitude(bound, gamma, m) : 0; }
+  std::int32_t of_bound(double bound) const noexcept {
+    return bound > 0.0 ? magnitude(bound, gamma, m) : 0;
+  }
 };
 
 template <int n>
@@ -38,7 +40,9 @@ struct CdrRule : detail::CentreBoxes<n> {
     return v == q.m || v == -q.m;
   }
   // A sub-box quantises to ±m only if the bound at the matching end of x already does.
-  bool may_decide(const Interval& x) const noexcept { return q.of_bound(x.hi) == q.m || q.of_bound(-x.lo) == q.m; }
+  bool may_decide(const Interval& x) const noexcept {
+    return q.of_bound(x.hi) == q.m || q.of_bound(-x.lo) == q.m;
+  }
   std::int32_t cell(const Interval& x) const noexcept { return q(x); }
 };
 
@@ -52,22 +56,28 @@ std::int32_t quantize(const Interval& x, const Quant& quant) noexcept {
 }
 
 template <int n>
-Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant, const ConvertOptions& options,
-              ConvertStats* stats) {
+Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant,
+              const ConvertOptions& options, ConvertStats* stats) {
   const double claim = quant.rad(quant.m).hi;
-  const std::int32_t surround = detail::certified_surround<n>(shape, frame, claim, false, quant.m, -quant.m, "to_cdr");
+  const std::int32_t surround =
+      detail::certified_surround<n>(shape, frame, claim, false, quant.m, -quant.m, "to_cdr");
   Cdr<n> out;
   out.frame = frame;
   out.surround = surround;
   out.quant = quant;
   const CdrRule<n> rule{{}, Quantizer(quant)};
-  out.grid = detail::rasterize<n>(shape.tape(), frame, rule, Grid<n>::width_for(quant.m), surround, options, stats);
+  out.grid = detail::rasterize<n>(shape.tape(), frame, rule, Grid<n>::width_for(quant.m), surround,
+                                  options, stats);
   return out;
 }
 
-template Cdr<1> to_cdr<1>(const Shape<1>&, const Frame<1>&, const Quant&, const ConvertOptions&, ConvertStats*);
-template Cdr<2> to_cdr<2>(const Shape<2>&, const Frame<2>&, const Quant&, const ConvertOptions&, ConvertStats*);
-template Cdr<3> to_cdr<3>(const Shape<3>&, const Frame<3>&, const Quant&, const ConvertOptions&, ConvertStats*);
-template Cdr<4> to_cdr<4>(const Shape<4>&, const Frame<4>&, const Quant&, const ConvertOptions&, ConvertStats*);
+template Cdr<1> to_cdr<1>(const Shape<1>&, const Frame<1>&, const Quant&, const ConvertOptions&,
+                          ConvertStats*);
+template Cdr<2> to_cdr<2>(const Shape<2>&, const Frame<2>&, const Quant&, const ConvertOptions&,
+                          ConvertStats*);
+template Cdr<3> to_cdr<3>(const Shape<3>&, const Frame<3>&, const Quant&, const ConvertOptions&,
+                          ConvertStats*);
+template Cdr<4> to_cdr<4>(const Shape<4>&, const Frame<4>&, const Quant&, const ConvertOptions&,
+                          ConvertStats*);
 
 }  // namespace cedar

@@ -15,14 +15,18 @@ struct TirRule : detail::CellBoxes<n> {
     return false;
   }
   bool may_decide(const Interval& x) const noexcept { return x.lo < 0.0 || x.hi > 0.0; }
-  std::int32_t cell(const Interval& x) const noexcept { return x.hi < 0.0 ? -1 : x.lo > 0.0 ? 1 : 0; }
+  std::int32_t cell(const Interval& x) const noexcept {
+    return x.hi < 0.0 ? -1 : x.lo > 0.0 ? 1 : 0;
+  }
 };
 
 }  // namespace
 
 template <int n>
-Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options, ConvertStats* stats) {
-  const std::int32_t surround = detail::certified_surround<n>(shape, frame, 0.0, true, 1, -1, "to_tir");
+Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options,
+              ConvertStats* stats) {
+  const std::int32_t surround =
+      detail::certified_surround<n>(shape, frame, 0.0, true, 1, -1, "to_tir");
   Tir<n> out;
   out.frame = frame;
   out.surround = surround;

@@ -29,7 +29,8 @@ std::function<std::int32_t(const Index<n>&)> values_of(const Image& image) {
 /// uniform surround (a half-space, say, has none: its inside and outside both reach infinity).
 template <int n>
 bool rasterizable(const Shape<n>& shape) {
-  return shape.bounds().kind != Bounds<n>::Kind::unbounded || complement<n>(shape).bounds().kind != Bounds<n>::Kind::unbounded;
+  return shape.bounds().kind != Bounds<n>::Kind::unbounded ||
+         complement<n>(shape).bounds().kind != Bounds<n>::Kind::unbounded;
 }
 
 /// The primitive kinds an image can be made of (not the half-space, see rasterizable).
@@ -50,21 +51,24 @@ nlohmann::json rasterizable_csg_scene(std::mt19937_64& rng) {
   }
 }
 
-/// A frame of cell size sigma around the shape's box (or its complement's) padded by `pad`; centres are exact because
-/// sigma is dyadic and the origin a multiple of it.
+/// A frame of cell size sigma around the shape's box (or its complement's) padded by `pad`; centres
+/// are exact because sigma is dyadic and the origin a multiple of it.
 template <int n>
 Frame<n> frame_for(const Shape<n>& shape, double sigma, double pad) {
-  if (shape.bounds().kind == Bounds<n>::Kind::unbounded) return frame_around<n>(complement<n>(shape), sigma, pad);
+  if (shape.bounds().kind == Bounds<n>::Kind::unbounded)
+    return frame_around<n>(complement<n>(shape), sigma, pad);
   return frame_around<n>(shape, sigma, pad);
 }
 
 /// A sampler of the shape's boundary over the frame's domain grown by `margin`.
 template <int n>
-oracle::BoundarySampler sampler_for(const oracle::Oracle& shape, const Frame<n>& frame, double margin, double spacing) {
+oracle::BoundarySampler sampler_for(const oracle::Oracle& shape, const Frame<n>& frame,
+                                    double margin, double spacing) {
   std::vector<double> lo(n), hi(n);
   for (int i = 0; i < n; ++i) {
     lo[static_cast<std::size_t>(i)] = frame.origin[i] - margin;
-    hi[static_cast<std::size_t>(i)] = frame.origin[i] + frame.sigma * static_cast<double>(frame.size[i]) + margin;
+    hi[static_cast<std::size_t>(i)] =
+        frame.origin[i] + frame.sigma * static_cast<double>(frame.size[i]) + margin;
   }
   return oracle::BoundarySampler(shape, n, lo, hi, spacing);
 }

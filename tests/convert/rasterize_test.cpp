@@ -14,8 +14,9 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
   auto rng = rng_for(salt);
   SCOPED_TRACE(seed_note());
   for (std::size_t s = 0; s < count; ++s) {
-    const nlohmann::json scene = n <= 3 ? rasterizable_csg_scene<n>(rng)
-                                        : oracle::random_primitive_scene(n, "ball", rng, false, false);
+    const nlohmann::json scene = n <= 3
+                                     ? rasterizable_csg_scene<n>(rng)
+                                     : oracle::random_primitive_scene(n, "ball", rng, false, false);
     SCOPED_TRACE(scene.dump());
     const Shape<n> shape = shape_of<n>(scene);
     const Quant q = Quant::from_delta(2 * sigma, s % 2 ? 8 : 3);
@@ -39,13 +40,22 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
   }
 }
 
-TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter1D) { check_equivalence<1>(31, 20, 1.0 / 64); }
-TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter2D) { check_equivalence<2>(32, cases(40, 400), 0.125); }
-TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter3D) { check_equivalence<3>(33, cases(12, 120), 0.25); }
-TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter4D) { check_equivalence<4>(34, 3, 1.0); }
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter1D) {
+  check_equivalence<1>(31, 20, 1.0 / 64);
+}
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter2D) {
+  check_equivalence<2>(32, cases(40, 400), 0.125);
+}
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter3D) {
+  check_equivalence<3>(33, cases(12, 120), 0.25);
+}
+TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter4D) {
+  check_equivalence<4>(34, 3, 1.0);
+}
 
 TEST(Rasterize, PruningFollowsTheBoundaryNotTheVolume) {
-  const auto s = parse_scene_as<3>(R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
+  const auto s = parse_scene_as<3>(
+      R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
   std::int64_t previous = 0;
   for (const double res : {8.0, 16.0}) {
     const Frame<3> frame = frame_covering<3>(Box<3>{{{0, 0, 0}}, {{16, 16, 16}}}, 1 / res);
@@ -61,7 +71,8 @@ TEST(Rasterize, PruningFollowsTheBoundaryNotTheVolume) {
 }
 
 TEST(Rasterize, ProgressReachesOne) {
-  const auto s = parse_scene_as<3>(R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
+  const auto s = parse_scene_as<3>(
+      R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
   const Frame<3> frame = frame_covering<3>(Box<3>{{{0, 0, 0}}, {{16, 16, 16}}}, 1.0 / 16);
   std::vector<double> reports;
   ConvertOptions o;

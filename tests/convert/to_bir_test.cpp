@@ -14,18 +14,24 @@ void check_primitives(std::uint64_t salt, std::size_t count) {
   SCOPED_TRACE(seed_note());
   const std::vector<std::string> kinds = image_kinds(n);
   for (std::size_t s = 0; s < count; ++s) {
-    const nlohmann::json scene = oracle::random_primitive_scene(n, kinds[s % kinds.size()], rng, true, false);
+    const nlohmann::json scene =
+        oracle::random_primitive_scene(n, kinds[s % kinds.size()], rng, true, false);
     const Shape<n> shape = shape_of<n>(scene);
     const Frame<n> frame = frame_for<n>(shape, s % 2 ? 0.5 : 0.25, 0.5);
     const Bir<n> bir = to_bir<n>(shape, frame);
     EXPECT_EQ(bir.surround, 0);
-    const CheckReport r = check_bir_exact<n>(frame, values_of<n>(bir), oracle::Oracle(scene["shape"], n));
+    const CheckReport r =
+        check_bir_exact<n>(frame, values_of<n>(bir), oracle::Oracle(scene["shape"], n));
     ASSERT_EQ(r.violated, 0u) << r.first << "\n" << scene.dump();
   }
 }
 
-TEST(ToBir, CentresDecideTheCells2D) { check_primitives<2>(21, cases(40, 400)); }
-TEST(ToBir, CentresDecideTheCells3D) { check_primitives<3>(22, cases(14, 140)); }
+TEST(ToBir, CentresDecideTheCells2D) {
+  check_primitives<2>(21, cases(40, 400));
+}
+TEST(ToBir, CentresDecideTheCells3D) {
+  check_primitives<3>(22, cases(14, 140));
+}
 
 // The seed's Fig 3.1: the disk as BIRs at 1/σ ∈ {1, 2, 4}; the 1-cells' area approaches π r².
 TEST(ToBir, SeedDiskFigure) {
@@ -39,7 +45,8 @@ TEST(ToBir, SeedDiskFigure) {
     EXPECT_EQ(check_bir_exact<2>(frame, values_of<2>(bir), exact).violated, 0u);
     double area = 0;
     for (std::int64_t y = 0; y < frame.size[1]; ++y)
-      for (std::int64_t x = 0; x < frame.size[0]; ++x) area += bir.value(Index<2>{{x, y}}) * sigma * sigma;
+      for (std::int64_t x = 0; x < frame.size[0]; ++x)
+        area += bir.value(Index<2>{{x, y}}) * sigma * sigma;
     const double error = std::fabs(area - 3.14159265358979 * 25);
     EXPECT_LT(error, previous_error * 1.01);
     previous_error = error;

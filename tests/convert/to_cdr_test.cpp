@@ -19,7 +19,8 @@ void check_primitives(std::uint64_t salt, const std::vector<double>& sigmas) {
     for (const double sigma : sigmas) {
       for (const int bits : {2, 4, 8, 16}) {
         const double delta = sigma * static_cast<double>(1 + rng() % 3);
-        const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, /*transforms=*/true, /*intervals=*/false);
+        const nlohmann::json scene =
+            oracle::random_primitive_scene(n, kind, rng, /*transforms=*/true, /*intervals=*/false);
         const Shape<n> shape = shape_of<n>(scene);
         const Frame<n> frame = frame_for<n>(shape, sigma, delta + 2 * sigma);
         ASSERT_TRUE(check_exact_centres<n>(frame));
@@ -28,7 +29,8 @@ void check_primitives(std::uint64_t salt, const std::vector<double>& sigmas) {
         EXPECT_EQ(cdr.surround, q.m);  // primitives are bounded
         const oracle::Oracle exact(scene["shape"], n);
         const CheckReport r = check_cdr_exact<n>(frame, q, values_of<n>(cdr), exact);
-        ASSERT_EQ(r.violated, 0u) << r.first << "\n" << scene.dump() << " sigma " << sigma << " bits " << bits;
+        ASSERT_EQ(r.violated, 0u) << r.first << "\n"
+                                  << scene.dump() << " sigma " << sigma << " bits " << bits;
         checked += r.checked;
         loose += r.loose;
         undecided += r.undecided;
@@ -38,18 +40,24 @@ void check_primitives(std::uint64_t salt, const std::vector<double>& sigmas) {
   // Tightness: a cell is loose only where its centre's interval straddles a rounding threshold.
   EXPECT_LE(loose * 1000, checked) << loose << " loose cells of " << checked;
   EXPECT_LE(undecided * 1000, checked);
-  std::printf("[ info ] n=%d: %zu claims checked, %zu loose, %zu undecided\n", n, checked, loose, undecided);
+  std::printf("[ info ] n=%d: %zu claims checked, %zu loose, %zu undecided\n", n, checked, loose,
+              undecided);
 }
 
-TEST(ToCdr, ExactPrimitivesAreValidAndTight2D) { check_primitives<2>(1, {1.0, 0.5, 0.25}); }
-TEST(ToCdr, ExactPrimitivesAreValidAndTight3D) { check_primitives<3>(2, {1.0, 0.5}); }
+TEST(ToCdr, ExactPrimitivesAreValidAndTight2D) {
+  check_primitives<2>(1, {1.0, 0.5, 0.25});
+}
+TEST(ToCdr, ExactPrimitivesAreValidAndTight3D) {
+  check_primitives<3>(2, {1.0, 0.5});
+}
 
 template <int n>
 void check_tolerances(std::uint64_t salt) {
   auto rng = rng_for(salt);
   SCOPED_TRACE(seed_note());
   for (const std::string& kind : image_kinds(n)) {
-    const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, true, /*intervals=*/true);
+    const nlohmann::json scene =
+        oracle::random_primitive_scene(n, kind, rng, true, /*intervals=*/true);
     const Shape<n> shape = shape_of<n>(scene);
     const double sigma = 0.5;
     const Frame<n> frame = frame_for<n>(shape, sigma, 3 * sigma);
@@ -64,8 +72,12 @@ void check_tolerances(std::uint64_t salt) {
   }
 }
 
-TEST(ToCdr, ToleranceShapesAreValidForEveryMember2D) { check_tolerances<2>(3); }
-TEST(ToCdr, ToleranceShapesAreValidForEveryMember3D) { check_tolerances<3>(4); }
+TEST(ToCdr, ToleranceShapesAreValidForEveryMember2D) {
+  check_tolerances<2>(3);
+}
+TEST(ToCdr, ToleranceShapesAreValidForEveryMember3D) {
+  check_tolerances<3>(4);
+}
 
 template <int n>
 void check_csg(std::uint64_t salt, std::size_t scenes, double spacing) {
@@ -89,8 +101,12 @@ void check_csg(std::uint64_t salt, std::size_t scenes, double spacing) {
   EXPECT_GT(checked, scenes * 10);
 }
 
-TEST(ToCdr, CsgScenesAreValid2D) { check_csg<2>(5, cases(60, 600), 1.0 / 32); }
-TEST(ToCdr, CsgScenesAreValid3D) { check_csg<3>(6, cases(15, 150), 0.125); }
+TEST(ToCdr, CsgScenesAreValid2D) {
+  check_csg<2>(5, cases(60, 600), 1.0 / 32);
+}
+TEST(ToCdr, CsgScenesAreValid3D) {
+  check_csg<3>(6, cases(15, 150), 0.125);
+}
 
 // The seed's Fig 6.1–6.3 (σ = δ ∈ {1, ½, ¼}, m = 127) and Fig 6.4 (σ = 1, δ = 2).
 TEST(ToCdr, SeedDiskFigures) {
@@ -100,7 +116,8 @@ TEST(ToCdr, SeedDiskFigures) {
     const char* name;
     double sigma, delta;
   };
-  for (const Figure f : {Figure{"6.1", 1.0, 1.0}, Figure{"6.2", 0.5, 0.5}, Figure{"6.3", 0.25, 0.25}, Figure{"6.4", 1.0, 2.0}}) {
+  for (const Figure f : {Figure{"6.1", 1.0, 1.0}, Figure{"6.2", 0.5, 0.5},
+                         Figure{"6.3", 0.25, 0.25}, Figure{"6.4", 1.0, 2.0}}) {
     SCOPED_TRACE(std::string("Fig ") + f.name);
     const Frame<2> frame = frame_covering<2>(*scene.domain, f.sigma);
     EXPECT_EQ(frame.size[0], static_cast<std::int64_t>(16 / f.sigma));
@@ -118,17 +135,22 @@ TEST(ToCdr, SeedDiskFigures) {
 TEST(ToCdr, SurroundIsCertifiedOrRefused) {
   // A ball reaching the domain border: the outside cells cannot all be +m.
   const auto tight = parse_scene_as<2>(
-      R"({"dimension": 2, "domain": {"min": [0, 0], "max": [10, 10]}, "shape": {"ball": {"center": [5, 5], "radius": 4.5}}})", "t");
+      R"({"dimension": 2, "domain": {"min": [0, 0], "max": [10, 10]}, "shape": {"ball": {"center": [5, 5], "radius": 4.5}}})",
+      "t");
   const Frame<2> frame = frame_covering<2>(*tight.domain, 0.5);
   try {
     (void)to_cdr<2>(tight.shape, frame, Quant::from_delta(1.0, 8));
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot certify the value of the cells outside the domain"), std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("cannot certify the value of the cells outside the domain"),
+        std::string::npos)
+        << e.what();
   }
   // The complement of a ball: the surround is inside, −m.
   const auto hole = parse_scene_as<2>(
-      R"({"dimension": 2, "shape": {"complement": {"ball": {"center": [5, 5], "radius": 2}}}})", "t");
+      R"({"dimension": 2, "shape": {"complement": {"ball": {"center": [5, 5], "radius": 2}}}})",
+      "t");
   const Frame<2> around = frame_around<2>(complement<2>(hole.shape), 0.5, 2.0);
   const Cdr<2> c = to_cdr<2>(hole.shape, around, Quant::from_delta(1.0, 8));
   EXPECT_EQ(c.surround, -127);
@@ -136,11 +158,11 @@ TEST(ToCdr, SurroundIsCertifiedOrRefused) {
 
 TEST(ToCdr, QuantizeRoundsDown) {
   const Quant q = Quant::make(0.25, 10, 5);
-  EXPECT_EQ(quantize(Interval(0.0, 1.0), q), 0);           // sign unknown
-  EXPECT_EQ(quantize(Interval(0.125, 0.2), q), 1);        // 0.125/0.25 + ½ = 1
+  EXPECT_EQ(quantize(Interval(0.0, 1.0), q), 0);    // sign unknown
+  EXPECT_EQ(quantize(Interval(0.125, 0.2), q), 1);  // 0.125/0.25 + ½ = 1
   EXPECT_EQ(quantize(Interval(0.12499999, 0.2), q), 0);
-  EXPECT_EQ(quantize(Interval(-0.4, -0.375), q), -2);     // 0.375/0.25 + ½ = 2
-  EXPECT_EQ(quantize(Interval(100.0, 200.0), q), 10);     // clipped at m
+  EXPECT_EQ(quantize(Interval(-0.4, -0.375), q), -2);  // 0.375/0.25 + ½ = 2
+  EXPECT_EQ(quantize(Interval(100.0, 200.0), q), 10);  // clipped at m
   EXPECT_EQ(quantize(Interval::empty(), q), 0);
 }
 

@@ -16,8 +16,9 @@ void check_scenes(std::uint64_t salt, bool csg, std::size_t count, double spacin
   std::size_t decided = 0, cells = 0;
   const std::vector<std::string> kinds = image_kinds(n);
   for (std::size_t s = 0; s < count; ++s) {
-    const nlohmann::json scene = csg ? rasterizable_csg_scene<n>(rng)
-                                     : oracle::random_primitive_scene(n, kinds[s % kinds.size()], rng, true, s % 4 == 0);
+    const nlohmann::json scene =
+        csg ? rasterizable_csg_scene<n>(rng)
+            : oracle::random_primitive_scene(n, kinds[s % kinds.size()], rng, true, s % 4 == 0);
     const Shape<n> shape = shape_of<n>(scene);
     const double sigma = s % 2 ? 0.5 : 0.25;
     const Frame<n> frame = frame_for<n>(shape, sigma, 2 * sigma);
@@ -27,7 +28,9 @@ void check_scenes(std::uint64_t salt, bool csg, std::size_t count, double spacin
     }
     // A tolerance scene must hold for every member: check one random member per scene here.
     const oracle::Oracle oracle(oracle::instantiate(scene["shape"], n, rng), n);
-    const auto boundary = csg ? std::make_unique<oracle::BoundarySampler>(sampler_for<n>(oracle, frame, 1.0, spacing)) : nullptr;
+    const auto boundary =
+        csg ? std::make_unique<oracle::BoundarySampler>(sampler_for<n>(oracle, frame, 1.0, spacing))
+            : nullptr;
     const CheckReport r = check_tir<n>(frame, values_of<n>(tir), oracle, boundary.get(), rng);
     ASSERT_EQ(r.violated, 0u) << r.first << "\n" << scene.dump();
     decided += r.checked;
@@ -36,10 +39,18 @@ void check_scenes(std::uint64_t salt, bool csg, std::size_t count, double spacin
   EXPECT_GT(decided * 2, cells) << "most cells should be decided";
 }
 
-TEST(ToTir, ExactPrimitivesAreConservative2D) { check_scenes<2>(11, false, cases(40, 400), 0); }
-TEST(ToTir, ExactPrimitivesAreConservative3D) { check_scenes<3>(12, false, cases(8, 80), 0); }
-TEST(ToTir, CsgScenesAreConservative2D) { check_scenes<2>(13, true, cases(40, 400), 1.0 / 32); }
-TEST(ToTir, CsgScenesAreConservative3D) { check_scenes<3>(14, true, cases(10, 100), 0.125); }
+TEST(ToTir, ExactPrimitivesAreConservative2D) {
+  check_scenes<2>(11, false, cases(40, 400), 0);
+}
+TEST(ToTir, ExactPrimitivesAreConservative3D) {
+  check_scenes<3>(12, false, cases(8, 80), 0);
+}
+TEST(ToTir, CsgScenesAreConservative2D) {
+  check_scenes<2>(13, true, cases(40, 400), 1.0 / 32);
+}
+TEST(ToTir, CsgScenesAreConservative3D) {
+  check_scenes<3>(14, true, cases(10, 100), 0.125);
+}
 
 // The seed's Fig 3.2: the disk as TIRs at 1/σ ∈ {1, 2, 4}.
 TEST(ToTir, SeedDiskFigure) {

@@ -19,10 +19,10 @@
 namespace cedar::test {
 
 struct CheckReport {
-  std::size_t checked = 0;    ///< claims checked
-  std::size_t violated = 0;   ///< claims certainly false
-  std::size_t undecided = 0;  ///< the oracle's bracket could not decide
-  std::string first;          ///< the first violation, described
+  std::size_t checked = 0;                         ///< claims checked
+  std::size_t violated = 0;                        ///< claims certainly false
+  std::size_t undecided = 0;                       ///< the oracle's bracket could not decide
+  std::string first;                               ///< the first violation, described
   std::map<std::int64_t, std::size_t> lost_steps;  ///< tightness: cells by steps they could gain
   std::size_t loose = 0;                           ///< tightness: cells that could gain a step
 
@@ -80,7 +80,8 @@ bool check_exact_centres(const Frame<n>& frame, int ring = 1) {
 /// Also SPEC §5.2 tightness for |u| < m: γ(|u| + ½) > |d| (no value could grow by a step), with
 /// u = 0 tight when |d| < γ/2; loose cells are counted with the number of steps they could gain.
 template <int n>
-CheckReport check_cdr_exact(const Frame<n>& frame, const Quant& q, const std::function<std::int32_t(const Index<n>&)>& value,
+CheckReport check_cdr_exact(const Frame<n>& frame, const Quant& q,
+                            const std::function<std::int32_t(const Index<n>&)>& value,
                             const oracle::Oracle& exact, int ring = 1) {
   CheckReport r;
   for_each_cell<n>(frame, ring, [&](const Index<n>& p) {
@@ -94,7 +95,8 @@ CheckReport check_cdr_exact(const Frame<n>& frame, const Quant& q, const std::fu
       const bool bad = u > 0 ? d.hi < rad.lo : d.lo > -rad.lo;
       if (bad) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, ": distance [%.17g, %.17g] but rad(u) = %.17g", d.lo, d.hi, rad.lo);
+        std::snprintf(buf, sizeof buf, ": distance [%.17g, %.17g] but rad(u) = %.17g", d.lo, d.hi,
+                      rad.lo);
         r.violation(cell_text<n>(p, c, u) + buf);
       } else if (!ok) {
         ++r.undecided;
@@ -117,7 +119,8 @@ CheckReport check_cdr_exact(const Frame<n>& frame, const Quant& q, const std::fu
 
 /// SPEC §3.1 validity of a CDR against a weak (CSG) shape, with the brute-force refuter.
 template <int n>
-CheckReport check_cdr_weak(const Frame<n>& frame, const Quant& q, const std::function<std::int32_t(const Index<n>&)>& value,
+CheckReport check_cdr_weak(const Frame<n>& frame, const Quant& q,
+                           const std::function<std::int32_t(const Index<n>&)>& value,
                            const oracle::BoundarySampler& boundary, int ring = 1) {
   CheckReport r;
   for_each_cell<n>(frame, ring, [&](const Index<n>& p) {
@@ -137,9 +140,10 @@ CheckReport check_cdr_weak(const Frame<n>& frame, const Quant& q, const std::fun
 /// the cell's corners and centre with the exact distance, or for a weak shape with membership at
 /// those and 8 random points, and the inscribed ball with the refuter.
 template <int n>
-CheckReport check_tir(const Frame<n>& frame, const std::function<std::int32_t(const Index<n>&)>& value,
-                      const oracle::Oracle& shape, const oracle::BoundarySampler* boundary, std::mt19937_64& rng,
-                      int ring = 1) {
+CheckReport check_tir(const Frame<n>& frame,
+                      const std::function<std::int32_t(const Index<n>&)>& value,
+                      const oracle::Oracle& shape, const oracle::BoundarySampler* boundary,
+                      std::mt19937_64& rng, int ring = 1) {
   CheckReport r;
   const bool exact = shape.has_exact_distance();
   for_each_cell<n>(frame, ring, [&](const Index<n>& p) {
@@ -158,7 +162,8 @@ CheckReport check_tir(const Frame<n>& frame, const std::function<std::int32_t(co
     // shape also at random points of the cell.
     for (int k = 0; k < (exact ? 0 : 8); ++k) {
       Vec<n> v;
-      for (int i = 0; i < n; ++i) v[i] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
+      for (int i = 0; i < n; ++i)
+        v[i] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
       points.push_back(v);
     }
     for (const Vec<n>& v : points) {
@@ -170,11 +175,13 @@ CheckReport check_tir(const Frame<n>& frame, const std::function<std::int32_t(co
         bad = shape.membership(as_vector<n>(v)) == -t;
       }
       if (bad) {
-        r.violation(cell_text<n>(p, frame.centre_point(p), t) + ": a point of the cell is on the wrong side");
+        r.violation(cell_text<n>(p, frame.centre_point(p), t) +
+                    ": a point of the cell is on the wrong side");
         return;
       }
     }
-    if (boundary && boundary->refutes(as_vector<n>(frame.centre_point(p)), t, 0.5 * frame.sigma * (1 - 1e-12))) {
+    if (boundary && boundary->refutes(as_vector<n>(frame.centre_point(p)), t,
+                                      0.5 * frame.sigma * (1 - 1e-12))) {
       r.violation(cell_text<n>(p, frame.centre_point(p), t) + ": the boundary crosses the cell");
     }
   });
@@ -185,7 +192,8 @@ CheckReport check_tir(const Frame<n>& frame, const std::function<std::int32_t(co
 /// without tolerances (`zero_too`), B = 0 ⇒ d(ċ) > −1e-9 (B = 0 deep inside would mean a badly
 /// loose interval; with tolerances B = 0 only says some member may have the centre outside).
 template <int n>
-CheckReport check_bir_exact(const Frame<n>& frame, const std::function<std::int32_t(const Index<n>&)>& value,
+CheckReport check_bir_exact(const Frame<n>& frame,
+                            const std::function<std::int32_t(const Index<n>&)>& value,
                             const oracle::Oracle& exact, int ring = 1, bool zero_too = true) {
   CheckReport r;
   for_each_cell<n>(frame, ring, [&](const Index<n>& p) {
@@ -193,7 +201,8 @@ CheckReport check_bir_exact(const Frame<n>& frame, const std::function<std::int3
     ++r.checked;
     const Vec<n> c = frame.centre_point(p);
     const oracle::Bracket d = exact.exact_distance(as_vector<n>(c));
-    if (b == 1 ? d.lo > 0 : zero_too && d.hi < -1e-9) r.violation(cell_text<n>(p, c, b) + ": wrong side");
+    if (b == 1 ? d.lo > 0 : zero_too && d.hi < -1e-9)
+      r.violation(cell_text<n>(p, c, b) + ": wrong side");
   });
   return r;
 }

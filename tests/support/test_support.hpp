@@ -32,7 +32,9 @@ inline bool full_run() {
 }
 
 /// The case count: `full` under CEDAR_TEST_FULL=1, else `reduced`.
-inline std::size_t cases(std::size_t reduced, std::size_t full) { return full_run() ? full : reduced; }
+inline std::size_t cases(std::size_t reduced, std::size_t full) {
+  return full_run() ? full : reduced;
+}
 
 /// A message naming the seed, for SCOPED_TRACE / failure output, e.g.
 /// "seed 20261214 (rerun with CEDAR_TEST_SEED=20261214)".

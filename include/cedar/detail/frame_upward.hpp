@@ -9,7 +9,8 @@ namespace cedar::upward {
 
 /// Enclosure of o + σ·t for a real t given exactly as a double.
 CEDAR_KERNEL Interval affine(double o, double sigma, double t) noexcept {
-  return unchecked::add(Interval::raw(o, o), unchecked::mul(Interval::raw(sigma, sigma), Interval::raw(t, t)));
+  return unchecked::add(Interval::raw(o, o),
+                        unchecked::mul(Interval::raw(sigma, sigma), Interval::raw(t, t)));
 }
 
 /// Enclosure of the centre o + σ·(p + ½) (p + ½ is exact for |p| < 2⁵²).
@@ -22,7 +23,8 @@ CEDAR_KERNEL IBox<n> centre(const Frame<n>& f, const Index<n>& p) noexcept {
 
 /// Enclosure of the box hull of the centres of the cells lo ≤ p < hi.
 template <int n>
-CEDAR_KERNEL IBox<n> centres_hull(const Frame<n>& f, const Index<n>& lo, const Index<n>& hi) noexcept {
+CEDAR_KERNEL IBox<n> centres_hull(const Frame<n>& f, const Index<n>& lo,
+                                  const Index<n>& hi) noexcept {
   IBox<n> c;
   for (int i = 0; i < n; ++i) {
     const Interval a = affine(f.origin[i], f.sigma, static_cast<double>(lo[i]) + 0.5);

@@ -85,7 +85,9 @@ CEDAR_KERNEL double nan_to_zero(double r) noexcept {
 #endif
 }
 /// sqrt rounded in the current mode (sqrtsd; the build uses -fno-math-errno, so no errno path).
-CEDAR_KERNEL double sqrt_up(double x) noexcept { return __builtin_sqrt(x); }
+CEDAR_KERNEL double sqrt_up(double x) noexcept {
+  return __builtin_sqrt(x);
+}
 /// The largest double below a positive double or +∞.
 CEDAR_KERNEL double pred_positive(double x) noexcept {
   return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) - 1);
@@ -98,10 +100,16 @@ CEDAR_KERNEL double sqrt_down(double x) noexcept {
   return squared <= x ? s : pred_positive(s);
 }
 /// a·b rounded down, a·b rounded up.
-CEDAR_KERNEL double mul_down(double a, double b) noexcept { return -nan_to_zero(opaque(-a) * b); }
-CEDAR_KERNEL double mul_up(double a, double b) noexcept { return nan_to_zero(a * b); }
+CEDAR_KERNEL double mul_down(double a, double b) noexcept {
+  return -nan_to_zero(opaque(-a) * b);
+}
+CEDAR_KERNEL double mul_up(double a, double b) noexcept {
+  return nan_to_zero(a * b);
+}
 /// a/b rounded down (no 0/0 or ∞/∞ in the callers).
-CEDAR_KERNEL double div_down(double a, double b) noexcept { return -(opaque(-a) / b); }
+CEDAR_KERNEL double div_down(double a, double b) noexcept {
+  return -(opaque(-a) / b);
+}
 
 // ---- unchecked kernels: PRECONDITION also that no operand is empty -------------------------
 // The shape interpreter uses these: a non-empty box never yields an empty intermediate there
@@ -191,16 +199,24 @@ CEDAR_KERNEL Interval add(Interval a, Interval b) noexcept {
 CEDAR_KERNEL Interval sub(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::sub(a, b);
 }
-CEDAR_KERNEL Interval add(Interval a, double b) noexcept { return upward::add(a, Interval::raw(b, b)); }
-CEDAR_KERNEL Interval sub(Interval a, double b) noexcept { return upward::sub(a, Interval::raw(b, b)); }
-CEDAR_KERNEL Interval neg(Interval a) noexcept { return -a; }
+CEDAR_KERNEL Interval add(Interval a, double b) noexcept {
+  return upward::add(a, Interval::raw(b, b));
+}
+CEDAR_KERNEL Interval sub(Interval a, double b) noexcept {
+  return upward::sub(a, Interval::raw(b, b));
+}
+CEDAR_KERNEL Interval neg(Interval a) noexcept {
+  return -a;
+}
 CEDAR_KERNEL Interval mul(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::mul(a, b);
 }
 CEDAR_KERNEL Interval div(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::div(a, b);
 }
-CEDAR_KERNEL Interval div(Interval a, double b) noexcept { return upward::div(a, Interval(b)); }
+CEDAR_KERNEL Interval div(Interval a, double b) noexcept {
+  return upward::div(a, Interval(b));
+}
 CEDAR_KERNEL Interval sqr(Interval a) noexcept {
   return a.is_empty() ? Interval::empty() : unchecked::sqr(a);
 }
@@ -220,8 +236,12 @@ CEDAR_KERNEL Interval min(Interval a, Interval b) noexcept {
   return a.is_empty() || b.is_empty() ? Interval::empty() : unchecked::min(a, b);
 }
 /// max(a, 0) and min(a, 0), the clamps of seed Alg 6.
-CEDAR_KERNEL Interval max0(Interval a) noexcept { return upward::max(a, Interval::raw(0.0, 0.0)); }
-CEDAR_KERNEL Interval min0(Interval a) noexcept { return upward::min(a, Interval::raw(0.0, 0.0)); }
+CEDAR_KERNEL Interval max0(Interval a) noexcept {
+  return upward::max(a, Interval::raw(0.0, 0.0));
+}
+CEDAR_KERNEL Interval min0(Interval a) noexcept {
+  return upward::min(a, Interval::raw(0.0, 0.0));
+}
 
 /// seed Alg 4: sqrt(Σ sqr(p_i − q_i)) over n coordinates.
 template <class P, class Q>

@@ -29,7 +29,9 @@ struct PointArith {
   CEDAR_KERNEL static double neg(double a) noexcept { return -a; }
   CEDAR_KERNEL static double sqr(double a) noexcept { return a * a; }
   CEDAR_KERNEL static double sqr_nonnegative(double a) noexcept { return a * a; }
-  CEDAR_KERNEL static double sqrt(double a) noexcept { return upward::sqrt_up(a); }  // sqrtsd, current mode
+  CEDAR_KERNEL static double sqrt(double a) noexcept {
+    return upward::sqrt_up(a);
+  }  // sqrtsd, current mode
   CEDAR_KERNEL static double abs(double a) noexcept { return std::fabs(a); }
   CEDAR_KERNEL static double max(double a, double b) noexcept { return upward::fmax2(a, b); }
   CEDAR_KERNEL static double min(double a, double b) noexcept { return upward::fmin2(a, b); }
@@ -41,17 +43,31 @@ struct PointArith {
 // callers reject empty input boxes; no operation of a valid tape makes an empty intermediate).
 struct IntervalArith {
   using T = Interval;
-  CEDAR_KERNEL static Interval add(Interval a, Interval b) noexcept { return upward::unchecked::add(a, b); }
-  CEDAR_KERNEL static Interval sub(Interval a, Interval b) noexcept { return upward::unchecked::sub(a, b); }
-  CEDAR_KERNEL static Interval mul(Interval a, Interval b) noexcept { return upward::unchecked::mul(a, b); }
-  CEDAR_KERNEL static Interval div(Interval a, Interval b) noexcept { return upward::unchecked::div(a, b); }
+  CEDAR_KERNEL static Interval add(Interval a, Interval b) noexcept {
+    return upward::unchecked::add(a, b);
+  }
+  CEDAR_KERNEL static Interval sub(Interval a, Interval b) noexcept {
+    return upward::unchecked::sub(a, b);
+  }
+  CEDAR_KERNEL static Interval mul(Interval a, Interval b) noexcept {
+    return upward::unchecked::mul(a, b);
+  }
+  CEDAR_KERNEL static Interval div(Interval a, Interval b) noexcept {
+    return upward::unchecked::div(a, b);
+  }
   CEDAR_KERNEL static Interval neg(Interval a) noexcept { return -a; }
   CEDAR_KERNEL static Interval sqr(Interval a) noexcept { return upward::unchecked::sqr(a); }
-  CEDAR_KERNEL static Interval sqr_nonnegative(Interval a) noexcept { return upward::unchecked::sqr_nonnegative(a); }
+  CEDAR_KERNEL static Interval sqr_nonnegative(Interval a) noexcept {
+    return upward::unchecked::sqr_nonnegative(a);
+  }
   CEDAR_KERNEL static Interval sqrt(Interval a) noexcept { return upward::unchecked::sqrt(a); }
   CEDAR_KERNEL static Interval abs(Interval a) noexcept { return upward::unchecked::abs(a); }
-  CEDAR_KERNEL static Interval max(Interval a, Interval b) noexcept { return upward::unchecked::max(a, b); }
-  CEDAR_KERNEL static Interval min(Interval a, Interval b) noexcept { return upward::unchecked::min(a, b); }
+  CEDAR_KERNEL static Interval max(Interval a, Interval b) noexcept {
+    return upward::unchecked::max(a, b);
+  }
+  CEDAR_KERNEL static Interval min(Interval a, Interval b) noexcept {
+    return upward::unchecked::min(a, b);
+  }
   CEDAR_KERNEL static Interval max0(Interval a) noexcept { return max(a, Interval::raw(0.0, 0.0)); }
   CEDAR_KERNEL static Interval min0(Interval a) noexcept { return min(a, Interval::raw(0.0, 0.0)); }
 };
@@ -153,8 +169,9 @@ T run(std::span<const Instruction> code, const T* params, const Vec<n, T>& in, V
           axial_radial<A>(pts[ins.a], q, q + 3, y, x);
           const T dx = A::sub(x, q[6]);
           const T dy = A::sub(A::abs(y), q[7]);
-          vals[i] = A::add(A::sqrt(A::add(A::sqr_nonnegative(A::max0(dx)), A::sqr_nonnegative(A::max0(dy)))),
-                           A::min0(A::max(dx, dy)));
+          vals[i] = A::add(
+              A::sqrt(A::add(A::sqr_nonnegative(A::max0(dx)), A::sqr_nonnegative(A::max0(dy)))),
+              A::min0(A::max(dx, dy)));
         }
         break;
       case Op::torus:
@@ -230,11 +247,12 @@ class IntervalKernel {
   /// PRECONDITION: inside RoundingScope(upward); tape.size() ≤ the size given at construction;
   /// no coordinate of the box is empty.
   Interval operator()(const Tape<n>& tape, const IBox<n>& box) noexcept {
-    return run<n, IntervalArith>(tape.instructions(), tape.interval_params().data(), box, slots_.points(),
-                                 slots_.values());
+    return run<n, IntervalArith>(tape.instructions(), tape.interval_params().data(), box,
+                                 slots_.points(), slots_.values());
   }
   /// The same for a batch of boxes, in one tight loop.
-  void operator()(const Tape<n>& tape, std::span<const IBox<n>> boxes, std::span<Interval> out) noexcept {
+  void operator()(const Tape<n>& tape, std::span<const IBox<n>> boxes,
+                  std::span<Interval> out) noexcept {
     const std::span<const Instruction> code = tape.instructions();
     const Interval* params = tape.interval_params().data();
     for (std::size_t j = 0; j < boxes.size(); ++j) {

@@ -7,6 +7,10 @@ set(CEDAR_LIBRARY_SOURCES
   grid.cpp
   image.cpp
   interval.cpp
+  properties/check_consistent.cpp
+  properties/check_correct.cpp
+  properties/check_maximal.cpp
+  properties/check_tight.cpp
   io/native.cpp
   shape.cpp
   scene.cpp

@@ -55,6 +55,7 @@ cedar_test(to_cdr_test SOURCES convert/to_cdr_test.cpp LONG)
 cedar_test(to_tir_test SOURCES convert/to_tir_test.cpp LONG)
 cedar_test(to_bir_test SOURCES convert/to_bir_test.cpp LONG)
 cedar_test(rasterize_test SOURCES convert/rasterize_test.cpp LONG)
+cedar_test(properties_test SOURCES properties/properties_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING

@@ -245,3 +245,62 @@ TEST(Cli, MakeAndDumpErrors) {
 }
 
 }  // namespace
+
+// ---- check (SPEC §5) ---------------------------------------------------------------------------
+
+#include "cedar/convert.hpp"
+#include "cedar/io/native.hpp"
+#include "cedar/scene.hpp"
+
+namespace {
+
+TEST(Cli, CheckAcceptsWhatMakeProduced) {
+  const std::string out = temp_path("check.cedar");
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 8 -o " + out).status, 0);
+  const Result r = cedar("check " + out + " --shape " + kExamples + "ball.json --json");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* property : {"consistent", "maximal", "correct", "tight"}) {
+    ASSERT_TRUE(j.contains(property)) << property;
+    for (const char* field : {"checked", "violated", "undecided"})
+      EXPECT_TRUE(j[property].contains(field));
+  }
+  EXPECT_EQ(j["correct"]["violated"], 0);
+  EXPECT_EQ(j["correct"]["undecided"], 0);
+  EXPECT_EQ(j["consistent"]["violated"], 0);
+  EXPECT_EQ(j["tight"]["violated"], 0);
+  EXPECT_GT(j["maximal"]["improvable"].get<std::int64_t>(), 0);  // reported, not a failure
+  // Without --shape: only the intrinsic checks.
+  const auto intrinsic = nlohmann::json::parse(cedar("check --json " + out).out);
+  EXPECT_TRUE(intrinsic.contains("consistent"));
+  EXPECT_FALSE(intrinsic.contains("correct"));
+  std::filesystem::remove(out);
+}
+
+TEST(Cli, CheckFailsOnABrokenImage) {
+  const auto scene = cedar::parse_scene_as<2>(
+      R"({"dimension": 2, "domain": {"min": [0, 0], "max": [16, 16]}, "shape": {"ball": {"center": [8, 8], "radius": 5}}})",
+      "disk");
+  cedar::Cdr<2> k = cedar::to_cdr<2>(scene.shape, cedar::frame_covering<2>(*scene.domain, 1.0),
+                                     cedar::Quant::from_delta(2.0, 8));
+  const cedar::Index<2> p{{3, 8}};
+  k.grid.set(p, -k.value(p));  // a flipped sign
+  const std::string out = temp_path("broken.cedar"), disk = temp_path("disk.json");
+  cedar::write_native(out, k);
+  std::ofstream(disk) << R"({"dimension": 2, "shape": {"ball": {"center": [8, 8], "radius": 5}}})";
+  const Result r = cedar("check " + out + " --shape " + disk);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("FAILED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cell (3, 8)"), std::string::npos) << r.out;
+  EXPECT_EQ(cedar("check " + out).status, 1);  // inconsistent on its own
+  // A scene of another dimension, and a non-CDR image, are errors.
+  EXPECT_EQ(cedar("check " + out + " --shape " + kExamples + "ball.json").status, 1);
+  ASSERT_EQ(cedar("make " + disk + " --res 1 --kind tir -o " + out).status, 0);
+  const Result tir = cedar("check " + out);
+  EXPECT_EQ(tir.status, 1);
+  EXPECT_NE(tir.err.find("holds a tir"), std::string::npos) << tir.err;
+  std::filesystem::remove(out);
+  std::filesystem::remove(disk);
+}
+
+}  // namespace

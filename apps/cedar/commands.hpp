@@ -5,9 +5,13 @@
 
 namespace cedar::cli {
 
+/// Thrown by a command whose report was printed and whose outcome is a failure (exit status 1).
+struct CheckFailed {};
+
 void add_scene_command(CLI::App& app);
 void add_make_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_dump_command(CLI::App& app);
+void add_check_command(CLI::App& app);
 
 }  // namespace cedar::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cedar::cli::add_make_command(app);
   cedar::cli::add_info_command(app);
   cedar::cli::add_dump_command(app);
+  cedar::cli::add_check_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
     std::cerr << "cedar: error: " << e.what() << "\n"
               << "Run 'cedar --help' (or 'cedar <command> --help') for usage.\n";
     return 2;
+  } catch (const cedar::cli::CheckFailed&) {
+    return 1;  // the command printed its report
   } catch (const cedar::Error& e) {
     std::cerr << "cedar: error: " << e.what() << "\n";
     return 1;

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -400,6 +401,12 @@ struct CellBoxes {
     return {e.lo, e.hi};
   }
 };
+
+/// Whether the shape's bounding box certifies an exterior (true) or interior (false) surround for
+/// `frame` (see certified_surround for margin and strict), or neither.
+template <int n>
+std::optional<bool> certifiable_surround(const Shape<n>& shape, const Frame<n>& frame,
+                                         double margin, bool strict);
 
 /// The surround the shape's bounding box certifies (see convert.hpp), or throws. `margin` is the
 /// distance the surround claims from the outside cells' centres (CDR: rad(m)); `strict` asks the

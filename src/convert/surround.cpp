@@ -2,6 +2,7 @@
 // frames the conversions are usually given (covering a domain, or the shape's padded box).
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "cedar/detail/format.hpp"
@@ -45,20 +46,31 @@ bool keeps_away(const Box<n>& b, const Frame<n>& frame, double margin, bool stri
 }  // namespace
 
 template <int n>
-std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, double margin,
-                                bool strict, std::int32_t outside, std::int32_t inside,
-                                const char* kind) {
+std::optional<bool> certifiable_surround(const Shape<n>& shape, const Frame<n>& frame,
+                                         double margin, bool strict) {
   using Kind = typename Bounds<n>::Kind;
   const Bounds<n> set = shape.bounds();
   if (set.kind == Kind::empty ||
       (set.kind == Kind::bounded && keeps_away<n>(set.box, frame, margin, strict))) {
-    return outside;
+    return true;
   }
   const Bounds<n> rest = complement<n>(shape).bounds();
   if (rest.kind == Kind::empty ||
       (rest.kind == Kind::bounded && keeps_away<n>(rest.box, frame, margin, strict))) {
-    return inside;
+    return false;
   }
+  return std::nullopt;
+}
+
+template <int n>
+std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, double margin,
+                                bool strict, std::int32_t outside, std::int32_t inside,
+                                const char* kind) {
+  using Kind = typename Bounds<n>::Kind;
+  if (const std::optional<bool> exterior = certifiable_surround<n>(shape, frame, margin, strict)) {
+    return *exterior ? outside : inside;
+  }
+  const Bounds<n> set = shape.bounds();
   Box<n> domain;
   const IBox<n> d = frame.domain();
   for (int i = 0; i < n; ++i) {
@@ -117,10 +129,12 @@ Frame<n> frame_around(const Shape<n>& shape, double sigma, double pad) {
   return frame_covering<n>(domain, sigma);
 }
 
-#define CEDAR_INSTANTIATE(N)                                                                    \
-  template std::int32_t detail::certified_surround<N>(                                          \
-      const Shape<N>&, const Frame<N>&, double, bool, std::int32_t, std::int32_t, const char*); \
-  template Frame<N> frame_covering<N>(const Box<N>&, double);                                   \
+#define CEDAR_INSTANTIATE(N)                                                                     \
+  template std::optional<bool> detail::certifiable_surround<N>(const Shape<N>&, const Frame<N>&, \
+                                                               double, bool);                    \
+  template std::int32_t detail::certified_surround<N>(                                           \
+      const Shape<N>&, const Frame<N>&, double, bool, std::int32_t, std::int32_t, const char*);  \
+  template Frame<N> frame_covering<N>(const Box<N>&, double);                                    \
   template Frame<N> frame_around<N>(const Shape<N>&, double, double);
 CEDAR_INSTANTIATE(1)
 CEDAR_INSTANTIATE(2)

@@ -1,0 +1,142 @@
+// cedar check FILE [--shape SCENE] [--json]: SPEC §5 — consistency and maximality always,
+// correctness and tightness against a scene when one is given. Exit 0 only when nothing is
+// violated; maximality is reported but never fails the check (a CDR made from a shape is
+// correct and tight for it, yet rarely maximal: that is information the image leaves unused,
+// not an error) — see docs/decisions.md.
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "cedar/error.hpp"
+#include "cedar/io/native.hpp"
+#include "cedar/properties.hpp"
+#include "cedar/scene.hpp"
+#include "commands.hpp"
+
+namespace cedar::cli {
+namespace {
+
+nlohmann::json to_json(const PropertyReport& r, bool lost_steps, bool slack) {
+  nlohmann::json j = {{"checked", r.checked}, {"violated", r.violated}, {"undecided", r.undecided}};
+  nlohmann::json worst = nlohmann::json::array();
+  for (const CellReport& c : r.worst) {
+    worst.push_back({{"index", c.index},
+                     {"centre", c.centre},
+                     {"value", c.value},
+                     {"slack", c.slack},
+                     {"what", c.what}});
+  }
+  j["worst"] = worst;
+  if (!r.note.empty()) j["note"] = r.note;
+  if (lost_steps) {
+    nlohmann::json h = nlohmann::json::object();
+    for (const auto& [k, v] : r.lost_steps) h[std::to_string(k)] = v;
+    j["lost_steps"] = h;
+  }
+  if (slack) {
+    j["improvable"] = r.improvable;
+    j["mean_slack"] = r.mean_slack;
+  }
+  return j;
+}
+
+std::string short_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+void print_text(const std::string& name, const PropertyReport& r) {
+  std::cout << name << std::string(12 - name.size(), ' ') << r.checked << " checked, ";
+  if (name == "maximal") {
+    std::cout << r.improvable << " could grow (not maximal), " << r.undecided
+              << " undecided; mean slack " << short_number(r.mean_slack) << " gamma\n";
+  } else {
+    std::cout << r.violated << " violated, " << r.undecided << " undecided\n";
+  }
+  if (!r.note.empty()) std::cout << "            note: " << r.note << "\n";
+  for (std::size_t k = 0; k < r.worst.size() && k < 3; ++k) {
+    const CellReport& c = r.worst[k];
+    std::string at;
+    for (std::size_t i = 0; i < c.index.size(); ++i)
+      at += (i ? ", " : "") + std::to_string(c.index[i]);
+    std::cout << "            cell (" << at << ") value " << c.value << ", slack "
+              << short_number(c.slack) << " gamma: " << c.what << "\n";
+  }
+}
+
+template <int n>
+bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_path,
+           bool as_json) {
+  nlohmann::json out;
+  out["file"] = path;
+  const PropertyReport consistent = check_consistent<n>(cdr);
+  const PropertyReport maximal = check_maximal<n>(cdr);
+  bool ok = consistent.violated == 0;
+  out["consistent"] = to_json(consistent, false, false);
+  out["maximal"] = to_json(maximal, false, true);
+  PropertyReport correct, tight;
+  if (!scene_path.empty()) {
+    const AnyScene any = load_scene(scene_path);
+    if (dimension(any) != n) {
+      throw Error(scene_path + ": dimension: the scene is " + std::to_string(dimension(any)) +
+                  "-D, the image " + std::to_string(n) + "-D");
+    }
+    const Shape<n>& shape = std::get<Scene<n>>(any).shape;
+    correct = check_correct<n>(cdr, shape);
+    tight = check_tight<n>(cdr, shape);
+    ok = ok && correct.violated == 0 && tight.violated == 0;
+    out["correct"] = to_json(correct, false, false);
+    out["tight"] = to_json(tight, true, false);
+  }
+  if (as_json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::cout << "file        " << path << "\n";
+    print_text("consistent", consistent);
+    print_text("maximal", maximal);
+    if (!scene_path.empty()) {
+      print_text("correct", correct);
+      print_text("tight", tight);
+    }
+    std::cout << (ok ? "ok" : "FAILED") << "\n";
+  }
+  return ok;
+}
+
+}  // namespace
+
+void add_check_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "check", "Check a CDR: consistency, maximality, and with --shape correctness and tightness");
+  auto path = std::make_shared<std::string>();
+  auto scene = std::make_shared<std::string>();
+  auto as_json = std::make_shared<bool>(false);
+  cmd->add_option("FILE", *path, "CDR image file (.cedar)")->required();
+  cmd->add_option("--shape", *scene, "Scene the image should represent (JSON)");
+  cmd->add_flag("--json", *as_json,
+                "Print {consistent, maximal, correct, tight} as one JSON object");
+  cmd->callback([path, scene, as_json] {
+    const AnyImage image = read_native(*path);
+    const bool ok = std::visit(
+        [&](const auto& im) -> bool {
+          using I = std::decay_t<decltype(im)>;
+          if constexpr (I::kind == ImageKind::cdr) {
+            return check(*path, im, *scene, *as_json);
+          } else {
+            throw Error(*path + ": holds a " + std::string(image_kind_name(I::kind)) +
+                        "; cedar check checks CDRs (convert it first: cedar convert " + *path +
+                        " --to cdr -o ...)");
+          }
+        },
+        image);
+    if (!ok) throw CheckFailed();
+  });
+}
+
+}  // namespace cedar::cli

@@ -1,0 +1,143 @@
+// SPEC §5.1 consistency (intrinsic): for all cells p, q of ℤⁿ (surround included) with
+// K[p] < 0 < K[q], σ‖p − q‖ ≥ rad(K[p]) + rad(K[q]) — in units of γ: σ‖p − q‖/γ ≥ |u_p| + |u_q| −
+// 1, decided with integer offsets and a certified enclosure of σ‖o‖/γ per offset. Each negative
+// cell of the domain is checked against the positive cells (domain or surround) within reach, and
+// each positive cell against negative surround cells; tiles whose neighbourhood holds no value of
+// the opposite sign are skipped (their cells are consistent by construction), so the cost
+// follows the band.
+
+#include "neighbourhood.hpp"
+
+namespace cedar {
+
+template <int n>
+PropertyReport check_consistent(const Cdr<n>& cdr) {
+  using detail::Offsets;
+  const Grid<n>& grid = cdr.grid;
+  const std::int64_t reach = detail::reach_of<n>(cdr);
+  const Offsets<n> offsets(reach, cdr.frame.sigma, cdr.quant.gamma);
+  const std::vector<std::uint8_t> signs = detail::tile_signs<n>(grid);
+  const Index<n> tiles = grid.tile_counts();
+  const std::int64_t side = Grid<n>::kTileSide + 2 * reach;
+  Index<n> block_extent;
+  for (int i = 0; i < n; ++i) block_extent[i] = side;
+  std::vector<std::int64_t> delta(offsets.offset.size());
+  for (std::size_t j = 0; j < delta.size(); ++j) {
+    std::int64_t d = 0;
+    for (int i = n - 1; i >= 0; --i) d = d * side + offsets.offset[j][i];
+    delta[j] = d;
+  }
+  const std::int32_t m = cdr.quant.m;
+
+  PropertyReport report =
+      detail::scan_chunks<n>(grid, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+        const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
+        std::vector<std::int32_t> block;
+        for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
+          Index<n> t;
+          bool inside = true;
+          for (int i = 0; i < n; ++i) {
+            t[i] = c[i] * Grid<n>::kChunkTiles + ((t8 >> (3 * i)) & 7);
+            inside = inside && t[i] < tiles[i];
+          }
+          if (!inside) continue;
+          std::int64_t at = 0;
+          for (int i = n - 1; i >= 0; --i) at = at * tiles[i] + t[i];
+          const std::uint8_t s = signs[static_cast<std::size_t>(at)];
+          const bool scan_negatives = (s & 1) && detail::sign_near<n>(cdr, signs, t, reach, 2);
+          const bool scan_positives =
+              (s & 2) && cdr.surround < 0 && detail::sign_near<n>(cdr, signs, t, reach, 1);
+          Index<n> lo, hi;
+          for (int i = 0; i < n; ++i) {
+            lo[i] = t[i] * Grid<n>::kTileSide - reach;
+            hi[i] = lo[i] + side;
+          }
+          if (!scan_negatives && !scan_positives) {
+            // Consistent by construction: no opposite sign within reach. Count the claims.
+            if (grid.tile_uniform(t)) {
+              std::int64_t cells = grid.tile_value(t) != 0;
+              for (int i = 0; i < n; ++i)
+                cells *= std::min<std::int64_t>(Grid<n>::kTileSide,
+                                                cdr.frame.size[i] - t[i] * Grid<n>::kTileSide);
+              out.report.checked += cells;
+            } else {
+              std::array<std::int32_t, Grid<n>::kTileCells> values;
+              grid.read_tile(t, values);
+              for (const std::int32_t v : values) out.report.checked += v != 0;
+            }
+            continue;
+          }
+          detail::read_block<n>(cdr, lo, hi, block);
+          for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+            Index<n> p;
+            bool in = true;
+            std::int64_t here = 0;
+            for (int i = n - 1; i >= 0; --i) {
+              p[i] = t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7);
+              in = in && p[i] < cdr.frame.size[i];
+              here = here * side + (p[i] - lo[i]);
+            }
+            if (!in) continue;
+            const std::int32_t u = block[static_cast<std::size_t>(here)];
+            if (u == 0) continue;
+            ++out.report.checked;
+            const bool negative = u < 0;
+            if (negative ? !scan_negatives : !scan_positives) continue;
+            const std::int64_t a = negative ? -static_cast<std::int64_t>(u) : u;
+            bool violated = false, undecided = false;
+            double worst = 0.0;
+            std::size_t worst_offset = 0;
+            for (std::size_t j = 0; j < delta.size(); ++j) {
+              const Interval& dist = offsets.distance[j];
+              if (dist.lo >= static_cast<double>(a + m - 1)) break;  // farther than any conflict
+              if (!negative) {
+                // positive cells: only against negative surround cells (domain pairs are found from
+                // their negative side)
+                bool outside = false;
+                for (int i = 0; i < n; ++i) {
+                  const std::int64_t qi = p[i] + offsets.offset[j][i];
+                  outside = outside || qi < 0 || qi >= cdr.frame.size[i];
+                }
+                if (!outside) continue;
+              }
+              const std::int32_t b = block[static_cast<std::size_t>(here + delta[j])];
+              if (negative ? b <= 0 : b >= 0) continue;
+              const auto k =
+                  static_cast<double>(a + (b < 0 ? -static_cast<std::int64_t>(b) : b) - 1);
+              if (dist.lo >= k) continue;
+              if (dist.hi < k) {
+                if (!violated || dist.hi - k < worst) {
+                  worst = dist.hi - k;
+                  worst_offset = j;
+                }
+                violated = true;
+              } else {
+                undecided = true;
+              }
+            }
+            if (violated) {
+              ++out.report.violated;
+              Index<n> q;
+              for (int i = 0; i < n; ++i) q[i] = p[i] + offsets.offset[worst_offset][i];
+              std::string with = "(";
+              for (int i = 0; i < n; ++i) with += (i ? ", " : "") + std::to_string(q[i]);
+              const std::int32_t b = block[static_cast<std::size_t>(here + delta[worst_offset])];
+              out.add_worst(-worst,
+                            detail::cell_report<n>(cdr.frame, p, u, worst,
+                                                   "its ball overlaps the ball of cell " + with +
+                                                       ") of value " + std::to_string(b)));
+            } else if (undecided) {
+              ++out.report.undecided;
+            }
+          }
+        }
+      });
+  return report;
+}
+
+template PropertyReport check_consistent<1>(const Cdr<1>&);
+template PropertyReport check_consistent<2>(const Cdr<2>&);
+template PropertyReport check_consistent<3>(const Cdr<3>&);
+template PropertyReport check_consistent<4>(const Cdr<4>&);
+
+}  // namespace cedar

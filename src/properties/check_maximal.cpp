@@ -1,0 +1,112 @@
+// SPEC §5.2 maximality (intrinsic): could a cell's value grow by one step (0 → ±1 included) and
+// keep K consistent? Its slack is s_p = min_q (σ‖p − q‖ − rad(K[q])) − rad(K[p]) over cells q of
+// the opposite sign (surround included), in units of γ; it can grow when s_p ≥ 1 (s_p ≥ ½ from
+// 0, towards either sign). Only cells with |u| < m are checked; saturated cells cannot grow.
+
+#include "neighbourhood.hpp"
+
+namespace cedar {
+
+template <int n>
+PropertyReport check_maximal(const Cdr<n>& cdr) {
+  using detail::Offsets;
+  const Grid<n>& grid = cdr.grid;
+  const std::int64_t reach = detail::reach_of<n>(cdr);
+  const Offsets<n> offsets(reach, cdr.frame.sigma, cdr.quant.gamma);
+  const Index<n> tiles = grid.tile_counts();
+  const std::int64_t side = Grid<n>::kTileSide + 2 * reach;
+  std::vector<std::int64_t> delta(offsets.offset.size());
+  for (std::size_t j = 0; j < delta.size(); ++j) {
+    std::int64_t d = 0;
+    for (int i = n - 1; i >= 0; --i) d = d * side + offsets.offset[j][i];
+    delta[j] = d;
+  }
+  const std::int32_t m = cdr.quant.m;
+  // Beyond the reach no opposite cell can limit the growth: the slack is at least this.
+  const double unlimited =
+      static_cast<double>(reach) * (Interval(cdr.frame.sigma) / Interval(cdr.quant.gamma)).lo - m;
+
+  // The slack towards sign `s` (+1: the cell would claim outside) of a cell of magnitude a, as an
+  // interval: min over cells q of the other sign of σ‖p − q‖/γ − (|u_q| − ½) − rad(a)/γ.
+  const auto slack = [&](const std::vector<std::int32_t>& block, std::int64_t here, std::int64_t a,
+                         int s) {
+    Interval best(unlimited);
+    const double own = a == 0 ? 0.0 : static_cast<double>(a) - 0.5;
+    for (std::size_t j = 0; j < delta.size(); ++j) {
+      const Interval& dist = offsets.distance[j];
+      if (dist.lo - (m - 0.5) - own >= best.hi) break;  // no farther cell can lower it
+      const std::int32_t b = block[static_cast<std::size_t>(here + delta[j])];
+      if (s > 0 ? b >= 0 : b <= 0) continue;
+      const double rad_q = std::abs(static_cast<double>(b)) - 0.5;
+      const Interval v = dist - Interval(rad_q + own);
+      best = Interval(std::min(best.lo, v.lo), std::min(best.hi, v.hi));
+    }
+    return best;
+  };
+
+  return detail::scan_chunks<n>(grid, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+    const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
+    std::vector<std::int32_t> block;
+    for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
+      Index<n> t;
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        t[i] = c[i] * Grid<n>::kChunkTiles + ((t8 >> (3 * i)) & 7);
+        inside = inside && t[i] < tiles[i];
+      }
+      if (!inside) continue;
+      if (grid.tile_uniform(t) && std::abs(grid.tile_value(t)) == m) continue;  // saturated
+      Index<n> lo, hi;
+      for (int i = 0; i < n; ++i) {
+        lo[i] = t[i] * Grid<n>::kTileSide - reach;
+        hi[i] = lo[i] + side;
+      }
+      detail::read_block<n>(cdr, lo, hi, block);
+      for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+        Index<n> p;
+        bool in = true;
+        std::int64_t here = 0;
+        for (int i = n - 1; i >= 0; --i) {
+          p[i] = t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7);
+          in = in && p[i] < cdr.frame.size[i];
+          here = here * side + (p[i] - lo[i]);
+        }
+        if (!in) continue;
+        const std::int32_t u = block[static_cast<std::size_t>(here)];
+        const std::int64_t a = u < 0 ? -static_cast<std::int64_t>(u) : u;
+        if (a >= m) continue;
+        ++out.report.checked;
+        // Growing from 0 may go either way; otherwise it keeps the sign.
+        Interval s = u > 0   ? slack(block, here, a, +1)
+                     : u < 0 ? slack(block, here, a, -1)
+                             : Interval();
+        if (u == 0) {
+          const Interval up = slack(block, here, 0, +1), down = slack(block, here, 0, -1);
+          s = up.lo >= down.lo ? up : down;
+        }
+        const double step = u == 0 ? 0.5 : 1.0;
+        out.slack_sum += s.lo;
+        ++out.slack_count;
+        if (s.lo >= step) {
+          ++out.report.improvable;
+          ++out.report.violated;
+          out.add_worst(s.lo,
+                        detail::cell_report<n>(
+                            cdr.frame, p, u, s.lo,
+                            "could grow by " +
+                                std::to_string(static_cast<std::int64_t>((s.lo - step) / 1.0) + 1) +
+                                " step(s) and keep the image consistent"));
+        } else if (s.hi >= step) {
+          ++out.report.undecided;
+        }
+      }
+    }
+  });
+}
+
+template PropertyReport check_maximal<1>(const Cdr<1>&);
+template PropertyReport check_maximal<2>(const Cdr<2>&);
+template PropertyReport check_maximal<3>(const Cdr<3>&);
+template PropertyReport check_maximal<4>(const Cdr<4>&);
+
+}  // namespace cedar

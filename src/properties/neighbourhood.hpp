@@ -1,0 +1,250 @@
+#pragma once
+// SPEC §5: what the property checks share — the scan of a CDR tile by tile in parallel (reports
+// merged in tile order, so they do not depend on the thread count), the values of a tile and of
+// an apron around it as one dense block (surround outside the domain), per-tile signs (to skip
+// tiles whose neighbourhood cannot conflict), integer neighbour offsets sorted by squared length
+// with certified bounds of σ‖o‖/γ, and a report builder keeping the worst cells.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "cedar/cdr.hpp"
+#include "cedar/properties.hpp"
+
+namespace cedar::detail {
+
+/// Collects counts and the worst cells of one part of a scan; merged in a fixed order.
+struct ReportBuilder {
+  PropertyReport report;
+  double slack_sum = 0.0;
+  std::int64_t slack_count = 0;
+  // (severity, cell): larger severity is worse; ties broken by the index for determinism.
+  std::vector<std::pair<double, CellReport>> worst;
+
+  void add_worst(double severity, CellReport cell) {
+    worst.emplace_back(severity, std::move(cell));
+    if (worst.size() > 4 * PropertyReport::kWorst) trim();
+  }
+  void trim() {
+    std::sort(worst.begin(), worst.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second.index < b.second.index;
+    });
+    if (worst.size() > PropertyReport::kWorst) worst.resize(PropertyReport::kWorst);
+  }
+  void merge(ReportBuilder&& o) {
+    report.checked += o.report.checked;
+    report.violated += o.report.violated;
+    report.undecided += o.report.undecided;
+    report.improvable += o.report.improvable;
+    for (const auto& [k, v] : o.report.lost_steps) report.lost_steps[k] += v;
+    slack_sum += o.slack_sum;
+    slack_count += o.slack_count;
+    for (auto& w : o.worst) worst.push_back(std::move(w));
+    trim();
+  }
+  PropertyReport finish() {
+    trim();
+    for (auto& w : worst) report.worst.push_back(std::move(w.second));
+    report.mean_slack = slack_count ? slack_sum / static_cast<double>(slack_count) : 0.0;
+    return std::move(report);
+  }
+};
+
+template <int n>
+CellReport cell_report(const Frame<n>& frame, const Index<n>& p, std::int32_t value, double slack,
+                       std::string what) {
+  CellReport c;
+  c.index.assign(p.c.begin(), p.c.end());
+  const Vec<n> centre = frame.centre_point(p);
+  c.centre.assign(centre.c.begin(), centre.c.end());
+  c.value = value;
+  c.slack = slack;
+  c.what = std::move(what);
+  return c;
+}
+
+/// Runs `per_chunk(chunk_index, builder)` for every chunk of the grid in parallel and merges the
+/// builders in chunk order.
+template <int n, class F>
+PropertyReport scan_chunks(const Grid<n>& grid, F&& per_chunk) {
+  const std::int64_t chunks = grid.chunk_count();
+  std::vector<ReportBuilder> parts(static_cast<std::size_t>(chunks));
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, chunks, 1),
+                    [&](const tbb::blocked_range<std::int64_t>& r) {
+                      for (std::int64_t k = r.begin(); k < r.end(); ++k) {
+                        per_chunk(k, parts[static_cast<std::size_t>(k)]);
+                      }
+                    });
+  ReportBuilder all;
+  for (ReportBuilder& part : parts) all.merge(std::move(part));
+  return all.finish();
+}
+
+/// Decomposes a linear index (axis 0 fastest) over `extent`.
+template <int n>
+Index<n> unlinear(std::int64_t k, const Index<n>& extent) noexcept {
+  Index<n> p;
+  for (int i = 0; i < n; ++i) {
+    p[i] = k % extent[i];
+    k /= extent[i];
+  }
+  return p;
+}
+
+/// The values of the cells lo ≤ p < hi (any cells of ℤⁿ: the surround outside the domain), as a
+/// dense block, axis 0 fastest, read tile by tile.
+template <int n>
+void read_block(const ImageBase<n>& image, const Index<n>& lo, const Index<n>& hi,
+                std::vector<std::int32_t>& out) {
+  Index<n> extent;
+  std::int64_t cells = 1;
+  for (int i = 0; i < n; ++i) {
+    extent[i] = hi[i] - lo[i];
+    cells *= extent[i];
+  }
+  out.assign(static_cast<std::size_t>(cells), image.surround);
+  const Grid<n>& grid = image.grid;
+  // The tiles overlapping the block inside the domain.
+  Index<n> tlo, thi;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t a = std::max<std::int64_t>(lo[i], 0),
+                       b = std::min(hi[i], image.frame.size[i]);
+    if (a >= b) return;  // the block lies wholly outside: all surround
+    tlo[i] = a / Grid<n>::kTileSide;
+    thi[i] = (b - 1) / Grid<n>::kTileSide + 1;
+  }
+  Index<n> tiles;
+  std::int64_t count = 1;
+  for (int i = 0; i < n; ++i) {
+    tiles[i] = thi[i] - tlo[i];
+    count *= tiles[i];
+  }
+  std::array<std::int32_t, Grid<n>::kTileCells> values;
+  for (std::int64_t k = 0; k < count; ++k) {
+    Index<n> t = unlinear<n>(k, tiles);
+    for (int i = 0; i < n; ++i) t[i] += tlo[i];
+    const bool uniform = grid.tile_uniform(t);
+    const std::int32_t v = uniform ? grid.tile_value(t) : 0;
+    if (!uniform) grid.read_tile(t, values);
+    for (int c = 0; c < Grid<n>::kTileCells; ++c) {
+      Index<n> p;
+      bool inside = true;
+      std::int64_t at = 0;
+      for (int i = n - 1; i >= 0; --i) {
+        p[i] = t[i] * Grid<n>::kTileSide + ((c >> (3 * i)) & 7);
+        inside = inside && p[i] >= lo[i] && p[i] < hi[i] && p[i] < image.frame.size[i];
+        at = at * extent[i] + (p[i] - lo[i]);
+      }
+      if (inside)
+        out[static_cast<std::size_t>(at)] = uniform ? v : values[static_cast<std::size_t>(c)];
+    }
+  }
+}
+
+/// Signs present in each tile: bit 0 some value < 0, bit 1 some value > 0.
+template <int n>
+std::vector<std::uint8_t> tile_signs(const Grid<n>& grid) {
+  const std::int64_t count = grid.tile_count();
+  const Index<n> tiles = grid.tile_counts();
+  std::vector<std::uint8_t> signs(static_cast<std::size_t>(count));
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& r) {
+    std::array<std::int32_t, Grid<n>::kTileCells> values;
+    for (std::int64_t k = r.begin(); k < r.end(); ++k) {
+      const Index<n> t = unlinear<n>(k, tiles);
+      std::uint8_t s = 0;
+      if (grid.tile_uniform(t)) {
+        const std::int32_t v = grid.tile_value(t);
+        s = static_cast<std::uint8_t>((v < 0 ? 1 : 0) | (v > 0 ? 2 : 0));
+      } else {
+        grid.read_tile(t, values);  // padding reads as 0: no sign
+        for (const std::int32_t v : values)
+          s |= static_cast<std::uint8_t>((v < 0 ? 1 : 0) | (v > 0 ? 2 : 0));
+      }
+      signs[static_cast<std::size_t>(k)] = s;
+    }
+  });
+  return signs;
+}
+
+/// Whether some cell within `reach` cells of tile t (surround included) has a sign in `mask`.
+template <int n>
+bool sign_near(const ImageBase<n>& image, const std::vector<std::uint8_t>& signs, const Index<n>& t,
+               std::int64_t reach, std::uint8_t mask) {
+  const Index<n> tiles = image.grid.tile_counts();
+  const std::uint8_t surround =
+      static_cast<std::uint8_t>((image.surround < 0 ? 1 : 0) | (image.surround > 0 ? 2 : 0));
+  Index<n> lo, hi;
+  bool outside = false;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t a = t[i] * Grid<n>::kTileSide - reach,
+                       b = (t[i] + 1) * Grid<n>::kTileSide + reach;
+    outside = outside || a < 0 || b > image.frame.size[i];
+    lo[i] = std::max<std::int64_t>(0, a) / Grid<n>::kTileSide;
+    hi[i] = std::min<std::int64_t>(tiles[i], (b - 1) / Grid<n>::kTileSide + 1);
+  }
+  if (outside && (surround & mask)) return true;
+  Index<n> extent;
+  std::int64_t count = 1;
+  for (int i = 0; i < n; ++i) {
+    extent[i] = hi[i] - lo[i];
+    count *= extent[i];
+  }
+  for (std::int64_t k = 0; k < count; ++k) {
+    Index<n> u = unlinear<n>(k, extent);
+    std::int64_t at = 0;
+    for (int i = n - 1; i >= 0; --i) at = at * tiles[i] + (u[i] + lo[i]);
+    if (signs[static_cast<std::size_t>(at)] & mask) return true;
+  }
+  return false;
+}
+
+/// Integer offsets o ≠ 0 with ‖o‖ ≤ reach, sorted by squared length, with an enclosure of
+/// σ‖o‖/γ (the distance between centres in units of γ) for each.
+template <int n>
+struct Offsets {
+  std::vector<Index<n>> offset;
+  std::vector<std::int64_t> squared;
+  std::vector<Interval> distance;  ///< σ‖o‖/γ
+
+  Offsets(std::int64_t reach, double sigma, double gamma) {
+    Index<n> o;
+    for (int i = 0; i < n; ++i) o[i] = -reach;
+    std::vector<std::pair<std::int64_t, Index<n>>> all;
+    while (true) {
+      std::int64_t d = 0;
+      for (int i = 0; i < n; ++i) d += o[i] * o[i];
+      if (d > 0 && d <= reach * reach) all.emplace_back(d, o);
+      int i = 0;
+      for (; i < n; ++i) {
+        if (++o[i] <= reach) break;
+        o[i] = -reach;
+      }
+      if (i == n) break;
+    }
+    std::stable_sort(all.begin(), all.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    const Interval scale = Interval(sigma) / Interval(gamma);
+    for (const auto& [d, v] : all) {
+      offset.push_back(v);
+      squared.push_back(d);
+      distance.push_back(scale * sqrt(Interval(static_cast<double>(d))));
+    }
+  }
+};
+
+/// The neighbourhood reach of a CDR's intrinsic checks: pairs of cells farther apart than
+/// 2·rad(m) (plus a step, for maximality) cannot conflict.
+template <int n>
+std::int64_t reach_of(const Cdr<n>& cdr) {
+  const Interval two = Interval(2.0) * cdr.quant.rad(cdr.quant.m) + Interval(cdr.quant.gamma);
+  return static_cast<std::int64_t>(std::ceil((two / Interval(cdr.frame.sigma)).hi)) + 1;
+}
+
+}  // namespace cedar::detail

@@ -1,0 +1,56 @@
+#pragma once
+// SPEC §5.1–§5.2: what check_correct and check_tight share — evaluating the shape's IDR on the
+// centres of a tile's cells (and on the hull of those centres), inside one RoundingScope(upward)
+// per chunk, with the values of the tile.
+
+#include <array>
+#include <cstdint>
+
+#include "cedar/detail/frame_upward.hpp"
+#include "cedar/detail/tape_interpreter.hpp"
+#include "neighbourhood.hpp"
+
+namespace cedar::detail {
+
+/// Calls visit(tile_index, values, in_grid) for every tile of chunk `c` inside the grid, with the
+/// tile's 8ⁿ values (padding 0) and which of them lie in the grid.
+template <int n, class F>
+void for_tiles_of_chunk(const Grid<n>& grid, std::int64_t chunk, F&& visit) {
+  const Index<n> c = unlinear<n>(chunk, grid.chunk_counts());
+  const Index<n> tiles = grid.tile_counts();
+  std::array<std::int32_t, Grid<n>::kTileCells> values;
+  std::array<std::uint8_t, Grid<n>::kTileCells> mask;
+  for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
+    Index<n> t;
+    bool inside = true;
+    for (int i = 0; i < n; ++i) {
+      t[i] = c[i] * Grid<n>::kChunkTiles + ((t8 >> (3 * i)) & 7);
+      inside = inside && t[i] < tiles[i];
+    }
+    if (!inside) continue;
+    grid.read_tile(t, values);
+    grid.in_grid_mask(c, t8, mask);
+    visit(t, values, mask);
+  }
+}
+
+/// The cell index of entry `cell` of tile t.
+template <int n>
+Index<n> tile_cell(const Index<n>& t, int cell) noexcept {
+  Index<n> p;
+  for (int i = 0; i < n; ++i) p[i] = t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7);
+  return p;
+}
+
+/// The hull of the centres of tile t's cells inside the grid (inside RoundingScope(upward)).
+template <int n>
+IBox<n> tile_centres(const Frame<n>& frame, const Index<n>& t) noexcept {
+  Index<n> lo, hi;
+  for (int i = 0; i < n; ++i) {
+    lo[i] = t[i] * Grid<n>::kTileSide;
+    hi[i] = std::min<std::int64_t>(lo[i] + Grid<n>::kTileSide, frame.size[i]);
+  }
+  return upward::centres_hull<n>(frame, lo, hi);
+}
+
+}  // namespace cedar::detail

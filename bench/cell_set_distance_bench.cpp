@@ -14,6 +14,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -60,6 +61,30 @@ std::string case_name(const char* what, int res, int k, int threads) {
 
 constexpr detail::ValueClass kNotInterior{0, std::numeric_limits<std::int32_t>::max()};
 
+/// Coarse cells with 0 < S < S_clip (0 < D < Dmax); padding cells of edge tiles are not counted.
+std::int64_t band_cells(const Grid<3>& grid, std::int64_t clip) {
+  const Index<3> counts = grid.tile_counts(), size = grid.size();
+  std::array<std::int32_t, Grid<3>::kTileCells> values{};
+  std::int64_t band = 0;
+  for (std::int64_t z = 0; z < counts[2]; ++z)
+    for (std::int64_t y = 0; y < counts[1]; ++y)
+      for (std::int64_t x = 0; x < counts[0]; ++x) {
+        const Index<3> t{{x, y, z}};
+        if (grid.tile_uniform(t)) {
+          const std::int32_t s = grid.tile_value(t);
+          if (s <= 0 || s >= clip) continue;
+        }
+        grid.read_tile(t, values);
+        for (int c = 0; c < Grid<3>::kTileCells; ++c) {
+          const bool inside = 8 * x + (c & 7) < size[0] && 8 * y + ((c >> 3) & 7) < size[1] &&
+                              8 * z + (c >> 6) < size[2];
+          const std::int32_t s = values[static_cast<std::size_t>(c)];
+          band += inside && s > 0 && s < clip;
+        }
+      }
+  return band;
+}
+
 void BM_kernel(benchmark::State& state, const Input* in, int k, int threads) {
   const double dmax = dmax_for(quant_for(*in, k));
   for (auto _ : state) {
@@ -90,7 +115,8 @@ int main(int argc, char** argv) {
   std::vector<int> resolutions, ks, thread_counts;
   int reps = 5;
   try {
-    resolutions = bench::parse_int_list(bench::take_option(args, "--res", "32,64"), "--res", 1, 128);
+    resolutions =
+        bench::parse_int_list(bench::take_option(args, "--res", "32,64"), "--res", 1, 128);
     ks = bench::parse_int_list(bench::take_option(args, "--k", "1,4"), "--k", 1, 64);
     thread_counts =
         bench::parse_int_list(bench::take_option(args, "--threads", "1,2"), "--threads", 1, 256);
@@ -138,12 +164,7 @@ int main(int argc, char** argv) {
               f.block_cells += blocks * blocks * blocks * side * side * side;
             }
           }
-      for (std::int64_t z = 0; z < first.size()[2]; ++z)
-        for (std::int64_t y = 0; y < first.size()[1]; ++y)
-          for (std::int64_t x = 0; x < first.size()[0]; ++x) {
-            const std::int32_t s = first.get(Index<3>{{x, y, z}});
-            f.band += s > 0 && s < kernel.clip();
-          }
+      f.band = band_cells(first, kernel.clip());
       for (const int threads : thread_counts) {
         for (const char* what : {"kernel", "to_cdr"}) {
           benchmark::RegisterBenchmark(case_name(what, res, k, threads).c_str(),

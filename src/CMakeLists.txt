@@ -1,8 +1,14 @@
 set(CEDAR_LIBRARY_SOURCES
+  convert/bir_to_cdr.cpp
+  convert/cdr_to_tir.cpp
+  convert/cell_set_distance.cpp
+  convert/resample.cpp
   convert/surround.cpp
   convert/to_bir.cpp
   convert/to_cdr.cpp
   convert/to_tir.cpp
+  convert/tir_to_bir.cpp
+  convert/tir_to_cdr.cpp
   frame.cpp
   grid.cpp
   image.cpp
@@ -12,6 +18,8 @@ set(CEDAR_LIBRARY_SOURCES
   properties/check_maximal.cpp
   properties/check_tight.cpp
   io/native.cpp
+  mesh/check_mesh.cpp
+  mesh/kuhn.cpp
   shape.cpp
   scene.cpp
   tape.cpp

@@ -55,8 +55,16 @@ cedar_test(to_cdr_test SOURCES convert/to_cdr_test.cpp LONG)
 cedar_test(to_tir_test SOURCES convert/to_tir_test.cpp LONG)
 cedar_test(to_bir_test SOURCES convert/to_bir_test.cpp LONG)
 cedar_test(rasterize_test SOURCES convert/rasterize_test.cpp LONG)
+cedar_test(cdr_to_tir_test SOURCES convert/cdr_to_tir_test.cpp LONG)
+cedar_test(tir_to_bir_test SOURCES convert/tir_to_bir_test.cpp LONG)
+cedar_test(resample_test SOURCES convert/resample_test.cpp LONG)
 cedar_test(properties_test SOURCES properties/properties_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
+# SPEC §6.1–§6.3: the cell-set distance kernel (an internal header of src/) and BIR / TIR → CDR.
+cedar_test(cell_set_distance_test SOURCES convert/cell_set_distance_test.cpp LONG)
+target_include_directories(cell_set_distance_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+cedar_test(bir_to_cdr_test SOURCES convert/bir_to_cdr_test.cpp LONG)
+cedar_test(tir_to_cdr_test SOURCES convert/tir_to_cdr_test.cpp LONG)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:

@@ -304,3 +304,68 @@ TEST(Cli, CheckFailsOnABrokenImage) {
 }
 
 }  // namespace
+
+// ---- convert (SPEC §6) -------------------------------------------------------------------------
+
+namespace {
+
+nlohmann::json check_json(const std::string& file, const std::string& scene) {
+  const Result r = cedar("check --json " + file + (scene.empty() ? "" : " --shape " + scene));
+  return nlohmann::json::parse(r.out);
+}
+
+TEST(Cli, TirCoarsenedToCdrIsCorrectForTheScene) {
+  // Issue acceptance: make --kind tir --res 32, convert --to cdr --coarsen 4, check --shape.
+  const std::string tir = temp_path("conv-tir.cedar"), cdr = temp_path("conv-cdr.cedar");
+  const std::string ball = kExamples + "ball.json";
+  ASSERT_EQ(cedar("make " + ball + " --kind tir --res 32 -o " + tir).status, 0);
+  const Result c = cedar("convert " + tir + " --to cdr --coarsen 4 -o " + cdr);
+  ASSERT_EQ(c.status, 0) << c.err;
+  const Result r = cedar("check " + cdr + " --shape " + ball + " --json");
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["consistent"]["violated"], 0);
+  EXPECT_EQ(j["correct"]["violated"], 0);
+  EXPECT_EQ(j["correct"]["undecided"], 0);
+  EXPECT_GT(j["tight"]["violated"].get<std::int64_t>(), 0);  // it knows the TIR, not the ball
+  // ... and tightness fails the check only on request.
+  EXPECT_EQ(cedar("check " + cdr + " --shape " + ball + " --require-tight").status, 1);
+  const auto info = nlohmann::json::parse(cedar("info --json " + cdr).out);
+  EXPECT_DOUBLE_EQ(info["sigma"].get<double>(), 4.0 / 32);
+  std::filesystem::remove(tir);
+  std::filesystem::remove(cdr);
+}
+
+TEST(Cli, ConvertsAlongEveryDefinedPath) {
+  const std::string ball = kExamples + "ball.json";
+  const std::string cdr = temp_path("path-cdr.cedar"), tir = temp_path("path-tir.cedar"),
+                    bir = temp_path("path-bir.cedar"), out = temp_path("path-out.cedar");
+  ASSERT_EQ(cedar("make " + ball + " --res 4 -o " + cdr).status, 0);
+  // CDR -> TIR (refined), TIR -> BIR, CDR -> BIR, BIR -> CDR, CDR -> CDR (new sigma, bits).
+  ASSERT_EQ(cedar("convert " + cdr + " --to tir --refine 2 -o " + tir).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(cedar("info --json " + tir).out)["kind"], "tir");
+  ASSERT_EQ(cedar("convert " + tir + " --to bir -o " + bir).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(cedar("info --json " + bir).out)["kind"], "bir");
+  ASSERT_EQ(cedar("convert " + cdr + " --to bir -o " + out).status, 0);
+  ASSERT_EQ(cedar("convert " + bir + " --to cdr --coarsen 2 -o " + out).status, 0);
+  EXPECT_EQ(check_json(out, "")["consistent"]["violated"], 0);
+  ASSERT_EQ(cedar("convert " + cdr + " --to cdr --sigma 0.2 --bits 4 -o " + out).status, 0);
+  const auto info = nlohmann::json::parse(cedar("info --json " + out).out);
+  EXPECT_DOUBLE_EQ(info["sigma"].get<double>(), 0.2);
+  EXPECT_EQ(info["bits"], 4);
+  const auto j = check_json(out, ball);
+  EXPECT_EQ(j["consistent"]["violated"], 0);
+  EXPECT_EQ(j["correct"]["violated"], 0);
+  // Undefined paths and contradictory options are clear errors that write nothing.
+  std::filesystem::remove(out);
+  const Result no_path = cedar("convert " + bir + " --to tir -o " + out);
+  EXPECT_EQ(no_path.status, 1);
+  EXPECT_NE(no_path.err.find("no path from bir to tir"), std::string::npos) << no_path.err;
+  EXPECT_NE(cedar("convert " + tir + " --to cdr --refine 2 -o " + out).status, 0);
+  EXPECT_EQ(cedar("convert " + cdr + " --to tir --bits 4 -o " + out).status, 2);
+  EXPECT_EQ(cedar("convert " + cdr + " --to cdr --coarsen 2 --refine 2 -o " + out).status, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const auto& f : {cdr, tir, bir}) std::filesystem::remove(f);
+}
+
+}  // namespace

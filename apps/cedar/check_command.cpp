@@ -1,8 +1,9 @@
-// cedar check FILE [--shape SCENE] [--json]: SPEC §5 — consistency and maximality always,
-// correctness and tightness against a scene when one is given. Exit 0 only when nothing is
-// violated; maximality is reported but never fails the check (a CDR made from a shape is
-// correct and tight for it, yet rarely maximal: that is information the image leaves unused,
-// not an error) — see docs/decisions.md.
+// cedar check FILE [--shape SCENE] [--json] [--require-tight]: SPEC §5 — consistency and
+// maximality always, correctness and tightness against a scene when one is given. Exit 0 only
+// when no claim is violated: consistency and correctness fail the check. Tightness and
+// maximality measure how much the image leaves unsaid — reported, and failing only on request
+// (--require-tight): a CDR converted from a TIR or resampled is correct for the shape but never
+// tight for it, and a CDR made from a shape is rarely maximal — see docs/decisions.md.
 
 #include <cstdio>
 #include <iostream>
@@ -56,6 +57,9 @@ void print_text(const std::string& name, const PropertyReport& r) {
   if (name == "maximal") {
     std::cout << r.improvable << " could grow (not maximal), " << r.undecided
               << " undecided; mean slack " << short_number(r.mean_slack) << " gamma\n";
+  } else if (name == "tight") {
+    std::cout << r.violated << " loose (lower than the shape allows), " << r.undecided
+              << " undecided\n";
   } else {
     std::cout << r.violated << " violated, " << r.undecided << " undecided\n";
   }
@@ -71,8 +75,8 @@ void print_text(const std::string& name, const PropertyReport& r) {
 }
 
 template <int n>
-bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_path,
-           bool as_json) {
+bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_path, bool as_json,
+           bool require_tight) {
   nlohmann::json out;
   out["file"] = path;
   const PropertyReport consistent = check_consistent<n>(cdr);
@@ -90,7 +94,7 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     const Shape<n>& shape = std::get<Scene<n>>(any).shape;
     correct = check_correct<n>(cdr, shape);
     tight = check_tight<n>(cdr, shape);
-    ok = ok && correct.violated == 0 && tight.violated == 0;
+    ok = ok && correct.violated == 0 && (!require_tight || tight.violated == 0);
     out["correct"] = to_json(correct, false, false);
     out["tight"] = to_json(tight, true, false);
   }
@@ -117,17 +121,21 @@ void add_check_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   auto scene = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
+  auto require_tight = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "CDR image file (.cedar)")->required();
   cmd->add_option("--shape", *scene, "Scene the image should represent (JSON)");
   cmd->add_flag("--json", *as_json,
                 "Print {consistent, maximal, correct, tight} as one JSON object");
-  cmd->callback([path, scene, as_json] {
+  cmd->add_flag("--require-tight", *require_tight,
+                "Fail also when a value is lower than the shape allows (for images made "
+                "directly from the shape; converted images are correct but not tight)");
+  cmd->callback([path, scene, as_json, require_tight] {
     const AnyImage image = read_native(*path);
     const bool ok = std::visit(
         [&](const auto& im) -> bool {
           using I = std::decay_t<decltype(im)>;
           if constexpr (I::kind == ImageKind::cdr) {
-            return check(*path, im, *scene, *as_json);
+            return check(*path, im, *scene, *as_json, *require_tight);
           } else {
             throw Error(*path + ": holds a " + std::string(image_kind_name(I::kind)) +
                         "; cedar check checks CDRs (convert it first: cedar convert " + *path +

@@ -13,5 +13,6 @@ void add_make_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_dump_command(CLI::App& app);
 void add_check_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
 
 }  // namespace cedar::cli

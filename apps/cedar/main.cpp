@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   cedar::cli::add_info_command(app);
   cedar::cli::add_dump_command(app);
   cedar::cli::add_check_command(app);
+  cedar::cli::add_convert_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -48,6 +48,17 @@ template <int n>
 Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant,
               const ConvertOptions& options = {}, ConvertStats* stats = nullptr);
 
+/// SPEC §6.2 [seed §7.2]: BIR → CDR, coarsening by k ≥ 1 (σ = k·σ_f, same origin, ⌈N_f/k⌉ cells
+/// per axis). Correct, and tight up to rounding, for the BIR's own shape (the union of its
+/// 1-cells). SPEC §6.3 [seed Alg 14]: TIR → CDR likewise, correct for every shape the TIR
+/// represents. The surround is −m or +m by the fine surround's class; throws cedar::Error when
+/// k < 1, when the fine surround is 0, or when cells of the other class come so close to the
+/// domain's border that the coarse cells just outside it cannot take the surround value.
+template <int n>
+Cdr<n> to_cdr(const Bir<n>& bir, int k, const Quant& quant, const ConvertOptions& options = {});
+template <int n>
+Cdr<n> to_cdr(const Tir<n>& tir, int k, const Quant& quant, const ConvertOptions& options = {});
+
 /// The CDR value certified by an interval x of the signed distance at a cell centre (SPEC §4).
 std::int32_t quantize(const Interval& x, const Quant& quant) noexcept;
 
@@ -58,5 +69,36 @@ Frame<n> frame_covering(const Box<n>& domain, double sigma);
 /// origin snapped to a whole multiple of sigma. Throws when the shape is unbounded or empty.
 template <int n>
 Frame<n> frame_around(const Shape<n>& shape, double sigma, double pad);
+
+// ---- image → image: refinement, dilation, resampling (src/convert/cdr_to_tir.cpp,
+// tir_to_bir.cpp, resample.cpp) --------------------------------------------------------------
+
+/// SPEC §6.5 [seed Alg 15]: CDR → TIR refined by k ≥ 1 (σ/k, same origin, k·N cells per axis).
+/// A fine cell is −1 (+1) when its closed box certainly lies inside one interior (exterior) ball
+/// of the CDR, surround balls included (SPEC §3.2), else 0; the surround is the sign of the
+/// CDR's (SPEC §6.5). Every ±1 cell of the domain is correct for every shape the CDR is correct
+/// for; the surround's claim is certified by the CDR's surround balls when rad(m) > σ√n/2 (so
+/// that they hold the closed cells outside the domain). Throws cedar::Error when k < 1 or the
+/// CDR's surround is 0.
+template <int n>
+Tir<n> to_tir(const Cdr<n>& cdr, int k, const ConvertOptions& options = {});
+
+/// SPEC §6.6 [seed §5.2]: TIR → BIR by dilation. Until no 0 remains, the 0-cells face-adjacent
+/// to ±1 cells (surround cells count) take that sign, and those adjacent to both a seeded
+/// pseudo-random one (a hash of the cell's index and `seed`: the same for any thread count);
+/// then −1 → 1, +1 → 0. The BIR surround is 1 when the TIR's is −1, else 0.
+template <int n>
+Bir<n> to_bir(const Tir<n>& tir, const ConvertOptions& options = {}, std::uint64_t seed = 0);
+
+/// SPEC §6.4 [seed §7.4]: the CDR on another frame and quantisation, from the CDR alone. On the
+/// same frame each claim carries over exactly (u′ = sign(u)·min(m′, ⌊rad(u)/γ′ + ½⌋), decided
+/// exactly); on a new frame a cell claims the largest ball around its centre that one ball of the
+/// CDR (surround included) holds, or that the union of its saturated cells holds. Consistent, and
+/// correct for every shape the input is correct for. The surround keeps the input's sign; its
+/// magnitude is min(m′, what the input certifies at every centre outside the new domain). Throws
+/// cedar::Error when the input is found inconsistent or no surround value can be certified.
+template <int n>
+Cdr<n> resample(const Cdr<n>& cdr, const Frame<n>& frame, const Quant& quant,
+                const ConvertOptions& options = {});
 
 }  // namespace cedar

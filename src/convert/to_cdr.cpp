@@ -2,20 +2,13 @@
 // u = +min(m, ⌊x.lo/γ + ½⌋) if x.lo > 0, −min(m, ⌊−x.hi/γ + ½⌋) if x.hi < 0, else 0,
 // with every rounding downward so that rad(u) = γ(|u| − ½) never exceeds the certified bound.
 
+#include "quantize.hpp"
 #include "rasterize.hpp"
 
 namespace cedar {
 namespace {
 
-// PRECONDITION: inside RoundingScope(upward).
-// ℓ > 0 a certified lower bound of the distance; the largest u with γ(u − ½) ≤ ℓ, capped at m:
-// t = RD(RD(ℓ/γ) + ½) ≤ ℓ/γ + ½, so ⌊t⌋ ≤ ⌊ℓ/γ + ½⌋ (never an overestimate).
-inline std::int32_t magnitude(double lower, double gamma, std::int32_t m) noexcept {
-  using upward::opaque;
-  const double q = -(opaque(-lower) / gamma);
-  const double t = -(opaque(-q) - 0.5);  // ≥ ½, so truncation is the floor
-  return t >= static_cast<double>(m) ? m : static_cast<std::int32_t>(t);
-}
+using detail::magnitude;  // src/convert/quantize.hpp
 
 // SPEC §4's quantisation of an enclosure x of the signed distance (inside RoundingScope(upward)).
 struct Quantizer {

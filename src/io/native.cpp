@@ -25,6 +25,7 @@
 #include <random>
 #include <system_error>
 
+#include "atomic_file.hpp"
 #include "cedar/detail/format.hpp"
 
 namespace cedar {
@@ -941,99 +942,11 @@ std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e
   return out;
 }
 
-// ---- files ----------------------------------------------------------------------------------
-std::string errno_text(int e) {
-  return std::error_code(e, std::generic_category()).message();
-}
-
-/// A file descriptor that closes itself.
-class Fd {
- public:
-  explicit Fd(int fd) noexcept : fd_(fd) {}
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  ~Fd() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  int get() const noexcept { return fd_; }
-  /// Closes now; returns 0 or the errno of close.
-  int close() noexcept {
-    const int r = ::close(fd_);
-    fd_ = -1;
-    return r == 0 ? 0 : errno;
-  }
-
- private:
-  int fd_;
-};
-
-std::string unique_suffix() {
-  static std::atomic<std::uint64_t> counter{0};
-  thread_local std::mt19937_64 rng{std::random_device{}()};
-  char buf[64];
-  std::snprintf(buf, sizeof buf, ".tmp-%ld-%llu-%08llx", static_cast<long>(::getpid()),
-                static_cast<unsigned long long>(counter.fetch_add(1)),
-                static_cast<unsigned long long>(rng() & 0xFFFFFFFFu));
-  return buf;
-}
-
-void write_file_atomic(const std::string& path, std::span<const std::byte> bytes) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (path.empty() || !target.has_filename())
-    fail(path.empty() ? std::string("\"\"") : path, "cannot write: not a file name");
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string temp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = (dir / ("." + target.filename().string() + unique_suffix())).string();
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) break;
-  }
-  if (fd < 0) {
-    fail(path, "cannot write: cannot create a temporary file in " + dir.string() + ": " +
-                   errno_text(errno));
-  }
-  Fd file(fd);
-  const auto abandon = [&](const std::string& what, int err) {
-    if (file.get() >= 0) file.close();
-    ::unlink(temp.c_str());
-    fail(path, "cannot write: " + what + ": " + errno_text(err));
-  };
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      abandon("writing " + temp, errno);
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  if (::fsync(fd) != 0) abandon("flushing " + temp, errno);
-  if (const int err = file.close(); err != 0) abandon("closing " + temp, err);
-  if (::rename(temp.c_str(), path.c_str()) != 0) abandon("renaming " + temp + " over it", errno);
-  // Make the rename itself durable; a failure here leaves a complete file, so it is not an error.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    (void)::fsync(dfd);
-    ::close(dfd);
-  }
-}
-
-/// Reads exactly `bytes` bytes at `offset`.
-void read_exact(int fd, std::byte* into, std::size_t bytes, std::uint64_t offset,
-                const std::string& path) {
-  std::size_t done = 0;
-  while (done < bytes) {
-    const ssize_t r = ::pread(fd, into + done, bytes - done, static_cast<off_t>(offset + done));
-    if (r < 0) {
-      if (errno == EINTR) continue;
-      fail(path, "cannot read: " + errno_text(errno));
-    }
-    if (r == 0) fail(path, "cannot read: the file shrank while it was read");
-    done += static_cast<std::size_t>(r);
-  }
-}
+// ---- files (src/io/atomic_file.hpp) ---------------------------------------------------------
+using io_detail::errno_text;
+using io_detail::Fd;
+using io_detail::read_exact;
+using io_detail::write_file_atomic;
 
 struct OpenFile {
   std::unique_ptr<Fd> fd;

@@ -42,6 +42,7 @@ endif()
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
+include(cmake/OpenVDB.cmake)
 
 configure_file(include/cedar/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cedar/version.hpp @ONLY)
 

@@ -13,7 +13,10 @@ packages=(
   libmpfi-dev libmpfr-dev libgmp-dev  # the interval-arithmetic oracle (tests only)
   libbenchmark-dev                 # bench/
   libboost-dev                     # bench/: Boost.Interval, the peer the interval kernel is measured against
-  libopenvdb-dev                   # bench/peers: OpenVDB, the peer of the conversions (optional for the library)
+  libopenvdb-dev                   # .vdb files, OpenVDB rows of the study, bench/peers (optional for the library)
+  libpng-dev                       # cedar render: PNG
+  python3-matplotlib python3-numpy # experiments/plot.py (run with /usr/bin/python3)
+  python3-vtk9 python3-openvdb     # tests: real clients read our NRRD, MetaImage and .vdb files
   clang libclang-rt-14-dev         # fuzz/: libFuzzer, run by .ci/run
 )
 

@@ -29,3 +29,13 @@ target_link_libraries(check_consistent_bench PRIVATE cedar TBB::tbb benchmark::b
 add_executable(cell_set_distance_bench cell_set_distance_bench.cpp)
 target_include_directories(cell_set_distance_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cell_set_distance_bench PRIVATE cedar benchmark::benchmark cedar_warnings cedar_fp)
+
+# SPEC §7: to_mesh(Cdr<3>) on the test ball at 1/sigma = 32 and 64; with OpenVDB, volumeToMesh on
+# the same ball in the same process. No cedar_fp (as openvdb_bench: OpenVDB's templates are
+# compiled here and measured as their users build them; cedar's kernels are in libcedar).
+add_executable(mesh_bench mesh_bench.cpp)
+target_link_libraries(mesh_bench PRIVATE cedar benchmark::benchmark cedar_warnings)
+if(CEDAR_HAVE_OPENVDB)
+  target_link_libraries(mesh_bench PRIVATE cedar_openvdb)
+  target_compile_definitions(mesh_bench PRIVATE CEDAR_MESH_BENCH_OPENVDB)
+endif()

@@ -1,0 +1,182 @@
+// SPEC §7: to_mesh(Cdr<3>) — marching simplices on the cell-centre lattice — on the test ball of
+// SPEC §8 (r = 5 mm, c = (8,8,8), [0,16]³, δ = 2σ, b = 8) at σ = 1/res mm, and, when cedar is
+// built with OpenVDB, in the same process and with the repetitions interleaved at random,
+// openvdb::tools::volumeToMesh (isovalue 0, adaptivity 0: quads) on
+// createLevelSetSphere<FloatGrid>(5, (8,8,8), σ, halfWidth 2) at the same σ. Printed: the times,
+// the ratio cedar / OpenVDB, and vertex and triangle counts (OpenVDB's quads count as two
+// triangles each). Neither input's construction is timed.
+//
+// The two are not the same algorithm: marching simplices splits each dual cube into 6 Kuhn
+// tetrahedra (about 2× the triangles of a cube-based method); volumeToMesh emits one quad per
+// sign-changing voxel edge (dual contouring without adaptivity). Same ball, same σ.
+//
+//   build/bench/mesh_bench [--res 32,64] [--threads 1,2] [--reps 5] [--benchmark_... flags]
+
+#include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "cedar/mesh.hpp"
+#include "test_ball.hpp"
+
+#ifdef CEDAR_MESH_BENCH_OPENVDB
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <openvdb/tools/VolumeToMesh.h>
+#endif
+
+namespace {
+
+using namespace cedar;
+
+std::string case_name(const char* who, int res, int threads) {
+  return std::string(who) + "/res:" + std::to_string(res) + "/threads:" + std::to_string(threads);
+}
+
+struct Counts {
+  std::size_t vertices = 0, triangles = 0;
+};
+
+void BM_cedar(benchmark::State& state, const Cdr<3>* cdr, int threads) {
+  MeshOptions options;
+  options.threads = threads;
+  for (auto _ : state) {
+    Mesh<3> mesh = to_mesh<3>(*cdr, options);
+    benchmark::DoNotOptimize(mesh.simplices.data());
+  }
+}
+
+#ifdef CEDAR_MESH_BENCH_OPENVDB
+struct VdbMesh {
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec4I> quads;
+};
+
+VdbMesh openvdb_mesh(const openvdb::FloatGrid& grid) {
+  VdbMesh m;
+  openvdb::tools::volumeToMesh(grid, m.points, m.quads, 0.0);
+  return m;
+}
+
+void BM_openvdb(benchmark::State& state, const openvdb::FloatGrid* grid, int threads) {
+  tbb::task_arena arena(threads);
+  arena.initialize();
+  for (auto _ : state) {
+    VdbMesh m;
+    arena.execute([&] { m = openvdb_mesh(*grid); });
+    benchmark::DoNotOptimize(m.quads.data());
+  }
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  std::vector<int> resolutions, thread_counts;
+  int reps = 5;
+  try {
+    resolutions =
+        bench::parse_int_list(bench::take_option(args, "--res", "32,64"), "--res", 1, 128);
+    thread_counts =
+        bench::parse_int_list(bench::take_option(args, "--threads", "1,2"), "--threads", 1, 256);
+    reps = bench::parse_int_list(bench::take_option(args, "--reps", "5"), "--reps", 1, 1000)[0];
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mesh_bench: %s\n", e.what());
+    return 2;
+  }
+  bench::default_benchmark_flags(args, reps);
+  int count = static_cast<int>(args.size());
+  benchmark::Initialize(&count, args.data());
+  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 2;
+
+  std::printf("mesh_bench: to_mesh(Cdr<3>) of the test ball (SPEC §8) at sigma = 1/res mm\n");
+#ifdef CEDAR_MESH_BENCH_OPENVDB
+  openvdb::initialize();
+  std::printf(
+      "  OpenVDB %s: volumeToMesh(createLevelSetSphere<FloatGrid>(5, (8,8,8), sigma, 2)), "
+      "isovalue 0, quads\n",
+      openvdb::getLibraryAbiVersionString());
+  std::map<int, openvdb::FloatGrid::Ptr> vdb_grids;
+#else
+  std::printf("  (built without OpenVDB: no peer rows)\n");
+#endif
+  std::printf("hardware threads %u\n", std::thread::hardware_concurrency());
+
+  std::map<int, Cdr<3>> cdrs;
+  std::map<int, std::pair<Counts, Counts>> counts;  // cedar, OpenVDB
+  for (const int res : resolutions) {
+    if (cdrs.count(res)) continue;
+    const bench::TestBall ball = bench::make_test_ball(res);
+    const Cdr<3>& cdr =
+        cdrs.emplace(res, to_cdr<3>(ball.shape, ball.frame, ball.quant)).first->second;
+    const Mesh<3> mesh = to_mesh<3>(cdr);  // also the warm-up
+    counts[res].first = {mesh.vertices.size(), mesh.simplices.size()};
+#ifdef CEDAR_MESH_BENCH_OPENVDB
+    openvdb::FloatGrid::Ptr grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        5.0f, openvdb::Vec3f(8.0f, 8.0f, 8.0f), static_cast<float>(ball.sigma), 2.0f);
+    const VdbMesh vm = openvdb_mesh(*grid);
+    counts[res].second = {vm.points.size(), 2 * vm.quads.size()};
+    vdb_grids[res] = grid;
+#endif
+    for (const int threads : thread_counts) {
+      benchmark::RegisterBenchmark(case_name("cedar", res, threads).c_str(), BM_cedar, &cdr,
+                                   threads)
+          ->Iterations(1)
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+#ifdef CEDAR_MESH_BENCH_OPENVDB
+      benchmark::RegisterBenchmark(case_name("openvdb", res, threads).c_str(), BM_openvdb,
+                                   vdb_grids[res].get(), threads)
+          ->Iterations(1)
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+#endif
+    }
+  }
+
+  bench::TimeReporter reporter;
+  const bench::ForeignLoad foreign;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const double foreign_cores = foreign.cores();
+
+  std::printf("\ntime (ms, median and range of the interleaved repetitions)\n");
+  std::printf("%4s %3s %10s %19s %10s %19s %14s\n", "res", "thr", "cedar", "(min-max)", "OpenVDB",
+              "(min-max)", "cedar/OpenVDB");
+  std::vector<std::string> ratio_lines;
+  for (const auto& [res, cdr] : cdrs) {
+    for (const int threads : thread_counts) {
+      const auto c = reporter.summary(case_name("cedar", res, threads));
+      const auto v = reporter.summary(case_name("openvdb", res, threads));
+      char cs[40], vs[40];
+      std::snprintf(cs, sizeof cs, "(%.2f-%.2f)", c.min, c.max);
+      std::snprintf(vs, sizeof vs, "(%.2f-%.2f)", v.min, v.max);
+      std::printf("%4d %3d %10.2f %19s %10.2f %19s %14.3f\n", res, threads, c.median, cs, v.median,
+                  vs, c.median / v.median);
+      char line[96];
+      std::snprintf(line, sizeof line, "ratio time res=%d threads=%d %.3f", res, threads,
+                    c.median / v.median);
+      ratio_lines.emplace_back(line);
+    }
+  }
+  std::printf("\ncounts\n%4s %12s %12s %12s %12s\n", "res", "cedar V", "cedar T", "OpenVDB V",
+              "OpenVDB T");
+  for (const auto& [res, cv] : counts) {
+    std::printf("%4d %12zu %12zu %12zu %12zu\n", res, cv.first.vertices, cv.first.triangles,
+                cv.second.vertices, cv.second.triangles);
+  }
+  std::printf("(OpenVDB T = 2 x quads; 0 when built without OpenVDB)\n");
+  bench::print_foreign_load(foreign_cores);
+  std::printf("\n");
+  for (const std::string& l : ratio_lines) std::printf("%s\n", l.c_str());
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,637 @@
+// SPEC §7 [seed §9] (R): CDR → BMR by marching simplices on the lattice of cell centres.
+//
+// The lattice is ℤⁿ, lattice point p standing for the centre ċ(p) = o + σ(p + ½); it extends one
+// cell beyond the domain on every side (points −1..N per axis), those points carrying the
+// surround value, so that a surface crossing the domain's border closes in the outside layer.
+// Each dual cube p + [0,1]ⁿ (p ∈ [−1, N−1]ⁿ) is split into the n! simplices of the Kuhn
+// decomposition (kuhn_simplices, the same in every cube, so conforming), and in each simplex the
+// zero set of the affine interpolant of the samples is emitted.
+//
+// Rules (docs/decisions.md, "Mesh extraction (CDR)"):
+// * Samples. f = γ·u; the zero rule samples a cell of value 0 as +γ/4 (positive: exterior for
+//   topology). Only ratios matter, so the code uses w = 4u, or 1 for u = 0, in units of γ/4:
+//   integers, never 0, so no lattice point is on the zero set and every crossing lies strictly
+//   inside its edge, at t = w_lo / (w_lo − w_hi) from its lower end (exact integer inputs, one
+//   rounding).
+// * Vertex keys. Every edge of a Kuhn simplex joins corners c ⊂ c′ of its cube (the corners of a
+//   Kuhn simplex form a chain), i.e. lattice points q and q + d with d ∈ {0,1}ⁿ∖{0}: its key is
+//   (linear index of q + 1 in the (N + 1)ⁿ box) · 2ⁿ + mask(d). The key is global, so neighbouring
+//   simplices and cubes share the vertex, and its numeric order is the total order that the
+//   4-D split below needs.
+// * Cases. With k negative corners of an n-simplex (0 < k ≤ n) the zero set is the convex
+//   polytope Δ^{k−1} × Δ^{n−k} spanned by the crossings of the k·(n+1−k) mixed edges:
+//   2-D a segment; 3-D a triangle (k = 1, 3) or a planar quadrilateral (k = 2) split into two
+//   triangles along its shorter diagonal (both diagonals lie inside the tetrahedron, so the
+//   choice is local; a tie takes the diagonal through the smaller key); 4-D a tetrahedron
+//   (k = 1, 4) or a triangular prism (k = 2, 3) split into three tetrahedra by the rule of
+//   Dompierre et al. (1999): each quadrilateral face is cut along the diagonal through its
+//   vertex of smallest key — a rule of the face alone, so the two 4-simplices sharing the
+//   tetrahedron the face lies in cut it alike — and a prism always has a split into three
+//   tetrahedra that induces those cuts (the diagonals come from a total order, so they never
+//   turn cyclically around the prism).
+// * No degenerate simplices. Every vertex is strictly inside its edge and each emitted simplex
+//   has n − 1 vertices on one face of the polytope plus one off it (or is the whole polytope),
+//   so none is flat in exact arithmetic; with |u| ≤ m the crossings keep a relative distance
+//   ≥ 1/(4m + 1) from the lattice points, far above the rounding of the coordinates for the bit
+//   widths in use (b ≤ 16). Nothing needs collapsing.
+// * Orientation. The gradient of the interpolant points from f < 0 (interior) to f > 0, so a
+//   simplex (v₀ … v_{n−1}) is outward (mesh.hpp) when det[c − v₀, v₁ − v₀, …] > 0 for a positive
+//   corner c of its lattice simplex; otherwise v₀ and v₁ are swapped. Computed in the cube's
+//   local coordinates (corner bits plus t), where the values are well scaled.
+//
+// Work and determinism. Only tiles of the Grid whose cells, with the one-cell apron the dual
+// cubes reach into (and the surround layer at the border), change sign are visited: first whole
+// chunks are skipped when they and their upper neighbours are uniform of one sign, then tiles
+// likewise. A tile owns the dual cubes whose lower corner lies in it (the first tile of an axis
+// also the cubes of corner −1) and the vertices whose edge starts at a lattice point in it. Pass 1
+// (parallel) marches each visited tile on its own; pass 2 numbers each tile's owned vertices in
+// key order and lays out tiles in linear tile order; pass 3 (parallel) maps each tile's keys to
+// those numbers. The output depends on neither the thread count nor the schedule.
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cedar/error.hpp"
+#include "cedar/mesh.hpp"
+
+namespace cedar {
+namespace {
+
+using std::int64_t;
+using std::size_t;
+using std::uint32_t;
+using std::uint64_t;
+
+constexpr int kTileSide = 8;  // Grid<n>::kTileSide
+
+/// The zero rule (SPEC §7): the sample of value u in units of γ/4.
+constexpr int64_t sample(std::int32_t u) noexcept {
+  return u == 0 ? 1 : 4 * static_cast<int64_t>(u);
+}
+
+template <int n>
+double determinant(const std::array<std::array<double, n>, n>& a) noexcept {
+  if constexpr (n == 2) {
+    return a[0][0] * a[1][1] - a[0][1] * a[1][0];
+  } else {
+    double d = 0;
+    for (int c = 0; c < n; ++c) {
+      std::array<std::array<double, n - 1>, n - 1> minor{};
+      for (int r = 1; r < n; ++r) {
+        int k = 0;
+        for (int j = 0; j < n; ++j)
+          if (j != c)
+            minor[static_cast<size_t>(r - 1)][static_cast<size_t>(k++)] =
+                a[static_cast<size_t>(r)][static_cast<size_t>(j)];
+      }
+      const double term = a[0][static_cast<size_t>(c)] * determinant<n - 1>(minor);
+      d += (c % 2 ? -term : term);
+    }
+    return d;
+  }
+}
+
+/// One vertex as a tile emits it.
+template <int n>
+struct Emitted {
+  uint64_t key;
+  int64_t owner;  // linear index of the tile that owns the vertex's edge
+  Vec<n> position;
+};
+
+/// What pass 1 produces for one tile.
+template <int n>
+struct TileMesh {
+  std::vector<uint64_t> keys;          // every vertex the tile's simplices use (first-use order)
+  std::vector<int64_t> owners;         // the owner tile of each
+  std::vector<uint32_t> owned_rank;    // its place in owned_keys, or kNone
+  std::vector<uint64_t> owned_keys;    // the keys the tile owns, ascending
+  std::vector<Vec<n>> owned_vertices;  // their positions, in the same order
+  std::vector<std::array<uint32_t, n>> simplices;  // indices into `keys`
+};
+
+constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+
+/// Pass 1's working state for one tile.
+template <int n>
+struct Scratch {
+  static constexpr int kCorners = 1 << n;
+  std::vector<Emitted<n>> emitted;                 // unique by key
+  std::vector<std::array<uint32_t, n>> simplices;  // indices into `emitted`
+  // Per tile: the emitted index of each lattice edge of the block, by (lower point's block
+  // offset) · 2ⁿ + direction mask; kNone when not yet emitted.
+  std::vector<uint32_t> tile_slot;
+  // Per cube: the emitted index and local coordinates of edge (lower corner, upper corner),
+  // valid when edge_stamp holds the cube's stamp.
+  std::array<uint32_t, kCorners * kCorners> edge_slot{};
+  std::array<int64_t, kCorners * kCorners> edge_stamp{};
+  std::array<std::array<double, n>, kCorners * kCorners> edge_local{};
+  std::array<int64_t, kCorners> corner_offset{};  // block offsets of the cube's corners
+  int64_t base = 0;                               // block offset of the cube's corner 0
+  int64_t stamp = 0;
+};
+
+template <int n>
+class Extractor {
+ public:
+  static constexpr int kCorners = 1 << n;
+  using Simplex = std::array<uint32_t, n>;
+
+  explicit Extractor(const Cdr<n>& cdr)
+      : cdr_(cdr), kuhn_(kuhn_simplices<n>()), surround_negative_(cdr.surround < 0) {
+    const Frame<n>& f = cdr.frame;
+    tiles_ = cdr.grid.tile_counts();
+    chunks_ = cdr.grid.chunk_counts();
+    // Key strides over the (N + 1)ⁿ lattice points −1..N−1 (shifted by one). Frame limits keep
+    // ∏(N_i + 1) ≤ 2ⁿ·2⁴⁰, so key · 2ⁿ fits; checked anyway.
+    uint64_t stride = 1;
+    for (int i = 0; i < n; ++i) {
+      key_stride_[static_cast<size_t>(i)] = stride;
+      const auto side = static_cast<uint64_t>(f.size[i]) + 1;
+      if (stride > (std::numeric_limits<uint64_t>::max() >> (n + 1)) / side)
+        throw Error("to_mesh: image size " + std::to_string(f.size[i]) + " on axis " +
+                    std::to_string(i) + " is too large for 64-bit vertex keys");
+      stride *= side;
+    }
+  }
+
+  Mesh<n> run() {
+    std::vector<int64_t> active = active_tiles();
+    std::vector<TileMesh<n>> parts(active.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, active.size(), 1),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t k = r.begin(); k != r.end(); ++k)
+                          parts[k] = march_tile(active[k]);
+                      });
+    // Pass 2: offsets in tile order.
+    std::vector<uint64_t> vertex_offset(parts.size() + 1, 0), simplex_offset(parts.size() + 1, 0);
+    for (size_t k = 0; k < parts.size(); ++k) {
+      vertex_offset[k + 1] = vertex_offset[k] + parts[k].owned_keys.size();
+      simplex_offset[k + 1] = simplex_offset[k] + parts[k].simplices.size();
+    }
+    if (vertex_offset.back() > std::numeric_limits<uint32_t>::max())
+      throw Error("to_mesh: the mesh would have " + std::to_string(vertex_offset.back()) +
+                  " vertices, more than 32-bit indices hold");
+    Mesh<n> mesh;
+    mesh.vertices.resize(vertex_offset.back());
+    mesh.simplices.resize(simplex_offset.back());
+    // Pass 3: global numbers.
+    std::vector<char> failed(parts.size(), 0);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, parts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+          std::vector<uint32_t> global;
+          for (size_t k = r.begin(); k != r.end(); ++k) {
+            const TileMesh<n>& part = parts[k];
+            std::copy(part.owned_vertices.begin(), part.owned_vertices.end(),
+                      mesh.vertices.begin() + static_cast<std::ptrdiff_t>(vertex_offset[k]));
+            global.resize(part.keys.size());
+            for (size_t v = 0; v < part.keys.size(); ++v) {
+              if (part.owned_rank[v] != kNone) {
+                global[v] = static_cast<uint32_t>(vertex_offset[k] + part.owned_rank[v]);
+                continue;
+              }
+              const auto slot = static_cast<size_t>(
+                  std::lower_bound(active.begin(), active.end(), part.owners[v]) - active.begin());
+              const std::vector<uint64_t>* owned =
+                  slot < active.size() && active[slot] == part.owners[v] ? &parts[slot].owned_keys
+                                                                         : nullptr;
+              const auto it = owned ? std::lower_bound(owned->begin(), owned->end(), part.keys[v])
+                                    : std::vector<uint64_t>::const_iterator{};
+              if (!owned || it == owned->end() || *it != part.keys[v]) {
+                failed[k] = 1;  // cannot happen: the owner marches the cube of the edge's start
+                global[v] = 0;
+                continue;
+              }
+              global[v] = static_cast<uint32_t>(vertex_offset[slot] +
+                                                static_cast<uint64_t>(it - owned->begin()));
+            }
+            Simplex* out = mesh.simplices.data() + simplex_offset[k];
+            for (const Simplex& s : part.simplices) {
+              Simplex g;
+              for (int j = 0; j < n; ++j)
+                g[static_cast<size_t>(j)] = global[s[static_cast<size_t>(j)]];
+              *out++ = g;
+            }
+          }
+        });
+    if (std::find(failed.begin(), failed.end(), 1) != failed.end())
+      throw Error("to_mesh: internal error: a vertex's owner tile did not produce it");
+    return mesh;
+  }
+
+ private:
+  bool negative(std::int32_t u) const noexcept { return u < 0; }
+
+  int64_t tile_linear(const Index<n>& t) const noexcept {
+    int64_t k = 0;
+    for (int i = n - 1; i >= 0; --i) k = k * tiles_[i] + t[i];
+    return k;
+  }
+
+  /// Sign class of a uniform tile / chunk neighbourhood: −1 negative, +1 positive, 0 mixed.
+  template <class Uniform, class Count>
+  int neighbourhood_class(const Index<n>& c, const Count& counts, const Uniform& uniform) const {
+    int cls = 2;  // none yet
+    const auto join = [&](bool neg) {
+      const int s = neg ? -1 : 1;
+      if (cls == 2) cls = s;
+      if (cls != s) cls = 0;
+    };
+    for (int i = 0; i < n; ++i)
+      if (c[i] == 0) join(surround_negative_);  // the apron layer −1
+    for (int d = 0; d < kCorners && cls != 0; ++d) {
+      Index<n> q = c;
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        q[i] += (d >> i) & 1;
+        inside = inside && q[i] < counts[i];
+      }
+      if (!inside) {
+        join(surround_negative_);
+        continue;
+      }
+      std::int32_t v = 0;
+      if (!uniform(q, v)) return 0;
+      join(negative(v));
+    }
+    return cls;
+  }
+
+  /// The tiles that may hold a sign change within their cubes, ascending linear index.
+  std::vector<int64_t> active_tiles() const {
+    const Grid<n>& grid = cdr_.grid;
+    int64_t chunk_count = 1;
+    for (int i = 0; i < n; ++i) chunk_count *= chunks_[i];
+    std::vector<std::vector<int64_t>> found(static_cast<size_t>(chunk_count));
+    const auto chunk_uniform = [&](const Index<n>& c, std::int32_t& v) {
+      return grid.chunk_uniform(c, v);
+    };
+    const auto tile_uniform = [&](const Index<n>& t, std::int32_t& v) {
+      if (!grid.tile_uniform(t)) return false;
+      v = grid.tile_value(t);
+      return true;
+    };
+    tbb::parallel_for(tbb::blocked_range<int64_t>(0, chunk_count, 1),
+                      [&](const tbb::blocked_range<int64_t>& r) {
+                        for (int64_t j = r.begin(); j != r.end(); ++j) {
+                          Index<n> c;
+                          int64_t rest = j;
+                          for (int i = 0; i < n; ++i) {
+                            c[i] = rest % chunks_[i];
+                            rest /= chunks_[i];
+                          }
+                          if (neighbourhood_class(c, chunks_, chunk_uniform) != 0) continue;
+                          // The chunk's tiles.
+                          Index<n> lo, hi;
+                          for (int i = 0; i < n; ++i) {
+                            lo[i] = c[i] * Grid<n>::kChunkTiles;
+                            hi[i] = std::min<int64_t>(lo[i] + Grid<n>::kChunkTiles, tiles_[i]);
+                          }
+                          Index<n> t = lo;
+                          while (true) {
+                            if (neighbourhood_class(t, tiles_, tile_uniform) == 0)
+                              found[static_cast<size_t>(j)].push_back(tile_linear(t));
+                            int i = 0;
+                            for (; i < n; ++i) {
+                              if (++t[i] < hi[i]) break;
+                              t[i] = lo[i];
+                            }
+                            if (i == n) break;
+                          }
+                        }
+                      });
+    std::vector<int64_t> all;
+    for (const auto& v : found) all.insert(all.end(), v.begin(), v.end());
+    std::sort(all.begin(), all.end());
+    return all;
+  }
+
+  TileMesh<n> march_tile(int64_t linear) const {
+    const Frame<n>& frame = cdr_.frame;
+    const Grid<n>& grid = cdr_.grid;
+    Index<n> t;
+    {
+      int64_t rest = linear;
+      for (int i = 0; i < n; ++i) {
+        t[i] = rest % tiles_[i];
+        rest /= tiles_[i];
+      }
+    }
+    // Cube corners lo..hi; block of cells lo..hi + 1.
+    Index<n> lo, hi;
+    std::array<int64_t, n> side{}, block_stride{};
+    int64_t block_cells = 1;
+    for (int i = 0; i < n; ++i) {
+      lo[i] = t[i] * kTileSide - (t[i] == 0 ? 1 : 0);
+      hi[i] = std::min<int64_t>(t[i] * kTileSide + kTileSide - 1, frame.size[i] - 1);
+      side[static_cast<size_t>(i)] = hi[i] - lo[i] + 2;
+      block_stride[static_cast<size_t>(i)] = block_cells;
+      block_cells *= side[static_cast<size_t>(i)];
+    }
+    // Read the tiles t + d, d ∈ {0,1}ⁿ, that the block reaches.
+    std::vector<std::int32_t> tile_values(static_cast<size_t>(kCorners) * Grid<n>::kTileCells);
+    std::array<bool, kCorners> present{};
+    for (int d = 0; d < kCorners; ++d) {
+      Index<n> q = t;
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        q[i] += (d >> i) & 1;
+        inside = inside && q[i] < tiles_[i];
+      }
+      if (!inside) continue;
+      present[static_cast<size_t>(d)] = true;
+      grid.read_tile(q, std::span<std::int32_t>(
+                            tile_values.data() + static_cast<size_t>(d) * Grid<n>::kTileCells,
+                            Grid<n>::kTileCells));
+    }
+    std::vector<int64_t> w(static_cast<size_t>(block_cells));
+    bool any_negative = false, any_positive = false;
+    {
+      // Per axis and block coordinate: inside the domain, which of the tiles t, t + e_i, and
+      // the offset of the cell in that tile's values (axis 0 fastest).
+      std::array<std::array<int64_t, kTileSide + 2>, n> in_tile{};
+      std::array<std::array<int, kTileSide + 2>, n> tile_bit{};
+      std::array<std::array<bool, kTileSide + 2>, n> inside{};
+      int64_t tile_stride = 1;
+      for (int i = 0; i < n; ++i) {
+        for (int64_t b = 0; b < side[static_cast<size_t>(i)]; ++b) {
+          const int64_t g = lo[i] + b;
+          const auto k = static_cast<size_t>(b);
+          inside[static_cast<size_t>(i)][k] = g >= 0 && g < frame.size[i];
+          tile_bit[static_cast<size_t>(i)][k] = g >= (t[i] + 1) * kTileSide ? 1 << i : 0;
+          in_tile[static_cast<size_t>(i)][k] = ((g + kTileSide) % kTileSide) * tile_stride;
+        }
+        tile_stride *= kTileSide;
+      }
+      Index<n> b{};
+      for (int64_t k = 0; k < block_cells; ++k) {
+        bool in = true;
+        int d = 0;
+        int64_t cell = 0;
+        for (int i = 0; i < n; ++i) {
+          const auto bi = static_cast<size_t>(b[i]);
+          in = in && inside[static_cast<size_t>(i)][bi];
+          d |= tile_bit[static_cast<size_t>(i)][bi];
+          cell += in_tile[static_cast<size_t>(i)][bi];
+        }
+        std::int32_t u = cdr_.surround;
+        if (in && present[static_cast<size_t>(d)])
+          u = tile_values[static_cast<size_t>(d) * Grid<n>::kTileCells + static_cast<size_t>(cell)];
+        w[static_cast<size_t>(k)] = sample(u);
+        (u < 0 ? any_negative : any_positive) = true;
+        for (int i = 0; i < n; ++i) {
+          if (++b[i] < side[static_cast<size_t>(i)]) break;
+          b[i] = 0;
+        }
+      }
+    }
+    TileMesh<n> out;
+    if (!any_negative || !any_positive) return out;
+
+    Scratch<n> sc;
+    for (int c = 0; c < kCorners; ++c)
+      for (int i = 0; i < n; ++i)
+        if ((c >> i) & 1)
+          sc.corner_offset[static_cast<size_t>(c)] += block_stride[static_cast<size_t>(i)];
+    sc.tile_slot.assign(static_cast<size_t>(block_cells) << n, kNone);
+    sc.edge_stamp.fill(-1);
+
+    Index<n> p = lo;
+    while (true) {
+      sc.base = 0;
+      for (int i = 0; i < n; ++i) sc.base += (p[i] - lo[i]) * block_stride[static_cast<size_t>(i)];
+      std::array<int64_t, kCorners> cw;
+      int negatives = 0;
+      for (int c = 0; c < kCorners; ++c) {
+        cw[static_cast<size_t>(c)] =
+            w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])];
+        negatives += cw[static_cast<size_t>(c)] < 0;
+      }
+      if (negatives != 0 && negatives != kCorners) {
+        ++sc.stamp;
+        march_cube(p, cw, sc);
+      }
+      int i = 0;
+      for (; i < n; ++i) {
+        if (++p[i] <= hi[i]) break;
+        p[i] = lo[i];
+      }
+      if (i == n) break;
+    }
+
+    // The owned vertices in key order (the numbering pass 2 gives them).
+    const size_t count = sc.emitted.size();
+    out.keys.resize(count);
+    out.owners.resize(count);
+    out.owned_rank.assign(count, kNone);
+    std::vector<std::pair<uint64_t, uint32_t>> owned;
+    for (size_t k = 0; k < count; ++k) {
+      out.keys[k] = sc.emitted[k].key;
+      out.owners[k] = sc.emitted[k].owner;
+      if (sc.emitted[k].owner == linear)
+        owned.emplace_back(sc.emitted[k].key, static_cast<uint32_t>(k));
+    }
+    std::sort(owned.begin(), owned.end());
+    out.owned_keys.reserve(owned.size());
+    out.owned_vertices.reserve(owned.size());
+    for (size_t r = 0; r < owned.size(); ++r) {
+      out.owned_keys.push_back(owned[r].first);
+      out.owned_vertices.push_back(sc.emitted[owned[r].second].position);
+      out.owned_rank[owned[r].second] = static_cast<uint32_t>(r);
+    }
+    out.simplices = std::move(sc.simplices);
+    return out;
+  }
+
+  /// The emitted index of the crossing on the edge between cube corners a and b.
+  uint32_t crossing(const Index<n>& p, const std::array<int64_t, kCorners>& cw, int a, int b,
+                    Scratch<n>& sc) const {
+    const int lower = (a & b) == a ? a : b;  // Kuhn corners form a chain: one contains the other
+    const int upper = lower == a ? b : a;
+    const size_t slot = static_cast<size_t>(lower * kCorners + upper);
+    if (sc.edge_stamp[slot] == sc.stamp) return sc.edge_slot[slot];
+    const int dir = lower ^ upper;
+    const auto w_lo = static_cast<double>(cw[static_cast<size_t>(lower)]);
+    const auto w_hi = static_cast<double>(cw[static_cast<size_t>(upper)]);
+    const double t = w_lo / (w_lo - w_hi);  // in (0, 1): the signs differ and neither is 0
+    std::array<double, n>& local = sc.edge_local[slot];
+    for (int i = 0; i < n; ++i)
+      local[static_cast<size_t>(i)] =
+          static_cast<double>((lower >> i) & 1) + (((dir >> i) & 1) ? t : 0.0);
+    sc.edge_stamp[slot] = sc.stamp;
+    uint32_t& in_tile =
+        sc.tile_slot[(static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(lower)])
+                      << n) |
+                     static_cast<size_t>(dir)];
+    if (in_tile != kNone) return sc.edge_slot[slot] = in_tile;
+    Emitted<n> e;
+    uint64_t linear = 0;
+    int64_t owner = 0;
+    const Frame<n>& frame = cdr_.frame;
+    for (int i = n - 1; i >= 0; --i) {
+      const int64_t q = p[i] + ((lower >> i) & 1);  // the edge's lower lattice point
+      linear += static_cast<uint64_t>(q + 1) * key_stride_[static_cast<size_t>(i)];
+      owner = owner * tiles_[i] + std::max<int64_t>(q, 0) / kTileSide;
+      const double offset = ((dir >> i) & 1) ? t : 0.0;
+      e.position[i] = frame.origin[i] + (static_cast<double>(q) + 0.5 + offset) * frame.sigma;
+    }
+    e.key = (linear << n) | static_cast<uint64_t>(dir);
+    e.owner = owner;
+    sc.emitted.push_back(e);
+    in_tile = static_cast<uint32_t>(sc.emitted.size() - 1);
+    return sc.edge_slot[slot] = in_tile;
+  }
+
+  void march_cube(const Index<n>& p, const std::array<int64_t, kCorners>& cw,
+                  Scratch<n>& sc) const {
+    for (const auto& s : kuhn_) {
+      std::array<int, n + 1> neg{}, pos{};
+      int kn = 0, kp = 0;
+      for (const std::uint8_t c : s) {
+        if (cw[c] < 0)
+          neg[static_cast<size_t>(kn++)] = c;
+        else
+          pos[static_cast<size_t>(kp++)] = c;
+      }
+      if (kn == 0 || kp == 0) continue;
+      const int positive_corner = pos[0];
+      // The crossing between neg[i] and pos[j], with its local coordinates and key.
+      const auto vertex = [&](int i, int j) {
+        return crossing(p, cw, neg[static_cast<size_t>(i)], pos[static_cast<size_t>(j)], sc);
+      };
+      const auto local_of = [&](int i, int j) -> const std::array<double, n>& {
+        const int a = neg[static_cast<size_t>(i)], b = pos[static_cast<size_t>(j)];
+        const int lower = (a & b) == a ? a : b;
+        return sc.edge_local[static_cast<size_t>(lower * kCorners + (lower == a ? b : a))];
+      };
+      // Emits the simplex of the given (neg, pos) pairs, oriented outward.
+      const auto emit = [&](const std::array<std::pair<int, int>, n>& pairs) {
+        std::array<uint32_t, n> idx;
+        std::array<std::array<double, n>, n> x;
+        for (int j = 0; j < n; ++j) {
+          idx[static_cast<size_t>(j)] =
+              vertex(pairs[static_cast<size_t>(j)].first, pairs[static_cast<size_t>(j)].second);
+          x[static_cast<size_t>(j)] =
+              local_of(pairs[static_cast<size_t>(j)].first, pairs[static_cast<size_t>(j)].second);
+        }
+        std::array<std::array<double, n>, n> m;
+        for (int i = 0; i < n; ++i) {
+          m[0][static_cast<size_t>(i)] =
+              static_cast<double>((positive_corner >> i) & 1) - x[0][static_cast<size_t>(i)];
+          for (int j = 1; j < n; ++j)
+            m[static_cast<size_t>(j)][static_cast<size_t>(i)] =
+                x[static_cast<size_t>(j)][static_cast<size_t>(i)] - x[0][static_cast<size_t>(i)];
+        }
+        if (determinant<n>(m) < 0) std::swap(idx[0], idx[1]);
+        sc.simplices.push_back(idx);
+      };
+      const auto key_of = [&](int i, int j) { return sc.emitted[vertex(i, j)].key; };
+
+      if (kn == 1 || kp == 1) {
+        // A simplex: the n crossings around the lone corner.
+        std::array<std::pair<int, int>, n> pairs;
+        for (int j = 0; j < n; ++j)
+          pairs[static_cast<size_t>(j)] = kn == 1 ? std::pair{0, j} : std::pair{j, 0};
+        emit(pairs);
+        continue;
+      }
+      if constexpr (n == 3) {
+        // kn = kp = 2: the quadrilateral q0 q1 q2 q3 (consecutive ones share a corner).
+        const std::array<std::pair<int, int>, 4> q{{{0, 0}, {0, 1}, {1, 1}, {1, 0}}};
+        const auto dist2 = [&](const std::pair<int, int>& a, const std::pair<int, int>& b) {
+          const auto& xa = local_of(a.first, a.second);
+          const auto& xb = local_of(b.first, b.second);
+          double s2 = 0;
+          for (int i = 0; i < n; ++i) {
+            const double d = xa[static_cast<size_t>(i)] - xb[static_cast<size_t>(i)];
+            s2 += d * d;
+          }
+          return s2;
+        };
+        for (const auto& v : q) (void)vertex(v.first, v.second);  // compute all four first
+        const double d02 = dist2(q[0], q[2]), d13 = dist2(q[1], q[3]);
+        bool diagonal02 = d02 < d13;
+        if (d02 == d13)
+          diagonal02 = std::min(key_of(0, 0), key_of(1, 1)) < std::min(key_of(0, 1), key_of(1, 0));
+        if (diagonal02) {
+          emit({q[0], q[1], q[2]});
+          emit({q[0], q[2], q[3]});
+        } else {
+          emit({q[1], q[2], q[3]});
+          emit({q[1], q[3], q[0]});
+        }
+      } else if constexpr (n == 4) {
+        // A prism: the side with two corners (index a) × the side with three (index b).
+        const bool two_negative = kn == 2;
+        const auto pair_of = [&](int a, int b) {
+          return two_negative ? std::pair{a, b} : std::pair{b, a};
+        };
+        std::array<std::pair<int, int>, 6> v;  // v[3a + b]
+        std::array<uint64_t, 6> key;
+        for (int a = 0; a < 2; ++a)
+          for (int b = 0; b < 3; ++b) {
+            v[static_cast<size_t>(3 * a + b)] = pair_of(a, b);
+            key[static_cast<size_t>(3 * a + b)] = key_of(pair_of(a, b).first, pair_of(a, b).second);
+          }
+        // Dompierre et al.: relabel so that the smallest key is vertex 0 (bottom 0 1 2, top
+        // 3 4 5, vertical edges 0–3, 1–4, 2–5), then split by the diagonal of face 1 2 5 4.
+        const auto smallest =
+            static_cast<int>(std::min_element(key.begin(), key.end()) - key.begin());
+        const int a0 = smallest / 3, b0 = smallest % 3;
+        std::array<std::pair<int, int>, 6> r;
+        std::array<uint64_t, 6> rk;
+        for (int a = 0; a < 2; ++a)
+          for (int b = 0; b < 3; ++b) {
+            const int from = 3 * (a == 0 ? a0 : 1 - a0) + (b0 + b) % 3;
+            r[static_cast<size_t>(3 * a + b)] = v[static_cast<size_t>(from)];
+            rk[static_cast<size_t>(3 * a + b)] = key[static_cast<size_t>(from)];
+          }
+        if (std::min(rk[1], rk[5]) < std::min(rk[2], rk[4])) {
+          emit({r[0], r[1], r[2], r[5]});
+          emit({r[0], r[1], r[5], r[4]});
+          emit({r[0], r[4], r[5], r[3]});
+        } else {
+          emit({r[0], r[1], r[2], r[4]});
+          emit({r[0], r[4], r[2], r[5]});
+          emit({r[0], r[4], r[5], r[3]});
+        }
+      }
+    }
+  }
+
+  const Cdr<n>& cdr_;
+  std::vector<std::array<std::uint8_t, n + 1>> kuhn_;
+  bool surround_negative_;
+  Index<n> tiles_{}, chunks_{};
+  std::array<uint64_t, n> key_stride_{};
+};
+
+}  // namespace
+
+template <int n>
+Mesh<n> to_mesh(const Cdr<n>& cdr, const MeshOptions& options) {
+  Extractor<n> extractor(cdr);
+  if (options.threads > 0) {
+    tbb::task_arena arena(options.threads);
+    return arena.execute([&] { return extractor.run(); });
+  }
+  return extractor.run();
+}
+
+template Mesh<2> to_mesh<2>(const Cdr<2>&, const MeshOptions&);
+template Mesh<3> to_mesh<3>(const Cdr<3>&, const MeshOptions&);
+template Mesh<4> to_mesh<4>(const Cdr<4>&, const MeshOptions&);
+
+}  // namespace cedar

@@ -1,0 +1,353 @@
+// SPEC §7: check_mesh on hand-made meshes. Closed convex surfaces (tetrahedron, cube,
+// octahedron), a 2-D square and the boundary of a 4-simplex pass with the right measure, volume
+// and Euler characteristic; and every check fails when it must: a removed simplex (open), a
+// flipped one (misoriented), a duplicated one, a pinched vertex (non-manifold), a zero-area
+// triangle (degenerate), two intersecting closed surfaces (self-intersection), inward
+// orientation (volume < 0). The meshes are oriented here by an independent determinant, not by
+// the library.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "cedar/mesh.hpp"
+
+namespace cedar::test {
+namespace {
+
+/// det of an n×n matrix by Gaussian elimination with partial pivoting.
+double det(std::vector<std::vector<double>> a) {
+  const std::size_t n = a.size();
+  double d = 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::size_t p = k;
+    for (std::size_t r = k + 1; r < n; ++r)
+      if (std::abs(a[r][k]) > std::abs(a[p][k])) p = r;
+    if (a[p][k] == 0) return 0;
+    if (p != k) {
+      std::swap(a[p], a[k]);
+      d = -d;
+    }
+    d *= a[k][k];
+    for (std::size_t r = k + 1; r < n; ++r) {
+      const double f = a[r][k] / a[k][k];
+      for (std::size_t c = k; c < n; ++c) a[r][c] -= f * a[k][c];
+    }
+  }
+  return d;
+}
+
+/// Orients every simplex of a mesh of a convex body outward from `inside`: det[v₀ − inside,
+/// v₁ − v₀, …] > 0 (mesh.hpp: det[N, v₁ − v₀, …] > 0 with N·(v₀ − inside) > 0).
+template <int n>
+void orient_outward(Mesh<n>& mesh, const Vec<n>& inside) {
+  for (auto& s : mesh.simplices) {
+    std::vector<std::vector<double>> a(n, std::vector<double>(n));
+    for (int i = 0; i < n; ++i) {
+      a[static_cast<std::size_t>(i)][0] = mesh.vertices[s[0]][i] - inside[i];
+      for (int j = 1; j < n; ++j)
+        a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+            mesh.vertices[s[static_cast<std::size_t>(j)]][i] - mesh.vertices[s[0]][i];
+    }
+    if (det(a) < 0) std::swap(s[0], s[1]);
+  }
+}
+
+template <int n>
+Mesh<n> translated(Mesh<n> m, const Vec<n>& by) {
+  for (auto& v : m.vertices)
+    for (int i = 0; i < n; ++i) v[i] += by[i];
+  return m;
+}
+
+template <int n>
+Mesh<n> merged(const Mesh<n>& a, const Mesh<n>& b) {
+  Mesh<n> m = a;
+  const auto offset = static_cast<std::uint32_t>(a.vertices.size());
+  m.vertices.insert(m.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto s : b.simplices) {
+    for (auto& v : s) v += offset;
+    m.simplices.push_back(s);
+  }
+  return m;
+}
+
+Mesh<3> tetrahedron() {
+  Mesh<3> m;
+  m.vertices = {Vec<3>{{0, 0, 0}}, Vec<3>{{1, 0, 0}}, Vec<3>{{0, 1, 0}}, Vec<3>{{0, 0, 1}}};
+  m.simplices = {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}};
+  orient_outward<3>(m, Vec<3>{{0.1, 0.1, 0.1}});
+  return m;
+}
+
+Mesh<3> cube() {
+  Mesh<3> m;
+  for (int k = 0; k < 8; ++k)
+    m.vertices.push_back(Vec<3>{{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)}});
+  // Each face: its four corners in cyclic order, split along one diagonal.
+  const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+  for (const auto& f : faces) {
+    m.simplices.push_back({std::uint32_t(f[0]), std::uint32_t(f[1]), std::uint32_t(f[2])});
+    m.simplices.push_back({std::uint32_t(f[0]), std::uint32_t(f[2]), std::uint32_t(f[3])});
+  }
+  orient_outward<3>(m, Vec<3>{{0.5, 0.5, 0.5}});
+  return m;
+}
+
+Mesh<3> octahedron() {
+  Mesh<3> m;
+  for (int i = 0; i < 3; ++i)
+    for (const double s : {1.0, -1.0}) {
+      Vec<3> v{};
+      v[i] = s;
+      m.vertices.push_back(v);
+    }
+  for (const std::uint32_t x : {0u, 1u})
+    for (const std::uint32_t y : {2u, 3u})
+      for (const std::uint32_t z : {4u, 5u}) m.simplices.push_back({x, y, z});
+  orient_outward<3>(m, Vec<3>{});
+  return m;
+}
+
+TEST(CheckMesh, ClosedSurfacesPass) {
+  {
+    const MeshReport r = check_mesh<3>(tetrahedron(), true);
+    EXPECT_TRUE(r.ok());
+    EXPECT_NEAR(r.area, 1.5 + std::sqrt(3.0) / 2, 1e-14);
+    EXPECT_NEAR(r.volume, 1.0 / 6, 1e-15);
+    EXPECT_EQ(r.euler, 2);
+    EXPECT_EQ(r.self_intersections, 0);
+    EXPECT_TRUE(r.problems.empty());
+  }
+  {
+    const MeshReport r = check_mesh<3>(cube(), true);
+    EXPECT_TRUE(r.ok());
+    EXPECT_NEAR(r.area, 6, 1e-14);
+    EXPECT_NEAR(r.volume, 1, 1e-14);
+    EXPECT_EQ(r.euler, 2);
+    EXPECT_EQ(r.vertices, 8);
+    EXPECT_EQ(r.simplices, 12);
+  }
+  {
+    const MeshReport r = check_mesh<3>(octahedron(), true);
+    EXPECT_TRUE(r.ok());
+    EXPECT_NEAR(r.area, 4 * std::sqrt(3.0), 1e-13);
+    EXPECT_NEAR(r.volume, 4.0 / 3, 1e-14);
+    EXPECT_EQ(r.euler, 2);
+  }
+  // Two disjoint closed surfaces: χ adds up, no intersection.
+  const MeshReport two =
+      check_mesh<3>(merged<3>(cube(), translated<3>(octahedron(), Vec<3>{{5, 0, 0}})), true);
+  EXPECT_TRUE(two.ok());
+  EXPECT_EQ(two.euler, 4);
+  EXPECT_EQ(check_mesh<3>(cube()).self_intersections, -1);  // not asked for
+}
+
+TEST(CheckMesh, RemovedTriangleIsOpen) {
+  Mesh<3> m = cube();
+  m.simplices.pop_back();
+  const MeshReport r = check_mesh<3>(m, true);
+  EXPECT_EQ(r.open_faces, 3);
+  EXPECT_FALSE(r.closed());
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.problems.empty());
+}
+
+TEST(CheckMesh, FlippedTriangleIsMisoriented) {
+  Mesh<3> m = octahedron();
+  std::swap(m.simplices[3][0], m.simplices[3][1]);
+  const MeshReport r = check_mesh<3>(m, true);
+  EXPECT_EQ(r.misoriented_faces, 3);
+  EXPECT_TRUE(r.closed());
+  EXPECT_FALSE(r.oriented());
+  EXPECT_FALSE(r.ok());
+}
+
+TEST(CheckMesh, DuplicatedTriangleFails) {
+  Mesh<3> m = tetrahedron();
+  m.simplices.push_back(m.simplices[0]);
+  const MeshReport r = check_mesh<3>(m, true);
+  EXPECT_EQ(r.open_faces, 3);          // its three edges are on three triangles each
+  EXPECT_GT(r.self_intersections, 0);  // coincident triangles
+  EXPECT_FALSE(r.ok());
+}
+
+TEST(CheckMesh, PinchedVertexIsNotManifold) {
+  // Two tetrahedra sharing one vertex (index 0): closed and oriented, but the link of vertex 0 is
+  // two circles.
+  Mesh<3> m = tetrahedron();
+  // Its point reflection through the origin keeps the shared vertex at the origin.
+  Mesh<3> other = tetrahedron();
+  for (auto& v : other.vertices)
+    for (int i = 0; i < 3; ++i) v[i] = -v[i];
+  orient_outward<3>(other, Vec<3>{{-0.1, -0.1, -0.1}});
+  Mesh<3> pinched = merged<3>(m, other);
+  // Identify other's origin (index 4) with vertex 0.
+  for (auto& s : pinched.simplices)
+    for (auto& v : s)
+      if (v == 4) v = 0;
+  const MeshReport r = check_mesh<3>(pinched, true);
+  EXPECT_EQ(r.nonmanifold_vertices, 1);
+  EXPECT_TRUE(r.closed());
+  EXPECT_EQ(r.misoriented_faces, 0);
+  EXPECT_EQ(r.self_intersections, 0);  // they touch only in the shared vertex
+  EXPECT_FALSE(r.manifold());
+  EXPECT_FALSE(r.ok());
+}
+
+TEST(CheckMesh, ZeroAreaTriangleIsDegenerate) {
+  // Split triangle (a, b, c) at the midpoint M of edge ab and close the mesh with the zero-area
+  // triangle (a, b, M): still closed, oriented and manifold, but degenerate.
+  Mesh<3> m = cube();
+  const auto t = m.simplices[0];
+  const std::uint32_t a = t[0], b = t[1], c = t[2];
+  Vec<3> mid;
+  for (int i = 0; i < 3; ++i) mid[i] = (m.vertices[a][i] + m.vertices[b][i]) / 2;
+  const auto M = static_cast<std::uint32_t>(m.vertices.size());
+  m.vertices.push_back(mid);
+  m.simplices[0] = {a, M, c};
+  m.simplices.push_back({M, b, c});
+  const MeshReport good = check_mesh<3>(m, true);
+  EXPECT_FALSE(good.closed());  // the edge ab is now open on one side
+  m.simplices.push_back({a, b, M});
+  const MeshReport r = check_mesh<3>(m, true);
+  EXPECT_EQ(r.degenerate, 1);
+  EXPECT_TRUE(r.closed());
+  EXPECT_EQ(r.misoriented_faces, 0);
+  EXPECT_EQ(r.nonmanifold_vertices, 0);
+  EXPECT_FALSE(r.ok());
+  // A repeated vertex index is degenerate too.
+  Mesh<3> repeated = cube();
+  repeated.simplices[0][1] = repeated.simplices[0][0];
+  EXPECT_GE(check_mesh<3>(repeated).degenerate, 1);
+}
+
+TEST(CheckMesh, IntersectingSurfacesAreFound) {
+  const Mesh<3> both = merged<3>(cube(), translated<3>(cube(), Vec<3>{{0.5, 0.3, 0.2}}));
+  const MeshReport r = check_mesh<3>(both, true);
+  EXPECT_TRUE(r.closed());
+  EXPECT_TRUE(r.manifold());
+  EXPECT_GT(r.self_intersections, 0);
+  EXPECT_FALSE(r.ok());
+  // An octahedron through a cube's face.
+  const Mesh<3> through = merged<3>(cube(), translated<3>(octahedron(), Vec<3>{{0.5, 0.5, 1.5}}));
+  EXPECT_GT(check_mesh<3>(through, true).self_intersections, 0);
+}
+
+TEST(CheckMesh, InwardOrientationHasNegativeVolume) {
+  Mesh<3> m = cube();
+  for (auto& s : m.simplices) std::swap(s[0], s[1]);
+  const MeshReport r = check_mesh<3>(m, true);
+  EXPECT_EQ(r.misoriented_faces, 0);
+  EXPECT_NEAR(r.volume, -1, 1e-14);
+  EXPECT_FALSE(r.oriented());
+  EXPECT_FALSE(r.ok());
+}
+
+// ---- 2-D polygons -------------------------------------------------------------------------------
+
+Mesh<2> square(double x0, double y0) {
+  Mesh<2> m;
+  m.vertices = {Vec<2>{{x0, y0}}, Vec<2>{{x0 + 1, y0}}, Vec<2>{{x0 + 1, y0 + 1}},
+                Vec<2>{{x0, y0 + 1}}};
+  m.simplices = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  orient_outward<2>(m, Vec<2>{{x0 + 0.5, y0 + 0.5}});
+  return m;
+}
+
+TEST(CheckMesh, Polygons2D) {
+  {
+    const MeshReport r = check_mesh<2>(square(0, 0));
+    EXPECT_TRUE(r.ok());
+    EXPECT_DOUBLE_EQ(r.area, 4);
+    EXPECT_DOUBLE_EQ(r.volume, 1);
+    EXPECT_EQ(r.euler, 0);
+  }
+  {
+    // Figure eight: two squares sharing the vertex (1, 1).
+    Mesh<2> eight = merged<2>(square(0, 0), square(1, 1));
+    for (auto& s : eight.simplices)
+      for (auto& v : s)
+        if (v == 4) v = 2;
+    const MeshReport r = check_mesh<2>(eight);
+    EXPECT_EQ(r.nonmanifold_vertices, 1);
+    // In 2-D the (n−2)-faces are the vertices: the pinch is on 4 segments, not 2.
+    EXPECT_EQ(r.open_faces, 1);
+    EXPECT_FALSE(r.manifold());
+    EXPECT_FALSE(r.ok());
+  }
+  {
+    Mesh<2> open = square(0, 0);
+    open.simplices.pop_back();
+    EXPECT_EQ(check_mesh<2>(open).open_faces, 2);
+    Mesh<2> flipped = square(0, 0);
+    std::swap(flipped.simplices[1][0], flipped.simplices[1][1]);
+    EXPECT_GT(check_mesh<2>(flipped).misoriented_faces, 0);
+    Mesh<2> inward = square(0, 0);
+    for (auto& s : inward.simplices) std::swap(s[0], s[1]);
+    const MeshReport r = check_mesh<2>(inward);
+    EXPECT_DOUBLE_EQ(r.volume, -1);
+    EXPECT_FALSE(r.ok());
+  }
+}
+
+// ---- 4-D: closed 3-manifolds --------------------------------------------------------------------
+
+Mesh<4> simplex_boundary() {
+  Mesh<4> m;
+  m.vertices.push_back(Vec<4>{});
+  for (int i = 0; i < 4; ++i) {
+    Vec<4> v{};
+    v[i] = 1;
+    m.vertices.push_back(v);
+  }
+  for (std::uint32_t skip = 0; skip < 5; ++skip) {
+    Mesh<4>::Simplex s{};
+    std::size_t k = 0;
+    for (std::uint32_t v = 0; v < 5; ++v)
+      if (v != skip) s[k++] = v;
+    m.simplices.push_back(s);
+  }
+  orient_outward<4>(m, Vec<4>{{0.1, 0.1, 0.1, 0.1}});
+  return m;
+}
+
+TEST(CheckMesh, ClosedThreeManifold4D) {
+  const MeshReport r = check_mesh<4>(simplex_boundary());
+  EXPECT_TRUE(r.ok());
+  EXPECT_NEAR(r.volume, 1.0 / 24, 1e-15);
+  EXPECT_NEAR(r.area, 4.0 / 6 + 2.0 / 6, 1e-14);
+  EXPECT_EQ(r.euler, 0);
+}
+
+TEST(CheckMesh, Broken4D) {
+  Mesh<4> open = simplex_boundary();
+  open.simplices.pop_back();
+  EXPECT_EQ(check_mesh<4>(open).open_faces, 4);
+  Mesh<4> flipped = simplex_boundary();
+  std::swap(flipped.simplices[2][0], flipped.simplices[2][1]);
+  EXPECT_EQ(check_mesh<4>(flipped).misoriented_faces, 4);
+  Mesh<4> inward = simplex_boundary();
+  for (auto& s : inward.simplices) std::swap(s[0], s[1]);
+  EXPECT_LT(check_mesh<4>(inward).volume, 0);
+  EXPECT_FALSE(check_mesh<4>(inward).ok());
+  // Two simplex boundaries sharing one vertex: the link there is two spheres.
+  Mesh<4> other = simplex_boundary();
+  for (auto& v : other.vertices)
+    for (int i = 0; i < 4; ++i) v[i] = -v[i];
+  orient_outward<4>(other, Vec<4>{{-0.1, -0.1, -0.1, -0.1}});
+  Mesh<4> pinched = merged<4>(simplex_boundary(), other);
+  for (auto& s : pinched.simplices)
+    for (auto& v : s)
+      if (v == 5) v = 0;
+  const MeshReport r = check_mesh<4>(pinched);
+  EXPECT_EQ(r.nonmanifold_vertices, 1);
+  EXPECT_TRUE(r.closed());
+  EXPECT_FALSE(r.ok());
+}
+
+}  // namespace
+}  // namespace cedar::test

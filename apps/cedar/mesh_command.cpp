@@ -1,0 +1,164 @@
+// cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
+//            [--self-intersections] [--grid]
+// SPEC §7: the boundary mesh of a .cedar image of any kind — BIR by seed Alg 10, TIR through
+// to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
+// (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
+// note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
+// about. A mesh that fails its checks is still written (to be looked at) but the exit status is 1.
+
+#include <cctype>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "cedar/detail/format.hpp"
+#include "cedar/error.hpp"
+#include "cedar/io/mesh_io.hpp"
+#include "cedar/io/native.hpp"
+#include "cedar/mesh.hpp"
+#include "commands.hpp"
+
+namespace cedar::cli {
+namespace {
+
+using detail::format_number;
+
+struct MeshArgs {
+  std::string input, output;
+  bool json = false, self_intersections = false, grid = false;
+  int threads = 0;
+  std::uint64_t seed = 0;
+};
+
+bool is_svg(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".svg";
+}
+
+template <int n, class Image>
+void run(const MeshArgs& a, const Image& image) {
+  check_mesh_path<n>(a.output);  // before any work: a bad extension writes nothing
+  if constexpr (Image::kind == ImageKind::cdr) {
+    // SPEC §7: an edge of length up to σ√n crossing ∂A has both ends unsaturated only if δ ≥ σ√n.
+    const double delta = image.quant.delta();
+    const double needed = image.frame.sigma * std::sqrt(static_cast<double>(n));
+    if (delta < needed) {
+      std::cerr << "cedar: warning: " << a.input << ": delta " << format_number(delta)
+                << " < sigma*sqrt(" << n << ") = " << format_number(needed)
+                << ": saturated cells may hide boundary crossings (SPEC §7); make the CDR with a "
+                   "larger delta\n";
+    }
+  }
+  MeshOptions options;
+  options.threads = a.threads;
+  Mesh<n> mesh;
+  if constexpr (Image::kind == ImageKind::tir) {
+    mesh = to_mesh<n>(image, options, a.seed);
+  } else {
+    mesh = to_mesh<n>(image, options);
+  }
+  const MeshReport r = check_mesh<n>(mesh, a.self_intersections && n == 3);
+  if constexpr (n == 2) {
+    if (is_svg(a.output) && a.grid) {
+      SvgOptions svg;
+      if constexpr (Image::kind == ImageKind::bir) svg.bir = &image;
+      if constexpr (Image::kind == ImageKind::tir) svg.tir = &image;
+      if constexpr (Image::kind == ImageKind::cdr) svg.cdr = &image;
+      write_svg(a.output, mesh, svg);
+    } else {
+      write_mesh<n>(a.output, mesh);
+    }
+  } else {
+    write_mesh<n>(a.output, mesh);
+  }
+  const char* simplex = n == 3 ? "triangles" : "segments";
+  if (a.json) {
+    nlohmann::json j = {{"file", a.input},
+                        {"output", a.output},
+                        {"kind", image_kind_name(Image::kind)},
+                        {"dimension", n},
+                        {"vertices", r.vertices},
+                        {"simplices", r.simplices},
+                        {"closed", r.closed()},
+                        {"manifold", r.manifold()},
+                        {"oriented", r.oriented()},
+                        {"open_faces", r.open_faces},
+                        {"misoriented_faces", r.misoriented_faces},
+                        {"nonmanifold_vertices", r.nonmanifold_vertices},
+                        {"degenerate", r.degenerate},
+                        {"area", r.area},
+                        {"volume", r.volume},
+                        {"euler", r.euler},
+                        {"ok", r.ok()},
+                        {"problems", r.problems}};
+    j["self_intersections"] =
+        r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
+    std::cout << j.dump(2) << "\n";
+  } else {
+    const auto yes = [](bool b) { return b ? "yes" : "NO"; };
+    std::cout << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
+              << simplex << "\n"
+              << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
+              << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
+              << " non-manifold vertices)\n"
+              << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
+              << " misoriented faces)\n"
+              << "degenerate  " << r.degenerate << "\n"
+              << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
+              << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
+              << "euler       " << r.euler << "\n";
+    if (r.self_intersections >= 0)
+      std::cout << "self-intersections " << r.self_intersections << "\n";
+    std::cout << (r.ok() ? "ok" : "FAILED") << "\n";
+  }
+  if (!r.ok()) {
+    std::cerr << "cedar: error: " << a.output << ": the mesh fails its checks (it was written):\n";
+    for (const std::string& p : r.problems) std::cerr << "  " << p << "\n";
+    throw CheckFailed();
+  }
+}
+
+}  // namespace
+
+void add_mesh_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "mesh", "Extract the boundary mesh of an image (.stl .ply .obj; 2-D: .svg .ply .obj)");
+  auto a = std::make_shared<MeshArgs>();
+  cmd->add_option("IN", a->input, "Image file (.cedar): BIR, TIR or CDR, 2-D or 3-D")->required();
+  cmd->add_option("-o,--output", a->output,
+                  "Mesh file: .stl, .ply, .obj (3-D); .svg, .ply, .obj (2-D)")
+      ->required();
+  cmd->add_flag("--json", a->json, "Print the mesh checks as one JSON object");
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", a->seed,
+                  "TIR: seed of the TIR -> BIR dilation's tie breaks (SPEC 6.6)");
+  cmd->add_flag("--self-intersections", a->self_intersections,
+                "Also count intersecting triangle pairs (3-D; quadratic at worst)");
+  cmd->add_flag("--grid", a->grid,
+                "SVG: draw the image's cells (filled by value) under the contours");
+  cmd->callback([a] {
+    const AnyImage image = read_native(a->input);
+    std::visit(
+        [&](const auto& im) {
+          using I = std::decay_t<decltype(im)>;
+          constexpr int n = decltype(im.frame.origin)::size();
+          if constexpr (n == 2 || n == 3) {
+            run<n, I>(*a, im);
+          } else {
+            throw Error(a->input + ": holds " + detail::describe_kind(I::kind, n) +
+                        "; cedar mesh extracts 2-D and 3-D images");
+          }
+        },
+        image);
+  });
+}
+
+}  // namespace cedar::cli

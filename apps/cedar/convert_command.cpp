@@ -1,19 +1,30 @@
-// cedar convert IN -o OUT --to cdr|tir|bir [--coarsen K | --refine K] [--sigma S]
+// cedar convert IN -o OUT [--to cdr|tir|bir] [--coarsen K | --refine K] [--sigma S]
 //               [--delta D | --delta-cells C] [--bits B] [--threads T] [--seed S]
+//               [--as integers|distance] [--gzip] [--grid NAME] [--tolerance E]
 // SPEC §6: any kind to any kind where SPEC defines a path — TIR → BIR (dilation), BIR / TIR → CDR
 // (coarsening k), CDR → TIR (refinement k), CDR → CDR (re-parameterised), CDR → BIR (through a
 // TIR); a clear error for what is not defined.
+// SPEC §9: IN and OUT by extension — .cedar (native), .nrrd, .mha / .mhd (MetaImage), .vdb
+// (OpenVDB level set, when built with OpenVDB); without --to the image keeps its kind and only
+// the file format changes (include/cedar/io/nrrd.hpp, vdb.hpp).
 
+#include <cctype>
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <variant>
 
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/io/native.hpp"
+#include "cedar/io/nrrd.hpp"
+#if CEDAR_HAVE_OPENVDB
+#include "cedar/io/vdb.hpp"
+#endif
 #include "commands.hpp"
 
 namespace cedar::cli {
@@ -22,11 +33,120 @@ namespace {
 using detail::format_number;
 
 struct ConvertArgs {
-  std::string input, output, to;
+  std::string input, output, to, as = "integers", grid;
   int coarsen = 0, refine = 0, bits = 0, threads = 0;
-  double sigma = 0, delta = 0, delta_cells = 0;
+  double sigma = 0, delta = 0, delta_cells = 0, tolerance = -1;
   std::uint64_t seed = 0;
+  bool gzip = false;
 };
+
+enum class Format { native, nrrd, metaimage, vdb };
+
+Format format_of(const std::string& path) {
+  const auto ends = [&](const char* ext) {
+    const std::string e(ext);
+    if (path.size() < e.size()) return false;
+    std::string tail = path.substr(path.size() - e.size());
+    for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return tail == e;
+  };
+  if (ends(".nrrd")) return Format::nrrd;
+  if (ends(".mha") || ends(".mhd")) return Format::metaimage;
+  if (ends(".vdb")) return Format::vdb;
+  return Format::native;
+}
+
+const char* format_name(Format f) {
+  switch (f) {
+    case Format::nrrd:
+      return "nrrd";
+    case Format::metaimage:
+      return "metaimage";
+    case Format::vdb:
+      return "vdb";
+    default:
+      return "cedar";
+  }
+}
+
+#if !CEDAR_HAVE_OPENVDB
+[[noreturn]] void no_openvdb(const std::string& path) {
+  throw Error(path +
+              ": .vdb files need OpenVDB, and this cedar was built without it "
+              "(install libopenvdb-dev and reconfigure)");
+}
+#endif
+
+// IN by extension. --delta / --bits / --tolerance set how a foreign float volume is quantised
+// when no --to asks for another CDR (docs/cli.md).
+AnyImage read_input(const ConvertArgs& a) {
+  VolumeReadOptions r;
+  if (a.to.empty()) {
+    r.delta = a.delta > 0 ? a.delta : 0.0;
+    r.bits = a.bits;
+  }
+  r.tolerance = a.tolerance;
+  r.grid = a.grid;
+  switch (format_of(a.input)) {
+    case Format::nrrd:
+      return read_nrrd(a.input, r);
+    case Format::metaimage:
+      return read_metaimage(a.input, r);
+    case Format::vdb:
+#if CEDAR_HAVE_OPENVDB
+      return read_vdb(a.input, r);
+#else
+      no_openvdb(a.input);
+#endif
+    default:
+      return read_native(a.input);
+  }
+}
+
+void write_output(const ConvertArgs& a, AnyImage image) {
+  VolumeWriteOptions w;
+  w.values = a.as == "distance" ? VolumeValues::distance : VolumeValues::integers;
+  w.compress = a.gzip;
+  const Format f = format_of(a.output);
+  switch (f) {
+    case Format::nrrd:
+      write_nrrd(a.output, image, w);
+      break;
+    case Format::metaimage:
+      write_metaimage(a.output, image, w);
+      break;
+    case Format::vdb:
+#if CEDAR_HAVE_OPENVDB
+      if (Cdr<3>* cdr = std::get_if<Cdr<3>>(&image)) {
+        write_vdb(a.output, *cdr);
+        break;
+      }
+      throw Error(a.output + ": a .vdb level set holds a 3-dimensional cdr; this is " +
+                  std::visit(
+                      [](const auto& im) {
+                        return detail::describe_kind(im.kind, decltype(im.frame.origin)::size());
+                      },
+                      image) +
+                  " (a 3-D BIR or TIR converts with --to cdr)");
+#else
+      no_openvdb(a.output);
+#endif
+    default:
+      std::visit([&](const auto& im) { write_native(a.output, im); }, image);
+  }
+  std::visit(
+      [&](const auto& im) {
+        std::cout << "wrote " << a.output << " (" << format_name(f)
+                  << (a.as == "distance" ? ", distances" : "") << "): " << image_kind_name(im.kind)
+                  << ", sigma " << format_number(im.frame.sigma);
+        if constexpr (std::decay_t<decltype(im)>::kind == ImageKind::cdr) {
+          std::cout << ", delta " << format_number(im.quant.delta()) << " (m " << im.quant.m << ", "
+                    << im.quant.bits << " bits)";
+        }
+        std::cout << "\n";
+      },
+      image);
+}
 
 // The clip distance and bits of an output CDR of cell size sigma: as asked, else those of the
 // input CDR (when there is one), else δ = 2σ and 8 bits.
@@ -45,22 +165,9 @@ void refuse(const std::string& what, const ConvertArgs& a) {
   throw Error(a.input + ": " + what);
 }
 
-template <int n>
-void write(const ConvertArgs& a, const Cdr<n>& out) {
-  write_native(a.output, out);
-  std::cout << "wrote " << a.output << ": cdr, sigma " << format_number(out.frame.sigma)
-            << ", delta " << format_number(out.quant.delta()) << " (m " << out.quant.m << ", "
-            << out.quant.bits << " bits)\n";
-}
-template <int n>
-void write(const ConvertArgs& a, const Tir<n>& out) {
-  write_native(a.output, out);
-  std::cout << "wrote " << a.output << ": tir, sigma " << format_number(out.frame.sigma) << "\n";
-}
-template <int n>
-void write(const ConvertArgs& a, const Bir<n>& out) {
-  write_native(a.output, out);
-  std::cout << "wrote " << a.output << ": bir, sigma " << format_number(out.frame.sigma) << "\n";
+template <class Image>
+void write(const ConvertArgs& a, Image out) {
+  write_output(a, AnyImage(std::move(out)));
 }
 
 template <int n>
@@ -125,10 +232,11 @@ void add_convert_command(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("convert", "Convert an image to another kind or parameters (SPEC §6)");
   auto a = std::make_shared<ConvertArgs>();
-  cmd->add_option("IN", a->input, "Input image (.cedar)")->required();
-  cmd->add_option("-o,--output", a->output, "Output image (.cedar)")->required();
-  cmd->add_option("--to", a->to, "Output kind")
-      ->required()
+  cmd->add_option("IN", a->input, "Input image (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
+  cmd->add_option("-o,--output", a->output,
+                  "Output image, format by extension (.cedar, .nrrd, .mha, .mhd, .vdb)")
+      ->required();
+  cmd->add_option("--to", a->to, "Output kind (default: the input's; needed for .cedar -> .cedar)")
       ->check(CLI::IsMember({"cdr", "tir", "bir"}));
   auto* coarsen =
       cmd->add_option("--coarsen", a->coarsen, "Coarsening factor K (BIR/TIR -> CDR, CDR -> CDR)")
@@ -150,11 +258,36 @@ void add_convert_command(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", a->seed, "Seed of the tie rule of TIR -> BIR dilation");
+  cmd->add_option("--as", a->as,
+                  "Samples of a .nrrd / .mha / .mhd output: integers or distance "
+                  "(float32 gamma*u, CDR only)")
+      ->check(CLI::IsMember({"integers", "distance"}));
+  cmd->add_flag("--gzip", a->gzip, "Compress a .nrrd (gzip) or .mha / .mhd (zlib) output");
+  cmd->add_option("--grid", a->grid, "Grid of a .vdb input (default: the first float grid)");
+  cmd->add_option("--tolerance", a->tolerance,
+                  "Error bound of a foreign distance volume's samples, world units (default "
+                  "sigma/256)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([a] {
-    if (a->to != "cdr" && (a->delta > 0 || a->delta_cells > 0 || a->bits > 0)) {
+    const Format in = format_of(a->input), out = format_of(a->output);
+    if (a->to.empty() && in == Format::native && out == Format::native)
+      throw CLI::ValidationError("--to is required when IN and OUT are both .cedar files");
+    if (!a->to.empty() && a->to != "cdr" && (a->delta > 0 || a->delta_cells > 0 || a->bits > 0))
       throw CLI::ValidationError("--delta, --delta-cells and --bits apply to --to cdr only");
-    }
-    const AnyImage image = read_native(a->input);
+    if (a->to.empty() && (a->delta_cells > 0 || a->coarsen || a->refine || a->sigma > 0))
+      throw CLI::ValidationError("--delta-cells, --coarsen, --refine and --sigma need --to");
+    if (a->to.empty() && in == Format::native && (a->delta > 0 || a->bits > 0))
+      throw CLI::ValidationError(
+          "--delta and --bits without --to set how a foreign .nrrd / .mha / .vdb distance volume "
+          "is quantised; for a .cedar input give --to cdr");
+    if (a->as == "distance" && out != Format::nrrd && out != Format::metaimage)
+      throw CLI::ValidationError("--as distance applies to .nrrd, .mha and .mhd outputs");
+    if (a->gzip && out != Format::nrrd && out != Format::metaimage)
+      throw CLI::ValidationError("--gzip applies to .nrrd, .mha and .mhd outputs");
+    if (!a->grid.empty() && in != Format::vdb)
+      throw CLI::ValidationError("--grid applies to a .vdb input");
+    AnyImage image = read_input(*a);
+    if (a->to.empty()) return write_output(*a, std::move(image));
     ConvertOptions o;
     o.threads = a->threads;
     std::visit([&](const auto& im) { convert(im, *a, o); }, image);

@@ -1,0 +1,435 @@
+// SPEC §9: NRRD (teem's "Nearly Raw Raster Data", format NRRD0001–NRRD0005) with an attached
+// header, raw or gzip data. Writes what VTK's vtkNrrdReader, ITK and 3D Slicer read; reads what
+// they write for scalar volumes. Conventions in include/cedar/io/nrrd.hpp; fields in
+// docs/format.md "Interchange".
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+#include <string>
+#include <string_view>
+
+#include "atomic_file.hpp"
+#include "cedar/detail/format.hpp"
+#include "cedar/io/nrrd.hpp"
+#include "cedar/version.hpp"
+#include "volume.hpp"
+
+namespace cedar {
+namespace {
+
+using detail::format_number;
+using io_detail::SampleType;
+using io_detail::Volume;
+
+/// A header longer than this is not a volume header (NRRD headers are a few hundred bytes).
+constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
+
+[[noreturn]] void fail(const std::string& source, const std::string& field,
+                       const std::string& what) {
+  throw Error(source + ": " + field + ": " + what);
+}
+
+const char* nrrd_type_name(SampleType t) {
+  switch (t) {
+    case SampleType::int8:
+      return "int8";
+    case SampleType::int16:
+      return "int16";
+    case SampleType::int32:
+      return "int32";
+    case SampleType::float32:
+      return "float";
+    default:
+      return "double";
+  }
+}
+
+bool nrrd_type(const std::string& name, SampleType& t) {
+  static const std::pair<const char*, SampleType> kTypes[] = {
+      {"signed char", SampleType::int8},
+      {"int8", SampleType::int8},
+      {"int8_t", SampleType::int8},
+      {"uchar", SampleType::uint8},
+      {"unsigned char", SampleType::uint8},
+      {"uint8", SampleType::uint8},
+      {"uint8_t", SampleType::uint8},
+      {"short", SampleType::int16},
+      {"short int", SampleType::int16},
+      {"signed short", SampleType::int16},
+      {"signed short int", SampleType::int16},
+      {"int16", SampleType::int16},
+      {"int16_t", SampleType::int16},
+      {"ushort", SampleType::uint16},
+      {"unsigned short", SampleType::uint16},
+      {"unsigned short int", SampleType::uint16},
+      {"uint16", SampleType::uint16},
+      {"uint16_t", SampleType::uint16},
+      {"int", SampleType::int32},
+      {"signed int", SampleType::int32},
+      {"int32", SampleType::int32},
+      {"int32_t", SampleType::int32},
+      {"uint", SampleType::uint32},
+      {"unsigned int", SampleType::uint32},
+      {"uint32", SampleType::uint32},
+      {"uint32_t", SampleType::uint32},
+      {"longlong", SampleType::int64},
+      {"long long", SampleType::int64},
+      {"long long int", SampleType::int64},
+      {"signed long long", SampleType::int64},
+      {"signed long long int", SampleType::int64},
+      {"int64", SampleType::int64},
+      {"int64_t", SampleType::int64},
+      {"ulonglong", SampleType::uint64},
+      {"unsigned long long", SampleType::uint64},
+      {"unsigned long long int", SampleType::uint64},
+      {"uint64", SampleType::uint64},
+      {"uint64_t", SampleType::uint64},
+      {"float", SampleType::float32},
+      {"double", SampleType::float64},
+  };
+  for (const auto& [n, type] : kTypes) {
+    if (name == n) {
+      t = type;
+      return true;
+    }
+  }
+  return false;
+}
+
+/// "(a,b,c) (d,e,f) none" → the vectors (an empty vector for "none"); false on a syntax error.
+bool parse_vectors(std::string_view text, std::vector<std::vector<double>>& out) {
+  out.clear();
+  std::size_t k = 0;
+  while (true) {
+    while (k < text.size() && (text[k] == ' ' || text[k] == '\t')) ++k;
+    if (k == text.size()) return true;
+    if (text.substr(k, 4) == "none") {
+      out.emplace_back();
+      k += 4;
+      continue;
+    }
+    if (text[k] != '(') return false;
+    const std::size_t close = text.find(')', k);
+    if (close == std::string_view::npos) return false;
+    std::vector<double> v;
+    std::string_view inner = text.substr(k + 1, close - k - 1);
+    while (true) {
+      const std::size_t comma = inner.find(',');
+      double x = 0;
+      if (!io_detail::parse_double(io_detail::trim(inner.substr(0, comma)), x)) return false;
+      v.push_back(x);
+      if (comma == std::string_view::npos) break;
+      inner.remove_prefix(comma + 1);
+    }
+    out.push_back(std::move(v));
+    k = close + 1;
+  }
+}
+
+std::string vector_text(const std::vector<double>& v) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + format_number(v[i]);
+  return s + ")";
+}
+
+// ---- writer ---------------------------------------------------------------------------------
+std::vector<std::byte> encode(const Volume& v, bool gzip) {
+  const auto n = static_cast<std::size_t>(v.dimension);
+  std::string h = "NRRD0004\n";
+  h += "# cedar " + std::string(version_string) + ": a " + v.keys.at("kind") +
+       " image, one sample per cell at the cell centre (docs/format.md \"Interchange\")\n";
+  h += std::string("type: ") + nrrd_type_name(v.type) + "\n";
+  h += "dimension: " + std::to_string(n) + "\n";
+  h += "space dimension: " + std::to_string(n) + "\n";
+  h += "sizes:";
+  for (const std::int64_t s : v.size) h += " " + std::to_string(s);
+  h += "\nspace directions:";
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> dir(n, 0.0);
+    dir[i] = v.sigma;
+    h += " " + vector_text(dir);
+  }
+  h += "\nkinds:";
+  for (std::size_t i = 0; i < n; ++i) h += " domain";
+  h += "\ncenters:";
+  for (std::size_t i = 0; i < n; ++i) h += " cell";
+  h += "\nendian: little\n";
+  h += std::string("encoding: ") + (gzip ? "gzip" : "raw") + "\n";
+  h += "space origin: " + vector_text(v.first_sample) + "\n";
+  for (const auto& [key, value] : v.keys) h += "cedar_" + key + ":=" + value + "\n";
+  h += "\n";
+  std::vector<std::byte> out(h.size());
+  std::memcpy(out.data(), h.data(), h.size());
+  if (gzip) {
+    const std::vector<std::byte> z = io_detail::deflate_bytes(v.data, true);
+    out.insert(out.end(), z.begin(), z.end());
+  } else {
+    out.insert(out.end(), v.data.begin(), v.data.end());
+  }
+  return out;
+}
+
+// ---- reader ---------------------------------------------------------------------------------
+Volume parse(std::span<const std::byte> bytes, const std::string& source) {
+  // The header: lines up to the first empty line.
+  const std::size_t limit = std::min(bytes.size(), kMaxHeaderBytes);
+  const std::string_view all(reinterpret_cast<const char*>(bytes.data()), limit);
+  if (all.substr(0, 7) != "NRRD000" || all.size() < 9 || all[7] < '1' || all[7] > '5' ||
+      (all[8] != '\n' && all[8] != '\r')) {
+    fail(source, "magic", "not a NRRD file (the first line must be NRRD0001 to NRRD0005)");
+  }
+  std::size_t pos = all.find('\n');
+  std::map<std::string, std::string> fields;
+  Volume v;
+  while (true) {
+    const std::size_t end = all.find('\n', pos + 1);
+    if (end == std::string_view::npos) {
+      fail(source, "header",
+           bytes.size() > kMaxHeaderBytes ? "no empty line ends the header within " +
+                                                std::to_string(kMaxHeaderBytes) + " bytes"
+                                          : "no empty line ends the header (truncated file?)");
+    }
+    std::string_view line = all.substr(pos + 1, end - pos - 1);
+    pos = end;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) break;
+    if (line.front() == '#') continue;
+    const std::size_t kv = line.find(":=");
+    const std::size_t colon = line.find(": ");
+    if (kv != std::string_view::npos && (colon == std::string_view::npos || kv < colon)) {
+      const std::string key(line.substr(0, kv));
+      if (key.rfind("cedar_", 0) == 0) {
+        const std::string name = key.substr(6);
+        if (!v.keys.emplace(name, io_detail::trim(line.substr(kv + 2))).second)
+          fail(source, key, "appears twice");
+      }
+      continue;  // other key/values are the writer's business
+    }
+    if (colon == std::string_view::npos) {
+      fail(source, "header",
+           "line '" + std::string(line.substr(0, 60)) +
+               "' is neither 'field: value' nor "
+               "'key:=value'");
+    }
+    const std::string field(line.substr(0, colon));
+    if (!fields.emplace(field, io_detail::trim(line.substr(colon + 2))).second)
+      fail(source, field, "appears twice");
+  }
+  const std::size_t data_at = pos + 1;
+
+  const auto get = [&](const std::string& name) -> const std::string* {
+    const auto it = fields.find(name);
+    return it == fields.end() ? nullptr : &it->second;
+  };
+  const auto require = [&](const std::string& name) -> const std::string& {
+    const std::string* s = get(name);
+    if (!s) fail(source, name, "missing");
+    return *s;
+  };
+  static const std::set<std::string> kKnown = {"type",
+                                               "dimension",
+                                               "sizes",
+                                               "encoding",
+                                               "endian",
+                                               "spacings",
+                                               "space directions",
+                                               "space origin",
+                                               "space",
+                                               "space dimension",
+                                               "kinds",
+                                               "centers",
+                                               "centerings",
+                                               "content",
+                                               "units",
+                                               "space units",
+                                               "labels",
+                                               "thicknesses",
+                                               "axis mins",
+                                               "axismins",
+                                               "axis maxs",
+                                               "axismaxs",
+                                               "measurement frame",
+                                               "sample units",
+                                               "sampleunits",
+                                               "min",
+                                               "max",
+                                               "old min",
+                                               "oldmin",
+                                               "old max",
+                                               "oldmax",
+                                               "line skip",
+                                               "lineskip",
+                                               "byte skip",
+                                               "byteskip",
+                                               "data file",
+                                               "datafile",
+                                               "block size",
+                                               "blocksize",
+                                               "number"};
+  for (const auto& [name, value] : fields) {
+    if (!kKnown.count(name)) fail(source, name, "unknown NRRD field");
+  }
+  if (get("data file") || get("datafile"))
+    fail(source, "data file", "detached data files are not supported (use an attached header)");
+  for (const char* skip : {"line skip", "lineskip", "byte skip", "byteskip"}) {
+    if (const std::string* s = get(skip); s && *s != "0")
+      fail(source, skip, "must be 0 (skipping is not supported), got '" + *s + "'");
+  }
+
+  const std::string& type = require("type");
+  if (!nrrd_type(type, v.type)) {
+    fail(source, "type",
+         "'" + type +
+             "' is not a scalar type cedar reads (integers of 8 to 64 bits, float, "
+             "double)");
+  }
+  std::int64_t dim = 0;
+  if (!io_detail::parse_int(require("dimension"), dim) || dim < 1 || dim > 4)
+    fail(source, "dimension", "must be from 1 to 4, got '" + require("dimension") + "'");
+  v.dimension = static_cast<int>(dim);
+  const auto n = static_cast<std::size_t>(dim);
+  if (const std::string* s = get("space dimension")) {
+    std::int64_t sd = 0;
+    if (!io_detail::parse_int(*s, sd) || sd != dim) {
+      fail(source, "space dimension",
+           "must equal the dimension " + std::to_string(dim) +
+               " (no oblique or embedded "
+               "volumes), got '" +
+               *s + "'");
+    }
+  }
+  if (const std::string* s = get("space")) {
+    if (dim != 3 || s->find("time") != std::string::npos)
+      fail(source, "space", "'" + *s + "' needs a 3-dimensional volume without time");
+    if (get("space dimension")) fail(source, "space", "given together with space dimension");
+  }
+  const std::vector<std::string> sizes = io_detail::split_words(require("sizes"));
+  if (sizes.size() != n)
+    fail(source, "sizes",
+         "must hold " + std::to_string(n) + " sizes, got '" + require("sizes") + "'");
+  for (const std::string& s : sizes) {
+    std::int64_t x = 0;
+    if (!io_detail::parse_int(s, x)) fail(source, "sizes", "'" + s + "' is not an integer");
+    v.size.push_back(x);
+  }
+  // Spacing: space directions (diagonal, the same on every axis) or spacings.
+  std::vector<double> spacing;
+  if (const std::string* s = get("space directions")) {
+    if (get("spacings")) fail(source, "spacings", "given together with space directions");
+    std::vector<std::vector<double>> dirs;
+    if (!parse_vectors(*s, dirs) || dirs.size() != n)
+      fail(source, "space directions", "must hold " + std::to_string(n) + " vectors (a,b,..)");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (dirs[i].size() != n)
+        fail(source, "space directions",
+             "vector " + std::to_string(i) + " must have " + std::to_string(n) + " components");
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j != i && dirs[i][j] != 0) {
+          fail(source, "space directions",
+               "must be axis-aligned (cedar has no rotated volumes), got " + *s);
+        }
+      }
+      spacing.push_back(dirs[i][i]);
+    }
+  } else if (const std::string* sp = get("spacings")) {
+    for (const std::string& w : io_detail::split_words(*sp)) {
+      double x = 0;
+      if (!io_detail::parse_double(w, x)) fail(source, "spacings", "'" + w + "' is not a number");
+      spacing.push_back(x);
+    }
+    if (spacing.size() != n)
+      fail(source, "spacings", "must hold " + std::to_string(n) + " numbers");
+  } else {
+    spacing.assign(n, 1.0);  // NRRD: no spacing given means unit spacing
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(spacing[i]) || !(spacing[i] > 0)) {
+      fail(source, get("space directions") ? "space directions" : "spacings",
+           "every spacing must be a finite number > 0, got " + format_number(spacing[i]));
+    }
+    if (std::fabs(spacing[i] - spacing[0]) > 1e-9 * spacing[0]) {
+      fail(source, get("space directions") ? "space directions" : "spacings",
+           "cedar's cells are cubes: every axis needs the same spacing, got " +
+               format_number(spacing[0]) + " and " + format_number(spacing[i]));
+    }
+  }
+  v.sigma = spacing[0];
+  if (const std::string* s = get("space origin")) {
+    std::vector<std::vector<double>> o;
+    if (!parse_vectors(*s, o) || o.size() != 1 || o[0].size() != n)
+      fail(source, "space origin", "must be one vector of " + std::to_string(n) + " numbers");
+    v.first_sample = o[0];
+  } else {
+    v.first_sample.assign(n, 0.0);
+  }
+  io_detail::check_geometry(v, source, "sizes", "space directions", "space origin");
+
+  const std::string& encoding = require("encoding");
+  const bool gzip = encoding == "gzip" || encoding == "gz";
+  if (!gzip && encoding != "raw") {
+    fail(source, "encoding",
+         "'" + encoding +
+             "' is not supported (cedar reads raw and gzip; ascii, hex and bzip2 "
+             "are not)");
+  }
+  const int b = io_detail::sample_bytes(v.type);
+  bool big = false;
+  if (const std::string* e = get("endian")) {
+    if (*e != "little" && *e != "big")
+      fail(source, "endian", "must be little or big, got '" + *e + "'");
+    big = *e == "big";
+  } else if (b > 1) {
+    fail(source, "endian", "missing (needed for samples of more than one byte)");
+  }
+
+  // Sizes against the file before anything is allocated.
+  const std::uint64_t need = io_detail::data_bytes(v);
+  const std::span<const std::byte> data = bytes.subspan(data_at);
+  if (!gzip && data.size() != need) {
+    fail(source, "sizes",
+         "the header declares " + std::to_string(need) + " bytes of data, the file holds " +
+             std::to_string(data.size()));
+  }
+  if (gzip && need > data.size() * io_detail::kDeflateMaxExpansion + 64) {
+    fail(source, "sizes",
+         "the header declares " + std::to_string(need) + " bytes of data, more than " +
+             std::to_string(data.size()) + " bytes of gzip can hold");
+  }
+  if (gzip) {
+    v.data = io_detail::inflate_exact(data, need, source, "encoding");
+  } else {
+    v.data.assign(data.begin(), data.end());
+  }
+  if (big && b > 1) {
+    for (std::size_t k = 0; k < v.data.size(); k += static_cast<std::size_t>(b))
+      std::reverse(v.data.begin() + static_cast<std::ptrdiff_t>(k),
+                   v.data.begin() + static_cast<std::ptrdiff_t>(k) + b);
+  }
+  return v;
+}
+
+}  // namespace
+
+std::vector<std::byte> encode_nrrd(const AnyImage& image, const VolumeWriteOptions& options,
+                                   const std::string& name) {
+  return encode(io_detail::volume_of(image, options.values, name), options.compress);
+}
+
+void write_nrrd(const std::string& path, const AnyImage& image, const VolumeWriteOptions& options) {
+  io_detail::write_file_atomic(path, encode_nrrd(image, options, path));
+}
+
+AnyImage decode_nrrd(std::span<const std::byte> bytes, const std::string& source_name,
+                     const VolumeReadOptions& options) {
+  return io_detail::image_of(parse(bytes, source_name), options, source_name);
+}
+
+AnyImage read_nrrd(const std::string& path, const VolumeReadOptions& options) {
+  const std::vector<std::byte> bytes = io_detail::read_whole_file(path);
+  return decode_nrrd(bytes, path, options);
+}
+
+}  // namespace cedar

@@ -1,0 +1,708 @@
+// SPEC §3, §3.1, §9: the mapping between cedar's images and the dense sample arrays of the
+// interchange formats (src/io/volume.hpp; conventions in include/cedar/io/nrrd.hpp and
+// docs/format.md "Interchange"). Shared by NRRD, MetaImage and OpenVDB.
+
+#include "volume.hpp"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "cedar/detail/format.hpp"
+#include "cedar/error.hpp"
+
+namespace cedar {
+
+double volume_tolerance(const VolumeReadOptions& options, double sigma) noexcept {
+  return options.tolerance >= 0.0 ? options.tolerance : sigma / 256.0;
+}
+
+namespace io_detail {
+namespace {
+
+using detail::format_number;
+
+[[noreturn]] void fail(const std::string& source, const std::string& field,
+                       const std::string& what) {
+  throw Error(source + ": " + field + ": " + what);
+}
+
+// ---- little-endian samples ------------------------------------------------------------------
+void store_le(std::byte* at, std::uint64_t x, int bytes) noexcept {
+  for (int k = 0; k < bytes; ++k) at[k] = static_cast<std::byte>((x >> (8 * k)) & 0xFF);
+}
+std::uint64_t load_le(const std::byte* at, int bytes) noexcept {
+  std::uint64_t x = 0;
+  for (int k = bytes - 1; k >= 0; --k) x = (x << 8) | std::to_integer<std::uint64_t>(at[k]);
+  return x;
+}
+
+/// An integer sample, saturated to the int64 range (only uint64 can exceed it).
+std::int64_t integer_sample(const Volume& v, std::int64_t k) noexcept {
+  const int b = sample_bytes(v.type);
+  const std::uint64_t x = load_le(v.data.data() + k * b, b);
+  switch (v.type) {
+    case SampleType::int8:
+      return static_cast<std::int8_t>(x);
+    case SampleType::int16:
+      return static_cast<std::int16_t>(x);
+    case SampleType::int32:
+      return static_cast<std::int32_t>(x);
+    case SampleType::int64:
+      return static_cast<std::int64_t>(x);
+    case SampleType::uint64:
+      return x > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
+                 ? std::numeric_limits<std::int64_t>::max()
+                 : static_cast<std::int64_t>(x);
+    default:
+      return static_cast<std::int64_t>(x);  // uint8, uint16, uint32
+  }
+}
+
+double float_sample(const Volume& v, std::int64_t k) noexcept {
+  if (v.type == SampleType::float32)
+    return std::bit_cast<float>(static_cast<std::uint32_t>(load_le(v.data.data() + k * 4, 4)));
+  return std::bit_cast<double>(load_le(v.data.data() + k * 8, 8));
+}
+
+template <int n>
+std::string cell_name(const Index<n>& size, std::int64_t k) {
+  std::string s = "sample " + std::to_string(k) + " (cell (";
+  for (int i = 0; i < n; ++i) {
+    s += (i ? ", " : "") + std::to_string(k % size[i]);
+    k /= size[i];
+  }
+  return s + "))";
+}
+
+template <int n>
+bool on_border(const Index<n>& size, std::int64_t k) noexcept {
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t p = k % size[i];
+    if (p == 0 || p == size[i] - 1) return true;
+    k /= size[i];
+  }
+  return false;
+}
+
+// ---- grids from and to dense arrays ---------------------------------------------------------
+template <int n>
+Grid<n> grid_from(const Index<n>& size, int width, std::int32_t fill,
+                  const std::vector<std::int32_t>& u) {
+  using G = Grid<n>;
+  Grid<n> grid(size, width, fill);
+  const Index<n> per_axis = grid.chunk_counts();
+  std::array<std::int64_t, n> stride{};
+  stride[0] = 1;
+  for (int i = 1; i < n; ++i) stride[i] = stride[i - 1] * size[i - 1];
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, grid.chunk_count(), 1),
+                    [&](const tbb::blocked_range<std::int64_t>& r) {
+                      std::array<std::int32_t, G::kTileCells> values{};
+                      std::array<std::uint8_t, G::kTileCells> mask{};
+                      for (std::int64_t kc = r.begin(); kc < r.end(); ++kc) {
+                        Index<n> c;
+                        std::int64_t rest = kc;
+                        for (int i = 0; i < n; ++i) {
+                          c[i] = rest % per_axis[i];
+                          rest /= per_axis[i];
+                        }
+                        typename G::ChunkBuilder builder = grid.chunk_builder(fill);
+                        for (int t = 0; t < G::kTilesPerChunk; ++t) {
+                          Index<n> base;
+                          bool inside = true;
+                          for (int i = 0; i < n; ++i) {
+                            base[i] = c[i] * G::kChunkSide + ((t >> (3 * i)) & 7) * G::kTileSide;
+                            inside = inside && base[i] < size[i];
+                          }
+                          if (!inside)
+                            continue;  // beyond the grid: stays the uniform fill, never read
+                          grid.in_grid_mask(c, t, mask);
+                          for (int q = 0; q < G::kTileCells; ++q) {
+                            if (!mask[static_cast<std::size_t>(q)]) {
+                              values[static_cast<std::size_t>(q)] = 0;
+                              continue;
+                            }
+                            std::int64_t k = 0;
+                            for (int i = 0; i < n; ++i)
+                              k += (base[i] + ((q >> (3 * i)) & 7)) * stride[i];
+                            values[static_cast<std::size_t>(q)] = u[static_cast<std::size_t>(k)];
+                          }
+                          builder.set_values(t, values, mask);
+                        }
+                        grid.set_chunk(c, std::move(builder));
+                      }
+                    });
+  return grid;
+}
+
+/// Calls f(k, value) for every in-grid cell, k its index in the dense array (axis 0 fastest).
+template <int n, class F>
+void for_each_value(const Grid<n>& grid, F&& f) {
+  using G = Grid<n>;
+  const Index<n> size = grid.size();
+  const Index<n> tiles = grid.tile_counts();
+  std::array<std::int64_t, n> stride{};
+  stride[0] = 1;
+  for (int i = 1; i < n; ++i) stride[i] = stride[i - 1] * size[i - 1];
+  std::array<std::int32_t, G::kTileCells> values{};
+  const std::int64_t count = grid.tile_count();
+  for (std::int64_t kt = 0; kt < count; ++kt) {
+    Index<n> t;
+    std::int64_t rest = kt;
+    for (int i = 0; i < n; ++i) {
+      t[i] = rest % tiles[i];
+      rest /= tiles[i];
+    }
+    grid.read_tile(t, values);
+    for (int q = 0; q < G::kTileCells; ++q) {
+      std::int64_t k = 0;
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        const std::int64_t p = t[i] * G::kTileSide + ((q >> (3 * i)) & 7);
+        inside = inside && p < size[i];
+        k += p * stride[i];
+      }
+      if (inside) f(k, values[static_cast<std::size_t>(q)]);
+    }
+  }
+}
+
+template <int n>
+std::string join_numbers(const Vec<n>& v) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += (i ? " " : "") + format_number(v[i]);
+  return s;
+}
+template <int n>
+std::string join_numbers(const Index<n>& v) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += (i ? " " : "") + std::to_string(v[i]);
+  return s;
+}
+
+// ---- export ---------------------------------------------------------------------------------
+template <class Image>
+Volume export_image(const Image& image, VolumeValues values, const std::string& name) {
+  constexpr int n = decltype(image.frame.origin)::size();
+  Volume v;
+  v.dimension = n;
+  v.sigma = image.frame.sigma;
+  for (int i = 0; i < n; ++i) {
+    v.size.push_back(image.frame.size[i]);
+    // SPEC §0: the sample of cell 0 is its centre o + σ/2 (rounded to nearest; the exact o is
+    // in cedar_origin).
+    v.first_sample.push_back(image.frame.origin[i] + 0.5 * image.frame.sigma);
+  }
+  v.keys["kind"] = image_kind_name(Image::kind);
+  v.keys["n"] = std::to_string(n);
+  v.keys["size"] = join_numbers<n>(image.frame.size);
+  v.keys["sigma"] = format_number(image.frame.sigma);
+  v.keys["origin"] = join_numbers<n>(image.frame.origin);
+  v.keys["surround"] = std::to_string(image.surround);
+  double gamma = 0.0;
+  std::int64_t m = 1;
+  if constexpr (Image::kind == ImageKind::cdr) {
+    Quant q;
+    try {
+      q = Quant::make(image.quant.gamma, image.quant.m, image.quant.bits);
+    } catch (const Error& err) {
+      throw Error(name + ": image.quant." + err.what());
+    }
+    gamma = q.gamma;
+    m = q.m;
+    v.keys["gamma"] = format_number(q.gamma);
+    v.keys["m"] = std::to_string(q.m);
+    v.keys["delta"] = format_number(q.delta());
+    v.keys["bits"] = std::to_string(q.bits);
+    v.type = m <= 127 ? SampleType::int8 : m <= 32767 ? SampleType::int16 : SampleType::int32;
+  } else {
+    if (values == VolumeValues::distance) {
+      throw Error(name + ": --as distance: only a cdr has distances; this is " +
+                  std::string(image_kind_name(Image::kind)));
+    }
+    v.type = SampleType::int8;
+  }
+  if (values == VolumeValues::distance) v.type = SampleType::float32;
+  v.keys["values"] = values == VolumeValues::distance ? "distance" : "integers";
+  const int b = sample_bytes(v.type);
+  v.data.resize(static_cast<std::size_t>(v.count() * b));
+  for_each_value<n>(image.grid, [&](std::int64_t k, std::int32_t u) {
+    std::byte* at = v.data.data() + k * b;
+    if (v.type == SampleType::float32) {
+      store_le(at, std::bit_cast<std::uint32_t>(static_cast<float>(gamma * u)), 4);
+    } else {
+      store_le(at, static_cast<std::uint64_t>(static_cast<std::int64_t>(u)), b);
+    }
+  });
+  return v;
+}
+
+// ---- import ---------------------------------------------------------------------------------
+struct Keys {
+  const Volume& v;
+  const std::string& source;
+
+  const std::string& text(const std::string& key) const {
+    const auto it = v.keys.find(key);
+    if (it == v.keys.end()) fail(source, "cedar_" + key, "missing (cedar_kind is present)");
+    return it->second;
+  }
+  std::int64_t integer(const std::string& key) const {
+    std::int64_t x = 0;
+    if (!parse_int(text(key), x))
+      fail(source, "cedar_" + key, "must be an integer, got '" + text(key) + "'");
+    return x;
+  }
+  double number(const std::string& key) const {
+    double x = 0;
+    if (!parse_double(text(key), x) || !std::isfinite(x))
+      fail(source, "cedar_" + key, "must be a finite number, got '" + text(key) + "'");
+    return x;
+  }
+  std::vector<std::string> words(const std::string& key, int count) const {
+    std::vector<std::string> w = split_words(text(key));
+    if (static_cast<int>(w.size()) != count) {
+      fail(source, "cedar_" + key,
+           "must hold " + std::to_string(count) + " numbers, got '" + text(key) + "'");
+    }
+    return w;
+  }
+};
+
+template <int n>
+Frame<n> frame_of(const Volume& v, double sigma, const Vec<n>& origin, const std::string& source) {
+  Index<n> size;
+  for (int i = 0; i < n; ++i) size[i] = v.size[static_cast<std::size_t>(i)];
+  try {
+    return Frame<n>::make(sigma, origin, size);
+  } catch (const Error& err) {
+    throw Error(source + ": " + err.what());
+  }
+}
+
+template <int n>
+AnyImage import_cedar(const Volume& v, const std::string& source) {
+  const Keys keys{v, source};
+  const std::string& kind = keys.text("kind");
+  if (kind != "bir" && kind != "tir" && kind != "cdr")
+    fail(source, "cedar_kind", "must be bir, tir or cdr, got '" + kind + "'");
+  if (keys.integer("n") != n) {
+    fail(source, "cedar_n",
+         keys.text("n") + " disagrees with the volume's dimension " + std::to_string(n));
+  }
+  const std::vector<std::string> size_words = keys.words("size", n);
+  for (int i = 0; i < n; ++i) {
+    std::int64_t s = 0;
+    if (!parse_int(size_words[static_cast<std::size_t>(i)], s) ||
+        s != v.size[static_cast<std::size_t>(i)]) {
+      fail(source, "cedar_size",
+           "'" + keys.text("size") +
+               "' disagrees with the volume's sizes; remove the cedar_ keys "
+               "to import it as a foreign volume");
+    }
+  }
+  const double sigma = keys.number("sigma");
+  if (!(sigma > 0) || std::fabs(sigma - v.sigma) > 1e-9 * sigma) {
+    fail(source, "cedar_sigma",
+         keys.text("sigma") + " disagrees with the volume's spacing " + format_number(v.sigma));
+  }
+  Vec<n> origin;
+  const std::vector<std::string> origin_words = keys.words("origin", n);
+  for (int i = 0; i < n; ++i) {
+    double o = 0;
+    if (!parse_double(origin_words[static_cast<std::size_t>(i)], o) || !std::isfinite(o))
+      fail(source, "cedar_origin", "must hold finite numbers, got '" + keys.text("origin") + "'");
+    origin[i] = o;
+    // The file's origin is the centre of cell 0 (SPEC §0), rounded to nearest by the writer.
+    const double expect = o + 0.5 * sigma;
+    const double slack = 1e-6 * sigma + 1e-12 * std::fabs(o);
+    if (std::fabs(v.first_sample[static_cast<std::size_t>(i)] - expect) > slack) {
+      fail(
+          source, "cedar_origin",
+          "'" + keys.text("origin") +
+              "' disagrees with the volume's origin (the centre of cell "
+              "0 must be cedar_origin + sigma/2); remove the cedar_ keys to import it as a foreign "
+              "volume");
+    }
+  }
+  const Frame<n> frame = frame_of<n>(v, sigma, origin, source);
+  const std::int64_t surround = keys.integer("surround");
+  const std::string& values = keys.text("values");
+  if (values != "integers" && values != "distance")
+    fail(source, "cedar_values", "must be integers or distance, got '" + values + "'");
+  if (values == "integers" && is_float(v.type))
+    fail(source, "cedar_values", "says integers, but the samples are floating point");
+  if (values == "distance" && (!is_float(v.type) || kind != "cdr"))
+    fail(source, "cedar_values", "distance needs a cdr with floating-point samples");
+
+  std::int64_t lo = 0, hi = 1;
+  Quant q;
+  if (kind == "tir") lo = -1;
+  if (kind == "cdr") {
+    const double gamma = keys.number("gamma");
+    const std::int64_t m = keys.integer("m");
+    const std::int64_t bits = keys.integer("bits");
+    if (bits < 2 || bits > 32)
+      fail(source, "cedar_bits", "must be from 2 to 32, got " + keys.text("bits"));
+    try {
+      q = Quant::make(gamma, m, static_cast<int>(bits));
+    } catch (const Error& err) {
+      throw Error(source + ": cedar_" + err.what());
+    }
+    lo = -m;
+    hi = m;
+  }
+  const bool surround_ok = kind == "bir"   ? (surround == 0 || surround == 1)
+                           : kind == "tir" ? (surround == -1 || surround == 1)
+                                           : (surround == lo || surround == hi);
+  if (!surround_ok) {
+    fail(source, "cedar_surround",
+         keys.text("surround") + " is not a valid surround for a " + kind +
+             (kind == "cdr" ? " (must be -m or +m)" : ""));
+  }
+
+  const std::int64_t count = v.count();
+  std::vector<std::int32_t> u(static_cast<std::size_t>(count));
+  for (std::int64_t k = 0; k < count; ++k) {
+    std::int64_t x = 0;
+    if (values == "integers") {
+      x = integer_sample(v, k);
+    } else {
+      // A distance export holds float32 γ·u: u is the nearest integer to x/γ, which must be
+      // unambiguous (within ¼ step), else the file was not written by cedar or was edited.
+      const double d = float_sample(v, k);
+      const double r = std::nearbyint(d / q.gamma);
+      if (!std::isfinite(d) || std::fabs(d / q.gamma - r) > 0.25 || std::fabs(r) > 2147483647.0) {
+        fail(source, cell_name<n>(frame.size, k),
+             format_number(d) +
+                 " is not gamma * an integer; remove the cedar_ keys to import "
+                 "it as a foreign distance volume");
+      }
+      x = static_cast<std::int64_t>(r);
+    }
+    if (x < lo || x > hi) {
+      fail(source, cell_name<n>(frame.size, k),
+           std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi) +
+               " for a " + kind);
+    }
+    u[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(x);
+  }
+  const auto s32 = static_cast<std::int32_t>(surround);
+  if (kind == "bir") {
+    Bir<n> im;
+    im.frame = frame;
+    im.surround = s32;
+    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), s32, u);
+    return im;
+  }
+  if (kind == "tir") {
+    Tir<n> im;
+    im.frame = frame;
+    im.surround = s32;
+    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), s32, u);
+    return im;
+  }
+  Cdr<n> im;
+  im.frame = frame;
+  im.surround = s32;
+  im.quant = q;
+  im.grid = grid_from<n>(frame.size, Grid<n>::width_for(q.m), s32, u);
+  return im;
+}
+
+/// SPEC §3.1: the largest magnitude u ≤ m with rad(u) ≤ ℓ, certified by the enclosure of rad.
+std::int32_t magnitude_for(const Quant& q, double lower_bound) noexcept {
+  if (!(lower_bound > 0)) return 0;
+  const double guess = std::floor(lower_bound / q.gamma + 0.5);
+  std::int64_t u = guess >= static_cast<double>(q.m) ? q.m : static_cast<std::int64_t>(guess);
+  while (u > 0 && q.rad(static_cast<std::int32_t>(u)).hi > lower_bound) --u;
+  while (u < q.m && q.rad(static_cast<std::int32_t>(u + 1)).hi <= lower_bound) ++u;
+  return static_cast<std::int32_t>(u);
+}
+
+template <int n>
+AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
+                        const std::string& source) {
+  Vec<n> origin;
+  double extent = 0;  // the largest coordinate magnitude of a sample
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    origin[i] = v.first_sample[ui] - 0.5 * v.sigma;
+    extent = std::max(
+        extent, std::fabs(v.first_sample[ui]) + v.sigma * static_cast<double>(v.size[ui] + 1));
+  }
+  const Frame<n> frame = frame_of<n>(v, v.sigma, origin, source);
+  const std::int64_t count = v.count();
+  std::vector<std::int32_t> u(static_cast<std::size_t>(count));
+  bool border_all = true;
+  if (!is_float(v.type)) {
+    // A binary or label volume: every non-zero sample is interior (docs/decisions.md).
+    for (std::int64_t k = 0; k < count; ++k) {
+      const bool inside = integer_sample(v, k) != 0;
+      u[static_cast<std::size_t>(k)] = inside ? 1 : 0;
+      if (on_border<n>(frame.size, k)) border_all = border_all && inside;
+    }
+    Bir<n> im;
+    im.frame = frame;
+    im.surround = border_all ? 1 : 0;
+    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), im.surround, u);
+    return im;
+  }
+  // A distance volume (SPEC §3.1 under the stated assumption: signed distances in world units,
+  // negative inside, each within `tolerance` of the truth at the sample's position).
+  Quant q;
+  try {
+    q = Quant::from_delta(options.delta > 0 ? options.delta : 2.0 * v.sigma,
+                          options.bits > 0 ? options.bits : 8);
+  } catch (const Error& err) {
+    throw Error(source + ": --" + err.what());
+  }
+  const double tolerance = volume_tolerance(options, v.sigma);
+  if (!std::isfinite(tolerance)) fail(source, "--tolerance", "must be a finite number >= 0");
+  // ½ ulp of the sample type (the value was rounded to it), and the gap between the file's sample
+  // positions and cedar's rounded centre enclosures (a few ulp of the largest coordinate).
+  const double type_rounding = v.type == SampleType::float32 ? 0x1p-24 : 0x1p-53;
+  const double position = extent * 0x1p-50 * n;
+  for (std::int64_t k = 0; k < count; ++k) {
+    const double d = float_sample(v, k);
+    if (!std::isfinite(d))
+      fail(source, cell_name<n>(frame.size, k), "is " + format_number(d) + ", not a distance");
+    const double error = tolerance + std::fabs(d) * type_rounding + position;
+    // ℓ = |d| − ε rounded down (one step below the nearest), a lower bound of the true distance.
+    const double lower = std::nextafter(std::fabs(d) - error, 0.0);
+    const std::int32_t mag = lower > 0 ? magnitude_for(q, lower) : 0;
+    u[static_cast<std::size_t>(k)] = d < 0 ? -mag : mag;
+    if (on_border<n>(frame.size, k)) border_all = border_all && d < 0;
+  }
+  Cdr<n> im;
+  im.frame = frame;
+  im.quant = q;
+  im.surround = border_all ? -q.m : q.m;
+  im.grid = grid_from<n>(frame.size, Grid<n>::width_for(q.m), im.surround, u);
+  return im;
+}
+
+template <int n>
+AnyImage import_volume(const Volume& v, const VolumeReadOptions& options,
+                       const std::string& source) {
+  if (v.keys.count("kind")) return import_cedar<n>(v, source);
+  return import_foreign<n>(v, options, source);
+}
+
+}  // namespace
+
+int sample_bytes(SampleType type) noexcept {
+  switch (type) {
+    case SampleType::int8:
+    case SampleType::uint8:
+      return 1;
+    case SampleType::int16:
+    case SampleType::uint16:
+      return 2;
+    case SampleType::int32:
+    case SampleType::uint32:
+    case SampleType::float32:
+      return 4;
+    default:
+      return 8;
+  }
+}
+
+bool is_float(SampleType type) noexcept {
+  return type == SampleType::float32 || type == SampleType::float64;
+}
+
+std::int64_t Volume::count() const noexcept {
+  std::int64_t c = 1;
+  for (const std::int64_t s : size) c *= s;
+  return c;
+}
+
+std::uint64_t data_bytes(const Volume& volume) noexcept {
+  return static_cast<std::uint64_t>(volume.count()) *
+         static_cast<std::uint64_t>(sample_bytes(volume.type));
+}
+
+Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name) {
+  return std::visit([&](const auto& im) { return export_image(im, values, name); }, image);
+}
+
+AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
+                  const std::string& source) {
+  switch (volume.dimension) {
+    case 1:
+      return import_volume<1>(volume, options, source);
+    case 2:
+      return import_volume<2>(volume, options, source);
+    case 3:
+      return import_volume<3>(volume, options, source);
+    case 4:
+      return import_volume<4>(volume, options, source);
+    default:
+      fail(source, "dimension", "must be from 1 to 4, got " + std::to_string(volume.dimension));
+  }
+}
+
+void check_geometry(const Volume& v, const std::string& source, const std::string& size_field,
+                    const std::string& spacing_field, const std::string& origin_field) {
+  const auto n = static_cast<std::size_t>(v.dimension);
+  if (v.size.size() != n) fail(source, size_field, "must hold " + std::to_string(n) + " sizes");
+  std::int64_t cells = 1, chunks = 1;
+  for (const std::int64_t s : v.size) {
+    if (s < 1 || s > kMaxCellsPerAxis) {
+      fail(source, size_field,
+           "each size must be from 1 to " + std::to_string(kMaxCellsPerAxis) + ", got " +
+               std::to_string(s));
+    }
+    if (cells > kMaxCells / s)
+      fail(source, size_field, "more than " + std::to_string(kMaxCells) + " samples");
+    cells *= s;
+    chunks *= (s + kChunkSide - 1) / kChunkSide;
+    if (chunks > kMaxChunks) {
+      fail(source, size_field,
+           "more than " + std::to_string(kMaxChunks) + " chunks of 64^n cells: too large");
+    }
+  }
+  if (!std::isfinite(v.sigma) || !(v.sigma > 0))
+    fail(source, spacing_field, "must be a finite number > 0, got " + format_number(v.sigma));
+  if (v.first_sample.size() != n)
+    fail(source, origin_field, "must hold " + std::to_string(n) + " numbers");
+  for (const double o : v.first_sample) {
+    if (!std::isfinite(o)) fail(source, origin_field, "must be finite, got " + format_number(o));
+  }
+}
+
+// ---- deflate --------------------------------------------------------------------------------
+std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::uint64_t expected,
+                                     const std::string& source, const std::string& field) {
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) fail(source, field, "cannot start zlib");  // zlib or gzip
+  std::vector<std::byte> out(static_cast<std::size_t>(expected));
+  std::size_t in_done = 0, out_done = 0;
+  int rc = Z_OK;
+  constexpr std::size_t kStep = std::size_t{1} << 30;
+  while (rc != Z_STREAM_END) {
+    const std::size_t in_now = std::min(kStep, compressed.size() - in_done);
+    const std::size_t out_now = std::min(kStep, out.size() - out_done);
+    std::byte spare{};
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(compressed.data() + in_done));
+    z.avail_in = static_cast<uInt>(in_now);
+    // With the output full, one spare byte tells a longer stream from one that just ends.
+    z.next_out = reinterpret_cast<Bytef*>(out_now ? out.data() + out_done : &spare);
+    z.avail_out = static_cast<uInt>(out_now ? out_now : 1);
+    rc = inflate(&z, Z_NO_FLUSH);
+    in_done += in_now - z.avail_in;
+    const std::size_t produced = (out_now ? out_now : 1) - z.avail_out;
+    if (!out_now && produced) {
+      inflateEnd(&z);
+      fail(source, field,
+           "the compressed data decode to more than the " + std::to_string(expected) +
+               " bytes the header declares");
+    }
+    out_done += out_now ? produced : 0;
+    if (rc == Z_STREAM_END) break;
+    if (rc != Z_OK && rc != Z_BUF_ERROR) {
+      const std::string msg = z.msg ? z.msg : "corrupt data";
+      inflateEnd(&z);
+      fail(source, field, "corrupt compressed data: " + msg);
+    }
+    if (rc == Z_BUF_ERROR && in_done == compressed.size() && produced == 0) {
+      inflateEnd(&z);
+      fail(source, field,
+           "the compressed data end early (" + std::to_string(out_done) + " of " +
+               std::to_string(expected) + " bytes)");
+    }
+  }
+  inflateEnd(&z);
+  if (out_done != expected) {
+    fail(source, field,
+         "the compressed data decode to " + std::to_string(out_done) +
+             " bytes, the header declares " + std::to_string(expected));
+  }
+  if (in_done != compressed.size()) {
+    fail(source, field,
+         std::to_string(compressed.size() - in_done) +
+             " bytes follow the end of the compressed stream");
+  }
+  return out;
+}
+
+std::vector<std::byte> deflate_bytes(std::span<const std::byte> raw, bool gzip) {
+  z_stream z{};
+  // Fixed level, window and memory level: the same image gives the same bytes (with one zlib).
+  if (deflateInit2(&z, 6, Z_DEFLATED, gzip ? 15 + 16 : 15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw Error("cannot start zlib");
+  std::vector<std::byte> out;
+  constexpr std::size_t kStep = std::size_t{1} << 24;
+  std::vector<std::byte> buf(kStep);
+  std::size_t in_done = 0;
+  int rc = Z_OK;
+  while (rc != Z_STREAM_END) {
+    const std::size_t in_now = std::min(kStep, raw.size() - in_done);
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(raw.data() + in_done));
+    z.avail_in = static_cast<uInt>(in_now);
+    const bool last = in_done + in_now == raw.size();
+    do {
+      z.next_out = reinterpret_cast<Bytef*>(buf.data());
+      z.avail_out = static_cast<uInt>(buf.size());
+      rc = deflate(&z, last ? Z_FINISH : Z_NO_FLUSH);
+      if (rc == Z_STREAM_ERROR) {
+        deflateEnd(&z);
+        throw Error("zlib: deflate failed");
+      }
+      out.insert(out.end(), buf.begin(),
+                 buf.begin() + static_cast<std::ptrdiff_t>(buf.size() - z.avail_out));
+    } while (z.avail_out == 0);
+    in_done += in_now - z.avail_in;
+  }
+  deflateEnd(&z);
+  return out;
+}
+
+// ---- text -----------------------------------------------------------------------------------
+bool parse_double(std::string_view text, double& out) noexcept {
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty()) return false;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), out);
+  return r.ec == std::errc() && r.ptr == text.data() + text.size();
+}
+
+bool parse_int(std::string_view text, std::int64_t& out) noexcept {
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty()) return false;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), out);
+  return r.ec == std::errc() && r.ptr == text.data() + text.size();
+}
+
+std::vector<std::string> split_words(std::string_view text) {
+  std::vector<std::string> words;
+  std::size_t k = 0;
+  while (k < text.size()) {
+    while (k < text.size() && (text[k] == ' ' || text[k] == '\t')) ++k;
+    std::size_t e = k;
+    while (e < text.size() && text[e] != ' ' && text[e] != '\t') ++e;
+    if (e > k) words.emplace_back(text.substr(k, e - k));
+    k = e;
+  }
+  return words;
+}
+
+std::string trim(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t' || text.front() == '\r'))
+    text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r'))
+    text.remove_suffix(1);
+  return std::string(text);
+}
+
+}  // namespace io_detail
+}  // namespace cedar

@@ -1,0 +1,94 @@
+#pragma once
+// SPEC §3, §3.1, §9: what the interchange formats (NRRD, MetaImage, OpenVDB) share — a dense
+// array of samples, one per cell, at the cell centres, and the mapping between such an array and
+// cedar's images. Internal to the library (src/io); include/cedar/io/nrrd.hpp documents the
+// conventions (docs/format.md "Interchange").
+//
+//   export: BIR / TIR / CDR → integer samples (the narrowest signed type holding the values) or,
+//           for a CDR with --as distance, float32 γ·u; plus the cedar key/values that make the
+//           import exact.
+//   import: cedar's own (cedar key/values present) → the same image, exactly; a foreign integer
+//           volume → BIR (value ≠ 0 → 1); a foreign float volume → CDR by SPEC §3.1 quantisation
+//           of signed distances (negative inside, world units), rounded down in magnitude by a
+//           stated tolerance so that every claim stays a lower bound.
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "cedar/io/nrrd.hpp"
+
+namespace cedar::io_detail {
+
+enum class SampleType {
+  int8,
+  uint8,
+  int16,
+  uint16,
+  int32,
+  uint32,
+  int64,
+  uint64,
+  float32,
+  float64
+};
+
+int sample_bytes(SampleType type) noexcept;
+bool is_float(SampleType type) noexcept;
+
+/// A dense volume: samples at the cell centres, axis 0 fastest, little-endian in `data`.
+struct Volume {
+  int dimension = 0;
+  std::vector<std::int64_t> size;    ///< samples per axis
+  double sigma = 0.0;                ///< sample spacing (the same on every axis)
+  std::vector<double> first_sample;  ///< world position of sample 0 (VTK / ITK "origin")
+  SampleType type = SampleType::int8;
+  std::vector<std::byte> data;  ///< product(size) · sample_bytes(type) bytes
+  /// The cedar key/values without their "cedar_" prefix (kind, n, size, sigma, origin, surround,
+  /// gamma, m, delta, bits, values); empty for a foreign volume.
+  std::map<std::string, std::string> keys;
+
+  std::int64_t count() const noexcept;
+};
+
+/// Export. Throws cedar::Error naming `name` when `values` is distance and the image is not a
+/// CDR.
+Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name);
+
+/// Import. `source` starts every message; the cedar keys are named "cedar_<key>" in messages
+/// (the same names in NRRD key/values, MetaImage fields and OpenVDB grid metadata).
+AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
+                  const std::string& source);
+
+/// Checks a volume's geometry before any sample is allocated: 1 ≤ n ≤ 4, sizes within the
+/// limits of frame.hpp, spacing finite and > 0, origin finite. Messages name `source` and the
+/// format's own field names (`size_field`, `spacing_field`, `origin_field`).
+void check_geometry(const Volume& volume, const std::string& source, const std::string& size_field,
+                    const std::string& spacing_field, const std::string& origin_field);
+
+/// The bytes the samples of `volume` need, after check_geometry (no overflow).
+std::uint64_t data_bytes(const Volume& volume) noexcept;
+
+/// Inflates a zlib or gzip stream that must decode to exactly `expected` bytes. Throws
+/// "<source>: <field>: ..." on a corrupt stream or a size mismatch; never allocates more than
+/// `expected` bytes.
+std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::uint64_t expected,
+                                     const std::string& source, const std::string& field);
+/// gzip (NRRD "encoding: gzip") or zlib (MetaImage "CompressedData = True") of `raw`.
+std::vector<std::byte> deflate_bytes(std::span<const std::byte> raw, bool gzip);
+
+/// The largest ratio of decompressed to compressed size deflate allows (about 1032:1); a header
+/// claiming more samples than that is rejected before anything is allocated.
+inline constexpr std::uint64_t kDeflateMaxExpansion = 1040;
+
+/// Number parsing shared by the header parsers: the whole of `text` must be the number.
+bool parse_double(std::string_view text, double& out) noexcept;
+bool parse_int(std::string_view text, std::int64_t& out) noexcept;
+/// Whitespace-separated tokens.
+std::vector<std::string> split_words(std::string_view text);
+std::string trim(std::string_view text);
+
+}  // namespace cedar::io_detail

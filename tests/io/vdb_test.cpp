@@ -1,0 +1,195 @@
+// SPEC §9, §3.1: OpenVDB level sets (include/cedar/io/vdb.hpp). Round trips of 3-D CDRs with
+// b ∈ {2, 8, 16} to the same native bytes; the grid as OpenVDB itself reads it (class, voxel
+// size, background, cell centres on voxel indices, values γ·u); a sphere made by OpenVDB's own
+// createLevelSetSphere imports into a CDR that is valid for the exact ball (and the check bites
+// when the sphere is not the ball); malformed and unsuitable files rejected clearly.
+
+#include <gtest/gtest.h>
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <unistd.h>
+
+#include "cedar/io/vdb.hpp"
+#include "io/volume_fixtures.hpp"
+
+namespace cedar::test {
+namespace {
+
+struct TempDir {
+  std::filesystem::path path;
+  // One directory per test and process: ctest runs the tests of this file in parallel.
+  TempDir()
+      : path(std::filesystem::temp_directory_path() /
+             ("cedar_vdb_test_" +
+              std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+              std::to_string(::getpid()))) {
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+std::string io_read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_grid(const std::string& path, openvdb::GridBase::Ptr grid) {
+  openvdb::io::File file(path);
+  file.write(openvdb::GridPtrVec{grid});
+  file.close();
+}
+
+TEST(Vdb, RoundTripCdr3D) {
+  const TempDir dir;
+  for (const AnyImage& image : test_images<3>()) {
+    if (image.index() < 8) continue;
+    SCOPED_TRACE(describe(image));
+    const Cdr<3>& cdr = std::get<Cdr<3>>(image);
+    write_vdb(dir.file("k.vdb"), cdr);
+    const Cdr<3> back = read_vdb(dir.file("k.vdb"));
+    EXPECT_TRUE(encode_native<3>(back) == encode_native<3>(cdr)) << "native bytes differ";
+    // Same image, same bytes (OpenVDB's random file UUID is replaced by a content hash).
+    write_vdb(dir.file("again.vdb"), cdr);
+    EXPECT_TRUE(io_read(dir.file("k.vdb")) == io_read(dir.file("again.vdb")));
+  }
+}
+
+TEST(Vdb, GridAsOpenVdbReadsIt) {
+  const TempDir dir;
+  const Cdr<3> cdr = std::get<Cdr<3>>(test_images<3>()[3]);  // b = 8
+  write_vdb(dir.file("k.vdb"), cdr);
+  openvdb::initialize();
+  openvdb::io::File file(dir.file("k.vdb"));
+  file.open();
+  const openvdb::FloatGrid::Ptr grid =
+      openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("level_set"));
+  file.close();
+  ASSERT_TRUE(grid);
+  EXPECT_EQ(grid->getGridClass(), openvdb::GRID_LEVEL_SET);
+  EXPECT_EQ(grid->voxelSize()[0], cdr.frame.sigma);
+  EXPECT_EQ(grid->background(), static_cast<float>(cdr.quant.delta()));
+  const auto acc = grid->getConstAccessor();
+  std::int64_t active = 0;
+  for_each_cell<3>(cdr.frame, 0, [&](const Index<3>& p) {
+    const openvdb::Coord c(static_cast<int>(p[0]), static_cast<int>(p[1]), static_cast<int>(p[2]));
+    const std::int32_t u = cdr.grid.get(p);
+    const float expect = static_cast<float>(cdr.quant.gamma * u);
+    ASSERT_EQ(acc.getValue(c), expect) << cell_text<3>(p, cdr.frame.centre_point(p), u);
+    ASSERT_EQ(acc.isValueOn(c), std::abs(u) < cdr.quant.m);
+    active += acc.isValueOn(c) ? 1 : 0;
+    // The voxel's world position is the cell centre.
+    const openvdb::Vec3d w = grid->indexToWorld(c);
+    const Vec<3> centre = cdr.frame.centre_point(p);
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(w[i], centre[i]);
+  });
+  EXPECT_GT(active, 0);
+  EXPECT_EQ(static_cast<std::int64_t>(grid->activeVoxelCount()), active);
+}
+
+TEST(Vdb, OpenVdbSphereImportsValid) {
+  const TempDir dir;
+  openvdb::initialize();
+  // OpenVDB's own sphere: radius 5 at (8, 8, 8), voxel 0.25, half width 3 voxels.
+  openvdb::FloatGrid::Ptr sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+      5.0f, openvdb::Vec3f(8, 8, 8), 0.25f, 3.0f);
+  sphere->setName("sphere");
+  write_grid(dir.file("s.vdb"), sphere);
+  for (const int bits : {2, 8, 16}) {
+    SCOPED_TRACE("b = " + std::to_string(bits));
+    VolumeReadOptions r;
+    r.bits = bits;
+    const Cdr<3> cdr = read_vdb(dir.file("s.vdb"), r);
+    EXPECT_EQ(cdr.frame.sigma, 0.25);
+    EXPECT_EQ(cdr.quant.delta(), 0.5);
+    EXPECT_EQ(cdr.surround, cdr.quant.m);
+    const CheckReport report = check_against_ball<3>(cdr);
+    EXPECT_GT(report.checked, 0u);
+    EXPECT_EQ(report.violated, 0u) << report.first;
+    EXPECT_EQ(report.undecided, 0u);
+  }
+  // The same sphere checked against a ball it is not (radius 5.1): the check bites.
+  openvdb::FloatGrid::Ptr bigger = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+      5.1f, openvdb::Vec3f(8, 8, 8), 0.25f, 3.0f);
+  write_grid(dir.file("b.vdb"), bigger);
+  EXPECT_GT(check_against_ball<3>(read_vdb(dir.file("b.vdb"))).violated, 0u);
+  // --grid picks by name; a wrong name lists the grids.
+  VolumeReadOptions named;
+  named.grid = "sphere";
+  EXPECT_NO_THROW((void)read_vdb(dir.file("s.vdb"), named));
+  named.grid = "nope";
+  try {
+    (void)read_vdb(dir.file("s.vdb"), named);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--grid: no grid named 'nope' (the file has: sphere)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+void expect_error(const std::string& path, const std::string& fragment,
+                  const VolumeReadOptions& r = {}) {
+  try {
+    (void)read_vdb(path, r);
+    FAIL() << path << " accepted; expected '" << fragment << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(Vdb, MalformedAndUnsuitableFilesAreRejected) {
+  const TempDir dir;
+  openvdb::initialize();
+  expect_error(dir.file("missing.vdb"), "missing.vdb: cannot open");
+  expect_error(dir.path.string(), ": cannot read: not a regular file");
+  { std::ofstream(dir.file("junk.vdb")) << "this is not a vdb file at all"; }
+  expect_error(dir.file("junk.vdb"), "junk.vdb: cannot read: OpenVDB:");
+  // Truncated copy of a valid file.
+  const Cdr<3> cdr = std::get<Cdr<3>>(test_images<3>()[3]);
+  write_vdb(dir.file("k.vdb"), cdr);
+  std::filesystem::copy_file(dir.file("k.vdb"), dir.file("t.vdb"));
+  std::filesystem::resize_file(dir.file("t.vdb"),
+                               std::filesystem::file_size(dir.file("t.vdb")) / 2);
+  EXPECT_THROW((void)read_vdb(dir.file("t.vdb")), Error);
+  // A fog volume, an empty level set, a rotated transform, no float grid.
+  openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.0f);
+  fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+  fog->tree().setValueOn(openvdb::Coord(1, 2, 3), 1.0f);
+  write_grid(dir.file("fog.vdb"), fog);
+  expect_error(dir.file("fog.vdb"), "not a level set");
+  openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(1.0f);
+  write_grid(dir.file("empty.vdb"), empty);
+  expect_error(dir.file("empty.vdb"), "no active voxels");
+  openvdb::FloatGrid::Ptr rotated = openvdb::FloatGrid::create(1.0f);
+  rotated->tree().setValueOn(openvdb::Coord(0, 0, 0), 0.0f);
+  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(0.5);
+  xf->postRotate(0.3, openvdb::math::Z_AXIS);
+  rotated->setTransform(xf);
+  write_grid(dir.file("rot.vdb"), rotated);
+  expect_error(dir.file("rot.vdb"), "cedar needs a uniform scale and a translation");
+  openvdb::Int32Grid::Ptr ints = openvdb::Int32Grid::create(0);
+  write_grid(dir.file("int.vdb"), ints);
+  expect_error(dir.file("int.vdb"), "no float grid");
+  // Exporting what a .vdb cannot hold exactly.
+  Cdr<3> wide = cdr;
+  wide.quant = Quant::make(cdr.quant.gamma / 65536, std::int64_t{1} << 22, 24);
+  wide.surround = wide.quant.m;
+  try {
+    write_vdb(dir.file("w.vdb"), wide);
+    FAIL() << "m = 2^22 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("w.vdb: m = 4194304"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.file("w.vdb")));
+}
+
+}  // namespace
+}  // namespace cedar::test

@@ -51,6 +51,7 @@ if(CEDAR_BUILD_TESTS)
 endif()
 
 add_subdirectory(src)
+add_subdirectory(experiments)
 add_subdirectory(apps/cedar)
 add_subdirectory(examples)
 

@@ -13,3 +13,9 @@ endfunction()
 # for every target.
 cedar_fuzz(scene_fuzz scene_fuzz.cpp)
 cedar_fuzz(native_fuzz native_fuzz.cpp)
+# Mesh readers (include/cedar/io/mesh_io.hpp); seeds in corpus/{stl,ply,obj}, dicts ply.dict, obj.dict.
+cedar_fuzz(stl_fuzz stl_fuzz.cpp)
+cedar_fuzz(ply_fuzz ply_fuzz.cpp)
+cedar_fuzz(obj_fuzz obj_fuzz.cpp)
+cedar_fuzz(nrrd_fuzz nrrd_fuzz.cpp)
+cedar_fuzz(metaimage_fuzz metaimage_fuzz.cpp)

@@ -17,9 +17,22 @@ set(CEDAR_LIBRARY_SOURCES
   properties/check_correct.cpp
   properties/check_maximal.cpp
   properties/check_tight.cpp
+  render/render_image.cpp
   io/native.cpp
+  io/metaimage.cpp
+  io/nrrd.cpp
+  io/volume.cpp
+  io/mesh_io.cpp
+  io/obj.cpp
+  io/ply.cpp
+  io/stl.cpp
+  io/svg.cpp
+  io/png.cpp
+  mesh/bir_to_mesh.cpp
+  mesh/cdr_to_mesh.cpp
   mesh/check_mesh.cpp
   mesh/kuhn.cpp
+  mesh/tir_to_mesh.cpp
   shape.cpp
   scene.cpp
   tape.cpp
@@ -42,3 +55,18 @@ target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
+# PNG pictures (io/png.cpp, SPEC §9): libpng. The sabotaged copy in tests/ compiles png.cpp too;
+# it finds png.h on the system include path and no sabotaged test links its symbols.
+find_package(PNG REQUIRED)
+target_link_libraries(cedar PRIVATE PNG::PNG)
+# Interchange volumes (io/nrrd.cpp, io/metaimage.cpp, io/volume.cpp, SPEC §9): zlib for gzip NRRD
+# and compressed MetaImage. OpenVDB level sets (io/vdb.cpp) only when OpenVDB is found; not in
+# CEDAR_LIBRARY_SOURCES, so the sabotaged copy in tests/ needs no OpenVDB. CEDAR_HAVE_OPENVDB=1
+# is PUBLIC so that the CLI and the tests know that include/cedar/io/vdb.hpp is implemented.
+find_package(ZLIB REQUIRED)
+target_link_libraries(cedar PRIVATE ZLIB::ZLIB)
+if(CEDAR_HAVE_OPENVDB)
+  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp)
+  target_link_libraries(cedar PRIVATE cedar_openvdb)
+  target_compile_definitions(cedar PUBLIC CEDAR_HAVE_OPENVDB=1)
+endif()

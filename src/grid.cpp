@@ -3,6 +3,7 @@
 #include "cedar/grid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 
 #include "cedar/error.hpp"
@@ -363,5 +364,39 @@ template class Grid<1>;
 template class Grid<2>;
 template class Grid<3>;
 template class Grid<4>;
+
+template <int n>
+std::map<std::int32_t, std::int64_t> value_histogram(const Grid<n>& grid) {
+  std::map<std::int32_t, std::int64_t> h;
+  const Index<n> tiles = grid.tile_counts();
+  std::array<std::int32_t, Grid<n>::kTileCells> values;
+  Index<n> t{};
+  for (std::int64_t k = 0; k < grid.tile_count(); ++k) {
+    std::int64_t rest = k, inside = 1;
+    for (int i = 0; i < n; ++i) {
+      t[i] = rest % tiles[i];
+      rest /= tiles[i];
+      inside *=
+          std::min<std::int64_t>(Grid<n>::kTileSide, grid.size()[i] - t[i] * Grid<n>::kTileSide);
+    }
+    if (grid.tile_uniform(t)) {
+      h[grid.tile_value(t)] += inside;
+      continue;
+    }
+    grid.read_tile(t, values);
+    for (int c = 0; c < Grid<n>::kTileCells; ++c) {
+      bool in = true;
+      for (int i = 0; i < n; ++i)
+        in = in && t[i] * Grid<n>::kTileSide + ((c >> (3 * i)) & 7) < grid.size()[i];
+      if (in) ++h[values[static_cast<std::size_t>(c)]];
+    }
+  }
+  return h;
+}
+
+template std::map<std::int32_t, std::int64_t> value_histogram<1>(const Grid<1>&);
+template std::map<std::int32_t, std::int64_t> value_histogram<2>(const Grid<2>&);
+template std::map<std::int32_t, std::int64_t> value_histogram<3>(const Grid<3>&);
+template std::map<std::int32_t, std::int64_t> value_histogram<4>(const Grid<4>&);
 
 }  // namespace cedar

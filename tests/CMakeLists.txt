@@ -60,11 +60,36 @@ cedar_test(tir_to_bir_test SOURCES convert/tir_to_bir_test.cpp LONG)
 cedar_test(resample_test SOURCES convert/resample_test.cpp LONG)
 cedar_test(properties_test SOURCES properties/properties_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
+# SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
+# the exports (skipped, exit 77, only when the python module is absent).
+cedar_test(nrrd_test SOURCES io/nrrd_test.cpp)
+cedar_test(metaimage_test SOURCES io/metaimage_test.cpp)
+if(CEDAR_HAVE_OPENVDB)
+  cedar_test(vdb_test SOURCES io/vdb_test.cpp LIBS cedar_openvdb)
+endif()
+foreach(client vtk_reads_exports openvdb_reads_exports)
+  add_test(NAME clients.${client}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/${client}.py
+                   $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/clients)
+  set_tests_properties(clients.${client} PROPERTIES LABELS "unit;clients" SKIP_RETURN_CODE 77)
+endforeach()
+cedar_test(mesh_io_test SOURCES io/mesh_io_test.cpp LONG)
 # SPEC §6.1–§6.3: the cell-set distance kernel (an internal header of src/) and BIR / TIR → CDR.
 cedar_test(cell_set_distance_test SOURCES convert/cell_set_distance_test.cpp LONG)
 target_include_directories(cell_set_distance_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 cedar_test(bir_to_cdr_test SOURCES convert/bir_to_cdr_test.cpp LONG)
 cedar_test(tir_to_cdr_test SOURCES convert/tir_to_cdr_test.cpp LONG)
+# SPEC §8 "Pictures", §9: PNG I/O and cedar render; RenderFigures.* runs examples/figures.sh into a
+# temporary directory and decodes every PNG it writes.
+cedar_test(render_test SOURCES render/render_test.cpp)
+target_compile_definitions(render_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(render_test cedar_cli)
+# SPEC §7: CDR → BMR by marching simplices (src/mesh/cdr_to_mesh.cpp).
+cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
+# SPEC §7, appendix A, Alg 10: Kuhn decomposition, mesh checks, BIR / TIR → BMR.
+cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
+cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)
+cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
@@ -100,3 +125,11 @@ cedar_sabotaged_test(shape_test_sabotaged shape_test.cpp)
 add_test(NAME shape_test_sabotaged.ExactPrimitives COMMAND shape_test_sabotaged --gtest_filter=*Exact*)
 set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "unit;sabotage"
                      PASS_REGULAR_EXPRESSION "not in the interval")
+
+# SPEC §8: the accuracy study — its metrics against hand-computed meshes, and a --quick run of
+# `cedar experiment accuracy` (every file, the columns, finite values, the scaling of the errors).
+cedar_test(accuracy_metrics_test SOURCES experiments/accuracy_metrics_test.cpp LIBS cedar_experiments)
+cedar_test(accuracy_study_test SOURCES experiments/accuracy_study_test.cpp)
+target_link_libraries(accuracy_study_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(accuracy_study_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(accuracy_study_test cedar_cli)

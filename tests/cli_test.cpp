@@ -369,3 +369,159 @@ TEST(Cli, ConvertsAlongEveryDefinedPath) {
 }
 
 }  // namespace
+
+// ---- mesh (SPEC §7, §9) -------------------------------------------------------------------------
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <vector>
+
+#include "cedar/io/mesh_io.hpp"
+#include "cedar/mesh.hpp"
+
+namespace {
+
+std::string slurp_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The ball as every image kind, meshed to every 3-D format, read back with the library's readers
+// and checked independently of what the command printed.
+TEST(Cli, MeshOfTheBallInEveryKindAndFormat) {
+  const std::string ball = kExamples + "ball.json";
+  const double exact = 4.0 / 3.0 * M_PI * 125.0;  // the ball's volume
+  for (const char* kind : {"bir", "tir", "cdr"}) {
+    const std::string image = temp_path(std::string("mesh-") + kind + ".cedar");
+    ASSERT_EQ(cedar("make " + ball + " --kind " + kind + " --res 2 -o " + image).status, 0);
+    cedar::Mesh<3> from_ply;
+    for (const char* ext : {"ply", "obj", "stl"}) {
+      SCOPED_TRACE(std::string(kind) + " -> " + ext);
+      const std::string out = temp_path(std::string("mesh-") + kind + "." + ext);
+      const Result r = cedar("mesh " + image + " -o " + out + " --json");
+      ASSERT_EQ(r.status, 0) << r.out << r.err;
+      const auto j = nlohmann::json::parse(r.out);
+      EXPECT_TRUE(j["closed"].get<bool>());
+      EXPECT_TRUE(j["manifold"].get<bool>());
+      EXPECT_TRUE(j["oriented"].get<bool>());
+      EXPECT_EQ(j["degenerate"], 0);
+      EXPECT_EQ(j["euler"], 2);  // a sphere
+      const cedar::Mesh<3> m = cedar::read_mesh<3>(out);
+      const cedar::MeshReport rep = cedar::check_mesh(m);
+      EXPECT_EQ(static_cast<std::int64_t>(m.simplices.size()), j["simplices"].get<std::int64_t>());
+      if (std::string(ext) == "ply") from_ply = m;
+      if (std::string(ext) != "stl" || std::string(kind) == "cdr") {
+        EXPECT_TRUE(rep.ok()) << (rep.problems.empty() ? "" : rep.problems.front());
+        EXPECT_EQ(rep.euler, 2);
+        EXPECT_EQ(static_cast<std::int64_t>(m.vertices.size()), j["vertices"].get<std::int64_t>());
+      } else {
+        // STL welds by coordinates, so the BIR extraction's duplicated vertices (where cells
+        // touch along an edge, bir_to_mesh.cpp) merge again: the topology is not STL's to keep
+        // (docs/decisions.md). The triangles are still those of the PLY file, corner by corner.
+        ASSERT_EQ(m.simplices.size(), from_ply.simplices.size());
+        for (std::size_t t = 0; t < m.simplices.size(); ++t)
+          for (int k = 0; k < 3; ++k)
+            ASSERT_EQ(m.vertices[m.simplices[t][k]], from_ply.vertices[from_ply.simplices[t][k]])
+                << "triangle " << t;
+      }
+      EXPECT_NEAR(rep.volume, j["volume"].get<double>(), 1e-4 * exact);
+      EXPECT_NEAR(rep.volume, exact, 0.15 * exact);  // σ = 0.5 against r = 5
+      std::filesystem::remove(out);
+    }
+    std::filesystem::remove(image);
+  }
+}
+
+TEST(Cli, MeshTextReportSelfIntersectionsAndWarnings) {
+  const std::string ball = kExamples + "ball.json";
+  const std::string cdr = temp_path("mesh-si.cedar"), out = temp_path("mesh-si.stl");
+  ASSERT_EQ(cedar("make " + ball + " --res 2 -o " + cdr).status, 0);
+  const Result r = cedar("mesh " + cdr + " -o " + out + " --self-intersections --threads 1");
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("self-intersections 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nok\n"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  // Same bytes for any thread count.
+  const std::string out2 = temp_path("mesh-si2.stl");
+  ASSERT_EQ(cedar("mesh " + cdr + " -o " + out2 + " --threads 2").status, 0);
+  EXPECT_EQ(slurp_file(out), slurp_file(out2));
+  // δ < σ√3 warns (SPEC §7 saturation note) but still meshes.
+  ASSERT_EQ(cedar("make " + ball + " --res 2 --delta 0.6 -o " + cdr).status, 0);
+  const Result w = cedar("mesh " + cdr + " -o " + out);
+  EXPECT_NE(w.err.find("cedar: warning: " + cdr + ": delta 0.6 < sigma*sqrt(3)"), std::string::npos)
+      << w.err;
+  for (const auto& f : {cdr, out, out2}) std::filesystem::remove(f);
+}
+
+TEST(Cli, MeshOfTheDiskAsSvgAndPly) {
+  const std::string disk = kExamples + "disk.json";
+  for (const char* kind : {"bir", "cdr"}) {
+    SCOPED_TRACE(kind);
+    const std::string image = temp_path(std::string("disk-") + kind + ".cedar");
+    const std::string svg = temp_path(std::string("disk-") + kind + ".svg");
+    const std::string ply = temp_path(std::string("disk-") + kind + ".ply");
+    ASSERT_EQ(cedar("make " + disk + " --kind " + kind + " --res 2 -o " + image).status, 0);
+    const Result r = cedar("mesh " + image + " -o " + svg + " --grid --json");
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j["closed"].get<bool>() && j["oriented"].get<bool>());
+    EXPECT_NEAR(j["volume"].get<double>(), M_PI * 25, 0.1 * M_PI * 25);  // the disk's area
+    const std::string text = slurp_file(svg);
+    EXPECT_EQ(text.rfind("<?xml", 0), 0u);
+    EXPECT_NE(text.find("<path class=\"contour\""), std::string::npos);
+    EXPECT_NE(text.find("id=\"cells\""), std::string::npos);
+    EXPECT_NE(text.find("</svg>\n"), std::string::npos);
+    // One closed contour with as many points as the mesh has vertices.
+    const std::size_t at = text.find("<path class=\"contour\" d=\"");
+    const std::string d = text.substr(at, text.find("\"/>", at) - at);
+    EXPECT_EQ(static_cast<std::int64_t>(std::count(d.begin(), d.end(), 'M') +
+                                        std::count(d.begin(), d.end(), 'L')),
+              j["vertices"].get<std::int64_t>());
+    EXPECT_EQ(d.back(), 'Z');
+    ASSERT_EQ(cedar("mesh " + image + " -o " + ply).status, 0);
+    const cedar::MeshReport rep = cedar::check_mesh(cedar::read_mesh<2>(ply));
+    EXPECT_TRUE(rep.ok()) << (rep.problems.empty() ? "" : rep.problems.front());
+    for (const auto& f : {image, svg, ply}) std::filesystem::remove(f);
+  }
+}
+
+// The complement of a ball: its interior reaches the surround, so the boundary is the sphere
+// oriented inward and the enclosed volume is negative — written, reported, exit status 1.
+TEST(Cli, MeshThatFailsItsChecksIsWrittenAndExitsOne) {
+  const std::string scene = temp_path("mesh-hole.json"), image = temp_path("mesh-hole.cedar");
+  const std::string out = temp_path("mesh-hole.obj");
+  std::ofstream(scene) << R"({ "dimension": 3, "domain": { "min": [0, 0, 0], "max": [8, 8, 8] },
+    "shape": { "complement": { "ball": { "center": [4, 4, 4], "radius": 2 } } } })";
+  ASSERT_EQ(cedar("make " + scene + " --res 1 -o " + image).status, 0);
+  const Result r = cedar("mesh " + image + " -o " + out);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("oriented    NO"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nFAILED\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find(out + ": the mesh fails its checks (it was written)"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("oriented inward"), std::string::npos) << r.err;
+  EXPECT_LT(cedar::check_mesh(cedar::read_mesh<3>(out)).volume, 0);
+  for (const auto& f : {scene, image, out}) std::filesystem::remove(f);
+}
+
+TEST(Cli, MeshBadOutputsWriteNothing) {
+  const std::string image = temp_path("mesh-bad.cedar");
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 1 -o " + image).status, 0);
+  for (const auto& [out, expected] : std::vector<std::pair<std::string, std::string>>{
+           {temp_path("mesh-bad.xyz"), "unknown mesh file extension \".xyz\""},
+           {temp_path("mesh-bad"), "unknown mesh file extension (none)"},
+           {temp_path("mesh-bad.svg"), "SVG draws 2-D meshes"}}) {
+    const Result r = cedar("mesh " + image + " -o " + out);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("cedar: error: " + out + ": " + expected), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+  const Result missing = cedar("mesh " + temp_path("nope.cedar") + " -o " + temp_path("x.stl"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("nope.cedar: cannot open"), std::string::npos) << missing.err;
+  EXPECT_EQ(cedar("mesh " + image).status, 2);  // -o is required
+  std::filesystem::remove(image);
+}
+
+}  // namespace

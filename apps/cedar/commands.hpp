@@ -14,5 +14,8 @@ void add_info_command(CLI::App& app);
 void add_dump_command(CLI::App& app);
 void add_check_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
+void add_experiment_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+void add_mesh_command(CLI::App& app);
 
 }  // namespace cedar::cli

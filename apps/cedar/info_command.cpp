@@ -18,39 +18,10 @@ namespace {
 
 using detail::format_number;
 
-// Cells of the grid with each value (tile by tile: uniform tiles count at once).
-template <int n>
-std::map<std::int32_t, std::int64_t> histogram(const Grid<n>& grid) {
-  std::map<std::int32_t, std::int64_t> h;
-  const Index<n> tiles = grid.tile_counts();
-  std::array<std::int32_t, Grid<n>::kTileCells> values;
-  Index<n> t{};
-  for (std::int64_t k = 0; k < grid.tile_count(); ++k) {
-    std::int64_t rest = k, inside = 1;
-    for (int i = 0; i < n; ++i) {
-      t[i] = rest % tiles[i];
-      rest /= tiles[i];
-      inside *=
-          std::min<std::int64_t>(Grid<n>::kTileSide, grid.size()[i] - t[i] * Grid<n>::kTileSide);
-    }
-    if (grid.tile_uniform(t)) {
-      h[grid.tile_value(t)] += inside;
-      continue;
-    }
-    grid.read_tile(t, values);
-    for (int c = 0; c < Grid<n>::kTileCells; ++c) {
-      bool in = true;
-      for (int i = 0; i < n; ++i)
-        in = in && t[i] * Grid<n>::kTileSide + ((c >> (3 * i)) & 7) < grid.size()[i];
-      if (in) ++h[values[static_cast<std::size_t>(c)]];
-    }
-  }
-  return h;
-}
 
 template <class Image>
 void print_info(const std::string& path, const NativeInfo& info, const Image& image, bool as_json) {
-  const auto h = histogram(image.grid);
+  const auto h = value_histogram(image.grid);
   const bool cdr = info.kind == ImageKind::cdr;
   nlohmann::json j;
   j["file"] = path;

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   cedar::cli::add_dump_command(app);
   cedar::cli::add_check_command(app);
   cedar::cli::add_convert_command(app);
+  cedar::cli::add_experiment_command(app);
+  cedar::cli::add_render_command(app);
+  cedar::cli::add_mesh_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <vector>
@@ -129,5 +130,10 @@ extern template class Grid<1>;
 extern template class Grid<2>;
 extern template class Grid<3>;
 extern template class Grid<4>;
+
+/// The number of cells of the grid holding each value (uniform tiles count at once; the padding
+/// of edge tiles is not counted). `cedar info`'s histogram and the study's band counts.
+template <int n>
+std::map<std::int32_t, std::int64_t> value_histogram(const Grid<n>& grid);
 
 }  // namespace cedar

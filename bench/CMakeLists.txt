@@ -34,7 +34,7 @@ target_link_libraries(cell_set_distance_bench PRIVATE cedar benchmark::benchmark
 # the same ball in the same process. No cedar_fp (as openvdb_bench: OpenVDB's templates are
 # compiled here and measured as their users build them; cedar's kernels are in libcedar).
 add_executable(mesh_bench mesh_bench.cpp)
-target_link_libraries(mesh_bench PRIVATE cedar benchmark::benchmark cedar_warnings)
+target_link_libraries(mesh_bench PRIVATE cedar cedar_experiments benchmark::benchmark cedar_warnings)
 if(CEDAR_HAVE_OPENVDB)
   target_link_libraries(mesh_bench PRIVATE cedar_openvdb)
   target_compile_definitions(mesh_bench PRIVATE CEDAR_MESH_BENCH_OPENVDB)

@@ -10,7 +10,7 @@
 // tetrahedra (about 2× the triangles of a cube-based method); volumeToMesh emits one quad per
 // sign-changing voxel edge (dual contouring without adaptivity). Same ball, same σ.
 //
-//   build/bench/mesh_bench [--res 32,64] [--threads 1,2] [--reps 5] [--benchmark_... flags]
+//   build/bench/mesh_bench [--res 16,32,64] [--threads 1,2] [--reps 5] [--benchmark_... flags]
 
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "accuracy_metrics.hpp"
 #include "cedar/mesh.hpp"
 #include "test_ball.hpp"
 
@@ -43,7 +44,16 @@ std::string case_name(const char* who, int res, int threads) {
 
 struct Counts {
   std::size_t vertices = 0, triangles = 0;
+  double rmse = 0.0;  ///< SPEC §8 area-weighted RMS vertex error against the exact sphere (mm)
 };
+
+const experiments::Sphere kBall{Vec<3>{{8.0, 8.0, 8.0}}, 5.0};
+
+/// The RMS vertex error of the mesh of the test ball's CDR at b bits (δ = 2σ).
+double cdr_rmse(const bench::TestBall& ball, int bits) {
+  const Cdr<3> cdr = to_cdr<3>(ball.shape, ball.frame, Quant::from_delta(2 * ball.sigma, bits));
+  return experiments::measure(to_mesh<3>(cdr), kBall).vertex.rmse;
+}
 
 void BM_cedar(benchmark::State& state, const Cdr<3>* cdr, int threads) {
   MeshOptions options;
@@ -66,6 +76,17 @@ VdbMesh openvdb_mesh(const openvdb::FloatGrid& grid) {
   return m;
 }
 
+/// volumeToMesh's quads as outward triangles (it winds them inward), for the error metric.
+double openvdb_rmse(const VdbMesh& m) {
+  Mesh<3> mesh;
+  for (const auto& p : m.points) mesh.vertices.push_back(Vec<3>{{p[0], p[1], p[2]}});
+  for (const auto& q : m.quads) {
+    mesh.simplices.push_back({q[0], q[2], q[1]});
+    mesh.simplices.push_back({q[0], q[3], q[2]});
+  }
+  return experiments::measure(mesh, kBall).vertex.rmse;
+}
+
 void BM_openvdb(benchmark::State& state, const openvdb::FloatGrid* grid, int threads) {
   tbb::task_arena arena(threads);
   arena.initialize();
@@ -85,7 +106,7 @@ int main(int argc, char** argv) {
   int reps = 5;
   try {
     resolutions =
-        bench::parse_int_list(bench::take_option(args, "--res", "32,64"), "--res", 1, 128);
+        bench::parse_int_list(bench::take_option(args, "--res", "16,32,64"), "--res", 1, 128);
     thread_counts =
         bench::parse_int_list(bench::take_option(args, "--threads", "1,2"), "--threads", 1, 256);
     reps = bench::parse_int_list(bench::take_option(args, "--reps", "5"), "--reps", 1, 1000)[0];
@@ -113,18 +134,21 @@ int main(int argc, char** argv) {
 
   std::map<int, Cdr<3>> cdrs;
   std::map<int, std::pair<Counts, Counts>> counts;  // cedar, OpenVDB
+  std::map<int, double> rmse_b16;                   // cedar at b = 16
   for (const int res : resolutions) {
     if (cdrs.count(res)) continue;
     const bench::TestBall ball = bench::make_test_ball(res);
     const Cdr<3>& cdr =
         cdrs.emplace(res, to_cdr<3>(ball.shape, ball.frame, ball.quant)).first->second;
     const Mesh<3> mesh = to_mesh<3>(cdr);  // also the warm-up
-    counts[res].first = {mesh.vertices.size(), mesh.simplices.size()};
+    counts[res].first = {mesh.vertices.size(), mesh.simplices.size(),
+                         experiments::measure(mesh, kBall).vertex.rmse};
+    rmse_b16[res] = cdr_rmse(ball, 16);
 #ifdef CEDAR_MESH_BENCH_OPENVDB
     openvdb::FloatGrid::Ptr grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
         5.0f, openvdb::Vec3f(8.0f, 8.0f, 8.0f), static_cast<float>(ball.sigma), 2.0f);
     const VdbMesh vm = openvdb_mesh(*grid);
-    counts[res].second = {vm.points.size(), 2 * vm.quads.size()};
+    counts[res].second = {vm.points.size(), 2 * vm.quads.size(), openvdb_rmse(vm)};
     vdb_grids[res] = grid;
 #endif
     for (const int threads : thread_counts) {
@@ -149,8 +173,8 @@ int main(int argc, char** argv) {
   const double foreign_cores = foreign.cores();
 
   std::printf("\ntime (ms, median and range of the interleaved repetitions)\n");
-  std::printf("%4s %3s %10s %19s %10s %19s %14s\n", "res", "thr", "cedar", "(min-max)", "OpenVDB",
-              "(min-max)", "cedar/OpenVDB");
+  std::printf("%4s %3s %10s %19s %10s %19s %14s %12s\n", "res", "thr", "cedar", "(min-max)",
+              "OpenVDB", "(min-max)", "cedar/OpenVDB", "cedar Mtri/s");
   std::vector<std::string> ratio_lines;
   for (const auto& [res, cdr] : cdrs) {
     for (const int threads : thread_counts) {
@@ -159,19 +183,32 @@ int main(int argc, char** argv) {
       char cs[40], vs[40];
       std::snprintf(cs, sizeof cs, "(%.2f-%.2f)", c.min, c.max);
       std::snprintf(vs, sizeof vs, "(%.2f-%.2f)", v.min, v.max);
-      std::printf("%4d %3d %10.2f %19s %10.2f %19s %14.3f\n", res, threads, c.median, cs, v.median,
-                  vs, c.median / v.median);
+      std::printf("%4d %3d %10.2f %19s %10.2f %19s %14.3f %12.2f\n", res, threads, c.median, cs,
+                  v.median, vs, c.median / v.median,
+                  static_cast<double>(counts[res].first.triangles) / (c.median * 1e3));
       char line[96];
       std::snprintf(line, sizeof line, "ratio time res=%d threads=%d %.3f", res, threads,
                     c.median / v.median);
       ratio_lines.emplace_back(line);
     }
   }
-  std::printf("\ncounts\n%4s %12s %12s %12s %12s\n", "res", "cedar V", "cedar T", "OpenVDB V",
-              "OpenVDB T");
+  std::printf(
+      "\ncounts and RMS vertex error (mm, SPEC §8)\n%4s %12s %12s %12s %12s %12s %12s %12s\n",
+      "res", "cedar V", "cedar T", "OpenVDB V", "OpenVDB T", "rmse b=8", "rmse b=16",
+      "rmse OpenVDB");
   for (const auto& [res, cv] : counts) {
-    std::printf("%4d %12zu %12zu %12zu %12zu\n", res, cv.first.vertices, cv.first.triangles,
-                cv.second.vertices, cv.second.triangles);
+    std::printf("%4d %12zu %12zu %12zu %12zu %12.3g %12.3g %12.3g\n", res, cv.first.vertices,
+                cv.first.triangles, cv.second.vertices, cv.second.triangles, cv.first.rmse,
+                rmse_b16[res], cv.second.rmse);
+    if (cv.second.rmse > 0) {
+      char line[96];
+      std::snprintf(line, sizeof line, "ratio rmse_b8 res=%d %.3f", res,
+                    cv.first.rmse / cv.second.rmse);
+      ratio_lines.emplace_back(line);
+      std::snprintf(line, sizeof line, "ratio rmse_b16 res=%d %.3f", res,
+                    rmse_b16[res] / cv.second.rmse);
+      ratio_lines.emplace_back(line);
+    }
   }
   std::printf("(OpenVDB T = 2 x quads; 0 when built without OpenVDB)\n");
   bench::print_foreign_load(foreign_cores);

@@ -15,6 +15,7 @@ packages=(
   libboost-dev                     # bench/: Boost.Interval, the peer the interval kernel is measured against
   libopenvdb-dev                   # .vdb files, OpenVDB rows of the study, bench/peers (optional for the library)
   libpng-dev                       # cedar render: PNG
+  zlib1g-dev                       # gzip-encoded NRRD and compressed MetaImage
   python3-matplotlib python3-numpy # experiments/plot.py (run with /usr/bin/python3)
   python3-vtk9 python3-openvdb     # tests: real clients read our NRRD, MetaImage and .vdb files
   clang libclang-rt-14-dev         # fuzz/: libFuzzer, run by .ci/run

@@ -30,73 +30,13 @@
 #include "support/test_support.hpp"
 
 // ---- allocation probe (as in native_test.cpp) ---------------------------------------------------
-namespace {
-std::atomic<bool> g_probe{false};
-std::atomic<std::size_t> g_largest{0};
-
-void* allocate(std::size_t bytes) {
-  if (g_probe.load(std::memory_order_relaxed)) {
-    std::size_t seen = g_largest.load(std::memory_order_relaxed);
-    while (bytes > seen &&
-           !g_largest.compare_exchange_weak(seen, bytes, std::memory_order_relaxed)) {
-    }
-  }
-  return std::malloc(bytes == 0 ? 1 : bytes);
-}
-}  // namespace
-
-[[gnu::noinline]] void* operator new(std::size_t bytes) {
-  if (void* p = allocate(bytes)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new[](std::size_t bytes) {
-  if (void* p = allocate(bytes)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new(std::size_t bytes, const std::nothrow_t&) noexcept {
-  return allocate(bytes);
-}
-[[gnu::noinline]] void* operator new[](std::size_t bytes, const std::nothrow_t&) noexcept {
-  return allocate(bytes);
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
+#include "support/allocation_probe.hpp"
 
 namespace cedar::test {
 namespace {
 
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::byte>;
-
-template <class F>
-std::size_t largest_allocation(F&& f) {
-  g_largest = 0;
-  g_probe = true;
-  try {
-    f();
-  } catch (...) {
-    g_probe = false;
-    throw;
-  }
-  g_probe = false;
-  return g_largest;
-}
 
 Bytes to_bytes(const std::string& s) {
   Bytes b(s.size());

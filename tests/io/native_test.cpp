@@ -31,74 +31,13 @@
 // The global operator new of this test binary records the largest single request while a probe
 // is active, so that a test can prove a reader did not allocate what a header merely claims.
 // (Not inlined: GCC would otherwise see free() of a pointer from operator new and warn.)
-namespace {
-std::atomic<bool> g_probe{false};
-std::atomic<std::size_t> g_largest{0};
-
-void* allocate(std::size_t bytes) {
-  if (g_probe.load(std::memory_order_relaxed)) {
-    std::size_t seen = g_largest.load(std::memory_order_relaxed);
-    while (bytes > seen &&
-           !g_largest.compare_exchange_weak(seen, bytes, std::memory_order_relaxed)) {
-    }
-  }
-  return std::malloc(bytes == 0 ? 1 : bytes);
-}
-}  // namespace
-
-[[gnu::noinline]] void* operator new(std::size_t bytes) {
-  if (void* p = allocate(bytes)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new[](std::size_t bytes) {
-  if (void* p = allocate(bytes)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void* operator new(std::size_t bytes, const std::nothrow_t&) noexcept {
-  return allocate(bytes);
-}
-[[gnu::noinline]] void* operator new[](std::size_t bytes, const std::nothrow_t&) noexcept {
-  return allocate(bytes);
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-[[gnu::noinline]] void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
+#include "support/allocation_probe.hpp"
 
 namespace cedar::test {
 namespace {
 
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::byte>;
-
-/// Runs f with the probe on; returns the largest single allocation it made.
-template <class F>
-std::size_t largest_allocation(F&& f) {
-  g_largest.store(0);
-  g_probe.store(true);
-  try {
-    f();
-  } catch (...) {
-    g_probe.store(false);
-    throw;
-  }
-  g_probe.store(false);
-  return g_largest.load();
-}
 
 constexpr std::size_t kMiB = std::size_t{1} << 20;
 

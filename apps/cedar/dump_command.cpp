@@ -64,7 +64,9 @@ void add_dump_command(CLI::App& app) {
   auto as_json = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "Image file")->required();
   cmd->add_flag("--json", *as_json, "Print one JSON object (the only output format)")->required();
-  cmd->callback([path] {
+  // The flag's storage must outlive parsing: the callback owns it (it is the only format).
+  cmd->callback([path, as_json] {
+    (void)as_json;
     const NativeInfo info = read_native_info(*path);  // checks the size before decoding anything
     if (info.cells > kDumpLimit) {
       throw Error(*path + ": " + std::to_string(info.cells) +

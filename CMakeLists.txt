@@ -10,6 +10,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(CEDAR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CEDAR_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(CEDAR_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+# The fuzz preset builds the library and the readers' targets only (clang 14 crashes on
+# apps/cedar/render_command.cpp with the fuzzer instrumentation; the CLI is tested by gcc builds).
+option(CEDAR_BUILD_CLI "Build the cedar command line and the accuracy study" ON)
 option(CEDAR_WERROR "Treat compiler warnings as errors" OFF)
 option(CEDAR_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
@@ -51,8 +54,10 @@ if(CEDAR_BUILD_TESTS)
 endif()
 
 add_subdirectory(src)
-add_subdirectory(experiments)
-add_subdirectory(apps/cedar)
+if(CEDAR_BUILD_CLI)
+  add_subdirectory(experiments)
+  add_subdirectory(apps/cedar)
+endif()
 add_subdirectory(examples)
 
 if(CEDAR_BUILD_TESTS)

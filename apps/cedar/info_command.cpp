@@ -18,7 +18,6 @@ namespace {
 
 using detail::format_number;
 
-
 template <class Image>
 void print_info(const std::string& path, const NativeInfo& info, const Image& image, bool as_json) {
   const auto h = value_histogram(image.grid);

@@ -18,31 +18,17 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/detail/interval_upward.hpp"
 #include "cedar/error.hpp"
+#include "image_passes.hpp"  // unlinear, floor_div
 #include "quantize.hpp"
 
 namespace cedar::detail {
 namespace {
-
-std::int64_t floor_div(std::int64_t a, std::int64_t b) noexcept {  // b > 0
-  const std::int64_t q = a / b;
-  return (a % b != 0 && a < 0) ? q - 1 : q;
-}
 
 template <int n>
 std::int64_t linear(const Index<n>& p, const Index<n>& extent) noexcept {
   std::int64_t k = 0;
   for (int i = n - 1; i >= 0; --i) k = k * extent[i] + p[i];
   return k;
-}
-
-template <int n>
-Index<n> unravel(std::int64_t k, const Index<n>& extent) noexcept {
-  Index<n> p;
-  for (int i = 0; i < n; ++i) {
-    p[i] = k % extent[i];
-    k /= extent[i];
-  }
-  return p;
 }
 
 /// Calls f(p) for every p with lo ≤ p < hi (axis 0 fastest); nothing when the box is empty.
@@ -168,7 +154,7 @@ CellSetDistance<n>::CellSetDistance(const ImageBase<n>& fine, ValueClass cls, in
       [&](const tbb::blocked_range<std::int64_t>& r) {
         std::vector<std::int32_t> values(static_cast<std::size_t>(kTileCells));
         for (std::int64_t idx = r.begin(); idx < r.end(); ++idx) {
-          const Index<n> c = unravel<n>(idx, fine_chunks_);
+          const Index<n> c = unlinear<n>(idx, fine_chunks_);
           bool edge = false;
           for (int i = 0; i < n; ++i) edge = edge || (c[i] + 1) * Grid<n>::kChunkSide > size[i];
           std::int32_t v;
@@ -648,7 +634,7 @@ void for_each_chunk(Grid<n>& grid, std::int32_t fill, int threads,
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, chunks, 1),
                       [&](const tbb::blocked_range<std::int64_t>& r) {
                         for (std::int64_t idx = r.begin(); idx < r.end(); ++idx) {
-                          const Index<n> c = unravel<n>(idx, per_axis);
+                          const Index<n> c = unlinear<n>(idx, per_axis);
                           typename Grid<n>::ChunkBuilder builder = body(c, fill);
                           grid.set_chunk(c, std::move(builder));
                           const std::int64_t finished = ++done;

@@ -133,3 +133,10 @@ cedar_test(accuracy_study_test SOURCES experiments/accuracy_study_test.cpp)
 target_link_libraries(accuracy_study_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(accuracy_study_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(accuracy_study_test cedar_cli)
+
+# The byte manifest (DEVELOPERS "Deterministic"): every example made, converted, meshed and
+# rendered by the CLI, each output's sha256 compared with tests/data/outputs.sha256.
+add_test(NAME outputs_manifest
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/outputs_manifest.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/manifest)
+set_tests_properties(outputs_manifest PROPERTIES LABELS unit)

@@ -22,8 +22,11 @@ endif()
 
 # Warnings for every target of the project.
 add_library(cedar_warnings INTERFACE)
+# -Wno-missing-field-initializers: options structs are meant to be written with designated
+# initializers ({.seed = 7}, {.exec = {.threads = 2}}); g++ 12 warns about every member left out.
 target_compile_options(cedar_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough)
+                       -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough
+                       -Wno-missing-field-initializers)
 if(CEDAR_WERROR)
   target_compile_options(cedar_warnings INTERFACE -Werror)
 endif()

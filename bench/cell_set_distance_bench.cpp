@@ -92,7 +92,7 @@ void BM_kernel(benchmark::State& state, const Input* in, int k, int threads) {
     Grid<3> grid;
     arena.execute([&] {
       const CellSetDistance<3> kernel(in->tir, kNotInterior, k, dmax);
-      grid = detail::cell_set_distance<3>(kernel, 0);
+      grid = detail::cell_set_distance<3>(kernel);
     });
     benchmark::DoNotOptimize(grid);
   }
@@ -101,7 +101,7 @@ void BM_kernel(benchmark::State& state, const Input* in, int k, int threads) {
 void BM_to_cdr(benchmark::State& state, const Input* in, int k, int threads) {
   const Quant q = quant_for(*in, k);
   ConvertOptions options;
-  options.threads = threads;
+  options.exec.threads = threads;
   for (auto _ : state) {
     Cdr<3> cdr = to_cdr<3>(in->tir, k, q, options);
     benchmark::DoNotOptimize(cdr.grid);
@@ -147,10 +147,12 @@ int main(int argc, char** argv) {
       Facts& f = facts[{res, k}];
       const Quant q = quant_for(in, k);
       const CellSetDistance<3> kernel(in.tir, kNotInterior, k, dmax_for(q));
-      const Grid<3> first = detail::cell_set_distance<3>(kernel, thread_counts.front());
+      const Grid<3> first =
+          detail::cell_set_distance<3>(kernel, Exec{.threads = thread_counts.front()});
       for (const int threads : thread_counts)
         f.same_for_all_threads =
-            f.same_for_all_threads && detail::cell_set_distance<3>(kernel, threads) == first;
+            f.same_for_all_threads &&
+            detail::cell_set_distance<3>(kernel, Exec{.threads = threads}) == first;
       const Index<3> tiles = first.tile_counts();
       const std::int64_t side = kernel.block_side() * k + 2 * kernel.apron();
       const std::int64_t blocks = 8 / kernel.block_side();

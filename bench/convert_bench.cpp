@@ -50,7 +50,7 @@ int iterations_for(int res) {
 
 void BM_to_cdr(benchmark::State& state, const TestBall* ball, int threads) {
   ConvertOptions options;
-  options.threads = threads;
+  options.exec.threads = threads;
   std::vector<Cdr<3>> results(static_cast<std::size_t>(state.max_iterations));
   std::size_t k = 0;
   for (auto _ : state) {
@@ -98,9 +98,10 @@ int main(int argc, char** argv) {
     Cdr<3> first;
     for (std::size_t t = 0; t < thread_counts.size(); ++t) {
       ConvertOptions options;
-      options.threads = thread_counts[t];
-      ConvertStats stats;
-      Cdr<3> cdr = to_cdr<3>(ball.shape, ball.frame, ball.quant, options, &stats);
+      options.exec.threads = thread_counts[t];
+      Converted<Cdr<3>> made = to_cdr_with_stats<3>(ball.shape, ball.frame, ball.quant, options);
+      Cdr<3>& cdr = made.image;
+      const ConvertStats& stats = made.stats;
       if (t == 0) {
         f.stats = stats;
         f.band = bench::band_cells(cdr);

@@ -25,7 +25,10 @@
 #include <vector>
 
 #include "accuracy_metrics.hpp"
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "test_ball.hpp"
 
 #ifdef CEDAR_MESH_BENCH_OPENVDB
@@ -57,7 +60,7 @@ double cdr_rmse(const bench::TestBall& ball, int bits) {
 
 void BM_cedar(benchmark::State& state, const Cdr<3>* cdr, int threads) {
   MeshOptions options;
-  options.threads = threads;
+  options.exec.threads = threads;
   for (auto _ : state) {
     Mesh<3> mesh = to_mesh<3>(*cdr, options);
     benchmark::DoNotOptimize(mesh.simplices.data());

@@ -8,7 +8,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 
 namespace cedar::experiments {
 

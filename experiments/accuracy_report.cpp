@@ -16,18 +16,12 @@
 
 #include "accuracy_study.hpp"
 #include "cedar/error.hpp"
+#include "cedar/io/files.hpp"
 #include "cedar/io/mesh_io.hpp"
 #include "cedar/version.hpp"
-#include "io/atomic_file.hpp"
 
 namespace cedar::experiments {
 namespace {
-
-void write_text(const std::string& path, const std::string& text) {
-  io_detail::write_file_atomic(
-      path,
-      std::span<const std::byte>(reinterpret_cast<const std::byte*>(text.data()), text.size()));
-}
 
 std::string fixed(double x, int digits) {
   char buf[64];
@@ -156,12 +150,12 @@ void write_study(const std::string& dir, const StudyResult& r) {
                    std::to_string(8 * row.file_bytes) + "," + std::to_string(row.memory_bytes) +
                    "\n";
   }
-  write_text(path("table_vertex.md"), vertex_table_md(r));
-  write_text(path("table_vertex.csv"), vertex_csv);
-  write_text(path("table_normal.md"), normal_table_md(r));
-  write_text(path("table_normal.csv"), normal_csv);
-  write_text(path("counts.csv"), counts_csv);
-  write_text(path("storage.csv"), storage_csv);
+  write_text_file(path("table_vertex.md"), vertex_table_md(r));
+  write_text_file(path("table_vertex.csv"), vertex_csv);
+  write_text_file(path("table_normal.md"), normal_table_md(r));
+  write_text_file(path("table_normal.csv"), normal_csv);
+  write_text_file(path("counts.csv"), counts_csv);
+  write_text_file(path("storage.csv"), storage_csv);
 
   nlohmann::json j;
   struct utsname u {};
@@ -189,7 +183,7 @@ void write_study(const std::string& dir, const StudyResult& r) {
   nlohmann::json meshes = nlohmann::json::array();
   for (const ColouredMesh& c : r.coloured) meshes.push_back("meshes/" + c.name + ".ply");
   j["coloured_meshes"] = meshes;
-  write_text(path("results.json"), j.dump(2) + "\n");
+  write_text_file(path("results.json"), j.dump(2) + "\n");
 
   if (!r.coloured.empty()) {
     fs::create_directories(path("meshes"), ec);

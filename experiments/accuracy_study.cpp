@@ -179,9 +179,9 @@ StudyResult run_accuracy_study(const StudyOptions& options) {
   if (with_openvdb) result.openvdb_version = openvdb_version();
   const Scene<3> scene = parse_scene_as<3>(test_ball_scene(), "test ball");
   ConvertOptions convert;
-  convert.threads = options.threads;
+  convert.exec.threads = options.threads;
   MeshOptions meshing;
-  meshing.threads = options.threads;
+  meshing.exec.threads = options.threads;
 
   // Work is proportional to the band, ~ res²: weigh the progress by it.
   double total = 0.0, done = 0.0;

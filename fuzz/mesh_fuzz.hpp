@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstdint>
 
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 
 namespace cedar::fuzz {
 

@@ -25,7 +25,7 @@ void decode(std::span<const std::byte> bytes) {
     (void)cedar::decode_native_info(bytes, "fuzz");
     std::visit(
         [&](const auto& im) {
-          constexpr int n = decltype(im.frame.origin)::size();
+          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
           const std::vector<std::byte> again = cedar::encode_native<n>(im, "fuzz");
           if (!(cedar::decode_native(again, "again") == image)) __builtin_trap();
         },

@@ -2,6 +2,7 @@ set(CEDAR_LIBRARY_SOURCES
   convert/bir_to_cdr.cpp
   convert/cdr_to_tir.cpp
   convert/cell_set_distance.cpp
+  convert/frames.cpp
   convert/resample.cpp
   convert/surround.cpp
   convert/to_bir.cpp
@@ -9,10 +10,12 @@ set(CEDAR_LIBRARY_SOURCES
   convert/to_tir.cpp
   convert/tir_to_bir.cpp
   convert/tir_to_cdr.cpp
+  core/exact_predicates.cpp
   frame.cpp
   grid.cpp
   image.cpp
   interval.cpp
+  picture.cpp
   properties/check_consistent.cpp
   properties/check_correct.cpp
   properties/check_maximal.cpp
@@ -22,6 +25,8 @@ set(CEDAR_LIBRARY_SOURCES
   io/metaimage.cpp
   io/nrrd.cpp
   io/volume.cpp
+  io/files.cpp
+  io/image_io.cpp
   io/mesh_io.cpp
   io/obj.cpp
   io/ply.cpp
@@ -32,6 +37,9 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/cdr_to_mesh.cpp
   mesh/check_mesh.cpp
   mesh/kuhn.cpp
+  mesh/mesh_measures.cpp
+  mesh/self_intersections.cpp
+  mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp
   shape.cpp
   scene.cpp
@@ -53,7 +61,8 @@ add_library(cedar ${CEDAR_LIBRARY_SOURCES})
 add_library(cedar::cedar ALIAS cedar)
 target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # src/: internal headers as "core/…", "mesh/…"
 target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
 # PNG pictures (io/png.cpp, SPEC §9): libpng. The sabotaged copy in tests/ compiles png.cpp too;
 # it finds png.h on the system include path and no sabotaged test links its symbols.

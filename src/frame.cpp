@@ -7,6 +7,7 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/error.hpp"
+#include "cedar/grid.hpp"
 
 namespace cedar {
 

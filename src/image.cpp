@@ -1,10 +1,12 @@
 // SPEC §3: image kinds and the CDR quantisation.
 
 #include <cmath>
+#include <type_traits>
+#include <variant>
 
-#include "cedar/cdr.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
+#include "cedar/image.hpp"
 
 namespace cedar {
 
@@ -18,6 +20,23 @@ const char* image_kind_name(ImageKind kind) noexcept {
       return "cdr";
   }
   return "?";
+}
+
+ImageKind kind_of(const AnyImage& image) noexcept {
+  return std::visit([](const auto& im) { return im.kind; }, image);
+}
+
+int dimension(const AnyImage& image) noexcept {
+  return std::visit([](const auto& im) { return image_dimension<std::decay_t<decltype(im)>>; },
+                    image);
+}
+
+std::string describe_kind(ImageKind kind, int dimension) {
+  return std::string("a ") + image_kind_name(kind) + " of dimension " + std::to_string(dimension);
+}
+
+std::string describe(const AnyImage& image) {
+  return describe_kind(kind_of(image), dimension(image));
 }
 
 int Quant::bits_for(std::int64_t m) noexcept {

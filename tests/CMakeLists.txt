@@ -96,7 +96,8 @@ cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
 # each rounding-dependent test below passes only if it prints its violation message.
 add_library(cedar_sabotaged STATIC ${CEDAR_LIBRARY_SOURCES})
 target_compile_definitions(cedar_sabotaged PUBLIC CEDAR_SABOTAGE_ROUNDING)
-target_include_directories(cedar_sabotaged PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated)
+target_include_directories(cedar_sabotaged PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
+                           PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cedar_sabotaged PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
 function(cedar_sabotaged_test name source)
   add_executable(${name} ${source})

@@ -378,7 +378,10 @@ TEST(Cli, ConvertsAlongEveryDefinedPath) {
 #include <vector>
 
 #include "cedar/io/mesh_io.hpp"
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 
 namespace {
 

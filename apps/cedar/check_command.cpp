@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cedar/error.hpp"
-#include "cedar/io/native.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
@@ -122,7 +122,7 @@ void add_check_command(CLI::App& app) {
   auto scene = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   auto require_tight = std::make_shared<bool>(false);
-  cmd->add_option("FILE", *path, "CDR image file (.cedar)")->required();
+  cmd->add_option("FILE", *path, "CDR image file (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
   cmd->add_option("--shape", *scene, "Scene the image should represent (JSON)");
   cmd->add_flag("--json", *as_json,
                 "Print {consistent, maximal, correct, tight} as one JSON object");
@@ -130,7 +130,7 @@ void add_check_command(CLI::App& app) {
                 "Fail also when a value is lower than the shape allows (for images made "
                 "directly from the shape; converted images are correct but not tight)");
   cmd->callback([path, scene, as_json, require_tight] {
-    const AnyImage image = read_native(*path);
+    const AnyImage image = read_image(*path);
     const bool ok = std::visit(
         [&](const auto& im) -> bool {
           using I = std::decay_t<decltype(im)>;

@@ -8,7 +8,6 @@
 // (OpenVDB level set, when built with OpenVDB); without --to the image keeps its kind and only
 // the file format changes (include/cedar/io/nrrd.hpp, vdb.hpp).
 
-#include <cctype>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -20,11 +19,7 @@
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
-#include "cedar/io/native.hpp"
-#include "cedar/io/nrrd.hpp"
-#if CEDAR_HAVE_OPENVDB
-#include "cedar/io/vdb.hpp"
-#endif
+#include "cedar/io/image_io.hpp"
 #include "commands.hpp"
 
 namespace cedar::cli {
@@ -40,103 +35,28 @@ struct ConvertArgs {
   bool gzip = false;
 };
 
-enum class Format { native, nrrd, metaimage, vdb };
-
-Format format_of(const std::string& path) {
-  const auto ends = [&](const char* ext) {
-    const std::string e(ext);
-    if (path.size() < e.size()) return false;
-    std::string tail = path.substr(path.size() - e.size());
-    for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return tail == e;
-  };
-  if (ends(".nrrd")) return Format::nrrd;
-  if (ends(".mha") || ends(".mhd")) return Format::metaimage;
-  if (ends(".vdb")) return Format::vdb;
-  return Format::native;
-}
-
-const char* format_name(Format f) {
-  switch (f) {
-    case Format::nrrd:
-      return "nrrd";
-    case Format::metaimage:
-      return "metaimage";
-    case Format::vdb:
-      return "vdb";
-    default:
-      return "cedar";
-  }
-}
-
-#if !CEDAR_HAVE_OPENVDB
-[[noreturn]] void no_openvdb(const std::string& path) {
-  throw Error(path +
-              ": .vdb files need OpenVDB, and this cedar was built without it "
-              "(install libopenvdb-dev and reconfigure)");
-}
-#endif
-
 // IN by extension. --delta / --bits / --tolerance set how a foreign float volume is quantised
 // when no --to asks for another CDR (docs/cli.md).
 AnyImage read_input(const ConvertArgs& a) {
-  VolumeReadOptions r;
+  ImageReadOptions r;
   if (a.to.empty()) {
     r.delta = a.delta > 0 ? a.delta : 0.0;
     r.bits = a.bits;
   }
   r.tolerance = a.tolerance;
   r.grid = a.grid;
-  switch (format_of(a.input)) {
-    case Format::nrrd:
-      return read_nrrd(a.input, r);
-    case Format::metaimage:
-      return read_metaimage(a.input, r);
-    case Format::vdb:
-#if CEDAR_HAVE_OPENVDB
-      return read_vdb(a.input, r);
-#else
-      no_openvdb(a.input);
-#endif
-    default:
-      return read_native(a.input);
-  }
+  return read_image(a.input, r);
 }
 
-void write_output(const ConvertArgs& a, AnyImage image) {
-  VolumeWriteOptions w;
+void write_output(const ConvertArgs& a, const AnyImage& image) {
+  ImageWriteOptions w;
   w.values = a.as == "distance" ? VolumeValues::distance : VolumeValues::integers;
   w.compress = a.gzip;
-  const Format f = format_of(a.output);
-  switch (f) {
-    case Format::nrrd:
-      write_nrrd(a.output, image, w);
-      break;
-    case Format::metaimage:
-      write_metaimage(a.output, image, w);
-      break;
-    case Format::vdb:
-#if CEDAR_HAVE_OPENVDB
-      if (Cdr<3>* cdr = std::get_if<Cdr<3>>(&image)) {
-        write_vdb(a.output, *cdr);
-        break;
-      }
-      throw Error(a.output + ": a .vdb level set holds a 3-dimensional cdr; this is " +
-                  std::visit(
-                      [](const auto& im) {
-                        return detail::describe_kind(im.kind, decltype(im.frame.origin)::size());
-                      },
-                      image) +
-                  " (a 3-D BIR or TIR converts with --to cdr)");
-#else
-      no_openvdb(a.output);
-#endif
-    default:
-      std::visit([&](const auto& im) { write_native(a.output, im); }, image);
-  }
+  write_image(a.output, image, w);
+  const ImageFormat f = image_format_of(a.output).value_or(ImageFormat::native);
   std::visit(
       [&](const auto& im) {
-        std::cout << "wrote " << a.output << " (" << format_name(f)
+        std::cout << "wrote " << a.output << " (" << image_format_name(f)
                   << (a.as == "distance" ? ", distances" : "") << "): " << image_kind_name(im.kind)
                   << ", sigma " << format_number(im.frame.sigma);
         if constexpr (std::decay_t<decltype(im)>::kind == ImageKind::cdr) {
@@ -198,7 +118,9 @@ void convert(const Tir<n>& in, const ConvertArgs& a, const ConvertOptions& o) {
   }
   if (a.to == "bir") {
     if (a.coarsen || a.refine) refuse("--coarsen / --refine: TIR -> BIR keeps the cell size", a);
-    return write(a, to_bir<n>(in, o, a.seed));
+    ConvertOptions seeded = o;
+    seeded.seed = a.seed;
+    return write(a, to_bir<n>(in, seeded));
   }
   refuse("already a tir", a);
 }
@@ -210,7 +132,9 @@ void convert(const Cdr<n>& in, const ConvertArgs& a, const ConvertOptions& o) {
       refuse("--coarsen: a CDR converts to a " + a.to + " by refinement (--refine K, K >= 1)", a);
     const Tir<n> tir = to_tir<n>(in, a.refine ? a.refine : 1, o);
     if (a.to == "tir") return write(a, tir);
-    return write(a, to_bir<n>(tir, o, a.seed));
+    ConvertOptions seeded = o;
+    seeded.seed = a.seed;
+    return write(a, to_bir<n>(tir, seeded));
   }
   // CDR → CDR: a new cell size (--sigma, --coarsen or --refine) and / or quantisation.
   double sigma = in.frame.sigma;
@@ -269,27 +193,28 @@ void add_convert_command(CLI::App& app) {
                   "sigma/256)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([a] {
-    const Format in = format_of(a->input), out = format_of(a->output);
-    if (a->to.empty() && in == Format::native && out == Format::native)
+    const ImageFormat in = image_format_of(a->input).value_or(ImageFormat::native);
+    const ImageFormat out = image_format_of(a->output).value_or(ImageFormat::native);
+    if (a->to.empty() && in == ImageFormat::native && out == ImageFormat::native)
       throw CLI::ValidationError("--to is required when IN and OUT are both .cedar files");
     if (!a->to.empty() && a->to != "cdr" && (a->delta > 0 || a->delta_cells > 0 || a->bits > 0))
       throw CLI::ValidationError("--delta, --delta-cells and --bits apply to --to cdr only");
     if (a->to.empty() && (a->delta_cells > 0 || a->coarsen || a->refine || a->sigma > 0))
       throw CLI::ValidationError("--delta-cells, --coarsen, --refine and --sigma need --to");
-    if (a->to.empty() && in == Format::native && (a->delta > 0 || a->bits > 0))
+    if (a->to.empty() && in == ImageFormat::native && (a->delta > 0 || a->bits > 0))
       throw CLI::ValidationError(
           "--delta and --bits without --to set how a foreign .nrrd / .mha / .vdb distance volume "
           "is quantised; for a .cedar input give --to cdr");
-    if (a->as == "distance" && out != Format::nrrd && out != Format::metaimage)
+    if (a->as == "distance" && out != ImageFormat::nrrd && out != ImageFormat::metaimage)
       throw CLI::ValidationError("--as distance applies to .nrrd, .mha and .mhd outputs");
-    if (a->gzip && out != Format::nrrd && out != Format::metaimage)
+    if (a->gzip && out != ImageFormat::nrrd && out != ImageFormat::metaimage)
       throw CLI::ValidationError("--gzip applies to .nrrd, .mha and .mhd outputs");
-    if (!a->grid.empty() && in != Format::vdb)
+    if (!a->grid.empty() && in != ImageFormat::vdb)
       throw CLI::ValidationError("--grid applies to a .vdb input");
     AnyImage image = read_input(*a);
-    if (a->to.empty()) return write_output(*a, std::move(image));
+    if (a->to.empty()) return write_output(*a, image);
     ConvertOptions o;
-    o.threads = a->threads;
+    o.exec.threads = a->threads;
     std::visit([&](const auto& im) { convert(im, *a, o); }, image);
   });
 }

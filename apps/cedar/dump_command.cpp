@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cedar/error.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/io/native.hpp"
 #include "commands.hpp"
 
@@ -67,13 +68,19 @@ void add_dump_command(CLI::App& app) {
   // The flag's storage must outlive parsing: the callback owns it (it is the only format).
   cmd->callback([path, as_json] {
     (void)as_json;
-    const NativeInfo info = read_native_info(*path);  // checks the size before decoding anything
-    if (info.cells > kDumpLimit) {
-      throw Error(*path + ": " + std::to_string(info.cells) +
-                  " cells; cedar dump refuses images over " + std::to_string(kDumpLimit) +
-                  " cells (use cedar info)");
-    }
-    const AnyImage image = read_native(*path);
+    // A native file's size is checked from its header, before anything is decoded.
+    const bool native = image_format_of(*path).value_or(ImageFormat::native) == ImageFormat::native;
+    const std::int64_t claimed = native ? read_native_info(*path).cells : 0;
+    const auto refuse_large = [&](std::int64_t cells) {
+      if (cells > kDumpLimit) {
+        throw Error(*path + ": " + std::to_string(cells) +
+                    " cells; cedar dump refuses images over " + std::to_string(kDumpLimit) +
+                    " cells (use cedar info)");
+      }
+    };
+    refuse_large(claimed);
+    const AnyImage image = read_image(*path);
+    refuse_large(std::visit([](const auto& im) { return im.frame.cell_count(); }, image));
     std::visit([&](const auto& im) { dump(*path, im); }, image);
   });
 }

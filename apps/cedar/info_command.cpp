@@ -1,16 +1,18 @@
 // cedar info FILE [--json]: what an image file holds (SPEC §9): kind, n, N, σ, origin, surround,
 // γ, m, δ, b, tiles (uniform / dense), bytes in memory and on disk, and a value histogram.
 
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cedar/detail/format.hpp"
-#include "cedar/io/native.hpp"
+#include "cedar/io/image_io.hpp"
 #include "commands.hpp"
 
 namespace cedar::cli {
@@ -18,8 +20,52 @@ namespace {
 
 using detail::format_number;
 
+/// What `info` prints of an image, whatever file it came from.
+struct Summary {
+  ImageKind kind;
+  int dimension;
+  std::vector<std::int64_t> size;
+  double sigma;
+  std::vector<double> origin;
+  std::int32_t surround;
+  double gamma = 0;
+  std::int32_t m = 0;
+  int bits;
+  std::int64_t cells, tiles, uniform_tiles, dense_tiles;
+  std::uint64_t file_bytes;
+};
+
 template <class Image>
-void print_info(const std::string& path, const NativeInfo& info, const Image& image, bool as_json) {
+Summary summary_of(const Image& image, std::uint64_t file_bytes) {
+  constexpr int n = image_dimension<Image>;
+  Summary s{Image::kind,
+            n,
+            {},
+            image.frame.sigma,
+            {},
+            image.surround,
+            0,
+            0,
+            Image::kind == ImageKind::bir ? 1 : 2,
+            image.frame.cell_count(),
+            image.grid.tile_count(),
+            image.grid.uniform_tiles(),
+            image.grid.dense_tiles(),
+            file_bytes};
+  for (int i = 0; i < n; ++i) {
+    s.size.push_back(image.frame.size[i]);
+    s.origin.push_back(image.frame.origin[i]);
+  }
+  if constexpr (Image::kind == ImageKind::cdr) {
+    s.gamma = image.quant.gamma;
+    s.m = image.quant.m;
+    s.bits = image.quant.bits;
+  }
+  return s;
+}
+
+template <class Image>
+void print_info(const std::string& path, const Summary& info, const Image& image, bool as_json) {
   const auto h = value_histogram(image.grid);
   const bool cdr = info.kind == ImageKind::cdr;
   nlohmann::json j;
@@ -90,15 +136,17 @@ void print_info(const std::string& path, const NativeInfo& info, const Image& im
 }  // namespace
 
 void add_info_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("info", "Describe an image file (.cedar)");
+  auto* cmd =
+      app.add_subcommand("info", "Describe an image file (.cedar, .nrrd, .mha, .mhd, .vdb)");
   auto path = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "Image file")->required();
   cmd->add_flag("--json", *as_json, "Print the result as one JSON object");
   cmd->callback([path, as_json] {
-    const NativeInfo info = read_native_info(*path);
-    const AnyImage image = read_native(*path);
-    std::visit([&](const auto& im) { print_info(*path, info, im, *as_json); }, image);
+    const AnyImage image = read_image(*path);
+    const std::uint64_t bytes = std::filesystem::file_size(*path);
+    std::visit([&](const auto& im) { print_info(*path, summary_of(im, bytes), im, *as_json); },
+               image);
   });
 }
 

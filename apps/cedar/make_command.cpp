@@ -1,9 +1,10 @@
 // cedar make SCENE -o OUT [--kind cdr|tir|bir] (--res R | --sigma S) [--delta D | --delta-cells C]
 //            [--bits B] [--threads T]
-// SPEC §4: rasterises a scene into a native image file (SPEC §9).
+// SPEC §4: rasterises a scene into an image file, format by extension (SPEC §9).
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -12,7 +13,7 @@
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
-#include "cedar/io/native.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
@@ -30,16 +31,6 @@ struct MakeArgs {
 };
 
 template <int n>
-Frame<n> frame_for(const Scene<n>& scene, double sigma, double pad) {
-  if (scene.domain) return frame_covering<n>(*scene.domain, sigma);
-  if (scene.shape.bounds().kind == Bounds<n>::Kind::unbounded &&
-      complement<n>(scene.shape).bounds().kind != Bounds<n>::Kind::unbounded) {
-    return frame_around<n>(complement<n>(scene.shape), sigma, pad);  // a hole in all of space
-  }
-  return frame_around<n>(scene.shape, sigma, pad);
-}
-
-template <int n>
 std::string size_text(const Frame<n>& f) {
   std::string s;
   for (int i = 0; i < n; ++i) s += (i ? " x " : "") + std::to_string(f.size[i]);
@@ -52,66 +43,60 @@ std::string megabytes(double bytes) {
   return buf;
 }
 
+template <int n, class Image>
+void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, double seconds,
+            const std::string& what) {
+  const std::uint64_t file_bytes = std::filesystem::file_size(a.output);
+  std::cout << "wrote " << a.output << ": " << what << ", " << n << "-D, "
+            << size_text<n>(image.frame) << " cells, sigma " << format_number(image.frame.sigma)
+            << "\n"
+            << "  " << image.grid.dense_tiles() << " dense tiles, "
+            << megabytes(static_cast<double>(image.grid.memory_bytes())) << " in memory, "
+            << megabytes(static_cast<double>(file_bytes)) << " on disk; " << stats.cell_evaluations
+            << " cells and " << stats.block_evaluations << " blocks evaluated in "
+            << format_number(std::round(seconds * 1000) / 1000) << " s\n";
+}
+
 template <int n>
 void make(const Scene<n>& scene, const MakeArgs& a) {
   const double sigma = a.sigma > 0 ? a.sigma : 1.0 / a.res;
   const double delta = a.delta > 0         ? a.delta
                        : a.delta_cells > 0 ? a.delta_cells * sigma
                                            : 2 * sigma;
-  const Frame<n> frame = frame_for<n>(scene, sigma, delta + 2 * sigma);
+  const Frame<n> frame = frame_for<n>(scene, sigma, delta);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
-  options.threads = a.threads;
-  options.progress = [&bar](double f) { bar.update(f); };
-  ConvertStats stats;
+  options.exec.threads = a.threads;
+  options.exec.progress = [&bar](double f) { bar.update(f); };
   const auto t0 = std::chrono::steady_clock::now();
-  std::size_t memory = 0;
-  std::int64_t dense = 0;
-  std::string what;
+  const auto finish = [&](const auto& made, const std::string& what) {
+    bar.finish();
+    write_image(a.output, made.image);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report<n>(a, made.image, made.stats, seconds, what);
+  };
   if (a.kind == "cdr") {
     const Quant q = Quant::from_delta(delta, a.bits);
-    const Cdr<n> image = to_cdr<n>(scene.shape, frame, q, options, &stats);
-    bar.finish();
-    write_native(a.output, image);
-    memory = image.grid.memory_bytes();
-    dense = image.grid.dense_tiles();
-    what = "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
-           std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)";
+    finish(to_cdr_with_stats<n>(scene.shape, frame, q, options),
+           "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
+               std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)");
   } else if (a.kind == "tir") {
-    const Tir<n> image = to_tir<n>(scene.shape, frame, options, &stats);
-    bar.finish();
-    write_native(a.output, image);
-    memory = image.grid.memory_bytes();
-    dense = image.grid.dense_tiles();
-    what = "tir";
+    finish(to_tir_with_stats<n>(scene.shape, frame, options), "tir");
   } else {
-    const Bir<n> image = to_bir<n>(scene.shape, frame, options, &stats);
-    bar.finish();
-    write_native(a.output, image);
-    memory = image.grid.memory_bytes();
-    dense = image.grid.dense_tiles();
-    what = "bir";
+    finish(to_bir_with_stats<n>(scene.shape, frame, options), "bir");
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const NativeInfo info = read_native_info(a.output);
-  std::cout << "wrote " << a.output << ": " << what << ", " << n << "-D, " << size_text<n>(frame)
-            << " cells, sigma " << format_number(sigma) << "\n"
-            << "  " << dense << " dense tiles, " << megabytes(static_cast<double>(memory))
-            << " in memory, " << megabytes(static_cast<double>(info.file_bytes)) << " on disk; "
-            << stats.cell_evaluations << " cells and " << stats.block_evaluations
-            << " blocks evaluated in " << format_number(std::round(seconds * 1000) / 1000)
-            << " s\n";
 }
 
 }  // namespace
 
 void add_make_command(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("make", "Rasterise a scene into a CDR, TIR or BIR image file (.cedar)");
+  auto* cmd = app.add_subcommand("make", "Rasterise a scene into a CDR, TIR or BIR image file");
   auto a = std::make_shared<MakeArgs>();
   cmd->add_option("SCENE", a->scene, "Scene file (JSON, see docs/scene.md)")->required();
-  cmd->add_option("-o,--output", a->output, "Output image file (.cedar)")->required();
+  cmd->add_option("-o,--output", a->output,
+                  "Output image file, format by extension (.cedar, .nrrd, .mha, .mhd, .vdb)")
+      ->required();
   cmd->add_option("--kind", a->kind, "Image kind")
       ->check(CLI::IsMember({"cdr", "tir", "bir"}))
       ->capture_default_str();

@@ -1,6 +1,6 @@
 // cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
 //            [--self-intersections] [--grid]
-// SPEC §7: the boundary mesh of a .cedar image of any kind — BIR by seed Alg 10, TIR through
+// SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
 // (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
 // note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
@@ -18,9 +18,12 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/io/mesh_io.hpp"
-#include "cedar/io/native.hpp"
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
 
 namespace cedar::cli {
@@ -49,7 +52,7 @@ void run(const MeshArgs& a, const Image& image) {
     // SPEC §7: an edge of length up to σ√n crossing ∂A has both ends unsaturated only if δ ≥ σ√n.
     const double delta = image.quant.delta();
     const double needed = image.frame.sigma * std::sqrt(static_cast<double>(n));
-    if (delta < needed) {
+    if (thin_band<n>(image)) {
       std::cerr << "cedar: warning: " << a.input << ": delta " << format_number(delta)
                 << " < sigma*sqrt(" << n << ") = " << format_number(needed)
                 << ": saturated cells may hide boundary crossings (SPEC §7); make the CDR with a "
@@ -57,14 +60,14 @@ void run(const MeshArgs& a, const Image& image) {
     }
   }
   MeshOptions options;
-  options.threads = a.threads;
-  Mesh<n> mesh;
-  if constexpr (Image::kind == ImageKind::tir) {
-    mesh = to_mesh<n>(image, options, a.seed);
-  } else {
-    mesh = to_mesh<n>(image, options);
-  }
-  const MeshReport r = check_mesh<n>(mesh, a.self_intersections && n == 3);
+  options.exec.threads = a.threads;
+  options.seed = a.seed;
+  options.allow_thin_band = true;  // warned above
+  const Mesh<n> mesh = to_mesh<n>(image, options);
+  MeshCheckOptions checks;
+  checks.exec.threads = a.threads;
+  checks.self_intersections = a.self_intersections && n == 3;
+  const MeshReport r = check_mesh<n>(mesh, checks);
   if constexpr (n == 2) {
     if (is_svg(a.output) && a.grid) {
       SvgOptions svg;
@@ -131,7 +134,9 @@ void add_mesh_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "mesh", "Extract the boundary mesh of an image (.stl .ply .obj; 2-D: .svg .ply .obj)");
   auto a = std::make_shared<MeshArgs>();
-  cmd->add_option("IN", a->input, "Image file (.cedar): BIR, TIR or CDR, 2-D or 3-D")->required();
+  cmd->add_option("IN", a->input,
+                  "Image file (.cedar, .nrrd, .mha, .mhd, .vdb): BIR, TIR or CDR, 2-D or 3-D")
+      ->required();
   cmd->add_option("-o,--output", a->output,
                   "Mesh file: .stl, .ply, .obj (3-D); .svg, .ply, .obj (2-D)")
       ->required();
@@ -145,15 +150,15 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--grid", a->grid,
                 "SVG: draw the image's cells (filled by value) under the contours");
   cmd->callback([a] {
-    const AnyImage image = read_native(a->input);
+    const AnyImage image = read_image(a->input);
     std::visit(
         [&](const auto& im) {
           using I = std::decay_t<decltype(im)>;
-          constexpr int n = decltype(im.frame.origin)::size();
+          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
           if constexpr (n == 2 || n == 3) {
             run<n, I>(*a, im);
           } else {
-            throw Error(a->input + ": holds " + detail::describe_kind(I::kind, n) +
+            throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
                         "; cedar mesh extracts 2-D and 3-D images");
           }
         },

@@ -10,7 +10,7 @@
 #include <variant>
 
 #include "cedar/error.hpp"
-#include "cedar/io/native.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/io/png.hpp"
 #include "cedar/render.hpp"
 #include "cedar/scene.hpp"
@@ -28,7 +28,7 @@ struct RenderArgs {
 
 template <class Image>
 void render_one(const Image& image, const RenderArgs& a, const std::optional<AnyScene>& scene) {
-  constexpr int n = decltype(image.frame.origin)::size();
+  constexpr int n = image_dimension<std::decay_t<decltype(image)>>;
   if constexpr (n != 2 && n != 3) {
     (void)scene;
     throw Error(a.input +
@@ -73,7 +73,7 @@ void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render", "Draw a 2-D image, or a slice of a 3-D image, as a PNG picture (SPEC §8)");
   auto a = std::make_shared<RenderArgs>();
-  cmd->add_option("IN", a->input, "Input image file (.cedar)")->required();
+  cmd->add_option("IN", a->input, "Input image file (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
   cmd->add_option("-o,--output", a->output, "Output picture (.png)")->required();
   cmd->add_option("--axis", a->axis, "3-D: the axis across which to slice")
       ->check(CLI::Range(0, 2))
@@ -88,7 +88,7 @@ void add_render_command(CLI::App& app) {
     a->slice_given = cmd->count("--slice") > 0;
     std::optional<AnyScene> scene;
     if (!a->scene.empty()) scene = load_scene(a->scene);
-    const AnyImage image = read_native(a->input);
+    const AnyImage image = read_image(a->input);
     std::visit([&](const auto& im) { render_one(im, *a, scene); }, image);
   });
 }

@@ -75,7 +75,7 @@ void BM_openvdb(benchmark::State& state, const TestBall* ball, int threads) {
 
 void BM_cedar(benchmark::State& state, const TestBall* ball, int threads) {
   ConvertOptions options;
-  options.threads = threads;  // to_cdr makes its own arena of this size (part of its cost)
+  options.exec.threads = threads;  // to_cdr makes its own arena of this size (part of its cost)
   std::vector<Cdr<3>> results(static_cast<std::size_t>(state.max_iterations));
   std::size_t k = 0;
   for (auto _ : state) {
@@ -105,7 +105,7 @@ Sizes openvdb_sizes(const TestBall& ball, const std::filesystem::path& dir) {
 
 Sizes cedar_sizes(const TestBall& ball) {
   ConvertOptions options;
-  options.threads = 1;
+  options.exec.threads = 1;
   const Cdr<3> cdr = to_cdr<3>(ball.shape, ball.frame, ball.quant, options);
   Sizes s;
   s.band = bench::band_cells(cdr);

@@ -3,7 +3,7 @@
 // 1 (interior); the interior is the interior of the union of 1-cells. Not conservative when made
 // from a shape (seed Alg 8 samples only the cell centres).
 
-#include "cedar/image.hpp"
+#include "cedar/image_base.hpp"
 
 namespace cedar {
 

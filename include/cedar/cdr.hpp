@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "cedar/image.hpp"
+#include "cedar/image_base.hpp"
 #include "cedar/interval.hpp"
 
 namespace cedar {

@@ -12,41 +12,55 @@
 // the box, grown by the claim the surround makes, lies inside the domain; interior when the same
 // holds for the complement; otherwise the conversion fails with a message that says so.
 
-#include <atomic>
 #include <cstdint>
-#include <functional>
 #include <optional>
 
 #include "cedar/bir.hpp"
 #include "cedar/cdr.hpp"
+#include "cedar/exec.hpp"
+#include "cedar/scene.hpp"
 #include "cedar/shape.hpp"
 #include "cedar/tir.hpp"
 
 namespace cedar {
 
 struct ConvertOptions {
-  int threads = 0;    ///< worker threads; 0 = all the machine has
+  Exec exec;          ///< threads, progress, cancellation (include/cedar/exec.hpp)
   bool prune = true;  ///< hierarchical interval pruning (false: every cell on its own; for tests)
-  /// Called with the fraction done (0..1), from the calling thread's context under a lock; keep
-  /// it short. May be empty.
-  std::function<void(double)> progress;
+  std::uint64_t seed = 0;  ///< TIR → BIR dilation: the seed of the tie rule (SPEC §6.6)
 };
 
+/// What a conversion from a shape did (to_*_with_stats).
 struct ConvertStats {
   std::int64_t block_evaluations = 0;  ///< interval evaluations on blocks of more than one cell
   std::int64_t cell_evaluations = 0;   ///< interval evaluations on single cells
   std::int64_t tape_prunings = 0;      ///< tapes shortened for a block
 };
 
+/// An image with the statistics of the conversion that made it.
+template <class Image>
+struct Converted {
+  Image image;
+  ConvertStats stats;
+};
+
 template <int n>
-Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {},
-              ConvertStats* stats = nullptr);
+Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {});
 template <int n>
-Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {},
-              ConvertStats* stats = nullptr);
+Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {});
 template <int n>
 Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant,
-              const ConvertOptions& options = {}, ConvertStats* stats = nullptr);
+              const ConvertOptions& options = {});
+/// The same conversions, with their statistics.
+template <int n>
+Converted<Bir<n>> to_bir_with_stats(const Shape<n>& shape, const Frame<n>& frame,
+                                    const ConvertOptions& options = {});
+template <int n>
+Converted<Tir<n>> to_tir_with_stats(const Shape<n>& shape, const Frame<n>& frame,
+                                    const ConvertOptions& options = {});
+template <int n>
+Converted<Cdr<n>> to_cdr_with_stats(const Shape<n>& shape, const Frame<n>& frame,
+                                    const Quant& quant, const ConvertOptions& options = {});
 
 /// SPEC §6.2 [seed §7.2]: BIR → CDR, coarsening by k ≥ 1 (σ = k·σ_f, same origin, ⌈N_f/k⌉ cells
 /// per axis). Correct, and tight up to rounding, for the BIR's own shape (the union of its
@@ -69,6 +83,18 @@ Frame<n> frame_covering(const Box<n>& domain, double sigma);
 /// origin snapped to a whole multiple of sigma. Throws when the shape is unbounded or empty.
 template <int n>
 Frame<n> frame_around(const Shape<n>& shape, double sigma, double pad);
+/// The frame `cedar make` rasterises a scene on: the scene's domain when it has one (covered at
+/// cell size sigma), else the shape's certified bounding box padded by δ + 2σ — room for the
+/// surround's claim of δ and a cell to spare — with the origin snapped to a multiple of sigma
+/// (docs/decisions.md "Default domain"). A shape unbounded only because it is the complement of
+/// a bounded one (a hole in all of space) is framed around that bounded shape. `delta` is the
+/// clip distance of the image to be made (for a TIR or BIR: 2σ, as `cedar make` uses).
+template <int n>
+Frame<n> frame_for(const Scene<n>& scene, double sigma, double delta);
+template <int n>
+Frame<n> frame_for(const Scene<n>& scene, double sigma, const Quant& quant) {
+  return frame_for<n>(scene, sigma, quant.delta());
+}
 
 // ---- image → image: refinement, dilation, resampling (src/convert/cdr_to_tir.cpp,
 // tir_to_bir.cpp, resample.cpp) --------------------------------------------------------------
@@ -85,10 +111,11 @@ Tir<n> to_tir(const Cdr<n>& cdr, int k, const ConvertOptions& options = {});
 
 /// SPEC §6.6 [seed §5.2]: TIR → BIR by dilation. Until no 0 remains, the 0-cells face-adjacent
 /// to ±1 cells (surround cells count) take that sign, and those adjacent to both a seeded
-/// pseudo-random one (a hash of the cell's index and `seed`: the same for any thread count);
+/// pseudo-random one (a hash of the cell's index and options.seed: the same for any thread
+/// count);
 /// then −1 → 1, +1 → 0. The BIR surround is 1 when the TIR's is −1, else 0.
 template <int n>
-Bir<n> to_bir(const Tir<n>& tir, const ConvertOptions& options = {}, std::uint64_t seed = 0);
+Bir<n> to_bir(const Tir<n>& tir, const ConvertOptions& options = {});
 
 /// SPEC §6.4 [seed §7.4]: the CDR on another frame and quantisation, from the CDR alone. On the
 /// same frame each claim carries over exactly (u′ = sign(u)·min(m′, ⌊rad(u)/γ′ + ½⌋), decided

@@ -16,14 +16,10 @@ namespace cedar {
 template <int n>
 using Index = Vec<n, std::int64_t>;
 
-/// Limits every image must respect (checked by Frame::make and by every file reader before it
-/// allocates anything). The chunk limit bounds what an image costs before it holds any detail:
-/// a grid keeps one 16-byte record per chunk of 64ⁿ cells, so a file of a few bytes describing
-/// a uniform image can never make a reader allocate more than 64 MiB.
+/// Limits every image's frame must respect (checked by Frame::make and by every file reader
+/// before it allocates anything). Grid limits (chunks) are in grid.hpp.
 inline constexpr std::int64_t kMaxCellsPerAxis = std::int64_t{1} << 31;
 inline constexpr std::int64_t kMaxCells = std::int64_t{1} << 40;
-inline constexpr std::int64_t kChunkSide = 64;  ///< Grid<n>::kChunkSide
-inline constexpr std::int64_t kMaxChunks = std::int64_t{1} << 22;
 
 template <int n>
 struct Frame {

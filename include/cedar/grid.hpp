@@ -23,6 +23,13 @@
 
 namespace cedar {
 
+/// Cells per chunk per axis (Grid<n>::kChunkSide), and the most chunks a grid may have. The
+/// chunk limit bounds what an image costs before it holds any detail: a grid keeps one 16-byte
+/// record per chunk of 64ⁿ cells, so a file of a few bytes describing a uniform image can never
+/// make a reader allocate more than 64 MiB. Frame::make checks it too.
+inline constexpr std::int64_t kChunkSide = 64;
+inline constexpr std::int64_t kMaxChunks = std::int64_t{1} << 22;
+
 template <int n>
 class Grid {
  public:

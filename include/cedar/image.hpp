@@ -1,29 +1,32 @@
 #pragma once
-// SPEC §3: what BIR, TIR and CDR share — a frame, a sparse grid of values, and the surround value
-// that every cell outside the domain has [seed eq 3.4].
+// SPEC §3: the three image kinds together — BIR, TIR and CDR of dimension 1 to 4 — and AnyImage,
+// the one value type that holds any of them (what a file holds, what `cedar` commands take).
 
-#include <cstdint>
+#include <string>
+#include <utility>
+#include <variant>
 
-#include "cedar/frame.hpp"
-#include "cedar/grid.hpp"
+#include "cedar/bir.hpp"
+#include "cedar/cdr.hpp"
+#include "cedar/tir.hpp"
 
 namespace cedar {
 
-enum class ImageKind : std::uint8_t { bir = 1, tir = 2, cdr = 3 };
+/// Any image: the alternative follows the kind and the dimension n.
+using AnyImage = std::variant<Bir<1>, Bir<2>, Bir<3>, Bir<4>, Tir<1>, Tir<2>, Tir<3>, Tir<4>,
+                              Cdr<1>, Cdr<2>, Cdr<3>, Cdr<4>>;
 
-/// "bir", "tir" or "cdr".
-const char* image_kind_name(ImageKind kind) noexcept;
+/// The dimension n of an image type (Bir<3>, Cdr<2>, ...).
+template <class Image>
+inline constexpr int image_dimension = decltype(std::declval<Image>().frame.origin)::size();
 
-template <int n>
-struct ImageBase {
-  Frame<n> frame;
-  Grid<n> grid;
-  std::int32_t surround = 0;
+/// The kind and the dimension of the image held.
+ImageKind kind_of(const AnyImage& image) noexcept;
+int dimension(const AnyImage& image) noexcept;
 
-  /// The value of any cell of ℤⁿ: the grid inside the domain, the surround outside.
-  std::int32_t value(const Index<n>& p) const noexcept {
-    return frame.contains(p) ? grid.get(p) : surround;
-  }
-};
+/// "a tir of dimension 2".
+std::string describe_kind(ImageKind kind, int dimension);
+/// describe_kind of the image held.
+std::string describe(const AnyImage& image);
 
 }  // namespace cedar

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cedar/cdr.hpp"
+#include "cedar/exec.hpp"
 #include "cedar/shape.hpp"
 
 namespace cedar {
@@ -47,27 +48,33 @@ struct PropertyReport {
   bool ok() const noexcept { return violated == 0 && undecided == 0; }
 };
 
+struct CheckOptions {
+  Exec exec;  ///< threads, progress, cancellation
+};
+
 /// SPEC §5.1: every non-zero cell's claim against the IDR `shape`: h̃ on the centre's enclosure
 /// must give lo ≥ rad(u) (u > 0) or hi ≤ −rad(u) (u < 0). Violated when the opposite bound
 /// certifies failure (a sign error always; a distance shortfall when the shape's interval bounds
 /// the distance from that side), else undecided. Surround cells: certified from the shape's
 /// bounding box as the conversions do, else undecided.
 template <int n>
-PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape);
+PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape,
+                             const CheckOptions& options = {});
 
 /// SPEC §5.2: for |u| < m, d(ċ, ∂A) < γ(|u| + ½) (and for u = 0, |d| < γ/2). Needs an exact
 /// shape; for a weak one every cell is undecided and the note says why.
 template <int n>
-PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape);
+PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape,
+                           const CheckOptions& options = {});
 
 /// SPEC §5.1 consistency (intrinsic), surround cells included.
 template <int n>
-PropertyReport check_consistent(const Cdr<n>& cdr);
+PropertyReport check_consistent(const Cdr<n>& cdr, const CheckOptions& options = {});
 
 /// SPEC §5.2 maximality (intrinsic): counts improvable cells, their slack s_p =
 /// min_q(σ‖p − q‖ − rad(K[q])) − rad(K[p]) over opposite-sign q, in units of γ. A violation here
 /// means the image is not consistent to begin with.
 template <int n>
-PropertyReport check_maximal(const Cdr<n>& cdr);
+PropertyReport check_maximal(const Cdr<n>& cdr, const CheckOptions& options = {});
 
 }  // namespace cedar

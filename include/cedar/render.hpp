@@ -31,7 +31,7 @@
 
 #include "cedar/bir.hpp"
 #include "cedar/cdr.hpp"
-#include "cedar/io/png.hpp"
+#include "cedar/picture.hpp"
 #include "cedar/shape.hpp"
 #include "cedar/tir.hpp"
 

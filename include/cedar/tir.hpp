@@ -2,7 +2,7 @@
 // SPEC §3 [seed §3.4, eq 3.11–3.17]: ternary image representation. Values −1 (cell certainly
 // inside), +1 (certainly outside), 0 (boundary or unknown); surround −1 or +1.
 
-#include "cedar/image.hpp"
+#include "cedar/image_base.hpp"
 
 namespace cedar {
 

@@ -26,7 +26,10 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/error.hpp"
-#include "image_passes.hpp"
+#include "core/index.hpp"
+#include "core/parallel.hpp"
+#include "core/quantize.hpp"
+#include "core/window.hpp"
 
 namespace cedar {
 namespace {
@@ -56,8 +59,8 @@ class Refiner {
   Grid<n> run(std::int32_t fill) {
     Grid<n> grid(fine_.size, 1, fill);
     const Index<n> per_axis = grid.chunk_counts();
-    detail::in_arena(options_, [&] {
-      detail::parallel_chunks(grid.chunk_count(), options_, [&](std::int64_t j) {
+    detail::in_arena(options_.exec, [&] {
+      detail::parallel_chunks(grid.chunk_count(), options_.exec, [&](std::int64_t j) {
         const Index<n> c = detail::unlinear<n>(j, per_axis);
         typename G::ChunkBuilder builder = grid.chunk_builder(fill);
         {

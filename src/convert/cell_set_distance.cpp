@@ -18,37 +18,12 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/detail/interval_upward.hpp"
 #include "cedar/error.hpp"
-#include "image_passes.hpp"  // unlinear, floor_div
-#include "quantize.hpp"
+#include "core/index.hpp"
+#include "core/parallel.hpp"
+#include "core/quantize.hpp"
 
 namespace cedar::detail {
 namespace {
-
-template <int n>
-std::int64_t linear(const Index<n>& p, const Index<n>& extent) noexcept {
-  std::int64_t k = 0;
-  for (int i = n - 1; i >= 0; --i) k = k * extent[i] + p[i];
-  return k;
-}
-
-/// Calls f(p) for every p with lo ≤ p < hi (axis 0 fastest); nothing when the box is empty.
-/// f returns false to stop early.
-template <int n, class F>
-void for_box(const Index<n>& lo, const Index<n>& hi, F&& f) {
-  for (int i = 0; i < n; ++i) {
-    if (lo[i] >= hi[i]) return;
-  }
-  Index<n> p = lo;
-  while (true) {
-    if (!f(p)) return;
-    int i = 0;
-    for (; i < n; ++i) {
-      if (++p[i] < hi[i]) break;
-      p[i] = lo[i];
-    }
-    if (i == n) return;
-  }
-}
 
 std::int64_t power(std::int64_t base, int exponent) noexcept {
   std::int64_t r = 1;
@@ -266,7 +241,7 @@ std::uint8_t CellSetDistance<n>::fine_tiles_flags(const Index<n>& lo_in,
     clo[i] = lo[i] / Grid<n>::kChunkTiles;
     chi[i] = (hi[i] - 1) / Grid<n>::kChunkTiles + 1;
   }
-  for_box<n>(clo, chi, [&](const Index<n>& c) {
+  for_each_index<n>(clo, chi, [&](const Index<n>& c) {
     const auto idx = static_cast<std::size_t>(linear<n>(c, fine_chunks_));
     const ChunkTable* table = tables_[idx].get();
     if (!table) {
@@ -279,7 +254,7 @@ std::uint8_t CellSetDistance<n>::fine_tiles_flags(const Index<n>& lo_in,
       tlo[i] = std::max<std::int64_t>(lo[i], base) - base;
       thi[i] = std::min<std::int64_t>(hi[i], base + Grid<n>::kChunkTiles) - base;
     }
-    for_box<n>(tlo, thi, [&](const Index<n>& t) {
+    for_each_index<n>(tlo, thi, [&](const Index<n>& t) {
       int local = 0;
       for (int i = n - 1; i >= 0; --i) local = local * 8 + static_cast<int>(t[i]);
       f |= table->flags[static_cast<std::size_t>(local)];
@@ -301,7 +276,7 @@ std::uint8_t CellSetDistance<n>::fine_cells_flags(const Index<n>& lo,
     thi[i] = floor_div(hi[i] - 1, kTileSide) + 1;
   }
   std::uint8_t f = 0;
-  for_box<n>(tlo, thi, [&](const Index<n>& ft) {
+  for_each_index<n>(tlo, thi, [&](const Index<n>& ft) {
     std::uint8_t g;
     const std::uint8_t* bits = fine_tile(ft, g);
     if (!bits) {
@@ -317,7 +292,7 @@ std::uint8_t CellSetDistance<n>::fine_cells_flags(const Index<n>& lo,
     const auto mask = static_cast<std::uint8_t>(((1u << b[0]) - 1) & ~((1u << a[0]) - 1));
     Index<n> rb = b;
     rb[0] = a[0] + 1;
-    for_box<n>(a, rb, [&](const Index<n>& p) {
+    for_each_index<n>(a, rb, [&](const Index<n>& p) {
       int row = 0;
       for (int i = n - 1; i >= 1; --i) row = row * 8 + static_cast<int>(p[i]);
       const std::uint8_t byte = bits[row];
@@ -344,7 +319,7 @@ typename CellSetDistance<n>::Kind CellSetDistance<n>::chunk_kind(const Index<n>&
     lo[i] = std::max<std::int64_t>(lo[i], 0);
     hi[i] = std::min<std::int64_t>(hi[i], fine_chunks_[i]);
   }
-  for_box<n>(lo, hi, [&](const Index<n>& fc) {
+  for_each_index<n>(lo, hi, [&](const Index<n>& fc) {
     f |= chunk_flags_[static_cast<std::size_t>(linear<n>(fc, fine_chunks_))];
     return f != both;
   });
@@ -383,7 +358,7 @@ void CellSetDistance<n>::fill_block(const Index<n>& origin, std::int64_t side,
     tlo[i] = floor_div(origin[i], kTileSide);
     thi[i] = floor_div(origin[i] + side - 1, kTileSide) + 1;
   }
-  for_box<n>(tlo, thi, [&](const Index<n>& ft) {
+  for_each_index<n>(tlo, thi, [&](const Index<n>& ft) {
     std::uint8_t f;
     const std::uint8_t* bits = fine_tile(ft, f);
     if (!bits && f != kInClass) return true;  // no cell of C: the bits stay 0
@@ -399,7 +374,7 @@ void CellSetDistance<n>::fill_block(const Index<n>& origin, std::int64_t side,
     const std::int64_t word = lo[0] >> 6, shift = lo[0] & 63;
     Index<n> row_hi = hi;
     row_hi[0] = lo[0] + 1;
-    for_box<n>(lo, row_hi, [&](const Index<n>& p) {
+    for_each_index<n>(lo, row_hi, [&](const Index<n>& p) {
       std::uint64_t v = run_mask;
       if (bits) {
         int row = 0;
@@ -587,12 +562,12 @@ void CellSetDistance<n>::tile(const Index<n>& t, std::span<std::int32_t> squared
   for (int i = 0; i < n; ++i) hi[i] = per;
   Index<n> bl{}, bh;
   for (int i = 0; i < n; ++i) bh[i] = block_;
-  for_box<n>(lo, hi, [&](const Index<n>& s) {
+  for_each_index<n>(lo, hi, [&](const Index<n>& s) {
     Index<n> first;
     for (int i = 0; i < n; ++i) first[i] = kTileSide * t[i] + block_ * s[i];
     block(first, ws);
     std::size_t j = 0;
-    for_box<n>(bl, bh, [&](const Index<n>& q) {
+    for_each_index<n>(bl, bh, [&](const Index<n>& q) {
       int at = 0;
       for (int i = n - 1; i >= 0; --i) at = at * 8 + static_cast<int>(block_ * s[i] + q[i]);
       squared[static_cast<std::size_t>(at)] = static_cast<std::int32_t>(ws.out[j++]);
@@ -620,41 +595,15 @@ template class CellSetDistance<4>;
 
 namespace {
 
-/// Runs body(c, builder) for every chunk of `grid` in parallel (in an arena of `threads` when
-/// > 0), installing each builder; reports progress.
+/// Runs body(c, fill) → builder for every chunk of `grid` in parallel (inside the caller's
+/// arena), installing each builder; reports progress and stops on cancellation (exec).
 template <int n, class Body>
-void for_each_chunk(Grid<n>& grid, std::int32_t fill, int threads,
-                    const std::function<void(double)>& progress, Body&& body) {
-  const std::int64_t chunks = grid.chunk_count();
+void for_each_chunk(Grid<n>& grid, std::int32_t fill, const Exec& exec, Body&& body) {
   const Index<n> per_axis = grid.chunk_counts();
-  std::atomic<std::int64_t> done{0};
-  std::mutex progress_lock;
-  std::int64_t reported = -1;
-  const auto work = [&] {
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, chunks, 1),
-                      [&](const tbb::blocked_range<std::int64_t>& r) {
-                        for (std::int64_t idx = r.begin(); idx < r.end(); ++idx) {
-                          const Index<n> c = unlinear<n>(idx, per_axis);
-                          typename Grid<n>::ChunkBuilder builder = body(c, fill);
-                          grid.set_chunk(c, std::move(builder));
-                          const std::int64_t finished = ++done;
-                          if (progress) {
-                            const std::int64_t percent = finished * 100 / chunks;
-                            const std::lock_guard<std::mutex> lock(progress_lock);
-                            if (percent > reported) {
-                              reported = percent;
-                              progress(static_cast<double>(finished) / static_cast<double>(chunks));
-                            }
-                          }
-                        }
-                      });
-  };
-  if (threads > 0) {
-    tbb::task_arena arena(threads);
-    arena.execute(work);
-  } else {
-    work();
-  }
+  parallel_chunks(grid.chunk_count(), exec, [&](std::int64_t k) {
+    const Index<n> c = unlinear<n>(k, per_axis);
+    grid.set_chunk(c, body(c, fill));
+  });
 }
 
 /// The coarse tiles of chunk c that hold grid cells, with their in-grid masks.
@@ -683,38 +632,41 @@ void for_each_tile(const Grid<n>& grid, const Index<n>& c, F&& f) {
 }  // namespace
 
 template <int n>
-Grid<n> cell_set_distance(const CellSetDistance<n>& kernel, int threads) {
+Grid<n> cell_set_distance(const CellSetDistance<n>& kernel, const Exec& exec) {
   using Kind = typename CellSetDistance<n>::Kind;
   const auto clip = static_cast<std::int32_t>(kernel.clip());
   Grid<n> grid(kernel.coarse_size(), Grid<n>::width_for(clip), clip);
-  for_each_chunk<n>(grid, clip, threads, {}, [&](const Index<n>& c, std::int32_t fill) {
-    const Kind chunk = kernel.chunk_kind(c);
-    typename Grid<n>::ChunkBuilder builder = grid.chunk_builder(chunk == Kind::zero ? 0 : fill);
-    if (chunk != Kind::mixed) return builder;
-    typename CellSetDistance<n>::Workspace ws;
-    std::vector<std::int32_t> values(static_cast<std::size_t>(Grid<n>::kTileCells));
-    for_each_tile<n>(grid, c, [&](int t, const Index<n>& tile, std::span<const std::uint8_t> mask) {
-      switch (kernel.tile_kind(tile)) {
-        case Kind::zero:
-          builder.set_uniform(t, 0);
-          break;
-        case Kind::clipped:
-          break;  // the fill
-        case Kind::mixed:
-          kernel.tile(tile, values, ws);
-          builder.set_values(t, values, mask);
-          break;
-      }
+  in_arena(exec, [&] {
+    for_each_chunk<n>(grid, clip, exec, [&](const Index<n>& c, std::int32_t fill) {
+      const Kind chunk = kernel.chunk_kind(c);
+      typename Grid<n>::ChunkBuilder builder = grid.chunk_builder(chunk == Kind::zero ? 0 : fill);
+      if (chunk != Kind::mixed) return builder;
+      typename CellSetDistance<n>::Workspace ws;
+      std::vector<std::int32_t> values(static_cast<std::size_t>(Grid<n>::kTileCells));
+      for_each_tile<n>(grid, c,
+                       [&](int t, const Index<n>& tile, std::span<const std::uint8_t> mask) {
+                         switch (kernel.tile_kind(tile)) {
+                           case Kind::zero:
+                             builder.set_uniform(t, 0);
+                             break;
+                           case Kind::clipped:
+                             break;  // the fill
+                           case Kind::mixed:
+                             kernel.tile(tile, values, ws);
+                             builder.set_values(t, values, mask);
+                             break;
+                         }
+                       });
+      return builder;
     });
-    return builder;
   });
   return grid;
 }
 
-template Grid<1> cell_set_distance<1>(const CellSetDistance<1>&, int);
-template Grid<2> cell_set_distance<2>(const CellSetDistance<2>&, int);
-template Grid<3> cell_set_distance<3>(const CellSetDistance<3>&, int);
-template Grid<4> cell_set_distance<4>(const CellSetDistance<4>&, int);
+template Grid<1> cell_set_distance<1>(const CellSetDistance<1>&, const Exec&);
+template Grid<2> cell_set_distance<2>(const CellSetDistance<2>&, const Exec&);
+template Grid<3> cell_set_distance<3>(const CellSetDistance<3>&, const Exec&);
+template Grid<4> cell_set_distance<4>(const CellSetDistance<4>&, const Exec&);
 
 namespace {
 
@@ -784,7 +736,7 @@ template <int n>
   typename CellSetDistance<n>::Workspace ws;
   std::vector<std::int32_t> squared(static_cast<std::size_t>(Grid<n>::kTileCells));
   std::string failure;
-  for_box<n>(lo, hi, [&](const Index<n>& t) {
+  for_each_index<n>(lo, hi, [&](const Index<n>& t) {
     bool ring = false;
     for (int i = 0; i < n; ++i) ring = ring || t[i] == lo[i] || t[i] == hi[i] - 1;
     if (!ring) return true;
@@ -924,7 +876,7 @@ Cdr<n> coarsen_to_cdr(const ImageBase<n>& fine, ValueClass not_interior, ValueCl
                   format_number(quant.delta()) + " from the border of the domain");
     }
     out.grid = Grid<n>(frame.size, Grid<n>::width_for(quant.m), out.surround);
-    for_each_chunk<n>(out.grid, out.surround, 0, options.progress,
+    for_each_chunk<n>(out.grid, out.surround, options.exec,
                       [&](const Index<n>& c, std::int32_t fill) {
                         typename Grid<n>::ChunkBuilder builder = out.grid.chunk_builder(fill);
                         const RoundingScope scope(RoundingScope::Mode::upward);
@@ -932,12 +884,7 @@ Cdr<n> coarsen_to_cdr(const ImageBase<n>& fine, ValueClass not_interior, ValueCl
                         return builder;
                       });
   };
-  if (options.threads > 0) {
-    tbb::task_arena arena(options.threads);
-    arena.execute(work);
-  } else {
-    work();
-  }
+  in_arena(options.exec, work);
   return out;
 }
 

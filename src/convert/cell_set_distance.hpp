@@ -170,9 +170,9 @@ extern template class CellSetDistance<3>;
 extern template class CellSetDistance<4>;
 
 /// The kernel over the whole coarse grid: a Grid of the exact S values (clipped at
-/// kernel.clip()), built chunk by chunk in parallel (threads as in ConvertOptions: 0 = all).
+/// kernel.clip()), built chunk by chunk in parallel in an arena of exec's threads.
 template <int n>
-Grid<n> cell_set_distance(const CellSetDistance<n>& kernel, int threads = 0);
+Grid<n> cell_set_distance(const CellSetDistance<n>& kernel, const Exec& exec = {});
 
 /// SPEC §6.2 / §6.3: a CDR with σ = k·σ_f, the same origin and ⌈N_f / k⌉ cells from a fine image
 /// whose cells split into interior and exterior certainties. `not_interior` is the class of the

@@ -44,7 +44,10 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/error.hpp"
-#include "image_passes.hpp"
+#include "core/index.hpp"
+#include "core/parallel.hpp"
+#include "core/quantize.hpp"
+#include "core/window.hpp"
 
 namespace cedar {
 namespace {
@@ -100,8 +103,8 @@ Cdr<n> carry_over(const Cdr<n>& cdr, const Quant& quant, const ConvertOptions& o
   out.grid = Grid<n>(cdr.frame.size, Grid<n>::width_for(quant.m), out.surround);
   const Index<n> per_axis = out.grid.chunk_counts();
   const Index<n> tiles = cdr.grid.tile_counts();
-  detail::in_arena(options, [&] {
-    detail::parallel_chunks(out.grid.chunk_count(), options, [&](std::int64_t j) {
+  detail::in_arena(options.exec, [&] {
+    detail::parallel_chunks(out.grid.chunk_count(), options.exec, [&](std::int64_t j) {
       const Index<n> c = detail::unlinear<n>(j, per_axis);
       std::int32_t v;
       if (cdr.grid.chunk_uniform(c, v)) {
@@ -160,7 +163,7 @@ class Resampler {
     Cdr<n> out;
     out.frame = frame_;
     out.quant = quant_;
-    detail::in_arena(options_, [&] {
+    detail::in_arena(options_.exec, [&] {
       out.surround = surround();
       out.grid = grid(out.surround);
     });
@@ -543,7 +546,7 @@ class Resampler {
     Grid<n> g(frame_.size, Grid<n>::width_for(quant_.m), fill);
     const Index<n> per_axis = g.chunk_counts();
     FirstFailure first;
-    detail::parallel_chunks(g.chunk_count(), options_, [&](std::int64_t k) {
+    detail::parallel_chunks(g.chunk_count(), options_.exec, [&](std::int64_t k) {
       const Index<n> c = detail::unlinear<n>(k, per_axis);
       typename G::ChunkBuilder builder = g.chunk_builder(fill);
       Failure failure;

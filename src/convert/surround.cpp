@@ -1,5 +1,4 @@
-// SPEC §3 [seed eq 3.4], §4: the certified surround value of an image made from a shape, and the
-// frames the conversions are usually given (covering a domain, or the shape's padded box).
+// SPEC §3 [seed eq 3.4], §4: the certified surround value of an image made from a shape.
 
 #include <cmath>
 #include <optional>
@@ -7,7 +6,7 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
-#include "rasterize.hpp"
+#include "core/rasterize.hpp"
 
 namespace cedar {
 namespace detail {
@@ -90,52 +89,12 @@ std::int32_t certified_surround(const Shape<n>& shape, const Frame<n>& frame, do
 
 }  // namespace detail
 
-template <int n>
-Frame<n> frame_covering(const Box<n>& domain, double sigma) {
-  Index<n> size;
-  for (int i = 0; i < n; ++i) {
-    const double extent = domain.hi[i] - domain.lo[i];
-    if (!(extent > 0.0) || !std::isfinite(extent))
-      throw Error("domain: max must exceed min on every axis");
-    double k = std::ceil(extent / sigma);
-    while (domain.lo[i] + k * sigma < domain.hi[i]) k += 1.0;
-    if (!(k <= static_cast<double>(kMaxCellsPerAxis))) {
-      throw Error("domain: " + detail::format_number(k) + " cells along axis " + std::to_string(i) +
-                  " at sigma " + detail::format_number(sigma) + " (at most " +
-                  std::to_string(kMaxCellsPerAxis) + ")");
-    }
-    size[i] = static_cast<std::int64_t>(k);
-  }
-  return Frame<n>::make(sigma, domain.lo, size);
-}
-
-template <int n>
-Frame<n> frame_around(const Shape<n>& shape, double sigma, double pad) {
-  const Bounds<n> b = shape.bounds();
-  if (b.kind == Bounds<n>::Kind::empty)
-    throw Error("shape: empty (no point belongs to it): no domain to rasterise");
-  if (b.kind == Bounds<n>::Kind::unbounded) {
-    throw Error(
-        "shape: unbounded (it contains a half-space or a complement): give the scene a domain");
-  }
-  Box<n> domain;
-  for (int i = 0; i < n; ++i) {
-    const double lo = b.box.lo[i] - pad, hi = b.box.hi[i] + pad;
-    double k = std::floor(lo / sigma);
-    while (k * sigma > lo) k -= 1.0;  // snapped to whole cells, never inside the padded box
-    domain.lo[i] = k * sigma;
-    domain.hi[i] = hi;
-  }
-  return frame_covering<n>(domain, sigma);
-}
-
 #define CEDAR_INSTANTIATE(N)                                                                     \
   template std::optional<bool> detail::certifiable_surround<N>(const Shape<N>&, const Frame<N>&, \
                                                                double, bool);                    \
   template std::int32_t detail::certified_surround<N>(                                           \
-      const Shape<N>&, const Frame<N>&, double, bool, std::int32_t, std::int32_t, const char*);  \
-  template Frame<N> frame_covering<N>(const Box<N>&, double);                                    \
-  template Frame<N> frame_around<N>(const Shape<N>&, double, double);
+      const Shape<N>&, const Frame<N>&, double, bool, std::int32_t, std::int32_t, const char*);
+
 CEDAR_INSTANTIATE(1)
 CEDAR_INSTANTIATE(2)
 CEDAR_INSTANTIATE(3)

@@ -20,7 +20,10 @@
 #include <tbb/parallel_for.h>
 
 #include "cedar/convert.hpp"
-#include "image_passes.hpp"
+#include "core/index.hpp"
+#include "core/parallel.hpp"
+#include "core/quantize.hpp"
+#include "core/window.hpp"
 
 namespace cedar {
 namespace {
@@ -273,8 +276,8 @@ class Dilation {
       }
       std::sort(following.begin(), following.end());
       active = std::move(following);
-      if (options_.progress && initial > 0)
-        options_.progress(1.0 - static_cast<double>(remaining) / static_cast<double>(initial));
+      if (options_.exec.progress && initial > 0)
+        options_.exec.progress(1.0 - static_cast<double>(remaining) / static_cast<double>(initial));
     }
     // Zeros no ±1 cell reaches (only when the surround is 0 and every cell is 0): the surround's
     // class, exterior when it has none.
@@ -289,7 +292,8 @@ class Dilation {
   Grid<n> output() const {
     const std::int32_t fill = tir_.surround < 0 ? 1 : 0;
     Grid<n> grid(tir_.frame.size, 1, fill);
-    const ConvertOptions quiet;  // progress was reported by the rounds
+    Exec quiet;  // progress was reported by the rounds
+    quiet.cancel = options_.exec.cancel;
     detail::parallel_chunks(grid.chunk_count(), quiet, [&](std::int64_t j) {
       const Index<n> c = detail::unlinear<n>(j, chunks_);
       typename G::ChunkBuilder builder = grid.chunk_builder(fill);
@@ -347,17 +351,17 @@ class Dilation {
 }  // namespace
 
 template <int n>
-Bir<n> to_bir(const Tir<n>& tir, const ConvertOptions& options, std::uint64_t seed) {
+Bir<n> to_bir(const Tir<n>& tir, const ConvertOptions& options) {
   Bir<n> out;
   out.frame = tir.frame;
   out.surround = tir.surround == -1 ? 1 : 0;
-  detail::in_arena(options, [&] { out.grid = Dilation<n>(tir, seed, options).run(); });
+  detail::in_arena(options.exec, [&] { out.grid = Dilation<n>(tir, options.seed, options).run(); });
   return out;
 }
 
-template Bir<1> to_bir<1>(const Tir<1>&, const ConvertOptions&, std::uint64_t);
-template Bir<2> to_bir<2>(const Tir<2>&, const ConvertOptions&, std::uint64_t);
-template Bir<3> to_bir<3>(const Tir<3>&, const ConvertOptions&, std::uint64_t);
-template Bir<4> to_bir<4>(const Tir<4>&, const ConvertOptions&, std::uint64_t);
+template Bir<1> to_bir<1>(const Tir<1>&, const ConvertOptions&);
+template Bir<2> to_bir<2>(const Tir<2>&, const ConvertOptions&);
+template Bir<3> to_bir<3>(const Tir<3>&, const ConvertOptions&);
+template Bir<4> to_bir<4>(const Tir<4>&, const ConvertOptions&);
 
 }  // namespace cedar

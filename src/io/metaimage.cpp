@@ -11,24 +11,21 @@
 #include <string>
 #include <string_view>
 
-#include "atomic_file.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/io/nrrd.hpp"
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
 #include "volume.hpp"
 
 namespace cedar {
 namespace {
 
+using detail::fail;
 using detail::format_number;
 using io_detail::SampleType;
 using io_detail::Volume;
 
 constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
-
-[[noreturn]] void fail(const std::string& source, const std::string& field,
-                       const std::string& what) {
-  throw Error(source + ": " + field + ": " + what);
-}
 
 const char* met_type_name(SampleType t) {
   switch (t) {

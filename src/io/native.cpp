@@ -25,13 +25,20 @@
 #include <random>
 #include <system_error>
 
-#include "atomic_file.hpp"
 #include "cedar/detail/format.hpp"
+#include "core/atomic_file.hpp"
+#include "core/bytes.hpp"
+#include "core/errors.hpp"
 
 namespace cedar {
 namespace {
 
+using detail::fail;
 using detail::format_number;
+using detail::load_f64;
+using detail::load_le;
+using detail::store_f64;
+using detail::store_le;
 
 // ---- the layout (docs/format.md, "Header") -----------------------------------------------------
 constexpr std::array<std::uint8_t, 10> kMagic = {0x89, 'C',  'E',  'D',  'A',
@@ -64,22 +71,6 @@ constexpr int kChunkSide = 64;
 constexpr std::uint64_t kZstdMaxExpansion = 32768;
 /// Fixed, so that the same image always gives the same bytes (docs/format.md, "Compression").
 constexpr int kZstdLevel = 9;
-
-// ---- little-endian fields -------------------------------------------------------------------
-std::uint64_t load_le(const std::byte* at, int bytes) noexcept {
-  std::uint64_t x = 0;
-  for (int k = bytes - 1; k >= 0; --k) x = (x << 8) | std::to_integer<std::uint64_t>(at[k]);
-  return x;
-}
-void store_le(std::byte* at, std::uint64_t x, int bytes) noexcept {
-  for (int k = 0; k < bytes; ++k) at[k] = static_cast<std::byte>((x >> (8 * k)) & 0xFF);
-}
-double load_f64(const std::byte* at) noexcept {
-  return std::bit_cast<double>(load_le(at, 8));
-}
-void store_f64(std::byte* at, double x) noexcept {
-  store_le(at, std::bit_cast<std::uint64_t>(x), 8);
-}
 
 std::uint64_t xxh64(const void* data, std::size_t bytes) noexcept {
   return XXH64(data, bytes, 0);
@@ -297,10 +288,6 @@ struct Header {
   std::array<std::uint64_t, 5>
       section_bytes{};  // chunk map, chunk values, tile map, tile values, cells
 };
-
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw Error(source + ": " + what);
-}
 
 template <int n>
 void check_frame(const Header& h, const std::string& source) {
@@ -1031,13 +1018,6 @@ NativeInfo read_native_info(const std::string& path) {
 }
 
 namespace detail {
-
-std::string describe_kind(ImageKind kind, int dimension) {
-  return std::string(kind == ImageKind::bir   ? "a bir"
-                     : kind == ImageKind::tir ? "a tir"
-                                              : "a cdr") +
-         " of dimension " + std::to_string(dimension);
-}
 
 std::optional<std::vector<std::byte>> native_payload(std::span<const std::byte> file,
                                                      std::size_t max_bytes) {

@@ -11,26 +11,23 @@
 #include <string>
 #include <string_view>
 
-#include "atomic_file.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/io/nrrd.hpp"
 #include "cedar/version.hpp"
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
 #include "volume.hpp"
 
 namespace cedar {
 namespace {
 
+using detail::fail;
 using detail::format_number;
 using io_detail::SampleType;
 using io_detail::Volume;
 
 /// A header longer than this is not a volume header (NRRD headers are a few hundred bytes).
 constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
-
-[[noreturn]] void fail(const std::string& source, const std::string& field,
-                       const std::string& what) {
-  throw Error(source + ": " + field + ": " + what);
-}
 
 const char* nrrd_type_name(SampleType t) {
   switch (t) {

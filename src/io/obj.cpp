@@ -7,8 +7,8 @@
 #include <array>
 #include <cmath>
 
-#include "atomic_file.hpp"
 #include "cedar/io/mesh_io.hpp"
+#include "core/atomic_file.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {

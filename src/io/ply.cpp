@@ -11,8 +11,8 @@
 #include <cstring>
 #include <limits>
 
-#include "atomic_file.hpp"
 #include "cedar/io/mesh_io.hpp"
+#include "core/atomic_file.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {

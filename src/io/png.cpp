@@ -13,8 +13,8 @@
 #include <cstring>
 #include <limits>
 
-#include "atomic_file.hpp"
 #include "cedar/error.hpp"
+#include "core/atomic_file.hpp"
 
 namespace cedar {
 namespace {
@@ -159,20 +159,6 @@ bool read_core(ReadState& state, std::vector<std::uint8_t>& pixels, std::vector<
 }
 
 }  // namespace
-
-RgbImage RgbImage::filled(int width, int height, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
-  RgbImage im;
-  im.width = width;
-  im.height = height;
-  im.channels = 3;
-  im.pixels.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
-  for (std::size_t i = 0; i < im.pixels.size(); i += 3) {
-    im.pixels[i] = r;
-    im.pixels[i + 1] = g;
-    im.pixels[i + 2] = b;
-  }
-  return im;
-}
 
 std::vector<std::byte> encode_png(const RgbImage& image, const std::string& name) {
   if (image.width < 1 || image.height < 1 || image.width > kPngMaxSide ||

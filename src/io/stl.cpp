@@ -9,8 +9,8 @@
 #include <cstring>
 #include <unordered_map>
 
-#include "atomic_file.hpp"
 #include "cedar/io/mesh_io.hpp"
+#include "core/atomic_file.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {

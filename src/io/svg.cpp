@@ -8,8 +8,8 @@
 #include <cmath>
 #include <limits>
 
-#include "atomic_file.hpp"
 #include "cedar/io/mesh_io.hpp"
+#include "core/atomic_file.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {

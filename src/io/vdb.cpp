@@ -17,8 +17,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "atomic_file.hpp"
 #include "cedar/detail/format.hpp"
+#include "core/atomic_file.hpp"
 #include "volume.hpp"
 
 namespace cedar {

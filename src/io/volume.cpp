@@ -19,6 +19,8 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
+#include "core/bytes.hpp"
+#include "core/errors.hpp"
 
 namespace cedar {
 
@@ -29,22 +31,10 @@ double volume_tolerance(const VolumeReadOptions& options, double sigma) noexcept
 namespace io_detail {
 namespace {
 
+using detail::fail;
 using detail::format_number;
-
-[[noreturn]] void fail(const std::string& source, const std::string& field,
-                       const std::string& what) {
-  throw Error(source + ": " + field + ": " + what);
-}
-
-// ---- little-endian samples ------------------------------------------------------------------
-void store_le(std::byte* at, std::uint64_t x, int bytes) noexcept {
-  for (int k = 0; k < bytes; ++k) at[k] = static_cast<std::byte>((x >> (8 * k)) & 0xFF);
-}
-std::uint64_t load_le(const std::byte* at, int bytes) noexcept {
-  std::uint64_t x = 0;
-  for (int k = bytes - 1; k >= 0; --k) x = (x << 8) | std::to_integer<std::uint64_t>(at[k]);
-  return x;
-}
+using detail::load_le;
+using detail::store_le;
 
 /// An integer sample, saturated to the int64 range (only uint64 can exceed it).
 std::int64_t integer_sample(const Volume& v, std::int64_t k) noexcept {
@@ -192,7 +182,7 @@ std::string join_numbers(const Index<n>& v) {
 // ---- export ---------------------------------------------------------------------------------
 template <class Image>
 Volume export_image(const Image& image, VolumeValues values, const std::string& name) {
-  constexpr int n = decltype(image.frame.origin)::size();
+  constexpr int n = image_dimension<std::decay_t<decltype(image)>>;
   Volume v;
   v.dimension = n;
   v.sigma = image.frame.sigma;

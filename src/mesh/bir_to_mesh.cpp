@@ -50,9 +50,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "../convert/image_passes.hpp"
 #include "cedar/error.hpp"
-#include "cedar/mesh.hpp"
+#include "cedar/kuhn.hpp"
+#include "cedar/mesh_extract.hpp"
+#include "core/parallel.hpp"
+#include "core/window.hpp"
 
 namespace cedar {
 namespace {
@@ -107,9 +109,7 @@ class BirMesher {
 
   Mesh<n> run() {
     Mesh<n> mesh;
-    ConvertOptions convert;
-    convert.threads = options_.threads;
-    detail::in_arena(convert, [&] {
+    detail::in_arena(options_.exec, [&] {
       find_tiles();
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, active_.size(), 1),
                         [&](const tbb::blocked_range<std::size_t>& r) {

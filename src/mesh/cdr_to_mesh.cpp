@@ -63,8 +63,11 @@
 #include <utility>
 #include <vector>
 
+#include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
-#include "cedar/mesh.hpp"
+#include "cedar/kuhn.hpp"
+#include "cedar/mesh_extract.hpp"
+#include "core/parallel.hpp"
 
 namespace cedar {
 namespace {
@@ -622,14 +625,26 @@ class Extractor {
 
 template <int n>
 Mesh<n> to_mesh(const Cdr<n>& cdr, const MeshOptions& options) {
-  Extractor<n> extractor(cdr);
-  if (options.threads > 0) {
-    tbb::task_arena arena(options.threads);
-    return arena.execute([&] { return extractor.run(); });
+  if (thin_band<n>(cdr) && !options.allow_thin_band) {
+    throw Error("to_mesh: delta " + detail::format_number(cdr.quant.delta()) + " < sigma*sqrt(" +
+                std::to_string(n) + ") = " +
+                detail::format_number(cdr.frame.sigma * std::sqrt(static_cast<double>(n))) +
+                ": a lattice edge crossing the boundary may have a saturated end, and its vertex "
+                "is then placed anywhere along it (SPEC §7); remake the image with delta >= "
+                "sigma*sqrt(n), or set MeshOptions::allow_thin_band");
   }
-  return extractor.run();
+  Extractor<n> extractor(cdr);
+  return detail::in_arena(options.exec, [&] { return extractor.run(); });
 }
 
+template <int n>
+bool thin_band(const Cdr<n>& cdr) noexcept {
+  return cdr.quant.delta() < cdr.frame.sigma * std::sqrt(static_cast<double>(n));
+}
+
+template bool thin_band<2>(const Cdr<2>&) noexcept;
+template bool thin_band<3>(const Cdr<3>&) noexcept;
+template bool thin_band<4>(const Cdr<4>&) noexcept;
 template Mesh<2> to_mesh<2>(const Cdr<2>&, const MeshOptions&);
 template Mesh<3> to_mesh<3>(const Cdr<3>&, const MeshOptions&);
 template Mesh<4> to_mesh<4>(const Cdr<4>&, const MeshOptions&);

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <utility>
 
-#include "cedar/mesh.hpp"
+#include "cedar/kuhn.hpp"
 
 namespace cedar {
 namespace {

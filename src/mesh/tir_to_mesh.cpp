@@ -4,19 +4,20 @@
 // Both steps are deterministic for any thread count, so this one is too.
 
 #include "cedar/convert.hpp"
-#include "cedar/mesh.hpp"
+#include "cedar/mesh_extract.hpp"
 
 namespace cedar {
 
 template <int n>
-Mesh<n> to_mesh(const Tir<n>& tir, const MeshOptions& options, std::uint64_t seed) {
+Mesh<n> to_mesh(const Tir<n>& tir, const MeshOptions& options) {
   ConvertOptions convert;
-  convert.threads = options.threads;
-  return to_mesh<n>(to_bir<n>(tir, convert, seed), options);
+  convert.exec = options.exec;
+  convert.seed = options.seed;
+  return to_mesh<n>(to_bir<n>(tir, convert), options);
 }
 
-template Mesh<2> to_mesh<2>(const Tir<2>&, const MeshOptions&, std::uint64_t);
-template Mesh<3> to_mesh<3>(const Tir<3>&, const MeshOptions&, std::uint64_t);
-template Mesh<4> to_mesh<4>(const Tir<4>&, const MeshOptions&, std::uint64_t);
+template Mesh<2> to_mesh<2>(const Tir<2>&, const MeshOptions&);
+template Mesh<3> to_mesh<3>(const Tir<3>&, const MeshOptions&);
+template Mesh<4> to_mesh<4>(const Tir<4>&, const MeshOptions&);
 
 }  // namespace cedar

@@ -10,8 +10,10 @@
 
 namespace cedar {
 
+namespace {
+
 template <int n>
-PropertyReport check_consistent(const Cdr<n>& cdr) {
+PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   using detail::Offsets;
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
@@ -30,7 +32,7 @@ PropertyReport check_consistent(const Cdr<n>& cdr) {
   const std::int32_t m = cdr.quant.m;
 
   PropertyReport report =
-      detail::scan_chunks<n>(grid, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+      detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
         std::vector<std::int32_t> block;
         for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
@@ -135,9 +137,17 @@ PropertyReport check_consistent(const Cdr<n>& cdr) {
   return report;
 }
 
-template PropertyReport check_consistent<1>(const Cdr<1>&);
-template PropertyReport check_consistent<2>(const Cdr<2>&);
-template PropertyReport check_consistent<3>(const Cdr<3>&);
-template PropertyReport check_consistent<4>(const Cdr<4>&);
+}  // namespace
+
+template <int n>
+PropertyReport check_consistent(const Cdr<n>& cdr, const CheckOptions& options) {
+  return detail::in_arena(options.exec,
+                          [&] { return check_consistent_in_arena<n>(cdr, options.exec); });
+}
+
+template PropertyReport check_consistent<1>(const Cdr<1>&, const CheckOptions&);
+template PropertyReport check_consistent<2>(const Cdr<2>&, const CheckOptions&);
+template PropertyReport check_consistent<3>(const Cdr<3>&, const CheckOptions&);
+template PropertyReport check_consistent<4>(const Cdr<4>&, const CheckOptions&);
 
 }  // namespace cedar

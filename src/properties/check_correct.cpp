@@ -7,18 +7,20 @@
 
 #include <string>
 
-#include "../convert/rasterize.hpp"
+#include "core/rasterize.hpp"
 #include "shape_cells.hpp"
 
 namespace cedar {
 
+namespace {
+
 template <int n>
-PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape) {
+PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, const Exec& exec) {
   const Quant& q = cdr.quant;
   const bool upper = shape.root().upper, lower = shape.root().lower;
   const Tape<n>& tape = shape.tape();
   PropertyReport report =
-      detail::scan_chunks<n>(cdr.grid, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+      detail::scan_chunks<n>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         const RoundingScope scope(RoundingScope::Mode::upward);
         detail::IntervalKernel<n> kernel(tape.size());
         detail::for_tiles_of_chunk<n>(
@@ -79,9 +81,18 @@ PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape) {
   return report;
 }
 
-template PropertyReport check_correct<1>(const Cdr<1>&, const Shape<1>&);
-template PropertyReport check_correct<2>(const Cdr<2>&, const Shape<2>&);
-template PropertyReport check_correct<3>(const Cdr<3>&, const Shape<3>&);
-template PropertyReport check_correct<4>(const Cdr<4>&, const Shape<4>&);
+}  // namespace
+
+template <int n>
+PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape,
+                             const CheckOptions& options) {
+  return detail::in_arena(options.exec,
+                          [&] { return check_correct_in_arena<n>(cdr, shape, options.exec); });
+}
+
+template PropertyReport check_correct<1>(const Cdr<1>&, const Shape<1>&, const CheckOptions&);
+template PropertyReport check_correct<2>(const Cdr<2>&, const Shape<2>&, const CheckOptions&);
+template PropertyReport check_correct<3>(const Cdr<3>&, const Shape<3>&, const CheckOptions&);
+template PropertyReport check_correct<4>(const Cdr<4>&, const Shape<4>&, const CheckOptions&);
 
 }  // namespace cedar

@@ -7,8 +7,10 @@
 
 namespace cedar {
 
+namespace {
+
 template <int n>
-PropertyReport check_maximal(const Cdr<n>& cdr) {
+PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   using detail::Offsets;
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
@@ -44,7 +46,7 @@ PropertyReport check_maximal(const Cdr<n>& cdr) {
     return best;
   };
 
-  return detail::scan_chunks<n>(grid, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+  return detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
     const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
     std::vector<std::int32_t> block;
     for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
@@ -104,9 +106,17 @@ PropertyReport check_maximal(const Cdr<n>& cdr) {
   });
 }
 
-template PropertyReport check_maximal<1>(const Cdr<1>&);
-template PropertyReport check_maximal<2>(const Cdr<2>&);
-template PropertyReport check_maximal<3>(const Cdr<3>&);
-template PropertyReport check_maximal<4>(const Cdr<4>&);
+}  // namespace
+
+template <int n>
+PropertyReport check_maximal(const Cdr<n>& cdr, const CheckOptions& options) {
+  return detail::in_arena(options.exec,
+                          [&] { return check_maximal_in_arena<n>(cdr, options.exec); });
+}
+
+template PropertyReport check_maximal<1>(const Cdr<1>&, const CheckOptions&);
+template PropertyReport check_maximal<2>(const Cdr<2>&, const CheckOptions&);
+template PropertyReport check_maximal<3>(const Cdr<3>&, const CheckOptions&);
+template PropertyReport check_maximal<4>(const Cdr<4>&, const CheckOptions&);
 
 }  // namespace cedar

@@ -6,59 +6,64 @@
 
 #include <string>
 
-#include "../convert/rasterize.hpp"
+#include "core/rasterize.hpp"
 #include "shape_cells.hpp"
 
 namespace cedar {
 
+namespace {
+
 template <int n>
-PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape) {
+PropertyReport check_tight_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, const Exec& exec) {
   const Quant& q = cdr.quant;
   const Tape<n>& tape = shape.tape();
   const bool exact = shape.exact();
-  PropertyReport report = detail::scan_chunks<n>(cdr.grid, [&](std::int64_t chunk,
-                                                               detail::ReportBuilder& out) {
-    const RoundingScope scope(RoundingScope::Mode::upward);
-    detail::IntervalKernel<n> kernel(tape.size());
-    detail::for_tiles_of_chunk<n>(
-        cdr.grid, chunk, [&](const Index<n>& t, const auto& values, const auto& mask) {
-          for (int k = 0; k < Grid<n>::kTileCells; ++k) {
-            const std::int32_t u = values[static_cast<std::size_t>(k)];
-            if (!mask[static_cast<std::size_t>(k)] || u == q.m || u == -q.m) continue;
-            ++out.report.checked;
-            if (!exact) {
-              ++out.report.undecided;
-              continue;
-            }
-            const Index<n> p = detail::tile_cell<n>(t, k);
-            const Interval x = kernel(tape, upward::centre<n>(cdr.frame, p));
-            // |d| bounds on the side u claims (for u = 0: either side).
-            const std::int32_t a = u < 0 ? -u : u;
-            const Interval next =
-                u == 0 ? Interval(q.gamma) * Interval(0.5) : q.rad(a + 1);  // γ(|u| + ½)
-            const double far = u > 0 ? x.hi : u < 0 ? -x.lo : std::max(x.hi, -x.lo);  // |d| ≤ far
-            const double near = u > 0   ? x.lo
-                                : u < 0 ? -x.hi
+  PropertyReport report =
+      detail::scan_chunks<n>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+        const RoundingScope scope(RoundingScope::Mode::upward);
+        detail::IntervalKernel<n> kernel(tape.size());
+        detail::for_tiles_of_chunk<n>(
+            cdr.grid, chunk, [&](const Index<n>& t, const auto& values, const auto& mask) {
+              for (int k = 0; k < Grid<n>::kTileCells; ++k) {
+                const std::int32_t u = values[static_cast<std::size_t>(k)];
+                if (!mask[static_cast<std::size_t>(k)] || u == q.m || u == -q.m) continue;
+                ++out.report.checked;
+                if (!exact) {
+                  ++out.report.undecided;
+                  continue;
+                }
+                const Index<n> p = detail::tile_cell<n>(t, k);
+                const Interval x = kernel(tape, upward::centre<n>(cdr.frame, p));
+                // |d| bounds on the side u claims (for u = 0: either side).
+                const std::int32_t a = u < 0 ? -u : u;
+                const Interval next =
+                    u == 0 ? Interval(q.gamma) * Interval(0.5) : q.rad(a + 1);  // γ(|u| + ½)
+                const double far = u > 0   ? x.hi
+                                   : u < 0 ? -x.lo
+                                           : std::max(x.hi, -x.lo);  // |d| ≤ far
+                const double near = u > 0 ? x.lo
+                                    : u < 0
+                                        ? -x.hi
                                         : std::max(x.lo, -x.hi);  // |d| ≥ near, sign known if > 0
-            if (far < next.lo) {
-              ++out.report.lost_steps[0];
-            } else if (near >= next.hi) {
-              // Loose: the value could be this many steps larger.
-              const auto best = static_cast<std::int64_t>(
-                  std::min<double>(q.m, std::floor(near / q.gamma + 0.5)));
-              const std::int64_t lost = std::max<std::int64_t>(1, best - a);
-              ++out.report.violated;
-              ++out.report.lost_steps[lost];
-              out.add_worst(static_cast<double>(lost),
-                            detail::cell_report<n>(cdr.frame, p, u, static_cast<double>(lost),
-                                                   "could claim " + std::to_string(lost) +
-                                                       " more step(s) for this shape"));
-            } else {
-              ++out.report.undecided;
-            }
-          }
-        });
-  });
+                if (far < next.lo) {
+                  ++out.report.lost_steps[0];
+                } else if (near >= next.hi) {
+                  // Loose: the value could be this many steps larger.
+                  const auto best = static_cast<std::int64_t>(
+                      std::min<double>(q.m, std::floor(near / q.gamma + 0.5)));
+                  const std::int64_t lost = std::max<std::int64_t>(1, best - a);
+                  ++out.report.violated;
+                  ++out.report.lost_steps[lost];
+                  out.add_worst(static_cast<double>(lost),
+                                detail::cell_report<n>(cdr.frame, p, u, static_cast<double>(lost),
+                                                       "could claim " + std::to_string(lost) +
+                                                           " more step(s) for this shape"));
+                } else {
+                  ++out.report.undecided;
+                }
+              }
+            });
+      });
   if (!exact) {
     report.note = "the shape's interval distance is not exact (it is a bound from " +
                   std::string(shape.root().upper   ? "above"
@@ -69,9 +74,17 @@ PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape) {
   return report;
 }
 
-template PropertyReport check_tight<1>(const Cdr<1>&, const Shape<1>&);
-template PropertyReport check_tight<2>(const Cdr<2>&, const Shape<2>&);
-template PropertyReport check_tight<3>(const Cdr<3>&, const Shape<3>&);
-template PropertyReport check_tight<4>(const Cdr<4>&, const Shape<4>&);
+}  // namespace
+
+template <int n>
+PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape, const CheckOptions& options) {
+  return detail::in_arena(options.exec,
+                          [&] { return check_tight_in_arena<n>(cdr, shape, options.exec); });
+}
+
+template PropertyReport check_tight<1>(const Cdr<1>&, const Shape<1>&, const CheckOptions&);
+template PropertyReport check_tight<2>(const Cdr<2>&, const Shape<2>&, const CheckOptions&);
+template PropertyReport check_tight<3>(const Cdr<3>&, const Shape<3>&, const CheckOptions&);
+template PropertyReport check_tight<4>(const Cdr<4>&, const Shape<4>&, const CheckOptions&);
 
 }  // namespace cedar

@@ -17,6 +17,9 @@
 
 #include "cedar/cdr.hpp"
 #include "cedar/properties.hpp"
+#include "core/index.hpp"
+#include "core/parallel.hpp"
+#include "core/window.hpp"
 
 namespace cedar::detail {
 
@@ -70,32 +73,17 @@ CellReport cell_report(const Frame<n>& frame, const Index<n>& p, std::int32_t va
   return c;
 }
 
-/// Runs `per_chunk(chunk_index, builder)` for every chunk of the grid in parallel and merges the
-/// builders in chunk order.
+/// Runs `per_chunk(chunk_index, builder)` for every chunk of the grid in parallel (inside the
+/// caller's arena, with exec's progress and cancellation) and merges the builders in chunk order.
 template <int n, class F>
-PropertyReport scan_chunks(const Grid<n>& grid, F&& per_chunk) {
+PropertyReport scan_chunks(const Grid<n>& grid, const Exec& exec, F&& per_chunk) {
   const std::int64_t chunks = grid.chunk_count();
   std::vector<ReportBuilder> parts(static_cast<std::size_t>(chunks));
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, chunks, 1),
-                    [&](const tbb::blocked_range<std::int64_t>& r) {
-                      for (std::int64_t k = r.begin(); k < r.end(); ++k) {
-                        per_chunk(k, parts[static_cast<std::size_t>(k)]);
-                      }
-                    });
+  parallel_chunks(chunks, exec,
+                  [&](std::int64_t k) { per_chunk(k, parts[static_cast<std::size_t>(k)]); });
   ReportBuilder all;
   for (ReportBuilder& part : parts) all.merge(std::move(part));
   return all.finish();
-}
-
-/// Decomposes a linear index (axis 0 fastest) over `extent`.
-template <int n>
-Index<n> unlinear(std::int64_t k, const Index<n>& extent) noexcept {
-  Index<n> p;
-  for (int i = 0; i < n; ++i) {
-    p[i] = k % extent[i];
-    k /= extent[i];
-  }
-  return p;
 }
 
 /// The values of the cells lo ≤ p < hi (any cells of ℤⁿ: the surround outside the domain), as a

@@ -34,14 +34,6 @@ void for_tiles_of_chunk(const Grid<n>& grid, std::int64_t chunk, F&& visit) {
   }
 }
 
-/// The cell index of entry `cell` of tile t.
-template <int n>
-Index<n> tile_cell(const Index<n>& t, int cell) noexcept {
-  Index<n> p;
-  for (int i = 0; i < n; ++i) p[i] = t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7);
-  return p;
-}
-
 /// The hull of the centres of tile t's cells inside the grid (inside RoundingScope(upward)).
 template <int n>
 IBox<n> tile_centres(const Frame<n>& frame, const Index<n>& t) noexcept {

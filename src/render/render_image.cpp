@@ -3,6 +3,7 @@
 // include/cedar/render.hpp; this file draws them. Everything is computed in one thread in a
 // fixed order, so the same image gives the same pixels.
 
+#include "cedar/io/png.hpp"
 #include "cedar/render.hpp"
 
 #include <algorithm>

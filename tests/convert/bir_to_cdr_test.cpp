@@ -70,8 +70,8 @@ void check_case(const DenseImage<n>& dense, double sigma, const Vec<n>& origin, 
   };
 
   ConvertOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
+  one.exec.threads = 1;
+  two.exec.threads = 2;
   Cdr<n> cdr;
   try {
     cdr = to_cdr<n>(bir, k, q, one);

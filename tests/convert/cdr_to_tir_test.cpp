@@ -178,8 +178,8 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
     const Cdr<n> cdr = to_cdr<n>(shape, frame, Quant::from_delta(delta, s % 2 ? 8 : 3));
     const int k = 1 + static_cast<int>(s % 4);
     ConvertOptions one, two, flat;
-    one.threads = 1;
-    two.threads = 2;
+    one.exec.threads = 1;
+    two.exec.threads = 2;
     flat.prune = false;
     const Tir<n> a = to_tir<n>(cdr, k, one);
     ASSERT_TRUE(a == to_tir<n>(cdr, k, two)) << "k " << k;

@@ -62,8 +62,8 @@ void check_case(const DenseImage<n>& dense, double sigma, ValueClass cls, int k,
   std::map<std::int64_t, int> seen;
 
   // The whole grid, on 1 and 2 threads.
-  const Grid<n> one = detail::cell_set_distance<n>(kernel, 1);
-  const Grid<n> two = detail::cell_set_distance<n>(kernel, 2);
+  const Grid<n> one = detail::cell_set_distance<n>(kernel, Exec{.threads = 1});
+  const Grid<n> two = detail::cell_set_distance<n>(kernel, Exec{.threads = 2});
   ASSERT_TRUE(one == two) << "1 and 2 threads differ";
   Index<n> coarse = kernel.coarse_size();
   for (int i = 0; i < n; ++i) ASSERT_EQ(coarse[i], (dense.size[i] + k - 1) / k);

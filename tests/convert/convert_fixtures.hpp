@@ -51,13 +51,11 @@ nlohmann::json rasterizable_csg_scene(std::mt19937_64& rng) {
   }
 }
 
-/// A frame of cell size sigma around the shape's box (or its complement's) padded by `pad`; centres
-/// are exact because sigma is dyadic and the origin a multiple of it.
+/// The library's frame for a scene without a domain (cedar::frame_for, padded by δ + 2σ), with the
+/// pad given directly; centres are exact because sigma is dyadic and the origin a multiple of it.
 template <int n>
 Frame<n> frame_for(const Shape<n>& shape, double sigma, double pad) {
-  if (shape.bounds().kind == Bounds<n>::Kind::unbounded)
-    return frame_around<n>(complement<n>(shape), sigma, pad);
-  return frame_around<n>(shape, sigma, pad);
+  return cedar::frame_for<n>(Scene<n>{shape, std::nullopt, {}}, sigma, pad - 2 * sigma);
 }
 
 /// A sampler of the shape's boundary over the frame's domain grown by `margin`.

@@ -22,13 +22,15 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
     const Quant q = Quant::from_delta(2 * sigma, s % 2 ? 8 : 3);
     const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
     ConvertOptions one, two, flat;
-    one.threads = 1;
-    two.threads = 2;
+    one.exec.threads = 1;
+    two.exec.threads = 2;
     flat.prune = false;
-    ConvertStats pruned_stats, flat_stats;
-    const Cdr<n> a = to_cdr<n>(shape, frame, q, one, &pruned_stats);
+    const Converted<Cdr<n>> pruned = to_cdr_with_stats<n>(shape, frame, q, one);
+    const Converted<Cdr<n>> unpruned = to_cdr_with_stats<n>(shape, frame, q, flat);
+    const Cdr<n>& a = pruned.image;
+    const ConvertStats &pruned_stats = pruned.stats, &flat_stats = unpruned.stats;
     ASSERT_TRUE(a == to_cdr<n>(shape, frame, q, two));
-    ASSERT_TRUE(a == to_cdr<n>(shape, frame, q, flat, &flat_stats));
+    ASSERT_TRUE(a == unpruned.image);
     EXPECT_LE(pruned_stats.cell_evaluations, flat_stats.cell_evaluations);
     EXPECT_EQ(flat_stats.cell_evaluations, frame.cell_count());
     const Tir<n> t = to_tir<n>(shape, frame, one);
@@ -59,8 +61,8 @@ TEST(Rasterize, PruningFollowsTheBoundaryNotTheVolume) {
   std::int64_t previous = 0;
   for (const double res : {8.0, 16.0}) {
     const Frame<3> frame = frame_covering<3>(Box<3>{{{0, 0, 0}}, {{16, 16, 16}}}, 1 / res);
-    ConvertStats stats;
-    (void)to_cdr<3>(s.shape, frame, Quant::from_delta(2 / res, 8), {}, &stats);
+    const ConvertStats stats =
+        to_cdr_with_stats<3>(s.shape, frame, Quant::from_delta(2 / res, 8)).stats;
     // Cells evaluated grow like the surface (×4 per halving of σ), not the volume (×8).
     if (previous) {
       EXPECT_LT(stats.cell_evaluations, previous * 5);
@@ -76,7 +78,7 @@ TEST(Rasterize, ProgressReachesOne) {
   const Frame<3> frame = frame_covering<3>(Box<3>{{{0, 0, 0}}, {{16, 16, 16}}}, 1.0 / 16);
   std::vector<double> reports;
   ConvertOptions o;
-  o.progress = [&](double f) { reports.push_back(f); };
+  o.exec.progress = [&](double f) { reports.push_back(f); };
   (void)to_tir<3>(s.shape, frame, o);
   ASSERT_FALSE(reports.empty());
   EXPECT_EQ(reports.back(), 1.0);

@@ -341,8 +341,8 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
     // (In 1-D and 4-D the first frame, σ/2 on the same extent, keeps the images small.)
     const auto& [f2, q2] = frames[n == 2 || n == 3 ? s % frames.size() : 0];
     ConvertOptions one, two, flat;
-    one.threads = 1;
-    two.threads = 2;
+    one.exec.threads = 1;
+    two.exec.threads = 2;
     flat.prune = false;
     const Cdr<n> a = resample<n>(cdr, f2, q2, one);
     ASSERT_TRUE(a == resample<n>(cdr, f2, q2, two));

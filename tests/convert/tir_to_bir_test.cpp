@@ -105,7 +105,7 @@ void check_random(std::uint64_t salt, std::size_t count, std::int64_t max_side) 
   for (std::size_t s = 0; s < count; ++s) {
     const Tir<n> tir = random_tir<n>(rng, max_side);
     const std::uint64_t seed = rng();
-    const Bir<n> bir = to_bir<n>(tir, {}, seed);
+    const Bir<n> bir = to_bir<n>(tir, {.seed = seed});
     check_classes<n>(tir, bir);
     std::size_t mismatches = 0;
     ties += reference_dilation<n>(tir, bir, mismatches);
@@ -140,7 +140,7 @@ void check_shapes(std::uint64_t salt, std::size_t count, double sigma) {
     const Cdr<n> cdr = to_cdr<n>(shape, frame, Quant::from_delta(2 * sigma, 8));
     const Tir<n> refined = to_tir<n>(cdr, 2);
     for (const Tir<n>* tir : {&direct, &refined}) {
-      const Bir<n> bir = to_bir<n>(*tir, {}, s);
+      const Bir<n> bir = to_bir<n>(*tir, {.seed = s});
       check_classes<n>(*tir, bir);
       std::size_t mismatches = 0;
       reference_dilation<n>(*tir, bir, mismatches);
@@ -171,15 +171,21 @@ Tir<n> striped(const Index<n>& size) {
   return t;
 }
 
+ConvertOptions seeded(const ConvertOptions& options, std::uint64_t seed) {
+  ConvertOptions o = options;
+  o.seed = seed;
+  return o;
+}
+
 TEST(TirToBir, ThreadsDoNotMatterAndTheSeedDecidesTies) {
   ConvertOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
+  one.exec.threads = 1;
+  two.exec.threads = 2;
   const Tir<2> ties = striped<2>(Index<2>{{150, 70}});
-  const Bir<2> a = to_bir<2>(ties, one, 7);
-  EXPECT_TRUE(a == to_bir<2>(ties, two, 7));
-  EXPECT_TRUE(a == to_bir<2>(ties, one, 7));
-  const Bir<2> b = to_bir<2>(ties, two, 8);
+  const Bir<2> a = to_bir<2>(ties, seeded(one, 7));
+  EXPECT_TRUE(a == to_bir<2>(ties, seeded(two, 7)));
+  EXPECT_TRUE(a == to_bir<2>(ties, seeded(one, 7)));
+  const Bir<2> b = to_bir<2>(ties, seeded(two, 8));
   EXPECT_FALSE(a == b);
   check_classes<2>(ties, a);
   check_classes<2>(ties, b);
@@ -189,12 +195,12 @@ TEST(TirToBir, ThreadsDoNotMatterAndTheSeedDecidesTies) {
     const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
     const Shape<3> shape = shape_of<3>(scene);
     const Tir<3> tir = to_tir<3>(shape, frame_for<3>(shape, 0.25, 0.75));
-    const Bir<3> x = to_bir<3>(tir, one, 1);
-    ASSERT_TRUE(x == to_bir<3>(tir, two, 1)) << scene.dump();
+    const Bir<3> x = to_bir<3>(tir, seeded(one, 1));
+    ASSERT_TRUE(x == to_bir<3>(tir, seeded(two, 1))) << scene.dump();
   }
   const Tir<3> ties3 = striped<3>(Index<3>{{70, 33, 20}});
-  EXPECT_TRUE(to_bir<3>(ties3, one, 3) == to_bir<3>(ties3, two, 3));
-  EXPECT_FALSE(to_bir<3>(ties3, one, 3) == to_bir<3>(ties3, one, 4));
+  EXPECT_TRUE(to_bir<3>(ties3, seeded(one, 3)) == to_bir<3>(ties3, seeded(two, 3)));
+  EXPECT_FALSE(to_bir<3>(ties3, seeded(one, 3)) == to_bir<3>(ties3, seeded(one, 4)));
 }
 
 TEST(TirToBir, AllZeroTakesTheSurroundsClass) {

@@ -22,7 +22,7 @@ struct Tally {
 
 ConvertOptions threads(int count) {
   ConvertOptions o;
-  o.threads = count;
+  o.exec.threads = count;
   return o;
 }
 

@@ -26,7 +26,10 @@
 #include <vector>
 
 #include "cedar/io/mesh_io.hpp"
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "support/test_support.hpp"
 
 // ---- allocation probe (as in native_test.cpp) ---------------------------------------------------

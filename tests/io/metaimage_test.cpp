@@ -18,13 +18,14 @@ namespace {
 
 void expect_same(const AnyImage& a, const AnyImage& b) {
   EXPECT_EQ(a.index(), b.index());
-  EXPECT_TRUE(native_bytes(a) == native_bytes(b)) << describe(a) << ": native bytes differ";
+  EXPECT_TRUE(native_bytes(a) == native_bytes(b))
+      << describe_with_bits(a) << ": native bytes differ";
 }
 
 template <int n>
 void round_trips() {
   for (const AnyImage& image : test_images<n>()) {
-    SCOPED_TRACE(describe(image));
+    SCOPED_TRACE(describe_with_bits(image));
     for (const bool compress : {false, true}) {
       VolumeWriteOptions w;
       w.compress = compress;

@@ -279,7 +279,7 @@ void write_bytes(const std::string& path, const Bytes& b) {
 template <class Image>
 void check_round_trip(const Image& image, const TempDir& dir, const std::string& what) {
   SCOPED_TRACE(what);
-  constexpr int n = decltype(image.frame.origin)::size();
+  constexpr int n = image_dimension<std::decay_t<decltype(image)>>;
   const Bytes bytes = encode_native<n>(image);
   EXPECT_EQ(encode_native<n>(image), bytes) << "the same image must give the same bytes";
   const AnyImage any = decode_native(bytes, "memory");
@@ -1097,8 +1097,11 @@ TEST(NativeCorpus, SeedFilesAreValid) {
     fs::create_directories(dir);
     for (const auto& [name, image] : corpus_images()) {
       const std::string path = (dir / name).string();
-      std::visit([&](const auto& im) { write_native<decltype(im.frame.origin)::size()>(path, im); },
-                 image);
+      std::visit(
+          [&](const auto& im) {
+            write_native<image_dimension<std::decay_t<decltype(im)>>>(path, im);
+          },
+          image);
       EXPECT_TRUE(read_native(path) == image) << name;
     }
   }
@@ -1110,7 +1113,7 @@ TEST(NativeCorpus, SeedFilesAreValid) {
     const AnyImage image = read_native(path);
     std::visit(
         [&](const auto& im) {
-          constexpr int n = decltype(im.frame.origin)::size();
+          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
           EXPECT_TRUE(decode_native(encode_native<n>(im), "again") == image);
           kinds.insert(image_kind_name(im.kind));
         },

@@ -21,13 +21,14 @@ std::vector<std::byte> io_detail_test_deflate(const std::vector<std::byte>& raw)
 
 void expect_same(const AnyImage& a, const AnyImage& b) {
   EXPECT_EQ(a.index(), b.index());
-  EXPECT_TRUE(native_bytes(a) == native_bytes(b)) << describe(a) << ": native bytes differ";
+  EXPECT_TRUE(native_bytes(a) == native_bytes(b))
+      << describe_with_bits(a) << ": native bytes differ";
 }
 
 template <int n>
 void round_trips() {
   for (const AnyImage& image : test_images<n>()) {
-    SCOPED_TRACE(describe(image));
+    SCOPED_TRACE(describe_with_bits(image));
     for (const bool gzip : {false, true}) {
       SCOPED_TRACE(gzip ? "gzip" : "raw");
       VolumeWriteOptions w;

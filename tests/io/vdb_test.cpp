@@ -51,7 +51,7 @@ TEST(Vdb, RoundTripCdr3D) {
   const TempDir dir;
   for (const AnyImage& image : test_images<3>()) {
     if (image.index() < 8) continue;
-    SCOPED_TRACE(describe(image));
+    SCOPED_TRACE(describe_with_bits(image));
     const Cdr<3>& cdr = std::get<Cdr<3>>(image);
     write_vdb(dir.file("k.vdb"), cdr);
     const Cdr<3> back = read_vdb(dir.file("k.vdb"));

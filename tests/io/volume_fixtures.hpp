@@ -62,21 +62,24 @@ std::vector<AnyImage> test_images() {
   return out;
 }
 
-inline std::string describe(const AnyImage& image) {
-  return std::visit(
-      [](const auto& im) {
-        std::string s = detail::describe_kind(im.kind, decltype(im.frame.origin)::size());
+/// cedar::describe, with the bits of a CDR.
+inline std::string describe_with_bits(const AnyImage& image) {
+  std::string s = cedar::describe(image);
+  std::visit(
+      [&](const auto& im) {
         if constexpr (std::decay_t<decltype(im)>::kind == ImageKind::cdr)
           s += ", b = " + std::to_string(im.quant.bits);
-        return s;
       },
       image);
+  return s;
 }
 
 /// The native bytes of any image (the acceptance criterion compares these).
 inline std::vector<std::byte> native_bytes(const AnyImage& image) {
   return std::visit(
-      [](const auto& im) { return encode_native<decltype(im.frame.origin)::size()>(im, "image"); },
+      [](const auto& im) {
+        return encode_native<image_dimension<std::decay_t<decltype(im)>>>(im, "image");
+      },
       image);
 }
 

@@ -12,7 +12,10 @@
 #include <map>
 #include <set>
 
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "convert/convert_fixtures.hpp"
 
 namespace cedar::test {
@@ -64,7 +67,7 @@ bool segments_distinct(const Mesh<2>& mesh) {
 /// is −σⁿ·#0-cells (and ok() is false only for that sign).
 template <int n>
 MeshReport expect_good_mesh(const Bir<n>& bir, const Mesh<n>& mesh, bool intersections = true) {
-  const MeshReport r = check_mesh<n>(mesh, intersections && n == 3);
+  const MeshReport r = check_mesh<n>(mesh, {.self_intersections = intersections && n == 3});
   const bool inverted = bir.surround == 1;
   const std::int64_t cells = count_value<n>(bir, inverted ? 0 : 1);
   EXPECT_EQ(r.open_faces, 0) << first_problems(r);
@@ -338,7 +341,7 @@ TEST(BirToMesh, DomainBorder) {
     b.grid.set(Index<3>{{2, 3, 2}}, 0);
     b.grid.set(Index<3>{{0, 0, 0}}, 0);  // touches the border: its faces there face the surround
     const Mesh<3> mesh = to_mesh<3>(b);
-    const MeshReport r = check_mesh<3>(mesh, true);
+    const MeshReport r = check_mesh<3>(mesh, {.self_intersections = true});
     EXPECT_TRUE(r.closed() && r.manifold()) << first_problems(r);
     EXPECT_EQ(r.misoriented_faces, 0);
     EXPECT_EQ(r.self_intersections, 0);
@@ -391,8 +394,8 @@ TEST(BirToMesh, TestBall) {
 
     const Tir<3> tir = to_tir<3>(scene.shape, frame);
     const std::uint64_t seed = 7;
-    const Mesh<3> from_tir = to_mesh<3>(tir, {}, seed);
-    const Bir<3> dilated = to_bir<3>(tir, {}, seed);
+    const Mesh<3> from_tir = to_mesh<3>(tir, {.seed = seed});
+    const Bir<3> dilated = to_bir<3>(tir, {.seed = seed});
     const MeshReport t = expect_good_mesh<3>(dilated, from_tir, sigma >= 0.125);
     EXPECT_EQ(t.euler, 2);
     if (sigma >= 0.25) {  // to_mesh(tir) is to_mesh(to_bir(tir)), exactly
@@ -451,7 +454,7 @@ TEST(BirToMesh, RandomScenes) {
     const MeshReport r = expect_good_mesh<3>(bir, to_mesh<3>(bir), s % 3 != 0);
     EXPECT_EQ(r.euler % 2, 0);
     const Tir<3> tir = to_tir<3>(shape, frame);
-    expect_good_mesh<3>(to_bir<3>(tir, {}, s), to_mesh<3>(tir, {}, s), false);
+    expect_good_mesh<3>(to_bir<3>(tir, {.seed = s}), to_mesh<3>(tir, {.seed = s}), false);
     if (::testing::Test::HasFailure()) return;
   }
 }
@@ -474,7 +477,7 @@ TEST(BirToMesh, Polygons2D) {
     const Bir<2> bir = to_bir<2>(shape, frame);
     expect_good_mesh<2>(bir, to_mesh<2>(bir));
     const Tir<2> tir = to_tir<2>(shape, frame);
-    expect_good_mesh<2>(to_bir<2>(tir, {}, s), to_mesh<2>(tir, {}, s));
+    expect_good_mesh<2>(to_bir<2>(tir, {.seed = s}), to_mesh<2>(tir, {.seed = s}));
     if (::testing::Test::HasFailure()) return;
   }
 }
@@ -498,8 +501,8 @@ TEST(BirToMesh, ThreadCountDoesNotMatter) {
   const Scene<3> scene = ball_scene();
   const Bir<3> bir = to_bir<3>(scene.shape, frame_covering<3>(*scene.domain, 0.125));
   MeshOptions one, two, all;
-  one.threads = 1;
-  two.threads = 2;
+  one.exec.threads = 1;
+  two.exec.threads = 2;
   const Mesh<3> a = to_mesh<3>(bir, one), b = to_mesh<3>(bir, two), c = to_mesh<3>(bir, all);
   ASSERT_EQ(a.vertices.size(), b.vertices.size());
   ASSERT_EQ(a.simplices.size(), b.simplices.size());

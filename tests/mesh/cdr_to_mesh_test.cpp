@@ -22,7 +22,10 @@
 #include <utility>
 #include <vector>
 
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "convert/convert_fixtures.hpp"
 
 namespace cedar::test {
@@ -269,7 +272,7 @@ void expect_good_mesh(const Mesh<n>& mesh, const Cdr<n>& cdr, bool self_intersec
                       const std::string& what) {
   SCOPED_TRACE(what);
   ASSERT_FALSE(mesh.simplices.empty());
-  const MeshReport r = check_mesh<n>(mesh, self_intersections);
+  const MeshReport r = check_mesh<n>(mesh, {.self_intersections = self_intersections});
   const std::string problems = r.problems.empty() ? "" : r.problems.front();
   EXPECT_TRUE(r.closed()) << problems;
   EXPECT_TRUE(r.manifold()) << problems;
@@ -379,7 +382,7 @@ TEST(CdrToMesh, TestBallAtEverySizeAndWidth) {
       const Mesh<3> mesh = to_mesh<3>(cdr);
       const std::string what = "1/sigma " + std::to_string(res) + " b " + std::to_string(bits);
       SCOPED_TRACE(what);
-      const MeshReport r = check_mesh<3>(mesh, res <= 4);
+      const MeshReport r = check_mesh<3>(mesh, {.self_intersections = res <= 4});
       EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems.front());
       EXPECT_EQ(r.euler, 2);
       const Independent ind = independent_check(mesh);
@@ -490,17 +493,42 @@ TEST(CdrToMesh, GridAlignedBoxWithManyZeroCells) {
   }
 }
 
+/// Random values have no band to speak of: mesh them whatever δ is (the topology claims hold for
+/// any values; only vertex placement needs δ ≥ σ√n).
+template <int n>
+Mesh<n> any_band_mesh(const Cdr<n>& cdr) {
+  MeshOptions options;
+  options.allow_thin_band = true;
+  return to_mesh<n>(cdr, options);
+}
+
+TEST(CdrToMesh, ThinBandsAreRefusedUnlessAllowed) {
+  const Cdr<3> thin = test_ball(2, 8);  // δ = 2σ ≥ σ√3: fine
+  EXPECT_FALSE(thin_band<3>(thin));
+  Cdr<3> narrow = thin;
+  narrow.quant = Quant::from_delta(thin.frame.sigma * 1.5, 8);  // δ = 1.5σ < σ√3
+  ASSERT_TRUE(thin_band<3>(narrow));
+  EXPECT_THROW((void)to_mesh<3>(narrow), Error);
+  try {
+    (void)to_mesh<3>(narrow);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("delta 0.75 < sigma*sqrt(3)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_GT(any_band_mesh<3>(narrow).simplices.size(), 0u);
+}
+
 TEST(CdrToMesh, RandomValuesGiveManifolds) {
   auto rng = rng_for(72);
   SCOPED_TRACE(seed_note());
   for (std::size_t k = 0; k < cases(12, 60); ++k) {
     const std::int32_t sign = k % 2 ? -1 : 1;
     const Cdr<3> c3 = random_values<3>(rng, 3 + static_cast<std::int64_t>(rng() % 10), sign);
-    expect_good_mesh<3>(to_mesh<3>(c3), c3, true, "3-D random values " + std::to_string(k));
+    expect_good_mesh<3>(any_band_mesh<3>(c3), c3, true, "3-D random values " + std::to_string(k));
     const Cdr<2> c2 = random_values<2>(rng, 3 + static_cast<std::int64_t>(rng() % 20), sign);
-    expect_good_mesh<2>(to_mesh<2>(c2), c2, true, "2-D random values " + std::to_string(k));
+    expect_good_mesh<2>(any_band_mesh<2>(c2), c2, true, "2-D random values " + std::to_string(k));
     const Cdr<4> c4 = random_values<4>(rng, 2 + static_cast<std::int64_t>(rng() % 4), sign);
-    expect_good_mesh<4>(to_mesh<4>(c4), c4, false, "4-D random values " + std::to_string(k));
+    expect_good_mesh<4>(any_band_mesh<4>(c4), c4, false, "4-D random values " + std::to_string(k));
     if (::testing::Test::HasFailure()) return;
   }
 }
@@ -566,9 +594,9 @@ TEST(CdrToMesh, SameBytesForAnyThreadCount) {
   auto rng = rng_for(74);
   std::vector<Cdr<3>> inputs{test_ball(8, 8), cdr_of<3>(rasterizable_csg_scene<3>(rng), 0.25)};
   for (const Cdr<3>& cdr : inputs) {
-    const Mesh<3> a = to_mesh<3>(cdr, MeshOptions{1});
-    const Mesh<3> b = to_mesh<3>(cdr, MeshOptions{2});
-    const Mesh<3> c = to_mesh<3>(cdr, MeshOptions{0});
+    const Mesh<3> a = to_mesh<3>(cdr, MeshOptions{.exec = {.threads = 1}});
+    const Mesh<3> b = to_mesh<3>(cdr, MeshOptions{.exec = {.threads = 2}});
+    const Mesh<3> c = to_mesh<3>(cdr, MeshOptions{.exec = {.threads = 0}});
     ASSERT_EQ(a.vertices.size(), b.vertices.size());
     ASSERT_EQ(a.simplices.size(), b.simplices.size());
     EXPECT_EQ(std::memcmp(a.vertices.data(), b.vertices.data(), a.vertices.size() * sizeof(Vec<3>)),
@@ -582,7 +610,8 @@ TEST(CdrToMesh, SameBytesForAnyThreadCount) {
       nlohmann::json::parse(
           R"({"dimension": 4, "shape": {"ball": {"center": [8, 8, 8, 8], "radius": 3.3}}})"),
       1.0);
-  const Mesh<4> a4 = to_mesh<4>(c4, MeshOptions{1}), b4 = to_mesh<4>(c4, MeshOptions{2});
+  const Mesh<4> a4 = to_mesh<4>(c4, MeshOptions{.exec = {.threads = 1}}),
+                b4 = to_mesh<4>(c4, MeshOptions{.exec = {.threads = 2}});
   EXPECT_TRUE(a4.vertices == b4.vertices && a4.simplices == b4.simplices);
 }
 
@@ -637,7 +666,7 @@ TEST(CdrToMesh, IndependentChecksCatchBrokenMeshes) {
   }
   {
     std::mt19937_64 g(5);
-    Mesh<4> m = to_mesh<4>(random_values<4>(g, 3, 1));
+    Mesh<4> m = any_band_mesh<4>(random_values<4>(g, 3, 1));
     ASSERT_TRUE(independent_check(m).closed_oriented);
     std::swap(m.simplices[0][0], m.simplices[0][1]);
     EXPECT_FALSE(independent_check(m).closed_oriented);

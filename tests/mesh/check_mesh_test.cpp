@@ -12,7 +12,10 @@
 #include <cmath>
 #include <vector>
 
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 
 namespace cedar::test {
 namespace {
@@ -114,7 +117,7 @@ Mesh<3> octahedron() {
 
 TEST(CheckMesh, ClosedSurfacesPass) {
   {
-    const MeshReport r = check_mesh<3>(tetrahedron(), true);
+    const MeshReport r = check_mesh<3>(tetrahedron(), {.self_intersections = true});
     EXPECT_TRUE(r.ok());
     EXPECT_NEAR(r.area, 1.5 + std::sqrt(3.0) / 2, 1e-14);
     EXPECT_NEAR(r.volume, 1.0 / 6, 1e-15);
@@ -123,7 +126,7 @@ TEST(CheckMesh, ClosedSurfacesPass) {
     EXPECT_TRUE(r.problems.empty());
   }
   {
-    const MeshReport r = check_mesh<3>(cube(), true);
+    const MeshReport r = check_mesh<3>(cube(), {.self_intersections = true});
     EXPECT_TRUE(r.ok());
     EXPECT_NEAR(r.area, 6, 1e-14);
     EXPECT_NEAR(r.volume, 1, 1e-14);
@@ -132,7 +135,7 @@ TEST(CheckMesh, ClosedSurfacesPass) {
     EXPECT_EQ(r.simplices, 12);
   }
   {
-    const MeshReport r = check_mesh<3>(octahedron(), true);
+    const MeshReport r = check_mesh<3>(octahedron(), {.self_intersections = true});
     EXPECT_TRUE(r.ok());
     EXPECT_NEAR(r.area, 4 * std::sqrt(3.0), 1e-13);
     EXPECT_NEAR(r.volume, 4.0 / 3, 1e-14);
@@ -140,7 +143,8 @@ TEST(CheckMesh, ClosedSurfacesPass) {
   }
   // Two disjoint closed surfaces: χ adds up, no intersection.
   const MeshReport two =
-      check_mesh<3>(merged<3>(cube(), translated<3>(octahedron(), Vec<3>{{5, 0, 0}})), true);
+      check_mesh<3>(merged<3>(cube(), translated<3>(octahedron(), Vec<3>{{5, 0, 0}})),
+                    {.self_intersections = true});
   EXPECT_TRUE(two.ok());
   EXPECT_EQ(two.euler, 4);
   EXPECT_EQ(check_mesh<3>(cube()).self_intersections, -1);  // not asked for
@@ -149,7 +153,7 @@ TEST(CheckMesh, ClosedSurfacesPass) {
 TEST(CheckMesh, RemovedTriangleIsOpen) {
   Mesh<3> m = cube();
   m.simplices.pop_back();
-  const MeshReport r = check_mesh<3>(m, true);
+  const MeshReport r = check_mesh<3>(m, {.self_intersections = true});
   EXPECT_EQ(r.open_faces, 3);
   EXPECT_FALSE(r.closed());
   EXPECT_FALSE(r.ok());
@@ -159,7 +163,7 @@ TEST(CheckMesh, RemovedTriangleIsOpen) {
 TEST(CheckMesh, FlippedTriangleIsMisoriented) {
   Mesh<3> m = octahedron();
   std::swap(m.simplices[3][0], m.simplices[3][1]);
-  const MeshReport r = check_mesh<3>(m, true);
+  const MeshReport r = check_mesh<3>(m, {.self_intersections = true});
   EXPECT_EQ(r.misoriented_faces, 3);
   EXPECT_TRUE(r.closed());
   EXPECT_FALSE(r.oriented());
@@ -169,7 +173,7 @@ TEST(CheckMesh, FlippedTriangleIsMisoriented) {
 TEST(CheckMesh, DuplicatedTriangleFails) {
   Mesh<3> m = tetrahedron();
   m.simplices.push_back(m.simplices[0]);
-  const MeshReport r = check_mesh<3>(m, true);
+  const MeshReport r = check_mesh<3>(m, {.self_intersections = true});
   EXPECT_EQ(r.open_faces, 3);          // its three edges are on three triangles each
   EXPECT_GT(r.self_intersections, 0);  // coincident triangles
   EXPECT_FALSE(r.ok());
@@ -189,7 +193,7 @@ TEST(CheckMesh, PinchedVertexIsNotManifold) {
   for (auto& s : pinched.simplices)
     for (auto& v : s)
       if (v == 4) v = 0;
-  const MeshReport r = check_mesh<3>(pinched, true);
+  const MeshReport r = check_mesh<3>(pinched, {.self_intersections = true});
   EXPECT_EQ(r.nonmanifold_vertices, 1);
   EXPECT_TRUE(r.closed());
   EXPECT_EQ(r.misoriented_faces, 0);
@@ -210,10 +214,10 @@ TEST(CheckMesh, ZeroAreaTriangleIsDegenerate) {
   m.vertices.push_back(mid);
   m.simplices[0] = {a, M, c};
   m.simplices.push_back({M, b, c});
-  const MeshReport good = check_mesh<3>(m, true);
+  const MeshReport good = check_mesh<3>(m, {.self_intersections = true});
   EXPECT_FALSE(good.closed());  // the edge ab is now open on one side
   m.simplices.push_back({a, b, M});
-  const MeshReport r = check_mesh<3>(m, true);
+  const MeshReport r = check_mesh<3>(m, {.self_intersections = true});
   EXPECT_EQ(r.degenerate, 1);
   EXPECT_TRUE(r.closed());
   EXPECT_EQ(r.misoriented_faces, 0);
@@ -227,20 +231,20 @@ TEST(CheckMesh, ZeroAreaTriangleIsDegenerate) {
 
 TEST(CheckMesh, IntersectingSurfacesAreFound) {
   const Mesh<3> both = merged<3>(cube(), translated<3>(cube(), Vec<3>{{0.5, 0.3, 0.2}}));
-  const MeshReport r = check_mesh<3>(both, true);
+  const MeshReport r = check_mesh<3>(both, {.self_intersections = true});
   EXPECT_TRUE(r.closed());
   EXPECT_TRUE(r.manifold());
   EXPECT_GT(r.self_intersections, 0);
   EXPECT_FALSE(r.ok());
   // An octahedron through a cube's face.
   const Mesh<3> through = merged<3>(cube(), translated<3>(octahedron(), Vec<3>{{0.5, 0.5, 1.5}}));
-  EXPECT_GT(check_mesh<3>(through, true).self_intersections, 0);
+  EXPECT_GT(check_mesh<3>(through, {.self_intersections = true}).self_intersections, 0);
 }
 
 TEST(CheckMesh, InwardOrientationHasNegativeVolume) {
   Mesh<3> m = cube();
   for (auto& s : m.simplices) std::swap(s[0], s[1]);
-  const MeshReport r = check_mesh<3>(m, true);
+  const MeshReport r = check_mesh<3>(m, {.self_intersections = true});
   EXPECT_EQ(r.misoriented_faces, 0);
   EXPECT_NEAR(r.volume, -1, 1e-14);
   EXPECT_FALSE(r.oriented());

@@ -14,7 +14,10 @@
 #include <set>
 #include <vector>
 
+#include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "support/test_support.hpp"
 
 namespace cedar::test {

@@ -21,16 +21,10 @@
 #include <variant>
 #include <vector>
 
-#include "cedar/bir.hpp"
-#include "cedar/cdr.hpp"
 #include "cedar/error.hpp"
-#include "cedar/tir.hpp"
+#include "cedar/image.hpp"
 
 namespace cedar {
-
-/// Any image a native file can hold; the alternative follows the header's kind and n.
-using AnyImage = std::variant<Bir<1>, Bir<2>, Bir<3>, Bir<4>, Tir<1>, Tir<2>, Tir<3>, Tir<4>,
-                              Cdr<1>, Cdr<2>, Cdr<3>, Cdr<4>>;
 
 /// The version this library writes (and the newest it reads).
 inline constexpr int kNativeVersion = 1;
@@ -101,9 +95,6 @@ template <class Image>
 Image read_native_as(const std::string& path);
 
 namespace detail {
-/// "a tir of dimension 2".
-std::string describe_kind(ImageKind kind, int dimension);
-
 /// Test and fuzz support. The uncompressed payload of a native file, checking nothing but that
 /// the bytes after the header form one zstd frame of at most `max_bytes` declared bytes.
 std::optional<std::vector<std::byte>> native_payload(std::span<const std::byte> file,
@@ -119,14 +110,8 @@ template <class Image>
 Image read_native_as(const std::string& path) {
   AnyImage any = read_native(path);
   if (Image* image = std::get_if<Image>(&any)) return std::move(*image);
-  const auto [kind, dimension] = std::visit(
-      [](const auto& im) {
-        return std::pair<ImageKind, int>{im.kind, decltype(im.frame.origin)::size()};
-      },
-      any);
-  throw Error(path + ": header.kind: holds " + detail::describe_kind(kind, dimension) +
-              ", expected " +
-              detail::describe_kind(Image::kind, decltype(Image{}.frame.origin)::size()));
+  throw Error(path + ": header.kind: holds " + describe(any) + ", expected " +
+              describe_kind(Image::kind, image_dimension<Image>));
 }
 
 #define CEDAR_NATIVE_EXTERN(n)                                                                \

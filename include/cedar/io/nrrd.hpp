@@ -30,28 +30,14 @@
 #include <string>
 #include <vector>
 
-#include "cedar/io/native.hpp"
+#include "cedar/image.hpp"
+#include "cedar/io/image_io.hpp"
 
 namespace cedar {
 
-/// What the samples of an exported volume are.
-enum class VolumeValues {
-  integers,  ///< the image's own values (exact)
-  distance,  ///< CDR only: float32 γ·u in world units (±δ where saturated)
-};
-
-struct VolumeWriteOptions {
-  VolumeValues values = VolumeValues::integers;
-  bool compress = false;  ///< NRRD "encoding: gzip" / MetaImage "CompressedData = True"
-};
-
-/// How a foreign float (distance) volume becomes a CDR; ignored for cedar's own files.
-struct VolumeReadOptions {
-  double delta = 0.0;       ///< clip distance δ in world units; 0: 2σ
-  int bits = 0;             ///< bits per value b (m = 2^(b−1) − 1); 0: 8
-  double tolerance = -1.0;  ///< bound on the samples' error in world units; < 0: σ/256
-  std::string grid;         ///< .vdb only: the grid's name; empty: the first FloatGrid
-};
+/// The options of the volume formats are those of image_io.hpp (every image format takes them).
+using VolumeWriteOptions = ImageWriteOptions;
+using VolumeReadOptions = ImageReadOptions;
 
 /// The tolerance actually used for a sample spacing σ (options.tolerance, or σ/256).
 double volume_tolerance(const VolumeReadOptions& options, double sigma) noexcept;

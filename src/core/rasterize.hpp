@@ -1,5 +1,5 @@
 #pragma once
-// SPEC §4 "Hierarchical pruning", shared by to_bir, to_tir and to_cdr: evaluate the interval
+// src/core, SPEC §4 "Hierarchical pruning", shared by to_bir, to_tir and to_cdr: evaluate the interval
 // shape on a block of cells; when the result decides the whole block, fill it; else prune the
 // tape to the block, split it and recurse — chunk (64ⁿ) → tile (8ⁿ) → 4ⁿ → 2ⁿ → cell. Work is
 // then proportional to the cells near the boundary, not to the volume.
@@ -37,6 +37,8 @@
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/detail/tape_interpreter.hpp"
 #include "cedar/grid.hpp"
+#include "index.hpp"
+#include "parallel.hpp"
 
 namespace cedar::detail {
 
@@ -61,57 +63,26 @@ class Rasterizer {
              const ConvertOptions& options)
       : tape_(tape), frame_(frame), rule_(rule), options_(options) {}
 
-  Grid<n> run(int value_bytes, std::int32_t fill, ConvertStats* stats) {
+  Grid<n> run(int value_bytes, std::int32_t fill, ConvertStats& stats) {
     Grid<n> grid(frame_.size, value_bytes, fill);
-    const std::int64_t chunks = grid.chunk_count();
     const Index<n> per_axis = grid.chunk_counts();
-    std::atomic<std::int64_t> done{0};
-    std::mutex progress_lock;
-    std::int64_t reported = -1;
-    const auto work = [&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::int64_t>(0, chunks, 1),
-          [&](const tbb::blocked_range<std::int64_t>& r) {
-            Counters local;
-            for (std::int64_t k = r.begin(); k < r.end(); ++k) {
-              Index<n> c;
-              std::int64_t rest = k;
-              for (int i = 0; i < n; ++i) {
-                c[i] = rest % per_axis[i];
-                rest /= per_axis[i];
-              }
-              typename G::ChunkBuilder builder = grid.chunk_builder(fill);
-              {
-                const RoundingScope scope(RoundingScope::Mode::upward);
-                chunk(grid, c, builder, local);
-              }
-              grid.set_chunk(c, std::move(builder));
-              const std::int64_t finished = ++done;
-              if (options_.progress) {
-                const std::int64_t percent = finished * 100 / chunks;
-                const std::lock_guard<std::mutex> lock(progress_lock);
-                if (percent > reported) {
-                  reported = percent;
-                  options_.progress(static_cast<double>(finished) / static_cast<double>(chunks));
-                }
-              }
-            }
-            blocks_ += local.blocks;
-            cells_ += local.cells;
-            prunings_ += local.prunings;
-          });
-    };
-    if (options_.threads > 0) {
-      tbb::task_arena arena(options_.threads);
-      arena.execute(work);
-    } else {
-      work();
-    }
-    if (stats) {
-      stats->block_evaluations += blocks_;
-      stats->cell_evaluations += cells_;
-      stats->tape_prunings += prunings_;
-    }
+    std::atomic<std::int64_t> blocks{0}, cells{0}, prunings{0};
+    parallel_chunks_in_arena(grid.chunk_count(), options_.exec, [&](std::int64_t k) {
+      const Index<n> c = unlinear<n>(k, per_axis);
+      Counters local;
+      typename G::ChunkBuilder builder = grid.chunk_builder(fill);
+      {
+        const RoundingScope scope(RoundingScope::Mode::upward);
+        chunk(grid, c, builder, local);
+      }
+      grid.set_chunk(c, std::move(builder));
+      blocks += local.blocks;
+      cells += local.cells;
+      prunings += local.prunings;
+    });
+    stats.block_evaluations += blocks;
+    stats.cell_evaluations += cells;
+    stats.tape_prunings += prunings;
     return grid;
   }
 
@@ -371,12 +342,11 @@ class Rasterizer {
   const Frame<n>& frame_;
   const Rule& rule_;
   const ConvertOptions& options_;
-  std::atomic<std::int64_t> blocks_{0}, cells_{0}, prunings_{0};
 };
 
 template <int n, class Rule>
 Grid<n> rasterize(const Tape<n>& tape, const Frame<n>& frame, const Rule& rule, int value_bytes,
-                  std::int32_t fill, const ConvertOptions& options, ConvertStats* stats) {
+                  std::int32_t fill, const ConvertOptions& options, ConvertStats& stats) {
   return Rasterizer<n, Rule>(tape, frame, rule, options).run(value_bytes, fill, stats);
 }
 

@@ -1,0 +1,118 @@
+#pragma once
+// src/core: windows onto an image — the values of a box of cells, surround cells included, read
+// tile by tile; and the test whether a box of cells holds one value, read chunk by chunk. Shared
+// by the image → image conversions, the property checks and mesh extraction.
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "cedar/grid.hpp"
+#include "cedar/image.hpp"
+#include "index.hpp"
+
+namespace cedar::detail {
+
+/// The values of the cells lo ≤ q < lo + extent of an image (the surround outside its domain),
+/// axis 0 fastest.
+template <int n>
+struct Window {
+  Index<n> lo{};
+  Index<n> extent{};
+  Index<n> stride{};
+  std::vector<std::int32_t> values;
+
+  std::int64_t offset(const Index<n>& q) const noexcept {
+    std::int64_t k = 0;
+    for (int i = 0; i < n; ++i) k += (q[i] - lo[i]) * stride[i];
+    return k;
+  }
+  std::int32_t at(const Index<n>& q) const noexcept {
+    return values[static_cast<std::size_t>(offset(q))];
+  }
+};
+
+template <int n>
+void fill_window(const ImageBase<n>& image, const Index<n>& lo, const Index<n>& extent,
+                 Window<n>& w) {
+  using G = Grid<n>;
+  w.lo = lo;
+  w.extent = extent;
+  std::int64_t total = 1;
+  for (int i = 0; i < n; ++i) {
+    w.stride[i] = total;
+    total *= extent[i];
+  }
+  w.values.assign(static_cast<std::size_t>(total), image.surround);
+  Index<n> a, b, tlo, thi;
+  for (int i = 0; i < n; ++i) {
+    a[i] = std::max<std::int64_t>(lo[i], 0);
+    b[i] = std::min<std::int64_t>(lo[i] + extent[i], image.frame.size[i]);
+    if (a[i] >= b[i]) return;  // the window lies outside the domain
+    tlo[i] = a[i] / G::kTileSide;
+    thi[i] = (b[i] - 1) / G::kTileSide + 1;
+  }
+  std::vector<std::int32_t> tile(static_cast<std::size_t>(G::kTileCells));
+  for_each_index<n>(tlo, thi, [&](const Index<n>& t) {
+    Index<n> clo, chi;
+    for (int i = 0; i < n; ++i) {
+      clo[i] = std::max<std::int64_t>(a[i], t[i] * G::kTileSide);
+      chi[i] = std::min<std::int64_t>(b[i], (t[i] + 1) * G::kTileSide);
+    }
+    if (image.grid.tile_uniform(t)) {
+      const std::int32_t v = image.grid.tile_value(t);
+      for_each_index<n>(clo, chi, [&](const Index<n>& q) {
+        w.values[static_cast<std::size_t>(w.offset(q))] = v;
+      });
+      return;
+    }
+    image.grid.read_tile(t, tile);
+    for_each_index<n>(clo, chi, [&](const Index<n>& q) {
+      int k = 0;
+      for (int i = n - 1; i >= 0; --i) k = k * G::kTileSide + static_cast<int>(q[i] & 7);
+      w.values[static_cast<std::size_t>(w.offset(q))] = tile[static_cast<std::size_t>(k)];
+    });
+  });
+}
+
+/// True when every cell lo ≤ q < hi (surround cells included) certainly holds `value`, judged
+/// from uniform chunks and tiles (a dense tile in the box answers false).
+template <int n>
+bool window_uniform(const ImageBase<n>& image, const Index<n>& lo, const Index<n>& hi,
+                    std::int32_t value) {
+  using G = Grid<n>;
+  Index<n> a, b;
+  bool outside = false;
+  for (int i = 0; i < n; ++i) {
+    a[i] = std::max<std::int64_t>(lo[i], 0);
+    b[i] = std::min<std::int64_t>(hi[i], image.frame.size[i]);
+    outside = outside || lo[i] < 0 || hi[i] > image.frame.size[i];
+    if (a[i] >= b[i]) return image.surround == value;
+  }
+  if (outside && image.surround != value) return false;
+  Index<n> clo, chi;
+  for (int i = 0; i < n; ++i) {
+    clo[i] = a[i] / G::kChunkSide;
+    chi[i] = (b[i] - 1) / G::kChunkSide + 1;
+  }
+  bool uniform = true;
+  for_each_index<n>(clo, chi, [&](const Index<n>& c) {
+    if (!uniform) return;
+    std::int32_t v;
+    if (image.grid.chunk_uniform(c, v)) {
+      uniform = v == value;
+      return;
+    }
+    Index<n> tlo, thi;
+    for (int i = 0; i < n; ++i) {
+      tlo[i] = std::max<std::int64_t>(a[i], c[i] * G::kChunkSide) / G::kTileSide;
+      thi[i] = (std::min<std::int64_t>(b[i], (c[i] + 1) * G::kChunkSide) - 1) / G::kTileSide + 1;
+    }
+    for_each_index<n>(tlo, thi, [&](const Index<n>& t) {
+      uniform = uniform && image.grid.tile_uniform(t) && image.grid.tile_value(t) == value;
+    });
+  });
+  return uniform;
+}
+
+}  // namespace cedar::detail

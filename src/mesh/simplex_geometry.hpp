@@ -1,0 +1,127 @@
+#pragma once
+// SPEC §7: the geometry of one simplex of a mesh (cofactor normal, measure, bounding centre), as
+// the mesh checks, the measures and the intersection test use it. Internal to src/mesh.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "cedar/mesh.hpp"
+
+namespace cedar::mesh_detail {
+
+using std::size_t;
+using std::uint32_t;
+
+constexpr double factorial(int k) {
+  double f = 1;
+  for (int i = 2; i <= k; ++i) f *= i;
+  return f;
+}
+
+/// det of an m×m matrix, m ≤ 3, rows given.
+inline double det2(double a, double b, double c, double d) {
+  return a * d - b * c;
+}
+inline double det3(const std::array<std::array<double, 3>, 3>& m) {
+  return m[0][0] * det2(m[1][1], m[1][2], m[2][1], m[2][2]) -
+         m[0][1] * det2(m[1][0], m[1][2], m[2][0], m[2][2]) +
+         m[0][2] * det2(m[1][0], m[1][1], m[2][0], m[2][1]);
+}
+
+/// The cofactor normal N of the simplex p (n points): det[X, p₁ − p₀, …] = X · N.
+template <int n>
+Vec<n> cofactor_normal(const std::array<Vec<n>, n>& p) {
+  Vec<n> N;
+  if constexpr (n == 2) {
+    const double dx = p[1][0] - p[0][0], dy = p[1][1] - p[0][1];
+    N[0] = dy;
+    N[1] = -dx;
+  } else if constexpr (n == 3) {
+    const double ax = p[1][0] - p[0][0], ay = p[1][1] - p[0][1], az = p[1][2] - p[0][2];
+    const double bx = p[2][0] - p[0][0], by = p[2][1] - p[0][1], bz = p[2][2] - p[0][2];
+    N[0] = ay * bz - az * by;
+    N[1] = az * bx - ax * bz;
+    N[2] = ax * by - ay * bx;
+  } else {
+    // G is 4×3 (columns p_j − p₀); N_i = (−1)^i det(G without row i).
+    std::array<std::array<double, 3>, 4> g;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 3; ++j)
+        g[static_cast<size_t>(i)][static_cast<size_t>(j)] =
+            p[static_cast<size_t>(j + 1)][i] - p[0][i];
+    for (int i = 0; i < 4; ++i) {
+      std::array<std::array<double, 3>, 3> m;
+      int r = 0;
+      for (int row = 0; row < 4; ++row) {
+        if (row == i) continue;
+        m[static_cast<size_t>(r++)] = g[static_cast<size_t>(row)];
+      }
+      N[i] = (i % 2 ? -1.0 : 1.0) * det3(m);
+    }
+  }
+  return N;
+}
+
+template <int n>
+double norm(const Vec<n>& v) {
+  double s = 0;
+  for (int i = 0; i < n; ++i) s += v[i] * v[i];
+  return std::sqrt(s);
+}
+
+template <int n>
+bool finite(const Vec<n>& v) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+template <int n>
+std::array<Vec<n>, n> points_of(const Mesh<n>& mesh, const typename Mesh<n>::Simplex& s) {
+  std::array<Vec<n>, n> p;
+  for (int j = 0; j < n; ++j) p[static_cast<size_t>(j)] = mesh.vertices[s[static_cast<size_t>(j)]];
+  return p;
+}
+
+template <int n>
+bool in_range(const Mesh<n>& mesh, const typename Mesh<n>::Simplex& s) {
+  for (const uint32_t v : s)
+    if (v >= mesh.vertices.size()) return false;
+  return true;
+}
+
+template <int n>
+Vec<n> bounding_centre(const Mesh<n>& mesh) {
+  Vec<n> lo, hi;
+  for (int i = 0; i < n; ++i) {
+    lo[i] = std::numeric_limits<double>::infinity();
+    hi[i] = -std::numeric_limits<double>::infinity();
+  }
+  bool any = false;
+  for (const Vec<n>& v : mesh.vertices) {
+    if (!finite<n>(v)) continue;
+    any = true;
+    for (int i = 0; i < n; ++i) {
+      lo[i] = std::min(lo[i], v[i]);
+      hi[i] = std::max(hi[i], v[i]);
+    }
+  }
+  Vec<n> c{};
+  if (any)
+    for (int i = 0; i < n; ++i) c[i] = lo[i] + (hi[i] - lo[i]) / 2;
+  return c;
+}
+
+/// det[v₀ − c, …, v_{n−1} − c] = (v₀ − c) · N.
+template <int n>
+double cone_determinant(const std::array<Vec<n>, n>& p, const Vec<n>& N, const Vec<n>& c) {
+  double d = 0;
+  for (int i = 0; i < n; ++i) d += (p[0][i] - c[i]) * N[i];
+  return d;
+}
+
+}  // namespace cedar::mesh_detail

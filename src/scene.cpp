@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -148,7 +149,7 @@ class Parser {
   explicit Parser(const std::string& source) : source_(source) {}
 
   Scene<n> scene(const json& root) {
-    check_keys(root, "", {"dimension", "shape"}, {"domain", "description"});
+    check_keys(root, "", {"dimension", "shape"}, {"domain", "description", "expect"});
     std::optional<Box<n>> domain;
     if (root.contains("domain")) domain = parse_domain(root["domain"], "domain");
     std::string description;
@@ -157,8 +158,10 @@ class Parser {
         fail("description", "must be a string, got " + type_of(root["description"]));
       description = root["description"].get<std::string>();
     }
+    std::optional<SceneExpect> expect;
+    if (root.contains("expect")) expect = parse_expect(root["expect"], "expect");
     Shape<n> shape = node(root["shape"], "shape");
-    return Scene<n>{std::move(shape), domain, std::move(description)};
+    return Scene<n>{std::move(shape), domain, std::move(description), expect};
   }
 
  private:
@@ -242,6 +245,39 @@ class Parser {
       }
     }
     return b;
+  }
+
+  // A count: a JSON integer 0 ≤ k ≤ 10⁶ (a number with a fraction, or beyond that, is refused).
+  int count(const json& j, const std::string& path) const {
+    constexpr std::int64_t kMaxCount = 1000000;
+    const bool in_range = j.is_number_unsigned() ? j.get<std::uint64_t>() <= kMaxCount
+                          : j.is_number_integer()
+                              ? j.get<std::int64_t>() >= 0 && j.get<std::int64_t>() <= kMaxCount
+                              : false;
+    if (!in_range) {
+      const std::string got = j.is_number_unsigned()  ? std::to_string(j.get<std::uint64_t>())
+                              : j.is_number_integer() ? std::to_string(j.get<std::int64_t>())
+                              : j.is_number()         ? detail::format_number(j.get<double>())
+                                                      : type_of(j);
+      fail(path, "must be an integer 0.." + std::to_string(kMaxCount) + ", got " + got);
+    }
+    return static_cast<int>(j.get<std::int64_t>());
+  }
+
+  SceneExpect parse_expect(const json& j, const std::string& path) const {
+    if constexpr (n == 3) {
+      check_keys(j, path, {"components"}, {"cavities", "genus"});
+    } else {
+      if (j.is_object() && j.contains("genus"))
+        fail(path + ".genus",
+             "only 3-D scenes state a genus, this one has dimension " + std::to_string(n));
+      check_keys(j, path, {"components"}, {"cavities"});
+    }
+    SceneExpect e;
+    e.components = count(j["components"], path + ".components");
+    if (j.contains("cavities")) e.cavities = count(j["cavities"], path + ".cavities");
+    if (j.contains("genus")) e.genus = count(j["genus"], path + ".genus");
+    return e;
   }
 
   // Runs a builder; its "<field>: <problem>" errors become "<source>: <path>.<field>: <problem>".

@@ -45,6 +45,8 @@ cedar_test(interval_test SOURCES interval_test.cpp LONG)
 cedar_test(tape_test SOURCES tape_test.cpp LONG)
 cedar_test(shape_test SOURCES shape_test.cpp LONG)
 cedar_test(scene_test SOURCES scene_test.cpp)
+# docs/scene.md "expect": every example's stated components, cavities and genus against its mesh.
+cedar_test(examples_topology_test SOURCES examples/examples_topology_test.cpp)
 cedar_test(cli_test SOURCES cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(cli_test cedar_cli)

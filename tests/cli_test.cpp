@@ -75,6 +75,7 @@ TEST(Cli, SceneJsonIsOneObject) {
   EXPECT_EQ(j["bounds"]["min"][0], 3.0);
   EXPECT_EQ(j["exact"], false);
   EXPECT_NE(j["tree"].get<std::string>().find("difference"), std::string::npos);
+  EXPECT_EQ(j["expect"], nlohmann::json::parse(R"({"components": 1, "cavities": 0, "genus": 3})"));
 }
 
 TEST(Cli, EveryBadSceneExitsNonZeroNamingFileAndPath) {

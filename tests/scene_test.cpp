@@ -95,6 +95,48 @@ TEST(Scene, EveryGoodExampleParses) {
   EXPECT_LT(s.shape.eval(Vec<3>{{8, 8, 8}}), 0.0);
 }
 
+// docs/scene.md "expect": the author's statement of the shape's topology, checked against the
+// mesh by tests/examples/examples_topology_test.cpp. Every example states one.
+TEST(Scene, ExpectIsParsedAndValidated) {
+  const auto bracket = std::get<Scene<3>>(load_scene((kExamples / "bracket.json").string()));
+  ASSERT_TRUE(bracket.expect.has_value());
+  EXPECT_EQ(*bracket.expect, (SceneExpect{1, 0, 3}));
+  const auto disk = std::get<Scene<2>>(load_scene((kExamples / "disk.json").string()));
+  ASSERT_TRUE(disk.expect.has_value());
+  EXPECT_EQ(*disk.expect, (SceneExpect{1, 0, std::nullopt}));
+
+  const std::string three =
+      R"({"dimension": 3, "shape": {"ball": {"center": [0, 0, 0], "radius": 1}}, "expect": )";
+  const std::string two =
+      R"({"dimension": 2, "shape": {"ball": {"center": [0, 0], "radius": 1}}, "expect": )";
+  const auto s = parse_scene_as<3>(three + R"({"components": 2, "genus": 5}})", "t.json");
+  EXPECT_EQ(*s.expect, (SceneExpect{2, 0, 5}));  // cavities default to 0, genus as given
+  EXPECT_FALSE(
+      parse_scene_as<3>(
+          R"({"dimension": 3, "shape": {"ball": {"center": [0, 0, 0], "radius": 1}}})", "t")
+          .expect.has_value());
+  const std::map<std::string, std::string> bad = {
+      {three + R"({"genus": 1}})", "t.json: expect.components: missing"},
+      {three + R"({"components": -1}})",
+       "expect.components: must be an integer 0..1000000, got -1"},
+      {three + R"({"components": 1.5}})",
+       "expect.components: must be an integer 0..1000000, got 1.5"},
+      {three + R"({"components": 1, "cavities": "one"}})",
+       "expect.cavities: must be an integer 0..1000000, got a string"},
+      {three + R"({"components": 1, "genus": 2000000}})",
+       "expect.genus: must be an integer 0..1000000, got 2000000"},
+      {three + R"({"components": 1, "holes": 1}})",
+       "expect.holes: unknown key (expected components, cavities, genus)"},
+      {three + R"([1]})", "expect: must be an object, got an array of 1"},
+      {two + R"({"components": 1, "genus": 0}})",
+       "expect.genus: only 3-D scenes state a genus, this one has dimension 2"},
+  };
+  for (const auto& [text, message] : bad) {
+    SCOPED_TRACE(text);
+    EXPECT_NE(error_of(text).find(message), std::string::npos) << error_of(text);
+  }
+}
+
 TEST(Scene, MissingFileNamesTheFileAndTheReason) {
   const std::string missing = (kExamples / "no_such_scene.json").string();
   try {
@@ -132,9 +174,10 @@ TEST(Scene, MoreErrorsNameThePath) {
     EXPECT_NE(error_of(two + R"({"complement": {"box": {"center": [1, 1], "half": [1, -1]}}}})")
                   .find("shape.complement.box.half[1]: must be >= 0, got -1"),
               std::string::npos);
-    EXPECT_NE(error_of(two + R"({"ball": {"center": [1, 1], "radius": 1}}, "colour": "red"})")
-                  .find("colour: unknown key (expected dimension, shape, domain, description)"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of(two + R"({"ball": {"center": [1, 1], "radius": 1}}, "colour": "red"})")
+            .find("colour: unknown key (expected dimension, shape, domain, description, expect)"),
+        std::string::npos);
     EXPECT_NE(error_of(R"({"dimension": 2.5, "shape": {}})")
                   .find("dimension: must be an integer from 1 to 4, got a number"),
               std::string::npos);

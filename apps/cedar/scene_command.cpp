@@ -55,6 +55,14 @@ void print_scene(const Scene<n>& scene, const std::string& path, bool as_json) {
     j["source"] = path;
     j["dimension"] = n;
     j["description"] = scene.description;
+    if (scene.expect) {
+      nlohmann::json e = {{"components", scene.expect->components},
+                          {"cavities", scene.expect->cavities}};
+      e["genus"] = scene.expect->genus ? nlohmann::json(*scene.expect->genus) : nlohmann::json();
+      j["expect"] = e;
+    } else {
+      j["expect"] = nullptr;
+    }
     j["domain"] = scene.domain ? box_json<n>(*scene.domain) : nlohmann::json(nullptr);
     nlohmann::json b;
     b["kind"] = bounds.kind == Kind::bounded ? "bounded"
@@ -73,6 +81,17 @@ void print_scene(const Scene<n>& scene, const std::string& path, bool as_json) {
   }
   std::cout << "scene      " << path << "\n";
   if (!scene.description.empty()) std::cout << "about      " << scene.description << "\n";
+  if (scene.expect) {
+    const auto counted = [](int k, const char* one, const char* many) {
+      return std::to_string(k) + " " + (k == 1 ? one : many);
+    };
+    std::cout << "expect     " << counted(scene.expect->components, "component", "components")
+              << ", "
+              << (n == 2 ? counted(scene.expect->cavities, "hole", "holes")
+                         : counted(scene.expect->cavities, "cavity", "cavities"));
+    if (scene.expect->genus) std::cout << ", genus " << *scene.expect->genus;
+    std::cout << "\n";
+  }
   std::cout << "dimension  " << n << "\n";
   std::cout << "domain     "
             << (scene.domain ? box_text<n>(*scene.domain) : "(not set in the scene)") << "\n";

@@ -14,11 +14,22 @@
 
 namespace cedar {
 
+/// A scene's optional "expect": what its author states about the shape's topology
+/// (docs/scene.md), so that a test can check the statement against the shape's mesh
+/// (tests/examples/examples_topology_test.cpp). Boundary pieces = components + cavities.
+struct SceneExpect {
+  int components = 0;        ///< connected pieces of the solid (of the region, in 2-D)
+  int cavities = 0;          ///< bounded pieces of the complement: sealed voids (2-D: holes)
+  std::optional<int> genus;  ///< 3-D: the sum of the genera of the boundary surfaces (tunnels)
+  bool operator==(const SceneExpect&) const = default;
+};
+
 template <int n>
 struct Scene {
   Shape<n> shape;
-  std::optional<Box<n>> domain;  ///< the scene's "domain", when given
-  std::string description;       ///< the optional "description" string
+  std::optional<Box<n>> domain;       ///< the scene's "domain", when given
+  std::string description;            ///< the optional "description" string
+  std::optional<SceneExpect> expect;  ///< the optional "expect" object
 };
 
 using AnyScene = std::variant<Scene<1>, Scene<2>, Scene<3>, Scene<4>>;

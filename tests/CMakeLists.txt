@@ -135,3 +135,17 @@ cedar_test(accuracy_study_test SOURCES experiments/accuracy_study_test.cpp)
 target_link_libraries(accuracy_study_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(accuracy_study_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(accuracy_study_test cedar_cli)
+
+# ---- validators (issue 12): every file cedar writes, handed to its ecosystem's own tool ----
+# Label "validators" (and "unit"). A validator whose tool is absent is skipped (exit 77) with a
+# message naming the Debian package; scripts/install-deps.sh installs every one of them.
+function(cedar_validator_skip name why)
+  add_test(NAME validators.${name} COMMAND sh -c "echo 'SKIP: ${why}'; exit 77")
+  set_tests_properties(validators.${name} PROPERTIES LABELS "unit;validators" SKIP_RETURN_CODE 77)
+endfunction()
+if(CEDAR_HAVE_OPENVDB)
+  cedar_test(vdb_check_level_set_test SOURCES validators/vdb_check_level_set_test.cpp
+             LABELS validators LIBS cedar_openvdb)
+else()
+  cedar_validator_skip(vdb_check_level_set "cedar is built without OpenVDB (libopenvdb-dev)")
+endif()

@@ -149,3 +149,28 @@ if(CEDAR_HAVE_OPENVDB)
 else()
   cedar_validator_skip(vdb_check_level_set "cedar is built without OpenVDB (libopenvdb-dev)")
 endif()
+# ITK (Debian: libinsighttoolkit5-dev), tests only: its NRRD and MetaImage readers load our
+# exports. Located directly rather than with find_package(ITK): ITKConfig.cmake loads the targets
+# of every installed module (GDCM's tools, HDF5, which needs the C language), and this one test
+# needs seven libraries.
+find_path(CEDAR_ITK_INCLUDE_DIR itkNrrdImageIO.h PATH_SUFFIXES ITK-5.4 ITK-5.3 ITK-5.2 ITK-5.1)
+set(CEDAR_ITK_LIBRARIES)
+if(CEDAR_ITK_INCLUDE_DIR)
+  get_filename_component(_itk_dir "${CEDAR_ITK_INCLUDE_DIR}" NAME)  # ITK-5.2
+  string(REPLACE "ITK-" "" _itk_version "${_itk_dir}")
+  foreach(lib ITKIONRRD ITKIOMeta ITKIOImageBase ITKCommon itksys itkvnl_algo itkvnl)
+    find_library(CEDAR_ITK_${lib} NAMES ${lib}-${_itk_version})
+    if(CEDAR_ITK_${lib})
+      list(APPEND CEDAR_ITK_LIBRARIES ${CEDAR_ITK_${lib}})
+    else()
+      set(CEDAR_ITK_INCLUDE_DIR CEDAR_ITK_INCLUDE_DIR-NOTFOUND)
+    endif()
+  endforeach()
+endif()
+if(CEDAR_ITK_INCLUDE_DIR)
+  cedar_test(itk_reads_exports_test SOURCES validators/itk_reads_exports_test.cpp
+             LABELS validators LIBS ${CEDAR_ITK_LIBRARIES})
+  target_include_directories(itk_reads_exports_test SYSTEM PRIVATE ${CEDAR_ITK_INCLUDE_DIR})
+else()
+  cedar_validator_skip(itk_reads_exports "ITK's headers and libraries are absent (libinsighttoolkit5-dev)")
+endif()

@@ -33,7 +33,18 @@ function(cedar_test name)
   target_link_libraries(${name} PRIVATE cedar cedar_oracles cedar_mpfi cedar_warnings cedar_fp
                         GTest::gtest GTest::gmock GTest::gtest_main ${T_LIBS})
   target_compile_definitions(${name} PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS "unit;${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  if(T_LABELS)
+    # gtest_discover_tests passes a list-valued property on as separate words (LABELS unit x
+    # makes x a property name), so the extra labels are set by a script ctest includes after the
+    # discovered tests: it sees their names in ${name}_TESTS.
+    set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${labels_script}
+         "foreach(t IN LISTS ${name}_TESTS)\n"
+         "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;${T_LABELS}\")\n"
+         "endforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
+  endif()
   if(T_LONG)
     add_test(NAME ${name}.full COMMAND ${name})
     set_tests_properties(${name}.full PROPERTIES LABELS long ENVIRONMENT CEDAR_TEST_FULL=1)
@@ -174,3 +185,22 @@ if(CEDAR_ITK_INCLUDE_DIR)
 else()
   cedar_validator_skip(itk_reads_exports "ITK's headers and libraries are absent (libinsighttoolkit5-dev)")
 endif()
+# The other validators are the tools' Python faces or command lines, run with /usr/bin/python3;
+# each script exits 77 with a "SKIP: ..." line when its tool is absent. They read the images and
+# meshes the fixture validators.make_meshes writes once (tests/validators/make_meshes.py).
+set(CEDAR_VALIDATOR_MESHES ${CMAKE_CURRENT_BINARY_DIR}/validators/meshes)
+add_test(NAME validators.make_meshes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validators/make_meshes.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CEDAR_VALIDATOR_MESHES}
+                 ${CEDAR_VALIDATOR_MESHES})
+set_tests_properties(validators.make_meshes PROPERTIES LABELS "unit;validators"
+                     FIXTURES_SETUP validator_meshes)
+foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_svg
+                  matplotlib_reads_png)
+  add_test(NAME validators.${validator}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validators/${validator}.py
+                   $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/validators/${validator} ${CEDAR_VALIDATOR_MESHES})
+  set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
+                       SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
+endforeach()

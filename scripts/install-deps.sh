@@ -18,6 +18,11 @@ packages=(
   zlib1g-dev                       # gzip-encoded NRRD and compressed MetaImage
   python3-matplotlib python3-numpy # experiments/plot.py (run with /usr/bin/python3)
   python3-vtk9 python3-openvdb     # tests: real clients read our NRRD, MetaImage and .vdb files
+  libinsighttoolkit5-dev           # tests/validators: ITK's NRRD and MetaImage readers load our exports
+  admesh                           # tests/validators: the slicers' STL checker judges our STLs
+  python3-stl                      # tests/validators: numpy-stl reads our STLs
+  librsvg2-bin                     # tests/validators: rsvg-convert renders our SVGs
+  f3d xvfb xauth                   # examples/mesh_pictures.sh: headless mesh pictures (docs/figures)
   clang libclang-rt-14-dev         # fuzz/: libFuzzer, run by .ci/run
 )
 

@@ -9,10 +9,13 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -60,6 +63,28 @@ TEST(Vdb, RoundTripCdr3D) {
     write_vdb(dir.file("again.vdb"), cdr);
     EXPECT_TRUE(io_read(dir.file("k.vdb")) == io_read(dir.file("again.vdb")));
   }
+}
+
+// The .vdb-friendly δ (vdb.hpp): the smallest float32 f with f / σ ≥ 3 in double, for dyadic
+// and non-dyadic σ; vdb_half_width is what checkLevelSet computes from the written grid.
+TEST(Vdb, DeltaForThreeVoxelsIsTheSmallestFloatThatGivesThem) {
+  std::mt19937_64 rng = rng_for(0x7db3);
+  std::vector<double> sigmas = {0.125, 0.25, 0.3, 0.1, 1.0 / 3, 0.7, 1e-3, 17.0};
+  std::uniform_real_distribution<double> log_sigma(-8, 4);
+  for (int i = 0; i < 200; ++i) sigmas.push_back(std::exp2(log_sigma(rng)));
+  for (const double sigma : sigmas) {
+    SCOPED_TRACE("sigma " + std::to_string(sigma) + ", " + seed_note());
+    const double d = vdb_delta(sigma);
+    const float f = static_cast<float>(d);
+    ASSERT_EQ(static_cast<double>(f), d) << "not a float32 value";
+    EXPECT_GE(d / sigma, 3.0);
+    EXPECT_LT(static_cast<double>(std::nextafter(f, 0.0f)) / sigma, 3.0) << "not the smallest";
+  }
+  // 3σ itself is not enough for σ = 0.3: float32(0.9) < 0.9.
+  EXPECT_LT(static_cast<double>(static_cast<float>(0.9)) / 0.3, 3.0);
+  EXPECT_GT(vdb_delta(0.3), 0.9);
+  const Cdr<3> cdr = to_cdr<3>(test_ball<3>(), test_frame<3>(0.5), Quant::from_delta(1.5, 8));
+  EXPECT_EQ(vdb_half_width(cdr), 3.0);
 }
 
 TEST(Vdb, GridAsOpenVdbReadsIt) {

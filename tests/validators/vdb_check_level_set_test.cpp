@@ -162,6 +162,21 @@ TEST(VdbCheckLevelSet, AOneVoxelBandFailsCheck4) {
   EXPECT_EQ(check_file(export_vdb(dir, "three", ball_scene(), 3, 8), 8), "");
 }
 
+// 3σ in double is not always 3 voxels in the grid: the background is float32, and
+// float32(0.9) < 0.9. vdb_delta(σ) (the δ `cedar make -o x.vdb` uses) is.
+TEST(VdbCheckLevelSet, VdbDeltaPassesCheck4WhereThreeSigmaDoesNot) {
+  const TempDir dir("cedar_vdb_validator");
+  const double sigma = 0.3;
+  const Frame<3> frame = frame_around<3>(ball_scene().shape, sigma, 1.5);
+  for (const double delta : {3 * sigma, vdb_delta(sigma)}) {
+    const Cdr<3> cdr = to_cdr<3>(ball_scene().shape, frame, Quant::from_delta(delta, 8));
+    const std::string path = dir.file("ball.vdb");
+    write_vdb(path, cdr);
+    EXPECT_EQ(check_file(path, 8).empty(), vdb_half_width(cdr) >= kVdbHalfWidth) << delta;
+    EXPECT_EQ(check_file(path, 8).empty(), delta != 3 * sigma) << check_file(path, 8);
+  }
+}
+
 TEST(VdbCheckLevelSet, DistancesScaledByTwoFailOnlyTheEikonalCheck) {
   const TempDir dir("cedar_vdb_validator");
   const std::string good = export_vdb(dir, "ball", ball_scene(), 3, 16);

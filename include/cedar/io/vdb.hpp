@@ -20,7 +20,9 @@
 // position; inactive voxels read ±background, which a level set promises as a lower bound of
 // |d|. The transform must be a uniform scale and a translation (no rotation, no frustum).
 
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,28 @@
 #include "cedar/io/nrrd.hpp"
 
 namespace cedar {
+
+/// OpenVDB's level-set tools (filters, offsets, renormalisation, and Houdini's and Blender's VDB
+/// nodes built on them) assume a narrow band of at least 3 voxels: openvdb::tools::checkLevelSet
+/// rejects a grid whose background / voxel size is below LEVEL_SET_HALF_WIDTH = 3 (its check 4).
+inline constexpr double kVdbHalfWidth = 3.0;
+
+/// The band half-width, in voxels, of the grid write_vdb writes for `cdr`, computed as
+/// checkLevelSet computes it: the float32 background (δ) divided by the voxel size σ.
+inline double vdb_half_width(const Cdr<3>& cdr) noexcept {
+  return static_cast<double>(static_cast<float>(cdr.quant.delta())) / cdr.frame.sigma;
+}
+
+/// The δ for a .vdb-friendly CDR of cell size σ: the smallest float32 value f with f / σ ≥ 3 in
+/// double, as checkLevelSet divides (3σ itself may not be: float32(0.9) < 0.9, so a CDR with
+/// σ = 0.3 and δ = 3σ gives a grid of half-width 2.99999992). A CDR made with this δ certifies
+/// every value of its band: the band is not padded. (Inline: usable without OpenVDB.)
+inline double vdb_delta(double sigma) noexcept {
+  float f = static_cast<float>(kVdbHalfWidth * sigma);
+  while (static_cast<double>(f) / sigma < kVdbHalfWidth)
+    f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
 
 /// Writes atomically (temporary file next to `path`, then rename). Throws cedar::Error naming
 /// `path` for a CDR whose m exceeds 2²¹ or for any OpenVDB failure.

@@ -371,6 +371,48 @@ TEST(Cli, ConvertsAlongEveryDefinedPath) {
 
 }  // namespace
 
+// ---- .vdb and OpenVDB's 3-voxel band (issue 12) -------------------------------------------------
+
+#if CEDAR_HAVE_OPENVDB
+namespace {
+
+// Writing a .vdb from a CDR whose band is under 3 voxels warns and says how to remake it; the
+// remade CDR converts without a warning. (tests/validators/vdb_check_level_set_test.cpp shows
+// that checkLevelSet agrees.)
+TEST(Cli, ConvertToVdbWarnsBelowThreeVoxelsAndSaysHowToRemake) {
+  const std::string k = temp_path("band.cedar"), vdb = temp_path("band.vdb");
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 8 -o " + k).status, 0);
+  Result r = cedar("convert " + k + " -o " + vdb);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.rfind("cedar: warning: " + vdb +
+                            ": the level set's band is 2 voxels (delta "
+                            "0.25, sigma 0.125)",
+                        0),
+            0u)
+      << r.err;
+  EXPECT_NE(r.err.find("remake the CDR with --delta-cells 3"), std::string::npos) << r.err;
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --res 8 --delta-cells 3 -o " + k).status, 0);
+  r = cedar("convert " + k + " -o " + vdb);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  // σ = 0.3: 3σ rounds below 3 voxels in float32, so the advice is the exact delta.
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --sigma 0.3 --delta-cells 3 -o " + k).status, 0);
+  r = cedar("convert " + k + " -o " + vdb);
+  EXPECT_NE(r.err.find("remake the CDR with --delta 0.9000000357627869 (3 sigma rounds below 3 "
+                       "voxels in float32)"),
+            std::string::npos)
+      << r.err;
+  ASSERT_EQ(cedar("make " + kExamples + "ball.json --sigma 0.3 --delta 0.9000000357627869 -o " + k)
+                .status,
+            0);
+  EXPECT_EQ(cedar("convert " + k + " -o " + vdb).err, "");
+  std::filesystem::remove(k);
+  std::filesystem::remove(vdb);
+}
+
+}  // namespace
+#endif
+
 // ---- mesh (SPEC §7, §9) -------------------------------------------------------------------------
 
 #include <algorithm>

@@ -119,6 +119,8 @@ void write_output(const ConvertArgs& a, AnyImage image) {
 #if CEDAR_HAVE_OPENVDB
       if (Cdr<3>* cdr = std::get_if<Cdr<3>>(&image)) {
         write_vdb(a.output, *cdr);
+        const std::string warning = vdb_band_warning(*cdr, a.output);
+        if (!warning.empty()) std::cerr << "cedar: warning: " << warning << "\n";
         break;
       }
       throw Error(a.output + ": a .vdb level set holds a 3-dimensional cdr; this is " +

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "cedar/cdr.hpp"
+#include "cedar/detail/format.hpp"
 #include "cedar/io/nrrd.hpp"
 
 namespace cedar {
@@ -51,6 +52,28 @@ inline double vdb_delta(double sigma) noexcept {
   while (static_cast<double>(f) / sigma < kVdbHalfWidth)
     f = std::nextafter(f, std::numeric_limits<float>::infinity());
   return f;
+}
+
+/// "" when the grid write_vdb writes for `cdr` has a band of at least 3 voxels; otherwise the
+/// warning every command that writes `path` (a .vdb) prints: the band it has, why it matters and
+/// how to remake the CDR so that it passes — `--delta-cells 3`, or the exact `--delta` where 3σ
+/// rounds below 3 voxels in float32. The band is never padded: values cedar did not certify are
+/// not invented to widen it.
+inline std::string vdb_band_warning(const Cdr<3>& cdr, const std::string& path) {
+  const double width = vdb_half_width(cdr);
+  if (width >= kVdbHalfWidth) return "";
+  const double sigma = cdr.frame.sigma;
+  const bool three_cells_enough =
+      static_cast<double>(static_cast<float>(kVdbHalfWidth * sigma)) / sigma >= kVdbHalfWidth;
+  return path + ": the level set's band is " + detail::format_number(width) + " voxels (delta " +
+         detail::format_number(cdr.quant.delta()) + ", sigma " + detail::format_number(sigma) +
+         "); OpenVDB's level-set tools (filters, offsets, renormalisation; Houdini's and "
+         "Blender's VDB nodes) and openvdb::tools::checkLevelSet need at least 3: remake the CDR "
+         "with " +
+         (three_cells_enough ? std::string("--delta-cells 3")
+                             : "--delta " + detail::format_number(vdb_delta(sigma)) +
+                                   " (3 sigma rounds below 3 voxels in float32)") +
+         ", or write the .vdb directly with cedar make SCENE -o OUT.vdb (3 voxels by default)";
 }
 
 /// Writes atomically (temporary file next to `path`, then rename). Throws cedar::Error naming

@@ -198,23 +198,24 @@ std::string joined(const std::vector<std::string>& diff) {
   return s;
 }
 
-TEST(ItkReadsExports, AnNrrdWithAWrongSpacingIsCaught) {
+/// What ITK reports of cedar's export `e` of the test CDR after the header text `from` is
+/// replaced by `to` (the unedited export must show no difference).
+std::string after_header_edit(const Export& e, const std::string& from, const std::string& to) {
   const TempDir dir("cedar_itk_validator");
-  const std::string path =
-      write_export(dir, cdr3(), exports()[0], VolumeValues::integers, "spacing");
-  ASSERT_TRUE(itk_differences<3>(path, cdr3(), VolumeValues::integers, nrrd_io()).empty());
-  edit(path, "space directions: (0.5,0,0)", "space directions: (0.75,0,0)");
-  EXPECT_EQ(joined(itk_differences<3>(path, cdr3(), VolumeValues::integers, nrrd_io())),
+  const std::string path = write_export(dir, cdr3(), e, VolumeValues::integers, "edited");
+  EXPECT_TRUE(itk_differences<3>(path, cdr3(), VolumeValues::integers, e.io()).empty());
+  edit(path, from, to);
+  return joined(itk_differences<3>(path, cdr3(), VolumeValues::integers, e.io()));
+}
+
+TEST(ItkReadsExports, AnNrrdWithAWrongSpacingIsCaught) {
+  EXPECT_EQ(after_header_edit(exports()[0], "space directions: (0.5,0,0)",
+                              "space directions: (0.75,0,0)"),
             "spacing[0] 0.750000; ");
 }
 
 TEST(ItkReadsExports, AMetaImageWithAWrongOffsetIsCaught) {
-  const TempDir dir("cedar_itk_validator");
-  const std::string path =
-      write_export(dir, cdr3(), exports()[2], VolumeValues::integers, "offset");
-  ASSERT_TRUE(itk_differences<3>(path, cdr3(), VolumeValues::integers, meta_io()).empty());
-  edit(path, "Offset = -1 ", "Offset = -1.5 ");
-  EXPECT_EQ(joined(itk_differences<3>(path, cdr3(), VolumeValues::integers, meta_io())),
+  EXPECT_EQ(after_header_edit(exports()[2], "Offset = -1 ", "Offset = -1.5 "),
             "origin[0] -1.500000; ");
 }
 

@@ -5,7 +5,7 @@
 // grid of every 3-D example and test scene at b = 4, 8, 16 with δ = 3σ; check 9 (the Eikonal
 // check: |∇φ|² in [0.5, 1.5] at zero crossings) on CDRs of exact shapes with b ≥ 8 only —
 // quantised (small b) or weak (CSG bound) distances are not meant to pass it. Each check is shown
-// to bite: a 1-voxel band and cedar's old default 2σ fail check 4; distances scaled by 2 pass
+// to bite: a 1-voxel band and cedar's default 2σ fail check 4; distances scaled by 2 pass
 // checks 1–8 and fail check 9; a lone active value beyond the band fails check 7.
 
 #include <gtest/gtest.h>
@@ -155,7 +155,7 @@ TEST(VdbCheckLevelSet, AOneVoxelBandFailsCheck4) {
   const std::string thin = export_vdb(dir, "thin", ball_scene(), 1, 8);
   EXPECT_NE(check_file(thin, 8).find("is less than 3 voxel units"), std::string::npos)
       << check_file(thin, 8);
-  // cedar's default before issue 12 (δ = 2σ), too: the reason `make -o x.vdb` now uses 3σ.
+  // cedar's default δ = 2σ, too: why `convert -o x.vdb` warns below 3 voxels.
   const std::string two = export_vdb(dir, "two", ball_scene(), 2, 8);
   EXPECT_EQ(check_file(two, 8),
             "level_set: The background value (0.5) is less than 3 voxel units\n");
@@ -163,7 +163,7 @@ TEST(VdbCheckLevelSet, AOneVoxelBandFailsCheck4) {
 }
 
 // 3σ in double is not always 3 voxels in the grid: the background is float32, and
-// float32(0.9) < 0.9. vdb_delta(σ) (the δ `cedar make -o x.vdb` uses) is.
+// float32(0.9) < 0.9. vdb_delta(σ) (the exact --delta the warning suggests then) is.
 TEST(VdbCheckLevelSet, VdbDeltaPassesCheck4WhereThreeSigmaDoesNot) {
   const TempDir dir("cedar_vdb_validator");
   const double sigma = 0.3;

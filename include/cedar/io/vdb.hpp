@@ -72,8 +72,7 @@ inline std::string vdb_band_warning(const Cdr<3>& cdr, const std::string& path) 
          "with " +
          (three_cells_enough ? std::string("--delta-cells 3")
                              : "--delta " + detail::format_number(vdb_delta(sigma)) +
-                                   " (3 sigma rounds below 3 voxels in float32)") +
-         ", or write the .vdb directly with cedar make SCENE -o OUT.vdb (3 voxels by default)";
+                                   " (3 sigma rounds below 3 voxels in float32)");
 }
 
 /// Writes atomically (temporary file next to `path`, then rename). Throws cedar::Error naming

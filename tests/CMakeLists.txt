@@ -33,7 +33,18 @@ function(cedar_test name)
   target_link_libraries(${name} PRIVATE cedar cedar_oracles cedar_mpfi cedar_warnings cedar_fp
                         GTest::gtest GTest::gmock GTest::gtest_main ${T_LIBS})
   target_compile_definitions(${name} PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS "unit;${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  if(T_LABELS)
+    # gtest_discover_tests passes a list-valued property on as separate words (LABELS unit x
+    # makes x a property name), so the extra labels are set by a script ctest includes after the
+    # discovered tests: it sees their names in ${name}_TESTS.
+    set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${labels_script}
+         "foreach(t IN LISTS ${name}_TESTS)\n"
+         "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;${T_LABELS}\")\n"
+         "endforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
+  endif()
   if(T_LONG)
     add_test(NAME ${name}.full COMMAND ${name})
     set_tests_properties(${name}.full PROPERTIES LABELS long ENVIRONMENT CEDAR_TEST_FULL=1)
@@ -45,6 +56,8 @@ cedar_test(interval_test SOURCES interval_test.cpp LONG)
 cedar_test(tape_test SOURCES tape_test.cpp LONG)
 cedar_test(shape_test SOURCES shape_test.cpp LONG)
 cedar_test(scene_test SOURCES scene_test.cpp)
+# docs/scene.md "expect": every example's stated components, cavities and genus against its mesh.
+cedar_test(examples_topology_test SOURCES examples/examples_topology_test.cpp)
 cedar_test(cli_test SOURCES cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(cli_test cedar_cli)
@@ -141,3 +154,63 @@ add_test(NAME outputs_manifest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/outputs_manifest.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/manifest)
 set_tests_properties(outputs_manifest PROPERTIES LABELS unit)
+
+# ---- validators (issue 12): every file cedar writes, handed to its ecosystem's own tool ----
+# Label "validators" (and "unit"). A validator whose tool is absent is skipped (exit 77) with a
+# message naming the Debian package; scripts/install-deps.sh installs every one of them.
+function(cedar_validator_skip name why)
+  add_test(NAME validators.${name} COMMAND sh -c "echo 'SKIP: ${why}'; exit 77")
+  set_tests_properties(validators.${name} PROPERTIES LABELS "unit;validators" SKIP_RETURN_CODE 77)
+endfunction()
+if(CEDAR_HAVE_OPENVDB)
+  cedar_test(vdb_check_level_set_test SOURCES validators/vdb_check_level_set_test.cpp
+             LABELS validators LIBS cedar_openvdb)
+  target_compile_definitions(vdb_check_level_set_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+  add_dependencies(vdb_check_level_set_test cedar_cli)
+else()
+  cedar_validator_skip(vdb_check_level_set "cedar is built without OpenVDB (libopenvdb-dev)")
+endif()
+# ITK (Debian: libinsighttoolkit5-dev), tests only: its NRRD and MetaImage readers load our
+# exports. Located directly rather than with find_package(ITK): ITKConfig.cmake loads the targets
+# of every installed module (GDCM's tools, HDF5, which needs the C language), and this one test
+# needs seven libraries.
+find_path(CEDAR_ITK_INCLUDE_DIR itkNrrdImageIO.h PATH_SUFFIXES ITK-5.4 ITK-5.3 ITK-5.2 ITK-5.1)
+set(CEDAR_ITK_LIBRARIES)
+if(CEDAR_ITK_INCLUDE_DIR)
+  get_filename_component(_itk_dir "${CEDAR_ITK_INCLUDE_DIR}" NAME)  # ITK-5.2
+  string(REPLACE "ITK-" "" _itk_version "${_itk_dir}")
+  foreach(lib ITKIONRRD ITKIOMeta ITKIOImageBase ITKCommon itksys itkvnl_algo itkvnl)
+    find_library(CEDAR_ITK_${lib} NAMES ${lib}-${_itk_version})
+    if(CEDAR_ITK_${lib})
+      list(APPEND CEDAR_ITK_LIBRARIES ${CEDAR_ITK_${lib}})
+    else()
+      set(CEDAR_ITK_INCLUDE_DIR CEDAR_ITK_INCLUDE_DIR-NOTFOUND)
+    endif()
+  endforeach()
+endif()
+if(CEDAR_ITK_INCLUDE_DIR)
+  cedar_test(itk_reads_exports_test SOURCES validators/itk_reads_exports_test.cpp
+             LABELS validators LIBS ${CEDAR_ITK_LIBRARIES})
+  target_include_directories(itk_reads_exports_test SYSTEM PRIVATE ${CEDAR_ITK_INCLUDE_DIR})
+else()
+  cedar_validator_skip(itk_reads_exports "ITK's headers and libraries are absent (libinsighttoolkit5-dev)")
+endif()
+# The other validators are the tools' Python faces or command lines, run with /usr/bin/python3;
+# each script exits 77 with a "SKIP: ..." line when its tool is absent. They read the images and
+# meshes the fixture validators.make_meshes writes once (tests/validators/make_meshes.py).
+set(CEDAR_VALIDATOR_MESHES ${CMAKE_CURRENT_BINARY_DIR}/validators/meshes)
+add_test(NAME validators.make_meshes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validators/make_meshes.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CEDAR_VALIDATOR_MESHES}
+                 ${CEDAR_VALIDATOR_MESHES})
+set_tests_properties(validators.make_meshes PROPERTIES LABELS "unit;validators"
+                     FIXTURES_SETUP validator_meshes)
+foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_svg
+                  matplotlib_reads_png)
+  add_test(NAME validators.${validator}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validators/${validator}.py
+                   $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/validators/${validator} ${CEDAR_VALIDATOR_MESHES})
+  set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
+                       SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
+endforeach()

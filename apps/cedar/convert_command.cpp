@@ -21,6 +21,7 @@
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -53,6 +54,7 @@ void write_output(const ConvertArgs& a, const AnyImage& image) {
   w.values = a.as == "distance" ? VolumeValues::distance : VolumeValues::integers;
   w.compress = a.gzip;
   write_image(a.output, image, w);
+  warn_about_output(a.output, image);
   const ImageFormat f = image_format_of(a.output).value_or(ImageFormat::native);
   std::visit(
       [&](const auto& im) {

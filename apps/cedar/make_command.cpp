@@ -16,6 +16,7 @@
 #include "cedar/io/image_io.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 #include "progress.hpp"
 
 namespace cedar::cli {
@@ -62,7 +63,7 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   const double sigma = a.sigma > 0 ? a.sigma : 1.0 / a.res;
   const double delta = a.delta > 0         ? a.delta
                        : a.delta_cells > 0 ? a.delta_cells * sigma
-                                           : 2 * sigma;
+                                           : default_delta(a.output, sigma);
   const Frame<n> frame = frame_for<n>(scene, sigma, delta);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
@@ -72,6 +73,7 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   const auto finish = [&](const auto& made, const std::string& what) {
     bar.finish();
     write_image(a.output, made.image);
+    warn_about_output(a.output, made.image);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     report<n>(a, made.image, made.stats, seconds, what);
@@ -105,9 +107,10 @@ void add_make_command(CLI::App& app) {
   auto* sigma = cmd->add_option("--sigma", a->sigma, "Cell size sigma, in world units")
                     ->check(CLI::PositiveNumber);
   res->excludes(sigma);
-  auto* delta = cmd->add_option("--delta", a->delta,
-                                "CDR clip distance delta, in world units (default 2 sigma)")
-                    ->check(CLI::PositiveNumber);
+  auto* delta =
+      cmd->add_option("--delta", a->delta,
+                      "CDR clip distance delta, in world units (default 2 sigma; 3 sigma for .vdb)")
+          ->check(CLI::PositiveNumber);
   auto* cells =
       cmd->add_option("--delta-cells", a->delta_cells, "CDR clip distance delta, in cells")
           ->check(CLI::PositiveNumber);

@@ -38,6 +38,7 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/check_mesh.cpp
   mesh/kuhn.cpp
   mesh/mesh_measures.cpp
+  mesh/polylines.cpp
   mesh/self_intersections.cpp
   mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp

@@ -51,4 +51,17 @@ double mesh_area(const Mesh<n>& mesh);
 template <int n>
 double mesh_volume(const Mesh<n>& mesh);
 
+/// A chain of a 2-D mesh's segments, head to tail: vertex indices in order; a closed chain does
+/// not repeat its first vertex at the end.
+struct Polyline {
+  std::vector<std::uint32_t> vertices;
+  bool closed = false;
+};
+
+/// The segments of a 2-D mesh chained into polylines: open chains first (each starting where a
+/// vertex has more segments leaving than entering), then closed loops, each walk taking the
+/// first unused segment leaving its vertex in mesh order (deterministic). A closed oriented mesh
+/// gives closed loops only, in the orientation of the mesh (counterclockwise around interiors).
+std::vector<Polyline> polylines(const Mesh<2>& mesh);
+
 }  // namespace cedar

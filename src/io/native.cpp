@@ -323,10 +323,11 @@ void check_frame_any(const Header& h, const std::string& source) {
 
 /// Validates the header (docs/format.md, "Validation", steps 1–7). `head` holds the file's first
 /// bytes (all of them if fewer than a header), `file_bytes` the whole file's size.
-Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
-                    const std::string& source) {
+/// Steps 1–2: the magic (a prefix of it is a truncated file, anything else is not ours), the
+/// version, and a whole header's bytes.
+void check_magic_and_version(std::span<const std::byte> head, std::uint64_t file_bytes,
+                             const std::string& source) {
   const std::size_t have = head.size();
-  // 1. Magic: a prefix of it is a truncated file, anything else is not ours.
   for (std::size_t k = 0; k < std::min(have, kMagic.size()); ++k) {
     if (std::to_integer<std::uint8_t>(head[k]) != kMagic[k]) {
       fail(source,
@@ -346,15 +347,14 @@ Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
                      " (this reader reads version " + std::to_string(kNativeVersion) + ")");
   }
   if (have < kNativeHeaderBytes) truncated();
-  const std::byte* b = head.data();
+}
 
-  // 3. Kind, dimension, bits, reserved.
-  Header h;
+/// Step 3: kind, dimension, bits, reserved.
+void read_kind(const std::byte* b, Header& h, const std::string& source) {
   const auto kind = load_le(b + kOffKind, 1);
   if (kind < 1 || kind > 3)
     fail(source, "header.kind: must be 1 (bir), 2 (tir) or 3 (cdr), got " + num(kind));
   h.kind = static_cast<ImageKind>(kind);
-  const std::string kind_name = image_kind_name(h.kind);
   const auto dimension = load_le(b + kOffDimension, 1);
   if (dimension < 1 || dimension > 4)
     fail(source, "header.dimension: must be from 1 to 4, got " + num(dimension));
@@ -370,8 +370,10 @@ Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
     fail(source, "header.bits: must be from 2 to 32 for a cdr, got " + num(bits));
   }
   h.bits = static_cast<int>(bits);
+}
 
-  // 4. The frame: unused slots zero, then the same rules as Frame::make.
+/// Step 4: the frame — unused slots zero, then the same rules as Frame::make.
+void read_frame(const std::byte* b, Header& h, const std::string& source) {
   h.sigma = load_f64(b + kOffSigma);
   for (int i = 0; i < 4; ++i) {
     const std::string at = "[" + std::to_string(i) + "]";
@@ -394,8 +396,11 @@ Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
     h.size[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(s);
   }
   check_frame_any(h, source);
+}
 
-  // 5. Quantisation and surround.
+/// Step 5: quantisation and surround.
+void read_quant(const std::byte* b, Header& h, const std::string& source) {
+  const std::string kind_name = image_kind_name(h.kind);
   const auto m_raw = static_cast<std::int32_t>(static_cast<std::uint32_t>(load_le(b + kOffM, 4)));
   const auto gamma_raw = load_le(b + kOffGamma, 8);
   h.gamma = std::bit_cast<double>(gamma_raw);
@@ -418,8 +423,10 @@ Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
     fail(source, "header.surround: must be " + surround_rule(h.kind, h.m) + ", got " +
                      std::to_string(h.surround));
   }
+}
 
-  // 6. Counts, against what the frame allows, and the payload size they imply.
+/// Step 6: the counts, against what the frame allows, and the payload size they imply.
+void read_counts(const std::byte* b, Header& h, const std::string& source) {
   h.cells = 1;
   h.chunks = 1;
   h.tiles = 1;
@@ -473,8 +480,11 @@ Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
     fail(source, "header.payload_bytes: must be " + num(expected) +
                      " (what the counts take), got " + num(h.payload_bytes));
   }
+}
 
-  // 7. The header's checksum, then the sizes against the file.
+/// Step 7: the header's checksum, then the sizes against the file.
+void check_sizes(const std::byte* b, Header& h, std::uint64_t file_bytes,
+                 const std::string& source) {
   const std::uint64_t stored = load_le(b + kOffHeaderHash, 8);
   const std::uint64_t computed = xxh64(b, kOffHeaderHash);
   if (stored != computed) {
@@ -498,6 +508,18 @@ Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
                      " bytes (it expands at most " + num(kZstdMaxExpansion) + " times)");
   }
   h.payload_xxh64 = load_le(b + kOffPayloadHash, 8);
+}
+
+Header parse_header(std::span<const std::byte> head, std::uint64_t file_bytes,
+                    const std::string& source) {
+  check_magic_and_version(head, file_bytes, source);
+  const std::byte* b = head.data();
+  Header h;
+  read_kind(b, h, source);
+  read_frame(b, h, source);
+  read_quant(b, h, source);
+  read_counts(b, h, source);
+  check_sizes(b, h, file_bytes, source);
   return h;
 }
 

@@ -170,17 +170,37 @@ std::vector<std::byte> encode(const Volume& v, bool gzip) {
 }
 
 // ---- reader ---------------------------------------------------------------------------------
-Volume parse(std::span<const std::byte> bytes, const std::string& source) {
-  // The header: lines up to the first empty line.
+
+/// The header's fields ("field: value") and cedar key/values ("cedar_key:=value", without the
+/// prefix), and where the data starts.
+struct Header {
+  std::map<std::string, std::string> fields;
+  std::map<std::string, std::string> keys;
+  std::size_t data_at = 0;
+  std::string source;
+
+  const std::string* get(const std::string& name) const {
+    const auto it = fields.find(name);
+    return it == fields.end() ? nullptr : &it->second;
+  }
+  const std::string& require(const std::string& name) const {
+    const std::string* s = get(name);
+    if (!s) fail(source, name, "missing");
+    return *s;
+  }
+};
+
+/// The magic line and the header's lines up to the first empty line.
+Header read_header(std::span<const std::byte> bytes, const std::string& source) {
   const std::size_t limit = std::min(bytes.size(), kMaxHeaderBytes);
   const std::string_view all(reinterpret_cast<const char*>(bytes.data()), limit);
   if (all.substr(0, 7) != "NRRD000" || all.size() < 9 || all[7] < '1' || all[7] > '5' ||
       (all[8] != '\n' && all[8] != '\r')) {
     fail(source, "magic", "not a NRRD file (the first line must be NRRD0001 to NRRD0005)");
   }
+  Header h;
+  h.source = source;
   std::size_t pos = all.find('\n');
-  std::map<std::string, std::string> fields;
-  Volume v;
   while (true) {
     const std::size_t end = all.find('\n', pos + 1);
     if (end == std::string_view::npos) {
@@ -200,7 +220,7 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
       const std::string key(line.substr(0, kv));
       if (key.rfind("cedar_", 0) == 0) {
         const std::string name = key.substr(6);
-        if (!v.keys.emplace(name, io_detail::trim(line.substr(kv + 2))).second)
+        if (!h.keys.emplace(name, io_detail::trim(line.substr(kv + 2))).second)
           fail(source, key, "appears twice");
       }
       continue;  // other key/values are the writer's business
@@ -212,20 +232,16 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
                "'key:=value'");
     }
     const std::string field(line.substr(0, colon));
-    if (!fields.emplace(field, io_detail::trim(line.substr(colon + 2))).second)
+    if (!h.fields.emplace(field, io_detail::trim(line.substr(colon + 2))).second)
       fail(source, field, "appears twice");
   }
-  const std::size_t data_at = pos + 1;
+  h.data_at = pos + 1;
+  return h;
+}
 
-  const auto get = [&](const std::string& name) -> const std::string* {
-    const auto it = fields.find(name);
-    return it == fields.end() ? nullptr : &it->second;
-  };
-  const auto require = [&](const std::string& name) -> const std::string& {
-    const std::string* s = get(name);
-    if (!s) fail(source, name, "missing");
-    return *s;
-  };
+/// Every field is one cedar knows; no detached data, no skipping.
+void check_fields(const Header& h) {
+  const std::string& source = h.source;
   static const std::set<std::string> kKnown = {"type",
                                                "dimension",
                                                "sizes",
@@ -266,16 +282,24 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
                                                "block size",
                                                "blocksize",
                                                "number"};
-  for (const auto& [name, value] : fields) {
+  for (const auto& [name, value] : h.fields) {
     if (!kKnown.count(name)) fail(source, name, "unknown NRRD field");
   }
-  if (get("data file") || get("datafile"))
+  if (h.get("data file") || h.get("datafile"))
     fail(source, "data file", "detached data files are not supported (use an attached header)");
   for (const char* skip : {"line skip", "lineskip", "byte skip", "byteskip"}) {
-    if (const std::string* s = get(skip); s && *s != "0")
+    if (const std::string* s = h.get(skip); s && *s != "0")
       fail(source, skip, "must be 0 (skipping is not supported), got '" + *s + "'");
   }
+}
 
+/// type, dimension, space dimension, space.
+void read_type_and_dimension(const Header& h, Volume& v) {
+  const std::string& source = h.source;
+  const auto get = [&](const std::string& name) { return h.get(name); };
+  const auto require = [&](const std::string& name) -> const std::string& {
+    return h.require(name);
+  };
   const std::string& type = require("type");
   if (!nrrd_type(type, v.type)) {
     fail(source, "type",
@@ -287,7 +311,6 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
   if (!io_detail::parse_int(require("dimension"), dim) || dim < 1 || dim > 4)
     fail(source, "dimension", "must be from 1 to 4, got '" + require("dimension") + "'");
   v.dimension = static_cast<int>(dim);
-  const auto n = static_cast<std::size_t>(dim);
   if (const std::string* s = get("space dimension")) {
     std::int64_t sd = 0;
     if (!io_detail::parse_int(*s, sd) || sd != dim) {
@@ -303,16 +326,27 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
       fail(source, "space", "'" + *s + "' needs a 3-dimensional volume without time");
     if (get("space dimension")) fail(source, "space", "given together with space dimension");
   }
-  const std::vector<std::string> sizes = io_detail::split_words(require("sizes"));
+}
+
+void read_sizes(const Header& h, Volume& v) {
+  const std::string& source = h.source;
+  const auto n = static_cast<std::size_t>(v.dimension);
+  const std::vector<std::string> sizes = io_detail::split_words(h.require("sizes"));
   if (sizes.size() != n)
     fail(source, "sizes",
-         "must hold " + std::to_string(n) + " sizes, got '" + require("sizes") + "'");
+         "must hold " + std::to_string(n) + " sizes, got '" + h.require("sizes") + "'");
   for (const std::string& s : sizes) {
     std::int64_t x = 0;
     if (!io_detail::parse_int(s, x)) fail(source, "sizes", "'" + s + "' is not an integer");
     v.size.push_back(x);
   }
-  // Spacing: space directions (diagonal, the same on every axis) or spacings.
+}
+
+/// The spacing: space directions (diagonal, the same on every axis) or spacings.
+void read_spacing(const Header& h, Volume& v) {
+  const std::string& source = h.source;
+  const auto n = static_cast<std::size_t>(v.dimension);
+  const auto get = [&](const std::string& name) { return h.get(name); };
   std::vector<double> spacing;
   if (const std::string* s = get("space directions")) {
     if (get("spacings")) fail(source, "spacings", "given together with space directions");
@@ -354,7 +388,12 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
     }
   }
   v.sigma = spacing[0];
-  if (const std::string* s = get("space origin")) {
+}
+
+void read_origin(const Header& h, Volume& v) {
+  const std::string& source = h.source;
+  const auto n = static_cast<std::size_t>(v.dimension);
+  if (const std::string* s = h.get("space origin")) {
     std::vector<std::vector<double>> o;
     if (!parse_vectors(*s, o) || o.size() != 1 || o[0].size() != n)
       fail(source, "space origin", "must be one vector of " + std::to_string(n) + " numbers");
@@ -362,8 +401,17 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
   } else {
     v.first_sample.assign(n, 0.0);
   }
-  io_detail::check_geometry(v, source, "sizes", "space directions", "space origin");
+}
 
+/// The samples: raw or gzip, little- or big-endian, their size checked against the file before
+/// anything is allocated.
+void read_data(const Header& h, std::span<const std::byte> bytes, Volume& v) {
+  const std::string& source = h.source;
+  const auto get = [&](const std::string& name) { return h.get(name); };
+  const auto require = [&](const std::string& name) -> const std::string& {
+    return h.require(name);
+  };
+  const std::size_t data_at = h.data_at;
   const std::string& encoding = require("encoding");
   const bool gzip = encoding == "gzip" || encoding == "gz";
   if (!gzip && encoding != "raw") {
@@ -405,6 +453,19 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
       std::reverse(v.data.begin() + static_cast<std::ptrdiff_t>(k),
                    v.data.begin() + static_cast<std::ptrdiff_t>(k) + b);
   }
+}
+
+Volume parse(std::span<const std::byte> bytes, const std::string& source) {
+  const Header h = read_header(bytes, source);
+  check_fields(h);
+  Volume v;
+  v.keys = h.keys;
+  read_type_and_dimension(h, v);
+  read_sizes(h, v);
+  read_spacing(h, v);
+  read_origin(h, v);
+  io_detail::check_geometry(v, source, "sizes", "space directions", "space origin");
+  read_data(h, bytes, v);
   return v;
 }
 

@@ -342,171 +342,221 @@ std::uint32_t vertex_index(BodyReader& in, double x, std::uint64_t vertices,
   return static_cast<std::uint32_t>(x);
 }
 
+int property_index(const Element& e, const char* name) {
+  for (std::size_t i = 0; i < e.properties.size(); ++i)
+    if (e.properties[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+/// PLY to Mesh<n> in named steps: the vertex element's roles (coordinates, colours), each
+/// simplex element's roles (indices, quality), checked against the header before the body is
+/// read; then the body, element by element, item by item.
 template <int n>
-Mesh<n> decode(std::span<const std::byte> bytes, const std::string& source) {
-  const Header h = parse_header(bytes, source);
-  const Element* vertex = nullptr;
-  for (const Element& e : h.elements)
-    if (e.name == "vertex") vertex = &e;
-  if (vertex == nullptr) throw Error(source + ": PLY header: no element vertex");
-  const auto find = [&](const Element& e, const char* name) -> int {
-    for (std::size_t i = 0; i < e.properties.size(); ++i)
-      if (e.properties[i].name == name) return static_cast<int>(i);
-    return -1;
-  };
-  const auto header_fail = [&](const Element& e, const std::string& what) -> void {
-    throw Error(source + ": line " + std::to_string(e.line) + ": PLY header: element " + e.name +
-                ": " + what);
-  };
-  // The roles of the vertex properties, checked before the body is read.
-  static constexpr std::array<const char*, 3> kAxes = {"x", "y", "z"};
-  std::array<int, 3> axis{};
-  for (int i = 0; i < 3; ++i) {
-    axis[static_cast<std::size_t>(i)] = find(*vertex, kAxes[static_cast<std::size_t>(i)]);
-    const int a = axis[static_cast<std::size_t>(i)];
-    if (a < 0 && i < n)
-      header_fail(*vertex, std::string("no property ") + kAxes[static_cast<std::size_t>(i)]);
-    if (a >= 0 && vertex->properties[static_cast<std::size_t>(a)].list)
-      header_fail(*vertex,
-                  std::string("property ") + kAxes[static_cast<std::size_t>(i)] + " is a list");
-  }
-  static constexpr std::array<const char*, 3> kColours = {"red", "green", "blue"};
-  std::array<int, 3> colour{};
-  int colours = 0;
-  for (int i = 0; i < 3; ++i) {
-    colour[static_cast<std::size_t>(i)] = find(*vertex, kColours[static_cast<std::size_t>(i)]);
-    const int c = colour[static_cast<std::size_t>(i)];
-    if (c >= 0) {
-      ++colours;
-      if (vertex->properties[static_cast<std::size_t>(c)].list)
-        header_fail(*vertex, std::string("property ") + kColours[static_cast<std::size_t>(i)] +
-                                 " is a list");
+class Decoder {
+ public:
+  Decoder(std::span<const std::byte> bytes, const std::string& source)
+      : bytes_(bytes), source_(source), h_(parse_header(bytes, source)) {}
+
+  Mesh<n> run() {
+    find_vertex_roles();
+    mesh_.vertices.resize(vertices_);  // bounded by the body's size (parse_header) and the limit
+    if (colours_ == 3) mesh_.vertex_colours.resize(vertices_);
+    BodyReader in(bytes_, h_, source_);
+    for (const Element& e : h_.elements) {
+      if (e.properties.empty()) continue;
+      read_element(in, e);
     }
+    in.finish();
+    return std::move(mesh_);
   }
-  if (colours != 0 && colours != 3)
-    header_fail(*vertex, "has some of red, green, blue but not all three");
-  const std::uint64_t vertices = vertex->count;
-  if (vertices > static_cast<std::uint64_t>(kMaxMeshVertices))
-    header_fail(*vertex, "count " + std::to_string(vertices) + " exceeds the limit of " +
-                             std::to_string(kMaxMeshVertices) + " vertices");
 
-  Mesh<n> mesh;
-  mesh.vertices.resize(vertices);  // bounded by the body's size (parse_header) and the limit
-  if (colours == 3) mesh.vertex_colours.resize(vertices);
-  bool scalars = false;
-
-  BodyReader in(bytes, h, source);
-  for (const Element& e : h.elements) {
-    if (e.properties.empty()) continue;
-    const bool is_vertex = &e == vertex;
-    const bool is_simplex = (n == 3 && e.name == "face") || (n == 2 && e.name == "edge");
+ private:
+  /// The roles of one simplex element's properties.
+  struct SimplexRoles {
+    bool is_simplex = false;
     int indices = -1, quality = -1;
     std::array<int, 2> ends{-1, -1};
-    if (is_simplex) {
-      quality = find(e, "quality");
-      if (quality >= 0 && e.properties[static_cast<std::size_t>(quality)].list)
-        header_fail(e, "property quality is a list");
-      if (n == 3) {
-        indices = find(e, "vertex_indices");
-        if (indices < 0) indices = find(e, "vertex_index");
-        if (indices < 0) header_fail(e, "no property vertex_indices");
-        const Property& p = e.properties[static_cast<std::size_t>(indices)];
-        if (!p.list || !is_integer(p.type))
-          header_fail(e, "property " + p.name + " must be a list of an integer type");
-      } else {
-        ends = {find(e, "vertex1"), find(e, "vertex2")};
-        for (const int k : ends) {
-          if (k < 0) header_fail(e, "no properties vertex1 and vertex2");
-          const Property& p = e.properties[static_cast<std::size_t>(k)];
-          if (p.list || !is_integer(p.type))
-            header_fail(e, "property " + p.name + " must be a scalar of an integer type");
-        }
-      }
-      if (e.count > static_cast<std::uint64_t>(kMaxMeshSimplices))
-        header_fail(e, "count " + std::to_string(e.count) + " exceeds the limit of " +
-                           std::to_string(kMaxMeshSimplices) + " simplices");
-      mesh.simplices.reserve(e.count);
-      if (quality >= 0) {
-        mesh.simplex_scalars.reserve(e.count);
-        scalars = true;
+  };
+
+  [[noreturn]] void header_fail(const Element& e, const std::string& what) const {
+    throw Error(source_ + ": line " + std::to_string(e.line) + ": PLY header: element " + e.name +
+                ": " + what);
+  }
+
+  /// The vertex element: x, y (z) scalars, and red, green, blue all or none.
+  void find_vertex_roles() {
+    for (const Element& e : h_.elements)
+      if (e.name == "vertex") vertex_ = &e;
+    if (vertex_ == nullptr) throw Error(source_ + ": PLY header: no element vertex");
+    static constexpr std::array<const char*, 3> kAxes = {"x", "y", "z"};
+    for (std::size_t i = 0; i < 3; ++i) {
+      axis_[i] = property_index(*vertex_, kAxes[i]);
+      if (axis_[i] < 0 && static_cast<int>(i) < n)
+        header_fail(*vertex_, std::string("no property ") + kAxes[i]);
+      if (axis_[i] >= 0 && vertex_->properties[static_cast<std::size_t>(axis_[i])].list)
+        header_fail(*vertex_, std::string("property ") + kAxes[i] + " is a list");
+    }
+    static constexpr std::array<const char*, 3> kColours = {"red", "green", "blue"};
+    for (std::size_t i = 0; i < 3; ++i) {
+      colour_[i] = property_index(*vertex_, kColours[i]);
+      if (colour_[i] < 0) continue;
+      ++colours_;
+      if (vertex_->properties[static_cast<std::size_t>(colour_[i])].list)
+        header_fail(*vertex_, std::string("property ") + kColours[i] + " is a list");
+    }
+    if (colours_ != 0 && colours_ != 3)
+      header_fail(*vertex_, "has some of red, green, blue but not all three");
+    vertices_ = vertex_->count;
+    if (vertices_ > static_cast<std::uint64_t>(kMaxMeshVertices))
+      header_fail(*vertex_, "count " + std::to_string(vertices_) + " exceeds the limit of " +
+                                std::to_string(kMaxMeshVertices) + " vertices");
+  }
+
+  /// A face (3-D: vertex_indices, a list of integers) or edge (2-D: vertex1, vertex2 integer
+  /// scalars) element, with an optional scalar quality.
+  SimplexRoles simplex_roles(const Element& e) {
+    SimplexRoles r;
+    r.is_simplex = (n == 3 && e.name == "face") || (n == 2 && e.name == "edge");
+    if (!r.is_simplex) return r;
+    r.quality = property_index(e, "quality");
+    if (r.quality >= 0 && e.properties[static_cast<std::size_t>(r.quality)].list)
+      header_fail(e, "property quality is a list");
+    if (n == 3) {
+      r.indices = property_index(e, "vertex_indices");
+      if (r.indices < 0) r.indices = property_index(e, "vertex_index");
+      if (r.indices < 0) header_fail(e, "no property vertex_indices");
+      const Property& p = e.properties[static_cast<std::size_t>(r.indices)];
+      if (!p.list || !is_integer(p.type))
+        header_fail(e, "property " + p.name + " must be a list of an integer type");
+    } else {
+      r.ends = {property_index(e, "vertex1"), property_index(e, "vertex2")};
+      for (const int k : r.ends) {
+        if (k < 0) header_fail(e, "no properties vertex1 and vertex2");
+        const Property& p = e.properties[static_cast<std::size_t>(k)];
+        if (p.list || !is_integer(p.type))
+          header_fail(e, "property " + p.name + " must be a scalar of an integer type");
       }
     }
-    std::vector<std::uint32_t> polygon;
+    if (e.count > static_cast<std::uint64_t>(kMaxMeshSimplices))
+      header_fail(e, "count " + std::to_string(e.count) + " exceeds the limit of " +
+                         std::to_string(kMaxMeshSimplices) + " simplices");
+    mesh_.simplices.reserve(e.count);
+    if (r.quality >= 0) {
+      mesh_.simplex_scalars.reserve(e.count);
+      scalars_ = true;
+    }
+    return r;
+  }
+
+  void read_element(BodyReader& in, const Element& e) {
+    const SimplexRoles roles = simplex_roles(e);
     for (std::uint64_t i = 0; i < e.count; ++i) {
-      double q = 0;
+      double quality = 0;
       std::array<std::uint32_t, 2> segment{};
-      polygon.clear();
+      polygon_.clear();
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
         const std::string what = item(e, i) + "." + p.name;
         if (p.list) {
-          const double count = in.read(p.count_type, what + " (count)");
-          if (count < 0) in.fail(what + ": negative list count " + detail::format_number(count));
-          const bool wanted = is_simplex && static_cast<int>(k) == indices;
-          if (wanted && count < 3)
-            in.fail(what + ": a face needs at least 3 vertices, got " +
-                    detail::format_number(count));
-          for (double j = 0; j < count; ++j) {
-            const double x = in.read(p.type, what);
-            if (wanted) {
-              if (static_cast<std::int64_t>(mesh.simplices.size() + polygon.size()) >=
-                  kMaxMeshSimplices + 2)
-                in.fail(what + ": more than " + std::to_string(kMaxMeshSimplices) + " triangles");
-              polygon.push_back(vertex_index(in, x, vertices, what));
-            }
-          }
+          read_list(in, p, roles.is_simplex && static_cast<int>(k) == roles.indices, what);
           continue;
         }
         const double x = in.read(p.type, what);
-        if (is_vertex) {
-          for (int a = 0; a < 3; ++a) {
-            if (static_cast<int>(k) != axis[static_cast<std::size_t>(a)]) continue;
-            if (!std::isfinite(x))
-              in.fail(what + ": " + detail::format_number(x) + " is not a finite number");
-            if (a < n) {
-              mesh.vertices[i][a] = x;
-            } else if (x != 0) {
-              in.fail(what + ": a 2-D mesh needs z = 0, got " + detail::format_number(x));
-            }
-          }
-          for (int c = 0; c < 3; ++c) {
-            if (static_cast<int>(k) != colour[static_cast<std::size_t>(c)]) continue;
-            double v = x;
-            if (!is_integer(p.type)) {
-              if (!(x >= 0 && x <= 1))
-                in.fail(what + ": colour " + detail::format_number(x) + " not in [0, 1]");
-              v = std::round(x * 255);
-            } else if (!(x >= 0 && x <= 255)) {
-              in.fail(what + ": colour " + detail::format_number(x) + " not in 0..255");
-            }
-            mesh.vertex_colours[i][static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(v);
-          }
-        } else if (is_simplex) {
-          if (static_cast<int>(k) == quality) {
-            q = x;
-          } else if (static_cast<int>(k) == ends[0]) {
-            segment[0] = vertex_index(in, x, vertices, what);
-          } else if (static_cast<int>(k) == ends[1]) {
-            segment[1] = vertex_index(in, x, vertices, what);
+        if (&e == vertex_) {
+          vertex_value(in, p, static_cast<int>(k), x, i, what);
+        } else if (roles.is_simplex) {
+          if (static_cast<int>(k) == roles.quality) {
+            quality = x;
+          } else if (static_cast<int>(k) == roles.ends[0]) {
+            segment[0] = vertex_index(in, x, vertices_, what);
+          } else if (static_cast<int>(k) == roles.ends[1]) {
+            segment[1] = vertex_index(in, x, vertices_, what);
           }
         }
       }
-      if (!is_simplex) continue;
-      if constexpr (n == 3) {
-        for (std::size_t j = 1; j + 1 < polygon.size(); ++j) {
-          if (static_cast<std::int64_t>(mesh.simplices.size()) >= kMaxMeshSimplices)
-            in.fail(item(e, i) + ": more than " + std::to_string(kMaxMeshSimplices) + " triangles");
-          mesh.simplices.push_back({polygon[0], polygon[j], polygon[j + 1]});
-          if (scalars) mesh.simplex_scalars.push_back(static_cast<float>(q));
-        }
-      } else {
-        mesh.simplices.push_back({segment[0], segment[1]});
-        if (scalars) mesh.simplex_scalars.push_back(static_cast<float>(q));
-      }
+      if (roles.is_simplex) add_simplex(in, e, i, segment, quality);
     }
   }
-  in.finish();
-  return mesh;
+
+  /// A list property; the vertex indices of a face are kept in polygon_.
+  void read_list(BodyReader& in, const Property& p, bool indices, const std::string& what) {
+    const double count = in.read(p.count_type, what + " (count)");
+    if (count < 0) in.fail(what + ": negative list count " + detail::format_number(count));
+    if (indices && count < 3)
+      in.fail(what + ": a face needs at least 3 vertices, got " + detail::format_number(count));
+    for (double j = 0; j < count; ++j) {
+      const double x = in.read(p.type, what);
+      if (!indices) continue;
+      if (static_cast<std::int64_t>(mesh_.simplices.size() + polygon_.size()) >=
+          kMaxMeshSimplices + 2)
+        in.fail(what + ": more than " + std::to_string(kMaxMeshSimplices) + " triangles");
+      polygon_.push_back(vertex_index(in, x, vertices_, what));
+    }
+  }
+
+  /// Property k of vertex i: a coordinate (finite; z = 0 in 2-D) or a colour (0..255 integers or
+  /// [0, 1] floats).
+  void vertex_value(BodyReader& in, const Property& p, int k, double x, std::uint64_t i,
+                    const std::string& what) {
+    for (int a = 0; a < 3; ++a) {
+      if (k != axis_[static_cast<std::size_t>(a)]) continue;
+      if (!std::isfinite(x))
+        in.fail(what + ": " + detail::format_number(x) + " is not a finite number");
+      if (a < n) {
+        mesh_.vertices[i][a] = x;
+      } else if (x != 0) {
+        in.fail(what + ": a 2-D mesh needs z = 0, got " + detail::format_number(x));
+      }
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+      if (k != colour_[c]) continue;
+      double v = x;
+      if (!is_integer(p.type)) {
+        if (!(x >= 0 && x <= 1))
+          in.fail(what + ": colour " + detail::format_number(x) + " not in [0, 1]");
+        v = std::round(x * 255);
+      } else if (!(x >= 0 && x <= 255)) {
+        in.fail(what + ": colour " + detail::format_number(x) + " not in 0..255");
+      }
+      mesh_.vertex_colours[i][c] = static_cast<std::uint8_t>(v);
+    }
+  }
+
+  /// Item i of a simplex element: a polygon fanned into triangles (3-D) or a segment (2-D).
+  void add_simplex(BodyReader& in, const Element& e, std::uint64_t i,
+                   const std::array<std::uint32_t, 2>& segment, double quality) {
+    if constexpr (n == 3) {
+      (void)segment;
+      for (std::size_t j = 1; j + 1 < polygon_.size(); ++j) {
+        if (static_cast<std::int64_t>(mesh_.simplices.size()) >= kMaxMeshSimplices)
+          in.fail(item(e, i) + ": more than " + std::to_string(kMaxMeshSimplices) + " triangles");
+        mesh_.simplices.push_back({polygon_[0], polygon_[j], polygon_[j + 1]});
+        if (scalars_) mesh_.simplex_scalars.push_back(static_cast<float>(quality));
+      }
+    } else {
+      (void)in;
+      (void)e;
+      (void)i;
+      mesh_.simplices.push_back({segment[0], segment[1]});
+      if (scalars_) mesh_.simplex_scalars.push_back(static_cast<float>(quality));
+    }
+  }
+
+  std::span<const std::byte> bytes_;
+  const std::string& source_;
+  const Header h_;
+  const Element* vertex_ = nullptr;
+  std::array<int, 3> axis_{}, colour_{};
+  int colours_ = 0;
+  std::uint64_t vertices_ = 0;
+  bool scalars_ = false;
+  std::vector<std::uint32_t> polygon_;
+  Mesh<n> mesh_;
+};
+
+template <int n>
+Mesh<n> decode(std::span<const std::byte> bytes, const std::string& source) {
+  return Decoder<n>(bytes, source).run();
 }
 
 }  // namespace

@@ -50,6 +50,114 @@ std::optional<Rgb> fill_of(const SvgOptions& o, std::int32_t u) {
   return u < 0 ? mix_white({0, 150, 0}, 0.85 * t) : mix_white({200, 0, 200}, t);
 }
 
+/// World → picture coordinates: the drawn region (the frame's domain and every vertex) scaled by
+/// options.scale, with a margin, the y axis pointing up.
+struct Drawing {
+  double lo[2], hi[2], scale, width, height;
+  double px(double x) const { return kMargin + (x - lo[0]) * scale; }
+  double py(double y) const { return kMargin + (hi[1] - y) * scale; }
+};
+
+Drawing drawing_of(const Mesh<2>& mesh, const std::optional<Frame<2>>& frame, double scale,
+                   const std::string& name) {
+  Drawing d{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()},
+            {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()},
+            scale,
+            0,
+            0};
+  const auto grow = [&](double x, double y) {
+    d.lo[0] = std::min(d.lo[0], x), d.hi[0] = std::max(d.hi[0], x);
+    d.lo[1] = std::min(d.lo[1], y), d.hi[1] = std::max(d.hi[1], y);
+  };
+  if (frame) {
+    grow(frame->origin[0], frame->origin[1]);
+    grow(frame->origin[0] + frame->sigma * static_cast<double>(frame->size[0]),
+         frame->origin[1] + frame->sigma * static_cast<double>(frame->size[1]));
+  }
+  for (const Vec<2>& v : mesh.vertices) grow(v[0], v[1]);
+  if (d.lo[0] > d.hi[0]) d.lo[0] = d.lo[1] = d.hi[0] = d.hi[1] = 0;  // nothing to draw
+  d.width = 2 * kMargin + (d.hi[0] - d.lo[0]) * scale;
+  d.height = 2 * kMargin + (d.hi[1] - d.lo[1]) * scale;
+  if (!std::isfinite(d.width) || !std::isfinite(d.height))
+    throw Error(name + ": SVG: the drawing is too large at scale " + detail::format_number(scale));
+  return d;
+}
+
+/// The cells of the image, filled by value (the exterior left white).
+void draw_cells(std::string& out, const Drawing& d, const Frame<2>& frame,
+                const ImageBase<2>& image, const SvgOptions& options) {
+  const double sigma = frame.sigma, ox = frame.origin[0], oy = frame.origin[1];
+  out += "<g id=\"cells\" stroke=\"none\">\n";
+  for (std::int64_t j = 0; j < frame.size[1]; ++j)
+    for (std::int64_t i = 0; i < frame.size[0]; ++i) {
+      const auto fill = fill_of(options, image.value(Index<2>{{i, j}}));
+      if (!fill) continue;
+      const double x0 = d.px(ox + sigma * static_cast<double>(i));
+      const double x1 = d.px(ox + sigma * static_cast<double>(i + 1));
+      const double y1 = d.py(oy + sigma * static_cast<double>(j));
+      const double y0 = d.py(oy + sigma * static_cast<double>(j + 1));
+      char colour[16];
+      std::snprintf(colour, sizeof colour, "#%02x%02x%02x", fill->r, fill->g, fill->b);
+      out += "<rect x=\"";
+      fixed(out, x0);
+      out += "\" y=\"";
+      fixed(out, y0);
+      out += "\" width=\"";
+      fixed(out, x1 - x0);
+      out += "\" height=\"";
+      fixed(out, y1 - y0);
+      out += "\" fill=\"";
+      out += colour;
+      out += "\"/>\n";
+    }
+  out += "</g>\n";
+}
+
+/// The lines of the cell grid.
+void draw_grid(std::string& out, const Drawing& d, const Frame<2>& frame) {
+  const double sigma = frame.sigma, ox = frame.origin[0], oy = frame.origin[1];
+  out += "<path id=\"grid\" fill=\"none\" stroke=\"#b0b0b0\" stroke-width=\"0.5\" d=\"";
+  const double x_end = ox + sigma * static_cast<double>(frame.size[0]);
+  const double y_end = oy + sigma * static_cast<double>(frame.size[1]);
+  for (std::int64_t i = 0; i <= frame.size[0]; ++i) {
+    out += 'M';
+    fixed(out, d.px(ox + sigma * static_cast<double>(i)));
+    out += ' ';
+    fixed(out, d.py(oy));
+    out += 'V';
+    fixed(out, d.py(y_end));
+  }
+  for (std::int64_t j = 0; j <= frame.size[1]; ++j) {
+    out += 'M';
+    fixed(out, d.px(ox));
+    out += ' ';
+    fixed(out, d.py(oy + sigma * static_cast<double>(j)));
+    out += 'H';
+    fixed(out, d.px(x_end));
+  }
+  out += "\"/>\n";
+}
+
+/// The segments chained into polylines (polylines(), include/cedar/mesh.hpp), closed ones
+/// ending in Z.
+void draw_chains(std::string& out, const Drawing& d, const Mesh<2>& mesh) {
+  out +=
+      "<g id=\"mesh\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\" "
+      "stroke-linejoin=\"round\">\n";
+  for (const Polyline& chain : polylines(mesh)) {
+    out += "<path class=\"contour\" d=\"";
+    for (std::size_t i = 0; i < chain.vertices.size(); ++i) {
+      out += i == 0 ? 'M' : 'L';
+      fixed(out, d.px(mesh.vertices[chain.vertices[i]][0]));
+      out += ' ';
+      fixed(out, d.py(mesh.vertices[chain.vertices[i]][1]));
+    }
+    if (chain.closed) out += 'Z';
+    out += "\"/>\n";
+  }
+  out += "</g>\n";
+}
+
 }  // namespace
 
 std::vector<std::byte> encode_svg(const Mesh<2>& mesh, const SvgOptions& options,
@@ -69,143 +177,24 @@ std::vector<std::byte> encode_svg(const Mesh<2>& mesh, const SvgOptions& options
   if (frame && frame->cell_count() > kMaxDrawnCells)
     throw Error(name + ": SVG: " + std::to_string(frame->cell_count()) + " cells, more than the " +
                 std::to_string(kMaxDrawnCells) + " a drawing may show");
-
-  // The drawn region: the frame's domain and every vertex.
-  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  double hi[2] = {-lo[0], -lo[1]};
-  const auto grow = [&](double x, double y) {
-    lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
-    lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
-  };
-  if (frame) {
-    grow(frame->origin[0], frame->origin[1]);
-    grow(frame->origin[0] + frame->sigma * static_cast<double>(frame->size[0]),
-         frame->origin[1] + frame->sigma * static_cast<double>(frame->size[1]));
-  }
-  for (const Vec<2>& v : mesh.vertices) grow(v[0], v[1]);
-  if (lo[0] > hi[0]) lo[0] = lo[1] = hi[0] = hi[1] = 0;  // nothing to draw
-  const double s = options.scale;
-  const auto px = [&](double x) { return kMargin + (x - lo[0]) * s; };
-  const auto py = [&](double y) { return kMargin + (hi[1] - y) * s; };  // y up
-  const double width = 2 * kMargin + (hi[0] - lo[0]) * s;
-  const double height = 2 * kMargin + (hi[1] - lo[1]) * s;
-  if (!std::isfinite(width) || !std::isfinite(height))
-    throw Error(name + ": SVG: the drawing is too large at scale " + detail::format_number(s));
+  const Drawing d = drawing_of(mesh, frame, options.scale, name);
 
   std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"";
-  fixed(out, width);
+  fixed(out, d.width);
   out += "\" height=\"";
-  fixed(out, height);
+  fixed(out, d.height);
   out += "\" viewBox=\"0 0 ";
-  fixed(out, width);
+  fixed(out, d.width);
   out += ' ';
-  fixed(out, height);
+  fixed(out, d.height);
   out += "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-
   if (frame) {
-    const double sigma = frame->sigma;
-    const double ox = frame->origin[0], oy = frame->origin[1];
-    if (image != nullptr) {
-      out += "<g id=\"cells\" stroke=\"none\">\n";
-      for (std::int64_t j = 0; j < frame->size[1]; ++j)
-        for (std::int64_t i = 0; i < frame->size[0]; ++i) {
-          const auto fill = fill_of(options, image->value(Index<2>{{i, j}}));
-          if (!fill) continue;
-          const double x0 = px(ox + sigma * static_cast<double>(i));
-          const double x1 = px(ox + sigma * static_cast<double>(i + 1));
-          const double y1 = py(oy + sigma * static_cast<double>(j));
-          const double y0 = py(oy + sigma * static_cast<double>(j + 1));
-          char colour[16];
-          std::snprintf(colour, sizeof colour, "#%02x%02x%02x", fill->r, fill->g, fill->b);
-          out += "<rect x=\"";
-          fixed(out, x0);
-          out += "\" y=\"";
-          fixed(out, y0);
-          out += "\" width=\"";
-          fixed(out, x1 - x0);
-          out += "\" height=\"";
-          fixed(out, y1 - y0);
-          out += "\" fill=\"";
-          out += colour;
-          out += "\"/>\n";
-        }
-      out += "</g>\n";
-    }
-    out += "<path id=\"grid\" fill=\"none\" stroke=\"#b0b0b0\" stroke-width=\"0.5\" d=\"";
-    const double x_end = ox + sigma * static_cast<double>(frame->size[0]);
-    const double y_end = oy + sigma * static_cast<double>(frame->size[1]);
-    for (std::int64_t i = 0; i <= frame->size[0]; ++i) {
-      out += 'M';
-      fixed(out, px(ox + sigma * static_cast<double>(i)));
-      out += ' ';
-      fixed(out, py(oy));
-      out += 'V';
-      fixed(out, py(y_end));
-    }
-    for (std::int64_t j = 0; j <= frame->size[1]; ++j) {
-      out += 'M';
-      fixed(out, px(ox));
-      out += ' ';
-      fixed(out, py(oy + sigma * static_cast<double>(j)));
-      out += 'H';
-      fixed(out, px(x_end));
-    }
-    out += "\"/>\n";
+    if (image != nullptr) draw_cells(out, d, *frame, *image, options);
+    draw_grid(out, d, *frame);
   }
-
-  // Chains: segments leave their first vertex and enter their second. Open chains start where a
-  // vertex has more segments leaving than entering; what is left are closed loops. Each walk takes
-  // the first unused segment leaving the current vertex (in mesh order: deterministic).
-  const std::size_t nv = mesh.vertices.size();
-  std::vector<std::uint32_t> first(nv + 1, 0);
-  std::vector<std::int64_t> balance(nv, 0);
-  for (const auto& seg : mesh.simplices) {
-    ++first[seg[0] + 1];
-    ++balance[seg[0]];
-    --balance[seg[1]];
-  }
-  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-  std::vector<std::uint32_t> leaving(mesh.simplices.size());
-  {
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (std::size_t k = 0; k < mesh.simplices.size(); ++k)
-      leaving[fill[mesh.simplices[k][0]]++] = static_cast<std::uint32_t>(k);
-  }
-  std::vector<std::uint32_t> cursor(first.begin(), first.end() - 1);
-  std::vector<bool> used(mesh.simplices.size(), false);
-  out +=
-      "<g id=\"mesh\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\" "
-      "stroke-linejoin=\"round\">\n";
-  std::vector<std::uint32_t> chain;
-  const auto walk = [&](std::size_t start) {
-    chain.assign({mesh.simplices[start][0], mesh.simplices[start][1]});
-    used[start] = true;
-    for (;;) {
-      const std::uint32_t at = chain.back();
-      while (cursor[at] < first[at + 1] && used[leaving[cursor[at]]]) ++cursor[at];
-      if (cursor[at] == first[at + 1]) break;
-      const std::uint32_t k = leaving[cursor[at]++];
-      used[k] = true;
-      chain.push_back(mesh.simplices[k][1]);
-    }
-    const bool closed = chain.size() > 2 && chain.back() == chain.front();
-    if (closed) chain.pop_back();
-    out += "<path class=\"contour\" d=\"";
-    for (std::size_t i = 0; i < chain.size(); ++i) {
-      out += i == 0 ? 'M' : 'L';
-      fixed(out, px(mesh.vertices[chain[i]][0]));
-      out += ' ';
-      fixed(out, py(mesh.vertices[chain[i]][1]));
-    }
-    if (closed) out += 'Z';
-    out += "\"/>\n";
-  };
-  for (std::size_t k = 0; k < mesh.simplices.size(); ++k)
-    if (!used[k] && balance[mesh.simplices[k][0]] > 0) walk(k);
-  for (std::size_t k = 0; k < mesh.simplices.size(); ++k)
-    if (!used[k]) walk(k);
-  out += "</g>\n</svg>\n";
+  draw_chains(out, d, mesh);
+  out += "</svg>\n";
   std::vector<std::byte> bytes(out.size());
   std::transform(out.begin(), out.end(), bytes.begin(),
                  [](char c) { return static_cast<std::byte>(c); });

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cedar/error.hpp"
+#include "cedar/image.hpp"
 #include "cedar/io/native.hpp"
 
 namespace {
@@ -25,7 +26,7 @@ void decode(std::span<const std::byte> bytes) {
     (void)cedar::decode_native_info(bytes, "fuzz");
     std::visit(
         [&](const auto& im) {
-          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+          constexpr int n = cedar::image_dimension<std::decay_t<decltype(im)>>;
           const std::vector<std::byte> again = cedar::encode_native<n>(im, "fuzz");
           if (!(cedar::decode_native(again, "again") == image)) __builtin_trap();
         },

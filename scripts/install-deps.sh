@@ -24,6 +24,9 @@ packages=(
   librsvg2-bin                     # tests/validators: rsvg-convert renders our SVGs
   f3d xvfb xauth                   # examples/mesh_pictures.sh: headless mesh pictures (docs/figures)
   clang libclang-rt-14-dev         # fuzz/: libFuzzer, run by .ci/run
+  lib3mf-dev                       # 3MF meshes in and out (lib3mf 1.8, v1 API)
+  pybind11-dev python3-dev python3-pytest  # python/: `import cedar`, tested with pytest
+  libopenmpi-dev openmpi-bin       # mpirun across processes (optional for the library)
 )
 
 missing=()

@@ -153,7 +153,7 @@ add_dependencies(accuracy_study_test cedar_cli)
 add_test(NAME outputs_manifest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/outputs_manifest.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/manifest)
-set_tests_properties(outputs_manifest PROPERTIES LABELS unit)
+set_tests_properties(outputs_manifest PROPERTIES LABELS "unit;manifest")
 
 # ---- validators (issue 12): every file cedar writes, handed to its ecosystem's own tool ----
 # Label "validators" (and "unit"). A validator whose tool is absent is skipped (exit 77) with a

@@ -45,14 +45,6 @@ struct Converted {
 };
 
 template <int n>
-Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {});
-template <int n>
-Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {});
-template <int n>
-Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant,
-              const ConvertOptions& options = {});
-/// The same conversions, with their statistics.
-template <int n>
 Converted<Bir<n>> to_bir_with_stats(const Shape<n>& shape, const Frame<n>& frame,
                                     const ConvertOptions& options = {});
 template <int n>
@@ -61,6 +53,21 @@ Converted<Tir<n>> to_tir_with_stats(const Shape<n>& shape, const Frame<n>& frame
 template <int n>
 Converted<Cdr<n>> to_cdr_with_stats(const Shape<n>& shape, const Frame<n>& frame,
                                     const Quant& quant, const ConvertOptions& options = {});
+
+/// The same conversions, without their statistics.
+template <int n>
+Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {}) {
+  return to_bir_with_stats<n>(shape, frame, options).image;
+}
+template <int n>
+Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options = {}) {
+  return to_tir_with_stats<n>(shape, frame, options).image;
+}
+template <int n>
+Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant,
+              const ConvertOptions& options = {}) {
+  return to_cdr_with_stats<n>(shape, frame, quant, options).image;
+}
 
 /// SPEC §6.2 [seed §7.2]: BIR → CDR, coarsening by k ≥ 1 (σ = k·σ_f, same origin, ⌈N_f/k⌉ cells
 /// per axis). Correct, and tight up to rounding, for the BIR's own shape (the union of its

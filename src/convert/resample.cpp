@@ -102,7 +102,6 @@ Cdr<n> carry_over(const Cdr<n>& cdr, const Quant& quant, const ConvertOptions& o
   };
   out.grid = Grid<n>(cdr.frame.size, Grid<n>::width_for(quant.m), out.surround);
   const Index<n> per_axis = out.grid.chunk_counts();
-  const Index<n> tiles = cdr.grid.tile_counts();
   detail::in_arena(options.exec, [&] {
     detail::parallel_chunks(out.grid.chunk_count(), options.exec, [&](std::int64_t j) {
       const Index<n> c = detail::unlinear<n>(j, per_axis);
@@ -114,23 +113,16 @@ Cdr<n> carry_over(const Cdr<n>& cdr, const Quant& quant, const ConvertOptions& o
       typename G::ChunkBuilder builder = out.grid.chunk_builder(out.surround);
       std::array<std::int32_t, static_cast<std::size_t>(G::kTileCells)> values;
       std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
-      for (int t = 0; t < G::kTilesPerChunk; ++t) {
-        Index<n> tile;
-        bool inside = true;
-        for (int i = 0; i < n; ++i) {
-          tile[i] = c[i] * G::kChunkTiles + ((t >> (3 * i)) & 7);
-          inside = inside && tile[i] < tiles[i];
-        }
-        if (!inside) continue;
+      detail::for_each_tile_of_chunk<n>(cdr.grid, c, [&](int t, const Index<n>& tile) {
         if (cdr.grid.tile_uniform(tile)) {
           builder.set_uniform(t, map(cdr.grid.tile_value(tile)));
-          continue;
+          return;
         }
         cdr.grid.read_tile(tile, values);
         for (std::int32_t& x : values) x = map(x);
         cdr.grid.in_grid_mask(c, t, mask);
         builder.set_values(t, values, mask);
-      }
+      });
       out.grid.set_chunk(c, std::move(builder));
     });
   });

@@ -127,29 +127,22 @@ class Dilation {
     if (tir_.grid.chunk_uniform(c, v) && v != 0) return;
     std::array<std::int32_t, kCells> values;
     std::array<std::uint8_t, kCells> mask;
-    for (int t = 0; t < G::kTilesPerChunk; ++t) {
-      Index<n> tile;
-      bool inside = true;
-      for (int i = 0; i < n; ++i) {
-        tile[i] = c[i] * G::kChunkTiles + ((t >> (3 * i)) & 7);
-        inside = inside && tile[i] < tiles_[i];
-      }
-      if (!inside) continue;
-      if (tir_.grid.tile_uniform(tile) && tir_.grid.tile_value(tile) != 0) continue;
+    detail::for_each_tile_of_chunk<n>(tir_.grid, c, [&](int t, const Index<n>& tile) {
+      if (tir_.grid.tile_uniform(tile) && tir_.grid.tile_value(tile) != 0) return;
       tir_.grid.read_tile(tile, values);
       tir_.grid.in_grid_mask(c, t, mask);
       bool zero = false;
       for (int q = 0; q < kCells; ++q)
         zero =
             zero || (mask[static_cast<std::size_t>(q)] && values[static_cast<std::size_t>(q)] == 0);
-      if (!zero) continue;
+      if (!zero) return;
       z.tiles.push_back(t);
       for (int q = 0; q < kCells; ++q) {
         z.cells.push_back(mask[static_cast<std::size_t>(q)]
                               ? static_cast<std::int8_t>(values[static_cast<std::size_t>(q)])
                               : kPadding);
       }
-    }
+    });
   }
 
   /// The working slot of an in-grid tile, or kFixed.
@@ -304,18 +297,11 @@ class Dilation {
       } else {
         std::array<std::int32_t, kCells> values;
         std::array<std::uint8_t, kCells> mask;
-        for (int t = 0; t < G::kTilesPerChunk; ++t) {
-          Index<n> tile;
-          bool inside = true;
-          for (int i = 0; i < n; ++i) {
-            tile[i] = c[i] * G::kChunkTiles + ((t >> (3 * i)) & 7);
-            inside = inside && tile[i] < tiles_[i];
-          }
-          if (!inside) continue;
+        detail::for_each_tile_of_chunk<n>(tir_.grid, c, [&](int t, const Index<n>& tile) {
           const std::int32_t slot = working ? slot_of(tile) : kFixed;
           if (slot < 0 && tir_.grid.tile_uniform(tile)) {
             builder.set_uniform(t, tir_.grid.tile_value(tile) < 0 ? 1 : 0);
-            continue;
+            return;
           }
           if (slot >= 0) {
             const std::int8_t* cells = cells_of(slot);
@@ -326,7 +312,7 @@ class Dilation {
           }
           tir_.grid.in_grid_mask(c, t, mask);
           builder.set_values(t, values, mask);
-        }
+        });
       }
       grid.set_chunk(c, std::move(builder));
     });

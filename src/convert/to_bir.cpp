@@ -1,6 +1,7 @@
 // SPEC §4, seed Alg 8: IDR → BIR. B[p] = 1 iff h̃(ċ(p)).hi ≤ 0 — the centre is certainly inside
 // or on the boundary. Not conservative: a cell is classified by its centre only.
 
+#include "core/instantiate.hpp"
 #include "core/rasterize.hpp"
 
 namespace cedar {
@@ -25,31 +26,13 @@ Converted<Bir<n>> to_bir_with_stats(const Shape<n>& shape, const Frame<n>& frame
                                     const ConvertOptions& options) {
   const std::int32_t surround =
       detail::certified_surround<n>(shape, frame, 0.0, false, 0, 1, "to_bir");
-  Converted<Bir<n>> result;
-  Bir<n>& out = result.image;
-  out.frame = frame;
-  out.surround = surround;
-  out.grid =
-      detail::rasterize<n>(shape.tape(), frame, BirRule<n>{}, 1, surround, options, result.stats);
-  return result;
+  return detail::rasterize_image<n>(shape, frame, BirRule<n>{}, 1, surround, options, Bir<n>{});
 }
 
-template <int n>
-Bir<n> to_bir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options) {
-  return to_bir_with_stats<n>(shape, frame, options).image;
-}
-
-template Bir<1> to_bir<1>(const Shape<1>&, const Frame<1>&, const ConvertOptions&);
-template Converted<Bir<1>> to_bir_with_stats<1>(const Shape<1>&, const Frame<1>&,
-                                                const ConvertOptions&);
-template Bir<2> to_bir<2>(const Shape<2>&, const Frame<2>&, const ConvertOptions&);
-template Converted<Bir<2>> to_bir_with_stats<2>(const Shape<2>&, const Frame<2>&,
-                                                const ConvertOptions&);
-template Bir<3> to_bir<3>(const Shape<3>&, const Frame<3>&, const ConvertOptions&);
-template Converted<Bir<3>> to_bir_with_stats<3>(const Shape<3>&, const Frame<3>&,
-                                                const ConvertOptions&);
-template Bir<4> to_bir<4>(const Shape<4>&, const Frame<4>&, const ConvertOptions&);
-template Converted<Bir<4>> to_bir_with_stats<4>(const Shape<4>&, const Frame<4>&,
-                                                const ConvertOptions&);
+#define CEDAR_INSTANTIATE(n)                                                        \
+  template Converted<Bir<n>> to_bir_with_stats<n>(const Shape<n>&, const Frame<n>&, \
+                                                  const ConvertOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

@@ -2,6 +2,7 @@
 // u = +min(m, ⌊x.lo/γ + ½⌋) if x.lo > 0, −min(m, ⌊−x.hi/γ + ½⌋) if x.hi < 0, else 0,
 // with every rounding downward so that rad(u) = γ(|u| − ½) never exceeds the certified bound.
 
+#include "core/instantiate.hpp"
 #include "core/quantize.hpp"
 #include "core/rasterize.hpp"
 
@@ -54,34 +55,17 @@ Converted<Cdr<n>> to_cdr_with_stats(const Shape<n>& shape, const Frame<n>& frame
   const double claim = quant.rad(quant.m).hi;
   const std::int32_t surround =
       detail::certified_surround<n>(shape, frame, claim, false, quant.m, -quant.m, "to_cdr");
-  Converted<Cdr<n>> result;
-  Cdr<n>& out = result.image;
-  out.frame = frame;
-  out.surround = surround;
-  out.quant = quant;
-  const CdrRule<n> rule{{}, Quantizer(quant)};
-  out.grid = detail::rasterize<n>(shape.tape(), frame, rule, Grid<n>::width_for(quant.m), surround,
-                                  options, result.stats);
-  return result;
+  Cdr<n> image;
+  image.quant = quant;
+  return detail::rasterize_image<n>(shape, frame, CdrRule<n>{{}, Quantizer(quant)},
+                                    Grid<n>::width_for(quant.m), surround, options,
+                                    std::move(image));
 }
 
-template <int n>
-Cdr<n> to_cdr(const Shape<n>& shape, const Frame<n>& frame, const Quant& quant,
-              const ConvertOptions& options) {
-  return to_cdr_with_stats<n>(shape, frame, quant, options).image;
-}
-
-template Cdr<1> to_cdr<1>(const Shape<1>&, const Frame<1>&, const Quant&, const ConvertOptions&);
-template Converted<Cdr<1>> to_cdr_with_stats<1>(const Shape<1>&, const Frame<1>&, const Quant&,
-                                                const ConvertOptions&);
-template Cdr<2> to_cdr<2>(const Shape<2>&, const Frame<2>&, const Quant&, const ConvertOptions&);
-template Converted<Cdr<2>> to_cdr_with_stats<2>(const Shape<2>&, const Frame<2>&, const Quant&,
-                                                const ConvertOptions&);
-template Cdr<3> to_cdr<3>(const Shape<3>&, const Frame<3>&, const Quant&, const ConvertOptions&);
-template Converted<Cdr<3>> to_cdr_with_stats<3>(const Shape<3>&, const Frame<3>&, const Quant&,
-                                                const ConvertOptions&);
-template Cdr<4> to_cdr<4>(const Shape<4>&, const Frame<4>&, const Quant&, const ConvertOptions&);
-template Converted<Cdr<4>> to_cdr_with_stats<4>(const Shape<4>&, const Frame<4>&, const Quant&,
-                                                const ConvertOptions&);
+#define CEDAR_INSTANTIATE(n)                                                                      \
+  template Converted<Cdr<n>> to_cdr_with_stats<n>(const Shape<n>&, const Frame<n>&, const Quant&, \
+                                                  const ConvertOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

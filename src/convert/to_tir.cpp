@@ -2,6 +2,7 @@
 // lo > 0, else 0 (the strict form is what the weak contract certifies). Conservative:
 // int(T) ⊆ int(A) and ext(T) ⊆ ext(A).
 
+#include "core/instantiate.hpp"
 #include "core/rasterize.hpp"
 
 namespace cedar {
@@ -27,31 +28,13 @@ Converted<Tir<n>> to_tir_with_stats(const Shape<n>& shape, const Frame<n>& frame
                                     const ConvertOptions& options) {
   const std::int32_t surround =
       detail::certified_surround<n>(shape, frame, 0.0, true, 1, -1, "to_tir");
-  Converted<Tir<n>> result;
-  Tir<n>& out = result.image;
-  out.frame = frame;
-  out.surround = surround;
-  out.grid =
-      detail::rasterize<n>(shape.tape(), frame, TirRule<n>{}, 1, surround, options, result.stats);
-  return result;
+  return detail::rasterize_image<n>(shape, frame, TirRule<n>{}, 1, surround, options, Tir<n>{});
 }
 
-template <int n>
-Tir<n> to_tir(const Shape<n>& shape, const Frame<n>& frame, const ConvertOptions& options) {
-  return to_tir_with_stats<n>(shape, frame, options).image;
-}
-
-template Tir<1> to_tir<1>(const Shape<1>&, const Frame<1>&, const ConvertOptions&);
-template Converted<Tir<1>> to_tir_with_stats<1>(const Shape<1>&, const Frame<1>&,
-                                                const ConvertOptions&);
-template Tir<2> to_tir<2>(const Shape<2>&, const Frame<2>&, const ConvertOptions&);
-template Converted<Tir<2>> to_tir_with_stats<2>(const Shape<2>&, const Frame<2>&,
-                                                const ConvertOptions&);
-template Tir<3> to_tir<3>(const Shape<3>&, const Frame<3>&, const ConvertOptions&);
-template Converted<Tir<3>> to_tir_with_stats<3>(const Shape<3>&, const Frame<3>&,
-                                                const ConvertOptions&);
-template Tir<4> to_tir<4>(const Shape<4>&, const Frame<4>&, const ConvertOptions&);
-template Converted<Tir<4>> to_tir_with_stats<4>(const Shape<4>&, const Frame<4>&,
-                                                const ConvertOptions&);
+#define CEDAR_INSTANTIATE(n)                                                        \
+  template Converted<Tir<n>> to_tir_with_stats<n>(const Shape<n>&, const Frame<n>&, \
+                                                  const ConvertOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

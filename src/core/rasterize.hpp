@@ -1,7 +1,7 @@
 #pragma once
-// src/core, SPEC §4 "Hierarchical pruning", shared by to_bir, to_tir and to_cdr: evaluate the interval
-// shape on a block of cells; when the result decides the whole block, fill it; else prune the
-// tape to the block, split it and recurse — chunk (64ⁿ) → tile (8ⁿ) → 4ⁿ → 2ⁿ → cell. Work is
+// src/core, SPEC §4 "Hierarchical pruning", shared by to_bir, to_tir and to_cdr: evaluate the
+// interval shape on a block of cells; when the result decides the whole block, fill it; else prune
+// the tape to the block, split it and recurse — chunk (64ⁿ) → tile (8ⁿ) → 4ⁿ → 2ⁿ → cell. Work is
 // then proportional to the cells near the boundary, not to the volume.
 //
 // A Rule says how a block is evaluated and decided:
@@ -344,10 +344,18 @@ class Rasterizer {
   const ConvertOptions& options_;
 };
 
-template <int n, class Rule>
-Grid<n> rasterize(const Tape<n>& tape, const Frame<n>& frame, const Rule& rule, int value_bytes,
-                  std::int32_t fill, const ConvertOptions& options, ConvertStats& stats) {
-  return Rasterizer<n, Rule>(tape, frame, rule, options).run(value_bytes, fill, stats);
+/// An image of the shape on `frame`: `image` (its kind's fields set, e.g. a CDR's quantisation)
+/// with the frame, the surround and the grid rasterised by `rule`, and the statistics.
+template <int n, class Rule, class Image>
+Converted<Image> rasterize_image(const Shape<n>& shape, const Frame<n>& frame, const Rule& rule,
+                                 int value_bytes, std::int32_t surround,
+                                 const ConvertOptions& options, Image image) {
+  Converted<Image> result{std::move(image), {}};
+  result.image.frame = frame;
+  result.image.surround = surround;
+  result.image.grid = Rasterizer<n, Rule>(shape.tape(), frame, rule, options)
+                          .run(value_bytes, surround, result.stats);
+  return result;
 }
 
 /// The rule boxes, as the two ends of the per-axis ranges. For the block of cells lo ≤ p < hi

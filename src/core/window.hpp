@@ -13,6 +13,19 @@
 
 namespace cedar::detail {
 
+/// Calls f(t, tile) for every tile of chunk c that lies in the grid: t its entry in the chunk
+/// (Grid's order, axis 0 fastest), tile its tile index.
+template <int n, class F>
+void for_each_tile_of_chunk(const Grid<n>& grid, const Index<n>& c, F&& f) {
+  const Index<n> tiles = grid.tile_counts();
+  for (int t = 0; t < Grid<n>::kTilesPerChunk; ++t) {
+    const Index<n> tile = chunk_tile<n>(c, t);
+    bool inside = true;
+    for (int i = 0; i < n; ++i) inside = inside && tile[i] < tiles[i];
+    if (inside) f(t, tile);
+  }
+}
+
 /// The values of the cells lo ≤ q < lo + extent of an image (the surround outside its domain),
 /// axis 0 fastest.
 template <int n>

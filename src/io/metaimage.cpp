@@ -20,45 +20,17 @@
 namespace cedar {
 namespace {
 
-using detail::fail;
-using detail::format_number;
-using io_detail::SampleType;
-using io_detail::Volume;
+using namespace io_detail;  // Volume, SampleType, fail, format_number: the volume machinery
 
-constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
-
-const char* met_type_name(SampleType t) {
-  switch (t) {
-    case SampleType::int8:
-      return "MET_CHAR";
-    case SampleType::int16:
-      return "MET_SHORT";
-    case SampleType::int32:
-      return "MET_INT";
-    case SampleType::float32:
-      return "MET_FLOAT";
-    default:
-      return "MET_DOUBLE";
-  }
-}
-
-bool met_type(const std::string& name, SampleType& t) {
-  static const std::pair<const char*, SampleType> kTypes[] = {
-      {"MET_CHAR", SampleType::int8},       {"MET_UCHAR", SampleType::uint8},
-      {"MET_SHORT", SampleType::int16},     {"MET_USHORT", SampleType::uint16},
-      {"MET_INT", SampleType::int32},       {"MET_UINT", SampleType::uint32},
-      {"MET_LONG", SampleType::int32},      {"MET_ULONG", SampleType::uint32},
-      {"MET_LONG_LONG", SampleType::int64}, {"MET_ULONG_LONG", SampleType::uint64},
-      {"MET_FLOAT", SampleType::float32},   {"MET_DOUBLE", SampleType::float64},
-  };
-  for (const auto& [n, type] : kTypes) {
-    if (name == n) {
-      t = type;
-      return true;
-    }
-  }
-  return false;
-}
+/// MetaImage's element types; the first of a type is the one written.
+constexpr io_detail::SampleTypeName kTypes[] = {
+    {"MET_CHAR", SampleType::int8},       {"MET_UCHAR", SampleType::uint8},
+    {"MET_SHORT", SampleType::int16},     {"MET_USHORT", SampleType::uint16},
+    {"MET_INT", SampleType::int32},       {"MET_UINT", SampleType::uint32},
+    {"MET_LONG", SampleType::int32},      {"MET_ULONG", SampleType::uint32},
+    {"MET_LONG_LONG", SampleType::int64}, {"MET_ULONG_LONG", SampleType::uint64},
+    {"MET_FLOAT", SampleType::float32},   {"MET_DOUBLE", SampleType::float64},
+};
 
 std::string header_text(const Volume& v, bool compress, std::uint64_t compressed_size,
                         const std::string& data_file) {
@@ -79,7 +51,7 @@ std::string header_text(const Volume& v, bool compress, std::uint64_t compressed
   for (std::size_t i = 0; i < n; ++i) h += " " + format_number(v.sigma);
   h += "\nDimSize =";
   for (const std::int64_t s : v.size) h += " " + std::to_string(s);
-  h += std::string("\nElementType = ") + met_type_name(v.type) + "\n";
+  h += std::string("\nElementType = ") + io_detail::sample_type_name(kTypes, v.type) + "\n";
   // After ElementType: MetaIO (VTK's vtkMetaImageReader) stops parsing at an unknown field placed
   // between DimSize and ElementType.
   for (const auto& [key, value] : v.keys) h += "cedar_" + key + " = " + value + "\n";
@@ -104,7 +76,7 @@ struct Header {
 };
 
 Header parse_header(std::span<const std::byte> bytes, const std::string& source) {
-  const std::size_t limit = std::min(bytes.size(), kMaxHeaderBytes);
+  const std::size_t limit = std::min(bytes.size(), io_detail::kMaxVolumeHeaderBytes);
   const std::string_view all(reinterpret_cast<const char*>(bytes.data()), limit);
   Header h;
   Volume& v = h.volume;
@@ -187,7 +159,7 @@ Header parse_header(std::span<const std::byte> bytes, const std::string& source)
   }
   if (v.size.size() != n) fail(source, "DimSize", "must hold " + std::to_string(n) + " sizes");
   const std::string& type = require("ElementType");
-  if (!met_type(type, v.type)) {
+  if (!io_detail::sample_type_of(kTypes, type, v.type)) {
     fail(source, "ElementType",
          "'" + type +
              "' is not a scalar type cedar reads (MET_CHAR .. MET_ULONG_LONG, "

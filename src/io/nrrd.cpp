@@ -21,80 +21,51 @@
 namespace cedar {
 namespace {
 
-using detail::fail;
-using detail::format_number;
-using io_detail::SampleType;
-using io_detail::Volume;
+using namespace io_detail;  // Volume, SampleType, fail, format_number: the volume machinery
 
-/// A header longer than this is not a volume header (NRRD headers are a few hundred bytes).
-constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
-
-const char* nrrd_type_name(SampleType t) {
-  switch (t) {
-    case SampleType::int8:
-      return "int8";
-    case SampleType::int16:
-      return "int16";
-    case SampleType::int32:
-      return "int32";
-    case SampleType::float32:
-      return "float";
-    default:
-      return "double";
-  }
-}
-
-bool nrrd_type(const std::string& name, SampleType& t) {
-  static const std::pair<const char*, SampleType> kTypes[] = {
-      {"signed char", SampleType::int8},
-      {"int8", SampleType::int8},
-      {"int8_t", SampleType::int8},
-      {"uchar", SampleType::uint8},
-      {"unsigned char", SampleType::uint8},
-      {"uint8", SampleType::uint8},
-      {"uint8_t", SampleType::uint8},
-      {"short", SampleType::int16},
-      {"short int", SampleType::int16},
-      {"signed short", SampleType::int16},
-      {"signed short int", SampleType::int16},
-      {"int16", SampleType::int16},
-      {"int16_t", SampleType::int16},
-      {"ushort", SampleType::uint16},
-      {"unsigned short", SampleType::uint16},
-      {"unsigned short int", SampleType::uint16},
-      {"uint16", SampleType::uint16},
-      {"uint16_t", SampleType::uint16},
-      {"int", SampleType::int32},
-      {"signed int", SampleType::int32},
-      {"int32", SampleType::int32},
-      {"int32_t", SampleType::int32},
-      {"uint", SampleType::uint32},
-      {"unsigned int", SampleType::uint32},
-      {"uint32", SampleType::uint32},
-      {"uint32_t", SampleType::uint32},
-      {"longlong", SampleType::int64},
-      {"long long", SampleType::int64},
-      {"long long int", SampleType::int64},
-      {"signed long long", SampleType::int64},
-      {"signed long long int", SampleType::int64},
-      {"int64", SampleType::int64},
-      {"int64_t", SampleType::int64},
-      {"ulonglong", SampleType::uint64},
-      {"unsigned long long", SampleType::uint64},
-      {"unsigned long long int", SampleType::uint64},
-      {"uint64", SampleType::uint64},
-      {"uint64_t", SampleType::uint64},
-      {"float", SampleType::float32},
-      {"double", SampleType::float64},
-  };
-  for (const auto& [n, type] : kTypes) {
-    if (name == n) {
-      t = type;
-      return true;
-    }
-  }
-  return false;
-}
+/// NRRD's sample types (every spelling the format allows); the first of a type is the one written.
+constexpr io_detail::SampleTypeName kTypes[] = {
+    {"int8", SampleType::int8},
+    {"signed char", SampleType::int8},
+    {"int8_t", SampleType::int8},
+    {"uchar", SampleType::uint8},
+    {"unsigned char", SampleType::uint8},
+    {"uint8", SampleType::uint8},
+    {"uint8_t", SampleType::uint8},
+    {"int16", SampleType::int16},
+    {"short", SampleType::int16},
+    {"short int", SampleType::int16},
+    {"signed short", SampleType::int16},
+    {"signed short int", SampleType::int16},
+    {"int16_t", SampleType::int16},
+    {"ushort", SampleType::uint16},
+    {"unsigned short", SampleType::uint16},
+    {"unsigned short int", SampleType::uint16},
+    {"uint16", SampleType::uint16},
+    {"uint16_t", SampleType::uint16},
+    {"int32", SampleType::int32},
+    {"int", SampleType::int32},
+    {"signed int", SampleType::int32},
+    {"int32_t", SampleType::int32},
+    {"uint", SampleType::uint32},
+    {"unsigned int", SampleType::uint32},
+    {"uint32", SampleType::uint32},
+    {"uint32_t", SampleType::uint32},
+    {"int64", SampleType::int64},
+    {"longlong", SampleType::int64},
+    {"long long", SampleType::int64},
+    {"long long int", SampleType::int64},
+    {"signed long long", SampleType::int64},
+    {"signed long long int", SampleType::int64},
+    {"int64_t", SampleType::int64},
+    {"ulonglong", SampleType::uint64},
+    {"unsigned long long", SampleType::uint64},
+    {"unsigned long long int", SampleType::uint64},
+    {"uint64", SampleType::uint64},
+    {"uint64_t", SampleType::uint64},
+    {"float", SampleType::float32},
+    {"double", SampleType::float64},
+};
 
 /// "(a,b,c) (d,e,f) none" → the vectors (an empty vector for "none"); false on a syntax error.
 bool parse_vectors(std::string_view text, std::vector<std::vector<double>>& out) {
@@ -138,7 +109,7 @@ std::vector<std::byte> encode(const Volume& v, bool gzip) {
   std::string h = "NRRD0004\n";
   h += "# cedar " + std::string(version_string) + ": a " + v.keys.at("kind") +
        " image, one sample per cell at the cell centre (docs/format.md \"Interchange\")\n";
-  h += std::string("type: ") + nrrd_type_name(v.type) + "\n";
+  h += std::string("type: ") + io_detail::sample_type_name(kTypes, v.type) + "\n";
   h += "dimension: " + std::to_string(n) + "\n";
   h += "space dimension: " + std::to_string(n) + "\n";
   h += "sizes:";
@@ -192,7 +163,7 @@ struct Header {
 
 /// The magic line and the header's lines up to the first empty line.
 Header read_header(std::span<const std::byte> bytes, const std::string& source) {
-  const std::size_t limit = std::min(bytes.size(), kMaxHeaderBytes);
+  const std::size_t limit = std::min(bytes.size(), io_detail::kMaxVolumeHeaderBytes);
   const std::string_view all(reinterpret_cast<const char*>(bytes.data()), limit);
   if (all.substr(0, 7) != "NRRD000" || all.size() < 9 || all[7] < '1' || all[7] > '5' ||
       (all[8] != '\n' && all[8] != '\r')) {
@@ -205,9 +176,10 @@ Header read_header(std::span<const std::byte> bytes, const std::string& source) 
     const std::size_t end = all.find('\n', pos + 1);
     if (end == std::string_view::npos) {
       fail(source, "header",
-           bytes.size() > kMaxHeaderBytes ? "no empty line ends the header within " +
-                                                std::to_string(kMaxHeaderBytes) + " bytes"
-                                          : "no empty line ends the header (truncated file?)");
+           bytes.size() > io_detail::kMaxVolumeHeaderBytes
+               ? "no empty line ends the header within " +
+                     std::to_string(io_detail::kMaxVolumeHeaderBytes) + " bytes"
+               : "no empty line ends the header (truncated file?)");
     }
     std::string_view line = all.substr(pos + 1, end - pos - 1);
     pos = end;
@@ -301,7 +273,7 @@ void read_type_and_dimension(const Header& h, Volume& v) {
     return h.require(name);
   };
   const std::string& type = require("type");
-  if (!nrrd_type(type, v.type)) {
+  if (!io_detail::sample_type_of(kTypes, type, v.type)) {
     fail(source, "type",
          "'" + type +
              "' is not a scalar type cedar reads (integers of 8 to 64 bits, float, "

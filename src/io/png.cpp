@@ -30,6 +30,27 @@ extern "C" void png_error_to_sink(png_structp png, png_const_charp text) {
 }
 extern "C" void png_warning_ignored(png_structp, png_const_charp) {}
 
+/// libpng's structures for writing (or reading), errors going to `sink`; false with "out of
+/// memory" in the sink when libpng cannot allocate them.
+template <bool writing>
+bool create_png(ErrorSink& sink, png_structp& png, png_infop& info) {
+  png = writing ? png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, png_error_to_sink,
+                                          png_warning_ignored)
+                : png_create_read_struct(PNG_LIBPNG_VER_STRING, &sink, png_error_to_sink,
+                                         png_warning_ignored);
+  info = png == nullptr ? nullptr : png_create_info_struct(png);
+  if (info != nullptr) return true;
+  if (png != nullptr) {
+    if (writing) {
+      png_destroy_write_struct(&png, nullptr);
+    } else {
+      png_destroy_read_struct(&png, nullptr, nullptr);
+    }
+  }
+  std::snprintf(sink.message, sizeof sink.message, "out of memory");
+  return false;
+}
+
 // ---- writing ------------------------------------------------------------------------------
 struct WriteState {
   ErrorSink sink;
@@ -45,18 +66,9 @@ extern "C" void png_flush_nothing(png_structp) {}
 
 // Returns false with state.sink.message set on failure. `rows` points to height row pointers.
 bool write_core(WriteState& state, const RgbImage& image, png_bytep* rows) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state.sink, png_error_to_sink,
-                                            png_warning_ignored);
-  if (png == nullptr) {
-    std::snprintf(state.sink.message, sizeof state.sink.message, "out of memory");
-    return false;
-  }
-  png_infop info = png_create_info_struct(png);
-  if (info == nullptr) {
-    png_destroy_write_struct(&png, nullptr);
-    std::snprintf(state.sink.message, sizeof state.sink.message, "out of memory");
-    return false;
-  }
+  png_structp png;
+  png_infop info;
+  if (!create_png<true>(state.sink, png, info)) return false;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     return false;
@@ -95,18 +107,9 @@ extern "C" void png_read_from_memory(png_structp png, png_bytep into, png_size_t
 // Decodes into `pixels` (resized here, once IHDR has passed the limits). Returns false with the
 // message set on failure.
 bool read_core(ReadState& state, std::vector<std::uint8_t>& pixels, std::vector<png_bytep>& rows) {
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state.sink, png_error_to_sink,
-                                           png_warning_ignored);
-  if (png == nullptr) {
-    std::snprintf(state.sink.message, sizeof state.sink.message, "out of memory");
-    return false;
-  }
-  png_infop info = png_create_info_struct(png);
-  if (info == nullptr) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    std::snprintf(state.sink.message, sizeof state.sink.message, "out of memory");
-    return false;
-  }
+  png_structp png;
+  png_infop info;
+  if (!create_png<false>(state.sink, png, info)) return false;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
     return false;

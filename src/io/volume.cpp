@@ -387,26 +387,17 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
     u[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(x);
   }
   const auto s32 = static_cast<std::int32_t>(surround);
-  if (kind == "bir") {
-    Bir<n> im;
+  const auto made = [&](auto im, std::int32_t m) {
     im.frame = frame;
     im.surround = s32;
-    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), s32, u);
-    return im;
-  }
-  if (kind == "tir") {
-    Tir<n> im;
-    im.frame = frame;
-    im.surround = s32;
-    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), s32, u);
-    return im;
-  }
-  Cdr<n> im;
-  im.frame = frame;
-  im.surround = s32;
-  im.quant = q;
-  im.grid = grid_from<n>(frame.size, Grid<n>::width_for(q.m), s32, u);
-  return im;
+    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(m), s32, u);
+    return AnyImage(std::move(im));
+  };
+  if (kind == "bir") return made(Bir<n>{}, 1);
+  if (kind == "tir") return made(Tir<n>{}, 1);
+  Cdr<n> cdr;
+  cdr.quant = q;
+  return made(std::move(cdr), q.m);
 }
 
 /// SPEC §3.1: the largest magnitude u ≤ m with rad(u) ≤ ℓ, certified by the enclosure of rad.
@@ -489,6 +480,23 @@ AnyImage import_volume(const Volume& v, const VolumeReadOptions& options,
 }
 
 }  // namespace
+
+const char* sample_type_name(std::span<const SampleTypeName> table, SampleType type) noexcept {
+  for (const SampleTypeName& t : table)
+    if (t.type == type) return t.name;
+  return "?";
+}
+
+bool sample_type_of(std::span<const SampleTypeName> table, std::string_view name,
+                    SampleType& type) noexcept {
+  for (const SampleTypeName& t : table) {
+    if (name == t.name) {
+      type = t.type;
+      return true;
+    }
+  }
+  return false;
+}
 
 int sample_bytes(SampleType type) noexcept {
   switch (type) {

@@ -17,11 +17,17 @@
 #include <map>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "cedar/detail/format.hpp"
 #include "cedar/io/nrrd.hpp"
+#include "core/errors.hpp"
 
 namespace cedar::io_detail {
+
+using detail::fail;
+using detail::format_number;
 
 enum class SampleType {
   int8,
@@ -37,6 +43,22 @@ enum class SampleType {
 };
 
 int sample_bytes(SampleType type) noexcept;
+
+/// A format's name of a sample type. A format's table lists every name it reads; the first entry
+/// of a type is the name it writes.
+struct SampleTypeName {
+  const char* name;
+  SampleType type;
+};
+/// The written name of `type` in `table` (the first entry of that type).
+const char* sample_type_name(std::span<const SampleTypeName> table, SampleType type) noexcept;
+/// The type a name stands for in `table`, or false.
+bool sample_type_of(std::span<const SampleTypeName> table, std::string_view name,
+                    SampleType& type) noexcept;
+
+/// A header longer than this is not a volume header (NRRD and MetaImage headers are a few
+/// hundred bytes).
+inline constexpr std::size_t kMaxVolumeHeaderBytes = std::size_t{1} << 20;
 bool is_float(SampleType type) noexcept;
 
 /// A dense volume: samples at the cell centres, axis 0 fastest, little-endian in `data`.

@@ -6,6 +6,7 @@
 // the opposite sign are skipped (their cells are consistent by construction), so the cost
 // follows the band.
 
+#include "core/instantiate.hpp"
 #include "neighbourhood.hpp"
 
 namespace cedar {
@@ -35,14 +36,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
       detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
         std::vector<std::int32_t> block;
-        for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
-          Index<n> t;
-          bool inside = true;
-          for (int i = 0; i < n; ++i) {
-            t[i] = c[i] * Grid<n>::kChunkTiles + ((t8 >> (3 * i)) & 7);
-            inside = inside && t[i] < tiles[i];
-          }
-          if (!inside) continue;
+        detail::for_each_tile_of_chunk<n>(grid, c, [&](int, const Index<n>& t) {
           std::int64_t at = 0;
           for (int i = n - 1; i >= 0; --i) at = at * tiles[i] + t[i];
           const std::uint8_t s = signs[static_cast<std::size_t>(at)];
@@ -67,7 +61,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
               grid.read_tile(t, values);
               for (const std::int32_t v : values) out.report.checked += v != 0;
             }
-            continue;
+            return;
           }
           detail::read_block<n>(cdr, lo, hi, block);
           for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
@@ -132,7 +126,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
               ++out.report.undecided;
             }
           }
-        }
+        });
       });
   return report;
 }
@@ -145,9 +139,9 @@ PropertyReport check_consistent(const Cdr<n>& cdr, const CheckOptions& options) 
                           [&] { return check_consistent_in_arena<n>(cdr, options.exec); });
 }
 
-template PropertyReport check_consistent<1>(const Cdr<1>&, const CheckOptions&);
-template PropertyReport check_consistent<2>(const Cdr<2>&, const CheckOptions&);
-template PropertyReport check_consistent<3>(const Cdr<3>&, const CheckOptions&);
-template PropertyReport check_consistent<4>(const Cdr<4>&, const CheckOptions&);
+#define CEDAR_INSTANTIATE(n) \
+  template PropertyReport check_consistent<n>(const Cdr<n>&, const CheckOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "core/instantiate.hpp"
 #include "core/rasterize.hpp"
 #include "shape_cells.hpp"
 
@@ -90,9 +91,9 @@ PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape,
                           [&] { return check_correct_in_arena<n>(cdr, shape, options.exec); });
 }
 
-template PropertyReport check_correct<1>(const Cdr<1>&, const Shape<1>&, const CheckOptions&);
-template PropertyReport check_correct<2>(const Cdr<2>&, const Shape<2>&, const CheckOptions&);
-template PropertyReport check_correct<3>(const Cdr<3>&, const Shape<3>&, const CheckOptions&);
-template PropertyReport check_correct<4>(const Cdr<4>&, const Shape<4>&, const CheckOptions&);
+#define CEDAR_INSTANTIATE(n) \
+  template PropertyReport check_correct<n>(const Cdr<n>&, const Shape<n>&, const CheckOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

@@ -3,6 +3,7 @@
 // the opposite sign (surround included), in units of γ; it can grow when s_p ≥ 1 (s_p ≥ ½ from
 // 0, towards either sign). Only cells with |u| < m are checked; saturated cells cannot grow.
 
+#include "core/instantiate.hpp"
 #include "neighbourhood.hpp"
 
 namespace cedar {
@@ -15,7 +16,6 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
   const Offsets<n> offsets(reach, cdr.frame.sigma, cdr.quant.gamma);
-  const Index<n> tiles = grid.tile_counts();
   const std::int64_t side = Grid<n>::kTileSide + 2 * reach;
   std::vector<std::int64_t> delta(offsets.offset.size());
   for (std::size_t j = 0; j < delta.size(); ++j) {
@@ -49,15 +49,8 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   return detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
     const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
     std::vector<std::int32_t> block;
-    for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
-      Index<n> t;
-      bool inside = true;
-      for (int i = 0; i < n; ++i) {
-        t[i] = c[i] * Grid<n>::kChunkTiles + ((t8 >> (3 * i)) & 7);
-        inside = inside && t[i] < tiles[i];
-      }
-      if (!inside) continue;
-      if (grid.tile_uniform(t) && std::abs(grid.tile_value(t)) == m) continue;  // saturated
+    detail::for_each_tile_of_chunk<n>(grid, c, [&](int, const Index<n>& t) {
+      if (grid.tile_uniform(t) && std::abs(grid.tile_value(t)) == m) return;  // saturated
       Index<n> lo, hi;
       for (int i = 0; i < n; ++i) {
         lo[i] = t[i] * Grid<n>::kTileSide - reach;
@@ -102,7 +95,7 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
           ++out.report.undecided;
         }
       }
-    }
+    });
   });
 }
 
@@ -114,9 +107,9 @@ PropertyReport check_maximal(const Cdr<n>& cdr, const CheckOptions& options) {
                           [&] { return check_maximal_in_arena<n>(cdr, options.exec); });
 }
 
-template PropertyReport check_maximal<1>(const Cdr<1>&, const CheckOptions&);
-template PropertyReport check_maximal<2>(const Cdr<2>&, const CheckOptions&);
-template PropertyReport check_maximal<3>(const Cdr<3>&, const CheckOptions&);
-template PropertyReport check_maximal<4>(const Cdr<4>&, const CheckOptions&);
+#define CEDAR_INSTANTIATE(n) \
+  template PropertyReport check_maximal<n>(const Cdr<n>&, const CheckOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "core/instantiate.hpp"
 #include "core/rasterize.hpp"
 #include "shape_cells.hpp"
 
@@ -82,9 +83,9 @@ PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape, const Check
                           [&] { return check_tight_in_arena<n>(cdr, shape, options.exec); });
 }
 
-template PropertyReport check_tight<1>(const Cdr<1>&, const Shape<1>&, const CheckOptions&);
-template PropertyReport check_tight<2>(const Cdr<2>&, const Shape<2>&, const CheckOptions&);
-template PropertyReport check_tight<3>(const Cdr<3>&, const Shape<3>&, const CheckOptions&);
-template PropertyReport check_tight<4>(const Cdr<4>&, const Shape<4>&, const CheckOptions&);
+#define CEDAR_INSTANTIATE(n) \
+  template PropertyReport check_tight<n>(const Cdr<n>&, const Shape<n>&, const CheckOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+#undef CEDAR_INSTANTIATE
 
 }  // namespace cedar

@@ -17,21 +17,13 @@ namespace cedar::detail {
 template <int n, class F>
 void for_tiles_of_chunk(const Grid<n>& grid, std::int64_t chunk, F&& visit) {
   const Index<n> c = unlinear<n>(chunk, grid.chunk_counts());
-  const Index<n> tiles = grid.tile_counts();
   std::array<std::int32_t, Grid<n>::kTileCells> values;
   std::array<std::uint8_t, Grid<n>::kTileCells> mask;
-  for (int t8 = 0; t8 < Grid<n>::kTilesPerChunk; ++t8) {
-    Index<n> t;
-    bool inside = true;
-    for (int i = 0; i < n; ++i) {
-      t[i] = c[i] * Grid<n>::kChunkTiles + ((t8 >> (3 * i)) & 7);
-      inside = inside && t[i] < tiles[i];
-    }
-    if (!inside) continue;
+  detail::for_each_tile_of_chunk<n>(grid, c, [&](int t8, const Index<n>& t) {
     grid.read_tile(t, values);
     grid.in_grid_mask(c, t8, mask);
     visit(t, values, mask);
-  }
+  });
 }
 
 /// The hull of the centres of tile t's cells inside the grid (inside RoundingScope(upward)).

@@ -21,15 +21,8 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   const Offsets<n> offsets(reach, cdr.frame.sigma, cdr.quant.gamma);
   const std::vector<std::uint8_t> signs = detail::tile_signs<n>(grid);
   const Index<n> tiles = grid.tile_counts();
-  const std::int64_t side = Grid<n>::kTileSide + 2 * reach;
-  Index<n> block_extent;
-  for (int i = 0; i < n; ++i) block_extent[i] = side;
-  std::vector<std::int64_t> delta(offsets.offset.size());
-  for (std::size_t j = 0; j < delta.size(); ++j) {
-    std::int64_t d = 0;
-    for (int i = n - 1; i >= 0; --i) d = d * side + offsets.offset[j][i];
-    delta[j] = d;
-  }
+  const detail::Apron<n> apron(reach, offsets);
+  const std::vector<std::int64_t>& delta = apron.delta;
   const std::int32_t m = cdr.quant.m;
 
   PropertyReport report =
@@ -44,10 +37,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
           const bool scan_positives =
               (s & 2) && cdr.surround < 0 && detail::sign_near<n>(cdr, signs, t, reach, 1);
           Index<n> lo, hi;
-          for (int i = 0; i < n; ++i) {
-            lo[i] = t[i] * Grid<n>::kTileSide - reach;
-            hi[i] = lo[i] + side;
-          }
+          apron.bounds(t, lo, hi);
           if (!scan_negatives && !scan_positives) {
             // Consistent by construction: no opposite sign within reach. Count the claims.
             if (grid.tile_uniform(t)) {
@@ -64,21 +54,12 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
             return;
           }
           detail::read_block<n>(cdr, lo, hi, block);
-          for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
-            Index<n> p;
-            bool in = true;
-            std::int64_t here = 0;
-            for (int i = n - 1; i >= 0; --i) {
-              p[i] = t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7);
-              in = in && p[i] < cdr.frame.size[i];
-              here = here * side + (p[i] - lo[i]);
-            }
-            if (!in) continue;
+          apron.for_each_cell(cdr.frame, t, lo, [&](const Index<n>& p, std::int64_t here) {
             const std::int32_t u = block[static_cast<std::size_t>(here)];
-            if (u == 0) continue;
+            if (u == 0) return;
             ++out.report.checked;
             const bool negative = u < 0;
-            if (negative ? !scan_negatives : !scan_positives) continue;
+            if (negative ? !scan_negatives : !scan_positives) return;
             const std::int64_t a = negative ? -static_cast<std::int64_t>(u) : u;
             bool violated = false, undecided = false;
             double worst = 0.0;
@@ -125,7 +106,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
             } else if (undecided) {
               ++out.report.undecided;
             }
-          }
+          });
         });
       });
   return report;

@@ -16,13 +16,8 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
   const Offsets<n> offsets(reach, cdr.frame.sigma, cdr.quant.gamma);
-  const std::int64_t side = Grid<n>::kTileSide + 2 * reach;
-  std::vector<std::int64_t> delta(offsets.offset.size());
-  for (std::size_t j = 0; j < delta.size(); ++j) {
-    std::int64_t d = 0;
-    for (int i = n - 1; i >= 0; --i) d = d * side + offsets.offset[j][i];
-    delta[j] = d;
-  }
+  const detail::Apron<n> apron(reach, offsets);
+  const std::vector<std::int64_t>& delta = apron.delta;
   const std::int32_t m = cdr.quant.m;
   // Beyond the reach no opposite cell can limit the growth: the slack is at least this.
   const double unlimited =
@@ -52,24 +47,12 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
     detail::for_each_tile_of_chunk<n>(grid, c, [&](int, const Index<n>& t) {
       if (grid.tile_uniform(t) && std::abs(grid.tile_value(t)) == m) return;  // saturated
       Index<n> lo, hi;
-      for (int i = 0; i < n; ++i) {
-        lo[i] = t[i] * Grid<n>::kTileSide - reach;
-        hi[i] = lo[i] + side;
-      }
+      apron.bounds(t, lo, hi);
       detail::read_block<n>(cdr, lo, hi, block);
-      for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
-        Index<n> p;
-        bool in = true;
-        std::int64_t here = 0;
-        for (int i = n - 1; i >= 0; --i) {
-          p[i] = t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7);
-          in = in && p[i] < cdr.frame.size[i];
-          here = here * side + (p[i] - lo[i]);
-        }
-        if (!in) continue;
+      apron.for_each_cell(cdr.frame, t, lo, [&](const Index<n>& p, std::int64_t here) {
         const std::int32_t u = block[static_cast<std::size_t>(here)];
         const std::int64_t a = u < 0 ? -static_cast<std::int64_t>(u) : u;
-        if (a >= m) continue;
+        if (a >= m) return;
         ++out.report.checked;
         // Growing from 0 may go either way; otherwise it keeps the sign.
         Interval s = u > 0   ? slack(block, here, a, +1)
@@ -94,7 +77,7 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
         } else if (s.hi >= step) {
           ++out.report.undecided;
         }
-      }
+      });
     });
   });
 }

@@ -227,6 +227,49 @@ struct Offsets {
   }
 };
 
+/// A tile with an apron of `reach` cells on every side, read as one dense block of `side`ⁿ
+/// cells (axis 0 fastest): the neighbourhood the intrinsic checks scan around each cell of a
+/// tile. `delta[j]` is offset j as a step within the block.
+template <int n>
+struct Apron {
+  std::int64_t side;
+  std::vector<std::int64_t> delta;
+
+  Apron(std::int64_t reach, const Offsets<n>& offsets) : side(Grid<n>::kTileSide + 2 * reach) {
+    delta.resize(offsets.offset.size());
+    for (std::size_t j = 0; j < delta.size(); ++j) {
+      std::int64_t d = 0;
+      for (int i = n - 1; i >= 0; --i) d = d * side + offsets.offset[j][i];
+      delta[j] = d;
+    }
+  }
+
+  /// The block [lo, hi) around tile t.
+  void bounds(const Index<n>& t, Index<n>& lo, Index<n>& hi) const {
+    const std::int64_t reach = (side - Grid<n>::kTileSide) / 2;
+    for (int i = 0; i < n; ++i) {
+      lo[i] = t[i] * Grid<n>::kTileSide - reach;
+      hi[i] = lo[i] + side;
+    }
+  }
+
+  /// Calls f(p, here) for each cell p of tile t inside the frame, `here` being its position in
+  /// the block that starts at lo.
+  template <class F>
+  void for_each_cell(const Frame<n>& frame, const Index<n>& t, const Index<n>& lo, F&& f) const {
+    for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+      const Index<n> p = tile_cell<n>(t, cell);
+      bool in = true;
+      std::int64_t here = 0;
+      for (int i = n - 1; i >= 0; --i) {
+        in = in && p[i] < frame.size[i];
+        here = here * side + (p[i] - lo[i]);
+      }
+      if (in) f(p, here);
+    }
+  }
+};
+
 /// The neighbourhood reach of a CDR's intrinsic checks: pairs of cells farther apart than
 /// 2·rad(m) (plus a step, for maximality) cannot conflict.
 template <int n>

@@ -63,6 +63,11 @@ if(CEDAR_BUILD_CLI)
 endif()
 add_subdirectory(examples)
 
+# Issue 10 parts 3-4: install rules (find_package(cedar), cmake/Install.cmake) and the Python
+# module `cedar` (python/, built into build/<preset>/python/cedar/).
+include(cmake/Install.cmake)
+add_subdirectory(python)
+
 if(CEDAR_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

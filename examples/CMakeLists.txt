@@ -21,3 +21,30 @@ if(CEDAR_BUILD_TESTS)
            ${CMAKE_CURRENT_BINARY_DIR}/mesh_pictures)
   set_tests_properties(examples.mesh_pictures PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
 endif()
+
+# ---- README "The library" (examples/readme_pipeline.cpp) and the consumer project -------------
+add_executable(readme_pipeline readme_pipeline.cpp)
+target_link_libraries(readme_pipeline PRIVATE cedar cedar_warnings)
+if(CEDAR_BUILD_TESTS)
+  add_test(NAME examples.readme_pipeline
+           COMMAND sh -c [=["$1" "$2" "$3" && test -s "$3"]=] readme_pipeline
+                   $<TARGET_FILE:readme_pipeline> ${CMAKE_CURRENT_SOURCE_DIR}/bracket.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/readme_pipeline.stl)
+  # README.md's C++ snippet must be the lines between "README begin" and "README end" of
+  # readme_pipeline.cpp (indentation aside), so that the README shows the program that runs.
+  add_test(NAME examples.readme_snippet
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet_check.py
+                   ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_SOURCE_DIR}/readme_pipeline.cpp)
+  set_tests_properties(examples.readme_pipeline examples.readme_snippet PROPERTIES LABELS unit)
+  # find_package(cedar) from a temporary install prefix (examples/consumer/), release builds only
+  # (a sanitised static library cannot be linked by the consumer's plain build).
+  if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT CEDAR_SANITIZE AND TARGET cedar_cli)
+    add_test(NAME examples.consumer
+             COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                     -DGENERATOR=${CMAKE_GENERATOR}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+    set_tests_properties(examples.consumer PROPERTIES LABELS consumer TIMEOUT 900)
+  endif()
+endif()

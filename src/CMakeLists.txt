@@ -11,6 +11,7 @@ set(CEDAR_LIBRARY_SOURCES
   convert/tir_to_bir.cpp
   convert/tir_to_cdr.cpp
   core/exact_predicates.cpp
+  dense.cpp
   frame.cpp
   grid.cpp
   image.cpp
@@ -20,6 +21,7 @@ set(CEDAR_LIBRARY_SOURCES
   properties/check_correct.cpp
   properties/check_maximal.cpp
   properties/check_tight.cpp
+  properties/claims.cpp
   render/render_image.cpp
   io/native.cpp
   io/metaimage.cpp
@@ -64,7 +66,13 @@ target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # src/: internal headers as "core/…", "mesh/…"
-target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
+# Warnings and rounding flags are for building cedar only: not part of the installed link
+# interface (cmake/Install.cmake exports cedar_native_deps, which a static library still needs).
+target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps
+                      $<BUILD_INTERFACE:cedar_warnings> $<BUILD_INTERFACE:cedar_fp>)
+# Position-independent, so that the Python module (python/, a shared object) and a consumer's
+# shared libraries can link the static library.
+set_target_properties(cedar PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # PNG pictures (io/png.cpp, SPEC §9): libpng. The sabotaged copy in tests/ compiles png.cpp too;
 # it finds png.h on the system include path and no sabotaged test links its symbols.
 find_package(PNG REQUIRED)

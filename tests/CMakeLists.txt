@@ -72,6 +72,9 @@ cedar_test(cdr_to_tir_test SOURCES convert/cdr_to_tir_test.cpp LONG)
 cedar_test(tir_to_bir_test SOURCES convert/tir_to_bir_test.cpp LONG)
 cedar_test(resample_test SOURCES convert/resample_test.cpp LONG)
 cedar_test(properties_test SOURCES properties/properties_test.cpp)
+# SPEC §3.2 claims_at (union of balls) against brute force and exact balls; dense arrays (issue 10).
+cedar_test(claims_test SOURCES properties/claims_test.cpp LONG)
+cedar_test(dense_test SOURCES dense_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
 # SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
 # the exports (skipped, exit 77, only when the python module is absent).

@@ -1,0 +1,44 @@
+# install(EXPORT) → find_package(cedar) (issue 10 part 3): the library, its headers, the `cedar`
+# program, and cedarConfig.cmake / cedarConfigVersion.cmake under lib/cmake/cedar. A consumer:
+#
+#   find_package(cedar 0.1 REQUIRED)
+#   target_link_libraries(app PRIVATE cedar::cedar)
+#
+# examples/consumer/ is such a project; the ctest examples.consumer installs into a temporary
+# prefix and builds and runs it (examples/consumer/run_consumer_test.cmake).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(CEDAR_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/cedar)
+
+# The static library's link interface names cedar_native_deps (zstd, xxhash) and, with OpenVDB,
+# cedar_openvdb: both are exported with it (as cedar::detail_*), so that a consumer's link line
+# gets those libraries. cedar_warnings and cedar_fp are build-only (src/CMakeLists.txt).
+set(_cedar_export_targets cedar cedar_native_deps)
+set_target_properties(cedar_native_deps PROPERTIES EXPORT_NAME detail_native_deps)
+if(CEDAR_HAVE_OPENVDB)
+  list(APPEND _cedar_export_targets cedar_openvdb)
+  set_target_properties(cedar_openvdb PROPERTIES EXPORT_NAME detail_openvdb)
+endif()
+install(TARGETS ${_cedar_export_targets} EXPORT cedarTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(TARGET cedar_cli)
+  set_target_properties(cedar_cli PROPERTIES EXPORT_NAME cli)
+  install(TARGETS cedar_cli EXPORT cedarTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/cedar DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${PROJECT_BINARY_DIR}/generated/cedar/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cedar)
+
+install(EXPORT cedarTargets NAMESPACE cedar:: DESTINATION ${CEDAR_INSTALL_CMAKEDIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/cedarConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/cedarConfig.cmake
+                              INSTALL_DESTINATION ${CEDAR_INSTALL_CMAKEDIR})
+# 0.x: a minor version may break the API, so only the same minor version is compatible.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cedarConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cedarConfig.cmake ${PROJECT_BINARY_DIR}/cedarConfigVersion.cmake
+        DESTINATION ${CEDAR_INSTALL_CMAKEDIR})

@@ -1,0 +1,50 @@
+# ctest examples.consumer (label consumer): install cedar from the build tree into a fresh
+# temporary prefix, configure and build examples/consumer against it with find_package(cedar),
+# run it on examples/bracket.json, and require "check passed" and a binary STL of at least one
+# triangle. Arguments: -DBUILD_DIR (cedar's build tree) -DSOURCE_DIR (cedar's source tree)
+# -DWORK_DIR (scratch, emptied first) -DGENERATOR.
+foreach(v BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "run_consumer_test.cmake: -D${v}=... is required")
+  endif()
+endforeach()
+
+function(run what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "consumer test: ${what} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(last_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${WORK_DIR})
+set(prefix ${WORK_DIR}/prefix)
+run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f lib/cmake/cedar/cedarConfig.cmake lib/cmake/cedar/cedarConfigVersion.cmake
+          lib/cmake/cedar/cedarTargets.cmake include/cedar/cdr.hpp include/cedar/version.hpp
+          bin/cedar)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "consumer test: the install has no ${f}")
+  endif()
+endforeach()
+# Only the prefix: the consumer must find cedar there, not in the build tree.
+run("configure examples/consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/consumer
+    -B ${WORK_DIR}/build -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
+run("build examples/consumer" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+set(stl ${WORK_DIR}/bracket.stl)
+run("consumer" ${WORK_DIR}/build/consumer ${SOURCE_DIR}/examples/bracket.json ${stl})
+message(STATUS "${last_output}")
+if(NOT last_output MATCHES "check passed")
+  message(FATAL_ERROR "consumer test: the consumer did not print \"check passed\"")
+endif()
+if(NOT EXISTS ${stl})
+  message(FATAL_ERROR "consumer test: no ${stl}")
+endif()
+file(SIZE ${stl} bytes)
+if(bytes LESS 134)  # 80-byte header, 4-byte count, 50 bytes a triangle
+  message(FATAL_ERROR "consumer test: ${stl} has ${bytes} bytes, not a binary STL of a triangle")
+endif()
+# The installed program works too.
+run("installed cedar" ${prefix}/bin/cedar --version)
+message(STATUS "installed cedar: ${last_output}")

@@ -1,0 +1,76 @@
+"""cedar.to_mesh equals `cedar mesh`: the same vertices and faces as the OBJ the CLI writes
+(OBJ keeps the shortest decimals that read back exactly, so the comparison is exact), and
+write_mesh writes the same STL bytes as `cedar mesh -o x.stl`."""
+
+import numpy as np
+import pytest
+
+import cedar
+
+
+def read_obj(path, n):
+    vertices, faces = [], []
+    for line in path.read_text().splitlines():
+        words = line.split()
+        if not words:
+            continue
+        if words[0] == "v":
+            vertices.append([float(x) for x in words[1:1 + n]])
+        elif words[0] in ("f", "l"):
+            faces.append([int(x.split("/")[0]) - 1 for x in words[1:]])
+    return np.array(vertices, dtype=float), np.array(faces, dtype=np.int64)
+
+
+@pytest.mark.parametrize("scene,kind,res", [
+    ("bracket.json", "cdr", 1),
+    ("bracket.json", "bir", 1),
+    ("ball.json", "tir", 1),
+    ("disk.json", "cdr", 2),
+])
+def test_to_mesh_equals_cedar_mesh(cli, examples, tmp_path, scene, kind, res):
+    image_path = tmp_path / "k.cedar"
+    cli("make", examples / scene, "-o", image_path, "--res", res, "--kind", kind)
+    image = cedar.read(str(image_path))
+    vertices, faces = cedar.to_mesh(image)
+    n = image.n
+    assert vertices.dtype == np.float64 and vertices.shape[1] == n
+    assert faces.dtype == np.int64 and faces.shape[1] == n and len(faces) > 0
+    obj = tmp_path / "cli.obj"
+    cli("mesh", image_path, "-o", obj)
+    v_cli, f_cli = read_obj(obj, n)
+    np.testing.assert_array_equal(vertices, v_cli)
+    np.testing.assert_array_equal(faces, f_cli)
+    if n == 3:
+        stl_cli, stl_mine = tmp_path / "cli.stl", tmp_path / "mine.stl"
+        cli("mesh", image_path, "-o", stl_cli)
+        cedar.write_mesh(str(stl_mine), vertices, faces)
+        assert stl_mine.read_bytes() == stl_cli.read_bytes()
+        # The STL's triangles are the vertices the faces index (float32).
+        tri = np.frombuffer(stl_cli.read_bytes()[84:], dtype=np.dtype(
+            [("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")]))
+        np.testing.assert_array_equal(tri["v"], vertices[faces].astype(np.float32))
+
+
+def test_write_mesh_reads_back_and_checks_indices(tmp_path):
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    path = tmp_path / "t.obj"
+    cedar.write_mesh(str(path), v.T.copy().T, np.asfortranarray(f))  # strided inputs
+    v2, f2 = read_obj(path, 3)
+    np.testing.assert_array_equal(v2, v)
+    np.testing.assert_array_equal(f2, f)
+    bad = f.copy()
+    bad[2, 1] = 4
+    with pytest.raises(cedar.Error, match=r"faces\[2, 1\]: vertex index 4 is not in 0..3"):
+        cedar.write_mesh(str(tmp_path / "bad.obj"), v, bad)
+    assert not (tmp_path / "bad.obj").exists()
+    with pytest.raises(cedar.Error, match="extension|format"):
+        cedar.write_mesh(str(tmp_path / "t.xyz"), v, f)
+
+
+def test_to_mesh_refuses_a_thin_band(examples):
+    thin = cedar.make(str(examples / "ball.json"), res=1, delta=1.0)  # δ = σ < σ√3
+    with pytest.raises(cedar.Error, match="delta"):
+        cedar.to_mesh(thin)
+    vertices, faces = cedar.to_mesh(thin, allow_thin_band=True)
+    assert len(faces) > 0

@@ -258,7 +258,7 @@ InArray<std::int32_t> int32_values(const py::array& values) {
   return out;
 }
 
-PyImage from_values(const py::array& values_in, const std::optional<PyImage>& like,
+PyImage from_values(const py::array& values_in, const PyImage* like,  // None: nullptr, no copy
                     std::optional<std::string> kind, std::optional<double> sigma,
                     std::optional<std::vector<double>> origin, std::optional<double> gamma,
                     std::optional<std::int64_t> m, std::optional<std::int64_t> surround,

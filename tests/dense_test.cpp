@@ -14,10 +14,22 @@
 namespace cedar::test {
 namespace {
 
+/// Cell k of a dense array, axis 0 fastest (written out here, independently of src/core).
+template <int n>
+Index<n> cell_of(std::size_t k, const Index<n>& size) {
+  Index<n> p;
+  for (int i = 0; i < n; ++i) {
+    p[i] = static_cast<std::int64_t>(k % static_cast<std::size_t>(size[i]));
+    k /= static_cast<std::size_t>(size[i]);
+  }
+  return p;
+}
+
 template <int n>
 void round_trip(std::uint64_t salt) {
   auto rng = rng_for(salt);
   SCOPED_TRACE(seed_note());
+  std::size_t uniform = 0, dense = 0;
   for (int trial = 0; trial < 6; ++trial) {
     Index<n> size;
     for (int i = 0; i < n; ++i)
@@ -25,40 +37,49 @@ void round_trip(std::uint64_t salt) {
     const Frame<n> frame = Frame<n>::make(0.5, Vec<n>{}, size);
     const Quant q = Quant::from_delta(1.0, 2 + static_cast<int>(rng() % 6));
     const auto count = static_cast<std::size_t>(frame.cell_count());
-    // Blocks of equal values (so that uniform tiles occur) and noise.
+    // A half of equal values (so that uniform tiles occur) and a half of noise.
     std::vector<std::int32_t> values(count);
     std::uniform_int_distribution<std::int32_t> v(-q.m, q.m);
-    for (std::size_t k = 0; k < count; ++k) values[k] = (k / 700) % 2 ? q.m : v(rng);
+    for (std::size_t k = 0; k < count; ++k)
+      values[k] = 2 * cell_of<n>(k, size)[0] < size[0] ? q.m : v(rng);
     const AnyImage any = image_from_dense<n>(ImageKind::cdr, frame, -q.m, q, values, "test",
                                              {.threads = trial % 2 ? 1 : 2});
     const Cdr<n>& cdr = std::get<Cdr<n>>(any);
     EXPECT_EQ(cdr.quant, q);
     EXPECT_EQ(cdr.surround, -q.m);
     for (std::size_t k = 0; k < count; ++k) {
-      Index<n> p;
-      std::size_t rest = k;
-      for (int i = 0; i < n; ++i) {
-        p[i] = static_cast<std::int64_t>(rest % static_cast<std::size_t>(size[i]));
-        rest /= static_cast<std::size_t>(size[i]);
-      }
-      ASSERT_EQ(cdr.grid.get(p), values[k]) << "cell " << k;
+      ASSERT_EQ(cdr.grid.get(cell_of<n>(k, size)), values[k]) << "cell " << k;
     }
     EXPECT_EQ(dense_values<n>(cdr, {.threads = 2}), values);
     EXPECT_EQ(dense_values<n>(cdr, {.threads = 1}), values);
-    // Canonical: the same image built cell by cell with Grid::set has the same uniform tiles.
-    Grid<n> by_set(size, Grid<n>::width_for(q.m), -q.m);
+    // Canonical: a tile is stored uniform exactly when its in-grid cells are all equal.
+    std::vector<bool> tile_equal(static_cast<std::size_t>(cdr.grid.tile_count()), true);
+    std::vector<std::int32_t> first(tile_equal.size(), 0);
+    std::vector<bool> seen(tile_equal.size(), false);
+    const Index<n> tiles = cdr.grid.tile_counts();
+    const auto tile_number = [&](const Index<n>& p) {
+      std::size_t t = 0;
+      for (int i = n - 1; i >= 0; --i)
+        t = t * static_cast<std::size_t>(tiles[i]) + static_cast<std::size_t>(p[i] / 8);
+      return t;
+    };
     for (std::size_t k = 0; k < count; ++k) {
-      Index<n> p;
-      std::size_t rest = k;
-      for (int i = 0; i < n; ++i) {
-        p[i] = static_cast<std::int64_t>(rest % static_cast<std::size_t>(size[i]));
-        rest /= static_cast<std::size_t>(size[i]);
+      const std::size_t t = tile_number(cell_of<n>(k, size));
+      if (!seen[t]) {
+        seen[t] = true;
+        first[t] = values[k];
+      } else if (values[k] != first[t]) {
+        tile_equal[t] = false;
       }
-      by_set.set(p, values[k]);
     }
-    EXPECT_TRUE(by_set == cdr.grid);
-    EXPECT_LE(cdr.grid.dense_tiles(), by_set.dense_tiles());
+    for (std::size_t t = 0; t < tile_equal.size(); ++t) {
+      const Index<n> ti = cell_of<n>(t, tiles);
+      ASSERT_EQ(cdr.grid.tile_uniform(ti), tile_equal[t]) << "tile " << t;
+      (tile_equal[t] ? uniform : dense) += 1;
+    }
   }
+  EXPECT_GT(uniform, 0u) << "no uniform tile: the canonical check was vacuous";
+  EXPECT_GT(dense, 0u) << "no dense tile: the values were not exercised";
 }
 
 TEST(Dense, RoundTrip1D) {

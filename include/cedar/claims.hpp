@@ -8,7 +8,9 @@
 // outside, < 0 inside, 0 where no ball certainly holds x (x in ∂K, or too close to a ball's
 // sphere for rounding to decide). It is the single-ball bound SPEC §6.4 uses for resampling; the
 // distance from x to the complement of the union of the balls (seed appendix B) can be larger.
-// Bounds are certified: rad(u) rounded down, ‖x − ċ(q)‖ rounded up, their difference down.
+// Bounds are certified: rad(u) rounded down, ‖x − ċ(q)‖ rounded up, their difference down. The
+// ball certified is the one whose bound, computed in round-to-nearest, is largest; another ball
+// can beat it only by rounding, so the result is the largest bound up to a few ulps.
 
 #include <span>
 #include <vector>

@@ -58,14 +58,14 @@ void write_output(const ConvertArgs& a, const AnyImage& image) {
   const ImageFormat f = image_format_of(a.output).value_or(ImageFormat::native);
   std::visit(
       [&](const auto& im) {
-        std::cout << "wrote " << a.output << " (" << image_format_name(f)
+        summary_stream(a.output) << "wrote " << a.output << " (" << image_format_name(f)
                   << (a.as == "distance" ? ", distances" : "") << "): " << image_kind_name(im.kind)
                   << ", sigma " << format_number(im.frame.sigma);
         if constexpr (std::decay_t<decltype(im)>::kind == ImageKind::cdr) {
-          std::cout << ", delta " << format_number(im.quant.delta()) << " (m " << im.quant.m << ", "
+          summary_stream(a.output) << ", delta " << format_number(im.quant.delta()) << " (m " << im.quant.m << ", "
                     << im.quant.bits << " bits)";
         }
-        std::cout << "\n";
+        summary_stream(a.output) << "\n";
       },
       image);
 }
@@ -195,6 +195,7 @@ void add_convert_command(CLI::App& app) {
                   "sigma/256)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([a] {
+    check_image_output(a->output);  // before any work (issue 11, bug 7)
     const ImageFormat in = image_format_of(a->input).value_or(ImageFormat::native);
     const ImageFormat out = image_format_of(a->output).value_or(ImageFormat::native);
     if (a->to.empty() && in == ImageFormat::native && out == ImageFormat::native)
@@ -213,11 +214,14 @@ void add_convert_command(CLI::App& app) {
       throw CLI::ValidationError("--gzip applies to .nrrd, .mha and .mhd outputs");
     if (!a->grid.empty() && in != ImageFormat::vdb)
       throw CLI::ValidationError("--grid applies to a .vdb input");
-    AnyImage image = read_input(*a);
-    if (a->to.empty()) return write_output(*a, image);
-    ConvertOptions o;
-    o.exec.threads = a->threads;
-    std::visit([&](const auto& im) { convert(im, *a, o); }, image);
+    refuse_output_over_input(a->output, {a->input});
+    naming_file({a->input, a->output}, [&] {
+      AnyImage image = read_input(*a);
+      if (a->to.empty()) return write_output(*a, image);
+      ConvertOptions o;
+      o.exec.threads = threads_option(a->threads);
+      std::visit([&](const auto& im) { convert(im, *a, o); }, image);
+    });
   });
 }
 

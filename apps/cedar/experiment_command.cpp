@@ -17,6 +17,7 @@
 #include "accuracy_study.hpp"
 #include "cedar/error.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -59,7 +60,7 @@ void run(const ExperimentArgs& a) {
   if (!a.res.empty()) o.res = a.res;
   if (!a.bits.empty()) o.bits = a.bits;
   if (a.ply_res >= 0) o.ply_res = a.ply_res;
-  o.threads = a.threads;
+  o.threads = threads_option(a.threads);
   o.openvdb = !a.no_openvdb;
   std::error_code ec;
   std::filesystem::create_directories(a.dir, ec);

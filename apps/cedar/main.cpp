@@ -3,14 +3,17 @@
 
 #include <exception>
 #include <iostream>
+#include <new>
 
 #include <CLI/CLI.hpp>
 
 #include "cedar/error.hpp"
+#include "cedar/io/files.hpp"
 #include "cedar/version.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
+  cedar::remove_temporary_files_on_signals();  // no *.tmp-* left by SIGINT / SIGTERM (issue 11)
   CLI::App app{
       "cedar: certified clipped signed Euclidean distance representations (CDR) of shapes"};
   app.name("cedar");
@@ -37,6 +40,11 @@ int main(int argc, char** argv) {
     return 1;  // the command printed its report
   } catch (const cedar::Error& e) {
     std::cerr << "cedar: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // Sizes are checked before allocating (issue 11, bug 8); this is the last line of defence.
+    std::cerr << "cedar: error: out of memory: the input asks for more memory than this machine "
+                 "can give (a larger --sigma, or a smaller domain, needs less)\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "cedar: error: " << e.what() << "\n";

@@ -47,8 +47,10 @@ std::string megabytes(double bytes) {
 template <int n, class Image>
 void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, double seconds,
             const std::string& what) {
-  const std::uint64_t file_bytes = std::filesystem::file_size(a.output);
-  std::cout << "wrote " << a.output << ": " << what << ", " << n << "-D, "
+  std::error_code ec;  // a FIFO or a device has no size (issue 11, bug 4)
+  const std::uint64_t file_bytes =
+      std::filesystem::is_regular_file(a.output, ec) ? std::filesystem::file_size(a.output, ec) : 0;
+  summary_stream(a.output) << "wrote " << a.output << ": " << what << ", " << n << "-D, "
             << size_text<n>(image.frame) << " cells, sigma " << format_number(image.frame.sigma)
             << "\n"
             << "  " << image.grid.dense_tiles() << " dense tiles, "
@@ -67,7 +69,7 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   const Frame<n> frame = frame_for<n>(scene, sigma, delta);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
-  options.exec.threads = a.threads;
+  options.exec.threads = threads_option(a.threads);
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const auto t0 = std::chrono::steady_clock::now();
   const auto finish = [&](const auto& made, const std::string& what) {
@@ -127,8 +129,10 @@ void add_make_command(CLI::App& app) {
         (cmd->count("--bits") || cmd->count("--delta") || cmd->count("--delta-cells"))) {
       throw CLI::ValidationError("--bits, --delta and --delta-cells apply to --kind cdr only");
     }
+    check_image_output(a->output);  // before any work (issue 11, bug 7)
+    refuse_output_over_input(a->output, {a->scene});
     const AnyScene scene = load_scene(a->scene);
-    std::visit([&](const auto& s) { make(s, *a); }, scene);
+    naming_file({a->scene, a->output}, [&] { std::visit([&](const auto& s) { make(s, *a); }, scene); });
   });
 }
 

@@ -25,6 +25,7 @@
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -48,6 +49,8 @@ bool is_svg(const std::string& path) {
 template <int n, class Image>
 void run(const MeshArgs& a, const Image& image) {
   check_mesh_path<n>(a.output);  // before any work: a bad extension writes nothing
+  refuse_output_over_input(a.output, {a.input});
+  std::ostream& out = summary_stream(a.output);  // stderr when -o is a pipe or a device
   if constexpr (Image::kind == ImageKind::cdr) {
     // SPEC §7: an edge of length up to σ√n crossing ∂A has both ends unsaturated only if δ ≥ σ√n.
     const double delta = image.quant.delta();
@@ -60,14 +63,19 @@ void run(const MeshArgs& a, const Image& image) {
     }
   }
   MeshOptions options;
-  options.exec.threads = a.threads;
+  options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
   options.allow_thin_band = true;  // warned above
   const Mesh<n> mesh = to_mesh<n>(image, options);
   MeshCheckOptions checks;
-  checks.exec.threads = a.threads;
+  checks.exec.threads = options.exec.threads;
   checks.self_intersections = a.self_intersections && n == 3;
   const MeshReport r = check_mesh<n>(mesh, checks);
+  if (mesh.simplices.empty()) {
+    std::cerr << "cedar: note: " << a.input
+              << ": the image has no boundary in its domain (an empty shape, or every cell on one "
+                 "side): the mesh is empty\n";
+  }
   if constexpr (n == 2) {
     if (is_svg(a.output) && a.grid) {
       SvgOptions svg;
@@ -103,10 +111,10 @@ void run(const MeshArgs& a, const Image& image) {
                         {"problems", r.problems}};
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
-    std::cout << j.dump(2) << "\n";
+    out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
-    std::cout << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
+    out << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
               << simplex << "\n"
               << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
               << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
@@ -118,8 +126,8 @@ void run(const MeshArgs& a, const Image& image) {
               << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
               << "euler       " << r.euler << "\n";
     if (r.self_intersections >= 0)
-      std::cout << "self-intersections " << r.self_intersections << "\n";
-    std::cout << (r.ok() ? "ok" : "FAILED") << "\n";
+      out << "self-intersections " << r.self_intersections << "\n";
+    out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
     std::cerr << "cedar: error: " << a.output << ": the mesh fails its checks (it was written):\n";
@@ -150,6 +158,7 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--grid", a->grid,
                 "SVG: draw the image's cells (filled by value) under the contours");
   cmd->callback([a] {
+    naming_file({a->input, a->output}, [&] {
     const AnyImage image = read_image(a->input);
     std::visit(
         [&](const auto& im) {
@@ -163,6 +172,7 @@ void add_mesh_command(CLI::App& app) {
           }
         },
         image);
+    });
   });
 }
 

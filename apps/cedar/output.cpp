@@ -2,9 +2,15 @@
 
 #include "output.hpp"
 
+#include <sys/stat.h>
+
+#include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "cedar/io/image_io.hpp"
+#include "cedar/error.hpp"
+#include "cedar/exec.hpp"
 #include "cedar/io/vdb.hpp"
 
 namespace cedar::cli {
@@ -17,6 +23,56 @@ void warn_about_vdb(const std::string& path, const Cdr<3>& cdr) {
 
 double default_delta(const std::string& path, double sigma) {
   return image_format_of(path) == ImageFormat::vdb ? vdb_delta(sigma) : 2 * sigma;
+}
+
+void naming_file(std::initializer_list<std::string> files, const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    for (const std::string& file : files) {
+      if (!file.empty() && what.compare(0, file.size() + 1, file + ":") == 0) throw;
+    }
+    throw Error(*files.begin() + ": " + what);
+  }
+}
+
+void refuse_output_over_input(const std::string& output,
+                              std::initializer_list<std::string> inputs) {
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    std::error_code ec;
+    if (std::filesystem::equivalent(output, input, ec) && !ec) {
+      throw Error(output + ": output: is the same file as the input " + input +
+                  "; refusing to overwrite it (give another -o)");
+    }
+  }
+}
+
+void check_image_output(const std::string& output) {
+  struct stat st {};
+  const bool special = ::stat(output.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+  if (!image_format_of(output) && !special) {  // a FIFO or a device gets the native format
+    throw Error(output +
+                ": output: unknown image extension: cedar writes images as .cedar, .nrrd, .mha, "
+                ".mhd or .vdb");
+  }
+}
+
+std::ostream& summary_stream(const std::string& output) {
+  struct stat st {};
+  const bool special = ::stat(output.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+  return special ? std::cerr : std::cout;
+}
+
+int threads_option(int requested) {
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  if (requested <= 0 || cores <= 0 || requested <= cores) return requested;
+  std::cerr << "cedar: note: --threads " << requested << ": this machine runs " << cores
+            << " threads at once; using " << cores << "\n";
+  return cores;
 }
 
 }  // namespace cedar::cli

@@ -2,6 +2,9 @@
 // What every command that writes an image tells the user about the file it wrote, beyond "wrote":
 // today, that a .vdb level set's band is narrower than OpenVDB's tools need (issue 12).
 
+#include <functional>
+#include <initializer_list>
+#include <iosfwd>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -28,5 +31,26 @@ inline void warn_about_output(const std::string& path, const AnyImage& image) {
 /// user gives none: 3σ (vdb_delta) for .vdb, whose tools need a band of 3 voxels, else 2σ (the
 /// seed's study).
 double default_delta(const std::string& path, double sigma);
+
+// ---- issue 11: the rules every command that writes a file follows (docs/cli.md "Outputs") ----
+
+/// Runs f; a cedar::Error whose message names none of `files` ("<file>: …") is rethrown as
+/// "<files[0]>: <message>", so that every message is "file: field: problem" (docs/cli.md).
+void naming_file(std::initializer_list<std::string> files, const std::function<void()>& f);
+
+/// Refuses (cedar::Error, before any work) an output path that names the same file as one of
+/// the inputs (std::filesystem::equivalent: the same path, a hard link, a symbolic link).
+void refuse_output_over_input(const std::string& output, std::initializer_list<std::string> inputs);
+
+/// Refuses an image output whose extension is none of cedar's image formats.
+void check_image_output(const std::string& output);
+
+/// Where a command prints its summary: stdout, or stderr when the output is not a regular file
+/// (-o /dev/stdout, a pipe, a FIFO: written directly, so stdout may be the data itself).
+std::ostream& summary_stream(const std::string& output);
+
+/// The worker threads to use for --threads T: T, or the machine's concurrency when T exceeds it
+/// (more workers than cores only cost memory; 65 537 crashed oneTBB), with a note on stderr.
+int threads_option(int requested);
 
 }  // namespace cedar::cli

@@ -15,6 +15,7 @@
 #include "cedar/render.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -62,7 +63,7 @@ void render_one(const Image& image, const RenderArgs& a, const std::optional<Any
       throw Error(a.input + ": " + e.what());
     }
     write_png(a.output, picture);
-    std::cout << "wrote " << a.output << ": " << picture.width << " x " << picture.height
+    summary_stream(a.output) << "wrote " << a.output << ": " << picture.width << " x " << picture.height
               << " pixels\n";
   }
 }
@@ -86,6 +87,11 @@ void add_render_command(CLI::App& app) {
   cmd->callback([a, cmd] {
     a->axis_given = cmd->count("--axis") > 0;
     a->slice_given = cmd->count("--slice") > 0;
+    const std::string& out = a->output;  // before any work (issue 11, bug 7)
+    const bool png = out.size() >= 4 && (out.compare(out.size() - 4, 4, ".png") == 0 ||
+                                         out.compare(out.size() - 4, 4, ".PNG") == 0);
+    if (!png) throw Error(out + ": output: cedar render writes a .png picture, not this extension");
+    refuse_output_over_input(out, {a->input, a->scene});
     std::optional<AnyScene> scene;
     if (!a->scene.empty()) scene = load_scene(a->scene);
     const AnyImage image = read_image(a->input);

@@ -19,12 +19,15 @@
 // Every ball claimed lies inside the interior (exterior) balls of K, so K′ is consistent when K
 // is, and correct for every shape K is correct for.
 //
-// The surround keeps K's sign; its magnitude is min(m′, the least claim certified at the centres
-// outside the new domain): those near cells of K that are not saturated with the surround's sign
+// The surround keeps K's sign and must be saturated, ±m′ (docs/format.md; issue 11, bug 6): the
+// least claim certified at the centres outside the new domain must reach m′, else cedar::Error
+// says how much was certified and what to change (never an image its validator rejects). On the
+// same frame the values carry over and only a surround that no longer carries to ±m′ is
+// certified this way. The least claim is found as follows: those near cells of K that are not saturated with the surround's sign
 // (or, without ℓ₂, near K's domain) are evaluated like grid cells; all the others are covered by
 // the saturated cells (claim m′), or, without ℓ₂, by K's surround balls (rad(v) minus a certified
 // bound on the distance from any new centre to the nearest centre of K, found per axis when σ′/σ
-// is a small fraction a/b). A claim of 0 is an error (the new frame cuts through K's band, say).
+// is a small fraction a/b).
 //
 // Cost: candidates come from ball-shaped neighbourhoods of K (radius rad(m) for ℓ₁, nearest
 // first with an early exit for ℓ₂, reaching γ′m′); new blocks, tiles and chunks whose whole
@@ -77,17 +80,13 @@ std::int32_t carry_value(std::int32_t u, const Quant& from, const Quant& to) noe
 }
 
 template <int n>
-Cdr<n> carry_over(const Cdr<n>& cdr, const Quant& quant, const ConvertOptions& options) {
+Cdr<n> carry_over(const Cdr<n>& cdr, const Quant& quant, const ConvertOptions& options,
+                  std::int32_t surround) {
   using G = Grid<n>;
   Cdr<n> out;
   out.frame = cdr.frame;
   out.quant = quant;
-  out.surround = carry_value(cdr.surround, cdr.quant, quant);
-  if (out.surround == 0) {
-    throw Error("resample: the surround value " + std::to_string(cdr.surround) +
-                " (radius rad(m) = " + detail::format_number(cdr.quant.rad(cdr.quant.m).lo) +
-                ") carries no claim in quanta of " + detail::format_number(quant.gamma));
-  }
+  out.surround = surround;
   // The new value of every magnitude, when m is small enough to tabulate.
   std::vector<std::int32_t> table;
   if (cdr.quant.m <= (1 << 16)) {
@@ -150,6 +149,9 @@ class Resampler {
     const RoundingScope scope(RoundingScope::Mode::nearest);
     make_offsets();
   }
+
+  /// The surround alone (±m′, or cedar::Error saying why it cannot be certified).
+  std::int32_t saturated_surround() const { return surround(); }
 
   Cdr<n> run() {
     Cdr<n> out;
@@ -768,7 +770,22 @@ class Resampler {
                         }
                       });
     if (first.failure.failed) throw Error(message(first.failure));
-    return sign * magnitude.load();
+    const std::int32_t least = magnitude.load();
+    if (least != quant_.m) {
+      // The format (docs/format.md) needs the surround saturated, ±m′: an image whose outside
+      // cells claim less is refused by its own validator, so none is built (issue 11, bug 6).
+      const double certified = (Interval(quant_.gamma) * Interval(least - 0.5)).lo;
+      throw Error(
+          "resample: cannot certify the value of the cells outside the new domain: the format "
+          "needs them saturated (" +
+          std::string(sign > 0 ? "+" : "-") + std::to_string(quant_.m) + ", at least delta " +
+          detail::format_number(quant_.delta()) + " from the shape), but the input certifies " +
+          "only " + std::to_string(least) + " (about " + detail::format_number(certified) +
+          ") at some of them" + (far_why.empty() ? "" : " (" + far_why + ")") +
+          "; give a delta of at most " + detail::format_number(certified) +
+          ", or remake the input with a larger domain or a larger delta");
+    }
+    return sign * least;
   }
 
   [[gnu::noinline]] void outside_block(const Index<n>& b, const Index<n>& j_lo,
@@ -850,7 +867,17 @@ Cdr<n> resample(const Cdr<n>& cdr, const Frame<n>& frame, const Quant& quant,
     throw Error("resample: the input's surround value is 0 (it must be -m or +m)");
   }
   if (f == cdr.frame && q == cdr.quant) return cdr;
-  if (f == cdr.frame) return carry_over<n>(cdr, q, options);
+  // Same frame: values carry over one by one, unless the carried surround is no longer
+  // saturated (a larger δ′, or m′ that rounds rad(m) down); then the outside cells need the
+  // union of the saturated cells, which only the general path certifies.
+  if (f == cdr.frame) {
+    std::int32_t surround = carry_value(cdr.surround, cdr.quant, q);
+    if (std::abs(surround) != q.m) {
+      detail::in_arena(options.exec,
+                       [&] { surround = Resampler<n>(cdr, f, q, options).saturated_surround(); });
+    }
+    return carry_over<n>(cdr, q, options, surround);
+  }
   return Resampler<n>(cdr, f, q, options).run();
 }
 

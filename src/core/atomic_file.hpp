@@ -6,6 +6,7 @@
 // installed); moved here from native.cpp so that the mesh formats use the same code.
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -14,6 +15,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <span>
@@ -65,15 +68,119 @@ inline std::string unique_suffix() {
   return buf;
 }
 
+/// The temporary files being written right now, for a signal handler to remove (issue 11): a
+/// fixed table of fixed buffers, so that the handler reads it without locks or allocation.
+class TemporaryFiles {
+ public:
+  static constexpr int kSlots = 64;
+  static constexpr std::size_t kPathMax = 4096;
+
+  /// Claims a slot for `path` (a full table only means that file is not removed on a signal).
+  static int add(const std::string& path) noexcept {
+    if (path.size() >= kPathMax) return -1;
+    for (int i = 0; i < kSlots; ++i) {
+      bool expected = false;
+      if (slot(i).busy.compare_exchange_strong(expected, true)) {
+        std::memcpy(slot(i).path, path.c_str(), path.size() + 1);
+        slot(i).live.store(true);
+        return i;
+      }
+    }
+    return -1;
+  }
+  static void remove(int i) noexcept {
+    if (i < 0) return;
+    slot(i).live.store(false);
+    slot(i).busy.store(false);
+  }
+  /// Unlinks every registered file; async-signal-safe.
+  static void unlink_all() noexcept {
+    for (int i = 0; i < kSlots; ++i) {
+      if (slot(i).live.load()) ::unlink(slot(i).path);
+    }
+  }
+
+ private:
+  struct Slot {
+    std::atomic<bool> busy{false}, live{false};
+    char path[kPathMax];
+  };
+  static Slot& slot(int i) noexcept {
+    static Slot slots[kSlots];
+    return slots[i];
+  }
+};
+
+/// Removes the temporary files a killed writer (SIGKILL, a power cut) left next to `target`:
+/// ".<name>.tmp-<pid>-…" whose process no longer exists.
+inline void remove_stale_temporaries(const std::filesystem::path& dir,
+                                     const std::string& name) noexcept {
+  namespace fs = std::filesystem;
+  const std::string prefix = "." + name + ".tmp-";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    if (file.compare(0, prefix.size(), prefix) != 0) continue;
+    char* stop = nullptr;
+    const long pid = std::strtol(file.c_str() + prefix.size(), &stop, 10);
+    if (pid <= 0 || stop == nullptr || *stop != '-') continue;
+    if (pid == static_cast<long>(::getpid())) continue;  // another thread's write in progress
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still alive
+    std::error_code ignored;
+    fs::remove(it->path(), ignored);
+  }
+}
+
+/// Writes all of `bytes` to an open descriptor.
+inline int write_all(int fd, std::span<const std::byte> bytes) noexcept {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  return 0;
+}
+
+/// An output path that exists and is not a regular file once symbolic links are followed (a
+/// FIFO, a character device such as /dev/null, a terminal, /dev/stdout on a pipe): written
+/// directly, never replaced (issue 11, bug 4). A directory is refused.
+inline bool is_special_output(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  if (S_ISDIR(st.st_mode)) fail_file(path, "cannot write: is a directory");
+  return !S_ISREG(st.st_mode);
+}
+
 /// Writes `bytes` to `path` atomically: a unique temporary file in the target's directory,
 /// write, fsync, rename over `path`. On any failure the temporary file is removed and
-/// cedar::Error names `path` ("<path>: cannot write: ...").
+/// cedar::Error names `path` ("<path>: cannot write: ..."). A path that is a symbolic link to a
+/// regular file writes the file it links to (the link stays); a path that exists and is not a
+/// regular file (a FIFO, a device) is written directly, without a temporary file. Temporary
+/// files that dead writers left for the same target are removed first.
 inline void write_file_atomic(const std::string& path, std::span<const std::byte> bytes) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (path.empty() || !target.has_filename())
-    fail_file(path.empty() ? std::string("\"\"") : path, "cannot write: not a file name");
+  if (path.empty()) fail_file("\"\"", "cannot write: not a file name");
+  if (is_special_output(path)) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) fail_file(path, "cannot write: " + errno_text(errno));
+    Fd file(fd);
+    if (const int err = write_all(fd, bytes); err != 0) fail_file(path, "cannot write: " + errno_text(err));
+    if (const int err = file.close(); err != 0) fail_file(path, "cannot write: closing: " + errno_text(err));
+    return;
+  }
+  fs::path target(path);
+  std::error_code link_error;
+  if (fs::is_symlink(fs::symlink_status(target, link_error))) {
+    const fs::path resolved = fs::weakly_canonical(target, link_error);
+    if (!link_error) target = resolved;  // write the file the link names, keep the link
+  }
+  if (!target.has_filename()) fail_file(path, "cannot write: not a file name");
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  remove_stale_temporaries(dir, target.filename().string());
   std::string temp;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
@@ -86,23 +193,18 @@ inline void write_file_atomic(const std::string& path, std::span<const std::byte
                         errno_text(errno));
   }
   Fd file(fd);
+  const int slot = TemporaryFiles::add(temp);
   const auto abandon = [&](const std::string& what, int err) {
     if (file.get() >= 0) file.close();
     ::unlink(temp.c_str());
+    TemporaryFiles::remove(slot);
     fail_file(path, "cannot write: " + what + ": " + errno_text(err));
   };
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      abandon("writing " + temp, errno);
-    }
-    done += static_cast<std::size_t>(w);
-  }
+  if (const int err = write_all(fd, bytes); err != 0) abandon("writing " + temp, err);
   if (::fsync(fd) != 0) abandon("flushing " + temp, errno);
   if (const int err = file.close(); err != 0) abandon("closing " + temp, err);
-  if (::rename(temp.c_str(), path.c_str()) != 0) abandon("renaming " + temp + " over it", errno);
+  if (::rename(temp.c_str(), target.c_str()) != 0) abandon("renaming " + temp + " over it", errno);
+  TemporaryFiles::remove(slot);
   // Make the rename itself durable; a failure here leaves a complete file, so it is not an error.
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {

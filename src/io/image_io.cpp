@@ -2,6 +2,8 @@
 
 #include "cedar/io/image_io.hpp"
 
+#include <sys/stat.h>
+
 #include <cctype>
 #include <string>
 #include <variant>
@@ -83,7 +85,10 @@ AnyImage read_image(const std::string& path, const ImageReadOptions& options) {
 }
 
 void write_image(const std::string& path, const AnyImage& image, const ImageWriteOptions& options) {
-  const std::optional<ImageFormat> format = image_format_of(path);
+  std::optional<ImageFormat> format = image_format_of(path);
+  struct stat st {};
+  if (!format && ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode))
+    format = ImageFormat::native;  // -o /dev/stdout, a FIFO: the native format (issue 11)
   if (!format) {
     throw Error(path +
                 ": unknown image extension: cedar writes images as .cedar, .nrrd, .mha, .mhd "

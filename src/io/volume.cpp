@@ -4,6 +4,8 @@
 
 #include "volume.hpp"
 
+#include <unistd.h>
+
 #include <zlib.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -82,6 +85,21 @@ bool on_border(const Index<n>& size, std::int64_t k) noexcept {
     k /= size[i];
   }
   return false;
+}
+
+// A dense export holds every cell's sample in memory (twice, with the encoded file): refused
+// before anything is allocated when that exceeds half the machine's memory, with the numbers.
+void check_dense_size(const std::string& name, std::int64_t cells, int sample_bytes) {
+  const double bytes = static_cast<double>(cells) * sample_bytes;
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  const double memory = pages > 0 && page > 0 ? static_cast<double>(pages) * page : 0.0;
+  if (memory > 0 && !(2 * bytes <= memory)) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%.3g GB (this machine has %.3g GB of memory)", bytes / 1e9,
+                  memory / 1e9);
+    throw Error(name + ": " + std::to_string(cells) + " cells, dense output needs " + text +
+                "; write a .cedar (sparse) or a .vdb instead, or coarsen the image first");
+  }
 }
 
 // ---- grids from and to dense arrays ---------------------------------------------------------
@@ -224,6 +242,7 @@ Volume export_image(const Image& image, VolumeValues values, const std::string& 
   if (values == VolumeValues::distance) v.type = SampleType::float32;
   v.keys["values"] = values == VolumeValues::distance ? "distance" : "integers";
   const int b = sample_bytes(v.type);
+  check_dense_size(name, v.count(), b);  // before the allocation (issue 11, bug 8)
   v.data.resize(static_cast<std::size_t>(v.count() * b));
   for_each_value<n>(image.grid, [&](std::int64_t k, std::int32_t u) {
     std::byte* at = v.data.data() + k * b;

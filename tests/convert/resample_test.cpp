@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <optional>
 
 #include "cedar/properties.hpp"
 #include "convert/convert_fixtures.hpp"
@@ -69,6 +70,24 @@ void expect_consistent(const Cdr<n>& k, const std::string& what, bool brute) {
   }
 }
 
+// SPEC §6.4 / docs/format.md: a resampled CDR's surround is ±m′, or resample refuses with a
+// message saying so (issue 11, bug 6). nullopt for that refusal; any other error propagates.
+template <int n>
+std::optional<Cdr<n>> resample_or_refusal(const Cdr<n>& cdr, const Frame<n>& frame,
+                                          const Quant& quant, const ConvertOptions& o = {}) {
+  try {
+    Cdr<n> out = resample<n>(cdr, frame, quant, o);
+    EXPECT_EQ(std::abs(out.surround), quant.m) << "a surround the format refuses";
+    return out;
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find("cannot certify the value of the cells outside the new domain: the format needs "
+                  "them saturated") == std::string::npos)
+      throw;
+    return std::nullopt;
+  }
+}
+
 template <int n>
 Frame<n> shifted_frame(const Frame<n>& f, double sigma, double shift, std::int64_t extra) {
   Vec<n> origin;
@@ -107,12 +126,19 @@ void check_same_frame(std::uint64_t salt, const std::vector<double>& sigmas) {
       const oracle::Oracle exact(scene["shape"], n);
       for (const double d2 : {delta, delta / 2, delta * 2}) {
         const Quant q2 = Quant::from_delta(d2, 4);
-        const Cdr<n> small = resample<n>(cdr, frame, q2);
+        const std::optional<Cdr<n>> maybe = resample_or_refusal<n>(cdr, frame, q2);
+        if (!maybe) {
+          ASSERT_GT(d2, delta) << "refused a surround that carries over: " << scene.dump();
+          continue;
+        }
+        const Cdr<n>& small = *maybe;
         ASSERT_EQ(small.frame, frame);
         std::size_t more = 0, sign = 0, loose = 0;
         for_each_cell<n>(frame, 2, [&](const Index<n>& p) {
           const std::int32_t u = cdr.value(p), v = small.value(p);
           ++cells;
+          // Outside the domain the surround is certified anew (±m′), not carried over.
+          if (!frame.contains(p)) return;
           if (v != 0 && (u == 0 || (u > 0) != (v > 0))) ++sign;
           if (v != 0 && q2.rad(v).lo > q.rad(u).hi) ++more;
           if (u != 0 && std::abs(v) < q2.m && q2.rad(std::abs(v) + 1).hi <= q.rad(u).lo) ++loose;
@@ -139,7 +165,7 @@ TEST(Resample, SameFrameIsExactCarryOver3D) {
 // ---- new frames ------------------------------------------------------------------------------
 
 struct NewFrameTotals {
-  std::size_t images = 0, claims = 0, cells = 0, saturated_surround = 0;
+  std::size_t images = 0, claims = 0, cells = 0, saturated_surround = 0, refused = 0;
 };
 
 /// Frames to resample to: finer, coarser, shifted by a quarter cell, padded differently; δ′ and
@@ -178,7 +204,16 @@ void check_new_frames(std::uint64_t salt, const std::vector<double>& sigmas) {
                                  " origin " + std::to_string(f2.origin[0]) + " delta " +
                                  std::to_string(q2.delta()) + " m " + std::to_string(q2.m);
         ASSERT_TRUE(check_exact_centres<n>(f2)) << what;
-        const Cdr<n> out = resample<n>(cdr, f2, q2);
+        const std::optional<Cdr<n>> maybe = resample_or_refusal<n>(cdr, f2, q2);
+        // Same extent, δ′ = δ: the outside centres lie beyond γ′m′ of every unsaturated cell.
+        if (&f2 == &frames.front().first) {
+          ASSERT_TRUE(maybe) << what;
+        }
+        if (!maybe) {
+          ++t.refused;
+          continue;
+        }
+        const Cdr<n>& out = *maybe;
         ASSERT_EQ(out.frame, f2);
         ASSERT_EQ(out.quant, q2);
         ASSERT_GT(out.surround, 0) << what;
@@ -189,16 +224,14 @@ void check_new_frames(std::uint64_t salt, const std::vector<double>& sigmas) {
         t.claims += r.checked;
         t.cells += static_cast<std::size_t>(f2.cell_count());
         t.saturated_surround += out.surround == q2.m;
-        // Same extent, δ′ = δ: the outside centres lie beyond γ′m′ of every unsaturated cell.
-        if (&f2 == &frames.front().first) {
-          EXPECT_EQ(out.surround, q2.m) << what;
-        }
       }
     }
   }
   EXPECT_GT(t.claims * 2, t.cells);
-  std::printf("[ info ] n=%d: %zu images, %zu claims on %zu cells, %zu saturated surrounds\n", n,
-              t.images, t.claims, t.cells, t.saturated_surround);
+  EXPECT_EQ(t.saturated_surround, t.images);
+  std::printf("[ info ] n=%d: %zu images, %zu claims on %zu cells, %zu saturated surrounds, %zu "
+              "refused (surround not certifiable as +-m')\n",
+              n, t.images, t.claims, t.cells, t.saturated_surround, t.refused);
 }
 
 TEST(Resample, NewFramesAreCorrectAndConsistent2D) {
@@ -223,7 +256,9 @@ void check_csg(std::uint64_t salt, std::size_t scenes, double spacing) {
     const oracle::Oracle weak(scene["shape"], n);
     const auto frames = new_frames<n>(shape, frame, delta, rng);
     const auto& [f2, q2] = frames[s % frames.size()];
-    const Cdr<n> out = resample<n>(cdr, f2, q2);
+    const std::optional<Cdr<n>> maybe = resample_or_refusal<n>(cdr, f2, q2);
+    if (!maybe) continue;
+    const Cdr<n>& out = *maybe;
     EXPECT_EQ(out.surround > 0, cdr.surround > 0);
     const oracle::BoundarySampler boundary = sampler_for<n>(weak, f2, 2 * q2.delta(), spacing);
     const CheckReport r = check_cdr_weak<n>(f2, q2, values_of<n>(out), boundary);
@@ -253,7 +288,14 @@ TEST(Resample, SeedDisk) {
     SCOPED_TRACE(sigma);
     const Frame<2> f2 = frame_covering<2>(*scene.domain, sigma);
     const Quant q2 = Quant::from_delta(delta, 8);
-    const Cdr<2> out = resample<2>(cdr, f2, q2);
+    const std::optional<Cdr<2>> maybe = resample_or_refusal<2>(cdr, f2, q2);
+    if (!maybe) {
+      // δ′ = 2 or 4 on the same domain: the disk's band (δ = 2 from the circle) is too near the
+      // border for ±m′ outside; δ′ = ½ must keep its surround.
+      EXPECT_GE(delta, 2.0);
+      continue;
+    }
+    const Cdr<2>& out = *maybe;
     const CheckReport r = check_cdr_exact<2>(f2, q2, values_of<2>(out), exact);
     EXPECT_EQ(r.violated, 0u) << r.first;
     expect_consistent<2>(out, "disk", true);
@@ -298,7 +340,11 @@ TEST(Resample, RefusesAFrameThatCutsTheShape) {
   }
   // A crop that keeps clear of the band works, with a surround of the right sign.
   const Frame<2> crop = Frame<2>::make(0.5, Vec<2>{{1.0, 1.0}}, Index<2>{{28, 28}});
-  const Cdr<2> out = resample<2>(cdr, crop, cdr.quant);
+  // (Or it is refused: the crop brings the band within δ of the new border, so the surround
+  // cannot be saturated.)
+  const std::optional<Cdr<2>> maybe = resample_or_refusal<2>(cdr, crop, cdr.quant);
+  if (!maybe) return;
+  const Cdr<2>& out = *maybe;
   EXPECT_GT(out.surround, 0);
   const oracle::Oracle exact(nlohmann::json::parse(kDiskScene)["shape"], 2);
   const CheckReport r = check_cdr_exact<2>(crop, cdr.quant, values_of<2>(out), exact, 3);
@@ -313,11 +359,14 @@ TEST(Resample, SmallDelta) {
   const Cdr<2> cdr =
       to_cdr<2>(scene.shape, frame_covering<2>(*scene.domain, 1.0), Quant::from_delta(0.5, 8));
   const Frame<2> f2 = frame_covering<2>(*scene.domain, 0.5);  // centres a quarter cell off
-  const Cdr<2> out = resample<2>(cdr, f2, Quant::from_delta(0.25, 8));
-  EXPECT_GT(out.surround, 0);
-  const CheckReport r = check_cdr_exact<2>(f2, out.quant, values_of<2>(out), exact);
-  EXPECT_EQ(r.violated, 0u) << r.first;
-  expect_consistent<2>(out, "small delta", true);
+  const std::optional<Cdr<2>> maybe = resample_or_refusal<2>(cdr, f2, Quant::from_delta(0.25, 8));
+  if (maybe) {
+    const Cdr<2>& out = *maybe;
+    EXPECT_GT(out.surround, 0);
+    const CheckReport r = check_cdr_exact<2>(f2, out.quant, values_of<2>(out), exact);
+    EXPECT_EQ(r.violated, 0u) << r.first;
+    expect_consistent<2>(out, "small delta", true);
+  }
   // A cell size that is no small fraction of σ: the new outside centres come up to σ√2/2 from
   // the input's centres, beyond the reach of its surround balls.
   const Frame<2> odd = Frame<2>::make(0.49, Vec<2>{}, Index<2>{{34, 34}});
@@ -344,11 +393,13 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
     one.exec.threads = 1;
     two.exec.threads = 2;
     flat.prune = false;
-    const Cdr<n> a = resample<n>(cdr, f2, q2, one);
-    ASSERT_TRUE(a == resample<n>(cdr, f2, q2, two));
-    ASSERT_TRUE(a == resample<n>(cdr, f2, q2, flat));
+    // The same image, or the same refusal, for any thread count and without the shortcuts.
+    const std::optional<Cdr<n>> a = resample_or_refusal<n>(cdr, f2, q2, one);
+    ASSERT_TRUE(a == resample_or_refusal<n>(cdr, f2, q2, two));
+    ASSERT_TRUE(a == resample_or_refusal<n>(cdr, f2, q2, flat));
     const Quant q3 = Quant::from_delta(delta * 1.5, 4);
-    ASSERT_TRUE(resample<n>(cdr, frame, q3, one) == resample<n>(cdr, frame, q3, two));
+    ASSERT_TRUE(resample_or_refusal<n>(cdr, frame, q3, one) ==
+                resample_or_refusal<n>(cdr, frame, q3, two));
   }
 }
 
@@ -380,13 +431,18 @@ TEST(Resample, NonDyadicFrames) {
       const Frame<2> f2 = shifted_frame<2>(frame, sigma2, 0.1 * static_cast<double>(s), 1);
       const Quant q2 = Quant::from_delta(2 * sigma2, s % 3 ? 8 : 6);
       const std::string what = scene.dump() + " sigma " + std::to_string(sigma2);
-      const Cdr<2> out = resample<2>(cdr, f2, q2);
+      const std::optional<Cdr<2>> maybe = resample_or_refusal<2>(cdr, f2, q2);
+      ConvertOptions flat;
+      flat.prune = false;
+      if (!maybe) {
+        ASSERT_FALSE(resample_or_refusal<2>(cdr, f2, q2, flat)) << what;
+        continue;
+      }
+      const Cdr<2>& out = *maybe;
       EXPECT_GT(out.surround, 0);
       const CheckReport r = check_cdr_exact<2>(f2, q2, values_of<2>(out), exact);
       ASSERT_EQ(r.violated, 0u) << r.first << "\n" << what;
       expect_consistent<2>(out, what, true);
-      ConvertOptions flat;
-      flat.prune = false;
       ASSERT_TRUE(out == resample<2>(cdr, f2, q2, flat)) << what;
     }
   }

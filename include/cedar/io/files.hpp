@@ -19,4 +19,10 @@ void write_text_file(const std::string& path, std::string_view text);
 /// The whole content of a regular file; cedar::Error names `path` on failure.
 std::vector<std::byte> read_file(const std::string& path);
 
+/// Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGXFSZ that remove the temporary files of
+/// the writes in progress, then die of the same signal (issue 11). For programs (the cedar
+/// command line calls it first thing); a library never installs signal handlers by itself.
+/// Temporaries a SIGKILL left are removed by the next write to the same path.
+void remove_temporary_files_on_signals();
+
 }  // namespace cedar

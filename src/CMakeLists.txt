@@ -42,6 +42,13 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/self_intersections.cpp
   mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp
+  operations/complement.cpp
+  operations/csg.cpp
+  operations/intersect.cpp
+  operations/offset.cpp
+  operations/shell.cpp
+  operations/subtract.cpp
+  operations/unite.cpp
   shape.cpp
   scene.cpp
   tape.cpp

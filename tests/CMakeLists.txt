@@ -103,6 +103,10 @@ cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)
 cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
+# Operations on images (issue 15).
+cedar_test(offset_test SOURCES operations/offset_test.cpp LONG)
+cedar_test(csg_test SOURCES operations/csg_test.cpp)
+cedar_test(shell_test SOURCES operations/shell_test.cpp LONG)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:

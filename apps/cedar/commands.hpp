@@ -17,5 +17,9 @@ void add_convert_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_mesh_command(CLI::App& app);
+// Operations on images (issue 15).
+void add_csg_command(CLI::App& app);
+void add_offset_command(CLI::App& app);
+void add_shell_command(CLI::App& app);
 
 }  // namespace cedar::cli

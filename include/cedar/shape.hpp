@@ -156,6 +156,18 @@ Shape<n> scale(const Shape<n>& shape, Interval s);
 template <int n>
 Shape<n> scale(const Shape<n>& shape, const IBox<n>& s);
 
+// One vocabulary for shapes and images (include/cedar/operations.hpp, issue 15): unite,
+// intersect, subtract, complement, offset. The older builder names above stay as they are.
+template <int n>
+Shape<n> intersect(const std::vector<Shape<n>>& shapes) {
+  return intersection<n>(shapes);
+}
+/// first ∖ (others[0] ∪ others[1] ∪ …), the same as difference.
+template <int n>
+Shape<n> subtract(const Shape<n>& first, const std::vector<Shape<n>>& others) {
+  return difference<n>(first, others);
+}
+
 template <int n>
 Shape<n> operator|(const Shape<n>& a, const Shape<n>& b) {
   return unite<n>({a, b});

@@ -1,0 +1,65 @@
+#pragma once
+// What `cedar csg`, `cedar offset` and `cedar shell` print (docs/cli.md "Operations"): one line of
+// text, or with --json one object with the keys docs/cli.md names; and the progress bar and the
+// timing they share.
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cedar/detail/format.hpp"
+#include "cedar/image.hpp"
+#include "cedar/io/image_io.hpp"
+#include "cedar/operations.hpp"
+#include "output.hpp"
+#include "progress.hpp"
+
+namespace cedar::cli {
+
+/// Runs an operation with a progress bar and a clock, writes its image by extension and prints
+/// its report. `extra` adds keys to the JSON object (and nothing to the text line).
+template <class Run>
+void run_operation(const std::string& command, const std::string& output, bool json, int threads,
+                   Run&& run, nlohmann::json extra = nlohmann::json::object()) {
+  ProgressBar bar("cedar " + command + " " + output);
+  Exec exec;
+  exec.threads = threads;
+  exec.progress = [&bar](double f) { bar.update(f); };
+  const auto t0 = std::chrono::steady_clock::now();
+  auto done = run(exec);
+  bar.finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_image(output, AnyImage(done.image));
+  warn_about_output(output, done.image);
+  const OperationStats& s = done.stats;
+  const auto& frame = done.image.frame;
+  std::string size;
+  for (int i = 0; i < frame.size.size(); ++i)
+    size += (i ? "x" : "") + std::to_string(frame.size[i]);
+  if (json) {
+    nlohmann::json j = {{"command", command},
+                        {"output", output},
+                        {"kind", image_kind_name(done.image.kind)},
+                        {"dimension", frame.size.size()},
+                        {"size", size},
+                        {"sigma", frame.sigma},
+                        {"cells", s.cells},
+                        {"cells_changed", s.cells_changed},
+                        {"cells_uncertified", s.cells_uncertified},
+                        {"seconds", seconds}};
+    for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::cout << "wrote " << output << ": " << image_kind_name(done.image.kind) << ", "
+            << frame.size.size() << "-D, " << size << " cells, sigma "
+            << detail::format_number(frame.sigma) << "; " << s.cells_changed << " cells changed, "
+            << s.cells_uncertified << " uncertified (0) in "
+            << detail::format_number(std::round(seconds * 1000) / 1000) << " s\n";
+}
+
+}  // namespace cedar::cli

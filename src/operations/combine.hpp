@@ -1,0 +1,173 @@
+#pragma once
+// src/operations: what the operations share (internal) — the cell-wise combination of images on
+// one frame, tile by tile in parallel (uniform tiles and chunks combine at once), the statistics
+// every operation reports, and the per-kind rules of CSG (docs/operations.md "CSG").
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "cedar/image.hpp"
+#include "cedar/operations.hpp"
+#include "core/index.hpp"
+#include "core/instantiate.hpp"
+#include "core/parallel.hpp"
+#include "core/window.hpp"
+
+namespace cedar::detail {
+
+/// The grid of f(a[p], b[p]) over a's frame (a and b share it). f is applied to the surround
+/// too by the caller. Uniform chunks / tiles of both give uniform results without visiting cells.
+template <int n, class F>
+Grid<n> combine_grids(const ImageBase<n>& a, const ImageBase<n>& b, int value_bytes,
+                      std::int32_t fill, const Exec& exec, F&& f) {
+  using G = Grid<n>;
+  Grid<n> out(a.frame.size, value_bytes, fill);
+  const Index<n> per_axis = out.chunk_counts();
+  in_arena(exec, [&] {
+    parallel_chunks(out.chunk_count(), exec, [&](std::int64_t k) {
+      const Index<n> c = unlinear<n>(k, per_axis);
+      std::int32_t va, vb;
+      if (a.grid.chunk_uniform(c, va) && b.grid.chunk_uniform(c, vb)) {
+        out.set_chunk(c, out.chunk_builder(f(va, vb)));
+        return;
+      }
+      typename G::ChunkBuilder builder = out.chunk_builder(fill);
+      std::vector<std::int32_t> x(static_cast<std::size_t>(G::kTileCells)),
+          y(static_cast<std::size_t>(G::kTileCells));
+      std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
+      for_each_tile_of_chunk<n>(out, c, [&](int t, const Index<n>& tile) {
+        if (a.grid.tile_uniform(tile) && b.grid.tile_uniform(tile)) {
+          builder.set_uniform(t, f(a.grid.tile_value(tile), b.grid.tile_value(tile)));
+          return;
+        }
+        a.grid.read_tile(tile, x);
+        b.grid.read_tile(tile, y);
+        for (std::size_t j = 0; j < x.size(); ++j) x[j] = f(x[j], y[j]);
+        out.in_grid_mask(c, t, mask);
+        builder.set_values(t, x, mask);
+      });
+      out.set_chunk(c, std::move(builder));
+    });
+  });
+  return out;
+}
+
+/// The grid of f(a[p]) over a's frame.
+template <int n, class F>
+Grid<n> map_grid(const ImageBase<n>& a, int value_bytes, std::int32_t fill, const Exec& exec,
+                 F&& f) {
+  return combine_grids<n>(a, a, value_bytes, fill, exec,
+                          [&](std::int32_t u, std::int32_t) { return f(u); });
+}
+
+/// OperationStats of `out` against `reference`, the reference's cell p − shift compared with the
+/// output's cell p (shift: how many cells the output's frame grew by on every side). Zeros count
+/// as uncertified unless `zeros_claim` (a BIR's 0 is a claim: exterior).
+template <int n>
+OperationStats operation_stats(const ImageBase<n>& out, const ImageBase<n>& reference,
+                               std::int64_t shift, bool zeros_claim, const Exec& exec) {
+  using G = Grid<n>;
+  const Index<n> per_axis = out.grid.chunk_counts();
+  std::vector<std::int64_t> changed(static_cast<std::size_t>(out.grid.chunk_count()), 0),
+      zeros(changed.size(), 0);
+  in_arena(exec, [&] {
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, out.grid.chunk_count(), 1),
+                      [&](const tbb::blocked_range<std::int64_t>& r) {
+                        std::vector<std::int32_t> values(static_cast<std::size_t>(G::kTileCells));
+                        std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
+                        Window<n> w;
+                        for (std::int64_t k = r.begin(); k < r.end(); ++k) {
+                          const Index<n> c = unlinear<n>(k, per_axis);
+                          std::int64_t ch = 0, z = 0;
+                          for_each_tile_of_chunk<n>(out.grid, c, [&](int t, const Index<n>& tile) {
+                            out.grid.in_grid_mask(c, t, mask);
+                            Index<n> lo, extent;
+                            for (int i = 0; i < n; ++i) {
+                              lo[i] = tile[i] * G::kTileSide - shift;
+                              extent[i] = G::kTileSide;
+                            }
+                            Index<n> hi;
+                            for (int i = 0; i < n; ++i) hi[i] = lo[i] + extent[i];
+                            if (out.grid.tile_uniform(tile)) {
+                              const std::int32_t v = out.grid.tile_value(tile);
+                              std::int64_t in_grid = 0;
+                              for (const std::uint8_t m : mask) in_grid += m;
+                              if (!zeros_claim && v == 0) z += in_grid;
+                              if (window_uniform<n>(reference, lo, hi, v)) return;
+                              values.assign(values.size(), v);
+                            } else {
+                              out.grid.read_tile(tile, values);
+                              if (!zeros_claim) {
+                                for (std::size_t j = 0; j < values.size(); ++j)
+                                  z += mask[j] && values[j] == 0;
+                              }
+                            }
+                            fill_window<n>(reference, lo, extent, w);
+                            for (int j = 0; j < G::kTileCells; ++j) {
+                              if (!mask[static_cast<std::size_t>(j)]) continue;
+                              Index<n> q;
+                              for (int i = 0; i < n; ++i) q[i] = lo[i] + ((j >> (3 * i)) & 7);
+                              ch += w.at(q) != values[static_cast<std::size_t>(j)];
+                            }
+                          });
+                          changed[static_cast<std::size_t>(k)] = ch;
+                          zeros[static_cast<std::size_t>(k)] = z;
+                        }
+                      });
+  });
+  OperationStats s;
+  s.cells = out.frame.cell_count();
+  for (std::size_t k = 0; k < changed.size(); ++k) {
+    s.cells_changed += changed[k];
+    s.cells_uncertified += zeros[k];
+  }
+  return s;
+}
+
+// ---- the cell-wise rules of CSG (docs/operations.md "CSG"), per image kind -----------------
+// CDR and TIR: interior negative, so union = min, intersection = max, complement = −u,
+// difference = max(a, −b). BIR: 1 interior, so union = OR = max, intersection = AND = min,
+// complement = 1 − b, difference = min(a, 1 − b).
+
+template <class Image>
+constexpr bool is_bir = Image::kind == ImageKind::bir;
+
+template <class Image>
+std::int32_t unite_value(std::int32_t a, std::int32_t b) noexcept {
+  return is_bir<Image> ? std::max(a, b) : std::min(a, b);
+}
+template <class Image>
+std::int32_t intersect_value(std::int32_t a, std::int32_t b) noexcept {
+  return is_bir<Image> ? std::min(a, b) : std::max(a, b);
+}
+template <class Image>
+std::int32_t complement_value(std::int32_t a) noexcept {
+  return is_bir<Image> ? 1 - a : -a;
+}
+template <class Image>
+std::int32_t subtract_value(std::int32_t a, std::int32_t b) noexcept {
+  return intersect_value<Image>(a, complement_value<Image>(b));
+}
+
+/// The image of rule(a[p], b[p]) cell by cell, surround included (a and b on one frame; a CDR's
+/// quantisation is a's, which b shares).
+template <class Image, class Rule>
+Image combine_images(const Image& a, const Image& b, const Exec& exec, Rule rule) {
+  constexpr int n = image_dimension<Image>;
+  Image out = a;
+  out.surround = rule(a.surround, b.surround);
+  out.grid = combine_grids<n>(a, b, a.grid.value_bytes(), out.surround, exec, rule);
+  return out;
+}
+
+/// The per-kind pair operations (src/operations/unite.cpp, intersect.cpp, subtract.cpp).
+template <class Image>
+Image unite_pair(const Image& a, const Image& b, const Exec& exec);
+template <class Image>
+Image intersect_pair(const Image& a, const Image& b, const Exec& exec);
+template <class Image>
+Image subtract_pair(const Image& a, const Image& b, const Exec& exec);
+
+}  // namespace cedar::detail

@@ -1,0 +1,139 @@
+// Issue 15: CSG of two or more images (unite / intersect / subtract; the per-pair rules are in
+// unite.cpp, intersect.cpp, subtract.cpp). CDRs on different frames or quantisations are first
+// resampled (SPEC §6.4, cedar::resample) onto one frame — by default the lattice hull of all the
+// inputs' domains at the first input's σ, so that no part is cut off — and quantisation; the
+// resampled images are correct for every shape the inputs are correct for, so the rules apply.
+
+#include <cmath>
+#include <string>
+
+#include "cedar/convert.hpp"
+#include "cedar/error.hpp"
+#include "operations/combine.hpp"
+
+namespace cedar {
+
+const char* csg_operation_name(CsgOperation operation) noexcept {
+  switch (operation) {
+    case CsgOperation::unite:
+      return "union";
+    case CsgOperation::intersect:
+      return "intersection";
+    case CsgOperation::subtract:
+      return "difference";
+  }
+  return "?";
+}
+
+template <int n>
+Frame<n> csg_frame(const std::vector<Frame<n>>& frames, double sigma) {
+  if (frames.empty()) throw Error("csg: no input frames");
+  const Frame<n>& first = frames.front();
+  if (!(sigma > 0.0)) sigma = first.sigma;
+  Vec<n> origin;
+  Index<n> size;
+  for (int i = 0; i < n; ++i) {
+    double lo = first.origin[i], hi = first.domain()[i].hi;
+    for (const Frame<n>& f : frames) {
+      lo = std::min(lo, f.origin[i]);
+      hi = std::max(hi, f.domain()[i].hi);
+    }
+    // The origin on the first frame's lattice (o₁ + kσ) at or below every domain's start, and
+    // enough cells to reach past every domain's end.
+    double k = std::floor((lo - first.origin[i]) / sigma);
+    while (first.origin[i] + k * sigma > lo) k -= 1.0;
+    origin[i] = first.origin[i] + k * sigma;
+    double cells = std::ceil((hi - origin[i]) / sigma);
+    while (origin[i] + cells * sigma < hi) cells += 1.0;
+    if (!(cells >= 1.0 && cells <= static_cast<double>(kMaxCellsPerAxis))) {
+      throw Error("csg: the frame covering every input's domain would have " +
+                  std::to_string(cells) + " cells along axis " + std::to_string(i));
+    }
+    size[i] = static_cast<std::int64_t>(cells);
+  }
+  return Frame<n>::make(sigma, origin, size);
+}
+
+namespace {
+
+template <class Image>
+Image pair(CsgOperation operation, const Image& a, const Image& b, const Exec& exec) {
+  switch (operation) {
+    case CsgOperation::unite:
+      return detail::unite_pair<Image>(a, b, exec);
+    case CsgOperation::intersect:
+      return detail::intersect_pair<Image>(a, b, exec);
+    case CsgOperation::subtract:
+      return detail::subtract_pair<Image>(a, b, exec);
+  }
+  return a;
+}
+
+// Fold: A ∪ B ∪ C = (A ∪ B) ∪ C; A ∩ B ∩ C likewise; A ∖ B ∖ C = A ∖ (B ∪ C).
+template <class Image>
+Image fold(CsgOperation operation, const std::vector<Image>& images, const Exec& exec) {
+  Image acc = pair<Image>(operation, images[0], images[1], exec);
+  for (std::size_t k = 2; k < images.size(); ++k)
+    acc = pair<Image>(operation, acc, images[k], exec);
+  return acc;
+}
+
+}  // namespace
+
+template <class Image>
+Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
+                    const CsgOptions& options) {
+  constexpr int n = image_dimension<Image>;
+  const std::string what = std::string("csg ") + csg_operation_name(operation);
+  if (images.size() < 2) {
+    throw Error(what + ": needs at least two images, got " + std::to_string(images.size()));
+  }
+  const Image& first = images.front();
+  Operated<Image> r;
+  if constexpr (Image::kind == ImageKind::cdr) {
+    const double sigma = options.sigma > 0.0 ? options.sigma : first.frame.sigma;
+    const Quant quant =
+        options.bits > 0 ? Quant::from_delta(first.quant.delta(), options.bits) : first.quant;
+    bool same = sigma == first.frame.sigma;
+    std::vector<Frame<n>> frames;
+    for (const Image& im : images) {
+      if (im.surround == 0) throw Error(what + ": an input's surround value is 0");
+      same = same && im.frame == first.frame;
+      frames.push_back(im.frame);
+    }
+    const Frame<n> frame = same ? first.frame : csg_frame<n>(frames, sigma);
+    std::vector<Image> on_frame;
+    ConvertOptions convert;
+    convert.exec = options.exec;
+    for (const Image& im : images) {
+      on_frame.push_back(
+          im.frame == frame && im.quant == quant ? im : resample<n>(im, frame, quant, convert));
+    }
+    r.image = fold<Image>(operation, on_frame, options.exec);
+    r.stats = detail::operation_stats<n>(r.image, on_frame.front(), 0, false, options.exec);
+  } else {
+    for (const Image& im : images) {
+      if (!(im.frame == first.frame)) {
+        throw Error(what + ": the " + image_kind_name(Image::kind) +
+                    "s have different frames (only CDRs are resampled onto one frame; convert "
+                    "them to CDRs first)");
+      }
+    }
+    r.image = fold<Image>(operation, images, options.exec);
+    r.stats =
+        detail::operation_stats<n>(r.image, first, 0, Image::kind == ImageKind::bir, options.exec);
+  }
+  return r;
+}
+
+#define CEDAR_INSTANTIATE(N)                                                      \
+  template Frame<N> csg_frame<N>(const std::vector<Frame<N>>&, double);           \
+  template Operated<Bir<N>> csg<Bir<N>>(CsgOperation, const std::vector<Bir<N>>&, \
+                                        const CsgOptions&);                       \
+  template Operated<Tir<N>> csg<Tir<N>>(CsgOperation, const std::vector<Tir<N>>&, \
+                                        const CsgOptions&);                       \
+  template Operated<Cdr<N>> csg<Cdr<N>>(CsgOperation, const std::vector<Cdr<N>>&, \
+                                        const CsgOptions&);
+CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
+
+}  // namespace cedar

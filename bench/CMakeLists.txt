@@ -16,6 +16,10 @@ if(CEDAR_HAVE_OPENVDB)
   # as its users build it (-O2, default floating-point flags). cedar's kernels are in libcedar.
   target_link_libraries(openvdb_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
   target_include_directories(openvdb_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Issue 15: CSG union and offsets against csgUnionCopy and LevelSetFilter::offset.
+  add_executable(operations_bench peers/operations_bench.cpp)
+  target_link_libraries(operations_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
+  target_include_directories(operations_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 else()
   message(STATUS "bench/peers: OpenVDB not found: openvdb_bench not built")
 endif()

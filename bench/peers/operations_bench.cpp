@@ -1,0 +1,182 @@
+// Issue 15: cedar's operations against OpenVDB's on the test ball of SPEC §8 (radius 5 mm at
+// (8, 8, 8), domain [0, 16]³) at σ = 1/res mm, in one process, one thread each (oneTBB arenas of
+// 1), the median of --reps repetitions interleaved; printed as ratios cedar / OpenVDB:
+//
+//   csg     unite(K_A, K_B) of two overlapping balls (the test ball and the same ball moved by
+//           2 mm along x; δ = 2σ, b = 8) vs tools::csgUnionCopy of the two level sets
+//           (createLevelSetSphere, half width 3 voxels, OpenVDB's default);
+//   offset  offset(K, R) for R = σ and 3σ vs LevelSetFilter::offset(−R) (OpenVDB's positive offset
+//           moves the surface inward; checked below) on a copy of the sphere.
+//
+// Correctness of the offsets against the exact offset ball, |x − c| − (5 + R): cedar's wrong
+// claims (a claim u ≠ 0 whose ball is not on its side; must be 0) and OpenVDB's active voxels whose
+// value differs from the exact signed distance by more than σ/2 (OpenVDB samples the nodes i·σ,
+// cedar the centres (i + ½)·σ). Both counts use doubles (the exact distances here are far from any
+// rounding question at σ/2).
+//
+//   build/release/bench/operations_bench [--res 64] [--reps 5]
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Composite.h>
+#include <openvdb/tools/LevelSetFilter.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cedar/operations.hpp"
+#include "test_ball.hpp"
+
+namespace {
+
+using namespace cedar;
+using Clock = std::chrono::steady_clock;
+
+constexpr float kHalfWidth = 3.0f;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+openvdb::FloatGrid::Ptr sphere(double sigma, double cx) {
+  return openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+      5.0f, openvdb::Vec3f(static_cast<float>(cx), 8.0f, 8.0f), static_cast<float>(sigma),
+      kHalfWidth);
+}
+
+/// cedar's claims that are false for the ball of radius r about (8, 8, 8).
+std::int64_t cedar_wrong(const Cdr<3>& k, double r) {
+  std::int64_t wrong = 0;
+  const Index<3> lo = {{-1, -1, -1}};
+  Index<3> hi;
+  for (int i = 0; i < 3; ++i) hi[i] = k.frame.size[i] + 1;
+  for (std::int64_t z = lo[2]; z < hi[2]; ++z)
+    for (std::int64_t y = lo[1]; y < hi[1]; ++y)
+      for (std::int64_t x = lo[0]; x < hi[0]; ++x) {
+        const Index<3> p = {{x, y, z}};
+        const std::int32_t u = k.value(p);
+        if (u == 0) continue;
+        const Vec<3> c = k.frame.centre_point(p);
+        const double d =
+            std::sqrt((c[0] - 8) * (c[0] - 8) + (c[1] - 8) * (c[1] - 8) + (c[2] - 8) * (c[2] - 8)) -
+            r;
+        const double rad = k.quant.rad(u).lo;
+        if (u > 0 ? d < rad - 1e-9 : -d < rad - 1e-9) ++wrong;
+      }
+  return wrong;
+}
+
+/// OpenVDB's active voxels whose value is off the exact signed distance by more than σ/2.
+std::int64_t openvdb_wrong(const openvdb::FloatGrid& grid, double r, double sigma) {
+  std::int64_t wrong = 0;
+  for (auto it = grid.cbeginValueOn(); it; ++it) {
+    const openvdb::Vec3d w = grid.transform().indexToWorld(it.getCoord());
+    const double d =
+        std::sqrt((w[0] - 8) * (w[0] - 8) + (w[1] - 8) * (w[1] - 8) + (w[2] - 8) * (w[2] - 8)) - r;
+    if (std::abs(static_cast<double>(*it) - d) > 0.5 * sigma) ++wrong;
+  }
+  return wrong;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int res = 64, reps = 5;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--res")) res = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--reps")) reps = std::atoi(argv[i + 1]);
+  }
+  if (res < 1 || reps < 1) {
+    std::fprintf(stderr, "usage: operations_bench [--res 64] [--reps 5]\n");
+    return 2;
+  }
+  openvdb::initialize();
+  const bench::TestBall ball = bench::make_test_ball(res);
+  const double sigma = ball.sigma;
+  tbb::task_arena one(1);
+  one.initialize();
+  ConvertOptions convert;
+  convert.exec.threads = 1;
+  std::printf(
+      "operations_bench: test ball r 5 at (8,8,8), 1/sigma = %d, 1 thread; hardware "
+      "threads %u; median of %d\n",
+      res, std::thread::hardware_concurrency(), reps);
+
+  // ---- CSG ------------------------------------------------------------------------------------
+  const Cdr<3> a = to_cdr<3>(ball.shape, ball.frame, ball.quant, convert);
+  const Shape<3> moved =
+      translate<3>(ball.shape, IBox<3>{{Interval(2.0), Interval(0.0), Interval(0.0)}});
+  const Cdr<3> b = to_cdr<3>(moved, ball.frame, ball.quant, convert);
+  openvdb::FloatGrid::Ptr va, vb;
+  one.execute([&] {
+    va = sphere(sigma, 8.0);
+    vb = sphere(sigma, 10.0);
+  });
+  std::vector<double> tc, tv;
+  CsgOptions csg_options;
+  csg_options.exec.threads = 1;
+  for (int k = 0; k < reps; ++k) {
+    auto t0 = Clock::now();
+    const Cdr<3> u = unite(a, b, csg_options);
+    tc.push_back(seconds_since(t0));
+    openvdb::FloatGrid::Ptr w;
+    t0 = Clock::now();
+    one.execute([&] { w = openvdb::tools::csgUnionCopy(*va, *vb); });
+    tv.push_back(seconds_since(t0));
+  }
+  std::printf("csg union     cedar %.4f s  openvdb %.4f s  ratio time %.3f\n", median(tc),
+              median(tv), median(tc) / median(tv));
+
+  // ---- offsets --------------------------------------------------------------------------------
+  for (const double cells : {1.0, 3.0}) {
+    const double r = cells * sigma;
+    std::vector<double> oc, ov;
+    Operated<Cdr<3>> out;
+    openvdb::FloatGrid::Ptr grown;
+    OffsetOptions offset_options;
+    offset_options.exec.threads = 1;
+    for (int k = 0; k < reps; ++k) {
+      auto t0 = Clock::now();
+      out = offset_with_stats<3>(a, r, offset_options);
+      oc.push_back(seconds_since(t0));
+      openvdb::FloatGrid::Ptr copy = va->deepCopy();  // not timed
+      t0 = Clock::now();
+      one.execute([&] {
+        openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*copy);
+        filter.offset(static_cast<float>(-r));
+      });
+      ov.push_back(seconds_since(t0));
+      grown = copy;
+    }
+    // The sign of OpenVDB's offset: the surface must have moved outward (a point at radius
+    // 5 + R/2 is now inside).
+    const openvdb::Vec3d probe =
+        grown->transform().worldToIndex(openvdb::Vec3d(8 + 5 + r / 2, 8, 8));
+    const float inside = grown->tree().getValue(openvdb::Coord::round(probe));
+    std::printf("offset %gσ     cedar %.4f s  openvdb %.4f s  ratio time %.3f\n", cells, median(oc),
+                median(ov), median(oc) / median(ov));
+    std::printf(
+        "  wrong: cedar claims %lld (of %lld cells, %lld uncertified); openvdb voxels off by "
+        "> sigma/2: %lld of %lld active (probe at radius 5 + R/2: %s)\n",
+        static_cast<long long>(cedar_wrong(out.image, 5 + r)),
+        static_cast<long long>(out.stats.cells),
+        static_cast<long long>(out.stats.cells_uncertified),
+        static_cast<long long>(openvdb_wrong(*grown, 5 + r, sigma)),
+        static_cast<long long>(grown->activeVoxelCount()),
+        inside < 0 ? "inside, dilated" : "NOT inside");
+  }
+  return 0;
+}

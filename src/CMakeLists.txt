@@ -42,6 +42,10 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/self_intersections.cpp
   mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp
+  mesh_import/bvh.cpp
+  mesh_import/mesh_input.cpp
+  mesh_import/mesh_to_image.cpp
+  mesh_import/winding_number.cpp
   shape.cpp
   scene.cpp
   tape.cpp

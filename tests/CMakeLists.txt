@@ -214,3 +214,7 @@ foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_s
   set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
                        SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
 endforeach()
+
+# ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
+find_library(GMPXX_LIBRARY gmpxx REQUIRED)
+cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LIBS ${GMPXX_LIBRARY})

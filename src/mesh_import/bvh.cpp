@@ -1,0 +1,85 @@
+// docs/mesh_import.md "Bounding volume hierarchy" (see bvh.hpp).
+
+#include "mesh_import/bvh.hpp"
+
+#include <algorithm>
+
+#include "core/exact_predicates.hpp"
+
+namespace cedar::mesh_import {
+namespace {
+
+// Exactly collinear: every coordinate-plane projection has zero exact orientation.
+bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
+  for (int i = 0; i < 3; ++i) {
+    const int a = (i + 1) % 3, b = (i + 2) % 3;
+    if (exact::orient2(v[0][a], v[0][b], v[1][a], v[1][b], v[2][a], v[2][b]) != 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Bvh::Bvh(const Mesh<3>& mesh) {
+  triangles_.reserve(mesh.simplices.size());
+  for (const auto& s : mesh.simplices) {
+    Triangle t;
+    for (int k = 0; k < 3; ++k)
+      t.v[static_cast<std::size_t>(k)] = mesh.vertices[s[static_cast<std::size_t>(k)]];
+    for (int i = 0; i < 3; ++i) {
+      t.lo[i] = std::min({t.v[0][i], t.v[1][i], t.v[2][i]});
+      t.hi[i] = std::max({t.v[0][i], t.v[1][i], t.v[2][i]});
+    }
+    t.collinear = exactly_collinear(t.v);
+    triangles_.push_back(t);
+  }
+  if (triangles_.empty()) return;
+  nodes_.reserve(2 * triangles_.size() / kLeafTriangles + 2);
+  nodes_.emplace_back();
+  build_into(0, 0, static_cast<std::uint32_t>(triangles_.size()), 0);
+}
+
+// Fills node `slot` for triangles [first, first + count).
+void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth) {
+  Node node;
+  node.lo = triangles_[first].lo;
+  node.hi = triangles_[first].hi;
+  for (std::uint32_t k = first + 1; k < first + count; ++k) {
+    for (int i = 0; i < 3; ++i) {
+      node.lo[i] = std::min(node.lo[i], triangles_[k].lo[i]);
+      node.hi[i] = std::max(node.hi[i], triangles_[k].hi[i]);
+    }
+  }
+  // visit() keeps at most one pending sibling per level: the depth is capped well below its
+  // stack (median splits halve the count, so no real mesh comes near the cap).
+  if (count <= kLeafTriangles || depth >= 100) {
+    node.first = first;
+    node.count = count;
+    nodes_[slot] = node;
+    return;
+  }
+  int axis = 0;
+  for (int i = 1; i < 3; ++i)
+    if (node.hi[i] - node.lo[i] > node.hi[axis] - node.lo[axis]) axis = i;
+  // A total order (ties broken by the other axes): the split is the same on every run.
+  const auto before = [axis](const Triangle& a, const Triangle& b) {
+    for (int j = 0; j < 3; ++j) {
+      const int i = (axis + j) % 3;
+      const double ca = a.lo[i] + a.hi[i], cb = b.lo[i] + b.hi[i];
+      if (ca != cb) return ca < cb;
+    }
+    return false;
+  };
+  const std::uint32_t half = count / 2;
+  const auto begin = triangles_.begin() + first;
+  std::nth_element(begin, begin + half, begin + count, before);
+  node.count = 0;
+  node.first = static_cast<std::uint32_t>(nodes_.size());
+  nodes_[slot] = node;
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  build_into(node.first, first, half, depth + 1);
+  build_into(node.first + 1, first + half, count - half, depth + 1);
+}
+
+}  // namespace cedar::mesh_import

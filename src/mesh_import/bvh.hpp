@@ -1,0 +1,65 @@
+#pragma once
+// docs/mesh_import.md "Bounding volume hierarchy": the triangles of a mesh in a binary tree of
+// axis-aligned boxes (median split on the longest axis, at most kLeafTriangles per leaf), for the
+// two queries of mesh_to_image.cpp — the triangles within a distance of a box (certified, in
+// upward rounding) and the triangles a ray along +x may cross (exact comparisons). The boxes are
+// the exact minima and maxima of the vertex coordinates: no rounding is involved in building them.
+// Built in a fixed order, so every query visits triangles in the same order on every run.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "cedar/mesh.hpp"
+
+namespace cedar::mesh_import {
+
+struct Triangle {
+  std::array<Vec<3>, 3> v;  ///< the vertices in mesh order (orientation)
+  Vec<3> lo, hi;            ///< the exact bounding box
+  bool collinear = false;   ///< the vertices are exactly collinear (a zero-area triangle)
+};
+
+class Bvh {
+ public:
+  static constexpr std::uint32_t kLeafTriangles = 4;
+  struct Node {
+    Vec<3> lo, hi;
+    std::uint32_t first = 0;  ///< leaf: first triangle; inner: index of the left child
+    std::uint32_t count = 0;  ///< leaf: triangle count (> 0); inner: 0 (right child = first + 1)
+  };
+
+  /// Precondition: every index in range (check_mesh_input).
+  explicit Bvh(const Mesh<3>& mesh);
+
+  const std::vector<Triangle>& triangles() const noexcept { return triangles_; }
+  const Node& root() const noexcept { return nodes_.front(); }
+  bool empty() const noexcept { return triangles_.empty(); }
+
+  /// Depth-first, left child first: descends into nodes for which enter(lo, hi) is true and calls
+  /// leaf(index) for each triangle of an entered leaf.
+  template <class Enter, class Leaf>
+  void visit(Enter&& enter, Leaf&& leaf) const {
+    if (nodes_.empty()) return;
+    std::array<std::uint32_t, 128> stack;  // depth ≤ 100 (bvh.cpp)
+    int top = 0;
+    stack[static_cast<std::size_t>(top++)] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[stack[static_cast<std::size_t>(--top)]];
+      if (!enter(node.lo, node.hi)) continue;
+      if (node.count > 0) {
+        for (std::uint32_t k = node.first; k < node.first + node.count; ++k) leaf(k);
+      } else {
+        stack[static_cast<std::size_t>(top++)] = node.first + 1;
+        stack[static_cast<std::size_t>(top++)] = node.first;
+      }
+    }
+  }
+
+ private:
+  void build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth);
+  std::vector<Triangle> triangles_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace cedar::mesh_import

@@ -1,0 +1,122 @@
+// docs/mesh_import.md "Input": what a mesh must be before it defines a solid — triangles with
+// indices in range and finite coordinates, and (without --thicken) closed: every directed edge
+// matched by a reversed one, with multiplicity, vertices identified by their coordinates. And the
+// default frame around a mesh (as frame_for for scenes).
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "cedar/detail/format.hpp"
+#include "cedar/mesh_import.hpp"
+
+namespace cedar {
+namespace {
+
+using detail::format_number;
+
+std::string point_text(const Vec<3>& p) {
+  return "(" + format_number(p[0]) + ", " + format_number(p[1]) + ", " + format_number(p[2]) + ")";
+}
+
+// Canonical vertex numbers: the first index with the same coordinates (−0 = +0).
+std::vector<std::uint32_t> weld(const Mesh<3>& mesh) {
+  using Key = std::array<std::uint64_t, 3>;
+  std::map<Key, std::uint32_t> first;
+  std::vector<std::uint32_t> canonical(mesh.vertices.size());
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    Key key;
+    for (int i = 0; i < 3; ++i)
+      key[static_cast<std::size_t>(i)] = std::bit_cast<std::uint64_t>(mesh.vertices[v][i] + 0.0);
+    canonical[v] = first.try_emplace(key, static_cast<std::uint32_t>(v)).first->second;
+  }
+  return canonical;
+}
+
+}  // namespace
+
+UnmatchedEdges unmatched_edges(const Mesh<3>& mesh) {
+  const std::vector<std::uint32_t> id = weld(mesh);
+  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a.
+  std::unordered_map<std::uint64_t, std::int64_t> net;
+  net.reserve(mesh.simplices.size() * 3);
+  const auto key = [](std::uint32_t a, std::uint32_t b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+  };
+  for (const auto& s : mesh.simplices) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
+      const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
+      if (a == b) continue;  // a collapsed edge matches itself
+      net[key(a, b)] += a < b ? 1 : -1;
+    }
+  }
+  UnmatchedEdges r;
+  for (const auto& [k, c] : net) r.count += c < 0 ? -c : c;
+  if (r.count == 0) return r;
+  // The first unmatched edge in mesh order, with the direction that is in excess.
+  for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
+    const auto& s = mesh.simplices[t];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
+      const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
+      if (a == b) continue;
+      const std::int64_t c = net[key(a, b)];
+      if ((a < b && c > 0) || (a > b && c < 0)) {
+        r.first_from = mesh.vertices[a];
+        r.first_to = mesh.vertices[b];
+        r.first_triangle = static_cast<std::int64_t>(t);
+        return r;
+      }
+    }
+  }
+  return r;
+}
+
+void check_mesh_input(const Mesh<3>& mesh, const std::string& source, bool closed) {
+  if (mesh.simplices.empty()) throw Error(source + ": the mesh has no triangles");
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(mesh.vertices[v][i]))
+        throw Error(source + ": vertex " + std::to_string(v) + ": coordinate " + std::to_string(i) +
+                    " is " + format_number(mesh.vertices[v][i]) + ", not a finite number");
+  for (std::size_t t = 0; t < mesh.simplices.size(); ++t)
+    for (const std::uint32_t k : mesh.simplices[t])
+      if (k >= mesh.vertices.size())
+        throw Error(source + ": triangle " + std::to_string(t) + ": vertex index " +
+                    std::to_string(k) + " out of range (" + std::to_string(mesh.vertices.size()) +
+                    " vertices)");
+  if (!closed) return;
+  const UnmatchedEdges u = unmatched_edges(mesh);
+  if (u.count > 0)
+    throw Error(
+        source + ": the mesh is not closed: " + std::to_string(u.count) + " unmatched edge" +
+        (u.count == 1 ? "" : "s") + ", the first " + point_text(u.first_from) + " -> " +
+        point_text(u.first_to) + " of triangle " + std::to_string(u.first_triangle) +
+        " (its solid is undefined; use --thicken T to make a solid around an open surface)");
+}
+
+Frame<3> frame_for(const Mesh<3>& mesh, double sigma, double delta, const MeshSolid& solid) {
+  if (mesh.simplices.empty()) throw Error("mesh: no triangles: no domain to rasterise");
+  Box<3> domain;
+  Vec<3> lo = mesh.vertices[mesh.simplices[0][0]], hi = lo;
+  for (const auto& s : mesh.simplices)
+    for (const std::uint32_t k : s)
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], mesh.vertices[k][i]);
+        hi[i] = std::max(hi[i], mesh.vertices[k][i]);
+      }
+  const double pad = delta + 2 * sigma + solid.thicken;
+  for (int i = 0; i < 3; ++i) {
+    const double a = lo[i] - pad;
+    double k = std::floor(a / sigma);
+    while (k * sigma > a) k -= 1.0;  // snapped to whole cells, never inside the padded box
+    domain.lo[i] = k * sigma;
+    domain.hi[i] = hi[i] + pad;
+  }
+  return frame_covering<3>(domain, sigma);
+}
+
+}  // namespace cedar

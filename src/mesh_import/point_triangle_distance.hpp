@@ -1,0 +1,115 @@
+#pragma once
+// docs/mesh_import.md "Distances": an enclosure [lo, hi] of d(x, T) for every point x of an
+// interval box and a triangle T, in outward-rounded interval arithmetic (SPEC §1). Interval, not
+// exact: the enclosure is all the certificate needs (lo bounds the distance to the boundary from
+// below; hi, used by --thicken, from above), and it costs a few dozen interval operations.
+//
+// With n = (b − a) × (c − a) and h = n·(x − a)/‖n‖ the distance to T's plane:
+//   * d(x, T) ≥ |h| always, with equality when x projects into T (the three edge functions
+//     ((v − u) × (x − u))·n are ≥ 0);
+//   * d(x, T) = min over the edges of d(x, edge) when x projects outside T, and d(x, T) ≤ that
+//     minimum always (the edges are part of T).
+// So: certainly inside → |h|; certainly outside → [max(|h|, edges).lo, edges.hi]; undecided →
+// [|h|.lo, edges.hi]. A triangle whose vertices are exactly collinear is the union of its edges;
+// a nearly degenerate one whose ‖n‖² may be 0 falls back to the distance to its bounding box.
+// PRECONDITION: inside RoundingScope(upward) (detail/interval_upward.hpp).
+
+#include "cedar/detail/interval_upward.hpp"
+#include "mesh_import/bvh.hpp"
+
+namespace cedar::mesh_import {
+
+namespace iv = upward::unchecked;
+
+CEDAR_KERNEL Interval point(double x) noexcept {
+  return Interval::raw(x, x);
+}
+
+/// Lower bound of the squared gap between the box [lo, hi] and the box [tlo, thi] (0 if they
+/// meet).
+CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Vec<3>& tlo,
+                                    const Vec<3>& thi) noexcept {
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    // Lower bounds of tlo − hi and lo − thi.
+    const double a = -(upward::opaque(hi[i]) - tlo[i]);
+    const double b = -(upward::opaque(thi[i]) - lo[i]);
+    const double g = upward::fmax2(upward::fmax2(a, b), 0.0);
+    sum = -(upward::opaque(-sum) - upward::mul_down(g, g));
+  }
+  return sum;
+}
+
+/// Enclosure of d(x, segment [a, b]) over x ∈ p: t = clamp((x − a)·e / e·e, 0, 1) lies in the
+/// clamped enclosure, and ‖x − a − t·e‖ is evaluated over it.
+CEDAR_KERNEL Interval segment_distance(const IBox<3>& p, const Vec<3>& a,
+                                       const Vec<3>& b) noexcept {
+  Interval ap[3], e[3];
+  Interval ee = point(0.0), ape = point(0.0);
+  for (int i = 0; i < 3; ++i) {
+    ap[i] = iv::sub(p[i], point(a[i]));
+    e[i] = iv::sub(point(b[i]), point(a[i]));
+    ee = iv::add(ee, iv::sqr(e[i]));
+    ape = iv::add(ape, iv::mul(ap[i], e[i]));
+  }
+  Interval t = Interval::raw(0.0, 1.0);
+  if (ee.lo > 0.0) {
+    const Interval q = iv::div(ape, ee);
+    t = iv::max(iv::min(q, point(1.0)), point(0.0));
+  }
+  Interval s = point(0.0);
+  for (int i = 0; i < 3; ++i) s = iv::add(s, iv::sqr(iv::sub(ap[i], iv::mul(t, e[i]))));
+  return iv::sqrt(s);
+}
+
+CEDAR_KERNEL void cross(const Interval u[3], const Interval v[3], Interval w[3]) noexcept {
+  w[0] = iv::sub(iv::mul(u[1], v[2]), iv::mul(u[2], v[1]));
+  w[1] = iv::sub(iv::mul(u[2], v[0]), iv::mul(u[0], v[2]));
+  w[2] = iv::sub(iv::mul(u[0], v[1]), iv::mul(u[1], v[0]));
+}
+
+CEDAR_KERNEL Interval dot(const Interval u[3], const Interval v[3]) noexcept {
+  return iv::add(iv::add(iv::mul(u[0], v[0]), iv::mul(u[1], v[1])), iv::mul(u[2], v[2]));
+}
+
+/// Enclosure of d(x, T) over x ∈ p (see the file comment).
+CEDAR_KERNEL Interval point_triangle_distance(const IBox<3>& p, const Triangle& t) noexcept {
+  const Interval edges =
+      iv::min(iv::min(segment_distance(p, t.v[0], t.v[1]), segment_distance(p, t.v[1], t.v[2])),
+              segment_distance(p, t.v[2], t.v[0]));
+  if (t.collinear) return edges;
+  Interval e0[3], e1[3], n[3];
+  for (int i = 0; i < 3; ++i) {
+    e0[i] = iv::sub(point(t.v[1][i]), point(t.v[0][i]));
+    e1[i] = iv::sub(point(t.v[2][i]), point(t.v[0][i]));
+  }
+  cross(e0, e1, n);
+  const Interval nn = dot(n, n);
+  if (!(nn.lo > 0.0)) {
+    Vec<3> lo, hi;
+    for (int i = 0; i < 3; ++i) lo[i] = p[i].lo, hi[i] = p[i].hi;
+    return Interval::raw(upward::sqrt_down(box_gap_squared(lo, hi, t.lo, t.hi)), edges.hi);
+  }
+  bool inside = true, outside = false;
+  for (int k = 0; k < 3; ++k) {
+    const Vec<3>& u = t.v[static_cast<std::size_t>(k)];
+    const Vec<3>& v = t.v[static_cast<std::size_t>((k + 1) % 3)];
+    Interval uv[3], up[3], w[3];
+    for (int i = 0; i < 3; ++i) {
+      uv[i] = iv::sub(point(v[i]), point(u[i]));
+      up[i] = iv::sub(p[i], point(u[i]));
+    }
+    cross(uv, up, w);
+    const Interval side = dot(w, n);
+    inside = inside && side.lo >= 0.0;
+    outside = outside || side.hi < 0.0;
+  }
+  Interval ap[3];
+  for (int i = 0; i < 3; ++i) ap[i] = iv::sub(p[i], point(t.v[0][i]));
+  const Interval h = iv::div(iv::abs(dot(n, ap)), iv::sqrt(nn));
+  if (inside) return h;
+  if (outside) return Interval::raw(upward::fmax2(h.lo, edges.lo), edges.hi);
+  return Interval::raw(h.lo, upward::fmax2(edges.hi, h.lo));
+}
+
+}  // namespace cedar::mesh_import

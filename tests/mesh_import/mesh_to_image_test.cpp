@@ -1,0 +1,369 @@
+// docs/mesh_import.md, SPEC §4 and §3.1 for meshes: every claim of to_cdr / to_tir / to_bir on
+// a mesh checked cell by cell against the exact oracle (tests/oracles/mesh_oracle.hpp: GMP
+// rationals, exact winding numbers by a ray in a random direction): ≥ 200 seeded random closed
+// meshes under CEDAR_TEST_FULL=1 (ctest -L long), fewer by default; nested and overlapping solids;
+// duplicated opposite triangles; open meshes refused or thickened; the same bytes for any thread
+// count.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "cedar/mesh_import.hpp"
+#include "mesh_import/mesh_fixtures.hpp"
+#include "support/test_support.hpp"
+
+namespace cedar::test {
+namespace {
+
+using oracle::Q;
+
+struct Report {
+  std::size_t checked = 0, violated = 0, loose = 0, zero = 0, far_zero = 0;
+  std::string first;
+  void fail(const std::string& what) {
+    if (violated++ == 0) first = what;
+  }
+};
+
+// The exact centre o + σ(p + ½) (doubles are exact rationals) and its double approximation.
+oracle::QPoint exact_centre(const Frame<3>& f, const Index<3>& p) {
+  return {Q(f.origin[0]) + Q(f.sigma) * (Q(p[0]) + Q(1, 2)),
+          Q(f.origin[1]) + Q(f.sigma) * (Q(p[1]) + Q(1, 2)),
+          Q(f.origin[2]) + Q(f.sigma) * (Q(p[2]) + Q(1, 2))};
+}
+oracle::DPoint approx(const oracle::QPoint& q) {
+  return {q.x.get_d(), q.y.get_d(), q.z.get_d()};
+}
+
+std::string where(const Index<3>& p, std::int32_t u) {
+  return "cell (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
+         std::to_string(p[2]) + ") value " + std::to_string(u);
+}
+
+// Every cell of the domain and a one-cell ring outside it (the surround's claim).
+template <class F>
+void for_each_cell_and_ring(const Frame<3>& f, F&& body) {
+  for (std::int64_t z = -1; z <= f.size[2]; ++z)
+    for (std::int64_t y = -1; y <= f.size[1]; ++y)
+      for (std::int64_t x = -1; x <= f.size[0]; ++x) body(Index<3>{x, y, z});
+}
+
+// SPEC §3.1 claims of a CDR of a closed mesh, and its tightness: a non-zero u claims the centre's
+// side and d ≥ γ(|u| − ½); |u| < m must not be raisable (d < γ(|u| + ½), up to 1e-9 γ of
+// rounding slack); in particular every centre farther than γ/2 (+ slack) gets a non-zero value.
+Report check_cdr(const Cdr<3>& cdr, const oracle::ExactMesh& exact) {
+  Report r;
+  const Q gamma(cdr.quant.gamma);
+  for_each_cell_and_ring(cdr.frame, [&](const Index<3>& p) {
+    const std::int32_t u = cdr.value(p);
+    const oracle::QPoint c = exact_centre(cdr.frame, p);
+    const oracle::DPoint a = approx(c);
+    ++r.checked;
+    const std::int32_t mag = u < 0 ? -u : u;
+    if (u != 0) {
+      const std::optional<int> w = exact.winding_number(c, a);
+      if (!w) return r.fail(where(p, u) + ": the centre lies on the mesh");
+      if ((*w != 0) != (u < 0))
+        return r.fail(where(p, u) + ": wrong sign (winding number " + std::to_string(*w) + ")");
+      const Q rad = gamma * (Q(mag) - Q(1, 2));
+      if (!exact.distance2_at_least(c, a, rad * rad, rad.get_d()))
+        return r.fail(where(p, u) + ": the mesh is closer than rad(u)");
+    } else {
+      ++r.zero;
+    }
+    if (mag < cdr.quant.m) {
+      const Q next = gamma * (Q(mag) + Q(1, 2) + Q(1, 1000000000));
+      if (exact.distance2_at_least(c, a, next * next, next.get_d())) {
+        ++r.loose;
+        if (u == 0) ++r.far_zero;
+      }
+    }
+  });
+  return r;
+}
+
+// TIR of a closed mesh: a ±1 cell's centre is on its side and so are its 8 corners (a necessary
+// condition for its closed box to miss the mesh); BIR: 1 exactly at the centres of non-zero
+// winding number (centres on the mesh excepted).
+Report check_tir(const Tir<3>& tir, const oracle::ExactMesh& exact) {
+  Report r;
+  const Frame<3>& f = tir.frame;
+  for_each_cell_and_ring(f, [&](const Index<3>& p) {
+    const std::int32_t u = tir.value(p);
+    ++r.checked;
+    if (u == 0) return void(++r.zero);
+    for (int k = 0; k < 9; ++k) {
+      oracle::QPoint c = exact_centre(f, p);
+      if (k < 8) {
+        c.x += Q(f.sigma) * Q((k & 1) ? 1 : -1, 2);
+        c.y += Q(f.sigma) * Q((k & 2) ? 1 : -1, 2);
+        c.z += Q(f.sigma) * Q((k & 4) ? 1 : -1, 2);
+      }
+      const std::optional<int> w = exact.winding_number(c, approx(c));
+      if (!w) return r.fail(where(p, u) + ": a corner or the centre lies on the mesh");
+      if ((*w != 0) != (u < 0))
+        return r.fail(where(p, u) + ": a point of the cell is on the other side");
+    }
+  });
+  return r;
+}
+
+Report check_bir(const Bir<3>& bir, const oracle::ExactMesh& exact) {
+  Report r;
+  for_each_cell_and_ring(bir.frame, [&](const Index<3>& p) {
+    const oracle::QPoint c = exact_centre(bir.frame, p);
+    const std::optional<int> w = exact.winding_number(c, approx(c));
+    ++r.checked;
+    if (!w) return;  // on the mesh: either value
+    if ((*w != 0) != (bir.value(p) == 1)) r.fail(where(p, bir.value(p)) + ": wrong side");
+  });
+  return r;
+}
+
+// A random closed mesh of one of the families of the issue.
+Mesh<3> random_closed_mesh(std::mt19937_64& rng, std::string& what) {
+  std::uniform_real_distribution<double> c(-0.3, 0.3);
+  const Vec<3> centre{dyadic(c(rng)), dyadic(c(rng)), dyadic(c(rng))};
+  Mesh<3> m;
+  switch (rng() % 5) {
+    case 0:
+      what = "icosphere";
+      m = icosphere(static_cast<int>(rng() % 2), 0.9, centre);
+      break;
+    case 1:
+      what = "jittered sphere (may overlap itself)";
+      m = icosphere(1, 0.8, centre, 0.35, &rng);
+      break;
+    case 2:
+      what = "torus";
+      m = torus(0.7, 0.25 + 0.1 * static_cast<double>(rng() % 3), 6 + static_cast<int>(rng() % 5),
+                4 + static_cast<int>(rng() % 3), centre);
+      break;
+    case 3: {
+      what = "two overlapping boxes";
+      std::uniform_real_distribution<double> h(0.2, 0.7);
+      const auto corner = [&](double s) {
+        return Vec<3>{dyadic(centre[0] + s * h(rng)), dyadic(centre[1] + s * h(rng)),
+                      dyadic(centre[2] + s * h(rng))};
+      };
+      const Vec<3> lo = corner(-1), hi = corner(1);
+      const Vec<3> lo2{lo[0] + 0.25, lo[1] + 0.25, lo[2] + 0.25},
+          hi2{hi[0] + 0.25, hi[1] + 0.25, hi[2] + 0.25};
+      m = combine(box_mesh(lo, hi), box_mesh(lo2, hi2));
+      break;
+    }
+    default:
+      what = "hollow ball (inner shell inward)";
+      m = combine(icosphere(1, 0.9, centre), reversed(icosphere(1, 0.45, centre)));
+      break;
+  }
+  switch (rng() % 4) {
+    case 0:
+      what += ", duplicated vertices";
+      m = with_duplicate_vertices(m, rng);
+      break;
+    case 1:
+      what += ", zero-area triangle";
+      m = with_zero_area_triangle(m, rng() % m.simplices.size());
+      break;
+    case 2:
+      what += ", opposite triangle pair";
+      m = with_opposite_pair(m, rng() % m.simplices.size());
+      break;
+    default:
+      break;
+  }
+  return m;
+}
+
+TEST(MeshToCdr, RandomClosedMeshesAreCorrectAndTightCellByCell) {
+  auto rng = rng_for(1301);
+  SCOPED_TRACE(seed_note());
+  const std::size_t count = cases(12, 200);
+  std::size_t checked = 0, loose = 0, far_zero = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    std::string what;
+    const Mesh<3> mesh = random_closed_mesh(rng, what);
+    const double sigma = std::array{0.15, 0.2, 0.25}[rng() % 3];
+    const double delta = sigma * static_cast<double>(1 + rng() % 3);
+    const int bits = std::array{3, 4, 8}[rng() % 3];
+    const Quant q = Quant::from_delta(delta, bits);
+    const Frame<3> frame = frame_for(mesh, sigma, delta);
+    ConvertOptions options;
+    options.exec.threads = 1 + static_cast<int>(rng() % 2);
+    const Cdr<3> cdr = to_cdr(mesh, frame, q, options);
+    const oracle::ExactMesh exact(soup(mesh));
+    const Report r = check_cdr(cdr, exact);
+    ASSERT_EQ(r.violated, 0u) << "mesh " << k << " (" << what << "), sigma " << sigma << " delta "
+                              << delta << " bits " << bits << ": " << r.violated
+                              << " violations, the first: " << r.first;
+    checked += r.checked;
+    loose += r.loose;
+    far_zero += r.far_zero;
+  }
+  // Signs are exact and distances tight up to rounding: nothing is lost but ties.
+  EXPECT_EQ(far_zero, 0u) << "cells farther than gamma/2 from the mesh left at 0";
+  EXPECT_LE(loose * 10000, checked) << loose << " loose cells of " << checked;
+  std::printf("[ info ] %zu meshes, %zu claims checked, %zu loose, %zu far cells at 0\n", count,
+              checked, loose, far_zero);
+}
+
+TEST(MeshToTirBir, RandomClosedMeshesAreCorrectCellByCell) {
+  auto rng = rng_for(1302);
+  SCOPED_TRACE(seed_note());
+  const std::size_t count = cases(6, 60);
+  for (std::size_t k = 0; k < count; ++k) {
+    std::string what;
+    const Mesh<3> mesh = random_closed_mesh(rng, what);
+    const double sigma = std::array{0.2, 0.25}[rng() % 2];
+    const Frame<3> frame = frame_for(mesh, sigma, 2 * sigma);
+    const oracle::ExactMesh exact(soup(mesh));
+    const Report t = check_tir(to_tir(mesh, frame), exact);
+    ASSERT_EQ(t.violated, 0u) << "mesh " << k << " (" << what << "): " << t.first;
+    EXPECT_LT(t.zero * 2, t.checked);  // not a TIR of zeros
+    const Report b = check_bir(to_bir(mesh, frame), exact);
+    ASSERT_EQ(b.violated, 0u) << "mesh " << k << " (" << what << "): " << b.first;
+  }
+}
+
+// The non-zero rule on the cases the issue names, each checked exactly and compared with the
+// solid it must be.
+TEST(MeshToCdr, NestedOverlappingAndCancellingSolids) {
+  const Vec<3> o{0, 0, 0};
+  const Mesh<3> hollow = combine(icosphere(2, 1.0, o), reversed(icosphere(2, 0.5, o)));
+  const Mesh<3> cubes =
+      combine(box_mesh({-1, -1, -1}, {0.5, 0.5, 0.5}), box_mesh({-0.5, -0.5, -0.5}, {1, 1, 1}));
+  const Mesh<3> pair = with_opposite_pair(icosphere(1, 1.0, o), 3);
+  for (const auto& [name, mesh] :
+       {std::pair{"hollow ball", hollow}, std::pair{"overlapping cubes", cubes},
+        std::pair{"opposite pair", pair}}) {
+    SCOPED_TRACE(name);
+    const Quant q = Quant::from_delta(0.25, 8);
+    const Frame<3> frame = frame_for(mesh, 0.125, 0.25);
+    const Cdr<3> cdr = to_cdr(mesh, frame, q);
+    const Report r = check_cdr(cdr, oracle::ExactMesh(soup(mesh)));
+    EXPECT_EQ(r.violated, 0u) << r.first;
+    EXPECT_EQ(r.far_zero, 0u);
+    // The centre of the hollow ball is outside; of the cubes' overlap and the ball, inside.
+    const Index<3> centre{(frame.size[0]) / 2, frame.size[1] / 2, frame.size[2] / 2};
+    const Vec<3> c = frame.centre_point(centre);
+    const bool hollow_case = std::string(name) == "hollow ball";
+    if (c[0] * c[0] + c[1] * c[1] + c[2] * c[2] < 0.1) {
+      EXPECT_EQ(cdr.value(centre), hollow_case ? q.m : -q.m) << name;
+    }
+  }
+}
+
+TEST(MeshToCdr, SameBytesForAnyThreadCount) {
+  auto rng = rng_for(1303);
+  const Mesh<3> mesh = icosphere(3, 1.0, {0.1, 0.0, -0.05}, 0.1, &rng);
+  const Frame<3> frame = frame_for(mesh, 1.0 / 32, 2.0 / 32);
+  const Quant q = Quant::from_delta(2.0 / 32, 8);
+  ConvertOptions one, many;
+  one.exec.threads = 1;
+  many.exec.threads = 7;
+  EXPECT_TRUE(to_cdr(mesh, frame, q, one) == to_cdr(mesh, frame, q, many));
+  EXPECT_TRUE(to_tir(mesh, frame, one) == to_tir(mesh, frame, many));
+  EXPECT_TRUE(to_bir(mesh, frame, one) == to_bir(mesh, frame, many));
+}
+
+TEST(MeshInput, OpenMeshesAreRefusedWithTheFirstUnmatchedEdge) {
+  Mesh<3> open = box_mesh({0, 0, 0}, {1, 1, 1});
+  open.simplices.pop_back();
+  const Frame<3> frame = frame_for(open, 0.25, 0.5);
+  try {
+    (void)to_cdr(open, frame, Quant::from_delta(0.5, 8));
+    FAIL() << "an open mesh was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not closed: 3 unmatched edges"), std::string::npos) << m;
+    EXPECT_NE(m.find("the first ("), std::string::npos) << m;
+    EXPECT_NE(m.find("--thicken"), std::string::npos) << m;
+  }
+  const UnmatchedEdges u = unmatched_edges(open);
+  EXPECT_EQ(u.count, 3);
+  EXPECT_EQ(u.first_triangle, 2);  // (0, 1, 5) holds 1 → 5, the reverse of the removed 5 → 1
+  EXPECT_EQ(u.first_from[0], 1.0);
+  EXPECT_EQ(u.first_to[2], 1.0);
+  // Multiplicity counts: a triangle added twice in the same orientation opens the mesh.
+  Mesh<3> twice = box_mesh({0, 0, 0}, {1, 1, 1});
+  twice.simplices.push_back(twice.simplices[0]);
+  EXPECT_EQ(unmatched_edges(twice).count, 3);
+  EXPECT_EQ(unmatched_edges(box_mesh({0, 0, 0}, {1, 1, 1})).count, 0);
+}
+
+TEST(MeshInput, NonFiniteEmptyAndOutOfRangeAreRefused) {
+  Mesh<3> m = box_mesh({0, 0, 0}, {1, 1, 1});
+  const Frame<3> frame = frame_for(m, 0.25, 0.5);
+  Mesh<3> nan = m;
+  nan.vertices[3][1] = std::nan("");
+  EXPECT_THROW(check_mesh_input(nan, "a.stl", true), Error);
+  try {
+    check_mesh_input(nan, "a.stl", true);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("a.stl: vertex 3: coordinate 1 is nan"), std::string::npos)
+        << e.what();
+  }
+  Mesh<3> empty;
+  EXPECT_THROW((void)to_cdr(empty, frame, Quant::from_delta(0.5, 8)), Error);
+  Mesh<3> bad = m;
+  bad.simplices[0][2] = 99;
+  EXPECT_THROW((void)to_tir(bad, frame), Error);
+  // A domain too small for the surround's claim.
+  const Frame<3> tight = Frame<3>::make(0.25, {0, 0, 0}, {4, 4, 4});
+  EXPECT_THROW((void)to_cdr(m, tight, Quant::from_delta(0.5, 8)), Error);
+}
+
+// --thicken T: the solid {x : d(x, S) ≤ T} around an open surface. Outside, d − T ≥ rad(u); inside,
+// d ≤ T − rad(u); checked exactly.
+TEST(MeshToCdr, ThickenedOpenSurfacesAreCorrect) {
+  auto rng = rng_for(1304);
+  SCOPED_TRACE(seed_note());
+  for (std::size_t k = 0; k < cases(4, 40); ++k) {
+    Mesh<3> cap = icosphere(1, 0.8, {0, 0, 0}, 0.2, &rng);
+    // Keep the triangles above a random plane: an open cap (or a soup of pieces).
+    const double h = dyadic(std::uniform_real_distribution<double>(-0.5, 0.5)(rng));
+    Mesh<3> open = cap;
+    open.simplices.clear();
+    for (const auto& s : cap.simplices)
+      if (cap.vertices[s[0]][2] > h) open.simplices.push_back(s);
+    if (open.simplices.empty()) continue;
+    const double T = std::array{0.05, 0.2, 0.5}[rng() % 3];
+    const double sigma = 0.125, delta = 0.25;
+    const Quant q = Quant::from_delta(delta, 8);
+    const MeshSolid solid{T};
+    const Frame<3> frame = frame_for(open, sigma, delta, solid);
+    const Cdr<3> cdr = to_cdr(open, frame, q, {}, solid);
+    const oracle::ExactMesh exact(soup(open));
+    Report r;
+    std::size_t inside = 0;
+    for_each_cell_and_ring(frame, [&](const Index<3>& p) {
+      const std::int32_t u = cdr.value(p);
+      if (u == 0) return;
+      const oracle::QPoint c = exact_centre(frame, p);
+      const oracle::DPoint a = approx(c);
+      const std::int32_t mag = u < 0 ? -u : u;
+      const Q rad = Q(q.gamma) * (Q(mag) - Q(1, 2));
+      ++r.checked;
+      if (u > 0) {
+        const Q need = Q(T) + rad;
+        if (!exact.distance2_at_least(c, a, need * need, need.get_d()))
+          r.fail(where(p, u) + ": closer than T + rad(u)");
+      } else {
+        ++inside;
+        const Q depth = Q(T) - rad;
+        if (depth < 0 || !exact.distance2_at_most(c, a, depth * depth, depth.get_d()))
+          r.fail(where(p, u) + ": not T - rad(u) deep");
+      }
+    });
+    ASSERT_EQ(r.violated, 0u) << "T " << T << ": " << r.first;
+    if (T >= 0.2) {
+      EXPECT_GT(inside, 0u);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cedar::test

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
@@ -16,6 +17,7 @@
 #include "cedar/io/image_io.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "make_mesh.hpp"
 #include "output.hpp"
 #include "progress.hpp"
 
@@ -29,6 +31,8 @@ struct MakeArgs {
   double res = 0, sigma = 0, delta = 0, delta_cells = 0;
   int bits = 8, threads = 0;
   bool bits_given = false;
+  double thicken = 0;          // meshes only (make_mesh.cpp)
+  std::vector<double> domain;  // meshes only
 };
 
 template <int n>
@@ -95,7 +99,10 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
 void add_make_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("make", "Rasterise a scene into a CDR, TIR or BIR image file");
   auto a = std::make_shared<MakeArgs>();
-  cmd->add_option("SCENE", a->scene, "Scene file (JSON, see docs/scene.md)")->required();
+  cmd->add_option("SCENE", a->scene,
+                  "Scene file (JSON, see docs/scene.md), or a mesh (.stl .obj .ply .3mf, "
+                  "docs/mesh_import.md)")
+      ->required();
   cmd->add_option("-o,--output", a->output,
                   "Output image file, format by extension (.cedar, .nrrd, .mha, .mhd, .vdb)")
       ->required();
@@ -121,12 +128,26 @@ void add_make_command(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--thicken", a->thicken,
+                  "Mesh input: certify the solid within T of the triangles (open surfaces)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--domain", a->domain, "Mesh input: the domain x0,y0,z0,x1,y1,z1")
+      ->delimiter(',')
+      ->expected(6);
   cmd->callback([a, cmd] {
     if (a->res <= 0 && a->sigma <= 0) throw CLI::RequiredError("--res or --sigma");
     if (a->kind != "cdr" &&
         (cmd->count("--bits") || cmd->count("--delta") || cmd->count("--delta-cells"))) {
       throw CLI::ValidationError("--bits, --delta and --delta-cells apply to --kind cdr only");
     }
+    if (is_mesh_path(a->scene)) {
+      MeshMakeArgs m{a->scene,   a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,
+                     a->delta,   a->delta_cells, a->bits, a->threads,
+                     a->thicken, a->domain};
+      return make_from_mesh(m);
+    }
+    if (cmd->count("--thicken") || cmd->count("--domain"))
+      throw CLI::ValidationError("--thicken and --domain apply to mesh inputs only");
     const AnyScene scene = load_scene(a->scene);
     std::visit([&](const auto& s) { make(s, *a); }, scene);
   });

@@ -169,8 +169,11 @@ class MeshRasterizer {
     for (int i = 0; i < 3; ++i) q[i] = Interval::raw(at[i], at[i]);
     double ub = kInf;
     for (const std::uint32_t k : cand) {
+      const Triangle& t = bvh_.triangles()[k];
+      if (ub < kInf && mesh_import::box_gap_squared(at, at, t.lo, t.hi) >= upward::mul_up(ub, ub))
+        continue;
       ++count.distances;
-      ub = upward::fmin2(ub, mesh_import::point_triangle_distance(q, bvh_.triangles()[k]).hi);
+      ub = upward::fmin2(ub, mesh_import::point_triangle_distance(q, t).hi);
     }
     return ub + r < limit;
   }
@@ -186,11 +189,21 @@ class MeshRasterizer {
     IBox<3> box;
     for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
     const auto& tris = bvh_.triangles();
+    // The triangle whose box is nearest goes first, so that the bound it gives lets the others
+    // be skipped by their boxes (a triangle whose box is at least `best` away cannot lower it).
+    std::size_t first = 0;
+    double nearest = kInf;
+    for (std::size_t j = 0; j < cand.size(); ++j) {
+      const Triangle& t = tris[cand[j]];
+      const double g = mesh_import::box_gap_squared(lo, hi, t.lo, t.hi);
+      if (g < nearest) nearest = g, first = j;
+    }
+    const auto order = [&](std::size_t j) { return cand[j == 0 ? first : j == first ? 0 : j]; };
     if (!p_.thick) {
       double best = p_.cap;  // triangles not in cand lie farther than reach ≥ cap
-      for (const std::uint32_t k : cand) {
+      for (std::size_t j = 0; j < cand.size(); ++j) {
         if (!(best > 0.0)) break;
-        const Triangle& t = tris[k];
+        const Triangle& t = tris[order(j)];
         if (best < kInf &&
             mesh_import::box_gap_squared(lo, hi, t.lo, t.hi) >= upward::mul_up(best, best))
           continue;
@@ -201,10 +214,14 @@ class MeshRasterizer {
       need = true;
       return p_.kind == Kind::cdr ? detail::magnitude(best, p_.quant.gamma, p_.quant.m) : 1;
     }
+    // Thickened: a triangle whose box is at least ub away can lower neither bound.
     double lb = p_.reach, ub = kInf;
-    for (const std::uint32_t k : cand) {
+    for (std::size_t j = 0; j < cand.size(); ++j) {
+      const Triangle& t = tris[order(j)];
+      if (ub < kInf && mesh_import::box_gap_squared(lo, hi, t.lo, t.hi) >= upward::mul_up(ub, ub))
+        continue;
       ++count.distances;
-      const Interval d = mesh_import::point_triangle_distance(box, tris[k]);
+      const Interval d = mesh_import::point_triangle_distance(box, t);
       lb = upward::fmin2(lb, d.lo);
       ub = upward::fmin2(ub, d.hi);
     }
@@ -387,9 +404,6 @@ class MeshRasterizer {
     bool any = false;
     for (const std::uint8_t b : ch.need_sign) any = any || b;
     if (any) {
-      const Vec<3> first = point_of(ch, tlo);
-      const Vec<3> last = point_of(ch, Index<3>{tlo[0], tlo[1] + len[1] - 1, tlo[2] + len[2] - 1});
-      mesh_import::ray_candidates(bvh_, first[0], first[1], last[1], first[2], last[2], ch.rays);
       std::array<double, kTile> xs;
       std::array<std::int32_t, kTile> w;
       for (int k = 0; k < len[0]; ++k)
@@ -403,10 +417,14 @@ class MeshRasterizer {
           if (!line) continue;
           ++ch.count.rays;
           const auto n0 = static_cast<std::size_t>(len[0]);
-          mesh_import::winding_numbers(
-              bvh_, ch.rays, ch.point[1][static_cast<std::size_t>(tlo[1] + y)],
-              ch.point[2][static_cast<std::size_t>(tlo[2] + z)],
-              std::span<const double>(xs.data(), n0), std::span<std::int32_t>(w.data(), n0));
+          const double ly = ch.point[1][static_cast<std::size_t>(tlo[1] + y)];
+          const double lz = ch.point[2][static_cast<std::size_t>(tlo[2] + z)];
+          // The triangles this line may cross ahead of the tile's first centre (a BVH query per
+          // line: its cost follows the crossings, not the tube of the tile).
+          mesh_import::ray_candidates(bvh_, xs[0], ly, ly, lz, lz, ch.rays);
+          mesh_import::winding_numbers(bvh_, ch.rays, ly, lz,
+                                       std::span<const double>(xs.data(), n0),
+                                       std::span<std::int32_t>(w.data(), n0));
           for (int x = 0; x < len[0]; ++x) {
             const auto e = static_cast<std::size_t>(row + x);
             if (ch.need_sign[e])

@@ -218,3 +218,6 @@ endforeach()
 # ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
 find_library(GMPXX_LIBRARY gmpxx REQUIRED)
 cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+if(CEDAR_HAVE_OPENVDB)
+  cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
+endif()

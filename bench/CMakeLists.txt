@@ -16,6 +16,11 @@ if(CEDAR_HAVE_OPENVDB)
   # as its users build it (-O2, default floating-point flags). cedar's kernels are in libcedar.
   target_link_libraries(openvdb_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
   target_include_directories(openvdb_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # issue 13: to_cdr(mesh) vs meshToLevelSet on icospheres of the test ball (the icosphere comes
+  # from the tests' mesh fixtures, header only).
+  add_executable(mesh_to_cdr_bench peers/mesh_to_cdr_bench.cpp)
+  target_link_libraries(mesh_to_cdr_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
+  target_include_directories(mesh_to_cdr_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 else()
   message(STATUS "bench/peers: OpenVDB not found: openvdb_bench not built")
 endif()

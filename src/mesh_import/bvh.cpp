@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "cedar/detail/interval_upward.hpp"
 #include "core/exact_predicates.hpp"
 
 namespace cedar::mesh_import {
@@ -16,6 +17,35 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
     if (exact::orient2(v[0][a], v[0][b], v[1][a], v[1][b], v[2][a], v[2][b]) != 0) return false;
   }
   return true;
+}
+
+// The enclosures of point_triangle_distance.hpp (in upward rounding; not inlined so that no
+// arithmetic crosses the mode switch).
+[[gnu::noinline]] void enclose(Triangle& t) {
+  const RoundingScope scope(RoundingScope::Mode::upward);
+  namespace iv = upward::unchecked;
+  const auto pt = [](double x) { return Interval::raw(x, x); };
+  for (int k = 0; k < 3; ++k) {
+    const Vec<3>& u = t.v[static_cast<std::size_t>(k)];
+    const Vec<3>& w = t.v[static_cast<std::size_t>((k + 1) % 3)];
+    Interval ee = pt(0.0);
+    for (int i = 0; i < 3; ++i) {
+      const Interval e = iv::sub(pt(w[i]), pt(u[i]));
+      t.edge[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = e;
+      ee = iv::add(ee, iv::sqr(e));
+    }
+    t.edge_length2[static_cast<std::size_t>(k)] = ee;
+  }
+  std::array<Interval, 3> e1;
+  for (int i = 0; i < 3; ++i)
+    e1[static_cast<std::size_t>(i)] = iv::sub(pt(t.v[2][i]), pt(t.v[0][i]));
+  const auto& e0 = t.edge[0];
+  t.normal = {iv::sub(iv::mul(e0[1], e1[2]), iv::mul(e0[2], e1[1])),
+              iv::sub(iv::mul(e0[2], e1[0]), iv::mul(e0[0], e1[2])),
+              iv::sub(iv::mul(e0[0], e1[1]), iv::mul(e0[1], e1[0]))};
+  Interval nn = pt(0.0);
+  for (const Interval& c : t.normal) nn = iv::add(nn, iv::sqr(c));
+  t.normal_length = iv::sqrt(nn);
 }
 
 }  // namespace
@@ -31,6 +61,7 @@ Bvh::Bvh(const Mesh<3>& mesh) {
       t.hi[i] = std::max({t.v[0][i], t.v[1][i], t.v[2][i]});
     }
     t.collinear = exactly_collinear(t.v);
+    enclose(t);
     triangles_.push_back(t);
   }
   if (triangles_.empty()) return;

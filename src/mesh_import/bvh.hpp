@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "cedar/interval.hpp"
 #include "cedar/mesh.hpp"
 
 namespace cedar::mesh_import {
@@ -18,6 +19,12 @@ struct Triangle {
   std::array<Vec<3>, 3> v;  ///< the vertices in mesh order (orientation)
   Vec<3> lo, hi;            ///< the exact bounding box
   bool collinear = false;   ///< the vertices are exactly collinear (a zero-area triangle)
+  // Enclosures computed once (point_triangle_distance.hpp): the edges e_k = v_{k+1} − v_k, their
+  // squared lengths, the normal n = e_0 × (v_2 − v_0) and ‖n‖.
+  std::array<std::array<Interval, 3>, 3> edge;
+  std::array<Interval, 3> edge_length2;
+  std::array<Interval, 3> normal;
+  Interval normal_length;
 };
 
 class Bvh {

@@ -97,6 +97,7 @@ class MeshRasterizer {
     std::array<std::array<double, kSide + 1>, 3> low{}, high{}, point{};
     std::array<std::vector<std::uint32_t>, 7> lists;  // candidates per level (64³ … cell)
     std::vector<std::uint32_t> rays;
+    std::vector<double> gaps;
     Counters count;
     // The tile being filled.
     std::array<std::int32_t, kTileCells> values{};
@@ -181,7 +182,7 @@ class MeshRasterizer {
   // One cell: its final value, or (need = true) the magnitude to be signed by its winding number.
   [[gnu::noinline]] std::int32_t cell(const Vec<3>& lo, const Vec<3>& hi,
                                       const std::vector<std::uint32_t>& cand, bool& need,
-                                      Counters& count) const {
+                                      std::vector<double>& gaps, Counters& count) const {
     const RoundingScope scope(RoundingScope::Mode::upward);
     ++count.cells;
     need = false;
@@ -191,24 +192,25 @@ class MeshRasterizer {
     const auto& tris = bvh_.triangles();
     // The triangle whose box is nearest goes first, so that the bound it gives lets the others
     // be skipped by their boxes (a triangle whose box is at least `best` away cannot lower it).
+    gaps.resize(cand.size());
     std::size_t first = 0;
     double nearest = kInf;
     for (std::size_t j = 0; j < cand.size(); ++j) {
       const Triangle& t = tris[cand[j]];
       const double g = mesh_import::box_gap_squared(lo, hi, t.lo, t.hi);
+      gaps[j] = g;
       if (g < nearest) nearest = g, first = j;
     }
-    const auto order = [&](std::size_t j) { return cand[j == 0 ? first : j == first ? 0 : j]; };
+    const auto order = [&](std::size_t j) { return j == 0 ? first : j == first ? 0 : j; };
     if (!p_.thick) {
       double best = p_.cap;  // triangles not in cand lie farther than reach ≥ cap
       for (std::size_t j = 0; j < cand.size(); ++j) {
         if (!(best > 0.0)) break;
-        const Triangle& t = tris[order(j)];
-        if (best < kInf &&
-            mesh_import::box_gap_squared(lo, hi, t.lo, t.hi) >= upward::mul_up(best, best))
-          continue;
+        const std::size_t i = order(j);
+        if (best < kInf && gaps[i] >= upward::mul_up(best, best)) continue;
         ++count.distances;
-        best = upward::fmin2(best, mesh_import::point_triangle_distance(box, t).lo);
+        best =
+            upward::fmin2(best, mesh_import::point_triangle_lower_bound(box, tris[cand[i]], best));
       }
       if (!(best > 0.0)) return ++count.unproven, 0;
       need = true;
@@ -217,9 +219,9 @@ class MeshRasterizer {
     // Thickened: a triangle whose box is at least ub away can lower neither bound.
     double lb = p_.reach, ub = kInf;
     for (std::size_t j = 0; j < cand.size(); ++j) {
-      const Triangle& t = tris[order(j)];
-      if (ub < kInf && mesh_import::box_gap_squared(lo, hi, t.lo, t.hi) >= upward::mul_up(ub, ub))
-        continue;
+      const std::size_t i = order(j);
+      const Triangle& t = tris[cand[i]];
+      if (ub < kInf && gaps[i] >= upward::mul_up(ub, ub)) continue;
       ++count.distances;
       const Interval d = mesh_import::point_triangle_distance(box, t);
       lb = upward::fmin2(lb, d.lo);
@@ -340,7 +342,7 @@ class MeshRasterizer {
     if (side == 1) {
       bool need = false;
       const int e = cell_entry(tlo, lo);
-      ch.values[static_cast<std::size_t>(e)] = cell(blo, bhi, parent, need, ch.count);
+      ch.values[static_cast<std::size_t>(e)] = cell(blo, bhi, parent, need, ch.gaps, ch.count);
       ch.need_sign[static_cast<std::size_t>(e)] = need ? 1 : 0;
       return;
     }

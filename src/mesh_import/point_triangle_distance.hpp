@@ -14,6 +14,9 @@
 // a nearly degenerate one whose ‖n‖² may be 0 falls back to the distance to its bounding box.
 // PRECONDITION: inside RoundingScope(upward) (detail/interval_upward.hpp).
 
+#include <array>
+#include <limits>
+
 #include "cedar/detail/interval_upward.hpp"
 #include "mesh_import/bvh.hpp"
 
@@ -110,6 +113,66 @@ CEDAR_KERNEL Interval point_triangle_distance(const IBox<3>& p, const Triangle& 
   if (inside) return h;
   if (outside) return Interval::raw(upward::fmax2(h.lo, edges.lo), edges.hi);
   return Interval::raw(h.lo, upward::fmax2(edges.hi, h.lo));
+}
+
+/// Enclosure of d(x, edge k) over x ∈ p, from the triangle's precomputed edge.
+CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) noexcept {
+  const Vec<3>& a = t.v[static_cast<std::size_t>(k)];
+  const auto& e = t.edge[static_cast<std::size_t>(k)];
+  const Interval ee = t.edge_length2[static_cast<std::size_t>(k)];
+  Interval ap[3];
+  Interval ape = point(0.0);
+  for (int i = 0; i < 3; ++i) {
+    ap[i] = iv::sub(p[i], point(a[i]));
+    ape = iv::add(ape, iv::mul(ap[i], e[static_cast<std::size_t>(i)]));
+  }
+  Interval s = Interval::raw(0.0, 1.0);
+  if (ee.lo > 0.0) s = iv::max(iv::min(iv::div(ape, ee), point(1.0)), point(0.0));
+  Interval r = point(0.0);
+  for (int i = 0; i < 3; ++i)
+    r = iv::add(r, iv::sqr(iv::sub(ap[i], iv::mul(s, e[static_cast<std::size_t>(i)]))));
+  return iv::sqrt(r);
+}
+
+/// A lower bound of d(x, T) over x ∈ p, or some value ≥ `enough` when d(x, T) ≥ enough is all
+/// that matters (the caller keeps the minimum over triangles). The same case analysis as
+/// point_triangle_distance, evaluated lazily: the plane distance first (d ≥ |h|), and when x
+/// certainly projects outside T only the edges whose edge function may be negative — the nearest
+/// point of T then lies on such an edge (or on one of its ends), so the minimum over them is
+/// still a lower bound.
+CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle& t,
+                                               double enough) noexcept {
+  if (t.collinear) {
+    return upward::fmin2(upward::fmin2(edge_distance(p, t, 0).lo, edge_distance(p, t, 1).lo),
+                         edge_distance(p, t, 2).lo);
+  }
+  if (!(t.normal_length.lo > 0.0)) {
+    Vec<3> lo, hi;
+    for (int i = 0; i < 3; ++i) lo[i] = p[i].lo, hi[i] = p[i].hi;
+    return upward::sqrt_down(box_gap_squared(lo, hi, t.lo, t.hi));
+  }
+  const Interval* n = t.normal.data();
+  Interval ap[3];
+  for (int i = 0; i < 3; ++i) ap[i] = iv::sub(p[i], point(t.v[0][i]));
+  const double h = iv::div(iv::abs(dot(n, ap)), t.normal_length).lo;
+  if (h >= enough) return h;
+  bool outside = false;
+  std::array<bool, 3> maybe_negative{};
+  for (int k = 0; k < 3; ++k) {
+    const Vec<3>& u = t.v[static_cast<std::size_t>(k)];
+    Interval up[3], w[3];
+    for (int i = 0; i < 3; ++i) up[i] = iv::sub(p[i], point(u[i]));
+    cross(t.edge[static_cast<std::size_t>(k)].data(), up, w);
+    const Interval side = dot(w, n);
+    maybe_negative[static_cast<std::size_t>(k)] = side.lo < 0.0;
+    outside = outside || side.hi < 0.0;
+  }
+  if (!outside) return h;  // inside, or undecided: d ≥ |h| is what is certain
+  double edges = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k)
+    if (maybe_negative[static_cast<std::size_t>(k)])
+      edges = upward::fmin2(edges, edge_distance(p, t, k).lo);
+  return upward::fmax2(h, edges);
 }
 
 }  // namespace cedar::mesh_import

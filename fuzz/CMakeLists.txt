@@ -18,4 +18,8 @@ cedar_fuzz(stl_fuzz stl_fuzz.cpp)
 cedar_fuzz(ply_fuzz ply_fuzz.cpp)
 cedar_fuzz(obj_fuzz obj_fuzz.cpp)
 cedar_fuzz(nrrd_fuzz nrrd_fuzz.cpp)
+# 3MF (issue 13) when cedar has lib3mf; seeds in corpus/threemf.
+if(TARGET cedar AND LIB3MF_LIBRARY)
+  cedar_fuzz(threemf_fuzz threemf_fuzz.cpp)
+endif()
 cedar_fuzz(metaimage_fuzz metaimage_fuzz.cpp)

@@ -221,3 +221,6 @@ cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LI
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
 endif()
+if(LIB3MF_LIBRARY)
+  cedar_test(threemf_test SOURCES mesh_import/threemf_test.cpp LIBS ${GMPXX_LIBRARY})
+endif()

@@ -25,6 +25,13 @@ void check_mesh_path(const std::string& path) {
   if (ext == ".ply" || ext == ".obj") return;
   if constexpr (n == 3) {
     if (ext == ".stl") return;
+    if (ext == ".3mf") {
+#if CEDAR_HAVE_LIB3MF
+      return;
+#else
+      throw Error(path + ": this cedar was built without lib3mf: no .3mf files");
+#endif
+    }
     if (ext == ".svg")
       throw Error(path +
                   ": SVG draws 2-D meshes (contours); this mesh is 3-D (use .stl, .ply or .obj)");
@@ -44,6 +51,9 @@ void write_mesh(const std::string& path, const Mesh<n>& mesh) {
   if (ext == ".ply") return write_ply<n>(path, mesh);
   if (ext == ".obj") return write_obj<n>(path, mesh);
   if constexpr (n == 3) {
+#if CEDAR_HAVE_LIB3MF
+    if (ext == ".3mf") return write_3mf(path, mesh);
+#endif
     write_stl(path, mesh);
   } else {
     write_svg(path, mesh);
@@ -58,7 +68,14 @@ Mesh<n> read_mesh(const std::string& path) {
   if (ext == ".obj") return read_obj<n>(path);
   if constexpr (n == 3) {
     if (ext == ".stl") return read_stl(path);
-    unknown_extension(path, ext, ".stl, .ply or .obj");
+    if (ext == ".3mf") {
+#if CEDAR_HAVE_LIB3MF
+      return read_3mf(path);
+#else
+      throw Error(path + ": this cedar was built without lib3mf: no .3mf files");
+#endif
+    }
+    unknown_extension(path, ext, ".stl, .ply, .obj or .3mf");
   } else {
     unknown_extension(path, ext, ".ply or .obj");
   }

@@ -97,6 +97,17 @@ struct SvgOptions {
 std::vector<std::byte> encode_svg(const Mesh<2>& mesh, const SvgOptions& options = {},
                                   const std::string& name = "mesh");
 
+// ---- 3MF (3-D; issue 13, src/io/threemf.cpp) --------------------------------------------------
+/// Only when cedar was built with lib3mf (CEDAR_HAVE_LIB3MF; otherwise .3mf paths are refused).
+/// Reading: the union of the build items — each item's object (a mesh, or components with their
+/// transforms), the item's transform applied (a mirrored one reverses its triangles), the model's
+/// unit converted to millimetres. Refuses a file that is not a zip, has no build items, or refers
+/// to a missing object. Writing: one mesh object in millimetres, one build item.
+std::vector<std::byte> encode_3mf(const Mesh<3>& mesh, const std::string& name = "mesh");
+Mesh<3> decode_3mf(std::span<const std::byte> bytes, const std::string& source_name);
+void write_3mf(const std::string& path, const Mesh<3>& mesh);
+Mesh<3> read_3mf(const std::string& path);
+
 // ---- files -------------------------------------------------------------------------------------
 /// Writes atomically in the format of the extension (case-insensitive): .stl (3-D), .ply, .obj,
 /// .svg (2-D). Any other extension, or a format that cannot hold an n-D mesh, throws before

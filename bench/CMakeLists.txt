@@ -20,6 +20,11 @@ if(CEDAR_HAVE_OPENVDB)
   add_executable(operations_bench peers/operations_bench.cpp)
   target_link_libraries(operations_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
   target_include_directories(operations_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # issue 13: to_cdr(mesh) vs meshToLevelSet on icospheres of the test ball (the icosphere comes
+  # from the tests' mesh fixtures, header only).
+  add_executable(mesh_to_cdr_bench peers/mesh_to_cdr_bench.cpp)
+  target_link_libraries(mesh_to_cdr_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
+  target_include_directories(mesh_to_cdr_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 else()
   message(STATUS "bench/peers: OpenVDB not found: openvdb_bench not built")
 endif()

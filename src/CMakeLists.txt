@@ -51,6 +51,10 @@ set(CEDAR_LIBRARY_SOURCES
   operations/shell.cpp
   operations/subtract.cpp
   operations/unite.cpp
+  mesh_import/bvh.cpp
+  mesh_import/mesh_input.cpp
+  mesh_import/mesh_to_image.cpp
+  mesh_import/winding_number.cpp
   shape.cpp
   scene.cpp
   tape.cpp
@@ -90,6 +94,22 @@ target_link_libraries(cedar PRIVATE PNG::PNG)
 # is PUBLIC so that the CLI and the tests know that include/cedar/io/vdb.hpp is implemented.
 find_package(ZLIB REQUIRED)
 target_link_libraries(cedar PRIVATE ZLIB::ZLIB)
+# 3MF meshes (io/threemf.cpp, issue 13): lib3mf 1.8 (lib3mf-dev, its v1 C interface), optional
+# like OpenVDB; CEDAR_HAVE_LIB3MF=1 is PUBLIC so that the CLI and tests know .3mf works.
+option(CEDAR_WITH_LIB3MF "Read and write .3mf meshes with lib3mf when it is found" ON)
+if(CEDAR_WITH_LIB3MF)
+  find_path(LIB3MF_INCLUDE_DIR Model/COM/NMR_DLLInterfaces.h PATH_SUFFIXES lib3mf)
+  find_library(LIB3MF_LIBRARY NAMES 3MF lib3MF)
+endif()
+if(CEDAR_WITH_LIB3MF AND LIB3MF_INCLUDE_DIR AND LIB3MF_LIBRARY)
+  message(STATUS "lib3mf found (${LIB3MF_LIBRARY}): .3mf meshes")
+  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/threemf.cpp)
+  target_include_directories(cedar SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
+  target_link_libraries(cedar PRIVATE ${LIB3MF_LIBRARY})
+  target_compile_definitions(cedar PUBLIC CEDAR_HAVE_LIB3MF=1)
+else()
+  message(STATUS "lib3mf not found (lib3mf-dev): no .3mf meshes")
+endif()
 if(CEDAR_HAVE_OPENVDB)
   target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp)
   target_link_libraries(cedar PRIVATE cedar_openvdb)

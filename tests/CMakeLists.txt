@@ -221,3 +221,13 @@ foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_s
   set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
                        SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
 endforeach()
+
+# ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
+find_library(GMPXX_LIBRARY gmpxx REQUIRED)
+cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+if(CEDAR_HAVE_OPENVDB)
+  cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
+endif()
+if(LIB3MF_LIBRARY)
+  cedar_test(threemf_test SOURCES mesh_import/threemf_test.cpp LIBS ${GMPXX_LIBRARY})
+endif()

@@ -43,6 +43,11 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp
   shape.cpp
+  slice/contours.cpp
+  slice/disc_gaps.cpp
+  slice/layer_mask.cpp
+  slice/slice.cpp
+  slice/slice_layers.cpp
   scene.cpp
   tape.cpp
 )

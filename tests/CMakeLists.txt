@@ -214,3 +214,6 @@ foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_s
   set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
                        SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
 endforeach()
+
+# Issue 16: certified print slices (docs/slices.md).
+cedar_test(slice_test SOURCES slice/slice_test.cpp LONG)

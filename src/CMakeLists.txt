@@ -32,6 +32,9 @@ set(CEDAR_LIBRARY_SOURCES
   io/ply.cpp
   io/stl.cpp
   io/svg.cpp
+  io/layer_svg.cpp
+  io/cli_layers.cpp
+  io/layer_masks.cpp
   io/png.cpp
   mesh/bir_to_mesh.cpp
   mesh/cdr_to_mesh.cpp

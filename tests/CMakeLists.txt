@@ -217,3 +217,10 @@ endforeach()
 
 # Issue 16: certified print slices (docs/slices.md).
 cedar_test(slice_test SOURCES slice/slice_test.cpp LONG)
+cedar_test(layer_files_test SOURCES slice/layer_files_test.cpp)
+target_compile_definitions(layer_files_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(layer_files_test cedar_cli)
+add_test(NAME read_layer_svg
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/slice/read_layer_svg.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(read_layer_svg PROPERTIES LABELS unit)

@@ -1,6 +1,7 @@
 add_executable(cedar_cli main.cpp scene_command.cpp make_command.cpp info_command.cpp dump_command.cpp check_command.cpp
                          convert_command.cpp render_command.cpp
-                         experiment_command.cpp mesh_command.cpp output.cpp)
+                         experiment_command.cpp mesh_command.cpp output.cpp
+                         slice_command.cpp)
 set_target_properties(cedar_cli PROPERTIES OUTPUT_NAME cedar RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(cedar_cli PRIVATE cedar cedar_experiments CLI11::CLI11 cedar_warnings)
 # experiment_command.cpp finds experiments/plot.py in the source tree (or $CEDAR_PLOT_SCRIPT).

@@ -17,5 +17,6 @@ void add_convert_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_mesh_command(CLI::App& app);
+void add_slice_command(CLI::App& app);  // issue 16
 
 }  // namespace cedar::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cedar::cli::add_experiment_command(app);
   cedar::cli::add_render_command(app);
   cedar::cli::add_mesh_command(app);
+  cedar::cli::add_slice_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

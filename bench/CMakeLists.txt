@@ -39,3 +39,8 @@ if(CEDAR_HAVE_OPENVDB)
   target_link_libraries(mesh_bench PRIVATE cedar_openvdb)
   target_compile_definitions(mesh_bench PRIVATE CEDAR_MESH_BENCH_OPENVDB)
 endif()
+
+# Issue 16: slice_layers on the test ball at 1/sigma = 64 every 0.05 mm against to_mesh + a plain
+# plane-triangle cut in the same process (ratio time includes the meshing; memory ratio).
+add_executable(slice_bench slice_bench.cpp)
+target_link_libraries(slice_bench PRIVATE cedar TBB::tbb benchmark::benchmark cedar_warnings cedar_fp)

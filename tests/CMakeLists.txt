@@ -224,3 +224,8 @@ add_test(NAME read_layer_svg
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/slice/read_layer_svg.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(read_layer_svg PROPERTIES LABELS unit)
+# The README's slice pictures are made by a script; it must keep working (rsvg-convert, python3).
+add_test(NAME slice_pictures
+         COMMAND bash ${PROJECT_SOURCE_DIR}/examples/slice_pictures.sh $<TARGET_FILE:cedar_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slice_pictures)
+set_tests_properties(slice_pictures PROPERTIES LABELS unit)

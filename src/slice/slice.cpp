@@ -86,13 +86,33 @@ class Slicer {
     }
     k_lo_ = std::min(k_lo_, cut_.front());
     k_hi_ = std::max(k_hi_, cut_.back() + 1);
+    cut_lo_ = cut_.front();
+    cut_hi_ = cut_.back();
     {
       const RoundingScope scope(RoundingScope::Mode::upward);
+      // Drop the layers at either end that no ball reaches (t² ≥ rad(m)²), except cut layers.
+      const double reach2 = upward::mul_up(reach_, reach_);
+      const auto far_layer = [&](std::int64_t k) {
+        const Interval t = upward::sub(upward::affine(o, sigma_, static_cast<double>(k) + 0.5),
+                                       Interval::raw(h, h));
+        return upward::sqr(t).lo >= reach2 && (k < cut_lo_ || k > cut_hi_);
+      };
+      while (k_hi_ - k_lo_ > 1 && far_layer(k_lo_)) ++k_lo_;
+      while (k_hi_ - k_lo_ > 1 && far_layer(k_hi_ - 1)) --k_hi_;
       layer_t2_up_.resize(static_cast<std::size_t>(k_hi_ - k_lo_));
       for (std::int64_t k = k_lo_; k < k_hi_; ++k) {
         const Interval t = upward::sub(upward::affine(o, sigma_, static_cast<double>(k) + 0.5),
                                        Interval::raw(h, h));
         layer_t2_up_[static_cast<std::size_t>(k - k_lo_)] = upward::sqr(t).hi;
+      }
+      // ρ per ball layer and magnitude, when m is small enough to tabulate.
+      if (q.m <= 4096) {
+        const std::size_t row = static_cast<std::size_t>(q.m) + 1;
+        disc_table_.resize(row * static_cast<std::size_t>(k_hi_ - k_lo_));
+        for (std::int64_t k = k_lo_; k < k_hi_; ++k)
+          for (std::int32_t a = 0; a <= q.m; ++a)
+            disc_table_[static_cast<std::size_t>(k - k_lo_) * row + static_cast<std::size_t>(a)] =
+                disc_radius(k, a);
       }
     }
     const std::int64_t ring_cells =
@@ -249,12 +269,73 @@ class Slicer {
 
   struct Scratch {
     Index<2> col_lo{}, col_n{};
+    std::vector<std::int32_t> values;                // [column × ball layer] values of K
+    std::array<std::int32_t, 512> tile;              // one 3-D tile (8³ values)
     std::array<std::vector<double>, 2> radius;       // per column and sign: best ρ (0: none)
-    std::array<std::vector<std::uint8_t>, 2> unsat;  // per column and sign: not saturated
+    std::array<std::vector<std::uint8_t>, 2> unsat;  // per column and sign: cut cells not ±m
+    std::array<std::vector<std::int32_t>, 2> mixed;  // summed-area: columns not ±m in all layers
     std::array<std::vector<double>, 2> off2;         // per axis [cell × column]: RU(offset²)
     std::array<std::vector<double>, 2> gap2;         // per axis: RD(gap to the column box²)
     std::array<std::vector<std::int64_t>, 2> home;   // per axis: the column of each cell
   };
+
+  /// ρ lower bound for a value of magnitude a in ball layer k. PRECONDITION: RoundingScope(up).
+  CEDAR_KERNEL double disc(std::int64_t k, std::int32_t a) const noexcept {
+    if (!disc_table_.empty())
+      return disc_table_[static_cast<std::size_t>(k - k_lo_) *
+                             static_cast<std::size_t>(cdr_.quant.m + 1) +
+                         static_cast<std::size_t>(a)];
+    return disc_radius(k, a);
+  }
+  CEDAR_KERNEL double disc_radius(std::int64_t k, std::int32_t a) const noexcept {
+    if (a == 0) return 0.0;
+    const double r = upward::mul_down(cdr_.quant.gamma, static_cast<double>(a) - 0.5);
+    const double rho2 =
+        sub_down(upward::mul_down(r, r), layer_t2_up_[static_cast<std::size_t>(k - k_lo_)]);
+    return rho2 > 0.0 ? upward::sqrt_down(rho2) : 0.0;
+  }
+
+  /// The values of K on the column box × the ball layers, tile by tile (uniform tiles at once;
+  /// cells outside K's domain read the surround).
+  void read_values(Scratch& s) const {
+    const std::int64_t nk = k_hi_ - k_lo_;
+    s.values.resize(static_cast<std::size_t>(s.col_n[0] * s.col_n[1] * nk));
+    const Grid<3>& g = cdr_.grid;
+    const Index<3> tiles = g.tile_counts();
+    Index<3> lo = index3(s.col_lo[0], s.col_lo[1], k_lo_);
+    Index<3> hi = index3(s.col_lo[0] + s.col_n[0], s.col_lo[1] + s.col_n[1], k_hi_);
+    Index<3> t_lo, t_hi;
+    for (int i = 0; i < 3; ++i) {
+      t_lo[i] = detail::floor_div(lo[i], kSide);
+      t_hi[i] = detail::floor_div(hi[i] - 1, kSide) + 1;
+    }
+    detail::for_each_index<3>(t_lo, t_hi, [&](const Index<3>& t) {
+      bool inside = true;
+      for (int i = 0; i < 3; ++i) inside = inside && t[i] >= 0 && t[i] < tiles[i];
+      const bool uniform = !inside || g.tile_uniform(t);
+      const std::int32_t fill = !inside ? cdr_.surround : uniform ? g.tile_value(t) : 0;
+      if (!uniform) g.read_tile(t, s.tile);
+      Index<3> a, b;
+      for (int i = 0; i < 3; ++i) {
+        a[i] = std::max(lo[i], t[i] * kSide);
+        b[i] = std::min(hi[i], (t[i] + 1) * kSide);
+      }
+      detail::for_each_index<3>(a, b, [&](const Index<3>& p) {
+        std::int32_t u;
+        if (!inside || !cdr_.frame.contains(p)) {
+          u = cdr_.surround;
+        } else if (uniform) {
+          u = fill;
+        } else {
+          u = s.tile[static_cast<std::size_t>(
+              (p[0] - t[0] * kSide) +
+              kSide * ((p[1] - t[1] * kSide) + kSide * (p[2] - t[2] * kSide)))];
+        }
+        const std::int64_t c = (p[au_] - s.col_lo[0]) + s.col_n[0] * (p[av_] - s.col_lo[1]);
+        s.values[static_cast<std::size_t>(c * nk + (p[axis_] - k_lo_))] = u;
+      });
+    });
+  }
 
   /// Fills the scratch for the 2-D cells lo ≤ j < hi.
   [[gnu::noinline]] void prepare(const Index<2>& lo, const Index<2>& hi, Scratch& s) const {
@@ -262,30 +343,43 @@ class Slicer {
       s.col_lo[i] = column_of(i, lo[i]) - w_ - 1;
       s.col_n[i] = column_of(i, hi[i] - 1) + w_ + 2 - s.col_lo[i];
     }
+    read_values(s);
     const std::size_t nc = static_cast<std::size_t>(s.col_n[0] * s.col_n[1]);
+    const std::int64_t nk = k_hi_ - k_lo_;
     const std::int32_t m = cdr_.quant.m;
-    const double gamma = cdr_.quant.gamma;
+    std::array<std::vector<std::uint8_t>, 2> all;  // every ball layer ±m
     for (int sign = 0; sign < 2; ++sign) {
       s.radius[sign].assign(nc, 0.0);
       s.unsat[sign].assign(nc, 0);
+      all[sign].assign(nc, 1);
     }
-    for (std::int64_t b = 0; b < s.col_n[1]; ++b) {
-      for (std::int64_t a = 0; a < s.col_n[0]; ++a) {
-        const std::size_t c = static_cast<std::size_t>(a + s.col_n[0] * b);
-        for (std::int64_t k = k_lo_; k < k_hi_; ++k) {
-          const std::int32_t u = cdr_.value(index3(s.col_lo[0] + a, s.col_lo[1] + b, k));
-          if (std::find(cut_.begin(), cut_.end(), k) != cut_.end()) {
-            if (u != -m) s.unsat[0][c] = 1;
-            if (u != m) s.unsat[1][c] = 1;
-          }
-          if (u == 0) continue;
-          const double r = upward::mul_down(gamma, static_cast<double>(std::abs(u)) - 0.5);
-          const double rho2 =
-              sub_down(upward::mul_down(r, r), layer_t2_up_[static_cast<std::size_t>(k - k_lo_)]);
-          if (!(rho2 > 0.0)) continue;
-          const double rho = upward::sqrt_down(rho2);
-          double& best = s.radius[u > 0 ? 1 : 0][c];
-          best = std::max(best, rho);
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::int32_t* v = s.values.data() + c * static_cast<std::size_t>(nk);
+      for (std::int64_t k = k_lo_; k < k_hi_; ++k) {
+        const std::int32_t u = v[k - k_lo_];
+        if (u != -m) all[0][c] = 0;
+        if (u != m) all[1][c] = 0;
+        if (k >= cut_lo_ && k <= cut_hi_) {
+          if (u != -m) s.unsat[0][c] = 1;
+          if (u != m) s.unsat[1][c] = 1;
+        }
+        if (u == 0) continue;
+        const double rho = disc(k, std::abs(u));
+        double& best = s.radius[u > 0 ? 1 : 0][c];
+        best = std::max(best, rho);
+      }
+    }
+    const std::int64_t nu1 = s.col_n[0] + 1;
+    for (int sign = 0; sign < 2; ++sign) {
+      std::vector<std::int32_t>& sum = s.mixed[sign];
+      sum.assign(static_cast<std::size_t>(nu1 * (s.col_n[1] + 1)), 0);
+      for (std::int64_t b = 0; b < s.col_n[1]; ++b) {
+        for (std::int64_t a = 0; a < s.col_n[0]; ++a) {
+          sum[static_cast<std::size_t>((a + 1) + nu1 * (b + 1))] =
+              (all[sign][static_cast<std::size_t>(a + s.col_n[0] * b)] ? 0 : 1) +
+              sum[static_cast<std::size_t>(a + nu1 * (b + 1))] +
+              sum[static_cast<std::size_t>((a + 1) + nu1 * b)] -
+              sum[static_cast<std::size_t>(a + nu1 * b)];
         }
       }
     }
@@ -322,6 +416,21 @@ class Slicer {
     const double* off_v = s.off2[1].data() + b * s.col_n[1];
     const double* gap_u = s.gap2[0].data() + a * s.col_n[0];
     const double* gap_v = s.gap2[1].data() + b * s.col_n[1];
+    if (saturated_cells_ && options_.prune) {
+      // Every column within both windows saturated with one sign in every ball layer: the rule
+      // gives ±m′ (ℓ₂ ≥ (ws − 1)σ ≥ γ′m′ and no disc of the other sign), so give it at once.
+      const std::int64_t nu1 = s.col_n[0] + 1;
+      const std::int64_t a0 = hu - w_ - 1, a1 = hu + w_ + 2, b0 = hv - w_ - 1, b1 = hv + w_ + 2;
+      for (int sign = 0; sign < 2; ++sign) {
+        const std::vector<std::int32_t>& sum = s.mixed[sign];
+        if (sum[static_cast<std::size_t>(a1 + nu1 * b1)] -
+                sum[static_cast<std::size_t>(a0 + nu1 * b1)] -
+                sum[static_cast<std::size_t>(a1 + nu1 * b0)] +
+                sum[static_cast<std::size_t>(a0 + nu1 * b0)] ==
+            0)
+          return sign ? quant_.m : -quant_.m;
+      }
+    }
     std::array<double, 2> best{0.0, 0.0};
     for (std::int64_t cv = hv - wb_; cv <= hv + wb_; ++cv) {
       for (std::int64_t cu = hu - wb_; cu <= hu + wb_; ++cu) {
@@ -336,6 +445,9 @@ class Slicer {
     }
     if (saturated_cells_) {
       for (int sign = 0; sign < 2; ++sign) {
+        if (best[sign] >= saturation_) continue;  // already ±m′
+        if (best[1 - sign] > 0.0) continue;       // a disc of the other sign holds the centre
+        if (s.unsat[sign][static_cast<std::size_t>(hu + s.col_n[0] * hv)]) continue;  // ℓ₂ ≈ 0
         double nearest = std::numeric_limits<double>::infinity();
         for (std::int64_t cv = hv - ws_; cv <= hv + ws_; ++cv) {
           for (std::int64_t cu = hu - ws_; cu <= hu + ws_; ++cu) {
@@ -377,29 +489,61 @@ class Slicer {
       Scratch s;
       std::array<std::int32_t, kTileCells> values;
       std::array<std::uint8_t, kTileCells> mask;
-      for (int t = 0; t < Grid<2>::kTilesPerChunk; ++t) {
-        Index<2> lo, hi;
-        bool inside = true;
-        for (int i = 0; i < 2; ++i) {
-          lo[i] = c[i] * Grid<2>::kChunkSide + ((t >> (3 * i)) & 7) * kSide;
-          hi[i] = std::min<std::int64_t>(lo[i] + kSide, frame_.size[i]);
-          inside = inside && lo[i] < frame_.size[i];
+      // Groups of 4 × 4 tiles share one prepare over the box of their tiles that need the rule
+      // (neighbouring tiles read mostly the same columns).
+      constexpr int kGroup = 4;
+      for (int group = 0; group < (8 / kGroup) * (8 / kGroup); ++group) {
+        std::array<int, kGroup * kGroup> todo;
+        int count = 0;
+        Index<2> box_lo{
+            {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()}};
+        Index<2> box_hi{
+            {std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min()}};
+        for (int q = 0; q < kGroup * kGroup; ++q) {
+          const int tu = (group % (8 / kGroup)) * kGroup + q % kGroup;
+          const int tv = (group / (8 / kGroup)) * kGroup + q / kGroup;
+          const int t = tu + 8 * tv;
+          Index<2> lo, hi;
+          bool inside = true;
+          for (int i = 0; i < 2; ++i) {
+            lo[i] = c[i] * Grid<2>::kChunkSide + (i == 0 ? tu : tv) * kSide;
+            hi[i] = std::min<std::int64_t>(lo[i] + kSide, frame_.size[i]);
+            inside = inside && lo[i] < frame_.size[i];
+          }
+          if (!inside) continue;
+          if (const std::int32_t u = saturated_block(lo, hi); u != 0) {
+            builder.set_uniform(t, u);
+            continue;
+          }
+          todo[static_cast<std::size_t>(count++)] = t;
+          for (int i = 0; i < 2; ++i) {
+            box_lo[i] = std::min(box_lo[i], lo[i]);
+            box_hi[i] = std::max(box_hi[i], hi[i]);
+          }
         }
-        if (!inside) continue;
-        if (const std::int32_t u = saturated_block(lo, hi); u != 0) {
-          builder.set_uniform(t, u);
-          continue;
-        }
-        values.fill(0);
+        if (count == 0) continue;
         {
           const RoundingScope scope(RoundingScope::Mode::upward);
-          prepare(lo, hi, s);
-          for (std::int64_t b = 0; b < hi[1] - lo[1]; ++b)
-            for (std::int64_t a = 0; a < hi[0] - lo[0]; ++a)
-              values[static_cast<std::size_t>(a + kSide * b)] = cell(lo, a, b, s, failure);
+          prepare(box_lo, box_hi, s);
         }
-        g.in_grid_mask(c, t, mask);
-        builder.set_values(t, values, mask);
+        for (int q = 0; q < count; ++q) {
+          const int t = todo[static_cast<std::size_t>(q)];
+          Index<2> lo, hi;
+          for (int i = 0; i < 2; ++i) {
+            lo[i] = c[i] * Grid<2>::kChunkSide + ((t >> (3 * i)) & 7) * kSide;
+            hi[i] = std::min<std::int64_t>(lo[i] + kSide, frame_.size[i]);
+          }
+          values.fill(0);
+          {
+            const RoundingScope scope(RoundingScope::Mode::upward);
+            for (std::int64_t b = lo[1]; b < hi[1]; ++b)
+              for (std::int64_t a = lo[0]; a < hi[0]; ++a)
+                values[static_cast<std::size_t>((a - lo[0]) + kSide * (b - lo[1]))] =
+                    cell(box_lo, a - box_lo[0], b - box_lo[1], s, failure);
+          }
+          g.in_grid_mask(c, t, mask);
+          builder.set_values(t, values, mask);
+        }
       }
       first.offer(k, failure);
       g.set_chunk(c, std::move(builder));
@@ -508,6 +652,8 @@ class Slicer {
   std::int64_t wb_ = 0, ws_ = 0, w_ = 0;  // column windows: balls, saturation, both
   std::int64_t k_lo_ = 0, k_hi_ = 0;      // ball layers [k_lo, k_hi)
   std::vector<std::int64_t> cut_;         // layers whose slab holds h
+  std::int64_t cut_lo_ = 0, cut_hi_ = 0;  // their range (consecutive)
+  std::vector<double> disc_table_;        // ρ per ball layer and magnitude (small m)
   std::vector<double> layer_t2_up_;       // RU(t²) per ball layer
   std::int64_t ring_ = 0;                 // 2-D cells outside the domain evaluated for the surround
   std::array<std::int64_t, 2> tile_lo_{}, tile_n_{};

@@ -57,8 +57,10 @@ std::vector<Loops> plane_cut(const Mesh<3>& mesh, double z0, double layer, std::
       lo = std::min(lo, mesh.vertices[v][2]);
       hi = std::max(hi, mesh.vertices[v][2]);
     }
-    const auto first = static_cast<std::int64_t>(std::ceil((lo - z0) / layer - 0.5));
-    const auto last = static_cast<std::int64_t>(std::floor((hi - z0) / layer - 0.5));
+    // One layer of slack each way: a vertex exactly at a cut height must not lose its triangle
+    // to the rounding of (z − z0)/H (the cut itself decides by z ≥ h).
+    const auto first = static_cast<std::int64_t>(std::ceil((lo - z0) / layer - 0.5)) - 1;
+    const auto last = static_cast<std::int64_t>(std::floor((hi - z0) / layer - 0.5)) + 1;
     for (std::int64_t i = std::max<std::int64_t>(first, 0);
          i <= std::min<std::int64_t>(last, static_cast<std::int64_t>(count) - 1); ++i)
       bucket[static_cast<std::size_t>(i)].push_back(static_cast<std::uint32_t>(t));

@@ -21,5 +21,6 @@ void add_mesh_command(CLI::App& app);
 void add_csg_command(CLI::App& app);
 void add_offset_command(CLI::App& app);
 void add_shell_command(CLI::App& app);
+void add_slice_command(CLI::App& app);  // issue 16
 
 }  // namespace cedar::cli

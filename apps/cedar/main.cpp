@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   cedar::cli::add_csg_command(app);
   cedar::cli::add_offset_command(app);
   cedar::cli::add_shell_command(app);
+  cedar::cli::add_slice_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

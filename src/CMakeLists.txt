@@ -17,9 +17,10 @@ set(CEDAR_LIBRARY_SOURCES
   interval.cpp
   picture.cpp
   properties/check_consistent.cpp
-  properties/check_correct.cpp
   properties/check_maximal.cpp
-  properties/check_tight.cpp
+  verify/check_correct.cpp
+  verify/check_tight.cpp
+  verify/tree_shape.cpp
   render/render_image.cpp
   io/native.cpp
   io/metaimage.cpp

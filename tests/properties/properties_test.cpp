@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <vector>
+
 #include "cedar/properties.hpp"
 #include "convert/convert_fixtures.hpp"
 
@@ -19,6 +22,138 @@ Cdr<n> blank(const Index<n>& size, double sigma, const Quant& q, std::int32_t su
   c.surround = surround;
   c.grid = Grid<n>(size, Grid<n>::width_for(q.m), surround);
   return c;
+}
+
+// Issue 18, item 1: check_correct and check_tight evaluate the shape on a path of their own
+// (src/verify), so they are tested here against the independent oracle (tests/oracles, exact
+// distances in MPFR) on one-step mutations of to_cdr's output, for exact primitives. Three images
+// are made from each CDR, changing only band cells (0 < |u| < m) whose verdict the oracle gives
+// with a margin of γ/4 (the cells inside the margin are left alone, away from rounding):
+//   * larger: one step more where the oracle says the larger claim is false — check_correct must
+//     report exactly these cells violated — or still holds (not reported);
+//   * flipped: every band cell's sign flipped — every one violated (an exact shape bounds the
+//     distance from both sides);
+//   * smaller: one step less where the oracle says the distance exceeds the original claim by
+//     γ/4 — check_tight must report exactly these cells loose, and check_correct none violated.
+// The counts must match, and every worst cell a report lists must be one of the changed cells.
+// The seed is printed on failure.
+template <int n>
+void expect_reported(const PropertyReport& r, const std::set<std::vector<std::int64_t>>& changed,
+                     std::int64_t expected, const char* what) {
+  EXPECT_EQ(r.violated, expected) << what;
+  for (const CellReport& c : r.worst)
+    EXPECT_TRUE(changed.count(c.index)) << what << ": a cell that was not changed is reported";
+}
+
+template <int n>
+void one_step_mutations(std::mt19937_64& rng, int scenes, double sigma) {
+  const auto kinds = image_kinds(n);
+  for (int s = 0; s < scenes; ++s) {
+    const nlohmann::json scene = oracle::random_primitive_scene(
+        n, kinds[static_cast<std::size_t>(s) % kinds.size()], rng, true, false);
+    SCOPED_TRACE(scene.dump());
+    const Shape<n> shape = shape_of<n>(scene);
+    ASSERT_TRUE(shape.exact());
+    const Quant q = Quant::from_delta(2 * sigma, s % 2 ? 6 : 4);
+    const Frame<n> frame = frame_for<n>(shape, sigma, 3 * sigma);
+    ASSERT_TRUE(check_exact_centres<n>(frame, 0));
+    const Cdr<n> good = to_cdr<n>(shape, frame, q);
+    ASSERT_TRUE(check_correct<n>(good, shape).ok());
+    ASSERT_EQ(check_tight<n>(good, shape).violated, 0);
+    const oracle::Oracle exact(scene["shape"], n);
+    Cdr<n> larger = good, flipped = good, smaller = good;
+    std::set<std::vector<std::int64_t>> grown, turned, shrunk;
+    std::int64_t false_claims = 0, true_claims = 0;
+    for_each_cell<n>(frame, 0, [&](const Index<n>& p) {
+      const std::int32_t u = good.value(p);
+      if (u == 0 || u == q.m || u == -q.m) return;
+      const oracle::Bracket d = exact.exact_distance(as_vector<n>(frame.centre_point(p)));
+      const double far = u > 0 ? d.hi : -d.lo, near = u > 0 ? d.lo : -d.hi;  // |d| bounds
+      const std::int32_t a = u > 0 ? u : -u, sign = u > 0 ? 1 : -1;
+      const std::vector<std::int64_t> at(p.c.begin(), p.c.end());
+      if (far < q.rad(a + 1).lo - q.gamma / 4) {
+        larger.grid.set(p, sign * (a + 1));
+        grown.insert(at);
+        ++false_claims;
+      } else if (near >= q.rad(a + 1).hi) {
+        larger.grid.set(p, sign * (a + 1));
+        ++true_claims;
+      }
+      flipped.grid.set(p, -u);
+      turned.insert(at);
+      if (a > 1 && near >= q.rad(a).hi + q.gamma / 4) {
+        smaller.grid.set(p, sign * (a - 1));
+        shrunk.insert(at);
+      }
+    });
+    // The images changed cells of each kind (a scene whose band gave none would prove nothing).
+    ASSERT_GT(false_claims, 0);
+    ASSERT_GT(turned.size(), 0u);
+    ASSERT_GT(shrunk.size(), 0u);
+    expect_reported<n>(check_correct<n>(larger, shape), grown, false_claims, "one step larger");
+    expect_reported<n>(check_correct<n>(flipped, shape), turned,
+                       static_cast<std::int64_t>(turned.size()), "sign flipped");
+    const PropertyReport loose = check_tight<n>(smaller, shape);
+    expect_reported<n>(loose, shrunk, static_cast<std::int64_t>(shrunk.size()), "one step smaller");
+    EXPECT_EQ(loose.lost_steps.count(1) ? loose.lost_steps.at(1) : 0,
+              static_cast<std::int64_t>(shrunk.size()));
+    EXPECT_EQ(check_correct<n>(smaller, shape).violated, 0) << "a smaller claim holds";
+    (void)true_claims;
+  }
+}
+
+TEST(Properties, CheckCorrectAndTightAgreeWithTheOracleOnOneStepMutations2D) {
+  auto rng = rng_for(181);
+  SCOPED_TRACE(seed_note());
+  one_step_mutations<2>(rng, static_cast<int>(cases(10, 50)), 0.5);
+}
+
+TEST(Properties, CheckCorrectAndTightAgreeWithTheOracleOnOneStepMutations3D) {
+  auto rng = rng_for(183);
+  SCOPED_TRACE(seed_note());
+  one_step_mutations<3>(rng, static_cast<int>(cases(7, 35)), 0.5);
+}
+
+// Issue 18, item 5: the reports do not depend on the thread count (1, 2, 3 and 7 threads).
+TEST(Properties, ReportsAreTheSameForAnyThreadCount) {
+  auto rng = rng_for(185);
+  SCOPED_TRACE(seed_note());
+  const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
+  SCOPED_TRACE(scene.dump());
+  const Shape<3> shape = shape_of<3>(scene);
+  Cdr<3> cdr = to_cdr<3>(shape, frame_for<3>(shape, 0.25, 1.0), Quant::from_delta(0.5, 8));
+  // Some violations too, so that the worst-cell lists are not empty: flip every 97th band cell.
+  std::int64_t k = 0;
+  for_each_cell<3>(cdr.frame, 0, [&](const Index<3>& p) {
+    const std::int32_t u = cdr.value(p);
+    if (u != 0 && u != cdr.quant.m && u != -cdr.quant.m && k++ % 97 == 0) cdr.grid.set(p, -u);
+  });
+  const auto run = [&](int threads) {
+    CheckOptions o;
+    o.exec.threads = threads;
+    return std::vector<PropertyReport>{check_correct<3>(cdr, shape, o),
+                                       check_tight<3>(cdr, shape, o), check_consistent<3>(cdr, o),
+                                       check_maximal<3>(cdr, o)};
+  };
+  const std::vector<PropertyReport> one = run(1);
+  ASSERT_GT(one[0].violated, 0);
+  for (const int threads : {2, 3, 7}) {
+    const std::vector<PropertyReport> other = run(threads);
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      SCOPED_TRACE("report " + std::to_string(i) + ", " + std::to_string(threads) + " threads");
+      EXPECT_EQ(one[i].checked, other[i].checked);
+      EXPECT_EQ(one[i].violated, other[i].violated);
+      EXPECT_EQ(one[i].undecided, other[i].undecided);
+      EXPECT_EQ(one[i].improvable, other[i].improvable);
+      EXPECT_EQ(one[i].lost_steps, other[i].lost_steps);
+      EXPECT_EQ(one[i].mean_slack, other[i].mean_slack);
+      ASSERT_EQ(one[i].worst.size(), other[i].worst.size());
+      for (std::size_t w = 0; w < one[i].worst.size(); ++w) {
+        EXPECT_EQ(one[i].worst[w].index, other[i].worst[w].index);
+        EXPECT_EQ(one[i].worst[w].value, other[i].worst[w].value);
+      }
+    }
+  }
 }
 
 TEST(Properties, ConversionOutputsAreConsistentCorrectAndTight) {

@@ -3,12 +3,17 @@
 // step and stay correct; for u = 0 the centre is within γ/2 of ∂A. Per cell: certified tight,
 // certified loose (counted with the steps it could gain), or undecided. A weak IDR cannot bound
 // the distance from above: every cell is undecided and the note says so.
+//
+// Issue 18: h̃ is evaluated on the check path's own terms (src/verify/tree_shape.hpp), never by
+// the tape interpreter or the rasteriser that made the image.
 
 #include <string>
 
+#include "../properties/neighbourhood.hpp"
 #include "core/instantiate.hpp"
-#include "core/rasterize.hpp"
-#include "shape_cells.hpp"
+#include "core/parallel.hpp"
+#include "tiles.hpp"
+#include "tree_shape.hpp"
 
 namespace cedar {
 
@@ -17,13 +22,11 @@ namespace {
 template <int n>
 PropertyReport check_tight_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, const Exec& exec) {
   const Quant& q = cdr.quant;
-  const Tape<n>& tape = shape.tape();
+  const verify::TreeShape<n> h(shape.root());
   const bool exact = shape.exact();
   PropertyReport report =
       detail::scan_chunks<n>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
-        const RoundingScope scope(RoundingScope::Mode::upward);
-        detail::IntervalKernel<n> kernel(tape.size());
-        detail::for_tiles_of_chunk<n>(
+        verify::for_tiles_of_chunk<n>(
             cdr.grid, chunk, [&](const Index<n>& t, const auto& values, const auto& mask) {
               for (int k = 0; k < Grid<n>::kTileCells; ++k) {
                 const std::int32_t u = values[static_cast<std::size_t>(k)];
@@ -34,7 +37,7 @@ PropertyReport check_tight_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, co
                   continue;
                 }
                 const Index<n> p = detail::tile_cell<n>(t, k);
-                const Interval x = kernel(tape, upward::centre<n>(cdr.frame, p));
+                const Interval x = h(verify::centre_of<n>(cdr.frame, p));
                 // |d| bounds on the side u claims (for u = 0: either side).
                 const std::int32_t a = u < 0 ? -u : u;
                 const Interval next =

@@ -2,14 +2,19 @@
 // h̃ on the centre's enclosure gives lo ≥ rad(u) (u > 0) or hi ≤ −rad(u) (u < 0). A tile whose
 // claims are all certified by one evaluation on the hull of its centres is not looked at cell by
 // cell. Violated when the opposite bound certifies failure: a sign error always, a distance
-// shortfall when the shape's interval bounds the distance from that side (Shape flags). The
-// surround's claim is certified from the shape's bounding box, as the conversions do.
+// shortfall when the shape's interval bounds the distance from that side (Shape flags).
+//
+// Issue 18: h̃ is evaluated on the check path's own terms (src/verify/tree_shape.hpp: the node
+// tree walked with the safe Interval operations, its own centre enclosures, the surround from
+// its own bounding box), never by the tape interpreter or the rasteriser that made the image.
 
 #include <string>
 
+#include "../properties/neighbourhood.hpp"
 #include "core/instantiate.hpp"
-#include "core/rasterize.hpp"
-#include "shape_cells.hpp"
+#include "core/parallel.hpp"
+#include "tiles.hpp"
+#include "tree_shape.hpp"
 
 namespace cedar {
 
@@ -19,12 +24,10 @@ template <int n>
 PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, const Exec& exec) {
   const Quant& q = cdr.quant;
   const bool upper = shape.root().upper, lower = shape.root().lower;
-  const Tape<n>& tape = shape.tape();
+  const verify::TreeShape<n> h(shape.root());
   PropertyReport report =
       detail::scan_chunks<n>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
-        const RoundingScope scope(RoundingScope::Mode::upward);
-        detail::IntervalKernel<n> kernel(tape.size());
-        detail::for_tiles_of_chunk<n>(
+        verify::for_tiles_of_chunk<n>(
             cdr.grid, chunk, [&](const Index<n>& t, const auto& values, const auto& mask) {
               // The largest claims of each sign in the tile.
               std::int32_t most = 0, least = 0;
@@ -37,7 +40,9 @@ PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, 
                 claims += u != 0;
               }
               if (claims == 0) return;
-              const Interval whole = kernel(tape, detail::tile_centres<n>(cdr.frame, t));
+              Index<n> lo, hi;
+              verify::tile_cells<n>(t, cdr.frame.size, lo, hi);
+              const Interval whole = h(verify::centres_between<n>(cdr.frame, lo, hi));
               if ((most == 0 || whole.lo >= q.rad(most).hi) &&
                   (least == 0 || whole.hi <= -q.rad(least).hi)) {
                 out.report.checked += claims;  // all certified at once
@@ -48,7 +53,7 @@ PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, 
                 if (!mask[static_cast<std::size_t>(k)] || u == 0) continue;
                 ++out.report.checked;
                 const Index<n> p = detail::tile_cell<n>(t, k);
-                const Interval x = kernel(tape, upward::centre<n>(cdr.frame, p));
+                const Interval x = h(verify::centre_of<n>(cdr.frame, p));
                 const Interval rad = q.rad(u);
                 const bool holds = u > 0 ? x.lo >= rad.hi : x.hi <= -rad.hi;
                 if (holds) continue;
@@ -72,9 +77,7 @@ PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, 
       });
   // The surround: one claim for all the cells outside the domain.
   ++report.checked;
-  const std::optional<bool> exterior =
-      detail::certifiable_surround<n>(shape, cdr.frame, q.rad(q.m).hi, false);
-  if (!exterior || *exterior != (cdr.surround > 0)) {
+  if (!verify::surround_certified<n>(shape.root(), cdr.frame, cdr.surround, q.rad(q.m))) {
     ++report.undecided;
     report.note = "the surround's claim (every cell outside the domain is " +
                   std::to_string(cdr.surround) + ") is not certified by the shape's bounding box";

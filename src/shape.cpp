@@ -11,6 +11,7 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 
@@ -210,7 +211,7 @@ class Compiler {
     const std::vector<Interval>& p = nd.params;
     switch (nd.kind) {
       case NodeKind::ball:
-        return emit(Op::ball, point, 0, p);
+        return emit(Op::ball, point, 0, detail::sabotage_tape_ball(p));  // core/sabotage.hpp
       case NodeKind::box:
         return emit(Op::box, point, 0, p);
       case NodeKind::rounded_box:

@@ -140,6 +140,65 @@ add_test(NAME shape_test_sabotaged.ExactPrimitives COMMAND shape_test_sabotaged 
 set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "unit;sabotage"
                      PASS_REGULAR_EXPRESSION "not in the interval")
 
+# ---- sabotage (issue 18, docs/testing.md): ONE mutant library, the mutation chosen at run time ----
+# cedar_mutant is the library compiled with CEDAR_SABOTAGE_HOOKS (src/core/sabotage.hpp); the
+# environment variable CEDAR_SABOTAGE names the active mutation. Each entry below runs one test
+# (or filter) against one mutation and passes only if GoogleTest reports a failed test — an abort
+# (e.g. a misspelt mutation) does not count. sabotage.none.* runs the mutant with no mutation and
+# must pass, so the hooks are inert when unset. The real libcedar never sees the define.
+add_library(cedar_mutant STATIC ${CEDAR_LIBRARY_SOURCES})
+target_compile_definitions(cedar_mutant PRIVATE CEDAR_SABOTAGE_HOOKS)
+target_include_directories(cedar_mutant PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
+                           PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cedar_mutant PUBLIC nlohmann_json::nlohmann_json TBB::tbb
+                      PRIVATE cedar_native_deps cedar_warnings cedar_fp)
+set(CEDAR_MUTANT_TESTS)
+function(cedar_mutant_test name source)
+  add_executable(${name}_mutant ${source})
+  target_include_directories(${name}_mutant PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name}_mutant PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name}_mutant PRIVATE cedar_mutant cedar_oracles cedar_mpfi cedar_warnings
+                        cedar_fp GTest::gtest GTest::gmock GTest::gtest_main)
+endfunction()
+# cedar_mutation(<test> <mutation> <gtest filter>): the test must fail under the mutation; the
+# ctest entry is sabotage.<mutation>.<filter>.
+function(cedar_mutation test mutation filter)
+  string(REGEX REPLACE "[*:]" "_" what "${filter}")
+  set(entry sabotage.${mutation}.${what})
+  add_test(NAME ${entry} COMMAND ${test}_mutant --gtest_filter=${filter})
+  set_tests_properties(${entry} PROPERTIES LABELS "unit;sabotage" ENVIRONMENT CEDAR_SABOTAGE=${mutation}
+                       PASS_REGULAR_EXPRESSION "\\[  FAILED  \\] [0-9]+ tests?, listed below")
+endfunction()
+cedar_mutant_test(to_cdr_test convert/to_cdr_test.cpp)
+cedar_mutant_test(properties_test properties/properties_test.cpp)
+cedar_mutant_test(cdr_to_mesh_test mesh/cdr_to_mesh_test.cpp)
+cedar_mutant_test(bir_to_mesh_test mesh/bir_to_mesh_test.cpp)
+cedar_mutant_test(bir_to_cdr_test convert/bir_to_cdr_test.cpp)
+# The good build: no mutation, every test passes.
+foreach(t to_cdr_test properties_test)
+  add_test(NAME sabotage.none.${t} COMMAND ${t}_mutant)
+  set_tests_properties(sabotage.none.${t} PROPERTIES LABELS "unit;sabotage")
+endforeach()
+# The mutations and the oracles that catch them (docs/testing.md lists the same).
+cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight3D")
+cedar_mutation(to_cdr_test quantiser_down "ToCdr.ExactPrimitivesAreValidAndTight3D")
+cedar_mutation(bir_to_cdr_test quantiser_up "BirToCdr.CorrectAndTightForItsShape3D")
+cedar_mutation(to_cdr_test sign_per_tile "ToCdr.ExactPrimitivesAreValidAndTight2D")
+cedar_mutation(to_cdr_test csg_overclaim "ToCdr.CsgScenesAreValid3D")
+cedar_mutation(properties_test quantiser_up "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(properties_test quantiser_down "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(properties_test sign_per_tile "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(properties_test csg_overclaim "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(cdr_to_mesh_test dropped_triangle "CdrToMesh.KnownTopologies")
+cedar_mutation(cdr_to_mesh_test flipped_face "CdrToMesh.KnownTopologies")
+cedar_mutation(bir_to_mesh_test dropped_triangle "BirToMesh.TestBall")
+cedar_mutation(bir_to_mesh_test flipped_face "BirToMesh.TestBall")
+# A wrong tape: check_correct / check_tight walk the node tree (src/verify), so they see it.
+cedar_mutation(properties_test tape_ball "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+# Boundaries on the grid and 1-D / 4-D images see the quantiser's over-claim too.
+cedar_mutation(to_cdr_test quantiser_up "ToCdr.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight1D")
+
 # SPEC §8: the accuracy study — its metrics against hand-computed meshes, and a --quick run of
 # `cedar experiment accuracy` (every file, the columns, finite values, the scaling of the errors).
 cedar_test(accuracy_metrics_test SOURCES experiments/accuracy_metrics_test.cpp LIBS cedar_experiments)

@@ -5,6 +5,7 @@
 #include "core/instantiate.hpp"
 #include "core/quantize.hpp"
 #include "core/rasterize.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 namespace {
@@ -57,9 +58,10 @@ Converted<Cdr<n>> to_cdr_with_stats(const Shape<n>& shape, const Frame<n>& frame
       detail::certified_surround<n>(shape, frame, claim, false, quant.m, -quant.m, "to_cdr");
   Cdr<n> image;
   image.quant = quant;
-  return detail::rasterize_image<n>(shape, frame, CdrRule<n>{{}, Quantizer(quant)},
-                                    Grid<n>::width_for(quant.m), surround, options,
-                                    std::move(image));
+  return detail::sabotage_cdr<n>(  // test-only mutations (core/sabotage.hpp); none in libcedar
+      detail::rasterize_image<n>(shape, frame, CdrRule<n>{{}, Quantizer(quant)},
+                                 Grid<n>::width_for(quant.m), surround, options, std::move(image)),
+      shape.root());
 }
 
 #define CEDAR_INSTANTIATE(n)                                                                      \

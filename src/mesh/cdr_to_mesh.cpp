@@ -68,6 +68,7 @@
 #include "cedar/kuhn.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "core/parallel.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 namespace {
@@ -634,7 +635,7 @@ Mesh<n> to_mesh(const Cdr<n>& cdr, const MeshOptions& options) {
                 "sigma*sqrt(n), or set MeshOptions::allow_thin_band");
   }
   Extractor<n> extractor(cdr);
-  return detail::in_arena(options.exec, [&] { return extractor.run(); });
+  return detail::sabotage_mesh<n>(detail::in_arena(options.exec, [&] { return extractor.run(); }));
 }
 
 template <int n>

@@ -1,0 +1,171 @@
+#pragma once
+// src/core (issue 18, docs/testing.md "Sabotage"): planted mutations that show the oracles bite.
+// They exist only in the test-only library cedar_mutant (tests/CMakeLists.txt), compiled with
+// CEDAR_SABOTAGE_HOOKS; there the environment variable CEDAR_SABOTAGE names the one mutation
+// that is active (none when unset). In the real libcedar every hook below is an empty inline
+// function, so the hooks cost nothing and no mutation can ever be switched on.
+//
+//   quantiser_up      detail::magnitude returns one step more (capped at m): every quantised
+//                     claim over-claims by γ
+//   quantiser_down    detail::magnitude returns one step less: correct but loose
+//   sign_per_tile     to_cdr(shape): in every tile, the first cell with 0 < |u| < m changes sign
+//   dropped_triangle  to_mesh (CDR and BIR): the last simplex of the finished mesh is dropped
+//   flipped_face      to_mesh (CDR and BIR): the first simplex of the finished mesh is reversed
+//   csg_overclaim     to_cdr(shape) of a union / intersection / difference: every claim with
+//                     0 < |u| < m in a mixed tile grows by one step (one γ)
+//   tape_ball         the compiled tape's ball radii are 2 % larger than the node tree's: every
+//                     builder evaluates another shape than the scene's (the property checks of
+//                     src/verify walk the tree, so they see it; sharing the tape, they could not)
+//
+// An unknown name aborts the program with a message, so a misspelt mutation cannot pass as a
+// caught one. Hooks are applied at the output boundary (finished images and meshes), except the
+// quantiser's and the tape compiler's, so they stay out of the algorithms' code.
+
+#include <cstdint>
+#include <utility>
+
+#if defined(CEDAR_SABOTAGE_HOOKS)
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "cedar/cdr.hpp"
+#include "cedar/mesh.hpp"
+#include "cedar/shape.hpp"
+#endif
+
+namespace cedar::detail {
+
+enum class Mutation : std::uint8_t {
+  none,
+  quantiser_up,
+  quantiser_down,
+  sign_per_tile,
+  dropped_triangle,
+  flipped_face,
+  csg_overclaim,
+  tape_ball,
+};
+
+#if defined(CEDAR_SABOTAGE_HOOKS)
+
+inline Mutation parse_mutation(const char* name) noexcept {
+  if (name == nullptr || *name == '\0') return Mutation::none;
+  static constexpr std::pair<const char*, Mutation> kNames[] = {
+      {"quantiser_up", Mutation::quantiser_up},   {"quantiser_down", Mutation::quantiser_down},
+      {"sign_per_tile", Mutation::sign_per_tile}, {"dropped_triangle", Mutation::dropped_triangle},
+      {"flipped_face", Mutation::flipped_face},   {"csg_overclaim", Mutation::csg_overclaim},
+      {"tape_ball", Mutation::tape_ball},
+  };
+  for (const auto& [text, m] : kNames)
+    if (std::strcmp(text, name) == 0) return m;
+  std::fprintf(stderr, "CEDAR_SABOTAGE=%s: no such mutation (see src/core/sabotage.hpp)\n", name);
+  std::abort();
+}
+
+/// The mutation CEDAR_SABOTAGE names (read once).
+inline Mutation active_mutation() noexcept {
+  static const Mutation m = parse_mutation(std::getenv("CEDAR_SABOTAGE"));
+  return m;
+}
+
+inline std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t m) noexcept {
+  switch (active_mutation()) {
+    case Mutation::quantiser_up:
+      return u < m ? u + 1 : m;
+    case Mutation::quantiser_down:
+      return u > 0 ? u - 1 : 0;
+    default:
+      return u;
+  }
+}
+
+/// The parameters (centre[n], radius) a ball is compiled into the tape with.
+template <class Params>
+Params sabotage_tape_ball(Params params) {
+  if (active_mutation() == Mutation::tape_ball) params.back() = params.back() * 1.02;
+  return params;
+}
+
+/// `converted` is a Converted<Cdr<n>> of to_cdr(shape).
+template <int n, class Converted>
+Converted sabotage_cdr(Converted converted, const Node& root) {
+  const Mutation mutation = active_mutation();
+  if (mutation != Mutation::sign_per_tile && mutation != Mutation::csg_overclaim) return converted;
+  const bool csg = root.kind == NodeKind::union_of || root.kind == NodeKind::intersection ||
+                   root.kind == NodeKind::difference;
+  if (mutation == Mutation::csg_overclaim && !csg) return converted;
+  Cdr<n>& cdr = converted.image;
+  const std::int32_t m = cdr.quant.m;
+  const Index<n> tiles = cdr.grid.tile_counts();
+  for (std::int64_t k = 0; k < cdr.grid.tile_count(); ++k) {
+    Index<n> t;
+    std::int64_t rest = k;
+    for (int i = 0; i < n; ++i) {
+      t[i] = rest % tiles[i];
+      rest /= tiles[i];
+    }
+    if (cdr.grid.tile_uniform(t)) continue;
+    Index<n> lo, p;
+    std::int64_t cells = 1;
+    for (int i = 0; i < n; ++i) {
+      lo[i] = t[i] * Grid<n>::kTileSide;
+      cells *= Grid<n>::kTileSide;
+    }
+    for (std::int64_t c = 0; c < cells; ++c) {
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        p[i] = lo[i] + ((c >> (3 * i)) & 7);
+        inside = inside && p[i] < cdr.frame.size[i];
+      }
+      if (!inside) continue;
+      const std::int32_t u = cdr.grid.get(p);
+      if (u == 0 || u == m || u == -m) continue;
+      if (mutation == Mutation::sign_per_tile) {
+        cdr.grid.set(p, -u);
+        break;  // one cell per tile
+      }
+      cdr.grid.set(p, u > 0 ? u + 1 : u - 1);
+    }
+  }
+  return converted;
+}
+
+template <int n>
+Mesh<n> sabotage_mesh(Mesh<n> mesh) {
+  if (mesh.simplices.empty()) return mesh;
+  switch (active_mutation()) {
+    case Mutation::dropped_triangle:
+      mesh.simplices.pop_back();
+      if (!mesh.simplex_scalars.empty()) mesh.simplex_scalars.pop_back();
+      break;
+    case Mutation::flipped_face:
+      std::swap(mesh.simplices[0][0], mesh.simplices[0][1]);
+      break;
+    default:
+      break;
+  }
+  return mesh;
+}
+
+#else  // the real library: no mutation, no cost
+
+inline constexpr std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t) noexcept {
+  return u;
+}
+template <class Params>
+const Params& sabotage_tape_ball(const Params& params) noexcept {
+  return params;
+}
+template <int n, class Converted, class Root>
+Converted sabotage_cdr(Converted converted, const Root&) noexcept {
+  return converted;
+}
+template <int n, class M>
+M sabotage_mesh(M mesh) noexcept {
+  return mesh;
+}
+
+#endif
+
+}  // namespace cedar::detail

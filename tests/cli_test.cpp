@@ -293,6 +293,9 @@ TEST(Cli, CheckFailsOnABrokenImage) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("FAILED"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cell (3, 8)"), std::string::npos) << r.out;
+  const auto broken = nlohmann::json::parse(cedar("check --json " + out + " --shape " + disk).out);
+  EXPECT_EQ(broken["correct"]["violated"], 1);
+  EXPECT_EQ(broken["correct"]["undecided"], 0);
   EXPECT_EQ(cedar("check " + out).status, 1);  // inconsistent on its own
   // A scene of another dimension, and a non-CDR image, are errors.
   EXPECT_EQ(cedar("check " + out + " --shape " + kExamples + "ball.json").status, 1);
@@ -300,6 +303,33 @@ TEST(Cli, CheckFailsOnABrokenImage) {
   const Result tir = cedar("check " + out);
   EXPECT_EQ(tir.status, 1);
   EXPECT_NE(tir.err.find("holds a tir"), std::string::npos) << tir.err;
+  std::filesystem::remove(out);
+  std::filesystem::remove(disk);
+}
+
+// Issue 18, item 7: undecided is never a pass. An image whose only claim (the surround's) the
+// shape's bounding box cannot certify — all cells 0, surround +m, a disk touching the domain's
+// border — has its correctness decided for no claim at all: the check must fail and say so.
+TEST(Cli, CheckFailsWhenCorrectnessDecidesNothing) {
+  cedar::Cdr<2> k;
+  k.frame = cedar::Frame<2>::make(1.0, cedar::Vec<2>{}, cedar::Index<2>{{16, 16}});
+  k.quant = cedar::Quant::from_delta(2.0, 8);
+  k.surround = k.quant.m;
+  k.grid = cedar::Grid<2>(k.frame.size, cedar::Grid<2>::width_for(k.quant.m), 0);
+  const std::string out = temp_path("undecided.cedar"), disk = temp_path("touching.json");
+  cedar::write_native(out, k);
+  std::ofstream(disk) << R"({"dimension": 2, "shape": {"ball": {"center": [8, 8], "radius": 8}}})";
+  const Result r = cedar("check --json " + out + " --shape " + disk);
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("decided none of the image's 1 claims"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["correct"]["checked"], 1);
+  EXPECT_EQ(j["correct"]["violated"], 0);
+  EXPECT_EQ(j["correct"]["undecided"], 1);
+  EXPECT_EQ(j["consistent"]["violated"], 0);
+  EXPECT_EQ(j["consistent"]["undecided"], 0);
+  // Without --shape nothing is claimed against a shape: consistency alone decides (and passes).
+  EXPECT_EQ(cedar("check " + out).status, 0);
   std::filesystem::remove(out);
   std::filesystem::remove(disk);
 }

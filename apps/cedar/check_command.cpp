@@ -1,6 +1,7 @@
 // cedar check FILE [--shape SCENE] [--json] [--require-tight]: SPEC §5 — consistency and
 // maximality always, correctness and tightness against a scene when one is given. Exit 0 only
-// when no claim is violated: consistency and correctness fail the check. Tightness and
+// when no claim is violated: consistency and correctness fail the check, and so does a
+// correctness check that decided no claim at all (every claim undecided). Tightness and
 // maximality measure how much the image leaves unsaid — reported, and failing only on request
 // (--require-tight): a CDR converted from a TIR or resampled is correct for the shape but never
 // tight for it, and a CDR made from a shape is rarely maximal — see docs/decisions.md.
@@ -95,6 +96,15 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     correct = check_correct<n>(cdr, shape);
     tight = check_tight<n>(cdr, shape);
     ok = ok && correct.violated == 0 && (!require_tight || tight.violated == 0);
+    // Undecided is never a pass (SPEC §5): a check of correctness that decided no claim at all
+    // has shown nothing, so it fails (issue 18). Tightness stays informational: it is always
+    // undecided for a weak shape.
+    if (correct.checked == correct.undecided) {
+      ok = false;
+      std::cerr << "cedar check: " << path << ": correctness against " << scene_path
+                << " decided none of the image's " << correct.checked
+                << " claims (all undecided)\n";
+    }
     out["correct"] = to_json(correct, false, false);
     out["tight"] = to_json(tight, true, false);
   }

@@ -20,6 +20,7 @@
 #include <iterator>
 #include <limits>
 #include <new>
+#include <optional>
 #include <random>
 #include <regex>
 #include <string>
@@ -655,6 +656,30 @@ TEST(MeshMalformed, HugeClaimsInATinyFileAllocateLittle) {
   EXPECT_LT(largest, std::size_t{1} << 16);
 }
 
+/// Every simplex names vertices the mesh has.
+template <int n>
+bool indices_in_range(const Mesh<n>& mesh) {
+  for (const auto& s : mesh.simplices)
+    for (const std::uint32_t v : s)
+      if (v >= mesh.vertices.size()) return false;
+  return true;
+}
+
+/// Writes the mesh as PLY and OBJ: each either succeeds or refuses a coordinate (cedar::Error);
+/// any other refusal — an index out of range above all — is a failure.
+template <int n>
+void expect_writable(const Mesh<n>& mesh) {
+  for (int format = 0; format < 2; ++format) {
+    try {
+      if (format == 0) (void)encode_ply(mesh);
+      if (format == 1) (void)encode_obj(mesh);
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("does not fit"), std::string::npos) << what;
+    }
+  }
+}
+
 /// Random byte mutations of valid files: every outcome is a mesh or a cedar::Error; a mesh that
 /// is read has its indices in range (so that check_mesh and the writers accept it).
 TEST(MeshMalformed, RandomMutationsNeverCrash) {
@@ -688,21 +713,29 @@ TEST(MeshMalformed, RandomMutationsNeverCrash) {
         }
         if (b.empty()) break;
       }
+      // Decoding may refuse the file (cedar::Error); a mesh it accepts is checked here, outside
+      // the try, by a loop of its own: the writers' own index check must not be what catches it
+      // (issue 18). The writers may still refuse a coordinate beyond float32 (OBJ reads doubles),
+      // never an index.
+      std::optional<Mesh<3>> r3;
+      std::optional<Mesh<2>> r2;
       try {
-        if (kind == 0) {
-          const Mesh<3> r = decode_stl(b, "mut");
-          (void)encode_ply(r);
-        } else if (kind == 1) {
-          (void)encode_ply(decode_ply<3>(b, "mut"));
-        } else if (kind == 2) {
-          (void)encode_obj(decode_obj<3>(b, "mut"));
-        } else if (kind == 3) {
-          (void)encode_ply(decode_ply<2>(b, "mut"));
-        } else {
-          (void)encode_obj(decode_obj<2>(b, "mut"));
-        }
-        ++accepted;
+        if (kind == 0) r3 = decode_stl(b, "mut");
+        if (kind == 1) r3 = decode_ply<3>(b, "mut");
+        if (kind == 2) r3 = decode_obj<3>(b, "mut");
+        if (kind == 3) r2 = decode_ply<2>(b, "mut");
+        if (kind == 4) r2 = decode_obj<2>(b, "mut");
       } catch (const Error&) {
+      }
+      if (r3) {
+        EXPECT_TRUE(indices_in_range(*r3)) << "file kind " << kind << ", trial " << t;
+        expect_writable(*r3);
+        ++accepted;
+      }
+      if (r2) {
+        EXPECT_TRUE(indices_in_range(*r2)) << "file kind " << kind << ", trial " << t;
+        expect_writable(*r2);
+        ++accepted;
       }
     }
   }

@@ -162,6 +162,47 @@ Independent independent_check(const Mesh<4>& mesh) {
     }
     g = end;
   }
+  // Manifold (issue 18: this check used to leave `manifold` always true): the link of every
+  // vertex — the triangles opposite it in its tetrahedra — must be a 2-sphere: a closed surface
+  // (each link edge in exactly two link triangles), connected, with χ = 2.
+  std::map<std::uint32_t, std::vector<std::array<std::uint32_t, 3>>> links;
+  for (const auto& s : mesh.simplices) {
+    for (std::size_t k = 0; k < 4; ++k) {
+      std::array<std::uint32_t, 3> f{};
+      std::size_t m = 0;
+      for (std::size_t j = 0; j < 4; ++j)
+        if (j != k) f[m++] = s[j];
+      links[s[k]].push_back(f);
+    }
+  }
+  for (const auto& [v, triangles] : links) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> link_edges;
+    std::map<std::uint32_t, std::uint32_t> parent;  // union-find over link vertices
+    const auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (const auto& t : triangles) {
+      for (const std::uint32_t x : t) parent.try_emplace(x, x);
+      for (std::size_t a = 0; a < 3; ++a) {
+        ++link_edges[std::minmax(t[a], t[(a + 1) % 3])];
+        parent[find(t[a])] = find(t[(a + 1) % 3]);
+      }
+    }
+    bool closed = true;
+    for (const auto& [e, count] : link_edges) closed = closed && count == 2;
+    std::set<std::uint32_t> parts;
+    for (const auto& [x, unused] : parent) parts.insert(find(x));
+    const auto chi = static_cast<std::int64_t>(parent.size()) -
+                     static_cast<std::int64_t>(link_edges.size()) +
+                     static_cast<std::int64_t>(triangles.size());
+    if (!closed || parts.size() != 1 || chi != 2) {
+      r.manifold = false;
+      r.why = "the link of vertex " + std::to_string(v) + " is not a 2-sphere (" +
+              (closed ? "" : "open, ") + std::to_string(parts.size()) + " part(s), chi " +
+              std::to_string(chi) + ")";
+    }
+  }
   std::sort(edges.begin(), edges.end());
   std::sort(used.begin(), used.end());
   const auto distinct_edges = std::unique(edges.begin(), edges.end()) - edges.begin();
@@ -605,6 +646,10 @@ TEST(CdrToMesh, SameBytesForAnyThreadCount) {
                           a.simplices.size() * sizeof(Mesh<3>::Simplex)),
               0);
     EXPECT_TRUE(a.vertices == c.vertices && a.simplices == c.simplices);
+    for (const int threads : {3, 7}) {  // issue 18: counts that do not divide the work evenly
+      const Mesh<3> d = to_mesh<3>(cdr, MeshOptions{.exec = {.threads = threads}});
+      EXPECT_TRUE(a.vertices == d.vertices && a.simplices == d.simplices) << threads << " threads";
+    }
   }
   const Cdr<4> c4 = cdr_of<4>(
       nlohmann::json::parse(
@@ -670,6 +715,28 @@ TEST(CdrToMesh, IndependentChecksCatchBrokenMeshes) {
     ASSERT_TRUE(independent_check(m).closed_oriented);
     std::swap(m.simplices[0][0], m.simplices[0][1]);
     EXPECT_FALSE(independent_check(m).closed_oriented);
+  }
+  {
+    // 4-D: the vertex-link test sees a pinch. Two copies of a closed 3-manifold glued at one
+    // vertex are closed and oriented, but that vertex's link is two spheres.
+    std::mt19937_64 g(5);
+    const Mesh<4> one = any_band_mesh<4>(random_values<4>(g, 3, 1));
+    ASSERT_FALSE(one.simplices.empty());
+    const Independent single = independent_check(one);
+    ASSERT_TRUE(single.closed_oriented && single.manifold) << single.why;
+    const std::uint32_t pinch = one.simplices[0][0];
+    Mesh<4> m = one;
+    const auto nv = static_cast<std::uint32_t>(one.vertices.size());
+    for (const auto& v : one.vertices) m.vertices.push_back(v);
+    for (const auto& s : one.simplices) {
+      Mesh<4>::Simplex t = s;
+      for (auto& x : t)
+        if (x != pinch) x += nv;
+      m.simplices.push_back(t);
+    }
+    const Independent r = independent_check(m);
+    EXPECT_TRUE(r.closed_oriented) << r.why;
+    EXPECT_FALSE(r.manifold);
   }
   {
     // The χ prediction sees a changed value: an extra negative cell far from the ball.

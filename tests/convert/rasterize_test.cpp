@@ -30,6 +30,11 @@ void check_equivalence(std::uint64_t salt, std::size_t count, double sigma) {
     const Cdr<n>& a = pruned.image;
     const ConvertStats &pruned_stats = pruned.stats, &flat_stats = unpruned.stats;
     ASSERT_TRUE(a == to_cdr<n>(shape, frame, q, two));
+    for (const int threads : {3, 7}) {  // issue 18: counts that do not divide the chunks evenly
+      ConvertOptions more;
+      more.exec.threads = threads;
+      ASSERT_TRUE(a == to_cdr<n>(shape, frame, q, more)) << threads << " threads";
+    }
     ASSERT_TRUE(a == unpruned.image);
     EXPECT_LE(pruned_stats.cell_evaluations, flat_stats.cell_evaluations);
     EXPECT_EQ(flat_stats.cell_evaluations, frame.cell_count());

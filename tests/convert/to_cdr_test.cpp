@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "convert/convert_fixtures.hpp"
 
 namespace cedar::test {
@@ -49,6 +52,66 @@ TEST(ToCdr, ExactPrimitivesAreValidAndTight2D) {
 }
 TEST(ToCdr, ExactPrimitivesAreValidAndTight3D) {
   check_primitives<3>(2, {1.0, 0.5});
+}
+// Issue 18, item 4: 1-D and 4-D images against the same exact oracle.
+TEST(ToCdr, ExactPrimitivesAreValidAndTight1D) {
+  check_primitives<1>(7, {1.0, 0.5, 0.25});
+}
+TEST(ToCdr, ExactPrimitivesAreValidAndTight4D) {
+  check_primitives<4>(8, {1.0});
+}
+
+// Issue 18, item 10: boundaries on the grid. Dyadic primitives put the boundary through cell
+// centres (distance exactly 0: the cell must claim nothing) and distances exactly on the
+// quantisation thresholds γ(u − ½) (the claim rad(u) then equals the distance: valid, and a step
+// more is false). The test counts both kinds of cells, so a generator that stopped producing
+// them would fail it.
+template <int n>
+void check_dyadic(std::uint64_t salt) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  const double sigma = 0.5, gamma = 1.0 / 16;
+  const Quant q = Quant::make(gamma, 15, 5);
+  std::size_t checked = 0, loose = 0, on_threshold = 0, through_centres = 0;
+  for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
+    for (int rep = 0; rep < 3; ++rep) {
+      const nlohmann::json scene = oracle::dyadic_primitive_scene(n, kind, rng, sigma, gamma);
+      SCOPED_TRACE(scene.dump());
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
+      ASSERT_TRUE(check_exact_centres<n>(frame));
+      const Cdr<n> cdr = to_cdr<n>(shape, frame, q);
+      const oracle::Oracle exact(scene["shape"], n);
+      const CheckReport r = check_cdr_exact<n>(frame, q, values_of<n>(cdr), exact);
+      ASSERT_EQ(r.violated, 0u) << r.first;
+      checked += r.checked;
+      loose += r.loose;
+      for_each_cell<n>(frame, 0, [&](const Index<n>& p) {
+        const oracle::Bracket d = exact.exact_distance(as_vector<n>(frame.centre_point(p)));
+        if (d.lo != d.hi) return;
+        if (d.lo == 0) {
+          ++through_centres;
+          EXPECT_EQ(cdr.value(p), 0) << cell_text<n>(p, frame.centre_point(p), cdr.value(p));
+        }
+        const double steps = std::fabs(d.lo) / (gamma / 2);  // exact: γ/2 is a power of two
+        if (steps == std::floor(steps) && std::fmod(steps, 2.0) == 1.0 && steps < 2 * q.m)
+          ++on_threshold;
+      });
+    }
+  }
+  EXPECT_GT(through_centres, 0u);
+  EXPECT_GT(on_threshold, 0u);
+  std::printf(
+      "[ info ] n=%d dyadic: %zu claims, %zu loose, %zu centres on the boundary, %zu "
+      "distances on a threshold\n",
+      n, checked, loose, through_centres, on_threshold);
+}
+
+TEST(ToCdr, DyadicBoundariesOnTheGrid2D) {
+  check_dyadic<2>(11);
+}
+TEST(ToCdr, DyadicBoundariesOnTheGrid3D) {
+  check_dyadic<3>(12);
 }
 
 template <int n>
@@ -106,6 +169,12 @@ TEST(ToCdr, CsgScenesAreValid2D) {
 }
 TEST(ToCdr, CsgScenesAreValid3D) {
   check_csg<3>(6, cases(15, 150), 0.125);
+}
+TEST(ToCdr, CsgScenesAreValid1D) {
+  check_csg<1>(9, cases(60, 600), 1.0 / 64);
+}
+TEST(ToCdr, CsgScenesAreValid4D) {
+  check_csg<4>(10, cases(2, 30), 1.0);
 }
 
 // The seed's Fig 6.1–6.3 (σ = δ ∈ {1, ½, ¼}, m = 127) and Fig 6.4 (σ = 1, δ = 2).

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -255,7 +257,7 @@ BoundarySampler::BoundarySampler(const Oracle& oracle, int dim, std::span<const 
   }
 }
 
-double BoundarySampler::nearest(std::span<const double> p, double limit) const {
+double BoundarySampler::nearest(std::span<const double> p, double limit, std::size_t* which) const {
   if (static_cast<int>(p.size()) != dim_) bad("query point of the wrong dimension");
   for (double x : p)
     if (!std::isfinite(x)) bad("non-finite query point");
@@ -279,10 +281,14 @@ double BoundarySampler::nearest(std::span<const double> p, double limit) const {
     for (std::size_t q = start_[bi]; q < start_[bi + 1]; ++q) {
       double s2 = 0;
       for (int i = 0; i < n; ++i) {
-        const double d = p[i] - pts_[q * n + i];
-        s2 += d * d;
+        const double e = p[i] - pts_[q * n + i];
+        s2 += e * e;
       }
-      best = std::min(best, std::sqrt(s2) * (1 + 1e-15) + err_[q]);
+      const double d = std::sqrt(s2) * (1 + 1e-15) + err_[q];
+      if (d < best) {
+        best = d;
+        if (which) *which = q;
+      }
     }
   };
   // Depth-first, nearer children first.
@@ -342,6 +348,75 @@ bool BoundarySampler::refutes(std::span<const double> p, int claimed_sign,
   if (!(claimed_lower_bound > kRefuteSlack)) return false;
   const double v = nearest(p, claimed_lower_bound - kRefuteSlack);
   return claimed_lower_bound > v + kRefuteSlack;
+}
+
+bool BoundarySampler::refutes_ball(std::span<const double> p, int claimed_sign,
+                                   double radius) const {
+  if (refutes(p, claimed_sign, radius)) return true;
+  if (claimed_sign == 0 || !(radius > kRefuteSlack) || err_.empty()) return false;
+  // The kept boundary point nearest to p, if one lies within the claimed ball grown by two
+  // lattice spacings (beyond that the ball cannot reach the boundary the sampler found).
+  std::size_t q = err_.size();
+  const double near = nearest(p, radius + 2 * spacing_, &q);
+  if (q == err_.size() || !(near <= radius + 2 * spacing_)) return false;
+  const int n = dim_;
+  std::vector<double> w(static_cast<std::size_t>(n)), x(static_cast<std::size_t>(n));
+  double len = 0;
+  for (int i = 0; i < n; ++i) {
+    w[static_cast<std::size_t>(i)] = pts_[q * static_cast<std::size_t>(n) + i] - p[i];
+    len += w[static_cast<std::size_t>(i)] * w[static_cast<std::size_t>(i)];
+  }
+  len = std::sqrt(len);
+  if (!(len > 0)) return false;
+  for (double& c : w) c /= len;
+  // Points strictly inside the open ball (at 1 − 1e-9 of its radius, so rounding cannot put them
+  // on its sphere) towards that boundary point and tilted from it by about a lattice spacing.
+  const double reach = radius * (1 - 1e-9);
+  const double tilt = std::min(1.0, spacing_ / radius);
+  auto opposite_at = [&](int axis, double by) {
+    double norm = 0;
+    for (int i = 0; i < n; ++i) {
+      const double c = w[static_cast<std::size_t>(i)] + (i == axis ? by : 0.0);
+      x[static_cast<std::size_t>(i)] = c;
+      norm += c * c;
+    }
+    norm = std::sqrt(norm);
+    if (!(norm > 0)) return false;
+    for (int i = 0; i < n; ++i)
+      x[static_cast<std::size_t>(i)] = p[i] + x[static_cast<std::size_t>(i)] / norm * reach;
+    const int s = oracle_.membership(x);
+    return s != 0 && (s > 0) != (claimed_sign > 0);
+  };
+  if (opposite_at(-1, 0.0)) return true;
+  for (int i = 0; i < n; ++i)
+    if (opposite_at(i, tilt) || opposite_at(i, -tilt)) return true;
+  // The true nearest boundary point may lie off that direction by up to about a spacing seen
+  // from p: directions in a cone around it, from a generator seeded by p (deterministic).
+  std::uint64_t seed = 0x9E3779B97F4A7C15ull;
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &p[static_cast<std::size_t>(i)], sizeof bits);
+    seed = (seed ^ bits) * 0xBF58476D1CE4E5B9ull;
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double cone = std::min(1.5, 2 * spacing_ / std::max(len, spacing_));
+  std::vector<double> dir(static_cast<std::size_t>(n));
+  for (int k = 0; k < kBallSamples; ++k) {
+    double norm = 0;
+    for (int i = 0; i < n; ++i) {
+      const double c = w[static_cast<std::size_t>(i)] + cone * unit(rng);
+      dir[static_cast<std::size_t>(i)] = c;
+      norm += c * c;
+    }
+    norm = std::sqrt(norm);
+    if (!(norm > 0)) continue;
+    for (int i = 0; i < n; ++i)
+      x[static_cast<std::size_t>(i)] = p[i] + dir[static_cast<std::size_t>(i)] / norm * reach;
+    const int s = oracle_.membership(x);
+    if (s != 0 && (s > 0) != (claimed_sign > 0)) return true;
+  }
+  return false;
 }
 
 }  // namespace cedar::oracle

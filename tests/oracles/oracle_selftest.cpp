@@ -628,6 +628,41 @@ TEST(oracleSampler, TouchingBoxesOnLatticePlane) {
   EXPECT_TRUE(s.refutes(P{8, 8, 8}, -1, 3.01));
 }
 
+// Issue 18, item 2: refutes_ball sees a claim that is too large by far less than the lattice
+// spacing — membership inside the claimed ball, towards the boundary — where refutes() sees only
+// claims too large by about a spacing; and it never refutes a true claim.
+TEST(oracleSampler, RefutesBallSeesSmallOverClaims) {
+  auto rng = cedar::test::rng_for(107);
+  for (int dim = 2; dim <= 3; ++dim) {
+    const std::string c = dim == 2 ? "[8, 8]" : "[8, 8, 8]";
+    const Oracle o(json::parse(R"({"ball": {"center": )" + c + R"(, "radius": 5}})"), dim);
+    const P lo(static_cast<std::size_t>(dim), 0.0), hi(static_cast<std::size_t>(dim), 16.0);
+    const BoundarySampler s(o, dim, lo, hi, 0.5);
+    std::uniform_real_distribution<double> coord(0, 16);
+    int claims = 0, by_refutes = 0, by_ball = 0, only_by_ball = 0;
+    for (int k = 0; k < 2000; ++k) {
+      P p(static_cast<std::size_t>(dim));
+      for (double& x : p) x = coord(rng);
+      const Bracket b = o.exact_distance(p);
+      const double d = std::fabs(b.lo);
+      if (d < 0.05) continue;
+      const int sign = b.lo > 0 ? 1 : -1;
+      ASSERT_FALSE(s.refutes_ball(p, sign, d * (1 - 1e-6)));  // a true claim
+      const double over = d + 0.01;                           // 1/50 of the spacing too large
+      ++claims;
+      const bool plain = s.refutes(p, sign, over), ball = s.refutes_ball(p, sign, over);
+      by_refutes += plain;
+      by_ball += ball;
+      only_by_ball += ball && !plain;
+      ASSERT_TRUE(ball || !plain) << "refutes_ball must see what refutes sees";
+    }
+    std::printf("[ info ] %d-D: over-claims by 0.01 refuted: refutes %d, refutes_ball %d of %d\n",
+                dim, by_refutes, by_ball, claims);
+    // refutes_ball sees at least half of what refutes misses.
+    EXPECT_GE(2 * only_by_ball, claims - by_refutes) << dim << "-D";
+  }
+}
+
 // Soundness on random exact scenes, including query points outside the sampled box.
 TEST(oracleSampler, SoundOnRandomPrimitiveScenes) {
   auto rng = cedar::test::rng_for(106);

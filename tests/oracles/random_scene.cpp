@@ -538,6 +538,48 @@ std::vector<std::string> primitive_kinds(int dim) {
   return k;
 }
 
+nlohmann::json dyadic_primitive_scene(int dim, std::string_view primitive, std::mt19937_64& rng,
+                                      double sigma, double gamma) {
+  if (!(sigma > 0) || !(gamma > 0)) bad("dyadic_primitive_scene: sigma and gamma must be > 0");
+  const int n = dim;
+  const double half = sigma / 2;  // centres and faces of cells of an origin-0 (or σ-aligned) grid
+  // A point of the σ/2 lattice near the domain's centre, and a size that is a multiple of γ/2
+  // (from 2σ to about 5σ): distances from cell centres to an axis-aligned boundary are then
+  // multiples of γ/2 when γ/2 divides σ/2 — odd ones are exactly the thresholds γ(u − ½).
+  auto lattice = [&](double around) {
+    return std::round(around / half) * half + half * static_cast<double>(pick(rng, 5) - 2);
+  };
+  // Half the sizes are multiples of σ/2, so that c ± size lies on the σ/2 lattice (half of
+  // those on cell centres).
+  auto size = [&] {
+    const double unit = chance(rng, 0.5) ? half : gamma / 2;
+    return std::round(uni(rng, 2 * sigma, 5 * sigma) / unit) * unit;
+  };
+  json c = json::array(), h = json::array();
+  for (int i = 0; i < n; ++i) {
+    c.push_back(lattice(kDomain / 2));
+    h.push_back(size());
+  }
+  json shape;
+  if (primitive == "ball") {
+    shape = {{"ball", {{"center", c}, {"radius", size()}}}};
+  } else if (primitive == "box") {
+    shape = {{"box", {{"center", c}, {"half", h}}}};
+  } else if (primitive == "rounded_box") {
+    json small = json::array();
+    for (int i = 0; i < n; ++i) small.push_back(std::max(gamma / 2, h[i].get<double>() / 2));
+    shape = {{"rounded_box", {{"center", c}, {"half", small}, {"radius", size() / 2}}}};
+  } else if (primitive == "capsule") {  // along axis 0, end points on the lattice
+    json a = c, b = c;
+    a[0] = c[0].get<double>() - 2 * half * static_cast<double>(1 + pick(rng, 3));
+    b[0] = c[0].get<double>() + 2 * half * static_cast<double>(1 + pick(rng, 3));
+    shape = {{"capsule", {{"a", a}, {"b", b}, {"radius", size()}}}};
+  } else {
+    bad("dyadic_primitive_scene: no dyadic form of " + std::string(primitive));
+  }
+  return scene_of(n, shape);
+}
+
 nlohmann::json random_primitive_scene(int dim, std::string_view primitive, std::mt19937_64& rng,
                                       bool transforms, bool intervals) {
   check_dim(dim);

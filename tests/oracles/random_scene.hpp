@@ -36,6 +36,15 @@ std::vector<std::string> primitive_kinds(int dim);
 nlohmann::json random_primitive_scene(int dim, std::string_view primitive, std::mt19937_64& rng,
                                       bool transforms, bool intervals);
 
+/// Issue 18, item 10: a primitive (ball, box, rounded_box, or capsule along axis 0) whose
+/// boundary lies on the grid: centre (and capsule ends) on the σ/2 lattice near the domain's
+/// centre, sizes between about 2σ and 5σ, multiples of σ/2 or of γ/2 (even odds), no transforms. On
+/// a grid whose cell centres lie on the σ/2 lattice, with γ/2 dividing σ/2, the boundary then
+/// passes through cell centres and axis-aligned distances fall exactly on the quantisation
+/// thresholds γ(u − ½) — cases random primitives almost never produce. Throws for another kind.
+nlohmann::json dyadic_primitive_scene(int dim, std::string_view primitive, std::mt19937_64& rng,
+                                      double sigma, double gamma);
+
 /// A CSG tree of min_primitives..max_primitives primitives (1 <= min <= max <= 16) clustered
 /// around the domain's centre: union / intersection / difference (2–3 operands), complement,
 /// translate and — about the cluster's centre — rotate, uniform and non-uniform scale (sometimes

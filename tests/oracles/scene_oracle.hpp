@@ -157,6 +157,8 @@ class BoundarySampler {
   /// The margin used by refutes(): a claimed lower bound L is refuted if
   /// L > upper_distance(p) + kRefuteSlack.
   static constexpr double kRefuteSlack = 1e-9;
+  /// The directions refutes_ball tries in a cone around the nearest kept boundary point.
+  static constexpr int kBallSamples = 48;
 
   BoundarySampler(const Oracle& oracle, int dim, std::span<const double> lo,
                   std::span<const double> hi, double spacing);
@@ -170,6 +172,14 @@ class BoundarySampler {
   /// nothing (false). The distance search is bounded by the claim, so it is cheap.
   bool refutes(std::span<const double> p, int claimed_sign, double claimed_lower_bound) const;
 
+  /// refutes(), or else (issue 18) membership at points inside the claimed open ball: towards
+  /// the kept boundary point nearest to p, tilted from it by about a lattice spacing, and in
+  /// kBallSamples directions of a cone around it (seeded by p: deterministic), at
+  /// 1 − 1e-9 of the radius. A point there of certain opposite membership refutes the claim that
+  /// the whole ball lies on the claimed side — this sees over-claims far smaller than the lattice
+  /// spacing (refutes() alone misses those up to about one spacing).
+  bool refutes_ball(std::span<const double> p, int claimed_sign, double radius) const;
+
   /// The effective lattice spacing (max over axes of h <= the requested spacing).
   double spacing() const { return spacing_; }
   /// The number of boundary points kept.
@@ -179,7 +189,7 @@ class BoundarySampler {
   std::span<const double> point_errors() const { return err_; }
 
  private:
-  double nearest(std::span<const double> p, double limit) const;
+  double nearest(std::span<const double> p, double limit, std::size_t* which = nullptr) const;
 
   Oracle oracle_;
   int dim_;

@@ -117,7 +117,8 @@ CheckReport check_cdr_exact(const Frame<n>& frame, const Quant& q,
   return r;
 }
 
-/// SPEC §3.1 validity of a CDR against a weak (CSG) shape, with the brute-force refuter.
+/// SPEC §3.1 validity of a CDR against a weak (CSG) shape, with the brute-force refuter: the
+/// claimed ball's centre and distance, and membership at points inside the ball (refutes_ball).
 template <int n>
 CheckReport check_cdr_weak(const Frame<n>& frame, const Quant& q,
                            const std::function<std::int32_t(const Index<n>&)>& value,
@@ -128,7 +129,7 @@ CheckReport check_cdr_weak(const Frame<n>& frame, const Quant& q,
     if (u == 0) return;
     ++r.checked;
     const Vec<n> c = frame.centre_point(p);
-    if (boundary.refutes(as_vector<n>(c), u > 0 ? 1 : -1, q.rad(u).lo)) {
+    if (boundary.refutes_ball(as_vector<n>(c), u > 0 ? 1 : -1, q.rad(u).lo)) {
       r.violation(cell_text<n>(p, c, u) + ": refuted by the boundary sampler (boundary within " +
                   std::to_string(boundary.upper_distance(as_vector<n>(c))) + ")");
     }

@@ -1,13 +1,15 @@
 // cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
-//            [--self-intersections] [--grid]
+//            [--self-intersections] [--grid] [--no-check]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
 // (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
 // note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
 // about. A mesh that fails its checks is still written (to be looked at) but the exit status is 1.
+// --no-check skips the checks (and their printout) for users who trust the extraction.
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -33,7 +35,7 @@ using detail::format_number;
 
 struct MeshArgs {
   std::string input, output;
-  bool json = false, self_intersections = false, grid = false;
+  bool json = false, self_intersections = false, grid = false, no_check = false;
   int threads = 0;
   std::uint64_t seed = 0;
 };
@@ -64,10 +66,13 @@ void run(const MeshArgs& a, const Image& image) {
   options.seed = a.seed;
   options.allow_thin_band = true;  // warned above
   const Mesh<n> mesh = to_mesh<n>(image, options);
-  MeshCheckOptions checks;
-  checks.exec.threads = a.threads;
-  checks.self_intersections = a.self_intersections && n == 3;
-  const MeshReport r = check_mesh<n>(mesh, checks);
+  MeshReport r;
+  if (!a.no_check) {
+    MeshCheckOptions checks;
+    checks.exec.threads = a.threads;
+    checks.self_intersections = a.self_intersections && n == 3;
+    r = check_mesh<n>(mesh, checks);
+  }
   if constexpr (n == 2) {
     if (is_svg(a.output) && a.grid) {
       SvgOptions svg;
@@ -82,6 +87,21 @@ void run(const MeshArgs& a, const Image& image) {
     write_mesh<n>(a.output, mesh);
   }
   const char* simplex = n == 3 ? "triangles" : "segments";
+  if (a.no_check) {
+    const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
+    const auto ns = static_cast<std::int64_t>(mesh.simplices.size());
+    if (a.json) {
+      const nlohmann::json j = {
+          {"file", a.input}, {"output", a.output}, {"kind", image_kind_name(Image::kind)},
+          {"dimension", n},  {"vertices", nv},     {"simplices", ns},
+          {"checked", false}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
+                << "\nchecks skipped (--no-check)\n";
+    }
+    return;
+  }
   if (a.json) {
     nlohmann::json j = {{"file", a.input},
                         {"output", a.output},
@@ -149,6 +169,9 @@ void add_mesh_command(CLI::App& app) {
                 "Also count intersecting triangle pairs (3-D; quadratic at worst)");
   cmd->add_flag("--grid", a->grid,
                 "SVG: draw the image's cells (filled by value) under the contours");
+  cmd->add_flag("--no-check", a->no_check,
+                "Skip the mesh checks (closed, manifold, oriented, measures): write and exit 0")
+      ->excludes("--self-intersections");
   cmd->callback([a] {
     const AnyImage image = read_image(a->input);
     std::visit(

@@ -4,8 +4,12 @@
 // range-checks every index. 3-D meshes are faces; 2-D meshes are edges (element `edge`, the name
 // the PLY documentation gives, with vertex1 vertex2) over vertices with z = 0.
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -40,6 +44,12 @@ constexpr std::array<TypeName, 16> kTypeNames = {{{"char", Type::i8},
                                                   {"float32", Type::f32},
                                                   {"double", Type::f64},
                                                   {"float64", Type::f64}}};
+
+/// Stores x little-endian at `at`; returns the byte after it.
+std::byte* store_le(std::byte* at, std::uint32_t x) {
+  for (int i = 0; i < 4; ++i) *at++ = static_cast<std::byte>(x >> (8 * i));
+  return at;
+}
 
 std::size_t type_bytes(Type t) {
   switch (t) {
@@ -580,21 +590,50 @@ std::vector<std::byte> encode_ply(const Mesh<n>& mesh, const std::string& name) 
   }
   if (scalars) header += "property float quality\n";
   header += "end_header\n";
-  io_detail::ByteWriter out;
-  out.reserve(header.size() + mesh.vertices.size() * 15 + mesh.simplices.size() * 17);
-  out.text(header);
-  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-    for (int i = 0; i < n; ++i) out.f32(io_detail::to_float(mesh.vertices[v][i], name, v));
-    if (n == 2) out.f32(0.0f);
-    if (colours)
-      for (const std::uint8_t c : mesh.vertex_colours[v]) out.u8(c);
+  // Fixed-size records: each vertex and simplex is stored at its own offset, in parallel, into
+  // one buffer of the file's exact size (one write; no per-value appends).
+  const std::size_t vertex_bytes = 12 + (colours ? 3 : 0);
+  const std::size_t simplex_bytes = (n == 3 ? 1 : 0) + 4 * n + (scalars ? 4 : 0);
+  const std::size_t vertices_at = header.size();
+  const std::size_t simplices_at = vertices_at + vertex_bytes * mesh.vertices.size();
+  std::vector<std::byte> out(simplices_at + simplex_bytes * mesh.simplices.size());
+  std::memcpy(out.data(), header.data(), header.size());
+  constexpr std::size_t kGrain = std::size_t{1} << 14;
+  std::atomic<std::size_t> first_bad{mesh.vertices.size()};  // a coordinate beyond float32
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertices.size(), kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                        std::byte* at = out.data() + vertices_at + v * vertex_bytes;
+                        std::array<float, 3> x{};
+                        for (int i = 0; i < n; ++i) {
+                          x[static_cast<std::size_t>(i)] = static_cast<float>(mesh.vertices[v][i]);
+                          if (!std::isfinite(x[static_cast<std::size_t>(i)])) {
+                            std::size_t seen = first_bad.load();
+                            while (v < seen && !first_bad.compare_exchange_weak(seen, v)) {
+                            }
+                          }
+                        }
+                        for (const float f : x) at = store_le(at, std::bit_cast<std::uint32_t>(f));
+                        if (colours)
+                          for (const std::uint8_t c : mesh.vertex_colours[v])
+                            *at++ = static_cast<std::byte>(c);
+                      }
+                    });
+  if (first_bad.load() < mesh.vertices.size()) {
+    const std::size_t v = first_bad.load();
+    for (int i = 0; i < n; ++i) (void)io_detail::to_float(mesh.vertices[v][i], name, v);
   }
-  for (std::size_t s = 0; s < mesh.simplices.size(); ++s) {
-    if (n == 3) out.u8(3);
-    for (const std::uint32_t k : mesh.simplices[s]) out.i32(static_cast<std::int32_t>(k));
-    if (scalars) out.f32(mesh.simplex_scalars[s]);
-  }
-  return out.take();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.simplices.size(), kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t s = r.begin(); s != r.end(); ++s) {
+                        std::byte* at = out.data() + simplices_at + s * simplex_bytes;
+                        if (n == 3) *at++ = std::byte{3};
+                        for (const std::uint32_t k : mesh.simplices[s]) at = store_le(at, k);
+                        if (scalars)
+                          at = store_le(at, std::bit_cast<std::uint32_t>(mesh.simplex_scalars[s]));
+                      }
+                    });
+  return out;
 }
 
 template <int n>

@@ -3,7 +3,11 @@
 // identical coordinates, because STL stores every triangle's corners separately and check_mesh
 // can judge closedness and manifoldness only on shared vertices.
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -18,6 +22,12 @@ namespace {
 
 constexpr std::size_t kHeaderBytes = 80;
 constexpr std::size_t kTriangleBytes = 50;  // normal, 3 vertices (float32 × 12), u16 attribute
+
+/// Stores x little-endian at `at`; returns the byte after it.
+std::byte* store_u32(std::byte* at, std::uint32_t x) {
+  for (int i = 0; i < 4; ++i) *at++ = static_cast<std::byte>(x >> (8 * i));
+  return at;
+}
 
 /// Welds vertices by exact coordinate equality (−0 and +0 are equal), numbering them in order of
 /// first appearance so the result does not depend on hashing.
@@ -178,43 +188,65 @@ Mesh<3> decode_ascii(std::span<const std::byte> bytes, const std::string& source
 
 std::vector<std::byte> encode_stl(const Mesh<3>& mesh, const std::string& name) {
   io_detail::check_writable(mesh, name);
+  // The float corners first, then each triangle's 50 bytes at its own offset, in parallel, into
+  // one buffer of the file's exact size (one write; no per-value appends).
+  constexpr std::size_t kGrain = std::size_t{1} << 14;
   std::vector<std::array<float, 3>> points(mesh.vertices.size());
-  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
-    for (int i = 0; i < 3; ++i)
-      points[v][static_cast<std::size_t>(i)] = io_detail::to_float(mesh.vertices[v][i], name, v);
-  io_detail::ByteWriter out;
-  out.reserve(kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
+  std::atomic<std::size_t> first_bad{mesh.vertices.size()};  // a coordinate beyond float32
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertices.size(), kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t v = r.begin(); v != r.end(); ++v)
+                        for (int i = 0; i < 3; ++i) {
+                          const float f = static_cast<float>(mesh.vertices[v][i]);
+                          points[v][static_cast<std::size_t>(i)] = f;
+                          if (!std::isfinite(f)) {
+                            std::size_t seen = first_bad.load();
+                            while (v < seen && !first_bad.compare_exchange_weak(seen, v)) {
+                            }
+                          }
+                        }
+                    });
+  if (first_bad.load() < mesh.vertices.size()) {
+    const std::size_t v = first_bad.load();
+    for (int i = 0; i < 3; ++i) (void)io_detail::to_float(mesh.vertices[v][i], name, v);
+  }
+  std::vector<std::byte> out(kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
   std::string header = "binary STL written by cedar";  // never "solid…": readers would guess ASCII
   header.resize(kHeaderBytes, ' ');
-  out.text(header);
-  out.u32(static_cast<std::uint32_t>(mesh.simplices.size()));
-  for (const auto& s : mesh.simplices) {
-    // The normal of the triangle as stored (float corners), computed in double and normalised.
-    std::array<std::array<double, 3>, 3> c{};
-    for (int k = 0; k < 3; ++k)
-      for (int i = 0; i < 3; ++i)
-        c[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
-            points[s[static_cast<std::size_t>(k)]][static_cast<std::size_t>(i)];
-    const double ax = c[1][0] - c[0][0], ay = c[1][1] - c[0][1], az = c[1][2] - c[0][2];
-    const double bx = c[2][0] - c[0][0], by = c[2][1] - c[0][1], bz = c[2][2] - c[0][2];
-    double nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
-    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-    if (len > 0 && std::isfinite(len)) {
-      nx /= len;
-      ny /= len;
-      nz /= len;
-    } else {
-      nx = ny = nz = 0;
-    }
-    out.f32(static_cast<float>(nx));
-    out.f32(static_cast<float>(ny));
-    out.f32(static_cast<float>(nz));
-    for (const std::uint32_t v : s)
-      for (const float x : points[v]) out.f32(x);
-    out.u8(0);
-    out.u8(0);
-  }
-  return out.take();
+  std::memcpy(out.data(), header.data(), kHeaderBytes);
+  store_u32(out.data() + kHeaderBytes, static_cast<std::uint32_t>(mesh.simplices.size()));
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, mesh.simplices.size(), kGrain),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t t = r.begin(); t != r.end(); ++t) {
+          const auto& s = mesh.simplices[t];
+          // The normal of the triangle as stored (float corners), computed in double and
+          // normalised.
+          std::array<std::array<double, 3>, 3> c{};
+          for (int k = 0; k < 3; ++k)
+            for (int i = 0; i < 3; ++i)
+              c[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
+                  points[s[static_cast<std::size_t>(k)]][static_cast<std::size_t>(i)];
+          const double ax = c[1][0] - c[0][0], ay = c[1][1] - c[0][1], az = c[1][2] - c[0][2];
+          const double bx = c[2][0] - c[0][0], by = c[2][1] - c[0][1], bz = c[2][2] - c[0][2];
+          double nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
+          const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+          if (len > 0 && std::isfinite(len)) {
+            nx /= len;
+            ny /= len;
+            nz /= len;
+          } else {
+            nx = ny = nz = 0;
+          }
+          std::byte* at = out.data() + kHeaderBytes + 4 + t * kTriangleBytes;
+          for (const double x : {nx, ny, nz})
+            at = store_u32(at, std::bit_cast<std::uint32_t>(static_cast<float>(x)));
+          for (const std::uint32_t v : s)
+            for (const float x : points[v]) at = store_u32(at, std::bit_cast<std::uint32_t>(x));
+          at[0] = at[1] = std::byte{0};
+        }
+      });
+  return out;
 }
 
 Mesh<3> decode_stl(std::span<const std::byte> bytes, const std::string& source_name) {

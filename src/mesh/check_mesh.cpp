@@ -31,16 +31,19 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "cedar/detail/format.hpp"
 #include "cedar/mesh_check.hpp"
+#include "core/parallel.hpp"
 #include "self_intersections.hpp"
 #include "simplex_geometry.hpp"
 #include "vertex_link.hpp"
@@ -73,13 +76,40 @@ const char* measure_noun() {
   return n == 2 ? "length" : n == 3 ? "area" : "volume";
 }
 
-class Problems {
+enum Kind { kOpen, kMisoriented, kNonmanifold, kDegenerate, kIntersection, kUnused, kKinds = 8 };
+
+/// The problems one block of work found, in the order found: the first few messages of each
+/// kind and the count of every kind.
+class BlockProblems {
  public:
-  explicit Problems(std::vector<std::string>& out) : out_(out) {}
   /// Adds the message of the kind's count-th problem (0-based) if it is among the first few.
   template <class F>
   void add(int kind, F&& message) {
-    if (count_[static_cast<size_t>(kind)]++ < kProblemsPerKind) out_.push_back(message());
+    if (count_[static_cast<size_t>(kind)]++ < kProblemsPerKind)
+      found_.emplace_back(kind, message());
+  }
+  std::int64_t count(int kind) const { return count_[static_cast<size_t>(kind)]; }
+
+ private:
+  friend class Problems;
+  std::vector<std::pair<int, std::string>> found_;
+  std::array<std::int64_t, kKinds> count_{};
+};
+
+/// The report's problem list. Blocks of work run in parallel, each into its own BlockProblems,
+/// and are absorbed here in block order: the result is the list one serial pass would give.
+class Problems {
+ public:
+  explicit Problems(std::vector<std::string>& out) : out_(out) {}
+  /// Appends `block`'s problems as if they had been found here, after all before.
+  void absorb(BlockProblems& block) {
+    std::array<std::int64_t, kKinds> seen{};
+    for (auto& [kind, message] : block.found_) {
+      const auto k = static_cast<size_t>(kind);
+      if (count_[k] + seen[k]++ < kProblemsPerKind) out_.push_back(std::move(message));
+    }
+    for (size_t k = 0; k < count_.size(); ++k) count_[k] += block.count_[k];
+    block.found_.clear();
   }
   std::int64_t count(int kind) const { return count_[static_cast<size_t>(kind)]; }
   void more(int kind, const std::string& what) {
@@ -90,10 +120,17 @@ class Problems {
 
  private:
   std::vector<std::string>& out_;
-  std::array<std::int64_t, 8> count_{};
+  std::array<std::int64_t, kKinds> count_{};
 };
 
-enum Kind { kOpen, kMisoriented, kNonmanifold, kDegenerate, kIntersection, kUnused };
+/// Work is split into blocks of a fixed size (never by thread count), so that every block's
+/// findings, absorbed in order, give the same report for any number of threads.
+constexpr size_t kSimplexBlock = size_t{1} << 14;
+constexpr size_t kVertexBlock = size_t{1} << 12;
+
+size_t block_count(size_t items, size_t block) {
+  return (items + block - 1) / block;
+}
 
 template <int n>
 std::string simplex_text(const Mesh<n>& mesh, size_t s) {
@@ -109,86 +146,154 @@ struct SimplexClasses {
   std::vector<char> topological, usable;
 };
 
-/// Step 1: degenerate simplices.
+/// Step 1 for one simplex: its problem, if any, and its classes.
 template <int n>
-SimplexClasses classify_simplices(const Mesh<n>& mesh, Problems& problems) {
+void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
+                      BlockProblems& problems) {
   using Simplex = typename Mesh<n>::Simplex;
+  const Simplex& x = mesh.simplices[s];
+  if (!in_range<n>(mesh, x)) {
+    uint32_t bad = 0;
+    for (const uint32_t v : x)
+      if (v >= mesh.vertices.size()) bad = v;
+    problems.add(kDegenerate, [&] {
+      return simplex_text<n>(mesh, s) + " refers to vertex " + std::to_string(bad) +
+             ", but the mesh has " + std::to_string(mesh.vertices.size()) + " vertices";
+    });
+    return;
+  }
+  Simplex sorted = x;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+    problems.add(kDegenerate, [&] { return simplex_text<n>(mesh, s) + " repeats a vertex"; });
+    return;
+  }
+  classes.topological[s] = 1;
+  const auto p = points_of<n>(mesh, x);
+  bool fin = true;
+  for (const auto& q : p) fin = fin && finite<n>(q);
+  if (!fin) {
+    problems.add(kDegenerate,
+                 [&] { return simplex_text<n>(mesh, s) + " has a non-finite coordinate"; });
+    return;
+  }
+  double longest = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      Vec<n> d;
+      for (int a = 0; a < n; ++a)
+        d[a] = p[static_cast<size_t>(j)][a] - p[static_cast<size_t>(i)][a];
+      longest = std::max(longest, norm<n>(d));
+    }
+  const double measure = norm<n>(cofactor_normal<n>(p)) / factorial(n - 1);
+  if (!std::isfinite(measure) || !(measure > kDegenerateRelative * std::pow(longest, n - 1))) {
+    problems.add(kDegenerate, [&] {
+      return simplex_text<n>(mesh, s) + " has " +
+             (std::isfinite(measure)
+                  ? std::string("zero ") + measure_noun<n>() + " (" + format_number(measure) + ")"
+                  : std::string("a non-finite ") + measure_noun<n>());
+    });
+    return;
+  }
+  classes.usable[s] = 1;
+}
+
+/// Step 1: degenerate simplices, in parallel over blocks of simplices.
+template <int n>
+SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problems& problems) {
   const size_t count = mesh.simplices.size();
   SimplexClasses classes{std::vector<char>(count, 0), std::vector<char>(count, 0)};
-  std::vector<char>& topological = classes.topological;
-  std::vector<char>& usable = classes.usable;
-  for (size_t s = 0; s < count; ++s) {
-    const Simplex& x = mesh.simplices[s];
-    if (!in_range<n>(mesh, x)) {
-      uint32_t bad = 0;
-      for (const uint32_t v : x)
-        if (v >= mesh.vertices.size()) bad = v;
-      problems.add(kDegenerate, [&] {
-        return simplex_text<n>(mesh, s) + " refers to vertex " + std::to_string(bad) +
-               ", but the mesh has " + std::to_string(mesh.vertices.size()) + " vertices";
-      });
-      continue;
-    }
-    Simplex sorted = x;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
-      problems.add(kDegenerate, [&] { return simplex_text<n>(mesh, s) + " repeats a vertex"; });
-      continue;
-    }
-    topological[s] = 1;
-    const auto p = points_of<n>(mesh, x);
-    bool fin = true;
-    for (const auto& q : p) fin = fin && finite<n>(q);
-    if (!fin) {
-      problems.add(kDegenerate,
-                   [&] { return simplex_text<n>(mesh, s) + " has a non-finite coordinate"; });
-      continue;
-    }
-    double longest = 0;
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j) {
-        Vec<n> d;
-        for (int a = 0; a < n; ++a)
-          d[a] = p[static_cast<size_t>(j)][a] - p[static_cast<size_t>(i)][a];
-        longest = std::max(longest, norm<n>(d));
-      }
-    const double measure = norm<n>(cofactor_normal<n>(p)) / factorial(n - 1);
-    if (!std::isfinite(measure) || !(measure > kDegenerateRelative * std::pow(longest, n - 1))) {
-      problems.add(kDegenerate, [&] {
-        return simplex_text<n>(mesh, s) + " has " +
-               (std::isfinite(measure)
-                    ? std::string("zero ") + measure_noun<n>() + " (" + format_number(measure) + ")"
-                    : std::string("a non-finite ") + measure_noun<n>());
-      });
-      continue;
-    }
-    usable[s] = 1;
-  }
+  std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
+  detail::parallel_chunks(static_cast<std::int64_t>(found.size()), exec, [&](std::int64_t b) {
+    const size_t first = static_cast<size_t>(b) * kSimplexBlock;
+    const size_t last = std::min(count, first + kSimplexBlock);
+    for (size_t s = first; s < last; ++s)
+      classify_simplex<n>(mesh, s, classes, found[static_cast<size_t>(b)]);
+  });
+  for (BlockProblems& block : found) problems.absorb(block);
   return classes;
 }
 
-/// Step 3: every (n−2)-face on exactly two simplices (closed), inducing opposite orientations
-/// (oriented). Returns the number of distinct faces.
+/// The star of every vertex: star[start[v] .. start[v + 1]) are the topological simplices on v,
+/// ascending. Built in parallel (counts and places by atomic increments, each vertex's list then
+/// sorted), so it is the same for any thread count.
+struct Stars {
+  std::vector<uint32_t> start, star;
+};
+
 template <int n>
-std::int64_t match_faces(const Mesh<n>& mesh, const std::vector<char>& topological,
-                         Problems& problems) {
-  using Simplex = typename Mesh<n>::Simplex;
-  using Face = std::array<uint32_t, n - 1>;
+Stars vertex_stars(const Mesh<n>& mesh, const std::vector<char>& topological, const Exec& exec) {
   const size_t count = mesh.simplices.size();
-  struct FaceUse {
-    Face face;
-    uint32_t simplex;
-    int sign;
-    bool operator<(const FaceUse& o) const {
-      return face != o.face ? face < o.face : simplex < o.simplex;
-    }
+  const size_t nv = mesh.vertices.size();
+  Stars st;
+  st.start.assign(nv + 1, 0);
+  const auto blocks = static_cast<std::int64_t>(block_count(count, kSimplexBlock));
+  const auto each_block = [&](std::int64_t b, auto&& per_vertex) {
+    const size_t first = static_cast<size_t>(b) * kSimplexBlock;
+    const size_t last = std::min(count, first + kSimplexBlock);
+    for (size_t s = first; s < last; ++s)
+      if (topological[s])
+        for (const uint32_t v : mesh.simplices[s]) per_vertex(v, static_cast<uint32_t>(s));
   };
-  std::vector<FaceUse> uses;
-  uses.reserve(static_cast<size_t>(n) * count);
-  for (size_t s = 0; s < count; ++s) {
-    if (!topological[s]) continue;
-    const Simplex& x = mesh.simplices[s];
+  detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
+    each_block(b, [&](uint32_t v, uint32_t) {
+      std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_add(1, std::memory_order_relaxed);
+    });
+  });
+  for (size_t v = 0; v < nv; ++v) st.start[v + 1] += st.start[v];
+  st.star.resize(st.start[nv]);
+  // Fill downwards from each vertex's end: start[v + 1] ends at the start of v's list.
+  detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
+    each_block(b, [&](uint32_t v, uint32_t s) {
+      const uint32_t at =
+          std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_sub(1, std::memory_order_relaxed);
+      st.star[at - 1] = s;
+    });
+  });
+  std::copy(st.start.begin() + 1, st.start.end(), st.start.begin());
+  st.start[nv] = static_cast<uint32_t>(st.star.size());
+  detail::parallel_chunks(
+      static_cast<std::int64_t>(block_count(nv, kVertexBlock)), exec, [&](std::int64_t b) {
+        const size_t first = static_cast<size_t>(b) * kVertexBlock;
+        const size_t last = std::min(nv, first + kVertexBlock);
+        for (size_t v = first; v < last; ++v)
+          std::sort(st.star.begin() + st.start[v], st.star.begin() + st.start[v + 1]);
+      });
+  return st;
+}
+
+/// What the pass over the vertices finds in one block of vertices.
+template <int n>
+struct VertexBlock {
+  BlockProblems faces, links;
+  std::int64_t distinct_faces = 0, distinct_edges = 0, used = 0, unused = 0;
+  uint32_t first_unused = 0;
+};
+
+/// One use of an (n−2)-face by a simplex, seen from the face's smallest vertex v: `rest` packs
+/// the face's other vertices (ascending) into one integer, so faces compare as integers.
+struct FaceUse {
+  uint64_t rest;
+  uint32_t simplex;
+  int sign;
+  bool operator<(const FaceUse& o) const {
+    return rest != o.rest ? rest < o.rest : simplex < o.simplex;
+  }
+};
+
+/// Step 3 at vertex v: every (n−2)-face whose smallest vertex is v lies on exactly two simplices
+/// (closed), which induce opposite orientations on it (oriented). The faces of the mesh are
+/// those of all vertices, and taking v ascending and the faces at v in order gives the faces in
+/// lexicographic order: the order of the problems.
+template <int n>
+void match_faces_at(const Mesh<n>& mesh, uint32_t v, std::span<const uint32_t> star,
+                    std::vector<FaceUse>& uses, VertexBlock<n>& out) {
+  using Face = std::array<uint32_t, n - 1>;
+  uses.clear();
+  for (const uint32_t s : star) {
+    const auto& x = mesh.simplices[s];
     for (int k = 0; k < n; ++k) {
+      if (x[static_cast<size_t>(k)] == v) continue;
       Face f{};
       size_t m = 0;
       for (int j = 0; j < n; ++j)
@@ -199,20 +304,30 @@ std::int64_t match_faces(const Mesh<n>& mesh, const std::vector<char>& topologic
         for (size_t b = a + 1; b < f.size(); ++b)
           if (f[a] > f[b]) parity = -parity;
       std::sort(f.begin(), f.end());
-      uses.push_back({f, static_cast<uint32_t>(s), (k % 2 ? -1 : 1) * parity});
+      if (f[0] != v) continue;  // the face belongs to its smallest vertex
+      uint64_t rest = 0;
+      for (size_t a = 1; a < f.size(); ++a) rest = (rest << 32) | f[a];
+      uses.push_back({rest, s, (k % 2 ? -1 : 1) * parity});
     }
   }
   std::sort(uses.begin(), uses.end());
-  std::int64_t distinct_faces = 0;
+  const auto face_of = [&](const FaceUse& u) {
+    Face f{};
+    f[0] = v;
+    for (size_t a = f.size(); a-- > 1;) {
+      f[a] = static_cast<uint32_t>(u.rest >> (32 * (f.size() - 1 - a)));
+    }
+    return f;
+  };
   for (size_t g = 0; g < uses.size();) {
     size_t end = g;
-    while (end < uses.size() && uses[end].face == uses[g].face) ++end;
-    ++distinct_faces;
+    while (end < uses.size() && uses[end].rest == uses[g].rest) ++end;
+    ++out.distinct_faces;
     const size_t k = end - g;
     if (k != 2) {
-      problems.add(kOpen, [&] {
-        std::string m = std::string(face_noun<n>()) + " " + tuple_text(uses[g].face) + " is on " +
-                        std::to_string(k) + " " +
+      out.faces.add(kOpen, [&] {
+        std::string m = std::string(face_noun<n>()) + " " + tuple_text(face_of(uses[g])) +
+                        " is on " + std::to_string(k) + " " +
                         (k == 1 ? simplex_noun<n>() : simplices_noun<n>()) + " (";
         for (size_t i = g; i < end && i < g + 4; ++i)
           m += (i > g ? ", " : "") + std::to_string(uses[i].simplex);
@@ -220,109 +335,135 @@ std::int64_t match_faces(const Mesh<n>& mesh, const std::vector<char>& topologic
         return m + "); a closed mesh has exactly 2 on every " + face_noun<n>();
       });
     } else if (uses[g].sign == uses[g + 1].sign) {
-      problems.add(kMisoriented, [&] {
+      out.faces.add(kMisoriented, [&] {
         return std::string(simplices_noun<n>()) + " " + std::to_string(uses[g].simplex) + " and " +
                std::to_string(uses[g + 1].simplex) + " induce the same orientation on " +
-               face_noun<n>() + " " + tuple_text(uses[g].face) + ": one of them is flipped";
+               face_noun<n>() + " " + tuple_text(face_of(uses[g])) + ": one of them is flipped";
       });
     }
     g = end;
   }
-  return distinct_faces;
 }
 
-/// Step 4: the link of every vertex is a sphere (manifold). Returns the number of vertices some
-/// simplex uses.
+/// Step 4 at vertex v: its link is a sphere (manifold).
 template <int n>
-std::int64_t check_vertex_links(const Mesh<n>& mesh, const std::vector<char>& topological,
-                                Problems& problems, std::vector<std::string>& notes) {
-  using Simplex = typename Mesh<n>::Simplex;
+void check_link_at(const Mesh<n>& mesh, uint32_t v, std::span<const uint32_t> star,
+                   std::vector<std::array<uint32_t, n - 1>>& link, VertexBlock<n>& out) {
   using Face = std::array<uint32_t, n - 1>;
-  const size_t count = mesh.simplices.size();
+  link.clear();
+  for (const uint32_t s : star) {
+    Face f{};
+    size_t m = 0;
+    for (const uint32_t w : mesh.simplices[s])
+      if (w != v) f[m++] = w;
+    link.push_back(f);
+  }
+  bool sphere = false;
+  if constexpr (n == 3)
+    sphere = is_circle(link);
+  else
+    sphere = is_sphere<n - 1>(link, nullptr);
+  if (sphere) return;
+  out.links.add(kNonmanifold, [&] {
+    std::string why;
+    (void)is_sphere<n - 1>(link, &why);
+    const std::string on = std::to_string(star.size()) + " " +
+                           (star.size() == 1 ? simplex_noun<n>() : simplices_noun<n>());
+    if constexpr (n == 2) {
+      if (link.size() == 2)
+        return "vertex " + std::to_string(v) + " is not a manifold vertex: its 2 segments " +
+               "both lead to vertex " + std::to_string(link[0][0]);
+      return "vertex " + std::to_string(v) + " is not a manifold vertex: it is on " + on +
+             " (a closed curve has 2 at every vertex)";
+    } else {
+      return "vertex " + std::to_string(v) + " is not a manifold vertex: its link (from its " + on +
+             ") is not a " + (n == 3 ? "single circle" : "2-sphere") + ": " + why;
+    }
+  });
+}
+
+/// 4-D, for the Euler characteristic: the edges (v, w) with w > v.
+template <int n>
+std::int64_t edges_above(const Mesh<n>& mesh, uint32_t v, std::span<const uint32_t> star,
+                         std::vector<uint32_t>& ends) {
+  ends.clear();
+  for (const uint32_t s : star)
+    for (const uint32_t w : mesh.simplices[s])
+      if (w > v) ends.push_back(w);
+  std::sort(ends.begin(), ends.end());
+  return static_cast<std::int64_t>(std::unique(ends.begin(), ends.end()) - ends.begin());
+}
+
+/// What steps 3 to 5 need from the pass over the vertices.
+struct VertexFacts {
+  std::int64_t distinct_faces = 0, distinct_edges = 0, used = 0;
+};
+
+/// Steps 3 and 4 (and 4-D's edge count), in parallel over blocks of vertices; the problems are
+/// absorbed faces first, then links, each in vertex order.
+template <int n>
+VertexFacts check_vertices(const Mesh<n>& mesh, const std::vector<char>& topological,
+                           const Exec& exec, Problems& problems, std::vector<std::string>& notes) {
   const size_t nv = mesh.vertices.size();
-  std::vector<uint32_t> start(nv + 1, 0);
-  for (size_t s = 0; s < count; ++s)
-    if (topological[s])
-      for (const uint32_t v : mesh.simplices[s]) ++start[v + 1];
-  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  std::vector<uint32_t> star(start[nv]);
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (size_t s = 0; s < count; ++s)
-      if (topological[s])
-        for (const uint32_t v : mesh.simplices[s]) star[fill[v]++] = static_cast<uint32_t>(s);
-  }
-  std::int64_t used = 0, unused = 0;
-  uint32_t first_unused = 0;
-  std::vector<Face> link;
-  for (size_t v = 0; v < nv; ++v) {
-    if (start[v] == start[v + 1]) {
-      if (unused++ == 0) first_unused = static_cast<uint32_t>(v);
-      continue;
-    }
-    ++used;
-    link.clear();
-    for (uint32_t k = start[v]; k < start[v + 1]; ++k) {
-      const Simplex& x = mesh.simplices[star[k]];
-      Face f{};
-      size_t m = 0;
-      for (const uint32_t w : x)
-        if (w != v) f[m++] = w;
-      link.push_back(f);
-    }
-    if (is_sphere<n - 1>(link, nullptr)) continue;
-    problems.add(kNonmanifold, [&] {
-      std::string why;
-      (void)is_sphere<n - 1>(link, &why);
-      const std::string on =
-          std::to_string(start[v + 1] - start[v]) + " " +
-          (start[v + 1] - start[v] == 1 ? simplex_noun<n>() : simplices_noun<n>());
-      if constexpr (n == 2) {
-        if (link.size() == 2)
-          return "vertex " + std::to_string(v) + " is not a manifold vertex: its 2 segments " +
-                 "both lead to vertex " + std::to_string(link[0][0]);
-        return "vertex " + std::to_string(v) + " is not a manifold vertex: it is on " + on +
-               " (a closed curve has 2 at every vertex)";
-      } else {
-        return "vertex " + std::to_string(v) + " is not a manifold vertex: its link (from its " +
-               on + ") is not a " + (n == 3 ? "single circle" : "2-sphere") + ": " + why;
+  const Stars st = vertex_stars<n>(mesh, topological, exec);
+  std::vector<VertexBlock<n>> blocks(block_count(nv, kVertexBlock));
+  detail::parallel_chunks(static_cast<std::int64_t>(blocks.size()), exec, [&](std::int64_t b) {
+    VertexBlock<n>& out = blocks[static_cast<size_t>(b)];
+    std::vector<FaceUse> uses;
+    std::vector<std::array<uint32_t, n - 1>> link;
+    std::vector<uint32_t> ends;
+    const size_t first = static_cast<size_t>(b) * kVertexBlock;
+    const size_t last = std::min(nv, first + kVertexBlock);
+    for (size_t v = first; v < last; ++v) {
+      const std::span<const uint32_t> star(st.star.data() + st.start[v],
+                                           st.start[v + 1] - st.start[v]);
+      if (star.empty()) {
+        if (out.unused++ == 0) out.first_unused = static_cast<uint32_t>(v);
+        continue;
       }
-    });
+      ++out.used;
+      const auto u = static_cast<uint32_t>(v);
+      match_faces_at<n>(mesh, u, star, uses, out);
+      check_link_at<n>(mesh, u, star, link, out);
+      if constexpr (n == 4) out.distinct_edges += edges_above<n>(mesh, u, star, ends);
+    }
+  });
+  VertexFacts facts;
+  std::int64_t unused = 0;
+  uint32_t first_unused = 0;
+  for (VertexBlock<n>& block : blocks) {
+    problems.absorb(block.faces);
+    facts.distinct_faces += block.distinct_faces;
+    facts.distinct_edges += block.distinct_edges;
+    facts.used += block.used;
+    if (block.unused > 0 && unused == 0) first_unused = block.first_unused;
+    unused += block.unused;
   }
+  problems.more(kOpen, std::string("open ") + (n == 2   ? "vertices"
+                                               : n == 3 ? "edges"
+                                                        : "triangles"));
+  problems.more(kMisoriented, std::string("misoriented ") + face_noun<n>() + "s");
+  for (VertexBlock<n>& block : blocks) problems.absorb(block.links);
+  problems.more(kNonmanifold, "non-manifold vertices");
   if (unused > 0) {
     notes.push_back(std::to_string(unused) + (unused == 1 ? " vertex is" : " vertices are") +
                     " on no simplex (the first: vertex " + std::to_string(first_unused) +
                     "); they are not counted in the Euler characteristic");
   }
-  return used;
+  return facts;
 }
 
 /// Step 5: V − E (+ F − T) of the topological simplices.
 template <int n>
-std::int64_t euler_characteristic(const Mesh<n>& mesh, const std::vector<char>& topological,
-                                  std::int64_t used, std::int64_t distinct_faces) {
-  using Simplex = typename Mesh<n>::Simplex;
-  const size_t count = mesh.simplices.size();
+std::int64_t euler_characteristic(const std::vector<char>& topological, const VertexFacts& f) {
   std::int64_t top = 0;
-  for (size_t s = 0; s < count; ++s) top += topological[s];
+  for (const char t : topological) top += t;
   if constexpr (n == 2) {
-    return used - top;
+    return f.used - top;
   } else if constexpr (n == 3) {
-    return used - distinct_faces + top;
+    return f.used - f.distinct_faces + top;
   } else {
-    std::vector<std::array<uint32_t, 2>> edges;
-    for (size_t s = 0; s < count; ++s) {
-      if (!topological[s]) continue;
-      const Simplex& x = mesh.simplices[s];
-      for (int a = 0; a < n; ++a)
-        for (int b = a + 1; b < n; ++b)
-          edges.push_back({std::min(x[static_cast<size_t>(a)], x[static_cast<size_t>(b)]),
-                           std::max(x[static_cast<size_t>(a)], x[static_cast<size_t>(b)])});
-    }
-    std::sort(edges.begin(), edges.end());
-    const auto distinct_edges =
-        static_cast<std::int64_t>(std::unique(edges.begin(), edges.end()) - edges.begin());
-    return used - distinct_edges + distinct_faces - top;
+    return f.used - f.distinct_edges + f.distinct_faces - top;
   }
 }
 
@@ -330,8 +471,9 @@ std::int64_t euler_characteristic(const Mesh<n>& mesh, const std::vector<char>& 
 std::int64_t report_self_intersections(const Mesh<3>& mesh, const std::vector<char>& usable,
                                        Problems& problems) {
   const std::vector<IntersectingPair> hits = self_intersections(mesh, usable);
+  BlockProblems found;
   for (const IntersectingPair& hit : hits) {
-    problems.add(kIntersection, [&] {
+    found.add(kIntersection, [&] {
       std::string m = "triangles " + std::to_string(hit.s) + " and " + std::to_string(hit.t) + " ";
       if (hit.shared == 3) return m + "coincide (their vertices are at the same positions)";
       m += "intersect";
@@ -340,42 +482,36 @@ std::int64_t report_self_intersections(const Mesh<3>& mesh, const std::vector<ch
       return m;
     });
   }
-  const auto found = static_cast<std::int64_t>(hits.size());
+  problems.absorb(found);
   problems.more(kIntersection, "intersecting pairs");
-  return found;
+  return static_cast<std::int64_t>(hits.size());
 }
 
-}  // namespace
-
 template <int n>
-MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& options) {
   MeshReport r;
   r.vertices = static_cast<std::int64_t>(mesh.vertices.size());
   r.simplices = static_cast<std::int64_t>(mesh.simplices.size());
   Problems problems(r.problems);
 
-  const SimplexClasses classes = classify_simplices<n>(mesh, problems);
+  const SimplexClasses classes = classify_simplices<n>(mesh, options.exec, problems);
   r.degenerate = problems.count(kDegenerate);
   problems.more(kDegenerate, std::string("degenerate ") + simplices_noun<n>());
 
-  r.area = mesh_area<n>(mesh);
-  r.volume = mesh_volume<n>(mesh);
+  const MeshSums sums = mesh_sums<n>(mesh, true, true);
+  r.area = sums.area;
+  r.volume = sums.volume;
 
-  const std::int64_t distinct_faces = match_faces<n>(mesh, classes.topological, problems);
+  // Steps 3 and 4 with their problems in that order, then the notes.
+  std::vector<std::string> notes;
+  const VertexFacts facts =
+      check_vertices<n>(mesh, classes.topological, options.exec, problems, notes);
   r.open_faces = problems.count(kOpen);
   r.misoriented_faces = problems.count(kMisoriented);
-  problems.more(kOpen, std::string("open ") + (n == 2   ? "vertices"
-                                               : n == 3 ? "edges"
-                                                        : "triangles"));
-  problems.more(kMisoriented, std::string("misoriented ") + face_noun<n>() + "s");
-
-  std::vector<std::string> notes;
-  const std::int64_t used = check_vertex_links<n>(mesh, classes.topological, problems, notes);
   r.nonmanifold_vertices = problems.count(kNonmanifold);
-  problems.more(kNonmanifold, "non-manifold vertices");
   for (std::string& note : notes) r.problems.push_back(std::move(note));
 
-  r.euler = euler_characteristic<n>(mesh, classes.topological, used, distinct_faces);
+  r.euler = euler_characteristic<n>(classes.topological, facts);
 
   // Step 6: orientation as a whole.
   if (r.open_faces == 0 && r.misoriented_faces == 0 && !mesh.simplices.empty() && !(r.volume > 0)) {
@@ -388,6 +524,13 @@ MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
       r.self_intersections = report_self_intersections(mesh, classes.usable, problems);
   }
   return r;
+}
+
+}  // namespace
+
+template <int n>
+MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+  return detail::in_arena(options.exec, [&] { return check_mesh_in_arena<n>(mesh, options); });
 }
 
 template MeshReport check_mesh<2>(const Mesh<2>&, const MeshCheckOptions&);

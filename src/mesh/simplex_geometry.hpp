@@ -124,4 +124,14 @@ double cone_determinant(const std::array<Vec<n>, n>& p, const Vec<n>& N, const V
   return d;
 }
 
+/// The report's sums: Σ simplex_area and (1/n!) Σ det[v₀ − c, …] (mesh.hpp's mesh_area and
+/// mesh_volume), each only when asked for. The terms are computed in parallel (inside the
+/// caller's arena) and added in simplex order, so the sums are those of one serial loop, bit for
+/// bit, for any thread count. Defined in mesh_measures.cpp.
+struct MeshSums {
+  double area = 0.0, volume = 0.0;
+};
+template <int n>
+MeshSums mesh_sums(const Mesh<n>& mesh, bool area, bool volume);
+
 }  // namespace cedar::mesh_detail

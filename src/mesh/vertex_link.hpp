@@ -127,4 +127,56 @@ bool is_sphere(std::vector<std::array<uint32_t, k>> simplices, std::string* why)
   }
 }
 
+/// is_sphere<2>(edges, nullptr) without allocating, for the links of 3-D meshes (a few edges
+/// each; more than kSmall go to is_sphere). The same rule: at least 3 edges, none repeated, each
+/// vertex on exactly 2 of them (so the link of each is two distinct points), connected.
+inline bool is_circle(const std::vector<std::array<uint32_t, 2>>& edges) {
+  constexpr size_t kSmall = 64;
+  const size_t count = edges.size();
+  if (count > kSmall) return is_sphere<2>(edges, nullptr);
+  if (count < 3) return false;
+  std::array<std::array<uint32_t, 2>, kSmall> e;
+  std::array<uint32_t, 2 * kSmall> ends;
+  for (size_t i = 0; i < count; ++i) {
+    e[i] = {std::min(edges[i][0], edges[i][1]), std::max(edges[i][0], edges[i][1])};
+    ends[2 * i] = e[i][0];
+    ends[2 * i + 1] = e[i][1];
+  }
+  std::sort(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(count));
+  for (size_t i = 1; i < count; ++i)
+    if (e[i] == e[i - 1]) return false;
+  const auto ends_end = ends.begin() + static_cast<std::ptrdiff_t>(2 * count);
+  std::sort(ends.begin(), ends_end);
+  // Every vertex exactly twice: then there are `count` distinct vertices, ends[2i] the i-th.
+  for (size_t i = 0; i < count; ++i)
+    if (ends[2 * i] != ends[2 * i + 1] || (i > 0 && ends[2 * i] == ends[2 * i - 1])) return false;
+  // Connected: union–find over the vertices (index i for ends[2i]).
+  std::array<uint32_t, kSmall> parent;
+  for (size_t i = 0; i < count; ++i) parent[i] = static_cast<uint32_t>(i);
+  const auto index = [&](uint32_t v) {
+    size_t lo = 0, hi = count;
+    while (hi - lo > 1) {
+      const size_t mid = (lo + hi) / 2;
+      if (ends[2 * mid] <= v)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    return static_cast<uint32_t>(lo);
+  };
+  const auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  size_t components = count;
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t a = find(index(e[i][0])), b = find(index(e[i][1]));
+    if (a != b) {
+      parent[a] = b;
+      --components;
+    }
+  }
+  return components == 1;
+}
+
 }  // namespace cedar::mesh_detail

@@ -10,6 +10,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "cedar/kuhn.hpp"
@@ -200,6 +206,143 @@ TEST(CheckMesh, PinchedVertexIsNotManifold) {
   EXPECT_EQ(r.self_intersections, 0);  // they touch only in the shared vertex
   EXPECT_FALSE(r.manifold());
   EXPECT_FALSE(r.ok());
+}
+
+// The checks run in parallel over blocks of simplices and vertices (each block's problems merged
+// in order). A mesh of many blocks — thousands of disjoint tetrahedra and octahedra — damaged at
+// random (removed, flipped and duplicated triangles, vertices of different bodies identified) is
+// judged against an independent oracle: a map over every edge (closed, oriented, the messages of
+// the first open and misoriented edges in lexicographic order), the link of every vertex walked
+// as a graph (manifold), V − E + F. The report is the same on 1 and 2 threads, problems included.
+TEST(CheckMesh, DamagedManyBlockMeshesMatchAnEdgeMapOracle) {
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937_64 rng(seed);
+    Mesh<3> m;
+    for (int b = 0; b < 3000; ++b)
+      m = merged<3>(m, translated<3>(b % 2 ? octahedron() : tetrahedron(),
+                                     Vec<3>{{3.0 * (b % 60), 3.0 * (b / 60), 0.0}}));
+    // Damage: a few of each kind, at random places.
+    const auto pick = [&](std::size_t count) {
+      return std::uniform_int_distribution<std::size_t>(0, count - 1)(rng);
+    };
+    const int damages = static_cast<int>(1 + seed * 3);
+    for (int d = 0; d < damages; ++d) {
+      m.simplices.erase(m.simplices.begin() +
+                        static_cast<std::ptrdiff_t>(pick(m.simplices.size())));
+      auto& f = m.simplices[pick(m.simplices.size())];
+      std::swap(f[0], f[1]);
+      m.simplices.push_back(m.simplices[pick(m.simplices.size())]);
+      // Identify a vertex of one body with a vertex of another (a pinch; the old one goes unused).
+      const auto from = static_cast<std::uint32_t>(pick(m.vertices.size()));
+      const auto to = static_cast<std::uint32_t>(pick(m.vertices.size()));
+      bool same_simplex = false;
+      for (const auto& s : m.simplices) {
+        const bool a = std::find(s.begin(), s.end(), from) != s.end();
+        const bool b = std::find(s.begin(), s.end(), to) != s.end();
+        same_simplex = same_simplex || (a && b);
+      }
+      if (from != to && !same_simplex)
+        for (auto& s : m.simplices)
+          for (auto& v : s)
+            if (v == from) v = to;
+    }
+    ASSERT_GT(m.simplices.size(), std::size_t{1} << 14);  // several blocks of each kind
+
+    // Oracle: every edge with its (simplex, induced direction) uses.
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::pair<std::uint32_t, int>>>
+        edges;
+    std::set<std::uint32_t> used;
+    for (std::uint32_t s = 0; s < m.simplices.size(); ++s)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = m.simplices[s][static_cast<std::size_t>(k)];
+        const std::uint32_t b = m.simplices[s][static_cast<std::size_t>((k + 1) % 3)];
+        edges[{std::min(a, b), std::max(a, b)}].push_back({s, a < b ? 1 : -1});
+        used.insert(a);
+      }
+    std::int64_t open = 0, misoriented = 0;
+    std::vector<std::string> face_messages;
+    int open_listed = 0, misoriented_listed = 0;
+    for (auto& [e, uses] : edges) {
+      std::sort(uses.begin(), uses.end());
+      const std::string edge =
+          "(" + std::to_string(e.first) + ", " + std::to_string(e.second) + ")";
+      if (uses.size() != 2) {
+        ++open;
+        if (open_listed++ < 5) {
+          std::string t = "edge " + edge + " is on " + std::to_string(uses.size()) +
+                          (uses.size() == 1 ? " triangle (" : " triangles (");
+          for (std::size_t i = 0; i < uses.size() && i < 4; ++i)
+            t += (i ? ", " : "") + std::to_string(uses[i].first);
+          if (uses.size() > 4) t += ", ...";
+          face_messages.push_back(t + "); a closed mesh has exactly 2 on every edge");
+        }
+      } else if (uses[0].second == uses[1].second) {
+        ++misoriented;
+        if (misoriented_listed++ < 5)
+          face_messages.push_back("triangles " + std::to_string(uses[0].first) + " and " +
+                                  std::to_string(uses[1].first) +
+                                  " induce the same orientation on edge " + edge +
+                                  ": one of them is flipped");
+      }
+    }
+    // Manifold: the link of v (the opposite edges of its triangles) is one cycle — at least 3
+    // edges, none twice, every link vertex on exactly 2, connected (walked).
+    std::map<std::uint32_t, std::vector<std::uint32_t>> star;
+    for (std::uint32_t s = 0; s < m.simplices.size(); ++s)
+      for (const std::uint32_t v : m.simplices[s]) star[v].push_back(s);
+    std::int64_t nonmanifold = 0;
+    for (const auto& [v, around] : star) {
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> link;
+      for (const std::uint32_t s : around) {
+        std::vector<std::uint32_t> o;
+        for (const std::uint32_t w : m.simplices[s])
+          if (w != v) o.push_back(w);
+        link.push_back({std::min(o[0], o[1]), std::max(o[0], o[1])});
+      }
+      std::map<std::uint32_t, std::vector<std::uint32_t>> adj;
+      for (const auto& [a, b] : link) {
+        adj[a].push_back(b);
+        adj[b].push_back(a);
+      }
+      bool ok = link.size() >= 3 && std::set(link.begin(), link.end()).size() == link.size();
+      for (const auto& [w, next] : adj) ok = ok && next.size() == 2;
+      if (ok) {
+        std::set<std::uint32_t> seen{adj.begin()->first};
+        std::vector<std::uint32_t> todo{adj.begin()->first};
+        while (!todo.empty()) {
+          const std::uint32_t w = todo.back();
+          todo.pop_back();
+          for (const std::uint32_t x : adj[w])
+            if (seen.insert(x).second) todo.push_back(x);
+        }
+        ok = seen.size() == adj.size();
+      }
+      nonmanifold += ok ? 0 : 1;
+    }
+    const auto euler = static_cast<std::int64_t>(used.size()) -
+                       static_cast<std::int64_t>(edges.size()) +
+                       static_cast<std::int64_t>(m.simplices.size());
+
+    MeshCheckOptions one, two;
+    one.exec.threads = 1;
+    two.exec.threads = 2;
+    const MeshReport r = check_mesh<3>(m, one);
+    EXPECT_EQ(r.open_faces, open);
+    EXPECT_EQ(r.misoriented_faces, misoriented);
+    EXPECT_EQ(r.nonmanifold_vertices, nonmanifold);
+    EXPECT_EQ(r.euler, euler);
+    EXPECT_EQ(r.degenerate, 0);
+    ASSERT_GE(r.problems.size(), face_messages.size());
+    for (std::size_t i = 0; i < face_messages.size(); ++i)
+      EXPECT_EQ(r.problems[i], face_messages[i]);
+    const MeshReport r2 = check_mesh<3>(m, two);
+    EXPECT_EQ(r2.problems, r.problems);
+    EXPECT_EQ(r2.area, r.area);
+    EXPECT_EQ(r2.volume, r.volume);
+    EXPECT_EQ(r2.euler, r.euler);
+    EXPECT_EQ(r2.nonmanifold_vertices, r.nonmanifold_vertices);
+  }
 }
 
 TEST(CheckMesh, ZeroAreaTriangleIsDegenerate) {

@@ -44,11 +44,17 @@
 // chunks are skipped when they and their upper neighbours are uniform of one sign, then tiles
 // likewise. A tile owns the dual cubes whose lower corner lies in it (the first tile of an axis
 // also the cubes of corner −1) and the vertices whose edge starts at a lattice point in it. Pass 1
-// (parallel) marches each visited tile on its own; pass 2 numbers each tile's owned vertices in
-// key order and lays out tiles in linear tile order; pass 3 (parallel) maps each tile's keys to
-// those numbers. The output depends on neither the thread count nor the schedule.
+// (parallel) lists each visited tile's owned vertices — the lattice edges from its points whose
+// ends differ in sign, as small codes in key order — and counts its simplices from a table of
+// cube sign patterns; pass 2 gives each tile the offsets of its vertices and simplices in linear
+// tile order; pass 3 (parallel) marches each tile again, numbering each vertex by its place in
+// its owner's codes (the owner is the tile itself or an upper neighbour) and storing simplices
+// and owned vertices straight into the mesh. Nothing is allocated per tile or per simplex beyond
+// the mesh and the codes (about 4 bytes per vertex); the scratch of a tile is per thread. The
+// output depends on neither the thread count nor the schedule.
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -106,36 +112,41 @@ double determinant(const std::array<std::array<double, n>, n>& a) noexcept {
   }
 }
 
-/// One vertex as a tile emits it.
-template <int n>
-struct Emitted {
-  uint64_t key;
-  int64_t owner;  // linear index of the tile that owns the vertex's edge
-  Vec<n> position;
-};
-
-/// What pass 1 produces for one tile.
-template <int n>
-struct TileMesh {
-  std::vector<uint64_t> keys;          // every vertex the tile's simplices use (first-use order)
-  std::vector<int64_t> owners;         // the owner tile of each
-  std::vector<uint32_t> owned_rank;    // its place in owned_keys, or kNone
-  std::vector<uint64_t> owned_keys;    // the keys the tile owns, ascending
-  std::vector<Vec<n>> owned_vertices;  // their positions, in the same order
-  std::vector<std::array<uint32_t, n>> simplices;  // indices into `keys`
+/// What pass 1 finds in one tile: the vertices it owns, as codes (the edge's lower lattice point
+/// as a linear index in the tile's box of owned points, axis 0 fastest, times 2ⁿ, plus the
+/// direction mask) in ascending order — which is the order of their keys — and the number of
+/// simplices its cubes emit.
+struct TileCount {
+  std::vector<uint32_t> codes;
+  uint64_t simplices = 0;
 };
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 
-/// Pass 1's working state for one tile.
+/// One vertex as a tile's marching meets it: its key and its global number.
+struct Emitted {
+  uint64_t key;
+  uint32_t global;
+};
+
+/// A tile's block of samples and the marching's working state: one per thread, reused from tile
+/// to tile (nothing is allocated per tile or per simplex once it has grown).
 template <int n>
 struct Scratch {
   static constexpr int kCorners = 1 << n;
-  std::vector<Emitted<n>> emitted;                 // unique by key
-  std::vector<std::array<uint32_t, n>> simplices;  // indices into `emitted`
-  // Per tile: the emitted index of each lattice edge of the block, by (lower point's block
-  // offset) · 2ⁿ + direction mask; kNone when not yet emitted.
-  std::vector<uint32_t> tile_slot;
+  // The block: the cells lo..hi + 1 of the tile's cubes lo..hi.
+  Index<n> t{}, lo{}, hi{};
+  std::array<int64_t, n> side{}, block_stride{};
+  int64_t block_cells = 0;
+  std::vector<std::int32_t> tile_values;
+  std::vector<int64_t> w;
+  bool any_negative = false, any_positive = false;
+  // Marching.
+  std::vector<Emitted> emitted;  // this tile's vertices, unique by key
+  // Per block lattice edge ((lower point's block offset) · 2ⁿ + direction): the emitted index,
+  // valid when tile_stamp holds this tile's stamp.
+  std::vector<uint32_t> tile_slot, tile_stamp;
+  uint32_t stamp_of_tile = 0;
   // Per cube: the emitted index and local coordinates of edge (lower corner, upper corner),
   // valid when edge_stamp holds the cube's stamp.
   std::array<uint32_t, kCorners * kCorners> edge_slot{};
@@ -144,6 +155,20 @@ struct Scratch {
   std::array<int64_t, kCorners> corner_offset{};  // block offsets of the cube's corners
   int64_t base = 0;                               // block offset of the cube's corner 0
   int64_t stamp = 0;
+  // Pass 3: the tiles t + d (d ∈ {0,1}ⁿ) that own the vertices met here, and where this tile's
+  // simplices go.
+  struct Owner {
+    const std::vector<uint32_t>* codes = nullptr;  // null: not an active tile
+    uint64_t offset = 0;                           // its first vertex's number
+    Index<n> lo{};                                 // its box of owned points
+    std::array<uint32_t, n> stride{};
+  };
+  std::array<Owner, kCorners> owners{};
+  std::vector<uint32_t> own_rank;  // by code: its place among the tile's own codes
+  std::array<uint32_t, n>* out = nullptr;
+  Vec<n>* vertices = nullptr;
+  uint64_t capacity = 0, emitted_simplices = 0;
+  bool failed = false;
 };
 
 template <int n>
@@ -168,69 +193,58 @@ class Extractor {
                     std::to_string(i) + " is too large for 64-bit vertex keys");
       stride *= side;
     }
+    // The simplices a cube emits, by its corners' signs (bit c: corner c negative).
+    if constexpr (n <= 4) {
+      cube_simplices_.assign(size_t{1} << kCorners, 0);
+      for (size_t mask = 0; mask < cube_simplices_.size(); ++mask)
+        for (const auto& s : kuhn_) {
+          int kn = 0;
+          for (const std::uint8_t c : s) kn += static_cast<int>((mask >> c) & 1);
+          if (kn == 0 || kn == n + 1) continue;
+          cube_simplices_[mask] += (kn == 1 || kn == n) ? 1 : n == 3 ? 2 : 3;
+        }
+    }
   }
 
   Mesh<n> run() {
-    std::vector<int64_t> active = active_tiles();
-    std::vector<TileMesh<n>> parts(active.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, active.size(), 1),
+    active_ = active_tiles();
+    tbb::enumerable_thread_specific<Scratch<n>> scratch;
+    // Pass 1 (parallel): what each tile owns and emits.
+    counts_.assign(active_.size(), TileCount{});
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 1),
                       [&](const tbb::blocked_range<size_t>& r) {
+                        Scratch<n>& sc = scratch.local();
                         for (size_t k = r.begin(); k != r.end(); ++k)
-                          parts[k] = march_tile(active[k]);
+                          counts_[k] = count_tile(active_[k], sc);
                       });
     // Pass 2: offsets in tile order.
-    std::vector<uint64_t> vertex_offset(parts.size() + 1, 0), simplex_offset(parts.size() + 1, 0);
-    for (size_t k = 0; k < parts.size(); ++k) {
-      vertex_offset[k + 1] = vertex_offset[k] + parts[k].owned_keys.size();
-      simplex_offset[k + 1] = simplex_offset[k] + parts[k].simplices.size();
+    vertex_offset_.assign(active_.size() + 1, 0);
+    std::vector<uint64_t> simplex_offset(active_.size() + 1, 0);
+    for (size_t k = 0; k < active_.size(); ++k) {
+      vertex_offset_[k + 1] = vertex_offset_[k] + counts_[k].codes.size();
+      simplex_offset[k + 1] = simplex_offset[k] + counts_[k].simplices;
     }
-    if (vertex_offset.back() > std::numeric_limits<uint32_t>::max())
-      throw Error("to_mesh: the mesh would have " + std::to_string(vertex_offset.back()) +
+    if (vertex_offset_.back() > std::numeric_limits<uint32_t>::max())
+      throw Error("to_mesh: the mesh would have " + std::to_string(vertex_offset_.back()) +
                   " vertices, more than 32-bit indices hold");
     Mesh<n> mesh;
-    mesh.vertices.resize(vertex_offset.back());
+    mesh.vertices.resize(vertex_offset_.back());
     mesh.simplices.resize(simplex_offset.back());
-    // Pass 3: global numbers.
-    std::vector<char> failed(parts.size(), 0);
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, parts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-          std::vector<uint32_t> global;
-          for (size_t k = r.begin(); k != r.end(); ++k) {
-            const TileMesh<n>& part = parts[k];
-            std::copy(part.owned_vertices.begin(), part.owned_vertices.end(),
-                      mesh.vertices.begin() + static_cast<std::ptrdiff_t>(vertex_offset[k]));
-            global.resize(part.keys.size());
-            for (size_t v = 0; v < part.keys.size(); ++v) {
-              if (part.owned_rank[v] != kNone) {
-                global[v] = static_cast<uint32_t>(vertex_offset[k] + part.owned_rank[v]);
-                continue;
-              }
-              const auto slot = static_cast<size_t>(
-                  std::lower_bound(active.begin(), active.end(), part.owners[v]) - active.begin());
-              const std::vector<uint64_t>* owned =
-                  slot < active.size() && active[slot] == part.owners[v] ? &parts[slot].owned_keys
-                                                                         : nullptr;
-              const auto it = owned ? std::lower_bound(owned->begin(), owned->end(), part.keys[v])
-                                    : std::vector<uint64_t>::const_iterator{};
-              if (!owned || it == owned->end() || *it != part.keys[v]) {
-                failed[k] = 1;  // cannot happen: the owner marches the cube of the edge's start
-                global[v] = 0;
-                continue;
-              }
-              global[v] = static_cast<uint32_t>(vertex_offset[slot] +
-                                                static_cast<uint64_t>(it - owned->begin()));
-            }
-            Simplex* out = mesh.simplices.data() + simplex_offset[k];
-            for (const Simplex& s : part.simplices) {
-              Simplex g;
-              for (int j = 0; j < n; ++j)
-                g[static_cast<size_t>(j)] = global[s[static_cast<size_t>(j)]];
-              *out++ = g;
-            }
-          }
-        });
+    // Pass 3 (parallel): march each tile, numbering every vertex by its owner's codes and
+    // storing the simplices and owned vertices in place.
+    std::vector<char> failed(active_.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 1),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        Scratch<n>& sc = scratch.local();
+                        for (size_t k = r.begin(); k != r.end(); ++k) {
+                          sc.out = mesh.simplices.data() + simplex_offset[k];
+                          sc.capacity = counts_[k].simplices;
+                          march_tile(k, mesh, sc);
+                          failed[k] = sc.failed || sc.emitted_simplices != counts_[k].simplices;
+                        }
+                      });
     if (std::find(failed.begin(), failed.end(), 1) != failed.end())
-      throw Error("to_mesh: internal error: a vertex's owner tile did not produce it");
+      throw Error("to_mesh: internal error: a tile's vertices or simplices were not as counted");
     return mesh;
   }
 
@@ -321,30 +335,37 @@ class Extractor {
     return all;
   }
 
-  TileMesh<n> march_tile(int64_t linear) const {
-    const Frame<n>& frame = cdr_.frame;
-    const Grid<n>& grid = cdr_.grid;
+  Index<n> tile_of(int64_t linear) const noexcept {
     Index<n> t;
-    {
-      int64_t rest = linear;
-      for (int i = 0; i < n; ++i) {
-        t[i] = rest % tiles_[i];
-        rest /= tiles_[i];
-      }
+    for (int i = 0; i < n; ++i) {
+      t[i] = linear % tiles_[i];
+      linear /= tiles_[i];
     }
-    // Cube corners lo..hi; block of cells lo..hi + 1.
-    Index<n> lo, hi;
-    std::array<int64_t, n> side{}, block_stride{};
-    int64_t block_cells = 1;
+    return t;
+  }
+
+  /// The owned lattice points of tile t (per axis): lo..hi, the lower corners of its cubes.
+  void tile_box(const Index<n>& t, Index<n>& lo, Index<n>& hi) const noexcept {
     for (int i = 0; i < n; ++i) {
       lo[i] = t[i] * kTileSide - (t[i] == 0 ? 1 : 0);
-      hi[i] = std::min<int64_t>(t[i] * kTileSide + kTileSide - 1, frame.size[i] - 1);
-      side[static_cast<size_t>(i)] = hi[i] - lo[i] + 2;
-      block_stride[static_cast<size_t>(i)] = block_cells;
-      block_cells *= side[static_cast<size_t>(i)];
+      hi[i] = std::min<int64_t>(t[i] * kTileSide + kTileSide - 1, cdr_.frame.size[i] - 1);
+    }
+  }
+
+  /// Reads the samples of tile t's block (its cubes' corners) into sc.w.
+  void load_block(const Index<n>& t, Scratch<n>& sc) const {
+    const Frame<n>& frame = cdr_.frame;
+    const Grid<n>& grid = cdr_.grid;
+    sc.t = t;
+    tile_box(t, sc.lo, sc.hi);
+    sc.block_cells = 1;
+    for (int i = 0; i < n; ++i) {
+      sc.side[static_cast<size_t>(i)] = sc.hi[i] - sc.lo[i] + 2;
+      sc.block_stride[static_cast<size_t>(i)] = sc.block_cells;
+      sc.block_cells *= sc.side[static_cast<size_t>(i)];
     }
     // Read the tiles t + d, d ∈ {0,1}ⁿ, that the block reaches.
-    std::vector<std::int32_t> tile_values(static_cast<size_t>(kCorners) * Grid<n>::kTileCells);
+    sc.tile_values.resize(static_cast<size_t>(kCorners) * Grid<n>::kTileCells);
     std::array<bool, kCorners> present{};
     for (int d = 0; d < kCorners; ++d) {
       Index<n> q = t;
@@ -355,71 +376,173 @@ class Extractor {
       }
       if (!inside) continue;
       present[static_cast<size_t>(d)] = true;
-      grid.read_tile(q, std::span<std::int32_t>(
-                            tile_values.data() + static_cast<size_t>(d) * Grid<n>::kTileCells,
-                            Grid<n>::kTileCells));
+      std::int32_t* values = sc.tile_values.data() + static_cast<size_t>(d) * Grid<n>::kTileCells;
+      // A uniform tile's value everywhere (read_tile would also zero its cells beyond the
+      // domain, but those are read as the surround below anyway).
+      if (grid.tile_uniform(q))
+        std::fill(values, values + Grid<n>::kTileCells, grid.tile_value(q));
+      else
+        grid.read_tile(q, std::span<std::int32_t>(values, Grid<n>::kTileCells));
     }
-    std::vector<int64_t> w(static_cast<size_t>(block_cells));
+    sc.w.resize(static_cast<size_t>(sc.block_cells));
+    sc.any_negative = sc.any_positive = false;
+    // Per axis and block coordinate: inside the domain, which of the tiles t, t + e_i, and the
+    // offset of the cell in that tile's values (axis 0 fastest).
+    std::array<std::array<int64_t, kTileSide + 2>, n> in_tile{};
+    std::array<std::array<int, kTileSide + 2>, n> tile_bit{};
+    std::array<std::array<bool, kTileSide + 2>, n> inside{};
+    int64_t tile_stride = 1;
+    for (int i = 0; i < n; ++i) {
+      for (int64_t b = 0; b < sc.side[static_cast<size_t>(i)]; ++b) {
+        const int64_t g = sc.lo[i] + b;
+        const auto k = static_cast<size_t>(b);
+        inside[static_cast<size_t>(i)][k] = g >= 0 && g < frame.size[i];
+        tile_bit[static_cast<size_t>(i)][k] = g >= (t[i] + 1) * kTileSide ? 1 << i : 0;
+        in_tile[static_cast<size_t>(i)][k] = ((g + kTileSide) % kTileSide) * tile_stride;
+      }
+      tile_stride *= kTileSide;
+    }
+    // Row by row along axis 0: what the other axes give is the same along a row.
+    Index<n> b{};
+    const int64_t row = sc.side[0];
     bool any_negative = false, any_positive = false;
-    {
-      // Per axis and block coordinate: inside the domain, which of the tiles t, t + e_i, and
-      // the offset of the cell in that tile's values (axis 0 fastest).
-      std::array<std::array<int64_t, kTileSide + 2>, n> in_tile{};
-      std::array<std::array<int, kTileSide + 2>, n> tile_bit{};
-      std::array<std::array<bool, kTileSide + 2>, n> inside{};
-      int64_t tile_stride = 1;
-      for (int i = 0; i < n; ++i) {
-        for (int64_t b = 0; b < side[static_cast<size_t>(i)]; ++b) {
-          const int64_t g = lo[i] + b;
-          const auto k = static_cast<size_t>(b);
-          inside[static_cast<size_t>(i)][k] = g >= 0 && g < frame.size[i];
-          tile_bit[static_cast<size_t>(i)][k] = g >= (t[i] + 1) * kTileSide ? 1 << i : 0;
-          in_tile[static_cast<size_t>(i)][k] = ((g + kTileSide) % kTileSide) * tile_stride;
-        }
-        tile_stride *= kTileSide;
+    for (int64_t k = 0; k < sc.block_cells; k += row) {
+      bool in_row = true;
+      int d_row = 0;
+      int64_t cell_row = 0;
+      for (int i = 1; i < n; ++i) {
+        const auto bi = static_cast<size_t>(b[i]);
+        in_row = in_row && inside[static_cast<size_t>(i)][bi];
+        d_row |= tile_bit[static_cast<size_t>(i)][bi];
+        cell_row += in_tile[static_cast<size_t>(i)][bi];
       }
-      Index<n> b{};
-      for (int64_t k = 0; k < block_cells; ++k) {
-        bool in = true;
-        int d = 0;
-        int64_t cell = 0;
-        for (int i = 0; i < n; ++i) {
-          const auto bi = static_cast<size_t>(b[i]);
-          in = in && inside[static_cast<size_t>(i)][bi];
-          d |= tile_bit[static_cast<size_t>(i)][bi];
-          cell += in_tile[static_cast<size_t>(i)][bi];
-        }
+      int64_t* out = sc.w.data() + k;
+      for (int64_t b0 = 0; b0 < row; ++b0) {
+        const auto bi = static_cast<size_t>(b0);
+        const int d = d_row | tile_bit[0][bi];
         std::int32_t u = cdr_.surround;
-        if (in && present[static_cast<size_t>(d)])
-          u = tile_values[static_cast<size_t>(d) * Grid<n>::kTileCells + static_cast<size_t>(cell)];
-        w[static_cast<size_t>(k)] = sample(u);
-        (u < 0 ? any_negative : any_positive) = true;
-        for (int i = 0; i < n; ++i) {
-          if (++b[i] < side[static_cast<size_t>(i)]) break;
-          b[i] = 0;
-        }
+        if (in_row && inside[0][bi] && present[static_cast<size_t>(d)])
+          u = sc.tile_values[static_cast<size_t>(d) * Grid<n>::kTileCells +
+                             static_cast<size_t>(cell_row + in_tile[0][bi])];
+        out[b0] = sample(u);
+        any_negative |= u < 0;
+        any_positive |= u >= 0;
+      }
+      for (int i = 1; i < n; ++i) {
+        if (++b[i] < sc.side[static_cast<size_t>(i)]) break;
+        b[i] = 0;
       }
     }
-    TileMesh<n> out;
-    if (!any_negative || !any_positive) return out;
-
-    Scratch<n> sc;
-    for (int c = 0; c < kCorners; ++c)
+    sc.any_negative = any_negative;
+    sc.any_positive = any_positive;
+    for (int c = 0; c < kCorners; ++c) {
+      sc.corner_offset[static_cast<size_t>(c)] = 0;
       for (int i = 0; i < n; ++i)
         if ((c >> i) & 1)
-          sc.corner_offset[static_cast<size_t>(c)] += block_stride[static_cast<size_t>(i)];
-    sc.tile_slot.assign(static_cast<size_t>(block_cells) << n, kNone);
-    sc.edge_stamp.fill(-1);
+          sc.corner_offset[static_cast<size_t>(c)] += sc.block_stride[static_cast<size_t>(i)];
+    }
+  }
 
-    Index<n> p = lo;
+  /// Pass 1 for one tile: the owned vertices are the crossings of the lattice edges (q, q + d)
+  /// with q among the tile's owned points whose ends differ in sign (every such edge is an edge
+  /// of a Kuhn simplex of cube q, which the tile marches and which has a sign change, so it
+  /// emits the crossing); the simplices come from the table of cube sign patterns.
+  TileCount count_tile(int64_t linear, Scratch<n>& sc) const {
+    load_block(tile_of(linear), sc);
+    TileCount out;
+    if (!sc.any_negative || !sc.any_positive) return out;
+    Index<n> p = sc.lo;
+    uint32_t point = 0;  // linear index in the box of owned points, axis 0 fastest
+    while (true) {
+      int64_t base = 0;
+      for (int i = 0; i < n; ++i)
+        base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
+      unsigned mask = 0;
+      for (int c = 0; c < kCorners; ++c)
+        mask |= static_cast<unsigned>(
+                    sc.w[static_cast<size_t>(base + sc.corner_offset[static_cast<size_t>(c)])] < 0)
+                << c;
+      if (mask != 0 && mask != (1u << kCorners) - 1) {
+        out.simplices += cube_simplices_[mask];
+        const unsigned lower = mask & 1;
+        for (int d = 1; d < kCorners; ++d)
+          if (((mask >> d) & 1) != lower)
+            out.codes.push_back((point << n) | static_cast<uint32_t>(d));
+      }
+      ++point;
+      int i = 0;
+      for (; i < n; ++i) {
+        if (++p[i] <= sc.hi[i]) break;
+        p[i] = sc.lo[i];
+      }
+      if (i == n) break;
+    }
+    return out;
+  }
+
+  /// Pass 3 for the tile in active slot k.
+  void march_tile(size_t k, Mesh<n>& mesh, Scratch<n>& sc) const {
+    const int64_t linear = active_[k];
+    const Index<n> t = tile_of(linear);
+    sc.emitted_simplices = 0;
+    sc.failed = false;
+    sc.emitted.clear();
+    load_block(t, sc);
+    if (!sc.any_negative || !sc.any_positive) return;
+    for (int d = 0; d < kCorners; ++d) {
+      Index<n> q = t;
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        q[i] += (d >> i) & 1;
+        inside = inside && q[i] < tiles_[i];
+      }
+      typename Scratch<n>::Owner& owner = sc.owners[static_cast<size_t>(d)];
+      owner.codes = nullptr;
+      if (!inside) continue;
+      const int64_t l = tile_linear(q);
+      const auto it = std::lower_bound(active_.begin(), active_.end(), l);
+      if (it == active_.end() || *it != l) continue;
+      const auto slot = static_cast<size_t>(it - active_.begin());
+      owner.codes = &counts_[slot].codes;
+      owner.offset = vertex_offset_[slot];
+      Index<n> hi;
+      tile_box(q, owner.lo, hi);
+      uint32_t stride = 1;
+      for (int i = 0; i < n; ++i) {
+        owner.stride[static_cast<size_t>(i)] = stride;
+        stride *= static_cast<uint32_t>(hi[i] - owner.lo[i] + 1);
+      }
+    }
+    // The rank of each own code (entries of other codes are stale; number() checks).
+    if (const std::vector<uint32_t>* own = sc.owners[0].codes) {
+      const size_t space = static_cast<size_t>(sc.block_cells) << n;  // > every own code
+      if (sc.own_rank.size() < space) sc.own_rank.resize(space);
+      for (size_t r = 0; r < own->size(); ++r) sc.own_rank[(*own)[r]] = static_cast<uint32_t>(r);
+    }
+    const size_t slots = static_cast<size_t>(sc.block_cells) << n;
+    if (sc.tile_slot.size() < slots) {
+      sc.tile_slot.resize(slots);
+      sc.tile_stamp.assign(slots, 0);
+      sc.stamp_of_tile = 0;
+    }
+    if (++sc.stamp_of_tile == 0) {  // wrapped: start the stamps afresh
+      std::fill(sc.tile_stamp.begin(), sc.tile_stamp.end(), 0);
+      sc.stamp_of_tile = 1;
+    }
+    sc.edge_stamp.fill(-1);
+    sc.stamp = 0;
+    sc.vertices = mesh.vertices.data();
+
+    Index<n> p = sc.lo;
     while (true) {
       sc.base = 0;
-      for (int i = 0; i < n; ++i) sc.base += (p[i] - lo[i]) * block_stride[static_cast<size_t>(i)];
+      for (int i = 0; i < n; ++i)
+        sc.base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
       std::array<int64_t, kCorners> cw;
       int negatives = 0;
       for (int c = 0; c < kCorners; ++c) {
         cw[static_cast<size_t>(c)] =
-            w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])];
+            sc.w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])];
         negatives += cw[static_cast<size_t>(c)] < 0;
       }
       if (negatives != 0 && negatives != kCorners) {
@@ -428,34 +551,49 @@ class Extractor {
       }
       int i = 0;
       for (; i < n; ++i) {
-        if (++p[i] <= hi[i]) break;
-        p[i] = lo[i];
+        if (++p[i] <= sc.hi[i]) break;
+        p[i] = sc.lo[i];
       }
       if (i == n) break;
     }
+  }
 
-    // The owned vertices in key order (the numbering pass 2 gives them).
-    const size_t count = sc.emitted.size();
-    out.keys.resize(count);
-    out.owners.resize(count);
-    out.owned_rank.assign(count, kNone);
-    std::vector<std::pair<uint64_t, uint32_t>> owned;
-    for (size_t k = 0; k < count; ++k) {
-      out.keys[k] = sc.emitted[k].key;
-      out.owners[k] = sc.emitted[k].owner;
-      if (sc.emitted[k].owner == linear)
-        owned.emplace_back(sc.emitted[k].key, static_cast<uint32_t>(k));
+  /// The global number of the vertex on edge (q, q + dir), from its owner tile's codes; writes
+  /// its position when this tile owns it.
+  uint32_t number(const Index<n>& q, int dir, double t, Scratch<n>& sc) const {
+    int d = 0;  // the owner is tile t + d: the edge starts in the tile or just above it
+    for (int i = 0; i < n; ++i) d |= static_cast<int>(q[i] > sc.hi[i]) << i;
+    const typename Scratch<n>::Owner& owner = sc.owners[static_cast<size_t>(d)];
+    if (owner.codes == nullptr) {
+      sc.failed = true;  // cannot happen: the owner marches the cube of the edge's start
+      return 0;
     }
-    std::sort(owned.begin(), owned.end());
-    out.owned_keys.reserve(owned.size());
-    out.owned_vertices.reserve(owned.size());
-    for (size_t r = 0; r < owned.size(); ++r) {
-      out.owned_keys.push_back(owned[r].first);
-      out.owned_vertices.push_back(sc.emitted[owned[r].second].position);
-      out.owned_rank[owned[r].second] = static_cast<uint32_t>(r);
+    uint32_t point = 0;
+    for (int i = 0; i < n; ++i)
+      point += static_cast<uint32_t>(q[i] - owner.lo[i]) * owner.stride[static_cast<size_t>(i)];
+    const uint32_t code = (point << n) | static_cast<uint32_t>(dir);
+    const std::vector<uint32_t>& codes = *owner.codes;
+    size_t rank = 0;
+    if (d == 0) {  // the tile's own vertices: by the table of ranks, checked
+      rank = code < sc.own_rank.size() ? sc.own_rank[code] : codes.size();
+    } else {
+      rank =
+          static_cast<size_t>(std::lower_bound(codes.begin(), codes.end(), code) - codes.begin());
     }
-    out.simplices = std::move(sc.simplices);
-    return out;
+    if (rank >= codes.size() || codes[rank] != code) {
+      sc.failed = true;  // cannot happen: the owner counted every crossing of its points
+      return 0;
+    }
+    const auto global = static_cast<uint32_t>(owner.offset + rank);
+    if (d == 0) {
+      const Frame<n>& frame = cdr_.frame;
+      Vec<n>& x = sc.vertices[global];
+      for (int i = 0; i < n; ++i) {
+        const double offset = ((dir >> i) & 1) ? t : 0.0;
+        x[i] = frame.origin[i] + (static_cast<double>(q[i]) + 0.5 + offset) * frame.sigma;
+      }
+    }
+    return global;
   }
 
   /// The emitted index of the crossing on the edge between cube corners a and b.
@@ -474,27 +612,21 @@ class Extractor {
       local[static_cast<size_t>(i)] =
           static_cast<double>((lower >> i) & 1) + (((dir >> i) & 1) ? t : 0.0);
     sc.edge_stamp[slot] = sc.stamp;
-    uint32_t& in_tile =
-        sc.tile_slot[(static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(lower)])
-                      << n) |
-                     static_cast<size_t>(dir)];
-    if (in_tile != kNone) return sc.edge_slot[slot] = in_tile;
-    Emitted<n> e;
+    const size_t edge =
+        (static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(lower)]) << n) |
+        static_cast<size_t>(dir);
+    if (sc.tile_stamp[edge] == sc.stamp_of_tile) return sc.edge_slot[slot] = sc.tile_slot[edge];
+    Index<n> q;
     uint64_t linear = 0;
-    int64_t owner = 0;
-    const Frame<n>& frame = cdr_.frame;
     for (int i = n - 1; i >= 0; --i) {
-      const int64_t q = p[i] + ((lower >> i) & 1);  // the edge's lower lattice point
-      linear += static_cast<uint64_t>(q + 1) * key_stride_[static_cast<size_t>(i)];
-      owner = owner * tiles_[i] + std::max<int64_t>(q, 0) / kTileSide;
-      const double offset = ((dir >> i) & 1) ? t : 0.0;
-      e.position[i] = frame.origin[i] + (static_cast<double>(q) + 0.5 + offset) * frame.sigma;
+      q[i] = p[i] + ((lower >> i) & 1);  // the edge's lower lattice point
+      linear += static_cast<uint64_t>(q[i] + 1) * key_stride_[static_cast<size_t>(i)];
     }
-    e.key = (linear << n) | static_cast<uint64_t>(dir);
-    e.owner = owner;
-    sc.emitted.push_back(e);
-    in_tile = static_cast<uint32_t>(sc.emitted.size() - 1);
-    return sc.edge_slot[slot] = in_tile;
+    sc.emitted.push_back({(linear << n) | static_cast<uint64_t>(dir), number(q, dir, t, sc)});
+    const auto index = static_cast<uint32_t>(sc.emitted.size() - 1);
+    sc.tile_stamp[edge] = sc.stamp_of_tile;
+    sc.tile_slot[edge] = index;
+    return sc.edge_slot[slot] = index;
   }
 
   void march_cube(const Index<n>& p, const std::array<int64_t, kCorners>& cw,
@@ -538,7 +670,14 @@ class Extractor {
                 x[static_cast<size_t>(j)][static_cast<size_t>(i)] - x[0][static_cast<size_t>(i)];
         }
         if (determinant<n>(m) < 0) std::swap(idx[0], idx[1]);
-        sc.simplices.push_back(idx);
+        if (sc.emitted_simplices++ >= sc.capacity) {
+          sc.failed = true;  // cannot happen: pass 1 counted the same cases
+          return;
+        }
+        Simplex g;
+        for (int j = 0; j < n; ++j)
+          g[static_cast<size_t>(j)] = sc.emitted[idx[static_cast<size_t>(j)]].global;
+        *sc.out++ = g;
       };
       const auto key_of = [&](int i, int j) { return sc.emitted[vertex(i, j)].key; };
 
@@ -619,6 +758,10 @@ class Extractor {
   bool surround_negative_;
   Index<n> tiles_{}, chunks_{};
   std::array<uint64_t, n> key_stride_{};
+  std::vector<std::uint8_t> cube_simplices_;  // by cube sign pattern
+  std::vector<int64_t> active_;               // the active tiles, ascending
+  std::vector<TileCount> counts_;             // pass 1, by active slot
+  std::vector<uint64_t> vertex_offset_;       // pass 2, by active slot
 };
 
 }  // namespace

@@ -17,6 +17,7 @@
 
 #include "cedar/io/mesh_io.hpp"
 #include "core/atomic_file.hpp"
+#include "core/huge_pages.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {
@@ -596,7 +597,8 @@ std::vector<std::byte> encode_ply(const Mesh<n>& mesh, const std::string& name) 
   const std::size_t simplex_bytes = (n == 3 ? 1 : 0) + 4 * n + (scalars ? 4 : 0);
   const std::size_t vertices_at = header.size();
   const std::size_t simplices_at = vertices_at + vertex_bytes * mesh.vertices.size();
-  std::vector<std::byte> out(simplices_at + simplex_bytes * mesh.simplices.size());
+  std::vector<std::byte> out;
+  detail::resize_huge(out, simplices_at + simplex_bytes * mesh.simplices.size());
   std::memcpy(out.data(), header.data(), header.size());
   constexpr std::size_t kGrain = std::size_t{1} << 14;
   std::atomic<std::size_t> first_bad{mesh.vertices.size()};  // a coordinate beyond float32

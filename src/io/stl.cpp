@@ -15,6 +15,7 @@
 
 #include "cedar/io/mesh_io.hpp"
 #include "core/atomic_file.hpp"
+#include "core/huge_pages.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {
@@ -210,7 +211,8 @@ std::vector<std::byte> encode_stl(const Mesh<3>& mesh, const std::string& name) 
     const std::size_t v = first_bad.load();
     for (int i = 0; i < 3; ++i) (void)io_detail::to_float(mesh.vertices[v][i], name, v);
   }
-  std::vector<std::byte> out(kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
+  std::vector<std::byte> out;
+  detail::resize_huge(out, kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
   std::string header = "binary STL written by cedar";  // never "solid…": readers would guess ASCII
   header.resize(kHeaderBytes, ' ');
   std::memcpy(out.data(), header.data(), kHeaderBytes);

@@ -73,6 +73,7 @@
 #include "cedar/error.hpp"
 #include "cedar/kuhn.hpp"
 #include "cedar/mesh_extract.hpp"
+#include "core/huge_pages.hpp"
 #include "core/parallel.hpp"
 
 namespace cedar {
@@ -228,8 +229,8 @@ class Extractor {
       throw Error("to_mesh: the mesh would have " + std::to_string(vertex_offset_.back()) +
                   " vertices, more than 32-bit indices hold");
     Mesh<n> mesh;
-    mesh.vertices.resize(vertex_offset_.back());
-    mesh.simplices.resize(simplex_offset.back());
+    detail::resize_huge(mesh.vertices, vertex_offset_.back());
+    detail::resize_huge(mesh.simplices, simplex_offset.back());
     // Pass 3 (parallel): march each tile, numbering every vertex by its owner's codes and
     // storing the simplices and owned vertices in place.
     std::vector<char> failed(active_.size(), 0);

@@ -43,6 +43,7 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/mesh_check.hpp"
+#include "core/huge_pages.hpp"
 #include "core/parallel.hpp"
 #include "self_intersections.hpp"
 #include "simplex_geometry.hpp"
@@ -241,7 +242,7 @@ Stars vertex_stars(const Mesh<n>& mesh, const std::vector<char>& topological, co
     });
   });
   for (size_t v = 0; v < nv; ++v) st.start[v + 1] += st.start[v];
-  st.star.resize(st.start[nv]);
+  detail::resize_huge(st.star, st.start[nv]);
   // Fill downwards from each vertex's end: start[v + 1] ends at the start of v's list.
   detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
     each_block(b, [&](uint32_t v, uint32_t s) {

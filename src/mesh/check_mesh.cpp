@@ -29,6 +29,8 @@
 //   sets through a is more than {a} iff it is so near a); sharing an edge, iff they are coplanar
 //   and on the same side of it; sharing all three, always (coincident triangles).
 
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -236,7 +238,13 @@ Stars vertex_stars(const Mesh<n>& mesh, const std::vector<char>& topological, co
       if (topological[s])
         for (const uint32_t v : mesh.simplices[s]) per_vertex(v, static_cast<uint32_t>(s));
   };
+  // On one thread the same counts and places without atomic instructions.
+  const bool serial = tbb::this_task_arena::max_concurrency() == 1;
   detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
+    if (serial) {
+      each_block(b, [&](uint32_t v, uint32_t) { ++st.start[v + 1]; });
+      return;
+    }
     each_block(b, [&](uint32_t v, uint32_t) {
       std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_add(1, std::memory_order_relaxed);
     });
@@ -245,6 +253,10 @@ Stars vertex_stars(const Mesh<n>& mesh, const std::vector<char>& topological, co
   detail::resize_huge(st.star, st.start[nv]);
   // Fill downwards from each vertex's end: start[v + 1] ends at the start of v's list.
   detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
+    if (serial) {
+      each_block(b, [&](uint32_t v, uint32_t s) { st.star[--st.start[v + 1]] = s; });
+      return;
+    }
     each_block(b, [&](uint32_t v, uint32_t s) {
       const uint32_t at =
           std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_sub(1, std::memory_order_relaxed);
@@ -293,6 +305,16 @@ void match_faces_at(const Mesh<n>& mesh, uint32_t v, std::span<const uint32_t> s
   uses.clear();
   for (const uint32_t s : star) {
     const auto& x = mesh.simplices[s];
+    if constexpr (n == 3) {
+      // The edges (v, w), w > v, of triangle x: dropping x[k] induces (−1)^k times the parity
+      // of the other two in order, which is +1 exactly when x runs from v to w (next(v) = w).
+      const int j = x[0] == v ? 0 : x[1] == v ? 1 : 2;
+      const uint32_t next = x[static_cast<size_t>((j + 1) % 3)];
+      const uint32_t prev = x[static_cast<size_t>((j + 2) % 3)];
+      if (next > v) uses.push_back({next, s, 1});
+      if (prev > v) uses.push_back({prev, s, -1});
+      continue;
+    }
     for (int k = 0; k < n; ++k) {
       if (x[static_cast<size_t>(k)] == v) continue;
       Face f{};

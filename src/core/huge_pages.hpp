@@ -5,8 +5,12 @@
 // paravirtualised machine; with 2 MiB pages there are 512 times fewer. Only where the memory is
 // touched first after the advice (a fresh reserve): it changes no value, only how pages come.
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #ifdef __linux__
@@ -31,11 +35,21 @@ inline void advise_huge_pages(void* data, std::size_t bytes) noexcept {
 #endif
 }
 
-/// v.resize(count) on fresh storage advised for huge pages first (v must be empty).
+/// v.resize(count) on fresh storage advised for huge pages first (v must be empty). The pages
+/// are touched in parallel (inside the caller's arena) before the vector value-initialises them,
+/// so that the kernel's clearing of fresh pages is not all done on one thread.
 template <class T>
 void resize_huge(std::vector<T>& v, std::size_t count) {
+  static_assert(std::is_trivially_copyable_v<T>, "the storage is touched as bytes");
   v.reserve(count);
-  advise_huge_pages(v.data(), count * sizeof(T));
+  const std::size_t bytes = count * sizeof(T);
+  advise_huge_pages(v.data(), bytes);
+  constexpr std::size_t kPage = 4096, kGrain = 512;  // 2 MiB a task
+  auto* storage = reinterpret_cast<unsigned char*>(v.data());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (bytes + kPage - 1) / kPage, kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t p = r.begin(); p != r.end(); ++p) storage[p * kPage] = 0;
+                    });
   v.resize(count);
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 
 #include <sys/wait.h>
@@ -568,6 +569,35 @@ TEST(Cli, MeshBadOutputsWriteNothing) {
   EXPECT_NE(missing.err.find("nope.cedar: cannot open"), std::string::npos) << missing.err;
   EXPECT_EQ(cedar("mesh " + image).status, 2);  // -o is required
   std::filesystem::remove(image);
+}
+
+// --no-check (issue 19): the same file as with the checks, nothing of the checks printed, exit 0
+// even for a mesh whose checks fail; not together with --self-intersections.
+TEST(Cli, MeshNoCheckWritesTheSameFileAndSkipsTheChecks) {
+  const std::string scene = temp_path("mesh-nc.json"), image = temp_path("mesh-nc.cedar");
+  std::ofstream(scene) << R"({ "dimension": 3, "domain": { "min": [0, 0, 0], "max": [8, 8, 8] },
+    "shape": { "complement": { "ball": { "center": [4, 4, 4], "radius": 2 } } } })";
+  ASSERT_EQ(cedar("make " + scene + " --res 2 -o " + image).status, 0);
+  const std::string checked = temp_path("mesh-nc-a.ply"), unchecked = temp_path("mesh-nc-b.ply");
+  EXPECT_EQ(cedar("mesh " + image + " -o " + checked).status, 1);  // inward: fails its checks
+  const Result r = cedar("mesh " + image + " -o " + unchecked + " --no-check");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("checks skipped (--no-check)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("closed"), std::string::npos) << r.out;
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(checked), bytes(unchecked));
+  const Result j = cedar("mesh " + image + " -o " + unchecked + " --no-check --json");
+  EXPECT_EQ(j.status, 0);
+  const auto json = nlohmann::json::parse(j.out);
+  EXPECT_EQ(json.at("checked"), false);
+  EXPECT_FALSE(json.contains("closed"));
+  EXPECT_EQ(json.at("simplices"), cedar::read_mesh<3>(unchecked).simplices.size());
+  EXPECT_EQ(cedar("mesh " + image + " -o " + unchecked + " --no-check --self-intersections").status,
+            2);
+  for (const auto& f : {scene, image, checked, unchecked}) std::filesystem::remove(f);
 }
 
 }  // namespace

@@ -34,30 +34,10 @@
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "cedar/version.hpp"
-
-namespace py = pybind11;
+#include "module.hpp"
 
 namespace cedar::python {
 namespace {
-
-template <class T>
-using InArray = py::array_t<T, py::array::c_style | py::array::forcecast>;
-
-/// A parsed scene and where it came from.
-struct PyScene {
-  AnyScene scene;
-  std::string source;
-};
-
-/// An image, and the file it was read from (empty when made in memory): check() reports it as
-/// `cedar check --json` reports its FILE.
-struct PyImage {
-  AnyImage image;
-  std::string path;
-};
-
-template <class Image>
-constexpr int dim_of = image_dimension<Image>;
 
 template <class S>
 struct SceneDimension;
@@ -97,9 +77,10 @@ py::object scene_domain(const PyScene& s) {
 
 PyImage make_py(const py::object& scene_obj, std::optional<double> res, std::optional<double> sigma,
                 const std::string& kind, std::optional<double> delta, std::optional<int> bits,
+                std::optional<double> thicken, std::optional<std::vector<double>> domain,
                 int threads) {
-  std::optional<PyScene> loaded;
-  const PyScene& s = scene_arg(scene_obj, loaded);
+  const bool mesh =
+      py::isinstance<py::str>(scene_obj) && is_mesh_path(scene_obj.cast<std::string>());
   if (res.has_value() == sigma.has_value()) {
     throw Error("make: give exactly one of res (cells per unit) and sigma (cell size)");
   }
@@ -115,6 +96,15 @@ PyImage make_py(const py::object& scene_obj, std::optional<double> res, std::opt
   if (delta && !(std::isfinite(*delta) && *delta > 0)) {
     throw Error("make: delta: must be finite and > 0");
   }
+  if (mesh) {
+    return make_mesh_file(scene_obj.cast<std::string>(), cell, kind, delta, bits,
+                          thicken.value_or(0.0), domain, threads);
+  }
+  if (thicken || domain) {
+    throw Error("make: thicken and domain apply to mesh inputs only (.stl .obj .ply .3mf)");
+  }
+  std::optional<PyScene> loaded;
+  const PyScene& s = scene_arg(scene_obj, loaded);
   // As `cedar make`: δ = 2σ unless given; TIR and BIR are framed as for δ = 2σ.
   const double clip = delta ? *delta : 2 * cell;
   ConvertOptions options;
@@ -135,11 +125,6 @@ PyImage make_py(const py::object& scene_obj, std::optional<double> res, std::opt
 }
 
 // ---- images ---------------------------------------------------------------------------------
-
-template <class F>
-decltype(auto) visit_image(const PyImage& im, F&& f) {
-  return std::visit(std::forward<F>(f), im.image);
-}
 
 py::tuple image_shape(const PyImage& im) {
   return visit_image(im, [](const auto& image) {
@@ -409,6 +394,15 @@ PyImage read_py(const std::string& path, std::optional<double> delta, std::optio
   return {read_image(path, options), path};
 }
 
+py::object image_stats(const PyImage& im) {
+  if (im.stats.empty()) return py::none();
+  py::dict d;
+  for (const auto& [key, value] : im.stats) {
+    d[py::str(key)] = std::visit([](const auto& x) { return py::cast(x); }, value);
+  }
+  return d;
+}
+
 std::string image_repr(const PyImage& im) {
   return visit_image(im, [&](const auto& image) {
     using I = std::decay_t<decltype(image)>;
@@ -507,19 +501,6 @@ py::dict check_py(const PyImage& im, const py::object& shape, int threads) {
 
 // ---- meshes ---------------------------------------------------------------------------------
 
-template <int n>
-py::tuple mesh_arrays(const Mesh<n>& mesh) {
-  py::array_t<double> v({static_cast<py::ssize_t>(mesh.vertices.size()), py::ssize_t{n}});
-  py::array_t<std::int64_t> f({static_cast<py::ssize_t>(mesh.simplices.size()), py::ssize_t{n}});
-  double* pv = v.mutable_data();
-  for (const Vec<n>& x : mesh.vertices)
-    for (int i = 0; i < n; ++i) *pv++ = x[i];
-  std::int64_t* pf = f.mutable_data();
-  for (const auto& s : mesh.simplices)
-    for (int i = 0; i < n; ++i) *pf++ = s[static_cast<std::size_t>(i)];
-  return py::make_tuple(v, f);
-}
-
 py::tuple to_mesh_py(const PyImage& im, int threads, bool allow_thin_band, std::uint64_t seed) {
   MeshOptions options;
   options.exec.threads = threads;
@@ -544,26 +525,7 @@ py::tuple to_mesh_py(const PyImage& im, int threads, bool allow_thin_band, std::
 template <int n>
 void write_mesh_n(const std::string& path, const InArray<double>& v,
                   const InArray<std::int64_t>& f) {
-  Mesh<n> mesh;
-  const auto nv = static_cast<std::size_t>(v.shape(0));
-  const auto nf = static_cast<std::size_t>(f.shape(0));
-  mesh.vertices.resize(nv);
-  const double* pv = v.data();
-  for (std::size_t k = 0; k < nv; ++k)
-    for (int i = 0; i < n; ++i) mesh.vertices[k][i] = *pv++;
-  mesh.simplices.resize(nf);
-  const std::int64_t* pf = f.data();
-  for (std::size_t k = 0; k < nf; ++k) {
-    for (int i = 0; i < n; ++i) {
-      const std::int64_t x = *pf++;
-      if (x < 0 || static_cast<std::size_t>(x) >= nv) {
-        throw Error(path + ": faces[" + std::to_string(k) + ", " + std::to_string(i) +
-                    "]: vertex index " + std::to_string(x) + " is not in 0.." +
-                    std::to_string(static_cast<std::int64_t>(nv) - 1));
-      }
-      mesh.simplices[k][static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(x);
-    }
-  }
+  const Mesh<n> mesh = mesh_from_arrays<n>(path, v, f);
   py::gil_scoped_release release;
   write_mesh<n>(path, mesh);
 }
@@ -684,12 +646,17 @@ PYBIND11_MODULE(_cedar, mod) {
                   arg("surround") = py::none(), arg("bits") = py::none(), arg("threads") = 0,
                   "An image from an integer array of shape (z, y, x), with the parameters of "
                   "`like` or the ones given")
+      .def_property_readonly("stats", &image_stats,
+                             "what the operation that made the image reported (the keys of the "
+                             "CLI's --json), or None")
       .def("__repr__", &image_repr);
 
   mod.def("make", &make_py, arg("scene"), py::kw_only(), arg("res") = py::none(),
           arg("sigma") = py::none(), arg("kind") = "cdr", arg("delta") = py::none(),
-          arg("bits") = py::none(), arg("threads") = 0,
-          "Rasterises a scene (cedar.Scene or a path) as `cedar make` does");
+          arg("bits") = py::none(), arg("thicken") = py::none(), arg("domain") = py::none(),
+          arg("threads") = 0,
+          "Rasterises a scene (cedar.Scene or a path) or a mesh file (.stl .obj .ply .3mf) as "
+          "`cedar make` does");
   mod.def("read", &read_py, arg("path"), py::kw_only(), arg("delta") = py::none(),
           arg("bits") = py::none(), arg("tolerance") = py::none(), arg("grid") = py::none(),
           "Reads an image file by extension; the options say how a foreign volume is imported");
@@ -699,5 +666,14 @@ PYBIND11_MODULE(_cedar, mod) {
           arg("allow_thin_band") = false, arg("seed") = 0,
           "The boundary mesh: (vertices (V, n) float64 in (x, y, z) order, faces (F, n) int64)");
   mod.def("write_mesh", &write_mesh_py, arg("path"), arg("vertices"), arg("faces"),
-          "Writes a mesh by extension (.stl .ply .obj, .svg in 2-D)");
+          "Writes a mesh by extension (.stl .ply .obj .3mf, .svg in 2-D)");
+#if CEDAR_HAVE_LIB3MF
+  mod.attr("have_lib3mf") = true;
+#else
+  mod.attr("have_lib3mf") = false;
+#endif
+
+  bind_mesh_import(mod);
+  bind_operations(mod);
+  bind_slices(mod);
 }

@@ -10,6 +10,9 @@ This package is the C++ library's pipeline with numpy arrays in and out (docs/py
     report = cedar.check(cdr, scene)             # the dict of `cedar check --json`
     vertices, faces = cedar.to_mesh(cdr)         # (V, 3) float64, (F, 3) int64
     cedar.write_mesh("bracket.stl", vertices, faces)
+    part = cedar.make("part.stl", sigma=0.5)       # a mesh file, as `cedar make part.stl`
+    hollow = cedar.shell(part, thickness=2)      # operations: unite, intersect, subtract, ...
+    layers = cedar.slice_layers(hollow, layer=0.2)  # dicts with z, contours, bound
 
 Axis order: image arrays are numpy C order with the axes reversed (values()[k, j, i] is cell
 (i, j, k)); points, origins and vertices are (x, y, z), as in scene files. Errors raise
@@ -22,11 +25,23 @@ from ._cedar import (  # noqa: F401  (the public names)
     Scene,
     __version__,
     check,
+    complement,
+    contours,
+    have_lib3mf,
+    intersect,
     load_scene,
     make,
+    make_from_mesh,
+    offset,
     read,
+    read_mesh,
     scene_from_json,
+    shell,
+    slice,
+    slice_layers,
+    subtract,
     to_mesh,
+    unite,
     write_mesh,
 )
 
@@ -40,10 +55,22 @@ __all__ = [
     "Scene",
     "__version__",
     "check",
+    "complement",
+    "contours",
+    "have_lib3mf",
+    "intersect",
     "load_scene",
     "make",
+    "make_from_mesh",
+    "offset",
     "read",
+    "read_mesh",
     "scene_from_json",
+    "shell",
+    "slice",
+    "slice_layers",
+    "subtract",
     "to_mesh",
+    "unite",
     "write_mesh",
 ]

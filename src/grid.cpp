@@ -7,6 +7,8 @@
 #include <cstring>
 
 #include "cedar/error.hpp"
+#include "core/index.hpp"
+#include "core/window.hpp"
 
 namespace cedar {
 namespace {
@@ -368,28 +370,38 @@ template class Grid<4>;
 template <int n>
 std::map<std::int32_t, std::int64_t> value_histogram(const Grid<n>& grid) {
   std::map<std::int32_t, std::int64_t> h;
-  const Index<n> tiles = grid.tile_counts();
   std::array<std::int32_t, Grid<n>::kTileCells> values;
-  Index<n> t{};
-  for (std::int64_t k = 0; k < grid.tile_count(); ++k) {
-    std::int64_t rest = k, inside = 1;
-    for (int i = 0; i < n; ++i) {
-      t[i] = rest % tiles[i];
-      rest /= tiles[i];
-      inside *=
-          std::min<std::int64_t>(Grid<n>::kTileSide, grid.size()[i] - t[i] * Grid<n>::kTileSide);
-    }
-    if (grid.tile_uniform(t)) {
-      h[grid.tile_value(t)] += inside;
+  const Index<n> chunks = grid.chunk_counts();
+  // Chunk by chunk: a uniform chunk counts at once (issue 11, bug 8: the 2·10⁹ tiles of a
+  // 904-byte file took minutes one by one).
+  for (std::int64_t k = 0; k < grid.chunk_count(); ++k) {
+    const Index<n> c = detail::unlinear<n>(k, chunks);
+    std::int32_t v;
+    if (grid.chunk_uniform(c, v)) {
+      std::int64_t inside = 1;
+      for (int i = 0; i < n; ++i)
+        inside *= std::min<std::int64_t>(Grid<n>::kChunkSide,
+                                         grid.size()[i] - c[i] * Grid<n>::kChunkSide);
+      h[v] += inside;
       continue;
     }
-    grid.read_tile(t, values);
-    for (int c = 0; c < Grid<n>::kTileCells; ++c) {
-      bool in = true;
+    detail::for_each_tile_of_chunk<n>(grid, c, [&](int, const Index<n>& t) {
+      std::int64_t inside = 1;
       for (int i = 0; i < n; ++i)
-        in = in && t[i] * Grid<n>::kTileSide + ((c >> (3 * i)) & 7) < grid.size()[i];
-      if (in) ++h[values[static_cast<std::size_t>(c)]];
-    }
+        inside *=
+            std::min<std::int64_t>(Grid<n>::kTileSide, grid.size()[i] - t[i] * Grid<n>::kTileSide);
+      if (grid.tile_uniform(t)) {
+        h[grid.tile_value(t)] += inside;
+        return;
+      }
+      grid.read_tile(t, values);
+      for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+        bool in = true;
+        for (int i = 0; i < n; ++i)
+          in = in && t[i] * Grid<n>::kTileSide + ((cell >> (3 * i)) & 7) < grid.size()[i];
+        if (in) ++h[values[static_cast<std::size_t>(cell)]];
+      }
+    });
   }
   return h;
 }

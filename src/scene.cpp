@@ -7,7 +7,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unordered_set>
@@ -23,6 +25,22 @@ namespace {
 
 using json = nlohmann::json;
 
+// A message may quote a key or a type the file spelt with control characters (\u0000 would cut
+// the message short): those are written as \uXXXX (issue 11).
+std::string escape_control(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string strip_nlohmann_prefix(std::string what) {
   if (!what.empty() && what[0] == '[') {
     const auto close = what.find("] ");
@@ -34,6 +52,9 @@ std::string strip_nlohmann_prefix(std::string what) {
   }
   return what;
 }
+
+// The deepest nesting of JSON objects and arrays a scene may have (each nested shape takes two).
+constexpr std::size_t kMaxSceneDepth = 1000;
 
 // SAX pass: syntax, overflow and duplicate keys, with the JSON path of the offending value.
 class Checker : public nlohmann::json_sax<json> {
@@ -51,13 +72,14 @@ class Checker : public nlohmann::json_sax<json> {
   bool start_object(std::size_t) override {
     value();
     frames_.push_back(Frame{false, -1, {}, {}});
-    return true;
+    return shallow();
   }
   bool key(string_t& k) override {
     Frame& f = frames_.back();
     f.key = k;
     if (!f.keys.insert(k).second) {
-      error_ = source_ + ": " + path() + ": duplicate key (each key may appear once)";
+      error_ =
+          escape_control(source_ + ": " + path() + ": duplicate key (each key may appear once)");
       return false;
     }
     return true;
@@ -69,7 +91,7 @@ class Checker : public nlohmann::json_sax<json> {
   bool start_array(std::size_t) override {
     value();
     frames_.push_back(Frame{true, -1, {}, {}});
-    return true;
+    return shallow();
   }
   bool end_array() override {
     frames_.pop_back();
@@ -104,6 +126,19 @@ class Checker : public nlohmann::json_sax<json> {
   bool value() {
     if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
     return true;
+  }
+  // Issue 11, bug 1: the shape tree is built, compiled and printed by recursion, so nesting is
+  // limited here, before the DOM is built (10 000 nested unions overflowed the stack).
+  bool shallow() {
+    if (frames_.size() <= kMaxSceneDepth) return true;
+    std::string where = path();
+    if (where.size() > 80) where = where.substr(0, 80) + "...";
+    error_ = source_ + ": " + where + ": nested more than " + std::to_string(kMaxSceneDepth) +
+             " levels deep (objects and arrays; cedar's limit, about " +
+             std::to_string(kMaxSceneDepth / 2) +
+             " nested shapes): flatten the scene, e.g. one "
+             "union of many shapes instead of unions of unions";
+    return false;
   }
   std::string path() const {
     std::string p;
@@ -168,7 +203,7 @@ class Parser {
   const std::string& source_;
 
   [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    throw ParseError(source_ + ": " + path + ": " + problem);
+    throw ParseError(escape_control(source_ + ": " + path + ": " + problem));
   }
 
   // The object must have every key of `required`, and no keys beyond `required` + `optional`.
@@ -288,7 +323,7 @@ class Parser {
     } catch (const ParseError&) {
       throw;
     } catch (const Error& e) {
-      throw ParseError(source_ + ": " + path + "." + e.what());
+      throw ParseError(escape_control(source_ + ": " + path) + "." + e.what());
     }
   }
 
@@ -469,12 +504,20 @@ AnyScene parse_scene(std::string_view text, const std::string& source) {
 }
 
 AnyScene load_scene(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": cannot read: is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open for reading: " + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw Error(path + ": read error");
-  return parse_scene(text.str(), path);
+  const std::string bytes = text.str();
+  if (const std::size_t nul = bytes.find('\0'); nul != std::string::npos) {
+    throw Error(path + ": not a text file (a NUL byte at offset " + std::to_string(nul) +
+                "): a scene is JSON text (docs/scene.md)");
+  }
+  return parse_scene(bytes, path);
 }
 
 }  // namespace cedar

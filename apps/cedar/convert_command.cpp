@@ -8,13 +8,18 @@
 // (OpenVDB level set, when built with OpenVDB); without --to the image keeps its kind and only
 // the file format changes (include/cedar/io/nrrd.hpp, vdb.hpp).
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
@@ -33,7 +38,8 @@ struct ConvertArgs {
   int coarsen = 0, refine = 0, bits = 0, threads = 0;
   double sigma = 0, delta = 0, delta_cells = 0, tolerance = -1;
   std::uint64_t seed = 0;
-  bool gzip = false;
+  bool gzip = false, json = false;
+  std::chrono::steady_clock::time_point start;
 };
 
 // IN by extension. --delta / --bits / --tolerance set how a foreign float volume is quantised
@@ -58,12 +64,37 @@ void write_output(const ConvertArgs& a, const AnyImage& image) {
   const ImageFormat f = image_format_of(a.output).value_or(ImageFormat::native);
   std::visit(
       [&](const auto& im) {
+        if (a.json) {
+          std::error_code ec;
+          const std::uint64_t bytes = std::filesystem::is_regular_file(a.output, ec)
+                                          ? std::filesystem::file_size(a.output, ec)
+                                          : 0;
+          nlohmann::json j = {
+              {"output", a.output},
+              {"format", image_format_name(f)},
+              {"values", a.as},
+              {"kind", image_kind_name(im.kind)},
+              {"dimension", image_dimension<std::decay_t<decltype(im)>>},
+              {"size", as_list(im.frame.size)},
+              {"sigma", im.frame.sigma},
+              {"bytes_on_disk", bytes},
+              {"seconds",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - a.start).count()}};
+          if constexpr (std::decay_t<decltype(im)>::kind == ImageKind::cdr) {
+            j["delta"] = im.quant.delta();
+            j["m"] = im.quant.m;
+            j["bits"] = im.quant.bits;
+          }
+          summary_stream(a.output) << j.dump(2) << "\n";
+          return;
+        }
         summary_stream(a.output) << "wrote " << a.output << " (" << image_format_name(f)
-                  << (a.as == "distance" ? ", distances" : "") << "): " << image_kind_name(im.kind)
-                  << ", sigma " << format_number(im.frame.sigma);
+                                 << (a.as == "distance" ? ", distances" : "")
+                                 << "): " << image_kind_name(im.kind) << ", sigma "
+                                 << format_number(im.frame.sigma);
         if constexpr (std::decay_t<decltype(im)>::kind == ImageKind::cdr) {
-          summary_stream(a.output) << ", delta " << format_number(im.quant.delta()) << " (m " << im.quant.m << ", "
-                    << im.quant.bits << " bits)";
+          summary_stream(a.output) << ", delta " << format_number(im.quant.delta()) << " (m "
+                                   << im.quant.m << ", " << im.quant.bits << " bits)";
         }
         summary_stream(a.output) << "\n";
       },
@@ -171,18 +202,17 @@ void add_convert_command(CLI::App& app) {
       cmd->add_option("--refine", a->refine, "Refinement factor K (CDR -> TIR/BIR, CDR -> CDR)")
           ->check(CLI::Range(1, 1 << 20));
   coarsen->excludes(refine);
-  auto* sigma = cmd->add_option("--sigma", a->sigma, "New cell size (CDR -> CDR)")
-                    ->check(CLI::PositiveNumber);
+  auto* sigma =
+      cmd->add_option("--sigma", a->sigma, "New cell size (CDR -> CDR)")->check(positive_number());
   sigma->excludes(coarsen)->excludes(refine);
   auto* delta = cmd->add_option("--delta", a->delta, "Output CDR clip distance, in world units")
-                    ->check(CLI::PositiveNumber);
+                    ->check(positive_number());
   auto* cells =
       cmd->add_option("--delta-cells", a->delta_cells, "Output CDR clip distance, in output cells")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
   delta->excludes(cells);
   cmd->add_option("--bits", a->bits, "Output CDR bits per value")->check(CLI::Range(2, 32));
-  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")->check(non_negative_number());
   cmd->add_option("--seed", a->seed, "Seed of the tie rule of TIR -> BIR dilation");
   cmd->add_option("--as", a->as,
                   "Samples of a .nrrd / .mha / .mhd output: integers or distance "
@@ -193,9 +223,12 @@ void add_convert_command(CLI::App& app) {
   cmd->add_option("--tolerance", a->tolerance,
                   "Error bound of a foreign distance volume's samples, world units (default "
                   "sigma/256)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
+  cmd->add_flag("--json", a->json, "Print what was written as one JSON object");
   cmd->callback([a] {
-    check_image_output(a->output);  // before any work (issue 11, bug 7)
+    a->start = std::chrono::steady_clock::now();
+    refuse_output_over_input(a->output, {a->input});  // before any work (issue 11, bug 7)
+    check_image_output(a->output);
     const ImageFormat in = image_format_of(a->input).value_or(ImageFormat::native);
     const ImageFormat out = image_format_of(a->output).value_or(ImageFormat::native);
     if (a->to.empty() && in == ImageFormat::native && out == ImageFormat::native)
@@ -214,7 +247,6 @@ void add_convert_command(CLI::App& app) {
       throw CLI::ValidationError("--gzip applies to .nrrd, .mha and .mhd outputs");
     if (!a->grid.empty() && in != ImageFormat::vdb)
       throw CLI::ValidationError("--grid applies to a .vdb input");
-    refuse_output_over_input(a->output, {a->input});
     naming_file({a->input, a->output}, [&] {
       AnyImage image = read_input(*a);
       if (a->to.empty()) return write_output(*a, image);

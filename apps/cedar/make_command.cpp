@@ -8,12 +8,17 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
 #include "output.hpp"
@@ -28,7 +33,7 @@ struct MakeArgs {
   std::string scene, output, kind = "cdr";
   double res = 0, sigma = 0, delta = 0, delta_cells = 0;
   int bits = 8, threads = 0;
-  bool bits_given = false;
+  bool bits_given = false, json = false;
 };
 
 template <int n>
@@ -50,14 +55,37 @@ void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, do
   std::error_code ec;  // a FIFO or a device has no size (issue 11, bug 4)
   const std::uint64_t file_bytes =
       std::filesystem::is_regular_file(a.output, ec) ? std::filesystem::file_size(a.output, ec) : 0;
+  if (a.json) {
+    nlohmann::json j = {{"output", a.output},
+                        {"kind", image_kind_name(Image::kind)},
+                        {"dimension", n},
+                        {"size", as_list(image.frame.size)},
+                        {"sigma", image.frame.sigma},
+                        {"origin", as_list(image.frame.origin)},
+                        {"dense_tiles", image.grid.dense_tiles()},
+                        {"bytes_in_memory", image.grid.memory_bytes()},
+                        {"bytes_on_disk", file_bytes},
+                        {"cell_evaluations", stats.cell_evaluations},
+                        {"block_evaluations", stats.block_evaluations},
+                        {"seconds", seconds}};
+    if constexpr (Image::kind == ImageKind::cdr) {
+      j["delta"] = image.quant.delta();
+      j["gamma"] = image.quant.gamma;
+      j["m"] = image.quant.m;
+      j["bits"] = image.quant.bits;
+    }
+    summary_stream(a.output) << j.dump(2) << "\n";
+    return;
+  }
   summary_stream(a.output) << "wrote " << a.output << ": " << what << ", " << n << "-D, "
-            << size_text<n>(image.frame) << " cells, sigma " << format_number(image.frame.sigma)
-            << "\n"
-            << "  " << image.grid.dense_tiles() << " dense tiles, "
-            << megabytes(static_cast<double>(image.grid.memory_bytes())) << " in memory, "
-            << megabytes(static_cast<double>(file_bytes)) << " on disk; " << stats.cell_evaluations
-            << " cells and " << stats.block_evaluations << " blocks evaluated in "
-            << format_number(std::round(seconds * 1000) / 1000) << " s\n";
+                           << size_text<n>(image.frame) << " cells, sigma "
+                           << format_number(image.frame.sigma) << "\n"
+                           << "  " << image.grid.dense_tiles() << " dense tiles, "
+                           << megabytes(static_cast<double>(image.grid.memory_bytes()))
+                           << " in memory, " << megabytes(static_cast<double>(file_bytes))
+                           << " on disk; " << stats.cell_evaluations << " cells and "
+                           << stats.block_evaluations << " blocks evaluated in "
+                           << format_number(std::round(seconds * 1000) / 1000) << " s\n";
 }
 
 template <int n>
@@ -76,6 +104,18 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
     bar.finish();
     write_image(a.output, made.image);
     warn_about_output(a.output, made.image);
+    if constexpr (std::decay_t<decltype(made.image)>::kind == ImageKind::cdr) {
+      // SPEC §7 saturation note, as `cedar mesh` warns (issue 11).
+      bool thin = made.image.quant.delta() < sigma * std::sqrt(static_cast<double>(n));
+      if constexpr (n == 2 || n == 3) thin = thin_band<n>(made.image);  // mesh's own test
+      if (thin) {
+        std::cerr << "cedar: warning: " << a.output << ": delta "
+                  << format_number(made.image.quant.delta()) << " < sigma*sqrt(" << n
+                  << ") = " << format_number(sigma * std::sqrt(static_cast<double>(n)))
+                  << ": the image will not mesh watertight (saturated cells may hide boundary "
+                     "crossings, SPEC §7); give --delta-cells 2 or more to mesh it\n";
+      }
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     report<n>(a, made.image, made.stats, seconds, what);
@@ -105,23 +145,24 @@ void add_make_command(CLI::App& app) {
       ->check(CLI::IsMember({"cdr", "tir", "bir"}))
       ->capture_default_str();
   auto* res = cmd->add_option("--res", a->res, "Resolution: cells per unit of length (1/sigma)")
-                  ->check(CLI::PositiveNumber);
+                  ->check(positive_number());
   auto* sigma = cmd->add_option("--sigma", a->sigma, "Cell size sigma, in world units")
-                    ->check(CLI::PositiveNumber);
+                    ->check(positive_number());
   res->excludes(sigma);
   auto* delta =
       cmd->add_option("--delta", a->delta,
                       "CDR clip distance delta, in world units (default 2 sigma; 3 sigma for .vdb)")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
   auto* cells =
       cmd->add_option("--delta-cells", a->delta_cells, "CDR clip distance delta, in cells")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
   delta->excludes(cells);
   cmd->add_option("--bits", a->bits, "CDR bits per value b (m = 2^(b-1) - 1)")
       ->check(CLI::Range(2, 32))
       ->capture_default_str();
+  cmd->add_flag("--json", a->json, "Print what was written as one JSON object");
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative_number())
       ->capture_default_str();
   cmd->callback([a, cmd] {
     if (a->res <= 0 && a->sigma <= 0) throw CLI::RequiredError("--res or --sigma");
@@ -129,10 +170,11 @@ void add_make_command(CLI::App& app) {
         (cmd->count("--bits") || cmd->count("--delta") || cmd->count("--delta-cells"))) {
       throw CLI::ValidationError("--bits, --delta and --delta-cells apply to --kind cdr only");
     }
-    check_image_output(a->output);  // before any work (issue 11, bug 7)
-    refuse_output_over_input(a->output, {a->scene});
+    refuse_output_over_input(a->output, {a->scene});  // before any work (issue 11, bug 7)
+    check_image_output(a->output);
     const AnyScene scene = load_scene(a->scene);
-    naming_file({a->scene, a->output}, [&] { std::visit([&](const auto& s) { make(s, *a); }, scene); });
+    naming_file({a->scene, a->output},
+                [&] { std::visit([&](const auto& s) { make(s, *a); }, scene); });
   });
 }
 

@@ -115,18 +115,17 @@ void run(const MeshArgs& a, const Image& image) {
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
     out << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
-              << simplex << "\n"
-              << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
-              << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
-              << " non-manifold vertices)\n"
-              << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
-              << " misoriented faces)\n"
-              << "degenerate  " << r.degenerate << "\n"
-              << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
-              << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
-              << "euler       " << r.euler << "\n";
-    if (r.self_intersections >= 0)
-      out << "self-intersections " << r.self_intersections << "\n";
+        << simplex << "\n"
+        << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
+        << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
+        << " non-manifold vertices)\n"
+        << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
+        << " misoriented faces)\n"
+        << "degenerate  " << r.degenerate << "\n"
+        << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
+        << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
+        << "euler       " << r.euler << "\n";
+    if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
     out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
@@ -159,19 +158,19 @@ void add_mesh_command(CLI::App& app) {
                 "SVG: draw the image's cells (filled by value) under the contours");
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
-    const AnyImage image = read_image(a->input);
-    std::visit(
-        [&](const auto& im) {
-          using I = std::decay_t<decltype(im)>;
-          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
-          if constexpr (n == 2 || n == 3) {
-            run<n, I>(*a, im);
-          } else {
-            throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
-                        "; cedar mesh extracts 2-D and 3-D images");
-          }
-        },
-        image);
+      const AnyImage image = read_image(a->input);
+      std::visit(
+          [&](const auto& im) {
+            using I = std::decay_t<decltype(im)>;
+            constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+            if constexpr (n == 2 || n == 3) {
+              run<n, I>(*a, im);
+            } else {
+              throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
+                          "; cedar mesh extracts 2-D and 3-D images");
+            }
+          },
+          image);
     });
   });
 }

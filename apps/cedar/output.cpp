@@ -4,13 +4,15 @@
 
 #include <sys/stat.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <thread>
 
-#include "cedar/io/image_io.hpp"
 #include "cedar/error.hpp"
 #include "cedar/exec.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/io/vdb.hpp"
 
 namespace cedar::cli {
@@ -23,6 +25,30 @@ void warn_about_vdb(const std::string& path, const Cdr<3>& cdr) {
 
 double default_delta(const std::string& path, double sigma) {
   return image_format_of(path) == ImageFormat::vdb ? vdb_delta(sigma) : 2 * sigma;
+}
+
+namespace {
+
+CLI::Validator finite_number(bool zero_allowed) {
+  return CLI::Validator(
+      [zero_allowed](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        const bool number = end != text.c_str() && *end == '\0';
+        if (number && std::isfinite(x) && (x > 0 || (zero_allowed && x == 0))) return {};
+        return "must be a finite number " + std::string(zero_allowed ? ">= 0" : "> 0") + ", got " +
+               text;
+      },
+      zero_allowed ? "NUMBER >= 0" : "NUMBER > 0");
+}
+
+}  // namespace
+
+CLI::Validator positive_number() {
+  return finite_number(false);
+}
+CLI::Validator non_negative_number() {
+  return finite_number(true);
 }
 
 void naming_file(std::initializer_list<std::string> files, const std::function<void()>& f) {

@@ -8,6 +8,9 @@
 #include <string>
 #include <type_traits>
 #include <variant>
+#include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "cedar/image.hpp"
 
@@ -33,6 +36,19 @@ inline void warn_about_output(const std::string& path, const AnyImage& image) {
 double default_delta(const std::string& path, double sigma);
 
 // ---- issue 11: the rules every command that writes a file follows (docs/cli.md "Outputs") ----
+
+/// A Vec as a std::vector (for JSON printouts).
+template <int n, class T>
+std::vector<T> as_list(const Vec<n, T>& v) {
+  std::vector<T> out(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = v[i];
+  return out;
+}
+
+/// CLI11 validators that print their limit readably (CLI::PositiveNumber printed DBL_MAX in
+/// 309 digits) and refuse nan and inf as usage errors (exit 2).
+CLI::Validator positive_number();
+CLI::Validator non_negative_number();
 
 /// Runs f; a cedar::Error whose message names none of `files` ("<file>: …") is rethrown as
 /// "<files[0]>: <message>", so that every message is "file: field: problem" (docs/cli.md).

@@ -2,12 +2,15 @@
 // SPEC §8 "Pictures", §9: a PNG picture of a 2-D image, or of one slice of a 3-D image, drawn
 // like the seed's figures (include/cedar/render.hpp), with the true boundary of a scene's shape.
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 #include <type_traits>
 #include <variant>
+
+#include <nlohmann/json.hpp>
 
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
@@ -24,7 +27,7 @@ struct RenderArgs {
   std::string input, output, scene;
   int axis = 2, cell_px = 0;
   std::int64_t slice = -1;
-  bool slice_given = false, axis_given = false;
+  bool slice_given = false, axis_given = false, json = false;
 };
 
 template <class Image>
@@ -63,8 +66,20 @@ void render_one(const Image& image, const RenderArgs& a, const std::optional<Any
       throw Error(a.input + ": " + e.what());
     }
     write_png(a.output, picture);
-    summary_stream(a.output) << "wrote " << a.output << ": " << picture.width << " x " << picture.height
-              << " pixels\n";
+    if (a.json) {
+      std::error_code ec;
+      const std::uint64_t bytes = std::filesystem::is_regular_file(a.output, ec)
+                                      ? std::filesystem::file_size(a.output, ec)
+                                      : 0;
+      const nlohmann::json j = {{"output", a.output},
+                                {"width", picture.width},
+                                {"height", picture.height},
+                                {"bytes_on_disk", bytes}};
+      summary_stream(a.output) << j.dump(2) << "\n";
+      return;
+    }
+    summary_stream(a.output) << "wrote " << a.output << ": " << picture.width << " x "
+                             << picture.height << " pixels\n";
   }
 }
 
@@ -84,6 +99,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--cell-px", a->cell_px,
                   "Pixels per cell side (default: about 800 px wide, >= 4)")
       ->check(CLI::Range(1, 256));
+  cmd->add_flag("--json", a->json, "Print what was written as one JSON object");
   cmd->callback([a, cmd] {
     a->axis_given = cmd->count("--axis") > 0;
     a->slice_given = cmd->count("--slice") > 0;

@@ -34,7 +34,9 @@ struct MeshReport {
   bool closed() const noexcept { return open_faces == 0; }
   /// An empty mesh (no simplices: the empty shape, or no boundary in the domain) is oriented,
   /// closed and manifold: it bounds nothing (issue 11, bug 5).
-  bool oriented() const noexcept { return misoriented_faces == 0 && (volume > 0 || simplices == 0); }
+  bool oriented() const noexcept {
+    return misoriented_faces == 0 && (volume > 0 || simplices == 0);
+  }
   bool manifold() const noexcept { return nonmanifold_vertices == 0 && open_faces == 0; }
   bool ok() const noexcept {
     return closed() && oriented() && manifold() && degenerate == 0 && self_intersections <= 0;

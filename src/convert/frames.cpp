@@ -18,7 +18,9 @@ namespace {
 // addition (as this code once did) can never reach the far border.
 constexpr double kMaxCoordinateCells = 281474976710656.0;  // 2^48
 
-std::string axis_text(int i) { return "axis " + std::to_string(i); }
+std::string axis_text(int i) {
+  return "axis " + std::to_string(i);
+}
 
 // Refuses a coordinate whose magnitude is too large for cells of size sigma.
 void check_coordinate(double x, double sigma, int axis, const char* which) {
@@ -41,11 +43,11 @@ void check_axis(double lo, double hi, double sigma, int i) {
   using detail::format_number;
   const double cells = (hi - lo) / sigma;  // inf when the extent overflows
   if (hi > lo && !(cells <= static_cast<double>(kMaxCellsPerAxis))) {
-    throw Error("domain: " + axis_text(i) + ": [" + format_number(lo) + ", " + format_number(hi) +
-                "] is " +
-                (std::isfinite(cells) ? format_number(std::ceil(cells)) : std::string("over 1e308")) +
-                " cells per axis at sigma " + format_number(sigma) + ", more than " +
-                std::to_string(kMaxCellsPerAxis));
+    throw Error(
+        "domain: " + axis_text(i) + ": [" + format_number(lo) + ", " + format_number(hi) + "] is " +
+        (std::isfinite(cells) ? format_number(std::ceil(cells)) : std::string("over 1e308")) +
+        " cells per axis at sigma " + format_number(sigma) + ", more than " +
+        std::to_string(kMaxCellsPerAxis));
   }
   check_coordinate(lo, sigma, i, "min");
   check_coordinate(hi, sigma, i, "max");

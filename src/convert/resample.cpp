@@ -23,11 +23,11 @@
 // least claim certified at the centres outside the new domain must reach m′, else cedar::Error
 // says how much was certified and what to change (never an image its validator rejects). On the
 // same frame the values carry over and only a surround that no longer carries to ±m′ is
-// certified this way. The least claim is found as follows: those near cells of K that are not saturated with the surround's sign
-// (or, without ℓ₂, near K's domain) are evaluated like grid cells; all the others are covered by
-// the saturated cells (claim m′), or, without ℓ₂, by K's surround balls (rad(v) minus a certified
-// bound on the distance from any new centre to the nearest centre of K, found per axis when σ′/σ
-// is a small fraction a/b).
+// certified this way. The least claim is found as follows: those near cells of K that are not
+// saturated with the surround's sign (or, without ℓ₂, near K's domain) are evaluated like grid
+// cells; all the others are covered by the saturated cells (claim m′), or, without ℓ₂, by K's
+// surround balls (rad(v) minus a certified bound on the distance from any new centre to the nearest
+// centre of K, found per axis when σ′/σ is a small fraction a/b).
 //
 // Cost: candidates come from ball-shaped neighbourhoods of K (radius rad(m) for ℓ₁, nearest
 // first with an early exit for ℓ₂, reaching γ′m′); new blocks, tiles and chunks whose whole

@@ -168,8 +168,10 @@ inline void write_file_atomic(const std::string& path, std::span<const std::byte
     const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
     if (fd < 0) fail_file(path, "cannot write: " + errno_text(errno));
     Fd file(fd);
-    if (const int err = write_all(fd, bytes); err != 0) fail_file(path, "cannot write: " + errno_text(err));
-    if (const int err = file.close(); err != 0) fail_file(path, "cannot write: closing: " + errno_text(err));
+    if (const int err = write_all(fd, bytes); err != 0)
+      fail_file(path, "cannot write: " + errno_text(err));
+    if (const int err = file.close(); err != 0)
+      fail_file(path, "cannot write: closing: " + errno_text(err));
     return;
   }
   fs::path target(path);

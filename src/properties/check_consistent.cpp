@@ -19,8 +19,6 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
   const Offsets<n> offsets(reach, cdr.frame.sigma, cdr.quant.gamma);
-  const std::vector<std::uint8_t> signs = detail::tile_signs<n>(grid);
-  const Index<n> tiles = grid.tile_counts();
   const std::int64_t side = Grid<n>::kTileSide + 2 * reach;
   Index<n> block_extent;
   for (int i = 0; i < n; ++i) block_extent[i] = side;
@@ -35,14 +33,18 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   PropertyReport report =
       detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
+        std::int32_t all;
+        if (detail::chunk_apron_uniform<n>(cdr, c, reach, all)) {
+          // One value all around: consistent by construction. Count the claims.
+          if (all != 0) out.report.checked += detail::chunk_cells<n>(cdr.frame, c);
+          return;
+        }
         std::vector<std::int32_t> block;
         detail::for_each_tile_of_chunk<n>(grid, c, [&](int, const Index<n>& t) {
-          std::int64_t at = 0;
-          for (int i = n - 1; i >= 0; --i) at = at * tiles[i] + t[i];
-          const std::uint8_t s = signs[static_cast<std::size_t>(at)];
-          const bool scan_negatives = (s & 1) && detail::sign_near<n>(cdr, signs, t, reach, 2);
+          const std::uint8_t s = detail::tile_sign<n>(grid, t);
+          const bool scan_negatives = (s & 1) && detail::sign_near<n>(cdr, t, reach, 2);
           const bool scan_positives =
-              (s & 2) && cdr.surround < 0 && detail::sign_near<n>(cdr, signs, t, reach, 1);
+              (s & 2) && cdr.surround < 0 && detail::sign_near<n>(cdr, t, reach, 1);
           Index<n> lo, hi;
           for (int i = 0; i < n; ++i) {
             lo[i] = t[i] * Grid<n>::kTileSide - reach;

@@ -48,6 +48,8 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
 
   return detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
     const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
+    std::int32_t all;
+    if (grid.chunk_uniform(c, all) && std::abs(all) == m) return;  // saturated (issue 11, bug 8)
     std::vector<std::int32_t> block;
     detail::for_each_tile_of_chunk<n>(grid, c, [&](int, const Index<n>& t) {
       if (grid.tile_uniform(t) && std::abs(grid.tile_value(t)) == m) return;  // saturated

@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -77,12 +79,32 @@ CellReport cell_report(const Frame<n>& frame, const Index<n>& p, std::int32_t va
 /// caller's arena, with exec's progress and cancellation) and merges the builders in chunk order.
 template <int n, class F>
 PropertyReport scan_chunks(const Grid<n>& grid, const Exec& exec, F&& per_chunk) {
+  // A chunk that found nothing but counts adds them at once (integers: the order does not
+  // matter); the others keep their builders, merged in chunk order. (One builder per chunk took
+  // 790 MB for the 4·10⁶ chunks of a 904-byte file: issue 11, bug 8.)
   const std::int64_t chunks = grid.chunk_count();
-  std::vector<ReportBuilder> parts(static_cast<std::size_t>(chunks));
-  parallel_chunks(chunks, exec,
-                  [&](std::int64_t k) { per_chunk(k, parts[static_cast<std::size_t>(k)]); });
+  std::vector<std::unique_ptr<ReportBuilder>> parts(static_cast<std::size_t>(chunks));
+  std::atomic<std::int64_t> checked{0}, violated{0}, undecided{0}, improvable{0};
+  parallel_chunks(chunks, exec, [&](std::int64_t k) {
+    ReportBuilder part;
+    per_chunk(k, part);
+    if (part.worst.empty() && part.slack_count == 0 && part.report.lost_steps.empty()) {
+      checked += part.report.checked;
+      violated += part.report.violated;
+      undecided += part.report.undecided;
+      improvable += part.report.improvable;
+    } else {
+      parts[static_cast<std::size_t>(k)] = std::make_unique<ReportBuilder>(std::move(part));
+    }
+  });
   ReportBuilder all;
-  for (ReportBuilder& part : parts) all.merge(std::move(part));
+  all.report.checked = checked;
+  all.report.violated = violated;
+  all.report.undecided = undecided;
+  all.report.improvable = improvable;
+  for (std::unique_ptr<ReportBuilder>& part : parts) {
+    if (part) all.merge(std::move(*part));
+  }
   return all.finish();
 }
 
@@ -136,35 +158,63 @@ void read_block(const ImageBase<n>& image, const Index<n>& lo, const Index<n>& h
   }
 }
 
-/// Signs present in each tile: bit 0 some value < 0, bit 1 some value > 0.
+/// Signs present in tile t: bit 0 some value < 0, bit 1 some value > 0. Computed when asked
+/// (issue 11, bug 8: a table of every tile's signs took 2 GB for a 10¹²-cell image of 904 bytes).
 template <int n>
-std::vector<std::uint8_t> tile_signs(const Grid<n>& grid) {
-  const std::int64_t count = grid.tile_count();
-  const Index<n> tiles = grid.tile_counts();
-  std::vector<std::uint8_t> signs(static_cast<std::size_t>(count));
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& r) {
-    std::array<std::int32_t, Grid<n>::kTileCells> values;
-    for (std::int64_t k = r.begin(); k < r.end(); ++k) {
-      const Index<n> t = unlinear<n>(k, tiles);
-      std::uint8_t s = 0;
-      if (grid.tile_uniform(t)) {
-        const std::int32_t v = grid.tile_value(t);
-        s = static_cast<std::uint8_t>((v < 0 ? 1 : 0) | (v > 0 ? 2 : 0));
-      } else {
-        grid.read_tile(t, values);  // padding reads as 0: no sign
-        for (const std::int32_t v : values)
-          s |= static_cast<std::uint8_t>((v < 0 ? 1 : 0) | (v > 0 ? 2 : 0));
-      }
-      signs[static_cast<std::size_t>(k)] = s;
-    }
+std::uint8_t tile_sign(const Grid<n>& grid, const Index<n>& t) {
+  if (grid.tile_uniform(t)) {
+    const std::int32_t v = grid.tile_value(t);
+    return static_cast<std::uint8_t>((v < 0 ? 1 : 0) | (v > 0 ? 2 : 0));
+  }
+  std::array<std::int32_t, Grid<n>::kTileCells> values;
+  grid.read_tile(t, values);  // padding reads as 0: no sign
+  std::uint8_t s = 0;
+  for (const std::int32_t v : values)
+    s |= static_cast<std::uint8_t>((v < 0 ? 1 : 0) | (v > 0 ? 2 : 0));
+  return s;
+}
+
+/// True (with the value) when chunk c and every cell within `reach` cells of it, surround
+/// included, hold one value v: nothing there needs checking, the chunk costs nothing to certify
+/// (issue 11, bug 8).
+template <int n>
+bool chunk_apron_uniform(const ImageBase<n>& image, const Index<n>& c, std::int64_t reach,
+                         std::int32_t& v) {
+  const Grid<n>& grid = image.grid;
+  if (!grid.chunk_uniform(c, v)) return false;
+  constexpr std::int64_t side = Grid<n>::kChunkSide;
+  const Index<n> chunks = grid.chunk_counts();
+  Index<n> lo, hi;
+  bool outside = false;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t a = c[i] * side - reach, b = (c[i] + 1) * side + reach;
+    outside = outside || a < 0 || b > image.frame.size[i];
+    lo[i] = std::max<std::int64_t>(0, a) / side;
+    hi[i] = std::min<std::int64_t>(chunks[i], (b - 1) / side + 1);
+  }
+  if (outside && image.surround != v) return false;
+  bool uniform = true;
+  for_each_index<n>(lo, hi, [&](const Index<n>& q) {
+    std::int32_t w;
+    uniform = uniform && grid.chunk_uniform(q, w) && w == v;
   });
-  return signs;
+  return uniform;
+}
+
+/// The cells of chunk c inside the domain.
+template <int n>
+std::int64_t chunk_cells(const Frame<n>& frame, const Index<n>& c) {
+  std::int64_t cells = 1;
+  for (int i = 0; i < n; ++i)
+    cells *=
+        std::min<std::int64_t>(Grid<n>::kChunkSide, frame.size[i] - c[i] * Grid<n>::kChunkSide);
+  return cells;
 }
 
 /// Whether some cell within `reach` cells of tile t (surround included) has a sign in `mask`.
 template <int n>
-bool sign_near(const ImageBase<n>& image, const std::vector<std::uint8_t>& signs, const Index<n>& t,
-               std::int64_t reach, std::uint8_t mask) {
+bool sign_near(const ImageBase<n>& image, const Index<n>& t, std::int64_t reach,
+               std::uint8_t mask) {
   const Index<n> tiles = image.grid.tile_counts();
   const std::uint8_t surround =
       static_cast<std::uint8_t>((image.surround < 0 ? 1 : 0) | (image.surround > 0 ? 2 : 0));
@@ -186,9 +236,8 @@ bool sign_near(const ImageBase<n>& image, const std::vector<std::uint8_t>& signs
   }
   for (std::int64_t k = 0; k < count; ++k) {
     Index<n> u = unlinear<n>(k, extent);
-    std::int64_t at = 0;
-    for (int i = n - 1; i >= 0; --i) at = at * tiles[i] + (u[i] + lo[i]);
-    if (signs[static_cast<std::size_t>(at)] & mask) return true;
+    for (int i = 0; i < n; ++i) u[i] += lo[i];
+    if (tile_sign<n>(image.grid, u) & mask) return true;
   }
   return false;
 }

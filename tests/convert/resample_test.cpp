@@ -229,9 +229,10 @@ void check_new_frames(std::uint64_t salt, const std::vector<double>& sigmas) {
   }
   EXPECT_GT(t.claims * 2, t.cells);
   EXPECT_EQ(t.saturated_surround, t.images);
-  std::printf("[ info ] n=%d: %zu images, %zu claims on %zu cells, %zu saturated surrounds, %zu "
-              "refused (surround not certifiable as +-m')\n",
-              n, t.images, t.claims, t.cells, t.saturated_surround, t.refused);
+  std::printf(
+      "[ info ] n=%d: %zu images, %zu claims on %zu cells, %zu saturated surrounds, %zu "
+      "refused (surround not certifiable as +-m')\n",
+      n, t.images, t.claims, t.cells, t.saturated_surround, t.refused);
 }
 
 TEST(Resample, NewFramesAreCorrectAndConsistent2D) {

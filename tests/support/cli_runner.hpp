@@ -32,17 +32,18 @@ inline std::string slurp_file(const std::filesystem::path& p) {
   return s;
 }
 
-/// Runs `prefix cedar args` (shell fragments: prefix may set limits, args may redirect stdin),
-/// capturing stdout and stderr.
+/// Runs `prefix cedar args` (shell fragments: prefix may set limits or start a background job,
+/// args may pipe the output on or `wait`), capturing the fragment's stdout and stderr.
 inline CliResult run_cli(const std::string& args, const std::string& prefix = "") {
   static std::atomic<int> counter{0};
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("cedar_cli_run_" + std::to_string(::getpid()) + "_" +
-                    std::to_string(counter.fetch_add(1)));
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("cedar_cli_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter.fetch_add(1)));
   std::filesystem::create_directories(dir);
   const auto out = dir / "out", err = dir / "err";
-  const std::string cmd = prefix + " " + std::string(CEDAR_CLI_PATH) + " " + args + " >" +
-                          out.string() + " 2>" + err.string();
+  // Braces: the redirections take everything the fragment runs (a pipe, a `wait`).
+  const std::string cmd = "{ " + prefix + " " + std::string(CEDAR_CLI_PATH) + " " + args +
+                          " ; } >" + out.string() + " 2>" + err.string();
   const int rc = std::system(cmd.c_str());
   CliResult r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, WIFSIGNALED(rc) ? WTERMSIG(rc) : 0,
               slurp_file(out), slurp_file(err)};

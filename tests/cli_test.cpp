@@ -14,37 +14,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli_runner.hpp"
+
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-  std::string err;
-};
+using Result = cedar::test::CliResult;
 
 // Runs the cedar binary with arguments (a shell fragment), capturing stdout and stderr.
-Result cedar(const std::string& args) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("cedar_cli_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto out = dir / "out", err = dir / "err";
-  const std::string cmd =
-      std::string(CEDAR_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int rc = std::system(cmd.c_str());
-  const auto slurp = [](const std::filesystem::path& p) {
-    std::string s;
-    if (FILE* f = std::fopen(p.c_str(), "rb")) {
-      std::array<char, 4096> buf;
-      std::size_t k;
-      while ((k = std::fread(buf.data(), 1, buf.size(), f)) > 0) s.append(buf.data(), k);
-      std::fclose(f);
-    }
-    return s;
-  };
-  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
-  std::filesystem::remove_all(dir);
-  return r;
-}
+Result cedar(const std::string& args) { return cedar::test::run_cli(args); }
 
 const std::string kExamples = std::string(CEDAR_SOURCE_DIR) + "/examples/";
 

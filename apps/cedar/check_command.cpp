@@ -18,6 +18,7 @@
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -79,8 +80,18 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
            bool require_tight) {
   nlohmann::json out;
   out["file"] = path;
-  const PropertyReport consistent = check_consistent<n>(cdr);
-  const PropertyReport maximal = check_maximal<n>(cdr);
+  // A progress bar per check on a terminal (issue 11); none in pipes, logs or tests.
+  const auto options = [&](ProgressBar& bar) {
+    CheckOptions o;
+    o.exec.progress = [&bar](double f) { bar.update(f); };
+    return o;
+  };
+  ProgressBar consistency_bar("cedar check " + path + ": consistent");
+  const PropertyReport consistent = check_consistent<n>(cdr, options(consistency_bar));
+  consistency_bar.finish();
+  ProgressBar maximality_bar("cedar check " + path + ": maximal");
+  const PropertyReport maximal = check_maximal<n>(cdr, options(maximality_bar));
+  maximality_bar.finish();
   bool ok = consistent.violated == 0;
   out["consistent"] = to_json(consistent, false, false);
   out["maximal"] = to_json(maximal, false, true);
@@ -92,8 +103,12 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
                   "-D, the image " + std::to_string(n) + "-D");
     }
     const Shape<n>& shape = std::get<Scene<n>>(any).shape;
-    correct = check_correct<n>(cdr, shape);
-    tight = check_tight<n>(cdr, shape);
+    ProgressBar correct_bar("cedar check " + path + ": correct");
+    correct = check_correct<n>(cdr, shape, options(correct_bar));
+    correct_bar.finish();
+    ProgressBar tight_bar("cedar check " + path + ": tight");
+    tight = check_tight<n>(cdr, shape, options(tight_bar));
+    tight_bar.finish();
     ok = ok && correct.violated == 0 && (!require_tight || tight.violated == 0);
     out["correct"] = to_json(correct, false, false);
     out["tight"] = to_json(tight, true, false);

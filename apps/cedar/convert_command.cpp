@@ -27,6 +27,7 @@
 #include "cedar/io/image_io.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -40,6 +41,7 @@ struct ConvertArgs {
   std::uint64_t seed = 0;
   bool gzip = false, json = false;
   std::chrono::steady_clock::time_point start;
+  ProgressBar* bar = nullptr;  // finished before the summary is printed
 };
 
 // IN by extension. --delta / --bits / --tolerance set how a foreign float volume is quantised
@@ -56,6 +58,7 @@ AnyImage read_input(const ConvertArgs& a) {
 }
 
 void write_output(const ConvertArgs& a, const AnyImage& image) {
+  if (a.bar) a.bar->finish();
   ImageWriteOptions w;
   w.values = a.as == "distance" ? VolumeValues::distance : VolumeValues::integers;
   w.compress = a.gzip;
@@ -250,8 +253,11 @@ void add_convert_command(CLI::App& app) {
     naming_file({a->input, a->output}, [&] {
       AnyImage image = read_input(*a);
       if (a->to.empty()) return write_output(*a, image);
+      ProgressBar bar("cedar convert " + a->output);  // on a terminal only (issue 11)
       ConvertOptions o;
       o.exec.threads = threads_option(a->threads);
+      o.exec.progress = [&bar](double f) { bar.update(f); };
+      a->bar = &bar;
       std::visit([&](const auto& im) { convert(im, *a, o); }, image);
     });
   });

@@ -26,6 +26,7 @@
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -66,7 +67,10 @@ void run(const MeshArgs& a, const Image& image) {
   options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
   options.allow_thin_band = true;  // warned above
+  ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
+  options.exec.progress = [&bar](double f) { bar.update(f); };
   const Mesh<n> mesh = to_mesh<n>(image, options);
+  bar.finish();
   MeshCheckOptions checks;
   checks.exec.threads = options.exec.threads;
   checks.self_intersections = a.self_intersections && n == 3;

@@ -11,31 +11,12 @@
 #include "core/index.hpp"
 #include "core/instantiate.hpp"
 #include "core/parallel.hpp"
+#include "core/value_range.hpp"
 #include "core/window.hpp"
 
 namespace cedar {
 
 namespace {
-
-struct Range {
-  std::int64_t lo, hi;
-};
-
-Range range_of(ImageKind kind, std::int32_t m) noexcept {
-  switch (kind) {
-    case ImageKind::bir:
-      return {0, 1};
-    case ImageKind::tir:
-      return {-1, 1};
-    case ImageKind::cdr:
-      return {-static_cast<std::int64_t>(m), m};
-  }
-  return {0, 0};
-}
-
-std::string range_text(const Range& r) {
-  return std::to_string(r.lo) + ".." + std::to_string(r.hi);
-}
 
 template <int n, class Image>
 AnyImage make_image(const Frame<n>& frame, std::int32_t surround, Grid<n>&& grid) {
@@ -92,7 +73,7 @@ AnyImage image_from_dense(ImageKind kind, const Frame<n>& frame, std::int32_t su
   }
   if (quant) (void)Quant::make(quant->gamma, quant->m, quant->bits);
   const std::int32_t m = quant ? quant->m : 1;
-  const Range range = range_of(kind, m);
+  const detail::ValueRange range = detail::range_of(kind, m);
   const bool surround_ok = kind == ImageKind::cdr   ? surround == m || surround == -m
                            : kind == ImageKind::tir ? surround == -1 || surround == 1
                                                     : surround == 0 || surround == 1;
@@ -116,7 +97,7 @@ AnyImage image_from_dense(ImageKind kind, const Frame<n>& frame, std::int32_t su
       const Index<n> p = detail::unlinear<n>(static_cast<std::int64_t>(k), checked.size);
       detail::fail(source, "values",
                    "cell " + detail::index_text<n>(p) + " holds " + std::to_string(values[k]) +
-                       ", outside the " + image_kind_name(kind) + " range " + range_text(range));
+                       ", outside the " + image_kind_name(kind) + " range " + range.text());
     }
   }
   Grid<n> grid(checked.size, G::width_for(range.hi), surround);

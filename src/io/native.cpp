@@ -29,6 +29,7 @@
 #include "core/atomic_file.hpp"
 #include "core/bytes.hpp"
 #include "core/errors.hpp"
+#include "core/value_range.hpp"
 
 namespace cedar {
 namespace {
@@ -37,8 +38,10 @@ using detail::fail;
 using detail::format_number;
 using detail::load_f64;
 using detail::load_le;
+using detail::range_of;
 using detail::store_f64;
 using detail::store_le;
+using detail::ValueRange;
 
 // ---- the layout (docs/format.md, "Header") -----------------------------------------------------
 constexpr std::array<std::uint8_t, 10> kMagic = {0x89, 'C',  'E',  'D',  'A',
@@ -156,26 +159,8 @@ std::uint64_t packed_bytes(std::uint64_t count, int bits) noexcept {
 }
 
 // ---- kinds ----------------------------------------------------------------------------------
-/// Values of a kind: lo..hi, stored as value − lo (BIR 0..1, TIR −1..1 as 0..2, CDR −m..m as
-/// 0..2m).
-struct ValueRange {
-  std::int64_t lo = 0;
-  std::int64_t hi = 1;
-  bool contains(std::int64_t v) const noexcept { return v >= lo && v <= hi; }
-  std::string text() const { return std::to_string(lo) + ".." + std::to_string(hi); }
-};
-
-ValueRange range_of(ImageKind kind, std::int32_t m) noexcept {
-  switch (kind) {
-    case ImageKind::bir:
-      return {0, 1};
-    case ImageKind::tir:
-      return {-1, 1};
-    case ImageKind::cdr:
-      return {-static_cast<std::int64_t>(m), m};
-  }
-  return {0, 0};
-}
+// Values of a kind are stored as value − lo of range_of(kind, m) (core/value_range.hpp): BIR
+// 0..1, TIR −1..1 as 0..2, CDR −m..m as 0..2m.
 
 bool surround_valid(ImageKind kind, std::int32_t m, std::int64_t v) noexcept {
   switch (kind) {

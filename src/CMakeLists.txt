@@ -46,6 +46,7 @@ set(CEDAR_LIBRARY_SOURCES
   mesh_import/mesh_input.cpp
   mesh_import/mesh_to_image.cpp
   mesh_import/winding_number.cpp
+  verify/check_mesh_correct.cpp
   shape.cpp
   scene.cpp
   tape.cpp

@@ -15,6 +15,8 @@
 
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/io/mesh_io.hpp"
+#include "cedar/mesh_import.hpp"
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
@@ -74,9 +76,15 @@ void print_text(const std::string& name, const PropertyReport& r) {
   }
 }
 
+bool is_mesh_shape(const std::string& path) {
+  std::string e = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  for (char& c : e) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return e == ".stl" || e == ".obj" || e == ".ply" || e == ".3mf";
+}
+
 template <int n>
 bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_path, bool as_json,
-           bool require_tight) {
+           bool require_tight, double thicken) {
   nlohmann::json out;
   out["file"] = path;
   const PropertyReport consistent = check_consistent<n>(cdr);
@@ -85,7 +93,16 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
   out["consistent"] = to_json(consistent, false, false);
   out["maximal"] = to_json(maximal, false, true);
   PropertyReport correct, tight;
-  if (!scene_path.empty()) {
+  const bool mesh_shape = is_mesh_shape(scene_path);
+  if (mesh_shape) {  // issue 13: against a mesh (src/verify/check_mesh_correct.cpp)
+    if constexpr (n == 3) {
+      correct = check_correct(cdr, read_mesh<3>(scene_path), MeshSolid{thicken});
+    } else {
+      throw Error(scene_path + ": a mesh is 3-D, the image " + std::to_string(n) + "-D");
+    }
+    ok = ok && correct.violated == 0;
+    out["correct"] = to_json(correct, false, false);
+  } else if (!scene_path.empty()) {
     const AnyScene any = load_scene(scene_path);
     if (dimension(any) != n) {
       throw Error(scene_path + ": dimension: the scene is " + std::to_string(dimension(any)) +
@@ -104,7 +121,9 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     std::cout << "file        " << path << "\n";
     print_text("consistent", consistent);
     print_text("maximal", maximal);
-    if (!scene_path.empty()) {
+    if (mesh_shape) {
+      print_text("correct", correct);
+    } else if (!scene_path.empty()) {
       print_text("correct", correct);
       print_text("tight", tight);
     }
@@ -122,20 +141,25 @@ void add_check_command(CLI::App& app) {
   auto scene = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   auto require_tight = std::make_shared<bool>(false);
+  auto thicken = std::make_shared<double>(0.0);
   cmd->add_option("FILE", *path, "CDR image file (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
-  cmd->add_option("--shape", *scene, "Scene the image should represent (JSON)");
+  cmd->add_option("--shape", *scene,
+                  "Scene the image should represent (JSON), or a mesh (.stl .obj .ply .3mf: "
+                  "correctness only)");
+  cmd->add_option("--thicken", *thicken, "With a mesh: the image is of the mesh thickened by T")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", *as_json,
                 "Print {consistent, maximal, correct, tight} as one JSON object");
   cmd->add_flag("--require-tight", *require_tight,
                 "Fail also when a value is lower than the shape allows (for images made "
                 "directly from the shape; converted images are correct but not tight)");
-  cmd->callback([path, scene, as_json, require_tight] {
+  cmd->callback([path, scene, as_json, require_tight, thicken] {
     const AnyImage image = read_image(*path);
     const bool ok = std::visit(
         [&](const auto& im) -> bool {
           using I = std::decay_t<decltype(im)>;
           if constexpr (I::kind == ImageKind::cdr) {
-            return check(*path, im, *scene, *as_json, *require_tight);
+            return check(*path, im, *scene, *as_json, *require_tight, *thicken);
           } else {
             throw Error(*path + ": holds a " + std::string(image_kind_name(I::kind)) +
                         "; cedar check checks CDRs (convert it first: cedar convert " + *path +

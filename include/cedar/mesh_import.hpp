@@ -22,6 +22,7 @@
 #include "cedar/cdr.hpp"
 #include "cedar/convert.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/properties.hpp"
 #include "cedar/tir.hpp"
 
 namespace cedar {
@@ -99,5 +100,12 @@ inline Bir<3> to_bir(const Mesh<3>& mesh, const Frame<3>& frame, const ConvertOp
                      const MeshSolid& solid = {}) {
   return to_bir_with_stats(mesh, frame, options, solid).image;
 }
+
+/// SPEC §5.1 against a mesh (src/verify/check_mesh_correct.cpp): every claim of the CDR checked by
+/// an evaluation independent of the builder (buckets instead of a BVH, barycentric distances,
+/// tilted rays in interval arithmetic). Violated when the mesh certainly contradicts a claim, else
+/// undecided when rounding cannot decide. Throws what check_mesh_input throws.
+PropertyReport check_correct(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid = {},
+                             const CheckOptions& options = {});
 
 }  // namespace cedar

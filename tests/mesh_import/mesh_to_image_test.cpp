@@ -10,7 +10,9 @@
 #include <cstdio>
 #include <string>
 
+#include "cedar/mesh_extract.hpp"
 #include "cedar/mesh_import.hpp"
+#include "cedar/scene.hpp"
 #include "mesh_import/mesh_fixtures.hpp"
 #include "support/test_support.hpp"
 
@@ -362,6 +364,36 @@ TEST(MeshToCdr, ThickenedOpenSurfacesAreCorrect) {
     if (T >= 0.2) {
       EXPECT_GT(inside, 0u);
     }
+  }
+}
+
+// The round trip of the issue: ball.json → CDR → mesh → CDR of the mesh. The extracted mesh lies
+// within a cell of the ball's boundary (marching simplices interpolate between centres σ apart:
+// the deviation is below σ), so wherever the first CDR certifies |d| > 2σ the second must agree in
+// sign, and be non-zero.
+TEST(MeshToCdr, RoundTripThroughTheExtractedMeshAgreesInSign) {
+  const Scene<3> scene = parse_scene_as<3>(
+      R"({"dimension": 3, "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})", "ball");
+  for (const double sigma : {0.5, 0.25}) {
+    const Quant q = Quant::from_delta(4 * sigma, 8);  // claims up to 4σ, compared beyond 2σ
+    const Frame<3> frame = frame_for<3>(scene, sigma, q);
+    const Cdr<3> first = to_cdr<3>(scene.shape, frame, q);
+    const Mesh<3> mesh = to_mesh(first);
+    ASSERT_EQ(unmatched_edges(mesh).count, 0);
+    const Cdr<3> second = to_cdr(mesh, frame, q);
+    std::int64_t compared = 0, disagree = 0;
+    const double limit = 2 * sigma;
+    for (std::int64_t z = 0; z < frame.size[2]; ++z)
+      for (std::int64_t y = 0; y < frame.size[1]; ++y)
+        for (std::int64_t x = 0; x < frame.size[0]; ++x) {
+          const std::int32_t u = first.value({x, y, z});
+          if (!(q.rad(u).lo > limit)) continue;
+          ++compared;
+          const std::int32_t v = second.value({x, y, z});
+          if (v == 0 || (v < 0) != (u < 0)) ++disagree;
+        }
+    EXPECT_GT(compared, 0);
+    EXPECT_EQ(disagree, 0) << "sigma " << sigma << ": " << disagree << " of " << compared;
   }
 }
 

@@ -138,7 +138,7 @@ void add_mesh_command(CLI::App& app) {
                   "Image file (.cedar, .nrrd, .mha, .mhd, .vdb): BIR, TIR or CDR, 2-D or 3-D")
       ->required();
   cmd->add_option("-o,--output", a->output,
-                  "Mesh file: .stl, .ply, .obj (3-D); .svg, .ply, .obj (2-D)")
+                  "Mesh file: .stl, .ply, .obj, .3mf (3-D); .svg, .ply, .obj (2-D)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the mesh checks as one JSON object");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")

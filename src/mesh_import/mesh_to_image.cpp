@@ -134,6 +134,11 @@ class MeshRasterizer {
                                 const std::vector<std::uint32_t>* parent,
                                 std::vector<std::uint32_t>& out) const {
     const RoundingScope scope(RoundingScope::Mode::upward);
+    filter_upward(lo, hi, parent, out);
+  }
+  // filter's work. PRECONDITION: inside RoundingScope(upward).
+  void filter_upward(const Vec<3>& lo, const Vec<3>& hi, const std::vector<std::uint32_t>* parent,
+                     std::vector<std::uint32_t>& out) const {
     out.clear();
     const double reach2 = upward::mul_up(p_.reach, p_.reach);
     const auto near = [&](const Vec<3>& tlo, const Vec<3>& thi) {
@@ -156,6 +161,11 @@ class MeshRasterizer {
                                      const std::vector<std::uint32_t>& cand,
                                      Counters& count) const {
     const RoundingScope scope(RoundingScope::Mode::upward);
+    return deep_inside_upward(lo, hi, at, cand, count);
+  }
+  // PRECONDITION: inside RoundingScope(upward).
+  bool deep_inside_upward(const Vec<3>& lo, const Vec<3>& hi, const Vec<3>& at,
+                          const std::vector<std::uint32_t>& cand, Counters& count) const {
     // The interior claim: CDR −m needs depth ≥ rad(m); TIR −1 and BIR 1 need d < T (d ≤ T).
     const double claim = p_.kind == Kind::cdr ? p_.quant.rad(p_.quant.m).hi : 0.0;
     const double limit = -(upward::opaque(claim) - p_.thicken);  // ≤ T − claim
@@ -180,10 +190,9 @@ class MeshRasterizer {
   }
 
   // One cell: its final value, or (need = true) the magnitude to be signed by its winding number.
-  [[gnu::noinline]] std::int32_t cell(const Vec<3>& lo, const Vec<3>& hi,
-                                      const std::vector<std::uint32_t>& cand, bool& need,
-                                      std::vector<double>& gaps, Counters& count) const {
-    const RoundingScope scope(RoundingScope::Mode::upward);
+  // PRECONDITION: inside RoundingScope(upward).
+  std::int32_t cell(const Vec<3>& lo, const Vec<3>& hi, const std::vector<std::uint32_t>& cand,
+                    bool& need, std::vector<double>& gaps, Counters& count) const {
     ++count.cells;
     need = false;
     if (p_.kind == Kind::bir && !p_.thick) return need = true, 1;
@@ -329,9 +338,10 @@ class MeshRasterizer {
     return static_cast<int>((q[0] - tlo[0]) | ((q[1] - tlo[1]) << 3) | ((q[2] - tlo[2]) << 6));
   }
 
-  // A block of side < 8 inside the tile whose first cell is tlo.
-  void sub_block(Chunk& ch, const Index<3>& tlo, const Index<3>& lo, int side, int level,
-                 const std::vector<std::uint32_t>& parent) const {
+  // A block of side < 8 inside the tile whose first cell is tlo. PRECONDITION: inside
+  // RoundingScope(upward) (fill_tile); not inlined so that no arithmetic crosses the switch.
+  [[gnu::noinline]] void sub_block(Chunk& ch, const Index<3>& tlo, const Index<3>& lo, int side,
+                                   int level, const std::vector<std::uint32_t>& parent) const {
     Index<3> hi;
     for (int i = 0; i < 3; ++i) {
       if (lo[i] >= ch.extent[i]) return;
@@ -347,7 +357,7 @@ class MeshRasterizer {
       return;
     }
     auto& cand = ch.lists[static_cast<std::size_t>(level)];
-    filter(blo, bhi, &parent, cand);
+    filter_upward(blo, bhi, &parent, cand);
     ++ch.count.blocks;
     bool decided = false, need = false;
     std::int32_t v = 0;
@@ -359,7 +369,7 @@ class MeshRasterizer {
         need = true;  // signed by the tile's scanlines
         v = p_.kind == Kind::cdr ? p_.quant.m : 1;
       }
-    } else if (p_.thick && deep_inside(blo, bhi, point_of(ch, lo), cand, ch.count)) {
+    } else if (p_.thick && deep_inside_upward(blo, bhi, point_of(ch, lo), cand, ch.count)) {
       decided = true;
       v = deep_value();
     }
@@ -381,6 +391,18 @@ class MeshRasterizer {
     }
   }
 
+  // The distances of a tile's cells, in one rounding scope (the signs come after, in round to
+  // nearest, for the exact predicates).
+  [[gnu::noinline]] void fill_tile(Chunk& ch, const Index<3>& tlo,
+                                   const std::vector<std::uint32_t>& cand) const {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    for (int j = 0; j < 8; ++j) {
+      const Index<3> child{tlo[0] + (j & 1) * 4, tlo[1] + ((j >> 1) & 1) * 4,
+                           tlo[2] + ((j >> 2) & 1) * 4};
+      sub_block(ch, tlo, child, 4, 4, cand);
+    }
+  }
+
   void tile(Chunk& ch, const Index<3>& tlo, const std::vector<std::uint32_t>& cand) const {
     const int t = tile_entry(tlo);
     ch.values.fill(0);
@@ -396,12 +418,7 @@ class MeshRasterizer {
     } else {
       ch.grid.in_grid_mask(ch.c, t, ch.in_grid);
     }
-    const std::vector<std::uint32_t>* parent = &cand;
-    for (int j = 0; j < 8; ++j) {
-      const Index<3> child{tlo[0] + (j & 1) * 4, tlo[1] + ((j >> 1) & 1) * 4,
-                           tlo[2] + ((j >> 2) & 1) * 4};
-      sub_block(ch, tlo, child, 4, 4, *parent);
-    }
+    fill_tile(ch, tlo, cand);
     // Signs along the tile's scanlines (axis 0), for the lines that need any.
     bool any = false;
     for (const std::uint8_t b : ch.need_sign) any = any || b;

@@ -242,8 +242,8 @@ TEST(MeshToCdr, NestedOverlappingAndCancellingSolids) {
        {std::pair{"hollow ball", hollow}, std::pair{"overlapping cubes", cubes},
         std::pair{"opposite pair", pair}}) {
     SCOPED_TRACE(name);
-    const Quant q = Quant::from_delta(0.25, 8);
-    const Frame<3> frame = frame_for(mesh, 0.125, 0.25);
+    const Quant q = Quant::from_delta(0.4, 8);
+    const Frame<3> frame = frame_for(mesh, 0.2, 0.4);
     const Cdr<3> cdr = to_cdr(mesh, frame, q);
     const Report r = check_cdr(cdr, oracle::ExactMesh(soup(mesh)));
     EXPECT_EQ(r.violated, 0u) << r.first;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "cedar/image.hpp"
@@ -16,6 +17,21 @@
 #include "core/window.hpp"
 
 namespace cedar::detail {
+
+/// The in-grid mask of tile t of chunk c (Grid::in_grid_mask), computed only for a tile that
+/// reaches beyond the grid: a whole tile's mask is all ones.
+template <int n>
+void tile_mask(const Grid<n>& grid, const Index<n>& c, int t, const Index<n>& tile,
+               std::span<std::uint8_t> mask) {
+  bool partial = false;
+  for (int i = 0; i < n; ++i)
+    partial = partial || (tile[i] + 1) * Grid<n>::kTileSide > grid.size()[i];
+  if (partial) {
+    grid.in_grid_mask(c, t, mask);
+  } else {
+    std::fill(mask.begin(), mask.end(), std::uint8_t{1});
+  }
+}
 
 /// The grid of f(a[p], b[p]) over a's frame (a and b share it). f is applied to the surround
 /// too by the caller. Uniform chunks / tiles of both give uniform results without visiting cells.
@@ -45,7 +61,7 @@ Grid<n> combine_grids(const ImageBase<n>& a, const ImageBase<n>& b, int value_by
         a.grid.read_tile(tile, x);
         b.grid.read_tile(tile, y);
         for (std::size_t j = 0; j < x.size(); ++j) x[j] = f(x[j], y[j]);
-        out.in_grid_mask(c, t, mask);
+        tile_mask<n>(out, c, t, tile, mask);
         builder.set_values(t, x, mask);
       });
       out.set_chunk(c, std::move(builder));
@@ -82,18 +98,24 @@ OperationStats operation_stats(const ImageBase<n>& out, const ImageBase<n>& refe
                           const Index<n> c = unlinear<n>(k, per_axis);
                           std::int64_t ch = 0, z = 0;
                           for_each_tile_of_chunk<n>(out.grid, c, [&](int t, const Index<n>& tile) {
-                            out.grid.in_grid_mask(c, t, mask);
-                            Index<n> lo, extent;
+                            // The tile's cells inside the grid, [first, last) per axis; lo and hi:
+                            // the same cells in the reference's indices.
+                            Index<n> lo, hi, extent;
+                            bool partial = false;
+                            std::int64_t in_grid = 1;
                             for (int i = 0; i < n; ++i) {
-                              lo[i] = tile[i] * G::kTileSide - shift;
+                              const std::int64_t first = tile[i] * G::kTileSide;
+                              const std::int64_t last =
+                                  std::min<std::int64_t>(first + G::kTileSide, out.frame.size[i]);
+                              partial = partial || last - first < G::kTileSide;
+                              in_grid *= last - first;
+                              lo[i] = first - shift;
+                              hi[i] = last - shift;
                               extent[i] = G::kTileSide;
                             }
-                            Index<n> hi;
-                            for (int i = 0; i < n; ++i) hi[i] = lo[i] + extent[i];
+                            if (partial) out.grid.in_grid_mask(c, t, mask);
                             if (out.grid.tile_uniform(tile)) {
                               const std::int32_t v = out.grid.tile_value(tile);
-                              std::int64_t in_grid = 0;
-                              for (const std::uint8_t m : mask) in_grid += m;
                               if (!zeros_claim && v == 0) z += in_grid;
                               if (window_uniform<n>(reference, lo, hi, v)) return;
                               values.assign(values.size(), v);
@@ -101,15 +123,13 @@ OperationStats operation_stats(const ImageBase<n>& out, const ImageBase<n>& refe
                               out.grid.read_tile(tile, values);
                               if (!zeros_claim) {
                                 for (std::size_t j = 0; j < values.size(); ++j)
-                                  z += mask[j] && values[j] == 0;
+                                  z += (!partial || mask[j]) && values[j] == 0;
                               }
                             }
                             fill_window<n>(reference, lo, extent, w);
-                            for (int j = 0; j < G::kTileCells; ++j) {
-                              if (!mask[static_cast<std::size_t>(j)]) continue;
-                              Index<n> q;
-                              for (int i = 0; i < n; ++i) q[i] = lo[i] + ((j >> (3 * i)) & 7);
-                              ch += w.at(q) != values[static_cast<std::size_t>(j)];
+                            for (std::size_t j = 0; j < values.size(); ++j) {
+                              if (partial && !mask[j]) continue;
+                              ch += w.values[j] != values[j];
                             }
                           });
                           changed[static_cast<std::size_t>(k)] = ch;
@@ -156,7 +176,9 @@ std::int32_t subtract_value(std::int32_t a, std::int32_t b) noexcept {
 template <class Image, class Rule>
 Image combine_images(const Image& a, const Image& b, const Exec& exec, Rule rule) {
   constexpr int n = image_dimension<Image>;
-  Image out = a;
+  Image out;
+  out.frame = a.frame;
+  if constexpr (Image::kind == ImageKind::cdr) out.quant = a.quant;
   out.surround = rule(a.surround, b.surround);
   out.grid = combine_grids<n>(a, b, a.grid.value_bytes(), out.surround, exec, rule);
   return out;

@@ -11,7 +11,9 @@ template <class Image>
 Operated<Image> complement_with_stats(const Image& image, const Exec& exec) {
   constexpr int n = image_dimension<Image>;
   const auto rule = [](std::int32_t u) { return detail::complement_value<Image>(u); };
-  Operated<Image> r{image, {}};
+  Operated<Image> r;
+  r.image.frame = image.frame;
+  if constexpr (Image::kind == ImageKind::cdr) r.image.quant = image.quant;
   r.image.surround = rule(image.surround);
   r.image.grid = detail::map_grid<n>(image, image.grid.value_bytes(), r.image.surround, exec, rule);
   r.stats = detail::operation_stats<n>(r.image, image, 0, Image::kind == ImageKind::bir, exec);

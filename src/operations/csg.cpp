@@ -71,10 +71,10 @@ Image pair(CsgOperation operation, const Image& a, const Image& b, const Exec& e
 
 // Fold: A ∪ B ∪ C = (A ∪ B) ∪ C; A ∩ B ∩ C likewise; A ∖ B ∖ C = A ∖ (B ∪ C).
 template <class Image>
-Image fold(CsgOperation operation, const std::vector<Image>& images, const Exec& exec) {
-  Image acc = pair<Image>(operation, images[0], images[1], exec);
+Image fold(CsgOperation operation, const std::vector<const Image*>& images, const Exec& exec) {
+  Image acc = pair<Image>(operation, *images[0], *images[1], exec);
   for (std::size_t k = 2; k < images.size(); ++k)
-    acc = pair<Image>(operation, acc, images[k], exec);
+    acc = pair<Image>(operation, acc, *images[k], exec);
   return acc;
 }
 
@@ -102,15 +102,22 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
       frames.push_back(im.frame);
     }
     const Frame<n> frame = same ? first.frame : csg_frame<n>(frames, sigma);
-    std::vector<Image> on_frame;
+    // The inputs on the common frame: resampled where needed, else the inputs themselves.
+    std::vector<Image> resampled(images.size());
+    std::vector<const Image*> on_frame;
     ConvertOptions convert;
     convert.exec = options.exec;
-    for (const Image& im : images) {
-      on_frame.push_back(
-          im.frame == frame && im.quant == quant ? im : resample<n>(im, frame, quant, convert));
+    for (std::size_t k = 0; k < images.size(); ++k) {
+      const Image& im = images[k];
+      if (im.frame == frame && im.quant == quant) {
+        on_frame.push_back(&im);
+      } else {
+        resampled[k] = resample<n>(im, frame, quant, convert);
+        on_frame.push_back(&resampled[k]);
+      }
     }
     r.image = fold<Image>(operation, on_frame, options.exec);
-    r.stats = detail::operation_stats<n>(r.image, on_frame.front(), 0, false, options.exec);
+    r.stats = detail::operation_stats<n>(r.image, *on_frame.front(), 0, false, options.exec);
   } else {
     for (const Image& im : images) {
       if (!(im.frame == first.frame)) {
@@ -119,7 +126,9 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
                     "them to CDRs first)");
       }
     }
-    r.image = fold<Image>(operation, images, options.exec);
+    std::vector<const Image*> all;
+    for (const Image& im : images) all.push_back(&im);
+    r.image = fold<Image>(operation, all, options.exec);
     r.stats =
         detail::operation_stats<n>(r.image, first, 0, Image::kind == ImageKind::bir, options.exec);
   }

@@ -7,10 +7,10 @@
 //                 an exterior ball gives B°(c_q, ρ − R) outside it (R > 0; mirrored for R < 0):
 //                 ℓ_ball(c) = max_q (ρ_q ± R − ‖c − c_q‖) over the input cells q of one sign
 //                 within reach (surround cells included);
-//   cell sets     the TIR of K at k = 1 (SPEC §6.5: closed cells inside one ball) gives sets of
-//                 closed cells I ⊆ int A and E ⊆ ext A; with D(c, X) the exact distance to a
-//                 union of cells (SPEC §6.1): depth_A(c) ≥ D(c, not I), d(c, A) ≥ D(c, not E),
-//                 and c is within D(c, I) of A, so (R > 0)
+//   cell sets     the cells whose closed box lies in their own ball (SPEC §6.5 at k = 1, own
+//                 ball only) give sets of closed cells I ⊆ int A and E ⊆ ext A; with D(c, X) the
+//                 exact distance to a union of cells (SPEC §6.1): depth_A(c) ≥ D(c, not I), d(c, A)
+//                 ≥ D(c, not E), and c is within D(c, I) of A, so (R > 0)
 //                   interior claim ℓ = max(D(c, not I) + R, R − D(c, I)),
 //                   exterior claim ℓ = D(c, not E) − R,
 //                 and mirrored for R < 0: exterior max(D(c, not E) + |R|, |R| − D(c, E)),
@@ -80,6 +80,26 @@ void check_input(const Cdr<n>& cdr, double r, const char* what) {
   }
 }
 
+/// The cells certainly inside (−1) and outside (+1) by their own balls: a cell is ±1 when its
+/// closed box lies in its own ball, rad(|u|) > σ√n/2 (certified) — a TIR of every shape the CDR is
+/// correct for (SPEC §6.5 with k = 1, the own ball only: one table lookup per value, so uniform
+/// tiles stay uniform). The surround likewise (check_input made sure rad(m) > σ√n/2).
+template <int n>
+Tir<n> own_ball_tir(const Cdr<n>& cdr, const Exec& exec) {
+  const Interval half_diagonal =
+      Interval(cdr.frame.sigma) * sqrt(Interval(static_cast<double>(n))) * Interval(0.5);
+  std::int32_t least = cdr.quant.m;  // the least magnitude whose ball holds its cell
+  while (least > 1 && cdr.quant.rad(least - 1).lo > half_diagonal.hi) --least;
+  const auto rule = [least](std::int32_t u) -> std::int32_t {
+    return u <= -least ? -1 : u >= least ? 1 : 0;
+  };
+  Tir<n> tir;
+  tir.frame = cdr.frame;
+  tir.surround = rule(cdr.surround);
+  tir.grid = detail::map_grid<n>(cdr, 1, tir.surround, exec, rule);
+  return tir;
+}
+
 /// The bounding box [lo, hi) of the TIR cells not of value `s`; false when there is none.
 template <int n>
 bool box_of_others(const Tir<n>& tir, std::int32_t s, Index<n>& lo, Index<n>& hi) {
@@ -99,8 +119,12 @@ bool box_of_others(const Tir<n>& tir, std::int32_t s, Index<n>& lo, Index<n>& hi
     if (tir.grid.chunk_uniform(c, v) && v == s) return;
     detail::for_each_tile_of_chunk<n>(tir.grid, c, [&](int t, const Index<n>& tile) {
       if (tir.grid.tile_uniform(tile) && tir.grid.tile_value(tile) == s) return;
+      bool inside = any;  // a tile inside the box found so far cannot widen it
+      for (int i = 0; i < n && inside; ++i)
+        inside = tile[i] * G::kTileSide >= lo[i] && (tile[i] + 1) * G::kTileSide <= hi[i];
+      if (inside) return;
       tir.grid.read_tile(tile, values);
-      tir.grid.in_grid_mask(c, t, mask);
+      detail::tile_mask<n>(tir.grid, c, t, tile, mask);
       for (int j = 0; j < G::kTileCells; ++j) {
         if (mask[static_cast<std::size_t>(j)] && values[static_cast<std::size_t>(j)] != s)
           include(detail::tile_cell<n>(tile, j));
@@ -167,9 +191,7 @@ class Offsetter {
 
   Operated<Cdr<n>> run() {
     check_input<n>(cdr_, r_, "offset");
-    ConvertOptions convert;
-    convert.exec = options_.exec;
-    const Tir<n> tir = to_tir<n>(cdr_, 1, convert);
+    const Tir<n> tir = own_ball_tir<n>(cdr_, options_.exec);
     g_ = growth<n>(cdr_, tir, r_);
     Operated<Cdr<n>> result;
     Cdr<n>& out = result.image;
@@ -275,7 +297,7 @@ class Offsetter {
                   for (int i = 0; i < n; ++i) q[i] = lo[i] + ((j >> (3 * i)) & 7);
                   values[static_cast<std::size_t>(j)] = w.at(q);
                 }
-                wide.grid.in_grid_mask(c, t, mask);
+                detail::tile_mask<n>(wide.grid, c, t, tile, mask);
                 builder.set_values(t, values, mask);
               });
               wide.grid.set_chunk(c, std::move(builder));
@@ -346,7 +368,7 @@ class Offsetter {
         const RoundingScope scope(RoundingScope::Mode::upward);
         tile_values(tile, s, failure);
       }
-      out.in_grid_mask(c, t, s.mask);
+      detail::tile_mask<n>(out, c, t, tile, s.mask);
       builder.set_values(t, s.values, s.mask);
     });
     return builder;
@@ -469,7 +491,7 @@ Frame<n> grown_frame(const Frame<n>& frame, std::int64_t cells) {
 template <int n>
 std::int64_t offset_growth(const Cdr<n>& cdr, double r) {
   check_input<n>(cdr, r, "offset");
-  return growth<n>(cdr, to_tir<n>(cdr, 1), r);
+  return growth<n>(cdr, own_ball_tir<n>(cdr, Exec{}), r);
 }
 
 template <int n>

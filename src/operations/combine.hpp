@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "core/index.hpp"
 #include "core/instantiate.hpp"
 #include "core/parallel.hpp"
+#include "core/quantize.hpp"
 #include "core/window.hpp"
 
 namespace cedar::detail {
@@ -76,6 +78,73 @@ Grid<n> map_grid(const ImageBase<n>& a, int value_bytes, std::int32_t fill, cons
                  F&& f) {
   return combine_grids<n>(a, a, value_bytes, fill, exec,
                           [&](std::int32_t u, std::int32_t) { return f(u); });
+}
+
+/// The image on a larger frame of the same lattice: cell p of the result is the input's cell
+/// p − shift, its surround beyond the input's domain. Exact: every centre keeps its claim (the
+/// surround cells of the input claim the surround value at the same centres).
+template <class Image>
+Image embed_image(const Image& image, const Frame<image_dimension<Image>>& frame,
+                  const Index<image_dimension<Image>>& shift, const Exec& exec) {
+  constexpr int n = image_dimension<Image>;
+  using G = Grid<n>;
+  Image wide;
+  wide.frame = frame;
+  if constexpr (Image::kind == ImageKind::cdr) wide.quant = image.quant;
+  wide.surround = image.surround;
+  wide.grid = Grid<n>(frame.size, image.grid.value_bytes(), image.surround);
+  const Index<n> per_axis = wide.grid.chunk_counts();
+  in_arena(exec, [&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::int64_t>(0, wide.grid.chunk_count(), 1),
+        [&](const tbb::blocked_range<std::int64_t>& range) {
+          Window<n> w;
+          std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
+          for (std::int64_t k = range.begin(); k < range.end(); ++k) {
+            const Index<n> c = unlinear<n>(k, per_axis);
+            typename G::ChunkBuilder builder = wide.grid.chunk_builder(image.surround);
+            for_each_tile_of_chunk<n>(wide.grid, c, [&](int t, const Index<n>& tile) {
+              Index<n> lo, hi, extent;
+              for (int i = 0; i < n; ++i) {
+                lo[i] = tile[i] * G::kTileSide - shift[i];
+                extent[i] = G::kTileSide;
+                hi[i] = lo[i] + extent[i];
+              }
+              if (window_uniform<n>(image, lo, hi, image.surround)) return;
+              fill_window<n>(image, lo, extent, w);  // the window's order is the tile's
+              tile_mask<n>(wide.grid, c, t, tile, mask);
+              builder.set_values(t, w.values, mask);
+            });
+            wide.grid.set_chunk(c, std::move(builder));
+          }
+        });
+  });
+  return wide;
+}
+
+/// Whether `outer` holds `inner` on the same lattice (same σ, origins a whole number of cells
+/// apart, exactly); then `shift` is inner's cell 0 in outer's indices.
+template <int n>
+bool same_lattice_inside(const Frame<n>& inner, const Frame<n>& outer, Index<n>& shift) {
+  if (inner.sigma != outer.sigma) return false;
+  for (int i = 0; i < n; ++i) {
+    const double k = std::nearbyint((inner.origin[i] - outer.origin[i]) / outer.sigma);
+    if (!(std::abs(k) < 4503599627370496.0)) return false;
+    if (outer.origin[i] + k * outer.sigma != inner.origin[i]) return false;
+      // The frame's centres are o + σ(p + ½) exactly (reals); o_outer + kσ = o_inner must hold
+      // exactly too: checked in binary128 where available, else refused unless both are exact.
+#if CEDAR_EXACT_PRODUCT
+    if (static_cast<ExactProduct>(outer.origin[i]) +
+            static_cast<ExactProduct>(k) * static_cast<ExactProduct>(outer.sigma) !=
+        static_cast<ExactProduct>(inner.origin[i]))
+      return false;
+#else
+    return false;
+#endif
+    shift[i] = static_cast<std::int64_t>(k);
+    if (shift[i] < 0 || shift[i] + inner.size[i] > outer.size[i]) return false;
+  }
+  return true;
 }
 
 /// OperationStats of `out` against `reference`, the reference's cell p − shift compared with the

@@ -3,6 +3,8 @@
 // resampled (SPEC §6.4, cedar::resample) onto one frame — by default the lattice hull of all the
 // inputs' domains at the first input's σ, so that no part is cut off — and quantisation; the
 // resampled images are correct for every shape the inputs are correct for, so the rules apply.
+// An input on the common frame's lattice, inside it and of the same quantisation is copied
+// instead (embed_image: every centre keeps its claim, exactly, and it is much cheaper).
 
 #include <cmath>
 #include <string>
@@ -111,6 +113,10 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
       const Image& im = images[k];
       if (im.frame == frame && im.quant == quant) {
         on_frame.push_back(&im);
+      } else if (Index<n> shift;
+                 im.quant == quant && detail::same_lattice_inside<n>(im.frame, frame, shift)) {
+        resampled[k] = detail::embed_image<Image>(im, frame, shift, options.exec);  // exact
+        on_frame.push_back(&resampled[k]);
       } else {
         resampled[k] = resample<n>(im, frame, quant, convert);
         on_frame.push_back(&resampled[k]);

@@ -200,7 +200,10 @@ class Offsetter {
     out.surround = cdr_.surround > 0 ? cdr_.quant.m : -cdr_.quant.m;
     slack_ = lattice_slack<n>(cdr_.frame, out.frame, g_);
     prepare();
-    const Tir<n> wide = g_ == 0 ? tir : embed(tir, out.frame);
+    Index<n> shift;
+    for (int i = 0; i < n; ++i) shift[i] = g_;
+    const Tir<n> wide =
+        g_ == 0 ? tir : detail::embed_image<Tir<n>>(tir, out.frame, shift, options_.exec);
     detail::in_arena(options_.exec, [&] {
       const double sat =
           (Interval(cdr_.quant.gamma) * Interval(static_cast<double>(cdr_.quant.m) + 1.0)).hi;
@@ -261,50 +264,10 @@ class Offsetter {
       grown_in_[static_cast<std::size_t>(a)] = (q.rad(a) + Interval(r_)).lo;
       grown_out_[static_cast<std::size_t>(a)] = (q.rad(a) - Interval(r_)).lo;
     }
-    largest_ = (q.rad(m) + Interval(std::abs(r_))).hi;
+    largest_in_ = (q.rad(m) + Interval(r_)).hi;
+    largest_out_ = (q.rad(m) - Interval(r_)).hi;
     saturating_ = (Interval(q.gamma) * Interval(static_cast<double>(m) + 0.5)).hi;
     half_sigma_ = sigma * 0.5;  // exact
-  }
-
-  /// The TIR on the grown frame: the same cells, the surround's sign around them.
-  Tir<n> embed(const Tir<n>& tir, const Frame<n>& frame) const {
-    Tir<n> wide;
-    wide.frame = frame;
-    wide.surround = tir.surround;
-    wide.grid = Grid<n>(frame.size, 1, tir.surround);
-    const Index<n> per_axis = wide.grid.chunk_counts();
-    detail::in_arena(options_.exec, [&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::int64_t>(0, wide.grid.chunk_count(), 1),
-          [&](const tbb::blocked_range<std::int64_t>& range) {
-            detail::Window<n> w;
-            std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
-            std::vector<std::int32_t> values(static_cast<std::size_t>(G::kTileCells));
-            for (std::int64_t k = range.begin(); k < range.end(); ++k) {
-              const Index<n> c = detail::unlinear<n>(k, per_axis);
-              typename G::ChunkBuilder builder = wide.grid.chunk_builder(tir.surround);
-              detail::for_each_tile_of_chunk<n>(wide.grid, c, [&](int t, const Index<n>& tile) {
-                Index<n> lo, hi, extent;
-                for (int i = 0; i < n; ++i) {
-                  lo[i] = tile[i] * G::kTileSide - g_;
-                  extent[i] = G::kTileSide;
-                  hi[i] = lo[i] + extent[i];
-                }
-                if (detail::window_uniform<n>(tir, lo, hi, tir.surround)) return;
-                detail::fill_window<n>(tir, lo, extent, w);
-                for (int j = 0; j < G::kTileCells; ++j) {
-                  Index<n> q;
-                  for (int i = 0; i < n; ++i) q[i] = lo[i] + ((j >> (3 * i)) & 7);
-                  values[static_cast<std::size_t>(j)] = w.at(q);
-                }
-                detail::tile_mask<n>(wide.grid, c, t, tile, mask);
-                builder.set_values(t, values, mask);
-              });
-              wide.grid.set_chunk(c, std::move(builder));
-            }
-          });
-    });
-    return wide;
   }
 
   // ---- the grid ----------------------------------------------------------------------------
@@ -451,7 +414,12 @@ class Offsetter {
     std::int64_t base = 0;
     for (int i = 0; i < n; ++i) base += (((j >> (3 * i)) & 7) + radius_) * s.window.stride[i];
     for (std::size_t k = 0; k < offsets_.size(); ++k) {
-      if (largest_ - dist_lo_[k] <= std::max({in, ex, 0.0})) break;  // no farther ball does more
+      // No farther ball does more: once a side is claimed only its own balls matter (the input
+      // is consistent, or the conflict shows at the nearer balls); unclaimed, both must be out
+      // of reach.
+      const bool in_done = largest_in_ - dist_lo_[k] <= std::max(in, 0.0);
+      const bool ex_done = largest_out_ - dist_lo_[k] <= std::max(ex, 0.0);
+      if ((in > 0.0 && in_done) || (ex > 0.0 && ex_done) || (in_done && ex_done)) break;
       const std::int32_t u = s.window.values[static_cast<std::size_t>(base + s.window_offsets[k])];
       if (u < 0) {
         in = std::max(in, sub_down(grown_in_[static_cast<std::size_t>(-u)], dist_hi_[k]));
@@ -470,7 +438,7 @@ class Offsetter {
   std::vector<Index<n>> offsets_;
   std::vector<double> dist_hi_, dist_lo_;
   std::vector<double> grown_in_, grown_out_;
-  double largest_ = 0.0, saturating_ = 0.0, half_sigma_ = 0.5;
+  double largest_in_ = 0.0, largest_out_ = 0.0, saturating_ = 0.0, half_sigma_ = 0.5;
   std::unique_ptr<CellSetDistance<n>> not_interior_, not_exterior_, near_;
 };
 

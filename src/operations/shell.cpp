@@ -6,9 +6,9 @@
 // Drain holes: each drain is a capsule of diameter D from the given point (in the cavity) along
 // its axis to where the axis leaves the input's domain — beyond the part, since the input's
 // surround claims the outside of its domain — rasterised by to_cdr (SPEC §4, exact for a capsule)
-// on the shell's frame grown so that the capsule's surround can be certified, and subtracted like
-// any CSG operand. Within the wall the hole is a cylinder of diameter D; its round cap lies at the
-// point.
+// on the shell's frame grown so that the capsule's surround can be certified (the shell copied
+// onto it: the same lattice, exact), and subtracted like any CSG operand. Within the wall the hole
+// is a cylinder of diameter D; its round cap lies at the point.
 
 #include <cmath>
 #include <string>
@@ -64,10 +64,16 @@ Cdr<n> drill(const Cdr<n>& part, const Frame<n>& input_frame, const Drain<n>& dr
   Cdr<n> grown = part;
   std::int64_t have = (part.frame.size[0] - input_frame.size[0]) / 2;
   if (have < cells) {
+    // The same lattice, grown: every claim carries over exactly (embed_image).
     frame = grown_frame<n>(input_frame, cells);
-    ConvertOptions convert;
-    convert.exec = exec;
-    grown = resample<n>(part, frame, part.quant, convert);
+    Index<n> shift;
+    if (detail::same_lattice_inside<n>(part.frame, frame, shift)) {
+      grown = detail::embed_image<Cdr<n>>(part, frame, shift, exec);
+    } else {
+      ConvertOptions convert;
+      convert.exec = exec;
+      grown = resample<n>(part, frame, part.quant, convert);
+    }
   }
   ConvertOptions convert;
   convert.exec = exec;

@@ -49,6 +49,13 @@ set(CEDAR_LIBRARY_SOURCES
   mesh_import/mesh_to_image.cpp
   mesh_import/winding_number.cpp
   verify/check_mesh_correct.cpp
+  operations/complement.cpp
+  operations/csg.cpp
+  operations/intersect.cpp
+  operations/offset.cpp
+  operations/shell.cpp
+  operations/subtract.cpp
+  operations/unite.cpp
   shape.cpp
   scene.cpp
   tape.cpp

@@ -68,6 +68,7 @@ std::vector<Contour> contours(const Cdr<2>& section, const Exec& exec) {
   options.exec = exec;
   const Mesh<2> mesh = to_mesh<2>(section, options);
   std::vector<Contour> out;
+  const detail::DiscGapFinder gaps_of(section);
   for (const Polyline& line : polylines(mesh)) {
     if (!line.closed) {
       throw Error("contours: the marching simplices gave an open chain of " +
@@ -80,7 +81,7 @@ std::vector<Contour> contours(const Cdr<2>& section, const Exec& exec) {
     c.hole = c.area < 0.0;
     const std::size_t n = c.points.size();
     std::vector<detail::DiscGaps> gaps(n);
-    for (std::size_t i = 0; i < n; ++i) gaps[i] = detail::disc_gaps(section, c.points[i]);
+    for (std::size_t i = 0; i < n; ++i) gaps[i] = gaps_of(c.points[i]);
     c.edge_bound.resize(n);
     double perimeter = 0.0;
     {

@@ -71,6 +71,52 @@ DiscGaps disc_gaps(const Cdr<2>& section, const Vec<2>& p) {
   }
 }
 
+DiscGapFinder::DiscGapFinder(const Cdr<2>& section)
+    : section_(section), reach_(section.quant.rad(section.quant.m).hi) {
+  const std::int64_t r = first_radius(section);
+  const RoundingScope scope(RoundingScope::Mode::upward);
+  for (std::int64_t dv = -r; dv <= r; ++dv) {
+    for (std::int64_t du = -r; du <= r; ++du) {
+      const double a = static_cast<double>(du), b = static_cast<double>(dv);
+      offsets_.push_back(
+          Offset{du, dv, upward::mul_down(section.frame.sigma, upward::sqrt_down(a * a + b * b))});
+    }
+  }
+  std::sort(offsets_.begin(), offsets_.end(), [](const Offset& x, const Offset& y) {
+    if (x.lower != y.lower) return x.lower < y.lower;
+    return x.dv != y.dv ? x.dv < y.dv : x.du < y.du;
+  });
+}
+
+[[gnu::noinline]] DiscGaps DiscGapFinder::operator()(const Vec<2>& p) const {
+  const Index<2> j = cell_of(section_.frame, p);
+  DiscGaps g{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    // e ≥ ‖p − ċ(j)‖, so cell j + D is at least lower(D) − e from p and its disc's gap at least
+    // lower(D) − e − rad(m).
+    const IBox<2> c = upward::centre<2>(section_.frame, j);
+    double e2 = 0.0;
+    for (int i = 0; i < 2; ++i) e2 += upward::sqr(upward::sub(Interval::raw(p[i], p[i]), c[i])).hi;
+    const double e = upward::sqrt_up(e2) + reach_;
+    for (const Offset& o : offsets_) {
+      const double worst = std::max(g.interior, g.exterior);
+      if (worst < std::numeric_limits<double>::infinity() &&
+          -(upward::opaque(-o.lower) + e) >= worst)
+        return g;
+      const Index<2> q{{j[0] + o.du, j[1] + o.dv}};
+      const std::int32_t u = section_.value(q);
+      if (u == 0) continue;
+      double& best = u < 0 ? g.interior : g.exterior;
+      best = std::min(best, gap_up(section_, p, q, u));
+    }
+  }
+  if (g.interior < std::numeric_limits<double>::infinity() &&
+      g.exterior < std::numeric_limits<double>::infinity())
+    return g;
+  return disc_gaps(section_, p);  // a sign not in the window: grow it
+}
+
 int certified_side(const Cdr<2>& section, const Vec<2>& p) {
   const Index<2> j = cell_of(section.frame, p);
   const RoundingScope scope(RoundingScope::Mode::upward);

@@ -5,6 +5,7 @@
 // them.
 
 #include <cstdint>
+#include <vector>
 
 #include "cedar/cdr.hpp"
 #include "cedar/vec.hpp"
@@ -18,6 +19,23 @@ struct DiscGaps {
   double exterior;
 };
 DiscGaps disc_gaps(const Cdr<2>& section, const Vec<2>& p);
+
+/// disc_gaps for many points of one image: the window's cells nearest first, stopping when no
+/// farther cell can lower either bound (the same bounds as disc_gaps, faster).
+class DiscGapFinder {
+ public:
+  explicit DiscGapFinder(const Cdr<2>& section);
+  DiscGaps operator()(const Vec<2>& p) const;
+
+ private:
+  struct Offset {
+    std::int64_t du, dv;
+    double lower;  // RD(σ‖D‖)
+  };
+  const Cdr<2>& section_;
+  double reach_;  // RU(rad(m))
+  std::vector<Offset> offsets_;
+};
 
 /// −1 when p certainly lies in an interior disc, +1 in an exterior disc, 0 when no disc near p is
 /// certain to hold it.

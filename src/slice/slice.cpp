@@ -120,6 +120,7 @@ class Slicer {
             std::ceil((std::max(reach_, saturation_) + 3.0 * sigma_) / frame.sigma)) +
         2 + static_cast<std::int64_t>(std::ceil(sigma_ / frame.sigma));
     ring_ = ring_cells;
+    make_offsets();
     classify_column_tiles();
   }
 
@@ -136,6 +137,13 @@ class Slicer {
 
  private:
   static constexpr int kSide = Grid<2>::kTileSide;
+
+  /// A column offset of the windows, with a certified lower bound (RD) of the distance from
+  /// the home column's centre to the column's centre (balls) or closed box (gaps).
+  struct Offset {
+    std::int64_t du, dv;
+    double lower;
+  };
   static constexpr std::size_t kTileCells = static_cast<std::size_t>(Grid<2>::kTileCells);
 
   struct Failure {
@@ -172,6 +180,31 @@ class Slicer {
     const int a = i == 0 ? au_ : av_;
     const double x = frame_.origin[i] + frame_.sigma * (static_cast<double>(j) + 0.5);
     return floor_index((x - cdr_.frame.origin[a]) / sigma_);
+  }
+
+  /// The window offsets, nearest first (ties in a fixed order: deterministic).
+  void make_offsets() {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    const auto lower = [&](double a, double b) {
+      // RD(σ √(a² + b²)) for whole or half-integer a, b ≥ 0 (a² + b² is exact).
+      return upward::mul_down(sigma_, upward::sqrt_down(a * a + b * b));
+    };
+    for (std::int64_t dv = -wb_; dv <= wb_; ++dv)
+      for (std::int64_t du = -wb_; du <= wb_; ++du)
+        ball_offsets_.push_back(Offset{
+            du, dv, lower(static_cast<double>(std::abs(du)), static_cast<double>(std::abs(dv)))});
+    const auto gap = [](std::int64_t d) {
+      return std::max(0.0, static_cast<double>(std::abs(d)) - 0.5);
+    };
+    for (std::int64_t dv = -ws_; dv <= ws_; ++dv)
+      for (std::int64_t du = -ws_; du <= ws_; ++du)
+        gap_offsets_.push_back(Offset{du, dv, lower(gap(du), gap(dv))});
+    const auto order = [](const Offset& a, const Offset& b) {
+      if (a.lower != b.lower) return a.lower < b.lower;
+      return a.dv != b.dv ? a.dv < b.dv : a.du < b.du;
+    };
+    std::sort(ball_offsets_.begin(), ball_offsets_.end(), order);
+    std::sort(gap_offsets_.begin(), gap_offsets_.end(), order);
   }
 
   // ---- the column tiles: which 8×8 columns are saturated in every ball layer ---------------
@@ -431,35 +464,40 @@ class Slicer {
           return sign ? quant_.m : -quant_.m;
       }
     }
+    // e ≥ ‖x − ċ(home)‖: the remaining offsets D (nearest first) are at least lb(D) − e away.
+    const double e = upward::sqrt_up(off_u[hu] + off_v[hv]);
     std::array<double, 2> best{0.0, 0.0};
-    for (std::int64_t cv = hv - wb_; cv <= hv + wb_; ++cv) {
-      for (std::int64_t cu = hu - wb_; cu <= hu + wb_; ++cu) {
-        const std::size_t c = static_cast<std::size_t>(cu + s.col_n[0] * cv);
-        for (int sign = 0; sign < 2; ++sign) {
-          const double r = s.radius[sign][c];
-          if (r <= best[sign]) continue;
-          const double d = upward::sqrt_up(off_u[cu] + off_v[cv]);
-          best[sign] = std::max(best[sign], sub_down(r, d));
-        }
+    for (const Offset& o : ball_offsets_) {
+      // No column from here on can beat the smaller best: r − d ≤ rad(m) − (lb − e).
+      if (sub_down(o.lower, e) >= reach_ - std::min(best[0], best[1])) break;
+      const std::int64_t cu = hu + o.du, cv = hv + o.dv;
+      const std::size_t c = static_cast<std::size_t>(cu + s.col_n[0] * cv);
+      for (int sign = 0; sign < 2; ++sign) {
+        const double r = s.radius[sign][c];
+        if (r <= best[sign]) continue;
+        const double d = upward::sqrt_up(off_u[cu] + off_v[cv]);
+        best[sign] = std::max(best[sign], sub_down(r, d));
       }
     }
     if (saturated_cells_) {
+      // Without an unsaturated column in the window the disc of radius (ws − 1)σ avoids them
+      // all (the centre lies in column home ± 1).
+      const double cap = upward::mul_down(sigma_, static_cast<double>(ws_ - 1));
       for (int sign = 0; sign < 2; ++sign) {
         if (best[sign] >= saturation_) continue;  // already ±m′
         if (best[1 - sign] > 0.0) continue;       // a disc of the other sign holds the centre
         if (s.unsat[sign][static_cast<std::size_t>(hu + s.col_n[0] * hv)]) continue;  // ℓ₂ ≈ 0
-        double nearest = std::numeric_limits<double>::infinity();
-        for (std::int64_t cv = hv - ws_; cv <= hv + ws_; ++cv) {
-          for (std::int64_t cu = hu - ws_; cu <= hu + ws_; ++cu) {
-            const std::size_t c = static_cast<std::size_t>(cu + s.col_n[0] * cv);
-            if (s.unsat[sign][c]) nearest = std::min(nearest, add_down(gap_u[cu], gap_v[cv]));
-          }
+        double nearest = std::numeric_limits<double>::infinity();                     // RD(gap²)
+        for (const Offset& o : gap_offsets_) {
+          const double lower = sub_down(o.lower, e);  // the remaining gaps are at least this
+          if (lower >= cap || (lower > 0.0 && upward::mul_down(lower, lower) >= nearest)) break;
+          const std::int64_t cu = hu + o.du, cv = hv + o.dv;
+          if (s.unsat[sign][static_cast<std::size_t>(cu + s.col_n[0] * cv)])
+            nearest = std::min(nearest, add_down(gap_u[cu], gap_v[cv]));
         }
-        // Nothing unsaturated in the window: the disc of radius (ws − 1)σ avoids every such
-        // column (the centre lies in column home ± 1).
         const double l2 = nearest == std::numeric_limits<double>::infinity()
-                              ? upward::mul_down(sigma_, static_cast<double>(ws_ - 1))
-                              : upward::sqrt_down(nearest);
+                              ? cap
+                              : std::min(cap, upward::sqrt_down(nearest));
         best[sign] = std::max(best[sign], l2);
       }
     }
@@ -649,13 +687,14 @@ class Slicer {
   double reach_ = 0.0;       // RU(rad(m))
   double saturation_ = 0.0;  // RU(γ′m′)
   bool saturated_cells_ = false;
-  std::int64_t wb_ = 0, ws_ = 0, w_ = 0;  // column windows: balls, saturation, both
-  std::int64_t k_lo_ = 0, k_hi_ = 0;      // ball layers [k_lo, k_hi)
-  std::vector<std::int64_t> cut_;         // layers whose slab holds h
-  std::int64_t cut_lo_ = 0, cut_hi_ = 0;  // their range (consecutive)
-  std::vector<double> disc_table_;        // ρ per ball layer and magnitude (small m)
-  std::vector<double> layer_t2_up_;       // RU(t²) per ball layer
-  std::int64_t ring_ = 0;                 // 2-D cells outside the domain evaluated for the surround
+  std::int64_t wb_ = 0, ws_ = 0, w_ = 0;            // column windows: balls, saturation, both
+  std::int64_t k_lo_ = 0, k_hi_ = 0;                // ball layers [k_lo, k_hi)
+  std::vector<std::int64_t> cut_;                   // layers whose slab holds h
+  std::int64_t cut_lo_ = 0, cut_hi_ = 0;            // their range (consecutive)
+  std::vector<double> disc_table_;                  // ρ per ball layer and magnitude (small m)
+  std::vector<Offset> ball_offsets_, gap_offsets_;  // the windows, nearest first
+  std::vector<double> layer_t2_up_;                 // RU(t²) per ball layer
+  std::int64_t ring_ = 0;  // 2-D cells outside the domain evaluated for the surround
   std::array<std::int64_t, 2> tile_lo_{}, tile_n_{};
   std::array<std::vector<std::int32_t>, 2> not_class_;
 };

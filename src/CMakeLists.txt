@@ -34,6 +34,9 @@ set(CEDAR_LIBRARY_SOURCES
   io/ply.cpp
   io/stl.cpp
   io/svg.cpp
+  io/layer_svg.cpp
+  io/cli_layers.cpp
+  io/layer_masks.cpp
   io/png.cpp
   mesh/bir_to_mesh.cpp
   mesh/cdr_to_mesh.cpp
@@ -57,6 +60,11 @@ set(CEDAR_LIBRARY_SOURCES
   operations/subtract.cpp
   operations/unite.cpp
   shape.cpp
+  slice/contours.cpp
+  slice/disc_gaps.cpp
+  slice/layer_mask.cpp
+  slice/slice.cpp
+  slice/slice_layers.cpp
   scene.cpp
   tape.cpp
 )

@@ -239,3 +239,17 @@ cedar_test(check_mesh_correct_test SOURCES mesh_import/check_mesh_correct_test.c
 cedar_test(make_mesh_cli_test SOURCES mesh_import/make_mesh_cli_test.cpp)
 target_compile_definitions(make_mesh_cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(make_mesh_cli_test cedar_cli)
+# Issue 16: certified print slices (docs/slices.md).
+cedar_test(slice_test SOURCES slice/slice_test.cpp LONG)
+cedar_test(layer_files_test SOURCES slice/layer_files_test.cpp)
+target_compile_definitions(layer_files_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(layer_files_test cedar_cli)
+add_test(NAME read_layer_svg
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/slice/read_layer_svg.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(read_layer_svg PROPERTIES LABELS unit)
+# The README's slice pictures are made by a script; it must keep working (rsvg-convert, python3).
+add_test(NAME slice_pictures
+         COMMAND bash ${PROJECT_SOURCE_DIR}/examples/slice_pictures.sh $<TARGET_FILE:cedar_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slice_pictures)
+set_tests_properties(slice_pictures PROPERTIES LABELS unit)

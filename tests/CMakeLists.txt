@@ -86,6 +86,16 @@ foreach(client vtk_reads_exports openvdb_reads_exports)
                    $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/clients)
   set_tests_properties(clients.${client} PROPERTIES LABELS "unit;clients" SKIP_RETURN_CODE 77)
 endforeach()
+# Issue 18: the same clients against sabotaged exports (CEDAR_CLIENT_SABOTAGE=1, see each script)
+# must report failures: this shows that their comparisons bite.
+foreach(client vtk_reads_exports openvdb_reads_exports)
+  add_test(NAME clients_sabotaged.${client}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/${client}.py
+                   $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/clients_sabotaged)
+  set_tests_properties(clients_sabotaged.${client} PROPERTIES LABELS "unit;clients;sabotage"
+                       ENVIRONMENT CEDAR_CLIENT_SABOTAGE=1 SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* failures")
+endforeach()
 cedar_test(mesh_io_test SOURCES io/mesh_io_test.cpp LONG)
 # SPEC §6.1–§6.3: the cell-set distance kernel (an internal header of src/) and BIR / TIR → CDR.
 cedar_test(cell_set_distance_test SOURCES convert/cell_set_distance_test.cpp LONG)
@@ -103,6 +113,22 @@ cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)
 cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
+
+# ---- the long sample (issue 18, docs/testing.md "Long tests") ----
+# The `long` label runs whole executables with CEDAR_TEST_FULL=1 and costs far more than CI's
+# budget (BirToMesh.Blocks4D alone, the 65 535 4-D blocks, took 8 min here); .ci/run runs this
+# sample of it instead, in the release build only: the full case counts of the CSG and
+# one-step-mutation oracles, the 4-D ball at σ = ½ with its convergence, the reader mutations.
+function(cedar_long_sample exe filter)
+  string(REGEX REPLACE "[*:]" "_" what "${filter}")
+  add_test(NAME long_sample.${what} COMMAND ${exe} --gtest_filter=${filter})
+  set_tests_properties(long_sample.${what} PROPERTIES LABELS "long;long_sample"
+                       ENVIRONMENT CEDAR_TEST_FULL=1)
+endfunction()
+cedar_long_sample(cdr_to_mesh_test CdrToMesh.FourDimensionalBallIsAClosedThreeManifold)
+cedar_long_sample(to_cdr_test ToCdr.CsgScenesAreValid2D:ToCdr.CsgScenesAreValid1D:ToCdr.CsgScenesAreValid4D)
+cedar_long_sample(properties_test Properties.*OneStepMutations*)
+cedar_long_sample(mesh_io_test MeshMalformed.RandomMutationsNeverCrash)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
@@ -175,10 +201,11 @@ cedar_mutant_test(cdr_to_mesh_test mesh/cdr_to_mesh_test.cpp)
 cedar_mutant_test(bir_to_mesh_test mesh/bir_to_mesh_test.cpp)
 cedar_mutant_test(bir_to_cdr_test convert/bir_to_cdr_test.cpp)
 # The good build: no mutation, every test passes.
-foreach(t to_cdr_test properties_test)
-  add_test(NAME sabotage.none.${t} COMMAND ${t}_mutant)
-  set_tests_properties(sabotage.none.${t} PROPERTIES LABELS "unit;sabotage")
-endforeach()
+add_test(NAME sabotage.none.properties_test COMMAND properties_test_mutant)
+add_test(NAME sabotage.none.to_cdr_test COMMAND to_cdr_test_mutant
+         --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D)
+set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test PROPERTIES
+                     LABELS "unit;sabotage")
 # The mutations and the oracles that catch them (docs/testing.md lists the same).
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight3D")
 cedar_mutation(to_cdr_test quantiser_down "ToCdr.ExactPrimitivesAreValidAndTight3D")

@@ -52,7 +52,10 @@ for bits in ("8", "2", "16"):
     out = k.replace(".cedar", ".vdb")
     run("convert", k, "-o", out)
     sabotage = os.environ.get("CEDAR_CLIENT_SABOTAGE") == "1"
-    dumped = k.replace(bits, {"8": "16", "2": "8", "16": "2"}[bits]) if sabotage else k
+    # The file name, not the whole path: a work directory whose name holds the digits (wt-18)
+    # must not be rewritten.
+    other = {"8": "16", "2": "8", "16": "2"}[bits]
+    dumped = os.path.join(work, f"k{other}.cedar") if sabotage else k
     if sabotage and not os.path.exists(dumped):
         run("make", os.path.join(source, "examples", "ball.json"), "--res", "2", "--bits",
             {"8": "16", "2": "8", "16": "2"}[bits], "-o", dumped)

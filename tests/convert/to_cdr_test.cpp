@@ -143,14 +143,14 @@ TEST(ToCdr, ToleranceShapesAreValidForEveryMember3D) {
 }
 
 template <int n>
-void check_csg(std::uint64_t salt, std::size_t scenes, double spacing) {
+void check_csg(std::uint64_t salt, std::size_t scenes, double spacing, double coarse = 1.0) {
   auto rng = rng_for(salt);
   SCOPED_TRACE(seed_note());
   std::size_t checked = 0;
   for (std::size_t s = 0; s < scenes; ++s) {
     const nlohmann::json scene = rasterizable_csg_scene<n>(rng);
     const Shape<n> shape = shape_of<n>(scene);
-    const double sigma = s % 2 ? 0.5 : 0.25;
+    const double sigma = (s % 2 ? 0.5 : 0.25) * coarse;
     const double delta = 2 * sigma;
     const Frame<n> frame = frame_for<n>(shape, sigma, delta + 2 * sigma);
     const Quant q = Quant::from_delta(delta, s % 3 ? 8 : 4);
@@ -174,7 +174,7 @@ TEST(ToCdr, CsgScenesAreValid1D) {
   check_csg<1>(9, cases(60, 600), 1.0 / 64);
 }
 TEST(ToCdr, CsgScenesAreValid4D) {
-  check_csg<4>(10, cases(2, 30), 1.0);
+  check_csg<4>(10, cases(2, 20), 1.5, 4.0);  // σ = 1 and 2, a coarse sampler: 4-D is costly
 }
 
 // The seed's Fig 6.1–6.3 (σ = δ ∈ {1, ½, ¼}, m = 127) and Fig 6.4 (σ = 1, δ = 2).

@@ -598,6 +598,7 @@ TEST(CdrToMesh, TwoDimensionalScenesGiveSimplePolygons) {
 TEST(CdrToMesh, FourDimensionalBallIsAClosedThreeManifold) {
   const nlohmann::json scene = nlohmann::json::parse(
       R"({"dimension": 4, "shape": {"ball": {"center": [8, 8, 8, 8], "radius": 3.3}}})");
+  std::vector<double> errors;
   for (const double sigma : full_run() ? std::vector<double>{1.0, 0.5} : std::vector<double>{1.0}) {
     const Cdr<4> cdr = cdr_of<4>(scene, sigma);
     const Mesh<4> mesh = to_mesh<4>(cdr);
@@ -607,7 +608,13 @@ TEST(CdrToMesh, FourDimensionalBallIsAClosedThreeManifold) {
     std::printf(
         "[ info ] 4-D ball sigma=%g: %zu vertices, %zu tetrahedra, volume %.4f (exact %.4f)\n",
         sigma, mesh.vertices.size(), mesh.simplices.size(), r.volume, exact);
-    EXPECT_NEAR(r.volume, exact, 0.1 * exact);
+    EXPECT_NEAR(r.volume, exact, 0.1 * exact);  // σ = 1: the radius is 3.3 cells
+    errors.push_back(std::abs(r.volume - exact) / exact);
+  }
+  // Issue 18, item 8: the error converges (order 2 expected; asserted: halving σ divides it by
+  // at least 3, order ≥ log₂ 3).
+  if (errors.size() == 2) {
+    EXPECT_LT(errors[1], errors[0] / 3);
   }
 }
 
@@ -615,7 +622,7 @@ TEST(CdrToMesh, EnclosedVolumeConverges) {
   // Marching simplices on a piecewise-linear interpolant of (quantised) distances: the volume
   // error should fall like σ² (the quantum γ = 2σ/127 adds O(σ/127)). Asserted: it falls at every
   // halving of σ from 1/σ = 2 on, and the order fitted over the run, log₂(e(2)/e(16)) / 3, is at
-  // least 1 (tolerance: half the expected order 2).
+  // least 1.8 (the expected order 2 less 10 %; issue 18: it used to accept order 1).
   const double exact = 4.0 / 3.0 * std::numbers::pi * 125.0;
   std::vector<std::pair<int, double>> errors;
   for (const int res : {1, 2, 4, 8, 16}) {
@@ -628,7 +635,7 @@ TEST(CdrToMesh, EnclosedVolumeConverges) {
     EXPECT_LT(errors[k].second, errors[k - 1].second) << "1/sigma " << errors[k].first;
   const double order = std::log2(errors[1].second / errors.back().second) / 3.0;
   std::printf("[ info ] fitted order %.2f\n", order);
-  EXPECT_GE(order, 1.0);
+  EXPECT_GE(order, 1.8);
 }
 
 TEST(CdrToMesh, SameBytesForAnyThreadCount) {

@@ -93,6 +93,16 @@ foreach(client vtk_reads_exports openvdb_reads_exports)
                    $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/clients)
   set_tests_properties(clients.${client} PROPERTIES LABELS "unit;clients" SKIP_RETURN_CODE 77)
 endforeach()
+# Issue 18: the same clients against sabotaged exports (CEDAR_CLIENT_SABOTAGE=1, see each script)
+# must report failures: this shows that their comparisons bite.
+foreach(client vtk_reads_exports openvdb_reads_exports)
+  add_test(NAME clients_sabotaged.${client}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/${client}.py
+                   $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/clients_sabotaged)
+  set_tests_properties(clients_sabotaged.${client} PROPERTIES LABELS "unit;clients;sabotage"
+                       ENVIRONMENT CEDAR_CLIENT_SABOTAGE=1 SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* failures")
+endforeach()
 cedar_test(mesh_io_test SOURCES io/mesh_io_test.cpp LONG)
 # SPEC §6.1–§6.3: the cell-set distance kernel (an internal header of src/) and BIR / TIR → CDR.
 cedar_test(cell_set_distance_test SOURCES convert/cell_set_distance_test.cpp LONG)
@@ -114,6 +124,22 @@ cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
 cedar_test(offset_test SOURCES operations/offset_test.cpp LONG)
 cedar_test(csg_test SOURCES operations/csg_test.cpp)
 cedar_test(shell_test SOURCES operations/shell_test.cpp LONG)
+
+# ---- the long sample (issue 18, docs/testing.md "Long tests") ----
+# The `long` label runs whole executables with CEDAR_TEST_FULL=1 and costs far more than CI's
+# budget (BirToMesh.Blocks4D alone, the 65 535 4-D blocks, took 8 min here); .ci/run runs this
+# sample of it instead, in the release build only: the full case counts of the CSG and
+# one-step-mutation oracles, the 4-D ball at σ = ½ with its convergence, the reader mutations.
+function(cedar_long_sample exe filter)
+  string(REGEX REPLACE "[*:]" "_" what "${filter}")
+  add_test(NAME long_sample.${what} COMMAND ${exe} --gtest_filter=${filter})
+  set_tests_properties(long_sample.${what} PROPERTIES LABELS "long;long_sample"
+                       ENVIRONMENT CEDAR_TEST_FULL=1)
+endfunction()
+cedar_long_sample(cdr_to_mesh_test CdrToMesh.FourDimensionalBallIsAClosedThreeManifold)
+cedar_long_sample(to_cdr_test ToCdr.CsgScenesAreValid2D:ToCdr.CsgScenesAreValid1D:ToCdr.CsgScenesAreValid4D)
+cedar_long_sample(properties_test Properties.*OneStepMutations*)
+cedar_long_sample(mesh_io_test MeshMalformed.RandomMutationsNeverCrash)
 
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
@@ -150,6 +176,66 @@ cedar_sabotaged_test(shape_test_sabotaged shape_test.cpp)
 add_test(NAME shape_test_sabotaged.ExactPrimitives COMMAND shape_test_sabotaged --gtest_filter=*Exact*)
 set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "unit;sabotage"
                      PASS_REGULAR_EXPRESSION "not in the interval")
+
+# ---- sabotage (issue 18, docs/testing.md): ONE mutant library, the mutation chosen at run time ----
+# cedar_mutant is the library compiled with CEDAR_SABOTAGE_HOOKS (src/core/sabotage.hpp); the
+# environment variable CEDAR_SABOTAGE names the active mutation. Each entry below runs one test
+# (or filter) against one mutation and passes only if GoogleTest reports a failed test — an abort
+# (e.g. a misspelt mutation) does not count. sabotage.none.* runs the mutant with no mutation and
+# must pass, so the hooks are inert when unset. The real libcedar never sees the define.
+add_library(cedar_mutant STATIC ${CEDAR_LIBRARY_SOURCES})
+target_compile_definitions(cedar_mutant PRIVATE CEDAR_SABOTAGE_HOOKS)
+target_include_directories(cedar_mutant PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
+                           PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cedar_mutant PUBLIC nlohmann_json::nlohmann_json TBB::tbb
+                      PRIVATE cedar_native_deps cedar_warnings cedar_fp)
+set(CEDAR_MUTANT_TESTS)
+function(cedar_mutant_test name source)
+  add_executable(${name}_mutant ${source})
+  target_include_directories(${name}_mutant PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name}_mutant PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name}_mutant PRIVATE cedar_mutant cedar_oracles cedar_mpfi cedar_warnings
+                        cedar_fp GTest::gtest GTest::gmock GTest::gtest_main)
+endfunction()
+# cedar_mutation(<test> <mutation> <gtest filter>): the test must fail under the mutation; the
+# ctest entry is sabotage.<mutation>.<filter>.
+function(cedar_mutation test mutation filter)
+  string(REGEX REPLACE "[*:]" "_" what "${filter}")
+  set(entry sabotage.${mutation}.${what})
+  add_test(NAME ${entry} COMMAND ${test}_mutant --gtest_filter=${filter})
+  set_tests_properties(${entry} PROPERTIES LABELS "unit;sabotage" ENVIRONMENT CEDAR_SABOTAGE=${mutation}
+                       PASS_REGULAR_EXPRESSION "\\[  FAILED  \\] [0-9]+ tests?, listed below")
+endfunction()
+cedar_mutant_test(to_cdr_test convert/to_cdr_test.cpp)
+cedar_mutant_test(properties_test properties/properties_test.cpp)
+cedar_mutant_test(cdr_to_mesh_test mesh/cdr_to_mesh_test.cpp)
+cedar_mutant_test(bir_to_mesh_test mesh/bir_to_mesh_test.cpp)
+cedar_mutant_test(bir_to_cdr_test convert/bir_to_cdr_test.cpp)
+# The good build: no mutation, every test passes.
+add_test(NAME sabotage.none.properties_test COMMAND properties_test_mutant)
+add_test(NAME sabotage.none.to_cdr_test COMMAND to_cdr_test_mutant
+         --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D)
+set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test PROPERTIES
+                     LABELS "unit;sabotage")
+# The mutations and the oracles that catch them (docs/testing.md lists the same).
+cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight3D")
+cedar_mutation(to_cdr_test quantiser_down "ToCdr.ExactPrimitivesAreValidAndTight3D")
+cedar_mutation(bir_to_cdr_test quantiser_up "BirToCdr.CorrectAndTightForItsShape3D")
+cedar_mutation(to_cdr_test sign_per_tile "ToCdr.ExactPrimitivesAreValidAndTight2D")
+cedar_mutation(to_cdr_test csg_overclaim "ToCdr.CsgScenesAreValid3D")
+cedar_mutation(properties_test quantiser_up "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(properties_test quantiser_down "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(properties_test sign_per_tile "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(properties_test csg_overclaim "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+cedar_mutation(cdr_to_mesh_test dropped_triangle "CdrToMesh.KnownTopologies")
+cedar_mutation(cdr_to_mesh_test flipped_face "CdrToMesh.KnownTopologies")
+cedar_mutation(bir_to_mesh_test dropped_triangle "BirToMesh.TestBall")
+cedar_mutation(bir_to_mesh_test flipped_face "BirToMesh.TestBall")
+# A wrong tape: check_correct / check_tight walk the node tree (src/verify), so they see it.
+cedar_mutation(properties_test tape_ball "Properties.ConversionOutputsAreConsistentCorrectAndTight")
+# Boundaries on the grid and 1-D / 4-D images see the quantiser's over-claim too.
+cedar_mutation(to_cdr_test quantiser_up "ToCdr.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight1D")
 
 # SPEC §8: the accuracy study — its metrics against hand-computed meshes, and a --quick run of
 # `cedar experiment accuracy` (every file, the columns, finite values, the scaling of the errors).

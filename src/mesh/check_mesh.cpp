@@ -553,7 +553,10 @@ MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& opti
 
 template <int n>
 MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
-  return detail::in_arena(options.exec, [&] { return check_mesh_in_arena<n>(mesh, options); });
+  // The steps honour cancellation; progress is not reported (each step would restart it).
+  MeshCheckOptions quiet = options;
+  quiet.exec.progress = nullptr;
+  return detail::in_arena(options.exec, [&] { return check_mesh_in_arena<n>(mesh, quiet); });
 }
 
 template MeshReport check_mesh<2>(const Mesh<2>&, const MeshCheckOptions&);

@@ -48,6 +48,11 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/self_intersections.cpp
   mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp
+  mesh_import/bvh.cpp
+  mesh_import/mesh_input.cpp
+  mesh_import/mesh_to_image.cpp
+  mesh_import/winding_number.cpp
+  verify/check_mesh_correct.cpp
   operations/complement.cpp
   operations/csg.cpp
   operations/intersect.cpp
@@ -55,10 +60,6 @@ set(CEDAR_LIBRARY_SOURCES
   operations/shell.cpp
   operations/subtract.cpp
   operations/unite.cpp
-  mesh_import/bvh.cpp
-  mesh_import/mesh_input.cpp
-  mesh_import/mesh_to_image.cpp
-  mesh_import/winding_number.cpp
   shape.cpp
   slice/contours.cpp
   slice/disc_gaps.cpp

@@ -28,6 +28,7 @@
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -68,7 +69,10 @@ void run(const MeshArgs& a, const Image& image) {
   options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
   options.allow_thin_band = true;  // warned above
+  ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
+  options.exec.progress = [&bar](double f) { bar.update(f); };
   const Mesh<n> mesh = to_mesh<n>(image, options);
+  bar.finish();
   MeshReport r;
   if (!a.no_check) {
     MeshCheckOptions checks;
@@ -135,18 +139,17 @@ void run(const MeshArgs& a, const Image& image) {
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
     out << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
-              << simplex << "\n"
-              << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
-              << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
-              << " non-manifold vertices)\n"
-              << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
-              << " misoriented faces)\n"
-              << "degenerate  " << r.degenerate << "\n"
-              << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
-              << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
-              << "euler       " << r.euler << "\n";
-    if (r.self_intersections >= 0)
-      out << "self-intersections " << r.self_intersections << "\n";
+        << simplex << "\n"
+        << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
+        << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
+        << " non-manifold vertices)\n"
+        << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
+        << " misoriented faces)\n"
+        << "degenerate  " << r.degenerate << "\n"
+        << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
+        << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
+        << "euler       " << r.euler << "\n";
+    if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
     out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
@@ -166,7 +169,7 @@ void add_mesh_command(CLI::App& app) {
                   "Image file (.cedar, .nrrd, .mha, .mhd, .vdb): BIR, TIR or CDR, 2-D or 3-D")
       ->required();
   cmd->add_option("-o,--output", a->output,
-                  "Mesh file: .stl, .ply, .obj (3-D); .svg, .ply, .obj (2-D)")
+                  "Mesh file: .stl, .ply, .obj, .3mf (3-D); .svg, .ply, .obj (2-D)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the mesh checks as one JSON object");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
@@ -182,19 +185,19 @@ void add_mesh_command(CLI::App& app) {
       ->excludes("--self-intersections");
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
-    const AnyImage image = read_image(a->input);
-    std::visit(
-        [&](const auto& im) {
-          using I = std::decay_t<decltype(im)>;
-          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
-          if constexpr (n == 2 || n == 3) {
-            run<n, I>(*a, im);
-          } else {
-            throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
-                        "; cedar mesh extracts 2-D and 3-D images");
-          }
-        },
-        image);
+      const AnyImage image = read_image(a->input);
+      std::visit(
+          [&](const auto& im) {
+            using I = std::decay_t<decltype(im)>;
+            constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+            if constexpr (n == 2 || n == 3) {
+              run<n, I>(*a, im);
+            } else {
+              throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
+                          "; cedar mesh extracts 2-D and 3-D images");
+            }
+          },
+          image);
     });
   });
 }

@@ -3,6 +3,8 @@
 // resampled (SPEC §6.4, cedar::resample) onto one frame — by default the lattice hull of all the
 // inputs' domains at the first input's σ, so that no part is cut off — and quantisation; the
 // resampled images are correct for every shape the inputs are correct for, so the rules apply.
+// An input on the common frame's lattice, inside it and of the same quantisation is copied
+// instead (embed_image: every centre keeps its claim, exactly, and it is much cheaper).
 
 #include <cmath>
 #include <string>
@@ -71,10 +73,10 @@ Image pair(CsgOperation operation, const Image& a, const Image& b, const Exec& e
 
 // Fold: A ∪ B ∪ C = (A ∪ B) ∪ C; A ∩ B ∩ C likewise; A ∖ B ∖ C = A ∖ (B ∪ C).
 template <class Image>
-Image fold(CsgOperation operation, const std::vector<Image>& images, const Exec& exec) {
-  Image acc = pair<Image>(operation, images[0], images[1], exec);
+Image fold(CsgOperation operation, const std::vector<const Image*>& images, const Exec& exec) {
+  Image acc = pair<Image>(operation, *images[0], *images[1], exec);
   for (std::size_t k = 2; k < images.size(); ++k)
-    acc = pair<Image>(operation, acc, images[k], exec);
+    acc = pair<Image>(operation, acc, *images[k], exec);
   return acc;
 }
 
@@ -102,15 +104,26 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
       frames.push_back(im.frame);
     }
     const Frame<n> frame = same ? first.frame : csg_frame<n>(frames, sigma);
-    std::vector<Image> on_frame;
+    // The inputs on the common frame: resampled where needed, else the inputs themselves.
+    std::vector<Image> resampled(images.size());
+    std::vector<const Image*> on_frame;
     ConvertOptions convert;
     convert.exec = options.exec;
-    for (const Image& im : images) {
-      on_frame.push_back(
-          im.frame == frame && im.quant == quant ? im : resample<n>(im, frame, quant, convert));
+    for (std::size_t k = 0; k < images.size(); ++k) {
+      const Image& im = images[k];
+      if (im.frame == frame && im.quant == quant) {
+        on_frame.push_back(&im);
+      } else if (Index<n> shift;
+                 im.quant == quant && detail::same_lattice_inside<n>(im.frame, frame, shift)) {
+        resampled[k] = detail::embed_image<Image>(im, frame, shift, options.exec);  // exact
+        on_frame.push_back(&resampled[k]);
+      } else {
+        resampled[k] = resample<n>(im, frame, quant, convert);
+        on_frame.push_back(&resampled[k]);
+      }
     }
     r.image = fold<Image>(operation, on_frame, options.exec);
-    r.stats = detail::operation_stats<n>(r.image, on_frame.front(), 0, false, options.exec);
+    r.stats = detail::operation_stats<n>(r.image, *on_frame.front(), 0, false, options.exec);
   } else {
     for (const Image& im : images) {
       if (!(im.frame == first.frame)) {
@@ -119,7 +132,9 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
                     "them to CDRs first)");
       }
     }
-    r.image = fold<Image>(operation, images, options.exec);
+    std::vector<const Image*> all;
+    for (const Image& im : images) all.push_back(&im);
+    r.image = fold<Image>(operation, all, options.exec);
     r.stats =
         detail::operation_stats<n>(r.image, first, 0, Image::kind == ImageKind::bir, options.exec);
   }

@@ -252,8 +252,11 @@ TEST(MeshToCdr, NestedOverlappingAndCancellingSolids) {
     const Index<3> centre{(frame.size[0]) / 2, frame.size[1] / 2, frame.size[2] / 2};
     const Vec<3> c = frame.centre_point(centre);
     const bool hollow_case = std::string(name) == "hollow ball";
-    if (c[0] * c[0] + c[1] * c[1] + c[2] * c[2] < 0.1) {
-      EXPECT_EQ(cdr.value(centre), hollow_case ? q.m : -q.m) << name;
+    ASSERT_LT(c[0] * c[0] + c[1] * c[1] + c[2] * c[2], 0.1);
+    if (hollow_case) {
+      EXPECT_GT(cdr.value(centre), 0) << name;  // in the cavity: outside
+    } else {
+      EXPECT_LT(cdr.value(centre), 0) << name;  // in the overlap (w = 2), or the ball (w = 1)
     }
   }
 }

@@ -11,15 +11,18 @@ set(CEDAR_LIBRARY_SOURCES
   convert/tir_to_bir.cpp
   convert/tir_to_cdr.cpp
   core/exact_predicates.cpp
+  dense.cpp
   frame.cpp
   grid.cpp
   image.cpp
   interval.cpp
   picture.cpp
   properties/check_consistent.cpp
-  properties/check_correct.cpp
   properties/check_maximal.cpp
-  properties/check_tight.cpp
+  properties/claims.cpp
+  verify/check_correct.cpp
+  verify/check_tight.cpp
+  verify/tree_shape.cpp
   render/render_image.cpp
   io/native.cpp
   io/metaimage.cpp
@@ -32,6 +35,9 @@ set(CEDAR_LIBRARY_SOURCES
   io/ply.cpp
   io/stl.cpp
   io/svg.cpp
+  io/layer_svg.cpp
+  io/cli_layers.cpp
+  io/layer_masks.cpp
   io/png.cpp
   mesh/bir_to_mesh.cpp
   mesh/cdr_to_mesh.cpp
@@ -47,7 +53,19 @@ set(CEDAR_LIBRARY_SOURCES
   mesh_import/mesh_to_image.cpp
   mesh_import/winding_number.cpp
   verify/check_mesh_correct.cpp
+  operations/complement.cpp
+  operations/csg.cpp
+  operations/intersect.cpp
+  operations/offset.cpp
+  operations/shell.cpp
+  operations/subtract.cpp
+  operations/unite.cpp
   shape.cpp
+  slice/contours.cpp
+  slice/disc_gaps.cpp
+  slice/layer_mask.cpp
+  slice/slice.cpp
+  slice/slice_layers.cpp
   scene.cpp
   tape.cpp
 )
@@ -69,7 +87,13 @@ target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # src/: internal headers as "core/…", "mesh/…"
-target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
+# Warnings and rounding flags are for building cedar only: not part of the installed link
+# interface (cmake/Install.cmake exports cedar_native_deps, which a static library still needs).
+target_link_libraries(cedar PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps
+                      $<BUILD_INTERFACE:cedar_warnings> $<BUILD_INTERFACE:cedar_fp>)
+# Position-independent, so that the Python module (python/, a shared object) and a consumer's
+# shared libraries can link the static library.
+set_target_properties(cedar PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # PNG pictures (io/png.cpp, SPEC §9): libpng. The sabotaged copy in tests/ compiles png.cpp too;
 # it finds png.h on the system include path and no sabotaged test links its symbols.
 find_package(PNG REQUIRED)

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 
 #include <sys/wait.h>
@@ -14,37 +15,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli_runner.hpp"
+
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-  std::string err;
-};
+using Result = cedar::test::CliResult;
 
 // Runs the cedar binary with arguments (a shell fragment), capturing stdout and stderr.
-Result cedar(const std::string& args) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("cedar_cli_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto out = dir / "out", err = dir / "err";
-  const std::string cmd =
-      std::string(CEDAR_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int rc = std::system(cmd.c_str());
-  const auto slurp = [](const std::filesystem::path& p) {
-    std::string s;
-    if (FILE* f = std::fopen(p.c_str(), "rb")) {
-      std::array<char, 4096> buf;
-      std::size_t k;
-      while ((k = std::fread(buf.data(), 1, buf.size(), f)) > 0) s.append(buf.data(), k);
-      std::fclose(f);
-    }
-    return s;
-  };
-  Result r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
-  std::filesystem::remove_all(dir);
-  return r;
-}
+Result cedar(const std::string& args) { return cedar::test::run_cli(args); }
 
 const std::string kExamples = std::string(CEDAR_SOURCE_DIR) + "/examples/";
 
@@ -293,6 +271,9 @@ TEST(Cli, CheckFailsOnABrokenImage) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("FAILED"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cell (3, 8)"), std::string::npos) << r.out;
+  const auto broken = nlohmann::json::parse(cedar("check --json " + out + " --shape " + disk).out);
+  EXPECT_EQ(broken["correct"]["violated"], 1);
+  EXPECT_EQ(broken["correct"]["undecided"], 0);
   EXPECT_EQ(cedar("check " + out).status, 1);  // inconsistent on its own
   // A scene of another dimension, and a non-CDR image, are errors.
   EXPECT_EQ(cedar("check " + out + " --shape " + kExamples + "ball.json").status, 1);
@@ -300,6 +281,33 @@ TEST(Cli, CheckFailsOnABrokenImage) {
   const Result tir = cedar("check " + out);
   EXPECT_EQ(tir.status, 1);
   EXPECT_NE(tir.err.find("holds a tir"), std::string::npos) << tir.err;
+  std::filesystem::remove(out);
+  std::filesystem::remove(disk);
+}
+
+// Issue 18, item 7: undecided is never a pass. An image whose only claim (the surround's) the
+// shape's bounding box cannot certify — all cells 0, surround +m, a disk touching the domain's
+// border — has its correctness decided for no claim at all: the check must fail and say so.
+TEST(Cli, CheckFailsWhenCorrectnessDecidesNothing) {
+  cedar::Cdr<2> k;
+  k.frame = cedar::Frame<2>::make(1.0, cedar::Vec<2>{}, cedar::Index<2>{{16, 16}});
+  k.quant = cedar::Quant::from_delta(2.0, 8);
+  k.surround = k.quant.m;
+  k.grid = cedar::Grid<2>(k.frame.size, cedar::Grid<2>::width_for(k.quant.m), 0);
+  const std::string out = temp_path("undecided.cedar"), disk = temp_path("touching.json");
+  cedar::write_native(out, k);
+  std::ofstream(disk) << R"({"dimension": 2, "shape": {"ball": {"center": [8, 8], "radius": 8}}})";
+  const Result r = cedar("check --json " + out + " --shape " + disk);
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("decided none of the image's 1 claims"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["correct"]["checked"], 1);
+  EXPECT_EQ(j["correct"]["violated"], 0);
+  EXPECT_EQ(j["correct"]["undecided"], 1);
+  EXPECT_EQ(j["consistent"]["violated"], 0);
+  EXPECT_EQ(j["consistent"]["undecided"], 0);
+  // Without --shape nothing is claimed against a shape: consistency alone decides (and passes).
+  EXPECT_EQ(cedar("check " + out).status, 0);
   std::filesystem::remove(out);
   std::filesystem::remove(disk);
 }
@@ -568,6 +576,35 @@ TEST(Cli, MeshBadOutputsWriteNothing) {
   EXPECT_NE(missing.err.find("nope.cedar: cannot open"), std::string::npos) << missing.err;
   EXPECT_EQ(cedar("mesh " + image).status, 2);  // -o is required
   std::filesystem::remove(image);
+}
+
+// --no-check (issue 19): the same file as with the checks, nothing of the checks printed, exit 0
+// even for a mesh whose checks fail; not together with --self-intersections.
+TEST(Cli, MeshNoCheckWritesTheSameFileAndSkipsTheChecks) {
+  const std::string scene = temp_path("mesh-nc.json"), image = temp_path("mesh-nc.cedar");
+  std::ofstream(scene) << R"({ "dimension": 3, "domain": { "min": [0, 0, 0], "max": [8, 8, 8] },
+    "shape": { "complement": { "ball": { "center": [4, 4, 4], "radius": 2 } } } })";
+  ASSERT_EQ(cedar("make " + scene + " --res 2 -o " + image).status, 0);
+  const std::string checked = temp_path("mesh-nc-a.ply"), unchecked = temp_path("mesh-nc-b.ply");
+  EXPECT_EQ(cedar("mesh " + image + " -o " + checked).status, 1);  // inward: fails its checks
+  const Result r = cedar("mesh " + image + " -o " + unchecked + " --no-check");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("checks skipped (--no-check)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("closed"), std::string::npos) << r.out;
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(checked), bytes(unchecked));
+  const Result j = cedar("mesh " + image + " -o " + unchecked + " --no-check --json");
+  EXPECT_EQ(j.status, 0);
+  const auto json = nlohmann::json::parse(j.out);
+  EXPECT_EQ(json.at("checked"), false);
+  EXPECT_FALSE(json.contains("closed"));
+  EXPECT_EQ(json.at("simplices"), cedar::read_mesh<3>(unchecked).simplices.size());
+  EXPECT_EQ(cedar("mesh " + image + " -o " + unchecked + " --no-check --self-intersections").status,
+            2);
+  for (const auto& f : {scene, image, checked, unchecked}) std::filesystem::remove(f);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // cedar check FILE [--shape SCENE] [--json] [--require-tight]: SPEC §5 — consistency and
 // maximality always, correctness and tightness against a scene when one is given. Exit 0 only
-// when no claim is violated: consistency and correctness fail the check. Tightness and
+// when no claim is violated: consistency and correctness fail the check, and so does a
+// correctness check that decided no claim at all (every claim undecided). Tightness and
 // maximality measure how much the image leaves unsaid — reported, and failing only on request
 // (--require-tight): a CDR converted from a TIR or resampled is correct for the shape but never
 // tight for it, and a CDR made from a shape is rarely maximal — see docs/decisions.md.
@@ -20,6 +21,7 @@
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -87,8 +89,18 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
            bool require_tight, double thicken) {
   nlohmann::json out;
   out["file"] = path;
-  const PropertyReport consistent = check_consistent<n>(cdr);
-  const PropertyReport maximal = check_maximal<n>(cdr);
+  // A progress bar per check on a terminal (issue 11); none in pipes, logs or tests.
+  const auto options = [&](ProgressBar& bar) {
+    CheckOptions o;
+    o.exec.progress = [&bar](double f) { bar.update(f); };
+    return o;
+  };
+  ProgressBar consistency_bar("cedar check " + path + ": consistent");
+  const PropertyReport consistent = check_consistent<n>(cdr, options(consistency_bar));
+  consistency_bar.finish();
+  ProgressBar maximality_bar("cedar check " + path + ": maximal");
+  const PropertyReport maximal = check_maximal<n>(cdr, options(maximality_bar));
+  maximality_bar.finish();
   bool ok = consistent.violated == 0;
   out["consistent"] = to_json(consistent, false, false);
   out["maximal"] = to_json(maximal, false, true);
@@ -109,9 +121,22 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
                   "-D, the image " + std::to_string(n) + "-D");
     }
     const Shape<n>& shape = std::get<Scene<n>>(any).shape;
-    correct = check_correct<n>(cdr, shape);
-    tight = check_tight<n>(cdr, shape);
+    ProgressBar correct_bar("cedar check " + path + ": correct");
+    correct = check_correct<n>(cdr, shape, options(correct_bar));
+    correct_bar.finish();
+    ProgressBar tight_bar("cedar check " + path + ": tight");
+    tight = check_tight<n>(cdr, shape, options(tight_bar));
+    tight_bar.finish();
     ok = ok && correct.violated == 0 && (!require_tight || tight.violated == 0);
+    // Undecided is never a pass (SPEC §5): a check of correctness that decided no claim at all
+    // has shown nothing, so it fails (issue 18). Tightness stays informational: it is always
+    // undecided for a weak shape.
+    if (correct.checked == correct.undecided) {
+      ok = false;
+      std::cerr << "cedar check: " << path << ": correctness against " << scene_path
+                << " decided none of the image's " << correct.checked
+                << " claims (all undecided)\n";
+    }
     out["correct"] = to_json(correct, false, false);
     out["tight"] = to_json(tight, true, false);
   }

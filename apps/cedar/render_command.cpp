@@ -2,6 +2,7 @@
 // SPEC §8 "Pictures", §9: a PNG picture of a 2-D image, or of one slice of a 3-D image, drawn
 // like the seed's figures (include/cedar/render.hpp), with the true boundary of a scene's shape.
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -9,12 +10,15 @@
 #include <type_traits>
 #include <variant>
 
+#include <nlohmann/json.hpp>
+
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
 #include "cedar/io/png.hpp"
 #include "cedar/render.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -23,7 +27,7 @@ struct RenderArgs {
   std::string input, output, scene;
   int axis = 2, cell_px = 0;
   std::int64_t slice = -1;
-  bool slice_given = false, axis_given = false;
+  bool slice_given = false, axis_given = false, json = false;
 };
 
 template <class Image>
@@ -62,8 +66,20 @@ void render_one(const Image& image, const RenderArgs& a, const std::optional<Any
       throw Error(a.input + ": " + e.what());
     }
     write_png(a.output, picture);
-    std::cout << "wrote " << a.output << ": " << picture.width << " x " << picture.height
-              << " pixels\n";
+    if (a.json) {
+      std::error_code ec;
+      const std::uint64_t bytes = std::filesystem::is_regular_file(a.output, ec)
+                                      ? std::filesystem::file_size(a.output, ec)
+                                      : 0;
+      const nlohmann::json j = {{"output", a.output},
+                                {"width", picture.width},
+                                {"height", picture.height},
+                                {"bytes_on_disk", bytes}};
+      summary_stream(a.output) << j.dump(2) << "\n";
+      return;
+    }
+    summary_stream(a.output) << "wrote " << a.output << ": " << picture.width << " x "
+                             << picture.height << " pixels\n";
   }
 }
 
@@ -83,9 +99,15 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--cell-px", a->cell_px,
                   "Pixels per cell side (default: about 800 px wide, >= 4)")
       ->check(CLI::Range(1, 256));
+  cmd->add_flag("--json", a->json, "Print what was written as one JSON object");
   cmd->callback([a, cmd] {
     a->axis_given = cmd->count("--axis") > 0;
     a->slice_given = cmd->count("--slice") > 0;
+    const std::string& out = a->output;  // before any work (issue 11, bug 7)
+    const bool png = out.size() >= 4 && (out.compare(out.size() - 4, 4, ".png") == 0 ||
+                                         out.compare(out.size() - 4, 4, ".PNG") == 0);
+    if (!png) throw Error(out + ": output: cedar render writes a .png picture, not this extension");
+    refuse_output_over_input(out, {a->input, a->scene});
     std::optional<AnyScene> scene;
     if (!a->scene.empty()) scene = load_scene(a->scene);
     const AnyImage image = read_image(a->input);

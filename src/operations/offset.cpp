@@ -414,12 +414,18 @@ class Offsetter {
     std::int64_t base = 0;
     for (int i = 0; i < n; ++i) base += (((j >> (3 * i)) & 7) + radius_) * s.window.stride[i];
     for (std::size_t k = 0; k < offsets_.size(); ++k) {
-      // No farther ball does more: once a side is claimed only its own balls matter (the input
-      // is consistent, or the conflict shows at the nearer balls); unclaimed, both must be out
-      // of reach.
+      // No farther ball does more. Unclaimed, both sides must be out of reach. A cell claimed on
+      // the shrinking side (exterior for R > 0) needs only its own side's balls (the other side's
+      // reach rad(m) + |R| is what makes scans long). A cell claimed on the growing side is also
+      // scanned for the shrinking side's balls to their short reach rad(m) − |R|, so that an
+      // inconsistent input shows as a cell claimed both ways.
       const bool in_done = largest_in_ - dist_lo_[k] <= std::max(in, 0.0);
       const bool ex_done = largest_out_ - dist_lo_[k] <= std::max(ex, 0.0);
-      if ((in > 0.0 && in_done) || (ex > 0.0 && ex_done) || (in_done && ex_done)) break;
+      const bool growing_in = r_ >= 0.0;
+      const double shrinking = growing_in ? ex : in;
+      const bool shrinking_done = growing_in ? ex_done : in_done;
+      const bool growing_done = growing_in ? in_done : ex_done;
+      if (shrinking > 0.0 ? shrinking_done : growing_done && shrinking_done) break;
       const std::int32_t u = s.window.values[static_cast<std::size_t>(base + s.window_offsets[k])];
       if (u < 0) {
         in = std::max(in, sub_down(grown_in_[static_cast<std::size_t>(-u)], dist_hi_[k]));

@@ -161,16 +161,15 @@ int main(int argc, char** argv) {
       ov.push_back(seconds_since(t0));
       grown = copy;
     }
-    // The sign of OpenVDB's offset: the surface must have moved outward (a point at radius
-    // 5 + R/2 is now inside).
-    const openvdb::Vec3d probe =
-        grown->transform().worldToIndex(openvdb::Vec3d(8 + 5 + r / 2, 8, 8));
+    // The sign of OpenVDB's offset: the surface must have moved outward (the node on the old
+    // surface, radius 5, is now inside, at about −R).
+    const openvdb::Vec3d probe = grown->transform().worldToIndex(openvdb::Vec3d(8.0 + 5.0, 8, 8));
     const float inside = grown->tree().getValue(openvdb::Coord::round(probe));
     std::printf("offset %gσ     cedar %.4f s  openvdb %.4f s  ratio time %.3f\n", cells, median(oc),
                 median(ov), median(oc) / median(ov));
     std::printf(
         "  wrong: cedar claims %lld (of %lld cells, %lld uncertified); openvdb voxels off by "
-        "> sigma/2: %lld of %lld active (probe at radius 5 + R/2: %s)\n",
+        "> sigma/2: %lld of %lld active (probe at radius 5: %s)\n",
         static_cast<long long>(cedar_wrong(out.image, 5 + r)),
         static_cast<long long>(out.stats.cells),
         static_cast<long long>(out.stats.cells_uncertified),

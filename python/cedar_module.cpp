@@ -31,6 +31,7 @@
 #include "cedar/io/image_io.hpp"
 #include "cedar/io/mesh_io.hpp"
 #include "cedar/mesh_extract.hpp"
+#include "cedar/mesh_import.hpp"
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "cedar/version.hpp"
@@ -455,9 +456,17 @@ py::dict report_dict(const PropertyReport& r, bool lost_steps, bool slack) {
   return d;
 }
 
-py::dict check_py(const PyImage& im, const py::object& shape, int threads) {
+py::dict check_py(const PyImage& im, const py::object& shape, std::optional<double> thicken,
+                  int threads) {
+  // A mesh file (issue 13): correctness only, as `cedar check FILE --shape MESH [--thicken T]`.
+  const bool mesh_shape = py::isinstance<py::str>(shape) && is_mesh_path(shape.cast<std::string>());
+  if (thicken && !mesh_shape) throw Error("check: thicken applies to a mesh shape only");
+  if (thicken && !(std::isfinite(*thicken) && *thicken >= 0)) {
+    throw Error("check: thicken: must be finite and >= 0");
+  }
+  const std::string mesh_path = mesh_shape ? shape.cast<std::string>() : std::string();
   std::optional<PyScene> loaded;
-  const PyScene* scene = shape.is_none() ? nullptr : &scene_arg(shape, loaded);
+  const PyScene* scene = shape.is_none() || mesh_shape ? nullptr : &scene_arg(shape, loaded);
   struct Reports {
     PropertyReport consistent, maximal, correct, tight;
   } r;
@@ -481,6 +490,14 @@ py::dict check_py(const PyImage& im, const py::object& shape, int threads) {
           r.correct = check_correct<n>(image, s->shape, options);
           r.tight = check_tight<n>(image, s->shape, options);
         }
+        if (mesh_shape) {
+          if constexpr (n == 3) {
+            r.correct = cedar::check_correct(image, read_mesh<3>(mesh_path),
+                                             MeshSolid{thicken.value_or(0.0)}, options);
+          } else {
+            throw Error(mesh_path + ": a mesh is 3-D, the image " + std::to_string(n) + "-D");
+          }
+        }
       } else {
         throw Error((im.path.empty() ? std::string("check") : im.path) + ": holds a " +
                     image_kind_name(I::kind) +
@@ -492,10 +509,8 @@ py::dict check_py(const PyImage& im, const py::object& shape, int threads) {
   out["file"] = im.path.empty() ? py::object(py::none()) : py::object(py::str(im.path));
   out["consistent"] = report_dict(r.consistent, false, false);
   out["maximal"] = report_dict(r.maximal, false, true);
-  if (scene) {
-    out["correct"] = report_dict(r.correct, false, false);
-    out["tight"] = report_dict(r.tight, true, false);
-  }
+  if (scene || mesh_shape) out["correct"] = report_dict(r.correct, false, false);
+  if (scene) out["tight"] = report_dict(r.tight, true, false);
   return out;
 }
 
@@ -661,7 +676,9 @@ PYBIND11_MODULE(_cedar, mod) {
           arg("bits") = py::none(), arg("tolerance") = py::none(), arg("grid") = py::none(),
           "Reads an image file by extension; the options say how a foreign volume is imported");
   mod.def("check", &check_py, arg("image"), arg("shape") = py::none(), py::kw_only(),
-          arg("threads") = 0, "The report of `cedar check --json` as a dict");
+          arg("thicken") = py::none(), arg("threads") = 0,
+          "The report of `cedar check --json` as a dict; shape: a scene, its path, or a mesh "
+          "file (correctness only; thicken: the mesh's thickening)");
   mod.def("to_mesh", &to_mesh_py, arg("image"), py::kw_only(), arg("threads") = 0,
           arg("allow_thin_band") = false, arg("seed") = 0,
           "The boundary mesh: (vertices (V, n) float64 in (x, y, z) order, faces (F, n) int64)");

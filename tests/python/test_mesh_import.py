@@ -4,6 +4,7 @@ the file holds; and the images are checked cell by cell against the exact signed
 box the mesh bounds (an oracle independent of cedar)."""
 
 import itertools
+import json
 
 import numpy as np
 import pytest
@@ -226,3 +227,47 @@ def test_mesh_argument_errors(tmp_path, examples):
         cedar.make_from_mesh(nan, f, res=4)
     with pytest.raises(cedar.Error):
         cedar.read_mesh(str(tmp_path / "missing.stl"))
+
+
+@pytest.mark.parametrize("thicken", [None, 0.25])
+def test_check_against_a_mesh_equals_cedar_check(box_files, cli, tmp_path, thicken):
+    """cedar.check(image, MESH) is `cedar check --shape MESH --json` (correctness only, by the
+    library's independent mesh evaluation); a one-step over-claim in one cell is caught."""
+    d, _ = box_files
+    mesh = d / "box.stl"
+    extra = [] if thicken is None else ["--thicken", thicken]
+    options = {} if thicken is None else {"thicken": thicken}
+    path = tmp_path / "box.cedar"
+    cli("make", mesh, "-o", path, "--res", 4, "--delta", 0.75, *extra)
+    expected = json.loads(cli("check", path, "--shape", mesh, "--json", *extra).stdout)
+    image = cedar.read(str(path))
+    got = cedar.check(image, str(mesh), **options)
+    assert got == expected
+    assert set(got) == {"file", "consistent", "maximal", "correct"}
+    assert got["correct"]["violated"] == 0 and got["correct"]["checked"] > 0
+    # Sabotage: the unsaturated claim nearest the surface grows by one step (an over-claim of γ
+    # somewhere, as the exact box distance shows; the check must see a violation).
+    u = image.values()
+    exact = box_distance(centres(image))
+    if thicken:  # the solid is every point within T of the surface: a hollow box
+        exact = np.abs(exact) - thicken
+    band = (u != 0) & (np.abs(u) < image.m)
+    slack = np.where(band, np.abs(exact) - np.abs(image.distances()), np.inf)
+    k = np.unravel_index(np.argmin(slack), u.shape)
+    assert slack[k] < image.gamma  # one more step claims more than the exact distance
+    u[k] += np.sign(u[k])
+    bad = tmp_path / "bad.cedar"
+    cedar.Image.from_values(u, like=image).write(str(bad))
+    r = cli("check", bad, "--shape", mesh, "--json", *extra, expect_ok=False)
+    assert r.returncode == 1
+    got = cedar.check(cedar.read(str(bad)), str(mesh), **options)
+    assert got == json.loads(r.stdout)
+    assert got["correct"]["violated"] >= 1
+
+
+def test_check_thicken_needs_a_mesh(examples):
+    cdr = cedar.make(str(examples / "disk.json"), res=1)
+    with pytest.raises(cedar.Error, match="thicken applies to a mesh shape only"):
+        cedar.check(cdr, str(examples / "disk.json"), thicken=1.0)
+    with pytest.raises(cedar.Error, match="a mesh is 3-D, the image 2-D"):
+        cedar.check(cdr, "box.stl")

@@ -10,21 +10,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "cedar/io/mesh_io.hpp"
 #include "mesh_import/mesh_fixtures.hpp"
+#include "support/cli_runner.hpp"
 
 namespace cedar::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
 
 class MakeMeshCli : public ::testing::Test {
  protected:
@@ -34,24 +29,14 @@ class MakeMeshCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
-  CliRun cedar(const std::string& args) const {
-    const std::string cmd =
-        std::string(CEDAR_CLI_PATH) + " " + args + " >" + path("stdout") + " 2>" + path("stderr");
-    const int rc = std::system(cmd.c_str());
-    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(path("stdout")), slurp(path("stderr"))};
-  }
+  static std::string slurp(const fs::path& p) { return slurp_file(p); }
+  static CliResult cedar(const std::string& args) { return run_cli(args); }
   void write_bytes(const std::string& name, const std::string& bytes) const {
     std::ofstream(path(name), std::ios::binary) << bytes;
   }
   // The command must fail with status 1, name the file and say `what`, and write nothing.
   void expect_refused(const std::string& input, const std::string& what) const {
-    const CliRun r = cedar("make " + input + " --res 2 -o " + path("out.cedar"));
+    const CliResult r = cedar("make " + input + " --res 2 -o " + path("out.cedar"));
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_NE(r.err.find(input), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
@@ -62,14 +47,14 @@ class MakeMeshCli : public ::testing::Test {
 
 TEST_F(MakeMeshCli, ExamplePartMakesChecksAndMeshesClosed) {
   const std::string part = std::string(CEDAR_SOURCE_DIR) + "/examples/bracket.stl";
-  const CliRun made = cedar("make " + part + " --res 2 -o " + path("part.cedar"));
+  const CliResult made = cedar("make " + part + " --res 2 -o " + path("part.cedar"));
   ASSERT_EQ(made.status, 0) << made.err;
   EXPECT_NE(made.out.find("15268 triangles, closed yes"), std::string::npos) << made.out;
-  const CliRun checked = cedar("check " + path("part.cedar") + " --shape " + part);
+  const CliResult checked = cedar("check " + path("part.cedar") + " --shape " + part);
   EXPECT_EQ(checked.status, 0) << checked.out << checked.err;
   EXPECT_NE(checked.out.find("correct"), std::string::npos);
   EXPECT_NE(checked.out.find(" 0 violated, 0 undecided"), std::string::npos) << checked.out;
-  const CliRun meshed = cedar("mesh " + path("part.cedar") + " -o " + path("back.stl"));
+  const CliResult meshed = cedar("mesh " + path("part.cedar") + " -o " + path("back.stl"));
   EXPECT_EQ(meshed.status, 0) << meshed.err;
   EXPECT_NE(meshed.out.find("closed      yes"), std::string::npos) << meshed.out;
   EXPECT_NE(meshed.out.find("oriented    yes"), std::string::npos) << meshed.out;
@@ -85,7 +70,7 @@ TEST_F(MakeMeshCli, BadInputsAreRefusedAndNothingIsWritten) {
   write_stl(path("open.stl"), open);
   expect_refused(path("open.stl"), "not closed: 3 unmatched edges");
   // ... which --thicken accepts.
-  const CliRun thick =
+  const CliResult thick =
       cedar("make " + path("open.stl") + " --res 4 --thicken 0.25 -o " + path("t.cedar"));
   EXPECT_EQ(thick.status, 0) << thick.err;
   write_bytes("nan.stl",
@@ -108,8 +93,8 @@ TEST_F(MakeMeshCli, BadInputsAreRefusedAndNothingIsWritten) {
                  "Could not find Object");
 #endif
   // --thicken belongs to meshes.
-  const CliRun scene = cedar("make " + std::string(CEDAR_SOURCE_DIR) +
-                             "/examples/ball.json --res 1 --thicken 1 -o " + path("s.cedar"));
+  const CliResult scene = cedar("make " + std::string(CEDAR_SOURCE_DIR) +
+                                "/examples/ball.json --res 1 --thicken 1 -o " + path("s.cedar"));
   EXPECT_NE(scene.status, 0);
   EXPECT_NE(scene.err.find("mesh inputs only"), std::string::npos) << scene.err;
 }

@@ -645,7 +645,11 @@ class Extractor {
       const int positive_corner = pos[0];
       // The crossing between neg[i] and pos[j], with its local coordinates and key.
       const auto vertex = [&](int i, int j) {
-        return crossing(p, cw, neg[static_cast<size_t>(i)], pos[static_cast<size_t>(j)], sc);
+        const int a = neg[static_cast<size_t>(i)], b = pos[static_cast<size_t>(j)];
+        const int lower = (a & b) == a ? a : b;
+        const auto slot = static_cast<size_t>(lower * kCorners + (lower == a ? b : a));
+        if (sc.edge_stamp[slot] == sc.stamp) return sc.edge_slot[slot];  // met in this cube
+        return crossing(p, cw, a, b, sc);
       };
       const auto local_of = [&](int i, int j) -> const std::array<double, n>& {
         const int a = neg[static_cast<size_t>(i)], b = pos[static_cast<size_t>(j)];

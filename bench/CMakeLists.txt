@@ -16,6 +16,15 @@ if(CEDAR_HAVE_OPENVDB)
   # as its users build it (-O2, default floating-point flags). cedar's kernels are in libcedar.
   target_link_libraries(openvdb_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
   target_include_directories(openvdb_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Issue 15: CSG union and offsets against csgUnionCopy and LevelSetFilter::offset.
+  add_executable(operations_bench peers/operations_bench.cpp)
+  target_link_libraries(operations_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
+  target_include_directories(operations_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # issue 13: to_cdr(mesh) vs meshToLevelSet on icospheres of the test ball (the icosphere comes
+  # from the tests' mesh fixtures, header only).
+  add_executable(mesh_to_cdr_bench peers/mesh_to_cdr_bench.cpp)
+  target_link_libraries(mesh_to_cdr_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
+  target_include_directories(mesh_to_cdr_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 else()
   message(STATUS "bench/peers: OpenVDB not found: openvdb_bench not built")
 endif()
@@ -39,3 +48,8 @@ if(CEDAR_HAVE_OPENVDB)
   target_link_libraries(mesh_bench PRIVATE cedar_openvdb)
   target_compile_definitions(mesh_bench PRIVATE CEDAR_MESH_BENCH_OPENVDB)
 endif()
+
+# Issue 16: slice_layers on the test ball at 1/sigma = 64 every 0.05 mm against to_mesh + a plain
+# plane-triangle cut in the same process (ratio time includes the meshing; memory ratio).
+add_executable(slice_bench slice_bench.cpp)
+target_link_libraries(slice_bench PRIVATE cedar TBB::tbb benchmark::benchmark cedar_warnings cedar_fp)

@@ -18,10 +18,11 @@ set(CEDAR_LIBRARY_SOURCES
   interval.cpp
   picture.cpp
   properties/check_consistent.cpp
-  properties/check_correct.cpp
   properties/check_maximal.cpp
-  properties/check_tight.cpp
   properties/claims.cpp
+  verify/check_correct.cpp
+  verify/check_tight.cpp
+  verify/tree_shape.cpp
   render/render_image.cpp
   io/native.cpp
   io/metaimage.cpp
@@ -34,6 +35,9 @@ set(CEDAR_LIBRARY_SOURCES
   io/ply.cpp
   io/stl.cpp
   io/svg.cpp
+  io/layer_svg.cpp
+  io/cli_layers.cpp
+  io/layer_masks.cpp
   io/png.cpp
   mesh/bir_to_mesh.cpp
   mesh/cdr_to_mesh.cpp
@@ -44,7 +48,24 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/self_intersections.cpp
   mesh/triangle_intersection.cpp
   mesh/tir_to_mesh.cpp
+  mesh_import/bvh.cpp
+  mesh_import/mesh_input.cpp
+  mesh_import/mesh_to_image.cpp
+  mesh_import/winding_number.cpp
+  verify/check_mesh_correct.cpp
+  operations/complement.cpp
+  operations/csg.cpp
+  operations/intersect.cpp
+  operations/offset.cpp
+  operations/shell.cpp
+  operations/subtract.cpp
+  operations/unite.cpp
   shape.cpp
+  slice/contours.cpp
+  slice/disc_gaps.cpp
+  slice/layer_mask.cpp
+  slice/slice.cpp
+  slice/slice_layers.cpp
   scene.cpp
   tape.cpp
 )
@@ -83,6 +104,22 @@ target_link_libraries(cedar PRIVATE PNG::PNG)
 # is PUBLIC so that the CLI and the tests know that include/cedar/io/vdb.hpp is implemented.
 find_package(ZLIB REQUIRED)
 target_link_libraries(cedar PRIVATE ZLIB::ZLIB)
+# 3MF meshes (io/threemf.cpp, issue 13): lib3mf 1.8 (lib3mf-dev, its v1 C interface), optional
+# like OpenVDB; CEDAR_HAVE_LIB3MF=1 is PUBLIC so that the CLI and tests know .3mf works.
+option(CEDAR_WITH_LIB3MF "Read and write .3mf meshes with lib3mf when it is found" ON)
+if(CEDAR_WITH_LIB3MF)
+  find_path(LIB3MF_INCLUDE_DIR Model/COM/NMR_DLLInterfaces.h PATH_SUFFIXES lib3mf)
+  find_library(LIB3MF_LIBRARY NAMES 3MF lib3MF)
+endif()
+if(CEDAR_WITH_LIB3MF AND LIB3MF_INCLUDE_DIR AND LIB3MF_LIBRARY)
+  message(STATUS "lib3mf found (${LIB3MF_LIBRARY}): .3mf meshes")
+  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/threemf.cpp)
+  target_include_directories(cedar SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
+  target_link_libraries(cedar PRIVATE ${LIB3MF_LIBRARY})
+  target_compile_definitions(cedar PUBLIC CEDAR_HAVE_LIB3MF=1)
+else()
+  message(STATUS "lib3mf not found (lib3mf-dev): no .3mf meshes")
+endif()
 if(CEDAR_HAVE_OPENVDB)
   target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp)
   target_link_libraries(cedar PRIVATE cedar_openvdb)

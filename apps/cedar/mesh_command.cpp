@@ -27,6 +27,8 @@
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
+#include "output.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -50,6 +52,8 @@ bool is_svg(const std::string& path) {
 template <int n, class Image>
 void run(const MeshArgs& a, const Image& image) {
   check_mesh_path<n>(a.output);  // before any work: a bad extension writes nothing
+  refuse_output_over_input(a.output, {a.input});
+  std::ostream& out = summary_stream(a.output);  // stderr when -o is a pipe or a device
   if constexpr (Image::kind == ImageKind::cdr) {
     // SPEC §7: an edge of length up to σ√n crossing ∂A has both ends unsaturated only if δ ≥ σ√n.
     const double delta = image.quant.delta();
@@ -62,16 +66,24 @@ void run(const MeshArgs& a, const Image& image) {
     }
   }
   MeshOptions options;
-  options.exec.threads = a.threads;
+  options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
   options.allow_thin_band = true;  // warned above
+  ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
+  options.exec.progress = [&bar](double f) { bar.update(f); };
   const Mesh<n> mesh = to_mesh<n>(image, options);
+  bar.finish();
   MeshReport r;
   if (!a.no_check) {
     MeshCheckOptions checks;
-    checks.exec.threads = a.threads;
+    checks.exec.threads = options.exec.threads;
     checks.self_intersections = a.self_intersections && n == 3;
     r = check_mesh<n>(mesh, checks);
+  }
+  if (mesh.simplices.empty()) {
+    std::cerr << "cedar: note: " << a.input
+              << ": the image has no boundary in its domain (an empty shape, or every cell on one "
+                 "side): the mesh is empty\n";
   }
   if constexpr (n == 2) {
     if (is_svg(a.output) && a.grid) {
@@ -95,9 +107,9 @@ void run(const MeshArgs& a, const Image& image) {
           {"file", a.input}, {"output", a.output}, {"kind", image_kind_name(Image::kind)},
           {"dimension", n},  {"vertices", nv},     {"simplices", ns},
           {"checked", false}};
-      std::cout << j.dump(2) << "\n";
+      out << j.dump(2) << "\n";
     } else {
-      std::cout << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
+      out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
                 << "\nchecks skipped (--no-check)\n";
     }
     return;
@@ -123,23 +135,22 @@ void run(const MeshArgs& a, const Image& image) {
                         {"problems", r.problems}};
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
-    std::cout << j.dump(2) << "\n";
+    out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
-    std::cout << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
-              << simplex << "\n"
-              << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
-              << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
-              << " non-manifold vertices)\n"
-              << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
-              << " misoriented faces)\n"
-              << "degenerate  " << r.degenerate << "\n"
-              << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
-              << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
-              << "euler       " << r.euler << "\n";
-    if (r.self_intersections >= 0)
-      std::cout << "self-intersections " << r.self_intersections << "\n";
-    std::cout << (r.ok() ? "ok" : "FAILED") << "\n";
+    out << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
+        << simplex << "\n"
+        << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
+        << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
+        << " non-manifold vertices)\n"
+        << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
+        << " misoriented faces)\n"
+        << "degenerate  " << r.degenerate << "\n"
+        << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
+        << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
+        << "euler       " << r.euler << "\n";
+    if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
+    out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
     std::cerr << "cedar: error: " << a.output << ": the mesh fails its checks (it was written):\n";
@@ -158,7 +169,7 @@ void add_mesh_command(CLI::App& app) {
                   "Image file (.cedar, .nrrd, .mha, .mhd, .vdb): BIR, TIR or CDR, 2-D or 3-D")
       ->required();
   cmd->add_option("-o,--output", a->output,
-                  "Mesh file: .stl, .ply, .obj (3-D); .svg, .ply, .obj (2-D)")
+                  "Mesh file: .stl, .ply, .obj, .3mf (3-D); .svg, .ply, .obj (2-D)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the mesh checks as one JSON object");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
@@ -173,19 +184,21 @@ void add_mesh_command(CLI::App& app) {
                 "Skip the mesh checks (closed, manifold, oriented, measures): write and exit 0")
       ->excludes("--self-intersections");
   cmd->callback([a] {
-    const AnyImage image = read_image(a->input);
-    std::visit(
-        [&](const auto& im) {
-          using I = std::decay_t<decltype(im)>;
-          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
-          if constexpr (n == 2 || n == 3) {
-            run<n, I>(*a, im);
-          } else {
-            throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
-                        "; cedar mesh extracts 2-D and 3-D images");
-          }
-        },
-        image);
+    naming_file({a->input, a->output}, [&] {
+      const AnyImage image = read_image(a->input);
+      std::visit(
+          [&](const auto& im) {
+            using I = std::decay_t<decltype(im)>;
+            constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+            if constexpr (n == 2 || n == 3) {
+              run<n, I>(*a, im);
+            } else {
+              throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
+                          "; cedar mesh extracts 2-D and 3-D images");
+            }
+          },
+          image);
+    });
   });
 }
 

@@ -75,6 +75,7 @@
 #include "cedar/mesh_extract.hpp"
 #include "core/huge_pages.hpp"
 #include "core/parallel.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 namespace {
@@ -782,7 +783,7 @@ Mesh<n> to_mesh(const Cdr<n>& cdr, const MeshOptions& options) {
                 "sigma*sqrt(n), or set MeshOptions::allow_thin_band");
   }
   Extractor<n> extractor(cdr);
-  return detail::in_arena(options.exec, [&] { return extractor.run(); });
+  return detail::sabotage_mesh<n>(detail::in_arena(options.exec, [&] { return extractor.run(); }));
 }
 
 template <int n>

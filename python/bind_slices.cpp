@@ -111,9 +111,23 @@ py::list contours_py(const PyImage& im, int threads) {
   return contour_list(c);
 }
 
+/// A mask as a (height, width, channels) uint8 array, row 0 at the top (as the PNG).
+py::array_t<std::uint8_t> mask_array(const RgbImage& mask) {
+  py::array_t<std::uint8_t> a(
+      {py::ssize_t{mask.height}, py::ssize_t{mask.width}, py::ssize_t{mask.channels}});
+  std::copy(mask.pixels.begin(), mask.pixels.end(), a.mutable_data());
+  return a;
+}
+
 py::list slice_layers_py(const PyImage& im, double layer, std::optional<double> start,
                          const py::object& axis_obj, std::optional<double> sigma, bool sections,
-                         int threads) {
+                         bool masks, std::optional<double> pixel, bool uncertain, int threads) {
+  if (pixel && !(std::isfinite(*pixel) && *pixel > 0)) {
+    throw Error("slice_layers: pixel: must be a finite number > 0");
+  }
+  if ((pixel || uncertain) && !masks) {
+    throw Error("slice_layers: pixel and uncertain apply with masks=True only");
+  }
   const Cdr<3>& cdr = cdr3_of("slice_layers", im);
   check_sigma("slice_layers", sigma);
   SliceLayersOptions options;
@@ -122,14 +136,22 @@ py::list slice_layers_py(const PyImage& im, double layer, std::optional<double> 
   options.start = start.value_or(std::numeric_limits<double>::quiet_NaN());
   if (start && !std::isfinite(*start)) throw Error("slice_layers: start: must be finite");
   options.sigma = sigma.value_or(0.0);
-  options.keep_sections = sections;
+  options.keep_sections = sections || masks;
   std::vector<Layer> layers;
+  std::vector<RgbImage> pictures;
   {
     py::gil_scoped_release release;
     layers = slice_layers(cdr, layer, options);
+    if (masks) {
+      MaskOptions mask;
+      mask.pixel = pixel.value_or(0.0);
+      mask.uncertain = uncertain;
+      for (const Layer& l : layers) pictures.push_back(layer_mask(l, mask));
+    }
   }
   py::list out;
-  for (Layer& l : layers) {
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    Layer& l = layers[k];
     py::dict d;
     d["z"] = l.z;
     d["outer"] = l.outer;
@@ -138,9 +160,8 @@ py::list slice_layers_py(const PyImage& im, double layer, std::optional<double> 
     d["perimeter"] = l.perimeter;
     d["bound"] = l.bound;
     d["contours"] = contour_list(l.contours);
-    if (sections) {
-      d["section"] = py::cast(PyImage{std::move(l.section)});
-    }
+    if (masks) d["mask"] = mask_array(pictures[k]);
+    if (sections) d["section"] = py::cast(PyImage{std::move(l.section)});
     out.append(d);
   }
   return out;
@@ -156,9 +177,10 @@ void bind_slices(py::module_& mod) {
           "y), y → (x, z), x → (y, z)); sigma: its cell size (default the CDR's)");
   mod.def("slice_layers", &slice_layers_py, arg("image"), py::kw_only(), arg("layer"),
           arg("start") = py::none(), arg("axis") = 2, arg("sigma") = py::none(),
-          arg("sections") = false, arg("threads") = 0,
+          arg("sections") = false, arg("masks") = false, arg("pixel") = py::none(),
+          arg("uncertain") = false, arg("threads") = 0,
           "The layers of `cedar slice`: a list of dicts {z, outer, holes, area, perimeter, bound, "
-          "contours[, section]}");
+          "contours[, section][, mask]}");
   mod.def("contours", &contours_py, arg("image"), py::kw_only(), arg("threads") = 0,
           "The closed, oriented, nested contours of a 2-D CDR with their certified bounds");
 }

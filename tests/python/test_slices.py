@@ -165,3 +165,28 @@ def test_slice_errors(made, examples):
         cedar.slice(image, 2, 8.0, sigma=-1)
     with pytest.raises(cedar.Error, match="contours are of 2-D CDRs"):
         cedar.contours(image)
+
+
+@pytest.mark.parametrize("options,flags", [
+    ({}, []),
+    ({"pixel": 0.3, "uncertain": True}, ["--pixel", 0.3, "--uncertain"]),
+])
+def test_layer_masks_equal_cedar_slice_pngs(made, cli, tmp_path, options, flags):
+    Image = pytest.importorskip("PIL.Image")
+    source = made / "bracket.cedar"
+    layers = cedar.slice_layers(cedar.read(str(source)), layer=2.0, masks=True, **options)
+    out = tmp_path / "masks"
+    cli("slice", source, "--layer", 2.0, *flags, "-o", f"{out}/")
+    files = sorted(out.glob("layer_*.png"))
+    assert len(files) == len(layers) > 0
+    for layer, path in zip(layers, files):
+        mask = layer["mask"]
+        assert mask.dtype == np.uint8 and mask.ndim == 3
+        png = np.array(Image.open(path))
+        if png.ndim == 2:
+            png = png[:, :, None]
+        np.testing.assert_array_equal(mask, png[:, :, :mask.shape[2]], err_msg=path.name)
+        if options.get("uncertain"):
+            assert set(np.unique(mask)) <= {0, 128, 255}
+    with pytest.raises(cedar.Error, match="masks=True only"):
+        cedar.slice_layers(cedar.read(str(source)), layer=2.0, pixel=0.3)

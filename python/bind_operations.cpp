@@ -71,9 +71,15 @@ PyImage csg_py(const char* name, CsgOperation operation, const py::args& args,
         for (std::size_t k = 0; k < in.size(); ++k) {
           const Image* im = std::get_if<Image>(&in[k]->image);
           if (!im) {
-            throw Error(std::string(name) + ": image " + std::to_string(k + 1) + " is " +
-                        describe(in[k]->image) + ", but image 1 is " + describe(in[0]->image) +
-                        " (CSG combines images of one kind and dimension)");
+            // The CLI's words, with each image named by its file (else by its place).
+            const auto label = [&](std::size_t i) {
+              return in[i]->path.empty() ? "image " + std::to_string(i + 1) : in[i]->path;
+            };
+            const bool files = !in[k]->path.empty() && !in[0]->path.empty();
+            throw Error((files ? std::string() : std::string(name) + ": ") + label(k) + ": " +
+                        describe(in[k]->image) + ", but " + label(0) + " is " +
+                        describe(in[0]->image) +
+                        " (csg combines images of one kind and dimension)");
           }
           images.push_back(*im);
         }
@@ -110,8 +116,9 @@ PyImage with_cdr(const char* name, const PyImage& a, F&& f) {
   return visit_image(a, [&](const auto& image) -> PyImage {
     using Image = std::decay_t<decltype(image)>;
     if constexpr (Image::kind != ImageKind::cdr) {
-      throw Error(std::string(name) + ": the image is " + describe(a.image) + "; " + name +
-                  " takes a CDR (convert it first: cedar convert FILE --to cdr -o ...)");
+      // The CLI's words, the image named by its file (else by the function).
+      throw Error((a.path.empty() ? std::string(name) : a.path) + ": " + describe(a.image) +
+                  ": cedar " + name + " takes a CDR (convert it with cedar convert --to cdr)");
     } else {
       return f(image);
     }

@@ -42,9 +42,9 @@ int axis_of(const char* name, const py::object& axis) {
 const Cdr<3>& cdr3_of(const char* name, const PyImage& im) {
   const Cdr<3>* cdr = std::get_if<Cdr<3>>(&im.image);
   if (!cdr) {
-    throw Error(std::string(name) + ": the image is a " + std::to_string(dimension(im.image)) +
-                "-D " + image_kind_name(kind_of(im.image)) +
-                "; slices cut 3-D CDRs (make one with cedar.make or convert it first)");
+    // The CLI's words, the image named by its file (else by the function).
+    throw Error((im.path.empty() ? std::string(name) : im.path) + ": holds " + describe(im.image) +
+                "; cedar slice cuts 3-D CDRs (make one with cedar make or convert)");
   }
   return *cdr;
 }

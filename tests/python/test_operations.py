@@ -226,8 +226,29 @@ def test_operation_errors(made, cli):
     disk = cedar.read(str(made / "disk0.cedar"))
     with pytest.raises(cedar.Error, match="two or more"):
         cedar.unite(cdr)
-    with pytest.raises(cedar.Error, match="image 2 is a tir of dimension 3, but image 1 is a cdr"):
-        cedar.unite(cdr, tir)
+    # Read from files, the images are named as the CLI names them: the same message.
+    for args in (["union", made / "ball0.cedar", made / "ball0_tir.cedar"],
+                 ["intersection", made / "ball0.cedar", made / "disk0.cedar"]):
+        r = cli("csg", *args, "-o", made / "never.cedar", expect_ok=False)
+        assert r.returncode == 1 and not (made / "never.cedar").exists()
+        with pytest.raises(cedar.Error) as e:
+            getattr(cedar, {"union": "unite", "intersection": "intersect"}[args[0]])(
+                *(cedar.read(str(p)) for p in args[1:]))
+        assert r.stderr.strip().splitlines()[-1] == "cedar: error: " + str(e.value)
+    for command in ("offset", "shell"):
+        flags = ["--by", 1] if command == "offset" else ["--thickness", 1]
+        r = cli(command, made / "ball0_tir.cedar", *flags, "-o", made / "never.cedar",
+                expect_ok=False)
+        with pytest.raises(cedar.Error) as e:
+            getattr(cedar, command)(tir, **{"by" if command == "offset" else "thickness": 1})
+        assert r.stderr.strip().splitlines()[-1] == "cedar: error: " + str(e.value)
+    made_in_memory = cedar.complement(tir)  # no file: named by its place
+    with pytest.raises(cedar.Error,
+                       match=r"^unite: image 2: a tir of dimension 3, but \S*ball0.cedar is a cdr"):
+        cedar.unite(cdr, made_in_memory)
+    with pytest.raises(cedar.Error, match=r"^intersect: \S*ball0.cedar: a cdr of dimension 3, but "
+                                          r"image 1 is a tir of dimension 3"):
+        cedar.intersect(made_in_memory, cdr)
     with pytest.raises(cedar.Error, match="one kind and dimension"):
         cedar.intersect(cdr, disk)
     with pytest.raises(cedar.Error, match="CDRs only"):

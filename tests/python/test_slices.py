@@ -143,14 +143,22 @@ def test_layer_sections_and_contours(made):
     assert fine.shape == tuple(int(np.ceil(s * image.sigma / 0.25)) for s in image.shape[1:])
 
 
-def test_slice_errors(made, examples):
+def test_slice_errors(made, examples, cli):
     image = cedar.read(str(made / "ball.cedar"))
     disk = cedar.make(str(examples / "disk.json"), res=1)
-    with pytest.raises(cedar.Error, match="slices cut 3-D CDRs"):
+    with pytest.raises(cedar.Error, match="cedar slice cuts 3-D CDRs"):
         cedar.slice(disk, 2, 1.0)
     tir = cedar.make(str(examples / "ball.json"), res=1, kind="tir")
-    with pytest.raises(cedar.Error, match="slices cut 3-D CDRs"):
+    with pytest.raises(cedar.Error, match="cedar slice cuts 3-D CDRs"):
         cedar.slice_layers(tir, layer=1.0)
+    # Read from a file, named as the CLI names it: the same message.
+    path = made / "tir.cedar"
+    tir.write(str(path))
+    r = cli("slice", path, "--layer", 1, "-o", made / "never.cli", expect_ok=False)
+    assert r.returncode == 1 and not (made / "never.cli").exists()
+    with pytest.raises(cedar.Error) as e:
+        cedar.slice_layers(cedar.read(str(path)), layer=1.0)
+    assert r.stderr.strip().splitlines()[-1] == "cedar: error: " + str(e.value)
     with pytest.raises(cedar.Error, match="axis: expected x, y, z, 0, 1 or 2"):
         cedar.slice(image, "w", 1.0)
     with pytest.raises(cedar.Error, match="axis: expected x, y, z, 0, 1 or 2"):

@@ -133,6 +133,10 @@ cedar_long_sample(to_cdr_test ToCdr.CsgScenesAreValid2D:ToCdr.CsgScenesAreValid1
 cedar_long_sample(properties_test Properties.*OneStepMutations*)
 cedar_long_sample(mesh_io_test MeshMalformed.RandomMutationsNeverCrash)
 
+# The sabotaged libraries and their tests are not built under the sanitizers: the asan preset
+# excludes the sabotage label, and building two more copies of the library there only costs CI time.
+if(NOT CEDAR_SANITIZE)
+
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
 # each rounding-dependent test below passes only if it prints its violation message.
@@ -228,6 +232,8 @@ cedar_mutation(properties_test tape_ball "Properties.ConversionOutputsAreConsist
 # Boundaries on the grid and 1-D / 4-D images see the quantiser's over-claim too.
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.DyadicBoundariesOnTheGrid2D")
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight1D")
+
+endif()  # NOT CEDAR_SANITIZE
 
 # SPEC §8: the accuracy study — its metrics against hand-computed meshes, and a --quick run of
 # `cedar experiment accuracy` (every file, the columns, finite values, the scaling of the errors).

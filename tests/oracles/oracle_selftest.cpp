@@ -13,6 +13,7 @@
 
 #include "oracles/random_scene.hpp"
 #include "oracles/scene_oracle.hpp"
+#include "support/image_checks.hpp"
 #include "support/test_support.hpp"
 
 namespace {
@@ -661,6 +662,42 @@ TEST(oracleSampler, RefutesBallSeesSmallOverClaims) {
     // refutes_ball sees at least half of what refutes misses.
     EXPECT_GE(2 * only_by_ball, claims - by_refutes) << dim << "-D";
   }
+}
+
+// Issue 18, item 3: check_tir (tests/support) sees a convex part bulging into a +1 cell's face
+// that misses the cell's corners and centre (which were all it looked at), in 2-D and 3-D; and it
+// accepts the cell when the ball is moved clear of it.
+template <int n>
+void expect_face_bulge_seen() {
+  const cedar::Frame<n> frame = cedar::Frame<n>::make(1.0, cedar::Vec<n>{}, [] {
+    cedar::Index<n> s;
+    for (int i = 0; i < n; ++i) s[i] = 4;
+    return s;
+  }());
+  cedar::Index<n> cell;
+  for (int i = 0; i < n; ++i) cell[i] = 1;
+  const auto value = [&](const cedar::Index<n>& p) { return p == cell ? 1 : 0; };
+  std::mt19937_64 rng(1);
+  for (const double below : {0.7, 0.5}) {  // the ball reaches 1.1 (into the cell) or 0.9
+    json c = json::array();
+    for (int i = 0; i < n; ++i) c.push_back(i == n - 1 ? below : 1.5);
+    const Oracle ball(json{{"ball", {{"center", c}, {"radius", 0.4}}}}, n);
+    // Corners and centre are all outside the ball either way.
+    for (int corner = 0; corner < (1 << n); ++corner) {
+      P v(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = 1.0 + ((corner >> i) & 1);
+      ASSERT_GT(ball.exact_distance(v).lo, 0.0);
+    }
+    const cedar::test::CheckReport r =
+        cedar::test::check_tir<n>(frame, value, ball, nullptr, rng, 0);
+    EXPECT_EQ(r.checked, 1u);
+    EXPECT_EQ(r.violated, below == 0.7 ? 1u : 0u) << n << "-D, ball centre at " << below;
+  }
+}
+
+TEST(supportChecks, TirFaceBulgeIsSeen) {
+  expect_face_bulge_seen<2>();
+  expect_face_bulge_seen<3>();
 }
 
 // Soundness on random exact scenes, including query points outside the sampled box.

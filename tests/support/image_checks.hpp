@@ -5,6 +5,7 @@
 // Centres must be exact doubles (dyadic σ and origin), so that the oracle is asked about the
 // very point the claim is about; check_exact_centres() verifies that for a frame.
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -137,9 +138,14 @@ CheckReport check_cdr_weak(const Frame<n>& frame, const Quant& q,
   return r;
 }
 
-/// SPEC §3 / seed Alg 9: a TIR cell of −1 (+1) claims the closed cell inside (outside). Checked at
-/// the cell's corners and centre with the exact distance, or for a weak shape with membership at
-/// those and 8 random points, and the inscribed ball with the refuter.
+/// SPEC §3 / seed Alg 9: a TIR cell of −1 (+1) claims the closed cell inside (outside). With the
+/// exact distance: a cell whose centre is farther than its half-diagonal from the boundary, on
+/// the claimed side, holds; any other is checked on the lattice of k points per axis over the
+/// closed cell (k = 5 in 1-D and 2-D, 3 above: corners, centre, and points of every face and
+/// edge — issue 18: corners and centre alone miss a convex part bulging into a face), and at the
+/// nearest boundary points of the centre and the face centres (a step along the oracle's
+/// gradient), clamped into the cell. A weak shape: membership at the corners, the centre and 8
+/// random points, and the inscribed ball with the refuter.
 template <int n>
 CheckReport check_tir(const Frame<n>& frame,
                       const std::function<std::int32_t(const Index<n>&)>& value,
@@ -147,37 +153,88 @@ CheckReport check_tir(const Frame<n>& frame,
                       std::mt19937_64& rng, int ring = 1) {
   CheckReport r;
   const bool exact = shape.has_exact_distance();
+  const double half_diagonal = 0.5 * frame.sigma * std::sqrt(static_cast<double>(n));
+  const int k = n <= 2 ? 5 : 3;
   for_each_cell<n>(frame, ring, [&](const Index<n>& p) {
     const std::int32_t t = value(p);
     if (t == 0) return;
     ++r.checked;
     const IBox<n> box = frame.cell_box(p);
+    const auto wrong = [&](const Vec<n>& v) {
+      if (!exact) return shape.membership(as_vector<n>(v)) == -t;
+      const oracle::Bracket d = shape.exact_distance(as_vector<n>(v));
+      return t < 0 ? d.lo >= 0 : d.hi <= 0;
+    };
+    const auto fail = [&] {
+      r.violation(cell_text<n>(p, frame.centre_point(p), t) +
+                  ": a point of the cell is on the wrong side");
+    };
     std::vector<Vec<n>> points;
-    for (int corner = 0; corner < (1 << n); ++corner) {
-      Vec<n> v;
-      for (int i = 0; i < n; ++i) v[i] = (corner >> i & 1) ? box[i].hi : box[i].lo;
-      points.push_back(v);
-    }
-    points.push_back(frame.centre_point(p));
-    // The exact distance is checked at the corners and the centre; the membership of a weak
-    // shape also at random points of the cell.
-    for (int k = 0; k < (exact ? 0 : 8); ++k) {
-      Vec<n> v;
-      for (int i = 0; i < n; ++i)
-        v[i] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
-      points.push_back(v);
+    if (exact) {
+      const Vec<n> c = frame.centre_point(p);
+      const oracle::Bracket dc = shape.exact_distance(as_vector<n>(c));
+      const bool far =
+          t > 0 ? dc.lo > half_diagonal * (1 + 1e-9) : dc.hi < -half_diagonal * (1 + 1e-9);
+      if (far) return;  // the whole closed cell lies within |d(c)| of c, on the claimed side
+      int count = 1;
+      for (int i = 0; i < n; ++i) count *= k;
+      for (int j = 0; j < count; ++j) {
+        Vec<n> v;
+        for (int i = 0, rest = j; i < n; ++i, rest /= k) {
+          const double f = static_cast<double>(rest % k) / (k - 1);
+          v[i] = rest % k == k - 1 ? box[i].hi : box[i].lo + f * (box[i].hi - box[i].lo);
+        }
+        points.push_back(v);
+      }
+      // Nearest boundary points, from the centre and every face centre: v − d(v)·∇d(v), a
+      // little beyond, clamped into the cell.
+      std::vector<Vec<n>> from{c};
+      for (int i = 0; i < n; ++i) {
+        Vec<n> lo = c, hi = c;
+        lo[i] = box[i].lo;
+        hi[i] = box[i].hi;
+        from.push_back(lo);
+        from.push_back(hi);
+      }
+      const double eps = 1e-7 * frame.sigma;
+      for (const Vec<n>& v : from) {
+        const double d = shape.approx_distance(as_vector<n>(v));
+        Vec<n> g;
+        double len = 0;
+        for (int i = 0; i < n; ++i) {
+          Vec<n> a = v, b = v;
+          a[i] += eps;
+          b[i] -= eps;
+          g[i] = (shape.approx_distance(as_vector<n>(a)) - shape.approx_distance(as_vector<n>(b))) /
+                 (2 * eps);
+          len += g[i] * g[i];
+        }
+        len = std::sqrt(len);
+        if (!(len > 0) || !std::isfinite(d)) continue;
+        Vec<n> foot;
+        for (int i = 0; i < n; ++i) {
+          const double x = v[i] - g[i] / len * (d + (d > 0 ? 1 : -1) * 1e-9 * frame.sigma);
+          foot[i] = std::clamp(x, box[i].lo, box[i].hi);
+        }
+        points.push_back(foot);
+      }
+    } else {
+      for (int corner = 0; corner < (1 << n); ++corner) {
+        Vec<n> v;
+        for (int i = 0; i < n; ++i) v[i] = (corner >> i & 1) ? box[i].hi : box[i].lo;
+        points.push_back(v);
+      }
+      points.push_back(frame.centre_point(p));
+      for (int j = 0; j < 8; ++j) {
+        Vec<n> v;
+        for (int i = 0; i < n; ++i)
+          v[i] = std::uniform_real_distribution<double>(box[i].lo, box[i].hi)(rng);
+        points.push_back(v);
+      }
     }
     for (const Vec<n>& v : points) {
-      bool bad;
-      if (exact) {
-        const oracle::Bracket d = shape.exact_distance(as_vector<n>(v));
-        bad = t < 0 ? d.lo >= 0 : d.hi <= 0;
-      } else {
-        bad = shape.membership(as_vector<n>(v)) == -t;
-      }
-      if (bad) {
-        r.violation(cell_text<n>(p, frame.centre_point(p), t) +
-                    ": a point of the cell is on the wrong side");
+      if (wrong(v)) {
+        fail();
         return;
       }
     }

@@ -61,6 +61,10 @@ cedar_test(examples_topology_test SOURCES examples/examples_topology_test.cpp)
 cedar_test(cli_test SOURCES cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(cli_test cedar_cli)
+# Issue 11: the eight bugs found by breaking the CLI, and the output rules (docs/cli.md).
+cedar_test(hardening_test SOURCES cli/hardening_test.cpp LONG)
+target_compile_definitions(hardening_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(hardening_test cedar_cli)
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
 cedar_test(grid_test SOURCES grid_test.cpp)
@@ -116,6 +120,10 @@ cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)
 cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
+# Operations on images (issue 15).
+cedar_test(offset_test SOURCES operations/offset_test.cpp LONG)
+cedar_test(csg_test SOURCES operations/csg_test.cpp)
+cedar_test(shell_test SOURCES operations/shell_test.cpp LONG)
 
 # ---- the long sample (issue 18, docs/testing.md "Long tests") ----
 # The `long` label runs whole executables with CEDAR_TEST_FULL=1 and costs far more than CI's
@@ -309,3 +317,31 @@ foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_s
   set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
                        SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
 endforeach()
+
+# ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
+find_library(GMPXX_LIBRARY gmpxx REQUIRED)
+cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+if(CEDAR_HAVE_OPENVDB)
+  cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
+endif()
+if(LIB3MF_LIBRARY)
+  cedar_test(threemf_test SOURCES mesh_import/threemf_test.cpp LIBS ${GMPXX_LIBRARY})
+endif()
+cedar_test(check_mesh_correct_test SOURCES mesh_import/check_mesh_correct_test.cpp LIBS ${GMPXX_LIBRARY})
+cedar_test(make_mesh_cli_test SOURCES mesh_import/make_mesh_cli_test.cpp)
+target_compile_definitions(make_mesh_cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(make_mesh_cli_test cedar_cli)
+# Issue 16: certified print slices (docs/slices.md).
+cedar_test(slice_test SOURCES slice/slice_test.cpp LONG)
+cedar_test(layer_files_test SOURCES slice/layer_files_test.cpp)
+target_compile_definitions(layer_files_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(layer_files_test cedar_cli)
+add_test(NAME read_layer_svg
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/slice/read_layer_svg.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(read_layer_svg PROPERTIES LABELS unit)
+# The README's slice pictures are made by a script; it must keep working (rsvg-convert, python3).
+add_test(NAME slice_pictures
+         COMMAND bash ${PROJECT_SOURCE_DIR}/examples/slice_pictures.sh $<TARGET_FILE:cedar_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slice_pictures)
+set_tests_properties(slice_pictures PROPERTIES LABELS unit)

@@ -16,9 +16,12 @@
 
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/io/mesh_io.hpp"
+#include "cedar/mesh_import.hpp"
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -75,26 +78,55 @@ void print_text(const std::string& name, const PropertyReport& r) {
   }
 }
 
+bool is_mesh_shape(const std::string& path) {
+  std::string e = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  for (char& c : e) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return e == ".stl" || e == ".obj" || e == ".ply" || e == ".3mf";
+}
+
 template <int n>
 bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_path, bool as_json,
-           bool require_tight) {
+           bool require_tight, double thicken) {
   nlohmann::json out;
   out["file"] = path;
-  const PropertyReport consistent = check_consistent<n>(cdr);
-  const PropertyReport maximal = check_maximal<n>(cdr);
+  // A progress bar per check on a terminal (issue 11); none in pipes, logs or tests.
+  const auto options = [&](ProgressBar& bar) {
+    CheckOptions o;
+    o.exec.progress = [&bar](double f) { bar.update(f); };
+    return o;
+  };
+  ProgressBar consistency_bar("cedar check " + path + ": consistent");
+  const PropertyReport consistent = check_consistent<n>(cdr, options(consistency_bar));
+  consistency_bar.finish();
+  ProgressBar maximality_bar("cedar check " + path + ": maximal");
+  const PropertyReport maximal = check_maximal<n>(cdr, options(maximality_bar));
+  maximality_bar.finish();
   bool ok = consistent.violated == 0;
   out["consistent"] = to_json(consistent, false, false);
   out["maximal"] = to_json(maximal, false, true);
   PropertyReport correct, tight;
-  if (!scene_path.empty()) {
+  const bool mesh_shape = is_mesh_shape(scene_path);
+  if (mesh_shape) {  // issue 13: against a mesh (src/verify/check_mesh_correct.cpp)
+    if constexpr (n == 3) {
+      correct = check_correct(cdr, read_mesh<3>(scene_path), MeshSolid{thicken});
+    } else {
+      throw Error(scene_path + ": a mesh is 3-D, the image " + std::to_string(n) + "-D");
+    }
+    ok = ok && correct.violated == 0;
+    out["correct"] = to_json(correct, false, false);
+  } else if (!scene_path.empty()) {
     const AnyScene any = load_scene(scene_path);
     if (dimension(any) != n) {
       throw Error(scene_path + ": dimension: the scene is " + std::to_string(dimension(any)) +
                   "-D, the image " + std::to_string(n) + "-D");
     }
     const Shape<n>& shape = std::get<Scene<n>>(any).shape;
-    correct = check_correct<n>(cdr, shape);
-    tight = check_tight<n>(cdr, shape);
+    ProgressBar correct_bar("cedar check " + path + ": correct");
+    correct = check_correct<n>(cdr, shape, options(correct_bar));
+    correct_bar.finish();
+    ProgressBar tight_bar("cedar check " + path + ": tight");
+    tight = check_tight<n>(cdr, shape, options(tight_bar));
+    tight_bar.finish();
     ok = ok && correct.violated == 0 && (!require_tight || tight.violated == 0);
     // Undecided is never a pass (SPEC §5): a check of correctness that decided no claim at all
     // has shown nothing, so it fails (issue 18). Tightness stays informational: it is always
@@ -114,7 +146,9 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     std::cout << "file        " << path << "\n";
     print_text("consistent", consistent);
     print_text("maximal", maximal);
-    if (!scene_path.empty()) {
+    if (mesh_shape) {
+      print_text("correct", correct);
+    } else if (!scene_path.empty()) {
       print_text("correct", correct);
       print_text("tight", tight);
     }
@@ -132,20 +166,25 @@ void add_check_command(CLI::App& app) {
   auto scene = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   auto require_tight = std::make_shared<bool>(false);
+  auto thicken = std::make_shared<double>(0.0);
   cmd->add_option("FILE", *path, "CDR image file (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
-  cmd->add_option("--shape", *scene, "Scene the image should represent (JSON)");
+  cmd->add_option("--shape", *scene,
+                  "Scene the image should represent (JSON), or a mesh (.stl .obj .ply .3mf: "
+                  "correctness only)");
+  cmd->add_option("--thicken", *thicken, "With a mesh: the image is of the mesh thickened by T")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", *as_json,
                 "Print {consistent, maximal, correct, tight} as one JSON object");
   cmd->add_flag("--require-tight", *require_tight,
                 "Fail also when a value is lower than the shape allows (for images made "
                 "directly from the shape; converted images are correct but not tight)");
-  cmd->callback([path, scene, as_json, require_tight] {
+  cmd->callback([path, scene, as_json, require_tight, thicken] {
     const AnyImage image = read_image(*path);
     const bool ok = std::visit(
         [&](const auto& im) -> bool {
           using I = std::decay_t<decltype(im)>;
           if constexpr (I::kind == ImageKind::cdr) {
-            return check(*path, im, *scene, *as_json, *require_tight);
+            return check(*path, im, *scene, *as_json, *require_tight, *thicken);
           } else {
             throw Error(*path + ": holds a " + std::string(image_kind_name(I::kind)) +
                         "; cedar check checks CDRs (convert it first: cedar convert " + *path +

@@ -1,13 +1,15 @@
 // cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
-//            [--self-intersections] [--grid]
+//            [--self-intersections] [--grid] [--no-check]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
 // (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
 // note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
 // about. A mesh that fails its checks is still written (to be looked at) but the exit status is 1.
+// --no-check skips the checks (and their printout) for users who trust the extraction.
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -25,6 +27,8 @@
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
+#include "output.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -33,7 +37,7 @@ using detail::format_number;
 
 struct MeshArgs {
   std::string input, output;
-  bool json = false, self_intersections = false, grid = false;
+  bool json = false, self_intersections = false, grid = false, no_check = false;
   int threads = 0;
   std::uint64_t seed = 0;
 };
@@ -48,6 +52,8 @@ bool is_svg(const std::string& path) {
 template <int n, class Image>
 void run(const MeshArgs& a, const Image& image) {
   check_mesh_path<n>(a.output);  // before any work: a bad extension writes nothing
+  refuse_output_over_input(a.output, {a.input});
+  std::ostream& out = summary_stream(a.output);  // stderr when -o is a pipe or a device
   if constexpr (Image::kind == ImageKind::cdr) {
     // SPEC §7: an edge of length up to σ√n crossing ∂A has both ends unsaturated only if δ ≥ σ√n.
     const double delta = image.quant.delta();
@@ -60,14 +66,25 @@ void run(const MeshArgs& a, const Image& image) {
     }
   }
   MeshOptions options;
-  options.exec.threads = a.threads;
+  options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
   options.allow_thin_band = true;  // warned above
+  ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
+  options.exec.progress = [&bar](double f) { bar.update(f); };
   const Mesh<n> mesh = to_mesh<n>(image, options);
-  MeshCheckOptions checks;
-  checks.exec.threads = a.threads;
-  checks.self_intersections = a.self_intersections && n == 3;
-  const MeshReport r = check_mesh<n>(mesh, checks);
+  bar.finish();
+  MeshReport r;
+  if (!a.no_check) {
+    MeshCheckOptions checks;
+    checks.exec.threads = options.exec.threads;
+    checks.self_intersections = a.self_intersections && n == 3;
+    r = check_mesh<n>(mesh, checks);
+  }
+  if (mesh.simplices.empty()) {
+    std::cerr << "cedar: note: " << a.input
+              << ": the image has no boundary in its domain (an empty shape, or every cell on one "
+                 "side): the mesh is empty\n";
+  }
   if constexpr (n == 2) {
     if (is_svg(a.output) && a.grid) {
       SvgOptions svg;
@@ -82,6 +99,21 @@ void run(const MeshArgs& a, const Image& image) {
     write_mesh<n>(a.output, mesh);
   }
   const char* simplex = n == 3 ? "triangles" : "segments";
+  if (a.no_check) {
+    const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
+    const auto ns = static_cast<std::int64_t>(mesh.simplices.size());
+    if (a.json) {
+      const nlohmann::json j = {
+          {"file", a.input}, {"output", a.output}, {"kind", image_kind_name(Image::kind)},
+          {"dimension", n},  {"vertices", nv},     {"simplices", ns},
+          {"checked", false}};
+      out << j.dump(2) << "\n";
+    } else {
+      out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
+                << "\nchecks skipped (--no-check)\n";
+    }
+    return;
+  }
   if (a.json) {
     nlohmann::json j = {{"file", a.input},
                         {"output", a.output},
@@ -103,23 +135,22 @@ void run(const MeshArgs& a, const Image& image) {
                         {"problems", r.problems}};
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
-    std::cout << j.dump(2) << "\n";
+    out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
-    std::cout << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
-              << simplex << "\n"
-              << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
-              << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
-              << " non-manifold vertices)\n"
-              << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
-              << " misoriented faces)\n"
-              << "degenerate  " << r.degenerate << "\n"
-              << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
-              << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
-              << "euler       " << r.euler << "\n";
-    if (r.self_intersections >= 0)
-      std::cout << "self-intersections " << r.self_intersections << "\n";
-    std::cout << (r.ok() ? "ok" : "FAILED") << "\n";
+    out << "wrote " << a.output << ": " << r.vertices << " vertices, " << r.simplices << " "
+        << simplex << "\n"
+        << "closed      " << yes(r.closed()) << " (" << r.open_faces << " open faces)\n"
+        << "manifold    " << yes(r.manifold()) << " (" << r.nonmanifold_vertices
+        << " non-manifold vertices)\n"
+        << "oriented    " << yes(r.oriented()) << " (" << r.misoriented_faces
+        << " misoriented faces)\n"
+        << "degenerate  " << r.degenerate << "\n"
+        << (n == 3 ? "area        " : "length      ") << format_number(r.area) << "\n"
+        << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
+        << "euler       " << r.euler << "\n";
+    if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
+    out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
     std::cerr << "cedar: error: " << a.output << ": the mesh fails its checks (it was written):\n";
@@ -138,7 +169,7 @@ void add_mesh_command(CLI::App& app) {
                   "Image file (.cedar, .nrrd, .mha, .mhd, .vdb): BIR, TIR or CDR, 2-D or 3-D")
       ->required();
   cmd->add_option("-o,--output", a->output,
-                  "Mesh file: .stl, .ply, .obj (3-D); .svg, .ply, .obj (2-D)")
+                  "Mesh file: .stl, .ply, .obj, .3mf (3-D); .svg, .ply, .obj (2-D)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the mesh checks as one JSON object");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
@@ -149,20 +180,25 @@ void add_mesh_command(CLI::App& app) {
                 "Also count intersecting triangle pairs (3-D; quadratic at worst)");
   cmd->add_flag("--grid", a->grid,
                 "SVG: draw the image's cells (filled by value) under the contours");
+  cmd->add_flag("--no-check", a->no_check,
+                "Skip the mesh checks (closed, manifold, oriented, measures): write and exit 0")
+      ->excludes("--self-intersections");
   cmd->callback([a] {
-    const AnyImage image = read_image(a->input);
-    std::visit(
-        [&](const auto& im) {
-          using I = std::decay_t<decltype(im)>;
-          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
-          if constexpr (n == 2 || n == 3) {
-            run<n, I>(*a, im);
-          } else {
-            throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
-                        "; cedar mesh extracts 2-D and 3-D images");
-          }
-        },
-        image);
+    naming_file({a->input, a->output}, [&] {
+      const AnyImage image = read_image(a->input);
+      std::visit(
+          [&](const auto& im) {
+            using I = std::decay_t<decltype(im)>;
+            constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+            if constexpr (n == 2 || n == 3) {
+              run<n, I>(*a, im);
+            } else {
+              throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
+                          "; cedar mesh extracts 2-D and 3-D images");
+            }
+          },
+          image);
+    });
   });
 }
 

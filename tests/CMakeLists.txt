@@ -261,6 +261,9 @@ set_tests_properties(outputs_manifest PROPERTIES LABELS "unit;manifest")
 # ---- validators (issue 12): every file cedar writes, handed to its ecosystem's own tool ----
 # Label "validators" (and "unit"). A validator whose tool is absent is skipped (exit 77) with a
 # message naming the Debian package; scripts/install-deps.sh installs every one of them.
+# Release build only: the ASan preset skips the label, so it does not build them either (CI
+# budget; DEVELOPERS "CI budget").
+if(NOT CEDAR_SANITIZE)
 function(cedar_validator_skip name why)
   add_test(NAME validators.${name} COMMAND sh -c "echo 'SKIP: ${why}'; exit 77")
   set_tests_properties(validators.${name} PROPERTIES LABELS "unit;validators" SKIP_RETURN_CODE 77)
@@ -317,6 +320,7 @@ foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_s
   set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
                        SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
 endforeach()
+endif()  # NOT CEDAR_SANITIZE
 
 # ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
 find_library(GMPXX_LIBRARY gmpxx REQUIRED)

@@ -141,6 +141,10 @@ cedar_long_sample(to_cdr_test ToCdr.CsgScenesAreValid2D:ToCdr.CsgScenesAreValid1
 cedar_long_sample(properties_test Properties.*OneStepMutations*)
 cedar_long_sample(mesh_io_test MeshMalformed.RandomMutationsNeverCrash)
 
+# The sabotaged libraries and their tests are not built under the sanitizers: the asan preset
+# excludes the sabotage label, and building two more copies of the library there only costs CI time.
+if(NOT CEDAR_SANITIZE)
+
 # The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
 # (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
 # each rounding-dependent test below passes only if it prints its violation message.
@@ -237,6 +241,8 @@ cedar_mutation(properties_test tape_ball "Properties.ConversionOutputsAreConsist
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.DyadicBoundariesOnTheGrid2D")
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight1D")
 
+endif()  # NOT CEDAR_SANITIZE
+
 # SPEC §8: the accuracy study — its metrics against hand-computed meshes, and a --quick run of
 # `cedar experiment accuracy` (every file, the columns, finite values, the scaling of the errors).
 cedar_test(accuracy_metrics_test SOURCES experiments/accuracy_metrics_test.cpp LIBS cedar_experiments)
@@ -255,6 +261,9 @@ set_tests_properties(outputs_manifest PROPERTIES LABELS "unit;manifest")
 # ---- validators (issue 12): every file cedar writes, handed to its ecosystem's own tool ----
 # Label "validators" (and "unit"). A validator whose tool is absent is skipped (exit 77) with a
 # message naming the Debian package; scripts/install-deps.sh installs every one of them.
+# Release build only: the ASan preset skips the label, so it does not build them either (CI
+# budget; DEVELOPERS "CI budget").
+if(NOT CEDAR_SANITIZE)
 function(cedar_validator_skip name why)
   add_test(NAME validators.${name} COMMAND sh -c "echo 'SKIP: ${why}'; exit 77")
   set_tests_properties(validators.${name} PROPERTIES LABELS "unit;validators" SKIP_RETURN_CODE 77)
@@ -311,6 +320,7 @@ foreach(validator admesh_stl numpy_stl_reads_stl vtk_reads_meshes rsvg_renders_s
   set_tests_properties(validators.${validator} PROPERTIES LABELS "unit;validators"
                        SKIP_RETURN_CODE 77 FIXTURES_REQUIRED validator_meshes)
 endforeach()
+endif()  # NOT CEDAR_SANITIZE
 
 # ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
 find_library(GMPXX_LIBRARY gmpxx REQUIRED)

@@ -260,17 +260,14 @@ TEST(Hardening, Bug6ResampledSurroundIsCertifiedOrRefused) {
                                          {"csg.json", res},
                                          {"disk.json", res},
                                          {"tolerance.json", res}};
-  const std::vector<std::string> paths = {"--to cdr --coarsen 2",
-                                          "--to cdr --refine 2",
-                                          "--to cdr --sigma 0.3",
-                                          "--to cdr --delta 2",
-                                          "--to cdr --bits 12",
-                                          "--to cdr --delta-cells 4",
-                                          "--to cdr --bits 4",
-                                          "--to tir",
-                                          "--to bir",
-                                          "--to tir --refine 2",
-                                          "--to cdr --coarsen 3 --delta 1"};
+  std::vector<std::string> paths = {"--to cdr --coarsen 2", "--to cdr --refine 2",
+                                    "--to cdr --sigma 0.3", "--to cdr --delta 2",
+                                    "--to cdr --bits 12",   "--to tir --refine 2"};
+  if (full) {
+    for (const char* p : {"--to cdr --delta-cells 4", "--to cdr --bits 4", "--to tir", "--to bir",
+                          "--to cdr --coarsen 3 --delta 1"})
+      paths.emplace_back(p);
+  }
   int converted = 0, refused = 0;
   for (const Example& e : examples) {
     const std::string in = dir.file("in.cedar");
@@ -312,7 +309,7 @@ TEST(Hardening, Bug6ResampledSurroundIsCertifiedOrRefused) {
   }
   std::printf("[ info ] %d conversions written and checked, %d refused with a reason\n", converted,
               refused);
-  EXPECT_GT(converted, 40);
+  EXPECT_GT(converted, full ? 40 : 20);
 }
 
 // ---- bug 8: a small file demanded unbounded work ----------------------------------------------

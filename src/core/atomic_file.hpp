@@ -147,12 +147,12 @@ inline int write_all(int fd, std::span<const std::byte> bytes) noexcept {
 
 /// An output path that exists and is not a regular file once symbolic links are followed (a
 /// FIFO, a character device such as /dev/null, a terminal, /dev/stdout on a pipe): written
-/// directly, never replaced (issue 11, bug 4). A directory is refused.
+/// directly, never replaced (issue 11, bug 4). A directory is not: the rename over it fails and
+/// names it.
 inline bool is_special_output(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return false;
-  if (S_ISDIR(st.st_mode)) fail_file(path, "cannot write: is a directory");
-  return !S_ISREG(st.st_mode);
+  return !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
 }
 
 /// Writes `bytes` to `path` atomically: a unique temporary file in the target's directory,

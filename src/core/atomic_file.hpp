@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <random>
 #include <span>
 #include <string>
@@ -68,12 +69,22 @@ inline std::string unique_suffix() {
   return buf;
 }
 
+/// One entry of the table of temporary files being written (TemporaryFiles).
+struct TemporarySlot {
+  std::atomic<bool> busy{false}, live{false};
+  char path[4096]{};
+};
+/// The table itself, initialised at compile time (constinit): a function-local static would be
+/// guarded, and a signal arriving while the first writer runs that guard deadlocked the handler
+/// in __cxa_guard_acquire (seen in Hardening.RuleTerminationSignalsLeaveNoTemporaries).
+inline constinit TemporarySlot temporary_slots[64]{};
+
 /// The temporary files being written right now, for a signal handler to remove (issue 11): a
 /// fixed table of fixed buffers, so that the handler reads it without locks or allocation.
 class TemporaryFiles {
  public:
-  static constexpr int kSlots = 64;
-  static constexpr std::size_t kPathMax = 4096;
+  static constexpr int kSlots = static_cast<int>(std::size(temporary_slots));
+  static constexpr std::size_t kPathMax = sizeof(TemporarySlot::path);
 
   /// Claims a slot for `path` (a full table only means that file is not removed on a signal).
   static int add(const std::string& path) noexcept {
@@ -101,14 +112,7 @@ class TemporaryFiles {
   }
 
  private:
-  struct Slot {
-    std::atomic<bool> busy{false}, live{false};
-    char path[kPathMax];
-  };
-  static Slot& slot(int i) noexcept {
-    static Slot slots[kSlots];
-    return slots[i];
-  }
+  static TemporarySlot& slot(int i) noexcept { return temporary_slots[i]; }
 };
 
 /// Removes the temporary files a killed writer (SIGKILL, a power cut) left next to `target`:

@@ -102,8 +102,7 @@ struct Affine {
 
 class Reader3mf {
  public:
-  Reader3mf(Obj model, std::string source, double scale)
-      : model_(model), source_(std::move(source)), scale_(scale) {}
+  Reader3mf(std::string source, double scale) : source_(std::move(source)), scale_(scale) {}
 
   void add_object(Obj object, const Affine& f, int depth, Mesh<3>& out) {
     if (depth > kMaxDepth)
@@ -182,7 +181,6 @@ class Reader3mf {
     }
   }
 
-  Obj model_;
   std::string source_;
   double scale_;
 };
@@ -228,7 +226,7 @@ Mesh<3> decode_3mf(std::span<const std::byte> bytes, const std::string& source) 
   if (scale == 0) throw Error(source + ": unit: unknown unit code " + std::to_string(unit));
   Handle items;
   check(NMR::lib3mf_model_getbuilditems(model.get(), items.out()), source, "build", model.get());
-  Reader3mf r(model.get(), source, scale);
+  Reader3mf r(source, scale);
   Mesh<3> mesh;
   std::size_t count = 0;
   for (;;) {

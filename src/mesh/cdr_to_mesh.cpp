@@ -123,8 +123,6 @@ struct TileCount {
   uint64_t simplices = 0;
 };
 
-constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
-
 /// One vertex as a tile's marching meets it: its key and its global number.
 struct Emitted {
   uint64_t key;

@@ -34,17 +34,13 @@
 namespace cedar {
 namespace {
 
+using upward::add_up;
 using upward::mul_down;
 
 /// RU(x²) for x ≥ 0 (inside RoundingScope(upward)).
 CEDAR_KERNEL double square_up(double x) noexcept {
   return x * x;
 }
-/// RU(a + b).
-CEDAR_KERNEL double add_up(double a, double b) noexcept {
-  return a + b;
-}
-
 template <int n>
 class Refiner {
  public:

@@ -55,19 +55,12 @@
 namespace cedar {
 namespace {
 
+using upward::add_down;
+using upward::add_up;
 using upward::mul_down;
 using upward::opaque;
+using upward::sub_down;
 
-// Directed roundings inside RoundingScope(upward).
-CEDAR_KERNEL double add_up(double a, double b) noexcept {
-  return a + b;
-}
-CEDAR_KERNEL double add_down(double a, double b) noexcept {
-  return -(opaque(-a) - b);
-}
-CEDAR_KERNEL double sub_down(double a, double b) noexcept {
-  return -(opaque(-a) + b);
-}
 CEDAR_KERNEL double square_up(double x) noexcept {
   return x * x;
 }

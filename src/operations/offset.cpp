@@ -51,18 +51,10 @@ namespace {
 
 using detail::CellSetDistance;
 using detail::ValueClass;
+using upward::add_down;
+using upward::add_up;
 using upward::opaque;
-
-// Directed roundings inside RoundingScope(upward).
-CEDAR_KERNEL double add_up(double a, double b) noexcept {
-  return a + b;
-}
-CEDAR_KERNEL double add_down(double a, double b) noexcept {
-  return -(opaque(-a) - b);
-}
-CEDAR_KERNEL double sub_down(double a, double b) noexcept {
-  return -(opaque(-a) + b);
-}
+using upward::sub_down;
 
 constexpr ValueClass kInterior{-1, -1}, kNotInterior{0, 1}, kExterior{1, 1}, kNotExterior{-1, 0};
 

@@ -32,17 +32,11 @@
 namespace cedar {
 namespace {
 
+using upward::add_down;
 using upward::opaque;
+using upward::sub_down;
 
 constexpr double kClamp = 4503599627370496.0;  // 2⁵²: indices far beyond any image
-
-// Directed roundings, valid inside RoundingScope(upward).
-CEDAR_KERNEL double sub_down(double a, double b) noexcept {
-  return -(opaque(-a) + b);
-}
-CEDAR_KERNEL double add_down(double a, double b) noexcept {
-  return -(opaque(-a) - b);
-}
 
 std::int64_t floor_index(double x) noexcept {
   return static_cast<std::int64_t>(std::clamp(std::floor(x), -kClamp, kClamp));

@@ -106,6 +106,16 @@ CEDAR_KERNEL double mul_down(double a, double b) noexcept {
 CEDAR_KERNEL double mul_up(double a, double b) noexcept {
   return nan_to_zero(a * b);
 }
+/// a + b rounded up, a + b and a − b rounded down (inside RoundingScope(upward)).
+CEDAR_KERNEL double add_up(double a, double b) noexcept {
+  return a + b;
+}
+CEDAR_KERNEL double add_down(double a, double b) noexcept {
+  return -(opaque(-a) - b);
+}
+CEDAR_KERNEL double sub_down(double a, double b) noexcept {
+  return -(opaque(-a) + b);
+}
 /// a/b rounded down (no 0/0 or ∞/∞ in the callers).
 CEDAR_KERNEL double div_down(double a, double b) noexcept {
   return -(opaque(-a) / b);

@@ -6,6 +6,7 @@
 // the exact minima and maxima of the vertex coordinates: no rounding is involved in building them.
 // Built in a fixed order, so every query visits triangles in the same order on every run.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -68,5 +69,16 @@ class Bvh {
   std::vector<Triangle> triangles_;
   std::vector<Node> nodes_;
 };
+
+/// The bounding box [lo, hi] of the vertices the triangles use (the mesh has ≥ 1 triangle).
+inline void triangle_bounds(const Mesh<3>& mesh, Vec<3>& lo, Vec<3>& hi) {
+  lo = hi = mesh.vertices[mesh.simplices[0][0]];
+  for (const auto& s : mesh.simplices)
+    for (const std::uint32_t k : s)
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], mesh.vertices[k][i]);
+        hi[i] = std::max(hi[i], mesh.vertices[k][i]);
+      }
+}
 
 }  // namespace cedar::mesh_import

@@ -11,6 +11,7 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/mesh_import.hpp"
+#include "mesh_import/bvh.hpp"
 
 namespace cedar {
 namespace {
@@ -101,13 +102,8 @@ void check_mesh_input(const Mesh<3>& mesh, const std::string& source, bool close
 Frame<3> frame_for(const Mesh<3>& mesh, double sigma, double delta, const MeshSolid& solid) {
   if (mesh.simplices.empty()) throw Error("mesh: no triangles: no domain to rasterise");
   Box<3> domain;
-  Vec<3> lo = mesh.vertices[mesh.simplices[0][0]], hi = lo;
-  for (const auto& s : mesh.simplices)
-    for (const std::uint32_t k : s)
-      for (int i = 0; i < 3; ++i) {
-        lo[i] = std::min(lo[i], mesh.vertices[k][i]);
-        hi[i] = std::max(hi[i], mesh.vertices[k][i]);
-      }
+  Vec<3> lo, hi;
+  mesh_import::triangle_bounds(mesh, lo, hi);
   const double pad = delta + 2 * sigma + solid.thicken;
   for (int i = 0; i < 3; ++i) {
     const double a = lo[i] - pad;

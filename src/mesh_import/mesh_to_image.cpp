@@ -468,13 +468,8 @@ class MeshRasterizer {
 // and at least `claim` from the boundary.
 void check_surround(const Mesh<3>& mesh, const Frame<3>& frame, double claim, bool strict,
                     const char* kind) {
-  Vec<3> lo = mesh.vertices[mesh.simplices[0][0]], hi = lo;
-  for (const auto& s : mesh.simplices)
-    for (const std::uint32_t k : s)
-      for (int i = 0; i < 3; ++i) {
-        lo[i] = std::min(lo[i], mesh.vertices[k][i]);
-        hi[i] = std::max(hi[i], mesh.vertices[k][i]);
-      }
+  Vec<3> lo, hi;
+  mesh_import::triangle_bounds(mesh, lo, hi);
   bool ok = true;
   for (int i = 0; i < 3; ++i) {
     const Interval a = Interval(lo[i]) - Interval(claim);

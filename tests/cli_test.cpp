@@ -22,7 +22,9 @@ namespace {
 using Result = cedar::test::CliResult;
 
 // Runs the cedar binary with arguments (a shell fragment), capturing stdout and stderr.
-Result cedar(const std::string& args) { return cedar::test::run_cli(args); }
+Result cedar(const std::string& args) {
+  return cedar::test::run_cli(args);
+}
 
 const std::string kExamples = std::string(CEDAR_SOURCE_DIR) + "/examples/";
 

@@ -68,7 +68,7 @@ void run(const MeshArgs& a, const Image& image) {
   MeshOptions options;
   options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
-  options.allow_thin_band = true;  // warned above
+  options.allow_thin_band = true;             // warned above
   ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const Mesh<n> mesh = to_mesh<n>(image, options);
@@ -110,7 +110,7 @@ void run(const MeshArgs& a, const Image& image) {
       out << j.dump(2) << "\n";
     } else {
       out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
-                << "\nchecks skipped (--no-check)\n";
+          << "\nchecks skipped (--no-check)\n";
     }
     return;
   }

@@ -13,6 +13,7 @@
 // holds for the complement; otherwise the conversion fails with a message that says so.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 #include "cedar/bir.hpp"
@@ -28,6 +29,12 @@ struct ConvertOptions {
   Exec exec;          ///< threads, progress, cancellation (include/cedar/exec.hpp)
   bool prune = true;  ///< hierarchical interval pruning (false: every cell on its own; for tests)
   std::uint64_t seed = 0;  ///< TIR → BIR dilation: the seed of the tie rule (SPEC §6.6)
+  /// to_bir / to_tir / to_cdr of a shape: compute only the chunks (64ⁿ cells; linear index, axis
+  /// 0 fastest, as Grid numbers them) for which this returns true; the others are left uniform at
+  /// the surround value. A chunk's content depends only on its own cells, so images computed
+  /// with complementary filters combine, chunk by chunk, into exactly the unfiltered image — the
+  /// way one image's work is split across processes or streamed window by window. Empty: all.
+  std::function<bool(std::int64_t chunk)> chunk_filter;
 };
 
 /// What a conversion from a shape did (to_*_with_stats).

@@ -68,6 +68,7 @@ class Rasterizer {
     const Index<n> per_axis = grid.chunk_counts();
     std::atomic<std::int64_t> blocks{0}, cells{0}, prunings{0};
     parallel_chunks_in_arena(grid.chunk_count(), options_.exec, [&](std::int64_t k) {
+      if (options_.chunk_filter && !options_.chunk_filter(k)) return;  // left at the fill
       const Index<n> c = unlinear<n>(k, per_axis);
       Counters local;
       typename G::ChunkBuilder builder = grid.chunk_builder(fill);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "convert/convert_fixtures.hpp"
 
 namespace cedar::test {
@@ -58,6 +60,59 @@ TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter3D) {
 }
 TEST(Rasterize, PrunedEqualsUnprunedAndThreadsDoNotMatter4D) {
   check_equivalence<4>(34, 3, 1.0);
+}
+
+// ConvertOptions::chunk_filter: three images computed with the filters k mod 3 = r hold, in each
+// chunk, either exactly the unfiltered image's cells (their own chunks) or the surround (the
+// others) — the split cedar-mpi and streaming writes rely on.
+template <int n>
+void check_chunk_filter(std::uint64_t salt, std::size_t count, double sigma) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  for (std::size_t s = 0; s < count; ++s) {
+    const nlohmann::json scene = rasterizable_csg_scene<n>(rng);
+    SCOPED_TRACE(scene.dump());
+    const Shape<n> shape = shape_of<n>(scene);
+    const Quant q = Quant::from_delta(2 * sigma, 6);
+    const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
+    const Cdr<n> full = to_cdr<n>(shape, frame, q);
+    std::array<Cdr<n>, 3> parts;
+    for (std::int64_t r = 0; r < 3; ++r) {
+      ConvertOptions options;
+      options.exec.threads = 2;
+      options.chunk_filter = [r](std::int64_t k) { return k % 3 == r; };
+      parts[static_cast<std::size_t>(r)] = to_cdr<n>(shape, frame, q, options);
+      ASSERT_EQ(parts[static_cast<std::size_t>(r)].surround, full.surround);
+    }
+    const Index<n> chunks = full.grid.chunk_counts();
+    std::int64_t mismatches = 0;
+    const Index<n> size = full.grid.size();
+    std::int64_t cells = 1;
+    for (int i = 0; i < n; ++i) cells *= size[i];
+    for (std::int64_t cell = 0; cell < cells; ++cell) {
+      Index<n> p;
+      std::int64_t rest = cell, chunk = 0, stride = 1;  // Grid's chunk numbering, axis 0 fastest
+      for (int i = 0; i < n; ++i) {
+        p[i] = rest % size[i];
+        rest /= size[i];
+        chunk += stride * (p[i] / kChunkSide);
+        stride *= chunks[i];
+      }
+      const std::int64_t owner = chunk % 3;
+      for (std::int64_t r = 0; r < 3; ++r) {
+        const std::int32_t want = r == owner ? full.grid.get(p) : full.surround;
+        mismatches += parts[static_cast<std::size_t>(r)].grid.get(p) != want;
+      }
+    }
+    ASSERT_EQ(mismatches, 0) << full.grid.chunk_count() << " chunks";
+  }
+}
+
+TEST(Rasterize, ChunkFilterComputesExactlyTheChosenChunks2D) {
+  check_chunk_filter<2>(35, cases(10, 100), 1.0 / 32);
+}
+TEST(Rasterize, ChunkFilterComputesExactlyTheChosenChunks3D) {
+  check_chunk_filter<3>(36, cases(2, 20), 1.0 / 16);
 }
 
 TEST(Rasterize, PruningFollowsTheBoundaryNotTheVolume) {

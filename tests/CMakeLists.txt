@@ -63,7 +63,8 @@ target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_
 add_dependencies(cli_test cedar_cli)
 # Issue 11: the eight bugs found by breaking the CLI, and the output rules (docs/cli.md).
 cedar_test(hardening_test SOURCES cli/hardening_test.cpp LONG)
-target_compile_definitions(hardening_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+target_compile_definitions(hardening_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>"
+                                                $<$<BOOL:${CEDAR_HAVE_OPENVDB}>:CEDAR_TEST_VDB=1>)
 add_dependencies(hardening_test cedar_cli)
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
@@ -82,8 +83,8 @@ cedar_test(dense_test SOURCES dense_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
 # SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
 # the exports (skipped, exit 77, only when the python module is absent).
-cedar_test(nrrd_test SOURCES io/nrrd_test.cpp)
-cedar_test(metaimage_test SOURCES io/metaimage_test.cpp)
+cedar_test(nrrd_test SOURCES io/nrrd_test.cpp LIBS cedar_native_deps)
+cedar_test(metaimage_test SOURCES io/metaimage_test.cpp LIBS cedar_native_deps)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(vdb_test SOURCES io/vdb_test.cpp LIBS cedar_openvdb)
 endif()

@@ -94,8 +94,13 @@ Cdr<3> read_grid(const openvdb::FloatGrid& grid, const VolumeReadOptions& option
   // Volume keys: the grid's cedar_ string metadata (cedar's own file) or none (foreign).
   std::map<std::string, std::string> keys;
   for (auto it = grid.beginMeta(); it != grid.endMeta(); ++it) {
-    if (it->first.rfind("cedar_", 0) == 0 && it->second && it->second->typeName() == "string")
-      keys[it->first.substr(6)] = it->second->str();
+    if (it->first.rfind("cedar_", 0) != 0) continue;  // other metadata: the writer's business
+    if (!it->second || it->second->typeName() != "string") {
+      fail(path, "grid " + grid.getName() + ": " + it->first +
+                     ": cedar metadata must be strings, got a " +
+                     (it->second ? it->second->typeName() : std::string("null")));
+    }
+    keys[it->first.substr(6)] = it->second->str();
   }
   Volume v;
   openvdb::Coord lo;
@@ -181,7 +186,10 @@ void write_vdb(const std::string& path, const Cdr<3>& cdr) {
                    "gamma * u exactly enough to re-import only for m <= 2^21 (at most 22 bits)");
   }
   // The cedar key/values (the same as NRRD's), and the integer samples to place.
-  const Volume keys = io_detail::volume_of(AnyImage(cdr), VolumeValues::integers, path);
+  // The grid holds distances (cedar_values = distance); the checksum covers that key too.
+  Volume keys = io_detail::volume_of(AnyImage(cdr), VolumeValues::integers, path);
+  keys.keys["values"] = "distance";
+  keys.keys["checksum"] = io_detail::checksum_of(keys, q.gamma);
   const float delta = static_cast<float>(q.delta());
   try {
     openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(delta);
@@ -195,8 +203,7 @@ void write_vdb(const std::string& path, const Cdr<3>& cdr) {
                                      cdr.frame.origin[2] + 0.5 * cdr.frame.sigma));
     grid->setTransform(xf);
     for (const auto& [key, value] : keys.keys)
-      grid->insertMeta("cedar_" + key,
-                       openvdb::StringMetadata(key == "values" ? "distance" : value));
+      grid->insertMeta("cedar_" + key, openvdb::StringMetadata(value));
     auto acc = grid->getAccessor();
     const std::int64_t count = keys.count();
     const int b = io_detail::sample_bytes(keys.type);

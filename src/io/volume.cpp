@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <xxhash.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -252,6 +254,7 @@ Volume export_image(const Image& image, VolumeValues values, const std::string& 
       store_le(at, static_cast<std::uint64_t>(static_cast<std::int64_t>(u)), b);
     }
   });
+  v.keys["checksum"] = checksum_of(v, gamma);  // issue 11: imports do not take keys on trust
   return v;
 }
 
@@ -298,10 +301,46 @@ Frame<n> frame_of(const Volume& v, double sigma, const Vec<n>& origin, const std
   }
 }
 
+/// The cedar keys an export writes (docs/format.md); `cdr`: written for a CDR only.
+struct KnownKey {
+  const char* name;
+  bool cdr;
+};
+constexpr KnownKey kKnownKeys[] = {
+    {"bits", true},   {"checksum", false}, {"delta", true},     {"gamma", true},
+    {"kind", false},  {"m", true},         {"n", false},        {"origin", false},
+    {"sigma", false}, {"size", false},     {"surround", false}, {"values", false},
+};
+
+std::string known_key_list() {
+  std::string s;
+  for (const KnownKey& k : kKnownKeys)
+    s += (s.empty() ? "cedar_" : ", cedar_") + std::string(k.name);
+  return s;
+}
+
+/// Issue 11: a cedar key cedar does not write is refused (a misspelt key would otherwise be
+/// ignored and the file read as something else), and so is a CDR key on a BIR or TIR.
+void check_key_names(const Volume& v, const std::string& kind, const std::string& source) {
+  for (const auto& [name, value] : v.keys) {
+    const KnownKey* known = nullptr;
+    for (const KnownKey& k : kKnownKeys)
+      if (name == k.name) known = &k;
+    if (!known) {
+      fail(source, "cedar_" + name,
+           "unknown cedar key (cedar writes " + known_key_list() +
+               "); remove it, or remove every cedar_ key to import the volume as a foreign one");
+    }
+    if (known->cdr && (kind == "bir" || kind == "tir"))
+      fail(source, "cedar_" + name, "applies to a cdr only, and cedar_kind is " + kind);
+  }
+}
+
 template <int n>
 AnyImage import_cedar(const Volume& v, const std::string& source) {
   const Keys keys{v, source};
   const std::string& kind = keys.text("kind");
+  check_key_names(v, kind, source);
   if (kind != "bir" && kind != "tir" && kind != "cdr")
     fail(source, "cedar_kind", "must be bir, tir or cdr, got '" + kind + "'");
   if (keys.integer("n") != n) {
@@ -378,6 +417,15 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
          keys.text("surround") + " is not a valid surround for a " + kind +
              (kind == "cdr" ? " (must be -m or +m)" : ""));
   }
+  if (kind == "cdr") {
+    // δ = γ·m is informative, but a changed δ is a changed file.
+    const double delta = keys.number("delta");
+    if (std::fabs(delta - q.delta()) > 1e-9 * q.delta()) {
+      fail(source, "cedar_delta",
+           keys.text("delta") +
+               " disagrees with cedar_gamma * cedar_m = " + format_number(q.delta()));
+    }
+  }
 
   const std::int64_t count = v.count();
   std::vector<std::int32_t> u(static_cast<std::size_t>(count));
@@ -404,6 +452,19 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
                " for a " + kind);
     }
     u[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(x);
+  }
+  // Issue 11: the checksum over the keys and the decoded values. Exports of cedar before it have
+  // none and are read as before (docs/decisions.md "Interchange checksums").
+  if (const auto it = v.keys.find("checksum"); it != v.keys.end()) {
+    Checksum sum(v.keys);
+    for (const std::int32_t x : u) sum.add(x);
+    const std::string computed = sum.hex();
+    if (it->second != computed) {
+      fail(source, "cedar_checksum",
+           "mismatch (stored '" + it->second + "', computed " + computed +
+               " over the cedar_ keys and the values): the file was changed after cedar wrote "
+               "it; remove every cedar_ key to import it as a foreign volume");
+    }
   }
   const auto s32 = static_cast<std::int32_t>(surround);
   const auto made = [&](auto im, std::int32_t m) {
@@ -495,10 +556,60 @@ template <int n>
 AnyImage import_volume(const Volume& v, const VolumeReadOptions& options,
                        const std::string& source) {
   if (v.keys.count("kind")) return import_cedar<n>(v, source);
+  if (!v.keys.empty()) {
+    // cedar keys without cedar_kind: a damaged or misspelt export, never a foreign volume. A
+    // misspelt key is named first.
+    check_key_names(v, "", source);
+    fail(source, "cedar_kind",
+         "missing, but the file has cedar_" + v.keys.begin()->first +
+             "; remove every cedar_ key to import the volume as a foreign one");
+  }
   return import_foreign<n>(v, options, source);
 }
 
 }  // namespace
+
+Checksum::Checksum(const std::map<std::string, std::string>& keys) : state_(XXH64_createState()) {
+  if (!state_) throw std::bad_alloc();
+  auto* st = static_cast<XXH64_state_t*>(state_);
+  XXH64_reset(st, 0);
+  for (const auto& [key, value] : keys) {
+    if (key == "checksum") continue;
+    const std::string line = "cedar_" + key + "=" + value + "\n";
+    XXH64_update(st, line.data(), line.size());
+  }
+}
+
+Checksum::~Checksum() {
+  XXH64_freeState(static_cast<XXH64_state_t*>(state_));
+}
+
+void Checksum::flush() {
+  XXH64_update(static_cast<XXH64_state_t*>(state_), buffer_, used_);
+  used_ = 0;
+}
+
+std::string Checksum::hex() {
+  flush();
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx",
+                static_cast<unsigned long long>(XXH64_digest(static_cast<XXH64_state_t*>(state_))));
+  return text;
+}
+
+std::string checksum_of(const Volume& v, double gamma) {
+  Checksum sum(v.keys);
+  const std::int64_t count = v.count();
+  for (std::int64_t k = 0; k < count; ++k) {
+    if (is_float(v.type)) {
+      const double r = std::nearbyint(float_sample(v, k) / gamma);
+      sum.add(std::fabs(r) <= 2147483647.0 ? static_cast<std::int32_t>(r) : 0);  // NaN: 0
+    } else {
+      sum.add(static_cast<std::int32_t>(integer_sample(v, k)));
+    }
+  }
+  return sum.hex();
+}
 
 const char* sample_type_name(std::span<const SampleTypeName> table, SampleType type) noexcept {
   for (const SampleTypeName& t : table)

@@ -77,8 +77,38 @@ struct Volume {
 };
 
 /// Export. Throws cedar::Error naming `name` when `values` is distance and the image is not a
-/// CDR.
+/// CDR. The keys include cedar_checksum (checksum_of).
 Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name);
+
+/// The cedar_checksum of a volume (docs/format.md "Interchange: the cedar keys on import"): 16
+/// lowercase hex digits of XXH64, seed 0, over the lines "cedar_<key>=<value>\n" of every key but
+/// checksum in ascending byte order of the names, followed by the cell values u of the image in
+/// sample order (axis 0 fastest), each as 4 bytes little-endian two's complement. u is what an
+/// import decodes: the integer sample, or for a distance sample the nearest integer to d / gamma
+/// (`gamma` is read only then). So the checksum is one of the image and its keys, not of an
+/// encoding: integer, distance and .vdb exports of one image with the same keys agree.
+std::string checksum_of(const Volume& volume, double gamma);
+
+/// Incremental form of checksum_of: the keys first, then every value in sample order.
+class Checksum {
+ public:
+  explicit Checksum(const std::map<std::string, std::string>& keys);
+  ~Checksum();
+  Checksum(const Checksum&) = delete;
+  Checksum& operator=(const Checksum&) = delete;
+  void add(std::int32_t u) {
+    if (used_ == sizeof buffer_) flush();
+    const auto x = static_cast<std::uint32_t>(u);
+    for (int k = 0; k < 4; ++k) buffer_[used_++] = static_cast<unsigned char>(x >> (8 * k));
+  }
+  std::string hex();
+
+ private:
+  void flush();
+  void* state_;  // XXH64_state_t
+  unsigned char buffer_[4096];
+  std::size_t used_ = 0;
+};
 
 /// Import. `source` starts every message; the cedar keys are named "cedar_<key>" in messages
 /// (the same names in NRRD key/values, MetaImage fields and OpenVDB grid metadata).

@@ -537,4 +537,88 @@ TEST(Hardening, RuleJsonOnMakeConvertRender) {
   EXPECT_EQ(j["bytes_on_disk"], fs::file_size(png));
 }
 
+// ---- rule: imports do not take metadata on trust ----------------------------------------------
+
+std::string replace_once(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// The value of `key` in a NRRD header ("key:=value").
+std::string nrrd_key(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find(key + ":=");
+  if (at == std::string::npos) return "";
+  const std::size_t from = at + key.size() + 2;
+  return text.substr(from, text.find('\n', from) - from);
+}
+
+// An edited export (a changed cedar_surround, a misspelt or unknown cedar key) fails naming the
+// file and the key, and writes nothing; other writers' keys are ignored: the image converts back
+// to the same .cedar bytes.
+TEST(Hardening, RuleImportsDoNotTakeMetadataOnTrust) {
+  const TempDir dir("hardening");
+  const std::string k = dir.file("k.cedar");
+  ASSERT_EQ(run_cli("make " + kExamples + "ball.json --res 2 -o " + k).status, 0);
+  const std::string image = slurp_file(k);
+  for (const std::string ext : {".nrrd", ".mha"}) {
+    SCOPED_TRACE(ext);
+    const std::string exported = dir.file("k" + ext);
+    ASSERT_EQ(run_cli("convert " + k + " -o " + exported).status, 0);
+    const std::string text = slurp_file(exported);
+    const std::string sep = ext == ".nrrd" ? ":=" : " = ";
+    ASSERT_TRUE(contains(text, "cedar_checksum" + sep)) << text.substr(0, 800);
+    struct Edit {
+      std::string from, to, expect;
+    };
+    const std::vector<Edit> edits = {
+        {"cedar_surround" + sep + "127", "cedar_surround" + sep + "-127",
+         "cedar_checksum: mismatch"},
+        {"cedar_kind" + sep, "cedar_kindd" + sep, "cedar_kindd: unknown cedar key"},
+        {"cedar_m" + sep, "cedar_colour" + sep + "red\ncedar_m" + sep,
+         "cedar_colour: unknown cedar key"},
+    };
+    for (const Edit& e : edits) {
+      const std::string edited = dir.file("edited" + ext);
+      write_text(edited, replace_once(text, e.from, e.to));
+      const std::string back = dir.file("back.cedar");
+      const CliResult r = run_cli("convert " + edited + " -o " + back);
+      EXPECT_EQ(r.status, 1) << e.to;
+      EXPECT_TRUE(contains(r.err, edited + ": " + e.expect)) << r.err;
+      EXPECT_FALSE(fs::exists(back));
+    }
+    // Keys ITK, Slicer and VTK write are ignored.
+    const std::string foreign = ext == ".nrrd"
+                                    ? "ITK_InputFilterName:=NrrdImageIO\nSegment0_Name:=ball\n"
+                                    : "AnatomicalOrientation = RAI\nCenterOfRotation = 0 0 0\n";
+    const std::string kept = dir.file("kept" + ext);
+    write_text(kept, replace_once(text, "cedar_bits" + sep, foreign + "cedar_bits" + sep));
+    const std::string back = dir.file("kept.cedar");
+    const CliResult r = run_cli("convert " + kept + " -o " + back);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(slurp_file(back), image) << "not the same image";
+  }
+#ifdef CEDAR_TEST_VDB
+  // The .vdb holds the checksum in its grid metadata: the same as the --as distance NRRD's (the
+  // checksum is of the image and keys, not of the encoding). A changed digit is caught.
+  const std::string vdb = dir.file("k.vdb"), dist = dir.file("d.nrrd");
+  ASSERT_EQ(run_cli("convert " + k + " -o " + vdb).status, 0);
+  ASSERT_EQ(run_cli("convert " + k + " --as distance -o " + dist).status, 0);
+  const std::string sum = nrrd_key(slurp_file(dist), "cedar_checksum");
+  ASSERT_EQ(sum.size(), 16u);
+  std::string bytes = slurp_file(vdb);
+  const std::size_t at = bytes.find(sum);
+  ASSERT_NE(at, std::string::npos) << "the .vdb's checksum differs from the distance NRRD's";
+  bytes[at] = bytes[at] == '0' ? '1' : '0';
+  const std::string edited = dir.file("edited.vdb");
+  write_text(edited, bytes);
+  const CliResult r = run_cli("convert " + edited + " -o " + dir.file("v.cedar"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, edited + ": cedar_checksum: mismatch")) << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("v.cedar")));
+  ASSERT_EQ(run_cli("convert " + vdb + " -o " + dir.file("v.cedar")).status, 0);
+#endif
+}
+
 }  // namespace

@@ -10,6 +10,9 @@
 #include <string>
 
 #include <unistd.h>
+#include <xxhash.h>
+
+#include <cstdio>
 
 #include "io/volume_fixtures.hpp"
 
@@ -20,6 +23,13 @@ void expect_same(const AnyImage& a, const AnyImage& b) {
   EXPECT_EQ(a.index(), b.index());
   EXPECT_TRUE(native_bytes(a) == native_bytes(b))
       << describe_with_bits(a) << ": native bytes differ";
+}
+
+std::string xxh64_hex(const std::string& bytes) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx",
+                static_cast<unsigned long long>(XXH64(bytes.data(), bytes.size(), 0)));
+  return text;
 }
 
 template <int n>
@@ -93,7 +103,12 @@ TEST(MetaImage, HandWorkedHeader) {
   const std::string expect_header =
       "ObjectType = Image\nNDims = 2\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
       "CompressedData = False\nTransformMatrix = 1 0 0 1\nOffset = 1 5\nElementSpacing = 2 2\n"
-      "DimSize = 3 2\nElementType = MET_CHAR\ncedar_kind = tir\ncedar_n = 2\ncedar_origin = 0 4\n"
+      "DimSize = 3 2\nElementType = MET_CHAR\ncedar_checksum = " +
+      xxh64_hex(
+          "cedar_kind=tir\ncedar_n=2\ncedar_origin=0 4\ncedar_sigma=2\ncedar_size=3 2\n"
+          "cedar_surround=1\ncedar_values=integers\n" +
+          std::string("\xff\xff\xff\xff\0\0\0\0\x01\0\0\0\x01\0\0\0\x01\0\0\0\x01\0\0\0", 24)) +
+      "\ncedar_kind = tir\ncedar_n = 2\ncedar_origin = 0 4\n"
       "cedar_sigma = 2\ncedar_size = 3 2\ncedar_surround = 1\ncedar_values = integers\n"
       "ElementDataFile = LOCAL\n";
   ASSERT_EQ(text.substr(0, expect_header.size()), expect_header);
@@ -178,6 +193,54 @@ TEST(MetaImage, ForeignFloatBallImportsValid) {
   const AnyImage broken = decode_metaimage(
       bytes_of(header + text_of(ball_distances<2>(first, sigma, size, 1.2))), "f.mha");
   EXPECT_GT(check_against_ball<2>(std::get<Cdr<2>>(broken)).violated, 0u);
+}
+
+// ---- issue 11: imports do not take metadata on trust ------------------------------------------
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(MetaImage, ChecksumCatchesEditsThatMakeADifferentImage) {
+  const AnyImage image = test_images<3>()[3];  // CDR b = 8, surround +127
+  const std::string good = text_of(encode_metaimage(image));
+  expect_same(decode_metaimage(bytes_of(good), "ok.mha"), image);
+  expect_error(replaced(good, "cedar_surround = 127", "cedar_surround = -127"),
+               "cedar_checksum: mismatch");
+  std::string value = good;
+  ASSERT_EQ(value.back(), '\x7f');
+  value.back() = '\x7e';
+  expect_error(value, "cedar_checksum: mismatch");
+  // Compressed data: the checksum is over the decoded values, so it holds for zlib too.
+  VolumeWriteOptions z;
+  z.compress = true;
+  const std::string zgood = text_of(encode_metaimage(image, z));
+  expect_same(decode_metaimage(bytes_of(zgood), "z.mha"), image);
+  expect_error(replaced(zgood, "cedar_surround = 127", "cedar_surround = -127"),
+               "cedar_checksum: mismatch");
+}
+
+TEST(MetaImage, UnknownCedarFieldsAreRefusedOthersIgnored) {
+  const AnyImage image = test_images<2>()[4];
+  const std::string good = text_of(encode_metaimage(image));
+  expect_error(replaced(good, "cedar_kind =", "cedar_knid ="), "cedar_knid: unknown cedar key");
+  expect_error(replaced(good, "cedar_m =", "cedar_future = 1\ncedar_m ="),
+               "cedar_future: unknown cedar key");
+  // What ITK's MetaImageIO, 3D Slicer and VTK add: ignored, and outside the checksum.
+  const std::string fields =
+      "Comment = written by ITK\nAnatomicalOrientation = RAI\nCenterOfRotation = 0 0\n"
+      "ElementNumberOfChannels = 1\nITK_InputFilterName = MetaImageIO\nModality = MET_MOD_CT\n"
+      "Name = ball\nColor = 1 0 0 1\n";
+  expect_same(
+      decode_metaimage(bytes_of(replaced(good, "cedar_bits =", fields + "cedar_bits =")), "k.mha"),
+      image);
+  // An old export without the checksum reads as before.
+  std::string old = good;
+  const std::size_t at = old.find("cedar_checksum = ");
+  old.erase(at, old.find('\n', at) - at + 1);
+  expect_same(decode_metaimage(bytes_of(old), "old.mha"), image);
 }
 
 }  // namespace

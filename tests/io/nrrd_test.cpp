@@ -11,6 +11,9 @@
 #include <string>
 
 #include <unistd.h>
+#include <xxhash.h>
+
+#include <cstdio>
 
 #include "io/volume_fixtures.hpp"
 
@@ -18,6 +21,13 @@ namespace cedar::test {
 namespace {
 
 std::vector<std::byte> io_detail_test_deflate(const std::vector<std::byte>& raw);
+
+std::string xxh64_hex(const std::string& bytes) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx",
+                static_cast<unsigned long long>(XXH64(bytes.data(), bytes.size(), 0)));
+  return text;
+}
 
 void expect_same(const AnyImage& a, const AnyImage& b) {
   EXPECT_EQ(a.index(), b.index());
@@ -87,6 +97,14 @@ TEST(Nrrd, HandWorkedLayout) {
         "cedar_sigma:=0.5\n", "cedar_size:=3 2\n", "cedar_values:=integers\n"}) {
     EXPECT_NE(header.find(line), std::string::npos) << "missing line " << line << "in\n" << header;
   }
+  // cedar_checksum by its definition (docs/format.md), hashed here with xxhash itself.
+  const std::string hashed =
+      "cedar_bits=3\ncedar_delta=0.75\ncedar_gamma=0.25\ncedar_kind=cdr\ncedar_m=3\n"
+      "cedar_n=2\ncedar_origin=1 -2\ncedar_sigma=0.5\ncedar_size=3 2\ncedar_surround=3\n"
+      "cedar_values=integers\n" +
+      std::string("\xfd\xff\xff\xff\xff\xff\xff\xff\0\0\0\0\x01\0\0\0\x02\0\0\0\x03\0\0\0", 24);
+  EXPECT_NE(header.find("cedar_checksum:=" + xxh64_hex(hashed) + "\n"), std::string::npos)
+      << header;
   const std::string data = text.substr(end + 2);
   const std::string expect = {'\xfd', '\xff', '\0', '\x01', '\x02', '\x03'};
   EXPECT_EQ(data, expect);
@@ -100,6 +118,11 @@ TEST(Nrrd, HandWorkedLayout) {
   float first;
   std::memcpy(&first, ddata.data(), 4);
   EXPECT_EQ(first, -0.75f);  // saturated interior: −δ
+  // The checksum is of the image, not of its encoding: the same in the distance export, whose
+  // keys differ only in cedar_values.
+  std::string dhashed = hashed;
+  dhashed.replace(dhashed.find("integers"), 8, "distance");
+  EXPECT_NE(dtext.find("cedar_checksum:=" + xxh64_hex(dhashed) + "\n"), std::string::npos);
 }
 
 TEST(Nrrd, DistanceNeedsACdr) {
@@ -219,7 +242,8 @@ TEST(Nrrd, MalformedCedarKeysAreRejectedByKey) {
   expect_error(with("cedar_values:=integers", "cedar_values:=distance"), "cedar_values:");
   expect_error(with("cedar_kind:=cdr\n", "cedar_kind:=cdr\ncedar_kind:=cdr\n"),
                "cedar_kind: appears twice");
-  expect_error(with("cedar_gamma:=", "cedar_gamma_x:="), "cedar_gamma: missing");
+  expect_error(with("cedar_gamma:=", "cedar_gamma_x:="), "cedar_gamma_x: unknown cedar key");
+  expect_error(with("cedar_delta:=", "cedar_delta:=1"), "cedar_delta: 1");
   // A sample outside the kind's range: a BIR holding a 2.
   std::string bir = text_of(encode_nrrd(AnyImage(test_images<2>()[0])));
   bir.back() = '\x02';
@@ -323,6 +347,85 @@ TEST(Nrrd, ForeignBigEndianAndNonFinite) {
   std::string fd(8, '\0');
   std::memcpy(fd.data() + 4, &nan, 4);
   expect_error(fh + fd, "sample 1 (cell (1)): is nan");
+}
+
+// ---- issue 11: imports do not take metadata on trust ------------------------------------------
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// Edits that leave every key valid and every sample in range but make a different image: the
+// checksum catches each one.
+TEST(Nrrd, ChecksumCatchesEditsThatMakeADifferentImage) {
+  const AnyImage image = test_images<2>()[3];  // CDR b = 8, surround +127
+  const std::string good = text_of(encode_nrrd(image));
+  ASSERT_NE(good.find("cedar_checksum:="), std::string::npos);
+  expect_same(decode_nrrd(bytes_of(good), "ok.nrrd"), image);
+  expect_error(replaced(good, "cedar_surround:=127", "cedar_surround:=-127"),
+               "cedar_checksum: mismatch");
+  // A sample changed within range: the last sample (+127, outside the ball) becomes 126.
+  std::string value = good;
+  ASSERT_EQ(value.back(), '\x7f');
+  value.back() = '\x7e';
+  expect_error(value, "cedar_checksum: mismatch");
+  // A distance sample moved by one step of gamma.
+  VolumeWriteOptions w;
+  w.values = VolumeValues::distance;
+  std::string dist = text_of(encode_nrrd(image, w));
+  float last;
+  std::memcpy(&last, dist.data() + dist.size() - 4, 4);
+  last -= static_cast<float>(std::get<Cdr<2>>(image).quant.gamma);
+  std::memcpy(dist.data() + dist.size() - 4, &last, 4);
+  expect_error(dist, "cedar_checksum: mismatch");
+  // A checksum edited by hand.
+  const std::size_t at = good.find("cedar_checksum:=") + 16;
+  std::string sum = good;
+  sum[at] = sum[at] == '0' ? '1' : '0';
+  expect_error(sum, "cedar_checksum: mismatch");
+}
+
+// A misspelt cedar key, an unknown one, or a CDR key on a BIR is refused, never ignored.
+TEST(Nrrd, UnknownCedarKeysAreRefused) {
+  const std::string good = text_of(encode_nrrd(AnyImage(test_images<2>()[3])));
+  // Misspelt cedar_kind: without it the volume would read as a foreign distance volume.
+  expect_error(replaced(good, "cedar_kind:=", "cedar_kidn:="), "cedar_kidn: unknown cedar key");
+  std::string no_kind = good;
+  no_kind.erase(no_kind.find("cedar_kind:=cdr\n"), 16);
+  expect_error(no_kind, "cedar_kind: missing, but the file has cedar_bits");
+  expect_error(replaced(good, "cedar_m:=", "cedar_future:=1\ncedar_m:="),
+               "cedar_future: unknown cedar key (cedar writes cedar_bits, cedar_checksum");
+  const std::string bir = text_of(encode_nrrd(AnyImage(test_images<2>()[0])));
+  expect_error(replaced(bir, "cedar_kind:=", "cedar_gamma:=0.5\ncedar_kind:="),
+               "cedar_gamma: applies to a cdr only, and cedar_kind is bir");
+}
+
+// Other writers' key/values (ITK, 3D Slicer, VTK, teem) are ignored on cedar's exports and on
+// foreign volumes, and do not enter the checksum.
+TEST(Nrrd, OtherWritersKeysAreIgnored) {
+  const AnyImage image = test_images<2>()[4];  // CDR b = 16
+  const std::string good = text_of(encode_nrrd(image));
+  const std::string keys =
+      "ITK_InputFilterName:=NrrdImageIO\nITK_original_direction:=[UNKNOWN_PRINT_CHARACTERISTICS]\n"
+      "Segment0_Color:=0.5 0.6 0.7\nSegment0_Name:=ball\nDICOM_0008_0060:=CT\n"
+      "vtk_comment:=edited\ncedar:=not a cedar key (no underscore)\n";
+  expect_same(
+      decode_nrrd(bytes_of(replaced(good, "cedar_bits:=", keys + "cedar_bits:=")), "k.nrrd"),
+      image);
+  // And an old export without the checksum (cedar before issue 11) still reads, the same image.
+  std::string old = good;
+  const std::size_t at = old.find("cedar_checksum:=");
+  old.erase(at, old.find('\n', at) - at + 1);
+  ASSERT_EQ(old.find("cedar_checksum"), std::string::npos);
+  expect_same(decode_nrrd(bytes_of(old), "old.nrrd"), image);
+  // A foreign volume with the same keys is still foreign.
+  const std::string foreign = foreign_header<1>("uchar", {3}, 1.0, {0.5});
+  const std::string data = {0, 1, 0};
+  const Bir<1> bir = std::get<Bir<1>>(
+      decode_nrrd(bytes_of(replaced(foreign, "some key:=", keys + "some key:=") + data), "f.nrrd"));
+  EXPECT_EQ(bir.grid.get(Index<1>{{1}}), 1);
 }
 
 }  // namespace

@@ -13,7 +13,9 @@
 // * cedar key/values (NRRD "key:=value", MetaImage "key = value"): cedar_kind, cedar_n,
 //   cedar_size, cedar_sigma, cedar_origin, cedar_surround, cedar_values (integers|distance) and for
 //   a CDR cedar_gamma, cedar_m, cedar_delta, cedar_bits; numbers in shortest round-trip decimal,
-//   so cedar's own exports re-import to the same image (the same .cedar bytes).
+//   so cedar's own exports re-import to the same image (the same .cedar bytes). cedar_checksum
+//   (XXH64 over the other keys and the cell values, docs/format.md "Interchange: the cedar keys
+//   on import") must match on import; unknown cedar_ keys are refused, other keys ignored.
 // * Import of a foreign volume (no cedar_kind): an integer volume is a binary or label image and
 //   becomes a BIR with value ≠ 0 → 1 (surround 1 only when every border sample is non-zero, else
 //   0); a float volume holds signed distances in world units, negative inside, and becomes a CDR

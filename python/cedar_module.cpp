@@ -458,7 +458,8 @@ py::dict report_dict(const PropertyReport& r, bool lost_steps, bool slack) {
 
 py::dict check_py(const PyImage& im, const py::object& shape, std::optional<double> thicken,
                   int threads) {
-  // A mesh file (issue 13): correctness only, as `cedar check FILE --shape MESH [--thicken T]`.
+  // A mesh file (issue 13): correctness and tightness, as `cedar check FILE --shape MESH
+  // [--thicken T]`.
   const bool mesh_shape = py::isinstance<py::str>(shape) && is_mesh_path(shape.cast<std::string>());
   if (thicken && !mesh_shape) throw Error("check: thicken applies to a mesh shape only");
   if (thicken && !(std::isfinite(*thicken) && *thicken >= 0)) {
@@ -492,8 +493,10 @@ py::dict check_py(const PyImage& im, const py::object& shape, std::optional<doub
         }
         if (mesh_shape) {
           if constexpr (n == 3) {
-            r.correct = cedar::check_correct(image, read_mesh<3>(mesh_path),
-                                             MeshSolid{thicken.value_or(0.0)}, options);
+            const Mesh<3> mesh = read_mesh<3>(mesh_path);
+            const MeshSolid solid{thicken.value_or(0.0)};
+            r.correct = cedar::check_correct(image, mesh, solid, options);
+            r.tight = cedar::check_tight(image, mesh, solid, options);
           } else {
             throw Error(mesh_path + ": a mesh is 3-D, the image " + std::to_string(n) + "-D");
           }
@@ -510,7 +513,7 @@ py::dict check_py(const PyImage& im, const py::object& shape, std::optional<doub
   out["consistent"] = report_dict(r.consistent, false, false);
   out["maximal"] = report_dict(r.maximal, false, true);
   if (scene || mesh_shape) out["correct"] = report_dict(r.correct, false, false);
-  if (scene) out["tight"] = report_dict(r.tight, true, false);
+  if (scene || mesh_shape) out["tight"] = report_dict(r.tight, true, false);
   return out;
 }
 

@@ -53,6 +53,7 @@ set(CEDAR_LIBRARY_SOURCES
   mesh_import/mesh_to_image.cpp
   mesh_import/winding_number.cpp
   verify/check_mesh_correct.cpp
+  verify/check_mesh_tight.cpp
   operations/complement.cpp
   operations/csg.cpp
   operations/intersect.cpp

@@ -1,6 +1,6 @@
-// cedar check FILE [--shape SCENE] [--json] [--require-tight]: SPEC §5 — consistency and
-// maximality always, correctness and tightness against a scene when one is given. Exit 0 only
-// when no claim is violated: consistency and correctness fail the check, and so does a
+// cedar check FILE [--shape SCENE|MESH] [--json] [--require-tight]: SPEC §5 — consistency and
+// maximality always, correctness and tightness against a scene or a mesh when one is given. Exit 0
+// only when no claim is violated: consistency and correctness fail the check, and so does a
 // correctness check that decided no claim at all (every claim undecided). Tightness and
 // maximality measure how much the image leaves unsaid — reported, and failing only on request
 // (--require-tight): a CDR converted from a TIR or resampled is correct for the shape but never
@@ -106,14 +106,19 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
   out["maximal"] = to_json(maximal, false, true);
   PropertyReport correct, tight;
   const bool mesh_shape = is_mesh_shape(scene_path);
-  if (mesh_shape) {  // issue 13: against a mesh (src/verify/check_mesh_correct.cpp)
+  if (mesh_shape) {  // issue 13: against a mesh (src/verify/check_mesh_correct.cpp, _tight.cpp)
     if constexpr (n == 3) {
-      correct = check_correct(cdr, read_mesh<3>(scene_path), MeshSolid{thicken});
+      const Mesh<3> mesh = read_mesh<3>(scene_path);
+      const MeshSolid solid{thicken};
+      ProgressBar correct_bar("cedar check " + path + ": correct");
+      correct = check_correct(cdr, mesh, solid, options(correct_bar));
+      correct_bar.finish();
+      ProgressBar tight_bar("cedar check " + path + ": tight");
+      tight = check_tight(cdr, mesh, solid, options(tight_bar));
+      tight_bar.finish();
     } else {
       throw Error(scene_path + ": a mesh is 3-D, the image " + std::to_string(n) + "-D");
     }
-    ok = ok && correct.violated == 0;
-    out["correct"] = to_json(correct, false, false);
   } else if (!scene_path.empty()) {
     const AnyScene any = load_scene(scene_path);
     if (dimension(any) != n) {
@@ -127,6 +132,8 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     ProgressBar tight_bar("cedar check " + path + ": tight");
     tight = check_tight<n>(cdr, shape, options(tight_bar));
     tight_bar.finish();
+  }
+  if (!scene_path.empty()) {
     ok = ok && correct.violated == 0 && (!require_tight || tight.violated == 0);
     // Undecided is never a pass (SPEC §5): a check of correctness that decided no claim at all
     // has shown nothing, so it fails (issue 18). Tightness stays informational: it is always
@@ -146,9 +153,7 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     std::cout << "file        " << path << "\n";
     print_text("consistent", consistent);
     print_text("maximal", maximal);
-    if (mesh_shape) {
-      print_text("correct", correct);
-    } else if (!scene_path.empty()) {
+    if (!scene_path.empty()) {
       print_text("correct", correct);
       print_text("tight", tight);
     }
@@ -169,8 +174,7 @@ void add_check_command(CLI::App& app) {
   auto thicken = std::make_shared<double>(0.0);
   cmd->add_option("FILE", *path, "CDR image file (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
   cmd->add_option("--shape", *scene,
-                  "Scene the image should represent (JSON), or a mesh (.stl .obj .ply .3mf: "
-                  "correctness only)");
+                  "Scene the image should represent (JSON), or a mesh (.stl .obj .ply .3mf)");
   cmd->add_option("--thicken", *thicken, "With a mesh: the image is of the mesh thickened by T")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", *as_json,

@@ -185,10 +185,9 @@ void add_make_command(CLI::App& app) {
     refuse_output_over_input(a->output, {a->scene});  // before any work (issue 11, bug 7)
     check_image_output(a->output);
     if (is_mesh_path(a->scene)) {
-      if (a->json) throw CLI::ValidationError("--json applies to scene inputs only (for now)");
       MeshMakeArgs m{a->scene,   a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,
                      a->delta,   a->delta_cells, a->bits, a->threads,
-                     a->thicken, a->domain};
+                     a->thicken, a->domain,      a->json};
       return make_from_mesh(m);
     }
     if (cmd->count("--thicken") || cmd->count("--domain"))

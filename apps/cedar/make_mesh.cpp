@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
@@ -48,22 +50,57 @@ void summary(const MeshMakeArgs& a, const Mesh<3>& mesh, const MeshConverted<Ima
              double seconds, const std::string& what) {
   const Image& im = made.image;
   const MeshConvertStats& s = made.stats;
+  std::error_code ec;  // a FIFO or a device has no size (issue 11, bug 4)
+  const std::uint64_t file_bytes =
+      std::filesystem::is_regular_file(a.output, ec) ? std::filesystem::file_size(a.output, ec) : 0;
+  // Closed: every directed edge matched (checked already when not thickened).
+  const bool closed = !(a.thicken > 0) || unmatched_edges(mesh).count == 0;
+  if (a.json) {  // the keys of a scene's make --json, and the mesh's own (docs/cli.md)
+    nlohmann::json j = {{"output", a.output},
+                        {"kind", image_kind_name(Image::kind)},
+                        {"dimension", 3},
+                        {"size", as_list(im.frame.size)},
+                        {"sigma", im.frame.sigma},
+                        {"origin", as_list(im.frame.origin)},
+                        {"dense_tiles", im.grid.dense_tiles()},
+                        {"bytes_in_memory", im.grid.memory_bytes()},
+                        {"bytes_on_disk", file_bytes},
+                        {"cell_evaluations", s.cell_evaluations},
+                        {"block_evaluations", s.block_tests},
+                        {"seconds", seconds},
+                        {"mesh", a.mesh},
+                        {"triangles", mesh.simplices.size()},
+                        {"closed", closed},
+                        {"thicken", a.thicken},
+                        {"distance_evaluations", s.distance_evaluations},
+                        {"rays", s.rays},
+                        {"unproven_cells", s.unproven_cells}};
+    if constexpr (Image::kind == ImageKind::cdr) {
+      j["delta"] = im.quant.delta();
+      j["gamma"] = im.quant.gamma;
+      j["m"] = im.quant.m;
+      j["bits"] = im.quant.bits;
+    }
+    summary_stream(a.output) << j.dump(2) << "\n";
+    return;
+  }
   char mb[64];
   std::snprintf(mb, sizeof mb, "%.3g MB in memory, %.3g MB on disk",
                 static_cast<double>(im.grid.memory_bytes()) / 1e6,
-                static_cast<double>(std::filesystem::file_size(a.output)) / 1e6);
-  std::cout << "wrote " << a.output << ": " << what << ", 3-D, " << im.frame.size[0] << " x "
-            << im.frame.size[1] << " x " << im.frame.size[2] << " cells, sigma "
-            << format_number(im.frame.sigma) << "\n"
-            << "  mesh " << a.mesh << ": " << mesh.simplices.size() << " triangles, closed "
-            << (a.thicken > 0 ? (unmatched_edges(mesh).count == 0 ? "yes" : "no")
-                              : std::string("yes"))
-            << (a.thicken > 0 ? ", thickened by " + format_number(a.thicken) : std::string())
-            << "\n"
-            << "  " << im.grid.dense_tiles() << " dense tiles, " << mb << "; " << s.cell_evaluations
-            << " cells and " << s.block_tests << " blocks evaluated, " << s.rays << " rays, "
-            << s.unproven_cells << " cells unproven (0) in "
-            << format_number(std::round(seconds * 1000) / 1000) << " s\n";
+                static_cast<double>(file_bytes) / 1e6);
+  summary_stream(a.output) << "wrote " << a.output << ": " << what << ", 3-D, " << im.frame.size[0]
+                           << " x " << im.frame.size[1] << " x " << im.frame.size[2]
+                           << " cells, sigma " << format_number(im.frame.sigma) << "\n"
+                           << "  mesh " << a.mesh << ": " << mesh.simplices.size()
+                           << " triangles, closed " << (closed ? "yes" : "no")
+                           << (a.thicken > 0 ? ", thickened by " + format_number(a.thicken)
+                                             : std::string())
+                           << "\n"
+                           << "  " << im.grid.dense_tiles() << " dense tiles, " << mb << "; "
+                           << s.cell_evaluations << " cells and " << s.block_tests
+                           << " blocks evaluated, " << s.rays << " rays, " << s.unproven_cells
+                           << " cells unproven (0) in "
+                           << format_number(std::round(seconds * 1000) / 1000) << " s\n";
 }
 
 }  // namespace
@@ -83,7 +120,7 @@ void make_from_mesh(const MeshMakeArgs& a) {
   const Frame<3> frame = frame_of(mesh, a, delta);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
-  options.exec.threads = a.threads;
+  options.exec.threads = threads_option(a.threads);  // clamped, as for scenes (issue 11)
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const MeshSolid solid{a.thicken};
   const auto finish = [&](const auto& made, const std::string& what) {

@@ -14,6 +14,7 @@ struct MeshMakeArgs {
   int bits = 8, threads = 0;
   double thicken = 0;
   std::vector<double> domain;  ///< empty, or x0 y0 z0 x1 y1 z1
+  bool json = false;           ///< --json: the summary as one object (docs/cli.md)
 };
 
 /// True when `path` names a mesh file by its extension (.stl .obj .ply .3mf, any case).

@@ -105,7 +105,16 @@ inline Bir<3> to_bir(const Mesh<3>& mesh, const Frame<3>& frame, const ConvertOp
 /// an evaluation independent of the builder (buckets instead of a BVH, barycentric distances,
 /// tilted rays in interval arithmetic). Violated when the mesh certainly contradicts a claim, else
 /// undecided when rounding cannot decide. Throws what check_mesh_input throws.
+/// Chunks are checked in parallel (options.exec); the report is the same for any thread count.
 PropertyReport check_correct(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid = {},
                              const CheckOptions& options = {});
+
+/// SPEC §5.2 against a mesh (src/verify/check_mesh_tight.cpp, the same independent evaluation):
+/// every cell with |u| < m is tight when the quantity it certifies — d(c, S) for a closed mesh,
+/// d(c, S) − T outside and T − d(c, S) inside when thickened — is certainly below γ(|u| + ½),
+/// loose (violated, with the steps it could gain in lost_steps) when certainly not, else
+/// undecided. Parallel, deterministic. Throws what check_mesh_input throws.
+PropertyReport check_tight(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid = {},
+                           const CheckOptions& options = {});
 
 }  // namespace cedar

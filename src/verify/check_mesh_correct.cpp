@@ -1,321 +1,91 @@
 // SPEC §5.1 against a mesh (issue 13, docs/mesh_import.md "Checking"): every claim of a CDR checked
 // against a triangle mesh by an evaluation that shares no code with the builder
-// (src/mesh_import): triangles in a uniform grid of buckets instead of a BVH; the point–triangle
-// distance by the closest point's barycentric region instead of the plane/edge enclosure; the
-// winding number by a ray tilted off the z axis, decided in interval arithmetic and cast again in
-// another direction when a crossing cannot be decided, instead of an x ray with exact predicates
-// and symbolic perturbation. Only cedar's Interval (SPEC §1, tested against MPFI) is shared.
+// (src/verify/mesh_distance.hpp: buckets, barycentric distances, tilted interval rays).
 //
 // A claim is violated when the evaluation certifies that it fails (the wrong side, or a triangle
 // certainly closer than rad(u)), else undecided when rounding cannot decide. Uniform tiles are
 // checked as a whole: the box of their centres must be farther than rad(u) from every triangle,
-// and one point of it on the claimed side.
+// and one point of it on the claimed side. Chunks are checked in parallel and their reports
+// merged in chunk order (src/properties/neighbourhood.hpp), so the report does not depend on the
+// thread count.
 
 #include <algorithm>
-#include <array>
-#include <cmath>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
-#include "cedar/interval.hpp"
+#include "../properties/neighbourhood.hpp"
 #include "cedar/mesh_import.hpp"
+#include "core/parallel.hpp"
+#include "mesh_distance.hpp"
+#include "tiles.hpp"
 
 namespace cedar {
 namespace {
 
-using IV = Interval;
-using IP = std::array<Interval, 3>;
+using verify::mesh::Buckets;
+using verify::mesh::IP;
+using verify::mesh::IV;
+using verify::mesh::Side;
 
-IV dot(const IP& a, const IP& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-IP cross(const IP& a, const IP& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-IP minus(const IP& a, const IP& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-IP point(const Vec<3>& v) {
-  return {IV(v[0]), IV(v[1]), IV(v[2])};
-}
-
-// Enclosure of the distance from the box p to the segment [a, b].
-IV segment(const IP& p, const IP& a, const IP& b) {
-  const IP e = minus(b, a), ap = minus(p, a);
-  const IV ee = dot(e, e);
-  IV t(0.0, 1.0);  // clamp((x − a)·e / e·e, 0, 1), or anything in [0, 1] for a point segment
-  if (ee.lo > 0) t = max(min(dot(ap, e) / ee, IV(1.0)), IV(0.0));
-  const IP r = {ap[0] - t * e[0], ap[1] - t * e[1], ap[2] - t * e[2]};
-  return sqrt(dot(r, r));
-}
-
-// Enclosure of d(x, T) over the box p. The barycentric coordinates of the projection, v = V/D and
-// w = W/D with D = d00·d11 − d01² > 0 (Cramer's rule), classify it by the signs of V, W and
-// D − V − W: certainly inside — the distance to the projected point a + v·e0 + w·e1; certainly
-// outside — the nearest edge; undecided (slivers) — at least the distance to the plane
-// |(x − a)·n|/‖n‖ and to the triangle's box (`gap`, a lower bound), at most the nearest edge.
-IV triangle(const IP& p, const std::array<IP, 3>& t, double gap) {
-  const IV edges = min(min(segment(p, t[0], t[1]), segment(p, t[1], t[2])), segment(p, t[2], t[0]));
-  const IP e0 = minus(t[1], t[0]), e1 = minus(t[2], t[0]), ap = minus(p, t[0]);
-  const IV d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1);
-  const IV d20 = dot(ap, e0), d21 = dot(ap, e1);
-  const IV den = d00 * d11 - sqr(d01);
-  if (!(den.lo > 0)) return IV(std::min(gap, edges.hi), edges.hi);  // (near-)degenerate
-  const IV vn = d11 * d20 - d01 * d21, wn = d00 * d21 - d01 * d20, un = den - vn - wn;
-  if (vn.hi < 0 || wn.hi < 0 || un.hi < 0) return edges;
-  const IP n = cross(e0, e1);
-  const IV plane = abs(dot(ap, n)) / sqrt(dot(n, n));
-  if (vn.lo >= 0 && wn.lo >= 0 && un.lo >= 0) {
-    const IV v = vn / den, w = wn / den;
-    const IP r = {ap[0] - v * e0[0] - w * e1[0], ap[1] - v * e0[1] - w * e1[1],
-                  ap[2] - v * e0[2] - w * e1[2]};
-    const IV foot = sqrt(dot(r, r));
-    return IV(std::max(plane.lo, foot.lo), std::min({plane.hi, foot.hi, edges.hi}));
-  }
-  const double lo = std::max(plane.lo, gap);
-  return IV(std::min(lo, edges.hi), edges.hi);
-}
-
-class Buckets {
- public:
-  Buckets(const Mesh<3>& mesh, double size) : mesh_(mesh), size_(size) {
-    lo_ = hi_ = mesh.vertices[mesh.simplices[0][0]];
-    for (const auto& s : mesh.simplices)
-      for (const auto k : s)
-        for (int i = 0; i < 3; ++i) {
-          lo_[i] = std::min(lo_[i], mesh.vertices[k][i]);
-          hi_[i] = std::max(hi_[i], mesh.vertices[k][i]);
-        }
-    for (int i = 0; i < 3; ++i)
-      n_[i] = std::max<std::int64_t>(1, static_cast<std::int64_t>((hi_[i] - lo_[i]) / size_) + 1);
-    for (std::uint32_t t = 0; t < mesh.simplices.size(); ++t) {
-      Vec<3> a = mesh.vertices[mesh.simplices[t][0]], b = a;
-      for (const auto k : mesh.simplices[t])
-        for (int i = 0; i < 3; ++i) {
-          a[i] = std::min(a[i], mesh.vertices[k][i]);
-          b[i] = std::max(b[i], mesh.vertices[k][i]);
-        }
-      boxes_.push_back({a, b});
-      const auto l = cell(a), h = cell(b);
-      for (std::int64_t z = l[2]; z <= h[2]; ++z)
-        for (std::int64_t y = l[1]; y <= h[1]; ++y)
-          for (std::int64_t x = l[0]; x <= h[0]; ++x) map_[key(x, y, z)].push_back(t);
-    }
-  }
-  /// A lower bound of the gap between the box p and triangle t's bounding box (interval
-  /// subtraction, rounded outward).
-  double box_gap(const IP& p, std::uint32_t t) const {
-    const auto& [a, b] = boxes_[t];
-    IV s(0.0);
-    for (int i = 0; i < 3; ++i) {
-      const double g = std::max({(IV(a[i]) - p[i]).lo, (p[i] - IV(b[i])).lo, 0.0});
-      s = s + sqr(IV(g));
-    }
-    return sqrt(s).lo;
-  }
-  /// Whether triangle t's box may meet the line p + s·d, s ≥ 0 (d_z = 1), judged in intervals
-  /// over the box's z range.
-  bool may_cross(const IP& p, const IP& d, std::uint32_t t) const {
-    const auto& [a, b] = boxes_[t];
-    if (b[2] < p[2].lo) return false;
-    const IV s = IV(std::max(0.0, (IV(a[2]) - p[2]).lo), std::max(0.0, (IV(b[2]) - p[2]).hi));
-    for (int i = 0; i < 2; ++i) {
-      const IV x = p[i] + s * d[i];
-      if (x.hi < a[i] || x.lo > b[i]) return false;
-    }
-    return true;
-  }
-  // The triangles of the buckets meeting the box [a, b] (each once, in index order).
-  void query(const Vec<3>& a, const Vec<3>& b, std::vector<std::uint32_t>& out) const {
-    out.clear();
-    for (int i = 0; i < 3; ++i)
-      if (b[i] < lo_[i] - size_ || a[i] > hi_[i] + size_) return;
-    const auto l = cell(a), h = cell(b);
-    for (std::int64_t z = l[2]; z <= h[2]; ++z)
-      for (std::int64_t y = l[1]; y <= h[1]; ++y)
-        for (std::int64_t x = l[0]; x <= h[0]; ++x) {
-          const auto it = map_.find(key(x, y, z));
-          if (it != map_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-        }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  }
-  std::array<IP, 3> tri(std::uint32_t t) const {
-    const auto& s = mesh_.simplices[t];
-    return {point(mesh_.vertices[s[0]]), point(mesh_.vertices[s[1]]), point(mesh_.vertices[s[2]])};
-  }
-  const Vec<3>& lo() const { return lo_; }
-  const Vec<3>& hi() const { return hi_; }
-
- private:
-  std::array<std::int64_t, 3> cell(const Vec<3>& p) const {
-    std::array<std::int64_t, 3> c;
-    for (int i = 0; i < 3; ++i) {
-      const double f = std::floor((p[i] - lo_[i]) / size_);
-      c[static_cast<std::size_t>(i)] = std::clamp<std::int64_t>(
-          static_cast<std::int64_t>(std::clamp(f, -1.0, 1e15)), 0, n_[i] - 1);
-    }
-    return c;
-  }
-  static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t>(x) << 42) ^ (static_cast<std::uint64_t>(y) << 21) ^
-           static_cast<std::uint64_t>(z);
-  }
-  const Mesh<3>& mesh_;
-  double size_;
-  Vec<3> lo_, hi_;
-  Index<3> n_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
-  std::vector<std::pair<Vec<3>, Vec<3>>> boxes_;
-};
-
-enum class Side { inside, outside, unknown };
-
-// The side of the box p (every point of it, when the answer is not unknown) by a ray in one of a
-// few tilted directions off +z; each crossing decided in intervals.
-Side side_of(const IP& p, const Buckets& b, const Mesh<3>& mesh,
-             std::vector<std::uint32_t>& scratch) {
-  static constexpr std::array<std::array<double, 2>, 4> kTilt = {{{0.0625, 0.03125},
-                                                                  {-0.046875, 0.0546875},
-                                                                  {0.0390625, -0.0703125},
-                                                                  {-0.0234375, -0.0390625}}};
-  for (const auto& tilt : kTilt) {
-    const IP d = {IV(tilt[0]), IV(tilt[1]), IV(1.0)};
-    const double len = std::max(0.0, b.hi()[2] - p[2].lo) + 1.0;
-    Vec<3> a{p[0].lo - std::abs(tilt[0]) * len - 1e-9, p[1].lo - std::abs(tilt[1]) * len - 1e-9,
-             p[2].lo};
-    Vec<3> c{p[0].hi + std::abs(tilt[0]) * len + 1e-9, p[1].hi + std::abs(tilt[1]) * len + 1e-9,
-             b.hi()[2] + 1.0};
-    if (a[2] > b.hi()[2]) return Side::outside;
-    b.query(a, c, scratch);
-    int w = 0;
-    bool undecided = false;
-    for (const std::uint32_t t : scratch) {
-      if (!b.may_cross(p, d, t)) continue;
-      const auto v = b.tri(t);
-      const IP e0 = minus(v[1], v[0]), e1 = minus(v[2], v[0]), ap = minus(p, v[0]);
-      const IP n = cross(e0, e1);
-      const IV nd = dot(n, d);
-      const IP mnd = {-d[0], -d[1], -d[2]};
-      const IV det = -nd;
-      const IV un = dot(ap, cross(e1, mnd)), vn = dot(e0, cross(ap, mnd)),
-               sn = dot(e0, cross(e1, ap));
-      if (det.lo > 0 || det.hi < 0) {
-        const IV u = un / det, vv = vn / det, s = sn / det, r = IV(1.0) - u - vv;
-        if (u.hi < 0 || vv.hi < 0 || r.hi < 0 || s.hi < 0) continue;  // certainly missed
-        if (u.lo > 0 && vv.lo > 0 && r.lo > 0 && s.lo > 0) {
-          w += nd.lo > 0 ? 1 : -1;
-          continue;
-        }
-      } else if (dot(n, n).hi == 0) {
-        continue;  // an exactly degenerate triangle: no area, no crossing
-      }
-      undecided = true;
-      break;
-    }
-    (void)mesh;
-    if (!undecided) return w != 0 ? Side::inside : Side::outside;
-  }
-  return Side::unknown;
-}
-
-void add_worst(PropertyReport& r, const Index<3>& p, const Frame<3>& f, std::int32_t u,
-               double slack, const std::string& what) {
-  if (r.worst.size() >= PropertyReport::kWorst) return;
-  const Vec<3> c = f.centre_point(p);
-  r.worst.push_back({{p[0], p[1], p[2]}, {c[0], c[1], c[2]}, u, slack, what});
-}
-
-}  // namespace
-
-PropertyReport check_correct(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
-                             const CheckOptions& options) {
-  (void)options;
-  check_mesh_input(mesh, "mesh", !(solid.thicken > 0));
-  PropertyReport r;
+PropertyReport check_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
+                              const Exec& exec) {
   const Frame<3>& f = cdr.frame;
   const double T = solid.thicken;
   const Buckets buckets(mesh, std::max({cdr.quant.delta(), f.sigma, T}));
-  std::vector<std::uint32_t> near, scratch;
   // The claim of value u over the box p (a cell's centre enclosure, or a tile's hull of them):
-  // 1 holds, 0 undecided, −1 violated.
-  const auto judge = [&](const IP& p, std::int32_t u) -> int {
+  // 1 holds, 0 undecided, −1 violated. Only the triangles that may come within rad(u) + T of p
+  // decide it (those farther are skipped), and a closed mesh's triangles touching p (d = 0).
+  const auto judge = [&](const IP& p, std::int32_t u, std::vector<std::uint32_t>& near,
+                         std::vector<std::uint32_t>& scratch) -> int {
     const IV rad = cdr.quant.rad(u);
-    const double reach = (u > 0 ? IV(T) + rad : IV(T)).hi;
-    Vec<3> a, b;
-    for (int i = 0; i < 3; ++i) a[i] = (p[i] - IV(reach)).lo, b[i] = (p[i] + IV(reach)).hi;
-    buckets.query(a, b, near);
-    // The least enclosure bounds over the triangles so far (+∞: none yet).
-    double dlo = std::numeric_limits<double>::infinity(), dhi = dlo;
-    // A triangle whose box is certainly farther than what decides the claim is not evaluated: the
-    // claim needs only the triangles that may come within rad(u) (+ T) of p, and a closed mesh's
-    // triangles touching p (d = 0).
-    const double need = (u > 0 ? IV(T) + rad : IV(T) + rad).hi;
-    for (const std::uint32_t t : near) {
-      const double gap = buckets.box_gap(p, t);
-      if (gap > need) continue;
-      const IV e = triangle(p, buckets.tri(t), gap);
-      dlo = std::min(dlo, e.lo);
-      dhi = std::min(dhi, e.hi);
-    }
-    // Triangles not found lie farther than reach from p.
-    // Triangles not evaluated lie farther than `need`.
-    const IV lower =
-        IV::raw(std::min(dlo, need), std::min(dhi, std::numeric_limits<double>::max()));
+    const double need = (IV(T) + rad).hi;
+    const IV lower = verify::mesh::distance_within(p, need, buckets, near);
     if (T > 0) {
       if (u > 0) return lower.lo >= (IV(T) + rad).hi ? 1 : lower.hi < (IV(T) + rad).lo ? -1 : 0;
       return lower.hi <= (IV(T) - rad).lo ? 1 : lower.lo > (IV(T) - rad).hi ? -1 : 0;
     }
-    if (dhi <= 0) return -1;  // on a triangle: no side
-    int dist = lower.lo >= rad.hi ? 1 : lower.hi < rad.lo ? -1 : 0;
+    if (lower.hi <= 0) return -1;  // on a triangle: no side
+    const int dist = lower.lo >= rad.hi ? 1 : lower.hi < rad.lo ? -1 : 0;
     if (dist < 0) return -1;
     if (!(lower.lo > 0)) return 0;
-    const Side s = side_of(p, buckets, mesh, scratch);
+    const Side s = verify::mesh::side_of(p, buckets, scratch);
     if (s == Side::unknown) return 0;
     if ((s == Side::inside) != (u < 0)) return -1;
     return dist;
   };
-  const Index<3> tiles = cdr.grid.tile_counts();
-  std::vector<std::int32_t> values(static_cast<std::size_t>(Grid<3>::kTileCells));
-  for (std::int64_t tz = 0; tz < tiles[2]; ++tz)
-    for (std::int64_t ty = 0; ty < tiles[1]; ++ty)
-      for (std::int64_t tx = 0; tx < tiles[0]; ++tx) {
-        const Index<3> t{tx, ty, tz};
-        Index<3> lo, hi;
-        for (int i = 0; i < 3; ++i) {
-          lo[i] = t[i] * 8;
-          hi[i] = std::min<std::int64_t>(lo[i] + 8, f.size[i]);
-        }
-        if (cdr.grid.tile_uniform(t) && cdr.grid.tile_value(t) != 0) {
-          const std::int32_t u = cdr.grid.tile_value(t);
-          const IBox<3> h = f.centres_hull(lo, hi);
-          const int v = judge({h[0], h[1], h[2]}, u);
-          if (v == 1) {
-            r.checked += (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
-            continue;
-          }  // else: judge its cells one by one
-        }
-        cdr.grid.read_tile(t, values);
-        for (std::int64_t z = lo[2]; z < hi[2]; ++z)
-          for (std::int64_t y = lo[1]; y < hi[1]; ++y)
-            for (std::int64_t x = lo[0]; x < hi[0]; ++x) {
-              const std::int32_t u =
-                  values[static_cast<std::size_t>((x & 7) | ((y & 7) << 3) | ((z & 7) << 6))];
-              if (u == 0) continue;
-              ++r.checked;
-              const IBox<3> c = f.centre(Index<3>{x, y, z});
-              const int v = judge({c[0], c[1], c[2]}, u);
-              if (v < 0) {
-                ++r.violated;
-                add_worst(r, {x, y, z}, f, u, -1.0,
-                          "the mesh contradicts the claim (side or distance)");
-              } else if (v == 0) {
-                ++r.undecided;
+  PropertyReport r =
+      detail::scan_chunks<3>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+        std::vector<std::uint32_t> near, scratch;
+        verify::for_tiles_of_chunk<3>(
+            cdr.grid, chunk, [&](const Index<3>& t, const auto& values, const auto& mask) {
+              Index<3> lo, hi;
+              verify::tile_cells<3>(t, f.size, lo, hi);
+              if (cdr.grid.tile_uniform(t) && cdr.grid.tile_value(t) != 0) {
+                const IBox<3> h = f.centres_hull(lo, hi);
+                if (judge({h[0], h[1], h[2]}, cdr.grid.tile_value(t), near, scratch) == 1) {
+                  out.report.checked += (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+                  return;
+                }  // else: judge its cells one by one
               }
-            }
-      }
+              for (int k = 0; k < Grid<3>::kTileCells; ++k) {
+                const std::int32_t u = values[static_cast<std::size_t>(k)];
+                if (!mask[static_cast<std::size_t>(k)] || u == 0) continue;
+                ++out.report.checked;
+                const Index<3> p = detail::tile_cell<3>(t, k);
+                const IBox<3> c = f.centre(p);
+                const int v = judge({c[0], c[1], c[2]}, u, near, scratch);
+                if (v < 0) {
+                  ++out.report.violated;
+                  out.add_worst(
+                      1.0, detail::cell_report<3>(
+                               f, p, u, -1.0, "the mesh contradicts the claim (side or distance)"));
+                } else if (v == 0) {
+                  ++out.report.undecided;
+                }
+              }
+            });
+      });
   // The surround: the mesh's box grown by its claim must lie inside the domain.
   const IV claim = cdr.surround == 0 ? IV(0.0) : cdr.quant.rad(cdr.surround) + IV(T);
   bool ok = cdr.surround > 0;
@@ -329,6 +99,15 @@ PropertyReport check_correct(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshS
     r.note = "the surround's claim is not certified by the mesh's bounding box";
   }
   return r;
+}
+
+}  // namespace
+
+PropertyReport check_correct(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
+                             const CheckOptions& options) {
+  check_mesh_input(mesh, "mesh", !(solid.thicken > 0));
+  return detail::in_arena(options.exec,
+                          [&] { return check_in_arena(cdr, mesh, solid, options.exec); });
 }
 
 }  // namespace cedar

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cedar/io/mesh_io.hpp"
 #include "mesh_import/mesh_fixtures.hpp"
 #include "support/cli_runner.hpp"
@@ -97,6 +99,70 @@ TEST_F(MakeMeshCli, BadInputsAreRefusedAndNothingIsWritten) {
                                 "/examples/ball.json --res 1 --thicken 1 -o " + path("s.cedar"));
   EXPECT_NE(scene.status, 0);
   EXPECT_NE(scene.err.find("mesh inputs only"), std::string::npos) << scene.err;
+}
+
+// make MESH --json prints a scene's make --json keys plus the mesh's (docs/cli.md), and check
+// --shape MESH --json reports tightness too.
+TEST_F(MakeMeshCli, JsonSummaryAndTightnessOfAMeshInput) {
+  const Mesh<3> ball = icosphere(2, 1.0, {0, 0, 0});
+  write_mesh(path("ball.stl"), ball);
+  const CliResult made =
+      cedar("make " + path("ball.stl") + " --res 8 --json -o " + path("b.cedar"));
+  ASSERT_EQ(made.status, 0) << made.err;
+  const nlohmann::json j = nlohmann::json::parse(made.out);
+  for (const char* key : {"output",
+                          "kind",
+                          "dimension",
+                          "size",
+                          "sigma",
+                          "origin",
+                          "dense_tiles",
+                          "bytes_in_memory",
+                          "bytes_on_disk",
+                          "cell_evaluations",
+                          "block_evaluations",
+                          "seconds",
+                          "delta",
+                          "gamma",
+                          "m",
+                          "bits",
+                          "mesh",
+                          "triangles",
+                          "closed",
+                          "thicken",
+                          "distance_evaluations",
+                          "rays",
+                          "unproven_cells"})
+    EXPECT_TRUE(j.contains(key)) << key << " in " << made.out;
+  EXPECT_EQ(j["kind"], "cdr");
+  EXPECT_EQ(j["dimension"], 3);
+  EXPECT_EQ(j["triangles"], ball.simplices.size());
+  EXPECT_EQ(j["closed"], true);
+  EXPECT_EQ(j["thicken"], 0.0);
+  EXPECT_EQ(j["sigma"], 0.125);
+  EXPECT_EQ(j["bytes_on_disk"], fs::file_size(path("b.cedar")));
+  EXPECT_EQ(j["unproven_cells"], 0);
+  // A TIR has no quantisation keys; a thickened open cap is reported not closed.
+  Mesh<3> cap = ball;
+  cap.simplices.resize(cap.simplices.size() / 2);
+  write_mesh(path("cap.stl"), cap);
+  const CliResult tir = cedar("make " + path("cap.stl") +
+                              " --res 8 --kind tir --thicken 0.25 --json -o " + path("t.cedar"));
+  ASSERT_EQ(tir.status, 0) << tir.err;
+  const nlohmann::json t = nlohmann::json::parse(tir.out);
+  EXPECT_EQ(t["kind"], "tir");
+  EXPECT_FALSE(t.contains("delta"));
+  EXPECT_EQ(t["closed"], false);
+  EXPECT_EQ(t["thicken"], 0.25);
+  // check --shape MESH --json: correct and tight.
+  const CliResult checked =
+      cedar("check " + path("b.cedar") + " --shape " + path("ball.stl") + " --json");
+  ASSERT_EQ(checked.status, 0) << checked.out << checked.err;
+  const nlohmann::json c = nlohmann::json::parse(checked.out);
+  EXPECT_EQ(c["correct"]["violated"], 0);
+  ASSERT_TRUE(c.contains("tight")) << checked.out;
+  EXPECT_TRUE(c["tight"].contains("lost_steps"));
+  EXPECT_GT(c["tight"]["checked"].get<std::int64_t>(), 0);
 }
 
 }  // namespace

@@ -86,8 +86,10 @@ Report check_cdr(const Cdr<3>& cdr, const oracle::ExactMesh& exact) {
   return r;
 }
 
-// TIR of a closed mesh: a ±1 cell's centre is on its side and so are its 8 corners (a necessary
-// condition for its closed box to miss the mesh); BIR: 1 exactly at the centres of non-zero
+// TIR of a closed mesh: a ±1 cell's closed box misses every triangle — decided exactly, faces
+// and edges included (a triangle can cross a face or poke into the box without covering a
+// corner or the centre) — and its centre is on the claimed side (then so is the whole box: the
+// winding number is constant off the triangles). BIR: 1 exactly at the centres of non-zero
 // winding number (centres on the mesh excepted).
 Report check_tir(const Tir<3>& tir, const oracle::ExactMesh& exact) {
   Report r;
@@ -96,18 +98,14 @@ Report check_tir(const Tir<3>& tir, const oracle::ExactMesh& exact) {
     const std::int32_t u = tir.value(p);
     ++r.checked;
     if (u == 0) return void(++r.zero);
-    for (int k = 0; k < 9; ++k) {
-      oracle::QPoint c = exact_centre(f, p);
-      if (k < 8) {
-        c.x += Q(f.sigma) * Q((k & 1) ? 1 : -1, 2);
-        c.y += Q(f.sigma) * Q((k & 2) ? 1 : -1, 2);
-        c.z += Q(f.sigma) * Q((k & 4) ? 1 : -1, 2);
-      }
-      const std::optional<int> w = exact.winding_number(c, approx(c));
-      if (!w) return r.fail(where(p, u) + ": a corner or the centre lies on the mesh");
-      if ((*w != 0) != (u < 0))
-        return r.fail(where(p, u) + ": a point of the cell is on the other side");
-    }
+    const oracle::QPoint c = exact_centre(f, p);
+    const Q h = Q(f.sigma) * Q(1, 2);
+    const oracle::QPoint lo{c.x - h, c.y - h, c.z - h}, hi{c.x + h, c.y + h, c.z + h};
+    if (exact.box_meets(lo, hi, approx(lo), approx(hi)))
+      return r.fail(where(p, u) + ": the mesh meets the closed cell");
+    const std::optional<int> w = exact.winding_number(c, approx(c));
+    if (!w) return r.fail(where(p, u) + ": the centre lies on the mesh");
+    if ((*w != 0) != (u < 0)) return r.fail(where(p, u) + ": the cell is on the other side");
   });
   return r;
 }
@@ -228,6 +226,36 @@ TEST(MeshToTirBir, RandomClosedMeshesAreCorrectCellByCell) {
     const Report b = check_bir(to_bir(mesh, frame), exact);
     ASSERT_EQ(b.violated, 0u) << "mesh " << k << " (" << what << "): " << b.first;
   }
+}
+
+// A thin pillar pokes into cell (0, 0, 0) = [0, 1]³ through the middle of its bottom face: no
+// corner and not the centre of that cell is inside the pillar, so a check of those 9 points
+// cannot see that the cell's box meets the mesh. to_tir gives it 0; the exact face check passes
+// the TIR and catches a +1 planted there.
+TEST(MeshToTirBir, TirClaimIsCheckedOnTheCellFacesNotOnlyCorners) {
+  const Mesh<3> pillar = box_mesh({0.25, 0.25, -3.0}, {0.5, 0.5, 0.375});
+  const Frame<3> frame = Frame<3>::make(1.0, Vec<3>{-4.0, -4.0, -8.0}, Index<3>{{9, 9, 13}});
+  const Index<3> cell{4, 4, 8};  // [0, 1]³
+  Tir<3> tir = to_tir(pillar, frame);
+  const oracle::ExactMesh exact(soup(pillar));
+  ASSERT_EQ(check_tir(tir, exact).violated, 0u) << check_tir(tir, exact).first;
+  EXPECT_EQ(tir.value(cell), 0);
+  // The 9 points a corner check looks at are all outside the pillar.
+  for (int k = 0; k < 9; ++k) {
+    oracle::QPoint c = exact_centre(frame, cell);
+    if (k < 8) {
+      c.x += Q((k & 1) ? 1 : -1, 2);
+      c.y += Q((k & 2) ? 1 : -1, 2);
+      c.z += Q((k & 4) ? 1 : -1, 2);
+    }
+    EXPECT_EQ(exact.winding_number(c, approx(c)), std::optional<int>(0)) << "point " << k;
+  }
+  tir.grid.set(cell, 1);
+  const Report planted = check_tir(tir, exact);
+  EXPECT_EQ(planted.violated, 1u);
+  EXPECT_NE(planted.first.find("cell (4, 4, 8) value 1: the mesh meets the closed cell"),
+            std::string::npos)
+      << planted.first;
 }
 
 // The non-zero rule on the cases the issue names, each checked exactly and compared with the

@@ -139,6 +139,20 @@ class ExactMesh {
     return false;
   }
 
+  /// Whether some triangle meets the closed box [lo, hi] (exact: the separating axis test with
+  /// the box's 3 face normals, the triangle's normal and the 9 cross products of their edges,
+  /// zero axes skipped — complete for zero-area triangles too). `dlo`, `dhi` are the box in
+  /// doubles, enlarged by any rounding (for the filter only).
+  bool box_meets(const QPoint& lo, const QPoint& hi, const DPoint& dlo, const DPoint& dhi) const {
+    for (const Tri& t : tris_) {
+      if (t.dhi.x < dlo.x - kMargin || t.dlo.x > dhi.x + kMargin || t.dhi.y < dlo.y - kMargin ||
+          t.dlo.y > dhi.y + kMargin || t.dhi.z < dlo.z - kMargin || t.dlo.z > dhi.z + kMargin)
+        continue;
+      if (!separated(lo, hi, t)) return true;
+    }
+    return false;
+  }
+
   /// The exact winding number of p (sum over the triangles crossed by a ray from p of the sign
   /// of n·d), or nothing when p lies on a triangle.
   std::optional<int> winding_number(const QPoint& p, const DPoint& approx,
@@ -162,6 +176,31 @@ class ExactMesh {
     DPoint dlo, dhi;  // the same box in doubles (exact: the vertices are doubles)
   };
   static constexpr double kMargin = 1e-9;
+
+  static bool separated(const QPoint& lo, const QPoint& hi, const Tri& t) {
+    const QPoint e[3] = {sub(t.v[1], t.v[0]), sub(t.v[2], t.v[1]), sub(t.v[0], t.v[2])};
+    const QPoint unit[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    std::vector<QPoint> axes(unit, unit + 3);
+    axes.push_back(cross(e[0], e[1]));
+    for (const QPoint& u : unit)
+      for (const QPoint& k : e) axes.push_back(cross(u, k));
+    for (const QPoint& a : axes) {
+      if (a.x == 0 && a.y == 0 && a.z == 0) continue;
+      // The box's projection: the corner that minimises (maximises) each term.
+      const Q bmin = (a.x > 0 ? lo.x : hi.x) * a.x + (a.y > 0 ? lo.y : hi.y) * a.y +
+                     (a.z > 0 ? lo.z : hi.z) * a.z;
+      const Q bmax = (a.x > 0 ? hi.x : lo.x) * a.x + (a.y > 0 ? hi.y : lo.y) * a.y +
+                     (a.z > 0 ? hi.z : lo.z) * a.z;
+      Q tmin = dot(t.v[0], a), tmax = tmin;
+      for (int k = 1; k < 3; ++k) {
+        const Q x = dot(t.v[k], a);
+        if (x < tmin) tmin = x;
+        if (x > tmax) tmax = x;
+      }
+      if (tmax < bmin || bmax < tmin) return true;
+    }
+    return false;
+  }
   static double approx_box_distance(const DPoint& p, const DPoint& lo, const DPoint& hi) {
     const double c[3] = {p.x, p.y, p.z}, l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
     double s = 0;

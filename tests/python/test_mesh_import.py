@@ -231,8 +231,8 @@ def test_mesh_argument_errors(tmp_path, examples):
 
 @pytest.mark.parametrize("thicken", [None, 0.25])
 def test_check_against_a_mesh_equals_cedar_check(box_files, cli, tmp_path, thicken):
-    """cedar.check(image, MESH) is `cedar check --shape MESH --json` (correctness only, by the
-    library's independent mesh evaluation); a one-step over-claim in one cell is caught."""
+    """cedar.check(image, MESH) is `cedar check --shape MESH --json` (correctness and tightness,
+    by the library's independent mesh evaluation); a one-step over-claim in one cell is caught."""
     d, _ = box_files
     mesh = d / "box.stl"
     extra = [] if thicken is None else ["--thicken", thicken]
@@ -243,7 +243,7 @@ def test_check_against_a_mesh_equals_cedar_check(box_files, cli, tmp_path, thick
     image = cedar.read(str(path))
     got = cedar.check(image, str(mesh), **options)
     assert got == expected
-    assert set(got) == {"file", "consistent", "maximal", "correct"}
+    assert set(got) == {"file", "consistent", "maximal", "correct", "tight"}
     assert got["correct"]["violated"] == 0 and got["correct"]["checked"] > 0
     # Sabotage: the unsaturated claim nearest the surface grows by one step (an over-claim of γ
     # somewhere, as the exact box distance shows; the check must see a violation).

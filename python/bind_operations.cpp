@@ -29,17 +29,12 @@ Stats stats_of(const OperationStats& s) {
           {"cells_uncertified", s.cells_uncertified}};
 }
 
-/// The CLI's warning (apps/cedar/offset_command.cpp) as a Python UserWarning: |r| + 2σ > δ.
+/// The CLI's warning (larger_delta_advice) as a Python UserWarning: |r| + 2σ > δ.
 template <int n>
-void warn_about_delta(const std::string& what, const Cdr<n>& cdr, double r) {
-  if (!offset_needs_larger_delta<n>(cdr, r)) return;
-  using detail::format_number;
-  const std::string message =
-      what + ": |R| + 2 sigma = " + format_number(std::abs(r) + 2 * cdr.frame.sigma) +
-      " > delta = " + format_number(cdr.quant.delta()) +
-      ": the input knows nothing beyond delta, so cells near the offset boundary stay "
-      "uncertified (0); remake the input with delta = " +
-      format_number(std::abs(r) + 3 * cdr.frame.sigma) + " or more";
+void warn_about_delta(const std::string& what, const Cdr<n>& cdr, double r, bool shell) {
+  const std::string advice = larger_delta_advice<n>(cdr, r, shell);
+  if (advice.empty()) return;
+  const std::string message = what + ": " + advice;
   if (PyErr_WarnEx(PyExc_UserWarning, message.c_str(), 2) != 0) throw py::error_already_set();
 }
 
@@ -129,7 +124,7 @@ PyImage offset_py(const PyImage& a, double by, int threads) {
   if (!std::isfinite(by)) throw Error("offset: by: must be a finite number");
   return with_cdr("offset", a, [&](const auto& cdr) -> PyImage {
     constexpr int n = dim_of<std::decay_t<decltype(cdr)>>;
-    warn_about_delta<n>("offset", cdr, by);
+    warn_about_delta<n>("offset", cdr, by, false);
     OffsetOptions options;
     options.exec.threads = threads;
     py::gil_scoped_release release;
@@ -178,7 +173,7 @@ PyImage shell_py(const PyImage& a, double thickness, bool outward,
     options.outward = outward;
     for (std::size_t k = 0; k < drains.size(); ++k)
       options.drains.push_back(drain_of<n>(drains[k], k));
-    warn_about_delta<n>("shell", cdr, thickness);
+    warn_about_delta<n>("shell", cdr, thickness, true);
     py::gil_scoped_release release;
     auto done = shell_with_stats<n>(cdr, thickness, options);
     Stats stats = stats_of(done.stats);

@@ -27,18 +27,6 @@ struct OffsetArgs {
   bool json = false;
 };
 
-/// The warning of `cedar offset` (and of `cedar shell`) when |r| + 2σ > δ.
-template <int n>
-void warn_about_delta(const std::string& input, const Cdr<n>& cdr, double r) {
-  if (!offset_needs_larger_delta<n>(cdr, r)) return;
-  std::cerr << "cedar: warning: " << input
-            << ": |R| + 2 sigma = " << detail::format_number(std::abs(r) + 2 * cdr.frame.sigma)
-            << " > delta = " << detail::format_number(cdr.quant.delta())
-            << ": the input knows nothing beyond delta, so cells near the offset boundary stay "
-               "uncertified (0); remake the input with --delta "
-            << detail::format_number(std::abs(r) + 3 * cdr.frame.sigma) << " or more\n";
-}
-
 }  // namespace
 
 void add_offset_command(CLI::App& app) {
@@ -52,27 +40,18 @@ void add_offset_command(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
     if (!std::isfinite(a->by)) throw CLI::ValidationError("--by must be a finite number");
-    const AnyImage image = read_image(a->input);
-    std::visit(
-        [&](const auto& im) {
-          using Image = std::decay_t<decltype(im)>;
-          if constexpr (Image::kind != ImageKind::cdr) {
-            throw Error(a->input + ": " + describe(image) +
-                        ": cedar offset takes a CDR (convert it with cedar convert --to cdr)");
-          } else {
-            constexpr int n = image_dimension<Image>;
-            warn_about_delta<n>(a->input, im, a->by);
-            const std::int64_t grown = offset_growth<n>(im, a->by);
-            run_operation("offset", a->output, a->json, a->threads,
-                          [&](const Exec& exec) {
-                            OffsetOptions options;
-                            options.exec = exec;
-                            return offset_with_stats<n>(im, a->by, options);
-                          },
-                          {{"by", a->by}, {"grown_cells", grown}});
-          }
-        },
-        image);
+    visit_cdr(a->input, "offset", [&](const auto& im) {
+      constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+      warn_about_delta<n>(a->input, im, a->by, false);
+      const std::int64_t grown = offset_growth<n>(im, a->by);
+      run_operation("offset", a->output, a->json, a->threads,
+                    [&](const Exec& exec) {
+                      OffsetOptions options;
+                      options.exec = exec;
+                      return offset_with_stats<n>(im, a->by, options);
+                    },
+                    {{"by", a->by}, {"grown_cells", grown}});
+    });
   });
 }
 

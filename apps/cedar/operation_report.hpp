@@ -7,10 +7,13 @@
 #include <cmath>
 #include <iostream>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include <nlohmann/json.hpp>
 
 #include "cedar/detail/format.hpp"
+#include "cedar/error.hpp"
 #include "cedar/image.hpp"
 #include "cedar/io/image_io.hpp"
 #include "cedar/operations.hpp"
@@ -18,6 +21,31 @@
 #include "progress.hpp"
 
 namespace cedar::cli {
+
+/// Reads `input` (any image format) and calls f(cdr) with the CDR it holds; any other kind is
+/// refused with a message naming `command` and the conversion to make.
+template <class F>
+void visit_cdr(const std::string& input, const std::string& command, F&& f) {
+  const AnyImage image = read_image(input);
+  std::visit(
+      [&](const auto& im) {
+        using Image = std::decay_t<decltype(im)>;
+        if constexpr (Image::kind != ImageKind::cdr) {
+          throw Error(input + ": " + describe(image) + ": cedar " + command +
+                      " takes a CDR (convert it with cedar convert --to cdr)");
+        } else {
+          f(im);
+        }
+      },
+      image);
+}
+
+/// Prints larger_delta_advice (include/cedar/operations.hpp) as a warning when it applies.
+template <int n>
+void warn_about_delta(const std::string& input, const Cdr<n>& cdr, double r, bool shell) {
+  const std::string advice = larger_delta_advice<n>(cdr, r, shell);
+  if (!advice.empty()) std::cerr << "cedar: warning: " << input << ": " << advice << "\n";
+}
 
 /// Runs an operation with a progress bar and a clock, writes its image by extension and prints
 /// its report. `extra` adds keys to the JSON object (and nothing to the text line).

@@ -95,39 +95,21 @@ void add_shell_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
-    const AnyImage image = read_image(a->input);
-    std::visit(
-        [&](const auto& im) {
-          using Image = std::decay_t<decltype(im)>;
-          if constexpr (Image::kind != ImageKind::cdr) {
-            throw Error(a->input + ": " + describe(image) +
-                        ": cedar shell takes a CDR (convert it with cedar convert --to cdr)");
-          } else {
-            constexpr int n = image_dimension<Image>;
-            ShellOptions<n> options;
-            options.outward = a->outward;
-            for (const std::string& d : a->drains) options.drains.push_back(parse_drain<n>(d));
-            if (offset_needs_larger_delta<n>(im, a->thickness)) {
-              std::cerr << "cedar: warning: " << a->input << ": T + 2 sigma = "
-                        << detail::format_number(a->thickness + 2 * im.frame.sigma)
-                        << " > delta = " << detail::format_number(im.quant.delta())
-                        << ": cells near the cavity stay uncertified (0); remake the input with "
-                           "--delta "
-                        << detail::format_number(a->thickness + 3 * im.frame.sigma)
-                        << " or more for a tighter cavity\n";
-            }
-            run_operation("shell", a->output, a->json, a->threads,
-                          [&](const Exec& exec) {
-                            ShellOptions<n> o = options;
-                            o.exec = exec;
-                            return shell_with_stats<n>(im, a->thickness, o);
-                          },
-                          {{"thickness", a->thickness},
-                           {"outward", a->outward},
-                           {"drains", a->drains.size()}});
-          }
-        },
-        image);
+    visit_cdr(a->input, "shell", [&](const auto& im) {
+      constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+      ShellOptions<n> options;
+      options.outward = a->outward;
+      for (const std::string& d : a->drains) options.drains.push_back(parse_drain<n>(d));
+      warn_about_delta<n>(a->input, im, a->thickness, true);
+      run_operation(
+          "shell", a->output, a->json, a->threads,
+          [&](const Exec& exec) {
+            ShellOptions<n> o = options;
+            o.exec = exec;
+            return shell_with_stats<n>(im, a->thickness, o);
+          },
+          {{"thickness", a->thickness}, {"outward", a->outward}, {"drains", a->drains.size()}});
+    });
   });
 }
 

@@ -17,6 +17,7 @@
 // subtract, complement, offset).
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "cedar/bir.hpp"
@@ -138,6 +139,12 @@ std::int64_t offset_growth(const Cdr<n>& cdr, double r);
 /// CLI warns and advises a larger --delta).
 template <int n>
 bool offset_needs_larger_delta(const Cdr<n>& cdr, double r) noexcept;
+
+/// The warning the CLI and Python give when offset_needs_larger_delta(cdr, r), or "" otherwise:
+/// "|R| + 2 sigma = … > delta = …: …; remake the input with a delta of … or more". `shell`
+/// words it for a shell of thickness r (T, the cavity) instead of an offset by r.
+template <int n>
+std::string larger_delta_advice(const Cdr<n>& cdr, double r, bool shell = false);
 
 /// A drain hole: a cylinder of diameter `diameter` along `axis` from `point` (in the cavity) out
 /// through the wall and beyond the domain. It is subtracted as a capsule (a cylinder with a

@@ -47,6 +47,7 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/error.hpp"
+#include "core/first_failure.hpp"
 #include "core/index.hpp"
 #include "core/parallel.hpp"
 #include "core/quantize.hpp"
@@ -178,21 +179,7 @@ class Resampler {
     std::array<Index<n>, 2> ball{};            // K cells by sign (0: interior, 1: exterior)
     std::array<std::int32_t, 2> ball_value{};  // their values
   };
-  /// The failure of the lowest-numbered piece of work, so that the message does not depend on
-  /// the order in which threads finish.
-  struct FirstFailure {
-    std::mutex lock;
-    std::int64_t piece = std::numeric_limits<std::int64_t>::max();
-    Failure failure;
-    void offer(std::int64_t k, const Failure& f) {
-      if (!f.failed) return;
-      const std::lock_guard<std::mutex> guard(lock);
-      if (k < piece) {
-        piece = k;
-        failure = f;
-      }
-    }
-  };
+  using FirstFailure = detail::FirstFailure<Failure>;
 
   // ---- set-up (RoundingScope(nearest)) ------------------------------------------------------
 

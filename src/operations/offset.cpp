@@ -466,6 +466,19 @@ bool offset_needs_larger_delta(const Cdr<n>& cdr, double r) noexcept {
 }
 
 template <int n>
+std::string larger_delta_advice(const Cdr<n>& cdr, double r, bool shell) {
+  if (!offset_needs_larger_delta<n>(cdr, r)) return {};
+  using detail::format_number;
+  return std::string(shell ? "T" : "|R|") +
+         " + 2 sigma = " + format_number(std::abs(r) + 2.0 * cdr.frame.sigma) +
+         " > delta = " + format_number(cdr.quant.delta()) +
+         ": the input knows nothing beyond delta, so cells near " +
+         (shell ? "the cavity" : "the offset boundary") +
+         " stay uncertified (0); remake the input with a delta of " +
+         format_number(std::abs(r) + 3.0 * cdr.frame.sigma) + " or more";
+}
+
+template <int n>
 Operated<Cdr<n>> offset_with_stats(const Cdr<n>& cdr, double r, const OffsetOptions& options) {
   return Offsetter<n>(cdr, r, options).run();
 }
@@ -474,6 +487,7 @@ Operated<Cdr<n>> offset_with_stats(const Cdr<n>& cdr, double r, const OffsetOpti
   template Frame<N> grown_frame<N>(const Frame<N>&, std::int64_t);            \
   template std::int64_t offset_growth<N>(const Cdr<N>&, double);              \
   template bool offset_needs_larger_delta<N>(const Cdr<N>&, double) noexcept; \
+  template std::string larger_delta_advice<N>(const Cdr<N>&, double, bool);   \
   template Operated<Cdr<N>> offset_with_stats<N>(const Cdr<N>&, double, const OffsetOptions&);
 CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
 

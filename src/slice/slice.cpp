@@ -25,6 +25,7 @@
 #include "cedar/detail/interval_upward.hpp"
 #include "cedar/error.hpp"
 #include "cedar/slice.hpp"
+#include "core/first_failure.hpp"
 #include "core/index.hpp"
 #include "core/parallel.hpp"
 #include "core/quantize.hpp"
@@ -146,19 +147,7 @@ class Slicer {
     Index<2> cell{};
     std::int32_t value = 0;
   };
-  struct FirstFailure {
-    std::mutex lock;
-    std::int64_t piece = std::numeric_limits<std::int64_t>::max();
-    Failure failure;
-    void offer(std::int64_t k, const Failure& f) {
-      if (!f.failed) return;
-      const std::lock_guard<std::mutex> guard(lock);
-      if (k < piece) {
-        piece = k;
-        failure = f;
-      }
-    }
-  };
+  using FirstFailure = detail::FirstFailure<Failure>;
 
   /// The 3-D index of column (cu, cv) in layer k.
   Index<3> index3(std::int64_t cu, std::int64_t cv, std::int64_t k) const noexcept {

@@ -81,8 +81,10 @@ std::optional<Cdr<n>> resample_or_refusal(const Cdr<n>& cdr, const Frame<n>& fra
     return out;
   } catch (const Error& e) {
     const std::string what = e.what();
-    if (what.find("cannot certify the value of the cells outside the new domain: the format needs "
-                  "them saturated") == std::string::npos)
+    // Either reason the surround cannot be certified (the format needs it saturated; its balls
+    // do not reach the new outside centres) is the documented refusal (issue 11, bug 6).
+    if (what.find("cannot certify the value of the cells outside the new domain: ") ==
+        std::string::npos)
       throw;
     return std::nullopt;
   }

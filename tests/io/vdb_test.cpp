@@ -216,5 +216,48 @@ TEST(Vdb, MalformedAndUnsuitableFilesAreRejected) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("w.vdb")));
 }
 
+// Issue 11: the cedar keys in the grid's metadata are not taken on trust. cedar's own grid
+// carries cedar_checksum; a changed key, an unknown cedar_ key or a non-string cedar_ value is
+// refused; metadata of other tools (Houdini, Blender) is ignored.
+TEST(Vdb, CedarMetadataIsCheckedOtherMetadataIgnored) {
+  const TempDir dir;
+  openvdb::initialize();
+  const Cdr<3> cdr = std::get<Cdr<3>>(test_images<3>()[3]);
+  write_vdb(dir.file("k.vdb"), cdr);
+  const auto grid_of = [&] {
+    openvdb::io::File file(dir.file("k.vdb"));
+    file.open();
+    openvdb::GridBase::Ptr g = file.readGrid("level_set");
+    file.close();
+    return g;
+  };
+  ASSERT_EQ(grid_of()->metaValue<std::string>("cedar_checksum").size(), 16u);
+  const auto with = [&](const std::string& name, auto change) {
+    openvdb::GridBase::Ptr g = grid_of();
+    change(*g);
+    write_grid(dir.file(name), g);
+    return dir.file(name);
+  };
+  const std::string flipped = with("s.vdb", [&](openvdb::GridBase& g) {
+    g.removeMeta("cedar_surround");
+    g.insertMeta("cedar_surround", openvdb::StringMetadata(std::to_string(-cdr.quant.m)));
+  });
+  expect_error(flipped, "s.vdb: cedar_checksum: mismatch");
+  expect_error(with("u.vdb",
+                    [](openvdb::GridBase& g) {
+                      g.insertMeta("cedar_colour", openvdb::StringMetadata("red"));
+                    }),
+               "u.vdb: cedar_colour: unknown cedar key");
+  expect_error(
+      with("i.vdb",
+           [](openvdb::GridBase& g) { g.insertMeta("cedar_layer", openvdb::Int32Metadata(3)); }),
+      "i.vdb: grid level_set: cedar_layer: cedar metadata must be strings, got a int32");
+  const std::string other = with("o.vdb", [](openvdb::GridBase& g) {
+    g.insertMeta("houdini_name", openvdb::StringMetadata("surface"));
+    g.insertMeta("blender_layer", openvdb::Int32Metadata(2));
+  });
+  EXPECT_TRUE(encode_native<3>(read_vdb(other)) == encode_native<3>(cdr));
+}
+
 }  // namespace
 }  // namespace cedar::test

@@ -14,6 +14,8 @@ option(CEDAR_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF
 # apps/cedar/render_command.cpp with the fuzzer instrumentation; the CLI is tested by gcc builds).
 option(CEDAR_BUILD_CLI "Build the cedar command line and the accuracy study" ON)
 option(CEDAR_WERROR "Treat compiler warnings as errors" OFF)
+# Issue 17: cedar-mpi, `make` across MPI processes (apps/cedar-mpi, docs/mpi.md; OpenMPI).
+option(CEDAR_MPI "Build cedar-mpi (needs MPI; the release preset turns it on)" OFF)
 option(CEDAR_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -60,6 +62,9 @@ add_subdirectory(src)
 if(CEDAR_BUILD_CLI)
   add_subdirectory(experiments)
   add_subdirectory(apps/cedar)
+  if(CEDAR_MPI)
+    add_subdirectory(apps/cedar-mpi)
+  endif()
 endif()
 add_subdirectory(examples)
 

@@ -27,6 +27,9 @@ if(TARGET cedar_cli)
   set_target_properties(cedar_cli PROPERTIES EXPORT_NAME cli)
   install(TARGETS cedar_cli EXPORT cedarTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+if(TARGET cedar_mpi)  # -DCEDAR_MPI=ON (issue 17): cedar-mpi next to cedar
+  install(TARGETS cedar_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/cedar DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp")

@@ -349,3 +349,8 @@ add_test(NAME slice_pictures
          COMMAND bash ${PROJECT_SOURCE_DIR}/examples/slice_pictures.sh $<TARGET_FILE:cedar_cli>
                  ${CMAKE_CURRENT_BINARY_DIR}/slice_pictures)
 set_tests_properties(slice_pictures PROPERTIES LABELS unit)
+
+# Issue 17 item 3: cedar-mpi's tests, only when it is built (-DCEDAR_MPI=ON; tests/mpi).
+if(CEDAR_MPI AND TARGET cedar_mpi)
+  include(mpi/mpi_tests.cmake)
+endif()

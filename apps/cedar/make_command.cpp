@@ -21,6 +21,7 @@
 #include "cedar/mesh_extract.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
+#include "make_hook.hpp"
 #include "make_mesh.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -103,8 +104,10 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   options.exec.threads = threads_option(a.threads);
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const auto t0 = std::chrono::steady_clock::now();
-  const auto finish = [&](const auto& made, const std::string& what) {
+  const auto finish = [&](const auto& result, const std::string& what) {
     bar.finish();
+    if (!result) return;  // cedar-mpi: another rank writes the image (make_hook.hpp)
+    const auto& made = *result;
     write_image(a.output, made.image);
     warn_about_output(a.output, made.image);
     if constexpr (std::decay_t<decltype(made.image)>::kind == ImageKind::cdr) {
@@ -125,13 +128,13 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   };
   if (a.kind == "cdr") {
     const Quant q = Quant::from_delta(delta, a.bits);
-    finish(to_cdr_with_stats<n>(scene.shape, frame, q, options),
+    finish(convert_for_make<Cdr<n>>(scene.shape, frame, q, options),
            "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
                std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)");
   } else if (a.kind == "tir") {
-    finish(to_tir_with_stats<n>(scene.shape, frame, options), "tir");
+    finish(convert_for_make<Tir<n>>(scene.shape, frame, Quant{}, options), "tir");
   } else {
-    finish(to_bir_with_stats<n>(scene.shape, frame, options), "bir");
+    finish(convert_for_make<Bir<n>>(scene.shape, frame, Quant{}, options), "bir");
   }
 }
 
@@ -189,6 +192,7 @@ void add_make_command(CLI::App& app) {
       MeshMakeArgs m{a->scene,   a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,
                      a->delta,   a->delta_cells, a->bits, a->threads,
                      a->thicken, a->domain};
+      if (!runs_unsplit_work()) return;  // cedar-mpi: rank 0 makes it alone (docs/mpi.md)
       return make_from_mesh(m);
     }
     if (cmd->count("--thicken") || cmd->count("--domain"))

@@ -32,9 +32,9 @@ inline std::string slurp_file(const std::filesystem::path& p) {
   return s;
 }
 
-/// Runs `prefix cedar args` (shell fragments: prefix may set limits or start a background job,
-/// args may pipe the output on or `wait`), capturing the fragment's stdout and stderr.
-inline CliResult run_cli(const std::string& args, const std::string& prefix = "") {
+/// Runs a shell command line, capturing its stdout and stderr (run_cli; cedar-mpi's tests run
+/// mpirun with it).
+inline CliResult run_shell(const std::string& command) {
   static std::atomic<int> counter{0};
   const auto dir =
       std::filesystem::temp_directory_path() /
@@ -42,8 +42,7 @@ inline CliResult run_cli(const std::string& args, const std::string& prefix = ""
   std::filesystem::create_directories(dir);
   const auto out = dir / "out", err = dir / "err";
   // Braces: the redirections take everything the fragment runs (a pipe, a `wait`).
-  const std::string cmd = "{ " + prefix + " " + std::string(CEDAR_CLI_PATH) + " " + args +
-                          " ; } >" + out.string() + " 2>" + err.string();
+  const std::string cmd = "{ " + command + " ; } >" + out.string() + " 2>" + err.string();
   const int rc = std::system(cmd.c_str());
   CliResult r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, WIFSIGNALED(rc) ? WTERMSIG(rc) : 0,
               slurp_file(out), slurp_file(err)};
@@ -51,6 +50,12 @@ inline CliResult run_cli(const std::string& args, const std::string& prefix = ""
   if (r.status > 128 && r.status < 128 + 65) r.signal = r.status - 128;
   std::filesystem::remove_all(dir);
   return r;
+}
+
+/// Runs `prefix cedar args` (shell fragments: prefix may set limits or start a background job,
+/// args may pipe the output on or `wait`), capturing the fragment's stdout and stderr.
+inline CliResult run_cli(const std::string& args, const std::string& prefix = "") {
+  return run_shell(prefix + " " + std::string(CEDAR_CLI_PATH) + " " + args);
 }
 
 }  // namespace cedar::test

@@ -1,0 +1,31 @@
+#pragma once
+// The MPI side of cedar-mpi (docs/mpi.md "Protocol"): this process's rank, point-to-point
+// messages to and from rank 0, and the end of a run, at which every rank other than 0 sends
+// rank 0 one end message (how its command ended) and rank 0 receives all of them — whatever it
+// was doing — so that an error on any rank reaches the user once, from rank 0.
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "command_line.hpp"
+
+namespace cedar::mpi {
+
+int rank() noexcept;
+int ranks() noexcept;
+
+void send(int destination, int tag, std::span<const std::byte> message);
+/// The next message from `source` (any tag, in the order sent), and its tag.
+std::vector<std::byte> receive(int source, int& tag);
+
+/// Rank 0: rank `source`'s end message was received (by the make hook, in place of its chunks).
+void end_received(int source, const cli::Outcome& outcome);
+
+/// Ends the run: a rank other than 0 sends `own` and returns it; rank 0 receives the end message
+/// of every rank that has not sent it yet, discarding what comes before it, and returns the
+/// outcome to report: its own when it failed, else the first failure of another rank (its error
+/// prefixed with "rank r: "), else success.
+cli::Outcome finish(const cli::Outcome& own);
+
+}  // namespace cedar::mpi

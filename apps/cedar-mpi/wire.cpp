@@ -1,0 +1,291 @@
+// cedar-mpi's wire format (wire.hpp, docs/mpi.md "Wire format"): encoders and strict decoders.
+
+#include "wire.hpp"
+
+#include <array>
+#include <cstring>
+#include <string>
+
+#include "cedar/error.hpp"
+#include "core/bytes.hpp"
+#include "core/index.hpp"
+#include "core/window.hpp"
+
+namespace cedar::mpi {
+namespace {
+
+using detail::load_le;
+using detail::store_le;
+
+constexpr std::size_t kChunkHeader = 16;
+constexpr std::array<char, 4> kChunkMagic = {'c', 'c', 'h', '1'};
+constexpr std::array<char, 4> kDoneMagic = {'c', 'd', 'n', '1'};
+constexpr std::array<char, 4> kEndMagic = {'c', 'e', 'n', '1'};
+constexpr std::size_t kDoneBytes = 80;
+constexpr std::size_t kEndHeader = 16;
+
+void put_magic(std::vector<std::byte>& out, const std::array<char, 4>& magic) {
+  for (const char c : magic) out.push_back(static_cast<std::byte>(c));
+}
+void put(std::vector<std::byte>& out, std::uint64_t x, int bytes) {
+  const std::size_t at = out.size();
+  out.resize(at + static_cast<std::size_t>(bytes));
+  store_le(out.data() + at, x, bytes);
+}
+bool has_magic(std::span<const std::byte> m, const std::array<char, 4>& magic) {
+  if (m.size() < 4) return false;
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (m[k] != static_cast<std::byte>(magic[k])) return false;
+  }
+  return true;
+}
+std::int64_t as_signed(std::uint64_t x, int bytes) noexcept {
+  const int shift = 64 - 8 * bytes;  // sign-extend a two's complement field of `bytes` bytes
+  return static_cast<std::int64_t>(x << shift) >> shift;
+}
+
+// Reads fields off a message, throwing "<what>: truncated …" at its end.
+class Reader {
+ public:
+  Reader(std::span<const std::byte> m, const char* what) : m_(m), what_(what) {}
+  std::uint64_t u(int bytes, const std::string& field) {
+    need(static_cast<std::size_t>(bytes), field);
+    const std::uint64_t x = load_le(m_.data() + at_, bytes);
+    at_ += static_cast<std::size_t>(bytes);
+    return x;
+  }
+  std::int64_t i(int bytes, const std::string& field) { return as_signed(u(bytes, field), bytes); }
+  std::string text(std::size_t length, const std::string& field) {
+    need(length, field);
+    std::string s(reinterpret_cast<const char*>(m_.data() + at_), length);
+    at_ += length;
+    return s;
+  }
+  void end() const {
+    if (at_ != m_.size()) {
+      throw Error(std::string(what_) + ": " + std::to_string(m_.size() - at_) +
+                  " bytes after the end of the message");
+    }
+  }
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw Error(std::string(what_) + ": " + problem);
+  }
+
+ private:
+  void need(std::size_t bytes, const std::string& field) const {
+    if (m_.size() - at_ < bytes) {
+      fail("truncated at " + field + " (" + std::to_string(m_.size()) + " bytes, " + field +
+           " needs " + std::to_string(bytes) + " more at byte " + std::to_string(at_) + ")");
+    }
+  }
+  std::span<const std::byte> m_;
+  const char* what_;
+  std::size_t at_ = 0;
+};
+
+}  // namespace
+
+// ---- chunks ---------------------------------------------------------------------------------
+
+template <int n>
+std::vector<std::byte> encode_chunk(const Grid<n>& grid, std::int64_t k) {
+  const Index<n> c = detail::unlinear<n>(k, grid.chunk_counts());
+  const int width = grid.value_bytes();
+  std::vector<std::byte> out;
+  put_magic(out, kChunkMagic);
+  put(out, static_cast<std::uint64_t>(n), 1);
+  put(out, static_cast<std::uint64_t>(width), 1);
+  std::int32_t v;
+  const bool uniform = grid.chunk_uniform(c, v);
+  put(out, uniform ? 0 : 1, 1);
+  put(out, 0, 1);  // reserved
+  put(out, static_cast<std::uint64_t>(k), 8);
+  if (uniform) {
+    put(out, static_cast<std::uint32_t>(v), 4);
+    return out;
+  }
+  std::array<std::int32_t, Grid<n>::kTileCells> values;
+  std::array<std::uint8_t, Grid<n>::kTileCells> mask;
+  detail::for_each_tile_of_chunk<n>(grid, c, [&](int t, const Index<n>& tile) {
+    if (grid.tile_uniform(tile)) {
+      put(out, 0, 1);
+      put(out, static_cast<std::uint32_t>(grid.tile_value(tile)), 4);
+      return;
+    }
+    put(out, 1, 1);
+    grid.read_tile(tile, values);
+    grid.in_grid_mask(c, t, mask);
+    for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+      if (mask[static_cast<std::size_t>(cell)]) {
+        put(out, static_cast<std::uint32_t>(values[static_cast<std::size_t>(cell)]), width);
+      }
+    }
+  });
+  return out;
+}
+
+template <int n>
+DecodedChunk<n> decode_chunk(std::span<const std::byte> message, const Grid<n>& grid,
+                             std::int32_t fill, detail::ValueRange range) {
+  Reader r(message, "chunk message");
+  if (!has_magic(message, kChunkMagic)) r.fail("not a chunk message (bad magic)");
+  r.u(4, "magic");
+  const std::uint64_t dimension = r.u(1, "dimension");
+  if (dimension != static_cast<std::uint64_t>(n)) {
+    r.fail("dimension: the image is " + std::to_string(n) + "-D, the message says " +
+           std::to_string(dimension));
+  }
+  const std::uint64_t width = r.u(1, "value_bytes");
+  if (width != static_cast<std::uint64_t>(grid.value_bytes())) {
+    r.fail("value_bytes: the image stores " + std::to_string(grid.value_bytes()) +
+           " bytes per value, the message " + std::to_string(width));
+  }
+  const std::uint64_t form = r.u(1, "form");
+  if (form > 1) r.fail("form: must be 0 (uniform) or 1 (tiled), got " + std::to_string(form));
+  const std::uint64_t reserved = r.u(1, "reserved");
+  if (reserved != 0) r.fail("reserved: must be 0, got " + std::to_string(reserved));
+  const std::int64_t k = r.i(8, "chunk");
+  if (k < 0 || k >= grid.chunk_count()) {
+    r.fail("chunk: " + std::to_string(k) + " is not one of the image's " +
+           std::to_string(grid.chunk_count()) + " chunks");
+  }
+  const auto checked = [&](std::int64_t v, const std::string& where) {
+    if (!range.contains(v)) {
+      r.fail(where + " holds " + std::to_string(v) + ", outside the image's range " + range.text());
+    }
+    return static_cast<std::int32_t>(v);
+  };
+  DecodedChunk<n> out{k, grid.chunk_builder(fill)};
+  const Index<n> c = detail::unlinear<n>(k, grid.chunk_counts());
+  const std::string chunk_name = "chunk " + std::to_string(k);
+  if (form == 0) {
+    const std::int32_t v = checked(r.i(4, "value"), chunk_name);
+    for (int t = 0; t < Grid<n>::kTilesPerChunk; ++t) out.chunk.set_uniform(t, v);
+    r.end();
+    return out;
+  }
+  std::array<std::int32_t, Grid<n>::kTileCells> values;
+  std::array<std::uint8_t, Grid<n>::kTileCells> mask;
+  detail::for_each_tile_of_chunk<n>(grid, c, [&](int t, const Index<n>&) {
+    const std::string tile_name = chunk_name + " tile " + std::to_string(t);
+    const std::uint64_t kind = r.u(1, tile_name);
+    if (kind == 0) {
+      out.chunk.set_uniform(t, checked(r.i(4, tile_name), tile_name));
+      return;
+    }
+    if (kind != 1) {
+      r.fail(tile_name + ": must be 0 (uniform) or 1 (dense), got " + std::to_string(kind));
+    }
+    grid.in_grid_mask(c, t, mask);
+    values.fill(0);
+    bool differ = false;
+    std::int64_t first = 0;
+    bool seen = false;
+    for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+      if (!mask[static_cast<std::size_t>(cell)]) continue;
+      const std::int64_t v = r.i(static_cast<int>(width), tile_name);
+      values[static_cast<std::size_t>(cell)] = checked(v, tile_name);
+      if (seen && v != first) differ = true;
+      if (!seen) first = v, seen = true;
+    }
+    if (!differ) {
+      r.fail(tile_name + ": sent cell by cell but all its cells hold " + std::to_string(first) +
+             " (it must be sent as one value)");
+    }
+    out.chunk.set_values(t, values, mask);
+  });
+  r.end();
+  std::int32_t v;
+  if (out.chunk.uniform(v)) {
+    r.fail(chunk_name + ": sent tile by tile but all its tiles hold " + std::to_string(v) +
+           " (it must be sent as one value)");
+  }
+  return out;
+}
+
+// ---- summaries and ends -------------------------------------------------------------------
+
+std::vector<std::byte> encode_chunks_done(const ChunksDone& done) {
+  std::vector<std::byte> out;
+  put_magic(out, kDoneMagic);
+  put(out, 0, 4);  // reserved
+  put(out, static_cast<std::uint64_t>(done.chunks_sent), 8);
+  put(out, static_cast<std::uint64_t>(done.stats.block_evaluations), 8);
+  put(out, static_cast<std::uint64_t>(done.stats.cell_evaluations), 8);
+  put(out, static_cast<std::uint64_t>(done.stats.tape_prunings), 8);
+  for (const std::int64_t s : done.size) put(out, static_cast<std::uint64_t>(s), 8);
+  put(out, static_cast<std::uint32_t>(done.surround), 4);
+  put(out, 0, 4);  // reserved
+  return out;
+}
+
+ChunksDone decode_chunks_done(std::span<const std::byte> message) {
+  Reader r(message, "chunks-done message");
+  if (!has_magic(message, kDoneMagic)) r.fail("not a chunks-done message (bad magic)");
+  if (message.size() != kDoneBytes) {
+    r.fail("must be " + std::to_string(kDoneBytes) + " bytes, got " +
+           std::to_string(message.size()));
+  }
+  r.u(4, "magic");
+  if (r.u(4, "reserved") != 0) r.fail("reserved: must be 0");
+  ChunksDone d;
+  const auto count = [&](const char* field) {
+    const std::int64_t x = r.i(8, field);
+    if (x < 0) r.fail(std::string(field) + ": must be >= 0, got " + std::to_string(x));
+    return x;
+  };
+  d.chunks_sent = count("chunks_sent");
+  d.stats.block_evaluations = count("block_evaluations");
+  d.stats.cell_evaluations = count("cell_evaluations");
+  d.stats.tape_prunings = count("tape_prunings");
+  for (std::int64_t& s : d.size) s = count("size");
+  d.surround = static_cast<std::int32_t>(r.i(4, "surround"));
+  if (r.u(4, "reserved") != 0) r.fail("reserved: must be 0");
+  r.end();
+  return d;
+}
+
+std::vector<std::byte> encode_end(const cli::Outcome& outcome) {
+  std::vector<std::byte> out;
+  put_magic(out, kEndMagic);
+  put(out, static_cast<std::uint32_t>(outcome.status), 4);
+  put(out, outcome.error.size(), 4);
+  put(out, outcome.hint.size(), 4);
+  for (const char ch : outcome.error) out.push_back(static_cast<std::byte>(ch));
+  for (const char ch : outcome.hint) out.push_back(static_cast<std::byte>(ch));
+  return out;
+}
+
+cli::Outcome decode_end(std::span<const std::byte> message) {
+  Reader r(message, "end message");
+  if (!has_magic(message, kEndMagic)) r.fail("not an end message (bad magic)");
+  r.u(4, "magic");
+  cli::Outcome o;
+  const std::uint64_t status = r.u(4, "status");
+  if (status > 255) r.fail("status: must be an exit status 0..255, got " + std::to_string(status));
+  o.status = static_cast<int>(status);
+  const std::uint64_t error_bytes = r.u(4, "error_bytes");
+  const std::uint64_t hint_bytes = r.u(4, "hint_bytes");
+  if (error_bytes + hint_bytes != message.size() - kEndHeader) {
+    r.fail("error_bytes + hint_bytes: " + std::to_string(error_bytes + hint_bytes) +
+           ", but the message has " + std::to_string(message.size() - kEndHeader) +
+           " bytes of text");
+  }
+  o.error = r.text(error_bytes, "error");
+  o.hint = r.text(hint_bytes, "hint");
+  r.end();
+  if (o.status == 0 && !o.error.empty()) r.fail("status 0 with an error message");
+  return o;
+}
+
+#define CEDAR_MPI_WIRE(n)                                                              \
+  template std::vector<std::byte> encode_chunk<n>(const Grid<n>&, std::int64_t);       \
+  template DecodedChunk<n> decode_chunk<n>(std::span<const std::byte>, const Grid<n>&, \
+                                           std::int32_t, detail::ValueRange);
+CEDAR_MPI_WIRE(1)
+CEDAR_MPI_WIRE(2)
+CEDAR_MPI_WIRE(3)
+CEDAR_MPI_WIRE(4)
+#undef CEDAR_MPI_WIRE
+
+}  // namespace cedar::mpi

@@ -1,0 +1,23 @@
+#pragma once
+// The one seam between `cedar make` and how its conversion runs. make_command.cpp calls these;
+// `cedar` links make_hook.cpp (the conversion in this process), `cedar-mpi` links
+// apps/cedar-mpi/mpi_make.cpp instead (the chunks split across MPI ranks, docs/mpi.md).
+
+#include <optional>
+
+#include "cedar/convert.hpp"
+
+namespace cedar::cli {
+
+/// The image `cedar make` writes: Image is Bir<n>, Tir<n> or Cdr<n> (`quant` is used for a CDR
+/// only). Empty on the processes that do not write it (cedar-mpi's ranks other than 0), which
+/// then print nothing and return.
+template <class Image, int n>
+std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Frame<n>& frame,
+                                                 const Quant& quant, const ConvertOptions& options);
+
+/// Whether this process runs the work `make` does not split (mesh inputs) and writes its output:
+/// true in `cedar`; in `cedar-mpi`, true on rank 0 only.
+bool runs_unsplit_work();
+
+}  // namespace cedar::cli

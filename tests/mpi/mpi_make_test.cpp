@@ -1,0 +1,154 @@
+// Issue 17 item 3 (docs/mpi.md): `mpirun -n P cedar-mpi make …` writes the bytes `cedar make …`
+// writes, for P = 1, 2, 3 — on the examples (bracket at --res 16 is the issue's acceptance), on
+// seeded random scenes in 2-D and 3-D, and on frames with fewer chunks than ranks; an error on
+// the ranks reaches the user once, with a non-zero exit and no output file.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "oracles/random_scene.hpp"
+#include "support/cli_runner.hpp"
+#include "support/temp_dir.hpp"
+#include "support/test_support.hpp"
+
+namespace cedar::test {
+namespace {
+
+const std::string kExamples = std::string(CEDAR_SOURCE_DIR) + "/examples/";
+
+CliResult cedar_mpi(int ranks, const std::string& args) {
+  return run_shell(std::string(CEDAR_MPIRUN) + " --oversubscribe -n " + std::to_string(ranks) +
+                   " " + CEDAR_MPI_PATH + " " + args);
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t k = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++k;
+  return k;
+}
+
+// `cedar make SCENE ARGS -o a` and, for P = 1, 2, 3, `mpirun -n P cedar-mpi make SCENE ARGS -o b`:
+// same exit status, and when it succeeds, the same bytes.
+void expect_same_bytes(const TempDir& dir, const std::string& scene, const std::string& args,
+                       const std::string& ext = ".cedar") {
+  const std::string want = dir.file("plain" + ext);
+  const CliResult plain = run_cli("make " + scene + " " + args + " -o " + want);
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const std::string expected = slurp_file(want);
+  ASSERT_FALSE(expected.empty());
+  for (const int ranks : {1, 2, 3}) {
+    SCOPED_TRACE("P = " + std::to_string(ranks) + ", make " + scene + " " + args);
+    const std::string got = dir.file("mpi" + std::to_string(ranks) + ext);
+    const CliResult r = cedar_mpi(ranks, "make " + scene + " " + args + " -o " + got);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(slurp_file(got) == expected) << "the files differ";
+    // One report (rank 0's), the one cedar prints but for the name of the file.
+    EXPECT_EQ(count(r.out, "wrote "), 1u) << r.out;
+    EXPECT_EQ(r.err, plain.err);
+  }
+}
+
+TEST(MpiMake, BracketAtRes16IsCmpIdentical) {  // the issue's acceptance test
+  TempDir dir("cedar_mpi");
+  expect_same_bytes(dir, kExamples + "bracket.json", "--res 16");
+}
+
+TEST(MpiMake, ExamplesOfEveryKindAreIdentical) {
+  TempDir dir("cedar_mpi");
+  expect_same_bytes(dir, kExamples + "ball.json", "--res 8");
+  expect_same_bytes(dir, kExamples + "csg.json", "--res 8 --bits 12");
+  expect_same_bytes(dir, kExamples + "disk.json", "--res 32");  // 2-D
+  expect_same_bytes(dir, kExamples + "bracket.json", "--res 8 --kind tir");
+  expect_same_bytes(dir, kExamples + "ball.json", "--res 8 --kind bir");
+  expect_same_bytes(dir, kExamples + "ball.json", "--res 8 --threads 1", ".nrrd");
+}
+
+// The statistics of the ranks add up: --json reports what cedar reports (but the time).
+TEST(MpiMake, JsonReportSumsTheRanksStatistics) {
+  TempDir dir("cedar_mpi");
+  const std::string scene = kExamples + "bracket.json";
+  const CliResult plain = run_cli("make " + scene + " --res 12 --json -o " + dir.file("a.cedar"));
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const CliResult r = cedar_mpi(3, "make " + scene + " --res 12 --json -o " + dir.file("a.cedar"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json want = nlohmann::json::parse(plain.out), got = nlohmann::json::parse(r.out);
+  EXPECT_GT(want["cell_evaluations"].get<std::int64_t>(), 0);
+  want.erase("seconds");
+  got.erase("seconds");
+  EXPECT_EQ(got, want);
+}
+
+// Seeded random CSG scenes (domain [0, 16]^n): at --res 8 a 3-D frame has 2 x 2 x 2 chunks and a
+// 2-D one 2 x 2; at --res 2 and 4 a single chunk, fewer than P = 2, 3.
+template <int n>
+void random_scenes(std::uint64_t salt, std::size_t scenes, const std::string& res) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  TempDir dir("cedar_mpi");
+  for (std::size_t s = 0; s < scenes; ++s) {
+    const nlohmann::json scene = oracle::random_csg_scene(n, rng, 2, 6);
+    SCOPED_TRACE(scene.dump());
+    const std::string path = dir.file("scene.json");
+    std::ofstream(path) << scene.dump();
+    // Both programs must agree on failures too (a scene whose surround cannot be certified).
+    const CliResult plain =
+        run_cli("make " + path + " --res " + res + " -o " + dir.file("a.cedar"));
+    if (plain.status != 0) {
+      const CliResult r =
+          cedar_mpi(2, "make " + path + " --res " + res + " -o " + dir.file("b.cedar"));
+      EXPECT_EQ(r.status, plain.status) << r.err;
+      EXPECT_FALSE(std::filesystem::exists(dir.file("b.cedar")));
+      continue;
+    }
+    expect_same_bytes(dir, path, "--res " + res);
+  }
+}
+
+TEST(MpiMake, RandomScenes3D) {
+  random_scenes<3>(1701, cases(3, 12), "8");
+}
+TEST(MpiMake, RandomScenes2D) {
+  random_scenes<2>(1702, cases(3, 12), "16");
+}
+TEST(MpiMake, RandomScenesWithFewerChunksThanRanks) {
+  random_scenes<3>(1703, cases(2, 6), "2");
+}
+
+TEST(MpiMake, BadSceneFailsOnceWithoutOutput) {
+  TempDir dir("cedar_mpi");
+  const std::string out = dir.file("bad.cedar");
+  for (const std::string bad : {"negative_radius.json", "malformed_json.json"}) {
+    const CliResult r = cedar_mpi(2, "make " + kExamples + "bad/" + bad + " --res 8 -o " + out);
+    EXPECT_NE(r.status, 0);
+    EXPECT_EQ(count(r.err, "cedar-mpi: error: "), 1u) << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;  // it names the file
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+  // A usage error: status 2, once.
+  const CliResult u = cedar_mpi(3, "make " + kExamples + "ball.json -o " + out);
+  EXPECT_EQ(u.status, 2) << u.err;
+  EXPECT_EQ(count(u.err, "cedar-mpi: error: "), 1u) << u.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// Other commands run on rank 0 alone: one report, the one cedar prints.
+TEST(MpiMake, OtherCommandsRunOnRankZeroAlone) {
+  TempDir dir("cedar_mpi");
+  const std::string image = dir.file("ball.cedar");
+  ASSERT_EQ(run_cli("make " + kExamples + "ball.json --res 8 -o " + image).status, 0);
+  const CliResult plain = run_cli("info " + image);
+  const CliResult r = cedar_mpi(2, "info " + image);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, plain.out);
+  // A mesh input is made by rank 0 alone: the same bytes.
+  expect_same_bytes(dir, kExamples + "bracket.stl", "--res 4");
+}
+
+}  // namespace
+}  // namespace cedar::test

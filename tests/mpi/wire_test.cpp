@@ -1,0 +1,237 @@
+// cedar-mpi's wire format (apps/cedar-mpi/wire.hpp, docs/mpi.md "Wire format"): every chunk of
+// random grids survives encode → decode → Grid::set_chunk cell by cell, and the decoders reject
+// every truncation, every field out of range and every non-canonical encoding with a message
+// that names the field; random corruptions never crash them.
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cedar/error.hpp"
+#include "cedar/grid.hpp"
+#include "core/index.hpp"
+#include "support/test_support.hpp"
+#include "wire.hpp"
+
+namespace cedar::mpi {
+namespace {
+
+using Bytes = std::vector<std::byte>;
+
+// A grid with random blobs of values in -m..m (so that some tiles and chunks stay uniform, some
+// chunks turn uniform at another value, and edge chunks and tiles are partial).
+template <int n>
+Grid<n> random_grid(std::mt19937_64& rng, int width, std::int32_t m, std::int32_t fill) {
+  Index<n> size;
+  for (int i = 0; i < n; ++i)
+    size[i] = 1 + static_cast<std::int64_t>(rng() % (n <= 2 ? 150 : n == 3 ? 80 : 20));
+  Grid<n> grid(size, width, fill);
+  const int blobs = static_cast<int>(rng() % 6);
+  for (int b = 0; b < blobs; ++b) {
+    Index<n> lo, hi;
+    for (int i = 0; i < n; ++i) {
+      lo[i] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(size[i]));
+      hi[i] = std::min<std::int64_t>(size[i], lo[i] + 1 + static_cast<std::int64_t>(rng() % 20));
+    }
+    const bool constant = rng() % 2 == 0;
+    const auto value = [&] {
+      return static_cast<std::int32_t>(static_cast<std::int64_t>(rng() % (2 * m + 1)) - m);
+    };
+    const std::int32_t v = value();
+    detail::for_each_index<n>(lo, hi,
+                              [&](const Index<n>& p) { grid.set(p, constant ? v : value()); });
+  }
+  return grid;
+}
+
+template <int n>
+void round_trip(std::uint64_t salt) {
+  auto rng = test::rng_for(salt);
+  SCOPED_TRACE(test::seed_note());
+  std::int64_t dense_tiles = 0;  // so that the test cannot pass on uniform grids alone
+  for (int round = 0; round < 12; ++round) {
+    const int width = 1 << (rng() % 3);
+    const std::int32_t m = width == 1 ? 127 : width == 2 ? 2000 : 100000;
+    const std::int32_t fill = rng() % 2 ? m : -m;
+    const Grid<n> grid = random_grid<n>(rng, width, m, fill);
+    Grid<n> copy(grid.size(), width, fill);
+    for (std::int64_t k = 0; k < grid.chunk_count(); ++k) {
+      const Bytes message = encode_chunk<n>(grid, k);
+      DecodedChunk<n> d = decode_chunk<n>(message, copy, fill, {-m, m});
+      ASSERT_EQ(d.index, k);
+      copy.set_chunk(detail::unlinear<n>(k, grid.chunk_counts()), std::move(d.chunk));
+    }
+    ASSERT_TRUE(copy == grid) << "round " << round;
+    EXPECT_EQ(copy.dense_tiles(), grid.dense_tiles());
+    dense_tiles += grid.dense_tiles();
+    for (std::int64_t k = 0; k < grid.chunk_count(); ++k) {
+      std::int32_t a = 0, b = 0;
+      const Index<n> c = detail::unlinear<n>(k, grid.chunk_counts());
+      EXPECT_EQ(copy.chunk_uniform(c, a), grid.chunk_uniform(c, b)) << "chunk " << k;
+      EXPECT_EQ(a, b);
+    }
+  }
+  EXPECT_GT(dense_tiles, 0);
+}
+
+TEST(Wire, ChunksRoundTrip1D) {
+  round_trip<1>(1);
+}
+TEST(Wire, ChunksRoundTrip2D) {
+  round_trip<2>(2);
+}
+TEST(Wire, ChunksRoundTrip3D) {
+  round_trip<3>(3);
+}
+TEST(Wire, ChunksRoundTrip4D) {
+  round_trip<4>(4);
+}
+
+// A 2-D grid of 70 x 9 cells (2 chunks): chunk 0 tiled with a dense tile (0, 0) and a uniform
+// tile (1, 0) of 3, chunk 1 uniform at the fill; m = 7, fill -7.
+Grid<2> sample() {
+  Grid<2> g({70, 9}, 1, -7);
+  for (std::int64_t x = 0; x < 8; ++x) g.set({x, 0}, static_cast<std::int32_t>(x % 3));
+  for (std::int64_t x = 8; x < 16; ++x) {
+    for (std::int64_t y = 0; y < 8; ++y) g.set({x, y}, 3);
+  }
+  return g;
+}
+
+std::string decode_error(const Bytes& message, const Grid<2>& grid) {
+  try {
+    decode_chunk<2>(message, grid, -7, {-7, 7});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Wire, ChunkDecoderRejectsCorruptMessages) {
+  const Grid<2> g = sample();
+  const Bytes tiled = encode_chunk<2>(g, 0), uniform = encode_chunk<2>(g, 1);
+  ASSERT_EQ(uniform.size(), 20u);
+  ASSERT_EQ(decode_error(tiled, g), "");
+  ASSERT_EQ(decode_error(uniform, g), "");
+  // Layout (docs/mpi.md): magic 0..3, dimension 4, value_bytes 5, form 6, reserved 7, chunk
+  // 8..15; tiled: per in-grid tile a kind byte, then 4 value bytes or the tile's cells.
+  const auto with = [](Bytes m, std::size_t at, std::uint8_t v) {
+    m[at] = static_cast<std::byte>(v);
+    return m;
+  };
+  EXPECT_NE(decode_error(with(tiled, 0, 'x'), g).find("bad magic"), std::string::npos);
+  EXPECT_NE(decode_error(with(tiled, 4, 3), g).find("dimension"), std::string::npos);
+  EXPECT_NE(decode_error(with(tiled, 5, 2), g).find("value_bytes"), std::string::npos);
+  EXPECT_NE(decode_error(with(tiled, 6, 2), g).find("form"), std::string::npos);
+  EXPECT_NE(decode_error(with(tiled, 7, 1), g).find("reserved"), std::string::npos);
+  EXPECT_NE(decode_error(with(uniform, 8, 2), g).find("not one of the image's 2 chunks"),
+            std::string::npos);
+  EXPECT_NE(decode_error(with(uniform, 15, 0x80), g).find("not one of"), std::string::npos);
+  EXPECT_NE(decode_error(with(uniform, 16, 8), g).find("outside the image's range -7..7"),
+            std::string::npos);
+  EXPECT_NE(decode_error(with(tiled, 16, 2), g).find("tile 0: must be 0 (uniform) or 1 (dense)"),
+            std::string::npos);
+  // Tile 0 is dense: its cells follow its kind byte (row 0 holds 0 1 2 0 1 2 0 1).
+  EXPECT_NE(decode_error(with(tiled, 17, 0xF0), g).find("tile 0 holds -16"), std::string::npos);
+  Bytes flat = tiled;  // tile 0 sent cell by cell but holding one value: not canonical
+  for (std::size_t k = 17; k < 17 + 64; ++k) flat[k] = std::byte{0};
+  EXPECT_NE(decode_error(flat, g).find("all its cells hold 0"), std::string::npos);
+  // Every tile uniform at one value, sent tile by tile: not canonical.
+  // (A whole chunk: the tiles of an edge chunk beyond the grid hold the fill, so it can be tiled.)
+  const Grid<2> same({64, 64}, 1, -7);
+  Bytes tiles{tiled.begin(), tiled.begin() + 16};
+  for (int t = 0; t < 64; ++t) {
+    tiles.push_back(std::byte{0});
+    for (const int b : {3, 0, 0, 0}) tiles.push_back(static_cast<std::byte>(b));
+  }
+  EXPECT_NE(decode_error(tiles, same).find("all its tiles hold 3"), std::string::npos);
+  // Every truncation, and a byte too many.
+  for (std::size_t k = 0; k < tiled.size(); ++k) {
+    const std::string e = decode_error(Bytes(tiled.begin(), tiled.begin() + k), g);
+    EXPECT_TRUE(e.find("truncated") != std::string::npos ||
+                e.find("bad magic") != std::string::npos)
+        << k << " bytes: " << e;
+  }
+  Bytes longer = tiled;
+  longer.push_back(std::byte{0});
+  EXPECT_NE(decode_error(longer, g).find("1 bytes after the end"), std::string::npos);
+}
+
+TEST(Wire, RandomCorruptionsNeverCrashTheChunkDecoder) {
+  auto rng = test::rng_for(5);
+  SCOPED_TRACE(test::seed_note());
+  const Grid<2> g = sample();
+  const Bytes tiled = encode_chunk<2>(g, 0);
+  int rejected = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Bytes m = tiled;
+    const int flips = 1 + static_cast<int>(rng() % 3);
+    for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
+    if (rng() % 4 == 0) m.resize(rng() % m.size());
+    rejected += !decode_error(m, g).empty();  // throws cedar::Error or decodes: never crashes
+  }
+  EXPECT_GT(rejected, 1000);  // most corruptions hit a field the decoder checks
+}
+
+TEST(Wire, SummariesAndEndsRoundTripAndRejectCorruption) {
+  ChunksDone d{7, {11, 13, 17}, {64, 9, 0, 0}, -127};
+  const Bytes done = encode_chunks_done(d);
+  ASSERT_EQ(done.size(), 80u);
+  const ChunksDone back = decode_chunks_done(done);
+  EXPECT_EQ(back.chunks_sent, 7);
+  EXPECT_EQ(back.stats.block_evaluations, 11);
+  EXPECT_EQ(back.stats.cell_evaluations, 13);
+  EXPECT_EQ(back.stats.tape_prunings, 17);
+  EXPECT_EQ(back.size, d.size);
+  EXPECT_EQ(back.surround, -127);
+  const auto done_error = [](Bytes m) -> std::string {
+    try {
+      decode_chunks_done(m);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(done_error(Bytes(done.begin(), done.end() - 1)).find("must be 80 bytes"),
+            std::string::npos);
+  Bytes negative = done;
+  negative[15] = std::byte{0x80};  // chunks_sent < 0
+  EXPECT_NE(done_error(negative).find("chunks_sent: must be >= 0"), std::string::npos);
+  Bytes reserved = done;
+  reserved[4] = std::byte{1};
+  EXPECT_NE(done_error(reserved).find("reserved"), std::string::npos);
+  EXPECT_NE(done_error(encode_end({})).find("bad magic"), std::string::npos);
+
+  const cli::Outcome o{2, "x.json: shape: unknown", "Run 'cedar-mpi --help'"};
+  const Bytes end = encode_end(o);
+  const cli::Outcome e = decode_end(end);
+  EXPECT_EQ(e.status, 2);
+  EXPECT_EQ(e.error, o.error);
+  EXPECT_EQ(e.hint, o.hint);
+  const auto end_error = [](Bytes m) -> std::string {
+    try {
+      decode_end(m);
+    } catch (const Error& x) {
+      return x.what();
+    }
+    return "";
+  };
+  for (std::size_t k = 0; k < end.size(); ++k) {
+    EXPECT_NE(end_error(Bytes(end.begin(), end.begin() + k)), "") << k << " bytes";
+  }
+  Bytes status = end;
+  status[5] = std::byte{1};  // status 258
+  EXPECT_NE(end_error(status).find("status: must be an exit status"), std::string::npos);
+  Bytes longer = end;
+  longer.push_back(std::byte{'!'});
+  EXPECT_NE(end_error(longer).find("error_bytes + hint_bytes"), std::string::npos);
+  EXPECT_NE(end_error(encode_end({0, "an error", ""})).find("status 0 with an error"),
+            std::string::npos);
+  EXPECT_NE(end_error(done).find("bad magic"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cedar::mpi

@@ -69,10 +69,11 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
     for (std::int64_t k = me; k < grid.chunk_count(); k += count) {
       std::int32_t v;
       if (grid.chunk_uniform(detail::unlinear<n>(k, chunks), v) && v == fill) continue;
-      mpi::send(0, mpi::kTagChunk, mpi::encode_chunk<n>(grid, k));
+      mpi::post(0, mpi::kTagChunk, mpi::encode_chunk<n>(grid, k));
       ++done.chunks_sent;
     }
-    mpi::send(0, mpi::kTagChunksDone, mpi::encode_chunks_done(done));
+    mpi::post(0, mpi::kTagChunksDone, mpi::encode_chunks_done(done));
+    mpi::flush();
     return std::nullopt;
   }
 

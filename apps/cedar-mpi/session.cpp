@@ -4,15 +4,55 @@
 
 #include <mpi.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "cedar/error.hpp"
 #include "wire.hpp"
 
 namespace cedar::mpi {
 namespace {
+
+// OpenMPI's blocking calls poll the network at full speed while they wait: a rank waiting for
+// another (rank 1 for rank 0 to finish its own chunks, rank 0 for rank 1's) would take a core
+// from the ranks still computing. Waits poll with MPI_Test / MPI_Iprobe and sleep in between,
+// from 20 µs up to 2 ms (docs/mpi.md "Protocol").
+class Backoff {
+ public:
+  void wait() {
+    std::this_thread::sleep_for(std::chrono::microseconds(pause_));
+    pause_ = std::min(pause_ * 2, 2000);
+  }
+
+ private:
+  int pause_ = 20;
+};
+
+void wait_for(MPI_Request& request) {
+  Backoff backoff;
+  for (int done = 0;;) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    backoff.wait();
+  }
+}
+
+// Messages posted and not yet delivered (MPI_Isend), oldest first, at most kWindow: the sender
+// encodes the next chunks while the earlier ones travel.
+constexpr std::size_t kWindow = 32;
+struct Posted {
+  MPI_Request request;
+  std::vector<std::byte> message;
+};
+std::deque<Posted>& in_flight() {
+  static std::deque<Posted> q;
+  return q;
+}
 
 // Rank 0: the end message of each rank, once received.
 std::vector<std::optional<cli::Outcome>>& ends() {
@@ -34,16 +74,33 @@ int ranks() noexcept {
   return p;
 }
 
-void send(int destination, int tag, std::span<const std::byte> message) {
+void post(int destination, int tag, std::vector<std::byte> message) {
   if (message.size() > static_cast<std::size_t>(INT32_MAX))
     throw Error("cedar-mpi: a message of " + std::to_string(message.size()) + " bytes is too long");
-  MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, destination, tag,
-           MPI_COMM_WORLD);
+  std::deque<Posted>& q = in_flight();
+  if (q.size() >= kWindow) {
+    wait_for(q.front().request);
+    q.pop_front();
+  }
+  q.push_back({MPI_REQUEST_NULL, std::move(message)});
+  Posted& p = q.back();  // deque: references stay valid when elements are added at the ends
+  MPI_Isend(p.message.data(), static_cast<int>(p.message.size()), MPI_BYTE, destination, tag,
+            MPI_COMM_WORLD, &p.request);
+}
+
+void flush() {
+  std::deque<Posted>& q = in_flight();
+  for (; !q.empty(); q.pop_front()) wait_for(q.front().request);
 }
 
 std::vector<std::byte> receive(int source, int& tag) {
   MPI_Status status;
-  MPI_Probe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+  Backoff backoff;
+  for (int found = 0;;) {
+    MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &found, &status);
+    if (found) break;
+    backoff.wait();
+  }
   int bytes = 0;
   MPI_Get_count(&status, MPI_BYTE, &bytes);
   std::vector<std::byte> message(static_cast<std::size_t>(bytes));
@@ -59,7 +116,8 @@ void end_received(int source, const cli::Outcome& outcome) {
 
 cli::Outcome finish(const cli::Outcome& own) {
   if (rank() != 0) {
-    send(0, kTagEnd, encode_end(own));
+    post(0, kTagEnd, encode_end(own));
+    flush();
     return own;
   }
   cli::Outcome report = own;

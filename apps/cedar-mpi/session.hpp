@@ -15,7 +15,11 @@ namespace cedar::mpi {
 int rank() noexcept;
 int ranks() noexcept;
 
-void send(int destination, int tag, std::span<const std::byte> message);
+/// Sends a message without waiting for it to arrive (at most a few dozen in flight: posting
+/// more waits for the oldest). Messages to one destination arrive in the order posted.
+void post(int destination, int tag, std::vector<std::byte> message);
+/// Waits until every posted message has been delivered.
+void flush();
 /// The next message from `source` (any tag, in the order sent), and its tag.
 std::vector<std::byte> receive(int source, int& tag);
 

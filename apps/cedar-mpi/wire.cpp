@@ -2,6 +2,7 @@
 
 #include "wire.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <string>
@@ -44,6 +45,28 @@ std::int64_t as_signed(std::uint64_t x, int bytes) noexcept {
   return static_cast<std::int64_t>(x << shift) >> shift;
 }
 
+// The in-grid values of a dense tile, W bytes each, into `values` (padding 0); returns false when
+// one lies outside [range.lo, range.hi]; lo and hi become the least and greatest value.
+template <int W, std::size_t cells>
+bool read_cells(const std::byte* at, const std::array<std::uint8_t, cells>& mask,
+                std::array<std::int32_t, cells>& values, detail::ValueRange range, std::int64_t& lo,
+                std::int64_t& hi) noexcept {
+  bool ok = true;
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    if (!mask[cell]) {
+      values[cell] = 0;
+      continue;
+    }
+    const std::int64_t v = as_signed(load_le(at, W), W);
+    at += W;
+    ok = ok && range.contains(v);
+    values[cell] = static_cast<std::int32_t>(v);
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  return ok;
+}
+
 // Reads fields off a message, throwing "<what>: truncated …" at its end.
 class Reader {
  public:
@@ -60,6 +83,13 @@ class Reader {
     std::string s(reinterpret_cast<const char*>(m_.data() + at_), length);
     at_ += length;
     return s;
+  }
+  /// The next `bytes` bytes (a dense tile's values, read by the caller).
+  const std::byte* take(std::size_t bytes, const std::string& field) {
+    need(bytes, field);
+    const std::byte* p = m_.data() + at_;
+    at_ += bytes;
+    return p;
   }
   void end() const {
     if (at_ != m_.size()) {
@@ -115,11 +145,15 @@ std::vector<std::byte> encode_chunk(const Grid<n>& grid, std::int64_t k) {
     put(out, 1, 1);
     grid.read_tile(tile, values);
     grid.in_grid_mask(c, t, mask);
+    std::size_t at = out.size();
+    out.resize(at + static_cast<std::size_t>(Grid<n>::kTileCells * width));  // at most
     for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
-      if (mask[static_cast<std::size_t>(cell)]) {
-        put(out, static_cast<std::uint32_t>(values[static_cast<std::size_t>(cell)]), width);
-      }
+      if (!mask[static_cast<std::size_t>(cell)]) continue;
+      store_le(out.data() + at, static_cast<std::uint32_t>(values[static_cast<std::size_t>(cell)]),
+               width);
+      at += static_cast<std::size_t>(width);
     }
+    out.resize(at);
   });
   return out;
 }
@@ -166,30 +200,36 @@ DecodedChunk<n> decode_chunk(std::span<const std::byte> message, const Grid<n>& 
   }
   std::array<std::int32_t, Grid<n>::kTileCells> values;
   std::array<std::uint8_t, Grid<n>::kTileCells> mask;
+  const int w = static_cast<int>(width);  // 1, 2 or 4 (checked above)
   detail::for_each_tile_of_chunk<n>(grid, c, [&](int t, const Index<n>&) {
-    const std::string tile_name = chunk_name + " tile " + std::to_string(t);
-    const std::uint64_t kind = r.u(1, tile_name);
+    // Named only when something is wrong: this loop runs once per tile of the image.
+    const auto tile_name = [&] { return chunk_name + " tile " + std::to_string(t); };
+    const std::uint64_t kind = r.u(1, "tile kind");
     if (kind == 0) {
-      out.chunk.set_uniform(t, checked(r.i(4, tile_name), tile_name));
+      const std::int64_t v = r.i(4, "tile value");
+      out.chunk.set_uniform(
+          t, range.contains(v) ? static_cast<std::int32_t>(v) : checked(v, tile_name()));
       return;
     }
     if (kind != 1) {
-      r.fail(tile_name + ": must be 0 (uniform) or 1 (dense), got " + std::to_string(kind));
+      r.fail(tile_name() + ": must be 0 (uniform) or 1 (dense), got " + std::to_string(kind));
     }
     grid.in_grid_mask(c, t, mask);
-    values.fill(0);
-    bool differ = false;
-    std::int64_t first = 0;
-    bool seen = false;
-    for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
-      if (!mask[static_cast<std::size_t>(cell)]) continue;
-      const std::int64_t v = r.i(static_cast<int>(width), tile_name);
-      values[static_cast<std::size_t>(cell)] = checked(v, tile_name);
-      if (seen && v != first) differ = true;
-      if (!seen) first = v, seen = true;
+    std::size_t inside = 0;
+    for (const std::uint8_t in : mask) inside += in;
+    const std::byte* at = r.take(inside * width, "tile cells");
+    std::int64_t lo = range.hi, hi = range.lo;  // of the tile's in-grid values
+    const bool ok = w == 1   ? read_cells<1>(at, mask, values, range, lo, hi)
+                    : w == 2 ? read_cells<2>(at, mask, values, range, lo, hi)
+                             : read_cells<4>(at, mask, values, range, lo, hi);
+    if (!ok) {
+      for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
+        if (mask[static_cast<std::size_t>(cell)])
+          checked(values[static_cast<std::size_t>(cell)], tile_name());
+      }
     }
-    if (!differ) {
-      r.fail(tile_name + ": sent cell by cell but all its cells hold " + std::to_string(first) +
+    if (lo == hi) {
+      r.fail(tile_name() + ": sent cell by cell but all its cells hold " + std::to_string(lo) +
              " (it must be sent as one value)");
     }
     out.chunk.set_values(t, values, mask);

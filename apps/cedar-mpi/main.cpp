@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   if (rank == 0 || split) own = cedar::cli::run_command_line(app, argc, argv, "cedar-mpi");
   const cedar::cli::Outcome outcome = cedar::mpi::finish(own);
   if (rank == 0) std::cerr << cedar::cli::error_text("cedar-mpi", outcome) << std::flush;
+  cedar::mpi::barrier();
   MPI_Finalize();
   return rank == 0 ? outcome.status : 0;
 }

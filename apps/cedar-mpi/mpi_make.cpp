@@ -83,12 +83,13 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
   const Index<n> chunks = grid.chunk_counts();
   std::vector<std::uint8_t> seen(static_cast<std::size_t>(grid.chunk_count()), 0);
   std::string failure;  // the first problem; the other ranks' messages are still all received
+  std::vector<std::byte> buffer;
   for (int source = 1; source < count; ++source) {
     const std::string from = "rank " + std::to_string(source) + ": ";
     std::int64_t received = 0;
     for (bool more = true; more;) {
       int tag = 0;
-      const std::vector<std::byte> message = mpi::receive(source, tag);
+      const std::span<const std::byte> message = mpi::receive(source, tag, buffer);
       try {
         if (tag == mpi::kTagChunk) {
           if (!failure.empty()) continue;

@@ -93,7 +93,7 @@ void flush() {
   for (; !q.empty(); q.pop_front()) wait_for(q.front().request);
 }
 
-std::vector<std::byte> receive(int source, int& tag) {
+std::span<const std::byte> receive(int source, int& tag, std::vector<std::byte>& buffer) {
   MPI_Status status;
   Backoff backoff;
   for (int found = 0;;) {
@@ -103,15 +103,23 @@ std::vector<std::byte> receive(int source, int& tag) {
   }
   int bytes = 0;
   MPI_Get_count(&status, MPI_BYTE, &bytes);
-  std::vector<std::byte> message(static_cast<std::size_t>(bytes));
-  MPI_Recv(message.data(), bytes, MPI_BYTE, source, status.MPI_TAG, MPI_COMM_WORLD,
+  // One buffer for all messages: a fresh one per chunk would be mapped and faulted in anew.
+  if (buffer.size() < static_cast<std::size_t>(bytes))
+    buffer.resize(static_cast<std::size_t>(bytes));
+  MPI_Recv(buffer.data(), bytes, MPI_BYTE, source, status.MPI_TAG, MPI_COMM_WORLD,
            MPI_STATUS_IGNORE);
   tag = status.MPI_TAG;
-  return message;
+  return std::span<const std::byte>(buffer.data(), static_cast<std::size_t>(bytes));
 }
 
 void end_received(int source, const cli::Outcome& outcome) {
   ends()[static_cast<std::size_t>(source)] = outcome;
+}
+
+void barrier() {
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  wait_for(request);
 }
 
 cli::Outcome finish(const cli::Outcome& own) {
@@ -121,11 +129,12 @@ cli::Outcome finish(const cli::Outcome& own) {
     return own;
   }
   cli::Outcome report = own;
+  std::vector<std::byte> buffer;
   for (int source = 1; source < ranks(); ++source) {
     std::optional<cli::Outcome>& end = ends()[static_cast<std::size_t>(source)];
     while (!end) {
       int tag = 0;
-      const std::vector<std::byte> message = receive(source, tag);
+      const std::span<const std::byte> message = receive(source, tag, buffer);
       if (tag != kTagEnd) continue;  // chunks of a make that rank 0 did not finish
       try {
         end = decode_end(message);

@@ -20,8 +20,9 @@ int ranks() noexcept;
 void post(int destination, int tag, std::vector<std::byte> message);
 /// Waits until every posted message has been delivered.
 void flush();
-/// The next message from `source` (any tag, in the order sent), and its tag.
-std::vector<std::byte> receive(int source, int& tag);
+/// The next message from `source` (any tag, in the order sent), and its tag; the message is
+/// held in `buffer` (grown as needed, reused by the caller from one message to the next).
+std::span<const std::byte> receive(int source, int& tag, std::vector<std::byte>& buffer);
 
 /// Rank 0: rank `source`'s end message was received (by the make hook, in place of its chunks).
 void end_received(int source, const cli::Outcome& outcome);
@@ -31,5 +32,9 @@ void end_received(int source, const cli::Outcome& outcome);
 /// outcome to report: its own when it failed, else the first failure of another rank (its error
 /// prefixed with "rank r: "), else success.
 cli::Outcome finish(const cli::Outcome& own);
+
+/// Waits, sleeping, until every rank has called it (before MPI_Finalize, which would wait for the
+/// slowest rank — rank 0 writing the file — polling at full speed).
+void barrier();
 
 }  // namespace cedar::mpi

@@ -113,6 +113,26 @@ class Reader {
   std::size_t at_ = 0;
 };
 
+// The in-grid cells of tile t of chunk c: all of them inside a chunk that lies wholly in the
+// grid (most chunks; Grid::in_grid_mask tests every cell), else Grid's mask.
+template <int n>
+void tile_mask(const Grid<n>& grid, const Index<n>& c, bool whole, int t,
+               std::array<std::uint8_t, Grid<n>::kTileCells>& mask) noexcept {
+  if (whole) {
+    mask.fill(1);
+  } else {
+    grid.in_grid_mask(c, t, mask);
+  }
+}
+
+template <int n>
+bool whole_chunk(const Grid<n>& grid, const Index<n>& c) noexcept {
+  for (int i = 0; i < n; ++i) {
+    if ((c[i] + 1) * Grid<n>::kChunkSide > grid.size()[i]) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 // ---- chunks ---------------------------------------------------------------------------------
@@ -136,6 +156,7 @@ std::vector<std::byte> encode_chunk(const Grid<n>& grid, std::int64_t k) {
   }
   std::array<std::int32_t, Grid<n>::kTileCells> values;
   std::array<std::uint8_t, Grid<n>::kTileCells> mask;
+  const bool whole = whole_chunk<n>(grid, c);
   detail::for_each_tile_of_chunk<n>(grid, c, [&](int t, const Index<n>& tile) {
     if (grid.tile_uniform(tile)) {
       put(out, 0, 1);
@@ -144,7 +165,7 @@ std::vector<std::byte> encode_chunk(const Grid<n>& grid, std::int64_t k) {
     }
     put(out, 1, 1);
     grid.read_tile(tile, values);
-    grid.in_grid_mask(c, t, mask);
+    tile_mask<n>(grid, c, whole, t, mask);
     std::size_t at = out.size();
     out.resize(at + static_cast<std::size_t>(Grid<n>::kTileCells * width));  // at most
     for (int cell = 0; cell < Grid<n>::kTileCells; ++cell) {
@@ -201,6 +222,7 @@ DecodedChunk<n> decode_chunk(std::span<const std::byte> message, const Grid<n>& 
   std::array<std::int32_t, Grid<n>::kTileCells> values;
   std::array<std::uint8_t, Grid<n>::kTileCells> mask;
   const int w = static_cast<int>(width);  // 1, 2 or 4 (checked above)
+  const bool whole = whole_chunk<n>(grid, c);
   detail::for_each_tile_of_chunk<n>(grid, c, [&](int t, const Index<n>&) {
     // Named only when something is wrong: this loop runs once per tile of the image.
     const auto tile_name = [&] { return chunk_name + " tile " + std::to_string(t); };
@@ -214,7 +236,7 @@ DecodedChunk<n> decode_chunk(std::span<const std::byte> message, const Grid<n>& 
     if (kind != 1) {
       r.fail(tile_name() + ": must be 0 (uniform) or 1 (dense), got " + std::to_string(kind));
     }
-    grid.in_grid_mask(c, t, mask);
+    tile_mask<n>(grid, c, whole, t, mask);
     std::size_t inside = 0;
     for (const std::uint8_t in : mask) inside += in;
     const std::byte* at = r.take(inside * width, "tile cells");

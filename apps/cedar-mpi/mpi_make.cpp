@@ -133,7 +133,7 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
       }
     }
   }
-  if (!failure.empty()) throw Error(failure);
+  if (!failure.empty()) throw mpi::RankFailed(failure);
   return made;
 }
 

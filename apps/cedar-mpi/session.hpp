@@ -6,11 +6,18 @@
 
 #include <cstddef>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "command_line.hpp"
 
 namespace cedar::mpi {
+
+/// Another rank failed, or sent what rank 0 refuses: "rank r: <its message>". Not a cedar::Error,
+/// so that the command does not prefix it with its own input file (cli::naming_file).
+struct RankFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 int rank() noexcept;
 int ranks() noexcept;

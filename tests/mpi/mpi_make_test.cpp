@@ -137,6 +137,41 @@ TEST(MpiMake, BadSceneFailsOnceWithoutOutput) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// Failures of another rank than 0, provoked by giving the ranks different arguments (mpirun's
+// MPMD form "-n 1 A : -n 1 B"): reported once, as that rank's, with no output file.
+TEST(MpiMake, AnotherRanksFailureIsReportedOnceWithoutOutput) {
+  TempDir dir("cedar_mpi");
+  const std::string out = dir.file("k.cedar");
+  const auto two = [&](const std::string& args0, const std::string& args1) {
+    return run_shell(std::string(CEDAR_MPIRUN) + " --oversubscribe -n 1 " + CEDAR_MPI_PATH +
+                     " make " + args0 + " -o " + out + " : -n 1 " + CEDAR_MPI_PATH + " make " +
+                     args1 + " -o " + out);
+  };
+  const std::string ball = kExamples + "ball.json --res 8";
+  // Rank 1 fails before it rasterises: its end message comes in place of its chunks.
+  const CliResult bad = two(ball, kExamples + "bad/negative_radius.json --res 8");
+  EXPECT_EQ(bad.status, 1) << bad.err;
+  EXPECT_EQ(count(bad.err, "cedar-mpi: error: "), 1u) << bad.err;
+  EXPECT_NE(bad.err.find("cedar-mpi: error: rank 1: " + kExamples + "bad/negative_radius.json: "),
+            std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // Rank 1 rasterises another image: rank 0 refuses its chunks (here the first one's index) or
+  // its summary (the same scene at another resolution: 1 chunk, which rank 1 does not own).
+  const CliResult other = two(ball, kExamples + "bracket.json --res 8");
+  EXPECT_EQ(other.status, 1) << other.err;
+  EXPECT_EQ(count(other.err, "cedar-mpi: error: "), 1u) << other.err;
+  EXPECT_NE(other.err.find("cedar-mpi: error: rank 1: chunk message: chunk: "), std::string::npos)
+      << other.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const CliResult coarse = two(ball, kExamples + "ball.json --res 4");
+  EXPECT_EQ(coarse.status, 1) << coarse.err;
+  EXPECT_EQ(count(coarse.err, "cedar-mpi: error: "), 1u) << coarse.err;
+  EXPECT_NE(coarse.err.find("(do all ranks read the same scene?)"), std::string::npos)
+      << coarse.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 // Other commands run on rank 0 alone: one report, the one cedar prints.
 TEST(MpiMake, OtherCommandsRunOnRankZeroAlone) {
   TempDir dir("cedar_mpi");

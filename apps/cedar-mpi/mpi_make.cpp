@@ -121,8 +121,18 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
           made.stats.tape_prunings += done.stats.tape_prunings;
         } else if (tag == mpi::kTagEnd) {  // the rank's command ended before its chunks were sent
           more = false;
-          const cli::Outcome end = mpi::decode_end(message);
+          cli::Outcome end;
+          try {
+            end = mpi::decode_end(message);
+          } catch (const Error& e) {  // still the rank's last message: finish() must not wait
+            end = {1, e.what(), ""};
+          }
           mpi::end_received(source, end);
+          if (end.status == 0) {
+            throw Error(
+                "ended its command without sending its chunks (do all ranks run the same "
+                "command?)");
+          }
           throw Error(end.error.empty() ? "failed (exit status " + std::to_string(end.status) + ")"
                                         : end.error);
         } else {

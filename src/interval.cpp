@@ -210,3 +210,30 @@ std::ostream& operator<<(std::ostream& os, const Interval& a) {
 }
 
 }  // namespace cedar
+
+#if defined(CEDAR_SABOTAGE_HOOKS)  // the mutant library only (core/sabotage_interval.hpp)
+#include <cfenv>
+
+#include "core/sabotage.hpp"
+
+std::uint32_t cedar::detail::sabotage_upward_mxcsr() noexcept {
+  switch (active_mutation()) {
+    case Mutation::rounding_nearest:
+      return 0u;
+    case Mutation::rounding_down:
+      return 0x2000u;
+    default:
+      return 0x4000u;
+  }
+}
+int cedar::detail::sabotage_upward_fe() noexcept {
+  switch (active_mutation()) {
+    case Mutation::rounding_nearest:
+      return FE_TONEAREST;
+    case Mutation::rounding_down:
+      return FE_DOWNWARD;
+    default:
+      return FE_UPWARD;
+  }
+}
+#endif

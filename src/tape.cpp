@@ -7,6 +7,7 @@
 
 #include "cedar/detail/tape_interpreter.hpp"
 #include "cedar/tape.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 namespace {
@@ -63,7 +64,7 @@ template <int n>
 Interval Tape<n>::eval(const IBox<n>& box) const {
   Interval r;
   eval(std::span<const IBox<n>>(&box, 1), std::span<Interval>(&r, 1));
-  return r;
+  return detail::sabotage_box_eval(r);  // test-only mutation (core/sabotage.hpp); none in libcedar
 }
 
 template <int n>

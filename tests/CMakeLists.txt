@@ -141,45 +141,9 @@ cedar_long_sample(to_cdr_test ToCdr.CsgScenesAreValid2D:ToCdr.CsgScenesAreValid1
 cedar_long_sample(properties_test Properties.*OneStepMutations*)
 cedar_long_sample(mesh_io_test MeshMalformed.RandomMutationsNeverCrash)
 
-# The sabotaged libraries and their tests are not built under the sanitizers: the asan preset
-# excludes the sabotage label, and building two more copies of the library there only costs CI time.
+# The mutant library and its tests are not built under the sanitizers: the asan preset excludes
+# the sabotage label, and building another copy of the library there only costs CI time.
 if(NOT CEDAR_SANITIZE)
-
-# The oracles must bite. cedar_sabotaged is the library built with -DCEDAR_SABOTAGE_ROUNDING
-# (RoundingScope keeps round-to-nearest); the same tests run against it must report violations:
-# each rounding-dependent test below passes only if it prints its violation message.
-add_library(cedar_sabotaged STATIC ${CEDAR_LIBRARY_SOURCES})
-target_compile_definitions(cedar_sabotaged PUBLIC CEDAR_SABOTAGE_ROUNDING)
-target_include_directories(cedar_sabotaged PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
-                           PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(cedar_sabotaged PUBLIC nlohmann_json::nlohmann_json TBB::tbb PRIVATE cedar_native_deps cedar_warnings cedar_fp)
-function(cedar_sabotaged_test name source)
-  add_executable(${name} ${source})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE CEDAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE cedar_sabotaged cedar_oracles cedar_mpfi cedar_warnings cedar_fp
-                        GTest::gtest GTest::gtest_main)
-endfunction()
-
-cedar_sabotaged_test(interval_test_sabotaged interval_test.cpp)
-foreach(t IntervalContainment.Add IntervalContainment.Sub IntervalContainment.Mul
-          IntervalContainment.Div IntervalContainment.Sqr IntervalContainment.Sqrt
-          IntervalContainment.Distance IntervalContainment.Width IntervalContainment.UpwardAdd
-          IntervalContainment.UpwardSub IntervalContainment.UpwardMul IntervalContainment.UpwardDiv
-          IntervalContainment.UpwardSqr IntervalContainment.UpwardSqrt
-          IntervalContainment.UpwardDistance IntervalContainment.UpwardNorm
-          IntervalRoundingModes.Downward IntervalRoundingModes.Upward
-          IntervalRoundingModes.TowardZero IntervalRoundingModes.FlushToZeroDenormalsAreZero)
-  add_test(NAME interval_test_sabotaged.${t} COMMAND interval_test_sabotaged --gtest_filter=${t})
-  set_tests_properties(interval_test_sabotaged.${t} PROPERTIES LABELS "unit;sabotage"
-                       ENVIRONMENT CEDAR_INTERVAL_TEST_CASES=3000
-                       PASS_REGULAR_EXPRESSION "containment violated")
-endforeach()
-
-cedar_sabotaged_test(shape_test_sabotaged shape_test.cpp)
-add_test(NAME shape_test_sabotaged.ExactPrimitives COMMAND shape_test_sabotaged --gtest_filter=*Exact*)
-set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "unit;sabotage"
-                     PASS_REGULAR_EXPRESSION "not in the interval")
 
 # ---- sabotage (issue 18, docs/testing.md): ONE mutant library, the mutation chosen at run time ----
 # cedar_mutant is the library compiled with CEDAR_SABOTAGE_HOOKS (src/core/sabotage.hpp); the
@@ -188,7 +152,12 @@ set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "uni
 # (e.g. a misspelt mutation) does not count. sabotage.none.* runs the mutant with no mutation and
 # must pass, so the hooks are inert when unset. The real libcedar never sees the define.
 add_library(cedar_mutant STATIC ${CEDAR_LIBRARY_SOURCES})
-target_compile_definitions(cedar_mutant PRIVATE CEDAR_SABOTAGE_HOOKS)
+# PUBLIC: the rounding mutations sit in an inline public header (RoundingScope in
+# cedar/interval.hpp), so every test executable linking the mutant compiles them too (one
+# definition on both sides); their declarations are force-included, which keeps interval.hpp the
+# same line for line in the real build (src/core/sabotage_interval.hpp). Test-only targets.
+target_compile_definitions(cedar_mutant PUBLIC CEDAR_SABOTAGE_HOOKS)
+target_compile_options(cedar_mutant PUBLIC -include ${PROJECT_SOURCE_DIR}/src/core/sabotage_interval.hpp)
 target_include_directories(cedar_mutant PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/generated
                            PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cedar_mutant PUBLIC nlohmann_json::nlohmann_json TBB::tbb
@@ -201,25 +170,38 @@ function(cedar_mutant_test name source)
   target_link_libraries(${name}_mutant PRIVATE cedar_mutant cedar_oracles cedar_mpfi cedar_warnings
                         cedar_fp GTest::gtest GTest::gmock GTest::gtest_main)
 endfunction()
-# cedar_mutation(<test> <mutation> <gtest filter>): the test must fail under the mutation; the
-# ctest entry is sabotage.<mutation>.<filter>.
+# cedar_mutation(<test> <mutation> <gtest filter> [EXPECT <regex>] [ENV <var=value>...]): the
+# test must fail under the mutation; the ctest entry is sabotage.<mutation>.<filter>. EXPECT
+# replaces the default (GoogleTest's list of failed tests) by the oracle's own message.
 function(cedar_mutation test mutation filter)
+  cmake_parse_arguments(M "" "EXPECT" "ENV" ${ARGN})
+  if(NOT M_EXPECT)
+    set(M_EXPECT "\\[  FAILED  \\] [0-9]+ tests?, listed below")
+  endif()
   string(REGEX REPLACE "[*:]" "_" what "${filter}")
   set(entry sabotage.${mutation}.${what})
   add_test(NAME ${entry} COMMAND ${test}_mutant --gtest_filter=${filter})
-  set_tests_properties(${entry} PROPERTIES LABELS "unit;sabotage" ENVIRONMENT CEDAR_SABOTAGE=${mutation}
-                       PASS_REGULAR_EXPRESSION "\\[  FAILED  \\] [0-9]+ tests?, listed below")
+  set_tests_properties(${entry} PROPERTIES LABELS "unit;sabotage"
+                       ENVIRONMENT "CEDAR_SABOTAGE=${mutation};${M_ENV}"
+                       PASS_REGULAR_EXPRESSION "${M_EXPECT}")
 endfunction()
 cedar_mutant_test(to_cdr_test convert/to_cdr_test.cpp)
 cedar_mutant_test(properties_test properties/properties_test.cpp)
 cedar_mutant_test(cdr_to_mesh_test mesh/cdr_to_mesh_test.cpp)
 cedar_mutant_test(bir_to_mesh_test mesh/bir_to_mesh_test.cpp)
 cedar_mutant_test(bir_to_cdr_test convert/bir_to_cdr_test.cpp)
+cedar_mutant_test(interval_test interval_test.cpp)
+cedar_mutant_test(shape_test shape_test.cpp)
 # The good build: no mutation, every test passes.
 add_test(NAME sabotage.none.properties_test COMMAND properties_test_mutant)
 add_test(NAME sabotage.none.to_cdr_test COMMAND to_cdr_test_mutant
          --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D)
-set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test PROPERTIES
+add_test(NAME sabotage.none.interval_test COMMAND interval_test_mutant)
+add_test(NAME sabotage.none.shape_test COMMAND shape_test_mutant
+         --gtest_filter=Shape/ExactPrimitive2D.*/ball)
+set_tests_properties(sabotage.none.interval_test PROPERTIES ENVIRONMENT CEDAR_INTERVAL_TEST_CASES=3000)
+set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test
+                     sabotage.none.interval_test sabotage.none.shape_test PROPERTIES
                      LABELS "unit;sabotage")
 # The mutations and the oracles that catch them (docs/testing.md lists the same).
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight3D")
@@ -240,6 +222,23 @@ cedar_mutation(properties_test tape_ball "Properties.ConversionOutputsAreConsist
 # Boundaries on the grid and 1-D / 4-D images see the quantiser's over-claim too.
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.DyadicBoundariesOnTheGrid2D")
 cedar_mutation(to_cdr_test quantiser_up "ToCdr.ExactPrimitivesAreValidAndTight1D")
+# Outward rounding (the inline kernels of the public headers and the safe operations): the
+# MPFI containment tests must print their own violation message, the shape test its own.
+foreach(t IntervalContainment.Add IntervalContainment.Sub IntervalContainment.Mul
+          IntervalContainment.Div IntervalContainment.Sqr IntervalContainment.Sqrt
+          IntervalContainment.Distance IntervalContainment.Width IntervalContainment.UpwardAdd
+          IntervalContainment.UpwardSub IntervalContainment.UpwardMul IntervalContainment.UpwardDiv
+          IntervalContainment.UpwardSqr IntervalContainment.UpwardSqrt
+          IntervalContainment.UpwardDistance IntervalContainment.UpwardNorm
+          IntervalRoundingModes.Downward IntervalRoundingModes.Upward
+          IntervalRoundingModes.TowardZero IntervalRoundingModes.FlushToZeroDenormalsAreZero)
+  foreach(mutation rounding_nearest rounding_down)
+    cedar_mutation(interval_test ${mutation} ${t} EXPECT "containment violated"
+                   ENV CEDAR_INTERVAL_TEST_CASES=3000)
+  endforeach()
+endforeach()
+cedar_mutation(shape_test rounding_nearest "*Exact*" EXPECT "not in the interval")
+cedar_mutation(shape_test rounding_down "*Exact*" EXPECT "not in the interval")
 
 endif()  # NOT CEDAR_SANITIZE
 

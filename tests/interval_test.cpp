@@ -19,9 +19,9 @@
 // Every failure names the operation, the inputs (%.17g and hex), our result, the reference and
 // the seed; after the first few detailed reports only a per-kind count is printed.
 //
-// The same file is also built against a copy of src/interval.cpp compiled with
-// -DCEDAR_SABOTAGE_ROUNDING (RoundingScope keeps round-to-nearest): there the containment tests
-// must report "containment violated", which shows that the oracle bites.
+// The same file is also built against the mutant library (interval_test_mutant; docs/testing.md):
+// under CEDAR_SABOTAGE=rounding_nearest (RoundingScope keeps round-to-nearest) or rounding_down
+// the containment tests must report "containment violated", which shows that the oracle bites.
 
 #include <gtest/gtest.h>
 #include <mpfi.h>

@@ -230,16 +230,16 @@ class RoundingScope {
     // Bits 13–14 rounding control, 15 flush-to-zero, 6 denormals-are-zero, 7–12 exception masks.
     csr &= ~(0x6000u | 0x8000u | 0x0040u);
     csr |= 0x1F80u;  // mask all exceptions: ±∞ are ordinary bounds here
-#if !defined(CEDAR_SABOTAGE_ROUNDING)
+#if !defined(CEDAR_SABOTAGE_HOOKS)
     if (mode == Mode::upward) csr |= 0x4000u;
-#else
-    (void)mode;  // test hook: stay in round-to-nearest to show the oracles catch it
+#else  // the mutant library only: src/core/sabotage_interval.hpp (force-included there)
+    if (mode == Mode::upward) csr |= detail::sabotage_upward_mxcsr();
 #endif
     asm volatile("ldmxcsr %0" : : "m"(csr) : "memory");
 #else
     std::fegetenv(&saved_);
-#if defined(CEDAR_SABOTAGE_ROUNDING)
-    std::fesetround(FE_TONEAREST);
+#if defined(CEDAR_SABOTAGE_HOOKS)  // src/core/sabotage_interval.hpp
+    std::fesetround(mode == Mode::upward ? detail::sabotage_upward_fe() : FE_TONEAREST);
 #else
     std::fesetround(mode == Mode::upward ? FE_UPWARD : FE_TONEAREST);
 #endif

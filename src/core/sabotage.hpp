@@ -11,11 +11,23 @@
 //   sign_per_tile     to_cdr(shape): in every tile, the first cell with 0 < |u| < m changes sign
 //   dropped_triangle  to_mesh (CDR and BIR): the last simplex of the finished mesh is dropped
 //   flipped_face      to_mesh (CDR and BIR): the first simplex of the finished mesh is reversed
+//   moved_vertex      to_mesh (CDR and BIR): the first vertex of the finished mesh moves by
+//                     1/1024 along axis 0 (off the interpolant's zero)
 //   csg_overclaim     to_cdr(shape) of a union / intersection / difference: every claim with
 //                     0 < |u| < m in a mixed tile grows by one step (one γ)
 //   tape_ball         the compiled tape's ball radii are 2 % larger than the node tree's: every
 //                     builder evaluates another shape than the scene's (the property checks of
 //                     src/verify walk the tree, so they see it; sharing the tape, they could not)
+//   weak_only         Tape::eval(box): the interval shrinks by 1/64 on each side that claims no
+//                     sign (hi lowered where hi > 1/32, lo raised where lo < −1/32): the weak
+//                     contract still holds, the one-sided bounds of the nodes do not
+//   rounding_nearest  RoundingScope(upward) stays in round-to-nearest: every inline interval
+//                     kernel (cedar/detail/interval_upward.hpp) and every safe operation rounds
+//                     to nearest instead of outward
+//   rounding_down     RoundingScope(upward) rounds downward: upper bounds come out low
+// The two rounding mutations live in an inline public header (RoundingScope, cedar/interval.hpp),
+// which the tests compile too: cedar_mutant exports CEDAR_SABOTAGE_HOOKS and force-includes
+// core/sabotage_interval.hpp (the hooks' declarations) into whatever links it (tests only).
 //
 // An unknown name aborts the program with a message, so a misspelt mutation cannot pass as a
 // caught one. Hooks are applied at the output boundary (finished images and meshes), except the
@@ -45,6 +57,10 @@ enum class Mutation : std::uint8_t {
   flipped_face,
   csg_overclaim,
   tape_ball,
+  rounding_nearest,
+  rounding_down,
+  weak_only,
+  moved_vertex,
 };
 
 #if defined(CEDAR_SABOTAGE_HOOKS)
@@ -55,7 +71,9 @@ inline Mutation parse_mutation(const char* name) noexcept {
       {"quantiser_up", Mutation::quantiser_up},   {"quantiser_down", Mutation::quantiser_down},
       {"sign_per_tile", Mutation::sign_per_tile}, {"dropped_triangle", Mutation::dropped_triangle},
       {"flipped_face", Mutation::flipped_face},   {"csg_overclaim", Mutation::csg_overclaim},
-      {"tape_ball", Mutation::tape_ball},
+      {"tape_ball", Mutation::tape_ball},         {"rounding_nearest", Mutation::rounding_nearest},
+      {"rounding_down", Mutation::rounding_down}, {"weak_only", Mutation::weak_only},
+      {"moved_vertex", Mutation::moved_vertex},
   };
   for (const auto& [text, m] : kNames)
     if (std::strcmp(text, name) == 0) return m;
@@ -85,6 +103,15 @@ template <class Params>
 Params sabotage_tape_ball(Params params) {
   if (active_mutation() == Mutation::tape_ball) params.back() = params.back() * 1.02;
   return params;
+}
+
+/// The interval Tape::eval(box) returns (weak_only; see the file comment).
+inline Interval sabotage_box_eval(Interval x) noexcept {
+  if (active_mutation() != Mutation::weak_only) return x;
+  constexpr double kBy = 1.0 / 64;
+  if (x.lo < -2 * kBy) x.lo = x.lo + kBy < x.hi ? x.lo + kBy : x.hi;
+  if (x.hi > 2 * kBy) x.hi = x.hi - kBy > x.lo ? x.hi - kBy : x.lo;
+  return x;
 }
 
 /// `converted` is a Converted<Cdr<n>> of to_cdr(shape).
@@ -142,6 +169,9 @@ Mesh<n> sabotage_mesh(Mesh<n> mesh) {
     case Mutation::flipped_face:
       std::swap(mesh.simplices[0][0], mesh.simplices[0][1]);
       break;
+    case Mutation::moved_vertex:
+      mesh.vertices[0][0] += 1.0 / 1024;
+      break;
     default:
       break;
   }
@@ -152,6 +182,10 @@ Mesh<n> sabotage_mesh(Mesh<n> mesh) {
 
 inline constexpr std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t) noexcept {
   return u;
+}
+template <class I>
+constexpr I sabotage_box_eval(I x) noexcept {
+  return x;
 }
 template <class Params>
 const Params& sabotage_tape_ball(const Params& params) noexcept {

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -146,8 +147,20 @@ TEST_F(QuickStudy, ErrorsScaleAsSpec8Expects) {
   // CDR b = 8 falls faster than the BIR and is smaller at every σ.
   const double c8 = order(rmse["CDR b=8"].first, rmse["CDR b=8"].second);
   EXPECT_GT(c8, bir + 0.25) << "BIR order " << bir;
-  for (std::size_t i = 0; i < rmse["BIR"].first.size(); ++i)
-    EXPECT_LT(rmse["CDR b=8"].second[i], rmse["BIR"].second[i] / 4);
+  // README: "20–100× more accurate than the BIR at equal σ" — measured on this quick run (1/σ =
+  // 1, 2, 4, 8): 19.9×, 29×, 56×, 88×. Asserted with a margin of about a fifth: ≥ 16× at every σ
+  // and ≥ 70× at the finest (the ratio grows as σ falls until quantisation takes over).
+  ASSERT_EQ(rmse["BIR"].first, rmse["CDR b=8"].first);
+  for (std::size_t i = 0; i < rmse["BIR"].first.size(); ++i) {
+    const double ratio = rmse["BIR"].second[i] / rmse["CDR b=8"].second[i];
+    std::printf("[ info ] sigma %g: BIR rmse / CDR b=8 rmse = %.1f\n", rmse["BIR"].first[i], ratio);
+    EXPECT_GE(ratio, 16.0) << "sigma " << rmse["BIR"].first[i];
+  }
+  const auto finest = std::min_element(rmse["BIR"].first.begin(), rmse["BIR"].first.end()) -
+                      rmse["BIR"].first.begin();
+  EXPECT_GE(rmse["BIR"].second[static_cast<std::size_t>(finest)] /
+                rmse["CDR b=8"].second[static_cast<std::size_t>(finest)],
+            70.0);
   // More bits help at equal σ (b = 4 → 8), at every resolution of the run.
   for (const auto& [key, value] : cdr)
     if (key.second == 8) {

@@ -902,7 +902,32 @@ TEST(oracleCost, Report) {
         "spacing 0.25: build %.3f s, %zu points; upper_distance %.2f us/query (mean %.3f); "
         "refutes(L=0.5) %.2f us/query\n",
         mem_us, sum, build, s.points(), q_us, acc / static_cast<double>(pts.size()), r_us);
-    EXPECT_GT(s.points(), 0u);
+    // The reported work, against a count of its own (issue 18, item 6): the sampler keeps one
+    // point per lattice edge whose ends have certain opposite membership, and possibly one per
+    // edge with an undecided end (resolved by nudges), never one on an edge of one certain sign.
+    constexpr int kSide = 65;  // lattice 0, 0.25, …, 16 per axis
+    std::vector<int> sign(kSide * kSide * kSide);
+    for (int z = 0; z < kSide; ++z)
+      for (int y = 0; y < kSide; ++y)
+        for (int x = 0; x < kSide; ++x)
+          sign[static_cast<std::size_t>((z * kSide + y) * kSide + x)] =
+              o.membership(P{x * 0.25, y * 0.25, z * 0.25});
+    std::size_t opposite = 0, possible = 0;
+    for (int z = 0; z < kSide; ++z)
+      for (int y = 0; y < kSide; ++y)
+        for (int x = 0; x < kSide; ++x) {
+          const int a = sign[static_cast<std::size_t>((z * kSide + y) * kSide + x)];
+          const int next[3][3] = {{x + 1, y, z}, {x, y + 1, z}, {x, y, z + 1}};
+          for (const auto& q : next) {
+            if (q[0] >= kSide || q[1] >= kSide || q[2] >= kSide) continue;
+            const int b = sign[static_cast<std::size_t>((q[2] * kSide + q[1]) * kSide + q[0])];
+            opposite += a * b < 0 ? 1 : 0;
+            possible += a * b <= 0 ? 1 : 0;
+          }
+        }
+    EXPECT_GT(opposite, 0u);
+    EXPECT_GE(s.points(), opposite) << "a crossing edge without its point";
+    EXPECT_LE(s.points(), possible) << "a point on an edge of one sign";
   }
 }
 

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -586,6 +587,227 @@ TEST(RenderCli, DrawsAndRefusesBadArguments) {
   fs::remove_all(d);
 }
 
+// ---- the seed's figures, computed independently (issue 18, item 6) ---------------------------
+// Each figure of examples/figures.sh shows an image of the disk r = 5 at (8, 8) in [0, 16]²
+// (examples/disk.json). Its values are computed here from the exact circle alone — BIR: centre
+// inside; TIR: the closed cell inside / outside; CDR: the quantised exact distance; Alg 14's CDR
+// from the exact TIR by brute-force distance to cell sets; Alg 15's TIR from the exact CDR by
+// brute force over its balls — and the colour at every cell's centre pixel must be the colour
+// rule's for that value (render.hpp). Cells within a quarter cell of the circle are skipped in
+// outlined figures (the outline is drawn over them), and values within 1e-6 of a decision
+// threshold (where the rounding of the library may decide either way) are skipped everywhere.
+enum class FigureKind { bir, tir, cdr, tir_to_cdr, cdr_to_tir };
+struct DiskFigure {
+  const char* name;
+  FigureKind kind;
+  double sigma;  // of the image drawn
+  double delta;  // CDR kinds (cdr_to_tir: the source CDR's, σ = 4·sigma)
+  bool outline;
+};
+
+long double disk_distance(long double x, long double y) {
+  return std::hypot(x - 8.0L, y - 8.0L) - 5.0L;
+}
+// The nearest and farthest distance from the disk's centre to the closed box [x0, x1] × [y0, y1].
+std::array<long double, 2> box_reach(long double x0, long double x1, long double y0,
+                                     long double y1) {
+  const auto gap = [](long double lo, long double hi) {
+    return std::max({lo - 8.0L, 8.0L - hi, 0.0L});
+  };
+  const auto far = [](long double lo, long double hi) {
+    return std::max(std::abs(lo - 8.0L), std::abs(hi - 8.0L));
+  };
+  return {std::hypot(gap(x0, x1), gap(y0, y1)), std::hypot(far(x0, x1), far(y0, y1))};
+}
+bool near_integer(long double x) {
+  return std::abs(x - std::round(x)) < 1e-6L;
+}
+
+// The exact TIR of the disk at σ: −1 inside, +1 outside, 0 on the boundary; 2 where undecidable.
+std::vector<int> exact_tir(double sigma, std::int64_t n) {
+  std::vector<int> t(static_cast<std::size_t>(n * n));
+  for (std::int64_t j = 0; j < n; ++j)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto [lo, hi] = box_reach(i * sigma, (i + 1) * sigma, j * sigma, (j + 1) * sigma);
+      int v = hi < 5 ? -1 : lo > 5 ? 1 : 0;
+      if (std::abs(hi - 5) < 1e-9L || std::abs(lo - 5) < 1e-9L) v = 2;
+      t[static_cast<std::size_t>(j * n + i)] = v;
+    }
+  return t;
+}
+
+// The exact CDR of the disk at σ, δ, m = 127 (u = ±min(m, ⌊|d|/γ + ½⌋)), n × n cells and a ring
+// of `ring` surround cells (+m) around them, indexed (j + ring)·(n + 2·ring) + i + ring. Where
+// |d|/γ + ½ lies within 1e-6 of an integer N the value may be N − 1 or N: `ambiguous` is set and
+// `value` holds the larger magnitude.
+struct ExactCdr {
+  std::int64_t n = 0, ring = 0;
+  std::vector<int> value;
+  std::vector<char> ambiguous;
+  int at(std::int64_t i, std::int64_t j) const {
+    return value[static_cast<std::size_t>((j + ring) * (n + 2 * ring) + i + ring)];
+  }
+  bool unsure(std::int64_t i, std::int64_t j) const {
+    return ambiguous[static_cast<std::size_t>((j + ring) * (n + 2 * ring) + i + ring)] != 0;
+  }
+};
+ExactCdr exact_cdr(double sigma, double delta, std::int64_t n, std::int64_t ring) {
+  const long double gamma = static_cast<long double>(delta) / 127;
+  ExactCdr k{n, ring, {}, {}};
+  for (std::int64_t j = -ring; j < n + ring; ++j)
+    for (std::int64_t i = -ring; i < n + ring; ++i) {
+      if (i < 0 || j < 0 || i >= n || j >= n) {
+        k.value.push_back(127);
+        k.ambiguous.push_back(0);
+        continue;
+      }
+      const long double d = disk_distance((i + 0.5L) * sigma, (j + 0.5L) * sigma);
+      const long double q = std::abs(d) / gamma + 0.5L;
+      const bool unsure = near_integer(q) || d == 0;
+      const int u = static_cast<int>(std::min(127.0L, std::floor(unsure ? std::round(q) : q)));
+      k.value.push_back(d < 0 ? -u : u);
+      k.ambiguous.push_back(unsure ? 1 : 0);
+    }
+  return k;
+}
+
+// The cells whose centre pixel differs from the figure's expected picture (−1: the picture's
+// size is not the layout's); `checked` counts the cells compared, `first` names the first miss.
+std::int64_t disk_figure_misses(const RgbImage& im, const DiskFigure& f, std::int64_t& checked,
+                                std::string& first) {
+  const auto n = static_cast<std::int64_t>(std::lround(16 / f.sigma));
+  const int px = default_cell_px(n, n);
+  if (im.width != kMarginLeft + n * px + 1 + kBarGap + kBarWidth + kBarLabels ||
+      im.height != std::max<std::int64_t>(kMarginTop + n * px + 1 + kMarginBottom, kMinHeight)) {
+    first = "size " + std::to_string(im.width) + " x " + std::to_string(im.height);
+    return -1;
+  }
+  std::vector<int> value;  // expected per cell (index j·n + i), or a marker to skip
+  bool skip_marker_tir = true;
+  switch (f.kind) {
+    case FigureKind::bir:
+      for (std::int64_t j = 0; j < n; ++j)
+        for (std::int64_t i = 0; i < n; ++i)
+          value.push_back(disk_distance((i + 0.5L) * f.sigma, (j + 0.5L) * f.sigma) < 0 ? 1 : 0);
+      break;
+    case FigureKind::tir:
+      value = exact_tir(f.sigma, n);
+      break;
+    case FigureKind::cdr: {
+      const ExactCdr k = exact_cdr(f.sigma, f.delta, n, 0);
+      for (std::int64_t j = 0; j < n; ++j)
+        for (std::int64_t i = 0; i < n; ++i) value.push_back(k.unsure(i, j) ? 1000 : k.at(i, j));
+      skip_marker_tir = false;
+      break;
+    }
+    case FigureKind::tir_to_cdr: {
+      // SPEC §6.3 from the exact TIR at σ/4: a centre inside the open union of −1 cells (for k =
+      // 4 the centre is a fine vertex: the four cells around it) gets the distance to the 0 and
+      // +1 cells; symmetrically outside.
+      const double fine = f.sigma / 4;
+      const std::int64_t nf = 4 * n;
+      const std::vector<int> t = exact_tir(fine, nf);
+      const long double gamma = static_cast<long double>(f.delta) / 127;
+      const auto tv = [&](std::int64_t a, std::int64_t b) {
+        return a < 0 || b < 0 || a >= nf || b >= nf ? 1 : t[static_cast<std::size_t>(b * nf + a)];
+      };
+      for (std::int64_t j = 0; j < n; ++j)
+        for (std::int64_t i = 0; i < n; ++i) {
+          const std::int64_t a = 4 * i + 2, b = 4 * j + 2;  // the fine vertex at the centre
+          const int around[] = {tv(a - 1, b - 1), tv(a, b - 1), tv(a - 1, b), tv(a, b)};
+          if (std::find(std::begin(around), std::end(around), 2) != std::end(around)) {
+            value.push_back(1000);  // a cell around the centre is undecidable
+            continue;
+          }
+          const int s = around[0];
+          if (s == 0 || std::count(std::begin(around), std::end(around), s) != 4) {
+            value.push_back(0);
+            continue;
+          }
+          // D: to the cells of the other classes; D₂: to the undecidable cells (either class).
+          const long double cx = (i + 0.5L) * f.sigma, cy = (j + 0.5L) * f.sigma;
+          long double d2 = 1e30L, amb2 = 1e30L;
+          for (std::int64_t bb = -1; bb <= nf; ++bb)
+            for (std::int64_t aa = -1; aa <= nf; ++aa) {
+              const int v = tv(aa, bb);
+              if (v == s) continue;
+              const long double gx = std::max({aa * fine - cx, cx - (aa + 1) * fine, 0.0L});
+              const long double gy = std::max({bb * fine - cy, cy - (bb + 1) * fine, 0.0L});
+              (v == 2 ? amb2 : d2) = std::min(v == 2 ? amb2 : d2, gx * gx + gy * gy);
+            }
+          const auto quantise = [&](long double dd) {
+            return static_cast<int>(std::min(127.0L, std::floor(std::sqrt(dd) / gamma + 0.5L)));
+          };
+          const long double q = std::sqrt(d2) / gamma + 0.5L;
+          const bool unsure = near_integer(q) || quantise(std::min(d2, amb2)) != quantise(d2);
+          value.push_back(unsure ? 1000 : s * quantise(d2));
+        }
+      skip_marker_tir = false;
+      break;
+    }
+    case FigureKind::cdr_to_tir: {
+      // SPEC §6.5 from the exact CDR at 4σ: a fine cell is −1 (+1) when its closed box lies in a
+      // single interior (exterior) ball B°(ċ(q), rad(K[q])): its farthest corner is closer.
+      const double coarse = 4 * f.sigma;
+      const std::int64_t nc = n / 4;
+      const auto ring = static_cast<std::int64_t>(std::ceil(f.delta / coarse)) + 1;
+      const ExactCdr k = exact_cdr(coarse, f.delta, nc, ring);
+      const long double gamma = static_cast<long double>(f.delta) / 127;
+      for (std::int64_t j = 0; j < n; ++j)
+        for (std::int64_t i = 0; i < n; ++i) {
+          int v = 0;
+          bool unsure = false;
+          for (std::int64_t qj = -ring; qj < nc + ring; ++qj)
+            for (std::int64_t qi = -ring; qi < nc + ring; ++qi) {
+              const int u = k.at(qi, qj);
+              if (u == 0) continue;
+              const long double cx = (qi + 0.5L) * coarse, cy = (qj + 0.5L) * coarse;
+              const long double fx =
+                  std::max(std::abs(i * f.sigma - cx), std::abs((i + 1) * f.sigma - cx));
+              const long double fy =
+                  std::max(std::abs(j * f.sigma - cy), std::abs((j + 1) * f.sigma - cy));
+              const long double far = std::hypot(fx, fy);
+              const long double rad = gamma * (std::abs(u) - 0.5L);
+              // An ambiguous value may be one step smaller: its ball decides only when both do.
+              const long double rad_small = k.unsure(qi, qj) ? rad - gamma : rad;
+              if (std::abs(far - rad) < 1e-9L || (far < rad && !(far < rad_small))) {
+                unsure = true;
+              } else if (far < rad) {
+                v = u < 0 ? -1 : 1;
+              }
+            }
+          value.push_back(v != 0 ? v : unsure ? 2 : 0);
+        }
+      break;
+    }
+  }
+  const auto colour = [&](int v) -> Rgb {
+    switch (f.kind) {
+      case FigureKind::bir:
+        return v == 1 ? kBirInterior : kBirExterior;
+      case FigureKind::tir:
+      case FigureKind::cdr_to_tir:
+        return v < 0 ? kTirInside : v > 0 ? kTirOutside : kTirBoundary;
+      default:
+        return cdr_colour(v, 127);
+    }
+  };
+  std::int64_t misses = 0;
+  for (std::int64_t j = 0; j < n; ++j)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const int v = value[static_cast<std::size_t>(j * n + i)];
+      if ((skip_marker_tir && v == 2) || (!skip_marker_tir && v == 1000)) continue;
+      const long double d = disk_distance((i + 0.5L) * f.sigma, (j + 0.5L) * f.sigma);
+      if (f.outline && std::abs(d) < 0.25L * f.sigma) continue;
+      ++checked;
+      if (pixel(im, cell_centre_pixel(i, j, n, px)) == colour(v)) continue;
+      if (misses++ == 0)
+        first = "cell (" + std::to_string(i) + ", " + std::to_string(j) + "), expected value " +
+                std::to_string(v);
+    }
+  return misses;
+}
+
 TEST(RenderFigures, ScriptMakesEveryFigure) {
   const fs::path d = temp_dir("figures");
   const std::string script = std::string(CEDAR_SOURCE_DIR) + "/examples/figures.sh";
@@ -593,16 +815,39 @@ TEST(RenderFigures, ScriptMakesEveryFigure) {
                 (d / "log").string() + " 2>&1"),
             0)
       << slurp(d / "log");
-  for (const char* name : {"fig1_2", "fig1_3", "fig3_1_a", "fig3_1_b", "fig3_1_c", "fig3_2_a",
-                           "fig3_2_b", "fig3_2_c", "fig6_1", "fig6_2", "fig6_3", "fig6_4",
-                           "fig7_2_left", "fig7_2_right", "fig8_1_left", "fig8_1_right"}) {
-    const fs::path p = d / (std::string(name) + ".png");
+  using K = FigureKind;
+  const DiskFigure figures[] = {
+      {"fig1_2", K::bir, 1, 0, true},         {"fig1_3", K::cdr, 1, 2, true},
+      {"fig3_1_a", K::bir, 1, 0, true},       {"fig3_1_b", K::bir, 0.5, 0, true},
+      {"fig3_1_c", K::bir, 0.25, 0, true},    {"fig3_2_a", K::tir, 1, 0, false},
+      {"fig3_2_b", K::tir, 0.5, 0, false},    {"fig3_2_c", K::tir, 0.25, 0, false},
+      {"fig6_1", K::cdr, 1, 1, true},         {"fig6_2", K::cdr, 0.5, 0.5, true},
+      {"fig6_3", K::cdr, 0.25, 0.25, true},   {"fig6_4", K::cdr, 1, 2, true},
+      {"fig7_2_left", K::tir, 0.25, 0, true}, {"fig7_2_right", K::tir_to_cdr, 1, 2, true},
+      {"fig8_1_left", K::cdr, 1, 2, true},    {"fig8_1_right", K::cdr_to_tir, 0.25, 2, true},
+  };
+  for (const DiskFigure& f : figures) {
+    const fs::path p = d / (std::string(f.name) + ".png");
     ASSERT_TRUE(fs::exists(p)) << p;
     const RgbImage im = read_png(p.string());
-    EXPECT_GT(im.width, 300) << p;
-    EXPECT_GT(im.height, 300) << p;
     EXPECT_LT(fs::file_size(p), 200u * 1024) << p;
+    const auto n = static_cast<std::int64_t>(std::lround(16 / f.sigma));
+    std::int64_t checked = 0;
+    std::string first;
+    EXPECT_EQ(disk_figure_misses(im, f, checked, first), 0) << f.name << ": " << first;
+    // Most cells are checked (only those on the outline or at a threshold are left out).
+    EXPECT_GT(checked, n * n * 3 / 4) << f.name;
   }
+  // The comparison sees a wrong figure: fig 6.1 (δ = 1) read as δ = 2, the TIR of fig 3.2c read
+  // as a BIR, fig 8.1's refined TIR read as the TIR made from the disk directly.
+  const auto misses_of = [&](const char* file, const DiskFigure& as) {
+    std::int64_t checked = 0;
+    std::string first;
+    return disk_figure_misses(read_png((d / file).string()), as, checked, first);
+  };
+  EXPECT_GT(misses_of("fig6_1.png", {"fig6_1 as delta 2", K::cdr, 1, 2, true}), 0);
+  EXPECT_GT(misses_of("fig3_2_c.png", {"fig3_2_c as a BIR", K::bir, 0.25, 0, false}), 0);
+  EXPECT_GT(misses_of("fig8_1_right.png", {"fig8_1_right as to_tir", K::tir, 0.25, 0, true}), 0);
   fs::remove_all(d);
 }
 

@@ -192,13 +192,14 @@ cedar_mutant_test(bir_to_mesh_test mesh/bir_to_mesh_test.cpp)
 cedar_mutant_test(bir_to_cdr_test convert/bir_to_cdr_test.cpp)
 cedar_mutant_test(interval_test interval_test.cpp)
 cedar_mutant_test(shape_test shape_test.cpp)
+cedar_mutant_test(tir_to_cdr_test convert/tir_to_cdr_test.cpp)
 # The good build: no mutation, every test passes.
 add_test(NAME sabotage.none.properties_test COMMAND properties_test_mutant)
 add_test(NAME sabotage.none.to_cdr_test COMMAND to_cdr_test_mutant
          --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D)
 add_test(NAME sabotage.none.interval_test COMMAND interval_test_mutant)
 add_test(NAME sabotage.none.shape_test COMMAND shape_test_mutant
-         --gtest_filter=Shape/ExactPrimitive2D.*/ball)
+         --gtest_filter=Shape/ExactPrimitive2D.*/ball:Shape.OneSidedBoundsOfCsgAndOffsets2D)
 set_tests_properties(sabotage.none.interval_test PROPERTIES ENVIRONMENT CEDAR_INTERVAL_TEST_CASES=3000)
 set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test
                      sabotage.none.interval_test sabotage.none.shape_test PROPERTIES
@@ -239,6 +240,16 @@ foreach(t IntervalContainment.Add IntervalContainment.Sub IntervalContainment.Mu
 endforeach()
 cedar_mutation(shape_test rounding_nearest "*Exact*" EXPECT "not in the interval")
 cedar_mutation(shape_test rounding_down "*Exact*" EXPECT "not in the interval")
+# Item 5: the one-sided bounds of union / intersection / difference / offset (weak_only keeps
+# the weak contract, so Shape.WeakOperatorsKeepTheContract* cannot see it); the CDR mesh's
+# vertices at the interpolant's zero; the extreme shapes a TIR represents.
+cedar_mutation(shape_test weak_only "Shape.OneSidedBoundsOfCsgAndOffsets2D")
+cedar_mutation(shape_test weak_only "Shape.OneSidedBoundsOfCsgAndOffsets3D")
+cedar_mutation(cdr_to_mesh_test moved_vertex "CdrToMesh.KnownTopologies")
+cedar_mutation(tir_to_cdr_test quantiser_up "TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D")
+cedar_mutation(to_cdr_test csg_overclaim "ToCdr.CsgWithTolerancesIsValidForEveryMember2D")
+# Item 10: boundaries on the grid in the other conversions.
+cedar_mutation(tir_to_cdr_test quantiser_up "TirToCdr.DyadicBoundariesOnTheGrid2D")
 
 endif()  # NOT CEDAR_SANITIZE
 

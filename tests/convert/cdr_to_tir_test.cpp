@@ -88,6 +88,43 @@ void check_primitives(std::uint64_t salt, const std::vector<double>& sigmas,
               totals.decided, totals.cells);
 }
 
+// Issue 18, item 10: CDRs of dyadic primitives, whose distances fall exactly on the quantisation
+// thresholds (so rad(u) equals the distance: balls touching the boundary) and whose boundaries
+// pass through centres; refined with even and odd k, fine corners then lie on the boundary too.
+template <int n>
+void check_dyadic(std::uint64_t salt, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  Totals totals;
+  std::size_t on_threshold = 0;
+  const double sigma = 0.5, gamma = 1.0 / 16;
+  const Quant q = Quant::make(gamma, 15, 5);
+  for (int round = 0; round < rounds; ++round)
+    for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
+      const nlohmann::json scene = oracle::dyadic_primitive_scene(n, kind, rng, sigma, gamma);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
+      const Cdr<n> cdr = to_cdr<n>(shape, frame, q);
+      const oracle::Oracle exact(scene["shape"], n);
+      const int k = 1 + static_cast<int>(rng() % 4);
+      check_refinement<n>(cdr, k, exact, nullptr, rng, scene.dump() + " k " + std::to_string(k),
+                          totals);
+      on_threshold += count_on_grid<n>(frame, exact, gamma / 2);
+    }
+  EXPECT_GT(on_threshold, 0u);
+  std::printf(
+      "[ info ] n=%d dyadic: %zu images, %zu of %zu fine cells decided, %zu centres at "
+      "multiples of γ/2\n",
+      n, totals.images, totals.decided, totals.cells, on_threshold);
+}
+
+TEST(CdrToTir, DyadicBoundariesOnTheGrid2D) {
+  check_dyadic<2>(103, static_cast<int>(cases(3, 30)));
+}
+TEST(CdrToTir, DyadicBoundariesOnTheGrid3D) {
+  check_dyadic<3>(104, static_cast<int>(cases(1, 10)));
+}
+
 TEST(CdrToTir, ExactPrimitivesAreConservative2D) {
   check_primitives<2>(101, {1.0, 0.5, 0.25}, {1, 2, 3, 4, 5});
 }

@@ -84,6 +84,48 @@ void check_primitives(std::uint64_t salt, const std::vector<double>& fine_sigmas
       n, tally.images, tally.checked, tally.undecided, tally.loose);
 }
 
+// Issue 18, item 10: TIRs of dyadic primitives (faces of boxes on fine cell faces, boundaries
+// through fine centres and vertices), coarsened with even and odd k and γ = σ_f/2, so that the
+// distances to the cell sets — multiples of σ_f/2 along the axes — fall on the thresholds
+// γ(u − ½); every claim against the exact distance.
+template <int n>
+void check_dyadic(std::uint64_t salt, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t checked = 0, on_threshold = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
+      const double sigma_f = round % 2 ? 0.5 : 0.25;
+      const int k = 1 + static_cast<int>(rng() % 4);
+      const Quant q = Quant::make(sigma_f / 2, 4 * k, 8);
+      const nlohmann::json scene = oracle::dyadic_primitive_scene(n, kind, rng, sigma_f, q.gamma);
+      SCOPED_TRACE(scene.dump() + " sigma_f " + std::to_string(sigma_f) + " k " +
+                   std::to_string(k));
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> fine = frame_for<n>(shape, sigma_f, q.delta() + 2 * sigma_f * k);
+      const Tir<n> tir = to_tir<n>(shape, fine);
+      const Cdr<n> cdr = to_cdr<n>(tir, k, q, threads(1));
+      const oracle::Oracle exact(scene["shape"], n);
+      const CheckReport r = check_cdr_exact<n>(cdr.frame, q, values_of<n>(cdr), exact);
+      ASSERT_EQ(r.violated, 0u) << r.first;
+      checked += r.checked;
+      // Coarse values exactly on a threshold: the distance bound D(c) itself is a multiple of
+      // σ_f/2 = γ along an axis; count the coarse centres the exact distance puts there.
+      on_threshold += count_on_grid<n>(cdr.frame, exact, q.gamma / 2);
+    }
+  EXPECT_GT(on_threshold, 0u);
+  EXPECT_GT(checked, 0u);
+  std::printf("[ info ] n=%d dyadic: %zu claims, %zu coarse centres at multiples of γ/2\n", n,
+              checked, on_threshold);
+}
+
+TEST(TirToCdr, DyadicBoundariesOnTheGrid2D) {
+  check_dyadic<2>(307, static_cast<int>(cases(3, 30)));
+}
+TEST(TirToCdr, DyadicBoundariesOnTheGrid3D) {
+  check_dyadic<3>(308, static_cast<int>(cases(1, 10)));
+}
+
 TEST(TirToCdr, ExactPrimitivesAreCorrect2D) {
   check_primitives<2>(301, {0.5, 0.25, 0.125}, static_cast<int>(cases(15, 150)));
 }
@@ -122,6 +164,99 @@ TEST(TirToCdr, CsgScenesAreCorrect2D) {
 }
 TEST(TirToCdr, CsgScenesAreCorrect3D) {
   check_csg<3>(304, cases(6, 60), 0.125);
+}
+
+// Issue 18, item 5: correct for EVERY shape the TIR represents, not only the one it was made of.
+// The two extreme shapes a (proper) TIR T represents — as close as they may come to the claims:
+//   A_max = ⋃(−1 cells ⊕ ε) ∪ ⋃(0 cells ⊖ ε)      the interior as large as T allows,
+//   A_min = (domain ⊖ ε) ∖ (⋃(+1 cells ⊕ ε) ∪ ⋃(0 cells ⊖ ε))   the interior as small,
+// (ε = σ_f·2⁻²⁰; no −1 cell touches a +1 cell, so int T ⊆ int A and ext T ⊆ ext A for both) are
+// built as shapes and the CDR is checked against them by check_correct (src/verify): the union
+// is exact outside itself, so A_max decides every exterior claim — the boundary now lies at the
+// far side of the 0 cells, where the TIR's own shape never had it — and A_min, a difference, is
+// exact inside and decides every interior claim. No violation may appear.
+template <int n>
+Shape<n> box_of_cell(const Frame<n>& frame, const Index<n>& p, double half) {
+  IBox<n> half_box;
+  for (int i = 0; i < n; ++i) half_box[i] = Interval(half);
+  return box<n>(frame.centre(p), half_box);
+}
+
+template <int n>
+void check_adversarial(std::uint64_t salt, const std::vector<double>& fine_sigmas, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t images = 0, exterior_decided = 0, interior_decided = 0;
+  for (int round = 0; round < rounds; ++round) {
+    for (const std::string& kind : image_kinds(n)) {
+      const double sigma_f = fine_sigmas[rng() % fine_sigmas.size()];
+      const int k = 1 + static_cast<int>(rng() % 3);
+      const double sigma = sigma_f * k;
+      const Quant q = Quant::from_delta(sigma * static_cast<double>(1 + rng() % 3), 8);
+      const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, true, false);
+      SCOPED_TRACE(scene.dump() + " sigma_f " + std::to_string(sigma_f) + " k " +
+                   std::to_string(k) + " m " + std::to_string(q.m));
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> fine = frame_for<n>(shape, sigma_f, q.delta() + 2 * sigma);
+      const Tir<n> tir = to_tir<n>(shape, fine);
+      ASSERT_EQ(tir.surround, 1);
+      const Cdr<n> cdr = to_cdr<n>(tir, k, q, threads(1));
+      const double eps = sigma_f * 0x1p-20;
+      std::vector<Shape<n>> grown_in, grown_out;  // A_max's parts, the parts A_min leaves out
+      for_each_cell<n>(fine, 0, [&](const Index<n>& p) {
+        const std::int32_t t = tir.value(p);
+        if (t == 0) {
+          grown_in.push_back(box_of_cell<n>(fine, p, sigma_f / 2 - eps));
+          grown_out.push_back(box_of_cell<n>(fine, p, sigma_f / 2 - eps));
+        } else {
+          (t < 0 ? grown_in : grown_out).push_back(box_of_cell<n>(fine, p, sigma_f / 2 + eps));
+        }
+      });
+      std::int64_t positive = 0, negative = 0, coarse = 0;
+      for_each_cell<n>(cdr.frame, 0, [&](const Index<n>& p) {
+        ++coarse;
+        const std::int32_t u = cdr.value(p);
+        positive += u > 0;
+        negative += u < 0;
+      });
+      // check_correct walks the whole union for every coarse cell: keep the images small.
+      const auto work = static_cast<double>(coarse) *
+                        static_cast<double>(std::max(grown_in.size(), grown_out.size()));
+      if (work > 2e6) continue;
+      ASSERT_FALSE(grown_in.empty());
+      const Shape<n> a_max = unite<n>(grown_in);
+      IBox<n> domain_centre, domain_half;
+      for (int i = 0; i < n; ++i) {
+        const double lo = fine.origin[i];
+        const double hi = fine.origin[i] + static_cast<double>(fine.size[i]) * sigma_f;
+        domain_centre[i] = Interval(lo / 2 + hi / 2);
+        domain_half[i] = Interval(hi / 2 - lo / 2 - eps);
+      }
+      const Shape<n> a_min =
+          difference<n>(box<n>(domain_centre, domain_half), {unite<n>(grown_out)});
+      const PropertyReport big = check_correct<n>(cdr, a_max);
+      const PropertyReport small = check_correct<n>(cdr, a_min);
+      ASSERT_EQ(big.violated, 0) << "against A_max: " << big.worst.at(0).what;
+      ASSERT_EQ(small.violated, 0) << "against A_min: " << small.worst.at(0).what;
+      // Each extreme decides the claims of its exact side.
+      EXPECT_GE(big.checked - big.undecided, positive) << "A_max decides every exterior claim";
+      EXPECT_GE(small.checked - small.undecided, negative) << "A_min decides every interior claim";
+      exterior_decided += static_cast<std::size_t>(big.checked - big.undecided);
+      interior_decided += static_cast<std::size_t>(small.checked - small.undecided);
+      ++images;
+    }
+  }
+  EXPECT_GE(images, static_cast<std::size_t>(rounds) * image_kinds(n).size() / 2);
+  std::printf(
+      "[ info ] n=%d: %zu CDRs against their TIRs' extreme shapes, %zu exterior and %zu "
+      "interior claims decided\n",
+      n, images, exterior_decided, interior_decided);
+}
+
+// 2-D only: check_correct walks the whole union of cell boxes for every coarse cell, and 3-D
+// images of the random primitives cost minutes that way.
+TEST(TirToCdr, CorrectForTheExtremeShapesTheTirRepresents2D) {
+  check_adversarial<2>(305, {0.5, 0.25}, static_cast<int>(cases(2, 20)));
 }
 
 // The seed's Fig 7.2: the disk (radius 5 at (8, 8) in [0, 16]²) as a TIR at σ = ¼ (64²) → CDR with

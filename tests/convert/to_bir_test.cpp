@@ -26,6 +26,40 @@ void check_primitives(std::uint64_t salt, std::size_t count) {
   }
 }
 
+// Issue 18, item 10: dyadic primitives put the boundary through cell centres (counted, so the
+// test fails if the generator stops producing them). A 1-cell's centre must be inside or on the
+// boundary, a 0-cell's not inside (check_bir_exact, exact distances).
+template <int n>
+void check_dyadic(std::uint64_t salt, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t through_centres = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
+      const double sigma = round % 2 ? 0.5 : 0.25;
+      const nlohmann::json scene = oracle::dyadic_primitive_scene(n, kind, rng, sigma, sigma / 8);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, 0.5);
+      const Bir<n> bir = to_bir<n>(shape, frame);
+      const oracle::Oracle exact(scene["shape"], n);
+      const CheckReport r = check_bir_exact<n>(frame, values_of<n>(bir), exact);
+      ASSERT_EQ(r.violated, 0u) << r.first << "\n" << scene.dump();
+      for_each_cell<n>(frame, 0, [&](const Index<n>& p) {
+        const oracle::Bracket d = exact.exact_distance(as_vector<n>(frame.centre_point(p)));
+        through_centres += d.lo == 0 && d.hi == 0 ? 1 : 0;
+      });
+    }
+  EXPECT_GT(through_centres, 0u);
+  std::printf("[ info ] n=%d dyadic: %zu centres on the boundary\n", n, through_centres);
+}
+
+TEST(ToBir, DyadicBoundariesOnTheGrid2D) {
+  check_dyadic<2>(23, static_cast<int>(cases(4, 40)));
+}
+TEST(ToBir, DyadicBoundariesOnTheGrid3D) {
+  check_dyadic<3>(24, static_cast<int>(cases(1, 10)));
+}
+
 TEST(ToBir, CentresDecideTheCells2D) {
   check_primitives<2>(21, cases(40, 400));
 }

@@ -164,6 +164,49 @@ void check_csg(std::uint64_t salt, std::size_t scenes, double spacing, double co
   EXPECT_GT(checked, scenes * 10);
 }
 
+// Issue 18, item 5: tolerances combined with CSG. Union, intersection and difference of 2–3
+// primitives whose parameters are narrow intervals (random motions and scales): the image must
+// hold for every member of the tree, checked for three random members each against their own
+// boundary sampler (refutes_ball, check_cdr_weak).
+template <int n>
+void check_csg_tolerances(std::uint64_t salt, std::size_t scenes, double spacing) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  const auto kinds = image_kinds(n);
+  std::size_t checked = 0;
+  for (std::size_t s = 0; s < scenes; ++s) {
+    nlohmann::json children = nlohmann::json::array();
+    const std::size_t count = 2 + rng() % 2;
+    for (std::size_t c = 0; c < count; ++c)
+      children.push_back(
+          oracle::random_primitive_scene(n, kinds[rng() % kinds.size()], rng, true, true)["shape"]);
+    const char* op = s % 3 == 0 ? "union" : s % 3 == 1 ? "intersection" : "difference";
+    nlohmann::json scene = {{"dimension", n}, {"shape", {{op, children}}}};
+    SCOPED_TRACE(scene.dump());
+    const Shape<n> shape = shape_of<n>(scene);
+    if (shape.bounds().kind != Bounds<n>::Kind::bounded) continue;  // e.g. disjoint parts
+    const double sigma = s % 2 ? 0.5 : 0.25;
+    const Quant q = Quant::from_delta(2 * sigma, 8);
+    const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
+    const Cdr<n> cdr = to_cdr<n>(shape, frame, q);
+    for (int member = 0; member < 3; ++member) {
+      const oracle::Oracle weak(oracle::instantiate(scene["shape"], n, rng), n);
+      const oracle::BoundarySampler boundary = sampler_for<n>(weak, frame, 2 * q.delta(), spacing);
+      const CheckReport r = check_cdr_weak<n>(frame, q, values_of<n>(cdr), boundary);
+      ASSERT_EQ(r.violated, 0u) << r.first << "\nmember " << member;
+      checked += r.checked;
+    }
+  }
+  EXPECT_GT(checked, scenes * 10);
+}
+
+TEST(ToCdr, CsgWithTolerancesIsValidForEveryMember2D) {
+  check_csg_tolerances<2>(15, cases(15, 150), 1.0 / 32);
+}
+TEST(ToCdr, CsgWithTolerancesIsValidForEveryMember3D) {
+  check_csg_tolerances<3>(16, cases(2, 20), 0.25);
+}
+
 TEST(ToCdr, CsgScenesAreValid2D) {
   check_csg<2>(5, cases(60, 600), 1.0 / 32);
 }

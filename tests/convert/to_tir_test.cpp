@@ -39,6 +39,40 @@ void check_scenes(std::uint64_t salt, bool csg, std::size_t count, double spacin
   EXPECT_GT(decided * 2, cells) << "most cells should be decided";
 }
 
+// Issue 18, item 10: dyadic primitives put faces of boxes on cell faces and boundaries through
+// cell centres and corners; a cell whose closed box touches the boundary there must not be ±1
+// (check_tir tests points on the cell's faces against the exact distance, so a face lying on ∂A
+// is seen). Counted, so the test fails if the generator stops producing such cells.
+template <int n>
+void check_dyadic(std::uint64_t salt, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t on_grid = 0, checked = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
+      const double sigma = round % 2 ? 0.5 : 0.25;
+      const nlohmann::json scene = oracle::dyadic_primitive_scene(n, kind, rng, sigma, sigma / 8);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, 2 * sigma);
+      const Tir<n> tir = to_tir<n>(shape, frame);
+      const oracle::Oracle exact(scene["shape"], n);
+      const CheckReport r = check_tir<n>(frame, values_of<n>(tir), exact, nullptr, rng);
+      ASSERT_EQ(r.violated, 0u) << r.first << "\n" << scene.dump();
+      checked += r.checked;
+      on_grid += count_on_grid<n>(frame, exact, sigma / 2);
+    }
+  EXPECT_GT(on_grid, 0u) << "no centre on or half a cell from the boundary";
+  std::printf("[ info ] n=%d dyadic: %zu cells decided, %zu centres on the σ/2 grid of distances\n",
+              n, checked, on_grid);
+}
+
+TEST(ToTir, DyadicBoundariesOnTheGrid2D) {
+  check_dyadic<2>(13, static_cast<int>(cases(4, 40)));
+}
+TEST(ToTir, DyadicBoundariesOnTheGrid3D) {
+  check_dyadic<3>(14, static_cast<int>(cases(1, 10)));
+}
+
 TEST(ToTir, ExactPrimitivesAreConservative2D) {
   check_scenes<2>(11, false, cases(40, 400), 0);
 }

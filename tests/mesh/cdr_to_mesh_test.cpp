@@ -307,6 +307,108 @@ bool vertices_off_lattice(const Mesh<n>& mesh, const Frame<n>& frame) {
   return true;
 }
 
+/// Issue 18, item 5: every vertex lies at the zero of the interpolant — reconstructed from its
+/// position alone, not from the mesher's bookkeeping. In lattice coordinates g = (v − o)/σ − ½ a
+/// vertex must lie strictly inside a Kuhn edge q → q + d (d ∈ {0,1}ⁿ∖{0}: the coordinates outside
+/// d integers, those in d all with the same fraction t), the samples w = 4u (1 for u = 0; the
+/// surround one layer beyond the domain) at its ends must differ in sign, and t must be
+/// w(q) / (w(q) − w(q + d)), to 1e-9 of a cell. No two vertices share an edge, and when the
+/// lattice is small enough to walk (≤ 2²² points) every sign-changing edge has its vertex.
+template <int n>
+bool vertices_at_interpolant_zero(const Mesh<n>& mesh, const Cdr<n>& cdr, std::string& why) {
+  constexpr double kTol = 1e-9;
+  const auto sample = [&](const std::array<std::int64_t, n>& p) -> std::int64_t {
+    Index<n> c;
+    for (int i = 0; i < n; ++i) {
+      if (p[static_cast<std::size_t>(i)] < 0 || p[static_cast<std::size_t>(i)] >= cdr.frame.size[i])
+        return cdr.surround == 0 ? 1 : 4 * std::int64_t{cdr.surround};
+      c[i] = p[static_cast<std::size_t>(i)];
+    }
+    const std::int32_t u = cdr.value(c);
+    return u == 0 ? 1 : 4 * std::int64_t{u};
+  };
+  std::set<std::pair<std::array<std::int64_t, n>, int>> edges;
+  for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
+    const auto& v = mesh.vertices[k];
+    std::array<std::int64_t, n> q{};
+    int d = 0;
+    double t = -1;
+    const std::string name = "vertex " + std::to_string(k);
+    for (int i = 0; i < n; ++i) {
+      const double g = (v[i] - cdr.frame.origin[i]) / cdr.frame.sigma - 0.5;
+      const double f = g - std::floor(g);
+      if (f < kTol || f > 1 - kTol) {
+        q[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::round(g));
+        continue;
+      }
+      q[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::floor(g));
+      if (d != 0 && std::abs(f - t) > kTol) {
+        why = name + " lies on no lattice edge (fractions " + std::to_string(t) + ", " +
+              std::to_string(f) + ")";
+        return false;
+      }
+      d |= 1 << i;
+      t = f;
+    }
+    if (d == 0) {
+      why = name + " lies on a lattice point";
+      return false;
+    }
+    std::array<std::int64_t, n> r = q;
+    for (int i = 0; i < n; ++i) r[static_cast<std::size_t>(i)] += (d >> i) & 1;
+    for (int i = 0; i < n; ++i)
+      if (q[static_cast<std::size_t>(i)] < -1 ||
+          r[static_cast<std::size_t>(i)] > cdr.frame.size[i]) {
+        why = name + " lies outside the lattice";
+        return false;
+      }
+    const double a = static_cast<double>(sample(q)), b = static_cast<double>(sample(r));
+    if ((a < 0) == (b < 0)) {
+      why = name + " lies on an edge whose samples have one sign";
+      return false;
+    }
+    if (std::abs(t - a / (a - b)) > kTol) {
+      why = name + " at t = " + std::to_string(t) + " on its edge, the interpolant's zero at " +
+            std::to_string(a / (a - b));
+      return false;
+    }
+    if (!edges.insert({q, d}).second) {
+      why = name + ": a second vertex on one edge";
+      return false;
+    }
+  }
+  double points = 1;
+  for (int i = 0; i < n; ++i) points *= static_cast<double>(cdr.frame.size[i] + 2);
+  if (points > double(1 << 22)) return true;
+  std::size_t crossings = 0;
+  std::array<std::int64_t, n> p;
+  p.fill(-1);
+  while (true) {
+    const std::int64_t w = sample(p);
+    for (int d = 1; d < (1 << n); ++d) {
+      std::array<std::int64_t, n> r = p;
+      bool inside = true;
+      for (int i = 0; i < n; ++i) {
+        r[static_cast<std::size_t>(i)] += (d >> i) & 1;
+        inside = inside && r[static_cast<std::size_t>(i)] <= cdr.frame.size[i];
+      }
+      if (inside && (w < 0) != (sample(r) < 0)) ++crossings;
+    }
+    int i = 0;
+    for (; i < n; ++i) {
+      if (++p[static_cast<std::size_t>(i)] <= cdr.frame.size[i]) break;
+      p[static_cast<std::size_t>(i)] = -1;
+    }
+    if (i == n) break;
+  }
+  if (crossings != edges.size()) {
+    why = std::to_string(crossings) + " sign-changing lattice edges, " +
+          std::to_string(edges.size()) + " vertices";
+    return false;
+  }
+  return true;
+}
+
 /// Everything a CDR mesh must satisfy; `expected_volume_sign` is +1 for a bounded interior.
 template <int n>
 void expect_good_mesh(const Mesh<n>& mesh, const Cdr<n>& cdr, bool self_intersections,
@@ -332,6 +434,8 @@ void expect_good_mesh(const Mesh<n>& mesh, const Cdr<n>& cdr, bool self_intersec
   EXPECT_TRUE(ind.manifold) << ind.why;
   EXPECT_EQ(ind.euler, r.euler);
   EXPECT_TRUE(vertices_off_lattice<n>(mesh, cdr.frame));
+  std::string off_zero;
+  EXPECT_TRUE(vertices_at_interpolant_zero<n>(mesh, cdr, off_zero)) << off_zero;
   if constexpr (n == 3) {
     EXPECT_EQ(r.euler, lattice_euler(cdr)) << "χ predicted from the CDR";
   }
@@ -693,6 +797,18 @@ TEST(CdrToMesh, IndependentChecksCatchBrokenMeshes) {
     Mesh<3> m = good;
     m.simplices.pop_back();  // a hole
     EXPECT_FALSE(independent_check(m).closed_oriented);
+  }
+  {
+    // A vertex off the interpolant's zero by a thousandth of a cell, or a vertex missing.
+    std::string why;
+    ASSERT_TRUE(vertices_at_interpolant_zero<3>(good, cdr, why)) << why;
+    Mesh<3> m = good;
+    m.vertices[7][0] += cdr.frame.sigma / 1000;
+    EXPECT_FALSE(vertices_at_interpolant_zero<3>(m, cdr, why));
+    m = good;
+    m.vertices.pop_back();
+    EXPECT_FALSE(vertices_at_interpolant_zero<3>(m, cdr, why));
+    EXPECT_NE(why.find("sign-changing lattice edges"), std::string::npos) << why;
   }
   {
     // Two spheres glued at one vertex: closed and oriented, but not a manifold there.

@@ -246,6 +246,21 @@ CheckReport check_tir(const Frame<n>& frame,
   return r;
 }
 
+/// Issue 18, item 10: how many cells of the frame (no ring) have a centre whose exact signed
+/// distance is exactly a multiple of `unit` (0 included) — for dyadic scenes, a count that shows
+/// the boundaries really lie on the grid (through centres, on faces, on quantisation thresholds).
+template <int n>
+std::size_t count_on_grid(const Frame<n>& frame, const oracle::Oracle& exact, double unit) {
+  std::size_t count = 0;
+  for_each_cell<n>(frame, 0, [&](const Index<n>& p) {
+    const oracle::Bracket d = exact.exact_distance(as_vector<n>(frame.centre_point(p)));
+    if (d.lo != d.hi) return;
+    const double steps = std::fabs(d.lo) / unit;
+    count += steps == std::floor(steps) ? 1 : 0;
+  });
+  return count;
+}
+
 /// seed Alg 8: B = 1 iff h̃(ċ).hi ≤ 0. Against an exact shape: B = 1 ⇒ d(ċ) ≤ 0, and, for a shape
 /// without tolerances (`zero_too`), B = 0 ⇒ d(ċ) > −1e-9 (B = 0 deep inside would mean a badly
 /// loose interval; with tolerances B = 0 only says some member may have the centre outside).

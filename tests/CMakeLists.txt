@@ -180,6 +180,12 @@ cedar_sabotaged_test(shape_test_sabotaged shape_test.cpp)
 add_test(NAME shape_test_sabotaged.ExactPrimitives COMMAND shape_test_sabotaged --gtest_filter=*Exact*)
 set_tests_properties(shape_test_sabotaged.ExactPrimitives PROPERTIES LABELS "unit;sabotage"
                      PASS_REGULAR_EXPRESSION "not in the interval")
+# The batched interval kernel of the conversions (IntervalKernel, run_lanes) likewise.
+cedar_sabotaged_test(tape_test_sabotaged tape_test.cpp)
+add_test(NAME tape_test_sabotaged.KernelBatchesExact
+         COMMAND tape_test_sabotaged --gtest_filter=*KernelBatchesEncloseTheExactDistance*)
+set_tests_properties(tape_test_sabotaged.KernelBatchesExact PROPERTIES LABELS "unit;sabotage"
+                     PASS_REGULAR_EXPRESSION "not in the interval")
 
 # ---- sabotage (issue 18, docs/testing.md): ONE mutant library, the mutation chosen at run time ----
 # cedar_mutant is the library compiled with CEDAR_SABOTAGE_HOOKS (src/core/sabotage.hpp); the

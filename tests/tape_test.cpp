@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cfenv>
 #include <cmath>
@@ -11,9 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "cedar/detail/tape_interpreter.hpp"
 #include "cedar/scene.hpp"
 #include "cedar/shape.hpp"
 #include "oracles/random_scene.hpp"
+#include "oracles/scene_oracle.hpp"
 #include "support/test_support.hpp"
 
 #if defined(__SSE2__)
@@ -225,6 +229,108 @@ TEST(Tape, BatchEvaluationEqualsSingle2D) {
 }
 TEST(Tape, BatchEvaluationEqualsSingle3D) {
   check_batch<3>(32);
+}
+
+// The conversions evaluate batches with detail::IntervalKernel: kLanes boxes per run of the tape
+// (run_lanes) and a tail either padded to a full batch or run box by box. Its results must be the
+// single-box interpreter's (Tape::eval) bit for bit, for every batch length around the lane count.
+// Not inlined: no arithmetic may cross the rounding-mode switch (as in the rasterizer).
+template <int n>
+[[gnu::noinline]] void kernel_batch(const Tape<n>& tape, std::span<const IBox<n>> boxes,
+                                    std::span<Interval> out) {
+  detail::IntervalKernel<n> kernel(tape.size());
+  const RoundingScope scope(RoundingScope::Mode::upward);
+  kernel(tape, boxes, out);
+}
+
+// Boxes of three kinds: points, small and large boxes.
+template <int n>
+std::vector<IBox<n>> mixed_boxes(std::mt19937_64& rng, std::size_t count) {
+  std::vector<IBox<n>> boxes;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double side = k % 3 == 0 ? 0.0 : k % 3 == 1 ? 0.25 : 4.0;
+    boxes.push_back(random_box<n>(rng, side));
+  }
+  return boxes;
+}
+
+template <int n>
+void check_kernel_batches(std::uint64_t salt) {
+  auto rng = test::rng_for(salt);
+  SCOPED_TRACE(test::seed_note());
+  constexpr std::size_t lanes = detail::IntervalKernel<n>::kLanes;
+  const std::size_t lengths[] = {1,         2,         3,         lanes - 1,     lanes,
+                                 lanes + 1, lanes + 2, lanes + 3, 2 * lanes + 5, 64};
+  for (int s = 0; s < 80; ++s) {
+    const Shape<n> shape = random_shape<n>(rng);
+    for (const std::size_t count : lengths) {
+      const std::vector<IBox<n>> boxes = mixed_boxes<n>(rng, count);
+      std::vector<Interval> got(count, Interval::empty());
+      kernel_batch<n>(shape.tape(), boxes, got);
+      for (std::size_t k = 0; k < count; ++k) {
+        const Interval want = shape.eval(boxes[k]);
+        ASSERT_TRUE(same_bits(got[k], want))
+            << "batch of " << count << ", box " << k << ": " << to_string(got[k]) << " vs "
+            << to_string(want) << " single\ntape of " << shape.tape().size() << " instructions";
+      }
+    }
+  }
+}
+TEST(Tape, KernelBatchesEqualSingleBoxEvaluation2D) {
+  check_kernel_batches<2>(33);
+}
+TEST(Tape, KernelBatchesEqualSingleBoxEvaluation3D) {
+  check_kernel_batches<3>(34);
+}
+
+// Independently of the interpreter: every exact primitive (random rigid motions and scales),
+// evaluated by the kernel's batches, encloses the exact signed distance (MPFR, tests/oracles) at
+// the corners and at random points of each box. The sabotaged build (round to nearest in the
+// kernels) must fail this.
+template <int n>
+void check_kernel_batches_exact(std::uint64_t salt) {
+  auto rng = test::rng_for(salt);
+  SCOPED_TRACE(test::seed_note());
+  const std::size_t scenes = test::cases(400, 4000);
+  std::size_t checked = 0;
+  for (std::size_t t = 0; t < scenes; ++t) {
+    const std::vector<std::string> kinds = oracle::primitive_kinds(n);
+    const std::string& kind = kinds[t % kinds.size()];
+    const nlohmann::json scene =
+        oracle::random_primitive_scene(n, kind, rng, /*transforms=*/true, /*tolerances=*/false);
+    const Shape<n> shape = parse_scene_as<n>(scene.dump(), "random primitive").shape;
+    const oracle::Oracle exact(scene["shape"], n);
+    ASSERT_TRUE(exact.has_exact_distance()) << scene.dump();
+    std::vector<IBox<n>> boxes;
+    for (std::size_t k = 0; k < 2 * detail::IntervalKernel<n>::kLanes + 3; ++k)
+      boxes.push_back(random_box<n>(rng, k % 2 ? 0.1 : 2.0));
+    std::vector<Interval> got(boxes.size());
+    kernel_batch<n>(shape.tape(), boxes, got);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (std::size_t k = 0; k < boxes.size(); ++k) {
+      for (int p = 0; p < (1 << n) + 8; ++p) {
+        std::array<double, n> x;
+        for (int i = 0; i < n; ++i) {
+          const Interval& b = boxes[k][i];
+          x[static_cast<std::size_t>(i)] =
+              p < (1 << n) ? ((p >> i) & 1 ? b.hi : b.lo) : b.lo + u(rng) * (b.hi - b.lo);
+          x[static_cast<std::size_t>(i)] = std::clamp(x[static_cast<std::size_t>(i)], b.lo, b.hi);
+        }
+        const oracle::Bracket d = exact.exact_distance(x);
+        ASSERT_TRUE(got[k].lo <= d.lo && d.hi <= got[k].hi)
+            << "exact distance [" << d.lo << ", " << d.hi << "] not in the interval "
+            << to_string(got[k]) << " of box " << k << "\nscene " << scene.dump();
+        ++checked;
+      }
+    }
+  }
+  ::testing::Test::RecordProperty("points_checked", std::to_string(checked));
+}
+TEST(Tape, KernelBatchesEncloseTheExactDistance2D) {
+  check_kernel_batches_exact<2>(35);
+}
+TEST(Tape, KernelBatchesEncloseTheExactDistance3D) {
+  check_kernel_batches_exact<3>(36);
 }
 
 #if defined(__SSE2__)

@@ -96,8 +96,12 @@ class Rasterizer {
 
   // The boxes of blocks inside one chunk come from per-axis tables: the box of cells lo ≤ p < hi
   // is ∏ [low[i][lo_i], high[i][hi_i]] (chunk-relative indices), computed once per chunk.
+  // Inside tiles, the blocks of side 2^level are aligned, so the box of the block whose first cell
+  // is c (chunk-relative) is ∏ block[level][i][c_i], the same two ends as box(c, min(c + 2^level,
+  // extent)), looked up instead of recomputed for each of the millions of blocks and cells.
   struct Edges {
     std::array<std::array<double, G::kChunkSide + 1>, n> low, high;
+    std::array<std::array<std::array<Interval, G::kChunkSide>, n>, 4> block;
     IBox<n> box(const Index<n>& lo, const Index<n>& hi) const noexcept {
       IBox<n> b;
       for (int i = 0; i < n; ++i) {
@@ -105,6 +109,20 @@ class Rasterizer {
                              high[static_cast<std::size_t>(i)][static_cast<std::size_t>(hi[i])]);
       }
       return b;
+    }
+    void fill_blocks(const Index<n>& extent) noexcept {
+      for (std::size_t level = 0; level < block.size(); ++level) {
+        for (int i = 0; i < n; ++i) {
+          const auto e = static_cast<std::size_t>(extent[i]);
+          auto& row = block[level][static_cast<std::size_t>(i)];
+          for (std::size_t c = 0; c < row.size(); ++c) {  // beyond the extent: never used
+            row[c] = c < e ? Interval::raw(low[static_cast<std::size_t>(i)][c],
+                                           high[static_cast<std::size_t>(i)]
+                                               [std::min(c + (std::size_t{1} << level), e)])
+                           : Interval::raw(0.0, 0.0);
+          }
+        }
+      }
     }
   };
 
@@ -144,6 +162,7 @@ class Rasterizer {
         ++count.prunings;
       }
     }
+    edges.fill_blocks(extent);
     TileValues values;
     const auto scratch = std::make_unique<Scratch>();
     std::array<std::uint8_t, static_cast<std::size_t>(kTileCells)> mask;
@@ -265,10 +284,17 @@ class Rasterizer {
     open->corner[0] = 0;
     open->x[0] = x;
     int parent = 3;
+    // Chunk-relative first cell of the tile, and the extent on each axis (the whole tile when it
+    // is whole: no block of it lies beyond the grid).
+    std::array<int, static_cast<std::size_t>(n)> first, limit;
+    for (int i = 0; i < n; ++i) {
+      first[static_cast<std::size_t>(i)] = static_cast<int>(origin[i]);
+      limit[static_cast<std::size_t>(i)] = whole ? G::kChunkSide : static_cast<int>(extent[i]);
+    }
     for (std::size_t step = options_.prune ? 0 : kLevels.size() - 1; step < kLevels.size();
          ++step) {
       const int level = kLevels[step];
-      const int side = 1 << level;
+      const auto& rows = edges.block[static_cast<std::size_t>(level)];
       const std::vector<int>& children = sub_blocks(parent, level);
       int m = 0;
       for (int j = 0; j < open->size; ++j) {
@@ -277,15 +303,12 @@ class Rasterizer {
         const bool evaluate = level == 0 || rule_.may_decide(px);
         for (const int d : children) {
           const int k = base + d;
-          Index<n> lo, hi;
+          IBox<n>& box = s.boxes[static_cast<std::size_t>(m)];
           bool beyond = false;
           for (int i = 0; i < n; ++i) {
-            lo[i] = origin[i] + ((k >> (3 * i)) & 7);
-            hi[i] = lo[i] + side;
-            if (!whole) {
-              beyond = beyond || lo[i] >= extent[i];
-              hi[i] = std::min<std::int64_t>(hi[i], extent[i]);
-            }
+            const int lo = first[static_cast<std::size_t>(i)] + ((k >> (3 * i)) & 7);
+            beyond = beyond || lo >= limit[static_cast<std::size_t>(i)];
+            box[i] = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(lo)];
           }
           if (beyond || (level == 0 && !in_grid[k])) continue;
           if (!evaluate) {  // refine without evaluating
@@ -293,7 +316,6 @@ class Rasterizer {
             next->x[static_cast<std::size_t>(next->size++)] = px;
             continue;
           }
-          s.boxes[static_cast<std::size_t>(m)] = edges.box(lo, hi);
           s.where[static_cast<std::size_t>(m++)] = k;
         }
       }

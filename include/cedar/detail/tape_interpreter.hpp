@@ -9,6 +9,7 @@
 // formulas written with interval operations, which enclose them (every real input in the box
 // yields a real result inside the interval).
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <span>
@@ -109,6 +110,77 @@ CEDAR_KERNEL void axial_radial(const Vec<3, T>& p, const T* c, const T* u, T& y,
   x = norm<A>(r, 3);
 }
 
+// One instruction of the tape: writes slot i (pts[i] for the point operations, vals[i] for the
+// others) from the operand slots, `in` (Op::input) and its parameters q.
+template <Op op, int n, class A, class T = typename A::T>
+CEDAR_KERNEL void step(const Instruction& ins, const T* q, const Vec<n, T>& in, Vec<n, T>* pts,
+                       T* vals, std::size_t i) noexcept {
+  if constexpr (op == Op::input) {
+    pts[i] = in;
+  } else if constexpr (op == Op::translate) {
+    const Vec<n, T>& p = pts[ins.a];
+    for (int k = 0; k < n; ++k) pts[i][k] = A::sub(p[k], q[k]);
+  } else if constexpr (op == Op::rotate) {
+    const Vec<n, T>& p = pts[ins.a];
+    for (int r = 0; r < n; ++r) pts[i][r] = dot<A>(q + r * n, p.c.data(), n);
+  } else if constexpr (op == Op::scale) {
+    const Vec<n, T>& p = pts[ins.a];
+    for (int k = 0; k < n; ++k) pts[i][k] = A::div(p[k], q[k]);
+  } else if constexpr (op == Op::ball) {
+    const Vec<n, T>& p = pts[ins.a];
+    T s = A::sqr(A::sub(p[0], q[0]));
+    for (int k = 1; k < n; ++k) s = A::add(s, A::sqr(A::sub(p[k], q[k])));
+    vals[i] = A::sub(A::sqrt(s), q[n]);
+  } else if constexpr (op == Op::box) {
+    vals[i] = box_distance<A, n>(pts[ins.a], q, q + n);
+  } else if constexpr (op == Op::rounded_box) {
+    vals[i] = A::sub(box_distance<A, n>(pts[ins.a], q, q + n), q[2 * n]);
+  } else if constexpr (op == Op::half_space) {
+    vals[i] = A::sub(dot<A>(q, pts[ins.a].c.data(), n), q[n]);
+  } else if constexpr (op == Op::capsule) {
+    // h = clamp((p−a)·(b−a) / ‖b−a‖², 0, 1); d = ‖p − a − h(b−a)‖ − r.
+    const Vec<n, T>& p = pts[ins.a];
+    const T* a = q;
+    const T* ba = q + n;
+    T pa[n];
+    for (int k = 0; k < n; ++k) pa[k] = A::sub(p[k], a[k]);
+    const T h = A::min(A::max0(A::div(dot<A>(pa, ba, n), q[2 * n])), T(1.0));
+    for (int k = 0; k < n; ++k) pa[k] = A::sub(pa[k], A::mul(ba[k], h));
+    vals[i] = A::sub(norm<A>(pa, n), q[2 * n + 1]);
+  } else if constexpr (op == Op::cylinder) {
+    if constexpr (n == 3) {
+      T y, x;
+      axial_radial<A>(pts[ins.a], q, q + 3, y, x);
+      const T dx = A::sub(x, q[6]);
+      const T dy = A::sub(A::abs(y), q[7]);
+      vals[i] =
+          A::add(A::sqrt(A::add(A::sqr_nonnegative(A::max0(dx)), A::sqr_nonnegative(A::max0(dy)))),
+                 A::min0(A::max(dx, dy)));
+    }
+  } else if constexpr (op == Op::torus) {
+    if constexpr (n == 3) {
+      T y, x;
+      axial_radial<A>(pts[ins.a], q, q + 3, y, x);
+      vals[i] = A::sub(A::sqrt(A::add(A::sqr(A::sub(x, q[6])), A::sqr(y))), q[7]);
+    }
+  } else if constexpr (op == Op::negate) {
+    vals[i] = A::neg(vals[ins.a]);
+  } else if constexpr (op == Op::offset) {
+    vals[i] = A::sub(vals[ins.a], q[0]);
+  } else if constexpr (op == Op::multiply) {
+    vals[i] = A::mul(vals[ins.a], q[0]);
+  } else if constexpr (op == Op::minimum) {
+    vals[i] = A::min(vals[ins.a], vals[ins.b]);
+  } else if constexpr (op == Op::maximum) {
+    vals[i] = A::max(vals[ins.a], vals[ins.b]);
+  }
+}
+
+#define CEDAR_TAPE_OPS(X)                                                                \
+  X(input)                                                                               \
+  X(translate) X(rotate) X(scale) X(ball) X(box) X(rounded_box) X(half_space) X(capsule) \
+      X(cylinder) X(torus) X(negate) X(offset) X(multiply) X(minimum) X(maximum)
+
 template <int n, class A, class T = typename A::T>
 T run(std::span<const Instruction> code, const T* params, const Vec<n, T>& in, Vec<n, T>* pts,
       T* vals) noexcept {
@@ -117,88 +189,43 @@ T run(std::span<const Instruction> code, const T* params, const Vec<n, T>& in, V
     const Instruction& ins = code[i];
     const T* q = params + ins.param;
     switch (ins.op) {
-      case Op::input:
-        pts[i] = in;
-        break;
-      case Op::translate: {
-        const Vec<n, T>& p = pts[ins.a];
-        for (int k = 0; k < n; ++k) pts[i][k] = A::sub(p[k], q[k]);
-        break;
-      }
-      case Op::rotate: {
-        const Vec<n, T>& p = pts[ins.a];
-        for (int r = 0; r < n; ++r) pts[i][r] = dot<A>(q + r * n, p.c.data(), n);
-        break;
-      }
-      case Op::scale: {
-        const Vec<n, T>& p = pts[ins.a];
-        for (int k = 0; k < n; ++k) pts[i][k] = A::div(p[k], q[k]);
-        break;
-      }
-      case Op::ball: {
-        const Vec<n, T>& p = pts[ins.a];
-        T s = A::sqr(A::sub(p[0], q[0]));
-        for (int k = 1; k < n; ++k) s = A::add(s, A::sqr(A::sub(p[k], q[k])));
-        vals[i] = A::sub(A::sqrt(s), q[n]);
-        break;
-      }
-      case Op::box:
-        vals[i] = box_distance<A, n>(pts[ins.a], q, q + n);
-        break;
-      case Op::rounded_box:
-        vals[i] = A::sub(box_distance<A, n>(pts[ins.a], q, q + n), q[2 * n]);
-        break;
-      case Op::half_space:
-        vals[i] = A::sub(dot<A>(q, pts[ins.a].c.data(), n), q[n]);
-        break;
-      case Op::capsule: {
-        // h = clamp((p−a)·(b−a) / ‖b−a‖², 0, 1); d = ‖p − a − h(b−a)‖ − r.
-        const Vec<n, T>& p = pts[ins.a];
-        const T* a = q;
-        const T* ba = q + n;
-        T pa[n];
-        for (int k = 0; k < n; ++k) pa[k] = A::sub(p[k], a[k]);
-        const T h = A::min(A::max0(A::div(dot<A>(pa, ba, n), q[2 * n])), T(1.0));
-        for (int k = 0; k < n; ++k) pa[k] = A::sub(pa[k], A::mul(ba[k], h));
-        vals[i] = A::sub(norm<A>(pa, n), q[2 * n + 1]);
-        break;
-      }
-      case Op::cylinder:
-        if constexpr (n == 3) {
-          T y, x;
-          axial_radial<A>(pts[ins.a], q, q + 3, y, x);
-          const T dx = A::sub(x, q[6]);
-          const T dy = A::sub(A::abs(y), q[7]);
-          vals[i] = A::add(
-              A::sqrt(A::add(A::sqr_nonnegative(A::max0(dx)), A::sqr_nonnegative(A::max0(dy)))),
-              A::min0(A::max(dx, dy)));
-        }
-        break;
-      case Op::torus:
-        if constexpr (n == 3) {
-          T y, x;
-          axial_radial<A>(pts[ins.a], q, q + 3, y, x);
-          vals[i] = A::sub(A::sqrt(A::add(A::sqr(A::sub(x, q[6])), A::sqr(y))), q[7]);
-        }
-        break;
-      case Op::negate:
-        vals[i] = A::neg(vals[ins.a]);
-        break;
-      case Op::offset:
-        vals[i] = A::sub(vals[ins.a], q[0]);
-        break;
-      case Op::multiply:
-        vals[i] = A::mul(vals[ins.a], q[0]);
-        break;
-      case Op::minimum:
-        vals[i] = A::min(vals[ins.a], vals[ins.b]);
-        break;
-      case Op::maximum:
-        vals[i] = A::max(vals[ins.a], vals[ins.b]);
-        break;
+#define CEDAR_STEP(o)                            \
+  case Op::o:                                    \
+    step<Op::o, n, A>(ins, q, in, pts, vals, i); \
+    break;
+      CEDAR_TAPE_OPS(CEDAR_STEP)
+#undef CEDAR_STEP
     }
   }
   return vals[size - 1];
+}
+
+/// run<n, IntervalArith> on K boxes at once: the dispatch on each instruction is done once for
+/// the K boxes, then the instruction runs on each box in turn, each box with its own slots (box
+/// l's are pts[l·stride …], vals[l·stride …]). Box l therefore goes through exactly the kernel
+/// calls, in exactly the order, of run on box l alone — the same bits — while the K independent
+/// dependency chains (sqrt, division) overlap in the pipeline. in[l] is box l's input;
+/// out[l] receives its value. PRECONDITION: as run<n, IntervalArith>.
+template <int n, int K>
+void run_lanes(std::span<const Instruction> code, const Interval* params, const IBox<n>* const* in,
+               Vec<n, Interval>* pts, Interval* vals, std::size_t stride, Interval* out) noexcept {
+  const std::size_t size = code.size();
+  for (std::size_t i = 0; i < size; ++i) {
+    const Instruction& ins = code[i];
+    const Interval* q = params + ins.param;
+    switch (ins.op) {
+#define CEDAR_STEP(o)                                                        \
+  case Op::o:                                                                \
+    for (int l = 0; l < K; ++l) {                                            \
+      const std::size_t at = static_cast<std::size_t>(l) * stride;           \
+      step<Op::o, n, IntervalArith>(ins, q, *in[l], pts + at, vals + at, i); \
+    }                                                                        \
+    break;
+      CEDAR_TAPE_OPS(CEDAR_STEP)
+#undef CEDAR_STEP
+    }
+  }
+  for (int l = 0; l < K; ++l) out[l] = vals[static_cast<std::size_t>(l) * stride + size - 1];
 }
 
 template <class U, std::size_t N>
@@ -243,25 +270,56 @@ class Slots {
 template <int n>
 class IntervalKernel {
  public:
-  explicit IntervalKernel(std::size_t max_tape_size) : slots_(max_tape_size) {}
+  /// Boxes per run_lanes: 8, the cells of a 2³ block.
+  static constexpr int kLanes = 8;
+  /// A tail shorter than this runs box by box; a longer one is padded to kLanes boxes.
+  static constexpr std::size_t kMinPadded = 3;
+
+  explicit IntervalKernel(std::size_t max_tape_size)
+      : slots_(max_tape_size),
+        stride_(std::max<std::size_t>(max_tape_size, 1)),
+        lane_points_(stride_ * kLanes),
+        lane_values_(stride_ * kLanes) {}
   /// PRECONDITION: inside RoundingScope(upward); tape.size() ≤ the size given at construction;
   /// no coordinate of the box is empty.
   Interval operator()(const Tape<n>& tape, const IBox<n>& box) noexcept {
     return run<n, IntervalArith>(tape.instructions(), tape.interval_params().data(), box,
                                  slots_.points(), slots_.values());
   }
-  /// The same for a batch of boxes, in one tight loop.
+  /// The same for a batch of boxes, kLanes at a time (run_lanes): bit for bit the single-box
+  /// results.
   void operator()(const Tape<n>& tape, std::span<const IBox<n>> boxes,
                   std::span<Interval> out) noexcept {
     const std::span<const Instruction> code = tape.instructions();
     const Interval* params = tape.interval_params().data();
-    for (std::size_t j = 0; j < boxes.size(); ++j) {
+    constexpr auto K = static_cast<std::size_t>(kLanes);
+    const std::size_t count = boxes.size();
+    std::size_t j = 0;
+    for (; j + K <= count; j += K) {
+      const IBox<n>* in[K];
+      for (std::size_t l = 0; l < K; ++l) in[l] = &boxes[j + l];
+      run_lanes<n, kLanes>(code, params, in, lane_points_.data(), lane_values_.data(), stride_,
+                           &out[j]);
+    }
+    const std::size_t left = count - j;
+    if (left >= kMinPadded) {  // padded with copies of the last box; their results are dropped
+      const IBox<n>* in[K];
+      Interval r[K];
+      for (std::size_t l = 0; l < K; ++l) in[l] = &boxes[j + std::min(l, left - 1)];
+      run_lanes<n, kLanes>(code, params, in, lane_points_.data(), lane_values_.data(), stride_, r);
+      for (std::size_t l = 0; l < left; ++l) out[j + l] = r[l];
+      return;
+    }
+    for (; j < count; ++j) {
       out[j] = run<n, IntervalArith>(code, params, boxes[j], slots_.points(), slots_.values());
     }
   }
 
  private:
   Slots<n, Interval> slots_;
+  std::size_t stride_;
+  std::vector<Vec<n, Interval>> lane_points_;
+  std::vector<Interval> lane_values_;
 };
 
 }  // namespace cedar::detail

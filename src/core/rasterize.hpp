@@ -305,9 +305,10 @@ class Rasterizer {
           const int k = base + d;
           IBox<n>& box = s.boxes[static_cast<std::size_t>(m)];
           bool beyond = false;
+#pragma GCC unroll 4
           for (int i = 0; i < n; ++i) {
             const int lo = first[static_cast<std::size_t>(i)] + ((k >> (3 * i)) & 7);
-            beyond = beyond || lo >= limit[static_cast<std::size_t>(i)];
+            beyond |= lo >= limit[static_cast<std::size_t>(i)];
             box[i] = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(lo)];
           }
           if (beyond || (level == 0 && !in_grid[k])) continue;

@@ -194,16 +194,20 @@ class TimeReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       times_[r.run_name.function_name].push_back(r.GetAdjustedRealTime());
+      cpu_times_[r.run_name.function_name].push_back(r.GetAdjustedCPUTime());
     }
   }
   struct Summary {
     double median = std::numeric_limits<double>::quiet_NaN(), min = median, max = median;
     std::size_t count = 0;
   };
-  Summary summary(const std::string& name) const {
+  /// Real time per iteration, or with cpu = true the CPU time (all threads of the process when
+  /// the benchmark asks for MeasureProcessCPUTime; the fair measure on a shared machine).
+  Summary summary(const std::string& name, bool cpu = false) const {
     Summary s;
-    const auto it = times_.find(name);
-    if (it == times_.end() || it->second.empty()) return s;  // filtered out or failed
+    const auto& table = cpu ? cpu_times_ : times_;
+    const auto it = table.find(name);
+    if (it == table.end() || it->second.empty()) return s;  // filtered out or failed
     std::vector<double> v = it->second;
     std::sort(v.begin(), v.end());
     const std::size_t k = v.size();
@@ -215,7 +219,7 @@ class TimeReporter : public benchmark::ConsoleReporter {
   }
 
  private:
-  std::map<std::string, std::vector<double>> times_;
+  std::map<std::string, std::vector<double>> times_, cpu_times_;
 };
 
 /// Adds the repetition and interleaving flags unless the command line sets them.

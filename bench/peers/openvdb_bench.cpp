@@ -178,6 +178,7 @@ int main(int argc, char** argv) {
         benchmark::RegisterBenchmark(case_name(who, res, threads).c_str(), fn, &ball, threads)
             ->Iterations(iterations_for(res))
             ->UseRealTime()
+            ->MeasureProcessCPUTime()
             ->Unit(benchmark::kMillisecond);
       }
     }
@@ -204,6 +205,20 @@ int main(int argc, char** argv) {
       time_ratio[{res, threads}] = c.median / v.median;
       std::printf("%4d %3d %10.2f %19s %10.2f %19s %14.3f\n", res, threads, v.median, vs, c.median,
                   cs, c.median / v.median);
+    }
+  }
+  // CPU time of the whole process per call (MeasureProcessCPUTime): on a shared machine the wall
+  // time mostly measures the other processes; CPU seconds do not.
+  std::printf("\nCPU time (ms of process CPU per call, median of the interleaved repetitions)\n");
+  std::printf("%4s %3s %10s %10s %14s\n", "res", "thr", "OpenVDB", "cedar", "cedar/OpenVDB");
+  std::map<std::pair<int, int>, double> cpu_ratio;
+  for (const auto& [res, ball] : balls) {
+    for (const int threads : thread_counts) {
+      const auto v = reporter.summary(case_name("openvdb", res, threads), true);
+      const auto c = reporter.summary(case_name("cedar", res, threads), true);
+      cpu_ratio[{res, threads}] = c.median / v.median;
+      std::printf("%4d %3d %10.2f %10.2f %14.3f\n", res, threads, v.median, c.median,
+                  c.median / v.median);
     }
   }
   std::printf(
@@ -235,11 +250,15 @@ int main(int argc, char** argv) {
   for (const auto& [res, s] : sizes) {
     const auto& [c, v] = s;
     for (const int threads : thread_counts) {
-      if (threads == 1)
+      if (threads == 1) {
         std::printf("ratio time res=%d %.3f\n", res, time_ratio.at({res, threads}));
-      else
+        std::printf("ratio cpu res=%d %.3f\n", res, cpu_ratio.at({res, threads}));
+      } else {
         std::printf("ratio time res=%d threads=%d %.3f\n", res, threads,
                     time_ratio.at({res, threads}));
+        std::printf("ratio cpu res=%d threads=%d %.3f\n", res, threads,
+                    cpu_ratio.at({res, threads}));
+      }
     }
     std::printf("ratio memory res=%d %.3f\n", res,
                 static_cast<double>(c.memory) / static_cast<double>(v.memory));
@@ -252,12 +271,14 @@ int main(int argc, char** argv) {
     const double file = static_cast<double>(c.file) / static_cast<double>(v.file);
     const bool one_thread = time_ratio.count({64, 1}) != 0;
     if (one_thread) std::printf("ratio time %.3f\n", time_ratio.at({64, 1}));
+    if (one_thread) std::printf("ratio cpu %.3f\n", cpu_ratio.at({64, 1}));
     std::printf("ratio memory %.3f\n", memory);
     std::printf("ratio file %.3f\n", file);
     std::printf("\ngoals at res 64 (cedar / OpenVDB):\n");
     if (one_thread) {
-      std::printf("  time on 1 thread <= 0.50: %.3f %s\n", time_ratio.at({64, 1}),
-                  verdict(time_ratio.at({64, 1}), 0.5));
+      std::printf("  time on 1 thread <= 0.50: %.3f %s (wall), %.3f %s (CPU)\n",
+                  time_ratio.at({64, 1}), verdict(time_ratio.at({64, 1}), 0.5),
+                  cpu_ratio.at({64, 1}), verdict(cpu_ratio.at({64, 1}), 0.5));
     } else {
       std::printf("  time on 1 thread: not measured (add 1 to --threads)\n");
     }

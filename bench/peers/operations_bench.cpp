@@ -20,6 +20,7 @@
 #include <openvdb/tools/Composite.h>
 #include <openvdb/tools/LevelSetFilter.h>
 #include <openvdb/tools/LevelSetSphere.h>
+#include <sys/resource.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -44,6 +45,15 @@ constexpr float kHalfWidth = 3.0f;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// CPU seconds of the whole process so far (user + system): on a shared machine the fair
+/// measure of one-thread work, where wall time mostly measures the other processes.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * t.tv_usec; };
+  return sec(u.ru_utime) + sec(u.ru_stime);
 }
 
 double median(std::vector<double> v) {
@@ -95,12 +105,14 @@ std::int64_t openvdb_wrong(const openvdb::FloatGrid& grid, double r, double sigm
 
 int main(int argc, char** argv) {
   int res = 64, reps = 5;
+  std::string only;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--res")) res = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--reps")) reps = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
   }
-  if (res < 1 || reps < 1) {
-    std::fprintf(stderr, "usage: operations_bench [--res 64] [--reps 5]\n");
+  if (res < 1 || reps < 1 || !(only.empty() || only == "csg" || only == "offset")) {
+    std::fprintf(stderr, "usage: operations_bench [--res 64] [--reps 5] [--only csg|offset]\n");
     return 2;
   }
   openvdb::initialize();
@@ -125,20 +137,54 @@ int main(int argc, char** argv) {
     va = sphere(sigma, 8.0);
     vb = sphere(sigma, 10.0);
   });
-  std::vector<double> tc, tv;
+  std::vector<double> tc, tv, cc, cv;
   CsgOptions csg_options;
   csg_options.exec.threads = 1;
-  for (int k = 0; k < reps; ++k) {
+  bool union_is_min = true;
+  for (int k = 0; k < reps && only != "offset"; ++k) {
     auto t0 = Clock::now();
+    double c0 = cpu_seconds();
     const Cdr<3> u = unite(a, b, csg_options);
     tc.push_back(seconds_since(t0));
+    cc.push_back(cpu_seconds() - c0);
     openvdb::FloatGrid::Ptr w;
     t0 = Clock::now();
+    c0 = cpu_seconds();
     one.execute([&] { w = openvdb::tools::csgUnionCopy(*va, *vb); });
     tv.push_back(seconds_since(t0));
+    cv.push_back(cpu_seconds() - c0);
+    if (k == 0) {  // the union is the cell-wise min, surround included (not timed)
+      const Index<3> tiles = a.grid.tile_counts();
+      constexpr int side = Grid<3>::kTileSide;
+      std::vector<std::int32_t> x(Grid<3>::kTileCells), y(x.size()), z(x.size());
+      for (std::int64_t t = 0; t < a.grid.tile_count(); ++t) {
+        const Index<3> ti = {{t % tiles[0], (t / tiles[0]) % tiles[1], t / (tiles[0] * tiles[1])}};
+        if (a.grid.tile_uniform(ti) && b.grid.tile_uniform(ti) && u.grid.tile_uniform(ti)) {
+          union_is_min = union_is_min && u.grid.tile_value(ti) ==
+                                             std::min(a.grid.tile_value(ti), b.grid.tile_value(ti));
+          continue;
+        }
+        a.grid.read_tile(ti, x);
+        b.grid.read_tile(ti, y);
+        u.grid.read_tile(ti, z);
+        for (std::size_t j = 0; j < x.size(); ++j) {
+          const std::int64_t px = ti[0] * side + static_cast<std::int64_t>(j % side),
+                             py = ti[1] * side + static_cast<std::int64_t>(j / side % side),
+                             pz = ti[2] * side + static_cast<std::int64_t>(j / (side * side));
+          if (px >= a.frame.size[0] || py >= a.frame.size[1] || pz >= a.frame.size[2]) continue;
+          union_is_min = union_is_min && z[j] == std::min(x[j], y[j]);
+        }
+      }
+      union_is_min = union_is_min && u.surround == std::min(a.surround, b.surround);
+    }
   }
-  std::printf("csg union     cedar %.4f s  openvdb %.4f s  ratio time %.3f\n", median(tc),
-              median(tv), median(tc) / median(tv));
+  if (only != "offset") {
+    std::printf("csg union     cedar %.4f s  openvdb %.4f s  ratio time %.3f\n", median(tc),
+                median(tv), median(tc) / median(tv));
+    std::printf("csg union CPU cedar %.4f s  openvdb %.4f s  ratio cpu %.3f  (union == min: %s)\n",
+                median(cc), median(cv), median(cc) / median(cv), union_is_min ? "yes" : "NO");
+  }
+  if (only == "csg") return union_is_min ? 0 : 1;
 
   // ---- offsets --------------------------------------------------------------------------------
   for (const double cells : {1.0, 3.0}) {

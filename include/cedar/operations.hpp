@@ -17,6 +17,7 @@
 // subtract, complement, offset).
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "cedar/bir.hpp"
@@ -78,26 +79,37 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
 template <class Image>
 Operated<Image> complement_with_stats(const Image& image, const Exec& exec = {});
 
+namespace detail {
+/// csg of images given by address (no copy of the inputs); `stats` false skips the statistics
+/// (unite, intersect and subtract return the image only).
+template <class Image>
+Operated<Image> csg_images(CsgOperation operation, std::span<const Image* const> images,
+                           const CsgOptions& options, bool stats);
+}  // namespace detail
+
 template <class Image>
 requires requires {
   Image::kind;
 }
 Image unite(const Image& a, const Image& b, const CsgOptions& options = {}) {
-  return csg<Image>(CsgOperation::unite, {a, b}, options).image;
+  const Image* both[] = {&a, &b};
+  return detail::csg_images<Image>(CsgOperation::unite, both, options, false).image;
 }
 template <class Image>
 requires requires {
   Image::kind;
 }
 Image intersect(const Image& a, const Image& b, const CsgOptions& options = {}) {
-  return csg<Image>(CsgOperation::intersect, {a, b}, options).image;
+  const Image* both[] = {&a, &b};
+  return detail::csg_images<Image>(CsgOperation::intersect, both, options, false).image;
 }
 template <class Image>
 requires requires {
   Image::kind;
 }
 Image subtract(const Image& a, const Image& b, const CsgOptions& options = {}) {
-  return csg<Image>(CsgOperation::subtract, {a, b}, options).image;
+  const Image* both[] = {&a, &b};
+  return detail::csg_images<Image>(CsgOperation::subtract, both, options, false).image;
 }
 template <int n>
 Cdr<n> complement(const Cdr<n>& image) {

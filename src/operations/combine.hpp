@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -35,30 +36,117 @@ void tile_mask(const Grid<n>& grid, const Index<n>& c, int t, const Index<n>& ti
   }
 }
 
+/// What a uniform value v of one input decides about f, over every value y the other input's
+/// grid can hold: f(v, y) the same for all y (constant: the result is uniform without reading the
+/// other input), or f(v, y) = y for all y (identity: the result is the other input's cells). For
+/// union = min on a CDR, v = −m is constant and v = +m the identity, so a band tile of one input
+/// that lies in the other's saturated region costs one tile copy, not a combination. Decided by
+/// trying every y (proof by exhaustion), hence only for grids of 1- and 2-byte values; cached per
+/// value (the answer is a pure function of v, so racing threads store the same one).
+template <class F>
+class UniformDecides {
+ public:
+  enum : std::int8_t { unknown = 0, nothing = 1, constant = 2, identity = 3 };
+
+  /// f_(v, y) when `first` (v from the first input), else f_(y, v); other_bytes: the other
+  /// input's value width.
+  UniformDecides(F& f, bool first, int other_bytes)
+      : f_(f),
+        first_(first),
+        lo_(other_bytes <= 2 ? -(std::int32_t{1} << (8 * other_bytes - 1)) : 0),
+        hi_(other_bytes <= 2 ? (std::int32_t{1} << (8 * other_bytes - 1)) - 1 : -1),
+        table_(static_cast<std::size_t>(hi_ - lo_ + 1)) {}
+
+  std::int8_t operator()(std::int32_t v) {
+    if (v < lo_ || v > hi_) return nothing;  // also: wide grids, never decided here
+    std::atomic<std::int8_t>& slot = table_[static_cast<std::size_t>(v - lo_)];
+    std::int8_t d = slot.load(std::memory_order_relaxed);
+    if (d == unknown) {
+      d = classify(v);
+      slot.store(d, std::memory_order_relaxed);
+    }
+    return d;
+  }
+  std::int32_t apply(std::int32_t v, std::int32_t y) const { return first_ ? f_(v, y) : f_(y, v); }
+
+ private:
+  std::int8_t classify(std::int32_t v) const {
+    const std::int32_t c = apply(v, lo_);
+    bool same = true, copy = true;
+    for (std::int32_t y = lo_; y <= hi_ && (same || copy); ++y) {
+      const std::int32_t r = apply(v, y);
+      same = same && r == c;
+      copy = copy && r == y;
+    }
+    return same ? constant : copy ? identity : nothing;
+  }
+  F& f_;
+  bool first_;
+  std::int32_t lo_, hi_;
+  std::vector<std::atomic<std::int8_t>> table_;
+};
+
 /// The grid of f(a[p], b[p]) over a's frame (a and b share it). f is applied to the surround
-/// too by the caller. Uniform chunks / tiles of both give uniform results without visiting cells.
+/// too by the caller. Uniform chunks / tiles of both give uniform results without visiting cells;
+/// so do uniform chunks / tiles of one input whose value decides f (UniformDecides: constant),
+/// and those whose value makes f the identity take the other input's tile as it is. Only the
+/// tiles dense in both are combined cell by cell. The bytes are those of combining every cell.
 template <int n, class F>
 Grid<n> combine_grids(const ImageBase<n>& a, const ImageBase<n>& b, int value_bytes,
                       std::int32_t fill, const Exec& exec, F&& f) {
   using G = Grid<n>;
   Grid<n> out(a.frame.size, value_bytes, fill);
   const Index<n> per_axis = out.chunk_counts();
+  UniformDecides<F> by_a(f, true, b.grid.value_bytes()), by_b(f, false, a.grid.value_bytes());
   in_arena(exec, [&] {
     parallel_chunks(out.chunk_count(), exec, [&](std::int64_t k) {
       const Index<n> c = unlinear<n>(k, per_axis);
       std::int32_t va, vb;
-      if (a.grid.chunk_uniform(c, va) && b.grid.chunk_uniform(c, vb)) {
+      const bool ua = a.grid.chunk_uniform(c, va), ub = b.grid.chunk_uniform(c, vb);
+      if (ua && ub) {
         out.set_chunk(c, out.chunk_builder(f(va, vb)));
         return;
+      }
+      // A chunk decided by one input's uniform value is uniform, as its tiles one by one would
+      // make it — unless tiles of it lie beyond the grid and keep `fill`: those chunks go tile
+      // by tile below, so the result is the same chunk either way.
+      bool inside = true;
+      for (int i = 0; i < n; ++i) inside = inside && (c[i] + 1) * G::kChunkSide <= a.frame.size[i];
+      for (const bool first : {true, false}) {
+        UniformDecides<F>& by = first ? by_a : by_b;
+        const std::int32_t v = first ? va : vb;
+        if (!(first ? ua : ub) || by(v) != by.constant) continue;
+        const std::int32_t value = by.apply(v, 0);
+        if (inside || value == fill) {
+          out.set_chunk(c, out.chunk_builder(value));
+          return;
+        }
       }
       typename G::ChunkBuilder builder = out.chunk_builder(fill);
       std::vector<std::int32_t> x(static_cast<std::size_t>(G::kTileCells)),
           y(static_cast<std::size_t>(G::kTileCells));
       std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
       for_each_tile_of_chunk<n>(out, c, [&](int t, const Index<n>& tile) {
-        if (a.grid.tile_uniform(tile) && b.grid.tile_uniform(tile)) {
+        const bool ta = a.grid.tile_uniform(tile), tb = b.grid.tile_uniform(tile);
+        if (ta && tb) {
           builder.set_uniform(t, f(a.grid.tile_value(tile), b.grid.tile_value(tile)));
           return;
+        }
+        // One input uniform: its value may decide the tile, or hand it the other's cells.
+        if (ta || tb) {
+          UniformDecides<F>& by = ta ? by_a : by_b;
+          const std::int32_t v = ta ? a.grid.tile_value(tile) : b.grid.tile_value(tile);
+          const std::int8_t d = by(v);
+          if (d == by.constant) {
+            builder.set_uniform(t, by.apply(v, 0));
+            return;
+          }
+          if (d == by.identity) {
+            (ta ? b : a).grid.read_tile(tile, y);
+            tile_mask<n>(out, c, t, tile, mask);
+            builder.set_values(t, y, mask);
+            return;
+          }
         }
         a.grid.read_tile(tile, x);
         b.grid.read_tile(tile, y);

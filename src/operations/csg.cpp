@@ -7,6 +7,7 @@
 // instead (embed_image: every centre keeps its claim, exactly, and it is much cheaper).
 
 #include <cmath>
+#include <span>
 #include <string>
 
 #include "cedar/convert.hpp"
@@ -82,10 +83,29 @@ Image fold(CsgOperation operation, const std::vector<const Image*>& images, cons
 
 }  // namespace
 
+namespace detail {
+
 template <class Image>
-Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
-                    const CsgOptions& options) {
+Operated<Image> csg_images(CsgOperation operation, std::span<const Image* const> inputs,
+                           const CsgOptions& options, bool stats) {
   constexpr int n = image_dimension<Image>;
+  struct Deref {  // the inputs by reference, as the code below reads them
+    std::span<const Image* const> p;
+    std::size_t size() const noexcept { return p.size(); }
+    const Image& operator[](std::size_t k) const noexcept { return *p[k]; }
+    const Image& front() const noexcept { return *p[0]; }
+    auto begin() const noexcept { return Iter{p.data()}; }
+    auto end() const noexcept { return Iter{p.data() + p.size()}; }
+    struct Iter {
+      const Image* const* at;
+      const Image& operator*() const noexcept { return **at; }
+      Iter& operator++() noexcept {
+        ++at;
+        return *this;
+      }
+      bool operator!=(const Iter& o) const noexcept { return at != o.at; }
+    };
+  } images{inputs};
   const std::string what = std::string("csg ") + csg_operation_name(operation);
   if (images.size() < 2) {
     throw Error(what + ": needs at least two images, got " + std::to_string(images.size()));
@@ -123,7 +143,8 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
       }
     }
     r.image = fold<Image>(operation, on_frame, options.exec);
-    r.stats = detail::operation_stats<n>(r.image, *on_frame.front(), 0, false, options.exec);
+    if (stats)
+      r.stats = detail::operation_stats<n>(r.image, *on_frame.front(), 0, false, options.exec);
   } else {
     for (const Image& im : images) {
       if (!(im.frame == first.frame)) {
@@ -135,10 +156,21 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
     std::vector<const Image*> all;
     for (const Image& im : images) all.push_back(&im);
     r.image = fold<Image>(operation, all, options.exec);
-    r.stats =
-        detail::operation_stats<n>(r.image, first, 0, Image::kind == ImageKind::bir, options.exec);
+    if (stats)
+      r.stats = detail::operation_stats<n>(r.image, first, 0, Image::kind == ImageKind::bir,
+                                           options.exec);
   }
   return r;
+}
+
+}  // namespace detail
+
+template <class Image>
+Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
+                    const CsgOptions& options) {
+  std::vector<const Image*> inputs;
+  for (const Image& im : images) inputs.push_back(&im);
+  return detail::csg_images<Image>(operation, inputs, options, true);
 }
 
 #define CEDAR_INSTANTIATE(N)                                                      \
@@ -148,7 +180,13 @@ Operated<Image> csg(CsgOperation operation, const std::vector<Image>& images,
   template Operated<Tir<N>> csg<Tir<N>>(CsgOperation, const std::vector<Tir<N>>&, \
                                         const CsgOptions&);                       \
   template Operated<Cdr<N>> csg<Cdr<N>>(CsgOperation, const std::vector<Cdr<N>>&, \
-                                        const CsgOptions&);
+                                        const CsgOptions&);                       \
+  template Operated<Bir<N>> detail::csg_images<Bir<N>>(                           \
+      CsgOperation, std::span<const Bir<N>* const>, const CsgOptions&, bool);     \
+  template Operated<Tir<N>> detail::csg_images<Tir<N>>(                           \
+      CsgOperation, std::span<const Tir<N>* const>, const CsgOptions&, bool);     \
+  template Operated<Cdr<N>> detail::csg_images<Cdr<N>>(                           \
+      CsgOperation, std::span<const Cdr<N>* const>, const CsgOptions&, bool);
 CEDAR_EACH_DIMENSION(CEDAR_INSTANTIATE)
 
 }  // namespace cedar

@@ -241,6 +241,15 @@ foreach(t IntervalContainment.Add IntervalContainment.Sub IntervalContainment.Mu
 endforeach()
 cedar_mutation(shape_test rounding_nearest "*Exact*" EXPECT "not in the interval")
 cedar_mutation(shape_test rounding_down "*Exact*" EXPECT "not in the interval")
+# The batched interval kernel of the conversions (IntervalKernel, run_lanes) likewise.
+cedar_mutant_test(tape_test tape_test.cpp)
+foreach(mutation rounding_nearest rounding_down)
+  cedar_mutation(tape_test ${mutation} "*KernelBatchesEncloseTheExactDistance*"
+                 EXPECT "not in the interval")
+endforeach()
+add_test(NAME sabotage.none.tape_test COMMAND tape_test_mutant
+         --gtest_filter=*KernelBatchesEncloseTheExactDistance*)
+set_tests_properties(sabotage.none.tape_test PROPERTIES LABELS "unit;sabotage")
 # Item 5: the one-sided bounds of union / intersection / difference / offset (weak_only keeps
 # the weak contract, so Shape.WeakOperatorsKeepTheContract* cannot see it); the CDR mesh's
 # vertices at the interpolant's zero; the extreme shapes a TIR represents.

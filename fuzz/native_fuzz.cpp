@@ -4,12 +4,17 @@
 // the same image.
 //
 // Each input is tried three ways, so that mutations get past the checksums to the code behind
-// them: (1) as it is; (2) with both checksums recomputed (and the payload recompressed when the
-// bytes after the header still form a zstd frame); (3) with the bytes after the header taken as
-// the uncompressed payload, compressed and sealed under the input's header.
+// them: (1) as it is; (2) with the checksums recomputed (version 1: both, and the payload
+// recompressed when the bytes after the header still form a zstd frame; version 2: every
+// entry's, the index's and the header's); (3) with the bytes after the header taken as a
+// version-1 payload, compressed and sealed under the input's header. A decoded image must give
+// the same image again from both versions' encodings, and read_region of a corner of it the
+// same cells (version-2 seeds: fuzz/corpus/native/v2_*.cedar).
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <variant>
 #include <vector>
@@ -29,6 +34,21 @@ void decode(std::span<const std::byte> bytes) {
           constexpr int n = cedar::image_dimension<std::decay_t<decltype(im)>>;
           const std::vector<std::byte> again = cedar::encode_native<n>(im, "fuzz");
           if (!(cedar::decode_native(again, "again") == image)) __builtin_trap();
+          const std::vector<std::byte> v1 = cedar::encode_native<n>(im, "fuzz", {1, {}});
+          if (!(cedar::decode_native(v1, "again") == image)) __builtin_trap();
+          // A corner box reaching one cell beyond the domain, from the input and from v1: a
+          // region read checks a subset of what a whole read checks, so it must not fail here.
+          constexpr std::int64_t side = n <= 2 ? 70 : n == 3 ? 20 : 6;
+          cedar::CellBox box{std::vector<std::int64_t>(n, -1), std::vector<std::int64_t>(n)};
+          for (int i = 0; i < n; ++i)
+            box.hi[static_cast<std::size_t>(i)] = std::min<std::int64_t>(im.frame.size[i], side);
+          try {
+            const cedar::AnyImage a = cedar::decode_region(bytes, "fuzz", box).image;
+            const cedar::AnyImage b = cedar::decode_region(v1, "fuzz", box).image;
+            if (!(a == b)) __builtin_trap();
+          } catch (const cedar::Error&) {
+            __builtin_trap();
+          }
         },
         image);
   } catch (const cedar::Error&) {
@@ -41,7 +61,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(data), size);
   decode(bytes);
   if (size < cedar::kNativeHeaderBytes) return 0;
-  const auto payload = cedar::detail::native_payload(bytes, std::size_t{1} << 20);
+  const bool v2 = size >= 12 && data[10] == 2 && data[11] == 0;
+  const auto payload =
+      v2 ? std::nullopt : cedar::detail::native_payload(bytes, std::size_t{1} << 20);
   decode(cedar::detail::native_reseal(bytes, payload ? &*payload : nullptr));
   const std::vector<std::byte> raw(bytes.begin() + cedar::kNativeHeaderBytes, bytes.end());
   decode(cedar::detail::native_reseal(bytes, &raw));

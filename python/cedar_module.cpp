@@ -30,6 +30,7 @@
 #include "cedar/image.hpp"
 #include "cedar/io/image_io.hpp"
 #include "cedar/io/mesh_io.hpp"
+#include "cedar/io/native.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "cedar/mesh_import.hpp"
 #include "cedar/properties.hpp"
@@ -372,8 +373,10 @@ py::array_t<double> image_claims_at(const PyImage& im, const InArray<double>& po
 }
 
 void image_write(const PyImage& im, const std::string& path, const std::string& values,
-                 bool compress) {
+                 bool compress, int format_version, int threads) {
   ImageWriteOptions options;
+  options.native_version = format_version;
+  options.threads = threads;
   if (values == "distance") {
     options.values = VolumeValues::distance;
   } else if (values != "integers") {
@@ -382,6 +385,22 @@ void image_write(const PyImage& im, const std::string& path, const std::string& 
   options.compress = compress;
   py::gil_scoped_release release;
   write_image(path, im.image, options);
+}
+
+py::tuple read_region_py(const std::string& path, std::vector<std::int64_t> lo,
+                         std::vector<std::int64_t> hi, int threads) {
+  Exec exec;
+  exec.threads = threads;
+  RegionRead r;
+  {
+    py::gil_scoped_release release;
+    r = read_region(path, CellBox{std::move(lo), std::move(hi)}, exec);
+  }
+  py::dict cost;
+  cost["bytes_read"] = r.bytes_read;
+  cost["file_bytes"] = r.file_bytes;
+  cost["chunks_read"] = r.chunks_read;
+  return py::make_tuple(PyImage{std::move(r.image), path}, cost);
 }
 
 PyImage read_py(const std::string& path, std::optional<double> delta, std::optional<int> bits,
@@ -654,7 +673,9 @@ PYBIND11_MODULE(_cedar, mod) {
            "CDR: the certified signed lower bound of the distance at each of the (N, n) world "
            "points (x, y, z) under the union-of-balls reading (SPEC §3.2)")
       .def("write", &image_write, arg("path"), py::kw_only(), arg("values") = "integers",
-           arg("compress") = false, "Writes the image by extension (.cedar .nrrd .mha .mhd .vdb)")
+           arg("compress") = false, arg("format_version") = 0, arg("threads") = 0,
+           "Writes the image by extension (.cedar .nrrd .mha .mhd .vdb); format_version: .cedar "
+           "version 1 or 2 (0: the default, 2)")
       .def_static("from_values", &from_values, arg("values"), py::kw_only(),
                   arg("like") = py::none(), arg("kind") = py::none(), arg("sigma") = py::none(),
                   arg("origin") = py::none(), arg("gamma") = py::none(), arg("m") = py::none(),
@@ -675,6 +696,11 @@ PYBIND11_MODULE(_cedar, mod) {
   mod.def("read", &read_py, arg("path"), py::kw_only(), arg("delta") = py::none(),
           arg("bits") = py::none(), arg("tolerance") = py::none(), arg("grid") = py::none(),
           "Reads an image file by extension; the options say how a foreign volume is imported");
+  mod.def("read_region", &read_region_py, arg("path"), arg("lo"), arg("hi"), py::kw_only(),
+          arg("threads") = 0,
+          "The cells lo <= p < hi (cell indices (x, y, z), n each; beyond the domain: the "
+          "surround) of a .cedar file, reading only the chunks they touch (format version 2): "
+          "(Image, {bytes_read, file_bytes, chunks_read})");
   mod.def("check", &check_py, arg("image"), arg("shape") = py::none(), py::kw_only(),
           arg("thicken") = py::none(), arg("threads") = 0,
           "The report of `cedar check --json` as a dict; shape: a scene, its path, or a mesh "

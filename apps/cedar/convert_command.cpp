@@ -59,7 +59,7 @@ AnyImage read_input(const ConvertArgs& a) {
 
 void write_output(const ConvertArgs& a, const AnyImage& image) {
   if (a.bar) a.bar->finish();
-  ImageWriteOptions w;
+  ImageWriteOptions w = image_write_options(a.threads);
   w.values = a.as == "distance" ? VolumeValues::distance : VolumeValues::integers;
   w.compress = a.gzip;
   write_image(a.output, image, w);
@@ -215,6 +215,7 @@ void add_convert_command(CLI::App& app) {
           ->check(positive_number());
   delta->excludes(cells);
   cmd->add_option("--bits", a->bits, "Output CDR bits per value")->check(CLI::Range(2, 32));
+  add_format_version_option(cmd);
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")->check(non_negative_number());
   cmd->add_option("--seed", a->seed, "Seed of the tie rule of TIR -> BIR dilation");
   cmd->add_option("--as", a->as,

@@ -82,6 +82,7 @@ void add_csg_command(CLI::App& app) {
   cmd->add_option("--bits", a->bits,
                   "Bits per value of the result (CDRs; delta stays the first input's)")
       ->check(CLI::Range(2, 32));
+  add_format_version_option(cmd);
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");

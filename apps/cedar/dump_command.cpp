@@ -1,11 +1,16 @@
-// cedar dump FILE --json: an image as one JSON object {kind, n, size, sigma, origin, surround,
-// gamma, m, values}, values the flat array of cell values, axis 0 varying fastest (for debugging
-// and interop with small images; refuses images over 10⁷ cells).
+// cedar dump FILE --json [--region LO,HI]: an image as one JSON object {kind, n, size, sigma,
+// origin, surround, gamma, m, values, bytes_read, region?}, values the flat array of cell values,
+// axis 0 varying fastest (for debugging and interop with small images; refuses images over 10⁷
+// cells). --region dumps the cells LO ≤ p < HI only, reading only the chunks they touch from a
+// version-2 .cedar (issue 17).
 
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -20,7 +25,8 @@ namespace {
 constexpr std::int64_t kDumpLimit = 10'000'000;
 
 template <class Image>
-void dump(const std::string& path, const Image& image) {
+void dump(const std::string& path, const Image& image, std::uint64_t bytes_read,
+          const std::vector<std::int64_t>& region) {
   constexpr int n = decltype(image.frame.size)::size();
   const std::int64_t cells = image.frame.cell_count();
   if (cells > kDumpLimit) {
@@ -53,6 +59,12 @@ void dump(const std::string& path, const Image& image) {
     values.push_back(image.grid.get(p));
   }
   j["values"] = std::move(values);
+  j["bytes_read"] = bytes_read;
+  if (!region.empty()) {
+    const auto half = static_cast<std::ptrdiff_t>(region.size() / 2);
+    j["region"] = {{"lo", std::vector<std::int64_t>(region.begin(), region.begin() + half)},
+                   {"hi", std::vector<std::int64_t>(region.begin() + half, region.end())}};
+  }
   std::cout << j.dump() << "\n";
 }
 
@@ -63,10 +75,15 @@ void add_dump_command(CLI::App& app) {
       "dump", "Print an image's cell values as JSON (images of at most 10^7 cells)");
   auto path = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
+  auto region = std::make_shared<std::vector<std::int64_t>>();
   cmd->add_option("FILE", *path, "Image file")->required();
+  cmd->add_option("--region", *region,
+                  "Only the cells LO <= p < HI: x0,y0,...,x1,y1,... (2n cell indices; cells beyond "
+                  "the domain hold the surround)")
+      ->delimiter(',');
   cmd->add_flag("--json", *as_json, "Print one JSON object (the only output format)")->required();
   // The flag's storage must outlive parsing: the callback owns it (it is the only format).
-  cmd->callback([path, as_json] {
+  cmd->callback([path, as_json, region] {
     (void)as_json;
     // A native file's size is checked from its header, before anything is decoded.
     const bool native = image_format_of(*path).value_or(ImageFormat::native) == ImageFormat::native;
@@ -78,10 +95,36 @@ void add_dump_command(CLI::App& app) {
                     " cells (use cedar info)");
       }
     };
+    if (!region->empty()) {
+      if (!native) throw Error(*path + ": --region reads .cedar files only");
+      const NativeInfo h = read_native_info(*path);
+      if (region->size() != 2 * static_cast<std::size_t>(h.dimension)) {
+        throw CLI::ValidationError("--region: needs " + std::to_string(2 * h.dimension) +
+                                   " numbers (lo and hi of each axis) for a " +
+                                   std::to_string(h.dimension) + "-D image, got " +
+                                   std::to_string(region->size()));
+      }
+      const auto half = static_cast<std::ptrdiff_t>(region->size() / 2);
+      CellBox box{std::vector<std::int64_t>(region->begin(), region->begin() + half),
+                  std::vector<std::int64_t>(region->begin() + half, region->end())};
+      std::int64_t cells = 1;
+      for (std::size_t i = 0; i < box.lo.size(); ++i) {
+        if (box.hi[i] <= box.lo[i]) break;  // read_region names the empty axis
+        cells = box.hi[i] - box.lo[i] > kDumpLimit
+                    ? kDumpLimit + 1
+                    : std::min(cells * (box.hi[i] - box.lo[i]), kDumpLimit + 1);
+      }
+      refuse_large(cells);
+      const RegionRead r = read_region(*path, box);
+      std::visit([&](const auto& im) { dump(*path, im, r.bytes_read, *region); }, r.image);
+      return;
+    }
     refuse_large(claimed);
     const AnyImage image = read_image(*path);
     refuse_large(std::visit([](const auto& im) { return im.frame.cell_count(); }, image));
-    std::visit([&](const auto& im) { dump(*path, im); }, image);
+    std::error_code ec;
+    const std::uint64_t bytes = std::filesystem::file_size(*path, ec);
+    std::visit([&](const auto& im) { dump(*path, im, ec ? 0 : bytes, {}); }, image);
   });
 }
 

@@ -1,10 +1,13 @@
-// cedar info FILE [--json]: what an image file holds (SPEC §9): kind, n, N, σ, origin, surround,
-// γ, m, δ, b, tiles (uniform / dense), bytes in memory and on disk, and a value histogram.
+// cedar info FILE [--json] [--histogram]: what an image file holds (SPEC §9): kind, n, N, σ,
+// origin, surround, γ, m, δ, b, tiles (uniform / dense), bytes in memory and on disk, and a value
+// histogram. A large version-2 .cedar is described from its header alone (issue 17: an answer in
+// well under a second, `bytes_read` 168) unless --histogram asks for the values.
 
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -13,7 +16,9 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/io/native.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -33,7 +38,21 @@ struct Summary {
   int bits;
   std::int64_t cells, tiles, uniform_tiles, dense_tiles;
   std::uint64_t file_bytes;
+  int format_version = 0;        // .cedar: 1 or 2; 0: another format
+  std::uint64_t bytes_read = 0;  // of the file, to answer
 };
+
+/// Payloads above this are not decoded for a histogram unless --histogram asks (about a second of
+/// decoding on one core).
+constexpr std::uint64_t kHistogramPayloadLimit = std::uint64_t{64} << 20;
+
+Summary summary_of_header(const NativeInfo& h) {
+  Summary s{h.kind, h.dimension, h.size,  h.sigma, h.origin,        h.surround,    h.gamma,
+            h.m,    h.bits,      h.cells, h.tiles, h.uniform_tiles, h.dense_tiles, h.file_bytes};
+  s.format_version = h.version;
+  s.bytes_read = h.bytes_read;
+  return s;
+}
 
 template <class Image>
 Summary summary_of(const Image& image, std::uint64_t file_bytes) {
@@ -64,9 +83,10 @@ Summary summary_of(const Image& image, std::uint64_t file_bytes) {
   return s;
 }
 
+/// Prints the summary; `image` is null when only the header was read (no histogram then).
 template <class Image>
-void print_info(const std::string& path, const Summary& info, const Image& image, bool as_json) {
-  const auto h = value_histogram(image.grid);
+void print_info(const std::string& path, const Summary& info, const Image* image, bool as_json) {
+  const auto h = image ? value_histogram(image->grid) : std::map<std::int32_t, std::int64_t>{};
   const bool cdr = info.kind == ImageKind::cdr;
   nlohmann::json j;
   j["file"] = path;
@@ -83,15 +103,20 @@ void print_info(const std::string& path, const Summary& info, const Image& image
   j["cells"] = info.cells;
   j["tiles"] = {
       {"total", info.tiles}, {"uniform", info.uniform_tiles}, {"dense", info.dense_tiles}};
-  j["bytes_in_memory"] = image.grid.memory_bytes();
+  j["bytes_in_memory"] =
+      image ? nlohmann::json(image->grid.memory_bytes()) : nlohmann::json(nullptr);
   j["bytes_on_disk"] = info.file_bytes;
+  j["format_version"] =
+      info.format_version ? nlohmann::json(info.format_version) : nlohmann::json(nullptr);
+  j["bytes_read"] = info.bytes_read;
   nlohmann::json values = nlohmann::json::object();
   for (const auto& [v, count] : h) values[std::to_string(v)] = count;
-  j["histogram"] = values;
+  j["histogram"] = image ? values : nlohmann::json(nullptr);
   if (cdr) {
     std::int64_t band = 0;
     for (const auto& [v, count] : h) band += std::abs(v) < info.m ? count : 0;
-    j["band_cells"] = band;  // |u| < m: the cells that carry distance
+    // |u| < m: the cells that carry distance
+    j["band_cells"] = image ? nlohmann::json(band) : nlohmann::json(nullptr);
   }
   if (as_json) {
     std::cout << j.dump(2) << "\n";
@@ -110,12 +135,23 @@ void print_info(const std::string& path, const Summary& info, const Image& image
             << "surround   " << info.surround << "\n";
   if (cdr) {
     std::cout << "quant      gamma " << format_number(info.gamma) << ", m " << info.m << ", delta "
-              << format_number(info.gamma * info.m) << ", " << info.bits << " bits\n"
-              << "band       " << j["band_cells"].get<std::int64_t>() << " cells with |u| < m\n";
+              << format_number(info.gamma * info.m) << ", " << info.bits << " bits\n";
+    if (image) {
+      std::cout << "band       " << j["band_cells"].get<std::int64_t>() << " cells with |u| < m\n";
+    }
   }
   std::cout << "tiles      " << info.tiles << " (" << info.uniform_tiles << " uniform, "
-            << info.dense_tiles << " dense)\n"
-            << "bytes      " << image.grid.memory_bytes() << " in memory, " << info.file_bytes
+            << info.dense_tiles << " dense)\n";
+  if (info.format_version) {
+    std::cout << "format     .cedar version " << info.format_version << "; " << info.bytes_read
+              << " bytes read to answer\n";
+  }
+  if (!image) {
+    std::cout << "bytes      " << info.file_bytes
+              << " on disk (values not read: give --histogram to decode them)\n";
+    return;
+  }
+  std::cout << "bytes      " << image->grid.memory_bytes() << " in memory, " << info.file_bytes
             << " on disk\n"
             << "values    ";
   // The extremes and the most frequent values.
@@ -140,13 +176,44 @@ void add_info_command(CLI::App& app) {
       app.add_subcommand("info", "Describe an image file (.cedar, .nrrd, .mha, .mhd, .vdb)");
   auto path = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
+  auto histogram = std::make_shared<bool>(false);
   cmd->add_option("FILE", *path, "Image file")->required();
   cmd->add_flag("--json", *as_json, "Print the result as one JSON object");
-  cmd->callback([path, as_json] {
-    const AnyImage image = read_image(*path);
+  cmd->add_flag("--histogram", *histogram,
+                "Decode the values of a large .cedar too (histogram, band cells, memory)");
+  cmd->callback([path, as_json, histogram] {
+    const bool native = image_format_of(*path).value_or(ImageFormat::native) == ImageFormat::native;
+    std::optional<NativeInfo> header;
+    if (native) header = read_native_info(*path);
+    if (header && header->version >= 2 && header->payload_bytes > kHistogramPayloadLimit &&
+        !*histogram) {
+      const Summary s = summary_of_header(*header);
+      switch (s.kind) {  // the image type only picks the template: nothing is decoded
+        case ImageKind::bir:
+          return print_info<Bir<1>>(*path, s, nullptr, *as_json);
+        case ImageKind::tir:
+          return print_info<Tir<1>>(*path, s, nullptr, *as_json);
+        case ImageKind::cdr:
+          return print_info<Cdr<1>>(*path, s, nullptr, *as_json);
+      }
+    }
+    ProgressBar bar("cedar info " + *path);  // on a terminal only
+    Exec exec;
+    exec.progress = [&bar](double f) { bar.update(f); };
+    const AnyImage image = native ? read_native(*path, exec) : read_image(*path);
+    bar.finish();
     const std::uint64_t bytes = std::filesystem::file_size(*path);
-    std::visit([&](const auto& im) { print_info(*path, summary_of(im, bytes), im, *as_json); },
-               image);
+    std::visit(
+        [&](const auto& im) {
+          Summary s = summary_of(im, bytes);
+          if (header) {
+            s.format_version = header->version;
+            s.bits = header->bits;
+          }
+          s.bytes_read = bytes;
+          print_info(*path, s, &im, *as_json);
+        },
+        image);
   });
 }
 

@@ -1,6 +1,8 @@
 // cedar make SCENE -o OUT [--kind cdr|tir|bir] (--res R | --sigma S) [--delta D | --delta-cells C]
-//            [--bits B] [--threads T]
-// SPEC §4: rasterises a scene into an image file, format by extension (SPEC §9).
+//            [--bits B] [--threads T] [--stream] [--memory-limit BYTES] [--format-version V]
+// SPEC §4: rasterises a scene into an image file, format by extension (SPEC §9). With --stream
+// (or when the image may not fit in --memory-limit) a .cedar is built window by window of chunks
+// and each window is written as soon as it is done (issue 17): the same bytes in bounded memory.
 
 #include <chrono>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/io/native.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "cedar/scene.hpp"
 #include "commands.hpp"
@@ -35,8 +38,11 @@ struct MakeArgs {
   double res = 0, sigma = 0, delta = 0, delta_cells = 0;
   int bits = 8, threads = 0;
   bool bits_given = false, json = false;
-  double thicken = 0;          // meshes only (make_mesh.cpp)
-  std::vector<double> domain;  // meshes only
+  bool stream = false;             // --stream
+  std::string memory_limit;        // --memory-limit (e.g. 2G); empty: none
+  std::uint64_t memory_bytes = 0;  // parsed
+  double thicken = 0;              // meshes only (make_mesh.cpp)
+  std::vector<double> domain;      // meshes only
 };
 
 template <int n>
@@ -52,9 +58,20 @@ std::string megabytes(double bytes) {
   return buf;
 }
 
+/// What a streamed make did (report() prints it instead of the whole image's memory).
+struct StreamReport {
+  bool streamed = false;
+  std::int64_t windows = 0, chunks_per_window = 0, dense_tiles = 0;
+  std::size_t largest_window_bytes = 0;  // Grid::memory_bytes of the largest window
+};
+
 template <int n, class Image>
 void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, double seconds,
-            const std::string& what) {
+            const std::string& what, const StreamReport& streamed = {}) {
+  const std::int64_t dense_tiles =
+      streamed.streamed ? streamed.dense_tiles : image.grid.dense_tiles();
+  const std::size_t memory =
+      streamed.streamed ? streamed.largest_window_bytes : image.grid.memory_bytes();
   std::error_code ec;  // a FIFO or a device has no size (issue 11, bug 4)
   const std::uint64_t file_bytes =
       std::filesystem::is_regular_file(a.output, ec) ? std::filesystem::file_size(a.output, ec) : 0;
@@ -65,8 +82,8 @@ void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, do
                         {"size", as_list(image.frame.size)},
                         {"sigma", image.frame.sigma},
                         {"origin", as_list(image.frame.origin)},
-                        {"dense_tiles", image.grid.dense_tiles()},
-                        {"bytes_in_memory", image.grid.memory_bytes()},
+                        {"dense_tiles", dense_tiles},
+                        {"bytes_in_memory", memory},
                         {"bytes_on_disk", file_bytes},
                         {"cell_evaluations", stats.cell_evaluations},
                         {"block_evaluations", stats.block_evaluations},
@@ -77,18 +94,105 @@ void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, do
       j["m"] = image.quant.m;
       j["bits"] = image.quant.bits;
     }
+    j["streamed"] = streamed.streamed;
+    if (streamed.streamed) {
+      j["windows"] = streamed.windows;
+      j["chunks_per_window"] = streamed.chunks_per_window;
+    }
     summary_stream(a.output) << j.dump(2) << "\n";
     return;
   }
   summary_stream(a.output) << "wrote " << a.output << ": " << what << ", " << n << "-D, "
                            << size_text<n>(image.frame) << " cells, sigma "
                            << format_number(image.frame.sigma) << "\n"
-                           << "  " << image.grid.dense_tiles() << " dense tiles, "
-                           << megabytes(static_cast<double>(image.grid.memory_bytes()))
-                           << " in memory, " << megabytes(static_cast<double>(file_bytes))
-                           << " on disk; " << stats.cell_evaluations << " cells and "
-                           << stats.block_evaluations << " blocks evaluated in "
+                           << "  " << dense_tiles << " dense tiles, "
+                           << megabytes(static_cast<double>(memory))
+                           << (streamed.streamed
+                                   ? " in memory at most (streamed in " +
+                                         std::to_string(streamed.windows) + " windows)"
+                                   : std::string(" in memory"))
+                           << ", " << megabytes(static_cast<double>(file_bytes)) << " on disk; "
+                           << stats.cell_evaluations << " cells and " << stats.block_evaluations
+                           << " blocks evaluated in "
                            << format_number(std::round(seconds * 1000) / 1000) << " s\n";
+}
+
+/// The most memory one chunk of 64^n cells can take in a grid of `width`-byte values (all its
+/// tiles dense, with the chunk's tile table).
+template <int n>
+std::uint64_t worst_chunk_bytes(int width) {
+  return (std::uint64_t{1} << (6 * n)) * static_cast<std::uint64_t>(width) +
+         (std::uint64_t{1} << (3 * n)) * 16 + 256;
+}
+
+/// Whether to stream, and how many chunks a window holds: the windows' worst case (every chunk
+/// dense), twice (the window's image and its compressed frames), plus the bookkeeping that grows
+/// with the whole grid (16 bytes a chunk in each window's grid, 32 in the index), stays within
+/// the budget. Without --memory-limit, --stream uses 1 GiB.
+struct StreamPlan {
+  bool stream = false;
+  std::int64_t chunks = 0, window = 0;
+};
+template <int n>
+StreamPlan plan_stream(const MakeArgs& a, const Frame<n>& frame, int width, int threads) {
+  StreamPlan p;
+  p.chunks = 1;
+  for (int i = 0; i < n; ++i) p.chunks *= (frame.size[i] + kChunkSide - 1) / kChunkSide;
+  const bool native =
+      image_format_of(a.output).value_or(ImageFormat::native) == ImageFormat::native;
+  const std::uint64_t worst = worst_chunk_bytes<n>(width);
+  const std::uint64_t budget = a.memory_bytes ? a.memory_bytes : std::uint64_t{1} << 30;
+  const std::uint64_t fixed = static_cast<std::uint64_t>(p.chunks) * 64 + (std::uint64_t{64} << 20);
+  p.stream = a.stream || (native && a.memory_bytes &&
+                          static_cast<std::uint64_t>(p.chunks) * worst * 2 + fixed > budget);
+  const std::uint64_t room = budget > fixed ? budget - fixed : 0;
+  const std::int64_t least = 2 * std::max(threads, 1);
+  p.window = std::clamp<std::int64_t>(static_cast<std::int64_t>(room / (2 * worst)), least,
+                                      std::max<std::int64_t>(p.chunks, 1));
+  return p;
+}
+
+/// Builds the image window by window of chunks (ConvertOptions::chunk_filter) and appends each
+/// window to a NativeStreamWriter as soon as it is done: the bytes of the in-memory path, with at
+/// most one window of chunks in memory.
+template <int n, class Build>
+void make_streamed(const MakeArgs& a, const Frame<n>& frame, const StreamPlan& plan,
+                   ConvertOptions options, ProgressBar& bar, Build&& build,
+                   const std::chrono::steady_clock::time_point t0, const std::string& what) {
+  using Image = std::decay_t<decltype(build(options).image)>;
+  std::unique_ptr<NativeStreamWriter<Image>> writer;
+  StreamReport s;
+  s.streamed = true;
+  s.chunks_per_window = plan.window;
+  ConvertStats stats;
+  Image last;
+  options.exec.progress = nullptr;  // the bar counts windows
+  for (std::int64_t first = 0; first < plan.chunks; first += plan.window) {
+    const std::int64_t end = std::min(plan.chunks, first + plan.window);
+    options.chunk_filter = [first, end](std::int64_t k) { return k >= first && k < end; };
+    auto made = build(options);
+    if (!writer)
+      writer = std::make_unique<NativeStreamWriter<Image>>(a.output, made.image, options.exec);
+    writer->append(made.image, first, end);
+    stats.block_evaluations += made.stats.block_evaluations;
+    stats.cell_evaluations += made.stats.cell_evaluations;
+    stats.tape_prunings += made.stats.tape_prunings;
+    s.dense_tiles += made.image.grid.dense_tiles();
+    s.largest_window_bytes = std::max(s.largest_window_bytes, made.image.grid.memory_bytes());
+    ++s.windows;
+    bar.update(static_cast<double>(end) / static_cast<double>(plan.chunks));
+    if (end == plan.chunks) {
+      last.frame = made.image.frame;
+      last.surround = made.image.surround;
+      if constexpr (Image::kind == ImageKind::cdr) last.quant = made.image.quant;
+    }
+  }
+  writer->finish();
+  bar.finish();
+  (void)frame;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report<n>(a, last, stats, seconds, what, s);
 }
 
 template <int n>
@@ -103,9 +207,34 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   options.exec.threads = threads_option(a.threads);
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const auto t0 = std::chrono::steady_clock::now();
+  const int width = a.kind == "cdr" ? Grid<n>::width_for(Quant::from_delta(delta, a.bits).m) : 1;
+  const StreamPlan plan = plan_stream<n>(
+      a, frame, width, options.exec.effective_threads() > 0 ? options.exec.effective_threads() : 2);
+  if (plan.stream) {
+    if (a.kind == "cdr") {
+      const Quant q = Quant::from_delta(delta, a.bits);
+      make_streamed<n>(
+          a, frame, plan, options, bar,
+          [&](const ConvertOptions& o) { return to_cdr_with_stats<n>(scene.shape, frame, q, o); },
+          t0,
+          "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
+              std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)");
+    } else if (a.kind == "tir") {
+      make_streamed<n>(
+          a, frame, plan, options, bar,
+          [&](const ConvertOptions& o) { return to_tir_with_stats<n>(scene.shape, frame, o); }, t0,
+          "tir");
+    } else {
+      make_streamed<n>(
+          a, frame, plan, options, bar,
+          [&](const ConvertOptions& o) { return to_bir_with_stats<n>(scene.shape, frame, o); }, t0,
+          "bir");
+    }
+    return;
+  }
   const auto finish = [&](const auto& made, const std::string& what) {
     bar.finish();
-    write_image(a.output, made.image);
+    write_image(a.output, made.image, image_write_options(options.exec.threads));
     warn_about_output(a.output, made.image);
     if constexpr (std::decay_t<decltype(made.image)>::kind == ImageKind::cdr) {
       // SPEC §7 saturation note, as `cedar mesh` warns (issue 11).
@@ -133,6 +262,35 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   } else {
     finish(to_bir_with_stats<n>(scene.shape, frame, options), "bir");
   }
+}
+
+/// "2G", "512M", "64K", "1000" (bytes; K, M, G, T are powers of 1024) → bytes.
+std::uint64_t parse_byte_size(const std::string& text) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  std::string unit = text.substr(used);
+  if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
+  double scale = 1;
+  if (unit == "K" || unit == "k")
+    scale = 1024.0;
+  else if (unit == "M" || unit == "m")
+    scale = 1024.0 * 1024;
+  else if (unit == "G" || unit == "g")
+    scale = 1024.0 * 1024 * 1024;
+  else if (unit == "T" || unit == "t")
+    scale = 1024.0 * 1024 * 1024 * 1024;
+  else if (!unit.empty())
+    used = 0;
+  if (used == 0 || !std::isfinite(x) || x <= 0 || x * scale > 1e18) {
+    throw CLI::ValidationError(
+        "--memory-limit: must be a size such as 2G, 512M or 1000000 (bytes), got " + text);
+  }
+  return static_cast<std::uint64_t>(x * scale);
 }
 
 }  // namespace
@@ -170,6 +328,13 @@ void add_make_command(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
       ->check(non_negative_number())
       ->capture_default_str();
+  cmd->add_flag("--stream", a->stream,
+                "Build and write a .cedar window by window of chunks, in bounded memory (the same "
+                "bytes)");
+  cmd->add_option("--memory-limit", a->memory_limit,
+                  "Memory budget, e.g. 2G or 512M: stream when the image may not fit; the size "
+                  "of --stream's windows");
+  add_format_version_option(cmd);
   cmd->add_option("--thicken", a->thicken,
                   "Mesh input: certify the solid within T of the triangles (open surfaces)")
       ->check(CLI::NonNegativeNumber);
@@ -184,6 +349,16 @@ void add_make_command(CLI::App& app) {
     }
     refuse_output_over_input(a->output, {a->scene});  // before any work (issue 11, bug 7)
     check_image_output(a->output);
+    if (!a->memory_limit.empty()) a->memory_bytes = parse_byte_size(a->memory_limit);
+    const bool native =
+        image_format_of(a->output).value_or(ImageFormat::native) == ImageFormat::native;
+    if (a->stream && !native)
+      throw CLI::ValidationError("--stream writes .cedar files only, not " + a->output);
+    if (a->stream && image_write_options().native_version == 1)
+      throw CLI::ValidationError(
+          "--stream writes format version 2 (version 1 is one zstd frame: it cannot stream)");
+    if (a->stream && is_mesh_path(a->scene))
+      throw CLI::ValidationError("--stream applies to scene inputs only (for now)");
     if (is_mesh_path(a->scene)) {
       if (a->json) throw CLI::ValidationError("--json applies to scene inputs only (for now)");
       MeshMakeArgs m{a->scene,   a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,

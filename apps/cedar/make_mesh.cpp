@@ -88,7 +88,7 @@ void make_from_mesh(const MeshMakeArgs& a) {
   const MeshSolid solid{a.thicken};
   const auto finish = [&](const auto& made, const std::string& what) {
     bar.finish();
-    write_image(a.output, made.image);
+    write_image(a.output, made.image, image_write_options(a.threads));
     warn_about_output(a.output, made.image);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

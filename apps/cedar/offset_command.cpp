@@ -47,6 +47,7 @@ void add_offset_command(CLI::App& app) {
   cmd->add_option("IN", a->input, "Input CDR (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
   cmd->add_option("--by", a->by, "Offset distance R in world units (R < 0 shrinks)")->required();
   cmd->add_option("-o,--output", a->output, "Output image, format by extension")->required();
+  add_format_version_option(cmd);
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");

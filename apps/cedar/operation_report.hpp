@@ -33,7 +33,7 @@ void run_operation(const std::string& command, const std::string& output, bool j
   bar.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_image(output, AnyImage(done.image));
+  write_image(output, AnyImage(done.image), image_write_options(threads));
   warn_about_output(output, done.image);
   const OperationStats& s = done.stats;
   const auto& frame = done.image.frame;

@@ -101,4 +101,22 @@ int threads_option(int requested) {
   return cores;
 }
 
+namespace {
+int format_version_given = 0;  // --format-version (0: not given)
+}  // namespace
+
+void add_format_version_option(CLI::App* cmd) {
+  cmd->add_option("--format-version", format_version_given,
+                  "Version of the .cedar files written: 2 (chunked, indexed; the default) or 1 "
+                  "(one zstd frame, for readers not yet updated)")
+      ->check(CLI::IsMember({1, 2}));
+}
+
+ImageWriteOptions image_write_options(int threads) {
+  ImageWriteOptions w;
+  w.native_version = format_version_given;
+  w.threads = threads;
+  return w;
+}
+
 }  // namespace cedar::cli

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cedar/image.hpp"
+#include "cedar/io/image_io.hpp"
 
 namespace cedar::cli {
 
@@ -64,6 +65,13 @@ void check_image_output(const std::string& output);
 /// Where a command prints its summary: stdout, or stderr when the output is not a regular file
 /// (-o /dev/stdout, a pipe, a FIFO: written directly, so stdout may be the data itself).
 std::ostream& summary_stream(const std::string& output);
+
+/// --format-version V on a command that writes images: the version of the .cedar files this run
+/// writes (docs/format.md; 2 by default, 1 for readers not yet updated). One command runs per
+/// process, so the value is the process's.
+void add_format_version_option(CLI::App* cmd);
+/// The write options of this run: the --format-version given (0: the default) and `threads`.
+ImageWriteOptions image_write_options(int threads = 0);
 
 /// The worker threads to use for --threads T: T, or the machine's concurrency when T exceeds it
 /// (more workers than cores only cost memory; 65 537 crashed oneTBB), with a note on stderr.

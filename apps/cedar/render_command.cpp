@@ -14,6 +14,7 @@
 
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/io/native.hpp"
 #include "cedar/io/png.hpp"
 #include "cedar/render.hpp"
 #include "cedar/scene.hpp"
@@ -110,8 +111,26 @@ void add_render_command(CLI::App& app) {
     refuse_output_over_input(out, {a->input, a->scene});
     std::optional<AnyScene> scene;
     if (!a->scene.empty()) scene = load_scene(a->scene);
-    const AnyImage image = read_image(a->input);
-    std::visit([&](const auto& im) { render_one(im, *a, scene); }, image);
+    // A slice of a 3-D .cedar reads only the chunks the slice's plane touches (issue 17); the
+    // image keeps the file's frame, so the picture is the same bytes as from the whole image.
+    std::optional<AnyImage> image;
+    const bool native =
+        image_format_of(a->input).value_or(ImageFormat::native) == ImageFormat::native;
+    if (native) {
+      const NativeInfo h = read_native_info(a->input);
+      if (h.dimension == 3 && h.version >= 2) {
+        const std::int64_t slice =
+            a->slice_given ? a->slice : h.size[static_cast<std::size_t>(a->axis)] / 2;
+        if (slice >= 0 && slice < h.size[static_cast<std::size_t>(a->axis)]) {
+          CellBox box{{0, 0, 0}, h.size};
+          box.lo[static_cast<std::size_t>(a->axis)] = slice;
+          box.hi[static_cast<std::size_t>(a->axis)] = slice + 1;
+          image = read_region(a->input, box, {}, false).image;
+        }
+      }
+    }
+    if (!image) image = read_image(a->input);
+    std::visit([&](const auto& im) { render_one(im, *a, scene); }, *image);
   });
 }
 

@@ -91,6 +91,7 @@ void add_shell_command(CLI::App& app) {
       ->take_all()
       ->allow_extra_args(false);
   cmd->add_option("-o,--output", a->output, "Output image, format by extension")->required();
+  add_format_version_option(cmd);
   cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");

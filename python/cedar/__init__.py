@@ -34,6 +34,7 @@ from ._cedar import (  # noqa: F401  (the public names)
     make_from_mesh,
     offset,
     read,
+    read_region,
     read_mesh,
     scene_from_json,
     shell,

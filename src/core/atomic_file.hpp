@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
@@ -218,6 +219,132 @@ inline void write_file_atomic(const std::string& path, std::span<const std::byte
     ::close(dfd);
   }
 }
+
+/// A file written piece by piece and then published atomically (streaming writers, issue 17):
+/// the same rules as write_file_atomic — a unique temporary file next to the target (a symbolic
+/// link's target is written, the link stays), registered for removal on SIGINT / SIGTERM / …,
+/// fsync, rename over the target on commit(), removed on any failure or when destroyed without
+/// commit(). append() writes at the end, write_at() overwrites bytes already reserved (a header
+/// or an index written last). A target that exists and is not a regular file (a FIFO, a device,
+/// /dev/stdout on a pipe) cannot be seeked: the pieces are kept in memory and written in one go
+/// by commit(), so such an output costs the file's size in memory.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::string& path) : path_(path) {
+    namespace fs = std::filesystem;
+    if (path.empty()) fail_file("\"\"", "cannot write: not a file name");
+    if (is_special_output(path)) {
+      special_ = true;
+      return;
+    }
+    fs::path target(path);
+    std::error_code link_error;
+    if (fs::is_symlink(fs::symlink_status(target, link_error))) {
+      const fs::path resolved = fs::weakly_canonical(target, link_error);
+      if (!link_error) target = resolved;
+    }
+    if (!target.has_filename()) fail_file(path, "cannot write: not a file name");
+    dir_ = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    target_ = target;
+    remove_stale_temporaries(dir_, target.filename().string());
+    int fd = -1;
+    for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+      temp_ = (dir_ / ("." + target.filename().string() + unique_suffix())).string();
+      fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd < 0 && errno != EEXIST) break;
+    }
+    if (fd < 0) {
+      fail_file(path, "cannot write: cannot create a temporary file in " + dir_.string() + ": " +
+                          errno_text(errno));
+    }
+    fd_ = fd;
+    slot_ = TemporaryFiles::add(temp_);
+  }
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  ~AtomicFileWriter() { discard(); }
+
+  /// Bytes written (or reserved) so far.
+  std::uint64_t size() const noexcept { return size_; }
+
+  /// Appends bytes at the end.
+  void append(std::span<const std::byte> bytes) {
+    if (special_) {
+      buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
+    } else if (const int err = write_at_fd(size_, bytes); err != 0) {
+      abandon("writing " + temp_, err);
+    }
+    size_ += bytes.size();
+  }
+  /// Overwrites bytes [offset, offset + bytes.size()) that were appended before.
+  void write_at(std::uint64_t offset, std::span<const std::byte> bytes) {
+    if (offset + bytes.size() > size_) fail_file(path_, "cannot write: beyond the end (internal)");
+    if (special_) {
+      std::copy(bytes.begin(), bytes.end(), buffer_.begin() + static_cast<std::ptrdiff_t>(offset));
+    } else if (const int err = write_at_fd(offset, bytes); err != 0) {
+      abandon("writing " + temp_, err);
+    }
+  }
+  /// fsync, rename over the target, fsync of the directory.
+  void commit() {
+    if (special_) {
+      write_file_atomic(path_, buffer_);  // written directly: a FIFO or a device
+      buffer_.clear();
+      committed_ = true;
+      return;
+    }
+    if (::fsync(fd_) != 0) abandon("flushing " + temp_, errno);
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) abandon("closing " + temp_, errno);
+    if (::rename(temp_.c_str(), target_.c_str()) != 0)
+      abandon("renaming " + temp_ + " over it", errno);
+    TemporaryFiles::remove(slot_);
+    slot_ = -1;
+    committed_ = true;
+    const int dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      (void)::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+  /// Removes the temporary file (nothing was published).
+  void discard() noexcept {
+    if (committed_ || special_) return;
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    if (!temp_.empty()) ::unlink(temp_.c_str());
+    temp_.clear();
+    TemporaryFiles::remove(slot_);
+    slot_ = -1;
+  }
+
+ private:
+  int write_at_fd(std::uint64_t offset, std::span<const std::byte> bytes) noexcept {
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t w = ::pwrite(fd_, bytes.data() + done, bytes.size() - done,
+                                 static_cast<off_t>(offset + done));
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        return errno;
+      }
+      done += static_cast<std::size_t>(w);
+    }
+    return 0;
+  }
+  [[noreturn]] void abandon(const std::string& what, int err) {
+    discard();
+    fail_file(path_, "cannot write: " + what + ": " + errno_text(err));
+  }
+
+  std::string path_, temp_;
+  std::filesystem::path dir_, target_;
+  bool special_ = false, committed_ = false;
+  int fd_ = -1, slot_ = -1;
+  std::uint64_t size_ = 0;
+  std::vector<std::byte> buffer_;  // special outputs only
+};
 
 /// Reads exactly `bytes` bytes at `offset`.
 inline void read_exact(int fd, std::byte* into, std::size_t bytes, std::uint64_t offset,

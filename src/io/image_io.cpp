@@ -94,6 +94,10 @@ void write_image(const std::string& path, const AnyImage& image, const ImageWrit
                 ": unknown image extension: cedar writes images as .cedar, .nrrd, .mha, .mhd "
                 "or .vdb");
   }
+  if (options.native_version != 0 && *format != ImageFormat::native) {
+    throw Error(path + ": a format version is for .cedar files only (this is " +
+                image_format_name(*format) + ")");
+  }
   if (*format == ImageFormat::native || *format == ImageFormat::vdb) {
     if (options.values != VolumeValues::integers || options.compress) {
       throw Error(path + ": " + image_format_name(*format) +
@@ -117,7 +121,10 @@ void write_image(const std::string& path, const AnyImage& image, const ImageWrit
     case ImageFormat::native:
       break;
   }
-  std::visit([&](const auto& im) { write_native(path, im); }, image);
+  NativeWriteOptions native;
+  if (options.native_version != 0) native.version = options.native_version;
+  native.exec.threads = options.threads;
+  std::visit([&](const auto& im) { write_native(path, im, native); }, image);
 }
 
 }  // namespace cedar

@@ -324,7 +324,9 @@ TEST(Hardening, Bug8SmallFileHugeDomainIsCheapOrRefused) {
   huge.quant = cedar::Quant::from_delta(2.0, 8);
   huge.surround = huge.quant.m;
   huge.grid = cedar::Grid<3>(huge.frame.size, 1, huge.quant.m);
-  cedar::write_native(image, huge);
+  // Version 1: a version-2 file holds a 32-byte index entry for each of these 3.9 million
+  // chunks (124 MB, docs/format.md "Version 2"), which this test's "small file" is not about.
+  cedar::write_native(image, huge, {1, {}});
   CliResult r;
   EXPECT_LT(fs::file_size(image), 100000u);  // a small file ...
   // ... whose dense export would need 10¹² cells: refused before anything is allocated.

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "cedar/io/native.hpp"
+#include "io/native_fixtures.hpp"
 #include "support/test_support.hpp"
 
 // ---- allocation probe -------------------------------------------------------------------------
@@ -40,6 +41,9 @@ namespace fs = std::filesystem;
 using Bytes = std::vector<std::byte>;
 
 constexpr std::size_t kMiB = std::size_t{1} << 20;
+/// This file checks version 1 byte by byte (native_v2_test.cpp checks version 2); the round
+/// trips run both.
+const NativeWriteOptions kV1{1, {}};
 
 // ---- header offsets, as docs/format.md gives them ----------------------------------------------
 constexpr std::size_t kVersion = 10, kKind = 12, kDimension = 13, kBits = 14, kReserved = 15,
@@ -99,199 +103,27 @@ std::string error_of(const Bytes& bytes, const std::string& source = "k.cedar") 
   return "";
 }
 
-// ---- random images ------------------------------------------------------------------------------
-template <int n>
-Index<n> random_size(std::mt19937_64& rng) {
-  constexpr std::array<std::int64_t, 5> axis_max = {0, 700, 150, 80, 40};
-  constexpr std::int64_t budget = n == 1 ? 700 : n == 2 ? 12000 : 40000;
-  Index<n> s;
-  for (int i = 0; i < n; ++i) s[i] = 1 + static_cast<std::int64_t>(rng() % axis_max[n]);
-  while (true) {
-    std::int64_t cells = 1;
-    for (int i = 0; i < n; ++i) cells *= s[i];
-    if (cells <= budget) break;
-    const int i = static_cast<int>(rng() % n);
-    s[i] = std::max<std::int64_t>(1, s[i] / 2);
-  }
-  return s;
-}
-
-template <int n>
-Frame<n> random_frame(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-100.0, 100.0);
-  const std::array<double, 4> sigmas = {1.0 / 16, 0.37, 2.5, std::ldexp(1.0 + u(rng) / 1000, -7)};
-  Vec<n> origin;
-  for (int i = 0; i < n; ++i) origin[i] = rng() % 4 == 0 ? 0.0 : u(rng);
-  return Frame<n>::make(sigmas[rng() % 4], origin, random_size<n>(rng));
-}
-
-struct Values {
-  std::int32_t lo, hi;
-  std::int32_t operator()(std::mt19937_64& rng) const {
-    // The extremes often, the rest uniformly.
-    switch (rng() % 6) {
-      case 0:
-        return lo;
-      case 1:
-        return hi;
-      default: {
-        const auto span = static_cast<std::uint64_t>(static_cast<std::int64_t>(hi) - lo) + 1;
-        return static_cast<std::int32_t>(lo + static_cast<std::int64_t>(rng() % span));
-      }
-    }
-  }
-};
-
-/// Random values in every tile pattern: uniform chunks, uniform tiles, dense tiles with few or
-/// many distinct values; built with ChunkBuilder, then a few cells changed with Grid::set.
-template <int n>
-void fill_random(ImageBase<n>& im, int value_bytes, Values values, std::mt19937_64& rng) {
-  im.grid = Grid<n>(im.frame.size, value_bytes, im.surround);
-  Grid<n>& g = im.grid;
-  constexpr int cells = Grid<n>::kTileCells;
-  std::array<std::int32_t, cells> v;
-  std::array<std::uint8_t, cells> mask;
-  const Index<n> chunks = g.chunk_counts();
-  const std::int64_t chunk_count = g.chunk_count();
-  for (std::int64_t k = 0; k < chunk_count; ++k) {
-    Index<n> c;
-    std::int64_t rest = k;
-    for (int i = 0; i < n; ++i) {
-      c[i] = rest % chunks[i];
-      rest /= chunks[i];
-    }
-    const int style = static_cast<int>(rng() % 8);
-    if (style == 0) continue;  // stays the surround
-    if (style == 1) {
-      g.set_chunk(c, g.chunk_builder(values(rng)));
-      continue;
-    }
-    auto b = g.chunk_builder(values(rng));
-    std::array<std::int32_t, 4> palette;
-    for (auto& p : palette) p = values(rng);
-    for (int tile = 0; tile < Grid<n>::kTilesPerChunk; ++tile) {
-      bool in_grid = true;
-      for (int i = 0; i < n; ++i)
-        in_grid = in_grid && c[i] * 64 + ((tile >> (3 * i)) & 7) * 8 < im.frame.size[i];
-      if (!in_grid) continue;
-      const int what = static_cast<int>(rng() % 10);
-      if (what < 3) {
-        b.set_uniform(tile, values(rng));
-        continue;
-      }
-      if (what < 4) continue;  // keeps the chunk's fill
-      g.in_grid_mask(c, tile, mask);
-      const bool few = what < 7;
-      for (int cell = 0; cell < cells; ++cell)
-        v[static_cast<std::size_t>(cell)] = few ? palette[rng() % 4] : values(rng);
-      b.set_values(tile, v, mask);
-    }
-    g.set_chunk(c, std::move(b));
-  }
-  const int changes = static_cast<int>(rng() % 20);
-  for (int k = 0; k < changes; ++k) {
-    Index<n> p;
-    for (int i = 0; i < n; ++i)
-      p[i] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(im.frame.size[i]));
-    g.set(p, values(rng));
-  }
-}
-
-template <int n>
-Bir<n> random_bir(std::mt19937_64& rng) {
-  Bir<n> im;
-  im.frame = random_frame<n>(rng);
-  im.surround = static_cast<std::int32_t>(rng() % 2);
-  fill_random<n>(im, 1, {0, 1}, rng);
-  return im;
-}
-
-template <int n>
-Tir<n> random_tir(std::mt19937_64& rng) {
-  Tir<n> im;
-  im.frame = random_frame<n>(rng);
-  im.surround = rng() % 2 ? 1 : -1;
-  fill_random<n>(im, 1, {-1, 1}, rng);
-  return im;
-}
-
-/// m needs exactly `bits` bits, or (one time in four) fewer: b may exceed bits_for(m).
-std::int64_t random_m(int bits, std::mt19937_64& rng) {
-  const std::int64_t hi = (std::int64_t{1} << (bits - 1)) - 1;
-  const std::int64_t lo = rng() % 4 == 0 ? 1 : (std::int64_t{1} << (bits - 2));
-  return lo + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(hi - lo + 1));
-}
-
-template <int n>
-Cdr<n> random_cdr(int bits, std::mt19937_64& rng) {
-  Cdr<n> im;
-  im.frame = random_frame<n>(rng);
-  std::uniform_real_distribution<double> u(0.001, 3.0);
-  im.quant = Quant::make(u(rng), random_m(bits, rng), bits);
-  const std::int32_t m = im.quant.m;
-  im.surround = rng() % 2 ? m : -m;
-  fill_random<n>(im, Grid<n>::width_for(m), {-m, m}, rng);
-  return im;
-}
-
-// ---- scratch directories ------------------------------------------------------------------------
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            ("cedar_native_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::set<std::string> listing() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(path_)) names.insert(e.path().filename().string());
-    return names;
-  }
-
- private:
-  fs::path path_;
-};
-
-Bytes read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<char> chars((std::istreambuf_iterator<char>(in)),
-                                std::istreambuf_iterator<char>());
-  Bytes b(chars.size());
-  std::memcpy(b.data(), chars.data(), chars.size());
-  return b;
-}
-
-void write_bytes(const std::string& path, const Bytes& b) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-}
-
 // ---- round trips --------------------------------------------------------------------------------
 template <class Image>
-void check_round_trip(const Image& image, const TempDir& dir, const std::string& what) {
-  SCOPED_TRACE(what);
+void check_round_trip_version(const Image& image, const TempDir& dir, const std::string& what,
+                              int version) {
+  SCOPED_TRACE(what + ", version " + std::to_string(version));
   constexpr int n = image_dimension<std::decay_t<decltype(image)>>;
-  const Bytes bytes = encode_native<n>(image);
-  EXPECT_EQ(encode_native<n>(image), bytes) << "the same image must give the same bytes";
+  const NativeWriteOptions options{version, {}};
+  const Bytes bytes = encode_native<n>(image, "image", options);
+  EXPECT_EQ(encode_native<n>(image, "image", options), bytes)
+      << "the same image must give the same bytes";
+  EXPECT_EQ(get(bytes, kVersion, 2), static_cast<std::uint64_t>(version));
   const AnyImage any = decode_native(bytes, "memory");
   const Image* back = std::get_if<Image>(&any);
   ASSERT_NE(back, nullptr) << "decoded into another kind or dimension";
   ASSERT_TRUE(*back == image);
-  EXPECT_EQ(encode_native<n>(*back), bytes);
+  EXPECT_EQ(encode_native<n>(*back, "image", options), bytes);
   EXPECT_EQ(back->grid.dense_tiles(), image.grid.dense_tiles());
 
   const std::string a = dir.file("a.cedar"), b = dir.file("b.cedar");
-  write_native<n>(a, image);
-  write_native<n>(b, image);
+  write_native<n>(a, image, options);
+  write_native<n>(b, image, options);
   EXPECT_EQ(read_bytes(a), bytes);
   EXPECT_EQ(read_bytes(b), bytes);
   const Image from_file = read_native_as<Image>(a);
@@ -311,11 +143,23 @@ void check_round_trip(const Image& image, const TempDir& dir, const std::string&
   EXPECT_EQ(info.dense_tiles, image.grid.dense_tiles());
   EXPECT_EQ(info.uniform_tiles, image.grid.uniform_tiles());
   EXPECT_EQ(info.chunks, image.grid.chunk_count());
+  EXPECT_EQ(info.version, version);
   EXPECT_EQ(info.file_bytes, bytes.size());
-  EXPECT_EQ(info.compressed_bytes + kHeader, bytes.size());
-  EXPECT_EQ(info.payload_bytes, payload_of(bytes).size());
+  EXPECT_EQ(info.compressed_bytes + kHeader + info.index_bytes, bytes.size());
+  if (version == 1) {
+    EXPECT_EQ(info.index_bytes, 0u);
+    EXPECT_EQ(info.payload_bytes, payload_of(bytes).size());
+  } else {
+    EXPECT_EQ(info.index_bytes, 32u * static_cast<std::uint64_t>(image.grid.chunk_count()));
+  }
   EXPECT_EQ(dir.listing(), (std::set<std::string>{"a.cedar", "b.cedar"}))
       << "no temporary file may remain";
+}
+
+template <class Image>
+void check_round_trip(const Image& image, const TempDir& dir, const std::string& what) {
+  check_round_trip_version(image, dir, what, 1);
+  check_round_trip_version(image, dir, what, 2);
 }
 
 template <class T>
@@ -394,6 +238,7 @@ TEST(NativeFormat, EqualImagesGiveEqualBytesWhateverTheirTiling) {
         b.grid.set(Index<2>{{x, y}}, a.grid.get(Index<2>{{x, y}}));
     }
     ASSERT_TRUE(a == b);
+    EXPECT_EQ(encode_native<2>(a, "image", kV1), encode_native<2>(b, "image", kV1));
     EXPECT_EQ(encode_native<2>(a), encode_native<2>(b));
   }
 }
@@ -419,7 +264,7 @@ Bytes hex_bytes(const std::vector<int>& v) {
 }
 
 TEST(NativeFormat, WorkedExampleMatchesTheDocument) {
-  const Bytes file = encode_native<1>(worked_example());
+  const Bytes file = encode_native<1>(worked_example(), "image", kV1);
   ASSERT_GE(file.size(), kHeader);
   Bytes expected(kPayloadBytes + 8, std::byte{0});
   const std::vector<int> magic = {0x89, 'C', 'E', 'D', 'A', 'R', '\r', '\n', 0x1A, '\n'};
@@ -459,7 +304,7 @@ TEST(NativeFormat, WorkedExampleMatchesTheDocument) {
 // ---- malformed payloads (crafted from the worked example)
 // ----------------------------------------
 TEST(NativeMalformed, PayloadValuesOutOfRange) {
-  const Bytes file = encode_native<1>(worked_example());
+  const Bytes file = encode_native<1>(worked_example(), "image", kV1);
   Bytes p = payload_of(file);
   p[6] = std::byte{0xAB};  // cell 6 stores 11 > 2m = 10
   expect_rejected(reseal(file, p),
@@ -474,7 +319,7 @@ TEST(NativeMalformed, PayloadValuesOutOfRange) {
   tir.grid = Grid<1>(tir.frame.size, 1, 1);
   tir.grid.set(Index<1>{{0}}, -1);
   tir.grid.set(Index<1>{{1}}, 0);
-  const Bytes tfile = encode_native<1>(tir);
+  const Bytes tfile = encode_native<1>(tir, "image", kV1);
   Bytes tp = payload_of(tfile);
   ASSERT_EQ(tp, hex_bytes({0x01, 0x01, 0x24}));
   tp[2] = std::byte{0x34};  // cell 2 stores 3: TIR values are 0..2
@@ -482,7 +327,7 @@ TEST(NativeMalformed, PayloadValuesOutOfRange) {
 }
 
 TEST(NativeMalformed, PayloadNotCanonical) {
-  const Bytes file = encode_native<1>(worked_example());
+  const Bytes file = encode_native<1>(worked_example(), "image", kV1);
   Bytes p = payload_of(file);
   for (std::size_t k = 3; k < 7; ++k) p[k] = std::byte{0xAA};  // the dense tile holds 5 everywhere
   expect_rejected(reseal(file, p),
@@ -497,7 +342,7 @@ TEST(NativeMalformed, PayloadNotCanonical) {
 }
 
 TEST(NativeMalformed, PayloadStructure) {
-  const Bytes file = encode_native<1>(worked_example());
+  const Bytes file = encode_native<1>(worked_example(), "image", kV1);
   Bytes p = payload_of(file);
   p[1] = std::byte{0x05};  // a padding bit of the tile map
   expect_rejected(reseal(file, p), {"payload: the bits that pad the tile map", "must be 0"});
@@ -529,7 +374,7 @@ Bytes base_file() {
   cdr.grid.set(Index<3>{{1, 0, 0}}, 7);
   cdr.grid.set(Index<3>{{64, 8, 4}}, -9);
   cdr.grid.set(Index<3>{{65, 8, 4}}, 9);
-  return encode_native<3>(cdr);
+  return encode_native<3>(cdr, "image", kV1);
 }
 
 template <class F>
@@ -554,10 +399,10 @@ TEST(NativeMalformed, WrongMagic) {
 }
 
 TEST(NativeMalformed, WrongVersion) {
-  for (const std::uint64_t v : {0u, 2u, 3u, 256u, 65535u}) {
+  for (const std::uint64_t v : {0u, 3u, 256u, 65535u}) {
     expect_rejected(
         patched([&](Bytes& b) { put(b, kVersion, v, 2); }),
-        {"header.version: unsupported version " + std::to_string(v), "reads version 1"});
+        {"header.version: unsupported version " + std::to_string(v), "reads versions 1 to 2"});
   }
 }
 
@@ -730,7 +575,7 @@ TEST(NativeMalformed, FlippedPayloadByte) {
     builder.set_values(tile, v, mask);
   }
   cdr.grid.set_chunk(Index<3>{}, std::move(builder));
-  const Bytes good = encode_native<3>(cdr);
+  const Bytes good = encode_native<3>(cdr, "image", kV1);
   Bytes b = good;
   b[kHeader + (good.size() - kHeader) / 2] ^= std::byte{0x10};
   expect_rejected(b, {"payload: checksum mismatch"});
@@ -755,8 +600,8 @@ TEST(NativeMalformed, TruncatedAtEveryHeaderByte) {
   for (std::size_t k = 0; k < kHeader; ++k) {
     SCOPED_TRACE(k);
     expect_rejected(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(k)),
-                    {"header: truncated: the file has " + std::to_string(k) +
-                     " bytes, a version-1 header has 168"});
+                    {"header: truncated: the file has " + std::to_string(k) + " bytes, a ",
+                     k < 12 ? "header has 168" : "version-1 header has 168"});
   }
 }
 
@@ -803,7 +648,7 @@ TEST(NativeMalformed, TrailingBytesAndSizes) {
   Bytes g = base_file();
   g[kHeader] ^= std::byte{0xFF};
   expect_rejected(g, {"payload: not a zstd frame"});
-  const Bytes file = encode_native<1>(worked_example());
+  const Bytes file = encode_native<1>(worked_example(), "image", kV1);
   Bytes wrong = reseal(file, hex_bytes({0x01, 0x01, 0x0A, 0x20, 0x54, 0x86, 0xAA, 0x00}));
   put(wrong, kPayloadBytes, 7, 8);
   expect_rejected(reseal(wrong),
@@ -820,7 +665,8 @@ TEST(NativeMalformed, HugeClaimsInATinyFileAllocateLittle) {
   });
   ASSERT_GE(probe, 100 * kMiB) << "the operator new replacement is not in effect";
 
-  const Bytes good = encode_native<1>(worked_example());  // a 3-D header is patched from it
+  const Bytes good =
+      encode_native<1>(worked_example(), "image", kV1);  // a 3-D header is patched from it
   const auto claim = [&](std::uint64_t a, std::uint64_t b, std::uint64_t c, bool consistent) {
     Bytes f = good;
     put(f, kDimension, 3, 1);
@@ -1096,20 +942,25 @@ TEST(NativeCorpus, SeedFilesAreValid) {
   if (write && std::string(write) == "1") {
     fs::create_directories(dir);
     for (const auto& [name, image] : corpus_images()) {
-      const std::string path = (dir / name).string();
-      std::visit(
-          [&](const auto& im) {
-            write_native<image_dimension<std::decay_t<decltype(im)>>>(path, im);
-          },
-          image);
-      EXPECT_TRUE(read_native(path) == image) << name;
+      // The version-1 seeds under their names, the same images in version 2 as v2_<name>.
+      for (const int version : {1, 2}) {
+        const std::string path = (dir / (version == 1 ? name : "v2_" + name)).string();
+        std::visit(
+            [&](const auto& im) {
+              write_native<image_dimension<std::decay_t<decltype(im)>>>(path, im, {version, {}});
+            },
+            image);
+        EXPECT_TRUE(read_native(path) == image) << name;
+      }
     }
   }
   std::set<std::string> kinds;
+  std::set<int> versions;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string path = entry.path().string();
     SCOPED_TRACE(path);
     EXPECT_LT(fs::file_size(path), 4096u);
+    versions.insert(read_native_info(path).version);
     const AnyImage image = read_native(path);
     std::visit(
         [&](const auto& im) {
@@ -1120,6 +971,7 @@ TEST(NativeCorpus, SeedFilesAreValid) {
         image);
   }
   EXPECT_EQ(kinds, (std::set<std::string>{"bir", "tir", "cdr"}));
+  EXPECT_EQ(versions, (std::set<int>{1, 2}));
 }
 
 }  // namespace

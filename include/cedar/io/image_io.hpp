@@ -48,6 +48,10 @@ enum class VolumeValues {
 struct ImageWriteOptions {
   VolumeValues values = VolumeValues::integers;  ///< .nrrd / .mha / .mhd samples
   bool compress = false;  ///< NRRD "encoding: gzip" / MetaImage "CompressedData = True"
+  /// .cedar only: the native format version (docs/format.md), 1 or 2; 0: the default (2).
+  int native_version = 0;
+  /// .cedar: threads compressing the chunks of version 2 (0: all; the bytes do not change).
+  int threads = 0;
 };
 
 /// Reads an image file by its extension. Throws cedar::Error naming the path.

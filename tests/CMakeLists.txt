@@ -63,7 +63,8 @@ target_compile_definitions(cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_
 add_dependencies(cli_test cedar_cli)
 # Issue 11: the eight bugs found by breaking the CLI, and the output rules (docs/cli.md).
 cedar_test(hardening_test SOURCES cli/hardening_test.cpp LONG)
-target_compile_definitions(hardening_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+target_compile_definitions(hardening_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>"
+                                                $<$<BOOL:${CEDAR_HAVE_OPENVDB}>:CEDAR_TEST_VDB=1>)
 add_dependencies(hardening_test cedar_cli)
 cedar_test(stream_test SOURCES cli/stream_test.cpp LONG)
 target_compile_definitions(stream_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
@@ -86,8 +87,8 @@ cedar_test(native_test SOURCES io/native_test.cpp LONG)
 cedar_test(native_v2_test SOURCES io/native_v2_test.cpp LONG LIBS cedar_native_deps)
 # SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
 # the exports (skipped, exit 77, only when the python module is absent).
-cedar_test(nrrd_test SOURCES io/nrrd_test.cpp)
-cedar_test(metaimage_test SOURCES io/metaimage_test.cpp)
+cedar_test(nrrd_test SOURCES io/nrrd_test.cpp LIBS cedar_native_deps)
+cedar_test(metaimage_test SOURCES io/metaimage_test.cpp LIBS cedar_native_deps)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(vdb_test SOURCES io/vdb_test.cpp LIBS cedar_openvdb)
 endif()
@@ -353,3 +354,8 @@ add_test(NAME slice_pictures
          COMMAND bash ${PROJECT_SOURCE_DIR}/examples/slice_pictures.sh $<TARGET_FILE:cedar_cli>
                  ${CMAKE_CURRENT_BINARY_DIR}/slice_pictures)
 set_tests_properties(slice_pictures PROPERTIES LABELS unit)
+
+# Issue 17 item 3: cedar-mpi's tests, only when it is built (-DCEDAR_MPI=ON; tests/mpi).
+if(CEDAR_MPI AND TARGET cedar_mpi)
+  include(mpi/mpi_tests.cmake)
+endif()

@@ -66,6 +66,9 @@ cedar_test(hardening_test SOURCES cli/hardening_test.cpp LONG)
 target_compile_definitions(hardening_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>"
                                                 $<$<BOOL:${CEDAR_HAVE_OPENVDB}>:CEDAR_TEST_VDB=1>)
 add_dependencies(hardening_test cedar_cli)
+cedar_test(stream_test SOURCES cli/stream_test.cpp LONG)
+target_compile_definitions(stream_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
+add_dependencies(stream_test cedar_cli)
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
 cedar_test(grid_test SOURCES grid_test.cpp)
@@ -81,6 +84,7 @@ cedar_test(properties_test SOURCES properties/properties_test.cpp)
 cedar_test(claims_test SOURCES properties/claims_test.cpp LONG)
 cedar_test(dense_test SOURCES dense_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
+cedar_test(native_v2_test SOURCES io/native_v2_test.cpp LONG LIBS cedar_native_deps)
 # SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
 # the exports (skipped, exit 77, only when the python module is absent).
 cedar_test(nrrd_test SOURCES io/nrrd_test.cpp LIBS cedar_native_deps)

@@ -43,6 +43,7 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/cdr_to_mesh.cpp
   mesh/check_mesh.cpp
   mesh/kuhn.cpp
+  mesh/mesh_bound.cpp
   mesh/mesh_measures.cpp
   mesh/polylines.cpp
   mesh/self_intersections.cpp

@@ -349,3 +349,7 @@ add_test(NAME slice_pictures
          COMMAND bash ${PROJECT_SOURCE_DIR}/examples/slice_pictures.sh $<TARGET_FILE:cedar_cli>
                  ${CMAKE_CURRENT_BINARY_DIR}/slice_pictures)
 set_tests_properties(slice_pictures PROPERTIES LABELS unit)
+
+# Issue 14: the certificate of a mesh (mesh_bound, BoundField) against exact distances, a
+# brute-force ε and the exact point–triangle distance (docs/mesh_bound.md).
+cedar_test(mesh_bound_test SOURCES mesh/mesh_bound_test.cpp LONG LIBS ${GMPXX_LIBRARY})

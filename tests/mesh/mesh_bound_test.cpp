@@ -1,0 +1,544 @@
+// Issue 14, SPEC §3.2: the certificate of a mesh (src/mesh/mesh_bound.cpp, docs/mesh_bound.md).
+//
+// Oracles, none of which uses the code under test:
+// * the exact distance to the boundary: the test ball's |‖q − c‖ − r| in long double, and the
+//   MPFR Oracle::exact_distance of scenes that have one;
+// * a brute-force ε(q) = max(d(q, int K), d(q, ext K)) over every ball of a window around q,
+//   in long double, written here from SPEC §3.2 (its window grows until no farther ball could win);
+// * the exact point–triangle distance in rational arithmetic (tests/oracles/mesh_oracle.hpp) for
+//   the separation test;
+// * Oracle::membership for scenes without an exact distance: a sample q is confirmed within ε of
+//   ∂A when the nearest points of int K and ext K it finds by brute force have opposite
+//   memberships and both lie within ε of q (the segment between them crosses ∂A).
+// Sampled points of a triangle: its barycentric lattice of order 4 (15 points: vertices, edge
+// points, interior) and two random interior points.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cedar/convert.hpp"
+#include "cedar/mesh.hpp"
+#include "cedar/mesh_bound.hpp"
+#include "cedar/mesh_extract.hpp"
+#include "cedar/scene.hpp"
+#include "convert/convert_fixtures.hpp"
+#include "oracles/mesh_oracle.hpp"
+#include "oracles/scene_oracle.hpp"
+#include "support/test_support.hpp"
+
+namespace cedar::test {
+namespace {
+
+using V3 = Vec<3>;
+
+constexpr const char* kTestBall =
+    R"({"dimension": 3, "domain": {"min": [0, 0, 0], "max": [16, 16, 16]},
+        "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})";
+
+Cdr<3> test_ball(int res, int bits) {
+  const Scene<3> s = parse_scene_as<3>(kTestBall, "test ball");
+  const double sigma = 1.0 / res;
+  return to_cdr<3>(s.shape, frame_covering<3>(*s.domain, sigma),
+                   Quant::from_delta(2 * sigma, bits));
+}
+
+Cdr<3> cdr_of(const nlohmann::json& scene, double sigma, int bits) {
+  const Shape<3> shape = shape_of<3>(scene);
+  const Quant q = Quant::from_delta(2 * sigma, bits);
+  return to_cdr<3>(shape, frame_for<3>(shape, sigma, q.delta() + 2 * sigma), q);
+}
+
+long double ball_distance(const V3& q) {
+  long double s = 0;
+  for (int i = 0; i < 3; ++i) s += (static_cast<long double>(q[i]) - 8.0L) * (q[i] - 8.0L);
+  return std::fabs(std::sqrt(s) - 5.0L);
+}
+
+// ---- the brute-force ε ---------------------------------------------------------------------
+
+struct Nearest {
+  long double gap = INFINITY;  // d(q, that side's union of balls)
+  V3 point{};                  // a point of the ball nearest q, just inside it
+};
+
+/// Brute force over every cell of a cube of cells around q (surround included), growing the cube
+/// until the best gap of both sides is below the cube's clearance: SPEC §3.2 from scratch.
+std::array<Nearest, 2> brute_nearest(const Cdr<3>& cdr, const V3& q) {
+  const long double sigma = cdr.frame.sigma;
+  const long double gamma = cdr.quant.gamma;
+  const long double reach = gamma * (cdr.quant.m - 0.5L);
+  std::array<std::int64_t, 3> k0;
+  for (int i = 0; i < 3; ++i)
+    k0[static_cast<std::size_t>(i)] =
+        static_cast<std::int64_t>(std::floor((q[i] - cdr.frame.origin[i]) / cdr.frame.sigma));
+  for (std::int64_t w = static_cast<std::int64_t>(std::ceil(reach / sigma)) + 2;; w *= 2) {
+    std::array<Nearest, 2> best;
+    for (std::int64_t z = k0[2] - w; z <= k0[2] + w; ++z)
+      for (std::int64_t y = k0[1] - w; y <= k0[1] + w; ++y)
+        for (std::int64_t x = k0[0] - w; x <= k0[0] + w; ++x) {
+          const Index<3> p{{x, y, z}};
+          const std::int32_t u = cdr.value(p);
+          if (u == 0) continue;
+          const long double r = gamma * (std::abs(static_cast<long double>(u)) - 0.5L);
+          long double c[3], d2 = 0;
+          for (int i = 0; i < 3; ++i) {
+            c[i] = cdr.frame.origin[i] + sigma * (static_cast<long double>(p[i]) + 0.5L);
+            d2 += (q[i] - c[i]) * (q[i] - c[i]);
+          }
+          const long double d = std::sqrt(d2);
+          const long double gap = std::max(0.0L, d - r);
+          Nearest& b = best[u > 0 ? 1 : 0];
+          if (gap < b.gap) {
+            b.gap = gap;
+            const long double t = d > r ? r * (1 - 1e-9L) / d : 1.0L;  // q itself when inside
+            for (int i = 0; i < 3; ++i) b.point[i] = static_cast<double>(c[i] + (q[i] - c[i]) * t);
+          }
+        }
+    const long double clear = w * sigma - reach;
+    if ((best[0].gap <= clear && best[1].gap <= clear) || w > 256) return best;
+  }
+}
+
+long double brute_epsilon(const Cdr<3>& cdr, const V3& q) {
+  const auto b = brute_nearest(cdr, q);
+  return std::max(b[0].gap, b[1].gap);
+}
+
+/// The sample points of triangle abc (see the file comment).
+std::vector<V3> samples(const V3& a, const V3& b, const V3& c, std::mt19937_64& rng) {
+  std::vector<V3> out;
+  constexpr int k = 4;
+  const auto at = [&](double l0, double l1) {
+    V3 p;
+    for (int i = 0; i < 3; ++i) p[i] = a[i] * (1 - l0 - l1) + b[i] * l0 + c[i] * l1;
+    return p;
+  };
+  for (int i = 0; i <= k; ++i)
+    for (int j = 0; i + j <= k; ++j) out.push_back(at(double(i) / k, double(j) / k));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int r = 0; r < 2; ++r) {
+    double l0 = unit(rng), l1 = unit(rng);
+    if (l0 + l1 > 1) {
+      l0 = 1 - l0;
+      l1 = 1 - l1;
+    }
+    out.push_back(at(l0, l1));
+  }
+  return out;
+}
+
+std::array<V3, 3> corners(const Mesh<3>& mesh, std::size_t t) {
+  const auto& s = mesh.simplices[t];
+  return {mesh.vertices[s[0]], mesh.vertices[s[1]], mesh.vertices[s[2]]};
+}
+
+/// A bound per triangle, as a function (the real BoundField, or a planted broken one).
+using TriangleBound = std::function<double(const V3&, const V3&, const V3&)>;
+
+struct Violations {
+  std::int64_t samples = 0;
+  std::int64_t count = 0;
+  std::string first;
+};
+
+/// Brute-force ε at the samples of every `stride`-th triangle against that triangle's bound.
+Violations epsilon_violations(const Cdr<3>& cdr, const Mesh<3>& mesh, const TriangleBound& bound,
+                              std::size_t stride, std::mt19937_64& rng) {
+  Violations v;
+  for (std::size_t t = 0; t < mesh.simplices.size(); t += stride) {
+    const auto [a, b, c] = corners(mesh, t);
+    const double e = bound(a, b, c);
+    for (const V3& q : samples(a, b, c, rng)) {
+      ++v.samples;
+      const long double brute = brute_epsilon(cdr, q);
+      if (brute > e + 1e-12L * (1 + e)) {
+        if (v.count++ == 0) {
+          std::ostringstream os;
+          os.precision(17);
+          os << "triangle " << t << ": ε(" << q[0] << ", " << q[1] << ", " << q[2]
+             << ") = " << static_cast<double>(brute) << " > its bound " << e;
+          v.first = os.str();
+        }
+      }
+    }
+  }
+  return v;
+}
+
+// ---- the test ball ---------------------------------------------------------------------------
+
+TEST(MeshBound, TestBallEveryPointWithinTheBound) {
+  std::vector<int> resolutions{1, 2, 4};
+  if (full_run()) resolutions.insert(resolutions.end(), {8, 16, 32});
+  auto rng = rng_for(1401);
+  SCOPED_TRACE(seed_note());
+  for (const int res : resolutions) {
+    for (const int bits : {4, 8, 16}) {
+      const Cdr<3> cdr = test_ball(res, bits);
+      const Mesh<3> mesh = to_mesh<3>(cdr);
+      const MeshBound mb = mesh_bound(cdr, mesh);
+      const std::string what = "1/sigma " + std::to_string(res) + " b " + std::to_string(bits);
+      SCOPED_TRACE(what);
+      ASSERT_EQ(mb.triangles, static_cast<std::int64_t>(mesh.simplices.size()));
+      ASSERT_TRUE(std::isfinite(mb.hausdorff_bound));
+      // Every sampled point of every triangle is within ε of the exact sphere.
+      long double worst_sample = 0, worst_vertex = 0;
+      for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
+        const auto [a, b, c] = corners(mesh, t);
+        for (const V3& q : samples(a, b, c, rng)) {
+          const long double d = ball_distance(q);
+          worst_sample = std::max(worst_sample, d);
+          ASSERT_LE(d, mb.hausdorff_bound + 1e-12) << "triangle " << t;
+        }
+      }
+      for (const V3& v : mesh.vertices) worst_vertex = std::max(worst_vertex, ball_distance(v));
+      // Looseness. The certificate cannot know where in the uncertain region ∂K the surface
+      // runs, so against the exact distance it is loose by ε's own width over the mesh's error
+      // (measured 2.5–12 here, largest at b ≥ 8 where the vertices are accurate and ε is set by
+      // the gaps between balls, ~0.2σ: docs/mesh_bound.md). Against the largest vertex ε (what
+      // the CDR certifies at the vertices, exact up to rounding) the triangle term costs little.
+      const BoundField field(cdr);
+      double vertex_eps = 0;
+      for (const V3& v : mesh.vertices) vertex_eps = std::max(vertex_eps, field.point(v));
+      const double looseness = mb.hausdorff_bound / static_cast<double>(worst_vertex);
+      const double interior = mb.hausdorff_bound / vertex_eps;
+      std::printf(
+          "[ info ] ball 1/sigma=%d b=%d: %zu triangles, bound %.6g (%.4g sigma), largest "
+          "vertex eps %.6g (bound/that %.3f), worst vertex %.6g, worst sample %.6g, "
+          "looseness %.3f, separates %d, min angle p1 %.2f\n",
+          res, bits, mesh.simplices.size(), mb.hausdorff_bound, mb.hausdorff_bound * res,
+          vertex_eps, interior, static_cast<double>(worst_vertex),
+          static_cast<double>(worst_sample), looseness, mb.separates ? 1 : 0, mb.min_angle_p1);
+      EXPECT_LE(looseness, 16.0);
+      EXPECT_GE(interior, 1.0);
+      EXPECT_LE(interior, 2.0);
+      // Per triangle: the brute-force ε at its samples never exceeds its own bound.
+      const Violations v = epsilon_violations(
+          cdr, mesh, [&](const V3& a, const V3& b, const V3& c) { return field.triangle(a, b, c); },
+          res <= 2 ? 1 : 13, rng);
+      EXPECT_EQ(v.count, 0) << v.first;
+      EXPECT_GT(v.samples, 0);
+    }
+  }
+}
+
+TEST(MeshBound, PointBoundAgainstBruteForce) {
+  auto rng = rng_for(1402);
+  SCOPED_TRACE(seed_note());
+  for (const int bits : {4, 8, 16}) {
+    const Cdr<3> cdr = test_ball(2, bits);
+    const BoundField field(cdr);
+    std::uniform_real_distribution<double> coord(-2.0, 18.0), near(-1.0, 1.0);
+    for (int k = 0; k < 1000; ++k) {
+      V3 p;
+      if (k % 2 == 0) {
+        for (int i = 0; i < 3; ++i) p[i] = coord(rng);
+      } else {  // near the sphere
+        V3 d;
+        double s = 0;
+        for (int i = 0; i < 3; ++i) {
+          d[i] = near(rng);
+          s += d[i] * d[i];
+        }
+        const double r = 5.0 + 0.3 * near(rng);
+        for (int i = 0; i < 3; ++i) p[i] = 8.0 + r * d[i] / std::sqrt(s);
+      }
+      const long double brute = brute_epsilon(cdr, p);
+      const double e = field.point(p);
+      ASSERT_GE(e, brute - 1e-12L)
+          << "b " << bits << " point " << p[0] << " " << p[1] << " " << p[2];
+      // Exact up to rounding within kMaxReachCells cells (every point here is).
+      ASSERT_LE(e, brute + 1e-9L) << "b " << bits;
+      ASSERT_GE(e, ball_distance(p) - 1e-12L) << "the lemma: ε ≥ d(p, ∂A)";
+    }
+  }
+}
+
+TEST(MeshBound, DisplacedVertexRaisesTheBound) {
+  const int res = 4;
+  const double sigma = 1.0 / res;
+  const Cdr<3> cdr = test_ball(res, 8);
+  Mesh<3> mesh = to_mesh<3>(cdr);
+  const MeshBound before = mesh_bound(cdr, mesh);
+  // The vertex farthest out, pushed 3σ further out along the radius.
+  std::size_t pick = 0;
+  long double farthest = -1;
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    long double s = 0;
+    for (int i = 0; i < 3; ++i) s += (mesh.vertices[v][i] - 8.0L) * (mesh.vertices[v][i] - 8.0L);
+    if (std::sqrt(s) > farthest) {
+      farthest = std::sqrt(s);
+      pick = v;
+    }
+  }
+  V3& v = mesh.vertices[pick];
+  for (int i = 0; i < 3; ++i)
+    v[i] = 8.0 + (v[i] - 8.0) * static_cast<double>((farthest + 3 * sigma) / farthest);
+  const MeshBound after = mesh_bound(cdr, mesh);
+  std::printf("[ info ] bound before %.6g, after pushing a vertex 3 sigma out %.6g (%.4g sigma)\n",
+              before.hausdorff_bound, after.hausdorff_bound, after.hausdorff_bound / sigma);
+  EXPECT_GE(after.hausdorff_bound, 3 * sigma);
+  EXPECT_GE(after.hausdorff_bound, static_cast<double>(ball_distance(v)));
+  EXPECT_LT(before.hausdorff_bound, sigma);
+  EXPECT_FALSE(after.separates);
+}
+
+TEST(MeshBound, PlantedBrokenBoundsAreCaught) {
+  auto rng = rng_for(1403);
+  SCOPED_TRACE(seed_note());
+  const Cdr<3> cdr = test_ball(2, 8);
+  const Mesh<3> mesh = to_mesh<3>(cdr);
+  const BoundField field(cdr);
+  const Violations good = epsilon_violations(
+      cdr, mesh, [&](const V3& a, const V3& b, const V3& c) { return field.triangle(a, b, c); }, 3,
+      rng);
+  EXPECT_EQ(good.count, 0) << good.first;
+  // The classic mistake: the vertices' bounds only, no term for the triangle's interior.
+  const Violations vertices_only = epsilon_violations(
+      cdr, mesh,
+      [&](const V3& a, const V3& b, const V3& c) {
+        return std::max(field.point(a), std::max(field.point(b), field.point(c)));
+      },
+      3, rng);
+  std::printf("[ info ] vertices-only bound: %lld of %lld samples above it\n",
+              static_cast<long long>(vertices_only.count),
+              static_cast<long long>(vertices_only.samples));
+  EXPECT_GT(vertices_only.count, 0) << "the oracle must see what a vertex-only bound misses";
+  // A bound 10 % short.
+  const Violations short_bound = epsilon_violations(
+      cdr, mesh,
+      [&](const V3& a, const V3& b, const V3& c) { return 0.9 * field.triangle(a, b, c); }, 3, rng);
+  EXPECT_GT(short_bound.count, 0);
+}
+
+// ---- random CSG scenes and the examples --------------------------------------------------------
+
+/// Every sample of every (stride-th) triangle: the brute-force ε below the triangle's bound and
+/// the mesh's; and the distance to ∂A within it, by the exact distance where the scene has one,
+/// else confirmed through the oracle's membership at the two nearest ball points.
+void check_scene_mesh(const nlohmann::json& scene, const Cdr<3>& cdr, const Mesh<3>& mesh,
+                      const MeshBound& mb, std::size_t stride, std::mt19937_64& rng,
+                      std::int64_t& unconfirmed, std::int64_t& checked) {
+  const oracle::Oracle shape(scene["shape"], 3);
+  const bool exact = shape.has_exact_distance();
+  const BoundField field(cdr);
+  for (std::size_t t = 0; t < mesh.simplices.size(); t += stride) {
+    const auto [a, b, c] = corners(mesh, t);
+    const double e = field.triangle(a, b, c);
+    ASSERT_LE(e, mb.hausdorff_bound) << "triangle " << t;
+    for (const V3& q : samples(a, b, c, rng)) {
+      const auto near = brute_nearest(cdr, q);
+      const long double brute = std::max(near[0].gap, near[1].gap);
+      ASSERT_LE(brute, e + 1e-12L * (1 + e)) << "triangle " << t << " ε at a sample";
+      ++checked;
+      if (exact) {
+        const double p[3] = {q[0], q[1], q[2]};
+        const oracle::Bracket d = shape.exact_distance(p);
+        ASSERT_LE(std::min(std::fabs(d.lo), std::fabs(d.hi)), mb.hausdorff_bound)
+            << "triangle " << t << ": a sample farther from ∂A than the bound";
+      } else {
+        const double y[3] = {near[0].point[0], near[0].point[1], near[0].point[2]};
+        const double z[3] = {near[1].point[0], near[1].point[1], near[1].point[2]};
+        // Interior ball points are inside, exterior ones outside (undecided: not confirmed).
+        const int my = shape.membership(y), mz = shape.membership(z);
+        ASSERT_NE(my, 1) << "an interior ball point is outside: the CDR is wrong";
+        ASSERT_NE(mz, -1) << "an exterior ball point is inside: the CDR is wrong";
+        if (my != -1 || mz != 1) ++unconfirmed;
+      }
+    }
+  }
+}
+
+TEST(MeshBound, RandomCsgScenes) {
+  auto rng = rng_for(1404);
+  SCOPED_TRACE(seed_note());
+  const auto count = static_cast<std::int64_t>(cases(50, 200));
+  std::int64_t unconfirmed = 0, checked = 0, meshes = 0, separating = 0;
+  double worst_sigmas = 0;
+  // Scenes until `count` of them give a mesh (a shape may miss the lattice entirely).
+  for (std::int64_t k = 0; meshes < count && k < 2 * count; ++k) {
+    const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
+    const double sigma = (rng() % 2) ? 1.0 : 0.5;
+    const int bits = std::array<int, 3>{4, 8, 16}[rng() % 3];
+    const Cdr<3> cdr = cdr_of(scene, sigma, bits);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    if (mesh.simplices.empty()) continue;
+    const MeshBound mb = mesh_bound(cdr, mesh);
+    SCOPED_TRACE("scene " + std::to_string(k) + " sigma " + std::to_string(sigma) + " b " +
+                 std::to_string(bits) + ": " + scene.dump());
+    ASSERT_TRUE(std::isfinite(mb.hausdorff_bound));
+    ++meshes;
+    separating += mb.separates ? 1 : 0;
+    worst_sigmas = std::max(worst_sigmas, mb.hausdorff_bound / sigma);
+    check_scene_mesh(scene, cdr, mesh, mb, mesh.simplices.size() > 4000 ? 7 : 1, rng, unconfirmed,
+                     checked);
+    if (::testing::Test::HasFailure()) return;
+  }
+  std::printf(
+      "[ info ] %lld meshes, %lld separate; worst bound %.4g sigma; %lld samples, %lld "
+      "not confirmed by membership (undecided points)\n",
+      static_cast<long long>(meshes), static_cast<long long>(separating), worst_sigmas,
+      static_cast<long long>(checked), static_cast<long long>(unconfirmed));
+  EXPECT_EQ(meshes, count);
+  EXPECT_LE(unconfirmed * 100, checked) << "membership should decide nearly every sample";
+}
+
+TEST(MeshBound, Examples) {
+  auto rng = rng_for(1405);
+  SCOPED_TRACE(seed_note());
+  for (const char* name : {"ball", "csg", "bracket", "tolerance"}) {
+    const std::string path = std::string(CEDAR_SOURCE_DIR) + "/examples/" + name + ".json";
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    std::stringstream text;
+    text << in.rdbuf();
+    nlohmann::json scene = nlohmann::json::parse(text.str());
+    const Scene<3> s = parse_scene_as<3>(text.str(), path);
+    const double sigma = 0.5;
+    const Quant q = Quant::from_delta(2 * sigma, 8);
+    const Cdr<3> cdr = to_cdr<3>(s.shape, frame_for<3>(s, sigma, q), q);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    const MeshBound mb = mesh_bound(cdr, mesh);
+    SCOPED_TRACE(name);
+    std::printf(
+        "[ info ] %s at sigma 0.5 b 8: %lld triangles, bound %.4g (%.3g sigma), "
+        "separates %d, min angle p1 %.2f\n",
+        name, static_cast<long long>(mb.triangles), mb.hausdorff_bound, mb.hausdorff_bound / sigma,
+        mb.separates ? 1 : 0, mb.min_angle_p1);
+    // The tolerance example's scalars are intervals: the oracle takes one member (the CDR is
+    // correct for every member, so every member's boundary is within the bound).
+    scene["shape"] = oracle::instantiate(scene["shape"], 3, rng);
+    std::int64_t unconfirmed = 0, checked = 0;
+    check_scene_mesh(scene, cdr, mesh, mb, mesh.simplices.size() > 20000 ? 11 : 1, rng, unconfirmed,
+                     checked);
+    EXPECT_LE(unconfirmed * 100, checked);
+  }
+}
+
+// ---- separation
+// ----------------------------------------------------------------------------------
+
+TEST(MeshBound, SeparationIsNeverClaimedWrongly) {
+  auto rng = rng_for(1406);
+  SCOPED_TRACE(seed_note());
+  std::int64_t claimed = 0, refused = 0;
+  for (const int bits : {4, 8, 16}) {
+    const Cdr<3> cdr = test_ball(2, bits);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    const BoundField field(cdr);
+    std::normal_distribution<double> jitter(0.0, 0.05);
+    for (std::size_t t = 0; t < mesh.simplices.size(); t += 17) {
+      auto [a, b, c] = corners(mesh, t);
+      if (t % 2) {  // moved a little, so that some meet balls
+        for (V3* p : {&a, &b, &c})
+          for (int i = 0; i < 3; ++i) (*p)[i] += jitter(rng);
+      }
+      if (!field.triangle_separates(a, b, c)) {
+        ++refused;
+        continue;
+      }
+      ++claimed;
+      // Exactly: every ball of the cells near the triangle keeps its distance.
+      const ::oracle::QPoint qa = ::oracle::to_q({a[0], a[1], a[2]}),
+                             qb = ::oracle::to_q({b[0], b[1], b[2]}),
+                             qc = ::oracle::to_q({c[0], c[1], c[2]});
+      for (std::int64_t z = -1; z <= 34; ++z)
+        for (std::int64_t y = -1; y <= 34; ++y)
+          for (std::int64_t x = -1; x <= 34; ++x) {
+            const Index<3> p{{x, y, z}};
+            const double cx = 0.5 * (x + 0.5), cy = 0.5 * (y + 0.5), cz = 0.5 * (z + 0.5);
+            if (std::fabs(cx - a[0]) > 2 || std::fabs(cy - a[1]) > 2 || std::fabs(cz - a[2]) > 2)
+              continue;
+            const std::int32_t u = cdr.value(p);
+            if (u == 0) continue;
+            const ::oracle::Q r =
+                ::oracle::Q(cdr.quant.gamma) * (::oracle::Q(std::abs(u)) - ::oracle::Q(1, 2));
+            const ::oracle::Q d2 =
+                ::oracle::triangle_distance2(::oracle::to_q({cx, cy, cz}), qa, qb, qc);
+            ASSERT_GE(d2, r * r) << "triangle " << t << " meets the ball of cell " << x << " " << y
+                                 << " " << z << " but was said to separate";
+          }
+    }
+  }
+  std::printf("[ info ] separation: %lld claimed (all confirmed exactly), %lld refused\n",
+              static_cast<long long>(claimed), static_cast<long long>(refused));
+  EXPECT_GT(claimed, 0);
+  EXPECT_GT(refused, 0);
+}
+
+// ---- quality measure, threads, bad input -------------------------------------------------------
+
+TEST(MeshBound, MinAnglePercentileByNearestRank) {
+  Mesh<3> mesh;
+  const auto add = [&](double degrees) {
+    const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+    const double t = degrees * M_PI / 180.0;
+    // An isosceles triangle with apex angle `degrees` (its smallest angle when < 60°).
+    mesh.vertices.push_back(V3{{0, 0, 0}});
+    mesh.vertices.push_back(V3{{1, 0, 0}});
+    mesh.vertices.push_back(V3{{std::cos(t), std::sin(t), 0}});
+    mesh.simplices.push_back({base, base + 1, base + 2});
+  };
+  for (int k = 0; k < 199; ++k) add(60.0);
+  add(10.0);
+  // 200 triangles: the 1st percentile is the 2nd smallest (nearest rank ⌈0.01·200⌉ = 2).
+  EXPECT_NEAR(min_angle_percentile(mesh), 60.0, 1e-9);
+  add(20.0);
+  add(30.0);  // 202 triangles: rank ⌈2.02⌉ = 3 → 30°
+  EXPECT_NEAR(min_angle_percentile(mesh), 30.0, 1e-9);
+  EXPECT_NEAR(min_angle_percentile(mesh, 0.0), 10.0, 1e-9);
+  EXPECT_EQ(min_angle_percentile(Mesh<3>{}), 0.0);
+}
+
+TEST(MeshBound, SameResultForAnyThreadCount) {
+  const Cdr<3> cdr = test_ball(4, 8);
+  const Mesh<3> mesh = to_mesh<3>(cdr);
+  const MeshBound one = mesh_bound(cdr, mesh, Exec{.threads = 1});
+  const MeshBound two = mesh_bound(cdr, mesh, Exec{.threads = 2});
+  const MeshBound many = mesh_bound(cdr, mesh, Exec{.threads = 7});
+  for (const MeshBound* m : {&two, &many}) {
+    EXPECT_EQ(m->hausdorff_bound, one.hausdorff_bound);
+    EXPECT_EQ(m->separates, one.separates);
+    EXPECT_EQ(m->min_angle_p1, one.min_angle_p1);
+    EXPECT_EQ(m->triangles, one.triangles);
+  }
+}
+
+TEST(MeshBound, BadInputIsRefusedByName) {
+  const Cdr<3> cdr = test_ball(1, 4);
+  Mesh<3> mesh = to_mesh<3>(cdr);
+  Mesh<3> bad = mesh;
+  bad.simplices[3][1] = static_cast<std::uint32_t>(bad.vertices.size());
+  try {
+    (void)mesh_bound(cdr, bad);
+    FAIL() << "an index out of range was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("triangle 3"), std::string::npos) << e.what();
+  }
+  bad = mesh;
+  bad.vertices[bad.simplices[0][0]][1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)mesh_bound(cdr, bad), Error);
+  const BoundField field(cdr);
+  EXPECT_THROW((void)field.point(V3{{0, INFINITY, 0}}), Error);
+  // An empty mesh: nothing to bound.
+  const MeshBound none = mesh_bound(cdr, Mesh<3>{});
+  EXPECT_EQ(none.triangles, 0);
+  EXPECT_EQ(none.hausdorff_bound, 0.0);
+  EXPECT_TRUE(none.separates);
+  EXPECT_FALSE(none.hausdorff_bound_reverse.has_value());
+}
+
+}  // namespace
+}  // namespace cedar::test

@@ -610,3 +610,67 @@ TEST(Cli, MeshNoCheckWritesTheSameFileAndSkipsTheChecks) {
 }
 
 }  // namespace
+
+#include <variant>
+
+#include "cedar/image.hpp"
+#include "cedar/io/image_io.hpp"
+#include "cedar/mesh_bound.hpp"
+
+namespace {
+
+// Issue 14 (docs/mesh_bound.md): --certify adds the certified bound; 3-D meshes always report
+// their triangle count and min_angle_p1.
+TEST(Cli, MeshCertifyReportsTheBound) {
+  const std::string ball = kExamples + "ball.json";
+  const std::string image = temp_path("mesh-cert.cedar"), out = temp_path("mesh-cert.ply");
+  ASSERT_EQ(cedar("make " + ball + " --res 2 -o " + image).status, 0);
+  const Result plain = cedar("mesh " + image + " -o " + out + " --json");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const auto p = nlohmann::json::parse(plain.out);
+  EXPECT_EQ(p.at("triangles"), p.at("simplices"));
+  EXPECT_GT(p.at("min_angle_p1").get<double>(), 0.0);
+  EXPECT_LE(p.at("min_angle_p1").get<double>(), 60.0);
+  EXPECT_FALSE(p.contains("hausdorff_bound")) << "not computed without --certify";
+  EXPECT_FALSE(p.contains("separates"));
+  const Result r = cedar("mesh " + image + " -o " + out + " --json --certify --threads 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double bound = j.at("hausdorff_bound").get<double>();
+  EXPECT_TRUE(j.at("hausdorff_bound_reverse").is_null());
+  EXPECT_FALSE(j.at("separates").get<bool>()) << "plain meshes sag into the balls";
+  EXPECT_EQ(j.at("min_angle_p1"), p.at("min_angle_p1"));
+  // The library's certificate of the same mesh, and the exact distance of every vertex.
+  const cedar::AnyImage any = cedar::read_image(image);
+  const auto& cdr = std::get<cedar::Cdr<3>>(any);
+  const cedar::Mesh<3> mesh = cedar::to_mesh<3>(cdr);
+  EXPECT_EQ(bound, cedar::mesh_bound(cdr, mesh).hausdorff_bound);
+  for (const auto& v : cedar::read_mesh<3>(out).vertices) {
+    const double d = std::fabs(std::hypot(v[0] - 8.0, v[1] - 8.0, v[2] - 8.0) - 5.0);
+    ASSERT_LE(d, bound);
+  }
+  EXPECT_GT(bound, 0.0);
+  EXPECT_LT(bound, 0.5) << "about 0.2 sigma at b = 8";
+  const Result text = cedar("mesh " + image + " -o " + out + " --certify");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("hausdorff bound "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("reverse bound none"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("separates    no"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("min angle p1 "), std::string::npos) << text.out;
+  // Only a 3-D CDR has balls to certify with: anything else is refused before any work.
+  const std::string tir = temp_path("mesh-cert-tir.cedar"), none = temp_path("mesh-cert-no.stl");
+  ASSERT_EQ(cedar("make " + ball + " --res 2 --kind tir -o " + tir).status, 0);
+  const Result refused = cedar("mesh " + tir + " -o " + none + " --certify");
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.err.find("cedar: error: " + tir + ": --certify needs a 3-D CDR"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(none));
+  const std::string disk = temp_path("mesh-cert-disk.cedar"), svg = temp_path("mesh-cert.svg");
+  ASSERT_EQ(cedar("make " + kExamples + "disk.json --res 2 -o " + disk).status, 0);
+  EXPECT_EQ(cedar("mesh " + disk + " -o " + svg + " --certify").status, 1);
+  EXPECT_FALSE(std::filesystem::exists(svg));
+  for (const auto& f : {image, out, tir, disk}) std::filesystem::remove(f);
+}
+
+}  // namespace

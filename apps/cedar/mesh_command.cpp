@@ -1,4 +1,4 @@
-// cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
+// cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S] [--certify]
 //            [--self-intersections] [--grid] [--no-check]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
@@ -6,12 +6,15 @@
 // note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
 // about. A mesh that fails its checks is still written (to be looked at) but the exit status is 1.
 // --no-check skips the checks (and their printout) for users who trust the extraction.
+// --certify (issue 14, docs/mesh_bound.md): a 3-D CDR's mesh also gets its certified bound ε
+// (mesh_bound); 3-D meshes always report their triangle count and min_angle_p1.
 
 #include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -24,6 +27,7 @@
 #include "cedar/io/mesh_io.hpp"
 #include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_bound.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
@@ -38,6 +42,7 @@ using detail::format_number;
 struct MeshArgs {
   std::string input, output;
   bool json = false, self_intersections = false, grid = false, no_check = false;
+  bool certify = false;  // issue 14: --certify
   int threads = 0;
   std::uint64_t seed = 0;
 };
@@ -49,8 +54,64 @@ bool is_svg(const std::string& path) {
   return ext == ".svg";
 }
 
+// ---- issue 14: the certificate (--certify) and the quality measures of 3-D meshes ----
+
+/// What a 3-D mesh reports always (triangles, min_angle_p1) and, certified, with --certify.
+struct Certificate {
+  std::int64_t triangles = 0;
+  double min_angle_p1 = 0;
+  std::optional<MeshBound> bound;
+};
+
+template <int n, class Image>
+std::optional<Certificate> certificate(const MeshArgs& a, const Image& image, const Mesh<n>& mesh,
+                                       const Exec& exec) {
+  if constexpr (n != 3) {
+    return std::nullopt;
+  } else {
+    Certificate c;
+    c.triangles = static_cast<std::int64_t>(mesh.simplices.size());
+    c.min_angle_p1 = min_angle_percentile(mesh);
+    if constexpr (Image::kind == ImageKind::cdr) {
+      if (a.certify) c.bound = mesh_bound(image, mesh, exec);
+    }
+    return c;
+  }
+}
+
+void add_certificate(nlohmann::json& j, const std::optional<Certificate>& c) {
+  if (!c) return;
+  j["triangles"] = c->triangles;
+  j["min_angle_p1"] = c->min_angle_p1;
+  if (!c->bound) return;
+  j["hausdorff_bound"] = c->bound->hausdorff_bound;
+  j["hausdorff_bound_reverse"] = c->bound->hausdorff_bound_reverse
+                                     ? nlohmann::json(*c->bound->hausdorff_bound_reverse)
+                                     : nlohmann::json(nullptr);
+  j["separates"] = c->bound->separates;
+}
+
+void print_certificate(std::ostream& out, const std::optional<Certificate>& c) {
+  if (!c) return;
+  out << "min angle p1 " << format_number(c->min_angle_p1) << " degrees\n";
+  if (!c->bound) return;
+  out << "hausdorff bound " << format_number(c->bound->hausdorff_bound)
+      << " (every point of the mesh within it of the boundary)\n"
+      << "reverse bound "
+      << (c->bound->hausdorff_bound_reverse ? format_number(*c->bound->hausdorff_bound_reverse)
+                                            : std::string("none (not proven)"))
+      << "\n"
+      << "separates    " << (c->bound->separates ? "yes" : "no") << "\n";
+}
+
 template <int n, class Image>
 void run(const MeshArgs& a, const Image& image) {
+  if (a.certify && (n != 3 || Image::kind != ImageKind::cdr)) {
+    throw Error(a.input +
+                ": --certify needs a 3-D CDR (its certified balls bound the mesh); this "
+                "is " +
+                describe_kind(Image::kind, n));
+  }
   check_mesh_path<n>(a.output);  // before any work: a bad extension writes nothing
   refuse_output_over_input(a.output, {a.input});
   std::ostream& out = summary_stream(a.output);  // stderr when -o is a pipe or a device
@@ -99,6 +160,7 @@ void run(const MeshArgs& a, const Image& image) {
     write_mesh<n>(a.output, mesh);
   }
   const char* simplex = n == 3 ? "triangles" : "segments";
+  const std::optional<Certificate> cert = certificate<n, Image>(a, image, mesh, options.exec);
   if (a.no_check) {
     const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
     const auto ns = static_cast<std::int64_t>(mesh.simplices.size());
@@ -107,10 +169,13 @@ void run(const MeshArgs& a, const Image& image) {
           {"file", a.input}, {"output", a.output}, {"kind", image_kind_name(Image::kind)},
           {"dimension", n},  {"vertices", nv},     {"simplices", ns},
           {"checked", false}};
-      out << j.dump(2) << "\n";
+      nlohmann::json k = j;
+      add_certificate(k, cert);
+      out << k.dump(2) << "\n";
     } else {
       out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
           << "\nchecks skipped (--no-check)\n";
+      print_certificate(out, cert);
     }
     return;
   }
@@ -135,6 +200,7 @@ void run(const MeshArgs& a, const Image& image) {
                         {"problems", r.problems}};
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
+    add_certificate(j, cert);
     out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
@@ -150,6 +216,7 @@ void run(const MeshArgs& a, const Image& image) {
         << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
         << "euler       " << r.euler << "\n";
     if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
+    print_certificate(out, cert);
     out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
@@ -183,6 +250,9 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--no-check", a->no_check,
                 "Skip the mesh checks (closed, manifold, oriented, measures): write and exit 0")
       ->excludes("--self-intersections");
+  cmd->add_flag("--certify", a->certify,
+                "3-D CDR: also compute the certified bound of the mesh's distance to the "
+                "boundary (hausdorff_bound, separates; docs/mesh_bound.md)");
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
       const AnyImage image = read_image(a->input);

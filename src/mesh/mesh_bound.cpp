@@ -21,8 +21,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cedar/detail/frame_upward.hpp"
@@ -30,6 +32,7 @@
 #include "core/errors.hpp"
 #include "core/index.hpp"
 #include "core/parallel.hpp"
+#include "core/window.hpp"
 
 namespace cedar {
 
@@ -45,6 +48,7 @@ constexpr double kMaxCellOffset = 1099511627776.0;  // 2^40
 /// A certified ball: the enclosure of its centre and its radius rounded down / up.
 struct Ball {
   std::array<Interval, 3> centre;
+  double mid[3] = {0, 0, 0};  // the centre rounded (for plain-arithmetic judgements)
   double r_lo = 0;
   double r_hi = 0;
 };
@@ -123,20 +127,60 @@ std::int64_t window_cells(const Index<3>& lo, const Index<3>& hi) {
 CEDAR_KERNEL Ball ball_of(const Cdr<3>& cdr, const Index<3>& q, std::int32_t u) noexcept {
   Ball b;
   const IBox<3> c = upward::centre<3>(cdr.frame, q);
-  for (int i = 0; i < 3; ++i) b.centre[static_cast<std::size_t>(i)] = c[i];
+  for (int i = 0; i < 3; ++i) {
+    b.centre[static_cast<std::size_t>(i)] = c[i];
+    b.mid[i] = 0.5 * (c[i].lo + c[i].hi);
+  }
   const double k = std::fabs(static_cast<double>(u)) - 0.5;  // exact for |u| < 2^52
   b.r_lo = upward::mul_down(cdr.quant.gamma, k);
   b.r_hi = upward::mul_up(cdr.quant.gamma, k);
   return b;
 }
 
-/// Calls f(ball, side) for every non-zero cell of the window (surround cells included).
-template <class F>
-void for_each_ball(const Cdr<3>& cdr, const Index<3>& lo, const Index<3>& hi, F&& f) {
-  detail::for_each_index<3>(lo, hi, [&](const Index<3>& q) {
-    const std::int32_t u = cdr.value(q);
-    if (u != 0) f(ball_of(cdr, q, u), u > 0 ? 1 : 0);
-  });
+/// The image's values, read cell by cell (surround included).
+struct ImageValues {
+  const Cdr<3>* cdr;
+  std::int32_t operator()(const Index<3>& q) const noexcept { return cdr->value(q); }
+  bool covers(const Index<3>&, const Index<3>&) const noexcept { return true; }
+};
+
+/// A window of them read once for many queries (mesh_bound's buckets).
+struct WindowValues {
+  const detail::Window<3>* w;
+  std::int32_t operator()(const Index<3>& q) const noexcept { return w->at(q); }
+  bool covers(const Index<3>& lo, const Index<3>& hi) const noexcept {
+    for (int i = 0; i < 3; ++i) {
+      if (lo[i] < w->lo[i] || hi[i] > w->lo[i] + w->extent[i]) return false;
+    }
+    return true;
+  }
+};
+
+/// Calls f(ball, side) for every non-zero cell of lo ≤ q < hi whose ball may come within `reach`
+/// of g: ‖g − ċ(q)‖ ≤ r + reach, judged in plain arithmetic with a margin far above its error
+/// (skipping a ball only loosens a bound; the separation test passes the full reach it needs).
+template <class Values, class F>
+void for_each_near_ball(const Cdr<3>& cdr, const Values& values, const Index<3>& lo,
+                        const Index<3>& hi, const V3& g, double reach, F&& f) {
+  const double sigma = cdr.frame.sigma, gamma = cdr.quant.gamma;
+  const double margin = 1e-9 * (reach + sigma) +
+                        1e-12 * (std::fabs(g[0]) + std::fabs(g[1]) + std::fabs(g[2]) + sigma);
+  Index<3> q;
+  for (q[2] = lo[2]; q[2] < hi[2]; ++q[2]) {
+    const double dz = g[2] - (cdr.frame.origin[2] + sigma * (static_cast<double>(q[2]) + 0.5));
+    for (q[1] = lo[1]; q[1] < hi[1]; ++q[1]) {
+      const double dy = g[1] - (cdr.frame.origin[1] + sigma * (static_cast<double>(q[1]) + 0.5));
+      const double dyz = dy * dy + dz * dz;
+      for (q[0] = lo[0]; q[0] < hi[0]; ++q[0]) {
+        const std::int32_t u = values(q);
+        if (u == 0) continue;
+        const double dx = g[0] - (cdr.frame.origin[0] + sigma * (static_cast<double>(q[0]) + 0.5));
+        const double lim = gamma * (std::fabs(static_cast<double>(u)) - 0.5) + reach + margin;
+        if (dx * dx + dyz > lim * lim) continue;
+        f(ball_of(cdr, q, u), u > 0 ? 1 : 0);
+      }
+    }
+  }
 }
 
 /// Keeps the balls that can matter for a point within `rho` of g once the bound is ≤ `bound`:
@@ -167,15 +211,32 @@ struct TriangleSearch {
 double side_bound(std::vector<Ball> balls, const V3& a, const V3& b, const V3& c, int level,
                   const TriangleSearch& s) {
   if (balls.empty()) return kInf;
-  double best = kInf;
-  double at[3] = {kInf, kInf, kInf};  // min over balls at each vertex (upper bounds)
-  for (const Ball& ball : balls) {
-    const double ga = ball_gap_up(ball, a), gb = ball_gap_up(ball, b), gc = ball_gap_up(ball, c);
-    best = std::min(best, std::max(ga, std::max(gb, gc)));
-    at[0] = std::min(at[0], ga);
-    at[1] = std::min(at[1], gb);
-    at[2] = std::min(at[2], gc);
+  // Judge every ball in plain arithmetic, then certify the winners only: the ball with the
+  // smallest largest gap, and each vertex's nearest ball (for the Lipschitz bound). A ball that
+  // loses only by rounding would improve the bound by a few ulps at most.
+  std::size_t win = 0, near[3] = {0, 0, 0};
+  double win_gap = kInf, near_gap[3] = {kInf, kInf, kInf};
+  for (std::size_t k = 0; k < balls.size(); ++k) {
+    const Ball& ball = balls[k];
+    const double g[3] = {ball_gap_approx(ball, a), ball_gap_approx(ball, b),
+                         ball_gap_approx(ball, c)};
+    const double worst = std::max(g[0], std::max(g[1], g[2]));
+    if (worst < win_gap) {
+      win_gap = worst;
+      win = k;
+    }
+    for (int v = 0; v < 3; ++v) {
+      if (g[v] < near_gap[v]) {
+        near_gap[v] = g[v];
+        near[v] = k;
+      }
+    }
   }
+  const V3* vertex[3] = {&a, &b, &c};
+  double best = std::max(ball_gap_up(balls[win], a),
+                         std::max(ball_gap_up(balls[win], b), ball_gap_up(balls[win], c)));
+  double at[3];  // each vertex's certified nearest gap (upper bounds of d(v, ·))
+  for (int v = 0; v < 3; ++v) at[v] = ball_gap_up(balls[near[v]], *vertex[v]);
   const double ab = distance_up(a, b), bc = distance_up(b, c), ca = distance_up(c, a);
   best = std::min(best, at[0] + std::max(ab, ca));  // upward: sums rounded up
   best = std::min(best, at[1] + std::max(ab, bc));
@@ -202,126 +263,100 @@ double side_bound(std::vector<Ball> balls, const V3& a, const V3& b, const V3& c
   return std::min(best + slack, out);
 }
 
-}  // namespace
-
-// ---- BoundField
-// ----------------------------------------------------------------------------------
-
-BoundField::BoundField(const Cdr<3>& cdr) : cdr_(&cdr), reach_(cdr.quant.rad(cdr.quant.m).hi) {}
-
-double BoundField::point(const Vec<3>& p) const {
-  check_point(p, "point");
-  const Cdr<3>& cdr = *cdr_;
+/// A certified upper bound of ε(p) from the balls near p, read through `values` (inside the
+/// upward scope; p checked). Windows of growing threshold t: the balls skipped (outside the
+/// window, or filtered by for_each_near_ball) are more than t from p, so once both sides are ≤ t
+/// the result is ε(p) up to rounding.
+template <class Values>
+double point_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& p) {
   const double sigma = cdr.frame.sigma;
-  RoundingScope scope(RoundingScope::Mode::upward);
-  double best[2] = {kInf, kInf};
-  // Windows of growing radius: a ball whose centre lies outside a window of radius R around p
-  // is at least R − rad(m) away, so once both sides are below that, no other ball can win.
-  double margin = reach_ + 0.5 * sigma;
-  while (true) {
+  const double cap = BoundField::kMaxReachCells * sigma;
+  for (double t = 0.25 * sigma;; t = std::min(2.0 * t, cap)) {
     Index<3> lo, hi;
-    if (!cell_window(cdr.frame, p, p, margin, lo, hi)) {
+    if (!cell_window(cdr.frame, p, p, reach + t, lo, hi)) {
       detail::fail("mesh_bound", "point", "lies more than 2^40 cells from the image's origin");
     }
-    best[0] = best[1] = kInf;
-    for_each_ball(cdr, lo, hi, [&](const Ball& b, int side) {
+    if (!values.covers(lo, hi)) return point_in(cdr, reach, ImageValues{&cdr}, p);
+    double best[2] = {kInf, kInf};
+    for_each_near_ball(cdr, values, lo, hi, p, t, [&](const Ball& b, int side) {
       best[side] = std::min(best[side], ball_gap_up(b, p));
     });
-    const double clear = margin - reach_;
-    if ((best[0] <= clear && best[1] <= clear) || margin >= kMaxReachCells * sigma) break;
-    margin = std::min(2.0 * margin, kMaxReachCells * sigma);
+    if ((best[0] <= t && best[1] <= t) || t >= cap) return std::max(best[0], best[1]);
   }
-  return std::max(best[0], best[1]);
 }
 
-double BoundField::triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {
-  return triangle(a, b, c, 0.0);
-}
-
-double BoundField::triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
-                            double enough) const {
-  check_point(a, "a");
-  check_point(b, "b");
-  check_point(c, "c");
-  const Cdr<3>& cdr = *cdr_;
+/// A certified upper bound of max ε over the closed triangle abc (inside the upward scope;
+/// vertices checked). Candidates: the balls within t + ρ of the centroid g (ρ: g's farthest
+/// vertex), so a skipped ball is more than t from every point of the triangle; once both sides
+/// are ≤ t no skipped ball could lower any part of the bound.
+template <class Values>
+double triangle_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& a, const V3& b,
+                   const V3& c, double enough, int max_depth = 4) {
   const double sigma = cdr.frame.sigma;
-  RoundingScope scope(RoundingScope::Mode::upward);
-  V3 lo, hi, g;
+  const double cap = BoundField::kMaxReachCells * sigma;
+  V3 g;
   double scale = 0;
   for (int i = 0; i < 3; ++i) {
-    lo[i] = std::min(a[i], std::min(b[i], c[i]));
-    hi[i] = std::max(a[i], std::max(b[i], c[i]));
     g[i] = (a[i] + b[i] + c[i]) / 3.0;
-    scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+    scale = std::max(scale, std::max(std::fabs(a[i]), std::max(std::fabs(b[i]), std::fabs(c[i]))));
   }
   const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
   TriangleSearch s;
   s.tolerance_absolute = cdr.quant.gamma / 16.0;
   s.enough = enough;
+  s.max_depth = max_depth;
   s.eta = scale * 0x1p-50;
-  double margin = reach_ + 0.5 * sigma;
-  double result = kInf;
-  while (true) {
-    Index<3> klo, khi;
-    if (!cell_window(cdr.frame, lo, hi, margin, klo, khi)) {
+  // The first threshold: what the caller would be content with, or a quarter cell.
+  const double first = enough > 0.0 ? std::max(enough, sigma / 16.0) : sigma / 4.0;
+  for (double t = first;; t = std::min(2.0 * t, cap)) {
+    Index<3> lo, hi;
+    if (!cell_window(cdr.frame, g, g, reach + t + rho, lo, hi)) {
       detail::fail("mesh_bound", "triangle", "lies more than 2^40 cells from the image's origin");
     }
-    if (window_cells(klo, khi) > (std::int64_t{1} << 21)) {
+    if (window_cells(lo, hi) > (std::int64_t{1} << 21)) {
       // A huge triangle: its vertices' bounds plus the Lipschitz term (certified, loose).
-      const double pa = point(a), pb = point(b), pc = point(c);
+      const double pa = point_in(cdr, reach, values, a), pb = point_in(cdr, reach, values, b),
+                   pc = point_in(cdr, reach, values, c);
       const double ab = distance_up(a, b), bc = distance_up(b, c), ca = distance_up(c, a);
       return std::min(pa + std::max(ab, ca),
                       std::min(pb + std::max(ab, bc), pc + std::max(bc, ca)));
     }
+    if (!values.covers(lo, hi))
+      return triangle_in(cdr, reach, ImageValues{&cdr}, a, b, c, enough, max_depth);
     Candidates cand;
-    for_each_ball(cdr, klo, khi,
-                  [&](const Ball& ball, int side) { cand.side[side].push_back(ball); });
-    // A ball outside the window is farther than `margin` from the bounding box, so its gap at
-    // every point of the triangle exceeds margin − rad(m): once both sides are below that, no
-    // other ball can lower any part of the bound.
-    const double clear = margin - reach_;
+    for_each_near_ball(cdr, values, lo, hi, g, t + rho,
+                       [&](const Ball& ball, int side) { cand.side[side].push_back(ball); });
     double side[2];
-    for (int k = 0; k < 2; ++k) {
-      // Keep what can matter anywhere on the triangle (approximate: d ≥ (‖g − c‖ − r) − ρ).
-      double first = kInf;
-      for (const Ball& ball : cand.side[k]) {
-        first =
-            std::min(first, std::max(ball_gap_approx(ball, a),
-                                     std::max(ball_gap_approx(ball, b), ball_gap_approx(ball, c))));
-      }
-      prune(cand.side[k], g, rho, first);
-      side[k] = side_bound(std::move(cand.side[k]), a, b, c, 0, s);
-    }
-    result = std::max(side[0], side[1]);
-    if ((side[0] <= clear && side[1] <= clear) || margin >= kMaxReachCells * sigma) break;
-    margin = std::min(2.0 * margin, kMaxReachCells * sigma);
+    for (int k = 0; k < 2; ++k) side[k] = side_bound(std::move(cand.side[k]), a, b, c, 0, s);
+    if ((side[0] <= t && side[1] <= t) || t >= cap) return std::max(side[0], side[1]);
   }
-  return result;
 }
 
-bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {
-  check_point(a, "a");
-  check_point(b, "b");
-  check_point(c, "c");
-  const Cdr<3>& cdr = *cdr_;
-  RoundingScope scope(RoundingScope::Mode::upward);
-  V3 lo, hi;
+/// True when the closed triangle abc certainly meets no ball (inside the upward scope).
+template <class Values>
+bool separates_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& a, const V3& b,
+                  const V3& c) {
+  V3 lo, hi, g;
   for (int i = 0; i < 3; ++i) {
     lo[i] = std::min(a[i], std::min(b[i], c[i]));
     hi[i] = std::max(a[i], std::max(b[i], c[i]));
+    g[i] = (a[i] + b[i] + c[i]) / 3.0;
   }
-  // Every ball that meets the triangle has its centre within rad(m) of it.
+  // Every point of the triangle is within ρ (rounded up) of g, so a ball that meets it has
+  // ‖g − ċ(q)‖ < r + ρ: for_each_near_ball with reach ρ passes every such ball (its margin is far
+  // above the error of its plain arithmetic), and its centre lies within rad(m) of the box.
+  const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
   Index<3> klo, khi;
-  if (!cell_window(cdr.frame, lo, hi, reach_, klo, khi)) return false;
+  if (!cell_window(cdr.frame, lo, hi, reach, klo, khi)) return false;
   if (window_cells(klo, khi) > (std::int64_t{1} << 24)) return false;  // undecided: too large
-  // The triangle's geometry, enclosed: edges, the normal N = (b − a) × (c − a), and per edge the
+  if (!values.covers(klo, khi)) return separates_in(cdr, reach, ImageValues{&cdr}, a, b, c);
+  // The triangle's geometry, enclosed: the normal N = (b − a) × (c − a), and per edge the
   // in-plane outward direction m = e × N (for a → b, b → c, c → a).
-  const auto iv = [](const V3& p) {
-    return std::array<Interval, 3>{Interval::raw(p[0], p[0]), Interval::raw(p[1], p[1]),
-                                   Interval::raw(p[2], p[2])};
-  };
-  const std::array<Interval, 3> P[3] = {iv(a), iv(b), iv(c)};
   using I3 = std::array<Interval, 3>;
+  const auto iv = [](const V3& p) {
+    return I3{Interval::raw(p[0], p[0]), Interval::raw(p[1], p[1]), Interval::raw(p[2], p[2])};
+  };
+  const I3 P[3] = {iv(a), iv(b), iv(c)};
   const auto sub3 = [](const I3& x, const I3& y) {
     return I3{upward::sub(x[0], y[0]), upward::sub(x[1], y[1]), upward::sub(x[2], y[2])};
   };
@@ -344,28 +379,25 @@ bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<
     M2[e] = dot(M[e], M[e]);
   }
   bool separated = true;
-  detail::for_each_index<3>(klo, khi, [&](const Index<3>& q) {
-    const std::int32_t u = cdr.value(q);
-    if (u == 0) return true;
-    const Ball ball = ball_of(cdr, q, u);
+  for_each_near_ball(cdr, values, klo, khi, g, rho, [&](const Ball& ball, int) {
+    if (!separated) return;
     const double r2 = ball.r_hi * ball.r_hi;  // rounded up
     // The box's distance first: a lower bound of the distance to the triangle.
-    Interval box2 = Interval::raw(0.0, 0.0);
+    double box2 = 0.0;
     for (int i = 0; i < 3; ++i) {
       const Interval& ci = ball.centre[static_cast<std::size_t>(i)];
       const double gap =
           std::max(0.0, std::max(upward::sub_down(lo[i], ci.hi), upward::sub_down(ci.lo, hi[i])));
-      box2 = upward::add(box2, Interval::raw(upward::mul_down(gap, gap), gap * gap));
+      box2 = upward::add_down(box2, upward::mul_down(gap, gap));
     }
-    if (box2.lo >= r2) return true;
+    if (box2 >= r2) return;
     if (!planar) {
       separated = false;  // undecided
-      return false;
+      return;
     }
     // d(c, T)² ≥ h² + max_e (s_e⁺)²: h the distance to the plane, s_e the signed distance of the
     // centre's projection from edge e's line, positive outside (T lies in each edge's half-plane).
-    const I3 w = sub3(ball.centre, P[0]);
-    const Interval hn = dot(w, N);
+    const Interval hn = dot(sub3(ball.centre, P[0]), N);
     const Interval h2 = upward::div(upward::sqr(hn), N2);
     double outside = 0.0;  // lower bound of max_e (s_e⁺)²
     for (int e = 0; e < 3; ++e) {
@@ -374,14 +406,44 @@ bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<
         outside = std::max(outside, upward::div(upward::sqr(sn), M2[e]).lo);
       }
     }
-    const double lower = upward::add_down(h2.lo, outside);
-    if (!(lower >= r2)) {
-      separated = false;  // meets the ball, or too close to decide
-      return false;
-    }
-    return true;
+    const double lower = upward::add_down(std::max(h2.lo, 0.0), outside);
+    if (!(lower >= r2)) separated = false;  // meets the ball, or too close to decide
   });
   return separated;
+}
+
+}  // namespace
+
+// ---- BoundField
+// ----------------------------------------------------------------------------------
+
+BoundField::BoundField(const Cdr<3>& cdr) : cdr_(&cdr), reach_(cdr.quant.rad(cdr.quant.m).hi) {}
+
+double BoundField::point(const Vec<3>& p) const {
+  check_point(p, "point");
+  RoundingScope scope(RoundingScope::Mode::upward);
+  return point_in(*cdr_, reach_, ImageValues{cdr_}, p);
+}
+
+double BoundField::triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {
+  return triangle(a, b, c, 0.0);
+}
+
+double BoundField::triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
+                            double enough) const {
+  check_point(a, "a");
+  check_point(b, "b");
+  check_point(c, "c");
+  RoundingScope scope(RoundingScope::Mode::upward);
+  return triangle_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c, enough);
+}
+
+bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {
+  check_point(a, "a");
+  check_point(b, "b");
+  check_point(c, "c");
+  RoundingScope scope(RoundingScope::Mode::upward);
+  return separates_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c);
 }
 
 // ---- mesh_bound
@@ -423,6 +485,61 @@ double min_angle_percentile(const Mesh<3>& mesh, double percent) {
   return smallest[rank - 1];
 }
 
+namespace {
+
+/// Items (vertices or triangles) grouped by the 8³-cell block of a point of theirs, in a fixed
+/// order (block, then item): each group's values are read once into a window around its block.
+struct Buckets {
+  std::vector<std::uint32_t> items;  // item indices, grouped
+  std::vector<std::size_t> start;    // group g is items[start[g], start[g + 1])
+  std::vector<Index<3>> block;       // group g's block
+};
+
+Buckets bucket(const Frame<3>& f, std::size_t count, const std::function<V3(std::size_t)>& at) {
+  std::vector<std::pair<Index<3>, std::uint32_t>> keyed(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const V3 p = at(k);
+    Index<3> key;
+    for (int i = 0; i < 3; ++i) {
+      const double t = std::floor((p[i] - f.origin[i]) / f.sigma);
+      const auto cell = static_cast<std::int64_t>(std::clamp(t, -kMaxCellOffset, kMaxCellOffset));
+      key[i] = detail::floor_div(cell, 8);
+    }
+    keyed[k] = {key, static_cast<std::uint32_t>(k)};
+  }
+  const auto less = [](const std::pair<Index<3>, std::uint32_t>& x,
+                       const std::pair<Index<3>, std::uint32_t>& y) {
+    for (int i = 2; i >= 0; --i) {
+      if (x.first[i] != y.first[i]) return x.first[i] < y.first[i];
+    }
+    return x.second < y.second;
+  };
+  std::sort(keyed.begin(), keyed.end(), less);
+  Buckets b;
+  b.items.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    if (k == 0 || !(keyed[k].first == keyed[k - 1].first)) {
+      b.start.push_back(k);
+      b.block.push_back(keyed[k].first);
+    }
+    b.items.push_back(keyed[k].second);
+  }
+  b.start.push_back(count);
+  return b;
+}
+
+/// The values of block `key`'s cells grown by `margin` cells on every side.
+void read_block(const Cdr<3>& cdr, const Index<3>& key, std::int64_t margin, detail::Window<3>& w) {
+  Index<3> lo, extent;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = key[i] * 8 - margin;
+    extent[i] = 8 + 2 * margin;
+  }
+  detail::fill_window<3>(cdr, lo, extent, w);
+}
+
+}  // namespace
+
 MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
   const std::size_t count = mesh.simplices.size();
   for (std::size_t t = 0; t < count; ++t) {
@@ -443,52 +560,99 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
   MeshBound out;
   out.triangles = static_cast<std::int64_t>(count);
   out.min_angle_p1 = min_angle_percentile(mesh, 1.0);
-  const BoundField field(cdr);
-  constexpr std::int64_t kPiece = 1024;
-  const auto total = static_cast<std::int64_t>(count);
-  const std::int64_t pieces = (total + kPiece - 1) / kPiece;
+  if (count == 0) {
+    out.separates = true;  // no triangle meets a ball
+    return out;
+  }
+  const double reach = cdr.quant.rad(cdr.quant.m).hi;
+  const double sigma = cdr.frame.sigma;
+  // The window around a block holds what the first search of a point or a triangle of about a
+  // cell needs (rad(m) + σ + 2ρ); anything larger falls back to reading the image cell by cell.
+  const auto margin = static_cast<std::int64_t>(std::ceil(reach / sigma)) + 6;
+
   // Pass 1: every used vertex's ε; the largest is a floor under the result, so a triangle whose
   // bound is already below it needs no refinement (the maximum cannot change).
-  std::vector<double> vertex_bound(mesh.vertices.size(), 0.0);
   std::vector<char> used(mesh.vertices.size(), 0);
   for (const auto& s : mesh.simplices)
     for (const auto v : s) used[v] = 1;
-  const auto vertices = static_cast<std::int64_t>(mesh.vertices.size());
-  detail::parallel_chunks_in_arena((vertices + kPiece - 1) / kPiece, exec, [&](std::int64_t k) {
-    for (std::int64_t v = k * kPiece; v < std::min(vertices, (k + 1) * kPiece); ++v) {
-      const auto s = static_cast<std::size_t>(v);
-      if (used[s]) vertex_bound[s] = field.point(mesh.vertices[s]);
-    }
-  });
+  std::vector<std::uint32_t> used_vertices;
+  for (std::size_t v = 0; v < used.size(); ++v)
+    if (used[v]) used_vertices.push_back(static_cast<std::uint32_t>(v));
+  const Buckets vb = bucket(cdr.frame, used_vertices.size(),
+                            [&](std::size_t k) { return mesh.vertices[used_vertices[k]]; });
+  std::vector<double> vertex_bound(used_vertices.size(), 0.0);
+  detail::parallel_chunks_in_arena(
+      static_cast<std::int64_t>(vb.block.size()), exec, [&](std::int64_t g) {
+        const auto gs = static_cast<std::size_t>(g);
+        detail::Window<3> w;
+        read_block(cdr, vb.block[gs], margin, w);
+        RoundingScope scope(RoundingScope::Mode::upward);
+        for (std::size_t k = vb.start[gs]; k < vb.start[gs + 1]; ++k) {
+          const std::uint32_t item = vb.items[k];
+          vertex_bound[item] =
+              point_in(cdr, reach, WindowValues{&w}, mesh.vertices[used_vertices[item]]);
+        }
+      });
   double floor_bound = 0;
   for (const double e : vertex_bound) floor_bound = std::max(floor_bound, e);
-  std::vector<double> piece_bound(static_cast<std::size_t>(pieces), 0.0);
-  std::vector<char> piece_separates(static_cast<std::size_t>(pieces), 1);
+
+  // Pass 2: every triangle's coarse bound (one level: convexity and Lipschitz, no subdivision),
+  // and separation, by the block of its first vertex.
+  const Buckets tb =
+      bucket(cdr.frame, count, [&](std::size_t t) { return mesh.vertices[mesh.simplices[t][0]]; });
+  std::vector<double> coarse(count, 0.0);
   // Once one triangle meets a ball the answer is false whatever the rest give: stop testing.
   std::atomic<bool> met{false};
-  detail::parallel_chunks_in_arena(pieces, exec, [&](std::int64_t k) {
-    double worst = 0;
-    bool separates = true;
-    for (std::int64_t t = k * kPiece; t < std::min(total, (k + 1) * kPiece); ++t) {
-      const auto& s = mesh.simplices[static_cast<std::size_t>(t)];
-      const V3& a = mesh.vertices[s[0]];
-      const V3& b = mesh.vertices[s[1]];
-      const V3& c = mesh.vertices[s[2]];
-      worst = std::max(worst, field.triangle(a, b, c, floor_bound));
-      if (separates && !met.load(std::memory_order_relaxed)) {
-        separates = field.triangle_separates(a, b, c);
-        if (!separates) met = true;
-      }
-    }
-    piece_bound[static_cast<std::size_t>(k)] = worst;
-    piece_separates[static_cast<std::size_t>(k)] = separates ? 1 : 0;
+  detail::parallel_chunks_in_arena(
+      static_cast<std::int64_t>(tb.block.size()), exec, [&](std::int64_t g) {
+        const auto gs = static_cast<std::size_t>(g);
+        detail::Window<3> w;
+        read_block(cdr, tb.block[gs], margin, w);
+        RoundingScope scope(RoundingScope::Mode::upward);
+        const WindowValues values{&w};
+        for (std::size_t k = tb.start[gs]; k < tb.start[gs + 1]; ++k) {
+          const std::uint32_t t = tb.items[k];
+          const auto& s = mesh.simplices[t];
+          const V3& a = mesh.vertices[s[0]];
+          const V3& b = mesh.vertices[s[1]];
+          const V3& c = mesh.vertices[s[2]];
+          coarse[t] = triangle_in(cdr, reach, values, a, b, c, floor_bound, 0);
+          if (!met.load(std::memory_order_relaxed) && !separates_in(cdr, reach, values, a, b, c)) {
+            met = true;
+          }
+        }
+      });
+  // Pass 3: refine (subdivide) triangles in decreasing order of their coarse bound, until the
+  // next coarse bound is no more than the largest refined one R: a triangle skipped then has
+  // refined ≤ coarse ≤ R, so the result is the maximum of every triangle's refined bound
+  // whatever the batches and threads (each refined bound depends on its triangle only).
+  std::vector<std::uint32_t> order(count);
+  for (std::size_t t = 0; t < count; ++t) order[t] = static_cast<std::uint32_t>(t);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return coarse[x] != coarse[y] ? coarse[x] > coarse[y] : x < y;
   });
-  out.hausdorff_bound = floor_bound;
-  out.separates = true;
-  for (std::int64_t k = 0; k < pieces; ++k) {
-    out.hausdorff_bound = std::max(out.hausdorff_bound, piece_bound[static_cast<std::size_t>(k)]);
-    out.separates = out.separates && piece_separates[static_cast<std::size_t>(k)] != 0;
+  double refined_max = floor_bound;
+  constexpr std::size_t kBatch = 256;
+  std::vector<double> refined(kBatch, 0.0);
+  for (std::size_t first = 0; first < count && coarse[order[first]] > refined_max;
+       first += kBatch) {
+    const std::size_t n = std::min(kBatch, count - first);
+    const double skip_below = refined_max;
+    detail::parallel_chunks_in_arena(static_cast<std::int64_t>(n), exec, [&](std::int64_t k) {
+      const std::uint32_t t = order[first + static_cast<std::size_t>(k)];
+      double r = coarse[t];
+      if (r > skip_below) {
+        const auto& s = mesh.simplices[t];
+        RoundingScope scope(RoundingScope::Mode::upward);
+        r = triangle_in(cdr, reach, ImageValues{&cdr}, mesh.vertices[s[0]], mesh.vertices[s[1]],
+                        mesh.vertices[s[2]], floor_bound);
+      }
+      refined[static_cast<std::size_t>(k)] = std::min(r, coarse[t]);
+    });
+    for (std::size_t k = 0; k < n; ++k) refined_max = std::max(refined_max, refined[k]);
   }
+  out.hausdorff_bound = refined_max;
+  out.separates = !met.load();
   return out;
 }
 

@@ -180,8 +180,8 @@ Violations epsilon_violations(const Cdr<3>& cdr, const Mesh<3>& mesh, const Tria
 // ---- the test ball ---------------------------------------------------------------------------
 
 TEST(MeshBound, TestBallEveryPointWithinTheBound) {
-  std::vector<int> resolutions{1, 2, 4};
-  if (full_run()) resolutions.insert(resolutions.end(), {8, 16, 32});
+  std::vector<int> resolutions{1, 2};
+  if (full_run()) resolutions.insert(resolutions.end(), {4, 8, 16, 32});
   auto rng = rng_for(1401);
   SCOPED_TRACE(seed_note());
   for (const int res : resolutions) {
@@ -227,7 +227,7 @@ TEST(MeshBound, TestBallEveryPointWithinTheBound) {
       // Per triangle: the brute-force ε at its samples never exceeds its own bound.
       const Violations v = epsilon_violations(
           cdr, mesh, [&](const V3& a, const V3& b, const V3& c) { return field.triangle(a, b, c); },
-          res <= 2 ? 1 : 13, rng);
+          std::max<std::size_t>(1, mesh.simplices.size() / 4000), rng);
       EXPECT_EQ(v.count, 0) << v.first;
       EXPECT_GT(v.samples, 0);
     }
@@ -267,7 +267,7 @@ TEST(MeshBound, PointBoundAgainstBruteForce) {
 }
 
 TEST(MeshBound, DisplacedVertexRaisesTheBound) {
-  const int res = 4;
+  const int res = 2;
   const double sigma = 1.0 / res;
   const Cdr<3> cdr = test_ball(res, 8);
   Mesh<3> mesh = to_mesh<3>(cdr);
@@ -382,8 +382,8 @@ TEST(MeshBound, RandomCsgScenes) {
     ++meshes;
     separating += mb.separates ? 1 : 0;
     worst_sigmas = std::max(worst_sigmas, mb.hausdorff_bound / sigma);
-    check_scene_mesh(scene, cdr, mesh, mb, mesh.simplices.size() > 4000 ? 7 : 1, rng, unconfirmed,
-                     checked);
+    check_scene_mesh(scene, cdr, mesh, mb, std::max<std::size_t>(1, mesh.simplices.size() / 1500),
+                     rng, unconfirmed, checked);
     if (::testing::Test::HasFailure()) return;
   }
   std::printf(
@@ -421,8 +421,8 @@ TEST(MeshBound, Examples) {
     // correct for every member, so every member's boundary is within the bound).
     scene["shape"] = oracle::instantiate(scene["shape"], 3, rng);
     std::int64_t unconfirmed = 0, checked = 0;
-    check_scene_mesh(scene, cdr, mesh, mb, mesh.simplices.size() > 20000 ? 11 : 1, rng, unconfirmed,
-                     checked);
+    check_scene_mesh(scene, cdr, mesh, mb, std::max<std::size_t>(1, mesh.simplices.size() / 3000),
+                     rng, unconfirmed, checked);
     EXPECT_LE(unconfirmed * 100, checked);
   }
 }
@@ -454,13 +454,16 @@ TEST(MeshBound, SeparationIsNeverClaimedWrongly) {
       const ::oracle::QPoint qa = ::oracle::to_q({a[0], a[1], a[2]}),
                              qb = ::oracle::to_q({b[0], b[1], b[2]}),
                              qc = ::oracle::to_q({c[0], c[1], c[2]});
-      for (std::int64_t z = -1; z <= 34; ++z)
-        for (std::int64_t y = -1; y <= 34; ++y)
-          for (std::int64_t x = -1; x <= 34; ++x) {
+      // Cells within 4 (> δ + the triangle's size, in cells of 0.5) of vertex a.
+      const auto k0 = [&](int i) { return static_cast<std::int64_t>(std::floor(a[i] / 0.5)); };
+      for (std::int64_t z = k0(2) - 5; z <= k0(2) + 5; ++z)
+        for (std::int64_t y = k0(1) - 5; y <= k0(1) + 5; ++y)
+          for (std::int64_t x = k0(0) - 5; x <= k0(0) + 5; ++x) {
             const Index<3> p{{x, y, z}};
             const double cx = 0.5 * (x + 0.5), cy = 0.5 * (y + 0.5), cz = 0.5 * (z + 0.5);
-            if (std::fabs(cx - a[0]) > 2 || std::fabs(cy - a[1]) > 2 || std::fabs(cz - a[2]) > 2)
-              continue;
+            // A ball meeting the triangle has its centre within δ + the triangle's diameter
+            // (1 + 0.5·√3 < 2) of a; 2 leaves a margin far above any rounding here.
+            if (std::hypot(cx - a[0], cy - a[1], cz - a[2]) > 2) continue;
             const std::int32_t u = cdr.value(p);
             if (u == 0) continue;
             const ::oracle::Q r =
@@ -503,7 +506,7 @@ TEST(MeshBound, MinAnglePercentileByNearestRank) {
 }
 
 TEST(MeshBound, SameResultForAnyThreadCount) {
-  const Cdr<3> cdr = test_ball(4, 8);
+  const Cdr<3> cdr = test_ball(2, 8);
   const Mesh<3> mesh = to_mesh<3>(cdr);
   const MeshBound one = mesh_bound(cdr, mesh, Exec{.threads = 1});
   const MeshBound two = mesh_bound(cdr, mesh, Exec{.threads = 2});

@@ -32,7 +32,7 @@ message(STATUS "Python module: ${CEDAR_PYTHON_DIR}/cedar for ${Python_EXECUTABLE
                "(pybind11 ${pybind11_VERSION})")
 
 pybind11_add_module(cedar_python MODULE NO_EXTRAS cedar_module.cpp bind_mesh_import.cpp
-                    bind_operations.cpp bind_slices.cpp)
+                    bind_operations.cpp bind_slices.cpp bind_mesh_bound.cpp)
 set_target_properties(cedar_python PROPERTIES OUTPUT_NAME _cedar
                       LIBRARY_OUTPUT_DIRECTORY ${CEDAR_PYTHON_DIR}/cedar)
 target_link_libraries(cedar_python PRIVATE cedar cedar_warnings)

@@ -693,4 +693,5 @@ PYBIND11_MODULE(_cedar, mod) {
   bind_mesh_import(mod);
   bind_operations(mod);
   bind_slices(mod);
+  bind_mesh_bound(mod);
 }

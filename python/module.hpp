@@ -114,5 +114,6 @@ bool is_mesh_path(const std::string& path);
 void bind_mesh_import(py::module_& mod);
 void bind_operations(py::module_& mod);
 void bind_slices(py::module_& mod);
+void bind_mesh_bound(py::module_& mod);  // bind_mesh_bound.cpp: the certificate (issue 14)
 
 }  // namespace cedar::python

@@ -205,10 +205,12 @@ TEST(MeshBound, TestBallEveryPointWithinTheBound) {
       }
       for (const V3& v : mesh.vertices) worst_vertex = std::max(worst_vertex, ball_distance(v));
       // Looseness. The certificate cannot know where in the uncertain region ∂K the surface
-      // runs, so against the exact distance it is loose by ε's own width over the mesh's error
-      // (measured 2.5–12 here, largest at b ≥ 8 where the vertices are accurate and ε is set by
-      // the gaps between balls, ~0.2σ: docs/mesh_bound.md). Against the largest vertex ε (what
-      // the CDR certifies at the vertices, exact up to rounding) the triangle term costs little.
+      // runs: ε is about 0.2σ + γ/2 wherever the mesh is (the gaps between balls of radius
+      // ≤ δ = 2σ sampled σ apart), while the mesh's vertex error falls like σ² at b ≥ 8. So the
+      // factor over the worst vertex grows as σ shrinks: measured 2.5–3.7 at 1/σ = 1, up to 47 at
+      // 1/σ = 16, b = 16 (docs/mesh_bound.md has the table). What is asserted: the bound scales
+      // with σ (≤ 0.6σ here, every b), and against the largest vertex ε (what the CDR certifies at
+      // the vertices, exact up to rounding) the triangle term costs at most 2×.
       const BoundField field(cdr);
       double vertex_eps = 0;
       for (const V3& v : mesh.vertices) vertex_eps = std::max(vertex_eps, field.point(v));
@@ -221,7 +223,8 @@ TEST(MeshBound, TestBallEveryPointWithinTheBound) {
           res, bits, mesh.simplices.size(), mb.hausdorff_bound, mb.hausdorff_bound * res,
           vertex_eps, interior, static_cast<double>(worst_vertex),
           static_cast<double>(worst_sample), looseness, mb.separates ? 1 : 0, mb.min_angle_p1);
-      EXPECT_LE(looseness, 16.0);
+      EXPECT_LE(mb.hausdorff_bound, 0.6 / res);
+      EXPECT_GE(looseness, 1.0);
       EXPECT_GE(interior, 1.0);
       EXPECT_LE(interior, 2.0);
       // Per triangle: the brute-force ε at its samples never exceeds its own bound.

@@ -624,8 +624,11 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
       });
   // Pass 3: refine (subdivide) triangles in decreasing order of their coarse bound, until the
   // next coarse bound is no more than the largest refined one R: a triangle skipped then has
-  // refined ≤ coarse ≤ R, so the result is the maximum of every triangle's refined bound
-  // whatever the batches and threads (each refined bound depends on its triangle only).
+  // refined ≤ coarse ≤ R, so the result is the maximum R* of every triangle's refined bound
+  // (refined with enough = the floor). A batch refines with enough = the R before it: a
+  // subdivision stopped early returns a value ≤ that R ≤ R*, and the rest of the tree is the
+  // same, so each triangle's value lies between its own refined bound and max(R, it), and the
+  // result is still R*, whatever the batches and threads.
   std::vector<std::uint32_t> order(count);
   for (std::size_t t = 0; t < count; ++t) order[t] = static_cast<std::uint32_t>(t);
   std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
@@ -645,7 +648,7 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
         const auto& s = mesh.simplices[t];
         RoundingScope scope(RoundingScope::Mode::upward);
         r = triangle_in(cdr, reach, ImageValues{&cdr}, mesh.vertices[s[0]], mesh.vertices[s[1]],
-                        mesh.vertices[s[2]], floor_bound);
+                        mesh.vertices[s[2]], skip_below);
       }
       refined[static_cast<std::size_t>(k)] = std::min(r, coarse[t]);
     });

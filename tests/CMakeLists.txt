@@ -353,3 +353,10 @@ set_tests_properties(slice_pictures PROPERTIES LABELS unit)
 # Issue 14: the certificate of a mesh (mesh_bound, BoundField) against exact distances, a
 # brute-force ε and the exact point–triangle distance (docs/mesh_bound.md).
 cedar_test(mesh_bound_test SOURCES mesh/mesh_bound_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+# Issue 14: a planted defect in the certificate (the triangles' interior term dropped) must be
+# caught by the ball test's brute-force ε at sampled points (docs/testing.md "Sabotage").
+if(NOT CEDAR_SANITIZE)
+  cedar_mutant_test(mesh_bound_test mesh/mesh_bound_test.cpp)
+  target_link_libraries(mesh_bound_test_mutant PRIVATE ${GMPXX_LIBRARY})
+  cedar_mutation(mesh_bound_test bound_vertices_only "MeshBound.TestBallEveryPointWithinTheBound")
+endif()

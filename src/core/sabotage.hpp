@@ -16,6 +16,8 @@
 //   tape_ball         the compiled tape's ball radii are 2 % larger than the node tree's: every
 //                     builder evaluates another shape than the scene's (the property checks of
 //                     src/verify walk the tree, so they see it; sharing the tape, they could not)
+//   bound_vertices_only  mesh_bound / BoundField::triangle (issue 14): a triangle's bound is the
+//                     largest of its vertices' ε, without the term for its interior
 //
 // An unknown name aborts the program with a message, so a misspelt mutation cannot pass as a
 // caught one. Hooks are applied at the output boundary (finished images and meshes), except the
@@ -45,6 +47,7 @@ enum class Mutation : std::uint8_t {
   flipped_face,
   csg_overclaim,
   tape_ball,
+  bound_vertices_only,
 };
 
 #if defined(CEDAR_SABOTAGE_HOOKS)
@@ -52,10 +55,14 @@ enum class Mutation : std::uint8_t {
 inline Mutation parse_mutation(const char* name) noexcept {
   if (name == nullptr || *name == '\0') return Mutation::none;
   static constexpr std::pair<const char*, Mutation> kNames[] = {
-      {"quantiser_up", Mutation::quantiser_up},   {"quantiser_down", Mutation::quantiser_down},
-      {"sign_per_tile", Mutation::sign_per_tile}, {"dropped_triangle", Mutation::dropped_triangle},
-      {"flipped_face", Mutation::flipped_face},   {"csg_overclaim", Mutation::csg_overclaim},
+      {"quantiser_up", Mutation::quantiser_up},
+      {"quantiser_down", Mutation::quantiser_down},
+      {"sign_per_tile", Mutation::sign_per_tile},
+      {"dropped_triangle", Mutation::dropped_triangle},
+      {"flipped_face", Mutation::flipped_face},
+      {"csg_overclaim", Mutation::csg_overclaim},
       {"tape_ball", Mutation::tape_ball},
+      {"bound_vertices_only", Mutation::bound_vertices_only},
   };
   for (const auto& [text, m] : kNames)
     if (std::strcmp(text, name) == 0) return m;
@@ -148,6 +155,11 @@ Mesh<n> sabotage_mesh(Mesh<n> mesh) {
   return mesh;
 }
 
+/// True when a triangle's certified bound should drop its interior term (issue 14).
+inline bool sabotage_bound_vertices_only() noexcept {
+  return active_mutation() == Mutation::bound_vertices_only;
+}
+
 #else  // the real library: no mutation, no cost
 
 inline constexpr std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t) noexcept {
@@ -164,6 +176,9 @@ Converted sabotage_cdr(Converted converted, const Root&) noexcept {
 template <int n, class M>
 M sabotage_mesh(M mesh) noexcept {
   return mesh;
+}
+inline constexpr bool sabotage_bound_vertices_only() noexcept {
+  return false;
 }
 
 #endif

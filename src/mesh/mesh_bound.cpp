@@ -32,6 +32,7 @@
 #include "core/errors.hpp"
 #include "core/index.hpp"
 #include "core/parallel.hpp"
+#include "core/sabotage.hpp"
 #include "core/window.hpp"
 
 namespace cedar {
@@ -292,6 +293,10 @@ double point_in(const Cdr<3>& cdr, double reach, const Values& values, const V3&
 template <class Values>
 double triangle_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& a, const V3& b,
                    const V3& c, double enough, int max_depth = 4) {
+  if (detail::sabotage_bound_vertices_only()) {  // a planted defect (test builds only)
+    return std::max(point_in(cdr, reach, values, a),
+                    std::max(point_in(cdr, reach, values, b), point_in(cdr, reach, values, c)));
+  }
   const double sigma = cdr.frame.sigma;
   const double cap = BoundField::kMaxReachCells * sigma;
   V3 g;

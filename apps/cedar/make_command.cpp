@@ -188,10 +188,9 @@ void add_make_command(CLI::App& app) {
     refuse_output_over_input(a->output, {a->scene});  // before any work (issue 11, bug 7)
     check_image_output(a->output);
     if (is_mesh_path(a->scene)) {
-      if (a->json) throw CLI::ValidationError("--json applies to scene inputs only (for now)");
       MeshMakeArgs m{a->scene,   a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,
                      a->delta,   a->delta_cells, a->bits, a->threads,
-                     a->thicken, a->domain};
+                     a->thicken, a->domain,      a->json};
       if (!runs_unsplit_work()) return;  // cedar-mpi: rank 0 makes it alone (docs/mpi.md)
       return make_from_mesh(m);
     }

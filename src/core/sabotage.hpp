@@ -25,6 +25,8 @@
 //                     kernel (cedar/detail/interval_upward.hpp) and every safe operation rounds
 //                     to nearest instead of outward
 //   rounding_down     RoundingScope(upward) rounds downward: upper bounds come out low
+//   bound_vertices_only  mesh_bound / BoundField::triangle (issue 14): a triangle's bound is the
+//                     largest of its vertices' ε, without the term for its interior
 // The two rounding mutations live in an inline public header (RoundingScope, cedar/interval.hpp),
 // which the tests compile too: cedar_mutant exports CEDAR_SABOTAGE_HOOKS and force-includes
 // core/sabotage_interval.hpp (the hooks' declarations) into whatever links it (tests only).
@@ -61,6 +63,7 @@ enum class Mutation : std::uint8_t {
   rounding_down,
   weak_only,
   moved_vertex,
+  bound_vertices_only,
 };
 
 #if defined(CEDAR_SABOTAGE_HOOKS)
@@ -74,6 +77,7 @@ inline Mutation parse_mutation(const char* name) noexcept {
       {"tape_ball", Mutation::tape_ball},         {"rounding_nearest", Mutation::rounding_nearest},
       {"rounding_down", Mutation::rounding_down}, {"weak_only", Mutation::weak_only},
       {"moved_vertex", Mutation::moved_vertex},
+      {"bound_vertices_only", Mutation::bound_vertices_only},
   };
   for (const auto& [text, m] : kNames)
     if (std::strcmp(text, name) == 0) return m;
@@ -178,6 +182,11 @@ Mesh<n> sabotage_mesh(Mesh<n> mesh) {
   return mesh;
 }
 
+/// True when a triangle's certified bound should drop its interior term (issue 14).
+inline bool sabotage_bound_vertices_only() noexcept {
+  return active_mutation() == Mutation::bound_vertices_only;
+}
+
 #else  // the real library: no mutation, no cost
 
 inline constexpr std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t) noexcept {
@@ -198,6 +207,9 @@ Converted sabotage_cdr(Converted converted, const Root&) noexcept {
 template <int n, class M>
 M sabotage_mesh(M mesh) noexcept {
   return mesh;
+}
+inline constexpr bool sabotage_bound_vertices_only() noexcept {
+  return false;
 }
 
 #endif

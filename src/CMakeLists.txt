@@ -39,6 +39,7 @@ set(CEDAR_LIBRARY_SOURCES
   io/cli_layers.cpp
   io/layer_masks.cpp
   io/png.cpp
+  mesh/adaptive_mesh.cpp
   mesh/bir_to_mesh.cpp
   mesh/cdr_to_mesh.cpp
   mesh/check_mesh.cpp

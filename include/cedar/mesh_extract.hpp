@@ -17,6 +17,12 @@ struct MeshOptions {
   std::uint64_t seed = 0;  ///< TIR meshes: the seed of the dilation's tie rule (SPEC §6.6)
   /// CDR meshes: accept δ < σ√n (see to_mesh(Cdr)); otherwise such an image is refused.
   bool allow_thin_band = false;
+  /// 3-D CDR meshes (issue 14, include/cedar/adaptive_mesh.hpp): simplify and improve the
+  /// marching-simplices mesh while every triangle's certified bound stays ≤ max_error.
+  bool adaptive = false;
+  /// The certified bound E the adaptive mesh keeps (world units); 0 = the default, the larger of
+  /// 1.5 × the plain mesh's certified bound and σ/4.
+  double max_error = 0.0;
 };
 
 /// seed Alg 10 [SPEC §7]: the faces between 1-cells and 0-cells (surround cells included), each

@@ -70,6 +70,7 @@
 #include <vector>
 
 #include "cedar/detail/format.hpp"
+#include "cedar/adaptive_mesh.hpp"
 #include "cedar/error.hpp"
 #include "cedar/kuhn.hpp"
 #include "cedar/mesh_extract.hpp"
@@ -779,6 +780,9 @@ Mesh<n> to_mesh(const Cdr<n>& cdr, const MeshOptions& options) {
                 ": a lattice edge crossing the boundary may have a saturated end, and its vertex "
                 "is then placed anywhere along it (SPEC §7); remake the image with delta >= "
                 "sigma*sqrt(n), or set MeshOptions::allow_thin_band");
+  }
+  if constexpr (n == 3) {
+    if (options.adaptive) return adaptive_mesh(cdr, options);  // issue 14: adaptive_mesh.cpp
   }
   Extractor<n> extractor(cdr);
   return detail::sabotage_mesh<n>(detail::in_arena(options.exec, [&] { return extractor.run(); }));

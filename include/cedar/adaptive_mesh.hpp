@@ -1,0 +1,42 @@
+#pragma once
+// Issue 14: certified adaptive meshes of a 3-D CDR. The plain marching-simplices mesh (to_mesh)
+// is simplified by edge collapses in the order of a quadric error (Garland–Heckbert 1997) and its
+// shape improved (tangential vertex relocation, edge flips raising the smallest angle); a change
+// is kept only if the mesh stays closed, manifold, oriented and free of self-intersections and
+// every triangle it touches has a certified bound BoundField::triangle ≤ E
+// (include/cedar/mesh_bound.hpp): every point of such a triangle is within E of ∂A for every
+// shape A the CDR is correct for. docs/adaptive_mesh.md states the rules.
+
+#include <cstdint>
+
+#include "cedar/cdr.hpp"
+#include "cedar/exec.hpp"
+#include "cedar/mesh.hpp"
+#include "cedar/mesh_extract.hpp"
+
+namespace cedar {
+
+/// What the adaptive meshing did (for reports and benchmarks).
+struct AdaptiveStats {
+  double max_error = 0.0;    ///< the E used
+  double plain_bound = 0.0;  ///< the certified bound of the plain mesh
+  std::int64_t plain_triangles = 0;
+  std::int64_t collapses = 0, flips = 0, relocations = 0;
+};
+
+/// The default E for a plain mesh of certified bound `plain_bound`: max(1.5 · plain_bound, σ/4).
+double default_max_error(const Cdr<3>& cdr, double plain_bound) noexcept;
+
+/// to_mesh(cdr, {.adaptive = true, .max_error = E}): the plain mesh, then adapt_mesh. Throws
+/// cedar::Error for a negative or non-finite max_error; Cancelled when options.exec says so.
+Mesh<3> adaptive_mesh(const Cdr<3>& cdr, const MeshOptions& options = {},
+                      AdaptiveStats* stats = nullptr);
+
+/// Simplifies and improves `mesh` (closed, manifold, oriented, without self-intersections — a
+/// plain mesh of `cdr`) within the certified bound `max_error`: every triangle created or moved
+/// has BoundField::triangle ≤ max_error; triangles never touched keep their own bound. Serial,
+/// in a fixed order: the same bytes for any thread count.
+Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec& exec = {},
+                   AdaptiveStats* stats = nullptr);
+
+}  // namespace cedar

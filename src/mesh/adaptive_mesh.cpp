@@ -1,0 +1,668 @@
+// Issue 14 (R): certified adaptive meshes — the plain marching-simplices mesh of a 3-D CDR,
+// simplified by quadric-ordered edge collapses (Garland & Heckbert 1997) and improved by edge
+// flips and tangential vertex relocation, every change kept only inside the certificate.
+//
+// Rules (docs/adaptive_mesh.md):
+// * A change replaces the triangles around one edge or vertex by new ones. It is kept only if
+//   (1) topology: a collapse (u, v) meets the link condition (the neighbours u and v share are
+//   exactly the two opposite vertices) and leaves every vertex at least 3 triangles; a flip
+//   (a, b) → (c, d) needs no edge (c, d) yet and a, b of degree ≥ 4 — so the mesh stays a closed,
+//   oriented 2-manifold of the same topology;
+//   (2) shape: every new triangle is non-degenerate, its normal turns by less than 60° from the
+//   triangle it replaces (no fold-over), and its smallest angle is at least min(θ, the smallest
+//   angle of the triangles replaced) — θ = 20° for collapses; relocations and flips must not lower
+//   the smallest angle at all, flips must raise it;
+//   (3) no self-intersection: every new triangle is tested exactly (triangle_intersection.hpp)
+//   against the triangles near it (a spatial hash of triangle boxes) and against the other new
+//   ones;
+//   (4) the certificate: BoundField::triangle(a, b, c) ≤ E for every new triangle.
+// * Order. Collapses come off a priority queue ordered by (quadric cost, u, v); the position is
+//   the quadric's minimiser when it is well conditioned and near the edge, else the better of the
+//   midpoint and the two ends; candidates are tried in order of cost. Flip and relocation sweeps
+//   visit triangles and vertices in index order. Everything is serial and in a fixed order, so the
+//   output is the same for any thread count.
+
+#include "cedar/adaptive_mesh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <queue>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "cedar/detail/format.hpp"
+#include "cedar/error.hpp"
+#include "core/parallel.hpp"
+#include "mesh/adaptive_bound_standin.hpp"  // until branch mesh-bound lands
+#include "mesh/triangle_intersection.hpp"
+
+namespace cedar {
+namespace {
+
+using std::size_t;
+using std::uint32_t;
+using std::uint64_t;
+using V3 = Vec<3>;
+using Tri = std::array<uint32_t, 3>;
+
+constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+constexpr double kCollapseAngle = 20.0;  // degrees: θ of the rule (2)
+constexpr double kFoldCos = 0.5;
+constexpr double kGoodAngle = 30.0;  // degrees: flips and relocations leave such rings alone //
+                                     // normals may turn by less than 60° per change
+
+V3 sub(const V3& a, const V3& b) {
+  return V3{{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
+}
+V3 add(const V3& a, const V3& b) {
+  return V3{{a[0] + b[0], a[1] + b[1], a[2] + b[2]}};
+}
+V3 scale(const V3& a, double s) {
+  return V3{{a[0] * s, a[1] * s, a[2] * s}};
+}
+double dot(const V3& a, const V3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+V3 cross(const V3& a, const V3& b) {
+  return V3{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+}
+double norm(const V3& a) {
+  return std::sqrt(dot(a, a));
+}
+
+/// The normal (b − a) × (c − a), of length twice the area.
+V3 normal(const V3& a, const V3& b, const V3& c) {
+  return cross(sub(b, a), sub(c, a));
+}
+
+/// The smallest angle in degrees (0 for a degenerate triangle).
+double min_angle(const V3& a, const V3& b, const V3& c) {
+  const double la = norm(sub(b, c)), lb = norm(sub(c, a)), lc = norm(sub(a, b));
+  const double twice_area = norm(normal(a, b, c));
+  if (!(twice_area > 0)) return 0.0;
+  // The smallest angle is opposite the shortest edge: sin = 2·area / (product of the other two).
+  double s, p;
+  if (la <= lb && la <= lc) {
+    s = twice_area, p = lb * lc;
+  } else if (lb <= lc) {
+    s = twice_area, p = la * lc;
+  } else {
+    s = twice_area, p = la * lb;
+  }
+  return std::asin(std::min(1.0, s / p)) * 180.0 / std::numbers::pi;
+}
+
+/// Non-degenerate well above rounding (check_mesh's threshold is 64·2⁻⁵²·ℓ²).
+bool usable(const V3& a, const V3& b, const V3& c) {
+  const double l =
+      std::max({dot(sub(b, a), sub(b, a)), dot(sub(c, b), sub(c, b)), dot(sub(a, c), sub(a, c))});
+  const double area2 = norm(normal(a, b, c));
+  return std::isfinite(area2) && area2 > 1e-9 * l;
+}
+
+/// A symmetric 4×4 quadric: Σ w (n·x + d)² over planes.
+struct Quadric {
+  std::array<double, 10> q{};  // a², ab, ac, ad, b², bc, bd, c², cd, d²
+  void add_plane(const V3& n, double d, double w) {
+    const double a = n[0], b = n[1], c = n[2];
+    const std::array<double, 10> t{a * a, a * b, a * c, a * d, b * b,
+                                   b * c, b * d, c * c, c * d, d * d};
+    for (size_t i = 0; i < 10; ++i) q[i] += w * t[i];
+  }
+  Quadric operator+(const Quadric& o) const {
+    Quadric r;
+    for (size_t i = 0; i < 10; ++i) r.q[i] = q[i] + o.q[i];
+    return r;
+  }
+  double eval(const V3& x) const {
+    const double X = x[0], Y = x[1], Z = x[2];
+    return q[0] * X * X + 2 * q[1] * X * Y + 2 * q[2] * X * Z + 2 * q[3] * X + q[4] * Y * Y +
+           2 * q[5] * Y * Z + 2 * q[6] * Y + q[7] * Z * Z + 2 * q[8] * Z + q[9];
+  }
+  /// The minimiser, when the 3×3 system is well conditioned.
+  bool minimiser(V3& x) const {
+    const double a = q[0], b = q[1], c = q[2], e = q[4], f = q[5], h = q[7];
+    const double det = a * (e * h - f * f) - b * (b * h - f * c) + c * (b * f - e * c);
+    const double scale_ = std::max({std::abs(a), std::abs(e), std::abs(h)});
+    if (!(std::abs(det) > 1e-6 * scale_ * scale_ * scale_)) return false;
+    const double r0 = -q[3], r1 = -q[6], r2 = -q[8];
+    x[0] = (r0 * (e * h - f * f) - b * (r1 * h - f * r2) + c * (r1 * f - e * r2)) / det;
+    x[1] = (a * (r1 * h - f * r2) - r0 * (b * h - f * c) + c * (b * r2 - r1 * c)) / det;
+    x[2] = (a * (e * r2 - r1 * f) - b * (b * r2 - r1 * c) + r0 * (b * f - e * c)) / det;
+    return std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
+  }
+};
+
+/// Triangle boxes in a uniform hash grid of side h; the candidates near a box.
+class SpatialHash {
+ public:
+  SpatialHash(const V3& origin, double h) : origin_(origin), h_(h) {}
+  void insert(uint32_t t, const V3& lo, const V3& hi) {
+    visit(lo, hi, [&](uint64_t k) { cells_[k].push_back(t); });
+  }
+  void erase(uint32_t t, const V3& lo, const V3& hi) {
+    visit(lo, hi, [&](uint64_t k) {
+      auto& v = cells_[k];
+      const auto it = std::find(v.begin(), v.end(), t);
+      if (it != v.end()) {
+        *it = v.back();
+        v.pop_back();
+      }
+    });
+  }
+  /// Calls f(t) for every triangle in a cell the box meets (possibly more than once).
+  template <class F>
+  void query(const V3& lo, const V3& hi, F&& f) const {
+    visit(lo, hi, [&](uint64_t k) {
+      const auto it = cells_.find(k);
+      if (it == cells_.end()) return;
+      for (const uint32_t t : it->second) f(t);
+    });
+  }
+
+ private:
+  template <class F>
+  void visit(const V3& lo, const V3& hi, F&& f) const {
+    std::array<int64_t, 3> a, b;
+    for (int i = 0; i < 3; ++i) {
+      a[static_cast<size_t>(i)] = static_cast<int64_t>(std::floor((lo[i] - origin_[i]) / h_));
+      b[static_cast<size_t>(i)] = static_cast<int64_t>(std::floor((hi[i] - origin_[i]) / h_));
+    }
+    for (int64_t z = a[2]; z <= b[2]; ++z)
+      for (int64_t y = a[1]; y <= b[1]; ++y)
+        for (int64_t x = a[0]; x <= b[0]; ++x)
+          f((static_cast<uint64_t>(x) & 0x1fffff) | ((static_cast<uint64_t>(y) & 0x1fffff) << 21) |
+            ((static_cast<uint64_t>(z) & 0x1fffff) << 42));
+  }
+  V3 origin_;
+  double h_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+};
+
+class Adapter {
+ public:
+  Adapter(const Cdr<3>& cdr, Mesh<3>&& mesh, double max_error, const Exec& exec)
+      : field_(cdr),
+        max_error_(max_error),
+        exec_(exec),
+        pos_(std::move(mesh.vertices)),
+        tri_(std::move(mesh.simplices)),
+        alive_(tri_.size(), 1),
+        vertex_alive_(pos_.size(), 0),
+        incident_(pos_.size()),
+        version_(pos_.size(), 0),
+        hash_(lower_corner(), 2 * cdr.frame.sigma) {
+    for (uint32_t t = 0; t < tri_.size(); ++t) {
+      for (const uint32_t v : tri_[t]) {
+        incident_[v].push_back(t);
+        vertex_alive_[v] = 1;
+      }
+      const auto [lo, hi] = box(tri_[t]);
+      hash_.insert(t, lo, hi);
+    }
+    seen_.assign(tri_.size(), 0);
+    removed_mark_.assign(tri_.size(), 0);
+    quadric_.resize(pos_.size());
+    for (uint32_t v = 0; v < pos_.size(); ++v) quadric_[v] = plane_quadric(v);
+  }
+
+  void run(AdaptiveStats& stats) {
+    // Collapses, then shape, then collapses again where the better shape allows more.
+    for (int round = 0; round < 2; ++round) {
+      stats.collapses += collapse_pass();
+      for (int sweep = 0; sweep < 3; ++sweep) {
+        stats.flips += flip_pass();
+        stats.relocations += relocate_pass();
+      }
+      progress(0.5 * (round + 1));
+    }
+    stats.flips += flip_pass();
+  }
+
+  Mesh<3> result() && {
+    Mesh<3> out;
+    std::vector<uint32_t> number(pos_.size(), kNone);
+    for (uint32_t v = 0; v < pos_.size(); ++v)
+      if (vertex_alive_[v] && !incident_[v].empty()) {
+        number[v] = static_cast<uint32_t>(out.vertices.size());
+        out.vertices.push_back(pos_[v]);
+      }
+    for (uint32_t t = 0; t < tri_.size(); ++t)
+      if (alive_[t])
+        out.simplices.push_back({number[tri_[t][0]], number[tri_[t][1]], number[tri_[t][2]]});
+    return out;
+  }
+
+ private:
+  // ---- helpers ----------------------------------------------------------------------------
+  V3 lower_corner() const {
+    V3 lo{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+           std::numeric_limits<double>::infinity()}};
+    for (const V3& p : pos_)
+      for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], p[i]);
+    if (pos_.empty()) lo = V3{};
+    return lo;
+  }
+  std::pair<V3, V3> box(const std::array<V3, 3>& p) const {
+    V3 lo, hi;
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min({p[0][i], p[1][i], p[2][i]});
+      hi[i] = std::max({p[0][i], p[1][i], p[2][i]});
+    }
+    return {lo, hi};
+  }
+  std::pair<V3, V3> box(const Tri& t) const { return box(points(t)); }
+  std::array<V3, 3> points(const Tri& t) const { return {pos_[t[0]], pos_[t[1]], pos_[t[2]]}; }
+
+  void tick() {
+    if ((++ticks_ & 1023) == 0) detail::throw_if_cancelled(exec_);
+  }
+  void progress(double f) {
+    if (exec_.progress) exec_.progress(f);
+  }
+
+  /// The sorted neighbours of v.
+  void neighbours(uint32_t v, std::vector<uint32_t>& out) const {
+    out.clear();
+    for (const uint32_t t : incident_[v])
+      for (const uint32_t w : tri_[t])
+        if (w != v) out.push_back(w);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+  /// A proposed change: the triangles it removes and the ones it adds (vertex ids; positions
+  /// from pos_ except `moved` at `moved_to`), each new one paired with the old one it replaces
+  /// (kNone: compare with the old triangles' summed normal).
+  struct Proposal {
+    std::vector<uint32_t> removed;
+    std::vector<Tri> added;
+    std::vector<V3> old_normal;  // per added triangle: the normal it must keep
+    uint32_t moved = kNone;
+    V3 moved_to{};
+  };
+  V3 where(uint32_t v, const Proposal& p) const { return v == p.moved ? p.moved_to : pos_[v]; }
+
+  /// Rules (2)–(4) of the file comment. `angle_floor`: every new triangle's smallest angle must
+  /// be at least this; `must_raise`: and the new smallest angle above the old.
+  bool acceptable(const Proposal& p, double angle_floor, double old_min, bool must_raise) {
+    tick();
+
+    std::vector<std::array<V3, 3>> pts(p.added.size());
+    double new_min = 180.0;
+    for (size_t k = 0; k < p.added.size(); ++k) {
+      const Tri& t = p.added[k];
+      pts[k] = {where(t[0], p), where(t[1], p), where(t[2], p)};
+      if (!usable(pts[k][0], pts[k][1], pts[k][2])) return false;
+      const V3 nn = normal(pts[k][0], pts[k][1], pts[k][2]);
+      const V3& on = p.old_normal[k];
+      if (!(dot(nn, on) >= kFoldCos * norm(nn) * norm(on))) return false;
+      new_min = std::min(new_min, min_angle(pts[k][0], pts[k][1], pts[k][2]));
+    }
+    if (new_min < angle_floor) return false;
+    if (must_raise && !(new_min > old_min + 1e-9)) return false;
+    // (3) self-intersections: against the others near each new triangle, then among the new.
+    ++change_;
+    for (const uint32_t r : p.removed) removed_mark_[r] = change_;  // replaced: not tested
+    for (size_t k = 0; k < p.added.size(); ++k) {
+      const mesh_detail::Triangle a{pts[k], p.added[k]};
+      const auto [lo, hi] = box(pts[k]);
+      bool hit = false;
+      ++query_;
+      hash_.query(lo, hi, [&](uint32_t t) {
+        if (hit || removed_mark_[t] == change_ || seen_[t] == query_) return;
+        seen_[t] = query_;
+        const auto q = points(tri_[t]);
+        const auto [qlo, qhi] = box(q);
+        for (int i = 0; i < 3; ++i)
+          if (qlo[i] > hi[i] || lo[i] > qhi[i]) return;
+        if (mesh_detail::triangles_intersect(a, mesh_detail::Triangle{q, tri_[t]}).intersect)
+          hit = true;
+      });
+      if (hit) return false;
+      for (size_t j = 0; j < k; ++j)
+        if (mesh_detail::triangles_intersect(a, mesh_detail::Triangle{pts[j], p.added[j]})
+                .intersect)
+          return false;
+    }
+    // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
+    // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
+    if (p.moved != kNone && !(field_.point(p.moved_to) <= max_error_)) return false;
+    for (size_t k = 0; k < p.added.size(); ++k) {
+      if (!(field_.triangle(pts[k][0], pts[k][1], pts[k][2], max_error_) <= max_error_))
+        return false;
+    }
+
+    return true;
+  }
+
+  /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
+  /// removed slots die), in order.
+  void apply(const Proposal& p) {
+    for (const uint32_t r : p.removed) {
+      const auto [lo, hi] = box(tri_[r]);
+      hash_.erase(r, lo, hi);
+      for (const uint32_t v : tri_[r]) {
+        auto& inc = incident_[v];
+        inc.erase(std::find(inc.begin(), inc.end(), r));
+      }
+    }
+    if (p.moved != kNone) {
+      pos_[p.moved] = p.moved_to;
+      ++version_[p.moved];
+    }
+    for (size_t k = 0; k < p.removed.size(); ++k) {
+      const uint32_t r = p.removed[k];
+      if (k >= p.added.size()) {
+        alive_[r] = 0;
+        continue;
+      }
+      tri_[r] = p.added[k];
+      for (const uint32_t v : tri_[r]) incident_[v].push_back(r);
+      const auto [lo, hi] = box(tri_[r]);
+      hash_.insert(r, lo, hi);
+    }
+  }
+
+  double min_angle_of(const std::vector<uint32_t>& tris) const {
+    double m = 180.0;
+    for (const uint32_t t : tris) {
+      const auto p = points(tri_[t]);
+      m = std::min(m, min_angle(p[0], p[1], p[2]));
+    }
+    return m;
+  }
+
+  // ---- edge collapses ----------------------------------------------------------------------
+  Quadric plane_quadric(uint32_t v) const {
+    Quadric q;
+    for (const uint32_t t : incident_[v]) {
+      const auto p = points(tri_[t]);
+      const V3 nn = normal(p[0], p[1], p[2]);
+      const double len = norm(nn);
+      if (!(len > 0)) continue;
+      const V3 unit = scale(nn, 1.0 / len);
+      q.add_plane(unit, -dot(unit, p[0]), 0.5 * len);  // weighted by area
+    }
+    return q;
+  }
+
+  /// The candidate positions of collapsing (u, v), cheapest first, with the cheapest cost.
+  std::vector<V3> candidates(uint32_t u, uint32_t v, double& cost) const {
+    const Quadric q = quadric_[u] + quadric_[v];
+    const V3 a = pos_[u], b = pos_[v];
+    const V3 mid = scale(add(a, b), 0.5);
+    const double len = norm(sub(a, b));
+    std::vector<std::pair<double, V3>> c;
+    V3 x;
+    if (q.minimiser(x) && norm(sub(x, mid)) <= len) c.emplace_back(q.eval(x), x);
+    c.emplace_back(q.eval(mid), mid);
+    c.emplace_back(q.eval(a), a);
+    c.emplace_back(q.eval(b), b);
+    std::stable_sort(c.begin(), c.end(),
+                     [](const auto& l, const auto& r) { return l.first < r.first; });
+    cost = std::max(0.0, c.front().first);
+    std::vector<V3> out;
+    for (const auto& e : c) out.push_back(e.second);
+    return out;
+  }
+
+  struct Entry {
+    double cost;
+    uint32_t u, v;
+    uint64_t vu, vv;                        // versions when queued
+    bool operator<(const Entry& o) const {  // the queue's top is the smallest (cost, u, v)
+      if (cost != o.cost) return cost > o.cost;
+      if (u != o.u) return u > o.u;
+      return v > o.v;
+    }
+  };
+
+  void push_edges(uint32_t u, std::priority_queue<Entry>& queue) {
+    neighbours(u, scratch_);
+    const std::vector<uint32_t> ns = scratch_;
+    for (const uint32_t w : ns) {
+      const uint32_t a = std::min(u, w), b = std::max(u, w);
+      double cost = 0;
+      candidates(a, b, cost);
+      queue.push({cost, a, b, version_[a], version_[b]});
+    }
+  }
+
+  /// Collapses (u, v) into u if some candidate position passes; returns whether it did.
+  bool try_collapse(uint32_t u, uint32_t v) {
+    // (1) the link condition, and degree ≥ 3 everywhere after.
+    std::vector<uint32_t> nu, nv, common;
+    neighbours(u, nu);
+    neighbours(v, nv);
+    std::set_intersection(nu.begin(), nu.end(), nv.begin(), nv.end(), std::back_inserter(common));
+    if (common.size() != 2) return false;
+    for (const uint32_t w : common)
+      if (incident_[w].size() < 4) return false;
+    if (incident_[u].size() + incident_[v].size() < 7) return false;  // keeps both ≥ 3 after
+    Proposal p;
+    std::vector<uint32_t> touched;
+    for (const uint32_t t : incident_[u]) touched.push_back(t);
+    for (const uint32_t t : incident_[v])
+      if (std::find(touched.begin(), touched.end(), t) == touched.end()) touched.push_back(t);
+    std::sort(touched.begin(), touched.end());
+    // Survivors first, so that the removed slots beyond the added ones are the two that die.
+    std::vector<uint32_t> dying;
+    for (const uint32_t t : touched) {
+      const Tri& tr = tri_[t];
+      const bool has_u = tr[0] == u || tr[1] == u || tr[2] == u;
+      const bool has_v = tr[0] == v || tr[1] == v || tr[2] == v;
+      if (has_u && has_v) {
+        dying.push_back(t);
+        continue;
+      }
+      Tri n = tr;
+      for (uint32_t& x : n)
+        if (x == v) x = u;
+      p.removed.push_back(t);
+      p.added.push_back(n);
+      const auto q = points(tr);
+      p.old_normal.push_back(normal(q[0], q[1], q[2]));
+    }
+    if (dying.size() != 2) return false;
+    for (const uint32_t t : dying) p.removed.push_back(t);
+    p.moved = u;
+    const double old_min = min_angle_of(touched);
+    const double floor = std::min(kCollapseAngle, old_min);
+    double cost = 0;
+    for (const V3& x : candidates(u, v, cost)) {
+      p.moved_to = x;
+      if (acceptable(p, floor, old_min, false)) {
+        apply(p);
+        quadric_[u] = quadric_[u] + quadric_[v];
+        vertex_alive_[v] = 0;
+        ++version_[v];
+        return true;
+      }
+    }
+    return false;
+  }
+
+  std::int64_t collapse_pass() {
+    std::priority_queue<Entry> queue;
+    for (uint32_t t = 0; t < tri_.size(); ++t) {
+      if (!alive_[t]) continue;
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t a = tri_[t][k], b = tri_[t][(k + 1) % 3];
+        if (a > b) continue;  // each edge once (from the triangle where it runs a → b, a < b)
+        double cost = 0;
+        candidates(a, b, cost);
+        queue.push({cost, a, b, version_[a], version_[b]});
+      }
+    }
+    std::int64_t done = 0;
+    while (!queue.empty()) {
+      const Entry e = queue.top();
+      queue.pop();
+      if (!vertex_alive_[e.u] || !vertex_alive_[e.v] || version_[e.u] != e.vu ||
+          version_[e.v] != e.vv)
+        continue;
+      if (try_collapse(e.u, e.v)) {
+        ++done;
+        push_edges(e.u, queue);
+      }
+    }
+    return done;
+  }
+
+  // ---- edge flips ----------------------------------------------------------------------------
+  std::int64_t flip_pass() {
+    std::int64_t done = 0;
+    for (uint32_t t = 0; t < tri_.size(); ++t) {
+      for (size_t k = 0; k < 3 && alive_[t]; ++k) {
+        const uint32_t a = tri_[t][k], b = tri_[t][(k + 1) % 3], c = tri_[t][(k + 2) % 3];
+        // The other triangle on edge (a, b): it runs b → a.
+        uint32_t s = kNone, d = kNone;
+        for (const uint32_t o : incident_[a]) {
+          if (o == t) continue;
+          const Tri& q = tri_[o];
+          for (size_t j = 0; j < 3; ++j)
+            if (q[j] == b && q[(j + 1) % 3] == a) s = o, d = q[(j + 2) % 3];
+        }
+        if (s == kNone || s < t || c == d) continue;       // each edge once
+        if (min_angle_of({t, s}) >= kGoodAngle) continue;  // nothing to improve here
+        if (incident_[a].size() < 4 || incident_[b].size() < 4) continue;
+        bool exists = false;
+        for (const uint32_t o : incident_[c]) {
+          const Tri& q = tri_[o];
+          if (q[0] == d || q[1] == d || q[2] == d) exists = true;
+        }
+        if (exists) continue;
+        Proposal p;
+        p.removed = {t, s};
+        p.added = {Tri{a, d, c}, Tri{d, b, c}};
+        const auto pt = points(tri_[t]), ps = points(tri_[s]);
+        const V3 nt = normal(pt[0], pt[1], pt[2]), ns = normal(ps[0], ps[1], ps[2]);
+        // Each new triangle must keep both old orientations: compare with the worse of the two.
+        const double old_min = min_angle_of({t, s});
+        p.old_normal = {nt, nt};
+        if (!acceptable_flip(p, ns, old_min)) continue;
+        apply(p);
+        ++done;
+      }
+    }
+    return done;
+  }
+
+  bool acceptable_flip(Proposal& p, const V3& ns, double old_min) {
+    // Rule (2) against both old normals, then the common checks (normals vs nt).
+    for (const Tri& tr : p.added) {
+      const V3 nn = normal(pos_[tr[0]], pos_[tr[1]], pos_[tr[2]]);
+      if (!(dot(nn, ns) >= kFoldCos * norm(nn) * norm(ns))) return false;
+    }
+    return acceptable(p, old_min, old_min, true);
+  }
+
+  // ---- vertex relocation ---------------------------------------------------------------------
+  std::int64_t relocate_pass() {
+    std::int64_t done = 0;
+    for (uint32_t v = 0; v < pos_.size(); ++v) {
+      if (!vertex_alive_[v] || incident_[v].empty()) continue;
+      if (min_angle_of(incident_[v]) >= kGoodAngle) continue;  // nothing to improve here
+      // The area-weighted normal and centroid of the triangles around v.
+      V3 nsum{}, csum{};
+      double wsum = 0;
+      for (const uint32_t t : incident_[v]) {
+        const auto p = points(tri_[t]);
+        const V3 nn = normal(p[0], p[1], p[2]);
+        const double w = norm(nn);
+        nsum = add(nsum, nn);
+        csum = add(csum, scale(add(add(p[0], p[1]), p[2]), w / 3));
+        wsum += w;
+      }
+      const double nl = norm(nsum);
+      if (!(wsum > 0) || !(nl > 0)) continue;
+      const V3 unit = scale(nsum, 1.0 / nl);
+      const V3 c = scale(csum, 1.0 / wsum);
+      V3 step = sub(c, pos_[v]);
+      step = sub(step, scale(unit, dot(step, unit)));  // tangential
+      Proposal p;
+      p.removed = incident_[v];
+      std::sort(p.removed.begin(), p.removed.end());
+      for (const uint32_t t : p.removed) {
+        p.added.push_back(tri_[t]);
+        const auto q = points(tri_[t]);
+        p.old_normal.push_back(normal(q[0], q[1], q[2]));
+      }
+      p.moved = v;
+      const double old_min = min_angle_of(p.removed);
+      for (const double f : {1.0, 0.5}) {
+        p.moved_to = add(pos_[v], scale(step, f));
+        if (acceptable(p, old_min, old_min, true)) {
+          apply(p);
+          ++done;
+          break;
+        }
+      }
+    }
+    return done;
+  }
+
+  BoundField field_;
+  double max_error_;
+  const Exec& exec_;
+  std::vector<V3> pos_;
+  std::vector<Tri> tri_;
+  std::vector<char> alive_, vertex_alive_;
+  std::vector<std::vector<uint32_t>> incident_;
+  std::vector<uint64_t> version_;
+  SpatialHash hash_;
+  std::vector<Quadric> quadric_;  // Garland–Heckbert: of the original planes, summed on collapse
+  std::vector<uint64_t> seen_, removed_mark_;
+  uint64_t query_ = 0, change_ = 0;
+  std::vector<uint32_t> scratch_;
+  uint64_t ticks_ = 0;
+};
+
+}  // namespace
+
+double default_max_error(const Cdr<3>& cdr, double plain_bound) noexcept {
+  return std::max(1.5 * plain_bound, cdr.frame.sigma / 4);
+}
+
+Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec& exec,
+                   AdaptiveStats* stats) {
+  if (!(max_error >= 0) || !std::isfinite(max_error))
+    throw Error("to_mesh: max_error " + detail::format_number(max_error) +
+                " is not a finite non-negative length");
+  AdaptiveStats local;
+  AdaptiveStats& s = stats ? *stats : local;
+  s.max_error = max_error;
+  s.plain_triangles = static_cast<std::int64_t>(mesh.simplices.size());
+  if (mesh.simplices.empty()) return mesh;
+  Adapter adapter(cdr, std::move(mesh), max_error, exec);
+  adapter.run(s);
+  return std::move(adapter).result();
+}
+
+Mesh<3> adaptive_mesh(const Cdr<3>& cdr, const MeshOptions& options, AdaptiveStats* stats) {
+  if (!(options.max_error >= 0) || !std::isfinite(options.max_error))
+    throw Error("to_mesh: max_error " + detail::format_number(options.max_error) +
+                " is not a finite non-negative length");
+  MeshOptions plain = options;
+  plain.adaptive = false;
+  Mesh<3> mesh = to_mesh<3>(cdr, plain);
+  AdaptiveStats local;
+  AdaptiveStats& s = stats ? *stats : local;
+  double e = options.max_error;
+  if (e == 0) {
+    s.plain_bound = mesh_bound(cdr, mesh, options.exec).hausdorff_bound;
+    e = default_max_error(cdr, s.plain_bound);
+  }
+  return detail::in_arena(options.exec,
+                          [&] { return adapt_mesh(cdr, std::move(mesh), e, options.exec, &s); });
+}
+
+}  // namespace cedar

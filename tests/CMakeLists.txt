@@ -117,7 +117,6 @@ add_dependencies(render_test cedar_cli)
 # SPEC §7: CDR → BMR by marching simplices (src/mesh/cdr_to_mesh.cpp).
 cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
 cedar_test(adaptive_mesh_test SOURCES mesh/adaptive_mesh_test.cpp LONG)  # issue 14
-target_include_directories(adaptive_mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the stand-in
 # SPEC §7, appendix A, Alg 10: Kuhn decomposition, mesh checks, BIR / TIR → BMR.
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)

@@ -1,29 +1,34 @@
 // cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
-//            [--self-intersections] [--grid] [--no-check]
+//            [--self-intersections] [--grid] [--no-check] [--adaptive [--max-error E]]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
 // (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
 // note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
 // about. A mesh that fails its checks is still written (to be looked at) but the exit status is 1.
 // --no-check skips the checks (and their printout) for users who trust the extraction.
+// --adaptive (3-D CDR, issue 14): the certified adaptive mesh (include/cedar/adaptive_mesh.hpp),
+// reported with its certified bound (mesh_bound) and the E it kept.
 
 #include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <variant>
 
 #include <nlohmann/json.hpp>
 
+#include "cedar/adaptive_mesh.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
 #include "cedar/io/mesh_io.hpp"
 #include "cedar/kuhn.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_bound.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "commands.hpp"
@@ -38,6 +43,8 @@ using detail::format_number;
 struct MeshArgs {
   std::string input, output;
   bool json = false, self_intersections = false, grid = false, no_check = false;
+  bool adaptive = false;   // issue 14
+  double max_error = 0.0;  // --max-error; 0 = the default E
   int threads = 0;
   std::uint64_t seed = 0;
 };
@@ -65,14 +72,61 @@ void run(const MeshArgs& a, const Image& image) {
                    "larger delta\n";
     }
   }
+  constexpr bool adaptable = n == 3 && Image::kind == ImageKind::cdr;
+  if (a.adaptive && !adaptable) {
+    throw Error(a.input + ": --adaptive needs a 3-D CDR; this image is " +
+                describe_kind(Image::kind, n));
+  }
   MeshOptions options;
   options.exec.threads = threads_option(a.threads);
+  options.adaptive = a.adaptive;
+  options.max_error = a.max_error;
   options.seed = a.seed;
   options.allow_thin_band = true;             // warned above
   ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
   options.exec.progress = [&bar](double f) { bar.update(f); };
-  const Mesh<n> mesh = to_mesh<n>(image, options);
+  // --adaptive: the adaptive mesh, its stats and its certificate (issue 14).
+  AdaptiveStats adapted;
+  std::optional<MeshBound> bound;
+  const Mesh<n> mesh = [&] {
+    if constexpr (adaptable) {
+      if (a.adaptive) {
+        Mesh<3> m = adaptive_mesh(image, options, &adapted);
+        bound = mesh_bound(image, m, options.exec);
+        return m;
+      }
+    }
+    return to_mesh<n>(image, options);
+  }();
   bar.finish();
+  if (bound && bound->hausdorff_bound > adapted.max_error) {
+    std::cerr << "cedar: note: " << a.input << ": the certified bound "
+              << format_number(bound->hausdorff_bound) << " exceeds --max-error "
+              << format_number(adapted.max_error)
+              << " where the plain mesh's own triangles already did (they were kept)\n";
+  }
+  // The JSON keys and text lines of the certificate.
+  const auto add_bound = [&](nlohmann::json& j) {
+    if (!bound) return;
+    j["hausdorff_bound"] = bound->hausdorff_bound;
+    j["hausdorff_bound_reverse"] = bound->hausdorff_bound_reverse
+                                       ? nlohmann::json(*bound->hausdorff_bound_reverse)
+                                       : nlohmann::json(nullptr);
+    j["separates"] = bound->separates;
+    j["min_angle_p1"] = bound->min_angle_p1;
+    j["triangles"] = bound->triangles;
+    j["max_error"] = adapted.max_error;
+    j["plain_triangles"] = adapted.plain_triangles;
+  };
+  const auto print_bound = [&](std::ostream& o) {
+    if (!bound) return;
+    o << "adaptive    " << adapted.plain_triangles << " -> " << bound->triangles
+      << " triangles within max-error " << format_number(adapted.max_error) << "\n"
+      << "bound       " << format_number(bound->hausdorff_bound)
+      << " (every point of the mesh within it of the boundary)\n"
+      << "separates   " << (bound->separates ? "yes" : "no") << "\n"
+      << "min angle   " << format_number(bound->min_angle_p1) << " degrees (1st percentile)\n";
+  };
   MeshReport r;
   if (!a.no_check) {
     MeshCheckOptions checks;
@@ -103,14 +157,16 @@ void run(const MeshArgs& a, const Image& image) {
     const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
     const auto ns = static_cast<std::int64_t>(mesh.simplices.size());
     if (a.json) {
-      const nlohmann::json j = {
+      nlohmann::json j = {
           {"file", a.input}, {"output", a.output}, {"kind", image_kind_name(Image::kind)},
           {"dimension", n},  {"vertices", nv},     {"simplices", ns},
           {"checked", false}};
+      add_bound(j);
       out << j.dump(2) << "\n";
     } else {
       out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
           << "\nchecks skipped (--no-check)\n";
+      print_bound(out);
     }
     return;
   }
@@ -135,6 +191,7 @@ void run(const MeshArgs& a, const Image& image) {
                         {"problems", r.problems}};
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
+    add_bound(j);
     out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
@@ -150,6 +207,7 @@ void run(const MeshArgs& a, const Image& image) {
         << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
         << "euler       " << r.euler << "\n";
     if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
+    print_bound(out);
     out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
@@ -183,6 +241,13 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--no-check", a->no_check,
                 "Skip the mesh checks (closed, manifold, oriented, measures): write and exit 0")
       ->excludes("--self-intersections");
+  cmd->add_flag("--adaptive", a->adaptive,
+                "3-D CDR: fewer, better triangles within a certified bound (issue 14)");
+  cmd->add_option("--max-error", a->max_error,
+                  "With --adaptive: the certified bound to keep, world units (default: the larger "
+                  "of 1.5x the plain mesh's bound and sigma/4)")
+      ->check(positive_number())
+      ->needs("--adaptive");
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
       const AnyImage image = read_image(a->input);

@@ -39,8 +39,8 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
+#include "cedar/mesh_bound.hpp"
 #include "core/parallel.hpp"
-#include "mesh/adaptive_bound_standin.hpp"  // until branch mesh-bound lands
 #include "mesh/triangle_intersection.hpp"
 
 namespace cedar {
@@ -186,6 +186,73 @@ class SpatialHash {
   std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
 };
 
+/// The closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+V3 closest_on_triangle(const V3& p, const V3& a, const V3& b, const V3& c) {
+  const V3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const V3 bp = sub(p, b);
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return add(a, scale(ab, d1 / (d1 - d3)));
+  const V3 cp = sub(p, c);
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return add(a, scale(ac, d2 / (d2 - d6)));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+  const double denom = 1.0 / (va + vb + vc);
+  return add(a, add(scale(ab, vb * denom), scale(ac, vc * denom)));
+}
+
+/// The plain mesh, kept as the estimate of the surface that vertices are moved onto: the
+/// marching-simplices mesh interpolates the CDR's distances, so its points are the best estimate
+/// of ∂A the CDR gives; simplified vertices placed on it keep the plain mesh's vertex accuracy
+/// (a quadric's minimiser lies off a curved surface by about half the sag).
+class Surface {
+ public:
+  Surface(const std::vector<V3>& vertices, const std::vector<Tri>& triangles, const V3& origin,
+          double h)
+      : vertices_(vertices), triangles_(triangles), hash_(origin, h), h_(h) {
+    for (uint32_t t = 0; t < triangles_.size(); ++t) {
+      V3 lo, hi;
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min({vertices_[triangles_[t][0]][i], vertices_[triangles_[t][1]][i],
+                          vertices_[triangles_[t][2]][i]});
+        hi[i] = std::max({vertices_[triangles_[t][0]][i], vertices_[triangles_[t][1]][i],
+                          vertices_[triangles_[t][2]][i]});
+      }
+      hash_.insert(t, lo, hi);
+    }
+  }
+  /// The closest point of the plain mesh within about h of p, or p itself when none is.
+  V3 project(const V3& p) const {
+    const V3 lo{{p[0] - h_, p[1] - h_, p[2] - h_}}, hi{{p[0] + h_, p[1] + h_, p[2] + h_}};
+    double best = std::numeric_limits<double>::infinity();
+    V3 out = p;
+    uint32_t best_t = kNone;
+    hash_.query(lo, hi, [&](uint32_t t) {
+      const Tri& tr = triangles_[t];
+      const V3 q = closest_on_triangle(p, vertices_[tr[0]], vertices_[tr[1]], vertices_[tr[2]]);
+      const V3 d = sub(q, p);
+      const double dd = dot(d, d);
+      // Ties (a point on a shared edge) go to the smaller triangle index: the same answer
+      // whatever order the hash lists them in.
+      if (dd < best || (dd == best && t < best_t)) best = dd, out = q, best_t = t;
+    });
+    return out;
+  }
+
+ private:
+  std::vector<V3> vertices_;
+  std::vector<Tri> triangles_;
+  SpatialHash hash_;
+  double h_;
+};
+
 class Adapter {
  public:
   Adapter(const Cdr<3>& cdr, Mesh<3>&& mesh, double max_error, const Exec& exec)
@@ -198,7 +265,8 @@ class Adapter {
         vertex_alive_(pos_.size(), 0),
         incident_(pos_.size()),
         version_(pos_.size(), 0),
-        hash_(lower_corner(), 2 * cdr.frame.sigma) {
+        hash_(lower_corner(), 2 * cdr.frame.sigma),
+        surface_(pos_, tri_, lower_corner(), cdr.frame.sigma) {
     for (uint32_t t = 0; t < tri_.size(); ++t) {
       for (const uint32_t v : tri_[t]) {
         incident_[v].push_back(t);
@@ -394,6 +462,17 @@ class Adapter {
     return q;
   }
 
+  /// The queue's order: the least quadric error over the minimiser, the midpoint and the ends.
+  double cost_of(uint32_t u, uint32_t v) const {
+    const Quadric q = quadric_[u] + quadric_[v];
+    const V3 a = pos_[u], b = pos_[v];
+    const V3 mid = scale(add(a, b), 0.5);
+    double c = std::min({q.eval(mid), q.eval(a), q.eval(b)});
+    V3 x;
+    if (q.minimiser(x) && norm(sub(x, mid)) <= norm(sub(a, b))) c = std::min(c, q.eval(x));
+    return std::max(0.0, c);
+  }
+
   /// The candidate positions of collapsing (u, v), cheapest first, with the cheapest cost.
   std::vector<V3> candidates(uint32_t u, uint32_t v, double& cost) const {
     const Quadric q = quadric_[u] + quadric_[v];
@@ -402,8 +481,12 @@ class Adapter {
     const double len = norm(sub(a, b));
     std::vector<std::pair<double, V3>> c;
     V3 x;
-    if (q.minimiser(x) && norm(sub(x, mid)) <= len) c.emplace_back(q.eval(x), x);
-    c.emplace_back(q.eval(mid), mid);
+    if (q.minimiser(x) && norm(sub(x, mid)) <= len) {
+      x = surface_.project(x);
+      c.emplace_back(q.eval(x), x);
+    }
+    const V3 on = surface_.project(mid);
+    c.emplace_back(q.eval(on), on);
     c.emplace_back(q.eval(a), a);
     c.emplace_back(q.eval(b), b);
     std::stable_sort(c.begin(), c.end(),
@@ -430,9 +513,7 @@ class Adapter {
     const std::vector<uint32_t> ns = scratch_;
     for (const uint32_t w : ns) {
       const uint32_t a = std::min(u, w), b = std::max(u, w);
-      double cost = 0;
-      candidates(a, b, cost);
-      queue.push({cost, a, b, version_[a], version_[b]});
+      queue.push({cost_of(a, b), a, b, version_[a], version_[b]});
     }
   }
 
@@ -497,9 +578,7 @@ class Adapter {
       for (size_t k = 0; k < 3; ++k) {
         const uint32_t a = tri_[t][k], b = tri_[t][(k + 1) % 3];
         if (a > b) continue;  // each edge once (from the triangle where it runs a → b, a < b)
-        double cost = 0;
-        candidates(a, b, cost);
-        queue.push({cost, a, b, version_[a], version_[b]});
+        queue.push({cost_of(a, b), a, b, version_[a], version_[b]});
       }
     }
     std::int64_t done = 0;
@@ -599,7 +678,7 @@ class Adapter {
       p.moved = v;
       const double old_min = min_angle_of(p.removed);
       for (const double f : {1.0, 0.5}) {
-        p.moved_to = add(pos_[v], scale(step, f));
+        p.moved_to = surface_.project(add(pos_[v], scale(step, f)));
         if (acceptable(p, old_min, old_min, true)) {
           apply(p);
           ++done;
@@ -619,6 +698,7 @@ class Adapter {
   std::vector<std::vector<uint32_t>> incident_;
   std::vector<uint64_t> version_;
   SpatialHash hash_;
+  Surface surface_;
   std::vector<Quadric> quadric_;  // Garland–Heckbert: of the original planes, summed on collapse
   std::vector<uint64_t> seen_, removed_mark_;
   uint64_t query_ = 0, change_ = 0;

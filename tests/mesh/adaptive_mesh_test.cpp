@@ -25,7 +25,7 @@
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "convert/convert_fixtures.hpp"
-#include "mesh/adaptive_bound_standin.hpp"  // until branch mesh-bound lands
+#include "cedar/mesh_bound.hpp"
 
 namespace cedar::test {
 namespace {

@@ -516,17 +516,23 @@ py::dict check_py(const PyImage& im, const py::object& shape, std::optional<doub
 
 // ---- meshes ---------------------------------------------------------------------------------
 
-py::tuple to_mesh_py(const PyImage& im, int threads, bool allow_thin_band, std::uint64_t seed) {
+py::tuple to_mesh_py(const PyImage& im, int threads, bool allow_thin_band, std::uint64_t seed,
+                     bool adaptive, double max_error) {
   MeshOptions options;
   options.exec.threads = threads;
   options.allow_thin_band = allow_thin_band;
   options.seed = seed;
+  options.adaptive = adaptive;  // issue 14: 3-D CDRs only (checked below)
+  options.max_error = max_error;
   return visit_image(im, [&](const auto& image) -> py::tuple {
     using I = std::decay_t<decltype(image)>;
     constexpr int n = dim_of<I>;
     if constexpr (n == 1) {
       throw Error("to_mesh: the image is 1-D; meshes are 2-D to 4-D");
     } else {
+      if (adaptive && (n != 3 || I::kind != ImageKind::cdr)) {
+        throw Error("to_mesh: adaptive=True needs a 3-D CDR");
+      }
       Mesh<n> mesh;
       {
         py::gil_scoped_release release;
@@ -680,8 +686,10 @@ PYBIND11_MODULE(_cedar, mod) {
           "The report of `cedar check --json` as a dict; shape: a scene, its path, or a mesh "
           "file (correctness only; thicken: the mesh's thickening)");
   mod.def("to_mesh", &to_mesh_py, arg("image"), py::kw_only(), arg("threads") = 0,
-          arg("allow_thin_band") = false, arg("seed") = 0,
-          "The boundary mesh: (vertices (V, n) float64 in (x, y, z) order, faces (F, n) int64)");
+          arg("allow_thin_band") = false, arg("seed") = 0, arg("adaptive") = false,
+          arg("max_error") = 0.0,
+          "The boundary mesh: (vertices (V, n) float64 in (x, y, z) order, faces (F, n) int64); "
+          "adaptive=True (3-D CDR): the certified adaptive mesh within max_error (0: default)");
   mod.def("write_mesh", &write_mesh_py, arg("path"), arg("vertices"), arg("faces"),
           "Writes a mesh by extension (.stl .ply .obj .3mf, .svg in 2-D)");
 #if CEDAR_HAVE_LIB3MF

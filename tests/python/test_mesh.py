@@ -74,3 +74,25 @@ def test_to_mesh_refuses_a_thin_band(examples):
         cedar.to_mesh(thin)
     vertices, faces = cedar.to_mesh(thin, allow_thin_band=True)
     assert len(faces) > 0
+
+
+def test_adaptive_to_mesh_equals_cedar_mesh_adaptive(cli, examples, tmp_path):
+    """Issue 14: adaptive=True is `cedar mesh --adaptive` (same vertices and faces), with fewer
+    triangles than the plain mesh; max_error is passed through; other images are refused."""
+    image_path = tmp_path / "k.cedar"
+    cli("make", examples / "ball.json", "-o", image_path, "--res", 1)
+    image = cedar.read(str(image_path))
+    plain_vertices, plain_faces = cedar.to_mesh(image)
+    vertices, faces = cedar.to_mesh(image, adaptive=True)
+    assert 0 < len(faces) < len(plain_faces)
+    obj = tmp_path / "cli.obj"
+    cli("mesh", image_path, "-o", obj, "--adaptive")
+    v_cli, f_cli = read_obj(obj, 3)
+    np.testing.assert_array_equal(vertices, v_cli)
+    np.testing.assert_array_equal(faces, f_cli)
+    _, tighter = cedar.to_mesh(image, adaptive=True, max_error=1e-9)  # nothing can change
+    np.testing.assert_array_equal(tighter, plain_faces)
+    bir_path = tmp_path / "b.cedar"
+    cli("make", examples / "ball.json", "-o", bir_path, "--res", 1, "--kind", "bir")
+    with pytest.raises(cedar.Error, match="adaptive=True needs a 3-D CDR"):
+        cedar.to_mesh(cedar.read(str(bir_path)), adaptive=True)

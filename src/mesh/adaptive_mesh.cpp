@@ -24,8 +24,11 @@
 
 #include "cedar/adaptive_mesh.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -403,12 +406,15 @@ class Adapter {
     // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
     // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
     if (p.moved != kNone && !(field_.point(p.moved_to) <= max_error_)) return false;
-    for (size_t k = 0; k < p.added.size(); ++k) {
+    // The triangles' bounds in parallel (inside the caller's arena): the answer is their
+    // conjunction, the same for any thread count and schedule.
+    std::atomic<bool> ok{true};
+    tbb::parallel_for(size_t{0}, p.added.size(), [&](size_t k) {
+      if (!ok.load(std::memory_order_relaxed)) return;
       if (!(field_.triangle(pts[k][0], pts[k][1], pts[k][2], max_error_) <= max_error_))
-        return false;
-    }
-
-    return true;
+        ok.store(false, std::memory_order_relaxed);
+    });
+    return ok.load();
   }
 
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra

@@ -354,3 +354,8 @@ set_tests_properties(slice_pictures PROPERTIES LABELS unit)
 # Issue 14: the certificate of a mesh (mesh_bound, BoundField) against exact distances, a
 # brute-force ε and the exact point–triangle distance (docs/mesh_bound.md).
 cedar_test(mesh_bound_test SOURCES mesh/mesh_bound_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+
+# Issue 17 item 3: cedar-mpi's tests, only when it is built (-DCEDAR_MPI=ON; tests/mpi).
+if(CEDAR_MPI AND TARGET cedar_mpi)
+  include(mpi/mpi_tests.cmake)
+endif()

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <string>
 #include <variant>
@@ -22,10 +23,10 @@
 
 #include "cedar/adaptive_mesh.hpp"
 #include "cedar/mesh.hpp"
+#include "cedar/mesh_bound.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "convert/convert_fixtures.hpp"
-#include "cedar/mesh_bound.hpp"
 
 namespace cedar::test {
 namespace {
@@ -66,17 +67,24 @@ std::vector<Vec<3>> samples(const Mesh<3>& mesh, std::size_t t) {
   return out;
 }
 
-/// The mesh passes every check, self-intersections included.
-void expect_sound(const Mesh<3>& mesh, const std::string& what) {
+/// The mesh passes every check, self-intersections included; its enclosed volume is positive for
+/// a bounded interior (exterior surround), negative for a complement (its normals point into the
+/// bounded exterior), as for the plain mesh.
+void expect_sound(const Mesh<3>& mesh, const std::string& what, bool bounded_interior = true) {
   SCOPED_TRACE(what);
   ASSERT_FALSE(mesh.simplices.empty());
   const MeshReport r = check_mesh<3>(mesh, {.self_intersections = true});
-  EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems.front());
-  EXPECT_TRUE(r.closed());
-  EXPECT_TRUE(r.manifold());
-  EXPECT_EQ(r.misoriented_faces, 0);
-  EXPECT_EQ(r.self_intersections, 0);
-  EXPECT_EQ(r.degenerate, 0);
+  const std::string problems = r.problems.empty() ? "" : r.problems.front();
+  EXPECT_TRUE(r.closed()) << problems;
+  EXPECT_TRUE(r.manifold()) << problems;
+  EXPECT_EQ(r.misoriented_faces, 0) << problems;
+  EXPECT_EQ(r.self_intersections, 0) << problems;
+  EXPECT_EQ(r.degenerate, 0) << problems;
+  if (bounded_interior) {
+    EXPECT_GT(r.volume, 0) << problems;
+  } else {
+    EXPECT_LT(r.volume, 0) << problems;
+  }
 }
 
 /// The smallest triangle angle's 1st percentile, in degrees (for the printout).
@@ -180,8 +188,8 @@ TEST(AdaptiveMesh, BadMaxErrorIsRefused) {
   EXPECT_THROW(to_mesh<3>(cdr, {.adaptive = true, .max_error = std::nan("")}), Error);
 }
 
-/// d(p, ∂A) ≤ r is certain when points of both certain memberships lie within r of p: along the
-/// normal of the triangle through p, and along the 26 lattice directions.
+/// d(p, ∂A) ≤ r is certain when points of both certain memberships lie within r of p: looked for
+/// along the normal of the triangle through p, then along 98 directions.
 bool within(const oracle::Oracle& shape, const Vec<3>& p, const std::array<double, 3>& normal,
             double r) {
   bool inside = false, outside = false;
@@ -197,12 +205,15 @@ bool within(const oracle::Oracle& shape, const Vec<3>& p, const std::array<doubl
     probe(normal, t);
     probe(normal, -t);
   }
-  for (int dx = -1; dx <= 1 && !(inside && outside); ++dx)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dz = -1; dz <= 1; ++dz) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
+  // Then along 98 directions (the 5×5×5 lattice's), at 32 radii each: thin walls are found.
+  for (int dx = -2; dx <= 2; ++dx)
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dz = -2; dz <= 2; ++dz) {
+        if ((dx == 0 && dy == 0 && dz == 0) || std::gcd(std::gcd(dx, dy), dz) != 1) continue;
         const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
-        probe({dx / l, dy / l, dz / l}, r * (1 - 1e-9));
+        for (int k = 1; k <= 32 && !(inside && outside); ++k)
+          probe({dx / l, dy / l, dz / l}, r * (1 - 1e-9) * k / 32);
+        if (inside && outside) return true;
       }
   return inside && outside;
 }
@@ -225,7 +236,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
     AdaptiveStats stats;
     const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
     ++meshed;
-    expect_sound(mesh, what);
+    expect_sound(mesh, what, cdr.surround > 0);
     EXPECT_EQ(check_mesh<3>(mesh).euler, check_mesh<3>(plain).euler) << "topology kept";
     EXPECT_LE(mesh.simplices.size(), plain.simplices.size());
     reduced += mesh.simplices.size() < plain.simplices.size();

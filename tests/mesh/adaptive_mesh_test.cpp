@@ -115,8 +115,10 @@ double min_angle_p1(const Mesh<3>& mesh) {
 }
 
 TEST(AdaptiveMesh, TestBallWithinTheBound) {
-  std::vector<int> resolutions{2, 4};
-  if (full_run()) resolutions.insert(resolutions.end(), {8, 16});
+  // The adaptive meshing costs seconds per 10⁴ triangles (the certificate of every change): the
+  // unit run keeps to 1/σ = 2, the long run adds 4, 8 and 16.
+  std::vector<int> resolutions{2};
+  if (full_run()) resolutions.insert(resolutions.end(), {4, 8, 16});
   for (const int res : resolutions) {
     for (const int bits : {8, 16}) {
       const std::string what = "1/sigma " + std::to_string(res) + " b " + std::to_string(bits);
@@ -221,7 +223,7 @@ bool within(const oracle::Oracle& shape, const Vec<3>& p, const std::array<doubl
 TEST(AdaptiveMesh, RandomCsgScenes) {
   auto rng = rng_for(1401);
   SCOPED_TRACE(seed_note());
-  const std::size_t count = cases(12, 60);
+  const std::size_t count = cases(6, 60);
   std::size_t reduced = 0, meshed = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
@@ -261,7 +263,9 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
 }
 
 TEST(AdaptiveMesh, Examples) {
-  for (const char* name : {"bracket.json", "csg.json", "ball.json"}) {
+  std::vector<const char*> names{"csg.json", "ball.json"};
+  if (full_run()) names.push_back("bracket.json");  // 64 172 plain triangles: the long run
+  for (const char* name : names) {
     const std::string path = std::string(CEDAR_SOURCE_DIR) + "/examples/" + name;
     const Scene<3> scene = std::get<Scene<3>>(load_scene(path));
     const double sigma = 0.5;
@@ -280,12 +284,16 @@ TEST(AdaptiveMesh, Examples) {
 }
 
 TEST(AdaptiveMesh, EnclosedVolumeConverges) {
-  // Every point of the mesh lies within E = σ/4 (the default here) of the sphere, so the volume
-  // error is at most about 4πR²E, which falls like σ. Asserted: that bound, and a smaller error at
-  // every halving of σ.
+  // Every point of the mesh lies within E of the sphere (the default E, σ/4 to σ/3 here), so the
+  // volume error is at most that of the shell of width E, which falls like σ. Asserted: that
+  // bound, and a smaller error at every halving of σ. Measured (b = 8): relative errors 8.3e-2,
+  // 3.4e-2, 1.4e-2, 6.2e-3 at 1/σ = 1, 2, 4, 8 — order about 1.25, where the plain mesh's is 2
+  // (E, and so the sag of the larger triangles, is proportional to σ).
   const double exact = 4.0 / 3.0 * std::numbers::pi * 125.0;
   double previous = 1e300;
-  for (const int res : {1, 2, 4, 8}) {
+  std::vector<int> resolutions{1, 2, 4};
+  if (full_run()) resolutions.push_back(8);
+  for (const int res : resolutions) {
     const Cdr<3> cdr = test_ball(res, 8);
     AdaptiveStats stats;
     const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);

@@ -1,4 +1,4 @@
-// cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S]
+// cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S] [--certify]
 //            [--self-intersections] [--grid] [--no-check] [--adaptive [--max-error E]]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
@@ -6,8 +6,10 @@
 // note: a CDR with δ < σ√n may lose sign changes along lattice edges, so that case is warned
 // about. A mesh that fails its checks is still written (to be looked at) but the exit status is 1.
 // --no-check skips the checks (and their printout) for users who trust the extraction.
-// --adaptive (3-D CDR, issue 14): the certified adaptive mesh (include/cedar/adaptive_mesh.hpp),
-// reported with its certified bound (mesh_bound) and the E it kept.
+// --certify (issue 14, docs/mesh_bound.md): a 3-D CDR's mesh also gets its certified bound ε
+// (mesh_bound); 3-D meshes always report their triangle count and min_angle_p1.
+// --adaptive (3-D CDR, issue 14, docs/adaptive_mesh.md): the certified adaptive mesh
+// (include/cedar/adaptive_mesh.hpp), reported with its certificate (as --certify) and the E kept.
 
 #include <cctype>
 #include <cmath>
@@ -43,7 +45,8 @@ using detail::format_number;
 struct MeshArgs {
   std::string input, output;
   bool json = false, self_intersections = false, grid = false, no_check = false;
-  bool adaptive = false;   // issue 14
+  bool certify = false;    // issue 14: --certify
+  bool adaptive = false;   // issue 14: --adaptive (implies the certificate)
   double max_error = 0.0;  // --max-error; 0 = the default E
   int threads = 0;
   std::uint64_t seed = 0;
@@ -56,8 +59,68 @@ bool is_svg(const std::string& path) {
   return ext == ".svg";
 }
 
+// ---- issue 14: the certificate (--certify) and the quality measures of 3-D meshes ----
+
+/// What a 3-D mesh reports always (triangles, min_angle_p1) and, certified, with --certify.
+struct Certificate {
+  std::int64_t triangles = 0;
+  double min_angle_p1 = 0;
+  std::optional<MeshBound> bound;
+};
+
+template <int n, class Image>
+std::optional<Certificate> certificate(const MeshArgs& a, const Image& image, const Mesh<n>& mesh,
+                                       const Exec& exec) {
+  if constexpr (n != 3) {
+    return std::nullopt;
+  } else {
+    Certificate c;
+    c.triangles = static_cast<std::int64_t>(mesh.simplices.size());
+    c.min_angle_p1 = min_angle_percentile(mesh);
+    if constexpr (Image::kind == ImageKind::cdr) {
+      if (a.certify || a.adaptive) c.bound = mesh_bound(image, mesh, exec);
+    }
+    return c;
+  }
+}
+
+void add_certificate(nlohmann::json& j, const std::optional<Certificate>& c) {
+  if (!c) return;
+  j["triangles"] = c->triangles;
+  j["min_angle_p1"] = c->min_angle_p1;
+  if (!c->bound) return;
+  j["hausdorff_bound"] = c->bound->hausdorff_bound;
+  j["hausdorff_bound_reverse"] = c->bound->hausdorff_bound_reverse
+                                     ? nlohmann::json(*c->bound->hausdorff_bound_reverse)
+                                     : nlohmann::json(nullptr);
+  j["separates"] = c->bound->separates;
+}
+
+void print_certificate(std::ostream& out, const std::optional<Certificate>& c) {
+  if (!c) return;
+  out << "min angle p1 " << format_number(c->min_angle_p1) << " degrees\n";
+  if (!c->bound) return;
+  out << "hausdorff bound " << format_number(c->bound->hausdorff_bound)
+      << " (every point of the mesh within it of the boundary)\n"
+      << "reverse bound "
+      << (c->bound->hausdorff_bound_reverse ? format_number(*c->bound->hausdorff_bound_reverse)
+                                            : std::string("none (not proven)"))
+      << "\n"
+      << "separates    " << (c->bound->separates ? "yes" : "no") << "\n";
+}
+
 template <int n, class Image>
 void run(const MeshArgs& a, const Image& image) {
+  if (a.adaptive && (n != 3 || Image::kind != ImageKind::cdr)) {
+    throw Error(a.input + ": --adaptive needs a 3-D CDR; this image is " +
+                describe_kind(Image::kind, n));
+  }
+  if (a.certify && (n != 3 || Image::kind != ImageKind::cdr)) {
+    throw Error(a.input +
+                ": --certify needs a 3-D CDR (its certified balls bound the mesh); this "
+                "is " +
+                describe_kind(Image::kind, n));
+  }
   check_mesh_path<n>(a.output);  // before any work: a bad extension writes nothing
   refuse_output_over_input(a.output, {a.input});
   std::ostream& out = summary_stream(a.output);  // stderr when -o is a pipe or a device
@@ -72,61 +135,22 @@ void run(const MeshArgs& a, const Image& image) {
                    "larger delta\n";
     }
   }
-  constexpr bool adaptable = n == 3 && Image::kind == ImageKind::cdr;
-  if (a.adaptive && !adaptable) {
-    throw Error(a.input + ": --adaptive needs a 3-D CDR; this image is " +
-                describe_kind(Image::kind, n));
-  }
   MeshOptions options;
   options.exec.threads = threads_option(a.threads);
+  options.seed = a.seed;
+  options.allow_thin_band = true;  // warned above
   options.adaptive = a.adaptive;
   options.max_error = a.max_error;
-  options.seed = a.seed;
-  options.allow_thin_band = true;             // warned above
   ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
   options.exec.progress = [&bar](double f) { bar.update(f); };
-  // --adaptive: the adaptive mesh, its stats and its certificate (issue 14).
-  AdaptiveStats adapted;
-  std::optional<MeshBound> bound;
+  AdaptiveStats adapted;  // --adaptive: what it did (issue 14)
   const Mesh<n> mesh = [&] {
-    if constexpr (adaptable) {
-      if (a.adaptive) {
-        Mesh<3> m = adaptive_mesh(image, options, &adapted);
-        bound = mesh_bound(image, m, options.exec);
-        return m;
-      }
+    if constexpr (n == 3 && Image::kind == ImageKind::cdr) {
+      if (a.adaptive) return adaptive_mesh(image, options, &adapted);
     }
     return to_mesh<n>(image, options);
   }();
   bar.finish();
-  if (bound && bound->hausdorff_bound > adapted.max_error) {
-    std::cerr << "cedar: note: " << a.input << ": the certified bound "
-              << format_number(bound->hausdorff_bound) << " exceeds --max-error "
-              << format_number(adapted.max_error)
-              << " where the plain mesh's own triangles already did (they were kept)\n";
-  }
-  // The JSON keys and text lines of the certificate.
-  const auto add_bound = [&](nlohmann::json& j) {
-    if (!bound) return;
-    j["hausdorff_bound"] = bound->hausdorff_bound;
-    j["hausdorff_bound_reverse"] = bound->hausdorff_bound_reverse
-                                       ? nlohmann::json(*bound->hausdorff_bound_reverse)
-                                       : nlohmann::json(nullptr);
-    j["separates"] = bound->separates;
-    j["min_angle_p1"] = bound->min_angle_p1;
-    j["triangles"] = bound->triangles;
-    j["max_error"] = adapted.max_error;
-    j["plain_triangles"] = adapted.plain_triangles;
-  };
-  const auto print_bound = [&](std::ostream& o) {
-    if (!bound) return;
-    o << "adaptive    " << adapted.plain_triangles << " -> " << bound->triangles
-      << " triangles within max-error " << format_number(adapted.max_error) << "\n"
-      << "bound       " << format_number(bound->hausdorff_bound)
-      << " (every point of the mesh within it of the boundary)\n"
-      << "separates   " << (bound->separates ? "yes" : "no") << "\n"
-      << "min angle   " << format_number(bound->min_angle_p1) << " degrees (1st percentile)\n";
-  };
   MeshReport r;
   if (!a.no_check) {
     MeshCheckOptions checks;
@@ -153,20 +177,41 @@ void run(const MeshArgs& a, const Image& image) {
     write_mesh<n>(a.output, mesh);
   }
   const char* simplex = n == 3 ? "triangles" : "segments";
+  const std::optional<Certificate> cert = certificate<n, Image>(a, image, mesh, options.exec);
+  if (a.adaptive && cert && cert->bound && cert->bound->hausdorff_bound > adapted.max_error) {
+    std::cerr << "cedar: note: " << a.input << ": the certified bound "
+              << format_number(cert->bound->hausdorff_bound) << " exceeds --max-error "
+              << format_number(adapted.max_error)
+              << " where the plain mesh's own triangles already did (they were kept)\n";
+  }
+  // --adaptive adds the E kept and the plain mesh's size to the certificate's keys.
+  const auto add_adaptive = [&](nlohmann::json& j) {
+    if (!a.adaptive) return;
+    j["max_error"] = adapted.max_error;
+    j["plain_triangles"] = adapted.plain_triangles;
+  };
+  const auto print_adaptive = [&](std::ostream& o) {
+    if (!a.adaptive) return;
+    o << "adaptive    " << adapted.plain_triangles << " -> " << mesh.simplices.size()
+      << " triangles within max-error " << format_number(adapted.max_error) << "\n";
+  };
   if (a.no_check) {
     const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
     const auto ns = static_cast<std::int64_t>(mesh.simplices.size());
     if (a.json) {
-      nlohmann::json j = {
+      const nlohmann::json j = {
           {"file", a.input}, {"output", a.output}, {"kind", image_kind_name(Image::kind)},
           {"dimension", n},  {"vertices", nv},     {"simplices", ns},
           {"checked", false}};
-      add_bound(j);
-      out << j.dump(2) << "\n";
+      nlohmann::json k = j;
+      add_certificate(k, cert);
+      add_adaptive(k);
+      out << k.dump(2) << "\n";
     } else {
       out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
           << "\nchecks skipped (--no-check)\n";
-      print_bound(out);
+      print_certificate(out, cert);
+      print_adaptive(out);
     }
     return;
   }
@@ -191,7 +236,8 @@ void run(const MeshArgs& a, const Image& image) {
                         {"problems", r.problems}};
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
-    add_bound(j);
+    add_certificate(j, cert);
+    add_adaptive(j);
     out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
@@ -207,7 +253,8 @@ void run(const MeshArgs& a, const Image& image) {
         << (n == 3 ? "volume      " : "area        ") << format_number(r.volume) << "\n"
         << "euler       " << r.euler << "\n";
     if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
-    print_bound(out);
+    print_certificate(out, cert);
+    print_adaptive(out);
     out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
@@ -241,8 +288,12 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--no-check", a->no_check,
                 "Skip the mesh checks (closed, manifold, oriented, measures): write and exit 0")
       ->excludes("--self-intersections");
+  cmd->add_flag("--certify", a->certify,
+                "3-D CDR: also compute the certified bound of the mesh's distance to the "
+                "boundary (hausdorff_bound, separates; docs/mesh_bound.md)");
   cmd->add_flag("--adaptive", a->adaptive,
-                "3-D CDR: fewer, better triangles within a certified bound (issue 14)");
+                "3-D CDR: fewer, better triangles within a certified bound, reported as with "
+                "--certify (issue 14, docs/adaptive_mesh.md)");
   cmd->add_option("--max-error", a->max_error,
                   "With --adaptive: the certified bound to keep, world units (default: the larger "
                   "of 1.5x the plain mesh's bound and sigma/4)")

@@ -69,8 +69,8 @@
 #include <utility>
 #include <vector>
 
-#include "cedar/detail/format.hpp"
 #include "cedar/adaptive_mesh.hpp"
+#include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/kuhn.hpp"
 #include "cedar/mesh_extract.hpp"

@@ -1,5 +1,5 @@
 // cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S] [--certify]
-//            [--self-intersections] [--grid] [--no-check]
+//            [--self-intersections] [--grid] [--no-check] [--adaptive [--max-error E]]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
 // (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
@@ -8,6 +8,8 @@
 // --no-check skips the checks (and their printout) for users who trust the extraction.
 // --certify (issue 14, docs/mesh_bound.md): a 3-D CDR's mesh also gets its certified bound ε
 // (mesh_bound); 3-D meshes always report their triangle count and min_angle_p1.
+// --adaptive (3-D CDR, issue 14, docs/adaptive_mesh.md): the certified adaptive mesh
+// (include/cedar/adaptive_mesh.hpp), reported with its certificate (as --certify) and the E kept.
 
 #include <cctype>
 #include <cmath>
@@ -21,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cedar/adaptive_mesh.hpp"
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/io/image_io.hpp"
@@ -42,7 +45,9 @@ using detail::format_number;
 struct MeshArgs {
   std::string input, output;
   bool json = false, self_intersections = false, grid = false, no_check = false;
-  bool certify = false;  // issue 14: --certify
+  bool certify = false;    // issue 14: --certify
+  bool adaptive = false;   // issue 14: --adaptive (implies the certificate)
+  double max_error = 0.0;  // --max-error; 0 = the default E
   int threads = 0;
   std::uint64_t seed = 0;
 };
@@ -73,7 +78,7 @@ std::optional<Certificate> certificate(const MeshArgs& a, const Image& image, co
     c.triangles = static_cast<std::int64_t>(mesh.simplices.size());
     c.min_angle_p1 = min_angle_percentile(mesh);
     if constexpr (Image::kind == ImageKind::cdr) {
-      if (a.certify) c.bound = mesh_bound(image, mesh, exec);
+      if (a.certify || a.adaptive) c.bound = mesh_bound(image, mesh, exec);
     }
     return c;
   }
@@ -106,6 +111,10 @@ void print_certificate(std::ostream& out, const std::optional<Certificate>& c) {
 
 template <int n, class Image>
 void run(const MeshArgs& a, const Image& image) {
+  if (a.adaptive && (n != 3 || Image::kind != ImageKind::cdr)) {
+    throw Error(a.input + ": --adaptive needs a 3-D CDR; this image is " +
+                describe_kind(Image::kind, n));
+  }
   if (a.certify && (n != 3 || Image::kind != ImageKind::cdr)) {
     throw Error(a.input +
                 ": --certify needs a 3-D CDR (its certified balls bound the mesh); this "
@@ -129,10 +138,18 @@ void run(const MeshArgs& a, const Image& image) {
   MeshOptions options;
   options.exec.threads = threads_option(a.threads);
   options.seed = a.seed;
-  options.allow_thin_band = true;             // warned above
+  options.allow_thin_band = true;  // warned above
+  options.adaptive = a.adaptive;
+  options.max_error = a.max_error;
   ProgressBar bar("cedar mesh " + a.output);  // on a terminal only (issue 11)
   options.exec.progress = [&bar](double f) { bar.update(f); };
-  const Mesh<n> mesh = to_mesh<n>(image, options);
+  AdaptiveStats adapted;  // --adaptive: what it did (issue 14)
+  const Mesh<n> mesh = [&] {
+    if constexpr (n == 3 && Image::kind == ImageKind::cdr) {
+      if (a.adaptive) return adaptive_mesh(image, options, &adapted);
+    }
+    return to_mesh<n>(image, options);
+  }();
   bar.finish();
   MeshReport r;
   if (!a.no_check) {
@@ -161,6 +178,23 @@ void run(const MeshArgs& a, const Image& image) {
   }
   const char* simplex = n == 3 ? "triangles" : "segments";
   const std::optional<Certificate> cert = certificate<n, Image>(a, image, mesh, options.exec);
+  if (a.adaptive && cert && cert->bound && cert->bound->hausdorff_bound > adapted.max_error) {
+    std::cerr << "cedar: note: " << a.input << ": the certified bound "
+              << format_number(cert->bound->hausdorff_bound) << " exceeds --max-error "
+              << format_number(adapted.max_error)
+              << " where the plain mesh's own triangles already did (they were kept)\n";
+  }
+  // --adaptive adds the E kept and the plain mesh's size to the certificate's keys.
+  const auto add_adaptive = [&](nlohmann::json& j) {
+    if (!a.adaptive) return;
+    j["max_error"] = adapted.max_error;
+    j["plain_triangles"] = adapted.plain_triangles;
+  };
+  const auto print_adaptive = [&](std::ostream& o) {
+    if (!a.adaptive) return;
+    o << "adaptive    " << adapted.plain_triangles << " -> " << mesh.simplices.size()
+      << " triangles within max-error " << format_number(adapted.max_error) << "\n";
+  };
   if (a.no_check) {
     const auto nv = static_cast<std::int64_t>(mesh.vertices.size());
     const auto ns = static_cast<std::int64_t>(mesh.simplices.size());
@@ -171,11 +205,13 @@ void run(const MeshArgs& a, const Image& image) {
           {"checked", false}};
       nlohmann::json k = j;
       add_certificate(k, cert);
+      add_adaptive(k);
       out << k.dump(2) << "\n";
     } else {
       out << "wrote " << a.output << ": " << nv << " vertices, " << ns << " " << simplex
           << "\nchecks skipped (--no-check)\n";
       print_certificate(out, cert);
+      print_adaptive(out);
     }
     return;
   }
@@ -201,6 +237,7 @@ void run(const MeshArgs& a, const Image& image) {
     j["self_intersections"] =
         r.self_intersections < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.self_intersections);
     add_certificate(j, cert);
+    add_adaptive(j);
     out << j.dump(2) << "\n";
   } else {
     const auto yes = [](bool b) { return b ? "yes" : "NO"; };
@@ -217,6 +254,7 @@ void run(const MeshArgs& a, const Image& image) {
         << "euler       " << r.euler << "\n";
     if (r.self_intersections >= 0) out << "self-intersections " << r.self_intersections << "\n";
     print_certificate(out, cert);
+    print_adaptive(out);
     out << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   if (!r.ok()) {
@@ -253,6 +291,14 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--certify", a->certify,
                 "3-D CDR: also compute the certified bound of the mesh's distance to the "
                 "boundary (hausdorff_bound, separates; docs/mesh_bound.md)");
+  cmd->add_flag("--adaptive", a->adaptive,
+                "3-D CDR: fewer, better triangles within a certified bound, reported as with "
+                "--certify (issue 14, docs/adaptive_mesh.md)");
+  cmd->add_option("--max-error", a->max_error,
+                  "With --adaptive: the certified bound to keep, world units (default: the larger "
+                  "of 1.5x the plain mesh's bound and sigma/4)")
+      ->check(positive_number())
+      ->needs("--adaptive");
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
       const AnyImage image = read_image(a->input);

@@ -17,6 +17,7 @@
 #include <iostream>
 #include <numeric>
 
+#include "cedar/mesh_bound.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "cedar/operations.hpp"
@@ -35,14 +36,14 @@ json ball(double r) {
   return json{{"ball", {{"center", {8, 8, 8}}, {"radius", r}}}};
 }
 
-Cdr<3> test_ball(double sigma) {
+Cdr<3> test_ball(double sigma, double delta = 0) {
+  if (delta == 0) delta = 2 * sigma;
   const Scene<3> s = parse_scene_as<3>(json{{"dimension", 3},
                                             {"domain", {{"min", {0, 0, 0}}, {"max", {16, 16, 16}}}},
                                             {"shape", kBall}}
                                            .dump(),
                                        "test ball");
-  return to_cdr<3>(s.shape, cedar::frame_for<3>(s, sigma, 2 * sigma),
-                   Quant::from_delta(2 * sigma, 8));
+  return to_cdr<3>(s.shape, cedar::frame_for<3>(s, sigma, delta), Quant::from_delta(delta, 8));
 }
 
 /// Every claim of `k` (domain and one ring) against the exact concentric shell r_in ≤ ‖x − c‖ ≤
@@ -217,7 +218,9 @@ double sphere_error(const Mesh<3>& mesh, const Piece& piece, double r) {
 
 TEST(Shell, TheTestBallsShellIsCorrectAndItsWallAtLeastT) {
   const double sigma = full_run() ? 0.25 : 0.5, t = 1.0;
-  const Cdr<3> k = test_ball(sigma);
+  // δ = T + 3σ, as the CLI advises: the input then certifies the cavity's band, and the
+  // certified ε is small enough for T − 2ε > 0 to say something at both σ.
+  const Cdr<3> k = test_ball(sigma, t + 3 * sigma);
   const Operated<Cdr<3>> s = shell_with_stats<3>(k, t);
   std::size_t checked = 0;
   std::string first;
@@ -246,14 +249,19 @@ TEST(Shell, TheTestBallsShellIsCorrectAndItsWallAtLeastT) {
   const Piece& inner = pieces[0].volume > 0 ? pieces[1] : pieces[0];
   EXPECT_GT(outer.volume, 0);
   EXPECT_LT(inner.volume, 0);
+  // ε: the certified mesh bound of issue 14 (every mesh point within ε of the boundary of every
+  // shape the shell image is correct for), next to the error measured against the exact shell.
   const double eps_outer = sphere_error(mesh, outer, 5), eps_inner = sphere_error(mesh, inner, 4);
-  const double eps = std::max(eps_outer, eps_inner);
+  const double measured = std::max(eps_outer, eps_inner);
+  const double eps = mesh_bound(s.image, mesh).hausdorff_bound;
+  EXPECT_GE(eps, measured) << "the certified bound is below the measured error";
   const double wall = surface_distance(mesh, outer, inner);
   std::cout << "[ shell ] test ball, sigma " << sigma << ", T " << t << ": " << checked
             << " claims checked, " << s.stats.cells_uncertified << " cells uncertified; mesh "
-            << mesh.simplices.size() << " triangles; eps (outer " << eps_outer << ", cavity "
-            << eps_inner << ") = " << eps << "; min wall " << wall
+            << mesh.simplices.size() << " triangles; measured error (outer " << eps_outer
+            << ", cavity " << eps_inner << "); certified eps " << eps << "; min wall " << wall
             << " >= T - 2 eps = " << t - 2 * eps << "\n";
+  EXPECT_GT(t - 2 * eps, 0) << "the wall check would prove nothing";
   EXPECT_GE(wall, t - 2 * eps);
 }
 

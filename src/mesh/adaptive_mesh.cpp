@@ -384,7 +384,10 @@ class Adapter {
     for (const uint32_t r : p.removed) removed_mark_[r] = change_;  // replaced: not tested
     for (size_t k = 0; k < p.added.size(); ++k) {
       const mesh_detail::Triangle a{pts[k], p.added[k]};
-      const auto [lo, hi] = box(pts[k]);
+      // Not a structured binding: clang (C++20 as implemented) cannot capture one in a lambda.
+      const auto bounds = box(pts[k]);
+      const auto& lo = bounds.first;
+      const auto& hi = bounds.second;
       bool hit = false;
       ++query_;
       hash_.query(lo, hi, [&](uint32_t t) {

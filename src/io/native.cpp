@@ -639,6 +639,57 @@ std::vector<std::byte> decompress_payload(const Header& h, std::span<const std::
   return payload;
 }
 
+/// Reads one stored value and turns it into a cell value, refusing one outside the kind's range;
+/// `what()` names the chunk, tile or cell for the message. Versions 1 and 2 alike.
+struct StoredValue {
+  const std::string& source;
+  const Header& h;
+  ValueRange range;
+  StoredValue(const std::string& file, const Header& header)
+      : source(file), h(header), range(range_of(header.kind, header.m)) {}
+  template <class What>
+  std::int32_t operator()(BitReader& r, const What& what) const {
+    const std::int64_t v = static_cast<std::int64_t>(r.get()) + range.lo;
+    if (!range.contains(v)) {
+      fail(source, "payload: " + what() + " holds the stored value " +
+                       std::to_string(v - range.lo) + ", which is " + std::to_string(v) +
+                       ", outside the " + image_kind_name(h.kind) + " range " + range.text());
+    }
+    return static_cast<std::int32_t>(v);
+  }
+};
+
+/// The in-grid cells of dense tile t (padding 0 in `values`), refused when they all hold one value
+/// (such a tile must be stored as one value). Versions 1 and 2 alike.
+template <int n, std::size_t cells_per_tile>
+void read_dense_tile(const StoredValue& value, BitReader& cells, const Index<n>& t,
+                     const std::array<std::uint8_t, cells_per_tile>& mask,
+                     std::array<std::int32_t, cells_per_tile>& values) {
+  bool varied = false, have_v0 = false;
+  std::int32_t v0 = 0;
+  for (std::size_t k = 0; k < cells_per_tile; ++k) {
+    if (!mask[k]) {
+      values[k] = 0;
+      continue;
+    }
+    const std::int32_t v = value(cells, [&] {
+      Index<n> p;
+      for (int i = 0; i < n; ++i)
+        p[i] = t[i] * kTileSide + ((static_cast<std::int64_t>(k) >> (3 * i)) & 7);
+      return "cell " + index_text<n>(p);
+    });
+    values[k] = v;
+    varied = varied || (have_v0 && v != v0);
+    if (!have_v0) v0 = v;
+    have_v0 = true;
+  }
+  if (!varied) {
+    fail(value.source, "payload: tile " + index_text<n>(t) +
+                           " is stored dense but all its cells hold " + std::to_string(v0) +
+                           " (it must be stored as one value)");
+  }
+}
+
 template <int n>
 void decode_grid(const Header& h, const std::vector<std::byte>& payload, ImageBase<n>& out,
                  const std::string& source) {
@@ -656,7 +707,6 @@ void decode_grid(const Header& h, const std::vector<std::byte>& payload, ImageBa
   out.grid = Grid<n>(size, width, h.surround);
   Grid<n>& grid = out.grid;
 
-  const ValueRange range = range_of(h.kind, h.m);
   std::array<BitReader, 5> section;
   const std::array<std::uint64_t, 5> counts = {
       static_cast<std::uint64_t>(h.chunks), static_cast<std::uint64_t>(h.chunks) - h.tiled_chunks,
@@ -674,15 +724,7 @@ void decode_grid(const Header& h, const std::vector<std::byte>& payload, ImageBa
   BitReader& dense_cells = section[4];
   std::uint64_t tiled_seen = 0;
 
-  const auto value = [&](BitReader& r, const auto& where) -> std::int32_t {
-    const std::int64_t v = static_cast<std::int64_t>(r.get()) + range.lo;
-    if (!range.contains(v)) {
-      fail(source, "payload: " + where() + " holds the stored value " +
-                       std::to_string(v - range.lo) + ", which is " + std::to_string(v) +
-                       ", outside the " + image_kind_name(h.kind) + " range " + range.text());
-    }
-    return static_cast<std::int32_t>(v);
-  };
+  const StoredValue value(source, h);
 
   const Index<n> chunk_counts = grid.chunk_counts();
   const Index<n> tile_counts = grid.tile_counts();
@@ -734,29 +776,7 @@ void decode_grid(const Header& h, const std::vector<std::byte>& payload, ImageBa
         fail(source, "payload: the dense tiles hold more cells than header.dense_cells = " +
                          num(h.dense_cells));
       }
-      bool varied = false;
-      std::int32_t v0 = 0;
-      bool have_v0 = false;
-      for (int k = 0; k < cells_per_tile; ++k) {
-        if (!mask[static_cast<std::size_t>(k)]) {
-          values[static_cast<std::size_t>(k)] = 0;
-          continue;
-        }
-        const std::int32_t v = value(dense_cells, [&] {
-          Index<n> p;
-          for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
-          return "cell " + index_text<n>(p);
-        });
-        values[static_cast<std::size_t>(k)] = v;
-        varied = varied || (have_v0 && v != v0);
-        if (!have_v0) v0 = v;
-        have_v0 = true;
-      }
-      if (!varied) {
-        fail(source, "payload: tile " + index_text<n>(t) +
-                         " is stored dense but all its cells hold " + std::to_string(v0) +
-                         " (it must be stored as one value)");
-      }
+      read_dense_tile<n>(value, dense_cells, t, mask, values);
       builder.set_values(l, values, mask);
     }
     if (!any_dense && all_same) {
@@ -1041,16 +1061,7 @@ typename Grid<n>::ChunkBuilder decode_chunk(const Header& h, const Grid<n>& grid
   BitReader tile_values(payload.data() + map_bytes, value_bytes, uniform, h.bits);
   BitReader cells(payload.data() + map_bytes + value_bytes, cell_bytes, dense_cells, h.bits);
 
-  const ValueRange range = range_of(h.kind, h.m);
-  const auto value = [&](BitReader& r, const auto& what) -> std::int32_t {
-    const std::int64_t v = static_cast<std::int64_t>(r.get()) + range.lo;
-    if (!range.contains(v)) {
-      fail(source, "payload: " + what() + " holds the stored value " +
-                       std::to_string(v - range.lo) + ", which is " + std::to_string(v) +
-                       ", outside the " + image_kind_name(h.kind) + " range " + range.text());
-    }
-    return static_cast<std::int32_t>(v);
-  };
+  const StoredValue value(source, h);
   auto builder = grid.chunk_builder(h.surround);
   std::array<std::int32_t, cells_per_tile> values;
   bool any_dense = false, first = true, all_same = true;
@@ -1067,28 +1078,7 @@ typename Grid<n>::ChunkBuilder decode_chunk(const Header& h, const Grid<n>& grid
     }
     any_dense = true;
     tile_mask<n>(t, size, mask);
-    bool varied = false, have_v0 = false;
-    std::int32_t v0 = 0;
-    for (int k = 0; k < cells_per_tile; ++k) {
-      if (!mask[static_cast<std::size_t>(k)]) {
-        values[static_cast<std::size_t>(k)] = 0;
-        continue;
-      }
-      const std::int32_t v = value(cells, [&] {
-        Index<n> p;
-        for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
-        return "cell " + index_text<n>(p);
-      });
-      values[static_cast<std::size_t>(k)] = v;
-      varied = varied || (have_v0 && v != v0);
-      if (!have_v0) v0 = v;
-      have_v0 = true;
-    }
-    if (!varied) {
-      fail(source, "payload: tile " + index_text<n>(t) +
-                       " is stored dense but all its cells hold " + std::to_string(v0) +
-                       " (it must be stored as one value)");
-    }
+    read_dense_tile<n>(value, cells, t, mask, values);
     builder.set_values(l, values, mask);
   }
   if (!any_dense && all_same) {

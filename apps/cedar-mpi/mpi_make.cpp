@@ -151,17 +151,6 @@ bool runs_unsplit_work() {
   return mpi::rank() == 0;
 }
 
-#define CEDAR_MAKE_HOOK(n)                                                    \
-  template std::optional<Converted<Bir<n>>> convert_for_make<Bir<n>, n>(      \
-      const Shape<n>&, const Frame<n>&, const Quant&, const ConvertOptions&); \
-  template std::optional<Converted<Tir<n>>> convert_for_make<Tir<n>, n>(      \
-      const Shape<n>&, const Frame<n>&, const Quant&, const ConvertOptions&); \
-  template std::optional<Converted<Cdr<n>>> convert_for_make<Cdr<n>, n>(      \
-      const Shape<n>&, const Frame<n>&, const Quant&, const ConvertOptions&);
-CEDAR_MAKE_HOOK(1)
-CEDAR_MAKE_HOOK(2)
-CEDAR_MAKE_HOOK(3)
-CEDAR_MAKE_HOOK(4)
-#undef CEDAR_MAKE_HOOK
+CEDAR_MAKE_HOOK_INSTANTIATIONS()
 
 }  // namespace cedar::cli

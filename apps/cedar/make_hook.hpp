@@ -21,3 +21,18 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
 bool runs_unsplit_work();
 
 }  // namespace cedar::cli
+
+/// The explicit instantiations every definition of convert_for_make provides (make_hook.cpp,
+/// apps/cedar-mpi/mpi_make.cpp), used inside namespace cedar::cli.
+#define CEDAR_MAKE_HOOK_FOR(n)                                                \
+  template std::optional<Converted<Bir<n>>> convert_for_make<Bir<n>, n>(      \
+      const Shape<n>&, const Frame<n>&, const Quant&, const ConvertOptions&); \
+  template std::optional<Converted<Tir<n>>> convert_for_make<Tir<n>, n>(      \
+      const Shape<n>&, const Frame<n>&, const Quant&, const ConvertOptions&); \
+  template std::optional<Converted<Cdr<n>>> convert_for_make<Cdr<n>, n>(      \
+      const Shape<n>&, const Frame<n>&, const Quant&, const ConvertOptions&);
+#define CEDAR_MAKE_HOOK_INSTANTIATIONS() \
+  CEDAR_MAKE_HOOK_FOR(1)                 \
+  CEDAR_MAKE_HOOK_FOR(2)                 \
+  CEDAR_MAKE_HOOK_FOR(3)                 \
+  CEDAR_MAKE_HOOK_FOR(4)

@@ -27,26 +27,10 @@
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
 #include "convert/convert_fixtures.hpp"
+#include "mesh/mesh_fixtures.hpp"
 
 namespace cedar::test {
 namespace {
-
-constexpr const char* kTestBall =
-    R"({"dimension": 3, "domain": {"min": [0, 0, 0], "max": [16, 16, 16]},
-        "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})";
-
-Cdr<3> test_ball(int res, int bits) {
-  const Scene<3> s = parse_scene_as<3>(kTestBall, "test ball");
-  const double sigma = 1.0 / res;
-  return to_cdr<3>(s.shape, frame_covering<3>(*s.domain, sigma),
-                   Quant::from_delta(2 * sigma, bits));
-}
-
-Cdr<3> cdr_of(const nlohmann::json& scene, double sigma, int bits) {
-  const Shape<3> shape = shape_of<3>(scene);
-  const Quant q = Quant::from_delta(2 * sigma, bits);
-  return to_cdr<3>(shape, frame_for<3>(shape, sigma, q.delta() + 2 * sigma), q);
-}
 
 /// Points of triangle t: the vertices, edge midpoints, centroid and the points of barycentric
 /// coordinates (i, j, k)/4.

@@ -34,6 +34,7 @@
 #include "cedar/mesh_extract.hpp"
 #include "cedar/scene.hpp"
 #include "convert/convert_fixtures.hpp"
+#include "mesh/mesh_fixtures.hpp"
 #include "oracles/mesh_oracle.hpp"
 #include "oracles/scene_oracle.hpp"
 #include "support/test_support.hpp"
@@ -42,23 +43,6 @@ namespace cedar::test {
 namespace {
 
 using V3 = Vec<3>;
-
-constexpr const char* kTestBall =
-    R"({"dimension": 3, "domain": {"min": [0, 0, 0], "max": [16, 16, 16]},
-        "shape": {"ball": {"center": [8, 8, 8], "radius": 5}}})";
-
-Cdr<3> test_ball(int res, int bits) {
-  const Scene<3> s = parse_scene_as<3>(kTestBall, "test ball");
-  const double sigma = 1.0 / res;
-  return to_cdr<3>(s.shape, frame_covering<3>(*s.domain, sigma),
-                   Quant::from_delta(2 * sigma, bits));
-}
-
-Cdr<3> cdr_of(const nlohmann::json& scene, double sigma, int bits) {
-  const Shape<3> shape = shape_of<3>(scene);
-  const Quant q = Quant::from_delta(2 * sigma, bits);
-  return to_cdr<3>(shape, frame_for<3>(shape, sigma, q.delta() + 2 * sigma), q);
-}
 
 long double ball_distance(const V3& q) {
   long double s = 0;

@@ -1473,10 +1473,79 @@ struct Encoding {
   double gamma;
 };
 
+/// What the encoders store for a value: u − lo of the kind's range, refusing a value outside it;
+/// `what()` names the chunk, tile or cell for the message. Versions 1 and 2 alike.
+struct StoringValue {
+  const std::string& name;
+  const Encoding& e;
+  ValueRange range;
+  StoringValue(const std::string& file, const Encoding& encoding)
+      : name(file), e(encoding), range(range_of(encoding.kind, encoding.m)) {}
+  template <class What>
+  std::uint32_t operator()(std::int32_t v, const What& what) const {
+    if (!range.contains(v)) {
+      fail(name, "image: " + what() + " holds " + std::to_string(v) + ", outside the " +
+                     image_kind_name(e.kind) + " range " + range.text());
+    }
+    return static_cast<std::uint32_t>(static_cast<std::int64_t>(v) - range.lo);
+  }
+};
+
+/// A tile of a chunk as the encoders store it, in canonical form: uniform (`value`; also a tile
+/// stored dense in memory whose in-grid cells are equal) or dense (`count` in-grid cells from
+/// `first` in the chunk's cell list).
+struct StoredTile {
+  bool dense;
+  std::int32_t value;
+  std::size_t first, count;
+};
+
+/// The in-grid tiles of chunk c in tile order, and the in-grid cells of its dense tiles.
+template <int n>
+void collect_tiles(const Grid<n>& grid, const Index<n>& size, const Index<n>& c,
+                   const StoringValue& stored, std::vector<StoredTile>& tiles,
+                   std::vector<std::int32_t>& cells) {
+  constexpr int cells_per_tile = 1 << (3 * n);
+  constexpr int tiles_per_chunk = 1 << (3 * n);
+  std::array<std::int32_t, cells_per_tile> values;
+  std::array<std::uint8_t, cells_per_tile> mask;
+  const Index<n> tile_counts = grid.tile_counts();
+  tiles.clear();
+  cells.clear();
+  Index<n> t;
+  for (int l = 0; l < tiles_per_chunk; ++l) {
+    if (!tile_of<n>(c, l, tile_counts, t)) continue;
+    if (grid.tile_uniform(t)) {
+      tiles.push_back({false, grid.tile_value(t), 0, 0});
+      continue;
+    }
+    grid.read_tile(t, values);
+    tile_mask<n>(t, size, mask);
+    const std::size_t first = cells.size();
+    for (int k = 0; k < cells_per_tile; ++k) {
+      if (!mask[static_cast<std::size_t>(k)]) continue;
+      const std::int32_t x = values[static_cast<std::size_t>(k)];
+      (void)stored(x, [&] {
+        Index<n> p;
+        for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
+        return "cell " + index_text<n>(p);
+      });
+      cells.push_back(x);
+    }
+    const bool same = std::all_of(cells.begin() + static_cast<std::ptrdiff_t>(first), cells.end(),
+                                  [&](std::int32_t x) { return x == cells[first]; });
+    if (same) {  // canonical: a tile whose in-grid cells are equal is stored as one value
+      tiles.push_back({false, cells[first], 0, 0});
+      cells.resize(first);
+    } else {
+      tiles.push_back({true, 0, first, cells.size() - first});
+    }
+  }
+}
+
 template <int n>
 std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e,
                                     const std::string& name) {
-  constexpr int cells_per_tile = 1 << (3 * n);
   constexpr int tiles_per_chunk = 1 << (3 * n);
   const Frame<n>& frame = image.frame;
   const Grid<n>& grid = image.grid;
@@ -1493,26 +1562,13 @@ std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e
     fail(name, "image.surround: must be " + surround_rule(e.kind, e.m) + ", got " +
                    std::to_string(image.surround));
   }
-  const ValueRange range = range_of(e.kind, e.m);
-  const auto stored = [&](std::int32_t v, const auto& where) -> std::uint32_t {
-    if (!range.contains(v)) {
-      fail(name, "image: " + where() + " holds " + std::to_string(v) + ", outside the " +
-                     image_kind_name(e.kind) + " range " + range.text());
-    }
-    return static_cast<std::uint32_t>(static_cast<std::int64_t>(v) - range.lo);
-  };
+  const StoringValue stored(name, e);
 
   BitWriter chunk_map, chunk_values, tile_map, tile_values, dense_cells;
   std::uint64_t tiled_chunks = 0, uniform_tile_values = 0, dense_tiles = 0, dense_cell_count = 0;
-  struct Entry {
-    bool dense;
-    std::int32_t value;        // uniform tiles
-    std::size_t first, count;  // dense tiles: their in-grid cells in `cells`
-  };
+  using Entry = StoredTile;
   std::vector<Entry> entries;
   std::vector<std::int32_t> cells;
-  std::array<std::int32_t, cells_per_tile> values;
-  std::array<std::uint8_t, cells_per_tile> mask;
   const Index<n> chunk_counts = grid.chunk_counts();
   const Index<n> tile_counts = grid.tile_counts();
   Index<n> c{};
@@ -1520,38 +1576,7 @@ std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e
     std::int32_t v;
     bool uniform = grid.chunk_uniform(c, v);
     if (!uniform) {
-      entries.clear();
-      cells.clear();
-      Index<n> t;
-      for (int l = 0; l < tiles_per_chunk; ++l) {
-        if (!tile_of<n>(c, l, tile_counts, t)) continue;
-        if (grid.tile_uniform(t)) {
-          entries.push_back({false, grid.tile_value(t), 0, 0});
-          continue;
-        }
-        grid.read_tile(t, values);
-        tile_mask<n>(t, frame.size, mask);
-        const std::size_t first = cells.size();
-        for (int k = 0; k < cells_per_tile; ++k) {
-          if (!mask[static_cast<std::size_t>(k)]) continue;
-          const std::int32_t x = values[static_cast<std::size_t>(k)];
-          (void)stored(x, [&] {
-            Index<n> p;
-            for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
-            return "cell " + index_text<n>(p);
-          });
-          cells.push_back(x);
-        }
-        const bool same =
-            std::all_of(cells.begin() + static_cast<std::ptrdiff_t>(first), cells.end(),
-                        [&](std::int32_t x) { return x == cells[first]; });
-        if (same) {  // canonical: a tile whose in-grid cells are equal is stored as one value
-          entries.push_back({false, cells[first], 0, 0});
-          cells.resize(first);
-        } else {
-          entries.push_back({true, 0, first, cells.size() - first});
-        }
-      }
+      collect_tiles<n>(grid, frame.size, c, stored, entries, cells);
       uniform = std::all_of(entries.begin(), entries.end(), [&](const Entry& x) {
         return !x.dense && x.value == entries.front().value;
       });
@@ -1578,9 +1603,9 @@ std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e
       ++dense_tiles;
       dense_cell_count += x.count;
       for (std::size_t k = 0; k < x.count; ++k) {  // in range: checked when they were collected
-        dense_cells.put(
-            static_cast<std::uint32_t>(static_cast<std::int64_t>(cells[x.first + k]) - range.lo),
-            e.bits);
+        dense_cells.put(static_cast<std::uint32_t>(static_cast<std::int64_t>(cells[x.first + k]) -
+                                                   stored.range.lo),
+                        e.bits);
       }
     }
   } while (next_index<n>(c, chunk_counts));
@@ -1679,62 +1704,20 @@ void validate_image(const ImageBase<n>& image, const Encoding& e, const std::str
 template <int n>
 EncodedChunk encode_chunk(const ImageBase<n>& image, const Encoding& e, const Index<n>& c,
                           const std::string& name) {
-  constexpr int cells_per_tile = 1 << (3 * n);
   constexpr int tiles_per_chunk = 1 << (3 * n);
   const Grid<n>& grid = image.grid;
-  const ValueRange range = range_of(e.kind, e.m);
-  const auto stored = [&](std::int32_t v, const auto& where) -> std::uint32_t {
-    if (!range.contains(v)) {
-      fail(name, "image: " + where() + " holds " + std::to_string(v) + ", outside the " +
-                     image_kind_name(e.kind) + " range " + range.text());
-    }
-    return static_cast<std::uint32_t>(static_cast<std::int64_t>(v) - range.lo);
-  };
+  const StoringValue stored(name, e);
   EncodedChunk out;
   std::int32_t v;
   if (grid.chunk_uniform(c, v)) {
     out.stored = stored(v, [&] { return "chunk " + index_text<n>(c); });
     return out;
   }
-  struct Tile {
-    bool dense;
-    std::int32_t value;
-    std::size_t first, count;
-  };
+  using Tile = StoredTile;
   std::vector<Tile> tiles;
   std::vector<std::int32_t> cells;
-  std::array<std::int32_t, cells_per_tile> values;
-  std::array<std::uint8_t, cells_per_tile> mask;
   const Index<n> tile_counts = grid.tile_counts();
-  Index<n> t;
-  for (int l = 0; l < tiles_per_chunk; ++l) {
-    if (!tile_of<n>(c, l, tile_counts, t)) continue;
-    if (grid.tile_uniform(t)) {
-      tiles.push_back({false, grid.tile_value(t), 0, 0});
-      continue;
-    }
-    grid.read_tile(t, values);
-    tile_mask<n>(t, image.frame.size, mask);
-    const std::size_t first = cells.size();
-    for (int k = 0; k < cells_per_tile; ++k) {
-      if (!mask[static_cast<std::size_t>(k)]) continue;
-      const std::int32_t x = values[static_cast<std::size_t>(k)];
-      (void)stored(x, [&] {
-        Index<n> p;
-        for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide + ((k >> (3 * i)) & 7);
-        return "cell " + index_text<n>(p);
-      });
-      cells.push_back(x);
-    }
-    const bool same = std::all_of(cells.begin() + static_cast<std::ptrdiff_t>(first), cells.end(),
-                                  [&](std::int32_t x) { return x == cells[first]; });
-    if (same) {
-      tiles.push_back({false, cells[first], 0, 0});
-      cells.resize(first);
-    } else {
-      tiles.push_back({true, 0, first, cells.size() - first});
-    }
-  }
+  collect_tiles<n>(grid, image.frame.size, c, stored, tiles, cells);
   const bool uniform = std::all_of(tiles.begin(), tiles.end(), [&](const Tile& x) {
     return !x.dense && x.value == tiles.front().value;
   });
@@ -1744,6 +1727,7 @@ EncodedChunk encode_chunk(const ImageBase<n>& image, const Encoding& e, const In
   }
   BitWriter tile_map, tile_values, dense_cells;
   std::size_t at = 0;
+  Index<n> t;
   for (int l = 0; l < tiles_per_chunk; ++l) {
     if (!tile_of<n>(c, l, tile_counts, t)) continue;
     const Tile& x = tiles[at++];
@@ -1756,9 +1740,9 @@ EncodedChunk encode_chunk(const ImageBase<n>& image, const Encoding& e, const In
     ++out.dense_tiles;
     out.dense_cells += x.count;
     for (std::size_t k = 0; k < x.count; ++k) {
-      dense_cells.put(
-          static_cast<std::uint32_t>(static_cast<std::int64_t>(cells[x.first + k]) - range.lo),
-          e.bits);
+      dense_cells.put(static_cast<std::uint32_t>(static_cast<std::int64_t>(cells[x.first + k]) -
+                                                 stored.range.lo),
+                      e.bits);
     }
   }
   std::vector<std::byte> payload;

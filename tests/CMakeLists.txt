@@ -121,7 +121,8 @@ target_compile_definitions(render_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:ced
 add_dependencies(render_test cedar_cli)
 # SPEC §7: CDR → BMR by marching simplices (src/mesh/cdr_to_mesh.cpp).
 cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
-cedar_test(adaptive_mesh_test SOURCES mesh/adaptive_mesh_test.cpp LONG)  # issue 14
+# issue 14; release_only: serial and ~85 s of CPU in release, several times that under ASan
+cedar_test(adaptive_mesh_test SOURCES mesh/adaptive_mesh_test.cpp LABELS release_only LONG)
 # SPEC §7, appendix A, Alg 10: Kuhn decomposition, mesh checks, BIR / TIR → BMR.
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)

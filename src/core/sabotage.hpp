@@ -71,11 +71,16 @@ enum class Mutation : std::uint8_t {
 inline Mutation parse_mutation(const char* name) noexcept {
   if (name == nullptr || *name == '\0') return Mutation::none;
   static constexpr std::pair<const char*, Mutation> kNames[] = {
-      {"quantiser_up", Mutation::quantiser_up},   {"quantiser_down", Mutation::quantiser_down},
-      {"sign_per_tile", Mutation::sign_per_tile}, {"dropped_triangle", Mutation::dropped_triangle},
-      {"flipped_face", Mutation::flipped_face},   {"csg_overclaim", Mutation::csg_overclaim},
-      {"tape_ball", Mutation::tape_ball},         {"rounding_nearest", Mutation::rounding_nearest},
-      {"rounding_down", Mutation::rounding_down}, {"weak_only", Mutation::weak_only},
+      {"quantiser_up", Mutation::quantiser_up},
+      {"quantiser_down", Mutation::quantiser_down},
+      {"sign_per_tile", Mutation::sign_per_tile},
+      {"dropped_triangle", Mutation::dropped_triangle},
+      {"flipped_face", Mutation::flipped_face},
+      {"csg_overclaim", Mutation::csg_overclaim},
+      {"tape_ball", Mutation::tape_ball},
+      {"rounding_nearest", Mutation::rounding_nearest},
+      {"rounding_down", Mutation::rounding_down},
+      {"weak_only", Mutation::weak_only},
       {"moved_vertex", Mutation::moved_vertex},
       {"bound_vertices_only", Mutation::bound_vertices_only},
   };

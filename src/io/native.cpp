@@ -30,6 +30,7 @@
 #include "core/atomic_file.hpp"
 #include "core/bytes.hpp"
 #include "core/errors.hpp"
+#include "core/index.hpp"
 #include "core/parallel.hpp"
 #include "core/value_range.hpp"
 
@@ -868,16 +869,6 @@ std::string entry_name(std::uint64_t k) {
   return "index[" + num(k) + "]";
 }
 
-template <int n>
-Index<n> chunk_at(std::int64_t k, const Index<n>& counts) noexcept {
-  Index<n> c;
-  for (int i = 0; i < n; ++i) {
-    c[i] = k % counts[i];
-    k /= counts[i];
-  }
-  return c;
-}
-
 /// The largest payload one chunk of n dimensions can have: every tile listed, every cell dense.
 std::uint64_t max_chunk_payload(int n, int bits) noexcept {
   const std::uint64_t tiles = std::uint64_t{1} << (3 * n), cells = std::uint64_t{1} << (6 * n);
@@ -1157,7 +1148,7 @@ ChunkCounts decode_chunks_v2(const Header& h, ByteSource& src,
     const std::size_t at = static_cast<std::size_t>(j);
     const std::uint64_t k = static_cast<std::uint64_t>(wanted[at]);
     const IndexEntry& e = entries[at];
-    const Index<n> c = chunk_at<n>(wanted[at], counts);
+    const Index<n> c = detail::unlinear<n>(wanted[at], counts);
     if (e.frame_bytes == 0) {
       const std::int32_t v =
           static_cast<std::int32_t>(static_cast<std::int64_t>(e.word) + range_of(h.kind, h.m).lo);
@@ -1283,7 +1274,7 @@ Image crop_to(const Image& full, const Index<n>& lo, const Index<n>& hi, const E
   const Index<n>& full_size = full.grid.size();
   detail::in_arena(exec, [&] {
     detail::parallel_chunks(out.grid.chunk_count(), exec, [&](std::int64_t k) {
-      const Index<n> c = chunk_at<n>(k, counts);
+      const Index<n> c = detail::unlinear<n>(k, counts);
       auto builder = out.grid.chunk_builder(full.surround);
       std::array<std::int32_t, cells_per_tile> values;
       std::array<std::uint8_t, cells_per_tile> mask;
@@ -1853,7 +1844,7 @@ std::vector<EncodedChunk> encode_chunks(const ImageBase<n>& image, const Encodin
   detail::in_arena(exec, [&] {
     parallel_first_error(last - first, exec, [&](std::int64_t j) {
       out[static_cast<std::size_t>(j)] =
-          encode_chunk<n>(image, e, chunk_at<n>(first + j, counts), name);
+          encode_chunk<n>(image, e, detail::unlinear<n>(first + j, counts), name);
     });
   });
   return out;

@@ -53,6 +53,7 @@ set(CEDAR_LIBRARY_SOURCES
   mesh_import/bvh.cpp
   mesh_import/mesh_input.cpp
   mesh_import/mesh_to_image.cpp
+  mesh_import/scan_convert.cpp
   mesh_import/winding_number.cpp
   verify/check_mesh_correct.cpp
   verify/check_mesh_tight.cpp

@@ -351,6 +351,9 @@ endif()  # NOT CEDAR_SANITIZE
 # ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
 find_library(GMPXX_LIBRARY gmpxx REQUIRED)
 cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+# docs/mesh_import.md "Scan conversion": the new path against the hierarchical one, cell by cell.
+cedar_test(scan_convert_test SOURCES mesh_import/scan_convert_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+target_include_directories(scan_convert_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
 endif()

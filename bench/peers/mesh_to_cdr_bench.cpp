@@ -13,6 +13,8 @@
 // at 0 whose centre is farther than γ from the surface (the goal is 0).
 //
 //   build/release/bench/mesh_to_cdr_bench [--levels 6,8] [--res 64] [--threads 1] [--reps 1]
+//                                         [--cedar-only]   (to_cdr alone and its statistics:
+//                                                           for profiling)
 // The vertices are rounded to floats (OpenVDB takes float points), the same for both.
 
 #include <openvdb/io/File.h>
@@ -89,6 +91,13 @@ int main(int argc, char** argv) {
   std::vector<char*> args(argv, argv + argc);
   std::vector<int> levels, resolutions, thread_counts;
   int reps = 1;
+  bool cedar_only = false;
+  for (auto it = args.begin(); it != args.end(); ++it)
+    if (std::string(*it) == "--cedar-only") {
+      cedar_only = true;
+      args.erase(it);
+      break;
+    }
   try {
     levels = bench::parse_int_list(bench::take_option(args, "--levels", "6,8"), "--levels", 0, 9);
     resolutions = bench::parse_int_list(bench::take_option(args, "--res", "64"), "--res", 1, 256);
@@ -115,6 +124,21 @@ int main(int argc, char** argv) {
       const bench::TestBall ball = bench::make_test_ball(res);
       const double sigma = ball.sigma;
       for (const int threads : thread_counts) {
+        if (cedar_only) {
+          ConvertOptions options;
+          options.exec.threads = threads;
+          MeshConvertStats st;
+          const Times t = seconds_of(
+              [&] { st = to_cdr_with_stats(mesh, ball.frame, ball.quant, options).stats; });
+          std::printf(
+              "triangles=%zu res=%d threads=%d cedar %.3f s (%.3f s CPU); blocks %lld, cells %lld, "
+              "distances %lld, rays %lld, unproven %lld\n",
+              mesh.simplices.size(), res, threads, t.wall, t.cpu,
+              static_cast<long long>(st.block_tests), static_cast<long long>(st.cell_evaluations),
+              static_cast<long long>(st.distance_evaluations), static_cast<long long>(st.rays),
+              static_cast<long long>(st.unproven_cells));
+          continue;
+        }
         Side c, v;
         tbb::task_arena arena(threads);
         Cdr<3> cdr;

@@ -22,7 +22,9 @@
 #include "core/quantize.hpp"
 #include "core/rasterize.hpp"
 #include "mesh_import/bvh.hpp"
+#include "mesh_import/mesh_to_image.hpp"
 #include "mesh_import/point_triangle_distance.hpp"
+#include "mesh_import/scan_convert.hpp"
 #include "mesh_import/winding_number.hpp"
 
 namespace cedar {
@@ -218,8 +220,11 @@ class MeshRasterizer {
         const std::size_t i = order(j);
         if (best < kInf && gaps[i] >= upward::mul_up(best, best)) continue;
         ++count.distances;
-        best =
-            upward::fmin2(best, mesh_import::point_triangle_lower_bound(box, tris[cand[i]], best));
+        // The box gap bounds the distance too: the larger of the two is the cell's term, the
+        // same in scan_convert.cpp (so that both paths take the same minimum).
+        double lb = mesh_import::point_triangle_lower_bound(box, tris[cand[i]], best);
+        if (lb < best && gaps[i] > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gaps[i]));
+        best = upward::fmin2(best, lb);
       }
       if (!(best > 0.0)) return ++count.unproven, 0;
       need = true;
@@ -498,7 +503,7 @@ void check_surround(const Mesh<3>& mesh, const Frame<3>& frame, double claim, bo
 template <class Image>
 MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params p,
                              const ConvertOptions& options, const MeshSolid& solid, int bytes,
-                             const char* kind, Image image) {
+                             const char* kind, Image image, bool hierarchical) {
   if (!(solid.thicken >= 0.0) || !std::isfinite(solid.thicken))
     throw Error(std::string(kind) + ": thicken: must be a finite number >= 0, got " +
                 detail::format_number(solid.thicken));
@@ -518,9 +523,49 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
   result.stats.triangles = static_cast<std::int64_t>(mesh.simplices.size());
   result.image.frame = frame;
   result.image.surround = p.kind == Kind::cdr ? p.quant.m : p.kind == Kind::tir ? 1 : 0;
-  result.image.grid =
-      MeshRasterizer(bvh, frame, p, options).run(bytes, result.image.surround, result.stats);
+  if (hierarchical || p.thick) {
+    result.image.grid =
+        MeshRasterizer(bvh, frame, p, options).run(bytes, result.image.surround, result.stats);
+  } else {
+    mesh_import::ScanSetup setup;
+    setup.kind = p.kind == Kind::cdr   ? mesh_import::ScanSetup::Kind::cdr
+                 : p.kind == Kind::tir ? mesh_import::ScanSetup::Kind::tir
+                                       : mesh_import::ScanSetup::Kind::bir;
+    setup.quant = p.quant;
+    setup.reach = p.reach;
+    setup.cap = p.cap;
+    result.image.grid = mesh_import::scan_convert(bvh, frame, setup, options, bytes,
+                                                  result.image.surround, result.stats);
+  }
   return result;
+}
+
+MeshConverted<Cdr<3>> cdr_of(const Mesh<3>& mesh, const Frame<3>& frame, const Quant& quant,
+                             const ConvertOptions& options, const MeshSolid& solid,
+                             bool hierarchical) {
+  Params p;
+  p.kind = Kind::cdr;
+  p.quant = quant;
+  Cdr<3> image;
+  image.quant = quant;
+  return convert(mesh, frame, p, options, solid, Grid<3>::width_for(quant.m), "to_cdr",
+                 std::move(image), hierarchical);
+}
+
+MeshConverted<Tir<3>> tir_of(const Mesh<3>& mesh, const Frame<3>& frame,
+                             const ConvertOptions& options, const MeshSolid& solid,
+                             bool hierarchical) {
+  Params p;
+  p.kind = Kind::tir;
+  return convert(mesh, frame, p, options, solid, 1, "to_tir", Tir<3>{}, hierarchical);
+}
+
+MeshConverted<Bir<3>> bir_of(const Mesh<3>& mesh, const Frame<3>& frame,
+                             const ConvertOptions& options, const MeshSolid& solid,
+                             bool hierarchical) {
+  Params p;
+  p.kind = Kind::bir;
+  return convert(mesh, frame, p, options, solid, 1, "to_bir", Bir<3>{}, hierarchical);
 }
 
 }  // namespace
@@ -528,27 +573,37 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
 MeshConverted<Cdr<3>> to_cdr_with_stats(const Mesh<3>& mesh, const Frame<3>& frame,
                                         const Quant& quant, const ConvertOptions& options,
                                         const MeshSolid& solid) {
-  Params p;
-  p.kind = Kind::cdr;
-  p.quant = quant;
-  Cdr<3> image;
-  image.quant = quant;
-  return convert(mesh, frame, p, options, solid, Grid<3>::width_for(quant.m), "to_cdr",
-                 std::move(image));
+  return cdr_of(mesh, frame, quant, options, solid, false);
 }
 
 MeshConverted<Tir<3>> to_tir_with_stats(const Mesh<3>& mesh, const Frame<3>& frame,
                                         const ConvertOptions& options, const MeshSolid& solid) {
-  Params p;
-  p.kind = Kind::tir;
-  return convert(mesh, frame, p, options, solid, 1, "to_tir", Tir<3>{});
+  return tir_of(mesh, frame, options, solid, false);
 }
 
 MeshConverted<Bir<3>> to_bir_with_stats(const Mesh<3>& mesh, const Frame<3>& frame,
                                         const ConvertOptions& options, const MeshSolid& solid) {
-  Params p;
-  p.kind = Kind::bir;
-  return convert(mesh, frame, p, options, solid, 1, "to_bir", Bir<3>{});
+  return bir_of(mesh, frame, options, solid, false);
 }
+
+namespace mesh_import {
+
+MeshConverted<Cdr<3>> to_cdr_hierarchical(const Mesh<3>& mesh, const Frame<3>& frame,
+                                          const Quant& quant, const ConvertOptions& options,
+                                          const MeshSolid& solid) {
+  return cdr_of(mesh, frame, quant, options, solid, true);
+}
+
+MeshConverted<Tir<3>> to_tir_hierarchical(const Mesh<3>& mesh, const Frame<3>& frame,
+                                          const ConvertOptions& options, const MeshSolid& solid) {
+  return tir_of(mesh, frame, options, solid, true);
+}
+
+MeshConverted<Bir<3>> to_bir_hierarchical(const Mesh<3>& mesh, const Frame<3>& frame,
+                                          const ConvertOptions& options, const MeshSolid& solid) {
+  return bir_of(mesh, frame, options, solid, true);
+}
+
+}  // namespace mesh_import
 
 }  // namespace cedar

@@ -17,8 +17,9 @@ int perturbed_orient(const Vec<3>& u, const Vec<3>& v, double y, double z) {
   return 0;  // the edge projects to a point: the triangle's projection has no area
 }
 
-// The sign of the perturbed line's crossing of t (0: no crossing).
-int crossing(const Triangle& t, double y, double z) {
+}  // namespace
+
+int crossing_sign(const Triangle& t, double y, double z) {
   if (y < t.lo[1] || y > t.hi[1] || z < t.lo[2] || z > t.hi[2]) return 0;
   const int o = exact::orient2(t.v[0][1], t.v[0][2], t.v[1][1], t.v[1][2], t.v[2][1], t.v[2][2]);
   if (o == 0) return 0;  // the projection has no area: the perturbed line misses it
@@ -32,11 +33,9 @@ int crossing(const Triangle& t, double y, double z) {
 
 // Whether the crossing (of sign o) lies ahead of q along +x: n·(q − a) has the sign opposite to
 // n_x, whose sign is o. (orient3 = 0 puts q on the triangle; the callers give such points 0.)
-bool ahead(const Triangle& t, int o, const Vec<3>& q) {
+bool crossing_ahead(const Triangle& t, int o, const Vec<3>& q) {
   return exact::orient3(t.v[0], t.v[1], t.v[2], q) == -o;
 }
-
-}  // namespace
 
 void ray_candidates(const Bvh& bvh, double x0, double ylo, double yhi, double zlo, double zhi,
                     std::vector<std::uint32_t>& out) {
@@ -60,11 +59,11 @@ void winding_numbers(const Bvh& bvh, std::span<const std::uint32_t> candidates, 
   for (const std::uint32_t k : candidates) {
     const Triangle& t = tris[k];
     if (t.hi[0] < xs[0]) continue;
-    const int o = crossing(t, y, z);
+    const int o = crossing_sign(t, y, z);
     if (o == 0) continue;
     // The number of points the crossing lies ahead of (a prefix, the points being ordered).
     std::size_t ahead_of = 0;
-    while (ahead_of < count && ahead(t, o, Vec<3>{xs[ahead_of], y, z})) ++ahead_of;
+    while (ahead_of < count && crossing_ahead(t, o, Vec<3>{xs[ahead_of], y, z})) ++ahead_of;
     diff[ahead_of] += o;
   }
   std::int32_t w = 0;

@@ -29,6 +29,14 @@ void ray_candidates(const Bvh& bvh, double x0, double ylo, double yhi, double zl
 void winding_numbers(const Bvh& bvh, std::span<const std::uint32_t> candidates, double y, double z,
                      std::span<const double> xs, std::span<std::int32_t> out);
 
+/// The sign of the crossing of the perturbed line through (·, y, z) with t: the sign of n_x, or 0
+/// when it misses t.
+int crossing_sign(const Triangle& t, double y, double z);
+
+/// Whether that crossing (of sign o) lies ahead of q (a point of the line) along +x: false when q
+/// lies on t's plane or beyond it. Monotone along the line: true for a prefix of its points.
+bool crossing_ahead(const Triangle& t, int o, const Vec<3>& q);
+
 /// The winding number of one point.
 std::int32_t winding_number(const Bvh& bvh, const Vec<3>& q);
 

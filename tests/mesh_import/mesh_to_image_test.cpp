@@ -122,62 +122,6 @@ Report check_bir(const Bir<3>& bir, const oracle::ExactMesh& exact) {
   return r;
 }
 
-// A random closed mesh of one of the families of the issue.
-Mesh<3> random_closed_mesh(std::mt19937_64& rng, std::string& what) {
-  std::uniform_real_distribution<double> c(-0.3, 0.3);
-  const Vec<3> centre{dyadic(c(rng)), dyadic(c(rng)), dyadic(c(rng))};
-  Mesh<3> m;
-  switch (rng() % 5) {
-    case 0:
-      what = "icosphere";
-      m = icosphere(static_cast<int>(rng() % 2), 0.9, centre);
-      break;
-    case 1:
-      what = "jittered sphere (may overlap itself)";
-      m = icosphere(1, 0.8, centre, 0.35, &rng);
-      break;
-    case 2:
-      what = "torus";
-      m = torus(0.7, 0.25 + 0.1 * static_cast<double>(rng() % 3), 6 + static_cast<int>(rng() % 5),
-                4 + static_cast<int>(rng() % 3), centre);
-      break;
-    case 3: {
-      what = "two overlapping boxes";
-      std::uniform_real_distribution<double> h(0.2, 0.7);
-      const auto corner = [&](double s) {
-        return Vec<3>{dyadic(centre[0] + s * h(rng)), dyadic(centre[1] + s * h(rng)),
-                      dyadic(centre[2] + s * h(rng))};
-      };
-      const Vec<3> lo = corner(-1), hi = corner(1);
-      const Vec<3> lo2{lo[0] + 0.25, lo[1] + 0.25, lo[2] + 0.25},
-          hi2{hi[0] + 0.25, hi[1] + 0.25, hi[2] + 0.25};
-      m = combine(box_mesh(lo, hi), box_mesh(lo2, hi2));
-      break;
-    }
-    default:
-      what = "hollow ball (inner shell inward)";
-      m = combine(icosphere(1, 0.9, centre), reversed(icosphere(1, 0.45, centre)));
-      break;
-  }
-  switch (rng() % 4) {
-    case 0:
-      what += ", duplicated vertices";
-      m = with_duplicate_vertices(m, rng);
-      break;
-    case 1:
-      what += ", zero-area triangle";
-      m = with_zero_area_triangle(m, rng() % m.simplices.size());
-      break;
-    case 2:
-      what += ", opposite triangle pair";
-      m = with_opposite_pair(m, rng() % m.simplices.size());
-      break;
-    default:
-      break;
-  }
-  return m;
-}
-
 TEST(MeshToCdr, RandomClosedMeshesAreCorrectAndTightCellByCell) {
   auto rng = rng_for(1301);
   SCOPED_TRACE(seed_note());

@@ -1,0 +1,556 @@
+// docs/mesh_import.md "Scan conversion" (see scan_convert.hpp).
+//
+// Values. For a cell with box B (the centre's enclosure; the closed cell box for a TIR) the value
+// is decided by V(B) = min(cap, min over the triangles t with gap²(B, box t) ≤ reach² of
+// max(ℓ_t(B), √gap²(B, box t))), where ℓ_t is point_triangle_lower_bound and gap² the certified
+// box gap (both rounded outward): a minimum of certified lower bounds of d(B, t), so a certified
+// lower bound of d(B, S) when it is below cap. Every term is computed the same way here and in the
+// hierarchical path, and a minimum does not depend on the order of its terms: both paths give the
+// same V, so the same values. The triangles farther than reach are left out by both (a term of
+// theirs is ≥ reach ≥ cap); here each triangle visits only the cells of its box grown by reach
+// and one cell, and of those, per row, the run that a plain-double test puts within reach plus a
+// margin of the triangle's prism (its plane slab and the three half-spaces beyond its edges):
+// the margin is many orders above the rounding of that test, so a cell left out is certainly
+// farther than reach and its term could not lower V below cap.
+//
+// Signs. The winding number of a centre q is the sum of the signs of the crossings of the
+// perturbed +x ray from q (winding_number.hpp). Per chunk and row of centres, every crossing that
+// lies ahead of the chunk's first centre and not ahead of the next chunk's first centre is found
+// (the triangles whose boxes meet that slab of the row), and placed among the row's centres by
+// exact orient3 tests (a bisection: "ahead" holds for a prefix of the centres). A column of chunks
+// is computed from its +x end down, carrying per row the winding number at the first centre of the
+// chunk just done: w(q_k) = carried + the signs of this chunk's crossings ahead of q_k. The same
+// exact w as the hierarchical path, which casts a ray per tile row.
+
+#include "mesh_import/scan_convert.hpp"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "core/parallel.hpp"
+#include "core/quantize.hpp"
+#include "core/rasterize.hpp"
+#include "mesh_import/point_triangle_distance.hpp"
+#include "mesh_import/winding_number.hpp"
+
+namespace cedar::mesh_import {
+namespace {
+
+using G = Grid<3>;
+using Kind = ScanSetup::Kind;
+constexpr int kSide = G::kChunkSide;
+constexpr int kTile = G::kTileSide;
+constexpr int kTileCells = G::kTileCells;
+constexpr int kTilesPerSide = kSide / kTile;
+constexpr int kTiles = kTilesPerSide * kTilesPerSide * kTilesPerSide;
+constexpr int kRows = kSide * kSide;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A crossing of row `row` (chunk-relative y + kSide·z) ahead of the chunk's centres 0 … l − 1 and
+// not ahead of the others.
+struct Event {
+  std::int32_t row, l, sign;
+};
+
+// The half-spaces g·p − c ≤ r that bound the points within r of a triangle: its plane slab (both
+// sides) and, beyond each edge, the plane through the edge perpendicular to the triangle. Plain
+// doubles: used only to enumerate cells, with a margin (see the file comment).
+struct Prism {
+  bool valid = false;
+  std::array<std::array<double, 3>, 5> g{};
+  std::array<double, 5> c{};
+};
+
+// `slack`: the largest error allowed in a half-space's value at points within `span` of the
+// triangle. The directions are computed from differences of coordinates, each off by at most
+// ~1e-16·C (C the largest coordinate); a direction from vectors of length L is then off by about
+// 1e-16·C/L, and a value at distance span by that times span. A triangle for which a generous
+// multiple of this exceeds the slack (a sliver, or a tiny triangle far from the origin) gets no
+// prism: every cell of its grown box is evaluated.
+Prism prism_of(const Triangle& t, double span, double slack) {
+  Prism p;
+  if (t.collinear || !(t.normal_length.lo > 0.0)) return p;
+  double big = 0.0;
+  for (const Vec<3>& v : t.v)
+    for (int i = 0; i < 3; ++i) big = std::max(big, std::abs(v[i]));
+  const double error = 1e-13 * big * span;  // ≥ 1000 × the estimate above, per unit of 1/L
+  const auto sub = [](const Vec<3>& a, const Vec<3>& b) {
+    return std::array<double, 3>{a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+  };
+  const auto cross = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::array<double, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                 a[0] * b[1] - a[1] * b[0]};
+  };
+  const auto dot = [](const std::array<double, 3>& a, const auto& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  };
+  const auto unit = [&](std::array<double, 3>& a) {
+    const double l = std::sqrt(dot(a, a));
+    if (!(l > 0.0) || !std::isfinite(l)) return false;
+    for (double& x : a) x /= l;
+    return true;
+  };
+  const std::array<double, 3> e0 = sub(t.v[1], t.v[0]), e1 = sub(t.v[2], t.v[0]);
+  std::array<double, 3> n = cross(e0, e1);
+  const double l0 = std::sqrt(dot(e0, e0)), l1 = std::sqrt(dot(e1, e1));
+  const double ln = std::sqrt(dot(n, n));
+  if (!(ln > 0.0) || error * (l0 + l1) > slack * ln) return p;
+  if (!unit(n)) return p;
+  p.g[0] = n;
+  p.c[0] = dot(n, t.v[0]);
+  p.g[1] = {-n[0], -n[1], -n[2]};
+  p.c[1] = -p.c[0];
+  for (int k = 0; k < 3; ++k) {
+    const Vec<3>& u = t.v[static_cast<std::size_t>(k)];
+    const Vec<3>& w = t.v[static_cast<std::size_t>((k + 1) % 3)];
+    const Vec<3>& o = t.v[static_cast<std::size_t>((k + 2) % 3)];
+    const std::array<double, 3> e = sub(w, u);
+    const double le = std::sqrt(dot(e, e));
+    if (!(le > 0.0) || error > slack * le) return p;
+    std::array<double, 3> m = cross(e, n);
+    if (!unit(m)) return p;
+    if (dot(m, sub(o, u)) > 0.0) m = {-m[0], -m[1], -m[2]};
+    p.g[static_cast<std::size_t>(k + 2)] = m;
+    p.c[static_cast<std::size_t>(k + 2)] = dot(m, u);
+  }
+  p.valid = true;
+  return p;
+}
+
+// The x interval [xl, xh] of the row (·, y, z) inside the prism grown by r, within [x0, x1];
+// false when empty.
+bool prism_run(const Prism& p, double y, double z, double r, double x0, double x1, double& xl,
+               double& xh) {
+  xl = x0;
+  xh = x1;
+  for (std::size_t k = 0; k < 5; ++k) {
+    const double a = p.g[k][0];
+    const double b = p.g[k][1] * y + p.g[k][2] * z - p.c[k];
+    if (std::abs(a) < 1e-9) {
+      if (b + std::min(a * x0, a * x1) > r) return false;
+      continue;
+    }
+    const double bound = (r - b) / a;
+    if (a > 0.0)
+      xh = std::min(xh, bound);
+    else
+      xl = std::max(xl, bound);
+  }
+  return xl <= xh;
+}
+
+class Scanner {
+ public:
+  Scanner(const Bvh& bvh, const Frame<3>& frame, const ScanSetup& setup,
+          const ConvertOptions& options)
+      : bvh_(bvh), frame_(frame), s_(setup), options_(options) {
+    // Enumeration margins (see the file comment): a quarter cell plus far more than the
+    // rounding of prism_run; a TIR's boxes are whole cells (half diagonal √3/2 σ), and a cell
+    // more leaves room for the looser enclosures of wide boxes.
+    double scale = s_.reach;
+    for (int i = 0; i < 3; ++i)
+      scale = std::max({scale, std::abs(frame_.origin[i]),
+                        std::abs(frame_.origin[i] + frame_.sigma * double(frame_.size[i]))});
+    margin_ = 0.25 * frame_.sigma + 1e-9 * scale;
+    run_reach_ = s_.reach + margin_ + (s_.kind == Kind::tir ? 2.0 * frame_.sigma : 0.0);
+    box_reach_ = run_reach_ + frame_.sigma;
+    chunk_span_ = 2.0 * (kSide + 2) * frame_.sigma + 4.0 * box_reach_;
+  }
+
+  Grid<3> run(int value_bytes, std::int32_t fill, MeshConvertStats& stats) {
+    Grid<3> grid(frame_.size, value_bytes, fill);
+    const Index<3> per = grid.chunk_counts();
+    std::atomic<std::int64_t> blocks{0}, cells{0}, distances{0}, rays{0}, unproven{0};
+    detail::parallel_chunks_in_arena(per[1] * per[2], options_.exec, [&](std::int64_t k) {
+      Column col(grid, fill);
+      const std::int64_t cy = k % per[1], cz = k / per[1];
+      for (std::int64_t cx = per[0]; cx-- > 0;) {
+        col.c = Index<3>{cx, cy, cz};
+        col.last = cx == per[0] - 1;
+        const std::int64_t linear = cx + per[0] * (cy + per[1] * cz);
+        const bool wanted = !options_.chunk_filter || options_.chunk_filter(linear);
+        chunk(grid, col, wanted);
+      }
+      blocks += col.count.blocks;
+      cells += col.count.cells;
+      distances += col.count.distances;
+      rays += col.count.rays;
+      unproven += col.count.unproven;
+    });
+    stats.block_tests += blocks;
+    stats.cell_evaluations += cells;
+    stats.distance_evaluations += distances;
+    stats.rays += rays;
+    stats.unproven_cells += unproven;
+    return grid;
+  }
+
+ private:
+  struct Counters {
+    std::int64_t blocks = 0, cells = 0, distances = 0, rays = 0, unproven = 0;
+  };
+
+  // One column task's state (reused from chunk to chunk).
+  struct Column {
+    Column(const Grid<3>& g, std::int32_t fill_) : grid(g), fill(fill_) {
+      carried.assign(kRows, 0);
+      row_entry.assign(kRows, -1);
+      tile_slot.fill(-1);
+    }
+    const Grid<3>& grid;
+    std::int32_t fill;
+    Index<3> c{}, base{}, extent{};
+    bool last = false;
+    // Per axis, chunk-relative, as in mesh_to_image.cpp: the box of cells lo ≤ p < hi is
+    // [low[lo], high[hi]]; point[k] a double inside the enclosure of centre k (point[0][extent]:
+    // the next chunk's first centre).
+    std::array<std::array<double, kSide + 1>, 3> low{}, high{}, point{};
+    std::vector<std::uint32_t> near, crossing;
+    std::vector<Event> events;
+    // Winding numbers: at the first centre of the chunk last done, per row; the rows with
+    // crossings in this chunk get kSide numbers in `winding` (row_entry: their offset / kSide).
+    std::vector<std::int32_t> carried, row_entry, winding;
+    std::vector<std::int32_t> rows_used;
+    // Distance bounds: the tiles touched, kTileCells doubles each.
+    std::array<std::int32_t, kTiles> tile_slot{};
+    std::vector<std::int32_t> tiles_used;
+    std::vector<double> bound;
+    std::array<std::int32_t, kTileCells> values{};
+    std::array<std::uint8_t, kTileCells> in_grid{};
+    Counters count;
+  };
+
+  [[gnu::noinline]] void setup_edges(Column& col) const {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    for (int i = 0; i < 3; ++i) {
+      const auto a = static_cast<std::size_t>(i);
+      col.base[i] = col.c[i] * kSide;
+      col.extent[i] = std::min<std::int64_t>(kSide, frame_.size[i] - col.base[i]);
+      for (int k = 0; k <= col.extent[i]; ++k) {
+        const std::int64_t q = col.base[i] + k;
+        const auto [lo, hi] = s_.kind == Kind::tir ? detail::CellBoxes<3>{}.edges(frame_, i, q)
+                                                   : detail::CentreBoxes<3>{}.edges(frame_, i, q);
+        col.low[a][static_cast<std::size_t>(k)] = lo;
+        col.high[a][static_cast<std::size_t>(k)] = hi;
+        col.point[a][static_cast<std::size_t>(k)] =
+            upward::affine(frame_.origin[i], frame_.sigma, static_cast<double>(q) + 0.5).lo;
+      }
+    }
+  }
+
+  // The triangles whose boxes come within reach of the chunk's box (certified, upward rounding).
+  [[gnu::noinline]] void near_triangles(Column& col) const {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    Vec<3> lo, hi;
+    for (std::size_t i = 0; i < 3; ++i) {
+      lo[static_cast<int>(i)] = col.low[i][0];
+      hi[static_cast<int>(i)] = col.high[i][static_cast<std::size_t>(col.extent[int(i)])];
+    }
+    const double reach2 = upward::mul_up(s_.reach, s_.reach);
+    const auto near = [&](const Vec<3>& tlo, const Vec<3>& thi) {
+      return box_gap_squared(lo, hi, tlo, thi) <= reach2;
+    };
+    const auto& tris = bvh_.triangles();
+    col.near.clear();
+    bvh_.visit(near, [&](std::uint32_t k) {
+      if (near(tris[k].lo, tris[k].hi)) col.near.push_back(k);
+    });
+  }
+
+  // The crossings of the chunk's rows (see the file comment), as events; then the winding numbers
+  // of the rows that have any. Round to nearest (exact predicates).
+  void crossings(Column& col) const {
+    const auto& px = col.point[0];
+    const auto& py = col.point[1];
+    const auto& pz = col.point[2];
+    const int e0 = static_cast<int>(col.extent[0]), e1 = static_cast<int>(col.extent[1]),
+              e2 = static_cast<int>(col.extent[2]);
+    const double xa = px[0], xnext = col.last ? kInf : px[static_cast<std::size_t>(e0)];
+    const double ylo = py[0], yhi = py[static_cast<std::size_t>(e1 - 1)];
+    const double zlo = pz[0], zhi = pz[static_cast<std::size_t>(e2 - 1)];
+    const auto meets = [&](const Vec<3>& lo, const Vec<3>& hi) {
+      return hi[0] >= xa && lo[0] <= xnext && lo[1] <= yhi && hi[1] >= ylo && lo[2] <= zhi &&
+             hi[2] >= zlo;
+    };
+    const auto& tris = bvh_.triangles();
+    col.crossing.clear();
+    bvh_.visit(meets, [&](std::uint32_t k) {
+      if (meets(tris[k].lo, tris[k].hi)) col.crossing.push_back(k);
+    });
+    ++col.count.blocks;
+    col.events.clear();
+    for (const std::uint32_t k : col.crossing) {
+      const Triangle& t = tris[k];
+      const auto j0 =
+          static_cast<int>(std::lower_bound(py.begin(), py.begin() + e1, t.lo[1]) - py.begin());
+      const auto j1 =
+          static_cast<int>(std::upper_bound(py.begin(), py.begin() + e1, t.hi[1]) - py.begin());
+      const auto k0 =
+          static_cast<int>(std::lower_bound(pz.begin(), pz.begin() + e2, t.lo[2]) - pz.begin());
+      const auto k1 =
+          static_cast<int>(std::upper_bound(pz.begin(), pz.begin() + e2, t.hi[2]) - pz.begin());
+      for (int zk = k0; zk < k1; ++zk) {
+        const double z = pz[static_cast<std::size_t>(zk)];
+        for (int yj = j0; yj < j1; ++yj) {
+          const double y = py[static_cast<std::size_t>(yj)];
+          const int s = crossing_sign(t, y, z);
+          if (s == 0) continue;
+          if (!crossing_ahead(t, s, Vec<3>{xa, y, z})) continue;
+          if (!col.last && crossing_ahead(t, s, Vec<3>{xnext, y, z})) continue;
+          // The first centre the crossing is not ahead of (e0: none of this chunk's).
+          int lo = 1, hi = e0;
+          while (lo < hi) {
+            const int mid = (lo + hi) / 2;
+            if (crossing_ahead(t, s, Vec<3>{px[static_cast<std::size_t>(mid)], y, z}))
+              lo = mid + 1;
+            else
+              hi = mid;
+          }
+          col.events.push_back(Event{yj + kSide * zk, lo, s});
+        }
+      }
+    }
+    std::sort(col.events.begin(), col.events.end(), [](const Event& a, const Event& b) {
+      return a.row != b.row ? a.row < b.row : a.l < b.l;
+    });
+    col.winding.clear();
+    col.rows_used.clear();
+    std::array<std::int32_t, kSide + 1> diff;
+    for (std::size_t a = 0; a < col.events.size();) {
+      const std::int32_t row = col.events[a].row;
+      diff.fill(0);
+      for (; a < col.events.size() && col.events[a].row == row; ++a)
+        diff[static_cast<std::size_t>(col.events[a].l)] += col.events[a].sign;
+      const auto at = static_cast<std::int32_t>(col.winding.size() / kSide);
+      col.row_entry[static_cast<std::size_t>(row)] = at;
+      col.rows_used.push_back(row);
+      col.winding.resize(col.winding.size() + kSide, 0);
+      std::int32_t w = col.carried[static_cast<std::size_t>(row)];
+      for (int x = kSide; x-- > 0;) {
+        w += diff[static_cast<std::size_t>(x + 1)];
+        col.winding[static_cast<std::size_t>(at * kSide + x)] = w;
+      }
+      ++col.count.rays;
+    }
+  }
+
+  std::int32_t winding_at(const Column& col, int row, int x) const noexcept {
+    const std::int32_t e = col.row_entry[static_cast<std::size_t>(row)];
+    return e < 0 ? col.carried[static_cast<std::size_t>(row)]
+                 : col.winding[static_cast<std::size_t>(e * kSide + x)];
+  }
+
+  std::int32_t far_value(bool inside) const noexcept {
+    switch (s_.kind) {
+      case Kind::cdr:
+        return inside ? -s_.quant.m : s_.quant.m;
+      case Kind::tir:
+        return inside ? -1 : 1;
+      case Kind::bir:
+        return inside ? 1 : 0;
+    }
+    return 0;
+  }
+
+  double* bound_of(Column& col, int tile) const {
+    std::int32_t& slot = col.tile_slot[static_cast<std::size_t>(tile)];
+    if (slot < 0) {
+      slot = static_cast<std::int32_t>(col.tiles_used.size());
+      col.tiles_used.push_back(tile);
+      col.bound.resize(col.bound.size() + kTileCells, s_.cap);
+    }
+    return col.bound.data() + static_cast<std::size_t>(slot) * kTileCells;
+  }
+
+  // The distance bounds the chunk's near triangles scatter (see the file comment).
+  [[gnu::noinline]] void scatter(Column& col) const {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    const double reach2 = upward::mul_up(s_.reach, s_.reach);
+    const auto& tris = bvh_.triangles();
+    for (const std::uint32_t k : col.near) {
+      const Triangle& t = tris[k];
+      std::array<int, 3> b0{}, b1{};
+      bool empty = false;
+      for (std::size_t i = 0; i < 3; ++i) {
+        const int e = static_cast<int>(col.extent[static_cast<int>(i)]);
+        const double lo = t.lo[static_cast<int>(i)] - box_reach_;
+        const double hi = t.hi[static_cast<int>(i)] + box_reach_;
+        const auto& high = col.high[i];
+        const auto& low = col.low[i];
+        b0[i] = static_cast<int>(std::lower_bound(high.begin() + 1, high.begin() + 1 + e, lo) -
+                                 (high.begin() + 1));
+        b1[i] = static_cast<int>(std::upper_bound(low.begin(), low.begin() + e, hi) - low.begin());
+        empty = empty || b0[i] >= b1[i];
+      }
+      if (empty) continue;
+      double diagonal = 0.0;
+      for (int i = 0; i < 3; ++i) diagonal += t.hi[i] - t.lo[i];
+      const Prism prism = prism_of(t, diagonal + chunk_span_, 0.25 * margin_);
+      const auto& px = col.point[0];
+      for (int z = b0[2]; z < b1[2]; ++z) {
+        for (int y = b0[1]; y < b1[1]; ++y) {
+          int x0 = b0[0], x1 = b1[0];
+          if (prism.valid) {
+            double xl, xh;
+            if (!prism_run(prism, col.point[1][static_cast<std::size_t>(y)],
+                           col.point[2][static_cast<std::size_t>(z)], run_reach_,
+                           px[static_cast<std::size_t>(x0)], px[static_cast<std::size_t>(x1 - 1)],
+                           xl, xh))
+              continue;
+            x0 = std::max(x0, static_cast<int>(std::lower_bound(px.begin(), px.begin() + x1, xl) -
+                                               px.begin()));
+            x1 = std::min(x1, static_cast<int>(std::upper_bound(px.begin(), px.begin() + x1, xh) -
+                                               px.begin()));
+          }
+          Vec<3> lo, hi;
+          lo[1] = col.low[1][static_cast<std::size_t>(y)];
+          hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
+          lo[2] = col.low[2][static_cast<std::size_t>(z)];
+          hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
+          const int trow =
+              (y / kTile) * kTilesPerSide + (z / kTile) * kTilesPerSide * kTilesPerSide;
+          const int crow = (y % kTile) * kTile + (z % kTile) * kTile * kTile;
+          for (int x = x0; x < x1; ++x) {
+            lo[0] = col.low[0][static_cast<std::size_t>(x)];
+            hi[0] = col.high[0][static_cast<std::size_t>(x + 1)];
+            ++col.count.cells;
+            const double gap = box_gap_squared(lo, hi, t.lo, t.hi);
+            if (gap > reach2) continue;
+            double& acc = bound_of(col, trow + x / kTile)[crow + x % kTile];
+            if (!(acc > 0.0)) continue;
+            if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
+            ++col.count.distances;
+            IBox<3> box;
+            for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
+            double lb = point_triangle_lower_bound(box, t, acc);
+            if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
+            acc = upward::fmin2(acc, lb);
+          }
+        }
+      }
+    }
+  }
+
+  // The chunk's tiles from the bounds and winding numbers (upward rounding for the magnitudes).
+  [[gnu::noinline]] void fill_tiles(Column& col, G::ChunkBuilder& builder) const {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    const std::int32_t m = s_.quant.m;
+    const double gamma = s_.quant.gamma;
+    for (int tz = 0; tz * kTile < col.extent[2]; ++tz) {
+      for (int ty = 0; ty * kTile < col.extent[1]; ++ty) {
+        for (int tx = 0; tx * kTile < col.extent[0]; ++tx) {
+          const int t = tx | (ty << 3) | (tz << 6);
+          const int lx =
+              static_cast<int>(std::min<std::int64_t>(kTile, col.extent[0] - tx * kTile));
+          const int ly =
+              static_cast<int>(std::min<std::int64_t>(kTile, col.extent[1] - ty * kTile));
+          const int lz =
+              static_cast<int>(std::min<std::int64_t>(kTile, col.extent[2] - tz * kTile));
+          const std::int32_t slot = col.tile_slot[static_cast<std::size_t>(t)];
+          // A tile no triangle came near, on rows without crossings of one sign: uniform.
+          if (slot < 0) {
+            int truth = -1;
+            bool plain = true;
+            for (int z = 0; z < lz && plain; ++z)
+              for (int y = 0; y < ly && plain; ++y) {
+                const int row = (ty * kTile + y) + kSide * (tz * kTile + z);
+                if (col.row_entry[static_cast<std::size_t>(row)] >= 0) {
+                  plain = false;
+                  break;
+                }
+                const int inside = col.carried[static_cast<std::size_t>(row)] != 0 ? 1 : 0;
+                if (truth < 0) truth = inside;
+                plain = truth == inside;
+              }
+            if (plain) {
+              builder.set_uniform(t, far_value(truth == 1));
+              continue;
+            }
+          }
+          const double* bound =
+              slot < 0 ? nullptr : col.bound.data() + static_cast<std::size_t>(slot) * kTileCells;
+          col.values.fill(0);
+          if (lx == kTile && ly == kTile && lz == kTile)
+            col.in_grid.fill(1);
+          else
+            col.grid.in_grid_mask(col.c, t, col.in_grid);
+          for (int z = 0; z < lz; ++z)
+            for (int y = 0; y < ly; ++y) {
+              const int row = (ty * kTile + y) + kSide * (tz * kTile + z);
+              for (int x = 0; x < lx; ++x) {
+                const int e = x | (y << 3) | (z << 6);
+                const bool inside = winding_at(col, row, tx * kTile + x) != 0;
+                std::int32_t v = 0;
+                if (s_.kind == Kind::bir) {
+                  v = inside ? 1 : 0;
+                } else {
+                  const double b = bound ? bound[e] : s_.cap;
+                  if (!(b > 0.0)) {
+                    ++col.count.unproven;
+                  } else {
+                    const std::int32_t a =
+                        s_.kind == Kind::cdr ? detail::magnitude(b, gamma, m) : 1;
+                    v = inside ? -a : a;
+                  }
+                }
+                col.values[static_cast<std::size_t>(e)] = v;
+              }
+            }
+          builder.set_values(t, col.values,
+                             std::span<const std::uint8_t>(col.in_grid.data(), col.in_grid.size()));
+        }
+      }
+    }
+  }
+
+  void chunk(Grid<3>& grid, Column& col, bool wanted) const {
+    setup_edges(col);
+    crossings(col);
+    if (wanted) {
+      G::ChunkBuilder builder = grid.chunk_builder(col.fill);
+      near_triangles(col);
+      ++col.count.blocks;
+      if (col.near.empty()) {
+        // No triangle within reach of the chunk's box (connected): one winding number for all.
+        const std::int32_t v = far_value(winding_at(col, 0, 0) != 0);
+        for (int tz = 0; tz * kTile < col.extent[2]; ++tz)
+          for (int ty = 0; ty * kTile < col.extent[1]; ++ty)
+            for (int tx = 0; tx * kTile < col.extent[0]; ++tx)
+              builder.set_uniform(tx | (ty << 3) | (tz << 6), v);
+      } else {
+        if (s_.kind != Kind::bir) scatter(col);
+        fill_tiles(col, builder);
+      }
+      grid.set_chunk(col.c, std::move(builder));
+    }
+    // Carry the winding numbers of the rows with crossings to the next chunk down the column.
+    for (const std::int32_t row : col.rows_used) {
+      auto& e = col.row_entry[static_cast<std::size_t>(row)];
+      col.carried[static_cast<std::size_t>(row)] = col.winding[static_cast<std::size_t>(e * kSide)];
+      e = -1;
+    }
+    for (const std::int32_t t : col.tiles_used) col.tile_slot[static_cast<std::size_t>(t)] = -1;
+    col.tiles_used.clear();
+    col.bound.clear();
+  }
+
+  const Bvh& bvh_;
+  const Frame<3>& frame_;
+  const ScanSetup& s_;
+  const ConvertOptions& options_;
+  double margin_ = 0.0, run_reach_ = 0.0, box_reach_ = 0.0, chunk_span_ = 0.0;
+};
+
+}  // namespace
+
+Grid<3> scan_convert(const Bvh& bvh, const Frame<3>& frame, const ScanSetup& setup,
+                     const ConvertOptions& options, int value_bytes, std::int32_t fill,
+                     MeshConvertStats& stats) {
+  return Scanner(bvh, frame, setup, options).run(value_bytes, fill, stats);
+}
+
+}  // namespace cedar::mesh_import

@@ -46,6 +46,15 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
   Interval nn = pt(0.0);
   for (const Interval& c : t.normal) nn = iv::add(nn, iv::sqr(c));
   t.normal_length = iv::sqrt(nn);
+  const auto& n = t.normal;
+  if (t.normal_length.lo > 0.0)
+    for (std::size_t i = 0; i < 3; ++i) t.unit_normal[i] = iv::div(n[i], t.normal_length);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& e = t.edge[k];
+    t.side[k] = {iv::sub(iv::mul(n[1], e[2]), iv::mul(n[2], e[1])),
+                 iv::sub(iv::mul(n[2], e[0]), iv::mul(n[0], e[2])),
+                 iv::sub(iv::mul(n[0], e[1]), iv::mul(n[1], e[0]))};
+  }
 }
 
 }  // namespace

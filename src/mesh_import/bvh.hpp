@@ -26,6 +26,10 @@ struct Triangle {
   std::array<Interval, 3> edge_length2;
   std::array<Interval, 3> normal;
   Interval normal_length;
+  // side[k] = n × e_k: the edge function ((v_{k+1} − v_k) × (x − v_k))·n of k is side[k]·(x − v_k).
+  std::array<std::array<Interval, 3>, 3> side;
+  // n / ‖n‖ (when ‖n‖ > 0 certainly): the plane distance is |unit_normal·(x − v_0)|.
+  std::array<Interval, 3> unit_normal;
 };
 
 class Bvh {

@@ -151,19 +151,18 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
     for (int i = 0; i < 3; ++i) lo[i] = p[i].lo, hi[i] = p[i].hi;
     return upward::sqrt_down(box_gap_squared(lo, hi, t.lo, t.hi));
   }
-  const Interval* n = t.normal.data();
   Interval ap[3];
   for (int i = 0; i < 3; ++i) ap[i] = iv::sub(p[i], point(t.v[0][i]));
-  const double h = iv::div(iv::abs(dot(n, ap)), t.normal_length).lo;
+  const double h = iv::abs(dot(t.unit_normal.data(), ap)).lo;
   if (h >= enough) return h;
   bool outside = false;
   std::array<bool, 3> maybe_negative{};
   for (int k = 0; k < 3; ++k) {
     const Vec<3>& u = t.v[static_cast<std::size_t>(k)];
-    Interval up[3], w[3];
+    Interval up[3];
     for (int i = 0; i < 3; ++i) up[i] = iv::sub(p[i], point(u[i]));
-    cross(t.edge[static_cast<std::size_t>(k)].data(), up, w);
-    const Interval side = dot(w, n);
+    // ((v − u) × (x − u))·n = (n × (v − u))·(x − u), with n × (v − u) enclosed once (bvh.cpp).
+    const Interval side = dot(t.side[static_cast<std::size_t>(k)].data(), up);
     maybe_negative[static_cast<std::size_t>(k)] = side.lo < 0.0;
     outside = outside || side.hi < 0.0;
   }

@@ -60,34 +60,52 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
 }  // namespace
 
 Bvh::Bvh(const Mesh<3>& mesh) {
-  triangles_.reserve(mesh.simplices.size());
-  for (const auto& s : mesh.simplices) {
+  // The splits permute indices into the triangles' boxes; the (large) triangles are then made
+  // once, in the final order. nth_element's steps depend only on its comparisons, so the order
+  // is the one sorting the triangles themselves would give.
+  const std::size_t n = mesh.simplices.size();
+  boxes_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& s = mesh.simplices[k];
+    auto& [lo, hi] = boxes_[k];
+    lo = hi = mesh.vertices[s[0]];
+    for (std::size_t j = 1; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], mesh.vertices[s[j]][i]);
+        hi[i] = std::max(hi[i], mesh.vertices[s[j]][i]);
+      }
+  }
+  if (n == 0) return;
+  nodes_.reserve(2 * n / kLeafTriangles + 2);
+  nodes_.emplace_back();
+  order_.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) order_[k] = k;
+  build_into(0, 0, static_cast<std::uint32_t>(n), 0);
+  triangles_.reserve(n);
+  for (const std::uint32_t k : order_) {
+    const auto& s = mesh.simplices[k];
     Triangle t;
-    for (int k = 0; k < 3; ++k)
-      t.v[static_cast<std::size_t>(k)] = mesh.vertices[s[static_cast<std::size_t>(k)]];
-    for (int i = 0; i < 3; ++i) {
-      t.lo[i] = std::min({t.v[0][i], t.v[1][i], t.v[2][i]});
-      t.hi[i] = std::max({t.v[0][i], t.v[1][i], t.v[2][i]});
-    }
+    for (std::size_t j = 0; j < 3; ++j) t.v[j] = mesh.vertices[s[j]];
+    t.lo = boxes_[k][0];
+    t.hi = boxes_[k][1];
     t.collinear = exactly_collinear(t.v);
     enclose(t);
     triangles_.push_back(t);
   }
-  if (triangles_.empty()) return;
-  nodes_.reserve(2 * triangles_.size() / kLeafTriangles + 2);
-  nodes_.emplace_back();
-  build_into(0, 0, static_cast<std::uint32_t>(triangles_.size()), 0);
+  boxes_ = {};
+  order_ = {};
 }
 
 // Fills node `slot` for triangles [first, first + count).
 void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth) {
   Node node;
-  node.lo = triangles_[first].lo;
-  node.hi = triangles_[first].hi;
+  node.lo = boxes_[order_[first]][0];
+  node.hi = boxes_[order_[first]][1];
   for (std::uint32_t k = first + 1; k < first + count; ++k) {
+    const auto& box = boxes_[order_[k]];
     for (int i = 0; i < 3; ++i) {
-      node.lo[i] = std::min(node.lo[i], triangles_[k].lo[i]);
-      node.hi[i] = std::max(node.hi[i], triangles_[k].hi[i]);
+      node.lo[i] = std::min(node.lo[i], box[0][i]);
+      node.hi[i] = std::max(node.hi[i], box[1][i]);
     }
   }
   // visit() keeps at most one pending sibling per level: the depth is capped well below its
@@ -102,16 +120,18 @@ void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t coun
   for (int i = 1; i < 3; ++i)
     if (node.hi[i] - node.lo[i] > node.hi[axis] - node.lo[axis]) axis = i;
   // A total order (ties broken by the other axes): the split is the same on every run.
-  const auto before = [axis](const Triangle& a, const Triangle& b) {
+  const auto before = [axis, this](std::uint32_t ia, std::uint32_t ib) {
+    const auto& a = boxes_[ia];
+    const auto& b = boxes_[ib];
     for (int j = 0; j < 3; ++j) {
       const int i = (axis + j) % 3;
-      const double ca = a.lo[i] + a.hi[i], cb = b.lo[i] + b.hi[i];
+      const double ca = a[0][i] + a[1][i], cb = b[0][i] + b[1][i];
       if (ca != cb) return ca < cb;
     }
     return false;
   };
   const std::uint32_t half = count / 2;
-  const auto begin = triangles_.begin() + first;
+  const auto begin = order_.begin() + first;
   std::nth_element(begin, begin + half, begin + count, before);
   node.count = 0;
   node.first = static_cast<std::uint32_t>(nodes_.size());

@@ -72,6 +72,9 @@ class Bvh {
   void build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth);
   std::vector<Triangle> triangles_;
   std::vector<Node> nodes_;
+  // While building: the triangles' boxes in mesh order, and the order being made.
+  std::vector<std::array<Vec<3>, 2>> boxes_;
+  std::vector<std::uint32_t> order_;
 };
 
 /// The bounding box [lo, hi] of the vertices the triangles use (the mesh has ≥ 1 triangle).

@@ -115,6 +115,24 @@ CEDAR_KERNEL Interval point_triangle_distance(const IBox<3>& p, const Triangle& 
   return Interval::raw(h.lo, upward::fmax2(edges.hi, h.lo));
 }
 
+/// The product enclosure without sign cases: the hull of the four products, each rounded
+/// outward (min of the rounded-down, max of the rounded-up). The same interval as Moore's cases
+/// (rounding is monotone, so the extreme rounded product is the rounded extreme product), but
+/// branch free: the signs vary from triangle to triangle and cell to cell, and mispredicted
+/// branches dominated the lower bound's cost. Finite operands only.
+CEDAR_KERNEL Interval mul_hull(Interval a, Interval b) noexcept {
+  using upward::fmax2;
+  using upward::opaque;
+  const double hi = fmax2(fmax2(a.lo * b.lo, a.lo * b.hi), fmax2(a.hi * b.lo, a.hi * b.hi));
+  const double na = opaque(-a.lo), nb = opaque(-a.hi);
+  const double lo = -fmax2(fmax2(na * b.lo, na * b.hi), fmax2(nb * b.lo, nb * b.hi));
+  return Interval::raw(lo, hi);
+}
+
+CEDAR_KERNEL Interval dot_hull(const Interval u[3], const Interval v[3]) noexcept {
+  return iv::add(iv::add(mul_hull(u[0], v[0]), mul_hull(u[1], v[1])), mul_hull(u[2], v[2]));
+}
+
 /// Enclosure of d(x, edge k) over x ∈ p, from the triangle's precomputed edge.
 CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) noexcept {
   const Vec<3>& a = t.v[static_cast<std::size_t>(k)];
@@ -124,13 +142,13 @@ CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) 
   Interval ape = point(0.0);
   for (int i = 0; i < 3; ++i) {
     ap[i] = iv::sub(p[i], point(a[i]));
-    ape = iv::add(ape, iv::mul(ap[i], e[static_cast<std::size_t>(i)]));
+    ape = iv::add(ape, mul_hull(ap[i], e[static_cast<std::size_t>(i)]));
   }
   Interval s = Interval::raw(0.0, 1.0);
   if (ee.lo > 0.0) s = iv::max(iv::min(iv::div(ape, ee), point(1.0)), point(0.0));
   Interval r = point(0.0);
   for (int i = 0; i < 3; ++i)
-    r = iv::add(r, iv::sqr(iv::sub(ap[i], iv::mul(s, e[static_cast<std::size_t>(i)]))));
+    r = iv::add(r, iv::sqr(iv::sub(ap[i], mul_hull(s, e[static_cast<std::size_t>(i)]))));
   return iv::sqrt(r);
 }
 
@@ -153,7 +171,7 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
   }
   Interval ap[3];
   for (int i = 0; i < 3; ++i) ap[i] = iv::sub(p[i], point(t.v[0][i]));
-  const double h = iv::abs(dot(t.unit_normal.data(), ap)).lo;
+  const double h = iv::abs(dot_hull(t.unit_normal.data(), ap)).lo;
   if (h >= enough) return h;
   bool outside = false;
   std::array<bool, 3> maybe_negative{};
@@ -162,7 +180,7 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
     Interval up[3];
     for (int i = 0; i < 3; ++i) up[i] = iv::sub(p[i], point(u[i]));
     // ((v − u) × (x − u))·n = (n × (v − u))·(x − u), with n × (v − u) enclosed once (bvh.cpp).
-    const Interval side = dot(t.side[static_cast<std::size_t>(k)].data(), up);
+    const Interval side = dot_hull(t.side[static_cast<std::size_t>(k)].data(), up);
     maybe_negative[static_cast<std::size_t>(k)] = side.lo < 0.0;
     outside = outside || side.hi < 0.0;
   }

@@ -29,7 +29,10 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
+
+#include <tbb/enumerable_thread_specific.h>
 
 #include "core/parallel.hpp"
 #include "core/quantize.hpp"
@@ -165,8 +168,14 @@ class Scanner {
     Grid<3> grid(frame_.size, value_bytes, fill);
     const Index<3> per = grid.chunk_counts();
     std::atomic<std::int64_t> blocks{0}, cells{0}, distances{0}, rays{0}, unproven{0};
+    tbb::enumerable_thread_specific<std::unique_ptr<Column>> states;
     detail::parallel_chunks_in_arena(per[1] * per[2], options_.exec, [&](std::int64_t k) {
-      Column col(grid, fill);
+      // Each thread keeps its column state (a few MB at most) from column to column.
+      std::unique_ptr<Column>& mine = states.local();
+      if (!mine) mine = std::make_unique<Column>(grid, fill);
+      Column& col = *mine;
+      col.carried.assign(kRows, 0);
+      col.count = Counters{};
       const std::int64_t cy = k % per[1], cz = k / per[1];
       for (std::int64_t cx = per[0]; cx-- > 0;) {
         col.c = Index<3>{cx, cy, cz};
@@ -356,12 +365,28 @@ class Scanner {
     return 0;
   }
 
+  // What a cell keeps of its least term ℓ so far: a limit L ≤ ℓ with the same value, so that a
+  // term ≥ L cannot change the value and is skipped. CDR: magnitude(ℓ) = k ≥ 1 is kept by every
+  // term ≥ γ(k − ½)(1 + 2⁻⁴⁰) rounded up (its quotient by γ, rounded down, is ≥ k − ½, so its
+  // magnitude ≥ k), and the value is ±magnitude(L) = ±k. ℓ ≤ 0 (no sign) and k = 0 keep ℓ.
+  // TIR: only the sign of the least term matters; cells start at the least positive double.
+  // PRECONDITION: inside RoundingScope(upward).
+  double limit_of(double lb) const noexcept {
+    if (s_.kind != Kind::cdr || !(lb > 0.0)) return lb;
+    const std::int32_t k = detail::magnitude(lb, s_.quant.gamma, s_.quant.m);
+    if (k == 0) return lb;
+    const double threshold =
+        (s_.quant.gamma * (static_cast<double>(k) - 0.5)) * (1.0 + 0x1p-40);  // rounded up
+    return upward::fmin2(lb, threshold);
+  }
+
   double* bound_of(Column& col, int tile) const {
     std::int32_t& slot = col.tile_slot[static_cast<std::size_t>(tile)];
     if (slot < 0) {
       slot = static_cast<std::int32_t>(col.tiles_used.size());
       col.tiles_used.push_back(tile);
-      col.bound.resize(col.bound.size() + kTileCells, s_.cap);
+      col.bound.resize(col.bound.size() + kTileCells,
+                       s_.kind == Kind::tir ? std::numeric_limits<double>::min() : s_.cap);
     }
     return col.bound.data() + static_cast<std::size_t>(slot) * kTileCells;
   }
@@ -428,7 +453,7 @@ class Scanner {
             for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
             double lb = point_triangle_lower_bound(box, t, acc);
             if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
-            acc = upward::fmin2(acc, lb);
+            if (lb < acc) acc = limit_of(lb);
           }
         }
       }

@@ -66,7 +66,9 @@ if(CEDAR_BUILD_CLI)
     add_subdirectory(apps/cedar-mpi)
   endif()
 endif()
-add_subdirectory(examples)
+if(NOT CEDAR_LIBRARY_PART STREQUAL "readers")  # the examples need the whole library
+  add_subdirectory(examples)
+endif()
 
 # Issue 10 parts 3-4: install rules (find_package(cedar), cmake/Install.cmake) and the Python
 # module `cedar` (python/, built into build/<preset>/python/cedar/).

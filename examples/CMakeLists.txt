@@ -19,7 +19,7 @@ if(CEDAR_BUILD_TESTS)
              done]=]
            mesh_pictures ${CMAKE_CURRENT_SOURCE_DIR}/mesh_pictures.sh $<TARGET_FILE:cedar_cli>
            ${CMAKE_CURRENT_BINARY_DIR}/mesh_pictures)
-  set_tests_properties(examples.mesh_pictures PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+  set_tests_properties(examples.mesh_pictures PROPERTIES LABELS "unit;release_only" SKIP_RETURN_CODE 77)
 endif()
 
 # ---- README "The library" (examples/readme_pipeline.cpp) and the consumer project -------------

@@ -74,6 +74,25 @@ set(CEDAR_LIBRARY_SOURCES
 )
 list(TRANSFORM CEDAR_LIBRARY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(CEDAR_LIBRARY_SOURCES ${CEDAR_LIBRARY_SOURCES} PARENT_SCOPE)  # tests/ builds a sabotaged copy
+# CEDAR_LIBRARY_PART=readers (the fuzz preset): the library holds only the sources the readers'
+# fuzz targets link (found with -Wl,-Map on the whole libcedar.a: 20 of 77 objects), since the
+# clang build with fuzzer instrumentation is a large part of CI's time (docs/testing.md). A reader
+# that comes to need another source fails to link its fuzz target: add the source here.
+set(CEDAR_LIBRARY_PART all CACHE STRING "all, or readers (only what the fuzz targets need)")
+set_property(CACHE CEDAR_LIBRARY_PART PROPERTY STRINGS all readers)
+set(CEDAR_BUILT_SOURCES ${CEDAR_LIBRARY_SOURCES})
+if(CEDAR_LIBRARY_PART STREQUAL "readers")
+  if(CEDAR_BUILD_TESTS OR CEDAR_BUILD_CLI OR CEDAR_BUILD_BENCH)
+    message(FATAL_ERROR "CEDAR_LIBRARY_PART=readers builds no tests, CLI or benchmarks")
+  endif()
+  set(CEDAR_BUILT_SOURCES core/exact_predicates.cpp frame.cpp grid.cpp image.cpp interval.cpp
+      io/metaimage.cpp io/native.cpp io/nrrd.cpp io/obj.cpp io/ply.cpp io/stl.cpp io/volume.cpp
+      mesh/check_mesh.cpp mesh/mesh_measures.cpp mesh/self_intersections.cpp
+      mesh/triangle_intersection.cpp scene.cpp shape.cpp tape.cpp)
+  list(TRANSFORM CEDAR_BUILT_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+elseif(NOT CEDAR_LIBRARY_PART STREQUAL "all")
+  message(FATAL_ERROR "CEDAR_LIBRARY_PART must be all or readers, not '${CEDAR_LIBRARY_PART}'")
+endif()
 
 # The native file format (io/native.cpp): zstd compression and the XXH64 checksum. An interface
 # target, so that tests/ can link the same into the sabotaged copy of the library.
@@ -84,7 +103,7 @@ add_library(cedar_native_deps INTERFACE)
 target_include_directories(cedar_native_deps INTERFACE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(cedar_native_deps INTERFACE zstd::libzstd_shared ${XXHASH_LIBRARY})
 
-add_library(cedar ${CEDAR_LIBRARY_SOURCES})
+add_library(cedar ${CEDAR_BUILT_SOURCES})
 add_library(cedar::cedar ALIAS cedar)
 target_include_directories(cedar PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -123,7 +142,7 @@ if(CEDAR_WITH_LIB3MF AND LIB3MF_INCLUDE_DIR AND LIB3MF_LIBRARY)
 else()
   message(STATUS "lib3mf not found (lib3mf-dev): no .3mf meshes")
 endif()
-if(CEDAR_HAVE_OPENVDB)
+if(CEDAR_HAVE_OPENVDB AND CEDAR_LIBRARY_PART STREQUAL "all")
   target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp)
   target_link_libraries(cedar PRIVATE cedar_openvdb)
   target_compile_definitions(cedar PUBLIC CEDAR_HAVE_OPENVDB=1)

@@ -51,6 +51,27 @@ function(cedar_test name)
   endif()
 endfunction()
 
+# cedar_release_only(<executable> <test names...>)
+#   Labels single tests of <executable> "unit;release_only": the asan preset excludes the label, so
+#   they run in the release build only (docs/testing.md "Release-only tests" says which and why).
+#   A listed name the built executable does not have is reported when ctest reads the tests, so a
+#   renamed test cannot silently return to the ASan run.
+function(cedar_release_only name)
+  set(script ${CMAKE_CURRENT_BINARY_DIR}/${name}_release_only.cmake)
+  set(body "")
+  foreach(t IN LISTS ARGN)
+    # list(FIND), not IN_LIST: ctest reads this file without the project's policies (CMP0057).
+    string(APPEND body "list(FIND ${name}_TESTS \"${t}\" found)\n"
+                       "if(NOT found EQUAL -1)\n"
+                       "  set_tests_properties(\"${t}\" PROPERTIES LABELS \"unit;release_only\")\n"
+                       "elseif(${name}_TESTS)\n"
+                       "  message(WARNING \"cedar_release_only: ${name} has no test ${t}\")\n"
+                       "endif()\n")
+  endforeach()
+  file(WRITE ${script} "${body}")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${script})
+endfunction()
+
 # ---- the tests (one executable per source file they mirror) ----
 cedar_test(interval_test SOURCES interval_test.cpp LONG)
 cedar_test(tape_test SOURCES tape_test.cpp LONG)
@@ -391,3 +412,15 @@ if(NOT CEDAR_SANITIZE)
   target_link_libraries(mesh_bound_test_mutant PRIVATE ${GMPXX_LIBRARY})
   cedar_mutation(mesh_bound_test bound_vertices_only "MeshBound.TestBallEveryPointWithinTheBound")
 endif()
+
+# ---- CI budget: single tests that run in the release build only (docs/testing.md) ----
+# Each is the heaviest of a family whose smaller members still run under ASan.
+cedar_release_only(shape_test Shape.WeakOperatorsKeepTheContract3D)
+cedar_release_only(mesh_bound_test MeshBound.RandomCsgScenes MeshBound.TestBallEveryPointWithinTheBound)
+cedar_release_only(cdr_to_mesh_test CdrToMesh.TestBallAtEverySizeAndWidth)
+cedar_release_only(render_test RenderFigures.ScriptMakesEveryFigure)
+cedar_release_only(hardening_test Hardening.Bug6ResampledSurroundIsCertifiedOrRefused)
+cedar_release_only(resample_test Resample.CsgScenesStayCorrect3D)
+cedar_release_only(cli_test Cli.MadeImagesOfTheAnalyticExamplesAreValid)
+cedar_release_only(accuracy_study_test QuickStudy.TablesHaveTheColumnsAndFiniteValues
+                   QuickStudy.ErrorsScaleAsSpec8Expects)

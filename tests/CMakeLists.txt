@@ -421,6 +421,8 @@ endif()
 cedar_release_only(shape_test Shape.WeakOperatorsKeepTheContract3D)
 cedar_release_only(mesh_bound_test MeshBound.RandomCsgScenes MeshBound.TestBallEveryPointWithinTheBound)
 cedar_release_only(cdr_to_mesh_test CdrToMesh.TestBallAtEverySizeAndWidth)
+cedar_release_only(scan_convert_test
+                   ScanConvert.SameValuesAsTheHierarchicalPathOnTheBenchIcosphereAndTheBracket)
 cedar_release_only(render_test RenderFigures.ScriptMakesEveryFigure)
 cedar_release_only(hardening_test Hardening.Bug6ResampledSurroundIsCertifiedOrRefused)
 cedar_release_only(resample_test Resample.CsgScenesStayCorrect3D)

@@ -158,7 +158,7 @@ class Scanner {
     for (int i = 0; i < 3; ++i)
       scale = std::max({scale, std::abs(frame_.origin[i]),
                         std::abs(frame_.origin[i] + frame_.sigma * double(frame_.size[i]))});
-    margin_ = 0.0625 * frame_.sigma + 1e-9 * scale;
+    margin_ = 0.015625 * frame_.sigma + 1e-9 * scale;
     run_reach_ = s_.reach + margin_ + (s_.kind == Kind::tir ? 2.0 * frame_.sigma : 0.0);
     box_reach_ = run_reach_ + frame_.sigma;
     chunk_span_ = 2.0 * (kSide + 2) * frame_.sigma + 4.0 * box_reach_;

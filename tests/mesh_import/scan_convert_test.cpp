@@ -106,5 +106,35 @@ TEST(ScanConvert, SameValuesAsTheHierarchicalPathOnTheBenchIcosphereAndTheBracke
   expect_same(bracket);
 }
 
+// ConvertOptions::chunk_filter: images made with complementary filters combine, chunk by chunk,
+// into the unfiltered image (the winding numbers are still carried through the chunks left out).
+TEST(ScanConvert, ComplementaryChunkFiltersCombineIntoTheWholeImage) {
+  const Mesh<3> mesh = icosphere(3, 5.0, {8, 8, 8});
+  const double sigma = 1.0 / 16;
+  const Quant q = Quant::from_delta(2 * sigma, 8);
+  const Frame<3> frame = frame_for(mesh, sigma, 2 * sigma);
+  ASSERT_GE(frame.size[0], 2 * Grid<3>::kChunkSide);
+  const Cdr<3> whole = to_cdr(mesh, frame, q);
+  ConvertOptions even, odd;
+  even.chunk_filter = [](std::int64_t c) { return c % 2 == 0; };
+  odd.chunk_filter = [](std::int64_t c) { return c % 2 == 1; };
+  const Cdr<3> a = to_cdr(mesh, frame, q, even), b = to_cdr(mesh, frame, q, odd);
+  const Index<3> per = whole.grid.chunk_counts();
+  std::int64_t differ = 0, left_at_surround = 0;
+  for (std::int64_t z = 0; z < frame.size[2]; ++z)
+    for (std::int64_t y = 0; y < frame.size[1]; ++y)
+      for (std::int64_t x = 0; x < frame.size[0]; ++x) {
+        const Index<3> p{x, y, z};
+        const std::int64_t side = Grid<3>::kChunkSide;
+        const std::int64_t c = x / side + per[0] * (y / side + per[1] * (z / side));
+        const Cdr<3>& mine = c % 2 == 0 ? a : b;
+        const Cdr<3>& other = c % 2 == 0 ? b : a;
+        differ += mine.grid.get(p) != whole.grid.get(p);
+        left_at_surround += other.grid.get(p) != q.m;
+      }
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(left_at_surround, 0) << "chunks left out must stay at the surround value";
+}
+
 }  // namespace
 }  // namespace cedar::test

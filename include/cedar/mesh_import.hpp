@@ -54,7 +54,9 @@ void check_mesh_input(const Mesh<3>& mesh, const std::string& source, bool close
 /// the thickening), the origin snapped to a multiple of sigma — as frame_for does for scenes.
 Frame<3> frame_for(const Mesh<3>& mesh, double sigma, double delta, const MeshSolid& solid = {});
 
-/// What a mesh conversion did.
+/// What a mesh conversion did. For a closed mesh (scan conversion, docs/mesh_import.md) cells
+/// are cell–triangle pairs visited, blocks the chunks' BVH queries and rays the rows of a chunk
+/// that some triangle crosses.
 struct MeshConvertStats {
   std::int64_t triangles = 0;
   std::int64_t block_tests = 0;           ///< blocks of more than one cell tested against the BVH

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstring>
 #include <string>
+#include <utility>
 
 #include "cedar/error.hpp"
 #include "core/bytes.hpp"
@@ -24,6 +25,12 @@ constexpr std::array<char, 4> kDoneMagic = {'c', 'd', 'n', '1'};
 constexpr std::array<char, 4> kEndMagic = {'c', 'e', 'n', '1'};
 constexpr std::size_t kDoneBytes = 80;
 constexpr std::size_t kEndHeader = 16;
+constexpr std::array<char, 4> kBeginMagic = {'c', 'b', 'g', '1'};
+constexpr std::array<char, 4> kFramesMagic = {'c', 'f', 'r', '1'};
+constexpr std::array<char, 4> kWindowMagic = {'c', 'w', 'd', '1'};
+constexpr std::size_t kBeginBytes = 8 + native_detail::kIdentityBytes;
+constexpr std::size_t kFrameRecordBytes = 56;
+constexpr std::size_t kWindowBytes = 40;
 
 void put_magic(std::vector<std::byte>& out, const std::array<char, 4>& magic) {
   for (const char c : magic) out.push_back(static_cast<std::byte>(c));
@@ -303,6 +310,123 @@ ChunksDone decode_chunks_done(std::span<const std::byte> message) {
   for (std::int64_t& s : d.size) s = count("size");
   d.surround = static_cast<std::int32_t>(r.i(4, "surround"));
   if (r.u(4, "reserved") != 0) r.fail("reserved: must be 0");
+  r.end();
+  return d;
+}
+
+std::vector<std::byte> encode_begin(const Identity& identity) {
+  std::vector<std::byte> out;
+  put_magic(out, kBeginMagic);
+  put(out, 0, 4);
+  out.insert(out.end(), identity.begin(), identity.end());
+  return out;
+}
+
+Identity decode_begin(std::span<const std::byte> message) {
+  Reader r(message, "begin message");
+  if (!has_magic(message, kBeginMagic)) r.fail("not a begin message (bad magic)");
+  if (message.size() != kBeginBytes) {
+    r.fail("must be " + std::to_string(kBeginBytes) + " bytes, got " +
+           std::to_string(message.size()));
+  }
+  r.u(4, "magic");
+  if (r.u(4, "reserved") != 0) r.fail("reserved: must be 0");
+  Identity id;
+  const std::byte* p = r.take(id.size(), "identity");
+  std::copy(p, p + id.size(), id.begin());
+  r.end();
+  return id;
+}
+
+std::vector<std::byte> encode_frames(std::span<const Frame> frames) {
+  std::vector<std::byte> out;
+  std::size_t bytes = 8;
+  for (const Frame& f : frames) bytes += kFrameRecordBytes + f.encoded.frame.size();
+  out.reserve(bytes);
+  put_magic(out, kFramesMagic);
+  put(out, frames.size(), 4);
+  for (const Frame& f : frames) {
+    const native_detail::EncodedChunk& c = f.encoded;
+    put(out, static_cast<std::uint64_t>(f.chunk), 8);
+    put(out, c.uniform ? 0 : 1, 1);
+    put(out, 0, 3);
+    put(out, c.uniform ? c.stored : c.payload_bytes, 4);
+    put(out, c.frame.size(), 4);
+    put(out, 0, 4);
+    put(out, c.frame_xxh64, 8);
+    put(out, c.uniform_tiles, 8);
+    put(out, c.dense_tiles, 8);
+    put(out, c.dense_cells, 8);
+    out.insert(out.end(), c.frame.begin(), c.frame.end());
+  }
+  return out;
+}
+
+std::vector<Frame> decode_frames(std::span<const std::byte> message) {
+  Reader r(message, "frames message");
+  if (!has_magic(message, kFramesMagic)) r.fail("not a frames message (bad magic)");
+  r.u(4, "magic");
+  const std::uint64_t count = r.u(4, "count");
+  if (count < 1) r.fail("count: must be at least 1");
+  // Every record takes kFrameRecordBytes: a count the message cannot hold allocates nothing.
+  if (count > (message.size() - 8) / kFrameRecordBytes) {
+    r.fail("count: " + std::to_string(count) + " records do not fit in " +
+           std::to_string(message.size()) + " bytes");
+  }
+  std::vector<Frame> out(static_cast<std::size_t>(count));
+  for (Frame& f : out) {
+    const std::uint64_t chunk = r.u(8, "chunk");
+    if (chunk >= static_cast<std::uint64_t>(kMaxChunks))
+      r.fail("chunk: " + std::to_string(chunk) + " is beyond any grid's chunks");
+    f.chunk = static_cast<std::int64_t>(chunk);
+    const std::uint64_t form = r.u(1, "form");
+    if (form > 1) r.fail("form: must be 0 (uniform) or 1 (tiled), got " + std::to_string(form));
+    if (r.u(3, "reserved") != 0) r.fail("reserved: must be 0");
+    native_detail::EncodedChunk& c = f.encoded;
+    c.uniform = form == 0;
+    const std::uint64_t word = r.u(4, "word");
+    (c.uniform ? c.stored : c.payload_bytes) = static_cast<std::uint32_t>(word);
+    const std::uint64_t frame_bytes = r.u(4, "frame_bytes");
+    if (r.u(4, "reserved") != 0) r.fail("reserved: must be 0");
+    c.frame_xxh64 = r.u(8, "frame_xxh64");
+    c.uniform_tiles = r.u(8, "uniform_tiles");
+    c.dense_tiles = r.u(8, "dense_tiles");
+    c.dense_cells = r.u(8, "dense_cells");
+    if (c.uniform && frame_bytes != 0) r.fail("frame_bytes: must be 0 for a uniform chunk");
+    if (!c.uniform && frame_bytes == 0) r.fail("frame_bytes: must be at least 1 for a tiled chunk");
+    const std::byte* p = r.take(static_cast<std::size_t>(frame_bytes), "frame");
+    c.frame.assign(p, p + frame_bytes);
+  }
+  r.end();
+  return out;
+}
+
+std::vector<std::byte> encode_window_done(const WindowDone& done) {
+  std::vector<std::byte> out;
+  put_magic(out, kWindowMagic);
+  put(out, 0, 4);
+  for (const std::int64_t x : {done.first, done.end, done.grid_bytes, done.dense_tiles})
+    put(out, static_cast<std::uint64_t>(x), 8);
+  return out;
+}
+
+WindowDone decode_window_done(std::span<const std::byte> message) {
+  Reader r(message, "window-done message");
+  if (!has_magic(message, kWindowMagic)) r.fail("not a window-done message (bad magic)");
+  if (message.size() != kWindowBytes) {
+    r.fail("must be " + std::to_string(kWindowBytes) + " bytes, got " +
+           std::to_string(message.size()));
+  }
+  r.u(4, "magic");
+  if (r.u(4, "reserved") != 0) r.fail("reserved: must be 0");
+  WindowDone d;
+  for (auto [x, field] :
+       {std::pair{&d.first, "first"}, std::pair{&d.end, "end"},
+        std::pair{&d.grid_bytes, "grid_bytes"}, std::pair{&d.dense_tiles, "dense_tiles"}}) {
+    *x = r.i(8, field);
+    if (*x < 0) r.fail(std::string(field) + ": must be >= 0, got " + std::to_string(*x));
+  }
+  if (d.end < d.first) r.fail("end: before first");
   r.end();
   return d;
 }

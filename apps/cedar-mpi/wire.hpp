@@ -14,6 +14,7 @@
 #include "cedar/grid.hpp"
 #include "command_line.hpp"
 #include "core/value_range.hpp"
+#include "io/native_chunks.hpp"
 
 namespace cedar::mpi {
 
@@ -21,6 +22,10 @@ namespace cedar::mpi {
 inline constexpr int kTagChunk = 1;       ///< encode_chunk: one chunk's content
 inline constexpr int kTagChunksDone = 2;  ///< encode_chunks_done: the sender's chunks are all sent
 inline constexpr int kTagEnd = 3;         ///< encode_end: the sender's command ended
+// A version-2 .cedar is written from chunks the ranks compressed themselves (docs/mpi.md):
+inline constexpr int kTagBegin = 4;       ///< encode_begin: the image the sender rasterises
+inline constexpr int kTagFrames = 5;      ///< encode_frames: some of its chunks, compressed
+inline constexpr int kTagWindowDone = 6;  ///< encode_window_done: one window's chunks are sent
 
 /// Chunk k of `grid` (0 ≤ k < chunk_count, Grid's linear order): uniform as one value, else each
 /// of its in-grid tiles as one value or as its in-grid cells' values.
@@ -52,6 +57,32 @@ struct ChunksDone {
 };
 std::vector<std::byte> encode_chunks_done(const ChunksDone& done);
 ChunksDone decode_chunks_done(std::span<const std::byte> message);
+
+/// The identity of the image a rank rasterises (bytes 0..103 of its .cedar header: kind, n, b,
+/// σ, origin, N, surround, m, γ), sent before its first compressed chunk: rank 0 refuses a rank
+/// that makes another image.
+using Identity = std::array<std::byte, native_detail::kIdentityBytes>;
+std::vector<std::byte> encode_begin(const Identity& identity);
+Identity decode_begin(std::span<const std::byte> message);
+
+/// Compressed chunks (native_detail::EncodedChunk), each with its chunk number. The decoder
+/// checks the message's structure; rank 0 checks each chunk against its image
+/// (native_detail::check_encoded) and its place in the order.
+struct Frame {
+  std::int64_t chunk = 0;
+  native_detail::EncodedChunk encoded;
+};
+std::vector<std::byte> encode_frames(std::span<const Frame> frames);
+std::vector<Frame> decode_frames(std::span<const std::byte> message);
+
+/// After a window's compressed chunks: the window [first, end) and what the sender's grid of it
+/// held (Grid::memory_bytes, Grid::dense_tiles), so that rank 0 reports what `cedar make` does.
+struct WindowDone {
+  std::int64_t first = 0, end = 0;
+  std::int64_t grid_bytes = 0, dense_tiles = 0;
+};
+std::vector<std::byte> encode_window_done(const WindowDone& done);
+WindowDone decode_window_done(std::span<const std::byte> message);
 
 /// How a rank's command ended (exit status, error and hint lines).
 std::vector<std::byte> encode_end(const cli::Outcome& outcome);

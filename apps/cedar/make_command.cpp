@@ -59,6 +59,23 @@ std::string megabytes(double bytes) {
   return buf;
 }
 
+/// SPEC §7 saturation note, as `cedar mesh` warns (issue 11).
+template <int n, class Image>
+void warn_about_made(const MakeArgs& a, const Image& image) {
+  if constexpr (Image::kind == ImageKind::cdr) {
+    const double sigma = image.frame.sigma;
+    bool thin = image.quant.delta() < sigma * std::sqrt(static_cast<double>(n));
+    if constexpr (n == 2 || n == 3) thin = thin_band<n>(image);  // mesh's own test
+    if (thin) {
+      std::cerr << "cedar: warning: " << a.output << ": delta "
+                << format_number(image.quant.delta()) << " < sigma*sqrt(" << n
+                << ") = " << format_number(sigma * std::sqrt(static_cast<double>(n)))
+                << ": the image will not mesh watertight (saturated cells may hide boundary "
+                   "crossings, SPEC §7); give --delta-cells 2 or more to mesh it\n";
+    }
+  }
+}
+
 /// What a streamed make did (report() prints it instead of the whole image's memory).
 struct StreamReport {
   bool streamed = false;
@@ -69,10 +86,9 @@ struct StreamReport {
 template <int n, class Image>
 void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, double seconds,
             const std::string& what, const StreamReport& streamed = {}) {
-  const std::int64_t dense_tiles =
-      streamed.streamed ? streamed.dense_tiles : image.grid.dense_tiles();
-  const std::size_t memory =
-      streamed.streamed ? streamed.largest_window_bytes : image.grid.memory_bytes();
+  const bool chunked = streamed.windows > 0;  // made by make_chunks: the grid is not at hand
+  const std::int64_t dense_tiles = chunked ? streamed.dense_tiles : image.grid.dense_tiles();
+  const std::size_t memory = chunked ? streamed.largest_window_bytes : image.grid.memory_bytes();
   std::error_code ec;  // a FIFO or a device has no size (issue 11, bug 4)
   const std::uint64_t file_bytes =
       std::filesystem::is_regular_file(a.output, ec) ? std::filesystem::file_size(a.output, ec) : 0;
@@ -153,47 +169,28 @@ StreamPlan plan_stream(const MakeArgs& a, const Frame<n>& frame, int width, int 
   return p;
 }
 
-/// Builds the image window by window of chunks (ConvertOptions::chunk_filter) and appends each
-/// window to a NativeStreamWriter as soon as it is done: the bytes of the in-memory path, with at
-/// most one window of chunks in memory.
-template <int n, class Build>
-void make_streamed(const MakeArgs& a, const Frame<n>& frame, const StreamPlan& plan,
-                   ConvertOptions options, ProgressBar& bar, Build&& build,
-                   const std::chrono::steady_clock::time_point t0, const std::string& what) {
-  using Image = std::decay_t<decltype(build(options).image)>;
-  std::unique_ptr<NativeStreamWriter<Image>> writer;
-  StreamReport s;
-  s.streamed = true;
-  s.chunks_per_window = plan.window;
-  ConvertStats stats;
-  Image last;
-  options.exec.progress = nullptr;  // the bar counts windows
-  for (std::int64_t first = 0; first < plan.chunks; first += plan.window) {
-    const std::int64_t end = std::min(plan.chunks, first + plan.window);
-    options.chunk_filter = [first, end](std::int64_t k) { return k >= first && k < end; };
-    auto made = build(options);
-    if (!writer)
-      writer = std::make_unique<NativeStreamWriter<Image>>(a.output, made.image, options.exec);
-    writer->append(made.image, first, end);
-    stats.block_evaluations += made.stats.block_evaluations;
-    stats.cell_evaluations += made.stats.cell_evaluations;
-    stats.tape_prunings += made.stats.tape_prunings;
-    s.dense_tiles += made.image.grid.dense_tiles();
-    s.largest_window_bytes = std::max(s.largest_window_bytes, made.image.grid.memory_bytes());
-    ++s.windows;
-    bar.update(static_cast<double>(end) / static_cast<double>(plan.chunks));
-    if (end == plan.chunks) {
-      last.frame = made.image.frame;
-      last.surround = made.image.surround;
-      if constexpr (Image::kind == ImageKind::cdr) last.quant = made.image.quant;
-    }
-  }
-  writer->finish();
+/// Builds a .cedar window by window of chunks and appends each window as soon as it is done
+/// (make_chunked): the bytes of the in-memory path, with at most one window of chunks in memory.
+/// Unstreamed (cedar-mpi's one window), the report is the in-memory path's.
+template <class Image, int n>
+void make_chunks(const MakeArgs& a, const Shape<n>& shape, const Frame<n>& frame,
+                 const Quant& quant, const StreamPlan& plan, const ConvertOptions& options,
+                 ProgressBar& bar, const std::chrono::steady_clock::time_point t0,
+                 const std::string& what) {
+  const std::optional<ChunkedMake<Image>> made = make_chunked<Image, n>(
+      shape, frame, quant, options, a.output, plan.stream ? plan.window : plan.chunks);
   bar.finish();
-  (void)frame;
+  if (!made) return;  // cedar-mpi: rank 0 writes the file (make_hook.hpp)
+  StreamReport s;
+  s.streamed = plan.stream;
+  s.windows = made->windows;
+  s.chunks_per_window = plan.window;
+  s.dense_tiles = made->dense_tiles;
+  s.largest_window_bytes = made->largest_window_bytes;
+  if (!plan.stream) warn_about_made<n>(a, made->model);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  report<n>(a, last, stats, seconds, what, s);
+  report<n>(a, made->model, made->stats, seconds, what, s);
 }
 
 template <int n>
@@ -211,27 +208,20 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   const int width = a.kind == "cdr" ? Grid<n>::width_for(Quant::from_delta(delta, a.bits).m) : 1;
   const StreamPlan plan = plan_stream<n>(
       a, frame, width, options.exec.effective_threads() > 0 ? options.exec.effective_threads() : 2);
-  if (plan.stream) {
-    // cedar-mpi: a streamed make is not split; rank 0 makes and writes it alone (docs/mpi.md).
-    if (!runs_unsplit_work()) return;
+  // Streamed, or (cedar-mpi) a version-2 .cedar whose chunks the ranks compress themselves.
+  const bool v2 = image_format_of(a.output).value_or(ImageFormat::native) == ImageFormat::native &&
+                  image_write_options().native_version != 1;  // 0: the default, 2
+  if (plan.stream || (v2 && makes_native_by_chunks())) {
     if (a.kind == "cdr") {
       const Quant q = Quant::from_delta(delta, a.bits);
-      make_streamed<n>(
-          a, frame, plan, options, bar,
-          [&](const ConvertOptions& o) { return to_cdr_with_stats<n>(scene.shape, frame, q, o); },
-          t0,
-          "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
-              std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)");
+      make_chunks<Cdr<n>, n>(a, scene.shape, frame, q, plan, options, bar, t0,
+                             "cdr, delta " + format_number(q.delta()) + " (gamma " +
+                                 format_number(q.gamma) + ", m " + std::to_string(q.m) + ", " +
+                                 std::to_string(q.bits) + " bits)");
     } else if (a.kind == "tir") {
-      make_streamed<n>(
-          a, frame, plan, options, bar,
-          [&](const ConvertOptions& o) { return to_tir_with_stats<n>(scene.shape, frame, o); }, t0,
-          "tir");
+      make_chunks<Tir<n>, n>(a, scene.shape, frame, Quant{}, plan, options, bar, t0, "tir");
     } else {
-      make_streamed<n>(
-          a, frame, plan, options, bar,
-          [&](const ConvertOptions& o) { return to_bir_with_stats<n>(scene.shape, frame, o); }, t0,
-          "bir");
+      make_chunks<Bir<n>, n>(a, scene.shape, frame, Quant{}, plan, options, bar, t0, "bir");
     }
     return;
   }
@@ -241,18 +231,7 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
     const auto& made = *result;
     write_image(a.output, made.image, image_write_options(options.exec.threads));
     warn_about_output(a.output, made.image);
-    if constexpr (std::decay_t<decltype(made.image)>::kind == ImageKind::cdr) {
-      // SPEC §7 saturation note, as `cedar mesh` warns (issue 11).
-      bool thin = made.image.quant.delta() < sigma * std::sqrt(static_cast<double>(n));
-      if constexpr (n == 2 || n == 3) thin = thin_band<n>(made.image);  // mesh's own test
-      if (thin) {
-        std::cerr << "cedar: warning: " << a.output << ": delta "
-                  << format_number(made.image.quant.delta()) << " < sigma*sqrt(" << n
-                  << ") = " << format_number(sigma * std::sqrt(static_cast<double>(n)))
-                  << ": the image will not mesh watertight (saturated cells may hide boundary "
-                     "crossings, SPEC §7); give --delta-cells 2 or more to mesh it\n";
-      }
-    }
+    warn_about_made<n>(a, made.image);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     report<n>(a, made.image, made.stats, seconds, what);

@@ -33,6 +33,7 @@
 #include "core/index.hpp"
 #include "core/parallel.hpp"
 #include "core/value_range.hpp"
+#include "io/native_chunks.hpp"
 
 namespace cedar {
 namespace {
@@ -1639,15 +1640,8 @@ std::vector<std::byte> encode_image(const ImageBase<n>& image, const Encoding& e
 }
 
 // ---- version 2: encoding ----------------------------------------------------------------------
-/// One chunk as version 2 stores it: uniform (its stored value) or a zstd frame of its payload.
-struct EncodedChunk {
-  bool uniform = true;
-  std::uint32_t stored = 0;         // uniform
-  std::uint32_t payload_bytes = 0;  // tiled
-  std::uint64_t frame_xxh64 = 0;
-  std::uint64_t uniform_tiles = 0, dense_tiles = 0, dense_cells = 0;
-  std::vector<std::byte> frame;
-};
+/// One chunk as version 2 stores it (io/native_chunks.hpp).
+using native_detail::EncodedChunk;
 
 std::vector<std::byte> compress_chunk(std::span<const std::byte> payload, const std::string& name) {
   thread_local std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> cctx(ZSTD_createCCtx(),
@@ -1834,20 +1828,30 @@ class V2Assembler {
   std::vector<std::byte> index_;
 };
 
-/// Encodes chunks [first, last) in parallel (each on its own; same bytes for any thread count).
+/// Encodes `count` chunks, the j-th being chunk_at(j), in parallel (each on its own; same bytes
+/// for any thread count).
+template <int n, class ChunkAt>
+std::vector<EncodedChunk> encode_chunks_at(const ImageBase<n>& image, const Encoding& e,
+                                           std::int64_t count, const ChunkAt& chunk_at,
+                                           const Exec& exec, const std::string& name) {
+  std::vector<EncodedChunk> out(static_cast<std::size_t>(count));
+  const Index<n> counts = image.grid.chunk_counts();
+  detail::in_arena(exec, [&] {
+    parallel_first_error(count, exec, [&](std::int64_t j) {
+      out[static_cast<std::size_t>(j)] =
+          encode_chunk<n>(image, e, detail::unlinear<n>(chunk_at(j), counts), name);
+    });
+  });
+  return out;
+}
+
+/// Encodes chunks [first, last) in parallel.
 template <int n>
 std::vector<EncodedChunk> encode_chunks(const ImageBase<n>& image, const Encoding& e,
                                         std::int64_t first, std::int64_t last, const Exec& exec,
                                         const std::string& name) {
-  std::vector<EncodedChunk> out(static_cast<std::size_t>(last - first));
-  const Index<n> counts = image.grid.chunk_counts();
-  detail::in_arena(exec, [&] {
-    parallel_first_error(last - first, exec, [&](std::int64_t j) {
-      out[static_cast<std::size_t>(j)] =
-          encode_chunk<n>(image, e, detail::unlinear<n>(first + j, counts), name);
-    });
-  });
-  return out;
+  return encode_chunks_at<n>(
+      image, e, last - first, [first](std::int64_t j) { return first + j; }, exec, name);
 }
 
 template <int n>
@@ -2067,15 +2071,77 @@ RegionRead decode_region(std::span<const std::byte> bytes, const std::string& so
   return r;
 }
 
-// ---- streaming writer ---------------------------------------------------------------------
+// ---- chunks encoded apart (io/native_chunks.hpp) --------------------------------------------
+namespace native_detail {
+
 template <class Image>
-struct NativeStreamWriter<Image>::State {
+std::array<std::byte, kIdentityBytes> identity_of(const Image& model, const std::string& name) {
+  constexpr int n = image_dimension<Image>;
+  const Encoding e = encoding_for(model, name);
+  validate_image<n>(model, e, name);
+  std::array<std::byte, kNativeHeaderBytes> h{};
+  store_common_header<n>(h.data(), 2, model, e);
+  std::array<std::byte, kIdentityBytes> out{};
+  std::copy(h.begin(), h.begin() + kIdentityBytes, out.begin());
+  return out;
+}
+
+template <class Image>
+std::vector<EncodedChunk> encode_chunks(const Image& image, std::span<const std::int64_t> chunks,
+                                        const Exec& exec, const std::string& name) {
+  constexpr int n = image_dimension<Image>;
+  const Encoding e = encoding_for(image, name);
+  validate_image<n>(image, e, name);
+  for (const std::int64_t k : chunks) {
+    if (k < 0 || k >= image.grid.chunk_count())
+      fail(name, "cannot encode: chunk " + std::to_string(k) + " is not in the grid (internal)");
+  }
+  return encode_chunks_at<n>(
+      image, e, static_cast<std::int64_t>(chunks.size()),
+      [chunks](std::int64_t j) { return chunks[static_cast<std::size_t>(j)]; }, exec, name);
+}
+
+void check_encoded(const EncodedChunk& c, std::int64_t k, int n, int bits, std::uint64_t levels) {
+  const std::string what = "chunk " + std::to_string(k) + ": ";
+  const auto bad = [&](const std::string& problem) { throw Error(what + problem); };
+  if (c.uniform) {
+    if (c.stored >= levels)
+      bad("the uniform chunk holds the stored value " + num(c.stored) + ", outside 0.." +
+          num(levels - 1));
+    if (!c.frame.empty() || c.payload_bytes || c.frame_xxh64 || c.uniform_tiles || c.dense_tiles ||
+        c.dense_cells)
+      bad("a uniform chunk has no frame, payload or tiles");
+    return;
+  }
+  const std::uint64_t tiles = std::uint64_t{1} << (3 * n);
+  if (c.frame.empty() || c.frame.size() > 0xffffffffu)
+    bad("its frame has " + num(c.frame.size()) + " bytes (a tiled chunk has 1 to 4294967295)");
+  if (c.payload_bytes < 1 || c.payload_bytes > max_chunk_payload(n, bits) ||
+      c.payload_bytes > kZstdMaxExpansion * c.frame.size())
+    bad("payload_bytes " + num(c.payload_bytes) + " is not the payload of a chunk in a frame of " +
+        num(c.frame.size()) + " bytes");
+  const std::uint64_t listed = c.uniform_tiles + c.dense_tiles;
+  if (listed < 1 || listed > tiles || c.dense_cells > tiles * c.dense_tiles ||
+      c.dense_cells < 2 * c.dense_tiles || (c.dense_tiles == 0 && c.uniform_tiles < 2))
+    bad("no chunk has " + num(c.uniform_tiles) + " uniform and " + num(c.dense_tiles) +
+        " dense tiles holding " + num(c.dense_cells) + " cells");
+  const std::uint64_t hash = xxh64(c.frame.data(), c.frame.size());
+  if (hash != c.frame_xxh64)
+    bad("checksum mismatch (frame_xxh64 is " + hex(c.frame_xxh64) + ", the frame hashes to " +
+        hex(hash) + ")");
+  const unsigned long long declared = ZSTD_getFrameContentSize(c.frame.data(), c.frame.size());
+  if (declared != c.payload_bytes)
+    bad("the zstd frame does not declare the " + num(c.payload_bytes) + " bytes of payload_bytes");
+}
+
+template <class Image>
+struct ChunkFileWriter<Image>::State {
   static constexpr int n = image_dimension<Image>;
-  State(const std::string& p, const Image& model, const Exec& x)
+  State(const std::string& p, const Image& model)
       : path(p),
         e(encoding_for(model, p)),
-        assembler((validate_image<n>(model, e, p), model), e),
-        exec(x),
+        assembler((identity_of(model, p), model), e),
+        levels(static_cast<std::uint64_t>(range_of(e.kind, e.m).hi - range_of(e.kind, e.m).lo) + 1),
         file(p) {
     // Room for the header and the index, written last.
     std::vector<std::byte> zeros(assembler.data_start());
@@ -2084,9 +2150,68 @@ struct NativeStreamWriter<Image>::State {
   std::string path;
   Encoding e;
   V2Assembler<n> assembler;
-  Exec exec;
+  std::uint64_t levels;
   io_detail::AtomicFileWriter file;
   bool finished = false;
+};
+
+template <class Image>
+ChunkFileWriter<Image>::ChunkFileWriter(const std::string& path, const Image& model)
+    : state_(std::make_unique<State>(path, model)) {}
+template <class Image>
+ChunkFileWriter<Image>::~ChunkFileWriter() = default;
+template <class Image>
+std::int64_t ChunkFileWriter<Image>::chunks() const noexcept {
+  return state_->assembler.chunks();
+}
+template <class Image>
+std::int64_t ChunkFileWriter<Image>::added() const noexcept {
+  return state_->assembler.added();
+}
+template <class Image>
+std::uint64_t ChunkFileWriter<Image>::data_bytes() const noexcept {
+  return state_->assembler.data_bytes();
+}
+
+template <class Image>
+void ChunkFileWriter<Image>::add(const EncodedChunk& chunk) {
+  State& s = *state_;
+  if (s.finished || s.assembler.added() >= s.assembler.chunks())
+    fail(s.path, "cannot write: more chunks than the grid's " +
+                     std::to_string(s.assembler.chunks()) + " (internal)");
+  try {
+    check_encoded(chunk, s.assembler.added(), State::n, s.e.bits, s.levels);
+  } catch (const Error& err) {
+    fail(s.path, std::string("cannot write: ") + err.what());
+  }
+  s.assembler.add(chunk);
+  if (!chunk.frame.empty()) s.file.append(chunk.frame);
+}
+
+template <class Image>
+void ChunkFileWriter<Image>::finish() {
+  State& s = *state_;
+  if (s.assembler.added() != s.assembler.chunks())
+    fail(s.path, "cannot write: " + std::to_string(s.assembler.chunks() - s.assembler.added()) +
+                     " chunks were not given (internal)");
+  const auto header = s.assembler.header();
+  s.file.write_at(kNativeHeaderBytes, s.assembler.index());
+  s.file.write_at(0, header);
+  s.file.commit();
+  s.finished = true;
+}
+
+}  // namespace native_detail
+
+// ---- streaming writer ---------------------------------------------------------------------
+template <class Image>
+struct NativeStreamWriter<Image>::State {
+  State(const std::string& p, const Image& model, const Exec& x)
+      : path(p), writer(p, model), exec(x) {}
+  std::string path;
+  native_detail::ChunkFileWriter<Image> writer;
+  Exec exec;
+  std::vector<std::int64_t> chunks;  // reused from one append to the next
 };
 
 template <class Image>
@@ -2100,39 +2225,26 @@ NativeStreamWriter<Image>::~NativeStreamWriter() = default;
 template <class Image>
 void NativeStreamWriter<Image>::append(const Image& image, std::int64_t first, std::int64_t last) {
   State& s = *state_;
-  constexpr int n = State::n;
-  if (s.finished || first != s.assembler.added() || last < first || last > s.assembler.chunks())
+  if (first != s.writer.added() || last < first || last > s.writer.chunks())
     fail(s.path, "cannot write: chunks appended out of order (internal)");
-  if (image.frame.size != image.grid.size() || image.grid.size() != image.frame.size)
-    validate_image<n>(image, s.e, s.path);
-  const std::vector<EncodedChunk> chunks =
-      encode_chunks<n>(image, s.e, first, last, s.exec, s.path);
-  for (const EncodedChunk& c : chunks) {
-    s.assembler.add(c);
-    if (!c.frame.empty()) s.file.append(c.frame);
-  }
+  s.chunks.resize(static_cast<std::size_t>(last - first));
+  for (std::int64_t k = first; k < last; ++k) s.chunks[static_cast<std::size_t>(k - first)] = k;
+  for (const EncodedChunk& c : native_detail::encode_chunks(image, s.chunks, s.exec, s.path))
+    s.writer.add(c);
 }
 
 template <class Image>
 void NativeStreamWriter<Image>::finish() {
-  State& s = *state_;
-  if (s.assembler.added() != s.assembler.chunks())
-    fail(s.path, "cannot write: " + std::to_string(s.assembler.chunks() - s.assembler.added()) +
-                     " chunks were not given (internal)");
-  const auto header = s.assembler.header();
-  s.file.write_at(kNativeHeaderBytes, s.assembler.index());
-  s.file.write_at(0, header);
-  s.file.commit();
-  s.finished = true;
+  state_->writer.finish();
 }
 
 template <class Image>
 std::int64_t NativeStreamWriter<Image>::chunks_written() const noexcept {
-  return state_->assembler.added();
+  return state_->writer.added();
 }
 template <class Image>
 std::uint64_t NativeStreamWriter<Image>::bytes_written() const noexcept {
-  return state_->assembler.data_bytes();
+  return state_->writer.data_bytes();
 }
 
 namespace detail {
@@ -2205,7 +2317,22 @@ std::vector<std::byte> native_reseal(std::span<const std::byte> file,
   template void write_native<n>(const std::string&, const Cdr<n>&, const NativeWriteOptions&); \
   template class NativeStreamWriter<Bir<n>>;                                                   \
   template class NativeStreamWriter<Tir<n>>;                                                   \
-  template class NativeStreamWriter<Cdr<n>>;
+  template class NativeStreamWriter<Cdr<n>>;                                                   \
+  template class native_detail::ChunkFileWriter<Bir<n>>;                                       \
+  template class native_detail::ChunkFileWriter<Tir<n>>;                                       \
+  template class native_detail::ChunkFileWriter<Cdr<n>>;                                       \
+  template std::array<std::byte, native_detail::kIdentityBytes> native_detail::identity_of(    \
+      const Bir<n>&, const std::string&);                                                      \
+  template std::array<std::byte, native_detail::kIdentityBytes> native_detail::identity_of(    \
+      const Tir<n>&, const std::string&);                                                      \
+  template std::array<std::byte, native_detail::kIdentityBytes> native_detail::identity_of(    \
+      const Cdr<n>&, const std::string&);                                                      \
+  template std::vector<native_detail::EncodedChunk> native_detail::encode_chunks(              \
+      const Bir<n>&, std::span<const std::int64_t>, const Exec&, const std::string&);          \
+  template std::vector<native_detail::EncodedChunk> native_detail::encode_chunks(              \
+      const Tir<n>&, std::span<const std::int64_t>, const Exec&, const std::string&);          \
+  template std::vector<native_detail::EncodedChunk> native_detail::encode_chunks(              \
+      const Cdr<n>&, std::span<const std::int64_t>, const Exec&, const std::string&);
 CEDAR_NATIVE_INSTANTIATE(1)
 CEDAR_NATIVE_INSTANTIATE(2)
 CEDAR_NATIVE_INSTANTIATE(3)

@@ -156,13 +156,34 @@ TEST(MpiMake, AnotherRanksFailureIsReportedOnceWithoutOutput) {
             std::string::npos)
       << bad.err;
   EXPECT_FALSE(std::filesystem::exists(out));
-  // Rank 1 rasterises another image: rank 0 refuses its chunks (here the first one's index) or
-  // its summary (the same scene at another resolution: 1 chunk, which rank 1 does not own).
+  // Rank 1 rasterises another image: rank 0 refuses it by the header it would have (a .cedar of
+  // version 2: the ranks send compressed chunks after the image's identity, docs/mpi.md) or by
+  // its chunks (another format: here the first one's index).
   const CliResult other = two(ball, kExamples + "bracket.json --res 8");
   EXPECT_EQ(other.status, 1) << other.err;
   EXPECT_EQ(count(other.err, "cedar-mpi: error: "), 1u) << other.err;
-  EXPECT_NE(other.err.find("cedar-mpi: error: rank 1: chunk message: chunk: "), std::string::npos)
+  EXPECT_NE(other.err.find("cedar-mpi: error: rank 1: rasterises another image than rank 0"
+                           ": header.origin differs (do all ranks read the same scene?)"),
+            std::string::npos)
       << other.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const std::string nrrd = dir.file("k.nrrd");
+  const CliResult other_nrrd =
+      run_shell(std::string(CEDAR_MPIRUN) + " --oversubscribe -n 1 " + CEDAR_MPI_PATH + " make " +
+                ball + " -o " + nrrd + " : -n 1 " + CEDAR_MPI_PATH + " make " + kExamples +
+                "bracket.json --res 8 -o " + nrrd);
+  EXPECT_EQ(other_nrrd.status, 1) << other_nrrd.err;
+  EXPECT_EQ(count(other_nrrd.err, "cedar-mpi: error: "), 1u) << other_nrrd.err;
+  EXPECT_NE(other_nrrd.err.find("cedar-mpi: error: rank 1: chunk message: chunk: "),
+            std::string::npos)
+      << other_nrrd.err;
+  EXPECT_FALSE(std::filesystem::exists(nrrd));
+  // The same scene in another kind: the header's kind differs.
+  const CliResult kind = two(ball, ball + " --kind tir");
+  EXPECT_EQ(kind.status, 1) << kind.err;
+  EXPECT_NE(kind.err.find("rank 1: rasterises another image than rank 0: header.kind differs "),
+            std::string::npos)
+      << kind.err;
   EXPECT_FALSE(std::filesystem::exists(out));
   const CliResult coarse = two(ball, kExamples + "ball.json --res 4");
   EXPECT_EQ(coarse.status, 1) << coarse.err;

@@ -85,6 +85,9 @@ cedar_test(claims_test SOURCES properties/claims_test.cpp LONG)
 cedar_test(dense_test SOURCES dense_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
 cedar_test(native_v2_test SOURCES io/native_v2_test.cpp LONG LIBS cedar_native_deps)
+# Version-2 chunks encoded apart and assembled elsewhere (src/io/native_chunks.hpp, cedar-mpi).
+cedar_test(native_chunks_test SOURCES io/native_chunks_test.cpp)
+target_include_directories(native_chunks_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
 # the exports (skipped, exit 77, only when the python module is absent).
 cedar_test(nrrd_test SOURCES io/nrrd_test.cpp LIBS cedar_native_deps)

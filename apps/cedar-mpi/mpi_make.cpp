@@ -188,13 +188,13 @@ class Streams {
   /// The next compressed chunk of `source`, which must be chunk k.
   native_detail::EncodedChunk frame(int source, std::int64_t k) {
     const auto s = static_cast<std::size_t>(source);
-    std::vector<mpi::Frame>& q = queued_[s];
+    std::vector<mpi::CompressedChunk>& q = queued_[s];
     if (at_[s] == q.size()) {
       const std::span<const std::byte> m = next(source, mpi::kTagFrames, "frames message");
       q = from(source, [&] { return mpi::decode_frames(m); });
       at_[s] = 0;
     }
-    mpi::Frame& f = q[at_[s]++];
+    mpi::CompressedChunk& f = q[at_[s]++];
     if (f.chunk != k) {
       throw StreamFailure{source, "frames message: chunk " + std::to_string(f.chunk) +
                                       " where chunk " + std::to_string(k) + " was due"};
@@ -243,7 +243,7 @@ class Streams {
   }
 
   std::vector<char> open_;
-  std::vector<std::vector<mpi::Frame>> queued_;
+  std::vector<std::vector<mpi::CompressedChunk>> queued_;
   std::vector<std::size_t> at_;
   std::vector<std::int64_t> received_;
   std::vector<std::byte> buffer_;
@@ -305,7 +305,7 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
             std::span(ks).subspan(at, std::min(batch, ks.size() - at));
         std::vector<native_detail::EncodedChunk> encoded =
             native_detail::encode_chunks(made.image, part, o.exec, output);
-        std::vector<mpi::Frame> frames(part.size());
+        std::vector<mpi::CompressedChunk> frames(part.size());
         for (std::size_t j = 0; j < part.size(); ++j) frames[j] = {part[j], std::move(encoded[j])};
         mpi::post(0, mpi::kTagFrames, mpi::encode_frames(frames));
         done.chunks_sent += static_cast<std::int64_t>(part.size());

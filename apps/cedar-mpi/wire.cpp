@@ -338,14 +338,14 @@ Identity decode_begin(std::span<const std::byte> message) {
   return id;
 }
 
-std::vector<std::byte> encode_frames(std::span<const Frame> frames) {
+std::vector<std::byte> encode_frames(std::span<const CompressedChunk> frames) {
   std::vector<std::byte> out;
   std::size_t bytes = 8;
-  for (const Frame& f : frames) bytes += kFrameRecordBytes + f.encoded.frame.size();
+  for (const CompressedChunk& f : frames) bytes += kFrameRecordBytes + f.encoded.frame.size();
   out.reserve(bytes);
   put_magic(out, kFramesMagic);
   put(out, frames.size(), 4);
-  for (const Frame& f : frames) {
+  for (const CompressedChunk& f : frames) {
     const native_detail::EncodedChunk& c = f.encoded;
     put(out, static_cast<std::uint64_t>(f.chunk), 8);
     put(out, c.uniform ? 0 : 1, 1);
@@ -362,7 +362,7 @@ std::vector<std::byte> encode_frames(std::span<const Frame> frames) {
   return out;
 }
 
-std::vector<Frame> decode_frames(std::span<const std::byte> message) {
+std::vector<CompressedChunk> decode_frames(std::span<const std::byte> message) {
   Reader r(message, "frames message");
   if (!has_magic(message, kFramesMagic)) r.fail("not a frames message (bad magic)");
   r.u(4, "magic");
@@ -373,8 +373,8 @@ std::vector<Frame> decode_frames(std::span<const std::byte> message) {
     r.fail("count: " + std::to_string(count) + " records do not fit in " +
            std::to_string(message.size()) + " bytes");
   }
-  std::vector<Frame> out(static_cast<std::size_t>(count));
-  for (Frame& f : out) {
+  std::vector<CompressedChunk> out(static_cast<std::size_t>(count));
+  for (CompressedChunk& f : out) {
     const std::uint64_t chunk = r.u(8, "chunk");
     if (chunk >= static_cast<std::uint64_t>(kMaxChunks))
       r.fail("chunk: " + std::to_string(chunk) + " is beyond any grid's chunks");

@@ -68,12 +68,12 @@ Identity decode_begin(std::span<const std::byte> message);
 /// Compressed chunks (native_detail::EncodedChunk), each with its chunk number. The decoder
 /// checks the message's structure; rank 0 checks each chunk against its image
 /// (native_detail::check_encoded) and its place in the order.
-struct Frame {
+struct CompressedChunk {
   std::int64_t chunk = 0;
   native_detail::EncodedChunk encoded;
 };
-std::vector<std::byte> encode_frames(std::span<const Frame> frames);
-std::vector<Frame> decode_frames(std::span<const std::byte> message);
+std::vector<std::byte> encode_frames(std::span<const CompressedChunk> frames);
+std::vector<CompressedChunk> decode_frames(std::span<const std::byte> message);
 
 /// After a window's compressed chunks: the window [first, end) and what the sender's grid of it
 /// held (Grid::memory_bytes, Grid::dense_tiles), so that rank 0 reports what `cedar make` does.

@@ -67,6 +67,33 @@ TEST(MpiMake, ExamplesOfEveryKindAreIdentical) {
   expect_same_bytes(dir, kExamples + "bracket.json", "--res 8 --kind tir");
   expect_same_bytes(dir, kExamples + "ball.json", "--res 8 --kind bir");
   expect_same_bytes(dir, kExamples + "ball.json", "--res 8 --threads 1", ".nrrd");
+  // Version 1 (one zstd frame): rank 0 installs the chunks and writes the image (wire chunks).
+  expect_same_bytes(dir, kExamples + "ball.json", "--res 8 --format-version 1");
+}
+
+// A streamed make is split too, window by window (windows of 2 chunks with --threads 1 and a
+// budget below any window: with P = 3 some ranks own no chunk of a window).
+TEST(MpiMake, StreamedMakesAreIdentical) {
+  TempDir dir("cedar_mpi");
+  expect_same_bytes(dir, kExamples + "bracket.json", "--res 16 --stream --memory-limit 1M");
+  expect_same_bytes(dir, kExamples + "ball.json",
+                    "--res 8 --kind tir --threads 1 --stream --memory-limit 1M");
+  expect_same_bytes(dir, kExamples + "disk.json", "--res 64 --threads 1 --memory-limit 1K");
+  // The report is cedar's: the same windows, dense tiles and largest window in memory.
+  const std::string scene = kExamples +
+                            "bracket.json --res 12 --threads 1 --stream "
+                            "--memory-limit 1M --json -o " +
+                            dir.file("s.cedar");
+  const CliResult plain = run_cli("make " + scene);
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const CliResult r = cedar_mpi(3, "make " + scene);
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json want = nlohmann::json::parse(plain.out), got = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(want["streamed"].get<bool>());
+  EXPECT_GT(want["windows"].get<std::int64_t>(), 3);
+  want.erase("seconds");
+  got.erase("seconds");
+  EXPECT_EQ(got, want);
 }
 
 // The statistics of the ranks add up: --json reports what cedar reports (but the time).
@@ -87,7 +114,8 @@ TEST(MpiMake, JsonReportSumsTheRanksStatistics) {
 // Seeded random CSG scenes (domain [0, 16]^n): at --res 8 a 3-D frame has 2 x 2 x 2 chunks and a
 // 2-D one 2 x 2; at --res 2 and 4 a single chunk, fewer than P = 2, 3.
 template <int n>
-void random_scenes(std::uint64_t salt, std::size_t scenes, const std::string& res) {
+void random_scenes(std::uint64_t salt, std::size_t scenes, const std::string& res,
+                   const std::string& extra = "") {
   auto rng = rng_for(salt);
   SCOPED_TRACE(seed_note());
   TempDir dir("cedar_mpi");
@@ -98,15 +126,15 @@ void random_scenes(std::uint64_t salt, std::size_t scenes, const std::string& re
     std::ofstream(path) << scene.dump();
     // Both programs must agree on failures too (a scene whose surround cannot be certified).
     const CliResult plain =
-        run_cli("make " + path + " --res " + res + " -o " + dir.file("a.cedar"));
+        run_cli("make " + path + " --res " + res + extra + " -o " + dir.file("a.cedar"));
     if (plain.status != 0) {
       const CliResult r =
-          cedar_mpi(2, "make " + path + " --res " + res + " -o " + dir.file("b.cedar"));
+          cedar_mpi(2, "make " + path + " --res " + res + extra + " -o " + dir.file("b.cedar"));
       EXPECT_EQ(r.status, plain.status) << r.err;
       EXPECT_FALSE(std::filesystem::exists(dir.file("b.cedar")));
       continue;
     }
-    expect_same_bytes(dir, path, "--res " + res);
+    expect_same_bytes(dir, path, "--res " + res + extra);
   }
 }
 
@@ -115,6 +143,9 @@ TEST(MpiMake, RandomScenes3D) {
 }
 TEST(MpiMake, RandomScenes2D) {
   random_scenes<2>(1702, cases(3, 12), "16");
+}
+TEST(MpiMake, RandomScenesStreamed3D) {  // windows of 2 of the 8 chunks
+  random_scenes<3>(1704, cases(2, 8), "8", " --threads 1 --stream --memory-limit 1M");
 }
 TEST(MpiMake, RandomScenesWithFewerChunksThanRanks) {
   random_scenes<3>(1703, cases(2, 6), "2");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cedar/cdr.hpp"
 #include "cedar/error.hpp"
 #include "cedar/grid.hpp"
 #include "core/index.hpp"
@@ -231,6 +232,138 @@ TEST(Wire, SummariesAndEndsRoundTripAndRejectCorruption) {
   EXPECT_NE(end_error(encode_end({0, "an error", ""})).find("status 0 with an error"),
             std::string::npos);
   EXPECT_NE(end_error(done).find("bad magic"), std::string::npos);
+}
+
+// ---- a version-2 .cedar's messages: begin, frames, window-done (docs/mpi.md "Wire format") ----
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Wire, FramesRoundTripAndRejectCorruption) {
+  Cdr<2> im;  // chunk 0 tiled (a dense tile), chunk 1 uniform at the surround
+  im.frame = Frame<2>::make(0.5, {0.0, 0.0}, {70, 9});
+  im.quant = Quant::make(0.25, 7, 4);
+  im.surround = -7;
+  im.grid = sample();
+  const std::vector<std::int64_t> ks = {0, 1};
+  std::vector<native_detail::EncodedChunk> enc = native_detail::encode_chunks(im, ks, {}, "s");
+  ASSERT_FALSE(enc[0].uniform);
+  ASSERT_TRUE(enc[1].uniform);
+  const std::vector<CompressedChunk> frames = {{0, enc[0]}, {1, enc[1]}};
+  const Bytes m = encode_frames(frames);
+  ASSERT_EQ(m.size(), 8 + 2 * 56 + enc[0].frame.size());
+  const std::vector<CompressedChunk> back = decode_frames(m);
+  ASSERT_EQ(back.size(), 2u);
+  for (std::size_t j = 0; j < 2; ++j) {
+    const native_detail::EncodedChunk &a = back[j].encoded, &b = enc[j];
+    EXPECT_EQ(back[j].chunk, frames[j].chunk);
+    EXPECT_EQ(a.uniform, b.uniform);
+    EXPECT_EQ(a.stored, b.stored);
+    EXPECT_EQ(a.payload_bytes, b.payload_bytes);
+    EXPECT_EQ(a.frame_xxh64, b.frame_xxh64);
+    EXPECT_EQ(a.uniform_tiles, b.uniform_tiles);
+    EXPECT_EQ(a.dense_tiles, b.dense_tiles);
+    EXPECT_EQ(a.dense_cells, b.dense_cells);
+    EXPECT_TRUE(a.frame == b.frame);
+  }
+  const auto err = [](const Bytes& x) { return error_of([&] { decode_frames(x); }); };
+  // Layout: magic 0..3, count 4..7; record 0 at 8: chunk 8..15, form 16, reserved 17..19, word
+  // 20..23, frame_bytes 24..27, reserved 28..31, frame_xxh64, uniform_tiles, dense_tiles,
+  // dense_cells (8 bytes each), then the frame.
+  const auto with = [](Bytes x, std::size_t at, std::uint8_t v) {
+    x[at] = static_cast<std::byte>(v);
+    return x;
+  };
+  EXPECT_NE(err(with(m, 0, 'x')).find("bad magic"), std::string::npos);
+  EXPECT_NE(err(with(with(m, 4, 0), 5, 0)).find("count: must be at least 1"), std::string::npos);
+  EXPECT_NE(err(with(m, 7, 0x10)).find("records do not fit"), std::string::npos);
+  EXPECT_NE(err(with(m, 15, 0x40)).find("beyond any grid's chunks"), std::string::npos);
+  EXPECT_NE(err(with(m, 16, 2)).find("form: must be 0 (uniform) or 1 (tiled)"), std::string::npos);
+  EXPECT_NE(err(with(m, 18, 1)).find("reserved"), std::string::npos);
+  EXPECT_NE(err(with(m, 30, 1)).find("reserved"), std::string::npos);
+  EXPECT_NE(err(with(m, 16, 0)).find("frame_bytes: must be 0 for a uniform chunk"),
+            std::string::npos);
+  const std::size_t second = 8 + 56 + enc[0].frame.size();  // record 1 (uniform)
+  EXPECT_NE(err(with(m, second + 8, 1)).find("frame_bytes: must be at least 1 for a tiled"),
+            std::string::npos);
+  for (std::size_t k = 0; k < m.size(); ++k) {
+    const std::string e = err(Bytes(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(k)));
+    EXPECT_TRUE(e.find("truncated") != std::string::npos ||
+                e.find("bad magic") != std::string::npos ||
+                e.find("records do not fit") != std::string::npos)
+        << k << " bytes: " << e;
+  }
+  Bytes longer = m;
+  longer.push_back(std::byte{0});
+  EXPECT_NE(err(longer).find("1 bytes after the end"), std::string::npos);
+  // What the decoder lets through, check_encoded (rank 0) refuses: a flipped frame byte.
+  Bytes flipped = m;
+  flipped[8 + 56 + enc[0].frame.size() / 2] ^= std::byte{1};
+  const std::vector<CompressedChunk> f = decode_frames(flipped);
+  EXPECT_NE(error_of([&] {
+              native_detail::check_encoded(f[0].encoded, 0, 2, 4, 15);
+            }).find("checksum mismatch"),
+            std::string::npos);
+
+  // begin: exactly 112 bytes, reserved 0.
+  const auto identity = native_detail::identity_of(im, "s");
+  const Bytes begin = encode_begin(identity);
+  ASSERT_EQ(begin.size(), 112u);
+  EXPECT_TRUE(decode_begin(begin) == identity);
+  const auto begin_err = [](const Bytes& x) { return error_of([&] { decode_begin(x); }); };
+  EXPECT_NE(begin_err(Bytes(begin.begin(), begin.end() - 1)).find("must be 112 bytes"),
+            std::string::npos);
+  EXPECT_NE(begin_err(with(begin, 5, 1)).find("reserved"), std::string::npos);
+  EXPECT_NE(begin_err(m).find("bad magic"), std::string::npos);
+
+  // window-done: exactly 40 bytes, fields >= 0, end >= first.
+  const WindowDone d{64, 128, 123456, 789};
+  const Bytes wd = encode_window_done(d);
+  ASSERT_EQ(wd.size(), 40u);
+  const WindowDone e = decode_window_done(wd);
+  EXPECT_EQ(e.first, 64);
+  EXPECT_EQ(e.end, 128);
+  EXPECT_EQ(e.grid_bytes, 123456);
+  EXPECT_EQ(e.dense_tiles, 789);
+  const auto wd_err = [](const Bytes& x) { return error_of([&] { decode_window_done(x); }); };
+  EXPECT_NE(wd_err(Bytes(wd.begin(), wd.end() - 1)).find("must be 40 bytes"), std::string::npos);
+  EXPECT_NE(wd_err(with(wd, 39, 0x80)).find("dense_tiles: must be >= 0"), std::string::npos);
+  EXPECT_NE(wd_err(encode_window_done({5, 4, 0, 0})).find("end: before first"), std::string::npos);
+  EXPECT_NE(wd_err(begin).find("bad magic"), std::string::npos);
+}
+
+TEST(Wire, RandomCorruptionsNeverCrashTheFramesDecoder) {
+  auto rng = test::rng_for(6);
+  SCOPED_TRACE(test::seed_note());
+  Cdr<2> im;
+  im.frame = Frame<2>::make(0.5, {0.0, 0.0}, {70, 9});
+  im.quant = Quant::make(0.25, 7, 4);
+  im.surround = -7;
+  im.grid = sample();
+  const std::vector<std::int64_t> ks = {0, 1};
+  std::vector<native_detail::EncodedChunk> enc = native_detail::encode_chunks(im, ks, {}, "s");
+  const std::vector<CompressedChunk> frames = {{0, enc[0]}, {1, enc[1]}};
+  const Bytes good = encode_frames(frames);
+  int rejected = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Bytes m = good;
+    const int flips = 1 + static_cast<int>(rng() % 3);
+    for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
+    if (rng() % 4 == 0) m.resize(rng() % m.size());
+    // Decoded or refused, never a crash; what decodes must pass check_encoded to be written.
+    const std::string e = error_of([&] {
+      for (const CompressedChunk& f : decode_frames(m))
+        native_detail::check_encoded(f.encoded, f.chunk, 2, 4, 15);
+    });
+    rejected += !e.empty();
+  }
+  EXPECT_GT(rejected, 1000);
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
 // make_hook.hpp across MPI ranks (linked into `cedar-mpi`; docs/mpi.md). Every rank rasterises
-// the chunks k with k mod P = rank (ConvertOptions::chunk_filter); the ranks other than 0 send
-// rank 0 each chunk that differs from the surround (wire.hpp), then their statistics; rank 0
-// installs them into its own image (Grid::set_chunk) and writes it with the normal writer. A
-// chunk's content depends only on its own cells, so the image — and the file — is the one
-// `cedar make` writes, for every P.
+// the chunks k with k mod P = rank (ConvertOptions::chunk_filter), window by window.
+// make_chunked (a version-2 .cedar): every rank compresses its own chunks into their zstd frames
+// and the ranks other than 0 send them (wire.hpp); rank 0 appends each chunk in chunk order as it
+// comes (native_detail::ChunkFileWriter) without ever holding the whole image. convert_for_make
+// (other formats): the ranks other than 0 send rank 0 each chunk that differs from the surround,
+// rank 0 installs them into its own image (Grid::set_chunk) and writes it with the normal writer.
+// A chunk's content, and its version-2 frame, depend only on its own cells, so the file is the
+// one `cedar make` writes, for every P.
 
 #include <algorithm>
 #include <array>

@@ -614,5 +614,36 @@ TEST(NativeV2Malformed, InfoReadsOnlyTheHeader) {
   EXPECT_THROW((void)read_native(dir.file("i.cedar")), Error);
 }
 
+// Files written by earlier builds still read, and today's writer gives their bytes again: the
+// version-2 seeds of the fuzz corpus (fuzz/corpus/native/v2_*.cedar, committed 2026-12-24) —
+// every kind, n = 1..4, bits 1 to 17. A change of version 2's bytes fails here (and in the
+// outputs manifest); a change of the reader that drops them fails the read.
+TEST(NativeV2Compat, CommittedFilesReadAndReencodeToTheirBytes) {
+  const fixtures_fs::path dir = fixtures_fs::path(CEDAR_SOURCE_DIR) / "fuzz" / "corpus" / "native";
+  int files = 0;
+  for (const auto& entry : fixtures_fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("v2_", 0) != 0) continue;
+    SCOPED_TRACE(name);
+    const Bytes file = read_bytes(entry.path().string());
+    ASSERT_EQ(get(file, kVersion, 2), 2u);
+    const AnyImage image = read_native(entry.path().string());
+    std::visit(
+        [&](const auto& im) {
+          constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+          EXPECT_TRUE(encode_native<n>(im) == file);
+          CellBox all;
+          for (int i = 0; i < n; ++i) {
+            all.lo.push_back(0);
+            all.hi.push_back(im.frame.size[i]);
+          }
+          EXPECT_TRUE(read_region(entry.path().string(), all).image == image);
+        },
+        image);
+    ++files;
+  }
+  EXPECT_GE(files, 9);
+}
+
 }  // namespace
 }  // namespace cedar::test

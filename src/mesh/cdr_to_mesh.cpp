@@ -60,6 +60,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -130,6 +131,25 @@ struct Emitted {
   uint32_t global;
 };
 
+/// 3-D: what a dual cube emits, by its corners' signs, precomputed from the rules above (the
+/// orientation and the quadrilaterals' tie rule depend only on the signs; the diagonal of a
+/// quadrilateral is chosen at run time by its lengths). Cube edge e joins corners lower ⊂ upper.
+struct CubeEdge {
+  std::uint8_t lower, dir;  // dir = upper ^ lower
+};
+/// One triangle (quad false: tri[0]), or a quadrilateral q0 q1 q2 q3 split by the diagonal q0 q2
+/// into tri[0], tri[1] or by q1 q3 into tri[2], tri[3], each outward.
+struct CubeOp {
+  bool quad = false;
+  bool tie02 = false;  // equal diagonals: the one through the smaller key is q0 q2
+  std::array<std::uint8_t, 4> q{};
+  std::array<std::array<std::uint8_t, 3>, 4> tri{};
+};
+struct CubeCase {
+  uint32_t edges = 0;                  // bit e: cube edge e carries a vertex
+  std::uint16_t first = 0, count = 0;  // its ops
+};
+
 /// A tile's block of samples and the marching's working state: one per thread, reused from tile
 /// to tile (nothing is allocated per tile or per simplex once it has grown).
 template <int n>
@@ -147,6 +167,7 @@ struct Scratch {
   // Per block lattice edge ((lower point's block offset) · 2ⁿ + direction): the emitted index,
   // valid when tile_stamp holds this tile's stamp.
   std::vector<uint32_t> tile_slot, tile_stamp;
+  std::vector<double> tile_t;  // 3-D: the crossing's parameter t along the edge
   uint32_t stamp_of_tile = 0;
   // Per cube: the emitted index and local coordinates of edge (lower corner, upper corner),
   // valid when edge_stamp holds the cube's stamp.
@@ -205,6 +226,7 @@ class Extractor {
           cube_simplices_[mask] += (kn == 1 || kn == n) ? 1 : n == 3 ? 2 : 3;
         }
     }
+    if constexpr (n == 3) build_cube_cases();
   }
 
   Mesh<n> run() {
@@ -353,7 +375,9 @@ class Extractor {
     }
   }
 
-  /// Reads the samples of tile t's block (its cubes' corners) into sc.w.
+  /// Reads the samples of tile t's block (its cubes' corners) into sc.w. The tile itself is read
+  /// whole; of its upper neighbours t + d the block reaches one layer only, so a dense neighbour
+  /// is read cell by cell (Grid::get) and a uniform one is not read at all.
   void load_block(const Index<n>& t, Scratch<n>& sc) const {
     const Frame<n>& frame = cdr_.frame;
     const Grid<n>& grid = cdr_.grid;
@@ -365,9 +389,10 @@ class Extractor {
       sc.block_stride[static_cast<size_t>(i)] = sc.block_cells;
       sc.block_cells *= sc.side[static_cast<size_t>(i)];
     }
-    // Read the tiles t + d, d ∈ {0,1}ⁿ, that the block reaches.
-    sc.tile_values.resize(static_cast<size_t>(kCorners) * Grid<n>::kTileCells);
-    std::array<bool, kCorners> present{};
+    // The tiles t + d, d ∈ {0,1}ⁿ, that the block reaches: beyond the grid, uniform or dense.
+    enum : std::uint8_t { kAbsent, kUniform, kDense };
+    std::array<std::uint8_t, kCorners> kind{};
+    std::array<int64_t, kCorners> uniform_sample{};
     for (int d = 0; d < kCorners; ++d) {
       Index<n> q = t;
       bool inside = true;
@@ -376,19 +401,20 @@ class Extractor {
         inside = inside && q[i] < tiles_[i];
       }
       if (!inside) continue;
-      present[static_cast<size_t>(d)] = true;
-      std::int32_t* values = sc.tile_values.data() + static_cast<size_t>(d) * Grid<n>::kTileCells;
-      // A uniform tile's value everywhere (read_tile would also zero its cells beyond the
-      // domain, but those are read as the surround below anyway).
-      if (grid.tile_uniform(q))
-        std::fill(values, values + Grid<n>::kTileCells, grid.tile_value(q));
-      else
-        grid.read_tile(q, std::span<std::int32_t>(values, Grid<n>::kTileCells));
+      if (grid.tile_uniform(q)) {
+        kind[static_cast<size_t>(d)] = kUniform;
+        uniform_sample[static_cast<size_t>(d)] = sample(grid.tile_value(q));
+      } else {
+        kind[static_cast<size_t>(d)] = kDense;
+      }
+    }
+    if (kind[0] == kDense) {
+      sc.tile_values.resize(static_cast<size_t>(Grid<n>::kTileCells));
+      grid.read_tile(t, sc.tile_values);
     }
     sc.w.resize(static_cast<size_t>(sc.block_cells));
-    sc.any_negative = sc.any_positive = false;
     // Per axis and block coordinate: inside the domain, which of the tiles t, t + e_i, and the
-    // offset of the cell in that tile's values (axis 0 fastest).
+    // offset of the cell in tile t's values (axis 0 fastest).
     std::array<std::array<int64_t, kTileSide + 2>, n> in_tile{};
     std::array<std::array<int, kTileSide + 2>, n> tile_bit{};
     std::array<std::array<bool, kTileSide + 2>, n> inside{};
@@ -403,10 +429,15 @@ class Extractor {
       }
       tile_stride *= kTileSide;
     }
-    // Row by row along axis 0: what the other axes give is the same along a row.
-    Index<n> b{};
+    // Along axis 0 a row is: the surround layer −1 (first tile only), the cells of tile
+    // t + d_row, then one cell of t + d_row + e₀ or the surround beyond the domain.
     const int64_t row = sc.side[0];
-    bool any_negative = false, any_positive = false;
+    const int64_t own_begin = t[0] == 0 ? 1 : 0;
+    const int64_t own_end =
+        own_begin + std::min<int64_t>(kTileSide, frame.size[0] - t[0] * kTileSide);
+    const int64_t surround = sample(cdr_.surround);
+    Index<n> b{};
+    Index<n> g{};
     for (int64_t k = 0; k < sc.block_cells; k += row) {
       bool in_row = true;
       int d_row = 0;
@@ -416,23 +447,50 @@ class Extractor {
         in_row = in_row && inside[static_cast<size_t>(i)][bi];
         d_row |= tile_bit[static_cast<size_t>(i)][bi];
         cell_row += in_tile[static_cast<size_t>(i)][bi];
+        g[i] = sc.lo[i] + b[i];
       }
       int64_t* out = sc.w.data() + k;
-      for (int64_t b0 = 0; b0 < row; ++b0) {
-        const auto bi = static_cast<size_t>(b0);
-        const int d = d_row | tile_bit[0][bi];
-        std::int32_t u = cdr_.surround;
-        if (in_row && inside[0][bi] && present[static_cast<size_t>(d)])
-          u = sc.tile_values[static_cast<size_t>(d) * Grid<n>::kTileCells +
-                             static_cast<size_t>(cell_row + in_tile[0][bi])];
-        out[b0] = sample(u);
-        any_negative |= u < 0;
-        any_positive |= u >= 0;
+      if (!in_row) {
+        std::fill(out, out + row, surround);
+      } else {
+        std::fill(out, out + own_begin, surround);
+        const auto fill_from = [&](int d, int64_t from, int64_t to, int64_t cell) {
+          switch (kind[static_cast<size_t>(d)]) {
+            case kUniform:
+              std::fill(out + from, out + to, uniform_sample[static_cast<size_t>(d)]);
+              break;
+            case kDense:
+              if (d == 0) {
+                const std::int32_t* v = sc.tile_values.data() + cell;
+                for (int64_t b0 = from; b0 < to; ++b0) out[b0] = sample(v[b0 - from]);
+              } else {
+                for (int64_t b0 = from; b0 < to; ++b0) {
+                  g[0] = sc.lo[0] + b0;
+                  out[b0] = sample(grid.get(g));
+                }
+              }
+              break;
+            default:  // cannot happen: a cell inside the domain lies in a tile of the grid
+              std::fill(out + from, out + to, surround);
+          }
+        };
+        fill_from(d_row, own_begin, own_end, cell_row);
+        if (own_end < row) {
+          if (inside[0][static_cast<size_t>(own_end)])
+            fill_from(d_row | 1, own_end, row, 0);
+          else
+            std::fill(out + own_end, out + row, surround);
+        }
       }
       for (int i = 1; i < n; ++i) {
         if (++b[i] < sc.side[static_cast<size_t>(i)]) break;
         b[i] = 0;
       }
+    }
+    bool any_negative = false, any_positive = false;
+    for (int64_t k = 0; k < sc.block_cells; ++k) {
+      any_negative |= sc.w[static_cast<size_t>(k)] < 0;
+      any_positive |= sc.w[static_cast<size_t>(k)] > 0;
     }
     sc.any_negative = any_negative;
     sc.any_positive = any_positive;
@@ -525,6 +583,7 @@ class Extractor {
       sc.tile_slot.resize(slots);
       sc.tile_stamp.assign(slots, 0);
       sc.stamp_of_tile = 0;
+      if constexpr (n == 3) sc.tile_t.resize(slots);
     }
     if (++sc.stamp_of_tile == 0) {  // wrapped: start the stamps afresh
       std::fill(sc.tile_stamp.begin(), sc.tile_stamp.end(), 0);
@@ -539,16 +598,26 @@ class Extractor {
       sc.base = 0;
       for (int i = 0; i < n; ++i)
         sc.base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
-      std::array<int64_t, kCorners> cw;
-      int negatives = 0;
-      for (int c = 0; c < kCorners; ++c) {
-        cw[static_cast<size_t>(c)] =
-            sc.w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])];
-        negatives += cw[static_cast<size_t>(c)] < 0;
-      }
-      if (negatives != 0 && negatives != kCorners) {
-        ++sc.stamp;
-        march_cube(p, cw, sc);
+      if constexpr (n == 3) {
+        unsigned mask = 0;
+        for (int c = 0; c < kCorners; ++c)
+          mask |=
+              static_cast<unsigned>(
+                  sc.w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])] < 0)
+              << c;
+        if (mask != 0 && mask != (1u << kCorners) - 1) march_cube3(p, mask, sc);
+      } else {
+        std::array<int64_t, kCorners> cw;
+        int negatives = 0;
+        for (int c = 0; c < kCorners; ++c) {
+          cw[static_cast<size_t>(c)] =
+              sc.w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])];
+          negatives += cw[static_cast<size_t>(c)] < 0;
+        }
+        if (negatives != 0 && negatives != kCorners) {
+          ++sc.stamp;
+          march_cube(p, cw, sc);
+        }
       }
       int i = 0;
       for (; i < n; ++i) {
@@ -758,15 +827,168 @@ class Extractor {
     }
   }
 
+  /// 3-D: the cube edges and, per sign pattern, the ops march_cube emits — the same simplices in
+  /// the same order and orientation (the sign of the orientation determinant is that of the
+  /// signs alone: it is evaluated here with every crossing at t = ½, where it is exact).
+  void build_cube_cases() {
+    std::array<std::array<int, kCorners>, kCorners> edge_of{};
+    for (int upper = 0; upper < kCorners; ++upper)
+      for (int lower = 0; lower < kCorners; ++lower)
+        if (lower != upper && (lower & upper) == lower) {
+          edge_of[static_cast<size_t>(lower)][static_cast<size_t>(upper)] =
+              static_cast<int>(cube_edges_.size());
+          cube_edges_.push_back(
+              {static_cast<std::uint8_t>(lower), static_cast<std::uint8_t>(lower ^ upper)});
+        }
+    cube_cases_.assign(size_t{1} << kCorners, CubeCase{});
+    for (unsigned mask = 0; mask < (1u << kCorners); ++mask) {
+      CubeCase& cs = cube_cases_[mask];
+      cs.first = static_cast<std::uint16_t>(cube_ops_.size());
+      for (const auto& s : kuhn_) {
+        std::array<int, n + 1> neg{}, pos{};
+        int kn = 0, kp = 0;
+        for (const std::uint8_t c : s) {
+          if ((mask >> c) & 1)
+            neg[static_cast<size_t>(kn++)] = c;
+          else
+            pos[static_cast<size_t>(kp++)] = c;
+        }
+        if (kn == 0 || kp == 0) continue;
+        const int positive_corner = pos[0];
+        const auto edge = [&](std::pair<int, int> v) {
+          const int a = neg[static_cast<size_t>(v.first)], b = pos[static_cast<size_t>(v.second)];
+          const int lower = (a & b) == a ? a : b;
+          const int e =
+              edge_of[static_cast<size_t>(lower)][static_cast<size_t>(lower == a ? b : a)];
+          cs.edges |= uint32_t{1} << e;
+          return static_cast<std::uint8_t>(e);
+        };
+        const auto local = [&](std::uint8_t e) {
+          std::array<double, n> x{};
+          for (int i = 0; i < n; ++i)
+            x[static_cast<size_t>(i)] = static_cast<double>((cube_edges_[e].lower >> i) & 1) +
+                                        (((cube_edges_[e].dir >> i) & 1) ? 0.5 : 0.0);
+          return x;
+        };
+        const auto oriented = [&](const std::array<std::pair<int, int>, n>& pairs) {
+          std::array<std::uint8_t, 3> tri{};
+          std::array<std::array<double, n>, n> x;
+          for (int j = 0; j < n; ++j) {
+            tri[static_cast<size_t>(j)] = edge(pairs[static_cast<size_t>(j)]);
+            x[static_cast<size_t>(j)] = local(tri[static_cast<size_t>(j)]);
+          }
+          std::array<std::array<double, n>, n> m;
+          for (int i = 0; i < n; ++i) {
+            m[0][static_cast<size_t>(i)] =
+                static_cast<double>((positive_corner >> i) & 1) - x[0][static_cast<size_t>(i)];
+            for (int j = 1; j < n; ++j)
+              m[static_cast<size_t>(j)][static_cast<size_t>(i)] =
+                  x[static_cast<size_t>(j)][static_cast<size_t>(i)] - x[0][static_cast<size_t>(i)];
+          }
+          if (determinant<n>(m) < 0) std::swap(tri[0], tri[1]);
+          return tri;
+        };
+        CubeOp op;
+        if (kn == 1 || kp == 1) {
+          std::array<std::pair<int, int>, n> pairs;
+          for (int j = 0; j < n; ++j)
+            pairs[static_cast<size_t>(j)] = kn == 1 ? std::pair{0, j} : std::pair{j, 0};
+          op.tri[0] = oriented(pairs);
+        } else {
+          const std::array<std::pair<int, int>, 4> q{{{0, 0}, {0, 1}, {1, 1}, {1, 0}}};
+          op.quad = true;
+          for (int j = 0; j < 4; ++j)
+            op.q[static_cast<size_t>(j)] = edge(q[static_cast<size_t>(j)]);
+          // Keys of one cube compare as (lower corner, direction): see the file comment.
+          const auto key = [&](int j) {
+            const CubeEdge& ce = cube_edges_[op.q[static_cast<size_t>(j)]];
+            return ce.lower * kCorners + ce.dir;
+          };
+          op.tie02 = std::min(key(0), key(2)) < std::min(key(1), key(3));
+          op.tri[0] = oriented({q[0], q[1], q[2]});
+          op.tri[1] = oriented({q[0], q[2], q[3]});
+          op.tri[2] = oriented({q[1], q[2], q[3]});
+          op.tri[3] = oriented({q[1], q[3], q[0]});
+        }
+        cube_ops_.push_back(op);
+      }
+      cs.count = static_cast<std::uint16_t>(cube_ops_.size() - cs.first);
+    }
+  }
+
+  /// 3-D march of the cube at lattice point p (block offset sc.base) with sign pattern mask.
+  void march_cube3(const Index<n>& p, unsigned mask, Scratch<n>& sc) const {
+    const CubeCase& cs = cube_cases_[mask];
+    std::array<uint32_t, 19> gid;
+    std::array<double, 19> te;
+    for (uint32_t bits = cs.edges; bits != 0; bits &= bits - 1) {
+      const int e = std::countr_zero(bits);
+      const CubeEdge& ce = cube_edges_[static_cast<size_t>(e)];
+      const int64_t at = sc.base + sc.corner_offset[ce.lower];
+      const size_t slot = (static_cast<size_t>(at) << n) | ce.dir;
+      if (sc.tile_stamp[slot] != sc.stamp_of_tile) {
+        const auto w_lo = static_cast<double>(sc.w[static_cast<size_t>(at)]);
+        const auto w_hi = static_cast<double>(
+            sc.w[static_cast<size_t>(sc.base + sc.corner_offset[ce.lower | ce.dir])]);
+        const double t = w_lo / (w_lo - w_hi);  // in (0, 1): the signs differ and neither is 0
+        Index<n> q;
+        for (int i = 0; i < n; ++i) q[i] = p[i] + ((ce.lower >> i) & 1);
+        sc.tile_slot[slot] = number(q, ce.dir, t, sc);
+        sc.tile_t[slot] = t;
+        sc.tile_stamp[slot] = sc.stamp_of_tile;
+      }
+      gid[static_cast<size_t>(e)] = sc.tile_slot[slot];
+      te[static_cast<size_t>(e)] = sc.tile_t[slot];
+    }
+    const auto emit = [&](const std::array<std::uint8_t, 3>& tri) {
+      if (sc.emitted_simplices++ >= sc.capacity) {
+        sc.failed = true;  // cannot happen: pass 1 counted the same cases
+        return;
+      }
+      *sc.out++ = Simplex{gid[tri[0]], gid[tri[1]], gid[tri[2]]};
+    };
+    const auto local = [&](std::uint8_t e) {
+      std::array<double, n> x;
+      const CubeEdge& ce = cube_edges_[e];
+      for (int i = 0; i < n; ++i)
+        x[static_cast<size_t>(i)] =
+            static_cast<double>((ce.lower >> i) & 1) + (((ce.dir >> i) & 1) ? te[e] : 0.0);
+      return x;
+    };
+    const auto dist2 = [&](std::uint8_t a, std::uint8_t b) {
+      const auto xa = local(a), xb = local(b);
+      double s2 = 0;
+      for (int i = 0; i < n; ++i) {
+        const double d = xa[static_cast<size_t>(i)] - xb[static_cast<size_t>(i)];
+        s2 += d * d;
+      }
+      return s2;
+    };
+    for (int k = 0; k < cs.count; ++k) {
+      const CubeOp& op = cube_ops_[static_cast<size_t>(cs.first + k)];
+      if (!op.quad) {
+        emit(op.tri[0]);
+        continue;
+      }
+      const double d02 = dist2(op.q[0], op.q[2]), d13 = dist2(op.q[1], op.q[3]);
+      const bool diagonal02 = d02 == d13 ? op.tie02 : d02 < d13;
+      emit(op.tri[diagonal02 ? 0 : 2]);
+      emit(op.tri[diagonal02 ? 1 : 3]);
+    }
+  }
+
   const Cdr<n>& cdr_;
   std::vector<std::array<std::uint8_t, n + 1>> kuhn_;
   bool surround_negative_;
   Index<n> tiles_{}, chunks_{};
   std::array<uint64_t, n> key_stride_{};
   std::vector<std::uint8_t> cube_simplices_;  // by cube sign pattern
-  std::vector<int64_t> active_;               // the active tiles, ascending
-  std::vector<TileCount> counts_;             // pass 1, by active slot
-  std::vector<uint64_t> vertex_offset_;       // pass 2, by active slot
+  std::vector<CubeEdge> cube_edges_;          // 3-D: the 19 edges of the cube's Kuhn simplices
+  std::vector<CubeCase> cube_cases_;          // 3-D: by cube sign pattern
+  std::vector<CubeOp> cube_ops_;
+  std::vector<int64_t> active_;          // the active tiles, ascending
+  std::vector<TileCount> counts_;        // pass 1, by active slot
+  std::vector<uint64_t> vertex_offset_;  // pass 2, by active slot
 };
 
 }  // namespace

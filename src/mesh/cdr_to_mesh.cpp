@@ -64,9 +64,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -162,6 +164,10 @@ struct Scratch {
   std::vector<std::int32_t> tile_values;
   std::vector<int64_t> w;
   bool any_negative = false, any_positive = false;
+  // By block offset of a cube's lower corner: its sign pattern (bit c: corner c negative).
+  using Mask = std::conditional_t<(kCorners <= 8), std::uint8_t, std::uint16_t>;
+  std::vector<Mask> cube_mask;
+  std::vector<std::uint8_t> negative;  // by block offset: the sample is negative
   // Marching.
   std::vector<Emitted> emitted;  // this tile's vertices, unique by key
   // Per block lattice edge ((lower point's block offset) · 2ⁿ + direction): the emitted index,
@@ -358,6 +364,11 @@ class Extractor {
     return all;
   }
 
+  static Index<n> tile_plus(Index<n> t, int d) noexcept {
+    for (int i = 0; i < n; ++i) t[i] += (d >> i) & 1;
+    return t;
+  }
+
   Index<n> tile_of(int64_t linear) const noexcept {
     Index<n> t;
     for (int i = 0; i < n; ++i) {
@@ -408,9 +419,18 @@ class Extractor {
         kind[static_cast<size_t>(d)] = kDense;
       }
     }
-    if (kind[0] == kDense) {
-      sc.tile_values.resize(static_cast<size_t>(Grid<n>::kTileCells));
-      grid.read_tile(t, sc.tile_values);
+    // The tile and its face neighbours (one axis up) are read whole when dense: a face layer
+    // costs more cell by cell; edge and corner neighbours are read by cell.
+    sc.tile_values.resize(static_cast<size_t>(kCorners) * Grid<n>::kTileCells);
+    std::array<bool, kCorners> read{};
+    for (int d = 0; d < kCorners; ++d) {
+      if (kind[static_cast<size_t>(d)] != kDense || std::popcount(static_cast<unsigned>(d)) > 1)
+        continue;
+      read[static_cast<size_t>(d)] = true;
+      grid.read_tile(tile_plus(t, d),
+                     std::span<std::int32_t>(
+                         sc.tile_values.data() + static_cast<size_t>(d) * Grid<n>::kTileCells,
+                         Grid<n>::kTileCells));
     }
     sc.w.resize(static_cast<size_t>(sc.block_cells));
     // Per axis and block coordinate: inside the domain, which of the tiles t, t + e_i, and the
@@ -460,8 +480,10 @@ class Extractor {
               std::fill(out + from, out + to, uniform_sample[static_cast<size_t>(d)]);
               break;
             case kDense:
-              if (d == 0) {
-                const std::int32_t* v = sc.tile_values.data() + cell;
+              if (read[static_cast<size_t>(d)]) {
+                const std::int32_t* v = sc.tile_values.data() +
+                                        static_cast<size_t>(d) * Grid<n>::kTileCells +
+                                        static_cast<size_t>(cell);
                 for (int64_t b0 = from; b0 < to; ++b0) out[b0] = sample(v[b0 - from]);
               } else {
                 for (int64_t b0 = from; b0 < to; ++b0) {
@@ -477,7 +499,7 @@ class Extractor {
         fill_from(d_row, own_begin, own_end, cell_row);
         if (own_end < row) {
           if (inside[0][static_cast<size_t>(own_end)])
-            fill_from(d_row | 1, own_end, row, 0);
+            fill_from(d_row | 1, own_end, row, cell_row);
           else
             std::fill(out + own_end, out + row, surround);
         }
@@ -487,19 +509,53 @@ class Extractor {
         b[i] = 0;
       }
     }
-    bool any_negative = false, any_positive = false;
-    for (int64_t k = 0; k < sc.block_cells; ++k) {
-      any_negative |= sc.w[static_cast<size_t>(k)] < 0;
-      any_positive |= sc.w[static_cast<size_t>(k)] > 0;
-    }
-    sc.any_negative = any_negative;
-    sc.any_positive = any_positive;
+    // The cubes' sign patterns: entry k holds, in bit c, whether corner c of the cube whose
+    // lower corner is at block offset k is negative (one pass per corner over contiguous
+    // entries; entries near the block's upper faces, where no cube starts, are not filled).
     for (int c = 0; c < kCorners; ++c) {
       sc.corner_offset[static_cast<size_t>(c)] = 0;
       for (int i = 0; i < n; ++i)
         if ((c >> i) & 1)
           sc.corner_offset[static_cast<size_t>(c)] += sc.block_stride[static_cast<size_t>(i)];
     }
+    const int64_t cubes_span = sc.block_cells - sc.corner_offset[static_cast<size_t>(kCorners - 1)];
+    // Padded by 8 entries so that masks can be formed 8 cubes at a time.
+    sc.negative.resize(static_cast<size_t>(sc.block_cells) + 8);
+    sc.cube_mask.resize(static_cast<size_t>(cubes_span) + 8);
+    std::uint8_t* __restrict negative = sc.negative.data();
+    auto* __restrict mask = sc.cube_mask.data();
+    const int64_t* __restrict w = sc.w.data();
+    unsigned any_negative = 0, any_positive = 0;
+    for (int64_t k = 0; k < sc.block_cells; ++k) {
+      negative[k] = static_cast<std::uint8_t>(w[k] < 0);
+      any_negative |= negative[k];
+      any_positive |= negative[k] ^ 1u;
+    }
+    std::fill(negative + sc.block_cells, negative + sc.block_cells + 8, std::uint8_t{0});
+    std::array<const std::uint8_t*, kCorners> corner;
+    for (int c = 0; c < kCorners; ++c)
+      corner[static_cast<size_t>(c)] = negative + sc.corner_offset[static_cast<size_t>(c)];
+    if constexpr (kCorners <= 8) {
+      // Eight cubes at once, a byte each (the flags are 0 or 1, so shifts stay in their byte).
+      for (int64_t k = 0; k < cubes_span; k += 8) {
+        uint64_t m = 0;
+        for (int c = 0; c < kCorners; ++c) {
+          uint64_t bytes;
+          std::memcpy(&bytes, corner[static_cast<size_t>(c)] + k, 8);
+          m |= bytes << c;
+        }
+        std::memcpy(mask + k, &m, 8);
+      }
+    } else {
+      for (int64_t k = 0; k < cubes_span; ++k) {
+        unsigned m = 0;
+        for (int c = 0; c < kCorners; ++c)
+          m |= static_cast<unsigned>(corner[static_cast<size_t>(c)][k]) << c;
+        mask[k] = static_cast<typename Scratch<n>::Mask>(m);
+      }
+    }
+    sc.any_negative = any_negative != 0;
+    sc.any_positive = any_positive != 0;
   }
 
   /// Pass 1 for one tile: the owned vertices are the crossings of the lattice edges (q, q + d)
@@ -516,11 +572,7 @@ class Extractor {
       int64_t base = 0;
       for (int i = 0; i < n; ++i)
         base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
-      unsigned mask = 0;
-      for (int c = 0; c < kCorners; ++c)
-        mask |= static_cast<unsigned>(
-                    sc.w[static_cast<size_t>(base + sc.corner_offset[static_cast<size_t>(c)])] < 0)
-                << c;
+      const unsigned mask = sc.cube_mask[static_cast<size_t>(base)];
       if (mask != 0 && mask != (1u << kCorners) - 1) {
         out.simplices += cube_simplices_[mask];
         const unsigned lower = mask & 1;
@@ -599,12 +651,7 @@ class Extractor {
       for (int i = 0; i < n; ++i)
         sc.base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
       if constexpr (n == 3) {
-        unsigned mask = 0;
-        for (int c = 0; c < kCorners; ++c)
-          mask |=
-              static_cast<unsigned>(
-                  sc.w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])] < 0)
-              << c;
+        const unsigned mask = sc.cube_mask[static_cast<size_t>(sc.base)];
         if (mask != 0 && mask != (1u << kCorners) - 1) march_cube3(p, mask, sc);
       } else {
         std::array<int64_t, kCorners> cw;

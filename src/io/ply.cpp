@@ -17,7 +17,6 @@
 
 #include "cedar/io/mesh_io.hpp"
 #include "core/atomic_file.hpp"
-#include "core/huge_pages.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {
@@ -572,8 +571,14 @@ Mesh<n> decode(std::span<const std::byte> bytes, const std::string& source) {
 
 }  // namespace
 
-template <int n>
-std::vector<std::byte> encode_ply(const Mesh<n>& mesh, const std::string& name) {
+namespace {
+
+/// The PLY file's bytes in order, in pieces handed to put(span): the header, then the vertex and
+/// simplex records in batches, each batch filled in parallel into one reused buffer of fixed-size
+/// records (no per-record writes, no buffer the size of the file). A coordinate beyond float32
+/// throws (naming the first such vertex) before its batch is put.
+template <int n, class Put>
+void encode_ply_pieces(const Mesh<n>& mesh, const std::string& name, Put&& put) {
   static_assert(n == 2 || n == 3, "PLY holds 2-D and 3-D meshes");
   io_detail::check_writable(mesh, name);
   const bool colours = !mesh.vertex_colours.empty();
@@ -591,50 +596,67 @@ std::vector<std::byte> encode_ply(const Mesh<n>& mesh, const std::string& name) 
   }
   if (scalars) header += "property float quality\n";
   header += "end_header\n";
-  // Fixed-size records: each vertex and simplex is stored at its own offset, in parallel, into
-  // one buffer of the file's exact size (one write; no per-value appends).
+  put(std::as_bytes(std::span(header.data(), header.size())));
   const std::size_t vertex_bytes = 12 + (colours ? 3 : 0);
   const std::size_t simplex_bytes = (n == 3 ? 1 : 0) + 4 * n + (scalars ? 4 : 0);
-  const std::size_t vertices_at = header.size();
-  const std::size_t simplices_at = vertices_at + vertex_bytes * mesh.vertices.size();
-  std::vector<std::byte> out;
-  detail::resize_huge(out, simplices_at + simplex_bytes * mesh.simplices.size());
-  std::memcpy(out.data(), header.data(), header.size());
+  constexpr std::size_t kBatch = std::size_t{1} << 18;  // records per piece (≤ 4 MiB)
   constexpr std::size_t kGrain = std::size_t{1} << 14;
-  std::atomic<std::size_t> first_bad{mesh.vertices.size()};  // a coordinate beyond float32
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertices.size(), kGrain),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t v = r.begin(); v != r.end(); ++v) {
-                        std::byte* at = out.data() + vertices_at + v * vertex_bytes;
-                        std::array<float, 3> x{};
-                        for (int i = 0; i < n; ++i) {
-                          x[static_cast<std::size_t>(i)] = static_cast<float>(mesh.vertices[v][i]);
-                          if (!std::isfinite(x[static_cast<std::size_t>(i)])) {
-                            std::size_t seen = first_bad.load();
-                            while (v < seen && !first_bad.compare_exchange_weak(seen, v)) {
+  std::vector<std::byte> buffer(kBatch * std::max(vertex_bytes, simplex_bytes));
+  for (std::size_t first = 0; first < mesh.vertices.size(); first += kBatch) {
+    const std::size_t last = std::min(mesh.vertices.size(), first + kBatch);
+    std::atomic<std::size_t> first_bad{last};  // a coordinate beyond float32
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                          std::byte* at = buffer.data() + (v - first) * vertex_bytes;
+                          std::array<float, 3> x{};
+                          for (int i = 0; i < n; ++i) {
+                            x[static_cast<std::size_t>(i)] =
+                                static_cast<float>(mesh.vertices[v][i]);
+                            if (!std::isfinite(x[static_cast<std::size_t>(i)])) {
+                              std::size_t seen = first_bad.load();
+                              while (v < seen && !first_bad.compare_exchange_weak(seen, v)) {
+                              }
                             }
                           }
+                          for (const float f : x)
+                            at = store_le(at, std::bit_cast<std::uint32_t>(f));
+                          if (colours)
+                            for (const std::uint8_t c : mesh.vertex_colours[v])
+                              *at++ = static_cast<std::byte>(c);
                         }
-                        for (const float f : x) at = store_le(at, std::bit_cast<std::uint32_t>(f));
-                        if (colours)
-                          for (const std::uint8_t c : mesh.vertex_colours[v])
-                            *at++ = static_cast<std::byte>(c);
-                      }
-                    });
-  if (first_bad.load() < mesh.vertices.size()) {
-    const std::size_t v = first_bad.load();
-    for (int i = 0; i < n; ++i) (void)io_detail::to_float(mesh.vertices[v][i], name, v);
+                      });
+    if (first_bad.load() < last) {
+      const std::size_t v = first_bad.load();
+      for (int i = 0; i < n; ++i) (void)io_detail::to_float(mesh.vertices[v][i], name, v);
+    }
+    put(std::span<const std::byte>(buffer.data(), (last - first) * vertex_bytes));
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.simplices.size(), kGrain),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t s = r.begin(); s != r.end(); ++s) {
-                        std::byte* at = out.data() + simplices_at + s * simplex_bytes;
-                        if (n == 3) *at++ = std::byte{3};
-                        for (const std::uint32_t k : mesh.simplices[s]) at = store_le(at, k);
-                        if (scalars)
-                          at = store_le(at, std::bit_cast<std::uint32_t>(mesh.simplex_scalars[s]));
-                      }
-                    });
+  for (std::size_t first = 0; first < mesh.simplices.size(); first += kBatch) {
+    const std::size_t last = std::min(mesh.simplices.size(), first + kBatch);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t s = r.begin(); s != r.end(); ++s) {
+                          std::byte* at = buffer.data() + (s - first) * simplex_bytes;
+                          if (n == 3) *at++ = std::byte{3};
+                          for (const std::uint32_t k : mesh.simplices[s]) at = store_le(at, k);
+                          if (scalars)
+                            at =
+                                store_le(at, std::bit_cast<std::uint32_t>(mesh.simplex_scalars[s]));
+                        }
+                      });
+    put(std::span<const std::byte>(buffer.data(), (last - first) * simplex_bytes));
+  }
+}
+
+}  // namespace
+
+template <int n>
+std::vector<std::byte> encode_ply(const Mesh<n>& mesh, const std::string& name) {
+  std::vector<std::byte> out;
+  encode_ply_pieces<n>(mesh, name, [&](std::span<const std::byte> piece) {
+    out.insert(out.end(), piece.begin(), piece.end());
+  });
   return out;
 }
 
@@ -646,7 +668,11 @@ Mesh<n> decode_ply(std::span<const std::byte> bytes, const std::string& source_n
 
 template <int n>
 void write_ply(const std::string& path, const Mesh<n>& mesh) {
-  io_detail::write_file_atomic(path, encode_ply(mesh, path));
+  // Streamed through the appending atomic writer: the file never exists whole in memory (a
+  // FIFO or device target excepted, see AtomicFileWriter), and nothing is published on error.
+  io_detail::AtomicFileWriter file(path);
+  encode_ply_pieces<n>(mesh, path, [&](std::span<const std::byte> piece) { file.append(piece); });
+  file.commit();
 }
 
 template <int n>

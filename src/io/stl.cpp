@@ -15,7 +15,6 @@
 
 #include "cedar/io/mesh_io.hpp"
 #include "core/atomic_file.hpp"
-#include "core/huge_pages.hpp"
 #include "mesh_common.hpp"
 
 namespace cedar {
@@ -187,67 +186,90 @@ Mesh<3> decode_ascii(std::span<const std::byte> bytes, const std::string& source
 
 }  // namespace
 
-std::vector<std::byte> encode_stl(const Mesh<3>& mesh, const std::string& name) {
+namespace {
+
+/// The binary STL file's bytes in order, in pieces handed to put(span): the 84-byte header, then
+/// the 50-byte triangle records in batches, each filled in parallel into one reused buffer (no
+/// per-triangle writes, no buffer the size of the file, no float copy of the vertices: a corner's
+/// float is computed where it is stored). A coordinate beyond float32 throws first (naming the
+/// first such vertex).
+template <class Put>
+void encode_stl_pieces(const Mesh<3>& mesh, const std::string& name, Put&& put) {
   io_detail::check_writable(mesh, name);
-  // The float corners first, then each triangle's 50 bytes at its own offset, in parallel, into
-  // one buffer of the file's exact size (one write; no per-value appends).
   constexpr std::size_t kGrain = std::size_t{1} << 14;
-  std::vector<std::array<float, 3>> points(mesh.vertices.size());
   std::atomic<std::size_t> first_bad{mesh.vertices.size()};  // a coordinate beyond float32
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertices.size(), kGrain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t v = r.begin(); v != r.end(); ++v)
-                        for (int i = 0; i < 3; ++i) {
-                          const float f = static_cast<float>(mesh.vertices[v][i]);
-                          points[v][static_cast<std::size_t>(i)] = f;
-                          if (!std::isfinite(f)) {
+                        for (int i = 0; i < 3; ++i)
+                          if (!std::isfinite(static_cast<float>(mesh.vertices[v][i]))) {
                             std::size_t seen = first_bad.load();
                             while (v < seen && !first_bad.compare_exchange_weak(seen, v)) {
                             }
                           }
-                        }
                     });
   if (first_bad.load() < mesh.vertices.size()) {
     const std::size_t v = first_bad.load();
     for (int i = 0; i < 3; ++i) (void)io_detail::to_float(mesh.vertices[v][i], name, v);
   }
-  std::vector<std::byte> out;
-  detail::resize_huge(out, kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
+  std::array<std::byte, kHeaderBytes + 4> head{};
   std::string header = "binary STL written by cedar";  // never "solid…": readers would guess ASCII
   header.resize(kHeaderBytes, ' ');
-  std::memcpy(out.data(), header.data(), kHeaderBytes);
-  store_u32(out.data() + kHeaderBytes, static_cast<std::uint32_t>(mesh.simplices.size()));
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, mesh.simplices.size(), kGrain),
-      [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t t = r.begin(); t != r.end(); ++t) {
-          const auto& s = mesh.simplices[t];
-          // The normal of the triangle as stored (float corners), computed in double and
-          // normalised.
-          std::array<std::array<double, 3>, 3> c{};
-          for (int k = 0; k < 3; ++k)
-            for (int i = 0; i < 3; ++i)
-              c[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
-                  points[s[static_cast<std::size_t>(k)]][static_cast<std::size_t>(i)];
-          const double ax = c[1][0] - c[0][0], ay = c[1][1] - c[0][1], az = c[1][2] - c[0][2];
-          const double bx = c[2][0] - c[0][0], by = c[2][1] - c[0][1], bz = c[2][2] - c[0][2];
-          double nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
-          const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-          if (len > 0 && std::isfinite(len)) {
-            nx /= len;
-            ny /= len;
-            nz /= len;
-          } else {
-            nx = ny = nz = 0;
+  std::memcpy(head.data(), header.data(), kHeaderBytes);
+  store_u32(head.data() + kHeaderBytes, static_cast<std::uint32_t>(mesh.simplices.size()));
+  put(std::span<const std::byte>(head));
+  constexpr std::size_t kBatch = std::size_t{1} << 16;  // triangles per piece (3.2 MiB)
+  std::vector<std::byte> buffer(kBatch * kTriangleBytes);
+  for (std::size_t first = 0; first < mesh.simplices.size(); first += kBatch) {
+    const std::size_t last = std::min(mesh.simplices.size(), first + kBatch);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(first, last, kGrain),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t t = r.begin(); t != r.end(); ++t) {
+            const auto& s = mesh.simplices[t];
+            // The corners as stored (float32); the normal computed from them in double and
+            // normalised.
+            std::array<std::array<float, 3>, 3> f{};
+            std::array<std::array<double, 3>, 3> c{};
+            for (int k = 0; k < 3; ++k)
+              for (int i = 0; i < 3; ++i)
+                f[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
+                    static_cast<float>(mesh.vertices[s[static_cast<std::size_t>(k)]][i]);
+            for (int k = 0; k < 3; ++k)
+              for (int i = 0; i < 3; ++i)
+                c[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
+                    f[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+            const double ax = c[1][0] - c[0][0], ay = c[1][1] - c[0][1], az = c[1][2] - c[0][2];
+            const double bx = c[2][0] - c[0][0], by = c[2][1] - c[0][1], bz = c[2][2] - c[0][2];
+            double nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
+            const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+            if (len > 0 && std::isfinite(len)) {
+              nx /= len;
+              ny /= len;
+              nz /= len;
+            } else {
+              nx = ny = nz = 0;
+            }
+            std::byte* at = buffer.data() + (t - first) * kTriangleBytes;
+            for (const double x : {nx, ny, nz})
+              at = store_u32(at, std::bit_cast<std::uint32_t>(static_cast<float>(x)));
+            for (const auto& corner : f)
+              for (const float x : corner) at = store_u32(at, std::bit_cast<std::uint32_t>(x));
+            at[0] = at[1] = std::byte{0};
           }
-          std::byte* at = out.data() + kHeaderBytes + 4 + t * kTriangleBytes;
-          for (const double x : {nx, ny, nz})
-            at = store_u32(at, std::bit_cast<std::uint32_t>(static_cast<float>(x)));
-          for (const std::uint32_t v : s)
-            for (const float x : points[v]) at = store_u32(at, std::bit_cast<std::uint32_t>(x));
-          at[0] = at[1] = std::byte{0};
-        }
-      });
+        });
+    put(std::span<const std::byte>(buffer.data(), (last - first) * kTriangleBytes));
+  }
+}
+
+}  // namespace
+
+std::vector<std::byte> encode_stl(const Mesh<3>& mesh, const std::string& name) {
+  std::vector<std::byte> out;
+  out.reserve(kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
+  encode_stl_pieces(mesh, name, [&](std::span<const std::byte> piece) {
+    out.insert(out.end(), piece.begin(), piece.end());
+  });
   return out;
 }
 
@@ -274,7 +296,10 @@ Mesh<3> decode_stl(std::span<const std::byte> bytes, const std::string& source_n
 }
 
 void write_stl(const std::string& path, const Mesh<3>& mesh) {
-  io_detail::write_file_atomic(path, encode_stl(mesh, path));
+  // Streamed through the appending atomic writer (see write_ply).
+  io_detail::AtomicFileWriter file(path);
+  encode_stl_pieces(mesh, path, [&](std::span<const std::byte> piece) { file.append(piece); });
+  file.commit();
 }
 
 Mesh<3> read_stl(const std::string& path) {

@@ -96,7 +96,7 @@ def main():
                 note = ""
                 if step == "make" and res not in facts:
                     info = json.loads(run([a.cedar, "info", image, "--json"])[4])
-                    base = run([a.cedar, "info", image])  # reading the image: the mesh's floor
+                    base = run([a.cedar, "info", image])  # the process's floor (header only)
                     facts[res] = {"image_bytes": info["bytes_in_memory"], "read_peak": base[2]}
                     note = f"image {info['bytes_in_memory'] / 1e6:.1f} MB in memory"
                 if step == "mesh":
@@ -118,9 +118,11 @@ def main():
         print(f"ratio make peak/(1.5*image) res={res} "
               f"{make_peak / (1.5 * f['image_bytes']):.3f}")
         mesh_peak = max(results[("mesh", res, t)][2] for t in threads)
-        per_triangle = (mesh_peak - f["read_peak"]) / f["triangles"]
+        # Beyond the image (issue 19): the process's own floor (`cedar info`, which answers a
+        # version-2 file from its header) and the decoded image's memory_bytes.
+        per_triangle = (mesh_peak - f["read_peak"] - f["image_bytes"]) / f["triangles"]
         print(f"ratio mesh bytes_per_triangle/40 res={res} {per_triangle / 40:.3f}"
-              f"  ({per_triangle:.1f} B per triangle above reading the image)")
+              f"  ({per_triangle:.1f} B per triangle above the process floor and the image)")
         if res == 128:
             print(f"ratio mesh time/15s res=128 threads={top} "
                   f"{results[('mesh', res, top)][0] / 15:.3f}")

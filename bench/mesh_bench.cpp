@@ -3,8 +3,8 @@
 // built with OpenVDB, in the same process and with the repetitions interleaved at random,
 // openvdb::tools::volumeToMesh (isovalue 0, adaptivity 0: quads) on
 // createLevelSetSphere<FloatGrid>(5, (8,8,8), σ, halfWidth 2) at the same σ. Printed: the times,
-// the ratio cedar / OpenVDB, and vertex and triangle counts (OpenVDB's quads count as two
-// triangles each). Neither input's construction is timed.
+// the ratio cedar / OpenVDB (wall and process CPU time), and vertex and triangle counts (OpenVDB's
+// quads count as two triangles each). Neither input's construction is timed.
 //
 // The two are not the same algorithm: marching simplices splits each dual cube into 6 Kuhn
 // tetrahedra (about 2× the triangles of a cube-based method); volumeToMesh emits one quad per
@@ -159,12 +159,14 @@ int main(int argc, char** argv) {
                                    threads)
           ->Iterations(1)
           ->UseRealTime()
+          ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);
 #ifdef CEDAR_MESH_BENCH_OPENVDB
       benchmark::RegisterBenchmark(case_name("openvdb", res, threads).c_str(), BM_openvdb,
                                    vdb_grids[res].get(), threads)
           ->Iterations(1)
           ->UseRealTime()
+          ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);
 #endif
     }
@@ -191,6 +193,25 @@ int main(int argc, char** argv) {
                   static_cast<double>(counts[res].first.triangles) / (c.median * 1e3));
       char line[96];
       std::snprintf(line, sizeof line, "ratio time res=%d threads=%d %.3f", res, threads,
+                    c.median / v.median);
+      ratio_lines.emplace_back(line);
+    }
+  }
+  // CPU seconds of the process per call (MeasureProcessCPUTime): on a shared machine the wall
+  // time mostly measures the other processes; the CPU time does not.
+  std::printf(
+      "\nCPU time (ms, median of the interleaved repetitions, all threads of the process)\n");
+  std::printf("%4s %3s %10s %10s %14s %12s\n", "res", "thr", "cedar", "OpenVDB", "cedar/OpenVDB",
+              "cedar Mtri/s");
+  for (const auto& [res, cdr] : cdrs) {
+    for (const int threads : thread_counts) {
+      const auto c = reporter.summary(case_name("cedar", res, threads), true);
+      const auto v = reporter.summary(case_name("openvdb", res, threads), true);
+      std::printf("%4d %3d %10.2f %10.2f %14.3f %12.2f\n", res, threads, c.median, v.median,
+                  c.median / v.median,
+                  static_cast<double>(counts[res].first.triangles) / (c.median * 1e3));
+      char line[96];
+      std::snprintf(line, sizeof line, "ratio cpu res=%d threads=%d %.3f", res, threads,
                     c.median / v.median);
       ratio_lines.emplace_back(line);
     }

@@ -198,14 +198,17 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
     });
     return;
   }
-  classes.usable[s] = 1;
+  if (!classes.usable.empty()) classes.usable[s] = 1;
 }
 
-/// Step 1: degenerate simplices, in parallel over blocks of simplices.
+/// Step 1: degenerate simplices, in parallel over blocks of simplices. `usable` is kept only
+/// when asked for (the intersection test), sparing a byte per simplex at the checks' peak.
 template <int n>
-SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problems& problems) {
+SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problems& problems,
+                                  bool keep_usable) {
   const size_t count = mesh.simplices.size();
-  SimplexClasses classes{std::vector<char>(count, 0), std::vector<char>(count, 0)};
+  SimplexClasses classes{std::vector<char>(count, 0),
+                         std::vector<char>(keep_usable ? count : 0, 0)};
   std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
   detail::parallel_chunks(static_cast<std::int64_t>(found.size()), exec, [&](std::int64_t b) {
     const size_t first = static_cast<size_t>(b) * kSimplexBlock;
@@ -517,7 +520,8 @@ MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& opti
   r.simplices = static_cast<std::int64_t>(mesh.simplices.size());
   Problems problems(r.problems);
 
-  const SimplexClasses classes = classify_simplices<n>(mesh, options.exec, problems);
+  const SimplexClasses classes =
+      classify_simplices<n>(mesh, options.exec, problems, n == 3 && options.self_intersections);
   r.degenerate = problems.count(kDegenerate);
   problems.more(kDegenerate, std::string("degenerate ") + simplices_noun<n>());
 

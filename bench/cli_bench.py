@@ -96,6 +96,8 @@ def main():
                 note = ""
                 if step == "make" and res not in facts:
                     info = json.loads(run([a.cedar, "info", image, "--json"])[4])
+                    if info["bytes_in_memory"] is None:  # a large v2 file: answered from its header
+                        info = json.loads(run([a.cedar, "info", image, "--json", "--histogram"])[4])
                     base = run([a.cedar, "info", image])  # the process's floor (header only)
                     facts[res] = {"image_bytes": info["bytes_in_memory"], "read_peak": base[2]}
                     note = f"image {info['bytes_in_memory'] / 1e6:.1f} MB in memory"

@@ -52,6 +52,18 @@
 // and owned vertices straight into the mesh. Nothing is allocated per tile or per simplex beyond
 // the mesh and the codes (about 4 bytes per vertex); the scratch of a tile is per thread. The
 // output depends on neither the thread count nor the schedule.
+//
+// Speed (issue 19). A tile's block reads the tile whole and of its upper neighbours only the
+// layer it reaches (face neighbours whole, edge and corner ones cell by cell; uniform tiles not
+// at all); the cubes' sign patterns are formed once per block, eight cubes per 64-bit word. In
+// 3-D a cube's output comes from a table by sign pattern (build_cube_cases): its vertices (of
+// the 19 edges of its Kuhn simplices), triangles already oriented and the quadrilaterals' key
+// tie rule — all functions of the signs alone (the orientation determinant cannot change sign
+// while the crossings move inside their edges, so it is evaluated once, exactly, at t = ½) —
+// leaving only t and the quadrilaterals' diagonal lengths to compute per cube. Keys of one cube
+// compare as (lower corner, direction), since off(c) = Σ cᵢ·strideᵢ grows with the corner's
+// number c when N ≥ 1. Vertices are cached per tile in a dense table by block edge. 2-D and 4-D
+// cubes march simplex by simplex as before. Same bytes as the simplex-by-simplex march.
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>

@@ -203,10 +203,13 @@ cedar_mutant_test(tir_to_cdr_test convert/tir_to_cdr_test.cpp)
 # The good build: no mutation, every test passes.
 add_test(NAME sabotage.none.properties_test COMMAND properties_test_mutant)
 add_test(NAME sabotage.none.to_cdr_test COMMAND to_cdr_test_mutant
-         --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D)
+         --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D:ToCdr.DyadicBoundariesOnTheGrid2D)
 add_test(NAME sabotage.none.interval_test COMMAND interval_test_mutant)
+# shape_test: the entries rely on *Exact* (12 tests, about 30 s of CPU) and both one-sided tests;
+# the good build runs one exact primitive per dimension (the hooks are the same for every kind:
+# RoundingScope and Tape::eval(box); the ball's tape hook is the ball's) and both one-sided tests.
 add_test(NAME sabotage.none.shape_test COMMAND shape_test_mutant
-         --gtest_filter=Shape/ExactPrimitive2D.*/ball:Shape.OneSidedBoundsOfCsgAndOffsets2D)
+         --gtest_filter=Shape/ExactPrimitive2D.*/ball:Shape/ExactPrimitive3D.*/ball:Shape.OneSidedBoundsOfCsgAndOffsets2D:Shape.OneSidedBoundsOfCsgAndOffsets3D)
 set_tests_properties(sabotage.none.interval_test PROPERTIES ENVIRONMENT CEDAR_INTERVAL_TEST_CASES=3000)
 set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test
                      sabotage.none.interval_test sabotage.none.shape_test PROPERTIES
@@ -266,6 +269,39 @@ cedar_mutation(tir_to_cdr_test quantiser_up "TirToCdr.CorrectForTheExtremeShapes
 cedar_mutation(to_cdr_test csg_overclaim "ToCdr.CsgWithTolerancesIsValidForEveryMember2D")
 # Item 10: boundaries on the grid in the other conversions.
 cedar_mutation(tir_to_cdr_test quantiser_up "TirToCdr.DyadicBoundariesOnTheGrid2D")
+# Item 10 (oracles3): mutations that only boundaries on the grid expose — an over-claim at exact
+# ties of the quantiser, a zero distance counted as outside (to_bir, to_tir), the closed ball
+# instead of the open one (cdr_to_tir) — each caught by the dyadic test of its conversion.
+cedar_mutant_test(to_bir_test convert/to_bir_test.cpp)
+cedar_mutant_test(to_tir_test convert/to_tir_test.cpp)
+cedar_mutant_test(cdr_to_tir_test convert/cdr_to_tir_test.cpp)
+cedar_mutant_test(resample_test convert/resample_test.cpp)
+cedar_mutation(to_bir_test zero_outside "ToBir.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(to_tir_test zero_outside "ToTir.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(cdr_to_tir_test quantiser_tie "CdrToTir.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(to_cdr_test quantiser_tie "ToCdr.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(bir_to_cdr_test quantiser_tie "BirToCdr.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(tir_to_cdr_test quantiser_tie "TirToCdr.ExtremeShapesExactly2D")
+cedar_mutation(resample_test quantiser_tie "Resample.DyadicBoundariesOnTheGrid2D")
+# Item 5 (oracles3): the extreme shapes a CDR represents. ball_closed and saturated_always are
+# caught by these and by no test against the made-from shape (docs/testing.md).
+cedar_mutation(cdr_to_tir_test ball_closed "CdrToTir.CorrectForTheExtremeShapesTheCdrRepresents2D")
+cedar_mutation(cdr_to_tir_test ball_closed "CdrToTir.CorrectForTheExtremeShapesTheCdrRepresents3D")
+cedar_mutation(resample_test saturated_always "Resample.CorrectForTheExtremeShapesTheInputRepresents2D")
+cedar_mutation(resample_test saturated_always "Resample.CorrectForTheExtremeShapesTheInputRepresents3D")
+# The good build of each: every test the entries above rely on passes with no mutation.
+foreach(t to_bir_test:ToBir.Dyadic* to_tir_test:ToTir.Dyadic*
+          cdr_to_tir_test:CdrToTir.Dyadic*:CdrToTir.CorrectForTheExtreme*
+          resample_test:Resample.DyadicBoundariesOnTheGrid2D:Resample.CorrectForTheExtreme*
+          bir_to_cdr_test:BirToCdr.Dyadic*:BirToCdr.CorrectAndTightForItsShape3D
+          tir_to_cdr_test:TirToCdr.ExtremeShapesExactly*:TirToCdr.DyadicBoundariesOnTheGrid2D:TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D)
+  string(FIND "${t}" ":" colon)
+  string(SUBSTRING "${t}" 0 ${colon} exe)
+  math(EXPR colon "${colon} + 1")
+  string(SUBSTRING "${t}" ${colon} -1 filter)
+  add_test(NAME sabotage.none.${exe} COMMAND ${exe}_mutant --gtest_filter=${filter})
+  set_tests_properties(sabotage.none.${exe} PROPERTIES LABELS "unit;sabotage")
+endforeach()
 
 endif()  # NOT CEDAR_SANITIZE
 
@@ -358,6 +394,15 @@ if(LIB3MF_LIBRARY)
   cedar_test(threemf_test SOURCES mesh_import/threemf_test.cpp LIBS ${GMPXX_LIBRARY})
 endif()
 cedar_test(check_mesh_correct_test SOURCES mesh_import/check_mesh_correct_test.cpp LIBS ${GMPXX_LIBRARY})
+# Issue 18, item 10: meshes whose faces lie on the grid (centres on the mesh, thresholds).
+cedar_test(mesh_dyadic_test SOURCES mesh_import/mesh_dyadic_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+if(NOT CEDAR_SANITIZE)
+  cedar_mutant_test(mesh_dyadic_test mesh_import/mesh_dyadic_test.cpp)
+  target_link_libraries(mesh_dyadic_test_mutant PRIVATE ${GMPXX_LIBRARY})
+  cedar_mutation(mesh_dyadic_test quantiser_tie "MeshDyadic.BoundariesOnTheGridAreCorrectCellByCell")
+  add_test(NAME sabotage.none.mesh_dyadic_test COMMAND mesh_dyadic_test_mutant)
+  set_tests_properties(sabotage.none.mesh_dyadic_test PROPERTIES LABELS "unit;sabotage")
+endif()
 cedar_test(make_mesh_cli_test SOURCES mesh_import/make_mesh_cli_test.cpp)
 target_compile_definitions(make_mesh_cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(make_mesh_cli_test cedar_cli)

@@ -196,7 +196,7 @@ class Refiner {
         worst = upward::fmax2(worst, hull_squared(i, p));
       sum = add_up(sum, worst);
     }
-    if (!(sum < radius_squared_down(v))) return false;
+    if (!detail::sabotage_ball_holds(sum, radius_squared_down(v))) return false;
     sign = v > 0 ? 1 : -1;
     return true;
   }
@@ -247,7 +247,7 @@ class Refiner {
           for (int i = 0; i < n; ++i)
             sum = add_up(
                 sum, s.hull[static_cast<std::size_t>(i)][static_cast<std::size_t>(p[i] - q_lo[i])]);
-          if (sum < radius_squared_down(u)) fit = u > 0 ? 1 : -1;
+          if (detail::sabotage_ball_holds(sum, radius_squared_down(u))) fit = u > 0 ? 1 : -1;
         }
         s.fits[static_cast<std::size_t>(j++)] = fit;
         common = common == 2 ? fit : (common == fit ? common : 0);
@@ -322,7 +322,7 @@ class Refiner {
       if (std::abs(u) <= o.too_small) continue;  // u = 0 included
       double sum = 0.0;
       for (int i = 0; i < n; ++i) sum = add_up(sum, rows[static_cast<std::size_t>(i)][o.d[i]]);
-      if (sum < radius_squared_down(u)) return u > 0 ? 1 : -1;
+      if (detail::sabotage_ball_holds(sum, radius_squared_down(u))) return u > 0 ? 1 : -1;
     }
     return 0;
   }

@@ -134,8 +134,8 @@ class Resampler {
     const Interval sigma(cdr.frame.sigma);
     reach_ = q.rad(q.m).hi;
     saturation_ = (Interval(quant.gamma) * Interval(static_cast<double>(quant.m))).hi;
-    saturated_cells_ =
-        sqr(Interval(q.rad(q.m).lo)).lo > (sqr(sigma) * Interval(n / 4.0)).hi;  // SPEC §3.2
+    saturated_cells_ = detail::sabotage_saturated_cells(  // core/sabotage.hpp: tests only
+        sqr(Interval(q.rad(q.m).lo)).lo > (sqr(sigma) * Interval(n / 4.0)).hi);  // SPEC §3.2
     half_sigma_up_ = (sigma * Interval(0.5)).hi;
     same_sigma_ = frame.sigma == cdr.frame.sigma;
     for (int i = 0; i < n; ++i)

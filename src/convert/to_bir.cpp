@@ -3,6 +3,7 @@
 
 #include "core/instantiate.hpp"
 #include "core/rasterize.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 namespace {
@@ -16,7 +17,9 @@ struct BirRule : detail::CentreBoxes<n> {
   }
   // A sub-box can be wholly inside only if x.lo ≤ 0, wholly outside only if x.hi > 0.
   bool may_decide(const Interval& x) const noexcept { return x.lo <= 0.0 || x.hi > 0.0; }
-  std::int32_t cell(const Interval& x) const noexcept { return x.hi <= 0.0 ? 1 : 0; }
+  std::int32_t cell(const Interval& x) const noexcept {
+    return detail::sabotage_zero_outside(x).hi <= 0.0 ? 1 : 0;  // core/sabotage.hpp: tests only
+  }
 };
 
 }  // namespace

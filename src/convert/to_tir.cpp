@@ -4,6 +4,7 @@
 
 #include "core/instantiate.hpp"
 #include "core/rasterize.hpp"
+#include "core/sabotage.hpp"
 
 namespace cedar {
 namespace {
@@ -16,7 +17,8 @@ struct TirRule : detail::CellBoxes<n> {
     return false;
   }
   bool may_decide(const Interval& x) const noexcept { return x.lo < 0.0 || x.hi > 0.0; }
-  std::int32_t cell(const Interval& x) const noexcept {
+  std::int32_t cell(const Interval& h) const noexcept {
+    const Interval x = detail::sabotage_zero_outside(h);  // test builds only (core/sabotage.hpp)
     return x.hi < 0.0 ? -1 : x.lo > 0.0 ? 1 : 0;
   }
 };

@@ -19,7 +19,7 @@ inline std::int32_t magnitude(double lower, double gamma, std::int32_t m) noexce
   using upward::opaque;
   const double q = -(opaque(-lower) / gamma);
   const double t = -(opaque(-q) - 0.5);  // ≥ ½, so truncation is the floor
-  return sabotage_magnitude(t >= static_cast<double>(m) ? m : static_cast<std::int32_t>(t), m);
+  return sabotage_magnitude(t >= static_cast<double>(m) ? m : static_cast<std::int32_t>(t), m, t);
 }
 
 /// SPEC §3.1 quantisation of a certified lower bound ℓ of a distance (quantize.hpp), 0 for ℓ ≤ 0.

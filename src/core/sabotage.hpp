@@ -27,6 +27,17 @@
 //   rounding_down     RoundingScope(upward) rounds downward: upper bounds come out low
 //   bound_vertices_only  mesh_bound / BoundField::triangle (issue 14): a triangle's bound is the
 //                     largest of its vertices' ε, without the term for its interior
+//   quantiser_tie     detail::magnitude at an exact tie (ℓ/γ + ½ an integer u < m, the distance
+//                     on a threshold γ(u − ½)) returns u + 1: an over-claim by γ that only
+//                     boundaries on the grid produce (random shapes almost never tie)
+//   zero_outside      to_bir / to_tir, per cell: an end of the cell's interval that is exactly 0
+//                     becomes +2⁻¹⁰²² (a point on the boundary counts as outside): a BIR centre on
+//                     ∂A becomes 0, a TIR cell touching ∂A from outside becomes +1
+//   ball_closed       cdr_to_tir: a fine box counts as inside a ball when its farthest corner is
+//                     at most rad away (the closed ball) instead of less (the open ball β)
+//   saturated_always  resample: every saturated closed cell counts as inside its own open ball
+//                     (the union ℓ₂ is used) even when rad(m) ≤ σ√n/2, where cell corners stick
+//                     out of the balls
 // The two rounding mutations live in an inline public header (RoundingScope, cedar/interval.hpp),
 // which the tests compile too: cedar_mutant exports CEDAR_SABOTAGE_HOOKS and force-includes
 // core/sabotage_interval.hpp (the hooks' declarations) into whatever links it (tests only).
@@ -64,6 +75,10 @@ enum class Mutation : std::uint8_t {
   weak_only,
   moved_vertex,
   bound_vertices_only,
+  quantiser_tie,
+  zero_outside,
+  ball_closed,
+  saturated_always,
 };
 
 #if defined(CEDAR_SABOTAGE_HOOKS)
@@ -83,6 +98,10 @@ inline Mutation parse_mutation(const char* name) noexcept {
       {"weak_only", Mutation::weak_only},
       {"moved_vertex", Mutation::moved_vertex},
       {"bound_vertices_only", Mutation::bound_vertices_only},
+      {"quantiser_tie", Mutation::quantiser_tie},
+      {"zero_outside", Mutation::zero_outside},
+      {"ball_closed", Mutation::ball_closed},
+      {"saturated_always", Mutation::saturated_always},
   };
   for (const auto& [text, m] : kNames)
     if (std::strcmp(text, name) == 0) return m;
@@ -96,15 +115,40 @@ inline Mutation active_mutation() noexcept {
   return m;
 }
 
-inline std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t m) noexcept {
+/// u = the magnitude of t = RD(RD(ℓ/γ) + ½) (t ≥ ½), capped at m.
+inline std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t m, double t) noexcept {
   switch (active_mutation()) {
     case Mutation::quantiser_up:
       return u < m ? u + 1 : m;
     case Mutation::quantiser_down:
       return u > 0 ? u - 1 : 0;
+    case Mutation::quantiser_tie:
+      return u < m && t == static_cast<double>(u) ? u + 1 : u;
     default:
       return u;
   }
+}
+
+/// The interval a to_bir / to_tir cell is decided from (zero_outside; see the file comment).
+/// The smallest normal double, not a subnormal: the conversions may run with denormals-are-zero.
+inline Interval sabotage_zero_outside(Interval x) noexcept {
+  if (active_mutation() != Mutation::zero_outside) return x;
+  constexpr double kTiny = 2.2250738585072014e-308;  // 2⁻¹⁰²²
+  if (x.lo == 0.0) x.lo = kTiny;
+  if (x.hi == 0.0) x.hi = kTiny;
+  return x;
+}
+
+/// cdr_to_tir: does a ball of squared radius `radius_squared` (rounded down) hold a box whose
+/// farthest corner is `sum` (rounded up) away, squared? The open ball: strictly less.
+inline bool sabotage_ball_holds(double sum, double radius_squared) noexcept {
+  if (active_mutation() == Mutation::ball_closed) return sum <= radius_squared;
+  return sum < radius_squared;
+}
+
+/// resample: does every saturated closed cell lie in its own open ball (rad(m) > σ√n/2)?
+inline bool sabotage_saturated_cells(bool holds) noexcept {
+  return holds || active_mutation() == Mutation::saturated_always;
 }
 
 /// The parameters (centre[n], radius) a ball is compiled into the tape with.
@@ -194,8 +238,19 @@ inline bool sabotage_bound_vertices_only() noexcept {
 
 #else  // the real library: no mutation, no cost
 
-inline constexpr std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t) noexcept {
+inline constexpr std::int32_t sabotage_magnitude(std::int32_t u, std::int32_t, double) noexcept {
   return u;
+}
+template <class I>
+constexpr I sabotage_zero_outside(I x) noexcept {
+  return x;
+}
+/// The open ball β: the farthest corner strictly inside (the mutant may make it closed).
+inline constexpr bool sabotage_ball_holds(double sum, double radius_squared) noexcept {
+  return sum < radius_squared;
+}
+inline constexpr bool sabotage_saturated_cells(bool holds) noexcept {
+  return holds;
 }
 template <class I>
 constexpr I sabotage_box_eval(I x) noexcept {

@@ -28,6 +28,10 @@ struct Tally {
   std::size_t cases = 0, refused = 0, cells = 0, claims = 0, loose_by_rounding = 0;
   std::size_t consistency_undecided = 0, band = 0;
   std::string undecided_example;
+  // Item 10 (dyadic cases): h and γ powers of two, so a perfect square s gives an exact bound
+  // and no rounding excuses a loose cell there; centres on ∂A and distances on a threshold.
+  bool exact_ties = false;
+  std::size_t on_boundary = 0, on_threshold = 0;
 };
 
 template <int n>
@@ -122,6 +126,12 @@ void check_case(const DenseImage<n>& dense, double sigma, const Vec<n>& origin, 
     const auto [s0, s1] = state(c);
     const int sign = s0 > 0 ? -1 : s1 > 0 ? 1 : 0;  // exact: inside, outside, on ∂A
     const std::int64_t s = sign < 0 ? s0 : s1;
+    bool inside_domain = true;
+    for (int i = 0; i < n; ++i)
+      inside_domain = inside_domain && c[i] >= 0 && c[i] < cdr.frame.size[i];
+    if (inside_domain && sign == 0) ++tally.on_boundary;
+    if (inside_domain && sign != 0 && s != kNoCell && on_a_threshold(q.gamma, q.m, h, s))
+      ++tally.on_threshold;
     if (u != 0) {
       ++tally.claims;
       tally.band += std::abs(u) < q.m;
@@ -142,7 +152,7 @@ void check_case(const DenseImage<n>& dense, double sigma, const Vec<n>& origin, 
     const long double d =
         s == kNoCell ? 1e300L : static_cast<long double>(h) * std::sqrt((long double)s);
     const long double threshold = static_cast<long double>(q.gamma) * (j - 0.5L);
-    if (d <= threshold * (1 + 1e-12L)) {
+    if (d <= threshold * (1 + 1e-12L) && !(tally.exact_ties && exact_root(s) >= 0)) {
       ++tally.loose_by_rounding;
       return;
     }
@@ -207,6 +217,65 @@ void random_cases(std::uint64_t salt, std::size_t count, std::int64_t max_side,
       n, tally.cases, tally.refused, tally.cells, tally.claims, tally.band, tally.loose_by_rounding,
       tally.consistency_undecided, tally.undecided_example.empty() ? "" : ", e.g. ",
       tally.undecided_example.c_str());
+}
+
+// Issue 18, item 10: boundaries on the grid. A BIR's shape A is bounded by fine cell faces; with
+// γ a power of two tied to σ_f, distances fall on the thresholds γ(j − ½) and centres on ∂A:
+// odd k puts the coarse centres on fine centres, whose axis distances to faces are odd multiples
+// of σ_f/2 (γ = σ_f: the thresholds); even k puts them on fine vertices, on ∂A where cells of both
+// classes meet, with axis distances multiples of σ_f (γ = 2σ_f: the odd ones are thresholds).
+// The bound of a perfect square s is then exact, so no rounding excuses a loose cell there, and
+// a tie must give exactly the claim γ(u − ½) = D. Both kinds of cells are counted, so a
+// generator that stopped producing them fails the test.
+template <int n>
+void dyadic_cases(std::uint64_t salt, std::size_t count, std::int64_t max_side, int max_m) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  Tally tally;
+  tally.exact_ties = true;
+  for (std::size_t c = 0; c < count; ++c) {
+    const int k = 1 + static_cast<int>(c % 4);
+    const double sigma = c % 3 == 0 ? 0.5 : 0.25;
+    const double gamma = k % 2 ? sigma : 2 * sigma;
+    const auto m = static_cast<std::int64_t>(2 + rng() % static_cast<std::uint64_t>(max_m - 1));
+    const Quant q = Quant::make(gamma, m, 8);
+    const int margin = static_cast<int>(std::ceil(q.delta() / sigma)) + 1;
+    Vec<n> origin;
+    for (int i = 0; i < n; ++i)
+      origin[i] = static_cast<double>(static_cast<int>(rng() % 17) - 8) / 8;
+    Index<n> size;
+    for (int i = 0; i < n; ++i)
+      size[i] =
+          1 + 2 * margin + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+    const std::int32_t surround = static_cast<std::int32_t>(rng() % 2);
+    const DenseImage<n> dense = random_image<n>(rng, size, {0, 1}, surround, margin);
+    std::string what = "dyadic case " + std::to_string(c) + ": k " + std::to_string(k) + " size";
+    for (int i = 0; i < n; ++i) what += " " + std::to_string(size[i]);
+    what += " surround " + std::to_string(surround) + " sigma " + std::to_string(sigma) +
+            " gamma " + std::to_string(gamma) + " m " + std::to_string(q.m);
+    check_case<n>(dense, sigma, origin, k, q, tally, what);
+    if (::testing::Test::HasFailure()) return;
+  }
+  EXPECT_EQ(tally.cases + tally.refused, count);
+  EXPECT_GT(tally.cases, count / 2);
+  EXPECT_GT(tally.on_boundary, 0u) << "no coarse centre on the boundary";
+  EXPECT_GT(tally.on_threshold, 0u) << "no distance on a threshold";
+  std::printf(
+      "[ info ] n=%d dyadic: %zu cases (%zu refused), %zu cells, %zu claims, %zu centres on the "
+      "boundary, %zu distances on a threshold, %zu loose by rounding (never at a rational "
+      "distance)\n",
+      n, tally.cases, tally.refused, tally.cells, tally.claims, tally.on_boundary,
+      tally.on_threshold, tally.loose_by_rounding);
+}
+
+TEST(BirToCdr, DyadicBoundariesOnTheGrid1D) {
+  dyadic_cases<1>(205, cases(100, 1000), 100, 8);
+}
+TEST(BirToCdr, DyadicBoundariesOnTheGrid2D) {
+  dyadic_cases<2>(206, cases(40, 400), 40, 6);
+}
+TEST(BirToCdr, DyadicBoundariesOnTheGrid3D) {
+  dyadic_cases<3>(207, cases(12, 120), 12, 3);
 }
 
 TEST(BirToCdr, CorrectAndTightForItsShape2D) {

@@ -9,6 +9,7 @@
 #include <chrono>
 
 #include "convert/convert_fixtures.hpp"
+#include "oracles/ball_union.hpp"
 
 namespace cedar::test {
 namespace {
@@ -121,8 +122,108 @@ void check_dyadic(std::uint64_t salt, int rounds) {
 TEST(CdrToTir, DyadicBoundariesOnTheGrid2D) {
   check_dyadic<2>(103, static_cast<int>(cases(3, 30)));
 }
+// 1-D: the farthest end of a fine cell can be the nearest boundary point of a coarse centre, so
+// a ball exactly as large as the distance touches ∂A at a fine cell's end (a cell inside the
+// closed ball but not the open one: it must stay 0).
+TEST(CdrToTir, DyadicBoundariesOnTheGrid1D) {
+  check_dyadic<1>(105, static_cast<int>(cases(6, 60)));
+}
 TEST(CdrToTir, DyadicBoundariesOnTheGrid3D) {
   check_dyadic<3>(104, static_cast<int>(cases(1, 10)));
+}
+
+// Issue 18, item 5: correct for every shape the CDR represents, not only the one it was made
+// of. The smallest such shape is the union of the CDR's open interior balls β(q), the largest the
+// complement of the union of its open exterior balls (oracle::BallUnion, SPEC §3.2); so every
+// −1 (+1) fine cell's closed box must lie in the union of the interior (exterior) open balls.
+// Checked exactly (integer arithmetic, every coordinate a multiple of a power of two) at the 3ⁿ
+// points of every ±1 closed box — corners, edge and face midpoints, centre — over the domain and
+// one coarse ring of the surround. γ = 2σ_f with k = 4 makes the radii odd multiples of σ_f, so
+// boxes whose farthest corner lies exactly on a ball's sphere occur ((3, 4, 5) in 2-D, (1, 2, 2)
+// in 3-D): inside the closed ball, not the open one. A shape made of the CDR's balls is where
+// such a corner matters; the shape the CDR was made of almost never has its boundary there.
+// A fine cell whose whole coarse cell lies in that cell's own ball (of the fine cell's sign) is
+// covered at once (exactly: the farthest corner of the coarse box is inside the ball); the others
+// — the band — are tested point by point.
+template <int n>
+void check_extremes(std::uint64_t salt, int rounds, const std::vector<double>& sigmas) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t images = 0, claims = 0, points = 0, by_own_ball = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (const std::string& kind : image_kinds(n)) {
+      const double sigma = sigmas[static_cast<std::size_t>(round) % sigmas.size()];
+      const int k = std::array{4, 4, 2, 1}[rng() % 4];
+      const double sigma_f = sigma / k;
+      const double gamma = rng() % 3 ? 2 * sigma_f : sigma / 8;
+      const auto m = static_cast<std::int64_t>(std::ceil((2 + rng() % 2) * sigma / gamma));
+      const Quant q = Quant::make(gamma, m, 8);
+      const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, true, false);
+      const std::string what = scene.dump() + " sigma " + std::to_string(sigma) + " k " +
+                               std::to_string(k) + " gamma " + std::to_string(gamma) + " m " +
+                               std::to_string(m);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, q.delta() + 2 * sigma);
+      const Cdr<n> cdr = to_cdr<n>(shape, frame, q);
+      const Tir<n> tir = to_tir<n>(cdr, k);
+      std::array<double, n> origin;
+      for (int i = 0; i < n; ++i) origin[i] = frame.origin[i];
+      const oracle::BallUnion<n> balls(
+          [&](const std::array<std::int64_t, n>& c) {
+            Index<n> p;
+            for (int i = 0; i < n; ++i) p[i] = c[i];
+            return cdr.value(p);
+          },
+          origin, sigma, gamma, q.m, std::min(sigma_f, gamma) / 2);
+      std::string failure;
+      for_each_cell<n>(tir.frame, k, [&](const Index<n>& p) {
+        const std::int32_t t = tir.value(p);
+        if (t == 0 || !failure.empty()) return;
+        ++claims;
+        std::array<std::int64_t, n> coarse;
+        std::array<double, n> lo, hi;
+        for (int i = 0; i < n; ++i) {
+          coarse[i] = p[i] >= 0 ? p[i] / k : -((-p[i] + k - 1) / k);
+          lo[i] = frame.origin[i] + sigma * static_cast<double>(coarse[i]);
+          hi[i] = lo[i] + sigma;
+        }
+        Index<n> cq;
+        for (int i = 0; i < n; ++i) cq[i] = coarse[i];
+        if ((cdr.value(cq) < 0) == (t < 0) && balls.ball_holds_box(coarse, lo, hi)) {
+          ++by_own_ball;
+          return;
+        }
+        for (int j = 0; j < static_cast<int>(std::pow(3, n)); ++j) {
+          std::array<double, n> x;
+          for (int i = 0, rest = j; i < n; ++i, rest /= 3) {
+            x[i] = frame.origin[i] +
+                   sigma_f * (static_cast<double>(p[i]) + static_cast<double>(rest % 3) / 2);
+          }
+          ++points;
+          if (balls.covered(x, t)) continue;
+          failure = cell_text<n>(p, tir.frame.centre_point(p), t) + ": the point (";
+          for (int i = 0; i < n; ++i) failure += (i ? ", " : "") + std::to_string(x[i]);
+          failure += std::string(") of its closed box is in no open ") +
+                     (t < 0 ? "interior" : "exterior") + " ball of the CDR";
+          return;
+        }
+      });
+      ASSERT_TRUE(failure.empty()) << failure << "\n" << what;
+      ++images;
+    }
+  EXPECT_GT(claims, 0u);
+  std::printf(
+      "[ info ] n=%d: %zu TIRs against the extreme shapes of their CDRs, %zu +-1 fine cells "
+      "(%zu inside their coarse cell's own ball), %zu points in the union of the balls of their "
+      "sign\n",
+      n, images, claims, by_own_ball, points);
+}
+
+TEST(CdrToTir, CorrectForTheExtremeShapesTheCdrRepresents2D) {
+  check_extremes<2>(111, static_cast<int>(cases(3, 30)), {0.25, 0.5});
+}
+TEST(CdrToTir, CorrectForTheExtremeShapesTheCdrRepresents3D) {
+  check_extremes<3>(112, static_cast<int>(cases(1, 10)), {0.5});
 }
 
 TEST(CdrToTir, ExactPrimitivesAreConservative2D) {

@@ -259,4 +259,19 @@ inline bool radius_at_most(double gamma, std::int64_t j, double h, std::int64_t 
   return r;
 }
 
+/// ⌊√s⌋ when s is a perfect square, else −1.
+inline std::int64_t exact_root(std::int64_t s) {
+  const auto r = static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(s))));
+  return r * r == s ? r : -1;
+}
+
+/// h·√s = γ(j − ½) for some 1 ≤ j ≤ m. Exact for h and γ powers of two (the dyadic cases): then
+/// √s must be an integer r, and 2h·r and γ·(2j − 1) are exact doubles.
+inline bool on_a_threshold(double gamma, std::int32_t m, double h, std::int64_t s) {
+  const std::int64_t r = exact_root(s);
+  if (r < 1) return false;
+  const double odd = 2 * h * static_cast<double>(r) / gamma;
+  return odd == std::floor(odd) && std::fmod(odd, 2.0) == 1.0 && odd < 2.0 * m;
+}
+
 }  // namespace cedar::test

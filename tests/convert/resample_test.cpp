@@ -13,6 +13,7 @@
 
 #include "cedar/properties.hpp"
 #include "convert/convert_fixtures.hpp"
+#include "oracles/ball_union.hpp"
 
 namespace cedar::test {
 namespace {
@@ -242,6 +243,201 @@ TEST(Resample, NewFramesAreCorrectAndConsistent2D) {
 }
 TEST(Resample, NewFramesAreCorrectAndConsistent3D) {
   check_new_frames<3>(304, {1.0});
+}
+
+// Issue 18, item 10: boundaries on the grid. CDRs of dyadic primitives (boundaries through
+// centres, distances on the thresholds γ(u − ½); γ = 1/16, σ = ½) resampled to dyadic frames
+// whose centres keep those properties: finer by 2 with a quarter-cell shift (every other new
+// centre is an old one: exact carry-over), finer by 2 unshifted with γ′ = γ/2 (new centres on the
+// old faces), the same σ shifted by half a cell (centres on the old vertices), coarser by 2.
+// Every claim against the exact distance; a centre exactly on the boundary must claim nothing;
+// both kinds of cells are counted, so a generator that stopped producing them fails.
+template <int n>
+void check_dyadic(std::uint64_t salt, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  const double sigma = 0.5, gamma = 1.0 / 16;
+  const Quant q = Quant::make(gamma, 15, 5);
+  std::size_t images = 0, claims = 0, on_boundary = 0, on_threshold = 0, refused = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
+      const nlohmann::json scene = oracle::dyadic_primitive_scene(n, kind, rng, sigma, gamma);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, 2 * q.delta() + 2 * sigma);
+      const Cdr<n> cdr = to_cdr<n>(shape, frame, q);
+      const oracle::Oracle exact(scene["shape"], n);
+      const std::vector<std::pair<Frame<n>, Quant>> targets = {
+          {shifted_frame<n>(frame, sigma / 2, sigma / 4, 0), q},
+          {shifted_frame<n>(frame, sigma / 2, 0.0, 0), Quant::make(gamma / 2, 30, 6)},
+          {shifted_frame<n>(frame, sigma, sigma / 2, 0), q},
+          {shifted_frame<n>(frame, 2 * sigma, 0.0, 0), Quant::make(2 * gamma, 8, 5)},
+      };
+      for (const auto& [f2, q2] : targets) {
+        const std::string what = scene.dump() + " -> sigma " + std::to_string(f2.sigma) +
+                                 " origin " + std::to_string(f2.origin[0]) + " gamma " +
+                                 std::to_string(q2.gamma);
+        ASSERT_TRUE(check_exact_centres<n>(f2)) << what;
+        const std::optional<Cdr<n>> maybe = resample_or_refusal<n>(cdr, f2, q2);
+        if (!maybe) {
+          ++refused;
+          continue;
+        }
+        const CheckReport r = check_cdr_exact<n>(f2, q2, values_of<n>(*maybe), exact);
+        ASSERT_EQ(r.violated, 0u) << r.first << "\n" << what;
+        ++images;
+        claims += r.checked;
+        for_each_cell<n>(f2, 0, [&](const Index<n>& p) {
+          const oracle::Bracket d = exact.exact_distance(as_vector<n>(f2.centre_point(p)));
+          if (d.lo != d.hi) return;
+          if (d.lo == 0) {
+            ++on_boundary;
+            EXPECT_EQ(maybe->value(p), 0)
+                << cell_text<n>(p, f2.centre_point(p), maybe->value(p)) << "\n"
+                << what;
+          }
+          const double steps = std::fabs(d.lo) / (q2.gamma / 2);  // exact: a power of two
+          if (steps == std::floor(steps) && std::fmod(steps, 2.0) == 1.0 && steps < 2 * q2.m)
+            ++on_threshold;
+        });
+        if (::testing::Test::HasFailure()) return;
+      }
+    }
+  EXPECT_GT(images, refused) << "most dyadic resamplings should be certifiable";
+  EXPECT_GT(on_boundary, 0u) << "no new centre on the boundary";
+  EXPECT_GT(on_threshold, 0u) << "no new centre's distance on a threshold";
+  std::printf(
+      "[ info ] n=%d dyadic: %zu images (%zu refused), %zu claims, %zu centres on the boundary, "
+      "%zu distances on a threshold\n",
+      n, images, refused, claims, on_boundary, on_threshold);
+}
+
+TEST(Resample, DyadicBoundariesOnTheGrid2D) {
+  check_dyadic<2>(311, static_cast<int>(cases(2, 20)));
+}
+TEST(Resample, DyadicBoundariesOnTheGrid3D) {
+  check_dyadic<3>(312, static_cast<int>(cases(1, 6)));
+}
+
+// Issue 18, item 5: correct for every shape K represents, not only the one it was made of. The
+// smallest is the union of K's open interior balls, the largest the complement of the union of
+// its open exterior balls (oracle::BallUnion): a claim u′ ≠ 0 at a new centre c′ holds for every
+// such shape iff its open ball B°(c′, γ′(|u′| − ½)) lies in the union of K's open balls of its
+// sign. Refuted exactly (integers; every coordinate a multiple of a power of two) at c′ and at
+// the farthest lattice point inside the claimed ball along each direction of {−2..2}ⁿ ∖ 0 in
+// 2-D, {−1, 0, 1}ⁿ ∖ 0 in 3-D (the lattice 1/256 of the smallest of σ, σ′, γ, γ′); 3-D skips the
+// finer target (eight times the claims) to stay within a few seconds. δ = σ/2 is among the inputs:
+// then rad(m) ≤ σ√n/2, the corners of saturated cells stick out of the balls and the union of
+// saturated cells (ℓ₂) must not be used — the made-from shape, far from those corners, cannot tell.
+template <int n>
+void check_extremes(std::uint64_t salt, int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t images = 0, claims = 0, points = 0, refused = 0;
+  std::vector<std::array<std::int64_t, n>> directions;
+  const std::int64_t spread = n <= 2 ? 2 : 1;
+  {
+    std::array<std::int64_t, n> v;
+    v.fill(-spread);
+    while (true) {
+      bool zero = true;
+      for (int i = 0; i < n; ++i) zero = zero && v[i] == 0;
+      if (!zero) directions.push_back(v);
+      int i = 0;
+      for (; i < n; ++i) {
+        if (++v[i] <= spread) break;
+        v[i] = -spread;
+      }
+      if (i == n) break;
+    }
+  }
+  for (int round = 0; round < rounds; ++round)
+    for (const std::string& kind : image_kinds(n)) {
+      const double sigma = round % 2 ? 0.5 : 0.25;
+      const double gamma = sigma / 8;
+      const double delta = std::array{0.5, 1.0, 2.0}[rng() % 3] * sigma;
+      const Quant q = Quant::make(gamma, static_cast<std::int64_t>(delta / gamma), 8);
+      const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, true, false);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> frame = frame_for<n>(shape, sigma, 2 * delta + 2 * sigma);
+      const Cdr<n> cdr = to_cdr<n>(shape, frame, q);
+      std::array<double, n> origin;
+      for (int i = 0; i < n; ++i) origin[i] = frame.origin[i];
+      std::vector<std::pair<Frame<n>, Quant>> targets = {
+          {shifted_frame<n>(frame, sigma, sigma / 2, 0), q},
+          {shifted_frame<n>(frame, 2 * sigma, 0.0, 0), Quant::make(gamma, q.m, 8)},
+      };
+      if (n <= 2) {
+        targets.emplace_back(shifted_frame<n>(frame, sigma / 2, sigma / 4, 0),
+                             Quant::make(gamma / 2, 2 * q.m, 8));
+      }
+      for (const auto& [f2, q2] : targets) {
+        const std::string what = scene.dump() + " delta " + std::to_string(delta) + " -> sigma " +
+                                 std::to_string(f2.sigma) + " origin " +
+                                 std::to_string(f2.origin[0]) + " gamma " +
+                                 std::to_string(q2.gamma) + " m " + std::to_string(q2.m);
+        const std::optional<Cdr<n>> maybe = resample_or_refusal<n>(cdr, f2, q2);
+        if (!maybe) {
+          ++refused;
+          continue;
+        }
+        const double unit = std::min({sigma, f2.sigma, gamma, q2.gamma}) / 256;
+        const oracle::BallUnion<n> balls(
+            [&](const std::array<std::int64_t, n>& c) {
+              Index<n> p;
+              for (int i = 0; i < n; ++i) p[i] = c[i];
+              return cdr.value(p);
+            },
+            origin, sigma, gamma, q.m, unit);
+        std::string failure;
+        for_each_cell<n>(f2, 1, [&](const Index<n>& p) {
+          const std::int32_t u = maybe->value(p);
+          if (u == 0 || !failure.empty()) return;
+          ++claims;
+          const int sign = u < 0 ? -1 : 1;
+          const Vec<n> c = f2.centre_point(p);  // exact: dyadic frames
+          // The claimed radius in units, R = (γ′/2)(2|u| − 1)/unit.
+          const auto radius =
+              static_cast<std::int64_t>(q2.gamma / 2 / unit) * (2 * std::abs(u) - 1);
+          const auto test = [&](const std::array<double, n>& x) {
+            ++points;
+            if (balls.covered(x, sign)) return true;
+            failure = cell_text<n>(p, c, u) + ": the point (";
+            for (int i = 0; i < n; ++i) failure += (i ? ", " : "") + std::to_string(x[i]);
+            failure += std::string(") of its ball is in no open ") +
+                       (sign < 0 ? "interior" : "exterior") + " ball of the input";
+            return false;
+          };
+          std::array<double, n> x;
+          for (int i = 0; i < n; ++i) x[i] = c[i];
+          if (!test(x)) return;
+          for (const auto& v : directions) {
+            std::int64_t v2 = 0;
+            for (int i = 0; i < n; ++i) v2 += v[i] * v[i];
+            // The largest t with t²·|v|² < R² (integers, exact).
+            auto t = static_cast<std::int64_t>(static_cast<double>(radius) /
+                                               std::sqrt(static_cast<double>(v2)));
+            while (t > 0 && t * t * v2 >= radius * radius) --t;
+            while ((t + 1) * (t + 1) * v2 < radius * radius) ++t;
+            for (int i = 0; i < n; ++i) x[i] = c[i] + static_cast<double>(t * v[i]) * unit;
+            if (!test(x)) return;
+          }
+        });
+        ASSERT_TRUE(failure.empty()) << failure << "\n" << what;
+        ++images;
+      }
+    }
+  EXPECT_GT(images, refused);
+  std::printf(
+      "[ info ] n=%d: %zu resampled CDRs against the extreme shapes of their inputs (%zu "
+      "refused), %zu claims, %zu points in the union of the input's balls of their sign\n",
+      n, images, refused, claims, points);
+}
+
+TEST(Resample, CorrectForTheExtremeShapesTheInputRepresents2D) {
+  check_extremes<2>(313, static_cast<int>(cases(2, 20)));
+}
+TEST(Resample, CorrectForTheExtremeShapesTheInputRepresents3D) {
+  check_extremes<3>(314, static_cast<int>(cases(1, 6)));
 }
 
 template <int n>

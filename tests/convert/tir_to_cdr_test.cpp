@@ -11,6 +11,7 @@
 
 #include "cedar/error.hpp"
 #include "cedar/properties.hpp"
+#include "convert/cell_images.hpp"
 #include "convert/convert_fixtures.hpp"
 
 namespace cedar::test {
@@ -86,8 +87,9 @@ void check_primitives(std::uint64_t salt, const std::vector<double>& fine_sigmas
 
 // Issue 18, item 10: TIRs of dyadic primitives (faces of boxes on fine cell faces, boundaries
 // through fine centres and vertices), coarsened with even and odd k and γ = σ_f/2, so that the
-// distances to the cell sets — multiples of σ_f/2 along the axes — fall on the thresholds
-// γ(u − ½); every claim against the exact distance.
+// exact shape's distances fall on multiples of γ/2 (the thresholds among them); every claim
+// against the exact distance. (The distances D to the cell sets themselves — odd multiples of
+// σ_f/2 = γ here — are never thresholds with this γ; TirToCdr.ExtremeShapesExactly* ties those.)
 template <int n>
 void check_dyadic(std::uint64_t salt, int rounds) {
   auto rng = rng_for(salt);
@@ -253,10 +255,126 @@ void check_adversarial(std::uint64_t salt, const std::vector<double>& fine_sigma
       n, images, exterior_decided, interior_decided);
 }
 
-// 2-D only: check_correct walks the whole union of cell boxes for every coarse cell, and 3-D
-// images of the random primitives cost minutes that way.
+// check_correct walks the whole union of cell boxes for every coarse cell, and 3-D images of the
+// random primitives cost minutes that way; the 3-D test below decides the same claims exactly by
+// brute force on the doubled lattice.
 TEST(TirToCdr, CorrectForTheExtremeShapesTheTirRepresents2D) {
   check_adversarial<2>(305, {0.5, 0.25}, static_cast<int>(cases(2, 20)));
+}
+
+// The same extremes by exact distances (ε → 0): an interior claim u < 0 at a coarse centre c holds
+// for A_min iff c is off the closed 0 and +1 cells and their distance D satisfies γ(|u| − ½) ≤ D
+// (the nearest point of those cells is on ∂A_min, or arbitrarily near it); an exterior claim
+// likewise with the −1 and 0 cells and A_max. On the doubled lattice D = (σ_f/2)·√S, S an
+// integer (brute_force_squared, tests/convert/cell_images.hpp: every cell within reach, surround
+// included), compared with the claim exactly (MPFR). These extremes are as near as the TIR
+// allows, so the claims must also be tight for them: a |u| < m that could grow by a step (D ≥
+// γ(|u| + ½)) fails unless D is within 1e-12 of that threshold (rounding) — the check the
+// made-from shape cannot make (a TIR knows it only to σ_f). Two thirds of the cases tie D to the
+// thresholds: γ = σ_f for odd k (coarse centres on fine centres, axis distances to the cells odd
+// multiples of σ_f/2 = γ(j − ½)), γ = 2σ_f for even k (centres on fine vertices, axis distances
+// multiples of σ_f, the odd ones γ(j − ½)); the bound of a perfect square S is then exact, no
+// rounding excuses a loose cell there, and such cells are counted (the test fails without any).
+// An over-claim at exact ties only (`quantiser_tie`) is caught here and by no test against the
+// made-from shape, whose boundary lies inside the 0 cells, beyond D. Every coarse cell and two
+// rings of surround cells.
+template <int n>
+void check_extremes_exactly(std::uint64_t salt, const std::vector<double>& fine_sigmas,
+                            int rounds) {
+  auto rng = rng_for(salt);
+  SCOPED_TRACE(seed_note());
+  std::size_t images = 0, claims = 0, interior = 0, exterior = 0, by_rounding = 0, band = 0;
+  std::size_t ties = 0;
+  for (int round = 0; round < rounds; ++round) {
+    for (const std::string& kind : image_kinds(n)) {
+      const double sigma_f = fine_sigmas[rng() % fine_sigmas.size()];
+      const int k = 1 + static_cast<int>(rng() % 3);
+      const double sigma = sigma_f * k;
+      const double delta = sigma * static_cast<double>(1 + rng() % 2);
+      const bool dyadic = rng() % 3 != 0;
+      const double tie_gamma = k % 2 ? sigma_f : 2 * sigma_f;
+      const Quant q =
+          dyadic
+              ? Quant::make(tie_gamma, static_cast<std::int64_t>(std::ceil(delta / tie_gamma)), 8)
+              : Quant::from_delta(delta, 8);
+      const nlohmann::json scene = oracle::random_primitive_scene(n, kind, rng, true, false);
+      const std::string what = scene.dump() + " sigma_f " + std::to_string(sigma_f) + " k " +
+                               std::to_string(k) + " m " + std::to_string(q.m);
+      const Shape<n> shape = shape_of<n>(scene);
+      const Frame<n> fine = frame_for<n>(shape, sigma_f, q.delta() + 2 * sigma);
+      const Tir<n> tir = to_tir<n>(shape, fine);
+      const Cdr<n> cdr = to_cdr<n>(tir, k, q, threads(1));
+      DenseImage<n> dense;
+      dense.size = fine.size;
+      dense.surround = tir.surround;
+      dense.values.resize(static_cast<std::size_t>(fine.cell_count()));
+      for_each_cell<n>(fine, 0, [&](const Index<n>& p) {
+        dense.values[static_cast<std::size_t>(dense.index(p))] = tir.value(p);
+      });
+      const double h = sigma_f / 2;
+      const std::int64_t reach =
+          static_cast<std::int64_t>(std::ceil((q.delta() + q.gamma) / sigma_f)) + 2;
+      const auto not_interior = [](std::int32_t t) { return t >= 0; };
+      const auto not_exterior = [](std::int32_t t) { return t <= 0; };
+      std::string failure;
+      for_each_cell<n>(cdr.frame, 2, [&](const Index<n>& c) {
+        if (!failure.empty()) return;
+        const std::int32_t u = cdr.value(c);
+        const std::int64_t s_in = brute_force_squared<n>(dense, not_interior, k, c, reach);
+        const std::int64_t s_out = brute_force_squared<n>(dense, not_exterior, k, c, reach);
+        // The side c is on for both extremes: inside A_min (and A_max), outside both, or neither.
+        const int side = s_in > 0 ? -1 : s_out > 0 ? 1 : 0;
+        const std::int64_t s = side < 0 ? s_in : s_out;
+        const std::int32_t a = std::abs(u);
+        if (u != 0) {
+          ++claims;
+          (u < 0 ? interior : exterior) += 1;
+          if ((u < 0 ? -1 : 1) != side || (s != kNoCell && !radius_at_most(q.gamma, a, h, s))) {
+            failure = "coarse cell " + cell_text<n>(c, cdr.frame.centre_point(c), u) +
+                      ": false for the extreme shape (S to the not-interior cells " +
+                      std::to_string(s_in) + ", to the not-exterior cells " +
+                      std::to_string(s_out) + ")";
+            return;
+          }
+        }
+        if (side == 0 || a >= q.m || s == kNoCell) {
+          if (side != 0 && s == kNoCell && a < q.m && (u == 0 || (u < 0) == (side < 0)))
+            failure = "coarse cell " + cell_text<n>(c, cdr.frame.centre_point(c), u) +
+                      ": loose (no cell of the other side within reach)";
+          return;
+        }
+        band += 1;
+        if (dyadic && on_a_threshold(q.gamma, q.m, h, s)) ++ties;
+        if (!radius_at_most(q.gamma, a + 1, h, s)) return;  // tight
+        const long double d = static_cast<long double>(h) * std::sqrt(static_cast<long double>(s));
+        if (d <= static_cast<long double>(q.gamma) * (a + 0.5L) * (1 + 1e-12L) &&
+            !(dyadic && exact_root(s) >= 0)) {
+          ++by_rounding;
+          return;
+        }
+        failure = "coarse cell " + cell_text<n>(c, cdr.frame.centre_point(c), u) +
+                  ": loose for the extreme shape (S " + std::to_string(s) + ")";
+      });
+      ASSERT_TRUE(failure.empty()) << failure << "\n" << what;
+      ++images;
+    }
+  }
+  EXPECT_GT(interior, 0u);
+  EXPECT_GT(exterior, 0u);
+  EXPECT_LE(by_rounding * 1000, band + 1000);
+  EXPECT_GT(ties, 0u) << "no distance to the cell sets on a threshold";
+  std::printf(
+      "[ info ] n=%d: %zu CDRs against their TIRs' extreme shapes exactly: %zu claims (%zu "
+      "interior, %zu exterior), %zu band cells tight (%zu by rounding only, %zu exactly on a "
+      "threshold)\n",
+      n, images, claims, interior, exterior, band, by_rounding, ties);
+}
+
+TEST(TirToCdr, ExtremeShapesExactly2D) {
+  check_extremes_exactly<2>(309, {0.5, 0.25}, static_cast<int>(cases(2, 20)));
+}
+TEST(TirToCdr, ExtremeShapesExactly3D) {
+  check_extremes_exactly<3>(310, {0.5}, static_cast<int>(cases(1, 6)));
 }
 
 // The seed's Fig 7.2: the disk (radius 5 at (8, 8) in [0, 16]²) as a TIR at σ = ¼ (64²) → CDR with

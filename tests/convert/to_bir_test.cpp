@@ -28,12 +28,15 @@ void check_primitives(std::uint64_t salt, std::size_t count) {
 
 // Issue 18, item 10: dyadic primitives put the boundary through cell centres (counted, so the
 // test fails if the generator stops producing them). A 1-cell's centre must be inside or on the
-// boundary, a 0-cell's not inside (check_bir_exact, exact distances).
+// boundary, a 0-cell's not inside (check_bir_exact, exact distances); and a centre exactly on the
+// boundary must be 1 for a ball, box or rounded box (B = 1 iff h̃(ċ).hi ≤ 0, and at these dyadic
+// points their h̃ is exact: [0, 0]; a capsule's projection onto its axis is not dyadic, so its
+// hi may round above 0) — check_bir_exact alone lets such a centre be 0 (not conservative).
 template <int n>
 void check_dyadic(std::uint64_t salt, int rounds) {
   auto rng = rng_for(salt);
   SCOPED_TRACE(seed_note());
-  std::size_t through_centres = 0;
+  std::size_t through_centres = 0, decided_on_boundary = 0;
   for (int round = 0; round < rounds; ++round)
     for (const char* kind : {"ball", "box", "rounded_box", "capsule"}) {
       const double sigma = round % 2 ? 0.5 : 0.25;
@@ -46,18 +49,26 @@ void check_dyadic(std::uint64_t salt, int rounds) {
       ASSERT_EQ(r.violated, 0u) << r.first << "\n" << scene.dump();
       for_each_cell<n>(frame, 0, [&](const Index<n>& p) {
         const oracle::Bracket d = exact.exact_distance(as_vector<n>(frame.centre_point(p)));
-        through_centres += d.lo == 0 && d.hi == 0 ? 1 : 0;
+        if (d.lo != 0 || d.hi != 0) return;
+        ++through_centres;
+        if (std::string(kind) == "capsule") return;
+        ++decided_on_boundary;
+        EXPECT_EQ(bir.value(p), 1)
+            << cell_text<n>(p, frame.centre_point(p), bir.value(p)) << ": on the boundary\n"
+            << scene.dump();
       });
+      if (::testing::Test::HasFailure()) return;
     }
-  EXPECT_GT(through_centres, 0u);
-  std::printf("[ info ] n=%d dyadic: %zu centres on the boundary\n", n, through_centres);
+  EXPECT_GT(decided_on_boundary, 0u);
+  std::printf("[ info ] n=%d dyadic: %zu centres on the boundary (%zu not of a capsule: 1)\n", n,
+              through_centres, decided_on_boundary);
 }
 
 TEST(ToBir, DyadicBoundariesOnTheGrid2D) {
   check_dyadic<2>(23, static_cast<int>(cases(4, 40)));
 }
 TEST(ToBir, DyadicBoundariesOnTheGrid3D) {
-  check_dyadic<3>(24, static_cast<int>(cases(1, 10)));
+  check_dyadic<3>(24, static_cast<int>(cases(4, 10)));
 }
 
 TEST(ToBir, CentresDecideTheCells2D) {

@@ -44,7 +44,9 @@
 //
 // An unknown name aborts the program with a message, so a misspelt mutation cannot pass as a
 // caught one. Hooks are applied at the output boundary (finished images and meshes), except the
-// quantiser's and the tape compiler's, so they stay out of the algorithms' code.
+// quantiser's and the tape compiler's and the one-line predicates of the grid-aligned and
+// extreme-shape mutations (to_bir / to_tir's cell rule, cdr_to_tir's ball test, resample's
+// saturated-cells flag): each is the expression it replaces in the real library.
 
 #include <cstdint>
 #include <utility>

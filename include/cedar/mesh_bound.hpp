@@ -44,6 +44,16 @@ class BoundField {
   /// when only "≤ enough?" matters, e.g. against a target error or the largest vertex bound).
   double triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, double enough) const;
 
+  /// A decision, for callers that only need "≤ e?" (the adaptive mesher): true only when
+  /// ε(p) ≤ e is certified, false when it is not (a false answer may be conservative).
+  /// Faster than point(p) <= e: one gather of the balls within e of p, no growing search.
+  bool point_within(const Vec<3>& p, double e) const;
+  /// The same for every point of the closed triangle abc: true only when max ε over it is
+  /// certainly ≤ e (by the single-ball convexity bound or the Lipschitz bound, on subdivided
+  /// pieces as in triangle()); it stops at the first piece that cannot be shown (false).
+  /// Only the balls that can come within e of the triangle are gathered, once.
+  bool triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, double e) const;
+
   /// True when the closed triangle certainly meets no interior and no exterior ball; false when
   /// it meets one or when that cannot be decided (e.g. a degenerate triangle).
   bool triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const;

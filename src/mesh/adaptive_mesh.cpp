@@ -24,11 +24,8 @@
 
 #include "cedar/adaptive_mesh.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -256,11 +253,20 @@ class Surface {
   double h_;
 };
 
+/// The target of the certificate's decisions for an error E: (E − γ/16) / (1 + 1/16), a
+/// little below E. mesh_bound stops refining a triangle once its bound is within 1/16 (relative)
+/// or γ/16 of its vertices' ε (docs/mesh_bound.md), so a triangle decided ≤ this target gets a
+/// mesh_bound value ≤ E, and the reported bound of the result stays ≤ E.
+double decision_target(const Cdr<3>& cdr, double e) {
+  return std::max(0.0, (e - cdr.quant.gamma / 16.0) / (1.0 + 1.0 / 16.0));
+}
+
 class Adapter {
  public:
   Adapter(const Cdr<3>& cdr, Mesh<3>&& mesh, double max_error, const Exec& exec)
       : field_(cdr),
         max_error_(max_error),
+        target_(decision_target(cdr, max_error)),
         exec_(exec),
         pos_(std::move(mesh.vertices)),
         tri_(std::move(mesh.simplices)),
@@ -408,16 +414,11 @@ class Adapter {
     }
     // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
     // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
-    if (p.moved != kNone && !(field_.point(p.moved_to) <= max_error_)) return false;
-    // The triangles' bounds in parallel (inside the caller's arena): the answer is their
-    // conjunction, the same for any thread count and schedule.
-    std::atomic<bool> ok{true};
-    tbb::parallel_for(size_t{0}, p.added.size(), [&](size_t k) {
-      if (!ok.load(std::memory_order_relaxed)) return;
-      if (!(field_.triangle(pts[k][0], pts[k][1], pts[k][2], max_error_) <= max_error_))
-        ok.store(false, std::memory_order_relaxed);
-    });
-    return ok.load();
+    if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
+    // The triangles' decisions, serially in order, stopping at the first that fails.
+    for (size_t k = 0; k < p.added.size(); ++k)
+      if (!field_.triangle_within(pts[k][0], pts[k][1], pts[k][2], target_)) return false;
+    return true;
   }
 
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
@@ -700,6 +701,7 @@ class Adapter {
 
   BoundField field_;
   double max_error_;
+  double target_;  // what the decisions ask for (decision_target)
   const Exec& exec_;
   std::vector<V3> pos_;
   std::vector<Tri> tri_;

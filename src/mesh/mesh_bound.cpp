@@ -264,6 +264,139 @@ double side_bound(std::vector<Ball> balls, const V3& a, const V3& b, const V3& c
   return std::min(best + slack, out);
 }
 
+// ---- the decision "≤ e?" ------------------------------------------------------------------------
+
+/// The state of one decision: the balls of one side gathered once for the whole triangle, and a
+/// pool of (ball, its approximate gap at the piece's centroid) lists: each subdivision level
+/// appends its children's lists and drops them after.
+struct WithinSearch {
+  struct Entry {
+    std::uint32_t ball;
+    double gap;  // ball_gap_approx at the centroid of the piece the list is for
+  };
+  const std::vector<Ball>* balls = nullptr;
+  std::vector<Entry> pool;
+  double e = 0;       // the target
+  double eta = 0;     // midpoint rounding per level
+  double margin = 0;  // far above the plain arithmetic's error in the pruning judgements
+  int max_depth = 4;
+};
+
+V3 centroid(const V3& a, const V3& b, const V3& c) noexcept {
+  V3 g;
+  for (int i = 0; i < 3; ++i) g[i] = (a[i] + b[i] + c[i]) / 3.0;
+  return g;
+}
+
+/// True only when max over the closed triangle abc of d(·, ∪ balls) ≤ e is certified, for the
+/// balls of pool[begin, end): those that may come within e of some point of abc (any other ball
+/// is farther than e from all of it and cannot help). As side_bound: the single-ball convexity
+/// bound max_v g_β(v), or the Lipschitz bound d(v, β) + max_w ‖v − w‖, plus level·η; otherwise
+/// the four children, each of which must pass (stopping at the first that does not). A ball can
+/// give a bound ≤ e only if g_β(centroid) ≤ e (g_β is convex, so its value at the centroid is at
+/// most the largest at the vertices; and it is 1-Lipschitz, and the centroid is within the
+/// longest edge of every vertex), so only those are judged (approximately: a misjudged ball only
+/// makes the answer more often false, never a wrong true).
+bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& a, const V3& b,
+                 const V3& c, int level) {
+  const std::vector<Ball>& balls = *s.balls;
+  const double limit = s.e + s.margin;
+  const double ab = distance_up(a, b), bc = distance_up(b, c), ca = distance_up(c, a);
+  const double reach[3] = {std::max(ab, ca), std::max(ab, bc), std::max(bc, ca)};
+  const V3* vertex[3] = {&a, &b, &c};
+  const double slack = level * s.eta;  // rounded up (upward scope)
+  std::uint32_t win = 0, near[3] = {0, 0, 0};
+  double win_gap = kInf, near_gap[3] = {kInf, kInf, kInf};
+  for (std::size_t k = begin; k < end; ++k) {
+    if (s.pool[k].gap > limit) continue;  // cannot give a bound ≤ e here
+    const std::uint32_t id = s.pool[k].ball;
+    const Ball& ball = balls[id];
+    const double gv[3] = {ball_gap_approx(ball, a), ball_gap_approx(ball, b),
+                          ball_gap_approx(ball, c)};
+    for (int v = 0; v < 3; ++v) {
+      if (gv[v] < near_gap[v]) {
+        near_gap[v] = gv[v];
+        near[v] = id;
+      }
+    }
+    const double worst = std::max(gv[0], std::max(gv[1], gv[2]));
+    if (worst < win_gap) {
+      win_gap = worst;
+      win = id;
+    }
+  }
+  if (win_gap <= limit) {
+    const Ball& w = balls[win];
+    const double best = std::max(ball_gap_up(w, a), std::max(ball_gap_up(w, b), ball_gap_up(w, c)));
+    if (best + slack <= s.e) return true;
+  }
+  for (int v = 0; v < 3; ++v) {
+    if (!(near_gap[v] + reach[v] <= limit)) continue;
+    if (ball_gap_up(balls[near[v]], *vertex[v]) + reach[v] + slack <= s.e) return true;
+  }
+  if (level >= s.max_depth) return false;
+  const V3 mab = midpoint(a, b), mbc = midpoint(b, c), mca = midpoint(c, a);
+  const std::array<std::array<V3, 3>, 4> children{
+      {{a, mab, mca}, {mab, b, mbc}, {mca, mbc, c}, {mab, mbc, mca}}};
+  for (const auto& t : children) {
+    const V3 cg = centroid(t[0], t[1], t[2]);
+    double rho = 0;
+    for (const V3& v : t) rho = std::max(rho, distance_up(cg, v));
+    const std::size_t first = s.pool.size();
+    bool any = false;  // some ball may give this child a bound ≤ e
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t id = s.pool[k].ball;
+      const double gap = ball_gap_approx(balls[id], cg);
+      if (gap - rho <= limit) {
+        s.pool.push_back({id, gap});
+        any = any || gap <= limit;
+      }
+    }
+    const std::size_t last = s.pool.size();
+    const bool ok = any && side_within(s, first, last, t[0], t[1], t[2], level + 1);
+    s.pool.resize(first);
+    if (!ok) return false;
+  }
+  return true;
+}
+
+/// point_within / triangle_within (inside the upward scope; vertices checked): one gather of
+/// the balls within e of the point, or within e + ρ of the triangle's centroid g (ρ: g's
+/// farthest vertex, rounded up), so every ball that comes within e of the triangle is there.
+template <class Values>
+bool triangle_within_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& a,
+                        const V3& b, const V3& c, double e) {
+  if (!(e >= 0.0)) return false;
+  V3 g;
+  double scale = 0;
+  for (int i = 0; i < 3; ++i) {
+    g[i] = (a[i] + b[i] + c[i]) / 3.0;
+    scale = std::max(scale, std::max(std::fabs(a[i]), std::max(std::fabs(b[i]), std::fabs(c[i]))));
+  }
+  const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
+  Index<3> lo, hi;
+  if (!cell_window(cdr.frame, g, g, reach + e + rho, lo, hi)) return false;
+  if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
+  if (!values.covers(lo, hi)) return triangle_within_in(cdr, reach, ImageValues{&cdr}, a, b, c, e);
+  Candidates cand;
+  for_each_near_ball(cdr, values, lo, hi, g, e + rho,
+                     [&](const Ball& ball, int side) { cand.side[side].push_back(ball); });
+  WithinSearch s;
+  s.e = e;
+  s.eta = scale * 0x1p-50;
+  s.margin = 1e-9 * (e + cdr.frame.sigma) + 1e-12 * (scale + cdr.frame.sigma);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<Ball>& balls = cand.side[k];
+    if (balls.empty()) return false;
+    s.balls = &balls;
+    s.pool.clear();
+    for (std::size_t i = 0; i < balls.size(); ++i)
+      s.pool.push_back({static_cast<std::uint32_t>(i), ball_gap_approx(balls[i], g)});
+    if (!side_within(s, 0, balls.size(), a, b, c, 0)) return false;
+  }
+  return true;
+}
+
 /// A certified upper bound of ε(p) from the balls near p, read through `values` (inside the
 /// upward scope; p checked). Windows of growing threshold t: the balls skipped (outside the
 /// window, or filtered by for_each_near_ball) are more than t from p, so once both sides are ≤ t
@@ -441,6 +574,36 @@ double BoundField::triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
   check_point(c, "c");
   RoundingScope scope(RoundingScope::Mode::upward);
   return triangle_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c, enough);
+}
+
+bool BoundField::point_within(const Vec<3>& p, double e) const {
+  check_point(p, "point");
+  if (!(e >= 0.0)) return false;
+  RoundingScope scope(RoundingScope::Mode::upward);
+  Index<3> lo, hi;
+  if (!cell_window(cdr_->frame, p, p, reach_ + e, lo, hi)) {
+    detail::fail("mesh_bound", "point", "lies more than 2^40 cells from the image's origin");
+  }
+  if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
+  bool found[2] = {false, false};
+  for_each_near_ball(*cdr_, ImageValues{cdr_}, lo, hi, p, e, [&](const Ball& b, int side) {
+    if (!found[side] && ball_gap_up(b, p) <= e) found[side] = true;
+  });
+  return found[0] && found[1];
+}
+
+bool BoundField::triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
+                                 double e) const {
+  check_point(a, "a");
+  check_point(b, "b");
+  check_point(c, "c");
+  RoundingScope scope(RoundingScope::Mode::upward);
+  if (detail::sabotage_bound_vertices_only()) {  // a planted defect (test builds only)
+    const ImageValues v{cdr_};
+    return point_in(*cdr_, reach_, v, a) <= e && point_in(*cdr_, reach_, v, b) <= e &&
+           point_in(*cdr_, reach_, v, c) <= e;
+  }
+  return triangle_within_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c, e);
 }
 
 bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {

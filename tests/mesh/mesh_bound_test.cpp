@@ -253,6 +253,60 @@ TEST(MeshBound, PointBoundAgainstBruteForce) {
   }
 }
 
+// The decisions the adaptive mesher uses (point_within, triangle_within): a true answer is a
+// certificate, checked against the brute-force ε at the samples; and they are not much more
+// conservative than the bounds (a target a little above point() / triangle() is nearly always
+// met: the decision searches the same kind of bound, stopping early).
+TEST(MeshBound, DecisionsAgainstBruteForce) {
+  auto rng = rng_for(1407);
+  SCOPED_TRACE(seed_note());
+  std::int64_t yes = 0, no = 0, missed = 0, tried = 0;
+  for (const int bits : {4, 8, 16}) {
+    const Cdr<3> cdr = test_ball(2, bits);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    const BoundField field(cdr);
+    std::normal_distribution<double> jitter(0.0, 0.15);
+    std::uniform_real_distribution<double> target(0.02, 0.4);
+    for (std::size_t t = 0; t < mesh.simplices.size(); t += 23) {
+      auto [a, b, c] = corners(mesh, t);
+      if (t % 3 == 1) {  // larger and moved: pieces nearest to different balls
+        for (int i = 0; i < 3; ++i) {
+          b[i] = a[i] + 3 * (b[i] - a[i]) + jitter(rng);
+          c[i] = a[i] + 3 * (c[i] - a[i]) + jitter(rng);
+        }
+      }
+      const double e = target(rng);
+      SCOPED_TRACE("b " + std::to_string(bits) + " triangle " + std::to_string(t) + " e " +
+                   std::to_string(e));
+      // The point decision at the first vertex.
+      const long double at_a = brute_epsilon(cdr, a);
+      if (field.point_within(a, e)) {
+        ASSERT_LE(at_a, e + 1e-12L);
+      } else {
+        ASSERT_GT(at_a, e - 1e-9L) << "point_within is exact up to rounding near the surface";
+      }
+      if (field.triangle_within(a, b, c, e)) {
+        ++yes;
+        for (const V3& q : samples(a, b, c, rng)) ASSERT_LE(brute_epsilon(cdr, q), e + 1e-12L);
+      } else {
+        ++no;
+      }
+      // Not loose: a target 1/64 above the triangle's own bound is met.
+      const double own = field.triangle(a, b, c);
+      ++tried;
+      if (!field.triangle_within(a, b, c, own * (1 + 1.0 / 64) + cdr.quant.gamma)) ++missed;
+    }
+  }
+  std::printf(
+      "[ info ] triangle_within: %lld certified, %lld not; %lld of %lld missed their "
+      "own bound + 1/64\n",
+      static_cast<long long>(yes), static_cast<long long>(no), static_cast<long long>(missed),
+      static_cast<long long>(tried));
+  EXPECT_GT(yes, 0);
+  EXPECT_GT(no, 0);
+  EXPECT_LE(missed * 20, tried);
+}
+
 TEST(MeshBound, DisplacedVertexRaisesTheBound) {
   const int res = 2;
   const double sigma = 1.0 / res;

@@ -5,8 +5,10 @@
 // two triangles) and OpenVDB at the adaptivity whose max vertex error matches the default
 // adaptive mesh's (bisection on adaptivity) —, the 1st percentile of the smallest triangle angle,
 // the RMS and max vertex error against the exact sphere, the certified bound, and the times
-// (plain to_mesh, adaptive to_mesh, their ratio). Each mesh is made once (the adaptive meshing
-// takes seconds, not microseconds; the ratios are of single runs on the given threads).
+// (plain to_mesh, adaptive to_mesh, their ratio; then the CPU times of the plain mesh, of its
+// certified bound (the default E needs it) and of the adaptation alone). Each mesh is made once
+// (the adaptive meshing takes seconds, not microseconds; the ratios are of single runs on the given
+// threads).
 //
 //   build/release/bench/adaptive_bench [--res 16,32] [--bits 8,16] [--threads 1]
 
@@ -19,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <string>
 #include <thread>
@@ -88,6 +91,11 @@ Mesh<3> openvdb_mesh(const openvdb::FloatGrid& grid, double adaptivity) {
   return m;
 }
 
+/// The process's CPU time (all threads): on a shared machine wall times mean little.
+double cpu_seconds() {
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
+
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -119,12 +127,20 @@ int main(int argc, char** argv) {
         cedar::MeshOptions options;
         options.exec.threads = threads;
         const auto t0 = Clock::now();
+        const double c0 = cpu_seconds();
         const Mesh<3> plain = cedar::to_mesh<3>(cdr, options);
         const auto t1 = Clock::now();
-        options.adaptive = true;
+        const double c1 = cpu_seconds();
+        // adaptive_mesh's two steps, timed apart: the plain mesh's bound (for the default E)
+        // and the adaptation. Together they are adaptive_mesh(cdr, {.adaptive = true}).
         cedar::AdaptiveStats stats;
-        const Mesh<3> adaptive = cedar::adaptive_mesh(cdr, options, &stats);
+        stats.plain_bound = cedar::mesh_bound(cdr, plain, options.exec).hausdorff_bound;
+        const double c2 = cpu_seconds();
+        const double e = cedar::default_max_error(cdr, stats.plain_bound);
+        const Mesh<3> adaptive = cedar::adapt_mesh(cdr, plain, e, options.exec, &stats);
         const auto t2 = Clock::now();
+        const double c3 = cpu_seconds();
+        options.adaptive = true;
         options.max_error = sigma / 4;
         const Mesh<3> quarter = cedar::adaptive_mesh(cdr, options);
         const cedar::MeshBound bound = cedar::mesh_bound(cdr, adaptive);
@@ -145,6 +161,10 @@ int main(int argc, char** argv) {
             bound.min_angle_p1, cedar::min_angle_percentile(vdb0), ea.rms, ev.rms, ep.rms, ea.max,
             bound.hausdorff_bound, seconds(t0, t1), seconds(t1, t2),
             seconds(t1, t2) / seconds(t0, t1));
+        std::printf(
+            "     CPU s: plain %.3f, its bound %.3f, adaptation %.3f; (bound + adaptation) / plain "
+            "%.1f, adaptation / plain %.1f\n",
+            c1 - c0, c2 - c1, c3 - c2, (c3 - c1) / (c1 - c0), (c3 - c2) / (c1 - c0));
         std::printf(
             "     (E %.4g = max(1.5 x plain bound %.4g, sigma/4); OpenVDB adaptivity %.4f "
             "matches the max vertex error %.3g)\n",

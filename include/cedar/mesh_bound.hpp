@@ -26,7 +26,8 @@ namespace cedar {
 /// int K / ext K = unions of the certified interior / exterior balls (surround included).
 /// ε(p) = max(d(p, int K), d(p, ext K)) ≥ d(p, ∂A) (issue 14's lemma).
 ///
-/// Thread-safe (const methods only, no mutable state); cheap to construct.
+/// Thread-safe (const methods; the only state is a per-thread cache of values read, the same
+/// answers with or without it); cheap to construct.
 class BoundField {
  public:
   explicit BoundField(const Cdr<3>& cdr);  // keeps a reference; precomputes what it needs
@@ -66,6 +67,10 @@ class BoundField {
  private:
   const Cdr<3>* cdr_;
   double reach_ = 0;  // rad(m) rounded up: no ball is larger
+  // Names this field's values for a per-thread cache of the cells read last (point_within and
+  // triangle_within read a window of cells once for many nearby queries; the cache holds copies
+  // of the CDR's values, so the answers are the same with or without it).
+  std::uint64_t id_ = 0;
 };
 
 struct MeshBound {

@@ -415,8 +415,13 @@ class Adapter {
     // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
     // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
     if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
-    // The triangles' decisions, serially in order, stopping at the first that fails.
+    // The triangles' decisions, serially, stopping at the first that fails: the largest first
+    // (it is the likeliest to fail), ties by position in the proposal.
+    std::vector<std::pair<double, size_t>> order(p.added.size());
     for (size_t k = 0; k < p.added.size(); ++k)
+      order[k] = {-norm(normal(pts[k][0], pts[k][1], pts[k][2])), k};
+    std::sort(order.begin(), order.end());
+    for (const auto& [area, k] : order)
       if (!field_.triangle_within(pts[k][0], pts[k][1], pts[k][2], target_)) return false;
     return true;
   }

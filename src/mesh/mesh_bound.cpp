@@ -70,13 +70,8 @@ CEDAR_KERNEL double ball_gap_up(const Ball& b, const V3& v) noexcept {
 
 /// The same in plain arithmetic (to steer the search only).
 inline double ball_gap_approx(const Ball& b, const V3& v) noexcept {
-  double s = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double c =
-        0.5 * (b.centre[static_cast<std::size_t>(i)].lo + b.centre[static_cast<std::size_t>(i)].hi);
-    s += (v[i] - c) * (v[i] - c);
-  }
-  return std::sqrt(s) - b.r_lo;
+  const double x = v[0] - b.mid[0], y = v[1] - b.mid[1], z = v[2] - b.mid[2];
+  return std::sqrt(x * x + y * y + z * z) - b.r_lo;
 }
 
 /// ‖a − b‖ rounded up.
@@ -166,13 +161,22 @@ void for_each_near_ball(const Cdr<3>& cdr, const Values& values, const Index<3>&
   const double sigma = cdr.frame.sigma, gamma = cdr.quant.gamma;
   const double margin = 1e-9 * (reach + sigma) +
                         1e-12 * (std::fabs(g[0]) + std::fabs(g[1]) + std::fabs(g[2]) + sigma);
+  // No ball is larger than rad(m) = γ(m − ½): a cell farther than that plus the reach from g
+  // fails the test below, so each row is scanned only where it can pass (with a cell to spare).
+  const double largest = gamma * (static_cast<double>(cdr.quant.m) - 0.5) + reach + margin;
+  const double largest2 = largest * largest;
   Index<3> q;
   for (q[2] = lo[2]; q[2] < hi[2]; ++q[2]) {
     const double dz = g[2] - (cdr.frame.origin[2] + sigma * (static_cast<double>(q[2]) + 0.5));
     for (q[1] = lo[1]; q[1] < hi[1]; ++q[1]) {
       const double dy = g[1] - (cdr.frame.origin[1] + sigma * (static_cast<double>(q[1]) + 0.5));
       const double dyz = dy * dy + dz * dz;
-      for (q[0] = lo[0]; q[0] < hi[0]; ++q[0]) {
+      if (dyz > largest2 * (1 + 1e-9)) continue;
+      const double half = std::sqrt(std::max(0.0, largest2 - dyz)) / sigma + 1.0;
+      const double mid = (g[0] - cdr.frame.origin[0]) / sigma - 0.5;
+      const auto x0 = std::max(lo[0], static_cast<std::int64_t>(std::floor(mid - half)));
+      const auto x1 = std::min(hi[0], static_cast<std::int64_t>(std::ceil(mid + half)) + 1);
+      for (q[0] = x0; q[0] < x1; ++q[0]) {
         const std::int32_t u = values(q);
         if (u == 0) continue;
         const double dx = g[0] - (cdr.frame.origin[0] + sigma * (static_cast<double>(q[0]) + 0.5));
@@ -390,6 +394,7 @@ bool triangle_within_in(const Cdr<3>& cdr, double reach, const Values& values, c
     if (balls.empty()) return false;
     s.balls = &balls;
     s.pool.clear();
+    s.pool.reserve(8 * balls.size());
     for (std::size_t i = 0; i < balls.size(); ++i)
       s.pool.push_back({static_cast<std::uint32_t>(i), ball_gap_approx(balls[i], g)});
     if (!side_within(s, 0, balls.size(), a, b, c, 0)) return false;
@@ -555,7 +560,44 @@ bool separates_in(const Cdr<3>& cdr, double reach, const Values& values, const V
 // ---- BoundField
 // ----------------------------------------------------------------------------------
 
-BoundField::BoundField(const Cdr<3>& cdr) : cdr_(&cdr), reach_(cdr.quant.rad(cdr.quant.m).hi) {}
+namespace {
+
+std::atomic<std::uint64_t> next_field_id{1};
+
+/// The cells one thread read last for a BoundField (point_within, triangle_within): queries
+/// come in groups around one place (the triangles of one proposed change), so a window with a
+/// few cells to spare serves most of them. A copy of the CDR's values: answers never depend on it.
+struct CachedCells {
+  std::uint64_t owner = 0;
+  detail::Window<3> window;
+};
+thread_local CachedCells cached_cells;
+
+/// The values for the cells lo ≤ q < hi of `field`'s CDR: the thread's cached window when it
+/// covers them, else a new one read around them (nullptr when the box is too large to cache).
+const detail::Window<3>* cells_for(const Cdr<3>& cdr, std::uint64_t id, const Index<3>& lo,
+                                   const Index<3>& hi) {
+  CachedCells& c = cached_cells;
+  if (c.owner == id && WindowValues{&c.window}.covers(lo, hi)) return &c.window;
+  constexpr std::int64_t kSpare = 4;  // cells on every side, for the next queries nearby
+  Index<3> wlo, extent;
+  std::int64_t cells = 1;
+  for (int i = 0; i < 3; ++i) {
+    wlo[i] = lo[i] - kSpare;
+    extent[i] = hi[i] - lo[i] + 2 * kSpare;
+    cells *= extent[i];
+  }
+  if (cells > (std::int64_t{1} << 18)) return nullptr;
+  c.owner = 0;  // invalid while it is refilled (fill_window may throw)
+  detail::fill_window<3>(cdr, wlo, extent, c.window);
+  c.owner = id;
+  return &c.window;
+}
+
+}  // namespace
+
+BoundField::BoundField(const Cdr<3>& cdr)
+    : cdr_(&cdr), reach_(cdr.quant.rad(cdr.quant.m).hi), id_(next_field_id.fetch_add(1)) {}
 
 double BoundField::point(const Vec<3>& p) const {
   check_point(p, "point");
@@ -586,9 +628,14 @@ bool BoundField::point_within(const Vec<3>& p, double e) const {
   }
   if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
   bool found[2] = {false, false};
-  for_each_near_ball(*cdr_, ImageValues{cdr_}, lo, hi, p, e, [&](const Ball& b, int side) {
+  const auto look = [&](const Ball& b, int side) {
     if (!found[side] && ball_gap_up(b, p) <= e) found[side] = true;
-  });
+  };
+  if (const detail::Window<3>* w = cells_for(*cdr_, id_, lo, hi)) {
+    for_each_near_ball(*cdr_, WindowValues{w}, lo, hi, p, e, look);
+  } else {
+    for_each_near_ball(*cdr_, ImageValues{cdr_}, lo, hi, p, e, look);
+  }
   return found[0] && found[1];
 }
 
@@ -602,6 +649,14 @@ bool BoundField::triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>&
     const ImageValues v{cdr_};
     return point_in(*cdr_, reach_, v, a) <= e && point_in(*cdr_, reach_, v, b) <= e &&
            point_in(*cdr_, reach_, v, c) <= e;
+  }
+  // The window the decision reads (as triangle_within_in computes it), from the cache.
+  const V3 g = centroid(a, b, c);
+  const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
+  Index<3> lo, hi;
+  if (e >= 0.0 && cell_window(cdr_->frame, g, g, reach_ + e + rho, lo, hi)) {
+    if (const detail::Window<3>* w = cells_for(*cdr_, id_, lo, hi))
+      return triangle_within_in(*cdr_, reach_, WindowValues{w}, a, b, c, e);
   }
   return triangle_within_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c, e);
 }

@@ -12,8 +12,10 @@
 // Every bound here is rounded outward (distances up, radii down) and is an upper bound of ε for
 // any candidate set of balls; the candidate search only decides how tight it is.
 
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "cedar/cdr.hpp"
 #include "cedar/exec.hpp"
@@ -54,6 +56,10 @@ class BoundField {
   /// pieces as in triangle()); it stops at the first piece that cannot be shown (false).
   /// Only the balls that can come within e of the triangle are gathered, once.
   bool triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, double e) const;
+  /// The same for every triangle of `triangles` (true when all are certainly within e): one
+  /// gather of the balls near all of them (they should lie close together, as the triangles of
+  /// one change of a mesh do), then each triangle in order, stopping at the first that fails.
+  bool triangles_within(const std::vector<std::array<Vec<3>, 3>>& triangles, double e) const;
 
   /// True when the closed triangle certainly meets no interior and no exterior ball; false when
   /// it meets one or when that cannot be decided (e.g. a degenerate triangle).

@@ -421,9 +421,10 @@ class Adapter {
     for (size_t k = 0; k < p.added.size(); ++k)
       order[k] = {-norm(normal(pts[k][0], pts[k][1], pts[k][2])), k};
     std::sort(order.begin(), order.end());
-    for (const auto& [area, k] : order)
-      if (!field_.triangle_within(pts[k][0], pts[k][1], pts[k][2], target_)) return false;
-    return true;
+    std::vector<std::array<V3, 3>> ordered;
+    ordered.reserve(order.size());
+    for (const auto& [area, k] : order) ordered.push_back(pts[k]);
+    return field_.triangles_within(ordered, target_);
   }
 
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra

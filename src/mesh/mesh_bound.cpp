@@ -364,41 +364,62 @@ bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& 
   return true;
 }
 
-/// point_within / triangle_within (inside the upward scope; vertices checked): one gather of
-/// the balls within e of the point, or within e + ρ of the triangle's centroid g (ρ: g's
-/// farthest vertex, rounded up), so every ball that comes within e of the triangle is there.
-template <class Values>
-bool triangle_within_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& a,
-                        const V3& b, const V3& c, double e) {
-  if (!(e >= 0.0)) return false;
-  V3 g;
+/// The decision for the closed triangle abc from `cand`, balls that hold every ball within e of
+/// it (inside the upward scope): per side, the balls that may come within e of it (g_β at the
+/// centroid g minus ρ, g's farthest vertex rounded up, at most e), then side_within.
+bool decide_triangle(const Cdr<3>& cdr, const Candidates& cand, const V3& a, const V3& b,
+                     const V3& c, double e, WithinSearch& s) {
+  const V3 g = centroid(a, b, c);
   double scale = 0;
-  for (int i = 0; i < 3; ++i) {
-    g[i] = (a[i] + b[i] + c[i]) / 3.0;
+  for (int i = 0; i < 3; ++i)
     scale = std::max(scale, std::max(std::fabs(a[i]), std::max(std::fabs(b[i]), std::fabs(c[i]))));
-  }
   const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
-  Index<3> lo, hi;
-  if (!cell_window(cdr.frame, g, g, reach + e + rho, lo, hi)) return false;
-  if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
-  if (!values.covers(lo, hi)) return triangle_within_in(cdr, reach, ImageValues{&cdr}, a, b, c, e);
-  Candidates cand;
-  for_each_near_ball(cdr, values, lo, hi, g, e + rho,
-                     [&](const Ball& ball, int side) { cand.side[side].push_back(ball); });
-  WithinSearch s;
   s.e = e;
   s.eta = scale * 0x1p-50;
-  s.margin = 1e-9 * (e + cdr.frame.sigma) + 1e-12 * (scale + cdr.frame.sigma);
+  s.margin = 1e-9 * (e + rho + cdr.frame.sigma) + 1e-12 * (scale + cdr.frame.sigma);
+  const double limit = e + s.margin;
   for (int k = 0; k < 2; ++k) {
     const std::vector<Ball>& balls = cand.side[k];
-    if (balls.empty()) return false;
     s.balls = &balls;
     s.pool.clear();
-    s.pool.reserve(8 * balls.size());
-    for (std::size_t i = 0; i < balls.size(); ++i)
-      s.pool.push_back({static_cast<std::uint32_t>(i), ball_gap_approx(balls[i], g)});
-    if (!side_within(s, 0, balls.size(), a, b, c, 0)) return false;
+    for (std::size_t i = 0; i < balls.size(); ++i) {
+      const double gap = ball_gap_approx(balls[i], g);
+      if (gap - rho <= limit) s.pool.push_back({static_cast<std::uint32_t>(i), gap});
+    }
+    const std::size_t n = s.pool.size();
+    if (n == 0 || !side_within(s, 0, n, a, b, c, 0)) return false;
   }
+  return true;
+}
+
+/// triangles_within (inside the upward scope; vertices checked): one gather of the balls within
+/// e + R of the triangles' vertex mean C (R: C's farthest vertex, rounded up), so every ball
+/// that comes within e of one of them is there; then each triangle in order, stopping at the
+/// first that fails.
+template <class Values>
+bool triangles_within_in(const Cdr<3>& cdr, double reach, const Values& values,
+                         const std::vector<std::array<V3, 3>>& ts, double e) {
+  if (!(e >= 0.0)) return false;
+  if (ts.empty()) return true;
+  V3 centre{};
+  for (const auto& t : ts)
+    for (const V3& v : t)
+      for (int i = 0; i < 3; ++i) centre[i] += v[i];
+  for (int i = 0; i < 3; ++i) centre[i] /= static_cast<double>(3 * ts.size());
+  double radius = 0;
+  for (const auto& t : ts)
+    for (const V3& v : t) radius = std::max(radius, distance_up(centre, v));
+  Index<3> lo, hi;
+  if (!cell_window(cdr.frame, centre, centre, reach + e + radius, lo, hi)) return false;
+  if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
+  if (!values.covers(lo, hi)) return triangles_within_in(cdr, reach, ImageValues{&cdr}, ts, e);
+  Candidates cand;
+  for_each_near_ball(cdr, values, lo, hi, centre, e + radius,
+                     [&](const Ball& ball, int side) { cand.side[side].push_back(ball); });
+  WithinSearch s;
+  s.pool.reserve(8 * std::max(cand.side[0].size(), cand.side[1].size()));
+  for (const auto& t : ts)
+    if (!decide_triangle(cdr, cand, t[0], t[1], t[2], e, s)) return false;
   return true;
 }
 
@@ -579,7 +600,7 @@ const detail::Window<3>* cells_for(const Cdr<3>& cdr, std::uint64_t id, const In
                                    const Index<3>& hi) {
   CachedCells& c = cached_cells;
   if (c.owner == id && WindowValues{&c.window}.covers(lo, hi)) return &c.window;
-  constexpr std::int64_t kSpare = 4;  // cells on every side, for the next queries nearby
+  constexpr std::int64_t kSpare = 2;  // cells on every side, for the next queries nearby
   Index<3> wlo, extent;
   std::int64_t cells = 1;
   for (int i = 0; i < 3; ++i) {
@@ -641,24 +662,40 @@ bool BoundField::point_within(const Vec<3>& p, double e) const {
 
 bool BoundField::triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
                                  double e) const {
-  check_point(a, "a");
-  check_point(b, "b");
-  check_point(c, "c");
+  return triangles_within({{a, b, c}}, e);
+}
+
+bool BoundField::triangles_within(const std::vector<std::array<Vec<3>, 3>>& ts, double e) const {
+  for (const auto& t : ts) {
+    check_point(t[0], "a");
+    check_point(t[1], "b");
+    check_point(t[2], "c");
+  }
   RoundingScope scope(RoundingScope::Mode::upward);
   if (detail::sabotage_bound_vertices_only()) {  // a planted defect (test builds only)
     const ImageValues v{cdr_};
-    return point_in(*cdr_, reach_, v, a) <= e && point_in(*cdr_, reach_, v, b) <= e &&
-           point_in(*cdr_, reach_, v, c) <= e;
+    for (const auto& t : ts)
+      for (const V3& p : t)
+        if (!(point_in(*cdr_, reach_, v, p) <= e)) return false;
+    return true;
   }
-  // The window the decision reads (as triangle_within_in computes it), from the cache.
-  const V3 g = centroid(a, b, c);
-  const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
+  if (!(e >= 0.0)) return false;
+  // The window the decision reads (as triangles_within_in computes it), from the cache.
+  V3 centre{};
+  for (const auto& t : ts)
+    for (const V3& v : t)
+      for (int i = 0; i < 3; ++i) centre[i] += v[i];
+  if (ts.empty()) return true;
+  for (int i = 0; i < 3; ++i) centre[i] /= static_cast<double>(3 * ts.size());
+  double radius = 0;
+  for (const auto& t : ts)
+    for (const V3& v : t) radius = std::max(radius, distance_up(centre, v));
   Index<3> lo, hi;
-  if (e >= 0.0 && cell_window(cdr_->frame, g, g, reach_ + e + rho, lo, hi)) {
+  if (cell_window(cdr_->frame, centre, centre, reach_ + e + radius, lo, hi)) {
     if (const detail::Window<3>* w = cells_for(*cdr_, id_, lo, hi))
-      return triangle_within_in(*cdr_, reach_, WindowValues{w}, a, b, c, e);
+      return triangles_within_in(*cdr_, reach_, WindowValues{w}, ts, e);
   }
-  return triangle_within_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c, e);
+  return triangles_within_in(*cdr_, reach_, ImageValues{cdr_}, ts, e);
 }
 
 bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {

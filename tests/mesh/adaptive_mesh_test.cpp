@@ -270,9 +270,9 @@ TEST(AdaptiveMesh, Examples) {
 TEST(AdaptiveMesh, EnclosedVolumeConverges) {
   // Every point of the mesh lies within E of the sphere (the default E, σ/4 to σ/3 here), so the
   // volume error is at most that of the shell of width E, which falls like σ. Asserted: that
-  // bound, and a smaller error at every halving of σ. Measured (b = 8): relative errors 8.3e-2,
-  // 3.4e-2, 1.4e-2, 6.2e-3 at 1/σ = 1, 2, 4, 8 — order about 1.25, where the plain mesh's is 2
-  // (E, and so the sag of the larger triangles, is proportional to σ).
+  // bound, and a smaller error at every halving of σ. Measured (b = 8): relative errors 7.6e-2,
+  // 3.1e-2, 1.3e-2 at 1/σ = 1, 2, 4 — order about 1.3, where the plain mesh's is 2 (E, and so
+  // the sag of the larger triangles, is proportional to σ: docs/adaptive_mesh.md, "Measured").
   const double exact = 4.0 / 3.0 * std::numbers::pi * 125.0;
   double previous = 1e300;
   std::vector<int> resolutions{1, 2, 4};

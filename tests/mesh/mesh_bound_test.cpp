@@ -297,6 +297,28 @@ TEST(MeshBound, DecisionsAgainstBruteForce) {
       if (!field.triangle_within(a, b, c, own * (1 + 1.0 / 64) + cdr.quant.gamma)) ++missed;
     }
   }
+  // triangles_within over a group (one gather for all) decides as the triangles one by one:
+  // every ball within e of one of them is in the group's gather, met in the same order.
+  {
+    const Cdr<3> cdr = test_ball(2, 8);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    const BoundField field(cdr);
+    std::int64_t groups = 0, certified = 0;
+    for (std::size_t t = 0; t + 6 < mesh.simplices.size(); t += 97) {
+      const double e = 0.05 + 0.01 * static_cast<double>(t % 13);
+      std::vector<std::array<V3, 3>> group;
+      bool each = true;
+      for (std::size_t k = 0; k < 6; ++k) {
+        group.push_back(corners(mesh, t + k));
+        each = each && field.triangle_within(group.back()[0], group.back()[1], group.back()[2], e);
+      }
+      ASSERT_EQ(field.triangles_within(group, e), each) << "triangles " << t << "..+5, e " << e;
+      ++groups;
+      certified += each ? 1 : 0;
+    }
+    EXPECT_GT(certified, 0);
+    EXPECT_LT(certified, groups);
+  }
   std::printf(
       "[ info ] triangle_within: %lld certified, %lld not; %lld of %lld missed their "
       "own bound + 1/64\n",

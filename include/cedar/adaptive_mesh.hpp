@@ -3,7 +3,7 @@
 // is simplified by edge collapses in the order of a quadric error (Garland–Heckbert 1997) and its
 // shape improved (tangential vertex relocation, edge flips raising the smallest angle); a change
 // is kept only if the mesh stays closed, manifold, oriented and free of self-intersections and
-// every triangle it touches has a certified bound BoundField::triangle ≤ E
+// every triangle it touches is certified within E (BoundField::triangles_within)
 // (include/cedar/mesh_bound.hpp): every point of such a triangle is within E of ∂A for every
 // shape A the CDR is correct for. docs/adaptive_mesh.md states the rules.
 
@@ -34,8 +34,9 @@ Mesh<3> adaptive_mesh(const Cdr<3>& cdr, const MeshOptions& options = {},
 
 /// Simplifies and improves `mesh` (closed, manifold, oriented, without self-intersections — a
 /// plain mesh of `cdr`) within the certified bound `max_error`: every triangle created or moved
-/// has BoundField::triangle ≤ max_error; triangles never touched keep their own bound. Serial,
-/// in a fixed order: the same bytes for any thread count.
+/// is certified within max_error (BoundField::triangles_within, with a small margin below it so
+/// that mesh_bound's value stays ≤ max_error); triangles never touched keep their own bound.
+/// Serial, in a fixed order: the same bytes for any thread count.
 Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec& exec = {},
                    AdaptiveStats* stats = nullptr);
 

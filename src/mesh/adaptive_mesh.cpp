@@ -15,7 +15,8 @@
 //   (3) no self-intersection: every new triangle is tested exactly (triangle_intersection.hpp)
 //   against the triangles near it (a spatial hash of triangle boxes) and against the other new
 //   ones;
-//   (4) the certificate: BoundField::triangle(a, b, c) ≤ E for every new triangle.
+//   (4) the certificate: BoundField::triangles_within(new triangles, E′) — every point of every
+//   new triangle certainly within E′ = (E − γ/16)/(1 + 1/16) ≤ E (decision_target).
 // * Order. Collapses come off a priority queue ordered by (quadric cost, u, v); the position is
 //   the quadric's minimiser when it is well conditioned and near the edge, else the better of the
 //   midpoint and the two ends; candidates are tried in order of cost. Flip and relocation sweeps

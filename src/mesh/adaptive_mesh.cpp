@@ -15,7 +15,8 @@
 //   (3) no self-intersection: every new triangle is tested exactly (triangle_intersection.hpp)
 //   against the triangles near it (a spatial hash of triangle boxes) and against the other new
 //   ones;
-//   (4) the certificate: BoundField::triangle(a, b, c) ≤ E for every new triangle.
+//   (4) the certificate: BoundField::triangles_within(new triangles, E′) — every point of every
+//   new triangle certainly within E′ = (E − γ/16)/(1 + 1/16) ≤ E (decision_target).
 // * Order. Collapses come off a priority queue ordered by (quadric cost, u, v); the position is
 //   the quadric's minimiser when it is well conditioned and near the edge, else the better of the
 //   midpoint and the two ends; candidates are tried in order of cost. Flip and relocation sweeps
@@ -24,11 +25,8 @@
 
 #include "cedar/adaptive_mesh.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -256,11 +254,20 @@ class Surface {
   double h_;
 };
 
+/// The target of the certificate's decisions for an error E: (E − γ/16) / (1 + 1/16), a
+/// little below E. mesh_bound stops refining a triangle once its bound is within 1/16 (relative)
+/// or γ/16 of its vertices' ε (docs/mesh_bound.md), so a triangle decided ≤ this target gets a
+/// mesh_bound value ≤ E, and the reported bound of the result stays ≤ E.
+double decision_target(const Cdr<3>& cdr, double e) {
+  return std::max(0.0, (e - cdr.quant.gamma / 16.0) / (1.0 + 1.0 / 16.0));
+}
+
 class Adapter {
  public:
   Adapter(const Cdr<3>& cdr, Mesh<3>&& mesh, double max_error, const Exec& exec)
       : field_(cdr),
         max_error_(max_error),
+        target_(decision_target(cdr, max_error)),
         exec_(exec),
         pos_(std::move(mesh.vertices)),
         tri_(std::move(mesh.simplices)),
@@ -408,16 +415,17 @@ class Adapter {
     }
     // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
     // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
-    if (p.moved != kNone && !(field_.point(p.moved_to) <= max_error_)) return false;
-    // The triangles' bounds in parallel (inside the caller's arena): the answer is their
-    // conjunction, the same for any thread count and schedule.
-    std::atomic<bool> ok{true};
-    tbb::parallel_for(size_t{0}, p.added.size(), [&](size_t k) {
-      if (!ok.load(std::memory_order_relaxed)) return;
-      if (!(field_.triangle(pts[k][0], pts[k][1], pts[k][2], max_error_) <= max_error_))
-        ok.store(false, std::memory_order_relaxed);
-    });
-    return ok.load();
+    if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
+    // The triangles' decisions, serially, stopping at the first that fails: the largest first
+    // (it is the likeliest to fail), ties by position in the proposal.
+    std::vector<std::pair<double, size_t>> order(p.added.size());
+    for (size_t k = 0; k < p.added.size(); ++k)
+      order[k] = {-norm(normal(pts[k][0], pts[k][1], pts[k][2])), k};
+    std::sort(order.begin(), order.end());
+    std::vector<std::array<V3, 3>> ordered;
+    ordered.reserve(order.size());
+    for (const auto& [area, k] : order) ordered.push_back(pts[k]);
+    return field_.triangles_within(ordered, target_);
   }
 
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
@@ -700,6 +708,7 @@ class Adapter {
 
   BoundField field_;
   double max_error_;
+  double target_;  // what the decisions ask for (decision_target)
   const Exec& exec_;
   std::vector<V3> pos_;
   std::vector<Tri> tri_;

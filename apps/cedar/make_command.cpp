@@ -28,6 +28,7 @@
 #include "make_mesh.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "stream_make.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -134,41 +135,6 @@ void report(const MakeArgs& a, const Image& image, const ConvertStats& stats, do
                            << format_number(std::round(seconds * 1000) / 1000) << " s\n";
 }
 
-/// The most memory one chunk of 64^n cells can take in a grid of `width`-byte values (all its
-/// tiles dense, with the chunk's tile table).
-template <int n>
-std::uint64_t worst_chunk_bytes(int width) {
-  return (std::uint64_t{1} << (6 * n)) * static_cast<std::uint64_t>(width) +
-         (std::uint64_t{1} << (3 * n)) * 16 + 256;
-}
-
-/// Whether to stream, and how many chunks a window holds: the windows' worst case (every chunk
-/// dense), twice (the window's image and its compressed frames), plus the bookkeeping that grows
-/// with the whole grid (16 bytes a chunk in each window's grid, 32 in the index), stays within
-/// the budget. Without --memory-limit, --stream uses 1 GiB.
-struct StreamPlan {
-  bool stream = false;
-  std::int64_t chunks = 0, window = 0;
-};
-template <int n>
-StreamPlan plan_stream(const MakeArgs& a, const Frame<n>& frame, int width, int threads) {
-  StreamPlan p;
-  p.chunks = 1;
-  for (int i = 0; i < n; ++i) p.chunks *= (frame.size[i] + kChunkSide - 1) / kChunkSide;
-  const bool native =
-      image_format_of(a.output).value_or(ImageFormat::native) == ImageFormat::native;
-  const std::uint64_t worst = worst_chunk_bytes<n>(width);
-  const std::uint64_t budget = a.memory_bytes ? a.memory_bytes : std::uint64_t{1} << 30;
-  const std::uint64_t fixed = static_cast<std::uint64_t>(p.chunks) * 64 + (std::uint64_t{64} << 20);
-  p.stream = a.stream || (native && a.memory_bytes &&
-                          static_cast<std::uint64_t>(p.chunks) * worst * 2 + fixed > budget);
-  const std::uint64_t room = budget > fixed ? budget - fixed : 0;
-  const std::int64_t least = 2 * std::max(threads, 1);
-  p.window = std::clamp<std::int64_t>(static_cast<std::int64_t>(room / (2 * worst)), least,
-                                      std::max<std::int64_t>(p.chunks, 1));
-  return p;
-}
-
 /// Builds a .cedar window by window of chunks and appends each window as soon as it is done
 /// (make_chunked): the bytes of the in-memory path, with at most one window of chunks in memory.
 /// Unstreamed (cedar-mpi's one window), the report is the in-memory path's.
@@ -206,8 +172,9 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const auto t0 = std::chrono::steady_clock::now();
   const int width = a.kind == "cdr" ? Grid<n>::width_for(Quant::from_delta(delta, a.bits).m) : 1;
-  const StreamPlan plan = plan_stream<n>(
-      a, frame, width, options.exec.effective_threads() > 0 ? options.exec.effective_threads() : 2);
+  const StreamPlan plan =
+      plan_stream<n>(a.stream, a.memory_bytes, a.output, frame, width,
+                     options.exec.effective_threads() > 0 ? options.exec.effective_threads() : 2);
   // Streamed, or (cedar-mpi) a version-2 .cedar whose chunks the ranks compress themselves.
   const bool v2 = image_format_of(a.output).value_or(ImageFormat::native) == ImageFormat::native &&
                   image_write_options().native_version != 1;  // 0: the default, 2
@@ -341,12 +308,12 @@ void add_make_command(CLI::App& app) {
     if (a->stream && image_write_options().native_version == 1)
       throw CLI::ValidationError(
           "--stream writes format version 2 (version 1 is one zstd frame: it cannot stream)");
-    if (a->stream && is_mesh_path(a->scene))
-      throw CLI::ValidationError("--stream applies to scene inputs only (for now)");
     if (is_mesh_path(a->scene)) {
-      MeshMakeArgs m{a->scene,   a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,
-                     a->delta,   a->delta_cells, a->bits, a->threads,
-                     a->thicken, a->domain,      a->json};
+      MeshMakeArgs m{
+          a->scene,       a->output,      a->kind, a->sigma > 0 ? a->sigma : 1.0 / a->res,
+          a->delta,       a->delta_cells, a->bits, a->threads,
+          a->thicken,     a->domain,      a->json, a->stream,
+          a->memory_bytes};
       if (!runs_unsplit_work()) return;  // cedar-mpi: rank 0 makes it alone (docs/mpi.md)
       return make_from_mesh(m);
     }

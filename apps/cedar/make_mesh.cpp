@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <type_traits>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +22,7 @@
 #include "cedar/mesh_import.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "stream_make.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -45,11 +49,17 @@ Frame<3> frame_of(const Mesh<3>& mesh, const MeshMakeArgs& a, double delta) {
   return frame_covering<3>(box, a.sigma);
 }
 
+/// What the image held in memory: the whole grid, or (streamed) the largest window's.
+struct MeshHeld {
+  std::int64_t dense_tiles = 0;
+  std::size_t memory = 0;
+  bool streamed = false;
+  std::int64_t windows = 0, chunks_per_window = 0;
+};
+
 template <class Image>
-void summary(const MeshMakeArgs& a, const Mesh<3>& mesh, const MeshConverted<Image>& made,
-             double seconds, const std::string& what) {
-  const Image& im = made.image;
-  const MeshConvertStats& s = made.stats;
+void summary(const MeshMakeArgs& a, const Mesh<3>& mesh, const Image& im, const MeshConvertStats& s,
+             const MeshHeld& held, double seconds, const std::string& what) {
   std::error_code ec;  // a FIFO or a device has no size (issue 11, bug 4)
   const std::uint64_t file_bytes =
       std::filesystem::is_regular_file(a.output, ec) ? std::filesystem::file_size(a.output, ec) : 0;
@@ -62,8 +72,8 @@ void summary(const MeshMakeArgs& a, const Mesh<3>& mesh, const MeshConverted<Ima
                         {"size", as_list(im.frame.size)},
                         {"sigma", im.frame.sigma},
                         {"origin", as_list(im.frame.origin)},
-                        {"dense_tiles", im.grid.dense_tiles()},
-                        {"bytes_in_memory", im.grid.memory_bytes()},
+                        {"dense_tiles", held.dense_tiles},
+                        {"bytes_in_memory", held.memory},
                         {"bytes_on_disk", file_bytes},
                         {"cell_evaluations", s.cell_evaluations},
                         {"block_evaluations", s.block_tests},
@@ -81,13 +91,21 @@ void summary(const MeshMakeArgs& a, const Mesh<3>& mesh, const MeshConverted<Ima
       j["m"] = im.quant.m;
       j["bits"] = im.quant.bits;
     }
+    j["streamed"] = held.streamed;
+    if (held.streamed) {
+      j["windows"] = held.windows;
+      j["chunks_per_window"] = held.chunks_per_window;
+    }
     summary_stream(a.output) << j.dump(2) << "\n";
     return;
   }
-  char mb[64];
-  std::snprintf(mb, sizeof mb, "%.3g MB in memory, %.3g MB on disk",
-                static_cast<double>(im.grid.memory_bytes()) / 1e6,
-                static_cast<double>(file_bytes) / 1e6);
+  char mb[160];
+  std::snprintf(
+      mb, sizeof mb, "%.3g MB in memory%s, %.3g MB on disk", static_cast<double>(held.memory) / 1e6,
+      held.streamed
+          ? (" at most (streamed in " + std::to_string(held.windows) + " windows)").c_str()
+          : "",
+      static_cast<double>(file_bytes) / 1e6);
   summary_stream(a.output) << "wrote " << a.output << ": " << what << ", 3-D, " << im.frame.size[0]
                            << " x " << im.frame.size[1] << " x " << im.frame.size[2]
                            << " cells, sigma " << format_number(im.frame.sigma) << "\n"
@@ -96,7 +114,7 @@ void summary(const MeshMakeArgs& a, const Mesh<3>& mesh, const MeshConverted<Ima
                            << (a.thicken > 0 ? ", thickened by " + format_number(a.thicken)
                                              : std::string())
                            << "\n"
-                           << "  " << im.grid.dense_tiles() << " dense tiles, " << mb << "; "
+                           << "  " << held.dense_tiles << " dense tiles, " << mb << "; "
                            << s.cell_evaluations << " cells and " << s.block_tests
                            << " blocks evaluated, " << s.rays << " rays, " << s.unproven_cells
                            << " cells unproven (0) in "
@@ -118,28 +136,65 @@ void make_from_mesh(const MeshMakeArgs& a) {
                        : a.delta_cells > 0 ? a.delta_cells * a.sigma
                                            : default_delta(a.output, a.sigma);
   const Frame<3> frame = frame_of(mesh, a, delta);
-  ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
   options.exec.threads = threads_option(a.threads);  // clamped, as for scenes (issue 11)
+  const int width = a.kind == "cdr" ? Grid<3>::width_for(Quant::from_delta(delta, a.bits).m) : 1;
+  const StreamPlan plan =
+      plan_stream<3>(a.stream, a.memory_bytes, a.output, frame, width,
+                     options.exec.effective_threads() > 0 ? options.exec.effective_threads() : 2);
+  if (plan.stream && a.thicken > 0) {
+    // The thickened solid is computed by the hierarchical path over the whole domain, which does
+    // not take ConvertOptions::chunk_filter: windows would each compute the whole image.
+    throw Error(std::string(a.stream ? "--stream" : "--memory-limit") +
+                ": a thickened mesh (--thicken) is made whole, not window by window; " +
+                (a.stream ? "drop --stream" : "raise --memory-limit") + " (docs/cli.md)");
+  }
+  ProgressBar bar("cedar make " + a.output);
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const MeshSolid solid{a.thicken};
-  const auto finish = [&](const auto& made, const std::string& what) {
+  const auto seconds = [&t0] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // convert(o) → MeshConverted<Image> of the chunks o.chunk_filter admits (all without one).
+  const auto run = [&](const auto& convert, const std::string& what) {
+    using Made = std::decay_t<decltype(convert(options))>;
+    using Image = decltype(Made::image);
+    if (plan.stream) {
+      MeshConvertStats total;
+      const StreamedWindows<Image> w = write_windows<Image, 3>(
+          frame, options, a.output, plan.window, [&](const ConvertOptions& o) {
+            Made made = convert(o);
+            total.triangles = made.stats.triangles;
+            total.block_tests += made.stats.block_tests;
+            total.cell_evaluations += made.stats.cell_evaluations;
+            total.distance_evaluations += made.stats.distance_evaluations;
+            total.rays += made.stats.rays;
+            total.unproven_cells += made.stats.unproven_cells;
+            return std::move(made.image);
+          });
+      bar.finish();
+      summary(a, mesh, w.model, total,
+              MeshHeld{w.dense_tiles, w.largest_window_bytes, true, w.windows, plan.window},
+              seconds(), what);
+      return;
+    }
+    const Made made = convert(options);
     bar.finish();
     write_image(a.output, made.image, image_write_options(a.threads));
     warn_about_output(a.output, made.image);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary(a, mesh, made, seconds, what);
+    summary(a, mesh, made.image, made.stats,
+            MeshHeld{made.image.grid.dense_tiles(), made.image.grid.memory_bytes()}, seconds(),
+            what);
   };
   if (a.kind == "cdr") {
     const Quant q = Quant::from_delta(delta, a.bits);
-    finish(to_cdr_with_stats(mesh, frame, q, options, solid),
-           "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
-               std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)");
+    run([&](const ConvertOptions& o) { return to_cdr_with_stats(mesh, frame, q, o, solid); },
+        "cdr, delta " + format_number(q.delta()) + " (gamma " + format_number(q.gamma) + ", m " +
+            std::to_string(q.m) + ", " + std::to_string(q.bits) + " bits)");
   } else if (a.kind == "tir") {
-    finish(to_tir_with_stats(mesh, frame, options, solid), "tir");
+    run([&](const ConvertOptions& o) { return to_tir_with_stats(mesh, frame, o, solid); }, "tir");
   } else {
-    finish(to_bir_with_stats(mesh, frame, options, solid), "bir");
+    run([&](const ConvertOptions& o) { return to_bir_with_stats(mesh, frame, o, solid); }, "bir");
   }
 }
 

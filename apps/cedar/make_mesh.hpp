@@ -2,6 +2,7 @@
 // cedar make MESH.{stl,obj,ply,3mf} (issue 13, docs/mesh_import.md): the mesh path of `cedar
 // make`, chosen by the input's extension (make_command.cpp keeps the scene path).
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -13,8 +14,10 @@ struct MeshMakeArgs {
   double delta_cells = 0;
   int bits = 8, threads = 0;
   double thicken = 0;
-  std::vector<double> domain;  ///< empty, or x0 y0 z0 x1 y1 z1
-  bool json = false;           ///< --json: the summary as one object (docs/cli.md)
+  std::vector<double> domain;      ///< empty, or x0 y0 z0 x1 y1 z1
+  bool json = false;               ///< --json: the summary as one object (docs/cli.md)
+  bool stream = false;             ///< --stream: window by window of chunks (stream_make.hpp)
+  std::uint64_t memory_bytes = 0;  ///< --memory-limit, 0: none (streams when the image may not fit)
 };
 
 /// True when `path` names a mesh file by its extension (.stl .obj .ply .3mf, any case).

@@ -112,6 +112,30 @@ TEST(StreamMake, RandomScenesGiveTheSameBytes) {
   }
 }
 
+// Meshes (issue 13's inputs) stream through the scan conversion's chunk filter: the same bytes
+// as the whole image, for every kind.
+TEST(StreamMake, MeshesGiveTheSameBytes) {
+  const Dir dir;
+  const std::string bracket = kExamples + "bracket.stl";
+  expect_same_bytes(bracket, "--res 3", dir);
+  expect_same_bytes(bracket, "--res 2 --kind tir", dir);
+  expect_same_bytes(bracket, "--res 2 --kind bir", dir);
+}
+
+// A thickened mesh is made by the hierarchical path, which computes the whole image: refused
+// window by window rather than computing it once a window.
+TEST(StreamMake, RefusesAThickenedMeshWindowByWindow) {
+  const Dir dir;
+  const std::string out = dir.file("t.cedar");
+  for (const char* how : {"--stream", "--memory-limit 1"}) {
+    const CliResult r =
+        run_cli("make " + kExamples + "bracket.stl --res 2 --thicken 0.5 " + how + " -o " + out);
+    EXPECT_EQ(r.status, 1) << how;
+    EXPECT_NE(r.err.find("--thicken"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
 TEST(StreamMake, RefusesWhatItCannotStream) {
   const Dir dir;
   const std::string ball = kExamples + "ball.json";

@@ -76,7 +76,7 @@ std::optional<Certificate> certificate(const MeshArgs& a, const Image& image, co
   } else {
     Certificate c;
     c.triangles = static_cast<std::int64_t>(mesh.simplices.size());
-    c.min_angle_p1 = min_angle_percentile(mesh);
+    c.min_angle_p1 = min_angle_percentile(mesh, 1.0, exec);
     if constexpr (Image::kind == ImageKind::cdr) {
       if (a.certify || a.adaptive) c.bound = mesh_bound(image, mesh, exec);
     }

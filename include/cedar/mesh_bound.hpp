@@ -98,6 +98,7 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec = 
 /// The quality part of MeshBound alone (cheap, no CDR): the smallest interior angle of each
 /// triangle in degrees, and its 1st percentile by the nearest-rank rule (the ⌈N/100⌉-th
 /// smallest; 0 for an empty mesh; a degenerate triangle counts as 0°).
-double min_angle_percentile(const Mesh<3>& mesh, double percent = 1.0);
+/// Parallel over triangles (exec.threads; the same result for any count).
+double min_angle_percentile(const Mesh<3>& mesh, double percent = 1.0, const Exec& exec = {});
 
 }  // namespace cedar

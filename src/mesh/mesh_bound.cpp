@@ -709,34 +709,76 @@ bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<
 // ---- mesh_bound
 // ----------------------------------------------------------------------------------
 
-double min_angle_percentile(const Mesh<3>& mesh, double percent) {
+namespace {
+
+/// The angle at corner o of triangle (o, x, y), in degrees (NaN for a zero edge).
+double corner_angle(const V3& o, const V3& x, const V3& y) {
+  double u[3], w[3];
+  for (int i = 0; i < 3; ++i) {
+    u[i] = x[i] - o[i];
+    w[i] = y[i] - o[i];
+  }
+  const double cx = u[1] * w[2] - u[2] * w[1], cy = u[2] * w[0] - u[0] * w[2],
+               cz = u[0] * w[1] - u[1] * w[0];
+  const double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), d) * (180.0 / M_PI);
+}
+
+/// The smallest of a triangle's three corner angles (a non-finite one counts as 0), computed only
+/// at the corners that can hold it: the smallest angle is opposite the shortest edge, so a corner
+/// whose opposite edge is longer by more than a relative 10⁻³ (in squared length) is skipped —
+/// its angle is then larger by far more than the formula's rounding error. Below 0.01° (where
+/// cancellation in the cross product grows) and for degenerate edges all three are computed. The
+/// result is the same double as the minimum over all three corners.
+double smallest_angle(const V3 (&p)[3]) {
+  double e[3];  // e[k]: the squared length of the edge opposite corner k
+  for (int k = 0; k < 3; ++k) {
+    const V3& x = p[(k + 1) % 3];
+    const V3& y = p[(k + 2) % 3];
+    e[k] = 0;
+    for (int i = 0; i < 3; ++i) e[k] += (x[i] - y[i]) * (x[i] - y[i]);
+  }
+  const double shortest = std::min({e[0], e[1], e[2]});
+  const auto all_three = [&p] {
+    double angle = 180.0;
+    for (int k = 0; k < 3; ++k) {
+      const double a = corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
+      angle = std::min(angle, std::isfinite(a) ? a : 0.0);
+    }
+    return angle;
+  };
+  if (!(shortest > 0) || !std::isfinite(e[0] + e[1] + e[2])) return all_three();
+  double angle = 180.0;
+  for (int k = 0; k < 3; ++k) {
+    if (e[k] > shortest * (1.0 + 1e-3)) continue;
+    const double a = corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
+    angle = std::min(angle, std::isfinite(a) ? a : 0.0);
+  }
+  return angle < 0.01 ? all_three() : angle;
+}
+
+}  // namespace
+
+double min_angle_percentile(const Mesh<3>& mesh, double percent, const Exec& exec) {
   const std::size_t count = mesh.simplices.size();
   if (count == 0) return 0.0;
   std::vector<double> smallest(count, 0.0);
-  for (std::size_t t = 0; t < count; ++t) {
-    const auto& s = mesh.simplices[t];
-    bool ok = true;
-    for (const auto v : s) ok = ok && v < mesh.vertices.size();
-    if (!ok) continue;
-    const V3 p[3] = {mesh.vertices[s[0]], mesh.vertices[s[1]], mesh.vertices[s[2]]};
-    double angle = 180.0;
-    for (int k = 0; k < 3; ++k) {
-      const V3& o = p[k];
-      const V3& x = p[(k + 1) % 3];
-      const V3& y = p[(k + 2) % 3];
-      double u[3], w[3];
-      for (int i = 0; i < 3; ++i) {
-        u[i] = x[i] - o[i];
-        w[i] = y[i] - o[i];
-      }
-      const double cx = u[1] * w[2] - u[2] * w[1], cy = u[2] * w[0] - u[0] * w[2],
-                   cz = u[0] * w[1] - u[1] * w[0];
-      const double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
-      const double a = std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), d) * (180.0 / M_PI);
-      angle = std::min(angle, std::isfinite(a) ? a : 0.0);
+  constexpr std::int64_t kPiece = 1 << 14;  // triangles a task
+  const auto pieces = static_cast<std::int64_t>((count + kPiece - 1) / kPiece);
+  Exec quiet = exec;
+  quiet.progress = nullptr;
+  detail::parallel_chunks_in_arena(pieces, quiet, [&](std::int64_t piece) {
+    const auto first = static_cast<std::size_t>(piece * kPiece);
+    const std::size_t last = std::min(count, first + static_cast<std::size_t>(kPiece));
+    for (std::size_t t = first; t < last; ++t) {
+      const auto& s = mesh.simplices[t];
+      bool ok = true;
+      for (const auto v : s) ok = ok && v < mesh.vertices.size();
+      if (!ok) continue;
+      const V3 p[3] = {mesh.vertices[s[0]], mesh.vertices[s[1]], mesh.vertices[s[2]]};
+      smallest[t] = smallest_angle(p);
     }
-    smallest[t] = angle;
-  }
+  });
   const double p = std::clamp(percent, 0.0, 100.0);
   auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(count)));
   rank = std::clamp<std::size_t>(rank, 1, count);
@@ -819,7 +861,7 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
   }
   MeshBound out;
   out.triangles = static_cast<std::int64_t>(count);
-  out.min_angle_p1 = min_angle_percentile(mesh, 1.0);
+  out.min_angle_p1 = min_angle_percentile(mesh, 1.0, exec);
   if (count == 0) {
     out.separates = true;  // no triangle meets a ball
     return out;

@@ -568,6 +568,86 @@ TEST(MeshBound, MinAnglePercentileByNearestRank) {
   EXPECT_EQ(min_angle_percentile(Mesh<3>{}), 0.0);
 }
 
+// min_angle_percentile skips corners that cannot hold a triangle's smallest angle; the reference
+// here takes the minimum over all three corners (the definition), with the angle written out
+// independently. Random triangles of every shape — equilateral-ish, right isosceles (ties, as
+// marching meshes have), needles, caps, near-degenerate and degenerate ones — must give the same
+// double at every percentile, on 1 and 3 threads.
+TEST(MeshBound, MinAnglePercentileIsTheThreeCornerMinimum) {
+  auto rng = rng_for(1411);
+  SCOPED_TRACE(seed_note());
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto reference = [](const V3& a, const V3& b, const V3& c) {
+    const V3 p[3] = {a, b, c};
+    double smallest = 180.0;
+    for (int k = 0; k < 3; ++k) {
+      const V3 &o = p[k], &x = p[(k + 1) % 3], &y = p[(k + 2) % 3];
+      const double u0 = x[0] - o[0], u1 = x[1] - o[1], u2 = x[2] - o[2];
+      const double w0 = y[0] - o[0], w1 = y[1] - o[1], w2 = y[2] - o[2];
+      const double c0 = u1 * w2 - u2 * w1, c1 = u2 * w0 - u0 * w2, c2 = u0 * w1 - u1 * w0;
+      const double angle =
+          std::atan2(std::sqrt(c0 * c0 + c1 * c1 + c2 * c2), u0 * w0 + u1 * w1 + u2 * w2) *
+          (180.0 / M_PI);
+      smallest = std::min(smallest, std::isfinite(angle) ? angle : 0.0);
+    }
+    return smallest;
+  };
+  Mesh<3> mesh;
+  std::vector<double> expected;
+  for (int t = 0; t < 60000; ++t) {
+    const V3 a{{u(rng), u(rng), u(rng)}};
+    V3 b{{u(rng), u(rng), u(rng)}}, c{{u(rng), u(rng), u(rng)}};
+    const double s = std::pow(10.0, -12.0 * (u(rng) + 1.0) / 2.0);  // 1 .. 1e-12
+    switch (t % 6) {
+      case 0:  // arbitrary
+        break;
+      case 1:  // right isosceles on the lattice directions, scaled and moved (exact ties)
+        b = V3{{a[0] + s, a[1], a[2]}};
+        c = V3{{a[0], a[1] + s, a[2]}};
+        break;
+      case 2:  // a needle: c within s of b
+        c = V3{{b[0] + s * u(rng), b[1] + s * u(rng), b[2] + s * u(rng)}};
+        break;
+      case 3:  // a cap: c within s of the segment's midpoint
+        c = V3{{(a[0] + b[0]) / 2 + s * u(rng), (a[1] + b[1]) / 2 + s * u(rng),
+                (a[2] + b[2]) / 2 + s * u(rng)}};
+        break;
+      case 4:  // nearly isosceles: two edges within a relative s
+        c = V3{{b[0] * (1 + s * u(rng)), b[1], b[2]}};
+        c = V3{{2 * a[0] - c[0], 2 * a[1] - c[1], c[2]}};
+        break;
+      default:  // degenerate: a repeated vertex or three collinear points
+        if (t % 12 == 5) {
+          c = b;
+        } else {
+          c = V3{{a[0] + 2 * (b[0] - a[0]), a[1] + 2 * (b[1] - a[1]), a[2] + 2 * (b[2] - a[2])}};
+        }
+    }
+    const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.insert(mesh.vertices.end(), {a, b, c});
+    mesh.simplices.push_back({base, base + 1, base + 2});
+    expected.push_back(reference(a, b, c));
+  }
+  std::vector<double> sorted = expected;
+  std::sort(sorted.begin(), sorted.end());
+  for (const double percent : {0.0, 0.5, 1.0, 5.0, 16.7, 33.3, 50.0, 66.7, 83.3, 99.0, 100.0}) {
+    auto rank =
+        static_cast<std::size_t>(std::ceil(percent / 100.0 * static_cast<double>(sorted.size())));
+    rank = std::clamp<std::size_t>(rank, 1, sorted.size());
+    for (const int threads : {1, 3}) {
+      const double got = min_angle_percentile(mesh, percent, Exec{.threads = threads});
+      EXPECT_EQ(got, sorted[rank - 1]) << percent << " % on " << threads << " threads";
+    }
+  }
+  // And triangle by triangle: a mesh of one triangle is its own every percentile.
+  for (std::size_t t = 0; t < 3000; ++t) {
+    Mesh<3> one;
+    one.vertices = {mesh.vertices[3 * t], mesh.vertices[3 * t + 1], mesh.vertices[3 * t + 2]};
+    one.simplices = {{0, 1, 2}};
+    ASSERT_EQ(min_angle_percentile(one, 50.0), expected[t]) << "triangle " << t;
+  }
+}
+
 TEST(MeshBound, SameResultForAnyThreadCount) {
   const Cdr<3> cdr = test_ball(2, 8);
   const Mesh<3> mesh = to_mesh<3>(cdr);

@@ -72,6 +72,64 @@ void store_tile(std::byte* at, std::span<const std::int32_t> values,
     std::memcpy(at + k * sizeof(T), &v, sizeof(T));
   }
 }
+
+template <class T>
+T load_as(const std::byte* at, std::size_t k) noexcept {
+  T x;
+  std::memcpy(&x, at + k * sizeof(T), sizeof(T));
+  return x;
+}
+
+/// Zeroes the padding cells of a stored tile of `cells` values (in_grid empty: none) and tells
+/// whether its in-grid cells are all equal, writing their value (0 when there are none) to v0.
+template <class T>
+bool stored_uniform(std::byte* at, std::size_t cells, std::span<const std::uint8_t> in_grid,
+                    std::int32_t& v0) noexcept {
+  if (in_grid.empty()) {
+    const T first = load_as<T>(at, 0);
+    v0 = first;
+    // 8 bytes at a time against the first value repeated (a tile's bytes are a multiple of 8),
+    // 64 bytes between exits.
+    std::uint64_t pattern = 0;
+    for (std::size_t k = 0; k < 8 / sizeof(T); ++k)
+      std::memcpy(reinterpret_cast<unsigned char*>(&pattern) + k * sizeof(T), &first, sizeof(T));
+    const std::size_t words = cells * sizeof(T) / 8;
+    for (std::size_t b = 0; b < words; b += 8) {
+      std::uint64_t diff = 0;
+      const std::size_t end = std::min(words, b + 8);
+      for (std::size_t k = b; k < end; ++k) {
+        std::uint64_t w;
+        std::memcpy(&w, at + 8 * k, 8);
+        diff |= w ^ pattern;
+      }
+      if (diff != 0) return false;
+    }
+    return true;
+  }
+  std::size_t first = cells;
+  for (std::size_t k = 0; k < cells; ++k) {
+    if (!in_grid[k]) {
+      const T zero = 0;
+      std::memcpy(at + k * sizeof(T), &zero, sizeof(T));
+    } else if (first == cells) {
+      first = k;
+    }
+  }
+  if (first == cells) {
+    v0 = 0;
+    return true;
+  }
+  const T v = load_as<T>(at, first);
+  v0 = v;
+  bool same = true;
+  for (std::size_t k = first; k < cells; ++k) same &= !in_grid[k] || load_as<T>(at, k) == v;
+  return same;
+}
+
+template <class T>
+void decode_tile(const std::byte* at, std::span<std::int32_t> values) noexcept {
+  for (std::size_t k = 0; k < values.size(); ++k) values[k] = load_as<T>(at, k);
+}
 }  // namespace
 
 template <int n>
@@ -101,6 +159,65 @@ void Grid<n>::ChunkBuilder::set_values(int tile, std::span<const std::int32_t> v
       break;
   }
   entries_[static_cast<std::size_t>(tile)] = static_cast<std::int32_t>(at / bytes);
+}
+
+static_assert(Grid<1>::kTileCells % 8 == 0, "stored_uniform compares whole 8-byte words");
+
+template <int n>
+std::byte* Grid<n>::ChunkBuilder::begin_stored(int) {
+  const std::size_t bytes = static_cast<std::size_t>(kTileCells) * static_cast<std::size_t>(width_);
+  const std::size_t at = dense_.size();
+  if (dense_.capacity() < at + bytes) dense_.reserve(std::max(2 * dense_.capacity(), at + bytes));
+  dense_.resize(at + bytes);
+  return dense_.data() + at;
+}
+
+template <int n>
+void Grid<n>::ChunkBuilder::end_stored(int tile, std::span<const std::uint8_t> in_grid) {
+  const std::size_t bytes = static_cast<std::size_t>(kTileCells) * static_cast<std::size_t>(width_);
+  const std::size_t at = dense_.size() - bytes;
+  std::byte* values = dense_.data() + at;
+  const auto cells = static_cast<std::size_t>(kTileCells);
+  std::int32_t v0 = 0;
+  bool same;
+  switch (width_) {
+    case 1:
+      same = stored_uniform<std::int8_t>(values, cells, in_grid, v0);
+      break;
+    case 2:
+      same = stored_uniform<std::int16_t>(values, cells, in_grid, v0);
+      break;
+    default:
+      same = stored_uniform<std::int32_t>(values, cells, in_grid, v0);
+      break;
+  }
+  if (same) {
+    dense_.resize(at);
+    set_uniform(tile, v0);
+    return;
+  }
+  entries_[static_cast<std::size_t>(tile)] = static_cast<std::int32_t>(at / bytes);
+}
+
+template <int n>
+void Grid<n>::ChunkBuilder::set_stored(int tile, const std::byte* values,
+                                       std::span<const std::uint8_t> in_grid) {
+  std::byte* at = begin_stored(tile);
+  std::memcpy(at, values, static_cast<std::size_t>(kTileCells) * static_cast<std::size_t>(width_));
+  end_stored(tile, in_grid);
+}
+
+template <int n>
+void Grid<n>::ChunkBuilder::reserve_dense(int tiles) {
+  dense_.reserve(static_cast<std::size_t>(tiles) * static_cast<std::size_t>(kTileCells) *
+                 static_cast<std::size_t>(width_));
+}
+
+template <int n>
+void Grid<n>::ChunkBuilder::clear(std::int32_t fill) {
+  std::fill(entries_.begin(), entries_.end(), -1);
+  palette_.assign(1, fill);
+  dense_.clear();
 }
 
 template <int n>
@@ -240,24 +357,49 @@ std::int32_t Grid<n>::tile_value(const Index<n>& t) const noexcept {
 
 template <int n>
 void Grid<n>::read_tile(const Index<n>& t, std::span<std::int32_t> values) const noexcept {
+  std::int32_t v;
+  const std::byte* stored = stored_tile(t, v);
+  if (stored) {
+    switch (value_bytes_) {
+      case 1:
+        decode_tile<std::int8_t>(stored, values.first(kTileCells));
+        break;
+      case 2:
+        decode_tile<std::int16_t>(stored, values.first(kTileCells));
+        break;
+      default:
+        decode_tile<std::int32_t>(stored, values.first(kTileCells));
+        break;
+    }
+    return;
+  }
+  // Padding cells read as 0 in uniform tiles too, so that tile reads are canonical; only a tile
+  // reaching beyond the grid has any.
+  bool partial = false;
+  for (int i = 0; i < n; ++i) partial = partial || (t[i] + 1) * kTileSide > size_[i];
+  if (!partial) {
+    std::fill(values.begin(), values.begin() + kTileCells, v);
+    return;
+  }
+  std::array<std::uint8_t, kTileCells> mask;
+  Index<n> chunk;
+  for (int i = 0; i < n; ++i) chunk[i] = t[i] / kChunkTiles;
+  in_grid_mask(chunk, local8<n>(t, 0), mask);
+  for (int k = 0; k < kTileCells; ++k)
+    values[static_cast<std::size_t>(k)] = mask[static_cast<std::size_t>(k)] ? v : 0;
+}
+
+template <int n>
+const std::byte* Grid<n>::stored_tile(const Index<n>& t, std::int32_t& value) const noexcept {
   Index<n> p;
   for (int i = 0; i < n; ++i) p[i] = t[i] * kTileSide;
   int tile, cell;
   const Chunk& c = chunk_of(p, tile, cell);
-  const std::int32_t e = c.tiles ? c.tiles->entry(tile) : -1;
-  if (e >= 0) {
-    for (int k = 0; k < kTileCells; ++k)
-      values[static_cast<std::size_t>(k)] = c.tiles->dense_value(e, k);
-    return;
+  if (!c.tiles) {
+    value = c.uniform;
+    return nullptr;
   }
-  const std::int32_t v = c.tiles ? c.tiles->uniform_value(e) : c.uniform;
-  // Padding cells read as 0 in uniform tiles too, so that tile reads are canonical.
-  std::array<std::uint8_t, kTileCells> mask;
-  Index<n> chunk;
-  for (int i = 0; i < n; ++i) chunk[i] = t[i] / kChunkTiles;
-  in_grid_mask(chunk, tile, mask);
-  for (int k = 0; k < kTileCells; ++k)
-    values[static_cast<std::size_t>(k)] = mask[static_cast<std::size_t>(k)] ? v : 0;
+  return c.tiles->stored_tile(tile, value);
 }
 
 template <int n>
@@ -283,6 +425,18 @@ void Grid<n>::set_chunk(const Index<n>& c, ChunkBuilder&& chunk) {
     chunk.dense_.shrink_to_fit();  // growth by doubling would otherwise waste up to half
     chunk.palette_.shrink_to_fit();
     slot.tiles = std::make_unique<ChunkBuilder>(std::move(chunk));
+  }
+}
+
+template <int n>
+void Grid<n>::set_chunk(const Index<n>& c, const ChunkBuilder& chunk) {
+  Chunk& slot = chunks_[static_cast<std::size_t>(chunk_index(c))];
+  std::int32_t v;
+  if (chunk.uniform(v)) {
+    slot.uniform = v;
+    slot.tiles.reset();
+  } else {
+    slot.tiles = std::make_unique<ChunkBuilder>(chunk);  // a vector's copy holds exactly its size
   }
 }
 

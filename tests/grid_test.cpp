@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -110,6 +111,205 @@ TEST(Grid, ChunkBuilderStoresUniformTilesAsOneValue) {
   EXPECT_EQ(Grid<2>::width_for(127), 1);
   EXPECT_EQ(Grid<2>::width_for(128), 2);
   EXPECT_EQ(Grid<2>::width_for(40000), 4);
+}
+
+// ---- the stored form (Grid::stored_tile, ChunkBuilder::set_stored / begin_stored / end_stored,
+// the copying set_chunk) against set_values and an independent decoding of the bytes ----------
+
+/// Value k of a stored tile, decoded here (little-endian two's complement of `width` bytes).
+std::int32_t decode(const std::byte* at, int width, int k) {
+  switch (width) {
+    case 1: {
+      std::int8_t v;
+      std::memcpy(&v, at + k, 1);
+      return v;
+    }
+    case 2: {
+      std::int16_t v;
+      std::memcpy(&v, at + 2 * k, 2);
+      return v;
+    }
+    default: {
+      std::int32_t v;
+      std::memcpy(&v, at + 4 * k, 4);
+      return v;
+    }
+  }
+}
+
+void encode(std::byte* at, int width, int k, std::int32_t value) {
+  const std::int8_t v1 = static_cast<std::int8_t>(value);
+  const std::int16_t v2 = static_cast<std::int16_t>(value);
+  if (width == 1) std::memcpy(at + k, &v1, 1);
+  if (width == 2) std::memcpy(at + 2 * k, &v2, 2);
+  if (width == 4) std::memcpy(at + 4 * k, &value, 4);
+}
+
+/// One random tile: uniform, dense, or dense with all in-grid cells equal and garbage padding
+/// (which every way of storing must turn into a uniform tile).
+std::vector<std::int32_t> random_tile(std::mt19937_64& rng, int cells, std::int32_t limit) {
+  std::vector<std::int32_t> v(static_cast<std::size_t>(cells));
+  const auto value = [&] {
+    return static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(2 * limit + 1)) - limit;
+  };
+  const std::int32_t c = value();
+  switch (rng() % 3) {
+    case 0:  // two values only, at random cells
+      for (auto& x : v) x = rng() % 4 ? c : -c;
+      break;
+    case 1:
+      for (auto& x : v) x = value();
+      break;
+    default:  // one value; padding overwritten with garbage by the caller
+      for (auto& x : v) x = c;
+      break;
+  }
+  return v;
+}
+
+template <int n>
+void stored_form_matches_set_values(std::uint64_t salt, std::int64_t max_side) {
+  using G = Grid<n>;
+  auto rng = test::rng_for(salt);
+  SCOPED_TRACE(test::seed_note());
+  for (int round = 0; round < 6; ++round) {
+    const int width = round % 3 == 0 ? 1 : round % 3 == 1 ? 2 : 4;
+    const std::int32_t limit = width == 1 ? 127 : width == 2 ? 32767 : 2147483647;
+    Index<n> size;
+    for (int i = 0; i < n; ++i)
+      size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+    const std::int32_t fill = static_cast<std::int32_t>(rng() % 5) - 2;
+    // Four grids of the same tiles: by set_values (the reference), by set_stored (padding
+    // garbage), by begin_stored / end_stored, and by one reused builder installed by copy.
+    G ref(size, width, fill), by_copy(size, width, fill), in_place(size, width, fill),
+        reused(size, width, fill);
+    typename G::ChunkBuilder scratch = ref.chunk_builder(fill);
+    const Index<n> chunks = ref.chunk_counts();
+    std::int64_t count = 1;
+    for (int i = 0; i < n; ++i) count *= chunks[i];
+    for (std::int64_t k = 0; k < count; ++k) {
+      Index<n> c;
+      std::int64_t rest = k;
+      for (int i = 0; i < n; ++i) {
+        c[i] = rest % chunks[i];
+        rest /= chunks[i];
+      }
+      auto a = ref.chunk_builder(fill), b = ref.chunk_builder(fill), d = ref.chunk_builder(fill);
+      scratch.clear(fill);
+      if (rng() % 4 == 0) b.reserve_dense(static_cast<int>(rng() % 8));
+      const Index<n> tiles = ref.tile_counts();
+      for (int t = 0; t < G::kTilesPerChunk; ++t) {
+        bool inside = true;
+        for (int i = 0; i < n; ++i) inside = inside && c[i] * 8 + ((t >> (3 * i)) & 7) < tiles[i];
+        if (!inside || rng() % 3 == 0) continue;  // some tiles keep the fill
+        std::array<std::uint8_t, G::kTileCells> mask;
+        ref.in_grid_mask(c, t, mask);
+        bool whole = true;
+        for (auto m : mask) whole = whole && m;
+        std::vector<std::int32_t> v = random_tile(rng, G::kTileCells, limit);
+        std::vector<std::byte> bytes(static_cast<std::size_t>(G::kTileCells * width));
+        for (int j = 0; j < G::kTileCells; ++j) {
+          // Padding: garbage in the stored form (set_values ignores it by the mask anyway).
+          const std::int32_t x = mask[static_cast<std::size_t>(j)]
+                                     ? v[static_cast<std::size_t>(j)]
+                                     : static_cast<std::int32_t>(rng() % 100) + 1;
+          encode(bytes.data(), width, j, x);
+        }
+        a.set_values(t, v, mask);
+        const std::span<const std::uint8_t> in_grid = whole && rng() % 2
+                                                          ? std::span<const std::uint8_t>()
+                                                          : std::span<const std::uint8_t>(mask);
+        b.set_stored(t, bytes.data(), in_grid);
+        std::memcpy(d.begin_stored(t), bytes.data(), bytes.size());
+        d.end_stored(t, in_grid);
+        scratch.set_stored(t, bytes.data(), in_grid);
+      }
+      ref.set_chunk(c, std::move(a));
+      by_copy.set_chunk(c, std::move(b));
+      in_place.set_chunk(c, std::move(d));
+      reused.set_chunk(c, scratch);
+    }
+    for (const G* g : {&by_copy, &in_place, &reused}) {
+      EXPECT_TRUE(*g == ref) << "round " << round;
+      EXPECT_EQ(g->dense_tiles(), ref.dense_tiles()) << "round " << round;
+    }
+    // stored_tile / stored_chunk agree with the value accessors, and their bytes with
+    // read_tile (padding 0); the other grids store the same bytes.
+    std::vector<std::int32_t> values(static_cast<std::size_t>(G::kTileCells));
+    const Index<n> tiles = ref.tile_counts();
+    for (std::int64_t k = 0; k < ref.tile_count(); ++k) {
+      Index<n> t;
+      std::int64_t rest = k;
+      for (int i = 0; i < n; ++i) {
+        t[i] = rest % tiles[i];
+        rest /= tiles[i];
+      }
+      std::int32_t v = 12345, w = 54321;
+      const std::byte* s = ref.stored_tile(t, v);
+      ASSERT_EQ(s == nullptr, ref.tile_uniform(t));
+      ref.read_tile(t, values);
+      if (!s) {
+        EXPECT_EQ(v, ref.tile_value(t));
+      } else {
+        for (int j = 0; j < G::kTileCells; ++j)
+          ASSERT_EQ(decode(s, width, j), values[static_cast<std::size_t>(j)]) << "tile " << k;
+      }
+      for (const G* g : {&by_copy, &in_place, &reused}) {
+        const std::byte* o = g->stored_tile(t, w);
+        ASSERT_EQ(o == nullptr, s == nullptr);
+        if (o) {
+          EXPECT_EQ(std::memcmp(o, s, static_cast<std::size_t>(G::kTileCells * width)), 0);
+        } else {
+          EXPECT_EQ(w, v);
+        }
+      }
+    }
+    for (std::int64_t k = 0; k < count; ++k) {
+      Index<n> c;
+      std::int64_t rest = k;
+      for (int i = 0; i < n; ++i) {
+        c[i] = rest % chunks[i];
+        rest /= chunks[i];
+      }
+      std::int32_t u = 0, v = 0;
+      const auto* chunk = ref.stored_chunk(c, v);
+      EXPECT_EQ(chunk == nullptr, ref.chunk_uniform(c, u));
+      if (!chunk) {
+        EXPECT_EQ(u, v);
+      }
+    }
+  }
+}
+
+TEST(Grid, StoredFormMatchesSetValues1D) {
+  stored_form_matches_set_values<1>(11, 300);
+}
+TEST(Grid, StoredFormMatchesSetValues2D) {
+  stored_form_matches_set_values<2>(12, 150);
+}
+TEST(Grid, StoredFormMatchesSetValues3D) {
+  stored_form_matches_set_values<3>(13, 80);
+}
+TEST(Grid, StoredFormMatchesSetValues4D) {
+  stored_form_matches_set_values<4>(14, 12);
+}
+
+// A stored tile whose values are all equal but one, at any cell, is dense (the
+// word-wise uniformity test must look at every byte), at every width.
+TEST(Grid, SetStoredSeesEveryValue) {
+  for (const int width : {1, 2, 4}) {
+    Grid<3> grid(Index<3>{{8, 8, 8}}, width, 0);
+    for (int last = 0; last < Grid<3>::kTileCells; ++last) {
+      std::vector<std::byte> bytes(static_cast<std::size_t>(Grid<3>::kTileCells * width));
+      for (int j = 0; j < Grid<3>::kTileCells; ++j)
+        encode(bytes.data(), width, j, j == last ? 6 : 5);
+      auto b = grid.chunk_builder(0);
+      b.set_stored(0, bytes.data(), {});
+      grid.set_chunk(Index<3>{}, std::move(b));
+      EXPECT_EQ(grid.dense_tiles(), 1) << "width " << width << " cell " << last;
+      EXPECT_EQ(grid.get(Index<3>{{last % 8, last / 8 % 8, last / 64}}), 6);
+    }
+  }
 }
 
 }  // namespace

@@ -67,6 +67,12 @@ class Grid {
   std::int32_t tile_value(const Index<n>& t) const noexcept;
   /// All 8ⁿ values of a tile, axis 0 fastest; padding cells read as 0.
   void read_tile(const Index<n>& t, std::span<std::int32_t> values) const noexcept;
+  /// A tile in its stored form, with one lookup: a dense tile's 8ⁿ values of value_bytes() bytes
+  /// each (little-endian two's complement as the machine stores int8/16/32, axis 0 fastest,
+  /// padding cells 0), or null for a uniform tile, whose value is then written to `value`. The
+  /// bytes stay valid until the tile's chunk is set again. For code that combines tiles without
+  /// decoding them (src/operations/combine.hpp); ChunkBuilder::set_stored takes this form.
+  const std::byte* stored_tile(const Index<n>& t, std::int32_t& value) const noexcept;
 
   // ---- chunks (the unit of parallel work) ----------------------------------------------------
   /// Chunks per axis: ⌈size / 64⌉.
@@ -87,6 +93,32 @@ class Grid {
     /// stored uniform.
     void set_values(int tile, std::span<const std::int32_t> values,
                     std::span<const std::uint8_t> in_grid);
+    /// Stores a tile given in the stored form of this builder's width (8ⁿ values, as
+    /// Grid::stored_tile gives them; padding cells need not be 0): the same tile as set_values of
+    /// those values gives — uniform when the in-grid cells are equal, else dense with padding 0.
+    /// An empty `in_grid` means every cell of the tile lies in the grid.
+    void set_stored(int tile, const std::byte* values, std::span<const std::uint8_t> in_grid);
+    /// set_stored written in place: begin_stored appends room for tile `tile`'s 8ⁿ values in the
+    /// stored form and returns it; the caller writes every value, then end_stored(tile, in_grid)
+    /// stores the tile as set_stored would. Nothing else may be set in between.
+    std::byte* begin_stored(int tile);
+    void end_stored(int tile, std::span<const std::uint8_t> in_grid);
+    /// Every tile back to uniform `fill`, keeping the storage, so that one builder can build
+    /// chunk after chunk without growing again (install each with the copying set_chunk).
+    void clear(std::int32_t fill);
+    /// Room for `tiles` dense tiles: storing that many never grows the storage, and set_chunk
+    /// installs a builder whose room is exactly used without copying it.
+    void reserve_dense(int tiles);
+    /// Tile `tile` in the stored form, as Grid::stored_tile gives it.
+    const std::byte* stored_tile(int tile, std::int32_t& value) const noexcept {
+      const std::int32_t e = entry(tile);
+      if (e < 0) {
+        value = uniform_value(e);
+        return nullptr;
+      }
+      return dense_at(e);
+    }
+    int value_bytes() const noexcept { return width_; }
     /// True when every tile is uniform with the same value (the chunk collapses to it).
     bool uniform(std::int32_t& value) const noexcept;
 
@@ -97,6 +129,11 @@ class Grid {
       return palette_[static_cast<std::size_t>(-entry - 1)];
     }
     std::int32_t dense_value(std::int32_t entry, int cell) const noexcept;
+    const std::byte* dense_at(std::int32_t entry) const noexcept {
+      return dense_.data() + static_cast<std::size_t>(entry) *
+                                 static_cast<std::size_t>(kTileCells) *
+                                 static_cast<std::size_t>(width_);
+    }
 
     int width_;
     // Per tile: ≥ 0 the index of its dense values; < 0 uniform, with value palette_[−entry − 1].
@@ -105,10 +142,20 @@ class Grid {
     std::vector<std::byte> dense_;       // dense tiles, 8ⁿ values of width_ bytes each
   };
   ChunkBuilder chunk_builder(std::int32_t fill) const { return ChunkBuilder(value_bytes_, fill); }
+  /// Chunk c as stored, with one lookup: its tiles (ChunkBuilder::stored_tile), or null for a
+  /// uniform chunk, whose value is then written to `value`. Valid until the chunk is set again.
+  const ChunkBuilder* stored_chunk(const Index<n>& c, std::int32_t& value) const noexcept {
+    const Chunk& chunk = chunks_[static_cast<std::size_t>(chunk_index(c))];
+    value = chunk.uniform;
+    return chunk.tiles.get();
+  }
   /// Which cells of tile `tile` of chunk `c` lie inside the grid (8ⁿ flags, axis 0 fastest).
   void in_grid_mask(const Index<n>& c, int tile, std::span<std::uint8_t> mask) const noexcept;
   /// Installs a chunk (replacing what was there). Different chunks may be set concurrently.
   void set_chunk(const Index<n>& c, ChunkBuilder&& chunk);
+  /// Installs a copy of a chunk in storage of exactly its size; `chunk` keeps its storage for the
+  /// next chunk (ChunkBuilder::clear).
+  void set_chunk(const Index<n>& c, const ChunkBuilder& chunk);
 
   // ---- statistics ---------------------------------------------------------------------------
   std::int64_t uniform_tiles() const noexcept;

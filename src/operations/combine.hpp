@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -86,24 +87,67 @@ class UniformDecides {
   std::vector<std::atomic<std::int8_t>> table_;
 };
 
+/// One value of a tile in the stored form of width sizeof(T).
+template <class T>
+std::int32_t load_stored(const std::byte* at, int j) noexcept {
+  T v;
+  std::memcpy(&v, at + static_cast<std::size_t>(j) * sizeof(T), sizeof(T));
+  return static_cast<std::int32_t>(v);
+}
+template <class T>
+void store_stored(std::byte* at, int j, std::int32_t value) noexcept {
+  const T v = static_cast<T>(value);
+  std::memcpy(at + static_cast<std::size_t>(j) * sizeof(T), &v, sizeof(T));
+}
+
+/// f over two tiles in the stored form of width sizeof(T) (Grid::stored_tile), written to `out`
+/// in that form; a null tile is uniform with value vx (vy). `out` overlaps neither input (a new
+/// chunk's storage), which lets the compiler vectorise the loops.
+template <class T, int cells, class F>
+void combine_stored(F& f, const std::byte* __restrict x, std::int32_t vx,
+                    const std::byte* __restrict y, std::int32_t vy, std::byte* __restrict out) {
+  if (x && y) {
+    for (int j = 0; j < cells; ++j)
+      store_stored<T>(out, j, f(load_stored<T>(x, j), load_stored<T>(y, j)));
+  } else if (x) {
+    for (int j = 0; j < cells; ++j) store_stored<T>(out, j, f(load_stored<T>(x, j), vy));
+  } else {
+    for (int j = 0; j < cells; ++j) store_stored<T>(out, j, f(vx, load_stored<T>(y, j)));
+  }
+}
+
 /// The grid of f(a[p], b[p]) over a's frame (a and b share it). f is applied to the surround
 /// too by the caller. Uniform chunks / tiles of both give uniform results without visiting cells;
 /// so do uniform chunks / tiles of one input whose value decides f (UniformDecides: constant),
-/// and those whose value makes f the identity take the other input's tile as it is. Only the
-/// tiles dense in both are combined cell by cell. The bytes are those of combining every cell.
+/// and those whose value makes f the identity take the other input's tile as it is stored. The
+/// other tiles are combined in their stored form when the widths agree (no decoding, no
+/// re-encoding: ChunkBuilder::begin_stored), else cell by cell. The bytes are those of combining
+/// every cell. A first pass over a chunk's tiles counts the dense tiles it can have, so that its
+/// storage is allocated once and installed without a copy.
 template <int n, class F>
 Grid<n> combine_grids(const ImageBase<n>& a, const ImageBase<n>& b, int value_bytes,
                       std::int32_t fill, const Exec& exec, F&& f) {
   using G = Grid<n>;
+  using Builder = typename G::ChunkBuilder;
   Grid<n> out(a.frame.size, value_bytes, fill);
   const Index<n> per_axis = out.chunk_counts();
   UniformDecides<F> by_a(f, true, b.grid.value_bytes()), by_b(f, false, a.grid.value_bytes());
+  const bool stored = a.grid.value_bytes() == value_bytes && b.grid.value_bytes() == value_bytes;
+  // What one tile of the result is: uniform `value`, a copy of one input's stored tile, or the
+  // combination of both (sa, sb: the inputs' stored tiles, null when uniform ta, tb).
+  enum class Kind : std::uint8_t { uniform, copy, combine };
+  struct Tile {
+    Kind kind;
+    std::int32_t value, ta, tb;
+    const std::byte *sa, *sb;
+  };
   in_arena(exec, [&] {
     parallel_chunks(out.chunk_count(), exec, [&](std::int64_t k) {
       const Index<n> c = unlinear<n>(k, per_axis);
       std::int32_t va, vb;
-      const bool ua = a.grid.chunk_uniform(c, va), ub = b.grid.chunk_uniform(c, vb);
-      if (ua && ub) {
+      const Builder* ca = a.grid.stored_chunk(c, va);
+      const Builder* cb = b.grid.stored_chunk(c, vb);
+      if (!ca && !cb) {
         out.set_chunk(c, out.chunk_builder(f(va, vb)));
         return;
       }
@@ -115,43 +159,80 @@ Grid<n> combine_grids(const ImageBase<n>& a, const ImageBase<n>& b, int value_by
       for (const bool first : {true, false}) {
         UniformDecides<F>& by = first ? by_a : by_b;
         const std::int32_t v = first ? va : vb;
-        if (!(first ? ua : ub) || by(v) != by.constant) continue;
+        if ((first ? ca : cb) || by(v) != by.constant) continue;
         const std::int32_t value = by.apply(v, 0);
         if (inside || value == fill) {
           out.set_chunk(c, out.chunk_builder(value));
           return;
         }
       }
-      typename G::ChunkBuilder builder = out.chunk_builder(fill);
-      std::vector<std::int32_t> x(static_cast<std::size_t>(G::kTileCells)),
-          y(static_cast<std::size_t>(G::kTileCells));
-      std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
-      for_each_tile_of_chunk<n>(out, c, [&](int t, const Index<n>& tile) {
-        const bool ta = a.grid.tile_uniform(tile), tb = b.grid.tile_uniform(tile);
-        if (ta && tb) {
-          builder.set_uniform(t, f(a.grid.tile_value(tile), b.grid.tile_value(tile)));
-          return;
-        }
-        // One input uniform: its value may decide the tile, or hand it the other's cells.
-        if (ta || tb) {
-          UniformDecides<F>& by = ta ? by_a : by_b;
-          const std::int32_t v = ta ? a.grid.tile_value(tile) : b.grid.tile_value(tile);
+      const auto plan = [&](int t) {
+        Tile p{Kind::combine, 0, va, vb, nullptr, nullptr};
+        if (ca) p.sa = ca->stored_tile(t, p.ta);
+        if (cb) p.sb = cb->stored_tile(t, p.tb);
+        if (!p.sa && !p.sb) {
+          p.kind = Kind::uniform;
+          p.value = f(p.ta, p.tb);
+        } else if (!p.sa || !p.sb) {
+          // One input uniform: its value may decide the tile, or hand it the other's cells.
+          UniformDecides<F>& by = !p.sa ? by_a : by_b;
+          const std::int32_t v = !p.sa ? p.ta : p.tb;
           const std::int8_t d = by(v);
           if (d == by.constant) {
-            builder.set_uniform(t, by.apply(v, 0));
-            return;
-          }
-          if (d == by.identity) {
-            (ta ? b : a).grid.read_tile(tile, y);
-            tile_mask<n>(out, c, t, tile, mask);
-            builder.set_values(t, y, mask);
-            return;
+            p.kind = Kind::uniform;
+            p.value = by.apply(v, 0);
+          } else if (d == by.identity && stored) {
+            p.kind = Kind::copy;
           }
         }
+        return p;
+      };
+      int dense = 0;
+      for_each_tile_of_chunk<n>(
+          out, c, [&](int t, const Index<n>&) { dense += plan(t).kind != Kind::uniform; });
+      Builder builder = out.chunk_builder(fill);
+      builder.reserve_dense(dense);
+      std::vector<std::int32_t> x, y;
+      std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
+      for_each_tile_of_chunk<n>(out, c, [&](int t, const Index<n>& tile) {
+        const Tile p = plan(t);
+        if (p.kind == Kind::uniform) {
+          builder.set_uniform(t, p.value);
+          return;
+        }
+        bool partial = false;
+        for (int i = 0; i < n; ++i)
+          partial = partial || (tile[i] + 1) * G::kTileSide > out.size()[i];
+        if (partial) out.in_grid_mask(c, t, mask);
+        const std::span<const std::uint8_t> in_grid =
+            partial ? std::span<const std::uint8_t>(mask) : std::span<const std::uint8_t>();
+        if (p.kind == Kind::copy) {
+          builder.set_stored(t, p.sa ? p.sa : p.sb, in_grid);
+          return;
+        }
+        if (stored) {
+          std::byte* o = builder.begin_stored(t);
+          switch (value_bytes) {
+            case 1:
+              combine_stored<std::int8_t, G::kTileCells>(f, p.sa, p.ta, p.sb, p.tb, o);
+              break;
+            case 2:
+              combine_stored<std::int16_t, G::kTileCells>(f, p.sa, p.ta, p.sb, p.tb, o);
+              break;
+            default:
+              combine_stored<std::int32_t, G::kTileCells>(f, p.sa, p.ta, p.sb, p.tb, o);
+              break;
+          }
+          builder.end_stored(t, in_grid);
+          return;
+        }
+        // Different widths: decode, combine cell by cell, encode.
+        x.resize(static_cast<std::size_t>(G::kTileCells));
+        y.resize(x.size());
         a.grid.read_tile(tile, x);
         b.grid.read_tile(tile, y);
         for (std::size_t j = 0; j < x.size(); ++j) x[j] = f(x[j], y[j]);
-        tile_mask<n>(out, c, t, tile, mask);
+        if (!partial) mask.fill(1);
         builder.set_values(t, x, mask);
       });
       out.set_chunk(c, std::move(builder));

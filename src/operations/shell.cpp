@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "cedar/convert.hpp"
 #include "cedar/detail/format.hpp"
@@ -93,13 +94,20 @@ Operated<Cdr<n>> shell_with_stats(const Cdr<n>& cdr, double thickness,
   offset_options.exec = options.exec;
   CsgOptions csg_options;
   csg_options.exec = options.exec;
+  // The difference by address (no copy of either image, no statistics of its own): on one frame
+  // the stored-form combination of combine.hpp; the outward shell's input lies on the grown
+  // frame's lattice and is embedded exactly (csg.cpp).
   Cdr<n> s;
   if (!options.outward) {
     const Cdr<n> cavity = offset<n>(cdr, -thickness, offset_options);
-    s = csg<Cdr<n>>(CsgOperation::subtract, {cdr, cavity}, csg_options).image;
+    const Cdr<n>* both[] = {&cdr, &cavity};
+    s = std::move(
+        detail::csg_images<Cdr<n>>(CsgOperation::subtract, both, csg_options, false).image);
   } else {
     const Cdr<n> outer = offset<n>(cdr, thickness, offset_options);
-    s = csg<Cdr<n>>(CsgOperation::subtract, {outer, cdr}, csg_options).image;
+    const Cdr<n>* both[] = {&outer, &cdr};
+    s = std::move(
+        detail::csg_images<Cdr<n>>(CsgOperation::subtract, both, csg_options, false).image);
   }
   for (std::size_t k = 0; k < options.drains.size(); ++k)
     s = drill<n>(s, cdr.frame, options.drains[k], options.exec, k);

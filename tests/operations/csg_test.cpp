@@ -9,8 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <iostream>
 
+#include "cedar/error.hpp"
 #include "cedar/operations.hpp"
 #include "cedar/properties.hpp"
 #include "convert/convert_fixtures.hpp"
@@ -170,6 +172,39 @@ TEST(Csg, AnotherSigmaIsStillCorrect) {
             << " cells, mean loss " << lost / static_cast<double>(total) << " gamma\n";
 }
 
+// --sigma off the input's lattice (docs/operations.md "Another cell size"): certified when
+// rad(m) > σ√n/2 (the surround's saturated cells lie in their own balls, so the distance to the
+// band certifies the new surround), refused with a message otherwise — on or off the lattice,
+// for the new surround would have to be saturated although K certifies nothing at the corners
+// of its surround cells.
+TEST(Csg, OffLatticeSigmaIsCertifiedWhenTheSaturatedCellsLieInTheirBalls) {
+  std::mt19937_64 rng = rng_for(1521);
+  for (std::size_t k = 0; k < cases(2, 6); ++k) {
+    const Pair<2> p = random_pair<2>(rng);  // δ = 2σ: rad(m) ≈ 2σ > σ√2/2
+    const Cdr<2> a = to_cdr<2>(p.sa, p.frame, p.quant), b = to_cdr<2>(p.sb, p.frame, p.quant);
+    CsgOptions o;
+    o.sigma = kSigma<2> * 0.7071067811865476;  // no ratio a/b with b ≤ 64
+    const Cdr<2> u = csg<Cdr<2>>(CsgOperation::unite, {a, b}, o).image;
+    EXPECT_EQ(u.frame.sigma, o.sigma);
+    check_weak<2>(u, json{{"union", {p.a, p.b}}}, "off-lattice " + p.a.dump() + p.b.dump());
+    // δ = 0.4σ < σ√2/2: the surround cannot be saturated on another lattice; refused.
+    const Quant thin = Quant::from_delta(0.4 * kSigma<2>, 8);
+    const Cdr<2> ta = to_cdr<2>(p.sa, p.frame, thin), tb = to_cdr<2>(p.sb, p.frame, thin);
+    for (const double sigma : {o.sigma, kSigma<2> / 2}) {
+      CsgOptions t;
+      t.sigma = sigma;
+      try {
+        (void)csg<Cdr<2>>(CsgOperation::unite, {ta, tb}, t);
+        ADD_FAILURE() << "sigma " << sigma << " with delta 0.4 sigma was not refused";
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot certify the value of the cells outside"),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
+}
+
 template <int n>
 void algebra_on_the_bytes() {
   std::mt19937_64 rng = rng_for(1530 + n);
@@ -244,6 +279,171 @@ TEST(Csg, ShapeAliases) {
             to_cdr<2>(intersection<2>({p.sa, p.sb}), p.frame, p.quant));
   EXPECT_EQ(to_cdr<2>(subtract<2>(p.sa, {p.sb}), p.frame, p.quant),
             to_cdr<2>(difference<2>(p.sa, {p.sb}), p.frame, p.quant));
+}
+
+// ---- the stored-form combination (src/operations/combine.hpp) against the cell-wise rule ----
+// Random CDRs built tile by tile (uniform chunks of ±m, uniform tiles, dense tiles of random
+// values, of ±m only, or of one value), of every value width, on frames whose edge tiles and
+// chunks are partial; b sometimes stored wider than its m needs (the cell-by-cell path). Every
+// result is checked cell by cell against the rule applied to the inputs' values, surround
+// included, and its tiles against the canonical encoding (set_values) of those values.
+
+/// f(p) for every 0 ≤ p < hi, axis 0 fastest.
+template <int n, class F>
+void each_index(const Index<n>& hi, F&& f) {
+  std::int64_t count = 1;
+  for (int i = 0; i < n; ++i) count *= hi[i];
+  for (std::int64_t k = 0; k < count; ++k) {
+    Index<n> p;
+    std::int64_t rest = k;
+    for (int i = 0; i < n; ++i) {
+      p[i] = rest % hi[i];
+      rest /= hi[i];
+    }
+    f(p);
+  }
+}
+
+template <int n>
+Cdr<n> random_image(std::mt19937_64& rng, const Frame<n>& frame, const Quant& q, int width,
+                    std::int32_t surround) {
+  using G = Grid<n>;
+  Cdr<n> k;
+  k.frame = frame;
+  k.quant = q;
+  k.surround = surround;
+  k.grid = G(frame.size, width, surround);
+  const auto value = [&] {
+    switch (rng() % 4) {
+      case 0:
+        return -q.m;
+      case 1:
+        return q.m;
+      default:
+        return static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(2 * q.m + 1)) - q.m;
+    }
+  };
+  const Index<n> chunks = k.grid.chunk_counts(), tiles = k.grid.tile_counts();
+  each_index<n>(chunks, [&](const Index<n>& c) {
+    if (rng() % 3 == 0) {
+      k.grid.set_chunk(c, k.grid.chunk_builder(rng() % 2 ? q.m : -q.m));
+      return;
+    }
+    auto b = k.grid.chunk_builder(surround);
+    std::vector<std::int32_t> v(static_cast<std::size_t>(G::kTileCells));
+    std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
+    for (int t = 0; t < G::kTilesPerChunk; ++t) {
+      bool inside = true;
+      for (int i = 0; i < n; ++i) inside = inside && c[i] * 8 + ((t >> (3 * i)) & 7) < tiles[i];
+      if (!inside) continue;
+      const std::uint64_t kind = rng() % 6;
+      if (kind <= 1) {
+        b.set_uniform(t, kind == 0 ? (rng() % 2 ? q.m : -q.m) : value());
+        continue;
+      }
+      const std::int32_t one = value();
+      for (auto& x : v) x = kind == 2 ? (rng() % 2 ? q.m : -q.m) : kind == 3 ? one : value();
+      k.grid.in_grid_mask(c, t, mask);
+      b.set_values(t, v, mask);
+    }
+    k.grid.set_chunk(c, std::move(b));
+  });
+  return k;
+}
+
+template <int n, class Rule>
+void expect_cellwise(const Cdr<n>& out, const Cdr<n>& a, const Cdr<n>& b, Rule rule,
+                     const std::string& what) {
+  using G = Grid<n>;
+  ASSERT_TRUE(out.frame == a.frame) << what;
+  EXPECT_EQ(out.surround, rule(a.surround, b.surround)) << what;
+  std::int64_t wrong = 0;
+  for_each_cell<n>(a.frame, 1, [&](const Index<n>& p) {  // the ring of surround cells too
+    wrong += out.value(p) != rule(a.value(p), b.value(p));
+  });
+  EXPECT_EQ(wrong, 0) << what;
+  // Canonical tiles: the reference encoding of the rule's values, tile by tile.
+  const Index<n> tiles = out.grid.tile_counts();
+  std::vector<std::int32_t> x(static_cast<std::size_t>(G::kTileCells)), y(x.size());
+  std::array<std::uint8_t, static_cast<std::size_t>(G::kTileCells)> mask;
+  std::int64_t different = 0;
+  each_index<n>(tiles, [&](const Index<n>& t) {
+    a.grid.read_tile(t, x);
+    b.grid.read_tile(t, y);
+    for (std::size_t j = 0; j < x.size(); ++j) x[j] = rule(x[j], y[j]);
+    Index<n> c;
+    int tile = 0;
+    for (int i = n - 1; i >= 0; --i) {
+      c[i] = t[i] / 8;
+      tile = tile * 8 + static_cast<int>(t[i] % 8);
+    }
+    out.grid.in_grid_mask(c, tile, mask);
+    auto ref = out.grid.chunk_builder(0);
+    ref.set_values(tile, x, mask);
+    std::int32_t rv = 0, ov = 0;
+    const std::byte* rs = ref.stored_tile(tile, rv);
+    const std::byte* os = out.grid.stored_tile(t, ov);
+    if ((rs == nullptr) != (os == nullptr)) {
+      ++different;
+    } else if (rs) {
+      different += std::memcmp(rs, os,
+                               static_cast<std::size_t>(G::kTileCells) *
+                                   static_cast<std::size_t>(out.grid.value_bytes())) != 0;
+    } else {
+      different += rv != ov;
+    }
+  });
+  EXPECT_EQ(different, 0) << what << ": tiles stored otherwise than set_values stores them";
+}
+
+template <int n>
+void stored_combination_is_the_cellwise_rule(std::int64_t max_side) {
+  std::mt19937_64 rng = rng_for(1550 + n);
+  for (std::size_t k = 0; k < cases(6, 24); ++k) {
+    const std::int32_t ms[] = {127, 1000, 100000};
+    const std::int32_t m = ms[k % 3];
+    const Quant q = Quant::make(0.01, m, Quant::bits_for(m));
+    Index<n> size;
+    Vec<n> origin;
+    for (int i = 0; i < n; ++i) {
+      size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+      origin[i] = 0.0;
+    }
+    const Frame<n> frame = Frame<n>::make(0.5, origin, size);
+    const int wa = Grid<n>::width_for(m);
+    const int wb = k % 4 == 3 && wa < 4 ? 2 * wa : wa;  // b wider than it needs: cell by cell
+    const std::int32_t sa = rng() % 2 ? m : -m, sb = rng() % 2 ? m : -m;
+    const Cdr<n> a = random_image<n>(rng, frame, q, wa, sa);
+    const Cdr<n> b = random_image<n>(rng, frame, q, wb, sb);
+    const std::string what = seed_note() + " case " + std::to_string(k) + " m " +
+                             std::to_string(m) + " widths " + std::to_string(wa) + "/" +
+                             std::to_string(wb);
+    CsgOptions o;
+    o.exec.threads = 1 + static_cast<int>(k % 2);
+    const auto min = [](std::int32_t x, std::int32_t y) { return std::min(x, y); };
+    const auto max = [](std::int32_t x, std::int32_t y) { return std::max(x, y); };
+    expect_cellwise<n>(unite(a, b, o), a, b, min, what + " union");
+    expect_cellwise<n>(intersect(a, b, o), a, b, max, what + " intersection");
+    expect_cellwise<n>(
+        subtract(a, b, o), a, b, [](std::int32_t x, std::int32_t y) { return std::max(x, -y); },
+        what + " difference");
+    expect_cellwise<n>(
+        complement(a), a, a, [](std::int32_t x, std::int32_t) { return -x; }, what + " complement");
+    expect_cellwise<n>(unite(a, a, o), a, a, min, what + " a ∪ a");
+  }
+}
+
+TEST(Csg, StoredCombinationIsTheCellwiseRule1D) {
+  stored_combination_is_the_cellwise_rule<1>(2000);
+}
+TEST(Csg, StoredCombinationIsTheCellwiseRule2D) {
+  stored_combination_is_the_cellwise_rule<2>(300);
+}
+TEST(Csg, StoredCombinationIsTheCellwiseRule3D) {
+  stored_combination_is_the_cellwise_rule<3>(90);
+}
+TEST(Csg, StoredCombinationIsTheCellwiseRule4D) {
+  stored_combination_is_the_cellwise_rule<4>(20);
 }
 
 }  // namespace

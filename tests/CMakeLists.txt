@@ -51,6 +51,27 @@ function(cedar_test name)
   endif()
 endfunction()
 
+# cedar_release_only(<executable> <test names...>)
+#   Labels single tests of <executable> "unit;release_only": the asan preset excludes the label, so
+#   they run in the release build only (docs/testing.md "Release-only tests" says which and why).
+#   A listed name the built executable does not have is reported when ctest reads the tests, so a
+#   renamed test cannot silently return to the ASan run.
+function(cedar_release_only name)
+  set(script ${CMAKE_CURRENT_BINARY_DIR}/${name}_release_only.cmake)
+  set(body "")
+  foreach(t IN LISTS ARGN)
+    # list(FIND), not IN_LIST: ctest reads this file without the project's policies (CMP0057).
+    string(APPEND body "list(FIND ${name}_TESTS \"${t}\" found)\n"
+                       "if(NOT found EQUAL -1)\n"
+                       "  set_tests_properties(\"${t}\" PROPERTIES LABELS \"unit;release_only\")\n"
+                       "elseif(${name}_TESTS)\n"
+                       "  message(WARNING \"cedar_release_only: ${name} has no test ${t}\")\n"
+                       "endif()\n")
+  endforeach()
+  file(WRITE ${script} "${body}")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${script})
+endfunction()
+
 # ---- the tests (one executable per source file they mirror) ----
 cedar_test(interval_test SOURCES interval_test.cpp LONG)
 cedar_test(tape_test SOURCES tape_test.cpp LONG)
@@ -85,6 +106,9 @@ cedar_test(claims_test SOURCES properties/claims_test.cpp LONG)
 cedar_test(dense_test SOURCES dense_test.cpp)
 cedar_test(native_test SOURCES io/native_test.cpp LONG)
 cedar_test(native_v2_test SOURCES io/native_v2_test.cpp LONG LIBS cedar_native_deps)
+# Version-2 chunks encoded apart and assembled elsewhere (src/io/native_chunks.hpp, cedar-mpi).
+cedar_test(native_chunks_test SOURCES io/native_chunks_test.cpp)
+target_include_directories(native_chunks_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # SPEC §9 interchange: NRRD, MetaImage, OpenVDB level sets; real clients (VTK, pyopenvdb) read
 # the exports (skipped, exit 77, only when the python module is absent).
 cedar_test(nrrd_test SOURCES io/nrrd_test.cpp LIBS cedar_native_deps)
@@ -203,10 +227,13 @@ cedar_mutant_test(tir_to_cdr_test convert/tir_to_cdr_test.cpp)
 # The good build: no mutation, every test passes.
 add_test(NAME sabotage.none.properties_test COMMAND properties_test_mutant)
 add_test(NAME sabotage.none.to_cdr_test COMMAND to_cdr_test_mutant
-         --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D)
+         --gtest_filter=ToCdr.ExactPrimitivesAreValidAndTight2D:ToCdr.CsgScenesAreValid2D:ToCdr.DyadicBoundariesOnTheGrid2D)
 add_test(NAME sabotage.none.interval_test COMMAND interval_test_mutant)
+# shape_test: the entries rely on *Exact* (12 tests, about 30 s of CPU) and both one-sided tests;
+# the good build runs one exact primitive per dimension (the hooks are the same for every kind:
+# RoundingScope and Tape::eval(box); the ball's tape hook is the ball's) and both one-sided tests.
 add_test(NAME sabotage.none.shape_test COMMAND shape_test_mutant
-         --gtest_filter=Shape/ExactPrimitive2D.*/ball:Shape.OneSidedBoundsOfCsgAndOffsets2D)
+         --gtest_filter=Shape/ExactPrimitive2D.*/ball:Shape/ExactPrimitive3D.*/ball:Shape.OneSidedBoundsOfCsgAndOffsets2D:Shape.OneSidedBoundsOfCsgAndOffsets3D)
 set_tests_properties(sabotage.none.interval_test PROPERTIES ENVIRONMENT CEDAR_INTERVAL_TEST_CASES=3000)
 set_tests_properties(sabotage.none.properties_test sabotage.none.to_cdr_test
                      sabotage.none.interval_test sabotage.none.shape_test PROPERTIES
@@ -266,6 +293,39 @@ cedar_mutation(tir_to_cdr_test quantiser_up "TirToCdr.CorrectForTheExtremeShapes
 cedar_mutation(to_cdr_test csg_overclaim "ToCdr.CsgWithTolerancesIsValidForEveryMember2D")
 # Item 10: boundaries on the grid in the other conversions.
 cedar_mutation(tir_to_cdr_test quantiser_up "TirToCdr.DyadicBoundariesOnTheGrid2D")
+# Item 10 (oracles3): mutations that only boundaries on the grid expose — an over-claim at exact
+# ties of the quantiser, a zero distance counted as outside (to_bir, to_tir), the closed ball
+# instead of the open one (cdr_to_tir) — each caught by the dyadic test of its conversion.
+cedar_mutant_test(to_bir_test convert/to_bir_test.cpp)
+cedar_mutant_test(to_tir_test convert/to_tir_test.cpp)
+cedar_mutant_test(cdr_to_tir_test convert/cdr_to_tir_test.cpp)
+cedar_mutant_test(resample_test convert/resample_test.cpp)
+cedar_mutation(to_bir_test zero_outside "ToBir.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(to_tir_test zero_outside "ToTir.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(cdr_to_tir_test quantiser_tie "CdrToTir.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(to_cdr_test quantiser_tie "ToCdr.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(bir_to_cdr_test quantiser_tie "BirToCdr.DyadicBoundariesOnTheGrid2D")
+cedar_mutation(tir_to_cdr_test quantiser_tie "TirToCdr.ExtremeShapesExactly2D")
+cedar_mutation(resample_test quantiser_tie "Resample.DyadicBoundariesOnTheGrid2D")
+# Item 5 (oracles3): the extreme shapes a CDR represents. ball_closed and saturated_always are
+# caught by these and by no test against the made-from shape (docs/testing.md).
+cedar_mutation(cdr_to_tir_test ball_closed "CdrToTir.CorrectForTheExtremeShapesTheCdrRepresents2D")
+cedar_mutation(cdr_to_tir_test ball_closed "CdrToTir.CorrectForTheExtremeShapesTheCdrRepresents3D")
+cedar_mutation(resample_test saturated_always "Resample.CorrectForTheExtremeShapesTheInputRepresents2D")
+cedar_mutation(resample_test saturated_always "Resample.CorrectForTheExtremeShapesTheInputRepresents3D")
+# The good build of each: every test the entries above rely on passes with no mutation.
+foreach(t to_bir_test:ToBir.Dyadic* to_tir_test:ToTir.Dyadic*
+          cdr_to_tir_test:CdrToTir.Dyadic*:CdrToTir.CorrectForTheExtreme*
+          resample_test:Resample.DyadicBoundariesOnTheGrid2D:Resample.CorrectForTheExtreme*
+          bir_to_cdr_test:BirToCdr.Dyadic*:BirToCdr.CorrectAndTightForItsShape3D
+          tir_to_cdr_test:TirToCdr.ExtremeShapesExactly*:TirToCdr.DyadicBoundariesOnTheGrid2D:TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D)
+  string(FIND "${t}" ":" colon)
+  string(SUBSTRING "${t}" 0 ${colon} exe)
+  math(EXPR colon "${colon} + 1")
+  string(SUBSTRING "${t}" ${colon} -1 filter)
+  add_test(NAME sabotage.none.${exe} COMMAND ${exe}_mutant --gtest_filter=${filter})
+  set_tests_properties(sabotage.none.${exe} PROPERTIES LABELS "unit;sabotage")
+endforeach()
 
 endif()  # NOT CEDAR_SANITIZE
 
@@ -351,6 +411,9 @@ endif()  # NOT CEDAR_SANITIZE
 # ---- issue 13: certified images of triangle meshes (tests/mesh_import, oracle: GMP rationals) ----
 find_library(GMPXX_LIBRARY gmpxx REQUIRED)
 cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+# docs/mesh_import.md "Scan conversion": the new path against the hierarchical one, cell by cell.
+cedar_test(scan_convert_test SOURCES mesh_import/scan_convert_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+target_include_directories(scan_convert_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
 endif()
@@ -358,6 +421,15 @@ if(LIB3MF_LIBRARY)
   cedar_test(threemf_test SOURCES mesh_import/threemf_test.cpp LIBS ${GMPXX_LIBRARY})
 endif()
 cedar_test(check_mesh_correct_test SOURCES mesh_import/check_mesh_correct_test.cpp LIBS ${GMPXX_LIBRARY})
+# Issue 18, item 10: meshes whose faces lie on the grid (centres on the mesh, thresholds).
+cedar_test(mesh_dyadic_test SOURCES mesh_import/mesh_dyadic_test.cpp LONG LIBS ${GMPXX_LIBRARY})
+if(NOT CEDAR_SANITIZE)
+  cedar_mutant_test(mesh_dyadic_test mesh_import/mesh_dyadic_test.cpp)
+  target_link_libraries(mesh_dyadic_test_mutant PRIVATE ${GMPXX_LIBRARY})
+  cedar_mutation(mesh_dyadic_test quantiser_tie "MeshDyadic.BoundariesOnTheGridAreCorrectCellByCell")
+  add_test(NAME sabotage.none.mesh_dyadic_test COMMAND mesh_dyadic_test_mutant)
+  set_tests_properties(sabotage.none.mesh_dyadic_test PROPERTIES LABELS "unit;sabotage")
+endif()
 cedar_test(make_mesh_cli_test SOURCES mesh_import/make_mesh_cli_test.cpp)
 target_compile_definitions(make_mesh_cli_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(make_mesh_cli_test cedar_cli)
@@ -391,3 +463,17 @@ if(NOT CEDAR_SANITIZE)
   target_link_libraries(mesh_bound_test_mutant PRIVATE ${GMPXX_LIBRARY})
   cedar_mutation(mesh_bound_test bound_vertices_only "MeshBound.TestBallEveryPointWithinTheBound")
 endif()
+
+# ---- CI budget: single tests that run in the release build only (docs/testing.md) ----
+# Each is the heaviest of a family whose smaller members still run under ASan.
+cedar_release_only(shape_test Shape.WeakOperatorsKeepTheContract3D)
+cedar_release_only(mesh_bound_test MeshBound.RandomCsgScenes MeshBound.TestBallEveryPointWithinTheBound)
+cedar_release_only(cdr_to_mesh_test CdrToMesh.TestBallAtEverySizeAndWidth)
+cedar_release_only(scan_convert_test
+                   ScanConvert.SameValuesAsTheHierarchicalPathOnTheBenchIcosphereAndTheBracket)
+cedar_release_only(render_test RenderFigures.ScriptMakesEveryFigure)
+cedar_release_only(hardening_test Hardening.Bug6ResampledSurroundIsCertifiedOrRefused)
+cedar_release_only(resample_test Resample.CsgScenesStayCorrect3D)
+cedar_release_only(cli_test Cli.MadeImagesOfTheAnalyticExamplesAreValid)
+cedar_release_only(accuracy_study_test QuickStudy.TablesHaveTheColumnsAndFiniteValues
+                   QuickStudy.ErrorsScaleAsSpec8Expects)

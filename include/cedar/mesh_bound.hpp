@@ -12,8 +12,10 @@
 // Every bound here is rounded outward (distances up, radii down) and is an upper bound of ε for
 // any candidate set of balls; the candidate search only decides how tight it is.
 
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "cedar/cdr.hpp"
 #include "cedar/exec.hpp"
@@ -26,7 +28,8 @@ namespace cedar {
 /// int K / ext K = unions of the certified interior / exterior balls (surround included).
 /// ε(p) = max(d(p, int K), d(p, ext K)) ≥ d(p, ∂A) (issue 14's lemma).
 ///
-/// Thread-safe (const methods only, no mutable state); cheap to construct.
+/// Thread-safe (const methods; the only state is a per-thread cache of values read, the same
+/// answers with or without it); cheap to construct.
 class BoundField {
  public:
   explicit BoundField(const Cdr<3>& cdr);  // keeps a reference; precomputes what it needs
@@ -44,6 +47,20 @@ class BoundField {
   /// when only "≤ enough?" matters, e.g. against a target error or the largest vertex bound).
   double triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, double enough) const;
 
+  /// A decision, for callers that only need "≤ e?" (the adaptive mesher): true only when
+  /// ε(p) ≤ e is certified, false when it is not (a false answer may be conservative).
+  /// Faster than point(p) <= e: one gather of the balls within e of p, no growing search.
+  bool point_within(const Vec<3>& p, double e) const;
+  /// The same for every point of the closed triangle abc: true only when max ε over it is
+  /// certainly ≤ e (by the single-ball convexity bound or the Lipschitz bound, on subdivided
+  /// pieces as in triangle()); it stops at the first piece that cannot be shown (false).
+  /// Only the balls that can come within e of the triangle are gathered, once.
+  bool triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c, double e) const;
+  /// The same for every triangle of `triangles` (true when all are certainly within e): one
+  /// gather of the balls near all of them (they should lie close together, as the triangles of
+  /// one change of a mesh do), then each triangle in order, stopping at the first that fails.
+  bool triangles_within(const std::vector<std::array<Vec<3>, 3>>& triangles, double e) const;
+
   /// True when the closed triangle certainly meets no interior and no exterior ball; false when
   /// it meets one or when that cannot be decided (e.g. a degenerate triangle).
   bool triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const;
@@ -56,6 +73,10 @@ class BoundField {
  private:
   const Cdr<3>* cdr_;
   double reach_ = 0;  // rad(m) rounded up: no ball is larger
+  // Names this field's values for a per-thread cache of the cells read last (point_within and
+  // triangle_within read a window of cells once for many nearby queries; the cache holds copies
+  // of the CDR's values, so the answers are the same with or without it).
+  std::uint64_t id_ = 0;
 };
 
 struct MeshBound {

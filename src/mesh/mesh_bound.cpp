@@ -70,13 +70,8 @@ CEDAR_KERNEL double ball_gap_up(const Ball& b, const V3& v) noexcept {
 
 /// The same in plain arithmetic (to steer the search only).
 inline double ball_gap_approx(const Ball& b, const V3& v) noexcept {
-  double s = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double c =
-        0.5 * (b.centre[static_cast<std::size_t>(i)].lo + b.centre[static_cast<std::size_t>(i)].hi);
-    s += (v[i] - c) * (v[i] - c);
-  }
-  return std::sqrt(s) - b.r_lo;
+  const double x = v[0] - b.mid[0], y = v[1] - b.mid[1], z = v[2] - b.mid[2];
+  return std::sqrt(x * x + y * y + z * z) - b.r_lo;
 }
 
 /// ‖a − b‖ rounded up.
@@ -166,13 +161,22 @@ void for_each_near_ball(const Cdr<3>& cdr, const Values& values, const Index<3>&
   const double sigma = cdr.frame.sigma, gamma = cdr.quant.gamma;
   const double margin = 1e-9 * (reach + sigma) +
                         1e-12 * (std::fabs(g[0]) + std::fabs(g[1]) + std::fabs(g[2]) + sigma);
+  // No ball is larger than rad(m) = γ(m − ½): a cell farther than that plus the reach from g
+  // fails the test below, so each row is scanned only where it can pass (with a cell to spare).
+  const double largest = gamma * (static_cast<double>(cdr.quant.m) - 0.5) + reach + margin;
+  const double largest2 = largest * largest;
   Index<3> q;
   for (q[2] = lo[2]; q[2] < hi[2]; ++q[2]) {
     const double dz = g[2] - (cdr.frame.origin[2] + sigma * (static_cast<double>(q[2]) + 0.5));
     for (q[1] = lo[1]; q[1] < hi[1]; ++q[1]) {
       const double dy = g[1] - (cdr.frame.origin[1] + sigma * (static_cast<double>(q[1]) + 0.5));
       const double dyz = dy * dy + dz * dz;
-      for (q[0] = lo[0]; q[0] < hi[0]; ++q[0]) {
+      if (dyz > largest2 * (1 + 1e-9)) continue;
+      const double half = std::sqrt(std::max(0.0, largest2 - dyz)) / sigma + 1.0;
+      const double mid = (g[0] - cdr.frame.origin[0]) / sigma - 0.5;
+      const auto x0 = std::max(lo[0], static_cast<std::int64_t>(std::floor(mid - half)));
+      const auto x1 = std::min(hi[0], static_cast<std::int64_t>(std::ceil(mid + half)) + 1);
+      for (q[0] = x0; q[0] < x1; ++q[0]) {
         const std::int32_t u = values(q);
         if (u == 0) continue;
         const double dx = g[0] - (cdr.frame.origin[0] + sigma * (static_cast<double>(q[0]) + 0.5));
@@ -262,6 +266,161 @@ double side_bound(std::vector<Ball> balls, const V3& a, const V3& b, const V3& c
   }
   // The parent's own bound is certified too: never return more than it.
   return std::min(best + slack, out);
+}
+
+// ---- the decision "≤ e?" ------------------------------------------------------------------------
+
+/// The state of one decision: the balls of one side gathered once for the whole triangle, and a
+/// pool of (ball, its approximate gap at the piece's centroid) lists: each subdivision level
+/// appends its children's lists and drops them after.
+struct WithinSearch {
+  struct Entry {
+    std::uint32_t ball;
+    double gap;  // ball_gap_approx at the centroid of the piece the list is for
+  };
+  const std::vector<Ball>* balls = nullptr;
+  std::vector<Entry> pool;
+  double e = 0;       // the target
+  double eta = 0;     // midpoint rounding per level
+  double margin = 0;  // far above the plain arithmetic's error in the pruning judgements
+  int max_depth = 4;
+};
+
+V3 centroid(const V3& a, const V3& b, const V3& c) noexcept {
+  V3 g;
+  for (int i = 0; i < 3; ++i) g[i] = (a[i] + b[i] + c[i]) / 3.0;
+  return g;
+}
+
+/// True only when max over the closed triangle abc of d(·, ∪ balls) ≤ e is certified, for the
+/// balls of pool[begin, end): those that may come within e of some point of abc (any other ball
+/// is farther than e from all of it and cannot help). As side_bound: the single-ball convexity
+/// bound max_v g_β(v), or the Lipschitz bound d(v, β) + max_w ‖v − w‖, plus level·η; otherwise
+/// the four children, each of which must pass (stopping at the first that does not). A ball can
+/// give a bound ≤ e only if g_β(centroid) ≤ e (g_β is convex, so its value at the centroid is at
+/// most the largest at the vertices; and it is 1-Lipschitz, and the centroid is within the
+/// longest edge of every vertex), so only those are judged (approximately: a misjudged ball only
+/// makes the answer more often false, never a wrong true).
+bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& a, const V3& b,
+                 const V3& c, int level) {
+  const std::vector<Ball>& balls = *s.balls;
+  const double limit = s.e + s.margin;
+  const double ab = distance_up(a, b), bc = distance_up(b, c), ca = distance_up(c, a);
+  const double reach[3] = {std::max(ab, ca), std::max(ab, bc), std::max(bc, ca)};
+  const V3* vertex[3] = {&a, &b, &c};
+  const double slack = level * s.eta;  // rounded up (upward scope)
+  std::uint32_t win = 0, near[3] = {0, 0, 0};
+  double win_gap = kInf, near_gap[3] = {kInf, kInf, kInf};
+  for (std::size_t k = begin; k < end; ++k) {
+    if (s.pool[k].gap > limit) continue;  // cannot give a bound ≤ e here
+    const std::uint32_t id = s.pool[k].ball;
+    const Ball& ball = balls[id];
+    const double gv[3] = {ball_gap_approx(ball, a), ball_gap_approx(ball, b),
+                          ball_gap_approx(ball, c)};
+    for (int v = 0; v < 3; ++v) {
+      if (gv[v] < near_gap[v]) {
+        near_gap[v] = gv[v];
+        near[v] = id;
+      }
+    }
+    const double worst = std::max(gv[0], std::max(gv[1], gv[2]));
+    if (worst < win_gap) {
+      win_gap = worst;
+      win = id;
+    }
+  }
+  if (win_gap <= limit) {
+    const Ball& w = balls[win];
+    const double best = std::max(ball_gap_up(w, a), std::max(ball_gap_up(w, b), ball_gap_up(w, c)));
+    if (best + slack <= s.e) return true;
+  }
+  for (int v = 0; v < 3; ++v) {
+    if (!(near_gap[v] + reach[v] <= limit)) continue;
+    if (ball_gap_up(balls[near[v]], *vertex[v]) + reach[v] + slack <= s.e) return true;
+  }
+  if (level >= s.max_depth) return false;
+  const V3 mab = midpoint(a, b), mbc = midpoint(b, c), mca = midpoint(c, a);
+  const std::array<std::array<V3, 3>, 4> children{
+      {{a, mab, mca}, {mab, b, mbc}, {mca, mbc, c}, {mab, mbc, mca}}};
+  for (const auto& t : children) {
+    const V3 cg = centroid(t[0], t[1], t[2]);
+    double rho = 0;
+    for (const V3& v : t) rho = std::max(rho, distance_up(cg, v));
+    const std::size_t first = s.pool.size();
+    bool any = false;  // some ball may give this child a bound ≤ e
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t id = s.pool[k].ball;
+      const double gap = ball_gap_approx(balls[id], cg);
+      if (gap - rho <= limit) {
+        s.pool.push_back({id, gap});
+        any = any || gap <= limit;
+      }
+    }
+    const std::size_t last = s.pool.size();
+    const bool ok = any && side_within(s, first, last, t[0], t[1], t[2], level + 1);
+    s.pool.resize(first);
+    if (!ok) return false;
+  }
+  return true;
+}
+
+/// The decision for the closed triangle abc from `cand`, balls that hold every ball within e of
+/// it (inside the upward scope): per side, the balls that may come within e of it (g_β at the
+/// centroid g minus ρ, g's farthest vertex rounded up, at most e), then side_within.
+bool decide_triangle(const Cdr<3>& cdr, const Candidates& cand, const V3& a, const V3& b,
+                     const V3& c, double e, WithinSearch& s) {
+  const V3 g = centroid(a, b, c);
+  double scale = 0;
+  for (int i = 0; i < 3; ++i)
+    scale = std::max(scale, std::max(std::fabs(a[i]), std::max(std::fabs(b[i]), std::fabs(c[i]))));
+  const double rho = std::max(distance_up(g, a), std::max(distance_up(g, b), distance_up(g, c)));
+  s.e = e;
+  s.eta = scale * 0x1p-50;
+  s.margin = 1e-9 * (e + rho + cdr.frame.sigma) + 1e-12 * (scale + cdr.frame.sigma);
+  const double limit = e + s.margin;
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<Ball>& balls = cand.side[k];
+    s.balls = &balls;
+    s.pool.clear();
+    for (std::size_t i = 0; i < balls.size(); ++i) {
+      const double gap = ball_gap_approx(balls[i], g);
+      if (gap - rho <= limit) s.pool.push_back({static_cast<std::uint32_t>(i), gap});
+    }
+    const std::size_t n = s.pool.size();
+    if (n == 0 || !side_within(s, 0, n, a, b, c, 0)) return false;
+  }
+  return true;
+}
+
+/// triangles_within (inside the upward scope; vertices checked): one gather of the balls within
+/// e + R of the triangles' vertex mean C (R: C's farthest vertex, rounded up), so every ball
+/// that comes within e of one of them is there; then each triangle in order, stopping at the
+/// first that fails.
+template <class Values>
+bool triangles_within_in(const Cdr<3>& cdr, double reach, const Values& values,
+                         const std::vector<std::array<V3, 3>>& ts, double e) {
+  if (!(e >= 0.0)) return false;
+  if (ts.empty()) return true;
+  V3 centre{};
+  for (const auto& t : ts)
+    for (const V3& v : t)
+      for (int i = 0; i < 3; ++i) centre[i] += v[i];
+  for (int i = 0; i < 3; ++i) centre[i] /= static_cast<double>(3 * ts.size());
+  double radius = 0;
+  for (const auto& t : ts)
+    for (const V3& v : t) radius = std::max(radius, distance_up(centre, v));
+  Index<3> lo, hi;
+  if (!cell_window(cdr.frame, centre, centre, reach + e + radius, lo, hi)) return false;
+  if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
+  if (!values.covers(lo, hi)) return triangles_within_in(cdr, reach, ImageValues{&cdr}, ts, e);
+  Candidates cand;
+  for_each_near_ball(cdr, values, lo, hi, centre, e + radius,
+                     [&](const Ball& ball, int side) { cand.side[side].push_back(ball); });
+  WithinSearch s;
+  s.pool.reserve(8 * std::max(cand.side[0].size(), cand.side[1].size()));
+  for (const auto& t : ts)
+    if (!decide_triangle(cdr, cand, t[0], t[1], t[2], e, s)) return false;
+  return true;
 }
 
 /// A certified upper bound of ε(p) from the balls near p, read through `values` (inside the
@@ -422,7 +581,44 @@ bool separates_in(const Cdr<3>& cdr, double reach, const Values& values, const V
 // ---- BoundField
 // ----------------------------------------------------------------------------------
 
-BoundField::BoundField(const Cdr<3>& cdr) : cdr_(&cdr), reach_(cdr.quant.rad(cdr.quant.m).hi) {}
+namespace {
+
+std::atomic<std::uint64_t> next_field_id{1};
+
+/// The cells one thread read last for a BoundField (point_within, triangle_within): queries
+/// come in groups around one place (the triangles of one proposed change), so a window with a
+/// few cells to spare serves most of them. A copy of the CDR's values: answers never depend on it.
+struct CachedCells {
+  std::uint64_t owner = 0;
+  detail::Window<3> window;
+};
+thread_local CachedCells cached_cells;
+
+/// The values for the cells lo ≤ q < hi of `field`'s CDR: the thread's cached window when it
+/// covers them, else a new one read around them (nullptr when the box is too large to cache).
+const detail::Window<3>* cells_for(const Cdr<3>& cdr, std::uint64_t id, const Index<3>& lo,
+                                   const Index<3>& hi) {
+  CachedCells& c = cached_cells;
+  if (c.owner == id && WindowValues{&c.window}.covers(lo, hi)) return &c.window;
+  constexpr std::int64_t kSpare = 2;  // cells on every side, for the next queries nearby
+  Index<3> wlo, extent;
+  std::int64_t cells = 1;
+  for (int i = 0; i < 3; ++i) {
+    wlo[i] = lo[i] - kSpare;
+    extent[i] = hi[i] - lo[i] + 2 * kSpare;
+    cells *= extent[i];
+  }
+  if (cells > (std::int64_t{1} << 18)) return nullptr;
+  c.owner = 0;  // invalid while it is refilled (fill_window may throw)
+  detail::fill_window<3>(cdr, wlo, extent, c.window);
+  c.owner = id;
+  return &c.window;
+}
+
+}  // namespace
+
+BoundField::BoundField(const Cdr<3>& cdr)
+    : cdr_(&cdr), reach_(cdr.quant.rad(cdr.quant.m).hi), id_(next_field_id.fetch_add(1)) {}
 
 double BoundField::point(const Vec<3>& p) const {
   check_point(p, "point");
@@ -441,6 +637,65 @@ double BoundField::triangle(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
   check_point(c, "c");
   RoundingScope scope(RoundingScope::Mode::upward);
   return triangle_in(*cdr_, reach_, ImageValues{cdr_}, a, b, c, enough);
+}
+
+bool BoundField::point_within(const Vec<3>& p, double e) const {
+  check_point(p, "point");
+  if (!(e >= 0.0)) return false;
+  RoundingScope scope(RoundingScope::Mode::upward);
+  Index<3> lo, hi;
+  if (!cell_window(cdr_->frame, p, p, reach_ + e, lo, hi)) {
+    detail::fail("mesh_bound", "point", "lies more than 2^40 cells from the image's origin");
+  }
+  if (window_cells(lo, hi) > (std::int64_t{1} << 21)) return false;  // undecided: too large
+  bool found[2] = {false, false};
+  const auto look = [&](const Ball& b, int side) {
+    if (!found[side] && ball_gap_up(b, p) <= e) found[side] = true;
+  };
+  if (const detail::Window<3>* w = cells_for(*cdr_, id_, lo, hi)) {
+    for_each_near_ball(*cdr_, WindowValues{w}, lo, hi, p, e, look);
+  } else {
+    for_each_near_ball(*cdr_, ImageValues{cdr_}, lo, hi, p, e, look);
+  }
+  return found[0] && found[1];
+}
+
+bool BoundField::triangle_within(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c,
+                                 double e) const {
+  return triangles_within({{a, b, c}}, e);
+}
+
+bool BoundField::triangles_within(const std::vector<std::array<Vec<3>, 3>>& ts, double e) const {
+  for (const auto& t : ts) {
+    check_point(t[0], "a");
+    check_point(t[1], "b");
+    check_point(t[2], "c");
+  }
+  RoundingScope scope(RoundingScope::Mode::upward);
+  if (detail::sabotage_bound_vertices_only()) {  // a planted defect (test builds only)
+    const ImageValues v{cdr_};
+    for (const auto& t : ts)
+      for (const V3& p : t)
+        if (!(point_in(*cdr_, reach_, v, p) <= e)) return false;
+    return true;
+  }
+  if (!(e >= 0.0)) return false;
+  // The window the decision reads (as triangles_within_in computes it), from the cache.
+  V3 centre{};
+  for (const auto& t : ts)
+    for (const V3& v : t)
+      for (int i = 0; i < 3; ++i) centre[i] += v[i];
+  if (ts.empty()) return true;
+  for (int i = 0; i < 3; ++i) centre[i] /= static_cast<double>(3 * ts.size());
+  double radius = 0;
+  for (const auto& t : ts)
+    for (const V3& v : t) radius = std::max(radius, distance_up(centre, v));
+  Index<3> lo, hi;
+  if (cell_window(cdr_->frame, centre, centre, reach_ + e + radius, lo, hi)) {
+    if (const detail::Window<3>* w = cells_for(*cdr_, id_, lo, hi))
+      return triangles_within_in(*cdr_, reach_, WindowValues{w}, ts, e);
+  }
+  return triangles_within_in(*cdr_, reach_, ImageValues{cdr_}, ts, e);
 }
 
 bool BoundField::triangle_separates(const Vec<3>& a, const Vec<3>& b, const Vec<3>& c) const {

@@ -26,6 +26,10 @@ struct Triangle {
   std::array<Interval, 3> edge_length2;
   std::array<Interval, 3> normal;
   Interval normal_length;
+  // side[k] = n × e_k: the edge function ((v_{k+1} − v_k) × (x − v_k))·n of k is side[k]·(x − v_k).
+  std::array<std::array<Interval, 3>, 3> side;
+  // n / ‖n‖ (when ‖n‖ > 0 certainly): the plane distance is |unit_normal·(x − v_0)|.
+  std::array<Interval, 3> unit_normal;
 };
 
 class Bvh {
@@ -68,6 +72,9 @@ class Bvh {
   void build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth);
   std::vector<Triangle> triangles_;
   std::vector<Node> nodes_;
+  // While building: the triangles' boxes in mesh order, and the order being made.
+  std::vector<std::array<Vec<3>, 2>> boxes_;
+  std::vector<std::uint32_t> order_;
 };
 
 /// The bounding box [lo, hi] of the vertices the triangles use (the mesh has ≥ 1 triangle).

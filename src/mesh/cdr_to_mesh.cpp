@@ -130,6 +130,23 @@ double determinant(const std::array<std::array<double, n>, n>& a) noexcept {
   }
 }
 
+/// Whether a simplex of crossings x[0..n−1] of a cube (local coordinates in [0, 1]ⁿ) must swap its
+/// first two vertices to face away from the cube's positive corner: the sign of the determinant
+/// of (positive corner − x[0], x[1] − x[0], …, x[n−1] − x[0]).
+template <int n>
+bool faces_positive_corner(int positive_corner,
+                           const std::array<std::array<double, n>, n>& x) noexcept {
+  std::array<std::array<double, n>, n> m;
+  for (int i = 0; i < n; ++i) {
+    m[0][static_cast<size_t>(i)] =
+        static_cast<double>((positive_corner >> i) & 1) - x[0][static_cast<size_t>(i)];
+    for (int j = 1; j < n; ++j)
+      m[static_cast<size_t>(j)][static_cast<size_t>(i)] =
+          x[static_cast<size_t>(j)][static_cast<size_t>(i)] - x[0][static_cast<size_t>(i)];
+  }
+  return determinant<n>(m) < 0;
+}
+
 /// What pass 1 finds in one tile: the vertices it owns, as codes (the edge's lower lattice point
 /// as a linear index in the tile's box of owned points, axis 0 fastest, times 2ⁿ, plus the
 /// direction mask) in ascending order — which is the order of their keys — and the number of
@@ -794,15 +811,7 @@ class Extractor {
           x[static_cast<size_t>(j)] =
               local_of(pairs[static_cast<size_t>(j)].first, pairs[static_cast<size_t>(j)].second);
         }
-        std::array<std::array<double, n>, n> m;
-        for (int i = 0; i < n; ++i) {
-          m[0][static_cast<size_t>(i)] =
-              static_cast<double>((positive_corner >> i) & 1) - x[0][static_cast<size_t>(i)];
-          for (int j = 1; j < n; ++j)
-            m[static_cast<size_t>(j)][static_cast<size_t>(i)] =
-                x[static_cast<size_t>(j)][static_cast<size_t>(i)] - x[0][static_cast<size_t>(i)];
-        }
-        if (determinant<n>(m) < 0) std::swap(idx[0], idx[1]);
+        if (faces_positive_corner<n>(positive_corner, x)) std::swap(idx[0], idx[1]);
         if (sc.emitted_simplices++ >= sc.capacity) {
           sc.failed = true;  // cannot happen: pass 1 counted the same cases
           return;
@@ -936,15 +945,7 @@ class Extractor {
             tri[static_cast<size_t>(j)] = edge(pairs[static_cast<size_t>(j)]);
             x[static_cast<size_t>(j)] = local(tri[static_cast<size_t>(j)]);
           }
-          std::array<std::array<double, n>, n> m;
-          for (int i = 0; i < n; ++i) {
-            m[0][static_cast<size_t>(i)] =
-                static_cast<double>((positive_corner >> i) & 1) - x[0][static_cast<size_t>(i)];
-            for (int j = 1; j < n; ++j)
-              m[static_cast<size_t>(j)][static_cast<size_t>(i)] =
-                  x[static_cast<size_t>(j)][static_cast<size_t>(i)] - x[0][static_cast<size_t>(i)];
-          }
-          if (determinant<n>(m) < 0) std::swap(tri[0], tri[1]);
+          if (faces_positive_corner<n>(positive_corner, x)) std::swap(tri[0], tri[1]);
           return tri;
         };
         CubeOp op;

@@ -59,14 +59,6 @@ TEST(CheckMeshCorrect, BuilderOutputPassesAndPlantedErrorsAreFound) {
 
 using oracle::Q;
 
-oracle::QPoint exact_centre(const Frame<3>& f, const Index<3>& p) {
-  return {Q(f.origin[0]) + Q(f.sigma) * (Q(p[0]) + Q(1, 2)),
-          Q(f.origin[1]) + Q(f.sigma) * (Q(p[1]) + Q(1, 2)),
-          Q(f.origin[2]) + Q(f.sigma) * (Q(p[2]) + Q(1, 2))};
-}
-oracle::DPoint approx(const oracle::QPoint& q) {
-  return {q.x.get_d(), q.y.get_d(), q.z.get_d()};
-}
 
 // d(c, S) < r, or ≥ r, exactly (r a double, exact as a rational).
 bool closer_than(const oracle::ExactMesh& exact, const Frame<3>& f, const Index<3>& p, double r) {

@@ -31,13 +31,6 @@ struct Counts {
   }
 };
 
-oracle::QPoint exact_centre(const Frame<3>& f, const Index<3>& p) {
-  const auto axis = [&](int i) -> Q { return Q(f.origin[i]) + Q(f.sigma) * (Q(p[i]) + Q(1, 2)); };
-  return {axis(0), axis(1), axis(2)};
-}
-oracle::DPoint approx(const oracle::QPoint& q) {
-  return {q.x.get_d(), q.y.get_d(), q.z.get_d()};
-}
 std::string where(const Index<3>& p, std::int32_t u) {
   return "cell (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
          std::to_string(p[2]) + ") value " + std::to_string(u);

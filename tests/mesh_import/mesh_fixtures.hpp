@@ -15,10 +15,22 @@
 #include <utility>
 #include <vector>
 
+#include "cedar/frame.hpp"
 #include "cedar/mesh.hpp"
 #include "oracles/mesh_oracle.hpp"
 
 namespace cedar::test {
+
+/// A cell's exact centre o + σ(p + ½) (doubles are exact rationals) and its double approximation.
+inline oracle::QPoint exact_centre(const Frame<3>& f, const Index<3>& p) {
+  const auto axis = [&](int i) -> oracle::Q {  // a Q, not a GMP expression of temporaries
+    return oracle::Q(f.origin[i]) + oracle::Q(f.sigma) * (oracle::Q(p[i]) + oracle::Q(1, 2));
+  };
+  return {axis(0), axis(1), axis(2)};
+}
+inline oracle::DPoint approx(const oracle::QPoint& q) {
+  return {q.x.get_d(), q.y.get_d(), q.z.get_d()};
+}
 
 inline double dyadic(double x, double unit = 1.0 / 256) {
   return std::round(x / unit) * unit;

@@ -29,16 +29,6 @@ struct Report {
   }
 };
 
-// The exact centre o + σ(p + ½) (doubles are exact rationals) and its double approximation.
-oracle::QPoint exact_centre(const Frame<3>& f, const Index<3>& p) {
-  return {Q(f.origin[0]) + Q(f.sigma) * (Q(p[0]) + Q(1, 2)),
-          Q(f.origin[1]) + Q(f.sigma) * (Q(p[1]) + Q(1, 2)),
-          Q(f.origin[2]) + Q(f.sigma) * (Q(p[2]) + Q(1, 2))};
-}
-oracle::DPoint approx(const oracle::QPoint& q) {
-  return {q.x.get_d(), q.y.get_d(), q.z.get_d()};
-}
-
 std::string where(const Index<3>& p, std::int32_t u) {
   return "cell (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
          std::to_string(p[2]) + ") value " + std::to_string(u);

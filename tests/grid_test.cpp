@@ -150,7 +150,9 @@ void encode(std::byte* at, int width, int k, std::int32_t value) {
 std::vector<std::int32_t> random_tile(std::mt19937_64& rng, int cells, std::int32_t limit) {
   std::vector<std::int32_t> v(static_cast<std::size_t>(cells));
   const auto value = [&] {
-    return static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(2 * limit + 1)) - limit;
+    // In 64 bits: limit may be INT32_MAX (4-byte values), where 2·limit + 1 overflows an int.
+    const std::uint64_t span = 2 * static_cast<std::uint64_t>(limit) + 1;
+    return static_cast<std::int32_t>(static_cast<std::int64_t>(rng() % span) - limit);
   };
   const std::int32_t c = value();
   switch (rng() % 3) {

@@ -45,6 +45,22 @@ std::string size_text(const std::array<std::int64_t, 4>& s) {
   return t;
 }
 
+/// A rank's end message that came where its chunks were due: recorded (it is the rank's last
+/// message, so finish() must not wait for another), and what to report — the rank's own error, or
+/// that it ended without sending its chunks.
+std::string early_end(int source, std::span<const std::byte> message) {
+  cli::Outcome end;
+  try {
+    end = mpi::decode_end(message);
+  } catch (const Error& e) {
+    end = {1, e.what(), ""};
+  }
+  mpi::end_received(source, end);
+  if (end.status == 0)
+    return "ended its command without sending its chunks (do all ranks run the same command?)";
+  return end.error.empty() ? "failed (exit status " + std::to_string(end.status) + ")" : end.error;
+}
+
 }  // namespace
 
 template <class Image, int n>
@@ -113,25 +129,10 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
             throw Error("chunks-done message: says " + std::to_string(done.chunks_sent) +
                         " chunks were sent, " + std::to_string(received) + " arrived");
           }
-          made.stats.block_evaluations += done.stats.block_evaluations;
-          made.stats.cell_evaluations += done.stats.cell_evaluations;
-          made.stats.tape_prunings += done.stats.tape_prunings;
+          made.stats += done.stats;
         } else if (tag == mpi::kTagEnd) {  // the rank's command ended before its chunks were sent
           more = false;
-          cli::Outcome end;
-          try {
-            end = mpi::decode_end(message);
-          } catch (const Error& e) {  // still the rank's last message: finish() must not wait
-            end = {1, e.what(), ""};
-          }
-          mpi::end_received(source, end);
-          if (end.status == 0) {
-            throw Error(
-                "ended its command without sending its chunks (do all ranks run the same "
-                "command?)");
-          }
-          throw Error(end.error.empty() ? "failed (exit status " + std::to_string(end.status) + ")"
-                                        : end.error);
+          throw Error(early_end(source, message));
         } else {
           throw Error("a message with the unknown tag " + std::to_string(tag));
         }
@@ -228,21 +229,7 @@ class Streams {
  private:
   [[noreturn]] void end(int source, std::span<const std::byte> m) {
     open_[static_cast<std::size_t>(source)] = 0;
-    cli::Outcome outcome;
-    try {
-      outcome = mpi::decode_end(m);
-    } catch (const Error& e) {  // still the rank's last message: finish() must not wait
-      outcome = {1, e.what(), ""};
-    }
-    mpi::end_received(source, outcome);
-    if (outcome.status == 0) {
-      throw StreamFailure{source,
-                          "ended its command without sending its chunks (do all ranks run the same "
-                          "command?)"};
-    }
-    throw StreamFailure{source, outcome.error.empty()
-                                    ? "failed (exit status " + std::to_string(outcome.status) + ")"
-                                    : outcome.error};
+    throw StreamFailure{source, early_end(source, m)};
   }
 
   std::vector<char> open_;
@@ -317,9 +304,7 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
                 mpi::encode_window_done({first, end,
                                          static_cast<std::int64_t>(made.image.grid.memory_bytes()),
                                          made.image.grid.dense_tiles()}));
-      done.stats.block_evaluations += made.stats.block_evaluations;
-      done.stats.cell_evaluations += made.stats.cell_evaluations;
-      done.stats.tape_prunings += made.stats.tape_prunings;
+      done.stats += made.stats;
       if (end == chunks) {
         done.size = size_of<n>(made.image.grid);
         done.surround = made.image.surround;
@@ -406,9 +391,7 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
         r.dense_tiles += d.dense_tiles;
       }
       r.largest_window_bytes = std::max(r.largest_window_bytes, window_bytes);
-      r.stats.block_evaluations += made.stats.block_evaluations;
-      r.stats.cell_evaluations += made.stats.cell_evaluations;
-      r.stats.tape_prunings += made.stats.tape_prunings;
+      r.stats += made.stats;
       ++r.windows;
       if (options.exec.progress)
         options.exec.progress(static_cast<double>(end) / static_cast<double>(chunks));
@@ -431,9 +414,7 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
                                         std::to_string(done.chunks_sent) + " chunks were sent, " +
                                         std::to_string(streams.received(source)) + " arrived"};
       }
-      r.stats.block_evaluations += done.stats.block_evaluations;
-      r.stats.cell_evaluations += done.stats.cell_evaluations;
-      r.stats.tape_prunings += done.stats.tape_prunings;
+      r.stats += done.stats;
     }
     writer->finish();
   } catch (const StreamFailure& f) {

@@ -26,9 +26,7 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
   StreamedWindows<Image> w =
       write_windows<Image, n>(frame, options, output, window, [&](const ConvertOptions& o) {
         Converted<Image> made = convert_image<Image, n>(shape, frame, quant, o);
-        r.stats.block_evaluations += made.stats.block_evaluations;
-        r.stats.cell_evaluations += made.stats.cell_evaluations;
-        r.stats.tape_prunings += made.stats.tape_prunings;
+        r.stats += made.stats;
         return std::move(made.image);
       });
   r.model = std::move(w.model);

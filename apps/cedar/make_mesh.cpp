@@ -164,12 +164,7 @@ void make_from_mesh(const MeshMakeArgs& a) {
       const StreamedWindows<Image> w = write_windows<Image, 3>(
           frame, options, a.output, plan.window, [&](const ConvertOptions& o) {
             Made made = convert(o);
-            total.triangles = made.stats.triangles;
-            total.block_tests += made.stats.block_tests;
-            total.cell_evaluations += made.stats.cell_evaluations;
-            total.distance_evaluations += made.stats.distance_evaluations;
-            total.rays += made.stats.rays;
-            total.unproven_cells += made.stats.unproven_cells;
+            total += made.stats;
             return std::move(made.image);
           });
       bar.finish();

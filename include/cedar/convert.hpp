@@ -42,6 +42,13 @@ struct ConvertStats {
   std::int64_t block_evaluations = 0;  ///< interval evaluations on blocks of more than one cell
   std::int64_t cell_evaluations = 0;   ///< interval evaluations on single cells
   std::int64_t tape_prunings = 0;      ///< tapes shortened for a block
+  /// The counts of two conversions (e.g. of separate chunks) added.
+  ConvertStats& operator+=(const ConvertStats& o) noexcept {
+    block_evaluations += o.block_evaluations;
+    cell_evaluations += o.cell_evaluations;
+    tape_prunings += o.tape_prunings;
+    return *this;
+  }
 };
 
 /// An image with the statistics of the conversion that made it.

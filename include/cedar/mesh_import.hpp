@@ -64,6 +64,17 @@ struct MeshConvertStats {
   std::int64_t distance_evaluations = 0;  ///< point–triangle distance bounds computed
   std::int64_t rays = 0;                  ///< scanlines or single rays cast for signs
   std::int64_t unproven_cells = 0;        ///< cells left at 0 (CDR, TIR) because no sign was proven
+  /// The counts of two conversions of one mesh (e.g. of separate windows) added; `triangles`
+  /// stays the mesh's.
+  MeshConvertStats& operator+=(const MeshConvertStats& o) noexcept {
+    triangles = o.triangles;
+    block_tests += o.block_tests;
+    cell_evaluations += o.cell_evaluations;
+    distance_evaluations += o.distance_evaluations;
+    rays += o.rays;
+    unproven_cells += o.unproven_cells;
+    return *this;
+  }
 };
 
 template <class Image>

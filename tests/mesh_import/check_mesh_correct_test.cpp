@@ -59,7 +59,6 @@ TEST(CheckMeshCorrect, BuilderOutputPassesAndPlantedErrorsAreFound) {
 
 using oracle::Q;
 
-
 // d(c, S) < r, or ≥ r, exactly (r a double, exact as a rational).
 bool closer_than(const oracle::ExactMesh& exact, const Frame<3>& f, const Index<3>& p, double r) {
   const oracle::QPoint c = exact_centre(f, p);

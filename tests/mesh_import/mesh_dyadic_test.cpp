@@ -31,17 +31,6 @@ struct Counts {
   }
 };
 
-std::string where(const Index<3>& p, std::int32_t u) {
-  return "cell (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
-         std::to_string(p[2]) + ") value " + std::to_string(u);
-}
-template <class F>
-void for_each_cell_and_ring(const Frame<3>& f, F&& body) {
-  for (std::int64_t z = -1; z <= f.size[2]; ++z)
-    for (std::int64_t y = -1; y <= f.size[1]; ++y)
-      for (std::int64_t x = -1; x <= f.size[0]; ++x) body(Index<3>{x, y, z});
-}
-
 void check_cdr(const Cdr<3>& cdr, const oracle::ExactMesh& exact, Counts& n) {
   const Q gamma(cdr.quant.gamma);
   for_each_cell_and_ring(cdr.frame, [&](const Index<3>& p) {

@@ -32,6 +32,20 @@ inline oracle::DPoint approx(const oracle::QPoint& q) {
   return {q.x.get_d(), q.y.get_d(), q.z.get_d()};
 }
 
+/// "cell (x, y, z) value u", for failure messages.
+inline std::string where(const Index<3>& p, std::int32_t u) {
+  return "cell (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
+         std::to_string(p[2]) + ") value " + std::to_string(u);
+}
+
+/// Every cell of the domain and a one-cell ring outside it (the surround's claim).
+template <class F>
+void for_each_cell_and_ring(const Frame<3>& f, F&& body) {
+  for (std::int64_t z = -1; z <= f.size[2]; ++z)
+    for (std::int64_t y = -1; y <= f.size[1]; ++y)
+      for (std::int64_t x = -1; x <= f.size[0]; ++x) body(Index<3>{x, y, z});
+}
+
 inline double dyadic(double x, double unit = 1.0 / 256) {
   return std::round(x / unit) * unit;
 }

@@ -29,19 +29,6 @@ struct Report {
   }
 };
 
-std::string where(const Index<3>& p, std::int32_t u) {
-  return "cell (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
-         std::to_string(p[2]) + ") value " + std::to_string(u);
-}
-
-// Every cell of the domain and a one-cell ring outside it (the surround's claim).
-template <class F>
-void for_each_cell_and_ring(const Frame<3>& f, F&& body) {
-  for (std::int64_t z = -1; z <= f.size[2]; ++z)
-    for (std::int64_t y = -1; y <= f.size[1]; ++y)
-      for (std::int64_t x = -1; x <= f.size[0]; ++x) body(Index<3>{x, y, z});
-}
-
 // SPEC §3.1 claims of a CDR of a closed mesh, and its tightness: a non-zero u claims the centre's
 // side and d ≥ γ(|u| − ½); |u| < m must not be raisable (d < γ(|u| + ½), up to 1e-9 γ of
 // rounding slack); in particular every centre farther than γ/2 (+ slack) gets a non-zero value.

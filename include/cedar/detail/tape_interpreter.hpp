@@ -176,12 +176,12 @@ CEDAR_KERNEL void step(const Instruction& ins, const T* q, const Vec<n, T>& in, 
   }
 }
 
-#define CEDAR_TAPE_OPS(X)                                                                        \
-  X(input)                                                                                       \
-  X(translate)                                                                                   \
-  X(rotate)                                                                                      \
-  X(scale) X(ball) X(box) X(rounded_box) X(half_space) X(capsule) X(cylinder) X(torus) X(negate) \
-      X(offset) X(multiply) X(minimum) X(maximum)
+// clang-format 14 does not settle on one layout of this list (each run moves the backslashes).
+// clang-format off
+#define CEDAR_TAPE_OPS(X) \
+  X(input) X(translate) X(rotate) X(scale) X(ball) X(box) X(rounded_box) X(half_space) \
+  X(capsule) X(cylinder) X(torus) X(negate) X(offset) X(multiply) X(minimum) X(maximum)
+// clang-format on
 
 template <int n, class A, class T = typename A::T>
 T run(std::span<const Instruction> code, const T* params, const Vec<n, T>& in, Vec<n, T>* pts,

@@ -402,6 +402,72 @@ const std::byte* Grid<n>::stored_tile(const Index<n>& t, std::int32_t& value) co
   return c.tiles->stored_tile(tile, value);
 }
 
+namespace {
+/// Grid::read_box for one value width T: the box's tiles one by one, each row along axis 0 of
+/// the part of a tile in the box filled or decoded at once.
+template <int n, class T, int side, class Stored>
+void read_box_as(const Index<n>& lo, const Index<n>& hi, std::int32_t* out, const Index<n>& stride,
+                 Stored&& stored) noexcept {
+  Index<n> tlo, thi;
+  for (int i = 0; i < n; ++i) {
+    tlo[i] = lo[i] / side;
+    thi[i] = (hi[i] - 1) / side + 1;
+  }
+  detail::for_each_index<n>(tlo, thi, [&](const Index<n>& t) {
+    Index<n> a, b;
+    for (int i = 0; i < n; ++i) {
+      a[i] = std::max<std::int64_t>(lo[i], t[i] * side);
+      b[i] = std::min<std::int64_t>(hi[i], (t[i] + 1) * side);
+    }
+    std::int32_t v = 0;
+    const std::byte* values = stored(t, v);
+    const std::int64_t run = b[0] - a[0];
+    Index<n> q = a;
+    for (;;) {
+      std::int64_t at = 0;
+      int cell = 0;
+      for (int i = n - 1; i >= 0; --i) {
+        at += (q[i] - lo[i]) * stride[i];
+        cell = cell * side + static_cast<int>(q[i] % side);
+      }
+      std::int32_t* row = out + at;
+      if (values) {
+        const std::byte* from = values + static_cast<std::size_t>(cell) * sizeof(T);
+        for (std::int64_t x = 0; x < run; ++x)
+          row[x * stride[0]] = load_as<T>(from, static_cast<std::size_t>(x));
+      } else {
+        for (std::int64_t x = 0; x < run; ++x) row[x * stride[0]] = v;
+      }
+      int i = 1;
+      for (; i < n; ++i) {
+        if (++q[i] < b[i]) break;
+        q[i] = a[i];
+      }
+      if (i == n) break;
+    }
+  });
+}
+}  // namespace
+
+template <int n>
+void Grid<n>::read_box(const Index<n>& lo, const Index<n>& hi, std::int32_t* out,
+                       const Index<n>& stride) const noexcept {
+  for (int i = 0; i < n; ++i)
+    if (lo[i] >= hi[i]) return;
+  const auto stored = [this](const Index<n>& t, std::int32_t& v) { return stored_tile(t, v); };
+  switch (value_bytes_) {
+    case 1:
+      read_box_as<n, std::int8_t, kTileSide>(lo, hi, out, stride, stored);
+      break;
+    case 2:
+      read_box_as<n, std::int16_t, kTileSide>(lo, hi, out, stride, stored);
+      break;
+    default:
+      read_box_as<n, std::int32_t, kTileSide>(lo, hi, out, stride, stored);
+      break;
+  }
+}
+
 template <int n>
 void Grid<n>::in_grid_mask(const Index<n>& c, int tile,
                            std::span<std::uint8_t> mask) const noexcept {

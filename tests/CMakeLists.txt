@@ -93,6 +93,7 @@ add_dependencies(stream_test cedar_cli)
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
 cedar_test(grid_test SOURCES grid_test.cpp)
+target_include_directories(grid_test PRIVATE ${PROJECT_SOURCE_DIR}/src)  # core/window.hpp
 cedar_test(to_cdr_test SOURCES convert/to_cdr_test.cpp LONG)
 cedar_test(to_tir_test SOURCES convert/to_tir_test.cpp LONG)
 cedar_test(to_bir_test SOURCES convert/to_bir_test.cpp LONG)

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "cedar/grid.hpp"
+#include "cedar/image_base.hpp"
+#include "core/window.hpp"
 #include "support/test_support.hpp"
 
 namespace cedar {
@@ -312,6 +314,112 @@ TEST(Grid, SetStoredSeesEveryValue) {
       EXPECT_EQ(grid.get(Index<3>{{last % 8, last / 8 % 8, last / 64}}), 6);
     }
   }
+}
+
+// read_box (and fill_window, which reads windows with it) against get(p) cell by cell: random
+// grids of every width with uniform chunks, uniform and dense tiles and partial edge tiles;
+// random boxes (edge tiles included) into a strided buffer whose other entries must stay
+// untouched; windows reaching beyond the domain read the surround there.
+template <int n>
+void read_box_matches_get(std::uint64_t salt, std::int64_t max_side) {
+  using G = Grid<n>;
+  auto rng = test::rng_for(salt);
+  SCOPED_TRACE(test::seed_note());
+  for (int round = 0; round < 9; ++round) {
+    const int width = round % 3 == 0 ? 1 : round % 3 == 1 ? 2 : 4;
+    const std::int32_t limit = width == 1 ? 127 : width == 2 ? 32767 : 2147483647;
+    Index<n> size;
+    for (int i = 0; i < n; ++i)
+      size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+    ImageBase<n> image;
+    image.surround = static_cast<std::int32_t>(rng() % 7) - 3;
+    image.grid = G(size, width, 1);
+    image.frame = Frame<n>::make(1.0, Vec<n>{}, size);
+    const Index<n> chunks = image.grid.chunk_counts(), tiles = image.grid.tile_counts();
+    std::int64_t count = 1;
+    for (int i = 0; i < n; ++i) count *= chunks[i];
+    for (std::int64_t k = 0; k < count; ++k) {
+      const Index<n> c = detail::unlinear<n>(k, chunks);
+      if (rng() % 4 == 0) continue;  // a uniform chunk
+      auto b = image.grid.chunk_builder(static_cast<std::int32_t>(rng() % 5) - 2);
+      for (int t = 0; t < G::kTilesPerChunk; ++t) {
+        bool inside = true;
+        for (int i = 0; i < n; ++i) inside = inside && c[i] * 8 + ((t >> (3 * i)) & 7) < tiles[i];
+        if (!inside || rng() % 3 == 0) continue;
+        std::array<std::uint8_t, G::kTileCells> mask;
+        image.grid.in_grid_mask(c, t, mask);
+        b.set_values(t, random_tile(rng, G::kTileCells, limit), mask);
+      }
+      image.grid.set_chunk(c, std::move(b));
+    }
+    for (int box = 0; box < 40; ++box) {
+      // A box in the grid, into a buffer with one spare entry per axis (stride > extent).
+      Index<n> lo, hi, stride;
+      std::int64_t total = 1;
+      for (int i = 0; i < n; ++i) {
+        lo[i] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(size[i]));
+        hi[i] = lo[i] + 1 +
+                static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(size[i] - lo[i]));
+        stride[i] = total;
+        total *= hi[i] - lo[i] + 1;
+      }
+      constexpr std::int32_t kUntouched = 0x5eed;
+      std::vector<std::int32_t> out(static_cast<std::size_t>(total), kUntouched);
+      image.grid.read_box(lo, hi, out.data(), stride);
+      std::int64_t wrong = 0, touched = 0;
+      Index<n> extent;
+      for (int i = 0; i < n; ++i) extent[i] = hi[i] - lo[i] + 1;
+      for (std::int64_t k = 0; k < total; ++k) {
+        const Index<n> q = detail::unlinear<n>(k, extent);
+        bool in_box = true;
+        Index<n> p;
+        for (int i = 0; i < n; ++i) {
+          p[i] = lo[i] + q[i];
+          in_box = in_box && p[i] < hi[i];
+        }
+        const std::int32_t v = out[static_cast<std::size_t>(k)];
+        if (in_box) {
+          wrong += v != image.grid.get(p);
+        } else {
+          touched += v != kUntouched;
+        }
+      }
+      EXPECT_EQ(wrong, 0) << "round " << round << " box " << box;
+      EXPECT_EQ(touched, 0) << "round " << round << " box " << box;
+      // A window that may reach up to 9 cells beyond the domain on either side.
+      Index<n> wlo, wext;
+      for (int i = 0; i < n; ++i) {
+        wlo[i] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(size[i] + 18)) - 9;
+        wext[i] = 1 + static_cast<std::int64_t>(rng() % 20);
+      }
+      detail::Window<n> w;
+      w.values.assign(3, 77);  // stale contents must not survive
+      detail::fill_window<n>(image, wlo, wext, w);
+      std::int64_t window_wrong = 0, cells = 1;
+      for (int i = 0; i < n; ++i) cells *= wext[i];
+      ASSERT_EQ(static_cast<std::int64_t>(w.values.size()), cells);
+      for (std::int64_t k = 0; k < cells; ++k) {
+        const Index<n> q = detail::unlinear<n>(k, wext);
+        Index<n> p;
+        for (int i = 0; i < n; ++i) p[i] = wlo[i] + q[i];
+        window_wrong += w.at(p) != image.value(p);
+      }
+      EXPECT_EQ(window_wrong, 0) << "round " << round << " window " << box;
+    }
+  }
+}
+
+TEST(Grid, ReadBoxMatchesGet1D) {
+  read_box_matches_get<1>(21, 300);
+}
+TEST(Grid, ReadBoxMatchesGet2D) {
+  read_box_matches_get<2>(22, 150);
+}
+TEST(Grid, ReadBoxMatchesGet3D) {
+  read_box_matches_get<3>(23, 80);
+}
+TEST(Grid, ReadBoxMatchesGet4D) {
+  read_box_matches_get<4>(24, 14);
 }
 
 }  // namespace

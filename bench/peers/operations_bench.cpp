@@ -18,7 +18,9 @@
 // --check-slow also counts cell by cell through Cdr::value, for the true radius and two radii the
 // image is not correct for, and exits 1 when the counts differ.
 //
-//   build/release/bench/operations_bench [--res 64] [--reps 5] [--only csg|offset] [--check-slow]
+//   build/release/bench/operations_bench [--res 64] [--reps 5] [--only csg|offset] [--cells 1|3]
+//                                        [--check-slow]
+// (--cells: only the offset by that many σ, e.g. to profile one of them.)
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
@@ -208,6 +210,7 @@ std::int64_t openvdb_wrong(const openvdb::FloatGrid& grid, double r, double sigm
 
 int main(int argc, char** argv) {
   int res = 64, reps = 5;
+  double only_cells = 0;  // 0: both offsets
   std::string only;
   bool check_slow = false;
   for (int i = 1; i < argc; ++i) {
@@ -219,11 +222,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--res")) res = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--reps")) reps = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
+    if (!std::strcmp(argv[i], "--cells")) only_cells = std::atof(argv[i + 1]);
     ++i;
   }
-  if (res < 1 || reps < 1 || !(only.empty() || only == "csg" || only == "offset")) {
+  if (res < 1 || reps < 1 || !(only.empty() || only == "csg" || only == "offset") ||
+      !(only_cells == 0 || only_cells == 1 || only_cells == 3)) {
     std::fprintf(stderr,
-                 "usage: operations_bench [--res 64] [--reps 5] [--only csg|offset] "
+                 "usage: operations_bench [--res 64] [--reps 5] [--only csg|offset] [--cells 1|3] "
                  "[--check-slow]\n");
     return 2;
   }
@@ -301,6 +306,7 @@ int main(int argc, char** argv) {
   // ---- offsets --------------------------------------------------------------------------------
   bool counts_agree = true;
   for (const double cells : {1.0, 3.0}) {
+    if (only_cells != 0 && cells != only_cells) continue;
     const double r = cells * sigma;
     std::vector<double> oc, ov, occ, ovc;
     Operated<Cdr<3>> out;

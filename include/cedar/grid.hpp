@@ -73,6 +73,12 @@ class Grid {
   /// bytes stay valid until the tile's chunk is set again. For code that combines tiles without
   /// decoding them (src/operations/combine.hpp); ChunkBuilder::set_stored takes this form.
   const std::byte* stored_tile(const Index<n>& t, std::int32_t& value) const noexcept;
+  /// The cells lo ≤ p < hi (0 ≤ lo, hi ≤ size()) written to out[Σᵢ (pᵢ − loᵢ)·strideᵢ], the
+  /// other entries of `out` untouched: one lookup per tile, each row of a tile along axis 0
+  /// filled (uniform tile) or decoded at the stored width. What windows onto an image are read
+  /// with (core/window.hpp fill_window): the same values as get(p) for every p of the box.
+  void read_box(const Index<n>& lo, const Index<n>& hi, std::int32_t* out,
+                const Index<n>& stride) const noexcept;
 
   // ---- chunks (the unit of parallel work) ----------------------------------------------------
   /// Chunks per axis: ⌈size / 64⌉.

@@ -48,7 +48,6 @@ struct Window {
 template <int n>
 void fill_window(const ImageBase<n>& image, const Index<n>& lo, const Index<n>& extent,
                  Window<n>& w) {
-  using G = Grid<n>;
   w.lo = lo;
   w.extent = extent;
   std::int64_t total = 1;
@@ -56,36 +55,22 @@ void fill_window(const ImageBase<n>& image, const Index<n>& lo, const Index<n>& 
     w.stride[i] = total;
     total *= extent[i];
   }
-  w.values.assign(static_cast<std::size_t>(total), image.surround);
-  Index<n> a, b, tlo, thi;
+  Index<n> a, b;
+  bool inside = true, meets = true;
   for (int i = 0; i < n; ++i) {
     a[i] = std::max<std::int64_t>(lo[i], 0);
     b[i] = std::min<std::int64_t>(lo[i] + extent[i], image.frame.size[i]);
-    if (a[i] >= b[i]) return;  // the window lies outside the domain
-    tlo[i] = a[i] / G::kTileSide;
-    thi[i] = (b[i] - 1) / G::kTileSide + 1;
+    inside = inside && a[i] == lo[i] && b[i] == lo[i] + extent[i];
+    meets = meets && a[i] < b[i];
   }
-  std::vector<std::int32_t> tile(static_cast<std::size_t>(G::kTileCells));
-  for_each_index<n>(tlo, thi, [&](const Index<n>& t) {
-    Index<n> clo, chi;
-    for (int i = 0; i < n; ++i) {
-      clo[i] = std::max<std::int64_t>(a[i], t[i] * G::kTileSide);
-      chi[i] = std::min<std::int64_t>(b[i], (t[i] + 1) * G::kTileSide);
-    }
-    if (image.grid.tile_uniform(t)) {
-      const std::int32_t v = image.grid.tile_value(t);
-      for_each_index<n>(clo, chi, [&](const Index<n>& q) {
-        w.values[static_cast<std::size_t>(w.offset(q))] = v;
-      });
-      return;
-    }
-    image.grid.read_tile(t, tile);
-    for_each_index<n>(clo, chi, [&](const Index<n>& q) {
-      int k = 0;
-      for (int i = n - 1; i >= 0; --i) k = k * G::kTileSide + static_cast<int>(q[i] & 7);
-      w.values[static_cast<std::size_t>(w.offset(q))] = tile[static_cast<std::size_t>(k)];
-    });
-  });
+  // Every value is written by read_box when the window lies in the domain; else the surround
+  // first, and the part in the domain (if any) over it.
+  if (inside) {
+    w.values.resize(static_cast<std::size_t>(total));
+  } else {
+    w.values.assign(static_cast<std::size_t>(total), image.surround);
+  }
+  if (meets) image.grid.read_box(a, b, w.values.data() + w.offset(a), w.stride);
 }
 
 /// True when every cell lo ≤ q < hi (surround cells included) certainly holds `value`, judged

@@ -150,6 +150,7 @@ cedar_test(adaptive_mesh_test SOURCES mesh/adaptive_mesh_test.cpp LABELS release
 # SPEC §7, appendix A, Alg 10: Kuhn decomposition, mesh checks, BIR / TIR → BMR.
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)
+target_include_directories(check_mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/src)  # mesh/vertex_link.hpp
 cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
 # Operations on images (issue 15).
 cedar_test(offset_test SOURCES operations/offset_test.cpp LONG)

@@ -149,13 +149,15 @@ struct SimplexClasses {
   std::vector<char> topological, usable;
 };
 
-/// Step 1 for one simplex: its problem, if any, and its classes.
+/// Step 1 for one simplex: its problem, if any, and its classes. `t` and `p` are its terms and
+/// points (simplex_terms; p is set when t.in_range): its measure is t.area.
 template <int n>
-void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
+void classify_simplex(const Mesh<n>& mesh, size_t s, const SimplexTerms& t,
+                      const std::array<Vec<n>, n>& p, SimplexClasses& classes,
                       BlockProblems& problems) {
   using Simplex = typename Mesh<n>::Simplex;
   const Simplex& x = mesh.simplices[s];
-  if (!in_range<n>(mesh, x)) {
+  if (!t.in_range) {
     uint32_t bad = 0;
     for (const uint32_t v : x)
       if (v >= mesh.vertices.size()) bad = v;
@@ -165,14 +167,15 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
     });
     return;
   }
-  Simplex sorted = x;
-  std::sort(sorted.begin(), sorted.end());
-  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+  bool repeats = false;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      repeats = repeats || x[static_cast<size_t>(i)] == x[static_cast<size_t>(j)];
+  if (repeats) {
     problems.add(kDegenerate, [&] { return simplex_text<n>(mesh, s) + " repeats a vertex"; });
     return;
   }
   classes.topological[s] = 1;
-  const auto p = points_of<n>(mesh, x);
   bool fin = true;
   for (const auto& q : p) fin = fin && finite<n>(q);
   if (!fin) {
@@ -180,15 +183,20 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
                  [&] { return simplex_text<n>(mesh, s) + " has a non-finite coordinate"; });
     return;
   }
-  double longest = 0;
+  // The longest edge: √ of the largest squared length (√ is correctly rounded and monotone, so
+  // this is the largest of the edges' norms, bit for bit).
+  double longest_squared = 0;
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
-      Vec<n> d;
-      for (int a = 0; a < n; ++a)
-        d[a] = p[static_cast<size_t>(j)][a] - p[static_cast<size_t>(i)][a];
-      longest = std::max(longest, norm<n>(d));
+      double d2 = 0;
+      for (int a = 0; a < n; ++a) {
+        const double d = p[static_cast<size_t>(j)][a] - p[static_cast<size_t>(i)][a];
+        d2 += d * d;
+      }
+      longest_squared = std::max(longest_squared, d2);
     }
-  const double measure = norm<n>(cofactor_normal<n>(p)) / factorial(n - 1);
+  const double longest = std::sqrt(longest_squared);
+  const double measure = t.area;
   if (!std::isfinite(measure) || !(measure > kDegenerateRelative * std::pow(longest, n - 1))) {
     problems.add(kDegenerate, [&] {
       return simplex_text<n>(mesh, s) + " has " +
@@ -201,81 +209,122 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
   if (!classes.usable.empty()) classes.usable[s] = 1;
 }
 
-/// Step 1: degenerate simplices, in parallel over blocks of simplices. `usable` is kept only
-/// when asked for (the intersection test), sparing a byte per simplex at the checks' peak.
+/// Step 1 and the measures (step 2) in one pass (issue 19: one read of each simplex's points and
+/// one cofactor normal for both): degenerate simplices, in parallel over blocks of simplices, and
+/// the sums of mesh_sums, bit for bit (sum_in_order). `usable` is kept only when asked for (the
+/// intersection test), sparing a byte per simplex at the checks' peak.
 template <int n>
 SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problems& problems,
-                                  bool keep_usable) {
+                                  bool keep_usable, MeshSums& sums) {
+  static_assert(kSimplexBlock == kSumPiece, "a block of problems is one piece of the sums");
   const size_t count = mesh.simplices.size();
   SimplexClasses classes{std::vector<char>(count, 0),
                          std::vector<char>(keep_usable ? count : 0, 0)};
   std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
-  detail::parallel_chunks(static_cast<std::int64_t>(found.size()), exec, [&](std::int64_t b) {
-    const size_t first = static_cast<size_t>(b) * kSimplexBlock;
-    const size_t last = std::min(count, first + kSimplexBlock);
-    for (size_t s = first; s < last; ++s)
-      classify_simplex<n>(mesh, s, classes, found[static_cast<size_t>(b)]);
+  const Vec<n> c = bounding_centre<n>(mesh);
+  sums = sum_in_order<n>(count, [&](size_t b, size_t first, size_t last, SimplexTerms* terms) {
+    detail::throw_if_cancelled(exec);
+    std::array<Vec<n>, n> p;
+    for (size_t s = first; s < last; ++s) {
+      terms[s] = simplex_terms<n>(mesh, s, c, p);
+      classify_simplex<n>(mesh, s, terms[s], p, classes, found[b]);
+    }
   });
   for (BlockProblems& block : found) problems.absorb(block);
   return classes;
 }
 
-/// The star of every vertex: star[start[v] .. start[v + 1]) are the topological simplices on v,
-/// ascending. Built in parallel (counts and places by atomic increments, each vertex's list then
-/// sorted), so it is the same for any thread count.
-struct Stars {
-  std::vector<uint32_t> start, star;
+/// The stars of the vertices (the topological simplices on each), built a batch of vertices at a
+/// time (issue 19: all stars at once cost n·4 bytes per simplex at the checks' peak, as much as the
+/// simplices themselves). `start` holds the prefix sums of the star sizes over all vertices; a
+/// batch holds the stars of the vertices [first, last) in `star`, the star of v at star[start[v] −
+/// start[first] ..). Within a star the simplices are in no particular order when filled on several
+/// threads: what is computed from a star does not depend on it (the general path sorts a copy).
+/// Batches are whole blocks of vertices, chosen from the counts alone, so the same for any
+/// thread count.
+struct StarCounts {
+  std::vector<uint32_t> start;  // nv + 1
+  /// Per block of simplices: the smallest and largest vertex of its topological simplices (an
+  /// empty block has lo > hi), so that a batch visits only the blocks that can reach it.
+  std::vector<std::array<uint32_t, 2>> reach;
 };
 
 template <int n>
-Stars vertex_stars(const Mesh<n>& mesh, const std::vector<char>& topological, const Exec& exec) {
+void for_each_corner(const Mesh<n>& mesh, const std::vector<char>& topological, std::int64_t b,
+                     auto&& per_corner) {
   const size_t count = mesh.simplices.size();
+  const size_t first = static_cast<size_t>(b) * kSimplexBlock;
+  const size_t last = std::min(count, first + kSimplexBlock);
+  for (size_t s = first; s < last; ++s)
+    if (topological[s])
+      for (const uint32_t v : mesh.simplices[s]) per_corner(v, static_cast<uint32_t>(s));
+}
+
+template <int n>
+StarCounts star_counts(const Mesh<n>& mesh, const std::vector<char>& topological,
+                       const Exec& exec) {
   const size_t nv = mesh.vertices.size();
-  Stars st;
-  st.start.assign(nv + 1, 0);
-  const auto blocks = static_cast<std::int64_t>(block_count(count, kSimplexBlock));
-  const auto each_block = [&](std::int64_t b, auto&& per_vertex) {
-    const size_t first = static_cast<size_t>(b) * kSimplexBlock;
-    const size_t last = std::min(count, first + kSimplexBlock);
-    for (size_t s = first; s < last; ++s)
-      if (topological[s])
-        for (const uint32_t v : mesh.simplices[s]) per_vertex(v, static_cast<uint32_t>(s));
-  };
-  // On one thread the same counts and places without atomic instructions.
+  StarCounts c;
+  c.start.assign(nv + 1, 0);
+  c.reach.assign(block_count(mesh.simplices.size(), kSimplexBlock),
+                 {std::numeric_limits<uint32_t>::max(), 0});
+  // On one thread the same counts without atomic instructions.
   const bool serial = tbb::this_task_arena::max_concurrency() == 1;
-  detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
-    if (serial) {
-      each_block(b, [&](uint32_t v, uint32_t) { ++st.start[v + 1]; });
-      return;
-    }
-    each_block(b, [&](uint32_t v, uint32_t) {
-      std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_add(1, std::memory_order_relaxed);
+  detail::parallel_chunks(static_cast<std::int64_t>(c.reach.size()), exec, [&](std::int64_t b) {
+    auto& [lo, hi] = c.reach[static_cast<size_t>(b)];
+    for_each_corner<n>(mesh, topological, b, [&](uint32_t v, uint32_t) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+      if (serial)
+        ++c.start[v + 1];
+      else
+        std::atomic_ref<uint32_t>(c.start[v + 1]).fetch_add(1, std::memory_order_relaxed);
     });
   });
-  for (size_t v = 0; v < nv; ++v) st.start[v + 1] += st.start[v];
-  detail::resize_huge(st.star, st.start[nv]);
-  // Fill downwards from each vertex's end: start[v + 1] ends at the start of v's list.
-  detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
-    if (serial) {
-      each_block(b, [&](uint32_t v, uint32_t s) { st.star[--st.start[v + 1]] = s; });
-      return;
+  for (size_t v = 0; v < nv; ++v) c.start[v + 1] += c.start[v];
+  return c;
+}
+
+/// The batches: [first, last) vertex ranges of whole vertex blocks, each holding at most
+/// `budget` star entries unless one block alone has more.
+std::vector<std::array<size_t, 2>> star_batches(const StarCounts& c, size_t budget) {
+  const size_t nv = c.start.size() - 1;
+  std::vector<std::array<size_t, 2>> batches;
+  size_t first = 0;
+  while (first < nv) {
+    size_t last = std::min(nv, first + kVertexBlock);
+    while (last < nv) {
+      const size_t next = std::min(nv, last + kVertexBlock);
+      if (c.start[next] - c.start[first] > budget) break;
+      last = next;
     }
-    each_block(b, [&](uint32_t v, uint32_t s) {
-      const uint32_t at =
-          std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_sub(1, std::memory_order_relaxed);
-      st.star[at - 1] = s;
+    batches.push_back({first, last});
+    first = last;
+  }
+  return batches;
+}
+
+/// Fills `star` with the stars of the vertices [first, last) (star is sized to hold them).
+template <int n>
+void fill_stars(const Mesh<n>& mesh, const std::vector<char>& topological, const StarCounts& c,
+                size_t first, size_t last, std::vector<uint32_t>& cursor,
+                std::vector<uint32_t>& star, const Exec& exec) {
+  const uint32_t base = c.start[first];
+  cursor.resize(last - first);
+  for (size_t v = first; v < last; ++v) cursor[v - first] = c.start[v] - base;
+  const bool serial = tbb::this_task_arena::max_concurrency() == 1;
+  detail::parallel_chunks(static_cast<std::int64_t>(c.reach.size()), exec, [&](std::int64_t b) {
+    const auto [lo, hi] = c.reach[static_cast<size_t>(b)];
+    if (lo > hi || hi < first || lo >= last) return;
+    for_each_corner<n>(mesh, topological, b, [&](uint32_t v, uint32_t s) {
+      if (v < first || v >= last) return;
+      uint32_t& at = cursor[v - first];
+      if (serial)
+        star[at++] = s;
+      else
+        star[std::atomic_ref<uint32_t>(at).fetch_add(1, std::memory_order_relaxed)] = s;
     });
   });
-  std::copy(st.start.begin() + 1, st.start.end(), st.start.begin());
-  st.start[nv] = static_cast<uint32_t>(st.star.size());
-  detail::parallel_chunks(
-      static_cast<std::int64_t>(block_count(nv, kVertexBlock)), exec, [&](std::int64_t b) {
-        const size_t first = static_cast<size_t>(b) * kVertexBlock;
-        const size_t last = std::min(nv, first + kVertexBlock);
-        for (size_t v = first; v < last; ++v)
-          std::sort(st.star.begin() + st.start[v], st.star.begin() + st.start[v + 1]);
-      });
-  return st;
 }
 
 /// What the pass over the vertices finds in one block of vertices.
@@ -420,6 +469,47 @@ std::int64_t edges_above(const Mesh<n>& mesh, uint32_t v, std::span<const uint32
   return static_cast<std::int64_t>(std::unique(ends.begin(), ends.end()) - ends.begin());
 }
 
+/// Steps 3 and 4 at a 3-D vertex v in the common case, without sorting or allocating (issue 19):
+/// write each triangle of v's star as (v, a, b) in its cyclic order. When the maps a → b form one
+/// cycle through k ≥ 3 link vertices, each link vertex w is `a` of exactly one triangle and `b` of
+/// exactly one other, so the edge (v, w) is on exactly two triangles that induce opposite
+/// orientations on it (closed, oriented), and the link is a single circle (k distinct edges, each
+/// vertex on two, connected): v is a manifold vertex and no problem is found at it. Returns the
+/// number of edges (v, w) with w > v (the faces match_faces_at counts at v), or −1 when the star is
+/// not such a cycle (then the general path decides and words the problems).
+std::int64_t regular_vertex_faces(const Mesh<3>& mesh, uint32_t v, std::span<const uint32_t> star) {
+  constexpr size_t kMost = 32;
+  const size_t k = star.size();
+  if (k < 3 || k > kMost) return -1;
+  std::array<uint32_t, kMost> from, to;
+  std::int64_t above = 0;
+  for (size_t i = 0; i < k; ++i) {
+    const auto& x = mesh.simplices[star[i]];
+    const int j = x[0] == v ? 0 : x[1] == v ? 1 : 2;
+    from[i] = x[static_cast<size_t>((j + 1) % 3)];
+    to[i] = x[static_cast<size_t>((j + 2) % 3)];
+    above += from[i] > v;
+  }
+  // Walk i → the one i' with from[i'] = to[i], k steps from triangle 0, each to a triangle not
+  // yet visited but the last, which must be triangle 0: then i → i' is one cycle through all k.
+  // (Every index is reached as some i', so a value repeated in `from` would be met twice.)
+  std::uint64_t visited = 1;
+  size_t at = 0;
+  for (size_t step = 1; step <= k; ++step) {
+    size_t next = kMost, found = 0;
+    for (size_t i = 0; i < k; ++i)
+      if (from[i] == to[at]) {
+        next = i;
+        ++found;
+      }
+    if (found != 1) return -1;
+    if (step < k ? (visited >> next & 1) != 0 : next != 0) return -1;
+    visited |= std::uint64_t{1} << next;
+    at = next;
+  }
+  return above;
+}
+
 /// What steps 3 to 5 need from the pass over the vertices.
 struct VertexFacts {
   std::int64_t distinct_faces = 0, distinct_edges = 0, used = 0;
@@ -429,31 +519,61 @@ struct VertexFacts {
 /// absorbed faces first, then links, each in vertex order.
 template <int n>
 VertexFacts check_vertices(const Mesh<n>& mesh, const std::vector<char>& topological,
-                           const Exec& exec, Problems& problems, std::vector<std::string>& notes) {
+                           const Exec& exec, Problems& problems, std::vector<std::string>& notes,
+                           size_t star_budget) {
   const size_t nv = mesh.vertices.size();
-  const Stars st = vertex_stars<n>(mesh, topological, exec);
+  const StarCounts counts = star_counts<n>(mesh, topological, exec);
+  const size_t entries = counts.start[nv];
+  // A batch's stars take at most a quarter of the simplices' memory (n·4 bytes each), and no
+  // batching below 2²³ entries (32 MiB).
+  const size_t budget =
+      star_budget > 0 ? star_budget : std::max(size_t{1} << 23, (entries + 3) / 4);
   std::vector<VertexBlock<n>> blocks(block_count(nv, kVertexBlock));
-  detail::parallel_chunks(static_cast<std::int64_t>(blocks.size()), exec, [&](std::int64_t b) {
-    VertexBlock<n>& out = blocks[static_cast<size_t>(b)];
-    std::vector<FaceUse> uses;
-    std::vector<std::array<uint32_t, n - 1>> link;
-    std::vector<uint32_t> ends;
-    const size_t first = static_cast<size_t>(b) * kVertexBlock;
-    const size_t last = std::min(nv, first + kVertexBlock);
-    for (size_t v = first; v < last; ++v) {
-      const std::span<const uint32_t> star(st.star.data() + st.start[v],
-                                           st.start[v + 1] - st.start[v]);
-      if (star.empty()) {
-        if (out.unused++ == 0) out.first_unused = static_cast<uint32_t>(v);
-        continue;
+  std::vector<uint32_t> star, cursor;
+  const std::vector<std::array<size_t, 2>> batches = star_batches(counts, budget);
+  size_t most = 1;  // the largest batch: star is allocated once
+  for (const auto& [first, last] : batches)
+    most = std::max<size_t>(most, counts.start[last] - counts.start[first]);
+  detail::resize_huge(star, most);
+  for (const auto& [batch_first, batch_last] : batches) {
+    fill_stars<n>(mesh, topological, counts, batch_first, batch_last, cursor, star, exec);
+    const uint32_t base = counts.start[batch_first];
+    const auto first_block = static_cast<std::int64_t>(batch_first / kVertexBlock);
+    const auto batch_blocks =
+        static_cast<std::int64_t>(block_count(batch_last - batch_first, kVertexBlock));
+    detail::parallel_chunks(batch_blocks, exec, [&](std::int64_t k) {
+      const std::int64_t b = first_block + k;
+      VertexBlock<n>& out = blocks[static_cast<size_t>(b)];
+      std::vector<FaceUse> uses;
+      std::vector<std::array<uint32_t, n - 1>> link;
+      std::vector<uint32_t> ends, sorted;
+      const size_t first = static_cast<size_t>(b) * kVertexBlock;
+      const size_t last = std::min(nv, first + kVertexBlock);
+      for (size_t v = first; v < last; ++v) {
+        const std::span<const uint32_t> star_of(star.data() + (counts.start[v] - base),
+                                                counts.start[v + 1] - counts.start[v]);
+        if (star_of.empty()) {
+          if (out.unused++ == 0) out.first_unused = static_cast<uint32_t>(v);
+          continue;
+        }
+        ++out.used;
+        const auto u = static_cast<uint32_t>(v);
+        if constexpr (n == 3) {
+          const std::int64_t faces = regular_vertex_faces(mesh, u, star_of);
+          if (faces >= 0) {
+            out.distinct_faces += faces;
+            continue;
+          }
+        }
+        // The general path, on the star in ascending order (what its messages were worded on).
+        sorted.assign(star_of.begin(), star_of.end());
+        std::sort(sorted.begin(), sorted.end());
+        match_faces_at<n>(mesh, u, sorted, uses, out);
+        check_link_at<n>(mesh, u, sorted, link, out);
+        if constexpr (n == 4) out.distinct_edges += edges_above<n>(mesh, u, sorted, ends);
       }
-      ++out.used;
-      const auto u = static_cast<uint32_t>(v);
-      match_faces_at<n>(mesh, u, star, uses, out);
-      check_link_at<n>(mesh, u, star, link, out);
-      if constexpr (n == 4) out.distinct_edges += edges_above<n>(mesh, u, star, ends);
-    }
-  });
+    });
+  }
   VertexFacts facts;
   std::int64_t unused = 0;
   uint32_t first_unused = 0;
@@ -514,25 +634,26 @@ std::int64_t report_self_intersections(const Mesh<3>& mesh, const std::vector<ch
 }
 
 template <int n>
-MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& options,
+                               size_t star_budget) {
   MeshReport r;
   r.vertices = static_cast<std::int64_t>(mesh.vertices.size());
   r.simplices = static_cast<std::int64_t>(mesh.simplices.size());
   Problems problems(r.problems);
 
-  const SimplexClasses classes =
-      classify_simplices<n>(mesh, options.exec, problems, n == 3 && options.self_intersections);
+  MeshSums sums;
+  const SimplexClasses classes = classify_simplices<n>(mesh, options.exec, problems,
+                                                       n == 3 && options.self_intersections, sums);
   r.degenerate = problems.count(kDegenerate);
   problems.more(kDegenerate, std::string("degenerate ") + simplices_noun<n>());
 
-  const MeshSums sums = mesh_sums<n>(mesh, true, true);
   r.area = sums.area;
   r.volume = sums.volume;
 
   // Steps 3 and 4 with their problems in that order, then the notes.
   std::vector<std::string> notes;
   const VertexFacts facts =
-      check_vertices<n>(mesh, classes.topological, options.exec, problems, notes);
+      check_vertices<n>(mesh, classes.topological, options.exec, problems, notes, star_budget);
   r.open_faces = problems.count(kOpen);
   r.misoriented_faces = problems.count(kMisoriented);
   r.nonmanifold_vertices = problems.count(kNonmanifold);
@@ -555,16 +676,32 @@ MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& opti
 
 }  // namespace
 
+namespace mesh_detail {
+
 template <int n>
-MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+MeshReport check_mesh_with_star_budget(const Mesh<n>& mesh, const MeshCheckOptions& options,
+                                       size_t star_budget) {
   // The steps honour cancellation; progress is not reported (each step would restart it).
   MeshCheckOptions quiet = options;
   quiet.exec.progress = nullptr;
-  return detail::in_arena(options.exec, [&] { return check_mesh_in_arena<n>(mesh, quiet); });
+  return detail::in_arena(options.exec,
+                          [&] { return check_mesh_in_arena<n>(mesh, quiet, star_budget); });
 }
 
-template MeshReport check_mesh<2>(const Mesh<2>&, const MeshCheckOptions&);
-template MeshReport check_mesh<3>(const Mesh<3>&, const MeshCheckOptions&);
-template MeshReport check_mesh<4>(const Mesh<4>&, const MeshCheckOptions&);
+}  // namespace mesh_detail
+
+template <int n>
+MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+  return check_mesh_with_star_budget<n>(mesh, options, 0);
+}
+
+#define CEDAR_CHECK_MESH_INSTANTIATE(n)                                       \
+  template MeshReport check_mesh<n>(const Mesh<n>&, const MeshCheckOptions&); \
+  template MeshReport mesh_detail::check_mesh_with_star_budget<n>(            \
+      const Mesh<n>&, const MeshCheckOptions&, size_t);
+CEDAR_CHECK_MESH_INSTANTIATE(2)
+CEDAR_CHECK_MESH_INSTANTIATE(3)
+CEDAR_CHECK_MESH_INSTANTIATE(4)
+#undef CEDAR_CHECK_MESH_INSTANTIATE
 
 }  // namespace cedar

@@ -33,38 +33,13 @@ namespace mesh_detail {
 
 template <int n>
 MeshSums mesh_sums(const Mesh<n>& mesh, bool area, bool volume) {
-  // Batches of terms: computed in parallel, then added in order (a skipped simplex adds +0,
-  // which leaves every partial sum as it was: the sums start at +0 and never become −0).
-  constexpr size_t kBatch = size_t{1} << 18, kGrain = size_t{1} << 12;
-  const size_t count = mesh.simplices.size();
   const Vec<n> c = volume ? bounding_centre<n>(mesh) : Vec<n>{};
-  std::vector<double> area_terms(area ? std::min(kBatch, count) : 0);
-  std::vector<double> volume_terms(volume ? std::min(kBatch, count) : 0);
-  MeshSums sums;
-  for (size_t first = 0; first < count; first += kBatch) {
-    const size_t m = std::min(kBatch, count - first);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, m, kGrain),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        for (size_t i = r.begin(); i != r.end(); ++i) {
-                          const auto& s = mesh.simplices[first + i];
-                          if (!in_range<n>(mesh, s)) {
-                            if (area) area_terms[i] = 0.0;
-                            if (volume) volume_terms[i] = 0.0;
-                            continue;
-                          }
-                          const auto p = points_of<n>(mesh, s);
-                          const Vec<n> N = cofactor_normal<n>(p);
-                          if (area) area_terms[i] = norm<n>(N) / factorial(n - 1);
-                          if (volume) volume_terms[i] = cone_determinant<n>(p, N, c);
-                        }
-                      });
-    if (area)
-      for (size_t i = 0; i < m; ++i) sums.area += area_terms[i];
-    if (volume)
-      for (size_t i = 0; i < m; ++i) sums.volume += volume_terms[i];
-  }
-  sums.volume /= factorial(n);
-  return sums;
+  const MeshSums sums = sum_in_order<n>(
+      mesh.simplices.size(), [&](size_t, size_t first, size_t last, SimplexTerms* terms) {
+        std::array<Vec<n>, n> p;
+        for (size_t s = first; s < last; ++s) terms[s] = simplex_terms<n>(mesh, s, c, p);
+      });
+  return {area ? sums.area : 0.0, volume ? sums.volume : 0.0};
 }
 
 template MeshSums mesh_sums<2>(const Mesh<2>&, bool, bool);

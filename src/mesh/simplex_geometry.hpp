@@ -8,6 +8,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "cedar/mesh.hpp"
 
@@ -133,5 +137,55 @@ struct MeshSums {
 };
 template <int n>
 MeshSums mesh_sums(const Mesh<n>& mesh, bool area, bool volume);
+
+/// The terms of simplex s in mesh_sums: its measure |N| / (n−1)! and det[v₀ − c, …] = (v₀ − c) ·
+/// N, N its cofactor normal, both 0 when a vertex index is out of range. `p` receives its points
+/// (when in range).
+struct SimplexTerms {
+  double area = 0.0, volume = 0.0;
+  bool in_range = false;
+};
+template <int n>
+SimplexTerms simplex_terms(const Mesh<n>& mesh, size_t s, const Vec<n>& c,
+                           std::array<Vec<n>, n>& p) {
+  SimplexTerms t;
+  if (!in_range<n>(mesh, mesh.simplices[s])) return t;
+  p = points_of<n>(mesh, mesh.simplices[s]);
+  const Vec<n> N = cofactor_normal<n>(p);
+  t.area = norm<n>(N) / factorial(n - 1);
+  t.volume = cone_determinant<n>(p, N, c);
+  t.in_range = true;
+  return t;
+}
+
+/// mesh_sums' loop, shared with check_mesh (which classifies the simplices in the same pass,
+/// issue 19): the simplices [0, count) in batches of kSumBatch, each batch in pieces of kSumPiece
+/// (piece k holds [k·kSumPiece, (k + 1)·kSumPiece) ∩ [0, count)), run in parallel (inside the
+/// caller's arena), each by one task: piece(k, first, last, terms) stores the terms of simplex s
+/// at terms[s − batch start]. The terms are then added in simplex order, area and volume apart,
+/// from +0 (a zero term leaves a partial sum as it was): the sums of one serial loop, bit for bit,
+/// for any thread count. The volume is divided by n! at the end.
+constexpr size_t kSumPiece = size_t{1} << 14, kSumBatch = size_t{1} << 18;
+template <int n, class Piece>
+MeshSums sum_in_order(size_t count, Piece&& piece) {
+  static_assert(kSumBatch % kSumPiece == 0);
+  std::vector<SimplexTerms> terms(std::min(kSumBatch, count));
+  MeshSums sums;
+  for (size_t first = 0; first < count; first += kSumBatch) {
+    const size_t m = std::min(kSumBatch, count - first);
+    const size_t pieces = (m + kSumPiece - 1) / kSumPiece;
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, pieces, 1), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t k = r.begin(); k != r.end(); ++k) {
+            const size_t lo = first + k * kSumPiece;
+            piece(lo / kSumPiece, lo, std::min(count, lo + kSumPiece), terms.data() - first);
+          }
+        });
+    for (size_t i = 0; i < m; ++i) sums.area += terms[i].area;
+    for (size_t i = 0; i < m; ++i) sums.volume += terms[i].volume;
+  }
+  sums.volume /= factorial(n);
+  return sums;
+}
 
 }  // namespace cedar::mesh_detail

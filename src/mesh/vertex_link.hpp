@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "cedar/mesh_check.hpp"
+
 namespace cedar::mesh_detail {
 
 using std::size_t;
@@ -178,5 +180,12 @@ inline bool is_circle(const std::vector<std::array<uint32_t, 2>>& edges) {
   }
   return components == 1;
 }
+
+/// check_mesh (src/mesh/check_mesh.cpp) with the vertices' stars built in batches of at most
+/// `star_budget` entries (0: the default, a quarter of the simplices' memory but at least 2²³
+/// entries), for the tests: the report is the same for any budget.
+template <int n>
+MeshReport check_mesh_with_star_budget(const Mesh<n>& mesh, const MeshCheckOptions& options,
+                                       size_t star_budget);
 
 }  // namespace cedar::mesh_detail

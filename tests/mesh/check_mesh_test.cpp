@@ -22,6 +22,7 @@
 #include "cedar/mesh.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
+#include "mesh/vertex_link.hpp"
 
 namespace cedar::test {
 namespace {
@@ -342,6 +343,21 @@ TEST(CheckMesh, DamagedManyBlockMeshesMatchAnEdgeMapOracle) {
     EXPECT_EQ(r2.volume, r.volume);
     EXPECT_EQ(r2.euler, r.euler);
     EXPECT_EQ(r2.nonmanifold_vertices, r.nonmanifold_vertices);
+    // The vertices' stars built in batches (issue 19; the default batches only meshes of 2²³ star
+    // entries and more): any budget, down to a single vertex block per batch, the same report.
+    for (const std::size_t budget : {std::size_t{1}, std::size_t{5000}, std::size_t{40000}}) {
+      SCOPED_TRACE("star budget " + std::to_string(budget));
+      for (const MeshCheckOptions& o : {one, two}) {
+        const MeshReport rb = mesh_detail::check_mesh_with_star_budget<3>(m, o, budget);
+        EXPECT_EQ(rb.problems, r.problems);
+        EXPECT_EQ(rb.open_faces, open);
+        EXPECT_EQ(rb.misoriented_faces, misoriented);
+        EXPECT_EQ(rb.nonmanifold_vertices, nonmanifold);
+        EXPECT_EQ(rb.euler, euler);
+        EXPECT_EQ(rb.area, r.area);
+        EXPECT_EQ(rb.volume, r.volume);
+      }
+    }
   }
 }
 

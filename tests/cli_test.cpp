@@ -428,6 +428,7 @@ TEST(Cli, ConvertToVdbWarnsBelowThreeVoxelsAndSaysHowToRemake) {
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <sstream>
 #include <vector>
 
 #include "cedar/io/mesh_io.hpp"
@@ -508,6 +509,65 @@ TEST(Cli, MeshTextReportSelfIntersectionsAndWarnings) {
   EXPECT_NE(w.err.find("cedar: warning: " + cdr + ": delta 0.6 < sigma*sqrt(3)"), std::string::npos)
       << w.err;
   for (const auto& f : {cdr, out, out2}) std::filesystem::remove(f);
+}
+
+// Issue 19: on more than one thread the file is written while the checks run. The same report and
+// the same bytes for 1, 2 and all threads; --verbose names the phases on stderr, in order (and
+// nothing else changes); a write that fails while the checks run still fails the command, names
+// the file and prints no report.
+TEST(Cli, MeshWritesWhileCheckingSameBytesAndPhases) {
+  const std::string ball = kExamples + "ball.json";
+  const std::string cdr = temp_path("mesh-phases.cedar");
+  ASSERT_EQ(cedar("make " + ball + " --res 4 -o " + cdr).status, 0);
+  std::string first_report, first_bytes;
+  for (const int threads : {1, 2, 0}) {  // 0: all the machine has
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    const std::string out = temp_path("mesh-phases-" + std::to_string(threads) + ".ply");
+    const std::string t = " --threads " + std::to_string(threads);
+    const Result r = cedar("mesh " + cdr + " -o " + out + " --json" + t);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_EQ(r.err, "");
+    const std::string bytes = slurp_file(out);
+    const Result v = cedar("mesh " + cdr + " -o " + out + " --json --verbose" + t);
+    ASSERT_EQ(v.status, 0) << v.out << v.err;
+    EXPECT_EQ(v.out, r.out);
+    EXPECT_EQ(slurp_file(out), bytes);
+    std::vector<std::string> phases;
+    std::istringstream lines(v.err);
+    for (std::string line; std::getline(lines, line);) {
+      ASSERT_EQ(line.rfind("cedar: mesh: ", 0), 0u) << line;
+      ASSERT_NE(line.find(" s wall "), std::string::npos) << line;
+      ASSERT_NE(line.find(" s cpu "), std::string::npos) << line;
+      ASSERT_NE(line.find(" MB peak"), std::string::npos) << line;
+      std::istringstream words(line.substr(13));
+      std::string phase;
+      words >> phase;
+      phases.push_back(phase);
+    }
+    const std::vector<std::string> expected =
+        threads == 1
+            ? std::vector<std::string>{"read", "to_mesh", "write", "checks", "min_angle", "free"}
+            : std::vector<std::string>{"read",      "to_mesh",    "checks",
+                                       "min_angle", "write_wait", "free"};
+    EXPECT_EQ(phases, expected) << v.err;
+    if (threads == 1) {
+      first_report = nlohmann::json::parse(r.out).dump();
+      first_bytes = bytes;
+    } else {
+      auto j = nlohmann::json::parse(r.out);
+      j["output"] = nlohmann::json::parse(first_report)["output"];
+      EXPECT_EQ(j.dump(), first_report);
+      EXPECT_EQ(bytes, first_bytes);
+    }
+    std::filesystem::remove(out);
+  }
+  const std::string nowhere = temp_path("mesh-phases-no-such-dir") + "/m.ply";
+  const Result bad = cedar("mesh " + cdr + " -o " + nowhere + " --json --threads 2");
+  EXPECT_EQ(bad.status, 1) << bad.out << bad.err;
+  EXPECT_EQ(bad.out, "");
+  EXPECT_NE(bad.err.find("cedar: error: " + nowhere + ": cannot write"), std::string::npos)
+      << bad.err;
+  std::filesystem::remove(cdr);
 }
 
 TEST(Cli, MeshOfTheDiskAsSvgAndPly) {

@@ -1,5 +1,5 @@
 // cedar mesh IN -o OUT.{stl,ply,obj,svg} [--json] [--threads T] [--seed S] [--certify]
-//            [--self-intersections] [--grid] [--no-check] [--adaptive [--max-error E]]
+//            [--self-intersections] [--grid] [--no-check] [--adaptive [--max-error E]] [--verbose]
 // SPEC §7: the boundary mesh of an image of any kind — BIR by seed Alg 10, TIR through
 // to_bir (SPEC §6.6) then Alg 10, CDR by marching simplices — written by extension
 // (include/cedar/io/mesh_io.hpp), with the checks of check_mesh printed. SPEC §7's saturation
@@ -10,15 +10,26 @@
 // (mesh_bound); 3-D meshes always report their triangle count and min_angle_p1.
 // --adaptive (3-D CDR, issue 14, docs/adaptive_mesh.md): the certified adaptive mesh
 // (include/cedar/adaptive_mesh.hpp), reported with its certificate (as --certify) and the E kept.
+// --verbose (issue 19): each phase's wall and CPU time and the peak memory so far, on stderr.
+
+#include <sys/resource.h>
+
+#include <tbb/task_arena.h>
 
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <exception>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <type_traits>
+#include <utility>
 #include <variant>
 
 #include <nlohmann/json.hpp>
@@ -45,6 +56,7 @@ using detail::format_number;
 struct MeshArgs {
   std::string input, output;
   bool json = false, self_intersections = false, grid = false, no_check = false;
+  bool verbose = false;    // issue 19: --verbose, the phase times
   bool certify = false;    // issue 14: --certify
   bool adaptive = false;   // issue 14: --adaptive (implies the certificate)
   double max_error = 0.0;  // --max-error; 0 = the default E
@@ -58,6 +70,76 @@ bool is_svg(const std::string& path) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".svg";
 }
+
+/// Issue 19: where the time of `cedar mesh` goes. Each phase() line gives the wall time and the
+/// process's CPU time (all threads, user + system) since the previous line and the peak resident
+/// memory so far (getrusage), so that waiting (wall ≫ CPU) and serial phases (CPU ≈ wall on
+/// several threads) show. Printed to stderr with --verbose only; nothing is printed otherwise.
+class PhaseClock {
+ public:
+  explicit PhaseClock(bool on) : on_(on) { mark(); }
+  void phase(const char* name) {
+    if (!on_) return;
+    const double wall0 = wall_, cpu0 = cpu_;
+    mark();
+    struct rusage usage {};
+    ::getrusage(RUSAGE_SELF, &usage);
+    std::fprintf(stderr, "cedar: mesh: %-10s %8.3f s wall %8.3f s cpu %8.1f MB peak\n", name,
+                 wall_ - wall0, cpu_ - cpu0, static_cast<double>(usage.ru_maxrss) / 1024.0);
+  }
+
+ private:
+  void mark() {
+    wall_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    timespec t{};
+    ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    cpu_ = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+  bool on_;
+  double wall_ = 0, cpu_ = 0;
+};
+
+/// Issue 19: the mesh file written on a thread of its own while the caller goes on, when more
+/// than one thread is allowed (threads ≠ 1); in turn, on the caller's thread, otherwise (its
+/// error thrown at once). The writer's parallel encoding runs in an arena of the same number of
+/// threads. finish() waits and rethrows what the write threw; the destructor waits too (an
+/// exception of the caller's own leaves no thread running), dropping the write's error in favour
+/// of the one in flight.
+class BackgroundWrite {
+ public:
+  template <class F>
+  BackgroundWrite(int threads, F&& write) {
+    const int workers = threads > 0 ? threads : tbb::task_arena::automatic;
+    if (threads == 1) {
+      tbb::task_arena(workers).execute(write);  // throws here, as a write in turn does
+      return;
+    }
+    overlapped_ = true;
+    thread_ = std::thread([workers, write = std::forward<F>(write), this] {
+      try {
+        tbb::task_arena(workers).execute(write);
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+    });
+  }
+  BackgroundWrite(const BackgroundWrite&) = delete;
+  BackgroundWrite& operator=(const BackgroundWrite&) = delete;
+  ~BackgroundWrite() {
+    if (thread_.joinable()) thread_.join();
+  }
+  bool overlapped() const noexcept { return overlapped_; }
+  void finish() {
+    if (thread_.joinable()) thread_.join();
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+ private:
+  std::thread thread_;
+  std::exception_ptr error_;
+  bool overlapped_ = false;
+};
 
 // ---- issue 14: the certificate (--certify) and the quality measures of 3-D meshes ----
 
@@ -110,7 +192,7 @@ void print_certificate(std::ostream& out, const std::optional<Certificate>& c) {
 }
 
 template <int n, class Image>
-void run(const MeshArgs& a, const Image& image) {
+void run(const MeshArgs& a, const Image& image, PhaseClock& clock) {
   if (a.adaptive && (n != 3 || Image::kind != ImageKind::cdr)) {
     throw Error(a.input + ": --adaptive needs a 3-D CDR; this image is " +
                 describe_kind(Image::kind, n));
@@ -151,33 +233,42 @@ void run(const MeshArgs& a, const Image& image) {
     return to_mesh<n>(image, options);
   }();
   bar.finish();
+  clock.phase(a.adaptive ? "adaptive" : "to_mesh");
+  if (mesh.simplices.empty()) {
+    std::cerr << "cedar: note: " << a.input
+              << ": the image has no boundary in its domain (an empty shape, or every cell on one "
+                 "side): the mesh is empty\n";
+  }
+  // The file is written while the checks and the quality measure run (issue 19): they only read
+  // the mesh, and the writer's serial part (copying into the page cache, fsync) then overlaps
+  // them. On one thread (--threads 1) everything runs in turn on the caller's thread.
+  BackgroundWrite writer(options.exec.threads, [&] {
+    if constexpr (n == 2) {
+      if (is_svg(a.output) && a.grid) {
+        SvgOptions svg;
+        if constexpr (Image::kind == ImageKind::bir) svg.bir = &image;
+        if constexpr (Image::kind == ImageKind::tir) svg.tir = &image;
+        if constexpr (Image::kind == ImageKind::cdr) svg.cdr = &image;
+        write_svg(a.output, mesh, svg);
+        return;
+      }
+    }
+    write_mesh<n>(a.output, mesh);
+  });
+  if (!writer.overlapped()) clock.phase("write");
   MeshReport r;
   if (!a.no_check) {
     MeshCheckOptions checks;
     checks.exec.threads = options.exec.threads;
     checks.self_intersections = a.self_intersections && n == 3;
     r = check_mesh<n>(mesh, checks);
+    clock.phase("checks");
   }
-  if (mesh.simplices.empty()) {
-    std::cerr << "cedar: note: " << a.input
-              << ": the image has no boundary in its domain (an empty shape, or every cell on one "
-                 "side): the mesh is empty\n";
-  }
-  if constexpr (n == 2) {
-    if (is_svg(a.output) && a.grid) {
-      SvgOptions svg;
-      if constexpr (Image::kind == ImageKind::bir) svg.bir = &image;
-      if constexpr (Image::kind == ImageKind::tir) svg.tir = &image;
-      if constexpr (Image::kind == ImageKind::cdr) svg.cdr = &image;
-      write_svg(a.output, mesh, svg);
-    } else {
-      write_mesh<n>(a.output, mesh);
-    }
-  } else {
-    write_mesh<n>(a.output, mesh);
-  }
-  const char* simplex = n == 3 ? "triangles" : "segments";
   const std::optional<Certificate> cert = certificate<n, Image>(a, image, mesh, options.exec);
+  if (cert) clock.phase(cert->bound ? "certify" : "min_angle");
+  writer.finish();  // a failed write throws here, before anything is printed
+  if (writer.overlapped()) clock.phase("write_wait");
+  const char* simplex = n == 3 ? "triangles" : "segments";
   if (a.adaptive && cert && cert->bound && cert->bound->hausdorff_bound > adapted.max_error) {
     std::cerr << "cedar: note: " << a.input << ": the certified bound "
               << format_number(cert->bound->hausdorff_bound) << " exceeds --max-error "
@@ -277,6 +368,8 @@ void add_mesh_command(CLI::App& app) {
                   "Mesh file: .stl, .ply, .obj, .3mf (3-D); .svg, .ply, .obj (2-D)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the mesh checks as one JSON object");
+  cmd->add_flag("--verbose", a->verbose,
+                "Print each phase's wall and CPU time and the peak memory so far to stderr");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", a->seed,
@@ -301,19 +394,22 @@ void add_mesh_command(CLI::App& app) {
       ->needs("--adaptive");
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
+      PhaseClock clock(a->verbose);
       const AnyImage image = read_image(a->input);
+      clock.phase("read");
       std::visit(
           [&](const auto& im) {
             using I = std::decay_t<decltype(im)>;
             constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
             if constexpr (n == 2 || n == 3) {
-              run<n, I>(*a, im);
+              run<n, I>(*a, im, clock);
             } else {
               throw Error(a->input + ": holds " + describe_kind(I::kind, n) +
                           "; cedar mesh extracts 2-D and 3-D images");
             }
           },
           image);
+      clock.phase("free");  // the mesh's memory given back
     });
   });
 }

@@ -147,6 +147,10 @@ std::string simplex_text(const Mesh<n>& mesh, size_t s) {
 /// in faces and links, `usable` ones (also of non-zero finite measure) in the intersection test.
 struct SimplexClasses {
   std::vector<char> topological, usable;
+  /// Per block of kSimplexBlock simplices: the smallest and largest vertex of its topological
+  /// simplices (lo > hi for a block without any), so that the stars' passes visit only the
+  /// blocks that can reach a range of vertices.
+  std::vector<std::array<uint32_t, 2>> reach;
 };
 
 /// Step 1 for one simplex: its problem, if any, and its classes. `t` and `p` are its terms and
@@ -218,16 +222,23 @@ SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problem
                                   bool keep_usable, MeshSums& sums) {
   static_assert(kSimplexBlock == kSumPiece, "a block of problems is one piece of the sums");
   const size_t count = mesh.simplices.size();
-  SimplexClasses classes{std::vector<char>(count, 0),
-                         std::vector<char>(keep_usable ? count : 0, 0)};
+  SimplexClasses classes{
+      std::vector<char>(count, 0), std::vector<char>(keep_usable ? count : 0, 0), {}};
   std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
+  classes.reach.assign(found.size(), {std::numeric_limits<uint32_t>::max(), 0});
   const Vec<n> c = bounding_centre<n>(mesh);
   sums = sum_in_order<n>(count, [&](size_t b, size_t first, size_t last, SimplexTerms* terms) {
     detail::throw_if_cancelled(exec);
     std::array<Vec<n>, n> p;
+    auto& [lo, hi] = classes.reach[b];
     for (size_t s = first; s < last; ++s) {
       terms[s] = simplex_terms<n>(mesh, s, c, p);
       classify_simplex<n>(mesh, s, terms[s], p, classes, found[b]);
+      if (classes.topological[s])
+        for (const uint32_t v : mesh.simplices[s]) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
     }
   });
   for (BlockProblems& block : found) problems.absorb(block);
@@ -244,10 +255,49 @@ SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problem
 /// thread count.
 struct StarCounts {
   std::vector<uint32_t> start;  // nv + 1
-  /// Per block of simplices: the smallest and largest vertex of its topological simplices (an
-  /// empty block has lo > hi), so that a batch visits only the blocks that can reach it.
-  std::vector<std::array<uint32_t, 2>> reach;
 };
+
+/// Which simplex blocks can reach each chunk of kOwnerChunk vertices (from the blocks' reach),
+/// when that is few: then each chunk's counts and stars are filled by one task scanning only
+/// those blocks, without atomic instructions (on two threads the atomic increments cost 3-4
+/// times the plain ones at 1/σ = 128). A mesh whose blocks reach most chunks (vertices numbered
+/// without locality) is `local` = false: its stars are filled per simplex block with atomics.
+struct OwnerPlan {
+  static constexpr size_t kOwnerChunk = size_t{1} << 17;  // the default chunk
+  size_t chunk = kOwnerChunk;
+  bool local = false;
+  std::vector<uint32_t> start, blocks;  // chunk k's blocks: blocks[start[k] .. start[k + 1])
+  size_t chunks = 0;
+};
+
+OwnerPlan owner_plan(const std::vector<std::array<uint32_t, 2>>& reach, size_t nv, size_t chunk) {
+  OwnerPlan plan;
+  if (chunk > 0) plan.chunk = chunk;
+  plan.chunks = block_count(nv, plan.chunk);
+  plan.start.assign(plan.chunks + 1, 0);
+  size_t visits = 0, used = 0;
+  for (const auto& [lo, hi] : reach) {
+    if (lo > hi) continue;
+    ++used;
+    visits += hi / plan.chunk - lo / plan.chunk + 1;
+  }
+  // Local: each block is visited by at most 4 chunks on average.
+  plan.local = visits <= 4 * used + plan.chunks;
+  if (!plan.local) return plan;
+  for (const auto& [lo, hi] : reach)
+    if (lo <= hi)
+      for (size_t k = lo / plan.chunk; k <= hi / plan.chunk; ++k) ++plan.start[k + 1];
+  for (size_t k = 0; k < plan.chunks; ++k) plan.start[k + 1] += plan.start[k];
+  plan.blocks.resize(visits);
+  std::vector<uint32_t> at(plan.start.begin(), plan.start.end() - 1);
+  for (size_t b = 0; b < reach.size(); ++b) {
+    const auto [lo, hi] = reach[b];
+    if (lo <= hi)
+      for (size_t k = lo / plan.chunk; k <= hi / plan.chunk; ++k)
+        plan.blocks[at[k]++] = static_cast<uint32_t>(b);
+  }
+  return plan;
+}
 
 template <int n>
 void for_each_corner(const Mesh<n>& mesh, const std::vector<char>& topological, std::int64_t b,
@@ -260,26 +310,60 @@ void for_each_corner(const Mesh<n>& mesh, const std::vector<char>& topological, 
       for (const uint32_t v : mesh.simplices[s]) per_corner(v, static_cast<uint32_t>(s));
 }
 
+/// per_corner(v, s) for every corner v in [first, last) of every topological simplex s: by the
+/// owner plan (tasks own disjoint vertex ranges, plain writes) when the mesh is local; else over
+/// the simplex blocks that reach the range, in parallel, `atomic` telling per_corner to use atomic
+/// instructions (several threads may meet the same vertex).
 template <int n>
-StarCounts star_counts(const Mesh<n>& mesh, const std::vector<char>& topological,
+void for_each_corner_in(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
+                        size_t first, size_t last, const Exec& exec, auto&& per_corner) {
+  if (first >= last) return;
+  const bool serial = tbb::this_task_arena::max_concurrency() == 1;
+  if (plan.local) {
+    const size_t k0 = first / plan.chunk;
+    const size_t k1 = (last - 1) / plan.chunk + 1;
+    detail::parallel_chunks(static_cast<std::int64_t>(k1 - k0), exec, [&](std::int64_t i) {
+      const size_t k = k0 + static_cast<size_t>(i);
+      const size_t lo = std::max(first, k * plan.chunk);
+      const size_t hi = std::min(last, (k + 1) * plan.chunk);
+      for (uint32_t j = plan.start[k]; j < plan.start[k + 1]; ++j)
+        for_each_corner<n>(mesh, classes.topological, plan.blocks[j], [&](uint32_t v, uint32_t s) {
+          if (v >= lo && v < hi) per_corner(v, s, std::false_type{});
+        });
+    });
+    return;
+  }
+  detail::parallel_chunks(
+      static_cast<std::int64_t>(classes.reach.size()), exec, [&](std::int64_t b) {
+        const auto [lo, hi] = classes.reach[static_cast<size_t>(b)];
+        if (lo > hi || hi < first || lo >= last) return;
+        for_each_corner<n>(mesh, classes.topological, b, [&](uint32_t v, uint32_t s) {
+          if (v < first || v >= last) return;
+          if (serial)
+            per_corner(v, s, std::false_type{});
+          else
+            per_corner(v, s, std::true_type{});
+        });
+      });
+}
+
+/// Adds one to x, atomically when Atomic is true.
+template <class Atomic>
+uint32_t post_increment(uint32_t& x, Atomic) {
+  if constexpr (Atomic::value)
+    return std::atomic_ref<uint32_t>(x).fetch_add(1, std::memory_order_relaxed);
+  else
+    return x++;
+}
+
+template <int n>
+StarCounts star_counts(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
                        const Exec& exec) {
   const size_t nv = mesh.vertices.size();
   StarCounts c;
   c.start.assign(nv + 1, 0);
-  c.reach.assign(block_count(mesh.simplices.size(), kSimplexBlock),
-                 {std::numeric_limits<uint32_t>::max(), 0});
-  // On one thread the same counts without atomic instructions.
-  const bool serial = tbb::this_task_arena::max_concurrency() == 1;
-  detail::parallel_chunks(static_cast<std::int64_t>(c.reach.size()), exec, [&](std::int64_t b) {
-    auto& [lo, hi] = c.reach[static_cast<size_t>(b)];
-    for_each_corner<n>(mesh, topological, b, [&](uint32_t v, uint32_t) {
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-      if (serial)
-        ++c.start[v + 1];
-      else
-        std::atomic_ref<uint32_t>(c.start[v + 1]).fetch_add(1, std::memory_order_relaxed);
-    });
+  for_each_corner_in<n>(mesh, classes, plan, 0, nv, exec, [&](uint32_t v, uint32_t, auto atomic) {
+    (void)post_increment(c.start[v + 1], atomic);
   });
   for (size_t v = 0; v < nv; ++v) c.start[v + 1] += c.start[v];
   return c;
@@ -306,25 +390,16 @@ std::vector<std::array<size_t, 2>> star_batches(const StarCounts& c, size_t budg
 
 /// Fills `star` with the stars of the vertices [first, last) (star is sized to hold them).
 template <int n>
-void fill_stars(const Mesh<n>& mesh, const std::vector<char>& topological, const StarCounts& c,
-                size_t first, size_t last, std::vector<uint32_t>& cursor,
+void fill_stars(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
+                const StarCounts& c, size_t first, size_t last, std::vector<uint32_t>& cursor,
                 std::vector<uint32_t>& star, const Exec& exec) {
   const uint32_t base = c.start[first];
   cursor.resize(last - first);
   for (size_t v = first; v < last; ++v) cursor[v - first] = c.start[v] - base;
-  const bool serial = tbb::this_task_arena::max_concurrency() == 1;
-  detail::parallel_chunks(static_cast<std::int64_t>(c.reach.size()), exec, [&](std::int64_t b) {
-    const auto [lo, hi] = c.reach[static_cast<size_t>(b)];
-    if (lo > hi || hi < first || lo >= last) return;
-    for_each_corner<n>(mesh, topological, b, [&](uint32_t v, uint32_t s) {
-      if (v < first || v >= last) return;
-      uint32_t& at = cursor[v - first];
-      if (serial)
-        star[at++] = s;
-      else
-        star[std::atomic_ref<uint32_t>(at).fetch_add(1, std::memory_order_relaxed)] = s;
-    });
-  });
+  for_each_corner_in<n>(mesh, classes, plan, first, last, exec,
+                        [&](uint32_t v, uint32_t s, auto atomic) {
+                          star[post_increment(cursor[v - first], atomic)] = s;
+                        });
 }
 
 /// What the pass over the vertices finds in one block of vertices.
@@ -518,11 +593,12 @@ struct VertexFacts {
 /// Steps 3 and 4 (and 4-D's edge count), in parallel over blocks of vertices; the problems are
 /// absorbed faces first, then links, each in vertex order.
 template <int n>
-VertexFacts check_vertices(const Mesh<n>& mesh, const std::vector<char>& topological,
-                           const Exec& exec, Problems& problems, std::vector<std::string>& notes,
-                           size_t star_budget) {
+VertexFacts check_vertices(const Mesh<n>& mesh, const SimplexClasses& classes, const Exec& exec,
+                           Problems& problems, std::vector<std::string>& notes, size_t star_budget,
+                           size_t owner_chunk) {
   const size_t nv = mesh.vertices.size();
-  const StarCounts counts = star_counts<n>(mesh, topological, exec);
+  const OwnerPlan plan = owner_plan(classes.reach, nv, owner_chunk);
+  const StarCounts counts = star_counts<n>(mesh, classes, plan, exec);
   const size_t entries = counts.start[nv];
   // A batch's stars take at most a quarter of the simplices' memory (n·4 bytes each), and no
   // batching below 2²³ entries (32 MiB).
@@ -536,7 +612,7 @@ VertexFacts check_vertices(const Mesh<n>& mesh, const std::vector<char>& topolog
     most = std::max<size_t>(most, counts.start[last] - counts.start[first]);
   detail::resize_huge(star, most);
   for (const auto& [batch_first, batch_last] : batches) {
-    fill_stars<n>(mesh, topological, counts, batch_first, batch_last, cursor, star, exec);
+    fill_stars<n>(mesh, classes, plan, counts, batch_first, batch_last, cursor, star, exec);
     const uint32_t base = counts.start[batch_first];
     const auto first_block = static_cast<std::int64_t>(batch_first / kVertexBlock);
     const auto batch_blocks =
@@ -635,7 +711,7 @@ std::int64_t report_self_intersections(const Mesh<3>& mesh, const std::vector<ch
 
 template <int n>
 MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& options,
-                               size_t star_budget) {
+                               size_t star_budget, size_t owner_chunk) {
   MeshReport r;
   r.vertices = static_cast<std::int64_t>(mesh.vertices.size());
   r.simplices = static_cast<std::int64_t>(mesh.simplices.size());
@@ -653,7 +729,7 @@ MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& opti
   // Steps 3 and 4 with their problems in that order, then the notes.
   std::vector<std::string> notes;
   const VertexFacts facts =
-      check_vertices<n>(mesh, classes.topological, options.exec, problems, notes, star_budget);
+      check_vertices<n>(mesh, classes, options.exec, problems, notes, star_budget, owner_chunk);
   r.open_faces = problems.count(kOpen);
   r.misoriented_faces = problems.count(kMisoriented);
   r.nonmanifold_vertices = problems.count(kNonmanifold);
@@ -680,25 +756,25 @@ namespace mesh_detail {
 
 template <int n>
 MeshReport check_mesh_with_star_budget(const Mesh<n>& mesh, const MeshCheckOptions& options,
-                                       size_t star_budget) {
+                                       size_t star_budget, size_t owner_chunk) {
   // The steps honour cancellation; progress is not reported (each step would restart it).
   MeshCheckOptions quiet = options;
   quiet.exec.progress = nullptr;
-  return detail::in_arena(options.exec,
-                          [&] { return check_mesh_in_arena<n>(mesh, quiet, star_budget); });
+  return detail::in_arena(
+      options.exec, [&] { return check_mesh_in_arena<n>(mesh, quiet, star_budget, owner_chunk); });
 }
 
 }  // namespace mesh_detail
 
 template <int n>
 MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
-  return check_mesh_with_star_budget<n>(mesh, options, 0);
+  return check_mesh_with_star_budget<n>(mesh, options, 0, 0);
 }
 
 #define CEDAR_CHECK_MESH_INSTANTIATE(n)                                       \
   template MeshReport check_mesh<n>(const Mesh<n>&, const MeshCheckOptions&); \
   template MeshReport mesh_detail::check_mesh_with_star_budget<n>(            \
-      const Mesh<n>&, const MeshCheckOptions&, size_t);
+      const Mesh<n>&, const MeshCheckOptions&, size_t, size_t);
 CEDAR_CHECK_MESH_INSTANTIATE(2)
 CEDAR_CHECK_MESH_INSTANTIATE(3)
 CEDAR_CHECK_MESH_INSTANTIATE(4)

@@ -183,9 +183,10 @@ inline bool is_circle(const std::vector<std::array<uint32_t, 2>>& edges) {
 
 /// check_mesh (src/mesh/check_mesh.cpp) with the vertices' stars built in batches of at most
 /// `star_budget` entries (0: the default, a quarter of the simplices' memory but at least 2²³
-/// entries), for the tests: the report is the same for any budget.
+/// entries) and filled by tasks owning chunks of `owner_chunk` vertices (0: the default, 2¹⁷),
+/// for the tests: the report is the same for any budget and chunk.
 template <int n>
 MeshReport check_mesh_with_star_budget(const Mesh<n>& mesh, const MeshCheckOptions& options,
-                                       size_t star_budget);
+                                       size_t star_budget, size_t owner_chunk = 0);
 
 }  // namespace cedar::mesh_detail

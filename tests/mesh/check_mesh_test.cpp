@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -344,20 +345,46 @@ TEST(CheckMesh, DamagedManyBlockMeshesMatchAnEdgeMapOracle) {
     EXPECT_EQ(r2.euler, r.euler);
     EXPECT_EQ(r2.nonmanifold_vertices, r.nonmanifold_vertices);
     // The vertices' stars built in batches (issue 19; the default batches only meshes of 2²³ star
-    // entries and more): any budget, down to a single vertex block per batch, the same report.
-    for (const std::size_t budget : {std::size_t{1}, std::size_t{5000}, std::size_t{40000}}) {
-      SCOPED_TRACE("star budget " + std::to_string(budget));
-      for (const MeshCheckOptions& o : {one, two}) {
-        const MeshReport rb = mesh_detail::check_mesh_with_star_budget<3>(m, o, budget);
-        EXPECT_EQ(rb.problems, r.problems);
-        EXPECT_EQ(rb.open_faces, open);
-        EXPECT_EQ(rb.misoriented_faces, misoriented);
-        EXPECT_EQ(rb.nonmanifold_vertices, nonmanifold);
-        EXPECT_EQ(rb.euler, euler);
-        EXPECT_EQ(rb.area, r.area);
-        EXPECT_EQ(rb.volume, r.volume);
+    // entries and more) and filled by tasks owning chunks of vertices (the default chunk, 2¹⁷,
+    // holds this whole mesh): any budget, down to a single vertex block per batch, and any chunk,
+    // the same report.
+    for (const std::size_t budget : {std::size_t{0}, std::size_t{1}, std::size_t{5000}})
+      for (const std::size_t chunk : {std::size_t{0}, std::size_t{700}, std::size_t{4096}}) {
+        SCOPED_TRACE("star budget " + std::to_string(budget) + ", chunk " + std::to_string(chunk));
+        for (const MeshCheckOptions& o : {one, two}) {
+          const MeshReport rb = mesh_detail::check_mesh_with_star_budget<3>(m, o, budget, chunk);
+          EXPECT_EQ(rb.problems, r.problems);
+          EXPECT_EQ(rb.open_faces, open);
+          EXPECT_EQ(rb.misoriented_faces, misoriented);
+          EXPECT_EQ(rb.nonmanifold_vertices, nonmanifold);
+          EXPECT_EQ(rb.euler, euler);
+          EXPECT_EQ(rb.area, r.area);
+          EXPECT_EQ(rb.volume, r.volume);
+        }
       }
-    }
+    // The vertices renumbered at random: every block of triangles reaches every chunk of
+    // vertices, so the stars are filled by blocks of triangles with atomic increments. The
+    // counts are the oracle's (they do not depend on the numbering), the sums the same.
+    std::vector<std::uint32_t> renumber(m.vertices.size());
+    std::iota(renumber.begin(), renumber.end(), 0u);
+    std::shuffle(renumber.begin(), renumber.end(), rng);
+    Mesh<3> shuffled = m;
+    for (std::size_t v = 0; v < m.vertices.size(); ++v)
+      shuffled.vertices[renumber[v]] = m.vertices[v];
+    for (auto& s : shuffled.simplices)
+      for (auto& v : s) v = renumber[v];
+    for (const std::size_t chunk : {std::size_t{0}, std::size_t{700}})
+      for (const MeshCheckOptions& o : {one, two}) {
+        SCOPED_TRACE("renumbered, chunk " + std::to_string(chunk) + ", threads " +
+                     std::to_string(o.exec.threads));
+        const MeshReport rs = mesh_detail::check_mesh_with_star_budget<3>(shuffled, o, 5000, chunk);
+        EXPECT_EQ(rs.open_faces, open);
+        EXPECT_EQ(rs.misoriented_faces, misoriented);
+        EXPECT_EQ(rs.nonmanifold_vertices, nonmanifold);
+        EXPECT_EQ(rs.euler, euler);
+        EXPECT_EQ(rs.area, r.area);
+        EXPECT_EQ(rs.volume, r.volume);
+      }
   }
 }
 

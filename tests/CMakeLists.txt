@@ -318,7 +318,8 @@ foreach(t to_bir_test:ToBir.Dyadic* to_tir_test:ToTir.Dyadic*
           cdr_to_tir_test:CdrToTir.Dyadic*:CdrToTir.CorrectForTheExtreme*
           resample_test:Resample.DyadicBoundariesOnTheGrid2D:Resample.CorrectForTheExtreme*
           bir_to_cdr_test:BirToCdr.Dyadic*:BirToCdr.CorrectAndTightForItsShape3D
-          tir_to_cdr_test:TirToCdr.ExtremeShapesExactly*:TirToCdr.DyadicBoundariesOnTheGrid2D:TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D)
+          tir_to_cdr_test:TirToCdr.ExtremeShapesExactly*:TirToCdr.DyadicBoundariesOnTheGrid2D:TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D
+          cdr_to_mesh_test:CdrToMesh.KnownTopologies bir_to_mesh_test:BirToMesh.TestBall)
   string(FIND "${t}" ":" colon)
   string(SUBSTRING "${t}" 0 ${colon} exe)
   math(EXPR colon "${colon} + 1")
@@ -462,6 +463,9 @@ if(NOT CEDAR_SANITIZE)
   cedar_mutant_test(mesh_bound_test mesh/mesh_bound_test.cpp)
   target_link_libraries(mesh_bound_test_mutant PRIVATE ${GMPXX_LIBRARY})
   cedar_mutation(mesh_bound_test bound_vertices_only "MeshBound.TestBallEveryPointWithinTheBound")
+  add_test(NAME sabotage.none.mesh_bound_test COMMAND mesh_bound_test_mutant
+           --gtest_filter=MeshBound.TestBallEveryPointWithinTheBound)
+  set_tests_properties(sabotage.none.mesh_bound_test PROPERTIES LABELS "unit;sabotage")
 endif()
 
 # ---- CI budget: single tests that run in the release build only (docs/testing.md) ----

@@ -3,9 +3,14 @@
 // read so far; positive ones may refer forward and are range-checked once all vertices are known.
 // The writer prints shortest round-trip decimals, so a mesh reads back bit for bit.
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "cedar/io/mesh_io.hpp"
 #include "core/atomic_file.hpp"
@@ -13,34 +18,64 @@
 
 namespace cedar {
 
-template <int n>
-std::vector<std::byte> encode_obj(const Mesh<n>& mesh, const std::string& name) {
+namespace {
+
+/// The OBJ file's text in order, in pieces handed to put(span) (issue 19): the header line, then
+/// the `v` lines and the `f` / `l` lines in runs of kPiece records, kPieces runs formatted in
+/// parallel (inside the caller's arena) into reused strings, then put in order. The text is the one
+/// a serial loop prints; memory is a few megabytes whatever the mesh (the whole text was built in
+/// one string and copied once more before).
+template <int n, class Put>
+void encode_obj_pieces(const Mesh<n>& mesh, const std::string& name, Put&& put) {
   static_assert(n == 2 || n == 3, "OBJ holds 2-D and 3-D meshes");
   io_detail::check_writable(mesh, name);
-  std::string out = "# written by cedar: " + std::to_string(mesh.vertices.size()) + " vertices, " +
-                    std::to_string(mesh.simplices.size()) +
-                    (n == 3 ? " triangles\n" : " segments\n");
-  out.reserve(out.size() + mesh.vertices.size() * 40 + mesh.simplices.size() * 24);
-  for (const Vec<n>& v : mesh.vertices) {
+  const std::string header = "# written by cedar: " + std::to_string(mesh.vertices.size()) +
+                             " vertices, " + std::to_string(mesh.simplices.size()) +
+                             (n == 3 ? " triangles\n" : " segments\n");
+  put(std::as_bytes(std::span(header.data(), header.size())));
+  constexpr std::size_t kPiece = std::size_t{1} << 14, kPieces = 16;
+  std::array<std::string, kPieces> text;
+  const auto in_pieces = [&](std::size_t count, std::size_t bytes_each, auto&& line) {
+    for (std::size_t first = 0; first < count; first += kPiece * kPieces) {
+      const std::size_t pieces = std::min(kPieces, (count - first + kPiece - 1) / kPiece);
+      tbb::parallel_for(std::size_t{0}, pieces, [&](std::size_t p) {
+        std::string& out = text[p];
+        out.clear();
+        out.reserve(kPiece * bytes_each);
+        const std::size_t lo = first + p * kPiece, hi = std::min(count, lo + kPiece);
+        for (std::size_t k = lo; k < hi; ++k) line(out, k);
+      });
+      for (std::size_t p = 0; p < pieces; ++p)
+        put(std::as_bytes(std::span(text[p].data(), text[p].size())));
+    }
+  };
+  in_pieces(mesh.vertices.size(), 40, [&](std::string& out, std::size_t k) {
     out += 'v';
     for (int i = 0; i < n; ++i) {
       out += ' ';
-      io_detail::append_number(out, v[i]);
+      io_detail::append_number(out, mesh.vertices[k][i]);
     }
     if (n == 2) out += " 0";
     out += '\n';
-  }
-  for (const auto& s : mesh.simplices) {
+  });
+  in_pieces(mesh.simplices.size(), 24, [&](std::string& out, std::size_t k) {
     out += n == 3 ? 'f' : 'l';
-    for (const std::uint32_t k : s) {
+    for (const std::uint32_t v : mesh.simplices[k]) {
       out += ' ';
-      out += std::to_string(std::uint64_t{k} + 1);
+      out += std::to_string(std::uint64_t{v} + 1);
     }
     out += '\n';
-  }
-  std::vector<std::byte> bytes(out.size());
-  std::transform(out.begin(), out.end(), bytes.begin(),
-                 [](char c) { return static_cast<std::byte>(c); });
+  });
+}
+
+}  // namespace
+
+template <int n>
+std::vector<std::byte> encode_obj(const Mesh<n>& mesh, const std::string& name) {
+  std::vector<std::byte> bytes;
+  encode_obj_pieces<n>(mesh, name, [&](std::span<const std::byte> piece) {
+    bytes.insert(bytes.end(), piece.begin(), piece.end());
+  });
   return bytes;
 }
 
@@ -164,7 +199,12 @@ Mesh<n> decode_obj(std::span<const std::byte> bytes, const std::string& source_n
 
 template <int n>
 void write_obj(const std::string& path, const Mesh<n>& mesh) {
-  io_detail::write_file_atomic(path, encode_obj(mesh, path));
+  // Streamed through the appending atomic writer, as PLY and STL are: the text never exists
+  // whole in memory (a FIFO or device target excepted, see AtomicFileWriter), and nothing is
+  // published on error.
+  io_detail::AtomicFileWriter file(path);
+  encode_obj_pieces<n>(mesh, path, [&](std::span<const std::byte> piece) { file.append(piece); });
+  file.commit();
 }
 
 template <int n>

@@ -8,10 +8,12 @@
 // parsed by Python's XML parser, and atomic, extension-dispatched writes.
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -247,6 +249,51 @@ TEST(MeshRoundTrip, ObjIsExactInDouble) {
   Mesh<2> p = polygon(rng, 9);
   p.vertices[3][0] = std::nextafter(p.vertices[3][0], 1e9);
   expect_equal(decode_obj<2>(encode_obj(p), "t.obj"), p);
+}
+
+// Issue 19: OBJ is formatted in runs of records in parallel and streamed to the file. A mesh of
+// two rounds of runs (2¹⁸ records each), on 1 and 2 threads, gives the text of a plain serial
+// loop written here (shortest round-trip decimals from std::to_chars, 1-based indices), in memory
+// and in the file, and reads back exactly.
+TEST(MeshRoundTrip, ObjStreamedInParallelIsTheSerialText) {
+  SCOPED_TRACE(seed_note());
+  auto rng = rng_for(7);
+  std::uniform_real_distribution<double> u(-1e3, 1e3);
+  std::uniform_int_distribution<std::uint32_t> pick(0, 270000 - 1);
+  Mesh<3> m;
+  m.vertices.resize(270000);
+  for (auto& v : m.vertices)
+    for (int i = 0; i < 3; ++i) v[i] = u(rng);
+  m.simplices.resize(280001);
+  for (auto& t : m.simplices) t = {pick(rng), pick(rng), pick(rng)};
+  std::string expected = "# written by cedar: 270000 vertices, 280001 triangles\n";
+  char buf[64];
+  for (const auto& v : m.vertices) {
+    expected += 'v';
+    for (int i = 0; i < 3; ++i) {
+      const auto r = std::to_chars(buf, buf + sizeof buf, v[i]);
+      expected += ' ';
+      expected.append(buf, r.ptr);
+    }
+    expected += '\n';
+  }
+  for (const auto& t : m.simplices)
+    expected += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " +
+                std::to_string(t[2] + 1) + "\n";
+  TempDir dir;
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      EXPECT_TRUE(to_string(encode_obj(m)) == expected);
+      write_obj<3>(dir.file("big.obj"), m);
+    });
+    std::ifstream in(dir.file("big.obj"), std::ios::binary);
+    const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_TRUE(file == expected) << file.size() << " bytes, expected " << expected.size();
+  }
+  expect_equal(read_obj<3>(dir.file("big.obj")), m);
+  EXPECT_EQ(dir.entries(), 1u);
 }
 
 TEST(MeshRoundTrip, FilesByExtension) {

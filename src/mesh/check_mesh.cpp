@@ -222,8 +222,9 @@ SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problem
                                   bool keep_usable, MeshSums& sums) {
   static_assert(kSimplexBlock == kSumPiece, "a block of problems is one piece of the sums");
   const size_t count = mesh.simplices.size();
-  SimplexClasses classes{
-      std::vector<char>(count, 0), std::vector<char>(keep_usable ? count : 0, 0), {}};
+  SimplexClasses classes;  // zeros, first touched in parallel (resize_huge)
+  detail::resize_huge(classes.topological, count);
+  detail::resize_huge(classes.usable, keep_usable ? count : 0);
   std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
   classes.reach.assign(found.size(), {std::numeric_limits<uint32_t>::max(), 0});
   const Vec<n> c = bounding_centre<n>(mesh);
@@ -361,7 +362,7 @@ StarCounts star_counts(const Mesh<n>& mesh, const SimplexClasses& classes, const
                        const Exec& exec) {
   const size_t nv = mesh.vertices.size();
   StarCounts c;
-  c.start.assign(nv + 1, 0);
+  detail::resize_huge(c.start, nv + 1);  // zeros, first touched in parallel
   for_each_corner_in<n>(mesh, classes, plan, 0, nv, exec, [&](uint32_t v, uint32_t, auto atomic) {
     (void)post_increment(c.start[v + 1], atomic);
   });

@@ -154,14 +154,15 @@ struct SimplexClasses {
 };
 
 /// Step 1 for one simplex: its problem, if any, and its classes. `t` and `p` are its terms and
-/// points (simplex_terms; p is set when t.in_range): its measure is t.area.
+/// points (simplex_terms, which returned `in_range`; p is set when in range): its measure is
+/// t.area.
 template <int n>
-void classify_simplex(const Mesh<n>& mesh, size_t s, const SimplexTerms& t,
+void classify_simplex(const Mesh<n>& mesh, size_t s, bool in_range, const SimplexTerms& t,
                       const std::array<Vec<n>, n>& p, SimplexClasses& classes,
                       BlockProblems& problems) {
   using Simplex = typename Mesh<n>::Simplex;
   const Simplex& x = mesh.simplices[s];
-  if (!t.in_range) {
+  if (!in_range) {
     uint32_t bad = 0;
     for (const uint32_t v : x)
       if (v >= mesh.vertices.size()) bad = v;
@@ -233,8 +234,8 @@ SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problem
     std::array<Vec<n>, n> p;
     auto& [lo, hi] = classes.reach[b];
     for (size_t s = first; s < last; ++s) {
-      terms[s] = simplex_terms<n>(mesh, s, c, p);
-      classify_simplex<n>(mesh, s, terms[s], p, classes, found[b]);
+      const bool in_range = simplex_terms<n>(mesh, s, c, p, terms[s]);
+      classify_simplex<n>(mesh, s, in_range, terms[s], p, classes, found[b]);
       if (classes.topological[s])
         for (const uint32_t v : mesh.simplices[s]) {
           lo = std::min(lo, v);

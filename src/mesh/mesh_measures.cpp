@@ -37,7 +37,7 @@ MeshSums mesh_sums(const Mesh<n>& mesh, bool area, bool volume) {
   const MeshSums sums = sum_in_order<n>(
       mesh.simplices.size(), [&](size_t, size_t first, size_t last, SimplexTerms* terms) {
         std::array<Vec<n>, n> p;
-        for (size_t s = first; s < last; ++s) terms[s] = simplex_terms<n>(mesh, s, c, p);
+        for (size_t s = first; s < last; ++s) (void)simplex_terms<n>(mesh, s, c, p, terms[s]);
       });
   return {area ? sums.area : 0.0, volume ? sums.volume : 0.0};
 }

@@ -139,23 +139,25 @@ template <int n>
 MeshSums mesh_sums(const Mesh<n>& mesh, bool area, bool volume);
 
 /// The terms of simplex s in mesh_sums: its measure |N| / (n−1)! and det[v₀ − c, …] = (v₀ − c) ·
-/// N, N its cofactor normal, both 0 when a vertex index is out of range. `p` receives its points
-/// (when in range).
+/// N, N its cofactor normal, both 0 when a vertex index is out of range (16 bytes: the batch of
+/// terms is written and read once per simplex).
 struct SimplexTerms {
   double area = 0.0, volume = 0.0;
-  bool in_range = false;
 };
+/// Sets t to simplex s's terms and `p` to its points; false (t zero, p untouched) when a vertex
+/// index is out of range.
 template <int n>
-SimplexTerms simplex_terms(const Mesh<n>& mesh, size_t s, const Vec<n>& c,
-                           std::array<Vec<n>, n>& p) {
-  SimplexTerms t;
-  if (!in_range<n>(mesh, mesh.simplices[s])) return t;
+bool simplex_terms(const Mesh<n>& mesh, size_t s, const Vec<n>& c, std::array<Vec<n>, n>& p,
+                   SimplexTerms& t) {
+  if (!in_range<n>(mesh, mesh.simplices[s])) {
+    t = SimplexTerms{};
+    return false;
+  }
   p = points_of<n>(mesh, mesh.simplices[s]);
   const Vec<n> N = cofactor_normal<n>(p);
   t.area = norm<n>(N) / factorial(n - 1);
   t.volume = cone_determinant<n>(p, N, c);
-  t.in_range = true;
-  return t;
+  return true;
 }
 
 /// mesh_sums' loop, shared with check_mesh (which classifies the simplices in the same pass,

@@ -414,6 +414,9 @@ cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LI
 # docs/mesh_import.md "Scan conversion": the new path against the hierarchical one, cell by cell.
 cedar_test(scan_convert_test SOURCES mesh_import/scan_convert_test.cpp LONG LIBS ${GMPXX_LIBRARY})
 target_include_directories(scan_convert_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# docs/mesh_import.md "Plane bound": the plain-double prefilter's bound against exact distances.
+cedar_test(point_triangle_distance_test SOURCES mesh_import/point_triangle_distance_test.cpp LIBS ${GMPXX_LIBRARY})
+target_include_directories(point_triangle_distance_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
 endif()

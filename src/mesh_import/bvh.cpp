@@ -3,6 +3,7 @@
 #include "mesh_import/bvh.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "cedar/detail/interval_upward.hpp"
 #include "core/exact_predicates.hpp"
@@ -40,13 +41,12 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
   for (int i = 0; i < 3; ++i)
     e1[static_cast<std::size_t>(i)] = iv::sub(pt(t.v[2][i]), pt(t.v[0][i]));
   const auto& e0 = t.edge[0];
-  t.normal = {iv::sub(iv::mul(e0[1], e1[2]), iv::mul(e0[2], e1[1])),
-              iv::sub(iv::mul(e0[2], e1[0]), iv::mul(e0[0], e1[2])),
-              iv::sub(iv::mul(e0[0], e1[1]), iv::mul(e0[1], e1[0]))};
+  const std::array<Interval, 3> n = {iv::sub(iv::mul(e0[1], e1[2]), iv::mul(e0[2], e1[1])),
+                                     iv::sub(iv::mul(e0[2], e1[0]), iv::mul(e0[0], e1[2])),
+                                     iv::sub(iv::mul(e0[0], e1[1]), iv::mul(e0[1], e1[0]))};
   Interval nn = pt(0.0);
-  for (const Interval& c : t.normal) nn = iv::add(nn, iv::sqr(c));
+  for (const Interval& c : n) nn = iv::add(nn, iv::sqr(c));
   t.normal_length = iv::sqrt(nn);
-  const auto& n = t.normal;
   if (t.normal_length.lo > 0.0)
     for (std::size_t i = 0; i < 3; ++i) t.unit_normal[i] = iv::div(n[i], t.normal_length);
   for (std::size_t k = 0; k < 3; ++k) {
@@ -55,6 +55,31 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
                  iv::sub(iv::mul(n[2], e[0]), iv::mul(n[0], e[2])),
                  iv::sub(iv::mul(n[0], e[1]), iv::mul(n[1], e[0]))};
   }
+  // The plane bound's directions: the midpoints of enclosures of the exact unit vectors, and the
+  // largest distance from a midpoint to its enclosure's ends (rounded up).
+  if (t.collinear || !(t.normal_length.lo > 0.0)) return;
+  double error = 0.0;
+  const auto take = [&](const Interval& c, double& out) {
+    out = 0.5 * (c.lo + c.hi);
+    error = upward::fmax2(error, upward::fmax2(c.hi - out, out - c.lo));
+  };
+  for (std::size_t i = 0; i < 3; ++i) take(t.unit_normal[i], t.dir[0][i]);
+  for (std::size_t k = 0; k < 3; ++k) {
+    Interval ss = pt(0.0);
+    for (const Interval& c : t.side[k]) ss = iv::add(ss, iv::sqr(c));
+    const Interval length = iv::sqrt(ss);
+    if (!(length.lo > 0.0)) return;
+    for (std::size_t i = 0; i < 3; ++i)
+      take(iv::div(Interval::raw(-t.side[k][i].hi, -t.side[k][i].lo), length), t.dir[k + 1][i]);
+  }
+  if (!(error <= 0x1p-20)) return;
+  t.plane_mu = error + 0x1p-48;
+  for (std::size_t k = 1; k < 3; ++k) {
+    double span = 0.0;
+    for (int i = 0; i < 3; ++i) span += upward::fmax2(t.v[k][i] - t.v[0][i], t.v[0][i] - t.v[k][i]);
+    t.plane_span = upward::fmax2(t.plane_span, span);
+  }
+  t.planes = std::isfinite(t.plane_mu) && std::isfinite(t.plane_span);
 }
 
 }  // namespace

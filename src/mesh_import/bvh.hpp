@@ -24,12 +24,20 @@ struct Triangle {
   // squared lengths, the normal n = e_0 × (v_2 − v_0) and ‖n‖.
   std::array<std::array<Interval, 3>, 3> edge;
   std::array<Interval, 3> edge_length2;
-  std::array<Interval, 3> normal;
   Interval normal_length;
   // side[k] = n × e_k: the edge function ((v_{k+1} − v_k) × (x − v_k))·n of k is side[k]·(x − v_k).
   std::array<std::array<Interval, 3>, 3> side;
   // n / ‖n‖ (when ‖n‖ > 0 certainly): the plane distance is |unit_normal·(x − v_0)|.
   std::array<Interval, 3> unit_normal;
+  // The plane bound (point_triangle_distance.hpp, plane_bound_squared), when `planes`: dir[0]
+  // and dir[1 + k] are plain doubles within plane_error (each coordinate) of the exact unit
+  // normal n/‖n‖ and of the exact outward unit normal −side[k]/‖side[k]‖ of the plane through
+  // edge k perpendicular to T; plane_mu = plane_error + 2⁻⁴⁸ and plane_span ≥ max_k ‖v_k − v_0‖₁,
+  // both rounded up. `planes` is false for collinear or near-degenerate triangles and whenever
+  // plane_error > 2⁻²⁰.
+  bool planes = false;
+  std::array<std::array<double, 3>, 4> dir{};
+  double plane_mu = 0.0, plane_span = 0.0;
 };
 
 class Bvh {

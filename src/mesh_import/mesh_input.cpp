@@ -4,10 +4,11 @@
 // default frame around a mesh (as frame_for for scenes).
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
-#include <map>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "cedar/detail/format.hpp"
 #include "cedar/mesh_import.hpp"
@@ -22,16 +23,29 @@ std::string point_text(const Vec<3>& p) {
   return "(" + format_number(p[0]) + ", " + format_number(p[1]) + ", " + format_number(p[2]) + ")";
 }
 
-// Canonical vertex numbers: the first index with the same coordinates (−0 = +0).
+// Canonical vertex numbers: the first index with the same coordinates (−0 = +0). Sorted, not
+// hashed: (coordinates, index) in lexicographic order puts each group's first index first.
 std::vector<std::uint32_t> weld(const Mesh<3>& mesh) {
-  using Key = std::array<std::uint64_t, 3>;
-  std::map<Key, std::uint32_t> first;
-  std::vector<std::uint32_t> canonical(mesh.vertices.size());
+  struct Entry {
+    std::array<std::uint64_t, 3> key;
+    std::uint32_t index;
+  };
+  std::vector<Entry> order(mesh.vertices.size());
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-    Key key;
     for (int i = 0; i < 3; ++i)
-      key[static_cast<std::size_t>(i)] = std::bit_cast<std::uint64_t>(mesh.vertices[v][i] + 0.0);
-    canonical[v] = first.try_emplace(key, static_cast<std::uint32_t>(v)).first->second;
+      order[v].key[static_cast<std::size_t>(i)] =
+          std::bit_cast<std::uint64_t>(mesh.vertices[v][i] + 0.0);
+    order[v].index = static_cast<std::uint32_t>(v);
+  }
+  std::sort(order.begin(), order.end(), [](const Entry& a, const Entry& b) {
+    return a.key != b.key ? a.key < b.key : a.index < b.index;
+  });
+  std::vector<std::uint32_t> canonical(mesh.vertices.size());
+  for (std::size_t j = 0; j < order.size();) {
+    std::size_t e = j;
+    while (e < order.size() && order[e].key == order[j].key)
+      canonical[order[e++].index] = order[j].index;
+    j = e;
   }
   return canonical;
 }
@@ -40,22 +54,36 @@ std::vector<std::uint32_t> weld(const Mesh<3>& mesh) {
 
 UnmatchedEdges unmatched_edges(const Mesh<3>& mesh) {
   const std::vector<std::uint32_t> id = weld(mesh);
-  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a.
-  std::unordered_map<std::uint64_t, std::int64_t> net;
-  net.reserve(mesh.simplices.size() * 3);
+  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a — by sorting the edges'
+  // keys (the sign in the lowest bit) and summing each key's run.
   const auto key = [](std::uint32_t a, std::uint32_t b) {
     return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
   };
+  std::vector<std::uint64_t> edges;
+  edges.reserve(mesh.simplices.size() * 3);
   for (const auto& s : mesh.simplices) {
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
       const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
       if (a == b) continue;  // a collapsed edge matches itself
-      net[key(a, b)] += a < b ? 1 : -1;
+      edges.push_back(a < b ? key(a, b) : key(a, b) | (std::uint64_t{1} << 63));
     }
   }
+  // Vertex numbers are below 2³², so the key's top bit is free for the direction: sorting on the
+  // key alone (the top bit cleared) groups both directions of a pair.
+  constexpr std::uint64_t kDown = std::uint64_t{1} << 63;
+  std::sort(edges.begin(), edges.end(), [](std::uint64_t a, std::uint64_t b) {
+    return (a & ~kDown) != (b & ~kDown) ? (a & ~kDown) < (b & ~kDown) : a < b;
+  });
+  std::vector<std::pair<std::uint64_t, std::int64_t>> net;  // the pairs with a non-zero count
   UnmatchedEdges r;
-  for (const auto& [k, c] : net) r.count += c < 0 ? -c : c;
+  for (std::size_t j = 0; j < edges.size();) {
+    const std::uint64_t k = edges[j] & ~kDown;
+    std::int64_t c = 0;
+    for (; j < edges.size() && (edges[j] & ~kDown) == k; ++j) c += (edges[j] & kDown) ? -1 : 1;
+    if (c != 0) net.emplace_back(k, c);
+    r.count += c < 0 ? -c : c;
+  }
   if (r.count == 0) return r;
   // The first unmatched edge in mesh order, with the direction that is in excess.
   for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
@@ -64,7 +92,10 @@ UnmatchedEdges unmatched_edges(const Mesh<3>& mesh) {
       const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
       const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
       if (a == b) continue;
-      const std::int64_t c = net[key(a, b)];
+      const auto it = std::lower_bound(net.begin(), net.end(), key(a, b),
+                                       [](const std::pair<std::uint64_t, std::int64_t>& e,
+                                          std::uint64_t v) { return e.first < v; });
+      const std::int64_t c = it != net.end() && it->first == key(a, b) ? it->second : 0;
       if ((a < b && c > 0) || (a > b && c < 0)) {
         r.first_from = mesh.vertices[a];
         r.first_to = mesh.vertices[b];

@@ -43,6 +43,42 @@ CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Ve
   return sum;
 }
 
+/// docs/mesh_import.md "Plane bound": a lower bound of d(x, T)² for every x in the box [lo, hi],
+/// or 0 — from T's plane and its three edge planes (the planes through an edge perpendicular to
+/// T), in plain doubles with a proven margin. For y ∈ T, ‖x − y‖² = h² + ‖P(x − y)‖² (h the
+/// distance of x to T's plane, P the projection onto it), and ‖P(x − y)‖ ≥ m_k·(x − v_k) for every
+/// edge plane's outward unit normal m_k (T lies behind it); so d(x, T)² ≥ h² + max(0, max_k
+/// m_k·(x − v_k))². Each linear form is evaluated at x̂ = lo with the stored directions; the
+/// margin μ·(‖x̂ − v_0‖₁ + span) + Σ(hi − lo) covers the directions' error (≤ plane_error per
+/// coordinate, against ‖x̂ − v_k‖₁ ≤ ‖x̂ − v_0‖₁ + span), the rounding of the differences and the
+/// dot product (< 2⁻⁴⁹·‖x̂ − v_k‖₁: each of the 3 + 1 roundings is below 2⁻⁵² relative, in any
+/// mode, of terms bounded by ‖x̂ − v_k‖₁·(1 + 2⁻²⁰)) and the box (|m·(x − x̂)| ≤ Σ(hi − lo) for a
+/// unit m). Every margin term is rounded up and the bounds are rounded down.
+/// PRECONDITION: inside RoundingScope(upward).
+CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
+                                        const Triangle& t) noexcept {
+  if (!t.planes) return 0.0;
+  double a[3][3];
+  double width = 0.0, span = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    width += hi[i] - lo[i];
+    for (int k = 0; k < 3; ++k) a[k][i] = lo[i] - t.v[static_cast<std::size_t>(k)][i];
+    span += upward::fmax2(a[0][i], -a[0][i]);
+  }
+  span += t.plane_span;
+  const double margin = t.plane_mu * span + width;
+  const auto& d = t.dir;
+  const double p = d[0][0] * a[0][0] + d[0][1] * a[0][1] + d[0][2] * a[0][2];
+  const double h = upward::fmax2(upward::sub_down(upward::fmax2(p, -p), margin), 0.0);
+  double s = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const auto& m = d[static_cast<std::size_t>(k + 1)];
+    const double q = m[0] * a[k][0] + m[1] * a[k][1] + m[2] * a[k][2];
+    s = upward::fmax2(s, upward::sub_down(q, margin));
+  }
+  return upward::add_down(upward::mul_down(h, h), upward::mul_down(s, s));
+}
+
 /// Enclosure of d(x, segment [a, b]) over x ∈ p: t = clamp((x − a)·e / e·e, 0, 1) lies in the
 /// clamped enclosure, and ‖x − a − t·e‖ is evaluated over it.
 CEDAR_KERNEL Interval segment_distance(const IBox<3>& p, const Vec<3>& a,

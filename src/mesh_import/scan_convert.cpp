@@ -447,12 +447,21 @@ class Scanner {
             if (gap > reach2) continue;
             double& acc = bound_of(col, trow + x / kTile)[crow + x % kTile];
             if (!(acc > 0.0)) continue;
-            if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
+            const double acc2 = upward::mul_up(acc, acc);
+            if (acc < kInf && gap >= acc2) continue;
+            // A CDR's term also takes the plane bound (the same in mesh_to_image.cpp), which
+            // skips the interval kernel for most triangles near a cell.
+            double planes = 0.0;
+            if (s_.kind == Kind::cdr) {
+              planes = plane_bound_squared(lo, hi, t);
+              if (planes >= acc2) continue;
+            }
             ++col.count.distances;
             IBox<3> box;
             for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
             double lb = point_triangle_lower_bound(box, t, acc);
             if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
+            if (lb < acc && planes > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(planes));
             if (lb < acc) acc = limit_of(lb);
           }
         }

@@ -79,7 +79,8 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
     for (int i = 0; i < 3; ++i) span += upward::fmax2(t.v[k][i] - t.v[0][i], t.v[0][i] - t.v[k][i]);
     t.plane_span = upward::fmax2(t.plane_span, span);
   }
-  t.planes = std::isfinite(t.plane_mu) && std::isfinite(t.plane_span);
+  // (plane_span ≥ 2⁻⁵⁰⁰: the margins then exceed any underflow in the bounds' products.)
+  t.planes = std::isfinite(t.plane_mu) && std::isfinite(t.plane_span) && t.plane_span >= 0x1p-500;
 }
 
 }  // namespace

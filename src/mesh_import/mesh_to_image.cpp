@@ -218,21 +218,17 @@ class MeshRasterizer {
       for (std::size_t j = 0; j < cand.size(); ++j) {
         if (!(best > 0.0)) break;
         const std::size_t i = order(j);
-        const double best2 = upward::mul_up(best, best);
-        if (best < kInf && gaps[i] >= best2) continue;
-        // A CDR's plane bound (point_triangle_distance.hpp) bounds it too.
-        double planes = 0.0;
-        if (p_.kind == Kind::cdr) {
-          planes = mesh_import::plane_bound_squared(lo, hi, tris[cand[i]]);
-          if (planes >= best2) continue;
-        }
+        if (best < kInf && gaps[i] >= upward::mul_up(best, best)) continue;
         ++count.distances;
-        // The box gap and the plane bound bound the distance too: the largest of the three is
+        // A CDR's bound of a triangle with planes is the plain one (point_triangle_distance.hpp),
+        // the others' the interval kernel's. The box gap bounds the distance too: the larger is
         // the cell's term, the same in scan_convert.cpp (so that both paths take the same
         // minimum).
-        double lb = mesh_import::point_triangle_lower_bound(box, tris[cand[i]], best);
+        const Triangle& t = tris[cand[i]];
+        double lb = p_.kind == Kind::cdr && t.planes
+                        ? mesh_import::plain_lower_bound(lo, hi, t, best)
+                        : mesh_import::point_triangle_lower_bound(box, t, best);
         if (lb < best && gaps[i] > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gaps[i]));
-        if (lb < best && planes > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(planes));
         best = upward::fmin2(best, lb);
       }
       if (!(best > 0.0)) return ++count.unproven, 0;

@@ -56,17 +56,32 @@ CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Ve
 /// unit m). Every margin term is rounded up and the bounds are rounded down.
 /// PRECONDITION: inside RoundingScope(upward).
 CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
-                                        const Triangle& t) noexcept {
-  if (!t.planes) return 0.0;
+                                        const Triangle& t) noexcept;
+
+/// The differences a_k = x̂ − v_k (x̂ = lo, rounded in the current mode) and the box's width
+/// Σ(hi − lo) (rounded up), as the plain bounds use them.
+struct PlainPoint {
   double a[3][3];
-  double width = 0.0, span = 0.0;
+  double width;
+};
+CEDAR_KERNEL PlainPoint plain_point(const Vec<3>& lo, const Vec<3>& hi,
+                                    const Triangle& t) noexcept {
+  PlainPoint x;
+  x.width = 0.0;
   for (int i = 0; i < 3; ++i) {
-    width += hi[i] - lo[i];
-    for (int k = 0; k < 3; ++k) a[k][i] = lo[i] - t.v[static_cast<std::size_t>(k)][i];
-    span += upward::fmax2(a[0][i], -a[0][i]);
+    x.width += hi[i] - lo[i];
+    for (int k = 0; k < 3; ++k) x.a[k][i] = lo[i] - t.v[static_cast<std::size_t>(k)][i];
   }
+  return x;
+}
+
+/// plane_bound_squared from plain_point. PRECONDITION: t.planes.
+CEDAR_KERNEL double plane_bound_squared(const PlainPoint& x, const Triangle& t) noexcept {
+  const auto& a = x.a;
+  double span = 0.0;
+  for (int i = 0; i < 3; ++i) span += upward::fmax2(a[0][i], -a[0][i]);
   span += t.plane_span;
-  const double margin = t.plane_mu * span + width;
+  const double margin = t.plane_mu * span + x.width;
   const auto& d = t.dir;
   const double p = d[0][0] * a[0][0] + d[0][1] * a[0][1] + d[0][2] * a[0][2];
   const double h = upward::fmax2(upward::sub_down(upward::fmax2(p, -p), margin), 0.0);
@@ -77,6 +92,53 @@ CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
     s = upward::fmax2(s, upward::sub_down(q, margin));
   }
   return upward::add_down(upward::mul_down(h, h), upward::mul_down(s, s));
+}
+
+CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
+                                        const Triangle& t) noexcept {
+  if (!t.planes) return 0.0;
+  return plane_bound_squared(plain_point(lo, hi, t), t);
+}
+
+/// docs/mesh_import.md "Vertex bound": a lower bound of d(x, T) for every x in the box, exact (up
+/// to the margin) when x̂'s nearest point of T is v_k. For any unit u, d(x, T) ≥ u·x − max_j
+/// u·v_j (T's support function); with u = (x̂ − v_k)/r, r = ‖x̂ − v_k‖, that is r − max(0,
+/// (x̂ − v_k)·(v_j − v_k), j ≠ k)/r at x̂, and at most ‖x − x̂‖ ≤ Σ(hi − lo) less at x. The plain
+/// evaluation is within 2⁻⁴⁹·r + 2⁻⁴⁸·‖v_j − v_k‖ of it (each of r's and the dot products' five
+/// roundings is below 2⁻⁵² relative; ‖v_j − v_k‖ ≤ 2·plane_span), inside the margin
+/// 2⁻⁴⁶·(r + 2·plane_span) + Σ(hi − lo), rounded up; the bound is rounded down. PRECONDITION:
+/// t.planes (plane_span is set), inside RoundingScope(upward).
+CEDAR_KERNEL double vertex_bound(const PlainPoint& x, const Triangle& t, int k) noexcept {
+  const auto& a = x.a[k];
+  const Vec<3>& v = t.v[static_cast<std::size_t>(k)];
+  const Vec<3>& next = t.v[static_cast<std::size_t>((k + 1) % 3)];
+  const Vec<3>& prev = t.v[static_cast<std::size_t>((k + 2) % 3)];
+  double r2 = 0.0, d1 = 0.0, d2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    r2 += a[i] * a[i];
+    d1 += a[i] * (next[i] - v[i]);
+    d2 += a[i] * (prev[i] - v[i]);
+  }
+  if (!(r2 >= 0x1p-1000)) return 0.0;  // (no underflow below: r ≥ 2⁻⁵⁰⁰)
+  const double r = upward::sqrt_up(r2);
+  const double n = upward::fmax2(upward::fmax2(d1, d2), 0.0);
+  const double margin = 0x1p-46 * (r + 2.0 * t.plane_span) + x.width;
+  return upward::sub_down(upward::sub_down(r, n / r), margin);
+}
+
+/// A closed CDR's term for triangles with planes (docs/mesh_import.md "Plain bound"): the
+/// largest of the plane bound's root and the three vertex bounds — a lower bound of d(x, T) over
+/// the box, exact up to the margins wherever x̂'s nearest point of T lies (the face: |h|; an edge:
+/// √(h² + p_k²); a vertex: ‖x̂ − v_k‖). Returns some value ≥ enough when the bound is (the caller
+/// keeps the minimum over triangles). PRECONDITION: t.planes, inside RoundingScope(upward).
+CEDAR_KERNEL double plain_lower_bound(const Vec<3>& lo, const Vec<3>& hi, const Triangle& t,
+                                      double enough) noexcept {
+  const PlainPoint x = plain_point(lo, hi, t);
+  const double planes = plane_bound_squared(x, t);
+  if (planes >= upward::mul_up(enough, enough)) return enough;
+  double best = upward::sqrt_down(planes);
+  for (int k = 0; k < 3; ++k) best = upward::fmax2(best, vertex_bound(x, t, k));
+  return best;
 }
 
 /// Enclosure of d(x, segment [a, b]) over x ∈ p: t = clamp((x − a)·e / e·e, 0, 1) lies in the

@@ -66,6 +66,7 @@ struct Prism {
   bool valid = false;
   std::array<std::array<double, 3>, 5> g{};
   std::array<double, 5> c{};
+  std::array<double, 5> inverse{};  // 1 / g[k][0] (when |g[k][0]| ≥ 10⁻⁹)
 };
 
 // `slack`: the largest error allowed in a half-space's value at points within `span` of the
@@ -120,6 +121,8 @@ Prism prism_of(const Triangle& t, double span, double slack) {
     p.g[static_cast<std::size_t>(k + 2)] = m;
     p.c[static_cast<std::size_t>(k + 2)] = dot(m, u);
   }
+  for (std::size_t k = 0; k < 5; ++k)
+    if (std::abs(p.g[k][0]) >= 1e-9) p.inverse[k] = 1.0 / p.g[k][0];
   p.valid = true;
   return p;
 }
@@ -137,7 +140,7 @@ bool prism_run(const Prism& p, double y, double z, double r, double x0, double x
       if (b + std::min(a * x0, a * x1) > r) return false;
       continue;
     }
-    const double bound = (r - b) / a;
+    const double bound = (r - b) * p.inverse[k];
     if (a > 0.0)
       xh = std::min(xh, bound);
     else
@@ -159,6 +162,7 @@ class Scanner {
       scale = std::max({scale, std::abs(frame_.origin[i]),
                         std::abs(frame_.origin[i] + frame_.sigma * double(frame_.size[i]))});
     margin_ = 0.015625 * frame_.sigma + 1e-9 * scale;
+    inverse_sigma_ = 1.0 / frame_.sigma;
     run_reach_ = s_.reach + margin_ + (s_.kind == Kind::tir ? 2.0 * frame_.sigma : 0.0);
     box_reach_ = run_reach_ + frame_.sigma;
     chunk_span_ = 2.0 * (kSide + 2) * frame_.sigma + 4.0 * box_reach_;
@@ -426,10 +430,19 @@ class Scanner {
                            px[static_cast<std::size_t>(x0)], px[static_cast<std::size_t>(x1 - 1)],
                            xl, xh))
               continue;
-            x0 = std::max(x0, static_cast<int>(std::lower_bound(px.begin(), px.begin() + x1, xl) -
-                                               px.begin()));
-            x1 = std::min(x1, static_cast<int>(std::upper_bound(px.begin(), px.begin() + x1, xh) -
-                                               px.begin()));
+            // The centres k with xl ≤ px[k] ≤ xh (as a binary search would find them): px[k]
+            // is within far less than a cell of origin + σ(base + k + ½), so one below the
+            // floor of the fractional index is at most two steps below the first such k (the
+            // first beyond).
+            const auto guess = [&](double x) {
+              const double f = (x - frame_.origin[0]) * inverse_sigma_ - 1.5 - double(col.base[0]);
+              return static_cast<int>(std::floor(std::clamp(f, double(x0), double(x1))));
+            };
+            int k0 = guess(xl), k1 = guess(xh);
+            while (k0 < x1 && px[static_cast<std::size_t>(k0)] < xl) ++k0;
+            while (k1 < x1 && px[static_cast<std::size_t>(k1)] <= xh) ++k1;
+            x0 = k0;
+            x1 = k1;
           }
           Vec<3> lo, hi;
           lo[1] = col.low[1][static_cast<std::size_t>(y)];
@@ -447,21 +460,20 @@ class Scanner {
             if (gap > reach2) continue;
             double& acc = bound_of(col, trow + x / kTile)[crow + x % kTile];
             if (!(acc > 0.0)) continue;
-            const double acc2 = upward::mul_up(acc, acc);
-            if (acc < kInf && gap >= acc2) continue;
-            // A CDR's term also takes the plane bound (the same in mesh_to_image.cpp), which
-            // skips the interval kernel for most triangles near a cell.
-            double planes = 0.0;
-            if (s_.kind == Kind::cdr) {
-              planes = plane_bound_squared(lo, hi, t);
-              if (planes >= acc2) continue;
-            }
+            if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
+            // A CDR's term, for a triangle with planes, is the plain bound instead of the
+            // interval kernel's (the same in mesh_to_image.cpp).
             ++col.count.distances;
-            IBox<3> box;
-            for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
-            double lb = point_triangle_lower_bound(box, t, acc);
+            double lb;
+            if (s_.kind == Kind::cdr && t.planes) {
+              lb = plain_lower_bound(lo, hi, t, acc);
+              if (lb >= acc) continue;
+            } else {
+              IBox<3> box;
+              for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
+              lb = point_triangle_lower_bound(box, t, acc);
+            }
             if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
-            if (lb < acc && planes > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(planes));
             if (lb < acc) acc = limit_of(lb);
           }
         }
@@ -577,6 +589,7 @@ class Scanner {
   const ScanSetup& s_;
   const ConvertOptions& options_;
   double margin_ = 0.0, run_reach_ = 0.0, box_reach_ = 0.0, chunk_span_ = 0.0;
+  double inverse_sigma_ = 0.0;
 };
 
 }  // namespace

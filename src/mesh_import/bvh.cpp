@@ -20,9 +20,9 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
   return true;
 }
 
-// The enclosures of point_triangle_distance.hpp (in upward rounding; not inlined so that no
-// arithmetic crosses the mode switch).
-[[gnu::noinline]] void enclose(Triangle& t) {
+// The kernel's enclosures, and the plain bounds' directions from them (in upward rounding; not
+// inlined so that no arithmetic crosses the mode switch).
+[[gnu::noinline]] void enclose(Triangle& t, Enclosure& enc) {
   const RoundingScope scope(RoundingScope::Mode::upward);
   namespace iv = upward::unchecked;
   const auto pt = [](double x) { return Interval::raw(x, x); };
@@ -32,45 +32,46 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
     Interval ee = pt(0.0);
     for (int i = 0; i < 3; ++i) {
       const Interval e = iv::sub(pt(w[i]), pt(u[i]));
-      t.edge[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = e;
+      enc.edge[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = e;
       ee = iv::add(ee, iv::sqr(e));
     }
-    t.edge_length2[static_cast<std::size_t>(k)] = ee;
+    enc.edge_length2[static_cast<std::size_t>(k)] = ee;
   }
   std::array<Interval, 3> e1;
   for (int i = 0; i < 3; ++i)
     e1[static_cast<std::size_t>(i)] = iv::sub(pt(t.v[2][i]), pt(t.v[0][i]));
-  const auto& e0 = t.edge[0];
+  const auto& e0 = enc.edge[0];
   const std::array<Interval, 3> n = {iv::sub(iv::mul(e0[1], e1[2]), iv::mul(e0[2], e1[1])),
                                      iv::sub(iv::mul(e0[2], e1[0]), iv::mul(e0[0], e1[2])),
                                      iv::sub(iv::mul(e0[0], e1[1]), iv::mul(e0[1], e1[0]))};
   Interval nn = pt(0.0);
   for (const Interval& c : n) nn = iv::add(nn, iv::sqr(c));
-  t.normal_length = iv::sqrt(nn);
-  if (t.normal_length.lo > 0.0)
-    for (std::size_t i = 0; i < 3; ++i) t.unit_normal[i] = iv::div(n[i], t.normal_length);
+  enc.normal_length = iv::sqrt(nn);
+  if (enc.normal_length.lo > 0.0)
+    for (std::size_t i = 0; i < 3; ++i) enc.unit_normal[i] = iv::div(n[i], enc.normal_length);
   for (std::size_t k = 0; k < 3; ++k) {
-    const auto& e = t.edge[k];
-    t.side[k] = {iv::sub(iv::mul(n[1], e[2]), iv::mul(n[2], e[1])),
-                 iv::sub(iv::mul(n[2], e[0]), iv::mul(n[0], e[2])),
-                 iv::sub(iv::mul(n[0], e[1]), iv::mul(n[1], e[0]))};
+    const auto& e = enc.edge[k];
+    enc.side[k] = {iv::sub(iv::mul(n[1], e[2]), iv::mul(n[2], e[1])),
+                   iv::sub(iv::mul(n[2], e[0]), iv::mul(n[0], e[2])),
+                   iv::sub(iv::mul(n[0], e[1]), iv::mul(n[1], e[0]))};
   }
   // The plane bound's directions: the midpoints of enclosures of the exact unit vectors, and the
   // largest distance from a midpoint to its enclosure's ends (rounded up).
-  if (t.collinear || !(t.normal_length.lo > 0.0)) return;
+  t.nondegenerate = enc.normal_length.lo > 0.0;
+  if (t.collinear || !t.nondegenerate) return;
   double error = 0.0;
   const auto take = [&](const Interval& c, double& out) {
     out = 0.5 * (c.lo + c.hi);
     error = upward::fmax2(error, upward::fmax2(c.hi - out, out - c.lo));
   };
-  for (std::size_t i = 0; i < 3; ++i) take(t.unit_normal[i], t.dir[0][i]);
+  for (std::size_t i = 0; i < 3; ++i) take(enc.unit_normal[i], t.dir[0][i]);
   for (std::size_t k = 0; k < 3; ++k) {
     Interval ss = pt(0.0);
-    for (const Interval& c : t.side[k]) ss = iv::add(ss, iv::sqr(c));
+    for (const Interval& c : enc.side[k]) ss = iv::add(ss, iv::sqr(c));
     const Interval length = iv::sqrt(ss);
     if (!(length.lo > 0.0)) return;
     for (std::size_t i = 0; i < 3; ++i)
-      take(iv::div(Interval::raw(-t.side[k][i].hi, -t.side[k][i].lo), length), t.dir[k + 1][i]);
+      take(iv::div(Interval::raw(-enc.side[k][i].hi, -enc.side[k][i].lo), length), t.dir[k + 1][i]);
   }
   if (!(error <= 0x1p-20)) return;
   t.plane_mu = error + 0x1p-48;
@@ -85,7 +86,7 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
 
 }  // namespace
 
-Bvh::Bvh(const Mesh<3>& mesh) {
+Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
   // The splits permute indices into the triangles' boxes; the (large) triangles are then made
   // once, in the final order. nth_element's steps depend only on its comparisons, so the order
   // is the one sorting the triangles themselves would give.
@@ -110,14 +111,19 @@ Bvh::Bvh(const Mesh<3>& mesh) {
   triangles_.reserve(n);
   for (const std::uint32_t k : order_) {
     const auto& s = mesh.simplices[k];
-    Triangle t;
+    Triangle& t = triangles_.emplace_back();
     for (std::size_t j = 0; j < 3; ++j) t.v[j] = mesh.vertices[s[j]];
     t.lo = boxes_[k][0];
     t.hi = boxes_[k][1];
     t.collinear = exactly_collinear(t.v);
-    enclose(t);
-    triangles_.push_back(t);
+    Enclosure e;
+    enclose(t, e);
+    if (which == Enclosures::all || !t.planes) {
+      t.enclosure = static_cast<std::uint32_t>(enclosures_.size());
+      enclosures_.push_back(e);
+    }
   }
+  enclosures_.shrink_to_fit();
   boxes_ = {};
   order_ = {};
 }

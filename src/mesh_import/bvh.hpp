@@ -16,12 +16,11 @@
 
 namespace cedar::mesh_import {
 
-struct Triangle {
-  std::array<Vec<3>, 3> v;  ///< the vertices in mesh order (orientation)
-  Vec<3> lo, hi;            ///< the exact bounding box
-  bool collinear = false;   ///< the vertices are exactly collinear (a zero-area triangle)
-  // Enclosures computed once (point_triangle_distance.hpp): the edges e_k = v_{k+1} − v_k, their
-  // squared lengths, the normal n = e_0 × (v_2 − v_0) and ‖n‖.
+/// The interval enclosures of the kernel (point_triangle_distance.hpp,
+/// point_triangle_lower_bound), computed once per triangle that needs them.
+struct Enclosure {
+  // The edges e_k = v_{k+1} − v_k, their squared lengths, and ‖n‖ for the normal
+  // n = e_0 × (v_2 − v_0).
   std::array<std::array<Interval, 3>, 3> edge;
   std::array<Interval, 3> edge_length2;
   Interval normal_length;
@@ -29,13 +28,23 @@ struct Triangle {
   std::array<std::array<Interval, 3>, 3> side;
   // n / ‖n‖ (when ‖n‖ > 0 certainly): the plane distance is |unit_normal·(x − v_0)|.
   std::array<Interval, 3> unit_normal;
-  // The plane bound (point_triangle_distance.hpp, plane_bound_squared), when `planes`: dir[0]
+};
+
+struct Triangle {
+  static constexpr std::uint32_t kNoEnclosure = 0xffffffffu;
+  std::array<Vec<3>, 3> v;     ///< the vertices in mesh order (orientation)
+  Vec<3> lo, hi;               ///< the exact bounding box
+  bool collinear = false;      ///< the vertices are exactly collinear (a zero-area triangle)
+  bool nondegenerate = false;  ///< ‖n‖ > 0 certainly (its enclosure's lower end)
+  // The plain bounds (point_triangle_distance.hpp, plane_bound_squared), when `planes`: dir[0]
   // and dir[1 + k] are plain doubles within plane_error (each coordinate) of the exact unit
   // normal n/‖n‖ and of the exact outward unit normal −side[k]/‖side[k]‖ of the plane through
   // edge k perpendicular to T; plane_mu = plane_error + 2⁻⁴⁸ and plane_span ≥ max_k ‖v_k − v_0‖₁,
   // both rounded up. `planes` is false for collinear or near-degenerate triangles and whenever
-  // plane_error > 2⁻²⁰.
+  // plane_error > 2⁻²⁰ or plane_span < 2⁻⁵⁰⁰.
   bool planes = false;
+  /// Index of the kernel's enclosures (Bvh::enclosure), or kNoEnclosure.
+  std::uint32_t enclosure = kNoEnclosure;
   std::array<std::array<double, 3>, 4> dir{};
   double plane_mu = 0.0, plane_span = 0.0;
 };
@@ -49,10 +58,22 @@ class Bvh {
     std::uint32_t count = 0;  ///< leaf: triangle count (> 0); inner: 0 (right child = first + 1)
   };
 
+  /// Which triangles keep the kernel's enclosures: all (a TIR's cells are whole boxes, always
+  /// bounded by the kernel), or only those without planes (a closed CDR's others take the plain
+  /// bound; signs and --thicken need none). The enclosures are 400 bytes a triangle.
+  enum class Enclosures { all, without_planes };
+
   /// Precondition: every index in range (check_mesh_input).
-  explicit Bvh(const Mesh<3>& mesh);
+  explicit Bvh(const Mesh<3>& mesh, Enclosures which = Enclosures::all);
 
   const std::vector<Triangle>& triangles() const noexcept { return triangles_; }
+  /// PRECONDITION: t.enclosure != Triangle::kNoEnclosure.
+  const Enclosure& enclosure(const Triangle& t) const noexcept { return enclosures_[t.enclosure]; }
+  /// Bytes held by the triangles, their enclosures and the nodes.
+  std::size_t memory_bytes() const noexcept {
+    return triangles_.capacity() * sizeof(Triangle) + enclosures_.capacity() * sizeof(Enclosure) +
+           nodes_.capacity() * sizeof(Node);
+  }
   const Node& root() const noexcept { return nodes_.front(); }
   bool empty() const noexcept { return triangles_.empty(); }
 
@@ -79,6 +100,7 @@ class Bvh {
  private:
   void build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth);
   std::vector<Triangle> triangles_;
+  std::vector<Enclosure> enclosures_;
   std::vector<Node> nodes_;
   // While building: the triangles' boxes in mesh order, and the order being made.
   std::vector<std::array<Vec<3>, 2>> boxes_;

@@ -227,7 +227,7 @@ class MeshRasterizer {
         const Triangle& t = tris[cand[i]];
         double lb = p_.kind == Kind::cdr && t.planes
                         ? mesh_import::plain_lower_bound(lo, hi, t, best)
-                        : mesh_import::point_triangle_lower_bound(box, t, best);
+                        : mesh_import::point_triangle_lower_bound(box, t, bvh_.enclosure(t), best);
         if (lb < best && gaps[i] > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gaps[i]));
         best = upward::fmin2(best, lb);
       }
@@ -523,7 +523,8 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
   // triangle box is on one side). Thickened: T beyond that.
   p.reach = margin;
   p.cap = p.kind == Kind::cdr ? claim : kInf;
-  const Bvh bvh(mesh);
+  // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
+  const Bvh bvh(mesh, p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
   MeshConverted<Image> result{std::move(image), {}};
   result.stats.triangles = static_cast<std::int64_t>(mesh.simplices.size());
   result.image.frame = frame;

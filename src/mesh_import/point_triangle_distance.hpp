@@ -232,10 +232,11 @@ CEDAR_KERNEL Interval dot_hull(const Interval u[3], const Interval v[3]) noexcep
 }
 
 /// Enclosure of d(x, edge k) over x ∈ p, from the triangle's precomputed edge.
-CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) noexcept {
+CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, const Enclosure& c,
+                                    int k) noexcept {
   const Vec<3>& a = t.v[static_cast<std::size_t>(k)];
-  const auto& e = t.edge[static_cast<std::size_t>(k)];
-  const Interval ee = t.edge_length2[static_cast<std::size_t>(k)];
+  const auto& e = c.edge[static_cast<std::size_t>(k)];
+  const Interval ee = c.edge_length2[static_cast<std::size_t>(k)];
   Interval ap[3];
   Interval ape = point(0.0);
   for (int i = 0; i < 3; ++i) {
@@ -257,19 +258,19 @@ CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) 
 /// point of T then lies on such an edge (or on one of its ends), so the minimum over them is
 /// still a lower bound.
 CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle& t,
-                                               double enough) noexcept {
+                                               const Enclosure& c, double enough) noexcept {
   if (t.collinear) {
-    return upward::fmin2(upward::fmin2(edge_distance(p, t, 0).lo, edge_distance(p, t, 1).lo),
-                         edge_distance(p, t, 2).lo);
+    return upward::fmin2(upward::fmin2(edge_distance(p, t, c, 0).lo, edge_distance(p, t, c, 1).lo),
+                         edge_distance(p, t, c, 2).lo);
   }
-  if (!(t.normal_length.lo > 0.0)) {
+  if (!(c.normal_length.lo > 0.0)) {
     Vec<3> lo, hi;
     for (int i = 0; i < 3; ++i) lo[i] = p[i].lo, hi[i] = p[i].hi;
     return upward::sqrt_down(box_gap_squared(lo, hi, t.lo, t.hi));
   }
   Interval ap[3];
   for (int i = 0; i < 3; ++i) ap[i] = iv::sub(p[i], point(t.v[0][i]));
-  const double h = iv::abs(dot_hull(t.unit_normal.data(), ap)).lo;
+  const double h = iv::abs(dot_hull(c.unit_normal.data(), ap)).lo;
   if (h >= enough) return h;
   bool outside = false;
   std::array<bool, 3> maybe_negative{};
@@ -278,7 +279,7 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
     Interval up[3];
     for (int i = 0; i < 3; ++i) up[i] = iv::sub(p[i], point(u[i]));
     // ((v − u) × (x − u))·n = (n × (v − u))·(x − u), with n × (v − u) enclosed once (bvh.cpp).
-    const Interval side = dot_hull(t.side[static_cast<std::size_t>(k)].data(), up);
+    const Interval side = dot_hull(c.side[static_cast<std::size_t>(k)].data(), up);
     maybe_negative[static_cast<std::size_t>(k)] = side.lo < 0.0;
     outside = outside || side.hi < 0.0;
   }
@@ -286,7 +287,7 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
   double edges = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k)
     if (maybe_negative[static_cast<std::size_t>(k)])
-      edges = upward::fmin2(edges, edge_distance(p, t, k).lo);
+      edges = upward::fmin2(edges, edge_distance(p, t, c, k).lo);
   return upward::fmax2(h, edges);
 }
 

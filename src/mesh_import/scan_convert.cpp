@@ -77,7 +77,7 @@ struct Prism {
 // prism: every cell of its grown box is evaluated.
 Prism prism_of(const Triangle& t, double span, double slack) {
   Prism p;
-  if (t.collinear || !(t.normal_length.lo > 0.0)) return p;
+  if (t.collinear || !t.nondegenerate) return p;
   double big = 0.0;
   for (const Vec<3>& v : t.v)
     for (int i = 0; i < 3; ++i) big = std::max(big, std::abs(v[i]));
@@ -471,7 +471,7 @@ class Scanner {
             } else {
               IBox<3> box;
               for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
-              lb = point_triangle_lower_bound(box, t, acc);
+              lb = point_triangle_lower_bound(box, t, bvh_.enclosure(t), acc);
             }
             if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
             if (lb < acc) acc = limit_of(lb);

@@ -6,11 +6,13 @@
 // planes and its plane. Every corner of each box must be at least the bound away (a certified
 // lower bound of d(B, T)²); and the bound must be tight (within 1e-9 of the coordinate scale)
 // for points of well-shaped triangles whose nearest point lies inside the face, so that a bound
-// of 0 cannot pass.
+// of 0 cannot pass. The same for plain_lower_bound (the plane bound and the three vertex bounds),
+// which must be tight for well-shaped triangles wherever the nearest point lies.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -31,6 +33,12 @@ QPoint q_of(const Vec<3>& p) {
   return QPoint{Q(p[0]), Q(p[1]), Q(p[2])};
 }
 
+[[gnu::noinline]] double plain_of(const Vec<3>& lo, const Vec<3>& hi,
+                                  const mesh_import::Triangle& t) {
+  const RoundingScope scope(RoundingScope::Mode::upward);
+  return mesh_import::plain_lower_bound(lo, hi, t, std::numeric_limits<double>::infinity());
+}
+
 [[gnu::noinline]] double bound_of(const Vec<3>& lo, const Vec<3>& hi,
                                   const mesh_import::Triangle& t) {
   const RoundingScope scope(RoundingScope::Mode::upward);
@@ -44,14 +52,14 @@ Q plane_distance2(const QPoint& p, const QPoint& a, const QPoint& b, const QPoin
   return h * h / oracle::dot(n, n);
 }
 
-TEST(PlaneBound, BelowTheExactDistanceEverywhereAndTightInsideTheFace) {
+TEST(PlaneBound, PlaneAndPlainBoundsAreBelowTheExactDistanceAndTight) {
   auto rng = rng_for(1413);
   SCOPED_TRACE(seed_note());
   std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
   const double offsets[] = {0.0, 8.0, 1e3, 1e6};
   const double scales[] = {1e-6, 1e-3, 0.05, 1.0, 10.0};
   const double thin[] = {1e-2, 1e-5, 1e-9, 1e-13, 0.0};
-  int tight_checks = 0, with_planes = 0, bounds_positive = 0;
+  int tight_checks = 0, plain_tight_checks = 0, with_planes = 0, bounds_positive = 0;
   const std::size_t n = cases(600, 6000);
   for (std::size_t c = 0; c < n; ++c) {
     const int family = static_cast<int>(c % 4);  // well shaped, sliver, needle, near collinear
@@ -108,6 +116,18 @@ TEST(PlaneBound, BelowTheExactDistanceEverywhereAndTightInsideTheFace) {
         if (least < 0 || d2 < least) least = d2;
       }
       ASSERT_LE(Q(bound), least) << what << " point " << j << " (kind " << kind << ")";
+      // The plain bound (planes and vertices): certified too, and tight wherever the nearest
+      // point lies for well-shaped triangles.
+      if (t.planes) {
+        const double plain = plain_of(lo, hi, t);
+        ASSERT_TRUE(plain <= 0.0 || Q(plain) * Q(plain) <= least)
+            << what << " point " << j << " (kind " << kind << "): plain bound " << plain;
+        if (family == 0) {
+          const double d = std::sqrt(oracle::triangle_distance2(q_of(lo), a, b, cc).get_d());
+          EXPECT_GE(plain, d - 1e-9 * (offset + 2.0 + scale)) << what << " point " << j;
+          ++plain_tight_checks;
+        }
+      }
       // Tightness for well-shaped triangles when the nearest point lies inside the face.
       if (family == 0 && t.planes) {
         const QPoint p = q_of(lo);
@@ -124,6 +144,7 @@ TEST(PlaneBound, BelowTheExactDistanceEverywhereAndTightInsideTheFace) {
   // The bound is not vacuous: most triangles have one, and many points get a positive bound.
   EXPECT_GT(with_planes, static_cast<int>(n / 2));
   EXPECT_GT(tight_checks, static_cast<int>(n));
+  EXPECT_GT(plain_tight_checks, static_cast<int>(4 * n));
   EXPECT_GT(bounds_positive, static_cast<int>(4 * n));
 }
 

@@ -30,17 +30,27 @@ CEDAR_KERNEL Interval point(double x) noexcept {
 
 /// Lower bound of the squared gap between the box [lo, hi] and the box [tlo, thi] (0 if they
 /// meet).
+CEDAR_KERNEL double gap_axis_squared(double lo, double hi, double tlo, double thi) noexcept {
+  // Lower bounds of tlo − hi and lo − thi.
+  const double a = -(upward::opaque(hi) - tlo);
+  const double b = -(upward::opaque(thi) - lo);
+  const double g = upward::fmax2(upward::fmax2(a, b), 0.0);
+  return upward::mul_down(g, g);
+}
+/// The axes are summed y, z, then x (rounded down), so that a row of cells along x shares the
+/// first sum (scan_convert.cpp).
+CEDAR_KERNEL double box_gap_squared_yz(const Vec<3>& lo, const Vec<3>& hi, const Vec<3>& tlo,
+                                       const Vec<3>& thi) noexcept {
+  return upward::add_down(gap_axis_squared(lo[1], hi[1], tlo[1], thi[1]),
+                          gap_axis_squared(lo[2], hi[2], tlo[2], thi[2]));
+}
+CEDAR_KERNEL double box_gap_squared_x(double yz, double lo, double hi, const Vec<3>& tlo,
+                                      const Vec<3>& thi) noexcept {
+  return upward::add_down(yz, gap_axis_squared(lo, hi, tlo[0], thi[0]));
+}
 CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Vec<3>& tlo,
                                     const Vec<3>& thi) noexcept {
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    // Lower bounds of tlo − hi and lo − thi.
-    const double a = -(upward::opaque(hi[i]) - tlo[i]);
-    const double b = -(upward::opaque(thi[i]) - lo[i]);
-    const double g = upward::fmax2(upward::fmax2(a, b), 0.0);
-    sum = -(upward::opaque(-sum) - upward::mul_down(g, g));
-  }
-  return sum;
+  return box_gap_squared_x(box_gap_squared_yz(lo, hi, tlo, thi), lo[0], hi[0], tlo, thi);
 }
 
 /// docs/mesh_import.md "Plane bound": a lower bound of d(x, T)² for every x in the box [lo, hi],
@@ -58,38 +68,54 @@ CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Ve
 CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
                                         const Triangle& t) noexcept;
 
-/// The differences a_k = x̂ − v_k (x̂ = lo, rounded in the current mode) and the box's width
-/// Σ(hi − lo) (rounded up), as the plain bounds use them.
-struct PlainPoint {
-  double a[3][3];
-  double width;
+/// The plain bounds' parts that depend only on the box's y and z (shared by a row of cells along
+/// x, scan_convert.cpp): a_k = x̂ − v_k in y and z (x̂ = lo, rounded in the current mode), the
+/// width (hi − lo) in y plus z, ‖a_0‖₁ over y and z, and the linear forms' y and z terms. Each sum
+/// is y, z, then x; the same functions serve every caller, so the bounds are the same bits.
+struct PlainRow {
+  double a[3][2];
+  double width, span;
+  double dot[4];  // dir[0]·a_0 and dir[1 + k]·a_k over y and z
 };
-CEDAR_KERNEL PlainPoint plain_point(const Vec<3>& lo, const Vec<3>& hi,
-                                    const Triangle& t) noexcept {
-  PlainPoint x;
-  x.width = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    x.width += hi[i] - lo[i];
-    for (int k = 0; k < 3; ++k) x.a[k][i] = lo[i] - t.v[static_cast<std::size_t>(k)][i];
+CEDAR_KERNEL void plain_row(const Vec<3>& lo, const Vec<3>& hi, const Triangle& t,
+                            PlainRow& r) noexcept {
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 2; ++i) r.a[k][i] = lo[i + 1] - t.v[static_cast<std::size_t>(k)][i + 1];
+  r.width = (hi[1] - lo[1]) + (hi[2] - lo[2]);
+  r.span = upward::fmax2(r.a[0][0], -r.a[0][0]) + upward::fmax2(r.a[0][1], -r.a[0][1]);
+  for (int j = 0; j < 4; ++j) {
+    const auto& d = t.dir[static_cast<std::size_t>(j)];
+    const auto& a = r.a[j == 0 ? 0 : j - 1];
+    r.dot[j] = d[1] * a[0] + d[2] * a[1];
   }
-  return x;
 }
 
-/// plane_bound_squared from plain_point. PRECONDITION: t.planes.
-CEDAR_KERNEL double plane_bound_squared(const PlainPoint& x, const Triangle& t) noexcept {
-  const auto& a = x.a;
-  double span = 0.0;
-  for (int i = 0; i < 3; ++i) span += upward::fmax2(a[0][i], -a[0][i]);
-  span += t.plane_span;
-  const double margin = t.plane_mu * span + x.width;
+/// The box's x part: a_k's x, the width and ‖a_0‖₁.
+struct PlainCell {
+  double ax[3];
+  double width, span;
+};
+CEDAR_KERNEL PlainCell plain_cell(const PlainRow& r, double lo, double hi,
+                                  const Triangle& t) noexcept {
+  PlainCell c;
+  for (int k = 0; k < 3; ++k) c.ax[k] = lo - t.v[static_cast<std::size_t>(k)][0];
+  c.width = r.width + (hi - lo);
+  c.span = r.span + upward::fmax2(c.ax[0], -c.ax[0]);
+  return c;
+}
+
+/// plane_bound_squared from the row and cell parts; q[k] gets edge plane k's plain value m_k·a_k
+/// (before the margin). PRECONDITION: t.planes.
+CEDAR_KERNEL double plane_bound_squared(const PlainRow& r, const PlainCell& c, const Triangle& t,
+                                        double (&q)[3]) noexcept {
+  const double margin = t.plane_mu * (c.span + t.plane_span) + c.width;
   const auto& d = t.dir;
-  const double p = d[0][0] * a[0][0] + d[0][1] * a[0][1] + d[0][2] * a[0][2];
+  const double p = r.dot[0] + d[0][0] * c.ax[0];
   const double h = upward::fmax2(upward::sub_down(upward::fmax2(p, -p), margin), 0.0);
   double s = 0.0;
   for (int k = 0; k < 3; ++k) {
-    const auto& m = d[static_cast<std::size_t>(k + 1)];
-    const double q = m[0] * a[k][0] + m[1] * a[k][1] + m[2] * a[k][2];
-    s = upward::fmax2(s, upward::sub_down(q, margin));
+    q[k] = r.dot[k + 1] + d[static_cast<std::size_t>(k + 1)][0] * c.ax[k];
+    s = upward::fmax2(s, upward::sub_down(q[k], margin));
   }
   return upward::add_down(upward::mul_down(h, h), upward::mul_down(s, s));
 }
@@ -97,48 +123,64 @@ CEDAR_KERNEL double plane_bound_squared(const PlainPoint& x, const Triangle& t) 
 CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
                                         const Triangle& t) noexcept {
   if (!t.planes) return 0.0;
-  return plane_bound_squared(plain_point(lo, hi, t), t);
+  PlainRow r;
+  plain_row(lo, hi, t, r);
+  double q[3];
+  return plane_bound_squared(r, plain_cell(r, lo[0], hi[0], t), t, q);
 }
 
 /// docs/mesh_import.md "Vertex bound": a lower bound of d(x, T) for every x in the box, exact (up
-/// to the margin) when x̂'s nearest point of T is v_k. For any unit u, d(x, T) ≥ u·x − max_j
-/// u·v_j (T's support function); with u = (x̂ − v_k)/r, r = ‖x̂ − v_k‖, that is r − max(0,
-/// (x̂ − v_k)·(v_j − v_k), j ≠ k)/r at x̂, and at most ‖x − x̂‖ ≤ Σ(hi − lo) less at x. The plain
-/// evaluation is within 2⁻⁴⁹·r + 2⁻⁴⁸·‖v_j − v_k‖ of it (each of r's and the dot products' five
-/// roundings is below 2⁻⁵² relative; ‖v_j − v_k‖ ≤ 2·plane_span), inside the margin
-/// 2⁻⁴⁶·(r + 2·plane_span) + Σ(hi − lo), rounded up; the bound is rounded down. PRECONDITION:
-/// t.planes (plane_span is set), inside RoundingScope(upward).
-CEDAR_KERNEL double vertex_bound(const PlainPoint& x, const Triangle& t, int k) noexcept {
-  const auto& a = x.a[k];
+/// to the margin) when x̂'s nearest point of T is v_k, or 0. For any unit u, d(x, T) ≥ u·x −
+/// max_j u·v_j (T's support function); with u = (x̂ − v_k)/r, r = ‖x̂ − v_k‖, that is r − max(0,
+/// (x̂ − v_k)·(v_j − v_k), j ≠ k)/r at x̂, and at most ‖x − x̂‖ ≤ Σ(hi − lo) less at x. It is used
+/// only when both plain dot products are ≤ 0 (x̂ in v_k's Voronoi region, up to rounding), as r
+/// less the margin 2⁻⁴⁶·(r + 2·plane_span) + Σ(hi − lo): the plain r is within 2⁻⁵⁰·r of the
+/// exact one, and each exact dot product within 5.0001·2⁻⁵²·r·‖v_j − v_k‖ of its plain value
+/// (five roundings below 2⁻⁵² relative: the two differences, the product and two sums), so
+/// max(0, ·)/r is below 2⁻⁴⁹·2·plane_span (‖v_j − v_k‖ ≤ 2·plane_span). Rounded up (the margin)
+/// and down (the bound). PRECONDITION: t.planes, inside RoundingScope(upward).
+CEDAR_KERNEL double vertex_bound(const PlainRow& row, const PlainCell& c, const Triangle& t,
+                                 int k) noexcept {
+  const auto& a = row.a[k];
+  const double ax = c.ax[k];
   const Vec<3>& v = t.v[static_cast<std::size_t>(k)];
   const Vec<3>& next = t.v[static_cast<std::size_t>((k + 1) % 3)];
   const Vec<3>& prev = t.v[static_cast<std::size_t>((k + 2) % 3)];
-  double r2 = 0.0, d1 = 0.0, d2 = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    r2 += a[i] * a[i];
-    d1 += a[i] * (next[i] - v[i]);
-    d2 += a[i] * (prev[i] - v[i]);
-  }
-  if (!(r2 >= 0x1p-1000)) return 0.0;  // (no underflow below: r ≥ 2⁻⁵⁰⁰)
+  const double d1 = (a[0] * (next[1] - v[1]) + a[1] * (next[2] - v[2])) + ax * (next[0] - v[0]);
+  const double d2 = (a[0] * (prev[1] - v[1]) + a[1] * (prev[2] - v[2])) + ax * (prev[0] - v[0]);
+  if (upward::fmax2(d1, d2) > 0.0) return 0.0;
+  const double r2 = (a[0] * a[0] + a[1] * a[1]) + ax * ax;
+  if (!(r2 >= 0x1p-1000)) return 0.0;  // (no underflow above: r ≥ 2⁻⁵⁰⁰)
   const double r = upward::sqrt_up(r2);
-  const double n = upward::fmax2(upward::fmax2(d1, d2), 0.0);
-  const double margin = 0x1p-46 * (r + 2.0 * t.plane_span) + x.width;
-  return upward::sub_down(upward::sub_down(r, n / r), margin);
+  const double margin = 0x1p-46 * (r + 2.0 * t.plane_span) + c.width;
+  return upward::sub_down(r, margin);
 }
 
 /// A closed CDR's term for triangles with planes (docs/mesh_import.md "Plain bound"): the
-/// largest of the plane bound's root and the three vertex bounds — a lower bound of d(x, T) over
-/// the box, exact up to the margins wherever x̂'s nearest point of T lies (the face: |h|; an edge:
-/// √(h² + p_k²); a vertex: ‖x̂ − v_k‖). Returns some value ≥ enough when the bound is (the caller
-/// keeps the minimum over triangles). PRECONDITION: t.planes, inside RoundingScope(upward).
-CEDAR_KERNEL double plain_lower_bound(const Vec<3>& lo, const Vec<3>& hi, const Triangle& t,
+/// largest of the plane bound's root and the vertex bounds of the vertices beyond one of whose
+/// edge planes x̂ lies (plain values > 0: x̂ in the face's prism is nearest to the face) — a lower
+/// bound of d(x, T) over the box, exact up to the margins wherever x̂'s nearest point of T lies
+/// (the face: |h|; an edge: √(h² + p_k²); a vertex: ‖x̂ − v_k‖). Returns some value ≥ enough when
+/// the bound is (the caller keeps the minimum over triangles). PRECONDITION: t.planes, inside
+/// RoundingScope(upward).
+CEDAR_KERNEL double plain_lower_bound(const PlainRow& row, double lo, double hi, const Triangle& t,
                                       double enough) noexcept {
-  const PlainPoint x = plain_point(lo, hi, t);
-  const double planes = plane_bound_squared(x, t);
+  const PlainCell c = plain_cell(row, lo, hi, t);
+  double q[3];
+  const double planes = plane_bound_squared(row, c, t, q);
   if (planes >= upward::mul_up(enough, enough)) return enough;
   double best = upward::sqrt_down(planes);
-  for (int k = 0; k < 3; ++k) best = upward::fmax2(best, vertex_bound(x, t, k));
+  // Vertex k lies on edges k and k − 1.
+  for (int k = 0; k < 3; ++k)
+    if (upward::fmax2(q[k], q[(k + 2) % 3]) > 0.0)
+      best = upward::fmax2(best, vertex_bound(row, c, t, k));
   return best;
+}
+CEDAR_KERNEL double plain_lower_bound(const Vec<3>& lo, const Vec<3>& hi, const Triangle& t,
+                                      double enough) noexcept {
+  PlainRow row;
+  plain_row(lo, hi, t, row);
+  return plain_lower_bound(row, lo[0], hi[0], t, enough);
 }
 
 /// Enclosure of d(x, segment [a, b]) over x ∈ p: t = clamp((x − a)·e / e·e, 0, 1) lies in the

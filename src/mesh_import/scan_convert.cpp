@@ -449,32 +449,45 @@ class Scanner {
           hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
           lo[2] = col.low[2][static_cast<std::size_t>(z)];
           hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
+          // The gap's and the plain bound's y and z parts, shared by the row (the same bits as
+          // box_gap_squared and plain_lower_bound of each cell's box).
+          const double gap_yz = box_gap_squared_yz(lo, hi, t.lo, t.hi);
+          if (gap_yz > reach2) continue;  // every cell's gap is at least this
+          const bool plain = s_.kind == Kind::cdr && t.planes;
+          PlainRow row{};
+          if (plain) plain_row(lo, hi, t, row);
           const int trow =
               (y / kTile) * kTilesPerSide + (z / kTile) * kTilesPerSide * kTilesPerSide;
           const int crow = (y % kTile) * kTile + (z % kTile) * kTile * kTile;
-          for (int x = x0; x < x1; ++x) {
-            lo[0] = col.low[0][static_cast<std::size_t>(x)];
-            hi[0] = col.high[0][static_cast<std::size_t>(x + 1)];
-            ++col.count.cells;
-            const double gap = box_gap_squared(lo, hi, t.lo, t.hi);
-            if (gap > reach2) continue;
-            double& acc = bound_of(col, trow + x / kTile)[crow + x % kTile];
-            if (!(acc > 0.0)) continue;
-            if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
-            // A CDR's term, for a triangle with planes, is the plain bound instead of the
-            // interval kernel's (the same in mesh_to_image.cpp).
-            ++col.count.distances;
-            double lb;
-            if (s_.kind == Kind::cdr && t.planes) {
-              lb = plain_lower_bound(lo, hi, t, acc);
-              if (lb >= acc) continue;
-            } else {
-              IBox<3> box;
-              for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
-              lb = point_triangle_lower_bound(box, t, bvh_.enclosure(t), acc);
+          for (int x = x0; x < x1;) {
+            // One tile's cells of the row.
+            const int tile = x / kTile, end = std::min(x1, (tile + 1) * kTile);
+            double* bound = nullptr;  // made when a cell first needs it (bound_of)
+            for (; x < end; ++x) {
+              lo[0] = col.low[0][static_cast<std::size_t>(x)];
+              hi[0] = col.high[0][static_cast<std::size_t>(x + 1)];
+              ++col.count.cells;
+              const double gap = box_gap_squared_x(gap_yz, lo[0], hi[0], t.lo, t.hi);
+              if (gap > reach2) continue;
+              if (bound == nullptr) bound = bound_of(col, trow + tile);
+              double& acc = bound[crow + x % kTile];
+              if (!(acc > 0.0)) continue;
+              if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
+              // A CDR's term, for a triangle with planes, is the plain bound instead of the
+              // interval kernel's (the same in mesh_to_image.cpp).
+              ++col.count.distances;
+              double lb;
+              if (plain) {
+                lb = plain_lower_bound(row, lo[0], hi[0], t, acc);
+                if (lb >= acc) continue;
+              } else {
+                IBox<3> box;
+                for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
+                lb = point_triangle_lower_bound(box, t, bvh_.enclosure(t), acc);
+              }
+              if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
+              if (lb < acc) acc = limit_of(lb);
             }
-            if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
-            if (lb < acc) acc = limit_of(lb);
           }
         }
       }

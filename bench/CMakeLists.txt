@@ -24,7 +24,7 @@ if(CEDAR_HAVE_OPENVDB)
   # from the tests' mesh fixtures, header only).
   add_executable(mesh_to_cdr_bench peers/mesh_to_cdr_bench.cpp)
   target_link_libraries(mesh_to_cdr_bench PRIVATE cedar benchmark::benchmark cedar_openvdb cedar_warnings)
-  target_include_directories(mesh_to_cdr_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+  target_include_directories(mesh_to_cdr_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   # Issue 14: certified adaptive meshes vs the plain mesh and volumeToMesh (adaptivity 0 and
   # matched), counts, angles, vertex errors and times.
   add_executable(adaptive_bench peers/adaptive_bench.cpp)

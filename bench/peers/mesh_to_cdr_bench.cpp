@@ -4,7 +4,8 @@
 //
 //   time    to_cdr (BVH build and closed check included) vs meshToLevelSet<FloatGrid>, each in a
 //           oneTBB arena of the same size (1 thread for the goal);
-//   memory  Grid::memory_bytes() vs FloatGrid::memUsage();
+//   memory  Grid::memory_bytes() vs FloatGrid::memUsage(), and with the BVH to_cdr holds while it
+//           runs (its triangles, enclosures and nodes; freed when it returns);
 //   file    encode_native(...).size() vs a .vdb with half floats and the default compression;
 //
 // and per side: wrong signs (band cells of cedar with u ≠ 0, active voxels of OpenVDB, whose
@@ -31,6 +32,7 @@
 
 #include "cedar/io/native.hpp"
 #include "cedar/mesh_import.hpp"
+#include "mesh_import/bvh.hpp"
 #include "mesh_import/mesh_fixtures.hpp"
 #include "test_ball.hpp"
 
@@ -41,7 +43,7 @@ using namespace cedar;
 struct Side {
   double seconds = std::numeric_limits<double>::infinity();  // best of the repetitions (wall)
   double cpu = std::numeric_limits<double>::infinity();      // best CPU time
-  std::uint64_t memory = 0, file = 0;
+  std::uint64_t memory = 0, file = 0, bvh = 0;
   std::int64_t band = 0, wrong = 0, shell = 0, far_zero = 0;
 };
 
@@ -187,6 +189,7 @@ int main(int argc, char** argv) {
                 ++c.wrong;
             }
         c.memory = cdr.grid.memory_bytes();
+        c.bvh = mesh_import::Bvh(mesh, mesh_import::Bvh::Enclosures::without_planes).memory_bytes();
         c.file = encode_native(cdr, "icosphere").size();
         // OpenVDB: active voxels.
         for (auto it = grid->cbeginValueOn(); it; ++it) {
@@ -237,6 +240,9 @@ int main(int argc, char** argv) {
                     c.seconds / v.seconds, c.cpu / v.cpu);
         std::printf("ratio memory %s %.3f (goal <= 0.25)\n", tag.c_str(),
                     static_cast<double>(c.memory) / static_cast<double>(v.memory));
+        std::printf("ratio memory with the BVH %s %.3f (cedar's BVH %llu B)\n", tag.c_str(),
+                    static_cast<double>(c.memory + c.bvh) / static_cast<double>(v.memory),
+                    static_cast<unsigned long long>(c.bvh));
         std::printf("ratio file %s %.3f\n", tag.c_str(),
                     static_cast<double>(c.file) / static_cast<double>(v.file));
         std::fflush(stdout);

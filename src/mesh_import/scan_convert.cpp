@@ -422,6 +422,15 @@ class Scanner {
       const auto& px = col.point[0];
       for (int z = b0[2]; z < b1[2]; ++z) {
         for (int y = b0[1]; y < b1[1]; ++y) {
+          Vec<3> lo, hi;
+          lo[1] = col.low[1][static_cast<std::size_t>(y)];
+          hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
+          lo[2] = col.low[2][static_cast<std::size_t>(z)];
+          hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
+          // The gap's and the plain bound's y and z parts, shared by the row (the same bits as
+          // box_gap_squared and plain_lower_bound of each cell's box).
+          const double gap_yz = box_gap_squared_yz(lo, hi, t.lo, t.hi);
+          if (gap_yz > reach2) continue;  // every cell's gap is at least this
           int x0 = b0[0], x1 = b1[0];
           if (prism.valid) {
             double xl, xh;
@@ -444,15 +453,6 @@ class Scanner {
             x0 = k0;
             x1 = k1;
           }
-          Vec<3> lo, hi;
-          lo[1] = col.low[1][static_cast<std::size_t>(y)];
-          hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
-          lo[2] = col.low[2][static_cast<std::size_t>(z)];
-          hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
-          // The gap's and the plain bound's y and z parts, shared by the row (the same bits as
-          // box_gap_squared and plain_lower_bound of each cell's box).
-          const double gap_yz = box_gap_squared_yz(lo, hi, t.lo, t.hi);
-          if (gap_yz > reach2) continue;  // every cell's gap is at least this
           const bool plain = s_.kind == Kind::cdr && t.planes;
           PlainRow row{};
           if (plain) plain_row(lo, hi, t, row);

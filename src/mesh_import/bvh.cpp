@@ -73,7 +73,7 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
     for (std::size_t i = 0; i < 3; ++i)
       take(iv::div(Interval::raw(-enc.side[k][i].hi, -enc.side[k][i].lo), length), t.dir[k + 1][i]);
   }
-  if (!(error <= 0x1p-20)) return;
+  if (!(error <= 0x1p-30)) return;
   t.plane_mu = error + 0x1p-48;
   for (std::size_t k = 1; k < 3; ++k) {
     double span = 0.0;

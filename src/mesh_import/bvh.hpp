@@ -41,7 +41,7 @@ struct Triangle {
   // normal n/‖n‖ and of the exact outward unit normal −side[k]/‖side[k]‖ of the plane through
   // edge k perpendicular to T; plane_mu = plane_error + 2⁻⁴⁸ and plane_span ≥ max_k ‖v_k − v_0‖₁,
   // both rounded up. `planes` is false for collinear or near-degenerate triangles and whenever
-  // plane_error > 2⁻²⁰ or plane_span < 2⁻⁵⁰⁰.
+  // plane_error > 2⁻³⁰ or plane_span < 2⁻⁵⁰⁰.
   bool planes = false;
   /// Index of the kernel's enclosures (Bvh::enclosure), or kNoEnclosure.
   std::uint32_t enclosure = kNoEnclosure;

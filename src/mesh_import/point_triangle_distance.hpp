@@ -62,7 +62,7 @@ CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Ve
 /// margin μ·(‖x̂ − v_0‖₁ + span) + Σ(hi − lo) covers the directions' error (≤ plane_error per
 /// coordinate, against ‖x̂ − v_k‖₁ ≤ ‖x̂ − v_0‖₁ + span), the rounding of the differences and the
 /// dot product (< 2⁻⁴⁹·‖x̂ − v_k‖₁: each of the 3 + 1 roundings is below 2⁻⁵² relative, in any
-/// mode, of terms bounded by ‖x̂ − v_k‖₁·(1 + 2⁻²⁰)) and the box (|m·(x − x̂)| ≤ Σ(hi − lo) for a
+/// mode, of terms bounded by ‖x̂ − v_k‖₁·(1 + 2⁻³⁰)) and the box (|m·(x − x̂)| ≤ Σ(hi − lo) for a
 /// unit m). Every margin term is rounded up and the bounds are rounded down.
 /// PRECONDITION: inside RoundingScope(upward).
 CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
@@ -138,7 +138,8 @@ CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
 /// exact one, and each exact dot product within 5.0001·2⁻⁵²·r·‖v_j − v_k‖ of its plain value
 /// (five roundings below 2⁻⁵² relative: the two differences, the product and two sums), so
 /// max(0, ·)/r is below 2⁻⁴⁹·2·plane_span (‖v_j − v_k‖ ≤ 2·plane_span). Rounded up (the margin)
-/// and down (the bound). PRECONDITION: t.planes, inside RoundingScope(upward).
+/// and down (the bound); 0 when r² is below 2⁻¹⁰⁰⁰ or above 2¹⁰⁰⁰. PRECONDITION: t.planes,
+/// inside RoundingScope(upward).
 CEDAR_KERNEL double vertex_bound(const PlainRow& row, const PlainCell& c, const Triangle& t,
                                  int k) noexcept {
   const auto& a = row.a[k];
@@ -150,7 +151,8 @@ CEDAR_KERNEL double vertex_bound(const PlainRow& row, const PlainCell& c, const 
   const double d2 = (a[0] * (prev[1] - v[1]) + a[1] * (prev[2] - v[2])) + ax * (prev[0] - v[0]);
   if (upward::fmax2(d1, d2) > 0.0) return 0.0;
   const double r2 = (a[0] * a[0] + a[1] * a[1]) + ax * ax;
-  if (!(r2 >= 0x1p-1000)) return 0.0;  // (no underflow above: r ≥ 2⁻⁵⁰⁰)
+  // (No underflow above 2⁻¹⁰⁰⁰: r ≥ 2⁻⁵⁰⁰; and no overflow, which would make the margin ∞.)
+  if (!(r2 >= 0x1p-1000 && r2 <= 0x1p1000)) return 0.0;
   const double r = upward::sqrt_up(r2);
   const double margin = 0x1p-46 * (r + 2.0 * t.plane_span) + c.width;
   return upward::sub_down(r, margin);

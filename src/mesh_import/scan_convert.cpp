@@ -441,8 +441,8 @@ class Scanner {
               continue;
             // The centres k with xl ≤ px[k] ≤ xh (as a binary search would find them): px[k]
             // is within far less than a cell of origin + σ(base + k + ½), so one below the
-            // floor of the fractional index is at most two steps below the first such k (the
-            // first beyond).
+            // floor of the fractional index lies below the first such k (the first beyond) by
+            // at most four steps, which the loops take (px increases).
             const auto guess = [&](double x) {
               const double f = (x - frame_.origin[0]) * inverse_sigma_ - 1.5 - double(col.base[0]);
               return static_cast<int>(std::floor(std::clamp(f, double(x0), double(x1))));

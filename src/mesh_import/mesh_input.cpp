@@ -54,33 +54,32 @@ std::vector<std::uint32_t> weld(const Mesh<3>& mesh) {
 
 UnmatchedEdges unmatched_edges(const Mesh<3>& mesh) {
   const std::vector<std::uint32_t> id = weld(mesh);
-  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a — by sorting the edges'
-  // keys (the sign in the lowest bit) and summing each key's run.
+  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a — by sorting the edges by
+  // their pair's key and summing each key's run (a sum: the order within a run does not matter).
   const auto key = [](std::uint32_t a, std::uint32_t b) {
     return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
   };
-  std::vector<std::uint64_t> edges;
+  struct Edge {
+    std::uint64_t key;
+    std::int32_t sign;
+  };
+  std::vector<Edge> edges;
   edges.reserve(mesh.simplices.size() * 3);
   for (const auto& s : mesh.simplices) {
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
       const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
       if (a == b) continue;  // a collapsed edge matches itself
-      edges.push_back(a < b ? key(a, b) : key(a, b) | (std::uint64_t{1} << 63));
+      edges.push_back(Edge{key(a, b), a < b ? 1 : -1});
     }
   }
-  // Vertex numbers are below 2³², so the key's top bit is free for the direction: sorting on the
-  // key alone (the top bit cleared) groups both directions of a pair.
-  constexpr std::uint64_t kDown = std::uint64_t{1} << 63;
-  std::sort(edges.begin(), edges.end(), [](std::uint64_t a, std::uint64_t b) {
-    return (a & ~kDown) != (b & ~kDown) ? (a & ~kDown) < (b & ~kDown) : a < b;
-  });
+  std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) { return a.key < b.key; });
   std::vector<std::pair<std::uint64_t, std::int64_t>> net;  // the pairs with a non-zero count
   UnmatchedEdges r;
   for (std::size_t j = 0; j < edges.size();) {
-    const std::uint64_t k = edges[j] & ~kDown;
+    const std::uint64_t k = edges[j].key;
     std::int64_t c = 0;
-    for (; j < edges.size() && (edges[j] & ~kDown) == k; ++j) c += (edges[j] & kDown) ? -1 : 1;
+    for (; j < edges.size() && edges[j].key == k; ++j) c += edges[j].sign;
     if (c != 0) net.emplace_back(k, c);
     r.count += c < 0 ? -c : c;
   }

@@ -169,6 +169,13 @@ int main(int argc, char** argv) {
             "     (E %.4g = max(1.5 x plain bound %.4g, sigma/4); OpenVDB adaptivity %.4f "
             "matches the max vertex error %.3g)\n",
             stats.max_error, stats.plain_bound, lo, ea.max);
+        std::printf(
+            "     (%lld collapses, %lld flips, %lld relocations; %lld proposals, %lld reached the "
+            "certificate, %lld certified)\n",
+            static_cast<long long>(stats.collapses), static_cast<long long>(stats.flips),
+            static_cast<long long>(stats.relocations), static_cast<long long>(stats.proposals),
+            static_cast<long long>(stats.certificate_asked),
+            static_cast<long long>(stats.certified));
         std::fflush(stdout);
       }
     }

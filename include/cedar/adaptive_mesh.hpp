@@ -22,6 +22,9 @@ struct AdaptiveStats {
   double plain_bound = 0.0;  ///< the certified bound of the plain mesh
   std::int64_t plain_triangles = 0;
   std::int64_t collapses = 0, flips = 0, relocations = 0;
+  /// Where the proposed changes went (for profiles): every proposal, those that reached the
+  /// certificate (passed topology, shape and self-intersection tests), and those it certified.
+  std::int64_t proposals = 0, certificate_asked = 0, certified = 0;
 };
 
 /// The default E for a plain mesh of certified bound `plain_bound`: max(1.5 · plain_bound, σ/4).

@@ -302,6 +302,9 @@ class Adapter {
       progress(0.5 * (round + 1));
     }
     stats.flips += flip_pass();
+    stats.proposals += stats_.proposals;
+    stats.certificate_asked += stats_.certificate_asked;
+    stats.certified += stats_.certified;
   }
 
   Mesh<3> result() && {
@@ -372,6 +375,7 @@ class Adapter {
   /// be at least this; `must_raise`: and the new smallest angle above the old.
   bool acceptable(const Proposal& p, double angle_floor, double old_min, bool must_raise) {
     tick();
+    ++stats_.proposals;
 
     std::vector<std::array<V3, 3>> pts(p.added.size());
     double new_min = 180.0;
@@ -413,11 +417,10 @@ class Adapter {
                 .intersect)
           return false;
     }
-    // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
-    // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
-    if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
-    // The triangles' decisions, serially, stopping at the first that fails: the largest first
-    // (it is the likeliest to fail), ties by position in the proposal.
+    // (4) the certificate, last: the most expensive. The triangles' decisions, serially,
+    // stopping at the first that fails: the largest first (it is the likeliest to fail), ties by
+    // position in the proposal.
+    ++stats_.certificate_asked;
     std::vector<std::pair<double, size_t>> order(p.added.size());
     for (size_t k = 0; k < p.added.size(); ++k)
       order[k] = {-norm(normal(pts[k][0], pts[k][1], pts[k][2])), k};
@@ -425,7 +428,12 @@ class Adapter {
     std::vector<std::array<V3, 3>> ordered;
     ordered.reserve(order.size());
     for (const auto& [area, k] : order) ordered.push_back(pts[k]);
-    return field_.triangles_within(ordered, target_);
+    // The moved vertex's own bound first: a triangle's bound covers its vertices, so a vertex
+    // above E rejects without the triangles.
+    if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
+    const bool yes = field_.triangles_within(ordered, target_);
+    stats_.certified += yes ? 1 : 0;
+    return yes;
   }
 
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
@@ -722,6 +730,9 @@ class Adapter {
   uint64_t query_ = 0, change_ = 0;
   std::vector<uint32_t> scratch_;
   uint64_t ticks_ = 0;
+
+ public:
+  AdaptiveStats stats_;  // the proposal counters, copied out by run()
 };
 
 }  // namespace

@@ -311,22 +311,50 @@ bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& 
   const double slack = level * s.eta;  // rounded up (upward scope)
   std::uint32_t win = 0, near[3] = {0, 0, 0};
   double win_gap = kInf, near_gap[3] = {kInf, kInf, kInf};
-  for (std::size_t k = begin; k < end; ++k) {
-    if (s.pool[k].gap > limit) continue;  // cannot give a bound ≤ e here
+  const auto judge = [&](std::size_t k, bool nearest) {
     const std::uint32_t id = s.pool[k].ball;
     const Ball& ball = balls[id];
     const double gv[3] = {ball_gap_approx(ball, a), ball_gap_approx(ball, b),
                           ball_gap_approx(ball, c)};
-    for (int v = 0; v < 3; ++v) {
-      if (gv[v] < near_gap[v]) {
-        near_gap[v] = gv[v];
-        near[v] = id;
+    if (nearest) {
+      for (int v = 0; v < 3; ++v) {
+        if (gv[v] < near_gap[v]) {
+          near_gap[v] = gv[v];
+          near[v] = id;
+        }
       }
     }
     const double worst = std::max(gv[0], std::max(gv[1], gv[2]));
     if (worst < win_gap) {
       win_gap = worst;
       win = id;
+    }
+  };
+  if (std::min(reach[0], std::min(reach[1], reach[2])) <= limit) {
+    // The Lipschitz bound may decide (a vertex within e of the others): every ball is judged.
+    for (std::size_t k = begin; k < end; ++k) {
+      if (s.pool[k].gap > limit) continue;  // cannot give a bound ≤ e here
+      judge(k, true);
+    }
+  } else {
+    // Only the single-ball bound can decide. A ball's largest gap at the vertices is at least
+    // its gap at the centroid (convexity), so once a ball of largest gap W is found, a ball
+    // whose centroid gap is ≥ W cannot beat it: start from the ball nearest the centroid and
+    // skip those (approximate values; a misjudged ball only changes which ball is certified).
+    std::size_t first = end;
+    double nearest = kInf;
+    for (std::size_t k = begin; k < end; ++k) {
+      if (s.pool[k].gap < nearest) {
+        nearest = s.pool[k].gap;
+        first = k;
+      }
+    }
+    if (first != end && nearest <= limit) {
+      judge(first, false);
+      for (std::size_t k = begin; k < end; ++k) {
+        if (k == first || s.pool[k].gap > limit || s.pool[k].gap >= win_gap) continue;
+        judge(k, false);
+      }
     }
   }
   if (win_gap <= limit) {

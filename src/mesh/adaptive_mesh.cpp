@@ -217,7 +217,11 @@ class Surface {
  public:
   Surface(const std::vector<V3>& vertices, const std::vector<Tri>& triangles, const V3& origin,
           double h)
-      : vertices_(vertices), triangles_(triangles), hash_(origin, h), h_(h) {
+      : vertices_(vertices),
+        triangles_(triangles),
+        hash_(origin, h),
+        h_(h),
+        seen_(triangles.size(), 0) {
     for (uint32_t t = 0; t < triangles_.size(); ++t) {
       V3 lo, hi;
       for (int i = 0; i < 3; ++i) {
@@ -235,7 +239,10 @@ class Surface {
     double best = std::numeric_limits<double>::infinity();
     V3 out = p;
     uint32_t best_t = kNone;
+    ++query_;  // a triangle listed in several cells of the box is measured once
     hash_.query(lo, hi, [&](uint32_t t) {
+      if (seen_[t] == query_) return;
+      seen_[t] = query_;
       const Tri& tr = triangles_[t];
       const V3 q = closest_on_triangle(p, vertices_[tr[0]], vertices_[tr[1]], vertices_[tr[2]]);
       const V3 d = sub(q, p);
@@ -252,6 +259,8 @@ class Surface {
   std::vector<Tri> triangles_;
   SpatialHash hash_;
   double h_;
+  mutable std::vector<uint64_t> seen_;  // the query a triangle was last measured in
+  mutable uint64_t query_ = 0;
 };
 
 /// The target of the certificate's decisions for an error E: (E − γ/16) / (1 + 1/16), a

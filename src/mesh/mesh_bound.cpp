@@ -74,6 +74,17 @@ inline double ball_gap_approx(const Ball& b, const V3& v) noexcept {
   return std::sqrt(x * x + y * y + z * z) - b.r_lo;
 }
 
+/// ball_gap_approx(b, v) when it may be ≤ `limit`, else +∞ (no square root for the balls
+/// clearly farther: ‖v − c‖² against (r + limit)², with a relative margin of 10⁻⁹ so that no
+/// ball whose plain-arithmetic gap is ≤ limit is turned away; steering only, as above).
+inline double ball_gap_within(const Ball& b, const V3& v, double limit) noexcept {
+  const double x = v[0] - b.mid[0], y = v[1] - b.mid[1], z = v[2] - b.mid[2];
+  const double d2 = x * x + y * y + z * z;
+  const double t = b.r_lo + limit;
+  if (t < 0.0 || d2 > t * t * (1.0 + 1e-9)) return kInf;
+  return std::sqrt(d2) - b.r_lo;
+}
+
 /// ‖a − b‖ rounded up.
 CEDAR_KERNEL double distance_up(const V3& a, const V3& b) noexcept {
   const Interval p[3] = {Interval::raw(a[0], a[0]), Interval::raw(a[1], a[1]),
@@ -378,7 +389,7 @@ bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& 
     bool any = false;  // some ball may give this child a bound ≤ e
     for (std::size_t k = begin; k < end; ++k) {
       const std::uint32_t id = s.pool[k].ball;
-      const double gap = ball_gap_approx(balls[id], cg);
+      const double gap = ball_gap_within(balls[id], cg, limit + rho);
       if (gap - rho <= limit) {
         s.pool.push_back({id, gap});
         any = any || gap <= limit;
@@ -411,7 +422,7 @@ bool decide_triangle(const Cdr<3>& cdr, const Candidates& cand, const V3& a, con
     s.balls = &balls;
     s.pool.clear();
     for (std::size_t i = 0; i < balls.size(); ++i) {
-      const double gap = ball_gap_approx(balls[i], g);
+      const double gap = ball_gap_within(balls[i], g, limit + rho);
       if (gap - rho <= limit) s.pool.push_back({static_cast<std::uint32_t>(i), gap});
     }
     const std::size_t n = s.pool.size();

@@ -126,11 +126,20 @@ int main(int argc, char** argv) {
                              cedar::Quant::from_delta(2 * sigma, bits));
         cedar::MeshOptions options;
         options.exec.threads = threads;
+        // The plain mesh three times, its least CPU time kept (a single run on the shared
+        // machine varied by 1.5x); the adaptive steps are timed once (they take seconds).
+        double plain_cpu = 1e300;
+        Mesh<3> plain;
+        for (int run = 0; run < 3; ++run) {
+          const double c = cpu_seconds();
+          plain = cedar::to_mesh<3>(cdr, options);
+          plain_cpu = std::min(plain_cpu, cpu_seconds() - c);
+        }
         const auto t0 = Clock::now();
-        const double c0 = cpu_seconds();
-        const Mesh<3> plain = cedar::to_mesh<3>(cdr, options);
+        (void)cedar::to_mesh<3>(cdr, options);
         const auto t1 = Clock::now();
         const double c1 = cpu_seconds();
+        const double c0 = c1 - plain_cpu;
         // adaptive_mesh's two steps, timed apart: the plain mesh's bound (for the default E)
         // and the adaptation. Together they are adaptive_mesh(cdr, {.adaptive = true}).
         cedar::AdaptiveStats stats;
@@ -143,7 +152,9 @@ int main(int argc, char** argv) {
         options.adaptive = true;
         options.max_error = sigma / 4;
         const Mesh<3> quarter = cedar::adaptive_mesh(cdr, options);
-        const cedar::MeshBound bound = cedar::mesh_bound(cdr, adaptive);
+        const double c4 = cpu_seconds();
+        const cedar::MeshBound bound = cedar::mesh_bound(cdr, adaptive, options.exec);
+        const double c5 = cpu_seconds();
         const VertexError ea = vertex_error(adaptive), ev = vertex_error(vdb0),
                           ep = vertex_error(plain);
         // OpenVDB's adaptivity for the same max vertex error: bisection (error grows with it).
@@ -163,8 +174,9 @@ int main(int argc, char** argv) {
             seconds(t1, t2) / seconds(t0, t1));
         std::printf(
             "     CPU s: plain %.3f, its bound %.3f, adaptation %.3f; (bound + adaptation) / plain "
-            "%.1f, adaptation / plain %.1f\n",
-            c1 - c0, c2 - c1, c3 - c2, (c3 - c1) / (c1 - c0), (c3 - c2) / (c1 - c0));
+            "%.1f, adaptation / plain %.1f; the adaptive mesh's own bound %.3f (%.1f x plain)\n",
+            c1 - c0, c2 - c1, c3 - c2, (c3 - c1) / (c1 - c0), (c3 - c2) / (c1 - c0), c5 - c4,
+            (c5 - c4) / (c1 - c0));
         std::printf(
             "     (E %.4g = max(1.5 x plain bound %.4g, sigma/4); OpenVDB adaptivity %.4f "
             "matches the max vertex error %.3g)\n",

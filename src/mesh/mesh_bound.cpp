@@ -74,6 +74,17 @@ inline double ball_gap_approx(const Ball& b, const V3& v) noexcept {
   return std::sqrt(x * x + y * y + z * z) - b.r_lo;
 }
 
+/// ball_gap_approx(b, v) when it may be ≤ `limit`, else +∞ (no square root for the balls
+/// clearly farther: ‖v − c‖² against (r + limit)², with a relative margin of 10⁻⁹ so that no
+/// ball whose plain-arithmetic gap is ≤ limit is turned away; steering only, as above).
+inline double ball_gap_within(const Ball& b, const V3& v, double limit) noexcept {
+  const double x = v[0] - b.mid[0], y = v[1] - b.mid[1], z = v[2] - b.mid[2];
+  const double d2 = x * x + y * y + z * z;
+  const double t = b.r_lo + limit;
+  if (t < 0.0 || d2 > t * t * (1.0 + 1e-9)) return kInf;
+  return std::sqrt(d2) - b.r_lo;
+}
+
 /// ‖a − b‖ rounded up.
 CEDAR_KERNEL double distance_up(const V3& a, const V3& b) noexcept {
   const Interval p[3] = {Interval::raw(a[0], a[0]), Interval::raw(a[1], a[1]),
@@ -311,22 +322,50 @@ bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& 
   const double slack = level * s.eta;  // rounded up (upward scope)
   std::uint32_t win = 0, near[3] = {0, 0, 0};
   double win_gap = kInf, near_gap[3] = {kInf, kInf, kInf};
-  for (std::size_t k = begin; k < end; ++k) {
-    if (s.pool[k].gap > limit) continue;  // cannot give a bound ≤ e here
+  const auto judge = [&](std::size_t k, bool nearest) {
     const std::uint32_t id = s.pool[k].ball;
     const Ball& ball = balls[id];
     const double gv[3] = {ball_gap_approx(ball, a), ball_gap_approx(ball, b),
                           ball_gap_approx(ball, c)};
-    for (int v = 0; v < 3; ++v) {
-      if (gv[v] < near_gap[v]) {
-        near_gap[v] = gv[v];
-        near[v] = id;
+    if (nearest) {
+      for (int v = 0; v < 3; ++v) {
+        if (gv[v] < near_gap[v]) {
+          near_gap[v] = gv[v];
+          near[v] = id;
+        }
       }
     }
     const double worst = std::max(gv[0], std::max(gv[1], gv[2]));
     if (worst < win_gap) {
       win_gap = worst;
       win = id;
+    }
+  };
+  if (std::min(reach[0], std::min(reach[1], reach[2])) <= limit) {
+    // The Lipschitz bound may decide (a vertex within e of the others): every ball is judged.
+    for (std::size_t k = begin; k < end; ++k) {
+      if (s.pool[k].gap > limit) continue;  // cannot give a bound ≤ e here
+      judge(k, true);
+    }
+  } else {
+    // Only the single-ball bound can decide. A ball's largest gap at the vertices is at least
+    // its gap at the centroid (convexity), so once a ball of largest gap W is found, a ball
+    // whose centroid gap is ≥ W cannot beat it: start from the ball nearest the centroid and
+    // skip those (approximate values; a misjudged ball only changes which ball is certified).
+    std::size_t first = end;
+    double nearest = kInf;
+    for (std::size_t k = begin; k < end; ++k) {
+      if (s.pool[k].gap < nearest) {
+        nearest = s.pool[k].gap;
+        first = k;
+      }
+    }
+    if (first != end && nearest <= limit) {
+      judge(first, false);
+      for (std::size_t k = begin; k < end; ++k) {
+        if (k == first || s.pool[k].gap > limit || s.pool[k].gap >= win_gap) continue;
+        judge(k, false);
+      }
     }
   }
   if (win_gap <= limit) {
@@ -350,7 +389,7 @@ bool side_within(WithinSearch& s, std::size_t begin, std::size_t end, const V3& 
     bool any = false;  // some ball may give this child a bound ≤ e
     for (std::size_t k = begin; k < end; ++k) {
       const std::uint32_t id = s.pool[k].ball;
-      const double gap = ball_gap_approx(balls[id], cg);
+      const double gap = ball_gap_within(balls[id], cg, limit + rho);
       if (gap - rho <= limit) {
         s.pool.push_back({id, gap});
         any = any || gap <= limit;
@@ -383,7 +422,7 @@ bool decide_triangle(const Cdr<3>& cdr, const Candidates& cand, const V3& a, con
     s.balls = &balls;
     s.pool.clear();
     for (std::size_t i = 0; i < balls.size(); ++i) {
-      const double gap = ball_gap_approx(balls[i], g);
+      const double gap = ball_gap_within(balls[i], g, limit + rho);
       if (gap - rho <= limit) s.pool.push_back({static_cast<std::uint32_t>(i), gap});
     }
     const std::size_t n = s.pool.size();

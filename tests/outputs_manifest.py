@@ -67,6 +67,32 @@ def steps(name, scene, n, res):
     return s
 
 
+# The capabilities added after the manifest was first written (issues 13–15, 14's adaptive
+# meshes, the slices): a mesh import (scan conversion, TIR, --thicken), CSG of two frames,
+# offset, shell, slices and an adaptive mesh. They run after the scenes and reuse their outputs.
+def later_steps(repo):
+    stl = os.path.join(repo, "examples", "bracket.stl")
+    ball = os.path.join(repo, "examples", "ball.json")
+    return [
+        ("bracket_stl.cdr.cedar", ["make", stl, "--res", "2", "-o", "{out}"]),
+        ("bracket_stl.tir.cedar", ["make", stl, "--res", "2", "--kind", "tir", "-o", "{out}"]),
+        ("bracket_stl.thick.cedar", ["make", stl, "--res", "2", "--thicken", "0.5",
+                                     "-o", "{out}"]),
+        ("bracket_stl.cdr.ply", ["mesh", "{bracket_stl.cdr.cedar}", "-o", "{out}"]),
+        ("ball_csg.union.cedar", ["csg", "union", "{ball.cdr.cedar}", "{csg.cdr.cedar}",
+                                  "-o", "{out}"]),
+        ("ball_csg.difference.cedar", ["csg", "difference", "{ball.cdr.cedar}",
+                                       "{csg.cdr.cedar}", "-o", "{out}"]),
+        ("ball.offset.cedar", ["offset", "{ball.cdr.cedar}", "--by", "0.25", "-o", "{out}"]),
+        ("ball.shell.cedar", ["shell", "{ball.cdr.cedar}", "--thickness", "0.5", "-o", "{out}"]),
+        ("ball.layers.svg", ["slice", "{ball.cdr.cedar}", "--layer", "0.5", "-o", "{out}"]),
+        ("ball.layers.cli", ["slice", "{ball.cdr.cedar}", "--layer", "0.5", "-o", "{out}"]),
+        ("ball.cdr.3mf", ["mesh", "{ball.cdr.cedar}", "-o", "{out}"]),
+        ("ball2.cdr.cedar", ["make", ball, "--res", "2", "-o", "{out}"]),
+        ("ball2.adaptive.stl", ["mesh", "{ball2.cdr.cedar}", "--adaptive", "-o", "{out}"]),
+    ]
+
+
 def sha256(path):
     h = hashlib.sha256()
     with open(path, "rb") as f:
@@ -88,18 +114,19 @@ def main():
     manifest_path = os.path.join(repo, "tests", "data", "outputs.sha256")
 
     produced = {}
-    for name, (scene, n, res) in SCENES.items():
-        for out, cmd in steps(name, os.path.join(repo, scene), n, res):
-            path = os.path.join(work, out)
-            argv = [cedar] + [a.replace("{out}", path) for a in cmd]
-            argv = [os.path.join(work, a[1:-1]) if a.startswith("{") and a.endswith("}") else a
-                    for a in argv]
-            r = subprocess.run(argv, capture_output=True, text=True)
-            if r.returncode != 0:
-                print(f"FAILED: {' '.join(argv)}\n{r.stdout}{r.stderr}", file=sys.stderr)
-                return 1
-            # .mhd would write a second file; .vdb, .nrrd, .mha, meshes and .cedar are one file.
-            produced[out] = sha256(path)
+    todo = [step for name, (scene, n, res) in SCENES.items()
+            for step in steps(name, os.path.join(repo, scene), n, res)] + later_steps(repo)
+    for out, cmd in todo:
+        path = os.path.join(work, out)
+        argv = [cedar] + [a.replace("{out}", path) for a in cmd]
+        argv = [os.path.join(work, a[1:-1]) if a.startswith("{") and a.endswith("}") else a
+                for a in argv]
+        r = subprocess.run(argv, capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"FAILED: {' '.join(argv)}\n{r.stdout}{r.stderr}", file=sys.stderr)
+            return 1
+        # .mhd would write a second file; .vdb, .nrrd, .mha, meshes and .cedar are one file.
+        produced[out] = sha256(path)
 
     lines = [f"{digest}  {name}\n" for name, digest in sorted(produced.items())]
     if update:

@@ -151,8 +151,12 @@ bool faces_positive_corner(int positive_corner,
 /// as a linear index in the tile's box of owned points, axis 0 fastest, times 2ⁿ, plus the
 /// direction mask) in ascending order — which is the order of their keys — and the number of
 /// simplices its cubes emit.
+/// row_start[r] is the index in codes of the first code of row r of the owned points (the points
+/// with the same coordinates on the axes above 0), row_start[rows] = codes.size(): a neighbour
+/// finds a code by scanning its row's few codes, not by a search of all.
 struct TileCount {
   std::vector<uint32_t> codes;
+  std::vector<uint32_t> row_start;
   uint64_t simplices = 0;
 };
 
@@ -190,13 +194,15 @@ struct Scratch {
   Index<n> t{}, lo{}, hi{};
   std::array<int64_t, n> side{}, block_stride{};
   int64_t block_cells = 0;
-  std::vector<std::int32_t> tile_values;
-  std::vector<int64_t> w;
+  std::vector<std::int32_t> u;  // the block's values
   bool any_negative = false, any_positive = false;
   // By block offset of a cube's lower corner: its sign pattern (bit c: corner c negative).
   using Mask = std::conditional_t<(kCorners <= 8), std::uint8_t, std::uint16_t>;
   std::vector<Mask> cube_mask;
   std::vector<std::uint8_t> negative;  // by block offset: the sample is negative
+  // Pass 1: the tile's codes and row starts as they are found.
+  std::vector<uint32_t> codes;
+  std::vector<uint32_t> row_start;
   // Marching.
   std::vector<Emitted> emitted;  // this tile's vertices, unique by key
   // Per block lattice edge ((lower point's block offset) · 2ⁿ + direction): the emitted index,
@@ -216,8 +222,9 @@ struct Scratch {
   // simplices go.
   struct Owner {
     const std::vector<uint32_t>* codes = nullptr;  // null: not an active tile
-    uint64_t offset = 0;                           // its first vertex's number
-    Index<n> lo{};                                 // its box of owned points
+    const std::vector<uint32_t>* row_start = nullptr;
+    uint64_t offset = 0;  // its first vertex's number
+    Index<n> lo{};        // its box of owned points
     std::array<uint32_t, n> stride{};
   };
   std::array<Owner, kCorners> owners{};
@@ -415,10 +422,28 @@ class Extractor {
     }
   }
 
-  /// Reads the samples of tile t's block (its cubes' corners) into sc.w. The tile itself is read
-  /// whole; of its upper neighbours t + d the block reaches one layer only, so a dense neighbour
-  /// is read cell by cell (Grid::get) and a uniform one is not read at all.
+  /// Reads the values of tile t's block (its cubes' corners) into sc.u. Each of the tiles t + d
+  /// (d ∈ {0,1}ⁿ) that the block reaches is looked up once in its stored form (Grid::stored_tile:
+  /// a dense tile's bytes or a uniform tile's value) and only the block's cells are decoded from
+  /// it — the whole tile, and of an upper neighbour the one layer the block reaches — with the
+  /// value width fixed per grid (a template), not switched per cell.
   void load_block(const Index<n>& t, Scratch<n>& sc) const {
+    switch (cdr_.grid.value_bytes()) {
+      case 1:
+        load_block_as<std::int8_t>(t, sc);
+        break;
+      case 2:
+        load_block_as<std::int16_t>(t, sc);
+        break;
+      default:
+        load_block_as<std::int32_t>(t, sc);
+        break;
+    }
+    form_cube_masks(sc);
+  }
+
+  template <class Stored>
+  void load_block_as(const Index<n>& t, Scratch<n>& sc) const {
     const Frame<n>& frame = cdr_.frame;
     const Grid<n>& grid = cdr_.grid;
     sc.t = t;
@@ -429,10 +454,11 @@ class Extractor {
       sc.block_stride[static_cast<size_t>(i)] = sc.block_cells;
       sc.block_cells *= sc.side[static_cast<size_t>(i)];
     }
-    // The tiles t + d, d ∈ {0,1}ⁿ, that the block reaches: beyond the grid, uniform or dense.
-    enum : std::uint8_t { kAbsent, kUniform, kDense };
-    std::array<std::uint8_t, kCorners> kind{};
-    std::array<int64_t, kCorners> uniform_sample{};
+    const std::int32_t surround = cdr_.surround;
+    // The tiles t + d that the block reaches: beyond the grid (the surround), uniform (value) or
+    // dense (stored bytes).
+    std::array<const std::byte*, kCorners> stored{};
+    std::array<std::int32_t, kCorners> uniform{};
     for (int d = 0; d < kCorners; ++d) {
       Index<n> q = t;
       bool inside = true;
@@ -440,30 +466,13 @@ class Extractor {
         q[i] += (d >> i) & 1;
         inside = inside && q[i] < tiles_[i];
       }
-      if (!inside) continue;
-      if (grid.tile_uniform(q)) {
-        kind[static_cast<size_t>(d)] = kUniform;
-        uniform_sample[static_cast<size_t>(d)] = sample(grid.tile_value(q));
-      } else {
-        kind[static_cast<size_t>(d)] = kDense;
-      }
+      uniform[static_cast<size_t>(d)] = surround;
+      if (inside)
+        stored[static_cast<size_t>(d)] = grid.stored_tile(q, uniform[static_cast<size_t>(d)]);
     }
-    // The tile and its face neighbours (one axis up) are read whole when dense: a face layer
-    // costs more cell by cell; edge and corner neighbours are read by cell.
-    sc.tile_values.resize(static_cast<size_t>(kCorners) * Grid<n>::kTileCells);
-    std::array<bool, kCorners> read{};
-    for (int d = 0; d < kCorners; ++d) {
-      if (kind[static_cast<size_t>(d)] != kDense || std::popcount(static_cast<unsigned>(d)) > 1)
-        continue;
-      read[static_cast<size_t>(d)] = true;
-      grid.read_tile(tile_plus(t, d),
-                     std::span<std::int32_t>(
-                         sc.tile_values.data() + static_cast<size_t>(d) * Grid<n>::kTileCells,
-                         Grid<n>::kTileCells));
-    }
-    sc.w.resize(static_cast<size_t>(sc.block_cells));
+    sc.u.resize(static_cast<size_t>(sc.block_cells));
     // Per axis and block coordinate: inside the domain, which of the tiles t, t + e_i, and the
-    // offset of the cell in tile t's values (axis 0 fastest).
+    // offset of the cell in its tile's values (axis 0 fastest).
     std::array<std::array<int64_t, kTileSide + 2>, n> in_tile{};
     std::array<std::array<int, kTileSide + 2>, n> tile_bit{};
     std::array<std::array<bool, kTileSide + 2>, n> inside{};
@@ -484,9 +493,20 @@ class Extractor {
     const int64_t own_begin = t[0] == 0 ? 1 : 0;
     const int64_t own_end =
         own_begin + std::min<int64_t>(kTileSide, frame.size[0] - t[0] * kTileSide);
-    const int64_t surround = sample(cdr_.surround);
+    const auto fill_from = [&](std::int32_t* out, int d, int64_t count, int64_t cell) {
+      const std::byte* bytes = stored[static_cast<size_t>(d)];
+      if (bytes == nullptr) {
+        std::fill(out, out + count, uniform[static_cast<size_t>(d)]);
+        return;
+      }
+      const std::byte* at = bytes + static_cast<size_t>(cell) * sizeof(Stored);
+      for (int64_t b0 = 0; b0 < count; ++b0) {
+        Stored v;
+        std::memcpy(&v, at + static_cast<size_t>(b0) * sizeof(Stored), sizeof(Stored));
+        out[b0] = static_cast<std::int32_t>(v);
+      }
+    };
     Index<n> b{};
-    Index<n> g{};
     for (int64_t k = 0; k < sc.block_cells; k += row) {
       bool in_row = true;
       int d_row = 0;
@@ -496,39 +516,16 @@ class Extractor {
         in_row = in_row && inside[static_cast<size_t>(i)][bi];
         d_row |= tile_bit[static_cast<size_t>(i)][bi];
         cell_row += in_tile[static_cast<size_t>(i)][bi];
-        g[i] = sc.lo[i] + b[i];
       }
-      int64_t* out = sc.w.data() + k;
+      std::int32_t* out = sc.u.data() + k;
       if (!in_row) {
         std::fill(out, out + row, surround);
       } else {
         std::fill(out, out + own_begin, surround);
-        const auto fill_from = [&](int d, int64_t from, int64_t to, int64_t cell) {
-          switch (kind[static_cast<size_t>(d)]) {
-            case kUniform:
-              std::fill(out + from, out + to, uniform_sample[static_cast<size_t>(d)]);
-              break;
-            case kDense:
-              if (read[static_cast<size_t>(d)]) {
-                const std::int32_t* v = sc.tile_values.data() +
-                                        static_cast<size_t>(d) * Grid<n>::kTileCells +
-                                        static_cast<size_t>(cell);
-                for (int64_t b0 = from; b0 < to; ++b0) out[b0] = sample(v[b0 - from]);
-              } else {
-                for (int64_t b0 = from; b0 < to; ++b0) {
-                  g[0] = sc.lo[0] + b0;
-                  out[b0] = sample(grid.get(g));
-                }
-              }
-              break;
-            default:  // cannot happen: a cell inside the domain lies in a tile of the grid
-              std::fill(out + from, out + to, surround);
-          }
-        };
-        fill_from(d_row, own_begin, own_end, cell_row);
+        fill_from(out + own_begin, d_row, own_end - own_begin, cell_row);
         if (own_end < row) {
           if (inside[0][static_cast<size_t>(own_end)])
-            fill_from(d_row | 1, own_end, row, cell_row);
+            fill_from(out + own_end, d_row | 1, row - own_end, cell_row);
           else
             std::fill(out + own_end, out + row, surround);
         }
@@ -538,6 +535,10 @@ class Extractor {
         b[i] = 0;
       }
     }
+  }
+
+  /// The cubes' sign patterns of the block in sc.u.
+  void form_cube_masks(Scratch<n>& sc) const {
     // The cubes' sign patterns: entry k holds, in bit c, whether corner c of the cube whose
     // lower corner is at block offset k is negative (one pass per corner over contiguous
     // entries; entries near the block's upper faces, where no cube starts, are not filled).
@@ -553,10 +554,10 @@ class Extractor {
     sc.cube_mask.resize(static_cast<size_t>(cubes_span) + 8);
     std::uint8_t* __restrict negative = sc.negative.data();
     auto* __restrict mask = sc.cube_mask.data();
-    const int64_t* __restrict w = sc.w.data();
+    const std::int32_t* __restrict u = sc.u.data();
     unsigned any_negative = 0, any_positive = 0;
     for (int64_t k = 0; k < sc.block_cells; ++k) {
-      negative[k] = static_cast<std::uint8_t>(w[k] < 0);
+      negative[k] = static_cast<std::uint8_t>(u[k] < 0);
       any_negative |= negative[k];
       any_positive |= negative[k] ^ 1u;
     }
@@ -595,28 +596,36 @@ class Extractor {
     load_block(tile_of(linear), sc);
     TileCount out;
     if (!sc.any_negative || !sc.any_positive) return out;
-    Index<n> p = sc.lo;
+    sc.codes.clear();
+    sc.row_start.clear();
+    const int64_t row = sc.hi[0] - sc.lo[0] + 1;
+    Index<n> p = sc.lo;  // p[0] unused: the start of a row
     uint32_t point = 0;  // linear index in the box of owned points, axis 0 fastest
     while (true) {
+      sc.row_start.push_back(static_cast<uint32_t>(sc.codes.size()));
       int64_t base = 0;
-      for (int i = 0; i < n; ++i)
+      for (int i = 1; i < n; ++i)
         base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
-      const unsigned mask = sc.cube_mask[static_cast<size_t>(base)];
-      if (mask != 0 && mask != (1u << kCorners) - 1) {
+      const auto* mask_row = sc.cube_mask.data() + base;
+      for (int64_t x = 0; x < row; ++x, ++point) {
+        const unsigned mask = mask_row[x];
+        if (mask == 0 || mask == (1u << kCorners) - 1) continue;
         out.simplices += cube_simplices_[mask];
-        const unsigned lower = mask & 1;
-        for (int d = 1; d < kCorners; ++d)
-          if (((mask >> d) & 1) != lower)
-            out.codes.push_back((point << n) | static_cast<uint32_t>(d));
+        // The directions d whose end q + d differs in sign from q.
+        unsigned crossing = (mask & 1 ? ~mask : mask) & ((1u << kCorners) - 2);
+        for (; crossing != 0; crossing &= crossing - 1)
+          sc.codes.push_back((point << n) | static_cast<uint32_t>(std::countr_zero(crossing)));
       }
-      ++point;
-      int i = 0;
+      int i = 1;
       for (; i < n; ++i) {
         if (++p[i] <= sc.hi[i]) break;
         p[i] = sc.lo[i];
       }
       if (i == n) break;
     }
+    sc.row_start.push_back(static_cast<uint32_t>(sc.codes.size()));
+    out.codes.assign(sc.codes.begin(), sc.codes.end());
+    out.row_start.assign(sc.row_start.begin(), sc.row_start.end());
     return out;
   }
 
@@ -644,6 +653,7 @@ class Extractor {
       if (it == active_.end() || *it != l) continue;
       const auto slot = static_cast<size_t>(it - active_.begin());
       owner.codes = &counts_[slot].codes;
+      owner.row_start = &counts_[slot].row_start;
       owner.offset = vertex_offset_[slot];
       Index<n> hi;
       tile_box(q, owner.lo, hi);
@@ -687,7 +697,7 @@ class Extractor {
         int negatives = 0;
         for (int c = 0; c < kCorners; ++c) {
           cw[static_cast<size_t>(c)] =
-              sc.w[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])];
+              sample(sc.u[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])]);
           negatives += cw[static_cast<size_t>(c)] < 0;
         }
         if (negatives != 0 && negatives != kCorners) {
@@ -723,8 +733,16 @@ class Extractor {
     if (d == 0) {  // the tile's own vertices: by the table of ranks, checked
       rank = code < sc.own_rank.size() ? sc.own_rank[code] : codes.size();
     } else {
-      rank =
-          static_cast<size_t>(std::lower_bound(codes.begin(), codes.end(), code) - codes.begin());
+      // Scan the code's row (a handful of codes at most 2ⁿ − 1 per point).
+      const std::vector<uint32_t>& row_start = *owner.row_start;
+      const size_t r = point / owner.stride[1];
+      rank = codes.size();  // not found: fails below
+      if (r + 1 < row_start.size()) {
+        size_t at = row_start[r];
+        const size_t end = row_start[r + 1];
+        while (at < end && codes[at] < code) ++at;
+        if (at < end) rank = at;
+      }
     }
     if (rank >= codes.size() || codes[rank] != code) {
       sc.failed = true;  // cannot happen: the owner counted every crossing of its points
@@ -987,9 +1005,9 @@ class Extractor {
       const int64_t at = sc.base + sc.corner_offset[ce.lower];
       const size_t slot = (static_cast<size_t>(at) << n) | ce.dir;
       if (sc.tile_stamp[slot] != sc.stamp_of_tile) {
-        const auto w_lo = static_cast<double>(sc.w[static_cast<size_t>(at)]);
+        const auto w_lo = static_cast<double>(sample(sc.u[static_cast<size_t>(at)]));
         const auto w_hi = static_cast<double>(
-            sc.w[static_cast<size_t>(sc.base + sc.corner_offset[ce.lower | ce.dir])]);
+            sample(sc.u[static_cast<size_t>(sc.base + sc.corner_offset[ce.lower | ce.dir])]));
         const double t = w_lo / (w_lo - w_hi);  // in (0, 1): the signs differ and neither is 0
         Index<n> q;
         for (int i = 0; i < n; ++i) q[i] = p[i] + ((ce.lower >> i) & 1);

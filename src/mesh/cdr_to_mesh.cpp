@@ -43,19 +43,23 @@
 // cubes reach into (and the surround layer at the border), change sign are visited: first whole
 // chunks are skipped when they and their upper neighbours are uniform of one sign, then tiles
 // likewise. A tile owns the dual cubes whose lower corner lies in it (the first tile of an axis
-// also the cubes of corner −1) and the vertices whose edge starts at a lattice point in it. Pass 1
-// (parallel) lists each visited tile's owned vertices — the lattice edges from its points whose
-// ends differ in sign, as small codes in key order — and counts its simplices from a table of
-// cube sign patterns; pass 2 gives each tile the offsets of its vertices and simplices in linear
-// tile order; pass 3 (parallel) marches each tile again, numbering each vertex by its place in
-// its owner's codes (the owner is the tile itself or an upper neighbour) and storing simplices
-// and owned vertices straight into the mesh. Nothing is allocated per tile or per simplex beyond
-// the mesh and the codes (about 4 bytes per vertex); the scratch of a tile is per thread. The
-// output depends on neither the thread count nor the schedule.
+// also the cubes of corner −1) and the vertices whose edge starts at a lattice point in it: the
+// lattice edges (q, q + d) whose ends differ in sign, which the sign pattern of cube q alone
+// tells (crossing_bits), in key order (point, then direction). Pass 1 (parallel) stores each
+// visited tile's cube sign patterns by owned point (one byte a point in 3-D) and the count of its
+// vertices before each row of points, and counts its simplices from a table of cube sign
+// patterns; pass 2 gives each tile the offsets of its vertices and simplices in linear tile
+// order; pass 3 (parallel) marches each tile again from its stored sign patterns, numbering each
+// vertex by its rank in its owner (the tile itself or an upper neighbour: the row's count plus
+// the crossings before it in the row) and storing simplices and owned vertices straight into the
+// mesh. Nothing is allocated per tile or per simplex beyond the mesh and the sign patterns
+// (3.7 bytes per triangle at 1/σ = 64 and 128); the scratch of a tile is per thread. The output
+// depends on neither the thread count nor the schedule.
 //
-// Speed (issue 19). A tile's block reads the tile whole and of its upper neighbours only the
-// layer it reaches (face neighbours whole, edge and corner ones cell by cell; uniform tiles not
-// at all); the cubes' sign patterns are formed once per block, eight cubes per 64-bit word. In
+// Speed (issue 19). A tile's block is decoded from the stored form of the tile and of the upper
+// neighbours it reaches (Grid::stored_tile: one lookup a tile, the value width fixed per grid),
+// only the cells it needs (of a neighbour one layer; uniform tiles are filled); the cubes' sign
+// patterns are formed once, in pass 1, eight cubes per 64-bit word. In
 // 3-D a cube's output comes from a table by sign pattern (build_cube_cases): its vertices (of
 // the 19 edges of its Kuhn simplices), triangles already oriented and the quadrilaterals' key
 // tie rule — all functions of the signs alone (the orientation determinant cannot change sign
@@ -147,18 +151,26 @@ bool faces_positive_corner(int positive_corner,
   return determinant<n>(m) < 0;
 }
 
-/// What pass 1 finds in one tile: the vertices it owns, as codes (the edge's lower lattice point
-/// as a linear index in the tile's box of owned points, axis 0 fastest, times 2ⁿ, plus the
-/// direction mask) in ascending order — which is the order of their keys — and the number of
-/// simplices its cubes emit.
-/// row_start[r] is the index in codes of the first code of row r of the owned points (the points
-/// with the same coordinates on the axes above 0), row_start[rows] = codes.size(): a neighbour
-/// finds a code by scanning its row's few codes, not by a search of all.
-struct TileCount {
-  std::vector<uint32_t> codes;
-  std::vector<uint32_t> row_start;
-  uint64_t simplices = 0;
-};
+/// The number of set bits of each byte (std::popcount is a library call without -mpopcnt).
+constexpr std::array<std::uint8_t, 256> kBitCount = [] {
+  std::array<std::uint8_t, 256> c{};
+  for (int v = 1; v < 256; ++v)
+    c[static_cast<size_t>(v)] = static_cast<std::uint8_t>((v & 1) + c[static_cast<size_t>(v >> 1)]);
+  return c;
+}();
+
+constexpr unsigned bit_count(unsigned v) noexcept {
+  return kBitCount[v & 0xFF] + kBitCount[(v >> 8) & 0xFF];  // masks have at most 16 bits
+}
+
+/// The directions d ∈ {1 … 2ⁿ − 1} whose lattice edge (q, q + d) from a cube's lower corner q
+/// crosses the zero set, as bits, from the cube's sign pattern (bit c: corner c negative). These
+/// are the vertices the cube's lower corner owns, in the order of their keys.
+template <int n>
+constexpr unsigned crossing_bits(unsigned mask) noexcept {
+  constexpr unsigned kAll = (1u << (1 << n)) - 1;
+  return ((mask & 1) ? ~mask : mask) & (kAll - 1);
+}
 
 /// One vertex as a tile's marching meets it: its key and its global number.
 struct Emitted {
@@ -198,11 +210,11 @@ struct Scratch {
   bool any_negative = false, any_positive = false;
   // By block offset of a cube's lower corner: its sign pattern (bit c: corner c negative).
   using Mask = std::conditional_t<(kCorners <= 8), std::uint8_t, std::uint16_t>;
+  // A count of a tile's vertices: at most 9ⁿ owned points with 2ⁿ − 1 crossings each (5103 in
+  // 3-D, 98415 in 4-D).
+  using RowCount = std::conditional_t<(n <= 3), std::uint16_t, uint32_t>;
   std::vector<Mask> cube_mask;
   std::vector<std::uint8_t> negative;  // by block offset: the sample is negative
-  // Pass 1: the tile's codes and row starts as they are found.
-  std::vector<uint32_t> codes;
-  std::vector<uint32_t> row_start;
   // Marching.
   std::vector<Emitted> emitted;  // this tile's vertices, unique by key
   // Per block lattice edge ((lower point's block offset) · 2ⁿ + direction): the emitted index,
@@ -221,14 +233,14 @@ struct Scratch {
   // Pass 3: the tiles t + d (d ∈ {0,1}ⁿ) that own the vertices met here, and where this tile's
   // simplices go.
   struct Owner {
-    const std::vector<uint32_t>* codes = nullptr;  // null: not an active tile
-    const std::vector<uint32_t>* row_start = nullptr;
-    uint64_t offset = 0;  // its first vertex's number
-    Index<n> lo{};        // its box of owned points
+    const Mask* masks = nullptr;  // its cubes' sign patterns by owned point; null: not active
+    const RowCount* row_prefix = nullptr;  // its vertices before each row of owned points
+    uint64_t offset = 0;                   // its first vertex's number
+    Index<n> lo{};                         // its box of owned points
     std::array<uint32_t, n> stride{};
   };
   std::array<Owner, kCorners> owners{};
-  std::vector<uint32_t> own_rank;  // by code: its place among the tile's own codes
+  std::vector<uint32_t> own_prefix;  // by owned point: the tile's vertices before it
   std::array<uint32_t, n>* out = nullptr;
   Vec<n>* vertices = nullptr;
   uint64_t capacity = 0, emitted_simplices = 0;
@@ -240,6 +252,8 @@ class Extractor {
  public:
   static constexpr int kCorners = 1 << n;
   using Simplex = std::array<uint32_t, n>;
+  using Mask = typename Scratch<n>::Mask;
+  using RowCount = typename Scratch<n>::RowCount;
 
   explicit Extractor(const Cdr<n>& cdr)
       : cdr_(cdr), kuhn_(kuhn_simplices<n>()), surround_negative_(cdr.surround < 0) {
@@ -273,21 +287,33 @@ class Extractor {
 
   Mesh<n> run() {
     active_ = active_tiles();
+    // Where each active tile's sign patterns and row counts go (one array each for all tiles).
+    mask_offset_.assign(active_.size() + 1, 0);
+    row_offset_.assign(active_.size() + 1, 0);
+    for (size_t k = 0; k < active_.size(); ++k) {
+      Index<n> lo, hi;
+      tile_box(tile_of(active_[k]), lo, hi);
+      uint64_t points = 1;
+      for (int i = 0; i < n; ++i) points *= static_cast<uint64_t>(hi[i] - lo[i] + 1);
+      mask_offset_[k + 1] = mask_offset_[k] + points;
+      row_offset_[k + 1] = row_offset_[k] + points / static_cast<uint64_t>(hi[0] - lo[0] + 1) + 1;
+    }
+    detail::resize_huge(masks_, mask_offset_.back());
+    detail::resize_huge(row_prefix_, row_offset_.back());
+    simplices_.assign(active_.size(), 0);
     tbb::enumerable_thread_specific<Scratch<n>> scratch;
     // Pass 1 (parallel): what each tile owns and emits.
-    counts_.assign(active_.size(), TileCount{});
     tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 1),
                       [&](const tbb::blocked_range<size_t>& r) {
                         Scratch<n>& sc = scratch.local();
-                        for (size_t k = r.begin(); k != r.end(); ++k)
-                          counts_[k] = count_tile(active_[k], sc);
+                        for (size_t k = r.begin(); k != r.end(); ++k) count_tile(k, sc);
                       });
     // Pass 2: offsets in tile order.
     vertex_offset_.assign(active_.size() + 1, 0);
     std::vector<uint64_t> simplex_offset(active_.size() + 1, 0);
     for (size_t k = 0; k < active_.size(); ++k) {
-      vertex_offset_[k + 1] = vertex_offset_[k] + counts_[k].codes.size();
-      simplex_offset[k + 1] = simplex_offset[k] + counts_[k].simplices;
+      vertex_offset_[k + 1] = vertex_offset_[k] + row_prefix_[row_offset_[k + 1] - 1];
+      simplex_offset[k + 1] = simplex_offset[k] + simplices_[k];
     }
     if (vertex_offset_.back() > std::numeric_limits<uint32_t>::max())
       throw Error("to_mesh: the mesh would have " + std::to_string(vertex_offset_.back()) +
@@ -303,9 +329,9 @@ class Extractor {
                         Scratch<n>& sc = scratch.local();
                         for (size_t k = r.begin(); k != r.end(); ++k) {
                           sc.out = mesh.simplices.data() + simplex_offset[k];
-                          sc.capacity = counts_[k].simplices;
+                          sc.capacity = simplices_[k];
                           march_tile(k, mesh, sc);
-                          failed[k] = sc.failed || sc.emitted_simplices != counts_[k].simplices;
+                          failed[k] = sc.failed || sc.emitted_simplices != simplices_[k];
                         }
                       });
     if (std::find(failed.begin(), failed.end(), 1) != failed.end())
@@ -428,6 +454,12 @@ class Extractor {
   /// it — the whole tile, and of an upper neighbour the one layer the block reaches — with the
   /// value width fixed per grid (a template), not switched per cell.
   void load_block(const Index<n>& t, Scratch<n>& sc) const {
+    load_values(t, sc);
+    form_cube_masks(sc);
+  }
+
+  /// The block's values and corner offsets without the cubes' sign patterns (pass 3 has them).
+  void load_values(const Index<n>& t, Scratch<n>& sc) const {
     switch (cdr_.grid.value_bytes()) {
       case 1:
         load_block_as<std::int8_t>(t, sc);
@@ -439,7 +471,6 @@ class Extractor {
         load_block_as<std::int32_t>(t, sc);
         break;
     }
-    form_cube_masks(sc);
   }
 
   template <class Stored>
@@ -453,6 +484,12 @@ class Extractor {
       sc.side[static_cast<size_t>(i)] = sc.hi[i] - sc.lo[i] + 2;
       sc.block_stride[static_cast<size_t>(i)] = sc.block_cells;
       sc.block_cells *= sc.side[static_cast<size_t>(i)];
+    }
+    for (int c = 0; c < kCorners; ++c) {
+      sc.corner_offset[static_cast<size_t>(c)] = 0;
+      for (int i = 0; i < n; ++i)
+        if ((c >> i) & 1)
+          sc.corner_offset[static_cast<size_t>(c)] += sc.block_stride[static_cast<size_t>(i)];
     }
     const std::int32_t surround = cdr_.surround;
     // The tiles t + d that the block reaches: beyond the grid (the surround), uniform (value) or
@@ -542,12 +579,6 @@ class Extractor {
     // The cubes' sign patterns: entry k holds, in bit c, whether corner c of the cube whose
     // lower corner is at block offset k is negative (one pass per corner over contiguous
     // entries; entries near the block's upper faces, where no cube starts, are not filled).
-    for (int c = 0; c < kCorners; ++c) {
-      sc.corner_offset[static_cast<size_t>(c)] = 0;
-      for (int i = 0; i < n; ++i)
-        if ((c >> i) & 1)
-          sc.corner_offset[static_cast<size_t>(c)] += sc.block_stride[static_cast<size_t>(i)];
-    }
     const int64_t cubes_span = sc.block_cells - sc.corner_offset[static_cast<size_t>(kCorners - 1)];
     // Padded by 8 entries so that masks can be formed 8 cubes at a time.
     sc.negative.resize(static_cast<size_t>(sc.block_cells) + 8);
@@ -592,29 +623,26 @@ class Extractor {
   /// with q among the tile's owned points whose ends differ in sign (every such edge is an edge
   /// of a Kuhn simplex of cube q, which the tile marches and which has a sign change, so it
   /// emits the crossing); the simplices come from the table of cube sign patterns.
-  TileCount count_tile(int64_t linear, Scratch<n>& sc) const {
-    load_block(tile_of(linear), sc);
-    TileCount out;
-    if (!sc.any_negative || !sc.any_positive) return out;
-    sc.codes.clear();
-    sc.row_start.clear();
+  void count_tile(size_t k, Scratch<n>& sc) {
+    load_block(tile_of(active_[k]), sc);
+    if (!sc.any_negative || !sc.any_positive) return;  // no vertex, no simplex (all zeros)
+    Mask* __restrict masks = masks_.data() + mask_offset_[k];
+    RowCount* __restrict row_prefix = row_prefix_.data() + row_offset_[k];
     const int64_t row = sc.hi[0] - sc.lo[0] + 1;
-    Index<n> p = sc.lo;  // p[0] unused: the start of a row
-    uint32_t point = 0;  // linear index in the box of owned points, axis 0 fastest
+    uint64_t simplices = 0;
+    uint32_t vertices = 0;
+    Index<n> p = sc.lo;  // p[0] unused: rows start at lo[0]
     while (true) {
-      sc.row_start.push_back(static_cast<uint32_t>(sc.codes.size()));
+      *row_prefix++ = static_cast<RowCount>(vertices);
       int64_t base = 0;
       for (int i = 1; i < n; ++i)
         base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
-      const auto* mask_row = sc.cube_mask.data() + base;
-      for (int64_t x = 0; x < row; ++x, ++point) {
-        const unsigned mask = mask_row[x];
-        if (mask == 0 || mask == (1u << kCorners) - 1) continue;
-        out.simplices += cube_simplices_[mask];
-        // The directions d whose end q + d differs in sign from q.
-        unsigned crossing = (mask & 1 ? ~mask : mask) & ((1u << kCorners) - 2);
-        for (; crossing != 0; crossing &= crossing - 1)
-          sc.codes.push_back((point << n) | static_cast<uint32_t>(std::countr_zero(crossing)));
+      const Mask* mask_row = sc.cube_mask.data() + base;
+      for (int64_t x = 0; x < row; ++x) {
+        const Mask mask = mask_row[x];
+        *masks++ = mask;
+        simplices += cube_simplices_[mask];  // 0 for a cube of one sign
+        vertices += bit_count(crossing_bits<n>(mask));
       }
       int i = 1;
       for (; i < n; ++i) {
@@ -623,10 +651,8 @@ class Extractor {
       }
       if (i == n) break;
     }
-    sc.row_start.push_back(static_cast<uint32_t>(sc.codes.size()));
-    out.codes.assign(sc.codes.begin(), sc.codes.end());
-    out.row_start.assign(sc.row_start.begin(), sc.row_start.end());
-    return out;
+    *row_prefix = static_cast<RowCount>(vertices);
+    simplices_[k] = simplices;
   }
 
   /// Pass 3 for the tile in active slot k.
@@ -636,8 +662,8 @@ class Extractor {
     sc.emitted_simplices = 0;
     sc.failed = false;
     sc.emitted.clear();
-    load_block(t, sc);
-    if (!sc.any_negative || !sc.any_positive) return;
+    if (simplices_[k] == 0) return;  // no sign change in its cubes
+    load_values(t, sc);
     for (int d = 0; d < kCorners; ++d) {
       Index<n> q = t;
       bool inside = true;
@@ -646,14 +672,14 @@ class Extractor {
         inside = inside && q[i] < tiles_[i];
       }
       typename Scratch<n>::Owner& owner = sc.owners[static_cast<size_t>(d)];
-      owner.codes = nullptr;
+      owner.masks = nullptr;
       if (!inside) continue;
       const int64_t l = tile_linear(q);
       const auto it = std::lower_bound(active_.begin(), active_.end(), l);
       if (it == active_.end() || *it != l) continue;
       const auto slot = static_cast<size_t>(it - active_.begin());
-      owner.codes = &counts_[slot].codes;
-      owner.row_start = &counts_[slot].row_start;
+      owner.masks = masks_.data() + mask_offset_[slot];
+      owner.row_prefix = row_prefix_.data() + row_offset_[slot];
       owner.offset = vertex_offset_[slot];
       Index<n> hi;
       tile_box(q, owner.lo, hi);
@@ -663,11 +689,16 @@ class Extractor {
         stride *= static_cast<uint32_t>(hi[i] - owner.lo[i] + 1);
       }
     }
-    // The rank of each own code (entries of other codes are stale; number() checks).
-    if (const std::vector<uint32_t>* own = sc.owners[0].codes) {
-      const size_t space = static_cast<size_t>(sc.block_cells) << n;  // > every own code
-      if (sc.own_rank.size() < space) sc.own_rank.resize(space);
-      for (size_t r = 0; r < own->size(); ++r) sc.own_rank[(*own)[r]] = static_cast<uint32_t>(r);
+    // The tile's vertices before each of its owned points.
+    {
+      const size_t points = static_cast<size_t>(mask_offset_[k + 1] - mask_offset_[k]);
+      if (sc.own_prefix.size() < points) sc.own_prefix.resize(points);
+      const Mask* masks = sc.owners[0].masks;
+      uint32_t before = 0;
+      for (size_t q = 0; q < points; ++q) {
+        sc.own_prefix[q] = before;
+        before += bit_count(crossing_bits<n>(masks[q]));
+      }
     }
     const size_t slots = static_cast<size_t>(sc.block_cells) << n;
     if (sc.tile_slot.size() < slots) {
@@ -684,28 +715,33 @@ class Extractor {
     sc.stamp = 0;
     sc.vertices = mesh.vertices.data();
 
+    // The cubes by owned point, row by row along axis 0, skipping those of one sign by their
+    // sign patterns from pass 1.
+    const Mask* masks = sc.owners[0].masks;
+    const int64_t row = sc.hi[0] - sc.lo[0] + 1;
     Index<n> p = sc.lo;
     while (true) {
-      sc.base = 0;
-      for (int i = 0; i < n; ++i)
-        sc.base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
-      if constexpr (n == 3) {
-        const unsigned mask = sc.cube_mask[static_cast<size_t>(sc.base)];
-        if (mask != 0 && mask != (1u << kCorners) - 1) march_cube3(p, mask, sc);
-      } else {
-        std::array<int64_t, kCorners> cw;
-        int negatives = 0;
-        for (int c = 0; c < kCorners; ++c) {
-          cw[static_cast<size_t>(c)] =
-              sample(sc.u[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])]);
-          negatives += cw[static_cast<size_t>(c)] < 0;
-        }
-        if (negatives != 0 && negatives != kCorners) {
+      int64_t row_base = 0;
+      for (int i = 1; i < n; ++i)
+        row_base += (p[i] - sc.lo[i]) * sc.block_stride[static_cast<size_t>(i)];
+      for (int64_t x = 0; x < row; ++x) {
+        const unsigned mask = masks[x];
+        if (mask == 0 || mask == (1u << kCorners) - 1) continue;
+        p[0] = sc.lo[0] + x;
+        sc.base = row_base + x;
+        if constexpr (n == 3) {
+          march_cube3(p, mask, sc);
+        } else {
+          std::array<int64_t, kCorners> cw;
+          for (int c = 0; c < kCorners; ++c)
+            cw[static_cast<size_t>(c)] = sample(
+                sc.u[static_cast<size_t>(sc.base + sc.corner_offset[static_cast<size_t>(c)])]);
           ++sc.stamp;
           march_cube(p, cw, sc);
         }
       }
-      int i = 0;
+      masks += row;
+      int i = 1;
       for (; i < n; ++i) {
         if (++p[i] <= sc.hi[i]) break;
         p[i] = sc.lo[i];
@@ -720,33 +756,28 @@ class Extractor {
     int d = 0;  // the owner is tile t + d: the edge starts in the tile or just above it
     for (int i = 0; i < n; ++i) d |= static_cast<int>(q[i] > sc.hi[i]) << i;
     const typename Scratch<n>::Owner& owner = sc.owners[static_cast<size_t>(d)];
-    if (owner.codes == nullptr) {
+    if (owner.masks == nullptr) {
       sc.failed = true;  // cannot happen: the owner marches the cube of the edge's start
       return 0;
     }
     uint32_t point = 0;
     for (int i = 0; i < n; ++i)
       point += static_cast<uint32_t>(q[i] - owner.lo[i]) * owner.stride[static_cast<size_t>(i)];
-    const uint32_t code = (point << n) | static_cast<uint32_t>(dir);
-    const std::vector<uint32_t>& codes = *owner.codes;
-    size_t rank = 0;
-    if (d == 0) {  // the tile's own vertices: by the table of ranks, checked
-      rank = code < sc.own_rank.size() ? sc.own_rank[code] : codes.size();
-    } else {
-      // Scan the code's row (a handful of codes at most 2ⁿ − 1 per point).
-      const std::vector<uint32_t>& row_start = *owner.row_start;
-      const size_t r = point / owner.stride[1];
-      rank = codes.size();  // not found: fails below
-      if (r + 1 < row_start.size()) {
-        size_t at = row_start[r];
-        const size_t end = row_start[r + 1];
-        while (at < end && codes[at] < code) ++at;
-        if (at < end) rank = at;
-      }
-    }
-    if (rank >= codes.size() || codes[rank] != code) {
+    const unsigned crossing = crossing_bits<n>(owner.masks[point]);
+    if (((crossing >> dir) & 1) == 0) {
       sc.failed = true;  // cannot happen: the owner counted every crossing of its points
       return 0;
+    }
+    // The vertex's rank among its owner's: those of the points before it, then of the lower
+    // directions at its point.
+    size_t rank = bit_count(crossing & ((1u << dir) - 1));
+    if (d == 0) {
+      rank += sc.own_prefix[point];
+    } else {
+      const uint32_t r = point / owner.stride[1];
+      rank += owner.row_prefix[r];
+      for (uint32_t x = r * owner.stride[1]; x < point; ++x)
+        rank += bit_count(crossing_bits<n>(owner.masks[x]));
     }
     const auto global = static_cast<uint32_t>(owner.offset + rank);
     if (d == 0) {
@@ -1064,8 +1095,14 @@ class Extractor {
   std::vector<CubeEdge> cube_edges_;          // 3-D: the 19 edges of the cube's Kuhn simplices
   std::vector<CubeCase> cube_cases_;          // 3-D: by cube sign pattern
   std::vector<CubeOp> cube_ops_;
-  std::vector<int64_t> active_;          // the active tiles, ascending
-  std::vector<TileCount> counts_;        // pass 1, by active slot
+  std::vector<int64_t> active_;  // the active tiles, ascending
+  // Pass 1, by active slot: the sign patterns of each tile's cubes (by owned point, axis 0
+  // fastest), its vertices before each row of owned points and in all (row_prefix_, one more
+  // entry than rows), its simplices.
+  std::vector<uint64_t> mask_offset_, row_offset_;
+  std::vector<Mask> masks_;
+  std::vector<RowCount> row_prefix_;
+  std::vector<uint64_t> simplices_;
   std::vector<uint64_t> vertex_offset_;  // pass 2, by active slot
 };
 

@@ -771,6 +771,53 @@ TEST(CdrToMesh, SameBytesForAnyThreadCount) {
   EXPECT_TRUE(a4.vertices == b4.vertices && a4.simplices == b4.simplices);
 }
 
+/// The same values stored at `width` bytes a value: cells equal to the surround stay in uniform
+/// tiles, every other cell is set, so tiles of one value (the interior) are stored dense.
+template <int n>
+Cdr<n> restored(const Cdr<n>& cdr, int width) {
+  Cdr<n> out = cdr;
+  out.grid = Grid<n>(cdr.frame.size, width, cdr.surround);
+  Index<n> p{};
+  while (true) {
+    if (cdr.value(p) != cdr.surround) out.grid.set(p, cdr.value(p));
+    int i = 0;
+    for (; i < n; ++i) {
+      if (++p[i] < cdr.frame.size[i]) break;
+      p[i] = 0;
+    }
+    if (i == n) break;
+  }
+  return out;
+}
+
+// Issue 19: blocks are decoded from the tiles' stored form at each width (int8, int16, int32),
+// uniform and dense, whole and partial at the domain's border: the mesh depends on the values
+// alone, so every width and tiling must give the same bytes.
+TEST(CdrToMesh, SameBytesForEveryStoredWidth) {
+  auto rng = rng_for(75);
+  SCOPED_TRACE(seed_note());
+  const Cdr<3> ball = crop(test_ball(4, 8), Index<3>{{3, 5, 9}}, Index<3>{{51, 58, 62}});
+  const Mesh<3> a = to_mesh<3>(ball);
+  ASSERT_GT(a.simplices.size(), 1000u);
+  EXPECT_TRUE(check_mesh<3>(a).ok());
+  for (const int width : {1, 2, 4}) {
+    const Mesh<3> b = to_mesh<3>(restored(ball, width));
+    EXPECT_TRUE(a.vertices == b.vertices && a.simplices == b.simplices) << width << " bytes";
+  }
+  const Cdr<2> square = random_values<2>(rng, 29, -1);
+  const Mesh<2> a2 = any_band_mesh<2>(square);
+  ASSERT_GT(a2.simplices.size(), 100u);
+  const Cdr<4> hyper = random_values<4>(rng, 11, 1);
+  const Mesh<4> a4 = any_band_mesh<4>(hyper);
+  ASSERT_GT(a4.simplices.size(), 100u);
+  for (const int width : {2, 4}) {
+    const Mesh<2> b2 = any_band_mesh<2>(restored(square, width));
+    EXPECT_TRUE(a2.vertices == b2.vertices && a2.simplices == b2.simplices) << width << " bytes";
+    const Mesh<4> b4 = any_band_mesh<4>(restored(hyper, width));
+    EXPECT_TRUE(a4.vertices == b4.vertices && a4.simplices == b4.simplices) << width << " bytes";
+  }
+}
+
 TEST(CdrToMesh, InteriorSurroundComplement) {
   const Cdr<3> ball = test_ball(4, 8);
   const Cdr<3> outside = test_ball(4, 8, /*complement=*/true);

@@ -586,11 +586,22 @@ class Extractor {
     std::uint8_t* __restrict negative = sc.negative.data();
     auto* __restrict mask = sc.cube_mask.data();
     const std::int32_t* __restrict u = sc.u.data();
-    unsigned any_negative = 0, any_positive = 0;
-    for (int64_t k = 0; k < sc.block_cells; ++k) {
-      negative[k] = static_cast<std::uint8_t>(u[k] < 0);
-      any_negative |= negative[k];
-      any_positive |= negative[k] ^ 1u;
+    // The sign flags eight cells at a time, a byte each (the sign bit shifted into place).
+    uint64_t any_negative = 0, any_positive = 0;
+    constexpr uint64_t kOnes = 0x0101010101010101;
+    int64_t cell = 0;
+    for (; cell + 8 <= sc.block_cells; cell += 8) {
+      uint64_t flags = 0;
+      for (int j = 0; j < 8; ++j)
+        flags |= static_cast<uint64_t>(static_cast<uint32_t>(u[cell + j]) >> 31) << (8 * j);
+      std::memcpy(negative + cell, &flags, 8);
+      any_negative |= flags;
+      any_positive |= flags ^ kOnes;
+    }
+    for (; cell < sc.block_cells; ++cell) {
+      negative[cell] = static_cast<std::uint8_t>(u[cell] < 0);
+      any_negative |= negative[cell];
+      any_positive |= negative[cell] ^ 1u;
     }
     std::fill(negative + sc.block_cells, negative + sc.block_cells + 8, std::uint8_t{0});
     std::array<const std::uint8_t*, kCorners> corner;

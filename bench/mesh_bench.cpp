@@ -4,7 +4,8 @@
 // openvdb::tools::volumeToMesh (isovalue 0, adaptivity 0: quads) on
 // createLevelSetSphere<FloatGrid>(5, (8,8,8), σ, halfWidth 2) at the same σ. Printed: the times,
 // the ratio cedar / OpenVDB (wall and process CPU time), and vertex and triangle counts (OpenVDB's
-// quads count as two triangles each). Neither input's construction is timed.
+// quads count as two triangles each), and the speed-up of each further thread count over the
+// first (wall medians). Neither input's construction is timed.
 //
 // The two are not the same algorithm: marching simplices splits each dual cube into 6 Kuhn
 // tetrahedra (about 2× the triangles of a cube-based method); volumeToMesh emits one quad per
@@ -235,6 +236,25 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("(OpenVDB T = 2 x quads; 0 when built without OpenVDB)\n");
+  // Issue 19: the speed-up of more threads, as the ratio of wall-time medians to the first thread
+  // count's, of both in the same process (meaningful only when the foreign load below is low).
+  if (thread_counts.size() > 1) {
+    std::printf("\nspeed-up (wall median on %d thread(s) / on this row's)\n%4s %3s %10s %10s\n",
+                thread_counts[0], "res", "thr", "cedar", "OpenVDB");
+    for (const auto& [res, cdr] : cdrs) {
+      const double c1 = reporter.summary(case_name("cedar", res, thread_counts[0])).median;
+      const double v1 = reporter.summary(case_name("openvdb", res, thread_counts[0])).median;
+      for (size_t k = 1; k < thread_counts.size(); ++k) {
+        const double c = reporter.summary(case_name("cedar", res, thread_counts[k])).median;
+        const double v = reporter.summary(case_name("openvdb", res, thread_counts[k])).median;
+        std::printf("%4d %3d %10.3f %10.3f\n", res, thread_counts[k], c1 / c, v1 / v);
+        char line[96];
+        std::snprintf(line, sizeof line, "speedup res=%d threads=%d %.3f", res, thread_counts[k],
+                      c1 / c);
+        ratio_lines.emplace_back(line);
+      }
+    }
+  }
   bench::print_foreign_load(foreign_cores);
   std::printf("\n");
   for (const std::string& l : ratio_lines) std::printf("%s\n", l.c_str());

@@ -192,16 +192,18 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
     }
     return;
   }
-  const auto finish = [&](const auto& result, const std::string& what) {
+  const auto finish = [&](auto&& result, const std::string& what) {
     bar.finish();
     if (!result) return;  // cedar-mpi: another rank writes the image (make_hook.hpp)
-    const auto& made = *result;
-    write_image(a.output, made.image, image_write_options(options.exec.threads));
-    warn_about_output(a.output, made.image);
-    warn_about_made<n>(a, made.image);
+    using Image = std::decay_t<decltype(result->image)>;
+    const AnyImage held = write_image_moved(a.output, std::move(result->image),
+                                            image_write_options(options.exec.threads));
+    const Image& image = std::get<Image>(held);
+    warn_about_output(a.output, image);
+    warn_about_made<n>(a, image);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    report<n>(a, made.image, made.stats, seconds, what);
+    report<n>(a, image, result->stats, seconds, what);
   };
   if (a.kind == "cdr") {
     const Quant q = Quant::from_delta(delta, a.bits);

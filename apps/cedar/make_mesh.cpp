@@ -173,13 +173,14 @@ void make_from_mesh(const MeshMakeArgs& a) {
               seconds(), what);
       return;
     }
-    const Made made = convert(options);
+    Made made = convert(options);
     bar.finish();
-    write_image(a.output, made.image, image_write_options(a.threads));
-    warn_about_output(a.output, made.image);
-    summary(a, mesh, made.image, made.stats,
-            MeshHeld{made.image.grid.dense_tiles(), made.image.grid.memory_bytes()}, seconds(),
-            what);
+    const AnyImage held =
+        write_image_moved(a.output, std::move(made.image), image_write_options(a.threads));
+    const Image& image = std::get<Image>(held);
+    warn_about_output(a.output, image);
+    summary(a, mesh, image, made.stats,
+            MeshHeld{image.grid.dense_tiles(), image.grid.memory_bytes()}, seconds(), what);
   };
   if (a.kind == "cdr") {
     const Quant q = Quant::from_delta(delta, a.bits);

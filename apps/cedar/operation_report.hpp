@@ -61,17 +61,20 @@ void run_operation(const std::string& command, const std::string& output, bool j
   bar.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_image(output, AnyImage(done.image), image_write_options(threads));
-  warn_about_output(output, done.image);
+  using Image = std::decay_t<decltype(done.image)>;
+  const AnyImage held =
+      write_image_moved(output, std::move(done.image), image_write_options(threads));
+  const Image& image = std::get<Image>(held);
+  warn_about_output(output, image);
   const OperationStats& s = done.stats;
-  const auto& frame = done.image.frame;
+  const auto& frame = image.frame;
   std::string size;
   for (int i = 0; i < frame.size.size(); ++i)
     size += (i ? "x" : "") + std::to_string(frame.size[i]);
   if (json) {
     nlohmann::json j = {{"command", command},
                         {"output", output},
-                        {"kind", image_kind_name(done.image.kind)},
+                        {"kind", image_kind_name(image.kind)},
                         {"dimension", frame.size.size()},
                         {"size", size},
                         {"sigma", frame.sigma},
@@ -83,7 +86,7 @@ void run_operation(const std::string& command, const std::string& output, bool j
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::cout << "wrote " << output << ": " << image_kind_name(done.image.kind) << ", "
+  std::cout << "wrote " << output << ": " << image_kind_name(image.kind) << ", "
             << frame.size.size() << "-D, " << size << " cells, sigma "
             << detail::format_number(frame.sigma) << "; " << s.cells_changed << " cells changed, "
             << s.cells_uncertified << " uncertified (0) in "

@@ -21,6 +21,19 @@ namespace cedar::cli {
 /// narrower than OpenVDB's tools need.
 void warn_about_vdb(const std::string& path, const Cdr<3>& cdr);
 
+/// Writes `image` with write_image (atomically, by extension) without copying it: the image moves
+/// into the AnyImage write_image takes, which is returned holding it for whatever the caller
+/// reports afterwards (std::get). Building the AnyImage from a const image copied the whole grid
+/// and doubled the peak of make, make MESH and the operations (issue 19).
+template <class Image>
+  requires(!std::is_same_v<std::decay_t<Image>, AnyImage> && !std::is_lvalue_reference_v<Image>)
+AnyImage write_image_moved(const std::string& path, Image&& image,
+                           const ImageWriteOptions& options) {
+  AnyImage held(std::move(image));
+  write_image(path, held, options);
+  return held;
+}
+
 /// Prints "cedar: warning: …" on stderr when the image written to `path` will not work as users
 /// of that format expect.
 template <class Image>

@@ -153,7 +153,7 @@ void make_chunks(const MakeArgs& a, const Shape<n>& shape, const Frame<n>& frame
   s.chunks_per_window = plan.window;
   s.dense_tiles = made->dense_tiles;
   s.largest_window_bytes = made->largest_window_bytes;
-  if (!plan.stream) warn_about_made<n>(a, made->model);
+  warn_about_made<n>(a, made->model);  // streamed too: the test needs only δ and σ
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report<n>(a, made->model, made->stats, seconds, what, s);

@@ -183,6 +183,35 @@ TEST(StreamMake, SignalDuringStreamingLeavesNoTemporary) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
+// The thin-band warning (SPEC §7: δ < σ√n will not mesh watertight) depends on δ and σ only, so a
+// streamed make prints exactly what the in-memory make prints: the warning for δ = σ (2-D and
+// 3-D, given as --delta-cells and as --delta), none for the default δ = 2σ.
+TEST(StreamMake, WarnsOfAThinBandAsTheInMemoryMakeDoes) {
+  const Dir dir;
+  const std::string out = dir.file("w.cedar");
+  const struct {
+    std::string scene, options;
+    bool thin;
+  } cases[] = {{"ball.json", "--res 6 --delta-cells 1", true},
+               {"ball.json", "--res 6 --delta 0.2", true},         // σ√3 = 0.289 > 0.2
+               {"disk.json", "--res 20 --delta-cells 1.4", true},  // 1.4 < √2
+               {"disk.json", "--res 20 --delta-cells 1.5", false},
+               {"ball.json", "--res 6", false}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.scene + " " + c.options);
+    const std::string make = "make " + kExamples + c.scene + " " + c.options + " -o " + out;
+    const CliResult plain = run_cli(make);
+    ASSERT_EQ(plain.status, 0) << plain.err;
+    EXPECT_EQ(plain.err.find("cedar: warning: " + out + ": delta ") != std::string::npos, c.thin)
+        << plain.err;
+    for (const char* how : {" --stream", " --memory-limit 1K", " --stream --memory-limit 1"}) {
+      const CliResult streamed = run_cli(make + how);
+      ASSERT_EQ(streamed.status, 0) << streamed.err;
+      EXPECT_EQ(streamed.err, plain.err) << how;
+    }
+  }
+}
+
 // Issue 17 "Bounded memory": the 4096³ ball (1/σ = 256) streamed with --memory-limit 512M. The
 // child's peak RSS must stay under the limit plus 160 MiB: the process before any image (the
 // binary, oneTBB, the scene; about 40 MB, `cedar make --res 4` peaks at 40 MB), each window's

@@ -1,16 +1,22 @@
-// make_hook.hpp across MPI ranks (linked into `cedar-mpi`; docs/mpi.md). Every rank rasterises
-// the chunks k with k mod P = rank (ConvertOptions::chunk_filter), window by window.
-// make_chunked (a version-2 .cedar): every rank compresses its own chunks into their zstd frames
-// and the ranks other than 0 send them (wire.hpp); rank 0 appends each chunk in chunk order as it
-// comes (native_detail::ChunkFileWriter) without ever holding the whole image. convert_for_make
-// (other formats): the ranks other than 0 send rank 0 each chunk that differs from the surround,
-// rank 0 installs them into its own image (Grid::set_chunk) and writes it with the normal writer.
-// A chunk's content, and its version-2 frame, depend only on its own cells, so the file is the
-// one `cedar make` writes, for every P.
+// make_hook.hpp across MPI ranks (linked into `cedar-mpi`; docs/mpi.md), window by window.
+// make_chunked (a version-2 .cedar): rank 0 hands out units of consecutive chunks on request
+// (each rank holds two; it gets the next when rank 0 has received one whole), every rank
+// rasterises its units (ConvertOptions::chunk_filter) and compresses their chunks into their zstd
+// frames, the ranks other than 0 send them (wire.hpp), and rank 0 appends each chunk in chunk
+// order (native_detail::ChunkFileWriter) without ever holding the whole image: a rank slowed by
+// other jobs takes fewer units instead of keeping the others waiting. convert_for_make (other
+// formats): every rank rasterises the chunks k with k mod P = rank, the ranks other than 0 send
+// rank 0 each chunk that differs from the surround, rank 0 installs them into its own image
+// (Grid::set_chunk) and writes it with the normal writer. A chunk's content, and its version-2
+// frame, depend only on its own cells, so the file is the one `cedar make` writes, for every P
+// and whichever rank computed which chunk.
 
 #include <algorithm>
 #include <array>
+#include <deque>
+#include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -148,7 +154,7 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
 namespace {
 
 /// Rank 0 refuses what another rank sent, or that rank failed: "rank r: <message>" once every
-/// stream has been received to its end (Streams::drain).
+/// rank has been stopped and its messages received to their end (Dispatcher::stop_and_drain).
 struct StreamFailure {
   int source;
   std::string message;
@@ -164,81 +170,6 @@ auto from(int source, F&& f) -> decltype(f()) {
   }
 }
 
-/// Rank 0's side of the other ranks' message streams in a chunked make (docs/mpi.md
-/// "Protocol"): each rank's messages are received in the order it sent them, when they are due.
-class Streams {
- public:
-  explicit Streams(int count)
-      : open_(static_cast<std::size_t>(count), 1),
-        queued_(static_cast<std::size_t>(count)),
-        at_(static_cast<std::size_t>(count), 0),
-        received_(static_cast<std::size_t>(count), 0) {}
-
-  /// The next message of `source`, which must have tag `want` (`what` names it); the rank's end
-  /// message in its place means it failed (or ran another command).
-  std::span<const std::byte> next(int source, int want, const std::string& what) {
-    int tag = 0;
-    const std::span<const std::byte> m = mpi::receive(source, tag, buffer_);
-    if (tag == want) {
-      if (tag == mpi::kTagChunksDone) open_[static_cast<std::size_t>(source)] = 0;
-      return m;
-    }
-    if (tag == mpi::kTagEnd) end(source, m);  // throws
-    if (tag == mpi::kTagChunksDone) open_[static_cast<std::size_t>(source)] = 0;
-    throw StreamFailure{source, "sent a message with tag " + std::to_string(tag) + " where its " +
-                                    what + " was due (do all ranks run the same command?)"};
-  }
-
-  /// The next compressed chunk of `source`, which must be chunk k.
-  native_detail::EncodedChunk frame(int source, std::int64_t k) {
-    const auto s = static_cast<std::size_t>(source);
-    std::vector<mpi::CompressedChunk>& q = queued_[s];
-    if (at_[s] == q.size()) {
-      const std::span<const std::byte> m = next(source, mpi::kTagFrames, "frames message");
-      q = from(source, [&] { return mpi::decode_frames(m); });
-      at_[s] = 0;
-    }
-    mpi::CompressedChunk& f = q[at_[s]++];
-    if (f.chunk != k) {
-      throw StreamFailure{source, "frames message: chunk " + std::to_string(f.chunk) +
-                                      " where chunk " + std::to_string(k) + " was due"};
-    }
-    ++received_[s];
-    return std::move(f.encoded);
-  }
-  std::int64_t received(int source) const { return received_[static_cast<std::size_t>(source)]; }
-
-  /// After a failure: receives what every stream still holds, up to its chunks-done or end
-  /// message, so that no rank waits for its messages to be delivered.
-  void drain() {
-    for (std::size_t r = 1; r < open_.size(); ++r) {
-      while (open_[r]) {
-        int tag = 0;
-        const std::span<const std::byte> m = mpi::receive(static_cast<int>(r), tag, buffer_);
-        if (tag == mpi::kTagChunksDone) open_[r] = 0;
-        if (tag == mpi::kTagEnd) {
-          try {
-            end(static_cast<int>(r), m);
-          } catch (const StreamFailure&) {
-          }
-        }
-      }
-    }
-  }
-
- private:
-  [[noreturn]] void end(int source, std::span<const std::byte> m) {
-    open_[static_cast<std::size_t>(source)] = 0;
-    throw StreamFailure{source, early_end(source, m)};
-  }
-
-  std::vector<char> open_;
-  std::vector<std::vector<mpi::CompressedChunk>> queued_;
-  std::vector<std::size_t> at_;
-  std::vector<std::int64_t> received_;
-  std::vector<std::byte> buffer_;
-};
-
 /// The header field that holds byte `at` of an identity (docs/format.md "Header").
 std::string identity_field(std::size_t at) {
   static const std::pair<std::size_t, const char*> fields[] = {
@@ -251,13 +182,206 @@ std::string identity_field(std::size_t at) {
   return "?";
 }
 
-/// The chunks of [first, end) that rank `me` of `count` computes: k ≡ me (mod count).
-std::vector<std::int64_t> own_chunks(std::int64_t first, std::int64_t end, int me, int count) {
-  std::vector<std::int64_t> ks;
-  for (std::int64_t k = first + ((me - first % count) % count + count) % count; k < end; k += count)
-    ks.push_back(k);
-  return ks;
+/// Chunks in a unit of work (docs/mpi.md "Chunk order: handed out"): about 16 units a rank in
+/// each window, so that the last unit handed out keeps the other ranks waiting for at most a
+/// sixteenth of a rank's share, and at least a batch of chunks. One rasterisation per unit costs
+/// a grid of the whole frame's bookkeeping (16 bytes a chunk): 16 units a rank keep it a small
+/// part of a window's work. Alone (P = 1) the window is one unit.
+std::int64_t unit_chunks(std::int64_t window_chunks, int count, std::size_t batch) {
+  if (count == 1) return std::max<std::int64_t>(window_chunks, 1);
+  const std::int64_t units = 16 * static_cast<std::int64_t>(count);
+  return std::max<std::int64_t>(static_cast<std::int64_t>(batch),
+                                (window_chunks + units - 1) / units);
 }
+
+/// Units a rank holds at once (the one it computes and the next), so that it does not wait for
+/// rank 0 — which answers between its own batches — to hand out its next one.
+constexpr std::size_t kUnitsAhead = 2;
+
+using Unit = std::pair<std::int64_t, std::int64_t>;  ///< chunks [first, end)
+using Pending = std::map<std::int64_t, native_detail::EncodedChunk>;
+
+/// Rank 0's side of a chunked make (docs/mpi.md "Protocol"): hands out the units of each window
+/// in chunk order, on request — a rank gets its next unit when rank 0 has received the whole of
+/// one it held — and receives the other ranks' messages as they arrive, keeping their compressed
+/// chunks until rank 0 writes them in chunk order.
+class Dispatcher {
+ public:
+  Dispatcher(int count, int n, int bits, std::uint64_t levels)
+      : ranks_(static_cast<std::size_t>(count)), n_(n), bits_(bits), levels_(levels) {}
+
+  /// Window [first, end) begins: every other rank gets its first units.
+  void begin_window(std::int64_t first, std::int64_t end, std::int64_t unit) {
+    first_ = first;
+    end_ = end;
+    unit_ = unit;
+    next_unit_ = first;
+    for (std::size_t r = 1; r < ranks_.size(); ++r) {
+      for (std::size_t k = 0; k < kUnitsAhead; ++k) hand_out(static_cast<int>(r));
+    }
+  }
+
+  /// The next unit not handed out yet (rank 0 computes it), if any.
+  std::optional<Unit> take() {
+    if (next_unit_ >= end_) return std::nullopt;
+    const Unit u{next_unit_, std::min(end_, next_unit_ + unit_)};
+    next_unit_ = u.second;
+    return u;
+  }
+
+  /// Every rank's begin message, compared with rank 0's identity.
+  void begins(const mpi::Identity& mine) {
+    for (int source = 1; source < static_cast<int>(ranks_.size()); ++source) {
+      const std::span<const std::byte> m = next(source, mpi::kTagBegin, "begin message");
+      const mpi::Identity theirs = from(source, [&] { return mpi::decode_begin(m); });
+      const auto differ = std::mismatch(mine.begin(), mine.end(), theirs.begin()).first;
+      if (differ != mine.end()) {
+        throw StreamFailure{source,
+                            "rasterises another image than rank 0: header." +
+                                identity_field(static_cast<std::size_t>(differ - mine.begin())) +
+                                " differs (do all ranks read the same scene?)"};
+      }
+    }
+  }
+
+  /// Handles every message that has arrived, without waiting.
+  void poll(Pending& pending) {
+    for (int source = 1; source < static_cast<int>(ranks_.size()); ++source) {
+      while (ranks_[static_cast<std::size_t>(source)].open && mpi::has_message(source))
+        handle(source, pending);
+    }
+  }
+
+  /// Waits for a message from some rank and handles it.
+  void wait(Pending& pending) { handle(mpi::wait_for_any(), pending); }
+
+  /// After the window's last chunk was written: tells every rank, and returns their window-done
+  /// messages.
+  std::vector<mpi::WindowDone> end_window() {
+    for (int source = 1; source < static_cast<int>(ranks_.size()); ++source) {
+      mpi::post(source, mpi::kTagAssign,
+                mpi::encode_assign({mpi::Assign::Kind::window_over, first_, end_}));
+    }
+    std::vector<mpi::WindowDone> done;
+    for (int source = 1; source < static_cast<int>(ranks_.size()); ++source) {
+      const std::span<const std::byte> m = next(source, mpi::kTagWindowDone, "window-done message");
+      const mpi::WindowDone d = from(source, [&] { return mpi::decode_window_done(m); });
+      if (d.first != first_ || d.end != end_) {
+        throw StreamFailure{source, "window-done message: window " + std::to_string(d.first) +
+                                        ".." + std::to_string(d.end) + " where " +
+                                        std::to_string(first_) + ".." + std::to_string(end_) +
+                                        " was due"};
+      }
+      done.push_back(d);
+    }
+    return done;
+  }
+
+  /// Every rank's chunks-done message, with the number of chunks received from it.
+  std::vector<std::pair<mpi::ChunksDone, std::int64_t>> chunks_done() {
+    std::vector<std::pair<mpi::ChunksDone, std::int64_t>> all;
+    for (int source = 1; source < static_cast<int>(ranks_.size()); ++source) {
+      const std::span<const std::byte> m = next(source, mpi::kTagChunksDone, "chunks-done message");
+      all.emplace_back(from(source, [&] { return mpi::decode_chunks_done(m); }),
+                       ranks_[static_cast<std::size_t>(source)].received);
+    }
+    return all;
+  }
+
+  /// After a failure: tells every rank still sending to stop, and receives what it still sends
+  /// up to its chunks-done or end message, so that no rank waits for rank 0.
+  void stop_and_drain() {
+    for (std::size_t r = 1; r < ranks_.size(); ++r) {
+      if (ranks_[r].open)
+        mpi::post(static_cast<int>(r), mpi::kTagAssign,
+                  mpi::encode_assign({mpi::Assign::Kind::stop, 0, 0}));
+    }
+    for (std::size_t r = 1; r < ranks_.size(); ++r) {
+      while (ranks_[r].open) {
+        int tag = 0;
+        const std::span<const std::byte> m = mpi::receive(static_cast<int>(r), tag, buffer_);
+        if (tag == mpi::kTagChunksDone) ranks_[r].open = false;
+        if (tag == mpi::kTagEnd) {
+          ranks_[r].open = false;
+          early_end(static_cast<int>(r), m);
+        }
+      }
+    }
+  }
+
+ private:
+  struct Rank {
+    bool open = true;        ///< its chunks-done or end message not received yet
+    std::deque<Unit> units;  ///< handed out, not received whole yet, oldest first
+    std::int64_t next = 0;   ///< the chunk due next (in units.front())
+    std::int64_t received = 0;
+  };
+
+  void hand_out(int source) {
+    const std::optional<Unit> u = take();
+    if (!u) return;
+    Rank& s = ranks_[static_cast<std::size_t>(source)];
+    if (s.units.empty()) s.next = u->first;
+    s.units.push_back(*u);
+    mpi::post(source, mpi::kTagAssign,
+              mpi::encode_assign({mpi::Assign::Kind::unit, u->first, u->second}));
+  }
+
+  /// The next message of `source`, which must have tag `want` (`what` names it); the rank's end
+  /// message in its place means it failed (or ran another command).
+  std::span<const std::byte> next(int source, int want, const std::string& what) {
+    int tag = 0;
+    const std::span<const std::byte> m = mpi::receive(source, tag, buffer_);
+    if (tag == want) {
+      if (tag == mpi::kTagChunksDone) ranks_[static_cast<std::size_t>(source)].open = false;
+      return m;
+    }
+    refuse(source, tag, m, what);
+  }
+
+  [[noreturn]] void refuse(int source, int tag, std::span<const std::byte> m,
+                           const std::string& what) {
+    Rank& s = ranks_[static_cast<std::size_t>(source)];
+    if (tag == mpi::kTagEnd) {
+      s.open = false;
+      throw StreamFailure{source, early_end(source, m)};
+    }
+    if (tag == mpi::kTagChunksDone) s.open = false;
+    throw StreamFailure{source, "sent a message with tag " + std::to_string(tag) + " where its " +
+                                    what + " was due (do all ranks run the same command?)"};
+  }
+
+  /// One message of `source` within a window: its compressed chunks, each the one due next.
+  void handle(int source, Pending& pending) {
+    int tag = 0;
+    const std::span<const std::byte> m = mpi::receive(source, tag, buffer_);
+    if (tag != mpi::kTagFrames) refuse(source, tag, m, "frames message");
+    std::vector<mpi::CompressedChunk> frames = from(source, [&] { return mpi::decode_frames(m); });
+    Rank& s = ranks_[static_cast<std::size_t>(source)];
+    for (mpi::CompressedChunk& f : frames) {
+      if (s.units.empty() || f.chunk != s.next) {
+        throw StreamFailure{source, "frames message: chunk " + std::to_string(f.chunk) + " where " +
+                                        (s.units.empty() ? std::string("none")
+                                                         : "chunk " + std::to_string(s.next)) +
+                                        " was due"};
+      }
+      from(source, [&] { native_detail::check_encoded(f.encoded, f.chunk, n_, bits_, levels_); });
+      pending.emplace(f.chunk, std::move(f.encoded));
+      ++s.received;
+      if (++s.next == s.units.front().second) {
+        s.units.pop_front();
+        if (!s.units.empty()) s.next = s.units.front().first;
+        hand_out(source);  // the rank asks for more by finishing a unit
+      }
+    }
+  }
+
+  std::vector<Rank> ranks_;
+  int n_, bits_;
+  std::uint64_t levels_;
+  std::int64_t first_ = 0, end_ = 0, unit_ = 1, next_unit_ = 0;
+  std::vector<std::byte> buffer_;
+};
 
 }  // namespace
 
@@ -274,134 +398,154 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
   // Chunks compressed at a time (in parallel, o.exec's threads) and sent in one message.
   const std::size_t batch = std::max<std::size_t>(
       16, 2 * static_cast<std::size_t>(std::max(1, o.exec.effective_threads())));
+  // The chunks [first, end) (first == end: none, which gives the image's identity).
   const auto rasterise = [&](std::int64_t first, std::int64_t end) {
-    o.chunk_filter = [first, end, me, count, all = options.chunk_filter](std::int64_t k) {
-      return k >= first && k < end && k % count == me && (!all || all(k));
+    o.chunk_filter = [first, end, all = options.chunk_filter](std::int64_t k) {
+      return k >= first && k < end && (!all || all(k));
     };
     return convert_image<Image, n>(shape, frame, quant, o);
   };
+  // Compresses the chunks of `unit` of `image`, a batch at a time, handing each batch to `out`.
+  const auto encode_unit = [&](const Image& image, const Unit& unit, const auto& out) {
+    std::vector<std::int64_t> ks;
+    for (std::int64_t k = unit.first; k < unit.second; ++k) ks.push_back(k);
+    for (std::size_t at = 0; at < ks.size(); at += batch) {
+      const std::span<const std::int64_t> part =
+          std::span(ks).subspan(at, std::min(batch, ks.size() - at));
+      out(part, native_detail::encode_chunks(image, part, o.exec, output));
+    }
+  };
+  // Every rank first rasterises no chunk at all: the image's identity, sent (or, on rank 0,
+  // compared) before any work, and its empty grid's bookkeeping.
+  const Converted<Image> model = rasterise(0, 0);
+  const std::size_t empty_grid_bytes = model.image.grid.memory_bytes();
 
-  if (me != 0) {  // compress this rank's chunks and send them, window by window
+  if (me != 0) {  // compute the units rank 0 hands out, and send their compressed chunks
+    mpi::post(0, mpi::kTagBegin,
+              mpi::encode_begin(native_detail::identity_of(model.image, output)));
     mpi::ChunksDone done;
-    for (std::int64_t first = 0; first < chunks; first += window) {
+    done.size = size_of<n>(model.image.grid);
+    done.surround = model.image.surround;
+    std::vector<std::byte> buffer;
+    bool stopped = false;
+    for (std::int64_t first = 0; first < chunks && !stopped; first += window) {
       const std::int64_t end = std::min(chunks, first + window);
-      const Converted<Image> made = rasterise(first, end);
-      if (first == 0)
-        mpi::post(0, mpi::kTagBegin,
-                  mpi::encode_begin(native_detail::identity_of(made.image, output)));
-      const std::vector<std::int64_t> ks = own_chunks(first, end, me, count);
-      for (std::size_t at = 0; at < ks.size(); at += batch) {
-        const std::span<const std::int64_t> part =
-            std::span(ks).subspan(at, std::min(batch, ks.size() - at));
-        std::vector<native_detail::EncodedChunk> encoded =
-            native_detail::encode_chunks(made.image, part, o.exec, output);
-        std::vector<mpi::CompressedChunk> frames(part.size());
-        for (std::size_t j = 0; j < part.size(); ++j) frames[j] = {part[j], std::move(encoded[j])};
-        mpi::post(0, mpi::kTagFrames, mpi::encode_frames(frames));
-        done.chunks_sent += static_cast<std::int64_t>(part.size());
+      std::size_t window_bytes = empty_grid_bytes;
+      std::int64_t dense_tiles = 0;
+      for (;;) {
+        int tag = 0;
+        const std::span<const std::byte> m = mpi::receive(0, tag, buffer);
+        if (tag != mpi::kTagAssign) {
+          throw Error("rank 0 sent a message with tag " + std::to_string(tag) +
+                      " where an assign message was due");
+        }
+        const mpi::Assign a = mpi::decode_assign(m);
+        if (a.kind == mpi::Assign::Kind::stop) {
+          stopped = true;
+          break;
+        }
+        if (a.kind == mpi::Assign::Kind::window_over) {
+          if (a.first != first || a.end != end) {
+            throw Error("assign message: window " + std::to_string(a.first) + ".." +
+                        std::to_string(a.end) + " is over where " + std::to_string(first) + ".." +
+                        std::to_string(end) + " is computed");
+          }
+          break;
+        }
+        if (a.first < first || a.end > end) {
+          throw Error("assign message: unit " + std::to_string(a.first) + ".." +
+                      std::to_string(a.end) + " outside the window " + std::to_string(first) +
+                      ".." + std::to_string(end));
+        }
+        const Converted<Image> made = rasterise(a.first, a.end);
+        encode_unit(made.image, Unit{a.first, a.end},
+                    [&](std::span<const std::int64_t> part,
+                        std::vector<native_detail::EncodedChunk> encoded) {
+                      std::vector<mpi::CompressedChunk> frames(part.size());
+                      for (std::size_t j = 0; j < part.size(); ++j)
+                        frames[j] = {part[j], std::move(encoded[j])};
+                      mpi::post(0, mpi::kTagFrames, mpi::encode_frames(frames));
+                      done.chunks_sent += static_cast<std::int64_t>(part.size());
+                    });
+        window_bytes += made.image.grid.memory_bytes() - empty_grid_bytes;
+        dense_tiles += made.image.grid.dense_tiles();
+        done.stats += made.stats;
       }
+      if (stopped) break;
       mpi::post(0, mpi::kTagWindowDone,
-                mpi::encode_window_done({first, end,
-                                         static_cast<std::int64_t>(made.image.grid.memory_bytes()),
-                                         made.image.grid.dense_tiles()}));
-      done.stats += made.stats;
-      if (end == chunks) {
-        done.size = size_of<n>(made.image.grid);
-        done.surround = made.image.surround;
-      }
+                mpi::encode_window_done(
+                    {first, end, static_cast<std::int64_t>(window_bytes), dense_tiles}));
     }
     mpi::post(0, mpi::kTagChunksDone, mpi::encode_chunks_done(done));
     mpi::flush();
     return std::nullopt;
   }
 
-  // Rank 0: its own chunks and the others' frames, written in chunk order as they come.
+  // Rank 0: hands out the units, computes some itself, and writes every chunk in chunk order.
   ChunkedMake<Image> r;
-  Streams streams(count);
+  r.model.frame = model.image.frame;
+  r.model.surround = model.image.surround;
+  std::int32_t m = 0;
+  if constexpr (Image::kind == ImageKind::cdr) {
+    r.model.quant = model.image.quant;
+    m = model.image.quant.m;
+  }
+  const mpi::Identity mine = native_detail::identity_of(model.image, output);
+  const detail::ValueRange range = detail::range_of(Image::kind, m);
+  Dispatcher dispatcher(count, n, static_cast<int>(mine[14]),
+                        static_cast<std::uint64_t>(range.hi - range.lo) + 1);
   std::unique_ptr<native_detail::ChunkFileWriter<Image>> writer;
+  Pending pending;  // compressed chunks not written yet, by chunk number
+  const auto write_ready = [&] {
+    for (auto it = pending.begin(); it != pending.end() && it->first == writer->added();
+         it = pending.erase(it))
+      writer->add(it->second);
+  };
   try {
-    std::size_t empty_grid_bytes = 0;  // what a grid holds before any chunk
-    int bits = 0;
-    std::uint64_t levels = 0;
     for (std::int64_t first = 0; first < chunks; first += window) {
       const std::int64_t end = std::min(chunks, first + window);
-      const Converted<Image> made = rasterise(first, end);
+      dispatcher.begin_window(first, end, unit_chunks(end - first, count, batch));
       if (!writer) {
-        const mpi::Identity mine = native_detail::identity_of(made.image, output);
-        for (int source = 1; source < count; ++source) {
-          const std::span<const std::byte> m =
-              streams.next(source, mpi::kTagBegin, "begin message");
-          const mpi::Identity theirs = from(source, [&] { return mpi::decode_begin(m); });
-          const auto differ = std::mismatch(mine.begin(), mine.end(), theirs.begin()).first;
-          if (differ != mine.end()) {
-            throw StreamFailure{
-                source, "rasterises another image than rank 0: header." +
-                            identity_field(static_cast<std::size_t>(differ - mine.begin())) +
-                            " differs (do all ranks read the same scene?)"};
-          }
-        }
-        writer = std::make_unique<native_detail::ChunkFileWriter<Image>>(output, made.image);
-        r.model.frame = made.image.frame;
-        r.model.surround = made.image.surround;
-        std::int32_t m = 0;
-        if constexpr (Image::kind == ImageKind::cdr) {
-          r.model.quant = made.image.quant;
-          m = made.image.quant.m;
-        }
-        const detail::ValueRange range = detail::range_of(Image::kind, m);
-        levels = static_cast<std::uint64_t>(range.hi - range.lo) + 1;
-        bits = static_cast<int>(mine[14]);
-        empty_grid_bytes =
-            Grid<n>(made.image.grid.size(), made.image.grid.value_bytes(), made.image.surround)
-                .memory_bytes();
+        dispatcher.begins(mine);
+        writer = std::make_unique<native_detail::ChunkFileWriter<Image>>(output, model.image);
       }
-      const std::vector<std::int64_t> ks = own_chunks(first, end, 0, count);
-      std::vector<native_detail::EncodedChunk> encoded;
-      std::size_t next_own = 0, at = 0;
-      for (std::int64_t k = first; k < end; ++k) {
-        const int owner = static_cast<int>(k % count);
-        if (owner == 0) {
-          if (at == encoded.size()) {
-            const std::span<const std::int64_t> part =
-                std::span(ks).subspan(next_own, std::min(batch, ks.size() - next_own));
-            encoded = native_detail::encode_chunks(made.image, part, o.exec, output);
-            next_own += part.size();
-            at = 0;
-          }
-          writer->add(encoded[at++]);
-        } else {
-          const native_detail::EncodedChunk c = streams.frame(owner, k);
-          from(owner, [&] { native_detail::check_encoded(c, k, n, bits, levels); });
-          writer->add(c);
+      std::size_t window_bytes = empty_grid_bytes;
+      while (writer->added() < end) {
+        dispatcher.poll(pending);
+        write_ready();
+        if (writer->added() == end) break;
+        const std::optional<Unit> unit = dispatcher.take();
+        if (!unit) {  // every unit handed out: wait for the others' chunks
+          dispatcher.wait(pending);
+          write_ready();
+          continue;
         }
+        const Converted<Image> made = rasterise(unit->first, unit->second);
+        encode_unit(made.image, *unit,
+                    [&](std::span<const std::int64_t> part,
+                        std::vector<native_detail::EncodedChunk> encoded) {
+                      for (std::size_t j = 0; j < part.size(); ++j)
+                        pending.emplace(part[j], std::move(encoded[j]));
+                      dispatcher.poll(pending);  // between batches: the others get their units
+                      write_ready();
+                    });
+        window_bytes += made.image.grid.memory_bytes() - empty_grid_bytes;
+        r.dense_tiles += made.image.grid.dense_tiles();
+        r.stats += made.stats;
       }
-      std::size_t window_bytes = made.image.grid.memory_bytes();
-      r.dense_tiles += made.image.grid.dense_tiles();
-      for (int source = 1; source < count; ++source) {
-        const std::span<const std::byte> m =
-            streams.next(source, mpi::kTagWindowDone, "window-done message");
-        const mpi::WindowDone d = from(source, [&] { return mpi::decode_window_done(m); });
-        if (d.first != first || d.end != end) {
-          throw StreamFailure{source, "window-done message: window " + std::to_string(d.first) +
-                                          ".." + std::to_string(d.end) + " where " +
-                                          std::to_string(first) + ".." + std::to_string(end) +
-                                          " was due"};
-        }
+      for (const mpi::WindowDone& d : dispatcher.end_window()) {
         window_bytes += static_cast<std::size_t>(d.grid_bytes) - empty_grid_bytes;
         r.dense_tiles += d.dense_tiles;
       }
       r.largest_window_bytes = std::max(r.largest_window_bytes, window_bytes);
-      r.stats += made.stats;
       ++r.windows;
       if (options.exec.progress)
         options.exec.progress(static_cast<double>(end) / static_cast<double>(chunks));
     }
     std::array<std::int64_t, 4> size{};
     for (int i = 0; i < n; ++i) size[static_cast<std::size_t>(i)] = frame.size[i];
-    for (int source = 1; source < count; ++source) {
-      const std::span<const std::byte> m =
-          streams.next(source, mpi::kTagChunksDone, "chunks-done message");
-      const mpi::ChunksDone done = from(source, [&] { return mpi::decode_chunks_done(m); });
+    int source = 1;
+    for (const auto& [done, received] : dispatcher.chunks_done()) {
       if (done.size != size || done.surround != r.model.surround) {
         throw StreamFailure{source, "rasterised a " + size_text(done.size) +
                                         " image with surround " + std::to_string(done.surround) +
@@ -409,18 +553,23 @@ std::optional<ChunkedMake<Image>> make_chunked(const Shape<n>& shape, const Fram
                                         std::to_string(r.model.surround) +
                                         " (do all ranks read the same scene?)"};
       }
-      if (done.chunks_sent != streams.received(source)) {
+      if (done.chunks_sent != received) {
         throw StreamFailure{source, "chunks-done message: says " +
                                         std::to_string(done.chunks_sent) + " chunks were sent, " +
-                                        std::to_string(streams.received(source)) + " arrived"};
+                                        std::to_string(received) + " arrived"};
       }
       r.stats += done.stats;
+      ++source;
     }
     writer->finish();
   } catch (const StreamFailure& f) {
     writer.reset();  // removes the temporary file: no output
-    streams.drain();
+    dispatcher.stop_and_drain();
     throw mpi::RankFailed("rank " + std::to_string(f.source) + ": " + f.message);
+  } catch (...) {  // rank 0's own failure: the other ranks wait for their next unit
+    writer.reset();
+    dispatcher.stop_and_drain();
+    throw;
   }
   return r;
 }

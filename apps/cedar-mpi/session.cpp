@@ -112,6 +112,22 @@ std::span<const std::byte> receive(int source, int& tag, std::vector<std::byte>&
   return std::span<const std::byte>(buffer.data(), static_cast<std::size_t>(bytes));
 }
 
+bool has_message(int source) {
+  int found = 0;
+  MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &found, MPI_STATUS_IGNORE);
+  return found != 0;
+}
+
+int wait_for_any() {
+  MPI_Status status;
+  Backoff backoff;
+  for (int found = 0;;) {
+    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &found, &status);
+    if (found) return status.MPI_SOURCE;
+    backoff.wait();
+  }
+}
+
 void end_received(int source, const cli::Outcome& outcome) {
   ends()[static_cast<std::size_t>(source)] = outcome;
 }

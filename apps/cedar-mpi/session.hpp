@@ -31,6 +31,11 @@ void flush();
 /// held in `buffer` (grown as needed, reused by the caller from one message to the next).
 std::span<const std::byte> receive(int source, int& tag, std::vector<std::byte>& buffer);
 
+/// Whether a message from `source` has arrived (receive() then takes it without waiting).
+bool has_message(int source);
+/// Waits, sleeping, until a message from some rank has arrived; returns that rank.
+int wait_for_any();
+
 /// Rank 0: rank `source`'s end message was received (by the make hook, in place of its chunks).
 void end_received(int source, const cli::Outcome& outcome);
 

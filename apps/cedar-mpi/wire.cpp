@@ -31,6 +31,8 @@ constexpr std::array<char, 4> kWindowMagic = {'c', 'w', 'd', '1'};
 constexpr std::size_t kBeginBytes = 8 + native_detail::kIdentityBytes;
 constexpr std::size_t kFrameRecordBytes = 56;
 constexpr std::size_t kWindowBytes = 40;
+constexpr std::array<char, 4> kAssignMagic = {'c', 'a', 's', '1'};
+constexpr std::size_t kAssignBytes = 24;
 
 void put_magic(std::vector<std::byte>& out, const std::array<char, 4>& magic) {
   for (const char c : magic) out.push_back(static_cast<std::byte>(c));
@@ -429,6 +431,37 @@ WindowDone decode_window_done(std::span<const std::byte> message) {
   if (d.end < d.first) r.fail("end: before first");
   r.end();
   return d;
+}
+
+std::vector<std::byte> encode_assign(const Assign& assign) {
+  std::vector<std::byte> out;
+  put_magic(out, kAssignMagic);
+  put(out, static_cast<std::uint32_t>(assign.kind), 4);
+  put(out, static_cast<std::uint64_t>(assign.first), 8);
+  put(out, static_cast<std::uint64_t>(assign.end), 8);
+  return out;
+}
+
+Assign decode_assign(std::span<const std::byte> message) {
+  Reader r(message, "assign message");
+  if (!has_magic(message, kAssignMagic)) r.fail("not an assign message (bad magic)");
+  if (message.size() != kAssignBytes) {
+    r.fail("must be " + std::to_string(kAssignBytes) + " bytes, got " +
+           std::to_string(message.size()));
+  }
+  r.u(4, "magic");
+  const std::uint64_t kind = r.u(4, "kind");
+  if (kind > 2)
+    r.fail("kind: must be 0 (unit), 1 (window over) or 2 (stop), got " + std::to_string(kind));
+  Assign a;
+  a.kind = static_cast<Assign::Kind>(kind);
+  a.first = r.i(8, "first");
+  if (a.first < 0) r.fail("first: must be >= 0, got " + std::to_string(a.first));
+  a.end = r.i(8, "end");
+  if (a.end < a.first) r.fail("end: before first");
+  if (a.kind == Assign::Kind::unit && a.end == a.first) r.fail("end: a unit holds no chunk");
+  r.end();
+  return a;
 }
 
 std::vector<std::byte> encode_end(const cli::Outcome& outcome) {

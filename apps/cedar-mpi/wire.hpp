@@ -26,6 +26,7 @@ inline constexpr int kTagEnd = 3;         ///< encode_end: the sender's command 
 inline constexpr int kTagBegin = 4;       ///< encode_begin: the image the sender rasterises
 inline constexpr int kTagFrames = 5;      ///< encode_frames: some of its chunks, compressed
 inline constexpr int kTagWindowDone = 6;  ///< encode_window_done: one window's chunks are sent
+inline constexpr int kTagAssign = 7;      ///< encode_assign: rank 0 → a rank: what to do next
 
 /// Chunk k of `grid` (0 ≤ k < chunk_count, Grid's linear order): uniform as one value, else each
 /// of its in-grid tiles as one value or as its in-grid cells' values.
@@ -83,6 +84,18 @@ struct WindowDone {
 };
 std::vector<std::byte> encode_window_done(const WindowDone& done);
 WindowDone decode_window_done(std::span<const std::byte> message);
+
+/// Rank 0's word to another rank in a chunked make (docs/mpi.md "Chunk order: handed out"):
+/// compute the unit of chunks [first, end) of the current window; or the window [first, end) is
+/// over (send its window-done message); or stop (rank 0 failed or refused a message: send the
+/// chunks-done message and end).
+struct Assign {
+  enum class Kind : std::uint32_t { unit = 0, window_over = 1, stop = 2 };
+  Kind kind = Kind::unit;
+  std::int64_t first = 0, end = 0;
+};
+std::vector<std::byte> encode_assign(const Assign& assign);
+Assign decode_assign(std::span<const std::byte> message);
 
 /// How a rank's command ended (exit status, error and hint lines).
 std::vector<std::byte> encode_end(const cli::Outcome& outcome);

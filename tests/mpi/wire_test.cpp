@@ -338,6 +338,41 @@ TEST(Wire, FramesRoundTripAndRejectCorruption) {
   EXPECT_NE(wd_err(begin).find("bad magic"), std::string::npos);
 }
 
+// assign (rank 0 → a rank, docs/mpi.md "Wire format"): exactly 24 bytes, kind 0..2, first >= 0,
+// end >= first, a unit of at least one chunk; every truncation and trailing bytes refused.
+TEST(Wire, AssignRoundTripsAndRejectsCorruption) {
+  for (const Assign a :
+       {Assign{Assign::Kind::unit, 64, 1088}, Assign{Assign::Kind::unit, 0, 1},
+        Assign{Assign::Kind::window_over, 0, 35937}, Assign{Assign::Kind::window_over, 7, 7},
+        Assign{Assign::Kind::stop, 0, 0}}) {
+    const Bytes m = encode_assign(a);
+    ASSERT_EQ(m.size(), 24u);
+    const Assign b = decode_assign(m);
+    EXPECT_EQ(b.kind, a.kind);
+    EXPECT_EQ(b.first, a.first);
+    EXPECT_EQ(b.end, a.end);
+  }
+  const Bytes good = encode_assign({Assign::Kind::unit, 64, 1088});
+  const auto with = [](Bytes x, std::size_t at, std::uint8_t v) {
+    x[at] = static_cast<std::byte>(v);
+    return x;
+  };
+  const auto err = [](const Bytes& x) { return error_of([&] { decode_assign(x); }); };
+  for (std::size_t k = 0; k < good.size(); ++k)
+    EXPECT_NE(err(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(k))), "") << k;
+  Bytes longer = good;
+  longer.push_back(std::byte{0});
+  EXPECT_NE(err(longer).find("must be 24 bytes"), std::string::npos);
+  EXPECT_NE(err(with(good, 4, 3)).find("kind: must be 0 (unit), 1 (window over) or 2 (stop)"),
+            std::string::npos);
+  EXPECT_NE(err(with(good, 15, 0x80)).find("first: must be >= 0"), std::string::npos);
+  EXPECT_NE(err(encode_assign({Assign::Kind::unit, 9, 8})).find("end: before first"),
+            std::string::npos);
+  EXPECT_NE(err(encode_assign({Assign::Kind::unit, 9, 9})).find("a unit holds no chunk"),
+            std::string::npos);
+  EXPECT_NE(err(encode_window_done({5, 6, 0, 0})).find("bad magic"), std::string::npos);
+}
+
 TEST(Wire, RandomCorruptionsNeverCrashTheFramesDecoder) {
   auto rng = test::rng_for(6);
   SCOPED_TRACE(test::seed_note());

@@ -1,6 +1,7 @@
 // cedar-mpi: cedar's command line under `mpirun -n P` (docs/mpi.md). `make` is split across the
-// ranks by chunks (mpi_make.cpp) and rank 0 writes the same bytes `cedar make` writes; every other
-// command runs on rank 0 alone. Only rank 0 prints: the other ranks' stdout and stderr go to
+// ranks by chunks (mpi_make.cpp) and rank 0 writes the same bytes `cedar make` writes; `check` is
+// split by chunks too (mpi_check.cpp) and rank 0 prints the report `cedar check` prints; every
+// other command runs on rank 0 alone. Only rank 0 prints: the other ranks' stdout and stderr go to
 // /dev/null, and how their command ended reaches rank 0 (session.hpp), which reports the first
 // failure once — "cedar-mpi: error: …", exit status non-zero, no output file.
 
@@ -44,10 +45,15 @@ int main(int argc, char** argv) {
       "cedar-mpi: cedar's commands across MPI processes (mpirun -n P cedar-mpi make …; "
       "docs/mpi.md)"};
   cedar::cli::add_commands(app, "cedar-mpi");
-  // `make` runs on every rank (each computes its chunks); any other command on rank 0 alone.
-  const bool split = argc > 1 && std::string(argv[1]) == "make";
+  // `make` and `check` run on every rank (each computes or checks its chunks); any other command
+  // on rank 0 alone.
+  const std::string command = argc > 1 ? argv[1] : "";
+  const bool split = command == "make" || command == "check";
   cedar::cli::Outcome own;
   if (rank == 0 || split) own = cedar::cli::run_command_line(app, argc, argv, "cedar-mpi");
+  // A check's verdict (exit status 1, its report printed) is rank 0's, of the whole image; another
+  // rank's judges its share only and prints nowhere.
+  if (rank != 0 && command == "check" && own.status == 1 && own.error.empty()) own = {};
   const cedar::cli::Outcome outcome = cedar::mpi::finish(own);
   if (rank == 0) std::cerr << cedar::cli::error_text("cedar-mpi", outcome) << std::flush;
   cedar::mpi::barrier();

@@ -51,22 +51,6 @@ std::string size_text(const std::array<std::int64_t, 4>& s) {
   return t;
 }
 
-/// A rank's end message that came where its chunks were due: recorded (it is the rank's last
-/// message, so finish() must not wait for another), and what to report — the rank's own error, or
-/// that it ended without sending its chunks.
-std::string early_end(int source, std::span<const std::byte> message) {
-  cli::Outcome end;
-  try {
-    end = mpi::decode_end(message);
-  } catch (const Error& e) {
-    end = {1, e.what(), ""};
-  }
-  mpi::end_received(source, end);
-  if (end.status == 0)
-    return "ended its command without sending its chunks (do all ranks run the same command?)";
-  return end.error.empty() ? "failed (exit status " + std::to_string(end.status) + ")" : end.error;
-}
-
 }  // namespace
 
 template <class Image, int n>
@@ -138,7 +122,7 @@ std::optional<Converted<Image>> convert_for_make(const Shape<n>& shape, const Fr
           made.stats += done.stats;
         } else if (tag == mpi::kTagEnd) {  // the rank's command ended before its chunks were sent
           more = false;
-          throw Error(early_end(source, message));
+          throw Error(mpi::early_end(source, message));
         } else {
           throw Error("a message with the unknown tag " + std::to_string(tag));
         }
@@ -303,7 +287,7 @@ class Dispatcher {
         if (tag == mpi::kTagChunksDone) ranks_[r].open = false;
         if (tag == mpi::kTagEnd) {
           ranks_[r].open = false;
-          early_end(static_cast<int>(r), m);
+          mpi::early_end(static_cast<int>(r), m);
         }
       }
     }
@@ -344,7 +328,7 @@ class Dispatcher {
     Rank& s = ranks_[static_cast<std::size_t>(source)];
     if (tag == mpi::kTagEnd) {
       s.open = false;
-      throw StreamFailure{source, early_end(source, m)};
+      throw StreamFailure{source, mpi::early_end(source, m)};
     }
     if (tag == mpi::kTagChunksDone) s.open = false;
     throw StreamFailure{source, "sent a message with tag " + std::to_string(tag) + " where its " +

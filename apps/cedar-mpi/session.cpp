@@ -132,6 +132,19 @@ void end_received(int source, const cli::Outcome& outcome) {
   ends()[static_cast<std::size_t>(source)] = outcome;
 }
 
+std::string early_end(int source, std::span<const std::byte> message) {
+  cli::Outcome end;
+  try {
+    end = decode_end(message);
+  } catch (const Error& e) {
+    end = {1, e.what(), ""};
+  }
+  end_received(source, end);
+  if (end.status == 0)
+    return "ended its command without sending what was due (do all ranks run the same command?)";
+  return end.error.empty() ? "failed (exit status " + std::to_string(end.status) + ")" : end.error;
+}
+
 void barrier() {
   MPI_Request request;
   MPI_Ibarrier(MPI_COMM_WORLD, &request);

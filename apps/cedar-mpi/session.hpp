@@ -36,6 +36,11 @@ bool has_message(int source);
 /// Waits, sleeping, until a message from some rank has arrived; returns that rank.
 int wait_for_any();
 
+/// Rank 0: rank `source`'s end message came where other messages were due (its chunks, its check
+/// parts): recorded (it is the rank's last, so finish() does not wait for another), and what to
+/// report — the rank's own error, or that it ended without sending them.
+std::string early_end(int source, std::span<const std::byte> message);
+
 /// Rank 0: rank `source`'s end message was received (by the make hook, in place of its chunks).
 void end_received(int source, const cli::Outcome& outcome);
 

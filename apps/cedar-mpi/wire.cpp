@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -33,6 +34,10 @@ constexpr std::size_t kFrameRecordBytes = 56;
 constexpr std::size_t kWindowBytes = 40;
 constexpr std::array<char, 4> kAssignMagic = {'c', 'a', 's', '1'};
 constexpr std::size_t kAssignBytes = 24;
+constexpr std::array<char, 4> kCheckMagic = {'c', 'c', 'k', '1'};
+constexpr std::size_t kCheckNameMax = 16384, kWhatMax = 4096;
+constexpr std::size_t kPartMinBytes = 8 * 7 + 4 + 4;  // the fixed fields of a part
+constexpr std::size_t kCellMinBytes = 8 + 1 + 4 + 8 + 4;
 
 void put_magic(std::vector<std::byte>& out, const std::array<char, 4>& magic) {
   for (const char c : magic) out.push_back(static_cast<std::byte>(c));
@@ -462,6 +467,101 @@ Assign decode_assign(std::span<const std::byte> message) {
   if (a.kind == Assign::Kind::unit && a.end == a.first) r.fail("end: a unit holds no chunk");
   r.end();
   return a;
+}
+
+std::vector<std::byte> encode_check_parts(const CheckParts& c) {
+  std::vector<std::byte> out;
+  put_magic(out, kCheckMagic);
+  put(out, c.check.size(), 4);
+  for (const char ch : c.check) out.push_back(static_cast<std::byte>(ch));
+  put(out, c.parts.size(), 8);
+  for (const CheckPart& p : c.parts) {
+    for (const std::int64_t x : {p.chunk, p.checked, p.violated, p.undecided, p.improvable})
+      put(out, static_cast<std::uint64_t>(x), 8);
+    put(out, std::bit_cast<std::uint64_t>(p.slack_sum), 8);
+    put(out, static_cast<std::uint64_t>(p.slack_count), 8);
+    put(out, p.lost_steps.size(), 4);
+    for (const auto& [k, v] : p.lost_steps) {
+      put(out, static_cast<std::uint64_t>(k), 8);
+      put(out, static_cast<std::uint64_t>(v), 8);
+    }
+    put(out, p.worst.size(), 4);
+    for (const auto& [severity, cell] : p.worst) {
+      put(out, std::bit_cast<std::uint64_t>(severity), 8);
+      put(out, cell.index.size(), 1);
+      for (const std::int64_t x : cell.index) put(out, static_cast<std::uint64_t>(x), 8);
+      for (const double x : cell.centre) put(out, std::bit_cast<std::uint64_t>(x), 8);
+      put(out, static_cast<std::uint32_t>(cell.value), 4);
+      put(out, std::bit_cast<std::uint64_t>(cell.slack), 8);
+      put(out, cell.what.size(), 4);
+      for (const char ch : cell.what) out.push_back(static_cast<std::byte>(ch));
+    }
+  }
+  return out;
+}
+
+CheckParts decode_check_parts(std::span<const std::byte> message) {
+  Reader r(message, "check-parts message");
+  if (!has_magic(message, kCheckMagic)) r.fail("not a check-parts message (bad magic)");
+  r.u(4, "magic");
+  CheckParts c;
+  const std::uint64_t name = r.u(4, "check_bytes");
+  if (name > kCheckNameMax)
+    r.fail("check_bytes: at most " + std::to_string(kCheckNameMax) + ", got " +
+           std::to_string(name));
+  c.check = r.text(static_cast<std::size_t>(name), "check");
+  const std::uint64_t count = r.u(8, "parts");
+  if (count > message.size() / kPartMinBytes)
+    r.fail("parts: " + std::to_string(count) + " parts cannot fit in " +
+           std::to_string(message.size()) + " bytes");
+  const auto count_field = [&](const char* field) {
+    const std::int64_t x = r.i(8, field);
+    if (x < 0) r.fail(std::string(field) + ": must be >= 0, got " + std::to_string(x));
+    return x;
+  };
+  c.parts.resize(static_cast<std::size_t>(count));
+  for (CheckPart& p : c.parts) {
+    p.chunk = r.i(8, "chunk");
+    if (p.chunk < -1) r.fail("chunk: must be >= -1, got " + std::to_string(p.chunk));
+    p.checked = count_field("checked");
+    p.violated = count_field("violated");
+    p.undecided = count_field("undecided");
+    p.improvable = count_field("improvable");
+    p.slack_sum = std::bit_cast<double>(r.u(8, "slack_sum"));
+    p.slack_count = count_field("slack_count");
+    const std::uint64_t steps = r.u(4, "lost_steps");
+    if (steps > message.size() / 16) r.fail("lost_steps: too many for the message");
+    for (std::uint64_t j = 0; j < steps; ++j) {
+      const std::int64_t k = count_field("lost_steps.steps");
+      p.lost_steps[k] = count_field("lost_steps.cells");
+    }
+    if (p.lost_steps.size() != steps) r.fail("lost_steps: a step listed twice");
+    const std::uint64_t worst = r.u(4, "worst");
+    if (worst > 4 * PropertyReport::kWorst)
+      r.fail("worst: at most " + std::to_string(4 * PropertyReport::kWorst) + " cells, got " +
+             std::to_string(worst));
+    if (worst > message.size() / kCellMinBytes) r.fail("worst: too many for the message");
+    p.worst.resize(static_cast<std::size_t>(worst));
+    for (auto& [severity, cell] : p.worst) {
+      severity = std::bit_cast<double>(r.u(8, "worst.severity"));
+      const std::uint64_t dims = r.u(1, "worst.dimension");
+      if (dims < 1 || dims > 4)
+        r.fail("worst.dimension: must be 1..4, got " + std::to_string(dims));
+      cell.index.resize(static_cast<std::size_t>(dims));
+      cell.centre.resize(static_cast<std::size_t>(dims));
+      for (std::int64_t& x : cell.index) x = r.i(8, "worst.index");
+      for (double& x : cell.centre) x = std::bit_cast<double>(r.u(8, "worst.centre"));
+      cell.value = static_cast<std::int32_t>(r.i(4, "worst.value"));
+      cell.slack = std::bit_cast<double>(r.u(8, "worst.slack"));
+      const std::uint64_t what = r.u(4, "worst.what_bytes");
+      if (what > kWhatMax)
+        r.fail("worst.what_bytes: at most " + std::to_string(kWhatMax) + ", got " +
+               std::to_string(what));
+      cell.what = r.text(static_cast<std::size_t>(what), "worst.what");
+    }
+  }
+  r.end();
+  return c;
 }
 
 std::vector<std::byte> encode_end(const cli::Outcome& outcome) {

@@ -8,10 +8,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "cedar/convert.hpp"
 #include "cedar/grid.hpp"
+#include "cedar/properties.hpp"
 #include "command_line.hpp"
 #include "core/value_range.hpp"
 #include "io/native_chunks.hpp"
@@ -27,6 +29,8 @@ inline constexpr int kTagBegin = 4;       ///< encode_begin: the image the sende
 inline constexpr int kTagFrames = 5;      ///< encode_frames: some of its chunks, compressed
 inline constexpr int kTagWindowDone = 6;  ///< encode_window_done: one window's chunks are sent
 inline constexpr int kTagAssign = 7;      ///< encode_assign: rank 0 → a rank: what to do next
+// `check` split across the ranks (docs/mpi.md "check"):
+inline constexpr int kTagCheckParts = 8;  ///< encode_check_parts: one scan's parts of a check
 
 /// Chunk k of `grid` (0 ≤ k < chunk_count, Grid's linear order): uniform as one value, else each
 /// of its in-grid tiles as one value or as its in-grid cells' values.
@@ -96,6 +100,19 @@ struct Assign {
 };
 std::vector<std::byte> encode_assign(const Assign& assign);
 Assign decode_assign(std::span<const std::byte> message);
+
+/// A rank's parts of one scan of a check (CheckPart: its counts, then its chunks that found a
+/// cell to list or a slack), sent to rank 0, which merges every rank's in chunk order. `check`
+/// names the check and what it checks ("maximal of a.cedar", "correct of a.cedar against
+/// s.json"; at most 16384 bytes), so that rank 0 refuses the parts of another.
+struct CheckParts {
+  std::string check;
+  std::vector<CheckPart> parts;
+};
+std::vector<std::byte> encode_check_parts(const CheckParts& parts);
+/// Throws cedar::Error ("check-parts message: …") for a truncated or too long message, a count,
+/// chunk or length out of range.
+CheckParts decode_check_parts(std::span<const std::byte> message);
 
 /// How a rank's command ended (exit status, error and hint lines).
 std::vector<std::byte> encode_end(const cli::Outcome& outcome);

@@ -20,6 +20,7 @@
 #include "cedar/mesh_import.hpp"
 #include "cedar/properties.hpp"
 #include "cedar/scene.hpp"
+#include "check_hook.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 
@@ -90,16 +91,20 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
   nlohmann::json out;
   out["file"] = path;
   // A progress bar per check on a terminal (issue 11); none in pipes, logs or tests.
-  const auto options = [&](ProgressBar& bar) {
+  // cedar-mpi: each rank scans its chunks, rank 0 merges the parts (check_hook.hpp); the check's
+  // name says what is checked, so that rank 0 refuses a rank checking another file or shape.
+  const auto options = [&](ProgressBar& bar, const std::string& check) {
     CheckOptions o;
     o.exec.progress = [&bar](double f) { bar.update(f); };
+    split_check(o, check + " of " + path + (scene_path.empty() ? "" : " against " + scene_path));
     return o;
   };
   ProgressBar consistency_bar("cedar check " + path + ": consistent");
-  const PropertyReport consistent = check_consistent<n>(cdr, options(consistency_bar));
+  const PropertyReport consistent =
+      check_consistent<n>(cdr, options(consistency_bar, "consistent"));
   consistency_bar.finish();
   ProgressBar maximality_bar("cedar check " + path + ": maximal");
-  const PropertyReport maximal = check_maximal<n>(cdr, options(maximality_bar));
+  const PropertyReport maximal = check_maximal<n>(cdr, options(maximality_bar, "maximal"));
   maximality_bar.finish();
   bool ok = consistent.violated == 0;
   out["consistent"] = to_json(consistent, false, false);
@@ -111,10 +116,10 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
       const Mesh<3> mesh = read_mesh<3>(scene_path);
       const MeshSolid solid{thicken};
       ProgressBar correct_bar("cedar check " + path + ": correct");
-      correct = check_correct(cdr, mesh, solid, options(correct_bar));
+      correct = check_correct(cdr, mesh, solid, options(correct_bar, "correct"));
       correct_bar.finish();
       ProgressBar tight_bar("cedar check " + path + ": tight");
-      tight = check_tight(cdr, mesh, solid, options(tight_bar));
+      tight = check_tight(cdr, mesh, solid, options(tight_bar, "tight"));
       tight_bar.finish();
     } else {
       throw Error(scene_path + ": a mesh is 3-D, the image " + std::to_string(n) + "-D");
@@ -127,10 +132,10 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
     }
     const Shape<n>& shape = std::get<Scene<n>>(any).shape;
     ProgressBar correct_bar("cedar check " + path + ": correct");
-    correct = check_correct<n>(cdr, shape, options(correct_bar));
+    correct = check_correct<n>(cdr, shape, options(correct_bar, "correct"));
     correct_bar.finish();
     ProgressBar tight_bar("cedar check " + path + ": tight");
-    tight = check_tight<n>(cdr, shape, options(tight_bar));
+    tight = check_tight<n>(cdr, shape, options(tight_bar, "tight"));
     tight_bar.finish();
   }
   if (!scene_path.empty()) {

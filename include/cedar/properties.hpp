@@ -13,8 +13,10 @@
 // holds no value of the opposite sign, so their cost follows the band, not the volume.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cedar/cdr.hpp"
@@ -48,8 +50,30 @@ struct PropertyReport {
   bool ok() const noexcept { return violated == 0 && undecided == 0; }
 };
 
+/// One chunk's findings in a check's scan of the chunks, as the check merges them in chunk order
+/// (or, chunk = −1, the counts of chunks that found no cell to list and no slack): what a
+/// process checking some chunks (CheckOptions::chunk_filter) hands the one that merges them, so
+/// that a check split across processes (cedar-mpi) reports what one process does, to the bit.
+struct CheckPart {
+  std::int64_t chunk = -1;
+  std::int64_t checked = 0, violated = 0, undecided = 0, improvable = 0;
+  std::map<std::int64_t, std::int64_t> lost_steps;
+  double slack_sum = 0.0;  ///< summed in cell order within the chunk
+  std::int64_t slack_count = 0;
+  std::vector<std::pair<double, CellReport>> worst;  ///< (severity, cell), as the chunk kept them
+};
+
 struct CheckOptions {
   Exec exec;  ///< threads, progress, cancellation
+  /// Scan only the chunks k (Grid's linear order) for which this is true (every chunk when
+  /// empty): the report counts and lists the cells of those chunks only.
+  std::function<bool(std::int64_t chunk)> chunk_filter;
+  /// When set, each scan of the chunks hands it this process's parts (the counts first, chunk
+  /// −1, then every chunk with a cell to list or a slack, in chunk order) and merges the parts it
+  /// returns — the counts, then the chunks in chunk order — into the scan's result, in place of
+  /// its own parts. cedar-mpi: the ranks other than 0 send theirs to rank 0, which returns every
+  /// rank's (docs/mpi.md "check").
+  std::function<std::vector<CheckPart>(std::vector<CheckPart>)> exchange_parts;
 };
 
 /// SPEC §5.1: every non-zero cell's claim against the IDR `shape`: h̃ on the centre's enclosure

@@ -14,7 +14,7 @@ namespace cedar {
 namespace {
 
 template <int n>
-PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
+PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const CheckOptions& options) {
   using detail::Offsets;
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
@@ -24,7 +24,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
   const std::int32_t m = cdr.quant.m;
 
   PropertyReport report =
-      detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+      detail::scan_chunks<n>(grid, options, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
         std::int32_t all;
         if (detail::chunk_apron_uniform<n>(cdr, c, reach, all)) {
@@ -118,8 +118,7 @@ PropertyReport check_consistent_in_arena(const Cdr<n>& cdr, const Exec& exec) {
 
 template <int n>
 PropertyReport check_consistent(const Cdr<n>& cdr, const CheckOptions& options) {
-  return detail::in_arena(options.exec,
-                          [&] { return check_consistent_in_arena<n>(cdr, options.exec); });
+  return detail::in_arena(options.exec, [&] { return check_consistent_in_arena<n>(cdr, options); });
 }
 
 #define CEDAR_INSTANTIATE(n) \

@@ -11,7 +11,7 @@ namespace cedar {
 namespace {
 
 template <int n>
-PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
+PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const CheckOptions& options) {
   using detail::Offsets;
   const Grid<n>& grid = cdr.grid;
   const std::int64_t reach = detail::reach_of<n>(cdr);
@@ -41,7 +41,7 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
     return best;
   };
 
-  return detail::scan_chunks<n>(grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+  return detail::scan_chunks<n>(grid, options, [&](std::int64_t chunk, detail::ReportBuilder& out) {
     const Index<n> c = detail::unlinear<n>(chunk, grid.chunk_counts());
     std::int32_t all;
     if (grid.chunk_uniform(c, all) && std::abs(all) == m) return;  // saturated (issue 11, bug 8)
@@ -88,8 +88,7 @@ PropertyReport check_maximal_in_arena(const Cdr<n>& cdr, const Exec& exec) {
 
 template <int n>
 PropertyReport check_maximal(const Cdr<n>& cdr, const CheckOptions& options) {
-  return detail::in_arena(options.exec,
-                          [&] { return check_maximal_in_arena<n>(cdr, options.exec); });
+  return detail::in_arena(options.exec, [&] { return check_maximal_in_arena<n>(cdr, options); });
 }
 
 #define CEDAR_INSTANTIATE(n) \

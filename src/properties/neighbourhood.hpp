@@ -75,17 +75,20 @@ CellReport cell_report(const Frame<n>& frame, const Index<n>& p, std::int32_t va
   return c;
 }
 
-/// Runs `per_chunk(chunk_index, builder)` for every chunk of the grid in parallel (inside the
-/// caller's arena, with exec's progress and cancellation) and merges the builders in chunk order.
+/// Runs `per_chunk(chunk_index, builder)` for every chunk of the grid that options.chunk_filter
+/// admits, in parallel (inside the caller's arena, with exec's progress and cancellation), and
+/// merges the builders in chunk order — with the other processes' parts when
+/// options.exchange_parts is set (CheckPart).
 template <int n, class F>
-PropertyReport scan_chunks(const Grid<n>& grid, const Exec& exec, F&& per_chunk) {
+PropertyReport scan_chunks(const Grid<n>& grid, const CheckOptions& options, F&& per_chunk) {
   // A chunk that found nothing but counts adds them at once (integers: the order does not
   // matter); the others keep their builders, merged in chunk order. (One builder per chunk took
   // 790 MB for the 4·10⁶ chunks of a 904-byte file: issue 11, bug 8.)
   const std::int64_t chunks = grid.chunk_count();
   std::vector<std::unique_ptr<ReportBuilder>> parts(static_cast<std::size_t>(chunks));
   std::atomic<std::int64_t> checked{0}, violated{0}, undecided{0}, improvable{0};
-  parallel_chunks(chunks, exec, [&](std::int64_t k) {
+  parallel_chunks(chunks, options.exec, [&](std::int64_t k) {
+    if (options.chunk_filter && !options.chunk_filter(k)) return;
     ReportBuilder part;
     per_chunk(k, part);
     if (part.worst.empty() && part.slack_count == 0 && part.report.lost_steps.empty()) {
@@ -98,6 +101,45 @@ PropertyReport scan_chunks(const Grid<n>& grid, const Exec& exec, F&& per_chunk)
     }
   });
   ReportBuilder all;
+  if (options.exchange_parts) {
+    std::vector<CheckPart> mine(1);
+    mine[0].checked = checked;
+    mine[0].violated = violated;
+    mine[0].undecided = undecided;
+    mine[0].improvable = improvable;
+    for (std::int64_t k = 0; k < chunks; ++k) {
+      ReportBuilder* b = parts[static_cast<std::size_t>(k)].get();
+      if (!b) continue;
+      mine.push_back({k, b->report.checked, b->report.violated, b->report.undecided,
+                      b->report.improvable, std::move(b->report.lost_steps), b->slack_sum,
+                      b->slack_count, std::move(b->worst)});
+      parts[static_cast<std::size_t>(k)].reset();
+    }
+    std::vector<CheckPart> every = options.exchange_parts(std::move(mine));
+    // The counts first, then the chunks in chunk order: the merges one process makes.
+    std::stable_sort(every.begin(), every.end(),
+                     [](const CheckPart& a, const CheckPart& b) { return a.chunk < b.chunk; });
+    for (CheckPart& p : every) {
+      ReportBuilder b;
+      b.report.checked = p.checked;
+      b.report.violated = p.violated;
+      b.report.undecided = p.undecided;
+      b.report.improvable = p.improvable;
+      if (p.chunk < 0) {
+        all.report.checked += p.checked;
+        all.report.violated += p.violated;
+        all.report.undecided += p.undecided;
+        all.report.improvable += p.improvable;
+        continue;
+      }
+      b.report.lost_steps = std::move(p.lost_steps);
+      b.slack_sum = p.slack_sum;
+      b.slack_count = p.slack_count;
+      b.worst = std::move(p.worst);
+      all.merge(std::move(b));
+    }
+    return all.finish();
+  }
   all.report.checked = checked;
   all.report.violated = violated;
   all.report.undecided = undecided;

@@ -21,12 +21,13 @@ namespace cedar {
 namespace {
 
 template <int n>
-PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, const Exec& exec) {
+PropertyReport check_correct_in_arena(const Cdr<n>& cdr, const Shape<n>& shape,
+                                      const CheckOptions& options) {
   const Quant& q = cdr.quant;
   const bool upper = shape.root().upper, lower = shape.root().lower;
   const verify::TreeShape<n> h(shape.root());
-  PropertyReport report =
-      detail::scan_chunks<n>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+  PropertyReport report = detail::scan_chunks<n>(
+      cdr.grid, options, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         verify::for_tiles_of_chunk<n>(
             cdr.grid, chunk, [&](const Index<n>& t, const auto& values, const auto& mask) {
               // The largest claims of each sign in the tile.
@@ -91,7 +92,7 @@ template <int n>
 PropertyReport check_correct(const Cdr<n>& cdr, const Shape<n>& shape,
                              const CheckOptions& options) {
   return detail::in_arena(options.exec,
-                          [&] { return check_correct_in_arena<n>(cdr, shape, options.exec); });
+                          [&] { return check_correct_in_arena<n>(cdr, shape, options); });
 }
 
 #define CEDAR_INSTANTIATE(n) \

@@ -29,7 +29,7 @@ using verify::mesh::IV;
 using verify::mesh::Side;
 
 PropertyReport check_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
-                              const Exec& exec) {
+                              const CheckOptions& options) {
   const Frame<3>& f = cdr.frame;
   const double T = solid.thicken;
   const Buckets buckets(mesh, std::max({cdr.quant.delta(), f.sigma, T}));
@@ -54,8 +54,8 @@ PropertyReport check_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const Mesh
     if ((s == Side::inside) != (u < 0)) return -1;
     return dist;
   };
-  PropertyReport r =
-      detail::scan_chunks<3>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+  PropertyReport r = detail::scan_chunks<3>(
+      cdr.grid, options, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         std::vector<std::uint32_t> near, scratch;
         verify::for_tiles_of_chunk<3>(
             cdr.grid, chunk, [&](const Index<3>& t, const auto& values, const auto& mask) {
@@ -106,8 +106,7 @@ PropertyReport check_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const Mesh
 PropertyReport check_correct(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
                              const CheckOptions& options) {
   check_mesh_input(mesh, "mesh", !(solid.thicken > 0));
-  return detail::in_arena(options.exec,
-                          [&] { return check_in_arena(cdr, mesh, solid, options.exec); });
+  return detail::in_arena(options.exec, [&] { return check_in_arena(cdr, mesh, solid, options); });
 }
 
 }  // namespace cedar

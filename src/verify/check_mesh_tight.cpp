@@ -30,7 +30,7 @@ using verify::mesh::IP;
 using verify::mesh::IV;
 
 PropertyReport tight_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
-                              const Exec& exec) {
+                              const CheckOptions& options) {
   const Frame<3>& f = cdr.frame;
   const Quant& q = cdr.quant;
   const double T = solid.thicken;
@@ -51,7 +51,7 @@ PropertyReport tight_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const Mesh
     return {lo, std::max(out.hi, in.hi)};
   };
   return detail::scan_chunks<3>(
-      cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+      cdr.grid, options, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         std::vector<std::uint32_t> near;
         verify::for_tiles_of_chunk<3>(
             cdr.grid, chunk, [&](const Index<3>& t, const auto& values, const auto& mask) {
@@ -96,8 +96,7 @@ PropertyReport tight_in_arena(const Cdr<3>& cdr, const Mesh<3>& mesh, const Mesh
 PropertyReport check_tight(const Cdr<3>& cdr, const Mesh<3>& mesh, const MeshSolid& solid,
                            const CheckOptions& options) {
   check_mesh_input(mesh, "mesh", !(solid.thicken > 0));
-  return detail::in_arena(options.exec,
-                          [&] { return tight_in_arena(cdr, mesh, solid, options.exec); });
+  return detail::in_arena(options.exec, [&] { return tight_in_arena(cdr, mesh, solid, options); });
 }
 
 }  // namespace cedar

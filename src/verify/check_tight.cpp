@@ -20,12 +20,13 @@ namespace cedar {
 namespace {
 
 template <int n>
-PropertyReport check_tight_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, const Exec& exec) {
+PropertyReport check_tight_in_arena(const Cdr<n>& cdr, const Shape<n>& shape,
+                                    const CheckOptions& options) {
   const Quant& q = cdr.quant;
   const verify::TreeShape<n> h(shape.root());
   const bool exact = shape.exact();
-  PropertyReport report =
-      detail::scan_chunks<n>(cdr.grid, exec, [&](std::int64_t chunk, detail::ReportBuilder& out) {
+  PropertyReport report = detail::scan_chunks<n>(
+      cdr.grid, options, [&](std::int64_t chunk, detail::ReportBuilder& out) {
         verify::for_tiles_of_chunk<n>(
             cdr.grid, chunk, [&](const Index<n>& t, const auto& values, const auto& mask) {
               for (int k = 0; k < Grid<n>::kTileCells; ++k) {
@@ -83,7 +84,7 @@ PropertyReport check_tight_in_arena(const Cdr<n>& cdr, const Shape<n>& shape, co
 template <int n>
 PropertyReport check_tight(const Cdr<n>& cdr, const Shape<n>& shape, const CheckOptions& options) {
   return detail::in_arena(options.exec,
-                          [&] { return check_tight_in_arena<n>(cdr, shape, options.exec); });
+                          [&] { return check_tight_in_arena<n>(cdr, shape, options); });
 }
 
 #define CEDAR_INSTANTIATE(n) \

@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cedar/cdr.hpp"
@@ -371,6 +374,123 @@ TEST(Wire, AssignRoundTripsAndRejectsCorruption) {
   EXPECT_NE(err(encode_assign({Assign::Kind::unit, 9, 9})).find("a unit holds no chunk"),
             std::string::npos);
   EXPECT_NE(err(encode_window_done({5, 6, 0, 0})).find("bad magic"), std::string::npos);
+}
+
+// check parts (docs/mpi.md "check"): random parts round-trip to the bit (counts, lost steps,
+// slack sums, worst cells with their severities, of n = 1..4); every truncation, trailing bytes
+// and fields out of range are refused; 2000 random corruptions never crash the decoder.
+CheckParts random_check_parts(std::mt19937_64& rng) {
+  CheckParts c;
+  c.check = "maximal of /tmp/some file.cedar against s.json";
+  c.parts.resize(1 + rng() % 5);
+  std::int64_t chunk = -1;
+  for (CheckPart& p : c.parts) {
+    p.chunk = chunk;
+    chunk += 1 + static_cast<std::int64_t>(rng() % 7);
+    p.checked = static_cast<std::int64_t>(rng() % 100000);
+    p.violated = static_cast<std::int64_t>(rng() % 100);
+    p.undecided = static_cast<std::int64_t>(rng() % 100);
+    p.improvable = static_cast<std::int64_t>(rng() % 100);
+    for (std::uint64_t j = rng() % 3; j > 0; --j)
+      p.lost_steps[static_cast<std::int64_t>(rng() % 9)] = static_cast<std::int64_t>(rng() % 50);
+    p.slack_sum = std::ldexp(static_cast<double>(rng() % 1000000) - 5e5, -17);
+    p.slack_count = static_cast<std::int64_t>(rng() % 1000);
+    const int n = 1 + static_cast<int>(rng() % 4);
+    for (std::uint64_t j = rng() % (4 * PropertyReport::kWorst + 1); j > 0; --j) {
+      CellReport cell;
+      for (int i = 0; i < n; ++i) {
+        cell.index.push_back(static_cast<std::int64_t>(rng() % 5000) - 100);
+        cell.centre.push_back(std::ldexp(static_cast<double>(rng() % 100000), -9));
+      }
+      cell.value = static_cast<std::int32_t>(rng() % 255) - 127;
+      cell.slack = std::ldexp(static_cast<double>(rng() % 100000) - 5e4, -11);
+      cell.what = "its ball overlaps the ball of cell (" + std::to_string(rng() % 99) + ")";
+      p.worst.emplace_back(-cell.slack, std::move(cell));
+    }
+  }
+  return c;
+}
+
+TEST(Wire, CheckPartsRoundTripAndRejectCorruption) {
+  auto rng = test::rng_for(17);
+  SCOPED_TRACE(test::seed_note());
+  for (int k = 0; k < 50; ++k) {
+    const CheckParts c = random_check_parts(rng);
+    const CheckParts d = decode_check_parts(encode_check_parts(c));
+    EXPECT_EQ(d.check, c.check);
+    ASSERT_EQ(d.parts.size(), c.parts.size());
+    for (std::size_t j = 0; j < c.parts.size(); ++j) {
+      const CheckPart &a = c.parts[j], &b = d.parts[j];
+      EXPECT_EQ(std::tie(a.chunk, a.checked, a.violated, a.undecided, a.improvable, a.lost_steps,
+                         a.slack_count),
+                std::tie(b.chunk, b.checked, b.violated, b.undecided, b.improvable, b.lost_steps,
+                         b.slack_count));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(a.slack_sum),
+                std::bit_cast<std::uint64_t>(b.slack_sum));
+      ASSERT_EQ(a.worst.size(), b.worst.size());
+      for (std::size_t w = 0; w < a.worst.size(); ++w) {
+        EXPECT_EQ(a.worst[w].first, b.worst[w].first);
+        const CellReport &x = a.worst[w].second, &y = b.worst[w].second;
+        EXPECT_EQ(std::tie(x.index, x.centre, x.value, x.slack, x.what),
+                  std::tie(y.index, y.centre, y.value, y.slack, y.what));
+      }
+    }
+  }
+  CheckParts one;
+  one.check = "consistent of a.cedar";
+  one.parts.resize(2);
+  one.parts[1].chunk = 3;
+  one.parts[1].worst.emplace_back(1.5, CellReport{{1, 2}, {0.5, 1.5}, -3, -1.5, "why"});
+  const Bytes good = encode_check_parts(one);
+  const auto err = [](const Bytes& x) { return error_of([&] { decode_check_parts(x); }); };
+  for (std::size_t k = 0; k < good.size(); ++k)
+    EXPECT_NE(err(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(k))), "") << k;
+  Bytes longer = good;
+  longer.push_back(std::byte{0});
+  EXPECT_NE(err(longer).find("bytes after the end"), std::string::npos);
+  const auto field = [&](CheckParts c, const auto& change) {
+    change(c);
+    return err(encode_check_parts(c));
+  };
+  EXPECT_NE(field(one, [](CheckParts& c) { c.parts[0].chunk = -2; }).find("chunk: must be >= -1"),
+            std::string::npos);
+  EXPECT_NE(field(one, [](CheckParts& c) { c.parts[1].violated = -1; }).find("violated: must be"),
+            std::string::npos);
+  EXPECT_NE(field(one, [](CheckParts& c) { c.parts[1].slack_count = -1; }).find("slack_count"),
+            std::string::npos);
+  EXPECT_NE(field(one, [](CheckParts& c) { c.parts[1].lost_steps[-1] = 2; }).find("lost_steps"),
+            std::string::npos);
+  EXPECT_NE(field(one,
+                  [](CheckParts& c) {
+                    for (int k = 0; k < 40; ++k) c.parts[1].worst.push_back(c.parts[1].worst[0]);
+                  })
+                .find("worst: at most 40 cells"),
+            std::string::npos);
+  EXPECT_NE(field(one, [](CheckParts& c) { c.check = std::string(16385, 'x'); })
+                .find("check_bytes: at most 16384"),
+            std::string::npos);
+  EXPECT_NE(field(one,
+                  [](CheckParts& c) {
+                    c.parts[1].worst[0].second.index.resize(5);
+                    c.parts[1].worst[0].second.centre.resize(5);
+                  })
+                .find("worst.dimension: must be 1..4"),
+            std::string::npos);
+  EXPECT_NE(err(encode_assign({Assign::Kind::stop, 0, 0})).find("bad magic"), std::string::npos);
+  // A part count the message cannot hold is refused before anything is allocated.
+  Bytes huge = good;
+  const std::size_t count_at = 8 + one.check.size();
+  for (std::size_t b = 0; b < 8; ++b) huge[count_at + b] = std::byte{0xff};
+  EXPECT_NE(err(huge).find("parts cannot fit"), std::string::npos);
+  int rejected = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Bytes m = good;
+    const int flips = 1 + static_cast<int>(rng() % 3);
+    for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
+    if (rng() % 4 == 0) m.resize(rng() % m.size());
+    rejected += !err(m).empty();
+  }
+  EXPECT_GT(rejected, 500);
 }
 
 TEST(Wire, RandomCorruptionsNeverCrashTheFramesDecoder) {

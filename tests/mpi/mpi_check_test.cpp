@@ -9,12 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -46,17 +44,14 @@ std::size_t count(const std::string& text, const std::string& what) {
 
 // `cedar check ARGS --json` and, for P = 1, 2, 3, `mpirun -n P cedar-mpi check ARGS --json` (and
 // the text report for P = 3): the same stdout, stderr and exit status. Returns cedar's report.
-nlohmann::json expect_same_report(const std::string& args, int status = 0,
-                                  const std::vector<int>& json_ranks = {1, 2, 3}) {
+nlohmann::json expect_same_report(const std::string& args, int status = 0) {
   nlohmann::json report;
   for (const std::string json : {" --json", ""}) {
     const CliResult plain = run_cli("check " + args + json);
     EXPECT_EQ(plain.status, status) << plain.out << plain.err;
     if (!json.empty()) report = nlohmann::json::parse(plain.out);
     for (const int ranks : {1, 2, 3}) {
-      const bool listed =
-          std::find(json_ranks.begin(), json_ranks.end(), ranks) != json_ranks.end();
-      if (json.empty() ? ranks != 3 : !listed) continue;
+      if (json.empty() && ranks != 3) continue;
       SCOPED_TRACE("P = " + std::to_string(ranks) + ", check " + args + json);
       const CliResult r = cedar_mpi(ranks, "check " + args + json);
       EXPECT_EQ(r.status, plain.status) << r.err;
@@ -86,15 +81,22 @@ TEST(MpiCheck, ExamplesGiveCedarsReport) {
   expect_same_report(dir.file("e.cedar"));  // the intrinsic checks alone
 }
 
-// A mesh shape: the mesh checks (src/verify/check_mesh_*.cpp) are split the same way. They are
-// slow (exact distances to the triangles): 2 chunks, P = 3 (one rank with no chunk), and under
-// CEDAR_TEST_FULL=1 also P = 1, 2.
+// A mesh shape: the mesh checks (src/verify/check_mesh_*.cpp) are split the same way — a
+// 10 × 10 × 3 box of 12 triangles (2 × 2 × 1 chunks at 1/σ = 7), and under CEDAR_TEST_FULL=1 the
+// bracket's 15 000 triangles (slow: exact distances to the triangles).
 TEST(MpiCheck, AgainstAMeshGivesCedarsReport) {
   TempDir dir("cedar_mpi_check");
-  const std::string image = dir.file("m.cedar");
+  const std::string cube = dir.file("box.obj"), image = dir.file("m.cedar");
+  std::ofstream(cube) << "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\n"
+                         "v 0 0 3\nv 10 0 3\nv 10 10 3\nv 0 10 3\n"
+                         "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+                         "f 4 8 7\nf 4 7 3\nf 1 5 8\nf 1 8 4\nf 2 3 7\nf 2 7 6\n";
+  ASSERT_EQ(run_cli("make " + cube + " --res 7 -o " + image).status, 0);
+  const nlohmann::json j = expect_same_report(image + " --shape " + cube);
+  EXPECT_GT(j["correct"]["checked"].get<std::int64_t>(), 64 * 64 * 16);
+  if (!full_run()) return;
   ASSERT_EQ(run_cli("make " + kExamples + "bracket.stl --res 2 -o " + image).status, 0);
-  expect_same_report(image + " --shape " + kExamples + "bracket.stl", 0,
-                     full_run() ? std::vector<int>{1, 2, 3} : std::vector<int>{3});
+  expect_same_report(image + " --shape " + kExamples + "bracket.stl");
 }
 
 template <int n>

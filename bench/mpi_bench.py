@@ -52,20 +52,20 @@ def main():
         rows = {"threads": [], "mpi": []}
         for _ in range(a.reps):
             argv = [a.cedar, "make", BALL, "--res", str(res), "-o", plain_out, "--threads", str(p)]
-            wall, cpu, peak, foreign, _ = run(argv)
-            rows["threads"].append((wall, cpu, peak, peak, foreign))
+            r = run(argv)  # cli_bench.run: a dict (wall, cpu, peak, foreign, load, out, err)
+            rows["threads"].append((r["wall"], r["cpu"], r["peak"], r["peak"], r["foreign"]))
             rss = os.path.join(work, "rss")
             # Each rank under /usr/bin/time: its own peak RSS in rss.<rank>.
             wrapped = ["sh", "-c",
                        f'exec /usr/bin/time -f %M -o {rss}.$OMPI_COMM_WORLD_RANK "$@"', "sh",
                        a.cedar_mpi, "make", BALL, "--res", str(res), "-o", mpi_out,
                        "--threads", "1"]
-            wall, cpu, peak, foreign, _ = run([a.mpirun, "--oversubscribe", "-n", str(p)] + wrapped)
+            m = run([a.mpirun, "--oversubscribe", "-n", str(p)] + wrapped)
             per_rank = []
             for r in range(p):
                 with open(f"{rss}.{r}") as f:
                     per_rank.append(int(f.read().split()[-1]) * 1024)
-            rows["mpi"].append((wall, cpu, max(per_rank), sum(per_rank), foreign))
+            rows["mpi"].append((m["wall"], m["cpu"], max(per_rank), sum(per_rank), m["foreign"]))
         for name, label in (("threads", f"cedar make --threads {p}"),
                             ("mpi", f"mpirun -n {p} cedar-mpi make")):
             r = rows[name]

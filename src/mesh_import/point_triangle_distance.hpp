@@ -30,17 +30,159 @@ CEDAR_KERNEL Interval point(double x) noexcept {
 
 /// Lower bound of the squared gap between the box [lo, hi] and the box [tlo, thi] (0 if they
 /// meet).
+CEDAR_KERNEL double gap_axis_squared(double lo, double hi, double tlo, double thi) noexcept {
+  // Lower bounds of tlo − hi and lo − thi.
+  const double a = -(upward::opaque(hi) - tlo);
+  const double b = -(upward::opaque(thi) - lo);
+  const double g = upward::fmax2(upward::fmax2(a, b), 0.0);
+  return upward::mul_down(g, g);
+}
+/// The axes are summed y, z, then x (rounded down), so that a row of cells along x shares the
+/// first sum (scan_convert.cpp).
+CEDAR_KERNEL double box_gap_squared_yz(const Vec<3>& lo, const Vec<3>& hi, const Vec<3>& tlo,
+                                       const Vec<3>& thi) noexcept {
+  return upward::add_down(gap_axis_squared(lo[1], hi[1], tlo[1], thi[1]),
+                          gap_axis_squared(lo[2], hi[2], tlo[2], thi[2]));
+}
+CEDAR_KERNEL double box_gap_squared_x(double yz, double lo, double hi, const Vec<3>& tlo,
+                                      const Vec<3>& thi) noexcept {
+  return upward::add_down(yz, gap_axis_squared(lo, hi, tlo[0], thi[0]));
+}
 CEDAR_KERNEL double box_gap_squared(const Vec<3>& lo, const Vec<3>& hi, const Vec<3>& tlo,
                                     const Vec<3>& thi) noexcept {
-  double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    // Lower bounds of tlo − hi and lo − thi.
-    const double a = -(upward::opaque(hi[i]) - tlo[i]);
-    const double b = -(upward::opaque(thi[i]) - lo[i]);
-    const double g = upward::fmax2(upward::fmax2(a, b), 0.0);
-    sum = -(upward::opaque(-sum) - upward::mul_down(g, g));
+  return box_gap_squared_x(box_gap_squared_yz(lo, hi, tlo, thi), lo[0], hi[0], tlo, thi);
+}
+
+/// docs/mesh_import.md "Plane bound": a lower bound of d(x, T)² for every x in the box [lo, hi],
+/// or 0 — from T's plane and its three edge planes (the planes through an edge perpendicular to
+/// T), in plain doubles with a proven margin. For y ∈ T, ‖x − y‖² = h² + ‖P(x − y)‖² (h the
+/// distance of x to T's plane, P the projection onto it), and ‖P(x − y)‖ ≥ m_k·(x − v_k) for every
+/// edge plane's outward unit normal m_k (T lies behind it); so d(x, T)² ≥ h² + max(0, max_k
+/// m_k·(x − v_k))². Each linear form is evaluated at x̂ = lo with the stored directions; the
+/// margin μ·(‖x̂ − v_0‖₁ + span) + Σ(hi − lo) covers the directions' error (≤ plane_error per
+/// coordinate, against ‖x̂ − v_k‖₁ ≤ ‖x̂ − v_0‖₁ + span), the rounding of the differences and the
+/// dot product (< 2⁻⁴⁹·‖x̂ − v_k‖₁: each of the 3 + 1 roundings is below 2⁻⁵² relative, in any
+/// mode, of terms bounded by ‖x̂ − v_k‖₁·(1 + 2⁻³⁰)) and the box (|m·(x − x̂)| ≤ Σ(hi − lo) for a
+/// unit m). Every margin term is rounded up and the bounds are rounded down.
+/// PRECONDITION: inside RoundingScope(upward).
+CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
+                                        const Triangle& t) noexcept;
+
+/// The plain bounds' parts that depend only on the box's y and z (shared by a row of cells along
+/// x, scan_convert.cpp): a_k = x̂ − v_k in y and z (x̂ = lo, rounded in the current mode), the
+/// width (hi − lo) in y plus z, ‖a_0‖₁ over y and z, and the linear forms' y and z terms. Each sum
+/// is y, z, then x; the same functions serve every caller, so the bounds are the same bits.
+struct PlainRow {
+  double a[3][2];
+  double width, span;
+  double dot[4];  // dir[0]·a_0 and dir[1 + k]·a_k over y and z
+};
+CEDAR_KERNEL void plain_row(const Vec<3>& lo, const Vec<3>& hi, const Triangle& t,
+                            PlainRow& r) noexcept {
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 2; ++i) r.a[k][i] = lo[i + 1] - t.v[static_cast<std::size_t>(k)][i + 1];
+  r.width = (hi[1] - lo[1]) + (hi[2] - lo[2]);
+  r.span = upward::fmax2(r.a[0][0], -r.a[0][0]) + upward::fmax2(r.a[0][1], -r.a[0][1]);
+  for (int j = 0; j < 4; ++j) {
+    const auto& d = t.dir[static_cast<std::size_t>(j)];
+    const auto& a = r.a[j == 0 ? 0 : j - 1];
+    r.dot[j] = d[1] * a[0] + d[2] * a[1];
   }
-  return sum;
+}
+
+/// The box's x part: a_k's x, the width and ‖a_0‖₁.
+struct PlainCell {
+  double ax[3];
+  double width, span;
+};
+CEDAR_KERNEL PlainCell plain_cell(const PlainRow& r, double lo, double hi,
+                                  const Triangle& t) noexcept {
+  PlainCell c;
+  for (int k = 0; k < 3; ++k) c.ax[k] = lo - t.v[static_cast<std::size_t>(k)][0];
+  c.width = r.width + (hi - lo);
+  c.span = r.span + upward::fmax2(c.ax[0], -c.ax[0]);
+  return c;
+}
+
+/// plane_bound_squared from the row and cell parts; q[k] gets edge plane k's plain value m_k·a_k
+/// (before the margin). PRECONDITION: t.planes.
+CEDAR_KERNEL double plane_bound_squared(const PlainRow& r, const PlainCell& c, const Triangle& t,
+                                        double (&q)[3]) noexcept {
+  const double margin = t.plane_mu * (c.span + t.plane_span) + c.width;
+  const auto& d = t.dir;
+  const double p = r.dot[0] + d[0][0] * c.ax[0];
+  const double h = upward::fmax2(upward::sub_down(upward::fmax2(p, -p), margin), 0.0);
+  double s = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    q[k] = r.dot[k + 1] + d[static_cast<std::size_t>(k + 1)][0] * c.ax[k];
+    s = upward::fmax2(s, upward::sub_down(q[k], margin));
+  }
+  return upward::add_down(upward::mul_down(h, h), upward::mul_down(s, s));
+}
+
+CEDAR_KERNEL double plane_bound_squared(const Vec<3>& lo, const Vec<3>& hi,
+                                        const Triangle& t) noexcept {
+  if (!t.planes) return 0.0;
+  PlainRow r;
+  plain_row(lo, hi, t, r);
+  double q[3];
+  return plane_bound_squared(r, plain_cell(r, lo[0], hi[0], t), t, q);
+}
+
+/// docs/mesh_import.md "Vertex bound": a lower bound of d(x, T) for every x in the box, exact (up
+/// to the margin) when x̂'s nearest point of T is v_k, or 0. For any unit u, d(x, T) ≥ u·x −
+/// max_j u·v_j (T's support function); with u = (x̂ − v_k)/r, r = ‖x̂ − v_k‖, that is r − max(0,
+/// (x̂ − v_k)·(v_j − v_k), j ≠ k)/r at x̂, and at most ‖x − x̂‖ ≤ Σ(hi − lo) less at x. It is used
+/// only when both plain dot products are ≤ 0 (x̂ in v_k's Voronoi region, up to rounding), as r
+/// less the margin 2⁻⁴⁶·(r + 2·plane_span) + Σ(hi − lo): the plain r is within 2⁻⁵⁰·r of the
+/// exact one, and each exact dot product within 5.0001·2⁻⁵²·r·‖v_j − v_k‖ of its plain value
+/// (five roundings below 2⁻⁵² relative: the two differences, the product and two sums), so
+/// max(0, ·)/r is below 2⁻⁴⁹·2·plane_span (‖v_j − v_k‖ ≤ 2·plane_span). Rounded up (the margin)
+/// and down (the bound); 0 when r² is below 2⁻¹⁰⁰⁰ or above 2¹⁰⁰⁰. PRECONDITION: t.planes,
+/// inside RoundingScope(upward).
+CEDAR_KERNEL double vertex_bound(const PlainRow& row, const PlainCell& c, const Triangle& t,
+                                 int k) noexcept {
+  const auto& a = row.a[k];
+  const double ax = c.ax[k];
+  const Vec<3>& v = t.v[static_cast<std::size_t>(k)];
+  const Vec<3>& next = t.v[static_cast<std::size_t>((k + 1) % 3)];
+  const Vec<3>& prev = t.v[static_cast<std::size_t>((k + 2) % 3)];
+  const double d1 = (a[0] * (next[1] - v[1]) + a[1] * (next[2] - v[2])) + ax * (next[0] - v[0]);
+  const double d2 = (a[0] * (prev[1] - v[1]) + a[1] * (prev[2] - v[2])) + ax * (prev[0] - v[0]);
+  if (upward::fmax2(d1, d2) > 0.0) return 0.0;
+  const double r2 = (a[0] * a[0] + a[1] * a[1]) + ax * ax;
+  // (No underflow above 2⁻¹⁰⁰⁰: r ≥ 2⁻⁵⁰⁰; and no overflow, which would make the margin ∞.)
+  if (!(r2 >= 0x1p-1000 && r2 <= 0x1p1000)) return 0.0;
+  const double r = upward::sqrt_up(r2);
+  const double margin = 0x1p-46 * (r + 2.0 * t.plane_span) + c.width;
+  return upward::sub_down(r, margin);
+}
+
+/// A closed CDR's term for triangles with planes (docs/mesh_import.md "Plain bound"): the
+/// largest of the plane bound's root and the vertex bounds of the vertices beyond one of whose
+/// edge planes x̂ lies (plain values > 0: x̂ in the face's prism is nearest to the face) — a lower
+/// bound of d(x, T) over the box, exact up to the margins wherever x̂'s nearest point of T lies
+/// (the face: |h|; an edge: √(h² + p_k²); a vertex: ‖x̂ − v_k‖). Returns some value ≥ enough when
+/// the bound is (the caller keeps the minimum over triangles). PRECONDITION: t.planes, inside
+/// RoundingScope(upward).
+CEDAR_KERNEL double plain_lower_bound(const PlainRow& row, double lo, double hi, const Triangle& t,
+                                      double enough) noexcept {
+  const PlainCell c = plain_cell(row, lo, hi, t);
+  double q[3];
+  const double planes = plane_bound_squared(row, c, t, q);
+  if (planes >= upward::mul_up(enough, enough)) return enough;
+  double best = upward::sqrt_down(planes);
+  // Vertex k lies on edges k and k − 1.
+  for (int k = 0; k < 3; ++k)
+    if (upward::fmax2(q[k], q[(k + 2) % 3]) > 0.0)
+      best = upward::fmax2(best, vertex_bound(row, c, t, k));
+  return best;
+}
+CEDAR_KERNEL double plain_lower_bound(const Vec<3>& lo, const Vec<3>& hi, const Triangle& t,
+                                      double enough) noexcept {
+  PlainRow row;
+  plain_row(lo, hi, t, row);
+  return plain_lower_bound(row, lo[0], hi[0], t, enough);
 }
 
 /// Enclosure of d(x, segment [a, b]) over x ∈ p: t = clamp((x − a)·e / e·e, 0, 1) lies in the
@@ -134,10 +276,11 @@ CEDAR_KERNEL Interval dot_hull(const Interval u[3], const Interval v[3]) noexcep
 }
 
 /// Enclosure of d(x, edge k) over x ∈ p, from the triangle's precomputed edge.
-CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) noexcept {
+CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, const Enclosure& c,
+                                    int k) noexcept {
   const Vec<3>& a = t.v[static_cast<std::size_t>(k)];
-  const auto& e = t.edge[static_cast<std::size_t>(k)];
-  const Interval ee = t.edge_length2[static_cast<std::size_t>(k)];
+  const auto& e = c.edge[static_cast<std::size_t>(k)];
+  const Interval ee = c.edge_length2[static_cast<std::size_t>(k)];
   Interval ap[3];
   Interval ape = point(0.0);
   for (int i = 0; i < 3; ++i) {
@@ -159,19 +302,19 @@ CEDAR_KERNEL Interval edge_distance(const IBox<3>& p, const Triangle& t, int k) 
 /// point of T then lies on such an edge (or on one of its ends), so the minimum over them is
 /// still a lower bound.
 CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle& t,
-                                               double enough) noexcept {
+                                               const Enclosure& c, double enough) noexcept {
   if (t.collinear) {
-    return upward::fmin2(upward::fmin2(edge_distance(p, t, 0).lo, edge_distance(p, t, 1).lo),
-                         edge_distance(p, t, 2).lo);
+    return upward::fmin2(upward::fmin2(edge_distance(p, t, c, 0).lo, edge_distance(p, t, c, 1).lo),
+                         edge_distance(p, t, c, 2).lo);
   }
-  if (!(t.normal_length.lo > 0.0)) {
+  if (!(c.normal_length.lo > 0.0)) {
     Vec<3> lo, hi;
     for (int i = 0; i < 3; ++i) lo[i] = p[i].lo, hi[i] = p[i].hi;
     return upward::sqrt_down(box_gap_squared(lo, hi, t.lo, t.hi));
   }
   Interval ap[3];
   for (int i = 0; i < 3; ++i) ap[i] = iv::sub(p[i], point(t.v[0][i]));
-  const double h = iv::abs(dot_hull(t.unit_normal.data(), ap)).lo;
+  const double h = iv::abs(dot_hull(c.unit_normal.data(), ap)).lo;
   if (h >= enough) return h;
   bool outside = false;
   std::array<bool, 3> maybe_negative{};
@@ -180,7 +323,7 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
     Interval up[3];
     for (int i = 0; i < 3; ++i) up[i] = iv::sub(p[i], point(u[i]));
     // ((v − u) × (x − u))·n = (n × (v − u))·(x − u), with n × (v − u) enclosed once (bvh.cpp).
-    const Interval side = dot_hull(t.side[static_cast<std::size_t>(k)].data(), up);
+    const Interval side = dot_hull(c.side[static_cast<std::size_t>(k)].data(), up);
     maybe_negative[static_cast<std::size_t>(k)] = side.lo < 0.0;
     outside = outside || side.hi < 0.0;
   }
@@ -188,7 +331,7 @@ CEDAR_KERNEL double point_triangle_lower_bound(const IBox<3>& p, const Triangle&
   double edges = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k)
     if (maybe_negative[static_cast<std::size_t>(k)])
-      edges = upward::fmin2(edges, edge_distance(p, t, k).lo);
+      edges = upward::fmin2(edges, edge_distance(p, t, c, k).lo);
   return upward::fmax2(h, edges);
 }
 

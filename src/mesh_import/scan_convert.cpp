@@ -66,6 +66,7 @@ struct Prism {
   bool valid = false;
   std::array<std::array<double, 3>, 5> g{};
   std::array<double, 5> c{};
+  std::array<double, 5> inverse{};  // 1 / g[k][0] (when |g[k][0]| ≥ 10⁻⁹)
 };
 
 // `slack`: the largest error allowed in a half-space's value at points within `span` of the
@@ -76,7 +77,7 @@ struct Prism {
 // prism: every cell of its grown box is evaluated.
 Prism prism_of(const Triangle& t, double span, double slack) {
   Prism p;
-  if (t.collinear || !(t.normal_length.lo > 0.0)) return p;
+  if (t.collinear || !t.nondegenerate) return p;
   double big = 0.0;
   for (const Vec<3>& v : t.v)
     for (int i = 0; i < 3; ++i) big = std::max(big, std::abs(v[i]));
@@ -120,6 +121,8 @@ Prism prism_of(const Triangle& t, double span, double slack) {
     p.g[static_cast<std::size_t>(k + 2)] = m;
     p.c[static_cast<std::size_t>(k + 2)] = dot(m, u);
   }
+  for (std::size_t k = 0; k < 5; ++k)
+    if (std::abs(p.g[k][0]) >= 1e-9) p.inverse[k] = 1.0 / p.g[k][0];
   p.valid = true;
   return p;
 }
@@ -137,7 +140,7 @@ bool prism_run(const Prism& p, double y, double z, double r, double x0, double x
       if (b + std::min(a * x0, a * x1) > r) return false;
       continue;
     }
-    const double bound = (r - b) / a;
+    const double bound = (r - b) * p.inverse[k];
     if (a > 0.0)
       xh = std::min(xh, bound);
     else
@@ -159,6 +162,7 @@ class Scanner {
       scale = std::max({scale, std::abs(frame_.origin[i]),
                         std::abs(frame_.origin[i] + frame_.sigma * double(frame_.size[i]))});
     margin_ = 0.015625 * frame_.sigma + 1e-9 * scale;
+    inverse_sigma_ = 1.0 / frame_.sigma;
     run_reach_ = s_.reach + margin_ + (s_.kind == Kind::tir ? 2.0 * frame_.sigma : 0.0);
     box_reach_ = run_reach_ + frame_.sigma;
     chunk_span_ = 2.0 * (kSide + 2) * frame_.sigma + 4.0 * box_reach_;
@@ -418,6 +422,15 @@ class Scanner {
       const auto& px = col.point[0];
       for (int z = b0[2]; z < b1[2]; ++z) {
         for (int y = b0[1]; y < b1[1]; ++y) {
+          Vec<3> lo, hi;
+          lo[1] = col.low[1][static_cast<std::size_t>(y)];
+          hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
+          lo[2] = col.low[2][static_cast<std::size_t>(z)];
+          hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
+          // The gap's and the plain bound's y and z parts, shared by the row (the same bits as
+          // box_gap_squared and plain_lower_bound of each cell's box).
+          const double gap_yz = box_gap_squared_yz(lo, hi, t.lo, t.hi);
+          if (gap_yz > reach2) continue;  // every cell's gap is at least this
           int x0 = b0[0], x1 = b1[0];
           if (prism.valid) {
             double xl, xh;
@@ -426,34 +439,55 @@ class Scanner {
                            px[static_cast<std::size_t>(x0)], px[static_cast<std::size_t>(x1 - 1)],
                            xl, xh))
               continue;
-            x0 = std::max(x0, static_cast<int>(std::lower_bound(px.begin(), px.begin() + x1, xl) -
-                                               px.begin()));
-            x1 = std::min(x1, static_cast<int>(std::upper_bound(px.begin(), px.begin() + x1, xh) -
-                                               px.begin()));
+            // The centres k with xl ≤ px[k] ≤ xh (as a binary search would find them): px[k]
+            // is within far less than a cell of origin + σ(base + k + ½), so one below the
+            // floor of the fractional index lies below the first such k (the first beyond) by
+            // at most four steps, which the loops take (px increases).
+            const auto guess = [&](double x) {
+              const double f = (x - frame_.origin[0]) * inverse_sigma_ - 1.5 - double(col.base[0]);
+              return static_cast<int>(std::floor(std::clamp(f, double(x0), double(x1))));
+            };
+            int k0 = guess(xl), k1 = guess(xh);
+            while (k0 < x1 && px[static_cast<std::size_t>(k0)] < xl) ++k0;
+            while (k1 < x1 && px[static_cast<std::size_t>(k1)] <= xh) ++k1;
+            x0 = k0;
+            x1 = k1;
           }
-          Vec<3> lo, hi;
-          lo[1] = col.low[1][static_cast<std::size_t>(y)];
-          hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
-          lo[2] = col.low[2][static_cast<std::size_t>(z)];
-          hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
+          const bool plain = s_.kind == Kind::cdr && t.planes;
+          PlainRow row{};
+          if (plain) plain_row(lo, hi, t, row);
           const int trow =
               (y / kTile) * kTilesPerSide + (z / kTile) * kTilesPerSide * kTilesPerSide;
           const int crow = (y % kTile) * kTile + (z % kTile) * kTile * kTile;
-          for (int x = x0; x < x1; ++x) {
-            lo[0] = col.low[0][static_cast<std::size_t>(x)];
-            hi[0] = col.high[0][static_cast<std::size_t>(x + 1)];
-            ++col.count.cells;
-            const double gap = box_gap_squared(lo, hi, t.lo, t.hi);
-            if (gap > reach2) continue;
-            double& acc = bound_of(col, trow + x / kTile)[crow + x % kTile];
-            if (!(acc > 0.0)) continue;
-            if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
-            ++col.count.distances;
-            IBox<3> box;
-            for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
-            double lb = point_triangle_lower_bound(box, t, acc);
-            if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
-            if (lb < acc) acc = limit_of(lb);
+          for (int x = x0; x < x1;) {
+            // One tile's cells of the row.
+            const int tile = x / kTile, end = std::min(x1, (tile + 1) * kTile);
+            double* bound = nullptr;  // made when a cell first needs it (bound_of)
+            for (; x < end; ++x) {
+              lo[0] = col.low[0][static_cast<std::size_t>(x)];
+              hi[0] = col.high[0][static_cast<std::size_t>(x + 1)];
+              ++col.count.cells;
+              const double gap = box_gap_squared_x(gap_yz, lo[0], hi[0], t.lo, t.hi);
+              if (gap > reach2) continue;
+              if (bound == nullptr) bound = bound_of(col, trow + tile);
+              double& acc = bound[crow + x % kTile];
+              if (!(acc > 0.0)) continue;
+              if (acc < kInf && gap >= upward::mul_up(acc, acc)) continue;
+              // A CDR's term, for a triangle with planes, is the plain bound instead of the
+              // interval kernel's (the same in mesh_to_image.cpp).
+              ++col.count.distances;
+              double lb;
+              if (plain) {
+                lb = plain_lower_bound(row, lo[0], hi[0], t, acc);
+                if (lb >= acc) continue;
+              } else {
+                IBox<3> box;
+                for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
+                lb = point_triangle_lower_bound(box, t, bvh_.enclosure(t), acc);
+              }
+              if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
+              if (lb < acc) acc = limit_of(lb);
+            }
           }
         }
       }
@@ -568,6 +602,7 @@ class Scanner {
   const ScanSetup& s_;
   const ConvertOptions& options_;
   double margin_ = 0.0, run_reach_ = 0.0, box_reach_ = 0.0, chunk_span_ = 0.0;
+  double inverse_sigma_ = 0.0;
 };
 
 }  // namespace

@@ -1953,17 +1953,46 @@ std::vector<std::byte> encode_native(const Cdr<n>& image, const std::string& nam
   return encode_any<n>(image, encoding_for(image, name), name, options);
 }
 
+namespace {
+
+/// Version 2 is written batch by batch of chunks through NativeStreamWriter (the same bytes as
+/// encode_native): building the whole file in memory first held the compressed chunks and the
+/// file's bytes at once, beside the image (issue 19: make's peak ≤ 1.5× the image). Version 1 is
+/// one zstd frame, built in memory.
+template <class Image>
+void write_native_file(const std::string& path, const Image& image,
+                       const NativeWriteOptions& options) {
+  constexpr int n = image_dimension<Image>;
+  if (options.version != 2) {
+    write_file_atomic(path, encode_native<n>(image, path, options));
+    return;
+  }
+  validate_image<n>(image, encoding_for(image, path), path);
+  NativeStreamWriter<Image> writer(path, image, options.exec);
+  const Index<n> counts = image.grid.chunk_counts();
+  std::int64_t total = 1;
+  for (int i = 0; i < n; ++i) total *= counts[i];
+  // Enough chunks per batch to keep every thread busy, and at most 256 compressed frames held
+  // at once (a band chunk's frame is a few KiB; a 64³ chunk holds at most 1 MiB of payload).
+  constexpr std::int64_t kBatch = 256;
+  for (std::int64_t first = 0; first < total; first += kBatch)
+    writer.append(image, first, std::min(total, first + kBatch));
+  writer.finish();
+}
+
+}  // namespace
+
 template <int n>
 void write_native(const std::string& path, const Bir<n>& image, const NativeWriteOptions& options) {
-  write_file_atomic(path, encode_native<n>(image, path, options));
+  write_native_file(path, image, options);
 }
 template <int n>
 void write_native(const std::string& path, const Tir<n>& image, const NativeWriteOptions& options) {
-  write_file_atomic(path, encode_native<n>(image, path, options));
+  write_native_file(path, image, options);
 }
 template <int n>
 void write_native(const std::string& path, const Cdr<n>& image, const NativeWriteOptions& options) {
-  write_file_atomic(path, encode_native<n>(image, path, options));
+  write_native_file(path, image, options);
 }
 
 AnyImage decode_native(std::span<const std::byte> bytes, const std::string& source_name,

@@ -26,9 +26,9 @@ void warn_about_vdb(const std::string& path, const Cdr<3>& cdr);
 /// reports afterwards (std::get). Building the AnyImage from a const image copied the whole grid
 /// and doubled the peak of make, make MESH and the operations (issue 19).
 template <class Image>
-requires(!std::is_same_v<std::decay_t<Image>, AnyImage> &&
-         !std::is_lvalue_reference_v<Image>) AnyImage
-    write_image_moved(const std::string& path, Image&& image, const ImageWriteOptions& options) {
+AnyImage write_image_moved(const std::string& path, Image&& image,
+                           const ImageWriteOptions& options) {
+  static_assert(!std::is_lvalue_reference_v<Image>, "the image is moved: pass it with std::move");
   AnyImage held(std::move(image));
   write_image(path, held, options);
   return held;

@@ -151,6 +151,7 @@ cedar_test(adaptive_mesh_test SOURCES mesh/adaptive_mesh_test.cpp LABELS release
 # SPEC §7, appendix A, Alg 10: Kuhn decomposition, mesh checks, BIR / TIR → BMR.
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)
+target_include_directories(check_mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/src)  # mesh/vertex_link.hpp
 cedar_test(bir_to_mesh_test SOURCES mesh/bir_to_mesh_test.cpp LONG)
 # Operations on images (issue 15).
 cedar_test(offset_test SOURCES operations/offset_test.cpp LONG)
@@ -319,7 +320,8 @@ foreach(t to_bir_test:ToBir.Dyadic* to_tir_test:ToTir.Dyadic*
           cdr_to_tir_test:CdrToTir.Dyadic*:CdrToTir.CorrectForTheExtreme*
           resample_test:Resample.DyadicBoundariesOnTheGrid2D:Resample.CorrectForTheExtreme*
           bir_to_cdr_test:BirToCdr.Dyadic*:BirToCdr.CorrectAndTightForItsShape3D
-          tir_to_cdr_test:TirToCdr.ExtremeShapesExactly*:TirToCdr.DyadicBoundariesOnTheGrid2D:TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D)
+          tir_to_cdr_test:TirToCdr.ExtremeShapesExactly*:TirToCdr.DyadicBoundariesOnTheGrid2D:TirToCdr.CorrectForTheExtremeShapesTheTirRepresents2D
+          cdr_to_mesh_test:CdrToMesh.KnownTopologies bir_to_mesh_test:BirToMesh.TestBall)
   string(FIND "${t}" ":" colon)
   string(SUBSTRING "${t}" 0 ${colon} exe)
   math(EXPR colon "${colon} + 1")
@@ -415,6 +417,9 @@ cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LI
 # docs/mesh_import.md "Scan conversion": the new path against the hierarchical one, cell by cell.
 cedar_test(scan_convert_test SOURCES mesh_import/scan_convert_test.cpp LONG LIBS ${GMPXX_LIBRARY})
 target_include_directories(scan_convert_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# docs/mesh_import.md "Plane bound": the plain-double prefilter's bound against exact distances.
+cedar_test(point_triangle_distance_test SOURCES mesh_import/point_triangle_distance_test.cpp LIBS ${GMPXX_LIBRARY})
+target_include_directories(point_triangle_distance_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(openvdb_903_test SOURCES mesh_import/openvdb_903_test.cpp LIBS cedar_openvdb ${GMPXX_LIBRARY})
 endif()
@@ -463,6 +468,9 @@ if(NOT CEDAR_SANITIZE)
   cedar_mutant_test(mesh_bound_test mesh/mesh_bound_test.cpp)
   target_link_libraries(mesh_bound_test_mutant PRIVATE ${GMPXX_LIBRARY})
   cedar_mutation(mesh_bound_test bound_vertices_only "MeshBound.TestBallEveryPointWithinTheBound")
+  add_test(NAME sabotage.none.mesh_bound_test COMMAND mesh_bound_test_mutant
+           --gtest_filter=MeshBound.TestBallEveryPointWithinTheBound)
+  set_tests_properties(sabotage.none.mesh_bound_test PROPERTIES LABELS "unit;sabotage")
 endif()
 
 # ---- CI budget: single tests that run in the release build only (docs/testing.md) ----

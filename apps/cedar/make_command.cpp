@@ -153,7 +153,7 @@ void make_chunks(const MakeArgs& a, const Shape<n>& shape, const Frame<n>& frame
   s.chunks_per_window = plan.window;
   s.dense_tiles = made->dense_tiles;
   s.largest_window_bytes = made->largest_window_bytes;
-  if (!plan.stream) warn_about_made<n>(a, made->model);
+  warn_about_made<n>(a, made->model);  // streamed too: the test needs only δ and σ
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   report<n>(a, made->model, made->stats, seconds, what, s);
@@ -192,16 +192,18 @@ void make(const Scene<n>& scene, const MakeArgs& a) {
     }
     return;
   }
-  const auto finish = [&](const auto& result, const std::string& what) {
+  const auto finish = [&](auto&& result, const std::string& what) {
     bar.finish();
     if (!result) return;  // cedar-mpi: another rank writes the image (make_hook.hpp)
-    const auto& made = *result;
-    write_image(a.output, made.image, image_write_options(options.exec.threads));
-    warn_about_output(a.output, made.image);
-    warn_about_made<n>(a, made.image);
+    using Image = std::decay_t<decltype(result->image)>;
+    const AnyImage held = write_image_moved(a.output, std::move(result->image),
+                                            image_write_options(options.exec.threads));
+    const Image& image = std::get<Image>(held);
+    warn_about_output(a.output, image);
+    warn_about_made<n>(a, image);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    report<n>(a, made.image, made.stats, seconds, what);
+    report<n>(a, image, result->stats, seconds, what);
   };
   if (a.kind == "cdr") {
     const Quant q = Quant::from_delta(delta, a.bits);

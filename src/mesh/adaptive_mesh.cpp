@@ -217,7 +217,11 @@ class Surface {
  public:
   Surface(const std::vector<V3>& vertices, const std::vector<Tri>& triangles, const V3& origin,
           double h)
-      : vertices_(vertices), triangles_(triangles), hash_(origin, h), h_(h) {
+      : vertices_(vertices),
+        triangles_(triangles),
+        hash_(origin, h),
+        h_(h),
+        seen_(triangles.size(), 0) {
     for (uint32_t t = 0; t < triangles_.size(); ++t) {
       V3 lo, hi;
       for (int i = 0; i < 3; ++i) {
@@ -235,7 +239,10 @@ class Surface {
     double best = std::numeric_limits<double>::infinity();
     V3 out = p;
     uint32_t best_t = kNone;
+    ++query_;  // a triangle listed in several cells of the box is measured once
     hash_.query(lo, hi, [&](uint32_t t) {
+      if (seen_[t] == query_) return;
+      seen_[t] = query_;
       const Tri& tr = triangles_[t];
       const V3 q = closest_on_triangle(p, vertices_[tr[0]], vertices_[tr[1]], vertices_[tr[2]]);
       const V3 d = sub(q, p);
@@ -252,6 +259,8 @@ class Surface {
   std::vector<Tri> triangles_;
   SpatialHash hash_;
   double h_;
+  mutable std::vector<uint64_t> seen_;  // the query a triangle was last measured in
+  mutable uint64_t query_ = 0;
 };
 
 /// The target of the certificate's decisions for an error E: (E − γ/16) / (1 + 1/16), a
@@ -302,6 +311,9 @@ class Adapter {
       progress(0.5 * (round + 1));
     }
     stats.flips += flip_pass();
+    stats.proposals += stats_.proposals;
+    stats.certificate_asked += stats_.certificate_asked;
+    stats.certified += stats_.certified;
   }
 
   Mesh<3> result() && {
@@ -372,6 +384,7 @@ class Adapter {
   /// be at least this; `must_raise`: and the new smallest angle above the old.
   bool acceptable(const Proposal& p, double angle_floor, double old_min, bool must_raise) {
     tick();
+    ++stats_.proposals;
 
     std::vector<std::array<V3, 3>> pts(p.added.size());
     double new_min = 180.0;
@@ -413,11 +426,10 @@ class Adapter {
                 .intersect)
           return false;
     }
-    // (4) the certificate, last: the most expensive. The moved vertex's own bound first: a
-    // triangle's bound covers its vertices, so a vertex above E rejects without the triangles.
-    if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
-    // The triangles' decisions, serially, stopping at the first that fails: the largest first
-    // (it is the likeliest to fail), ties by position in the proposal.
+    // (4) the certificate, last: the most expensive. The triangles' decisions, serially,
+    // stopping at the first that fails: the largest first (it is the likeliest to fail), ties by
+    // position in the proposal.
+    ++stats_.certificate_asked;
     std::vector<std::pair<double, size_t>> order(p.added.size());
     for (size_t k = 0; k < p.added.size(); ++k)
       order[k] = {-norm(normal(pts[k][0], pts[k][1], pts[k][2])), k};
@@ -425,7 +437,12 @@ class Adapter {
     std::vector<std::array<V3, 3>> ordered;
     ordered.reserve(order.size());
     for (const auto& [area, k] : order) ordered.push_back(pts[k]);
-    return field_.triangles_within(ordered, target_);
+    // The moved vertex's own bound first: a triangle's bound covers its vertices, so a vertex
+    // above E rejects without the triangles.
+    if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
+    const bool yes = field_.triangles_within(ordered, target_);
+    stats_.certified += yes ? 1 : 0;
+    return yes;
   }
 
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
@@ -722,6 +739,9 @@ class Adapter {
   uint64_t query_ = 0, change_ = 0;
   std::vector<uint32_t> scratch_;
   uint64_t ticks_ = 0;
+
+ public:
+  AdaptiveStats stats_;  // the proposal counters, copied out by run()
 };
 
 }  // namespace

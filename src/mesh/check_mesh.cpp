@@ -147,15 +147,22 @@ std::string simplex_text(const Mesh<n>& mesh, size_t s) {
 /// in faces and links, `usable` ones (also of non-zero finite measure) in the intersection test.
 struct SimplexClasses {
   std::vector<char> topological, usable;
+  /// Per block of kSimplexBlock simplices: the smallest and largest vertex of its topological
+  /// simplices (lo > hi for a block without any), so that the stars' passes visit only the
+  /// blocks that can reach a range of vertices.
+  std::vector<std::array<uint32_t, 2>> reach;
 };
 
-/// Step 1 for one simplex: its problem, if any, and its classes.
+/// Step 1 for one simplex: its problem, if any, and its classes. `t` and `p` are its terms and
+/// points (simplex_terms, which returned `in_range`; p is set when in range): its measure is
+/// t.area.
 template <int n>
-void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
+void classify_simplex(const Mesh<n>& mesh, size_t s, bool in_range, const SimplexTerms& t,
+                      const std::array<Vec<n>, n>& p, SimplexClasses& classes,
                       BlockProblems& problems) {
   using Simplex = typename Mesh<n>::Simplex;
   const Simplex& x = mesh.simplices[s];
-  if (!in_range<n>(mesh, x)) {
+  if (!in_range) {
     uint32_t bad = 0;
     for (const uint32_t v : x)
       if (v >= mesh.vertices.size()) bad = v;
@@ -165,14 +172,15 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
     });
     return;
   }
-  Simplex sorted = x;
-  std::sort(sorted.begin(), sorted.end());
-  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+  bool repeats = false;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      repeats = repeats || x[static_cast<size_t>(i)] == x[static_cast<size_t>(j)];
+  if (repeats) {
     problems.add(kDegenerate, [&] { return simplex_text<n>(mesh, s) + " repeats a vertex"; });
     return;
   }
   classes.topological[s] = 1;
-  const auto p = points_of<n>(mesh, x);
   bool fin = true;
   for (const auto& q : p) fin = fin && finite<n>(q);
   if (!fin) {
@@ -180,15 +188,20 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
                  [&] { return simplex_text<n>(mesh, s) + " has a non-finite coordinate"; });
     return;
   }
-  double longest = 0;
+  // The longest edge: √ of the largest squared length (√ is correctly rounded and monotone, so
+  // this is the largest of the edges' norms, bit for bit).
+  double longest_squared = 0;
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
-      Vec<n> d;
-      for (int a = 0; a < n; ++a)
-        d[a] = p[static_cast<size_t>(j)][a] - p[static_cast<size_t>(i)][a];
-      longest = std::max(longest, norm<n>(d));
+      double d2 = 0;
+      for (int a = 0; a < n; ++a) {
+        const double d = p[static_cast<size_t>(j)][a] - p[static_cast<size_t>(i)][a];
+        d2 += d * d;
+      }
+      longest_squared = std::max(longest_squared, d2);
     }
-  const double measure = norm<n>(cofactor_normal<n>(p)) / factorial(n - 1);
+  const double longest = std::sqrt(longest_squared);
+  const double measure = t.area;
   if (!std::isfinite(measure) || !(measure > kDegenerateRelative * std::pow(longest, n - 1))) {
     problems.add(kDegenerate, [&] {
       return simplex_text<n>(mesh, s) + " has " +
@@ -201,81 +214,194 @@ void classify_simplex(const Mesh<n>& mesh, size_t s, SimplexClasses& classes,
   if (!classes.usable.empty()) classes.usable[s] = 1;
 }
 
-/// Step 1: degenerate simplices, in parallel over blocks of simplices. `usable` is kept only
-/// when asked for (the intersection test), sparing a byte per simplex at the checks' peak.
+/// Step 1 and the measures (step 2) in one pass (issue 19: one read of each simplex's points and
+/// one cofactor normal for both): degenerate simplices, in parallel over blocks of simplices, and
+/// the sums of mesh_sums, bit for bit (sum_in_order). `usable` is kept only when asked for (the
+/// intersection test), sparing a byte per simplex at the checks' peak.
 template <int n>
 SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problems& problems,
-                                  bool keep_usable) {
+                                  bool keep_usable, MeshSums& sums) {
+  static_assert(kSimplexBlock == kSumPiece, "a block of problems is one piece of the sums");
   const size_t count = mesh.simplices.size();
-  SimplexClasses classes{std::vector<char>(count, 0),
-                         std::vector<char>(keep_usable ? count : 0, 0)};
+  SimplexClasses classes;  // zeros, first touched in parallel (resize_huge)
+  detail::resize_huge(classes.topological, count);
+  detail::resize_huge(classes.usable, keep_usable ? count : 0);
   std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
-  detail::parallel_chunks(static_cast<std::int64_t>(found.size()), exec, [&](std::int64_t b) {
-    const size_t first = static_cast<size_t>(b) * kSimplexBlock;
-    const size_t last = std::min(count, first + kSimplexBlock);
-    for (size_t s = first; s < last; ++s)
-      classify_simplex<n>(mesh, s, classes, found[static_cast<size_t>(b)]);
+  classes.reach.assign(found.size(), {std::numeric_limits<uint32_t>::max(), 0});
+  const Vec<n> c = bounding_centre<n>(mesh);
+  sums = sum_in_order<n>(count, [&](size_t b, size_t first, size_t last, SimplexTerms* terms) {
+    detail::throw_if_cancelled(exec);
+    std::array<Vec<n>, n> p;
+    auto& [lo, hi] = classes.reach[b];
+    for (size_t s = first; s < last; ++s) {
+      const bool in_range = simplex_terms<n>(mesh, s, c, p, terms[s]);
+      classify_simplex<n>(mesh, s, in_range, terms[s], p, classes, found[b]);
+      if (classes.topological[s])
+        for (const uint32_t v : mesh.simplices[s]) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+    }
   });
   for (BlockProblems& block : found) problems.absorb(block);
   return classes;
 }
 
-/// The star of every vertex: star[start[v] .. start[v + 1]) are the topological simplices on v,
-/// ascending. Built in parallel (counts and places by atomic increments, each vertex's list then
-/// sorted), so it is the same for any thread count.
-struct Stars {
-  std::vector<uint32_t> start, star;
+/// The stars of the vertices (the topological simplices on each), built a batch of vertices at a
+/// time (issue 19: all stars at once cost n·4 bytes per simplex at the checks' peak, as much as the
+/// simplices themselves). `start` holds the prefix sums of the star sizes over all vertices; a
+/// batch holds the stars of the vertices [first, last) in `star`, the star of v at star[start[v] −
+/// start[first] ..). Within a star the simplices are in no particular order when filled on several
+/// threads: what is computed from a star does not depend on it (the general path sorts a copy).
+/// Batches are whole blocks of vertices, chosen from the counts alone, so the same for any
+/// thread count.
+struct StarCounts {
+  std::vector<uint32_t> start;  // nv + 1
 };
 
+/// Which simplex blocks can reach each chunk of kOwnerChunk vertices (from the blocks' reach),
+/// when that is few: then each chunk's counts and stars are filled by one task scanning only
+/// those blocks, without atomic instructions (on two threads the atomic increments cost 3-4
+/// times the plain ones at 1/σ = 128). A mesh whose blocks reach most chunks (vertices numbered
+/// without locality) is `local` = false: its stars are filled per simplex block with atomics.
+struct OwnerPlan {
+  static constexpr size_t kOwnerChunk = size_t{1} << 17;  // the default chunk
+  size_t chunk = kOwnerChunk;
+  bool local = false;
+  std::vector<uint32_t> start, blocks;  // chunk k's blocks: blocks[start[k] .. start[k + 1])
+  size_t chunks = 0;
+};
+
+OwnerPlan owner_plan(const std::vector<std::array<uint32_t, 2>>& reach, size_t nv, size_t chunk) {
+  OwnerPlan plan;
+  if (chunk > 0) plan.chunk = chunk;
+  plan.chunks = block_count(nv, plan.chunk);
+  plan.start.assign(plan.chunks + 1, 0);
+  size_t visits = 0, used = 0;
+  for (const auto& [lo, hi] : reach) {
+    if (lo > hi) continue;
+    ++used;
+    visits += hi / plan.chunk - lo / plan.chunk + 1;
+  }
+  // Local: each block is visited by at most 4 chunks on average.
+  plan.local = visits <= 4 * used + plan.chunks;
+  if (!plan.local) return plan;
+  for (const auto& [lo, hi] : reach)
+    if (lo <= hi)
+      for (size_t k = lo / plan.chunk; k <= hi / plan.chunk; ++k) ++plan.start[k + 1];
+  for (size_t k = 0; k < plan.chunks; ++k) plan.start[k + 1] += plan.start[k];
+  plan.blocks.resize(visits);
+  std::vector<uint32_t> at(plan.start.begin(), plan.start.end() - 1);
+  for (size_t b = 0; b < reach.size(); ++b) {
+    const auto [lo, hi] = reach[b];
+    if (lo <= hi)
+      for (size_t k = lo / plan.chunk; k <= hi / plan.chunk; ++k)
+        plan.blocks[at[k]++] = static_cast<uint32_t>(b);
+  }
+  return plan;
+}
+
 template <int n>
-Stars vertex_stars(const Mesh<n>& mesh, const std::vector<char>& topological, const Exec& exec) {
+void for_each_corner(const Mesh<n>& mesh, const std::vector<char>& topological, std::int64_t b,
+                     auto&& per_corner) {
   const size_t count = mesh.simplices.size();
-  const size_t nv = mesh.vertices.size();
-  Stars st;
-  st.start.assign(nv + 1, 0);
-  const auto blocks = static_cast<std::int64_t>(block_count(count, kSimplexBlock));
-  const auto each_block = [&](std::int64_t b, auto&& per_vertex) {
-    const size_t first = static_cast<size_t>(b) * kSimplexBlock;
-    const size_t last = std::min(count, first + kSimplexBlock);
-    for (size_t s = first; s < last; ++s)
-      if (topological[s])
-        for (const uint32_t v : mesh.simplices[s]) per_vertex(v, static_cast<uint32_t>(s));
-  };
-  // On one thread the same counts and places without atomic instructions.
+  const size_t first = static_cast<size_t>(b) * kSimplexBlock;
+  const size_t last = std::min(count, first + kSimplexBlock);
+  for (size_t s = first; s < last; ++s)
+    if (topological[s])
+      for (const uint32_t v : mesh.simplices[s]) per_corner(v, static_cast<uint32_t>(s));
+}
+
+/// per_corner(v, s) for every corner v in [first, last) of every topological simplex s: by the
+/// owner plan (tasks own disjoint vertex ranges, plain writes) when the mesh is local; else over
+/// the simplex blocks that reach the range, in parallel, `atomic` telling per_corner to use atomic
+/// instructions (several threads may meet the same vertex).
+template <int n>
+void for_each_corner_in(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
+                        size_t first, size_t last, const Exec& exec, auto&& per_corner) {
+  if (first >= last) return;
   const bool serial = tbb::this_task_arena::max_concurrency() == 1;
-  detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
-    if (serial) {
-      each_block(b, [&](uint32_t v, uint32_t) { ++st.start[v + 1]; });
-      return;
-    }
-    each_block(b, [&](uint32_t v, uint32_t) {
-      std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_add(1, std::memory_order_relaxed);
+  if (plan.local) {
+    const size_t k0 = first / plan.chunk;
+    const size_t k1 = (last - 1) / plan.chunk + 1;
+    detail::parallel_chunks(static_cast<std::int64_t>(k1 - k0), exec, [&](std::int64_t i) {
+      const size_t k = k0 + static_cast<size_t>(i);
+      const size_t lo = std::max(first, k * plan.chunk);
+      const size_t hi = std::min(last, (k + 1) * plan.chunk);
+      for (uint32_t j = plan.start[k]; j < plan.start[k + 1]; ++j)
+        for_each_corner<n>(mesh, classes.topological, plan.blocks[j], [&](uint32_t v, uint32_t s) {
+          if (v >= lo && v < hi) per_corner(v, s, std::false_type{});
+        });
     });
-  });
-  for (size_t v = 0; v < nv; ++v) st.start[v + 1] += st.start[v];
-  detail::resize_huge(st.star, st.start[nv]);
-  // Fill downwards from each vertex's end: start[v + 1] ends at the start of v's list.
-  detail::parallel_chunks(blocks, exec, [&](std::int64_t b) {
-    if (serial) {
-      each_block(b, [&](uint32_t v, uint32_t s) { st.star[--st.start[v + 1]] = s; });
-      return;
-    }
-    each_block(b, [&](uint32_t v, uint32_t s) {
-      const uint32_t at =
-          std::atomic_ref<uint32_t>(st.start[v + 1]).fetch_sub(1, std::memory_order_relaxed);
-      st.star[at - 1] = s;
-    });
-  });
-  std::copy(st.start.begin() + 1, st.start.end(), st.start.begin());
-  st.start[nv] = static_cast<uint32_t>(st.star.size());
+    return;
+  }
   detail::parallel_chunks(
-      static_cast<std::int64_t>(block_count(nv, kVertexBlock)), exec, [&](std::int64_t b) {
-        const size_t first = static_cast<size_t>(b) * kVertexBlock;
-        const size_t last = std::min(nv, first + kVertexBlock);
-        for (size_t v = first; v < last; ++v)
-          std::sort(st.star.begin() + st.start[v], st.star.begin() + st.start[v + 1]);
+      static_cast<std::int64_t>(classes.reach.size()), exec, [&](std::int64_t b) {
+        const auto [lo, hi] = classes.reach[static_cast<size_t>(b)];
+        if (lo > hi || hi < first || lo >= last) return;
+        for_each_corner<n>(mesh, classes.topological, b, [&](uint32_t v, uint32_t s) {
+          if (v < first || v >= last) return;
+          if (serial)
+            per_corner(v, s, std::false_type{});
+          else
+            per_corner(v, s, std::true_type{});
+        });
       });
-  return st;
+}
+
+/// Adds one to x, atomically when Atomic is true.
+template <class Atomic>
+uint32_t post_increment(uint32_t& x, Atomic) {
+  if constexpr (Atomic::value)
+    return std::atomic_ref<uint32_t>(x).fetch_add(1, std::memory_order_relaxed);
+  else
+    return x++;
+}
+
+template <int n>
+StarCounts star_counts(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
+                       const Exec& exec) {
+  const size_t nv = mesh.vertices.size();
+  StarCounts c;
+  detail::resize_huge(c.start, nv + 1);  // zeros, first touched in parallel
+  for_each_corner_in<n>(mesh, classes, plan, 0, nv, exec, [&](uint32_t v, uint32_t, auto atomic) {
+    (void)post_increment(c.start[v + 1], atomic);
+  });
+  for (size_t v = 0; v < nv; ++v) c.start[v + 1] += c.start[v];
+  return c;
+}
+
+/// The batches: [first, last) vertex ranges of whole vertex blocks, each holding at most
+/// `budget` star entries unless one block alone has more.
+std::vector<std::array<size_t, 2>> star_batches(const StarCounts& c, size_t budget) {
+  const size_t nv = c.start.size() - 1;
+  std::vector<std::array<size_t, 2>> batches;
+  size_t first = 0;
+  while (first < nv) {
+    size_t last = std::min(nv, first + kVertexBlock);
+    while (last < nv) {
+      const size_t next = std::min(nv, last + kVertexBlock);
+      if (c.start[next] - c.start[first] > budget) break;
+      last = next;
+    }
+    batches.push_back({first, last});
+    first = last;
+  }
+  return batches;
+}
+
+/// Fills `star` with the stars of the vertices [first, last) (star is sized to hold them).
+template <int n>
+void fill_stars(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
+                const StarCounts& c, size_t first, size_t last, std::vector<uint32_t>& cursor,
+                std::vector<uint32_t>& star, const Exec& exec) {
+  const uint32_t base = c.start[first];
+  cursor.resize(last - first);
+  for (size_t v = first; v < last; ++v) cursor[v - first] = c.start[v] - base;
+  for_each_corner_in<n>(mesh, classes, plan, first, last, exec,
+                        [&](uint32_t v, uint32_t s, auto atomic) {
+                          star[post_increment(cursor[v - first], atomic)] = s;
+                        });
 }
 
 /// What the pass over the vertices finds in one block of vertices.
@@ -420,6 +546,47 @@ std::int64_t edges_above(const Mesh<n>& mesh, uint32_t v, std::span<const uint32
   return static_cast<std::int64_t>(std::unique(ends.begin(), ends.end()) - ends.begin());
 }
 
+/// Steps 3 and 4 at a 3-D vertex v in the common case, without sorting or allocating (issue 19):
+/// write each triangle of v's star as (v, a, b) in its cyclic order. When the maps a → b form one
+/// cycle through k ≥ 3 link vertices, each link vertex w is `a` of exactly one triangle and `b` of
+/// exactly one other, so the edge (v, w) is on exactly two triangles that induce opposite
+/// orientations on it (closed, oriented), and the link is a single circle (k distinct edges, each
+/// vertex on two, connected): v is a manifold vertex and no problem is found at it. Returns the
+/// number of edges (v, w) with w > v (the faces match_faces_at counts at v), or −1 when the star is
+/// not such a cycle (then the general path decides and words the problems).
+std::int64_t regular_vertex_faces(const Mesh<3>& mesh, uint32_t v, std::span<const uint32_t> star) {
+  constexpr size_t kMost = 32;
+  const size_t k = star.size();
+  if (k < 3 || k > kMost) return -1;
+  std::array<uint32_t, kMost> from, to;
+  std::int64_t above = 0;
+  for (size_t i = 0; i < k; ++i) {
+    const auto& x = mesh.simplices[star[i]];
+    const int j = x[0] == v ? 0 : x[1] == v ? 1 : 2;
+    from[i] = x[static_cast<size_t>((j + 1) % 3)];
+    to[i] = x[static_cast<size_t>((j + 2) % 3)];
+    above += from[i] > v;
+  }
+  // Walk i → the one i' with from[i'] = to[i], k steps from triangle 0, each to a triangle not
+  // yet visited but the last, which must be triangle 0: then i → i' is one cycle through all k.
+  // (Every index is reached as some i', so a value repeated in `from` would be met twice.)
+  std::uint64_t visited = 1;
+  size_t at = 0;
+  for (size_t step = 1; step <= k; ++step) {
+    size_t next = kMost, found = 0;
+    for (size_t i = 0; i < k; ++i)
+      if (from[i] == to[at]) {
+        next = i;
+        ++found;
+      }
+    if (found != 1) return -1;
+    if (step < k ? (visited >> next & 1) != 0 : next != 0) return -1;
+    visited |= std::uint64_t{1} << next;
+    at = next;
+  }
+  return above;
+}
+
 /// What steps 3 to 5 need from the pass over the vertices.
 struct VertexFacts {
   std::int64_t distinct_faces = 0, distinct_edges = 0, used = 0;
@@ -428,32 +595,63 @@ struct VertexFacts {
 /// Steps 3 and 4 (and 4-D's edge count), in parallel over blocks of vertices; the problems are
 /// absorbed faces first, then links, each in vertex order.
 template <int n>
-VertexFacts check_vertices(const Mesh<n>& mesh, const std::vector<char>& topological,
-                           const Exec& exec, Problems& problems, std::vector<std::string>& notes) {
+VertexFacts check_vertices(const Mesh<n>& mesh, const SimplexClasses& classes, const Exec& exec,
+                           Problems& problems, std::vector<std::string>& notes, size_t star_budget,
+                           size_t owner_chunk) {
   const size_t nv = mesh.vertices.size();
-  const Stars st = vertex_stars<n>(mesh, topological, exec);
+  const OwnerPlan plan = owner_plan(classes.reach, nv, owner_chunk);
+  const StarCounts counts = star_counts<n>(mesh, classes, plan, exec);
+  const size_t entries = counts.start[nv];
+  // A batch's stars take at most a quarter of the simplices' memory (n·4 bytes each), and no
+  // batching below 2²³ entries (32 MiB).
+  const size_t budget =
+      star_budget > 0 ? star_budget : std::max(size_t{1} << 23, (entries + 3) / 4);
   std::vector<VertexBlock<n>> blocks(block_count(nv, kVertexBlock));
-  detail::parallel_chunks(static_cast<std::int64_t>(blocks.size()), exec, [&](std::int64_t b) {
-    VertexBlock<n>& out = blocks[static_cast<size_t>(b)];
-    std::vector<FaceUse> uses;
-    std::vector<std::array<uint32_t, n - 1>> link;
-    std::vector<uint32_t> ends;
-    const size_t first = static_cast<size_t>(b) * kVertexBlock;
-    const size_t last = std::min(nv, first + kVertexBlock);
-    for (size_t v = first; v < last; ++v) {
-      const std::span<const uint32_t> star(st.star.data() + st.start[v],
-                                           st.start[v + 1] - st.start[v]);
-      if (star.empty()) {
-        if (out.unused++ == 0) out.first_unused = static_cast<uint32_t>(v);
-        continue;
+  std::vector<uint32_t> star, cursor;
+  const std::vector<std::array<size_t, 2>> batches = star_batches(counts, budget);
+  size_t most = 1;  // the largest batch: star is allocated once
+  for (const auto& [first, last] : batches)
+    most = std::max<size_t>(most, counts.start[last] - counts.start[first]);
+  detail::resize_huge(star, most);
+  for (const auto& [batch_first, batch_last] : batches) {
+    fill_stars<n>(mesh, classes, plan, counts, batch_first, batch_last, cursor, star, exec);
+    const uint32_t base = counts.start[batch_first];
+    const auto first_block = static_cast<std::int64_t>(batch_first / kVertexBlock);
+    const auto batch_blocks =
+        static_cast<std::int64_t>(block_count(batch_last - batch_first, kVertexBlock));
+    detail::parallel_chunks(batch_blocks, exec, [&](std::int64_t k) {
+      const std::int64_t b = first_block + k;
+      VertexBlock<n>& out = blocks[static_cast<size_t>(b)];
+      std::vector<FaceUse> uses;
+      std::vector<std::array<uint32_t, n - 1>> link;
+      std::vector<uint32_t> ends, sorted;
+      const size_t first = static_cast<size_t>(b) * kVertexBlock;
+      const size_t last = std::min(nv, first + kVertexBlock);
+      for (size_t v = first; v < last; ++v) {
+        const std::span<const uint32_t> star_of(star.data() + (counts.start[v] - base),
+                                                counts.start[v + 1] - counts.start[v]);
+        if (star_of.empty()) {
+          if (out.unused++ == 0) out.first_unused = static_cast<uint32_t>(v);
+          continue;
+        }
+        ++out.used;
+        const auto u = static_cast<uint32_t>(v);
+        if constexpr (n == 3) {
+          const std::int64_t faces = regular_vertex_faces(mesh, u, star_of);
+          if (faces >= 0) {
+            out.distinct_faces += faces;
+            continue;
+          }
+        }
+        // The general path, on the star in ascending order (what its messages were worded on).
+        sorted.assign(star_of.begin(), star_of.end());
+        std::sort(sorted.begin(), sorted.end());
+        match_faces_at<n>(mesh, u, sorted, uses, out);
+        check_link_at<n>(mesh, u, sorted, link, out);
+        if constexpr (n == 4) out.distinct_edges += edges_above<n>(mesh, u, sorted, ends);
       }
-      ++out.used;
-      const auto u = static_cast<uint32_t>(v);
-      match_faces_at<n>(mesh, u, star, uses, out);
-      check_link_at<n>(mesh, u, star, link, out);
-      if constexpr (n == 4) out.distinct_edges += edges_above<n>(mesh, u, star, ends);
-    }
-  });
+    });
+  }
   VertexFacts facts;
   std::int64_t unused = 0;
   uint32_t first_unused = 0;
@@ -514,25 +712,26 @@ std::int64_t report_self_intersections(const Mesh<3>& mesh, const std::vector<ch
 }
 
 template <int n>
-MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& options,
+                               size_t star_budget, size_t owner_chunk) {
   MeshReport r;
   r.vertices = static_cast<std::int64_t>(mesh.vertices.size());
   r.simplices = static_cast<std::int64_t>(mesh.simplices.size());
   Problems problems(r.problems);
 
-  const SimplexClasses classes =
-      classify_simplices<n>(mesh, options.exec, problems, n == 3 && options.self_intersections);
+  MeshSums sums;
+  const SimplexClasses classes = classify_simplices<n>(mesh, options.exec, problems,
+                                                       n == 3 && options.self_intersections, sums);
   r.degenerate = problems.count(kDegenerate);
   problems.more(kDegenerate, std::string("degenerate ") + simplices_noun<n>());
 
-  const MeshSums sums = mesh_sums<n>(mesh, true, true);
   r.area = sums.area;
   r.volume = sums.volume;
 
   // Steps 3 and 4 with their problems in that order, then the notes.
   std::vector<std::string> notes;
   const VertexFacts facts =
-      check_vertices<n>(mesh, classes.topological, options.exec, problems, notes);
+      check_vertices<n>(mesh, classes, options.exec, problems, notes, star_budget, owner_chunk);
   r.open_faces = problems.count(kOpen);
   r.misoriented_faces = problems.count(kMisoriented);
   r.nonmanifold_vertices = problems.count(kNonmanifold);
@@ -555,16 +754,32 @@ MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& opti
 
 }  // namespace
 
+namespace mesh_detail {
+
 template <int n>
-MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+MeshReport check_mesh_with_star_budget(const Mesh<n>& mesh, const MeshCheckOptions& options,
+                                       size_t star_budget, size_t owner_chunk) {
   // The steps honour cancellation; progress is not reported (each step would restart it).
   MeshCheckOptions quiet = options;
   quiet.exec.progress = nullptr;
-  return detail::in_arena(options.exec, [&] { return check_mesh_in_arena<n>(mesh, quiet); });
+  return detail::in_arena(
+      options.exec, [&] { return check_mesh_in_arena<n>(mesh, quiet, star_budget, owner_chunk); });
 }
 
-template MeshReport check_mesh<2>(const Mesh<2>&, const MeshCheckOptions&);
-template MeshReport check_mesh<3>(const Mesh<3>&, const MeshCheckOptions&);
-template MeshReport check_mesh<4>(const Mesh<4>&, const MeshCheckOptions&);
+}  // namespace mesh_detail
+
+template <int n>
+MeshReport check_mesh(const Mesh<n>& mesh, const MeshCheckOptions& options) {
+  return check_mesh_with_star_budget<n>(mesh, options, 0, 0);
+}
+
+#define CEDAR_CHECK_MESH_INSTANTIATE(n)                                       \
+  template MeshReport check_mesh<n>(const Mesh<n>&, const MeshCheckOptions&); \
+  template MeshReport mesh_detail::check_mesh_with_star_budget<n>(            \
+      const Mesh<n>&, const MeshCheckOptions&, size_t, size_t);
+CEDAR_CHECK_MESH_INSTANTIATE(2)
+CEDAR_CHECK_MESH_INSTANTIATE(3)
+CEDAR_CHECK_MESH_INSTANTIATE(4)
+#undef CEDAR_CHECK_MESH_INSTANTIATE
 
 }  // namespace cedar

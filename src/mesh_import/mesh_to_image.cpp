@@ -220,9 +220,14 @@ class MeshRasterizer {
         const std::size_t i = order(j);
         if (best < kInf && gaps[i] >= upward::mul_up(best, best)) continue;
         ++count.distances;
-        // The box gap bounds the distance too: the larger of the two is the cell's term, the
-        // same in scan_convert.cpp (so that both paths take the same minimum).
-        double lb = mesh_import::point_triangle_lower_bound(box, tris[cand[i]], best);
+        // A CDR's bound of a triangle with planes is the plain one (point_triangle_distance.hpp),
+        // the others' the interval kernel's. The box gap bounds the distance too: the larger is
+        // the cell's term, the same in scan_convert.cpp (so that both paths take the same
+        // minimum).
+        const Triangle& t = tris[cand[i]];
+        double lb = p_.kind == Kind::cdr && t.planes
+                        ? mesh_import::plain_lower_bound(lo, hi, t, best)
+                        : mesh_import::point_triangle_lower_bound(box, t, bvh_.enclosure(t), best);
         if (lb < best && gaps[i] > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gaps[i]));
         best = upward::fmin2(best, lb);
       }
@@ -518,7 +523,8 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
   // triangle box is on one side). Thickened: T beyond that.
   p.reach = margin;
   p.cap = p.kind == Kind::cdr ? claim : kInf;
-  const Bvh bvh(mesh);
+  // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
+  const Bvh bvh(mesh, p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
   MeshConverted<Image> result{std::move(image), {}};
   result.stats.triangles = static_cast<std::int64_t>(mesh.simplices.size());
   result.image.frame = frame;

@@ -21,18 +21,41 @@ std::int64_t linear(const Index<n>& p, const Index<n>& size) {
   return k;
 }
 
+/// The value width of a test's round r (1, 2 and 4 bytes in turn) and the largest value stored
+/// at a width.
+int width_of_round(int round) {
+  return round % 3 == 0 ? 1 : round % 3 == 1 ? 2 : 4;
+}
+std::int32_t limit_of_width(int width) {
+  return width == 1 ? 127 : width == 2 ? 32767 : 2147483647;
+}
+
+/// A random grid size of 1..max_side cells per axis.
+template <int n, class Rng>
+Index<n> random_size(Rng& rng, std::int64_t max_side) {
+  Index<n> size;
+  for (int i = 0; i < n; ++i)
+    size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+  return size;
+}
+
+/// Whether tile t of chunk c lies in a grid of `tiles` tiles per axis.
+template <int n>
+bool tile_in_grid(const Index<n>& c, int t, const Index<n>& tiles) {
+  for (int i = 0; i < n; ++i)
+    if (c[i] * 8 + ((t >> (3 * i)) & 7) >= tiles[i]) return false;
+  return true;
+}
+
 template <int n>
 void check_against_dense(std::uint64_t salt, std::int64_t max_side, int width) {
   auto rng = test::rng_for(salt);
   SCOPED_TRACE(test::seed_note());
   for (int round = 0; round < 10; ++round) {
-    Index<n> size;
+    const Index<n> size = random_size<n>(rng, max_side);
     std::int64_t cells = 1;
-    for (int i = 0; i < n; ++i) {
-      size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
-      cells *= size[i];
-    }
-    const std::int32_t limit = width == 1 ? 127 : width == 2 ? 32767 : 2147483647;
+    for (int i = 0; i < n; ++i) cells *= size[i];
+    const std::int32_t limit = limit_of_width(width);
     const std::int32_t fill = static_cast<std::int32_t>(rng() % 3) - 1;
     Grid<n> grid(size, width, fill);
     std::vector<std::int32_t> dense(static_cast<std::size_t>(cells), fill);
@@ -177,11 +200,9 @@ void stored_form_matches_set_values(std::uint64_t salt, std::int64_t max_side) {
   auto rng = test::rng_for(salt);
   SCOPED_TRACE(test::seed_note());
   for (int round = 0; round < 6; ++round) {
-    const int width = round % 3 == 0 ? 1 : round % 3 == 1 ? 2 : 4;
-    const std::int32_t limit = width == 1 ? 127 : width == 2 ? 32767 : 2147483647;
-    Index<n> size;
-    for (int i = 0; i < n; ++i)
-      size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+    const int width = width_of_round(round);
+    const std::int32_t limit = limit_of_width(width);
+    const Index<n> size = random_size<n>(rng, max_side);
     const std::int32_t fill = static_cast<std::int32_t>(rng() % 5) - 2;
     // Four grids of the same tiles: by set_values (the reference), by set_stored (padding
     // garbage), by begin_stored / end_stored, and by one reused builder installed by copy.
@@ -203,9 +224,7 @@ void stored_form_matches_set_values(std::uint64_t salt, std::int64_t max_side) {
       if (rng() % 4 == 0) b.reserve_dense(static_cast<int>(rng() % 8));
       const Index<n> tiles = ref.tile_counts();
       for (int t = 0; t < G::kTilesPerChunk; ++t) {
-        bool inside = true;
-        for (int i = 0; i < n; ++i) inside = inside && c[i] * 8 + ((t >> (3 * i)) & 7) < tiles[i];
-        if (!inside || rng() % 3 == 0) continue;  // some tiles keep the fill
+        if (!tile_in_grid<n>(c, t, tiles) || rng() % 3 == 0) continue;  // some tiles keep the fill
         std::array<std::uint8_t, G::kTileCells> mask;
         ref.in_grid_mask(c, t, mask);
         bool whole = true;
@@ -326,11 +345,9 @@ void read_box_matches_get(std::uint64_t salt, std::int64_t max_side) {
   auto rng = test::rng_for(salt);
   SCOPED_TRACE(test::seed_note());
   for (int round = 0; round < 9; ++round) {
-    const int width = round % 3 == 0 ? 1 : round % 3 == 1 ? 2 : 4;
-    const std::int32_t limit = width == 1 ? 127 : width == 2 ? 32767 : 2147483647;
-    Index<n> size;
-    for (int i = 0; i < n; ++i)
-      size[i] = 1 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(max_side));
+    const int width = width_of_round(round);
+    const std::int32_t limit = limit_of_width(width);
+    const Index<n> size = random_size<n>(rng, max_side);
     ImageBase<n> image;
     image.surround = static_cast<std::int32_t>(rng() % 7) - 3;
     image.grid = G(size, width, 1);
@@ -343,9 +360,7 @@ void read_box_matches_get(std::uint64_t salt, std::int64_t max_side) {
       if (rng() % 4 == 0) continue;  // a uniform chunk
       auto b = image.grid.chunk_builder(static_cast<std::int32_t>(rng() % 5) - 2);
       for (int t = 0; t < G::kTilesPerChunk; ++t) {
-        bool inside = true;
-        for (int i = 0; i < n; ++i) inside = inside && c[i] * 8 + ((t >> (3 * i)) & 7) < tiles[i];
-        if (!inside || rng() % 3 == 0) continue;
+        if (!tile_in_grid<n>(c, t, tiles) || rng() % 3 == 0) continue;
         std::array<std::uint8_t, G::kTileCells> mask;
         image.grid.in_grid_mask(c, t, mask);
         b.set_values(t, random_tile(rng, G::kTileCells, limit), mask);

@@ -79,6 +79,17 @@ class ByteWriter {
   std::vector<std::byte> out_;
 };
 
+/// The bytes of a piecewise encoder (the mesh writers stream pieces to their files; encode_obj,
+/// encode_ply and encode_stl collect them): `encode(put)` calls put(piece) in order.
+template <class Encode>
+std::vector<std::byte> collect_pieces(Encode&& encode, std::size_t reserve = 0) {
+  std::vector<std::byte> out;
+  out.reserve(reserve);
+  encode(
+      [&](std::span<const std::byte> piece) { out.insert(out.end(), piece.begin(), piece.end()); });
+  return out;
+}
+
 /// The shortest decimal that reads back as the same double, "-0" for −0.
 inline void append_number(std::string& out, double x) {
   char buf[32];

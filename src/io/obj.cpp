@@ -72,11 +72,7 @@ void encode_obj_pieces(const Mesh<n>& mesh, const std::string& name, Put&& put) 
 
 template <int n>
 std::vector<std::byte> encode_obj(const Mesh<n>& mesh, const std::string& name) {
-  std::vector<std::byte> bytes;
-  encode_obj_pieces<n>(mesh, name, [&](std::span<const std::byte> piece) {
-    bytes.insert(bytes.end(), piece.begin(), piece.end());
-  });
-  return bytes;
+  return io_detail::collect_pieces([&](const auto& put) { encode_obj_pieces<n>(mesh, name, put); });
 }
 
 template <int n>

@@ -653,11 +653,7 @@ void encode_ply_pieces(const Mesh<n>& mesh, const std::string& name, Put&& put) 
 
 template <int n>
 std::vector<std::byte> encode_ply(const Mesh<n>& mesh, const std::string& name) {
-  std::vector<std::byte> out;
-  encode_ply_pieces<n>(mesh, name, [&](std::span<const std::byte> piece) {
-    out.insert(out.end(), piece.begin(), piece.end());
-  });
-  return out;
+  return io_detail::collect_pieces([&](const auto& put) { encode_ply_pieces<n>(mesh, name, put); });
 }
 
 template <int n>

@@ -265,12 +265,8 @@ void encode_stl_pieces(const Mesh<3>& mesh, const std::string& name, Put&& put) 
 }  // namespace
 
 std::vector<std::byte> encode_stl(const Mesh<3>& mesh, const std::string& name) {
-  std::vector<std::byte> out;
-  out.reserve(kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
-  encode_stl_pieces(mesh, name, [&](std::span<const std::byte> piece) {
-    out.insert(out.end(), piece.begin(), piece.end());
-  });
-  return out;
+  return io_detail::collect_pieces([&](const auto& put) { encode_stl_pieces(mesh, name, put); },
+                                   kHeaderBytes + 4 + kTriangleBytes * mesh.simplices.size());
 }
 
 Mesh<3> decode_stl(std::span<const std::byte> bytes, const std::string& source_name) {

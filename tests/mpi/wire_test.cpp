@@ -248,6 +248,17 @@ std::string error_of(F&& f) {
   return "";
 }
 
+/// Every proper prefix of a good message fails to decode; returns the error of the message with
+/// one byte more, for the caller to match.
+template <class Err>
+std::string prefixes_fail_and_longer_error(const Bytes& good, const Err& err) {
+  for (std::size_t k = 0; k < good.size(); ++k)
+    EXPECT_NE(err(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(k))), "") << k;
+  Bytes longer = good;
+  longer.push_back(std::byte{0});
+  return err(longer);
+}
+
 TEST(Wire, FramesRoundTripAndRejectCorruption) {
   Cdr<2> im;  // chunk 0 tiled (a dense tile), chunk 1 uniform at the surround
   im.frame = Frame<2>::make(0.5, {0.0, 0.0}, {70, 9});
@@ -361,11 +372,7 @@ TEST(Wire, AssignRoundTripsAndRejectsCorruption) {
     return x;
   };
   const auto err = [](const Bytes& x) { return error_of([&] { decode_assign(x); }); };
-  for (std::size_t k = 0; k < good.size(); ++k)
-    EXPECT_NE(err(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(k))), "") << k;
-  Bytes longer = good;
-  longer.push_back(std::byte{0});
-  EXPECT_NE(err(longer).find("must be 24 bytes"), std::string::npos);
+  EXPECT_NE(prefixes_fail_and_longer_error(good, err).find("must be 24 bytes"), std::string::npos);
   EXPECT_NE(err(with(good, 4, 3)).find("kind: must be 0 (unit), 1 (window over) or 2 (stop)"),
             std::string::npos);
   EXPECT_NE(err(with(good, 15, 0x80)).find("first: must be >= 0"), std::string::npos);
@@ -443,11 +450,8 @@ TEST(Wire, CheckPartsRoundTripAndRejectCorruption) {
   one.parts[1].worst.emplace_back(1.5, CellReport{{1, 2}, {0.5, 1.5}, -3, -1.5, "why"});
   const Bytes good = encode_check_parts(one);
   const auto err = [](const Bytes& x) { return error_of([&] { decode_check_parts(x); }); };
-  for (std::size_t k = 0; k < good.size(); ++k)
-    EXPECT_NE(err(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(k))), "") << k;
-  Bytes longer = good;
-  longer.push_back(std::byte{0});
-  EXPECT_NE(err(longer).find("bytes after the end"), std::string::npos);
+  EXPECT_NE(prefixes_fail_and_longer_error(good, err).find("bytes after the end"),
+            std::string::npos);
   const auto field = [&](CheckParts c, const auto& change) {
     change(c);
     return err(encode_check_parts(c));

@@ -105,6 +105,16 @@ Grid<2> sample() {
   return g;
 }
 
+/// A random corruption of a good message: one to three bytes flipped, and a quarter of the
+/// time truncated at a random length.
+template <class Rng>
+Bytes corrupted(Bytes m, Rng& rng) {
+  const int flips = 1 + static_cast<int>(rng() % 3);
+  for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
+  if (rng() % 4 == 0) m.resize(rng() % m.size());
+  return m;
+}
+
 std::string decode_error(const Bytes& message, const Grid<2>& grid) {
   try {
     decode_chunk<2>(message, grid, -7, {-7, 7});
@@ -171,10 +181,7 @@ TEST(Wire, RandomCorruptionsNeverCrashTheChunkDecoder) {
   const Bytes tiled = encode_chunk<2>(g, 0);
   int rejected = 0;
   for (int k = 0; k < 2000; ++k) {
-    Bytes m = tiled;
-    const int flips = 1 + static_cast<int>(rng() % 3);
-    for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
-    if (rng() % 4 == 0) m.resize(rng() % m.size());
+    const Bytes m = corrupted(tiled, rng);
     rejected += !decode_error(m, g).empty();  // throws cedar::Error or decodes: never crashes
   }
   EXPECT_GT(rejected, 1000);  // most corruptions hit a field the decoder checks
@@ -488,10 +495,7 @@ TEST(Wire, CheckPartsRoundTripAndRejectCorruption) {
   EXPECT_NE(err(huge).find("parts cannot fit"), std::string::npos);
   int rejected = 0;
   for (int k = 0; k < 2000; ++k) {
-    Bytes m = good;
-    const int flips = 1 + static_cast<int>(rng() % 3);
-    for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
-    if (rng() % 4 == 0) m.resize(rng() % m.size());
+    const Bytes m = corrupted(good, rng);
     rejected += !err(m).empty();
   }
   EXPECT_GT(rejected, 500);
@@ -511,10 +515,7 @@ TEST(Wire, RandomCorruptionsNeverCrashTheFramesDecoder) {
   const Bytes good = encode_frames(frames);
   int rejected = 0;
   for (int k = 0; k < 2000; ++k) {
-    Bytes m = good;
-    const int flips = 1 + static_cast<int>(rng() % 3);
-    for (int f = 0; f < flips; ++f) m[rng() % m.size()] ^= static_cast<std::byte>(1 + rng() % 255);
-    if (rng() % 4 == 0) m.resize(rng() % m.size());
+    const Bytes m = corrupted(good, rng);
     // Decoded or refused, never a crash; what decodes must pass check_encoded to be written.
     const std::string e = error_of([&] {
       for (const CompressedChunk& f : decode_frames(m))

@@ -114,6 +114,10 @@ target_include_directories(native_chunks_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # the exports (skipped, exit 77, only when the python module is absent).
 cedar_test(nrrd_test SOURCES io/nrrd_test.cpp LIBS cedar_native_deps)
 cedar_test(metaimage_test SOURCES io/metaimage_test.cpp LIBS cedar_native_deps)
+# Issue 19 item 5: the streamed export (src/io/volume.hpp) against a cell-by-cell oracle.
+find_package(ZLIB REQUIRED)
+cedar_test(volume_test SOURCES io/volume_test.cpp LIBS cedar_native_deps ZLIB::ZLIB)
+target_include_directories(volume_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(vdb_test SOURCES io/vdb_test.cpp LIBS cedar_openvdb)
 endif()

@@ -54,6 +54,7 @@ AnyImage read_input(const ConvertArgs& a) {
   }
   r.tolerance = a.tolerance;
   r.grid = a.grid;
+  r.threads = a.threads;
   return read_image(a.input, r);
 }
 
@@ -251,12 +252,13 @@ void add_convert_command(CLI::App& app) {
       throw CLI::ValidationError("--gzip applies to .nrrd, .mha and .mhd outputs");
     if (!a->grid.empty() && in != ImageFormat::vdb)
       throw CLI::ValidationError("--grid applies to a .vdb input");
+    a->threads = threads_option(a->threads);  // once: it notes a count above the cores
     naming_file({a->input, a->output}, [&] {
       AnyImage image = read_input(*a);
       if (a->to.empty()) return write_output(*a, image);
       ProgressBar bar("cedar convert " + a->output);  // on a terminal only (issue 11)
       ConvertOptions o;
-      o.exec.threads = threads_option(a->threads);
+      o.exec.threads = a->threads;
       o.exec.progress = [&bar](double f) { bar.update(f); };
       a->bar = &bar;
       std::visit([&](const auto& im) { convert(im, *a, o); }, image);

@@ -81,7 +81,9 @@ AnyImage read_image(const std::string& path, const ImageReadOptions& options) {
     case ImageFormat::native:
       break;
   }
-  return read_native(path);
+  Exec exec;
+  exec.threads = options.threads;
+  return read_native(path, exec);
 }
 
 void write_image(const std::string& path, const AnyImage& image, const ImageWriteOptions& options) {

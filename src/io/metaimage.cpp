@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -248,32 +249,81 @@ void load_data(Header& h, std::span<const std::byte> data, const std::string& so
 
 }  // namespace
 
+namespace {
+
+/// The samples of `v`'s image into `out` as they are made, deflated on the way when compressed;
+/// sets v's checksum. Returns the bytes of data written.
+template <class Out>
+std::uint64_t stream_data(const AnyImage& image, Volume& v, const VolumeWriteOptions& options,
+                          Out& out) {
+  const std::uint64_t start = out.size();
+  std::optional<io_detail::Deflater> z;
+  if (options.compress) z.emplace(false);
+  const auto put = [&](std::span<const std::byte> piece) { out.append(piece); };
+  v.keys["checksum"] =
+      io_detail::stream_samples(image, v, io_detail::writer_stream_options(options),
+                                [&](std::span<const std::byte> samples, bool last) {
+                                  if (z) {
+                                    z->add(samples, last, put);
+                                  } else {
+                                    out.append(samples);
+                                  }
+                                });
+  return out.size() - start;
+}
+
+/// A single-file MetaImage into `out`. Uncompressed: the header with a placeholder checksum of
+/// the same length, the samples streamed, the header rewritten. Compressed: the header holds the
+/// compressed size, so the compressed data are made first (in memory), then header and data.
+template <class Out>
+void encode_single(const AnyImage& image, Volume v, const VolumeWriteOptions& options,
+                   const std::string& name, Out& out) {
+  if (options.compress) {
+    io_detail::ByteVectorOut data;
+    const std::uint64_t size = stream_data(image, v, options, data);
+    out.append(bytes_of(header_text(v, true, size, "LOCAL")));
+    out.append(data.bytes);
+    return;
+  }
+  const std::uint64_t at = out.size();
+  const std::vector<std::byte> placeholder = bytes_of(header_text(v, false, 0, "LOCAL"));
+  out.append(placeholder);
+  (void)stream_data(image, v, options, out);
+  const std::vector<std::byte> header = bytes_of(header_text(v, false, 0, "LOCAL"));
+  if (header.size() != placeholder.size())
+    fail(name, "cedar_checksum", "internal: the header changed length");
+  out.write_at(at, header);
+}
+
+}  // namespace
+
 std::vector<std::byte> encode_metaimage(const AnyImage& image, const VolumeWriteOptions& options,
                                         const std::string& name) {
-  const Volume v = io_detail::volume_of(image, options.values, name);
-  std::vector<std::byte> data = options.compress ? io_detail::deflate_bytes(v.data, false) : v.data;
-  std::vector<std::byte> out = bytes_of(header_text(v, options.compress, data.size(), "LOCAL"));
-  out.insert(out.end(), data.begin(), data.end());
-  return out;
+  io_detail::ByteVectorOut out;
+  encode_single(image, io_detail::volume_header_of(image, options.values, name), options, name,
+                out);
+  return std::move(out.bytes);
 }
 
 void write_metaimage(const std::string& path, const AnyImage& image,
                      const VolumeWriteOptions& options) {
   namespace fs = std::filesystem;
   const fs::path target(path);
+  Volume v = io_detail::volume_header_of(image, options.values, path);  // errors first
   if (target.extension() != ".mhd") {
-    io_detail::write_file_atomic(path, encode_metaimage(image, options, path));
+    io_detail::AtomicFileWriter file(path);
+    encode_single(image, std::move(v), options, path, file);
+    file.commit();
     return;
   }
-  const Volume v = io_detail::volume_of(image, options.values, path);
-  const std::vector<std::byte> data =
-      options.compress ? io_detail::deflate_bytes(v.data, false) : v.data;
   const fs::path data_path =
       fs::path(target).replace_extension(options.compress ? ".zraw" : ".raw");
   // Data first: a header is never left pointing at a missing or partial data file.
-  io_detail::write_file_atomic(data_path.string(), data);
+  io_detail::AtomicFileWriter data(data_path.string());
+  const std::uint64_t size = stream_data(image, v, options, data);
+  data.commit();
   io_detail::write_file_atomic(
-      path, bytes_of(header_text(v, options.compress, data.size(), data_path.filename().string())));
+      path, bytes_of(header_text(v, options.compress, size, data_path.filename().string())));
 }
 
 AnyImage decode_metaimage(std::span<const std::byte> bytes, const std::string& source_name,

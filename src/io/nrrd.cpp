@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -104,7 +105,7 @@ std::string vector_text(const std::vector<double>& v) {
 }
 
 // ---- writer ---------------------------------------------------------------------------------
-std::vector<std::byte> encode(const Volume& v, bool gzip) {
+std::string header_text(const Volume& v, bool gzip) {
   const auto n = static_cast<std::size_t>(v.dimension);
   std::string h = "NRRD0004\n";
   h += "# cedar " + std::string(version_string) + ": a " + v.keys.at("kind") +
@@ -129,15 +130,38 @@ std::vector<std::byte> encode(const Volume& v, bool gzip) {
   h += "space origin: " + vector_text(v.first_sample) + "\n";
   for (const auto& [key, value] : v.keys) h += "cedar_" + key + ":=" + value + "\n";
   h += "\n";
-  std::vector<std::byte> out(h.size());
-  std::memcpy(out.data(), h.data(), h.size());
-  if (gzip) {
-    const std::vector<std::byte> z = io_detail::deflate_bytes(v.data, true);
-    out.insert(out.end(), z.begin(), z.end());
-  } else {
-    out.insert(out.end(), v.data.begin(), v.data.end());
-  }
-  return out;
+  return h;
+}
+
+std::span<const std::byte> bytes_of(const std::string& s) {
+  return std::as_bytes(std::span<const char>(s.data(), s.size()));
+}
+
+/// The file into `out` (append, write_at: a std::vector or an AtomicFileWriter): the header with
+/// a placeholder checksum, the samples as they are made (deflated on the way for gzip), then the
+/// header again with the checksum, which has the placeholder's length.
+template <class Out>
+void encode_into(const AnyImage& image, Volume v, const VolumeWriteOptions& options,
+                 const std::string& name, Out& out) {
+  const std::uint64_t at = out.size();
+  const std::string placeholder = header_text(v, options.compress);
+  out.append(bytes_of(placeholder));
+  std::optional<io_detail::Deflater> z;
+  if (options.compress) z.emplace(true);
+  const auto put = [&](std::span<const std::byte> piece) { out.append(piece); };
+  v.keys["checksum"] =
+      io_detail::stream_samples(image, v, io_detail::writer_stream_options(options),
+                                [&](std::span<const std::byte> samples, bool last) {
+                                  if (z) {
+                                    z->add(samples, last, put);
+                                  } else {
+                                    out.append(samples);
+                                  }
+                                });
+  const std::string header = header_text(v, options.compress);
+  if (header.size() != placeholder.size())
+    fail(name, "cedar_checksum", "internal: the header changed length");
+  out.write_at(at, bytes_of(header));
 }
 
 // ---- reader ---------------------------------------------------------------------------------
@@ -445,11 +469,16 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
 
 std::vector<std::byte> encode_nrrd(const AnyImage& image, const VolumeWriteOptions& options,
                                    const std::string& name) {
-  return encode(io_detail::volume_of(image, options.values, name), options.compress);
+  io_detail::ByteVectorOut out;
+  encode_into(image, io_detail::volume_header_of(image, options.values, name), options, name, out);
+  return std::move(out.bytes);
 }
 
 void write_nrrd(const std::string& path, const AnyImage& image, const VolumeWriteOptions& options) {
-  io_detail::write_file_atomic(path, encode_nrrd(image, options, path));
+  Volume header = io_detail::volume_header_of(image, options.values, path);  // errors first
+  io_detail::AtomicFileWriter file(path);
+  encode_into(image, std::move(header), options, path, file);
+  file.commit();
 }
 
 AnyImage decode_nrrd(std::span<const std::byte> bytes, const std::string& source_name,

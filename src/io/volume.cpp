@@ -18,14 +18,18 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <type_traits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "core/bytes.hpp"
 #include "core/errors.hpp"
+#include "core/parallel.hpp"
 
 namespace cedar {
 
@@ -154,38 +158,6 @@ Grid<n> grid_from(const Index<n>& size, int width, std::int32_t fill,
   return grid;
 }
 
-/// Calls f(k, value) for every in-grid cell, k its index in the dense array (axis 0 fastest).
-template <int n, class F>
-void for_each_value(const Grid<n>& grid, F&& f) {
-  using G = Grid<n>;
-  const Index<n> size = grid.size();
-  const Index<n> tiles = grid.tile_counts();
-  std::array<std::int64_t, n> stride{};
-  stride[0] = 1;
-  for (int i = 1; i < n; ++i) stride[i] = stride[i - 1] * size[i - 1];
-  std::array<std::int32_t, G::kTileCells> values{};
-  const std::int64_t count = grid.tile_count();
-  for (std::int64_t kt = 0; kt < count; ++kt) {
-    Index<n> t;
-    std::int64_t rest = kt;
-    for (int i = 0; i < n; ++i) {
-      t[i] = rest % tiles[i];
-      rest /= tiles[i];
-    }
-    grid.read_tile(t, values);
-    for (int q = 0; q < G::kTileCells; ++q) {
-      std::int64_t k = 0;
-      bool inside = true;
-      for (int i = 0; i < n; ++i) {
-        const std::int64_t p = t[i] * G::kTileSide + ((q >> (3 * i)) & 7);
-        inside = inside && p < size[i];
-        k += p * stride[i];
-      }
-      if (inside) f(k, values[static_cast<std::size_t>(q)]);
-    }
-  }
-}
-
 template <int n>
 std::string join_numbers(const Vec<n>& v) {
   std::string s;
@@ -201,7 +173,8 @@ std::string join_numbers(const Index<n>& v) {
 
 // ---- export ---------------------------------------------------------------------------------
 template <class Image>
-Volume export_image(const Image& image, VolumeValues values, const std::string& name) {
+Volume export_header(const Image& image, VolumeValues values, const std::string& name,
+                     double& gamma) {
   constexpr int n = image_dimension<std::decay_t<decltype(image)>>;
   Volume v;
   v.dimension = n;
@@ -218,7 +191,7 @@ Volume export_image(const Image& image, VolumeValues values, const std::string& 
   v.keys["sigma"] = format_number(image.frame.sigma);
   v.keys["origin"] = join_numbers<n>(image.frame.origin);
   v.keys["surround"] = std::to_string(image.surround);
-  double gamma = 0.0;
+  gamma = 0.0;
   std::int64_t m = 1;
   if constexpr (Image::kind == ImageKind::cdr) {
     Quant q;
@@ -243,19 +216,189 @@ Volume export_image(const Image& image, VolumeValues values, const std::string& 
   }
   if (values == VolumeValues::distance) v.type = SampleType::float32;
   v.keys["values"] = values == VolumeValues::distance ? "distance" : "integers";
-  const int b = sample_bytes(v.type);
-  check_dense_size(name, v.count(), b);  // before the allocation (issue 11, bug 8)
-  v.data.resize(static_cast<std::size_t>(v.count() * b));
-  for_each_value<n>(image.grid, [&](std::int64_t k, std::int32_t u) {
-    std::byte* at = v.data.data() + k * b;
-    if (v.type == SampleType::float32) {
-      store_le(at, std::bit_cast<std::uint32_t>(static_cast<float>(gamma * u)), 4);
-    } else {
-      store_le(at, static_cast<std::uint64_t>(static_cast<std::int64_t>(u)), b);
-    }
-  });
-  v.keys["checksum"] = checksum_of(v, gamma);  // issue 11: imports do not take keys on trust
+  check_dense_size(name, v.count(), sample_bytes(v.type));  // before any allocation (issue 11)
+  v.keys["checksum"] = std::string(16, '0');  // the length of the real one (checksum_of)
   return v;
+}
+
+/// The sample of value u in type T (the low bytes of u for an integer type, float32 γ·u), and
+/// the value checksum_of reads back from it (u, or the nearest integer to the float over γ).
+template <class T>
+struct SampleCodec {
+  double gamma;
+  T sample(std::int32_t u) const noexcept {
+    if constexpr (std::is_same_v<T, float>) {
+      return static_cast<float>(gamma * u);
+    } else {
+      return static_cast<T>(u);
+    }
+  }
+  std::int32_t check_value(T s) const noexcept {
+    if constexpr (std::is_same_v<T, float>) {
+      const double r = std::nearbyint(static_cast<double>(s) / gamma);
+      return std::fabs(r) <= 2147483647.0 ? static_cast<std::int32_t>(r) : 0;  // NaN: 0
+    } else {
+      return static_cast<std::int32_t>(s);
+    }
+  }
+};
+
+/// The samples (and their checksum values) of the cells whose last coordinate is in [z0, z1),
+/// in sample order (axis 0 fastest), tile by tile; a uniform tile is one value.
+template <int n, class T>
+void fill_slab(const Grid<n>& grid, const SampleCodec<T>& codec, std::int64_t z0, std::int64_t z1,
+               T* samples, std::int32_t* sums) {
+  using G = Grid<n>;
+  constexpr int side = G::kTileSide;
+  const Index<n> size = grid.size();
+  const Index<n> tiles = grid.tile_counts();
+  std::array<std::int64_t, n> stride{};
+  stride[0] = 1;
+  for (int i = 1; i < n; ++i) stride[i] = stride[i - 1] * size[i - 1];
+  const std::int64_t first = z0 * stride[n - 1];  // the slab's first sample
+  std::int64_t layer = 1;                         // tiles per layer of the last axis
+  for (int i = 0; i + 1 < n; ++i) layer *= tiles[i];
+  std::array<std::int32_t, G::kTileCells> values{};
+  for (std::int64_t tz = z0 / side; tz * side < z1; ++tz) {
+    for (std::int64_t j = 0; j < layer; ++j) {
+      Index<n> t;
+      std::int64_t rest = j;
+      for (int i = 0; i + 1 < n; ++i) {
+        t[i] = rest % tiles[i];
+        rest /= tiles[i];
+      }
+      t[n - 1] = tz;
+      const bool uniform = grid.tile_uniform(t);
+      const std::int32_t fill = uniform ? grid.tile_value(t) : 0;
+      if (!uniform) grid.read_tile(t, values);
+      const T fill_sample = codec.sample(fill);
+      const std::int32_t fill_sum = codec.check_value(fill_sample);
+      // Rows of the tile along axis 0: the cells of a row are consecutive samples.
+      std::int64_t xa = t[0] * side, xb = std::min<std::int64_t>(xa + side, size[0]);
+      if constexpr (n == 1) {
+        xa = std::max(xa, z0);
+        xb = std::min(xb, z1);
+      }
+      constexpr int rows = G::kTileCells / side;
+      for (int r = 0; r < rows; ++r) {
+        std::int64_t k = 0;
+        bool inside = true;
+        for (int i = 1; i < n; ++i) {
+          const std::int64_t p = t[i] * side + ((r >> (3 * (i - 1))) & 7);
+          inside = inside && p < size[i];
+          if (i == n - 1) inside = inside && p >= z0 && p < z1;
+          k += p * stride[i];
+        }
+        if (!inside) continue;
+        k -= first;
+        T* out = samples + k;
+        std::int32_t* sum = sums + k;
+        if (uniform) {
+          for (std::int64_t x = xa; x < xb; ++x) {
+            out[x] = fill_sample;
+            sum[x] = fill_sum;
+          }
+        } else {
+          const std::int32_t* row = values.data() + r * side - t[0] * side;
+          for (std::int64_t x = xa; x < xb; ++x) {
+            const T s = codec.sample(row[x]);
+            out[x] = s;
+            sum[x] = codec.check_value(s);
+          }
+        }
+      }
+    }
+  }
+}
+
+/// stream_samples for one dimension and sample type: slabs along the last axis, filled on the
+/// workers of a pipeline, checksummed and handed to the sink in order on one thread at a time.
+/// A ring of `tokens` buffers bounds the memory: slab i uses buffer i mod tokens, free again once
+/// slab i left the last (in-order) stage, before slab i + tokens can enter the first.
+template <int n, class T>
+std::string stream_typed(const Grid<n>& grid, const Volume& header, double gamma,
+                         const SampleStreamOptions& options, const SampleSink& sink) {
+  const SampleCodec<T> codec{gamma};
+  const Index<n> size = grid.size();
+  std::int64_t plane = 1;  // cells per unit of the last axis
+  for (int i = 0; i + 1 < n; ++i) plane *= size[i];
+  const std::int64_t depth = size[n - 1];
+  std::int64_t planes = std::max<std::int64_t>(1, options.slab_cells / plane);
+  if (planes >= Grid<n>::kTileSide) planes -= planes % Grid<n>::kTileSide;  // whole tiles
+  planes = std::min(planes, depth);
+  const std::int64_t slabs = (depth + planes - 1) / planes;
+  const int threads = options.exec.effective_threads() > 0
+                          ? options.exec.effective_threads()
+                          : tbb::this_task_arena::max_concurrency();
+  const auto tokens =
+      static_cast<std::size_t>(std::min<std::int64_t>(slabs, std::max(1, threads) + 1));
+  struct Slab {
+    std::vector<T> samples;
+    std::vector<std::int32_t> sums;
+    std::int64_t z0 = 0, z1 = 0;
+  };
+  std::vector<Slab> ring(tokens);
+  Checksum sum(header.keys);
+  std::int64_t next = 0;
+  bool stopped = false;
+  detail::in_arena(options.exec, [&] {
+    tbb::parallel_pipeline(
+        tokens,
+        tbb::make_filter<void, Slab*>(tbb::filter_mode::serial_in_order,
+                                      [&](tbb::flow_control& fc) -> Slab* {
+                                        if (next == slabs || options.exec.cancelled()) {
+                                          stopped = next != slabs;
+                                          fc.stop();
+                                          return nullptr;
+                                        }
+                                        Slab* s = &ring[static_cast<std::size_t>(next) % tokens];
+                                        s->z0 = next * planes;
+                                        s->z1 = std::min(depth, s->z0 + planes);
+                                        ++next;
+                                        return s;
+                                      }) &
+            tbb::make_filter<Slab*, Slab*>(
+                tbb::filter_mode::parallel,
+                [&](Slab* s) {
+                  const auto cells = static_cast<std::size_t>((s->z1 - s->z0) * plane);
+                  s->samples.resize(cells);
+                  s->sums.resize(cells);
+                  fill_slab<n, T>(grid, codec, s->z0, s->z1, s->samples.data(), s->sums.data());
+                  if constexpr (std::endian::native != std::endian::little && sizeof(T) > 1) {
+                    auto* b = reinterpret_cast<std::byte*>(s->samples.data());
+                    for (std::size_t k = 0; k < cells; ++k)
+                      std::reverse(b + k * sizeof(T), b + (k + 1) * sizeof(T));
+                  }
+                  return s;
+                }) &
+            tbb::make_filter<Slab*, void>(tbb::filter_mode::serial_in_order, [&](Slab* s) {
+              sum.add(s->sums);
+              sink(std::as_bytes(std::span<const T>(s->samples)), s->z1 == depth);
+            }));
+  });
+  if (stopped) throw Cancelled();
+  return sum.hex();
+}
+
+template <class Image>
+std::string stream_image(const Image& image, const Volume& header, const SampleStreamOptions& o,
+                         const SampleSink& sink) {
+  constexpr int n = image_dimension<Image>;
+  double gamma = 0.0;
+  if constexpr (Image::kind == ImageKind::cdr) {
+    // The γ export_header wrote (Quant::make succeeded there).
+    gamma = Quant::make(image.quant.gamma, image.quant.m, image.quant.bits).gamma;
+  }
+  switch (header.type) {
+    case SampleType::float32:
+      return stream_typed<n, float>(image.grid, header, gamma, o, sink);
+    case SampleType::int8:
+      return stream_typed<n, std::int8_t>(image.grid, header, gamma, o, sink);
+    case SampleType::int16:
+      return stream_typed<n, std::int16_t>(image.grid, header, gamma, o, sink);
+    default:
+      return stream_typed<n, std::int32_t>(image.grid, header, gamma, o, sink);
+  }
 }
 
 // ---- import ---------------------------------------------------------------------------------
@@ -584,6 +727,15 @@ Checksum::~Checksum() {
   XXH64_freeState(static_cast<XXH64_state_t*>(state_));
 }
 
+void Checksum::add(std::span<const std::int32_t> u) {
+  if constexpr (std::endian::native == std::endian::little) {
+    flush();  // the values so far, in order
+    XXH64_update(static_cast<XXH64_state_t*>(state_), u.data(), u.size_bytes());
+  } else {
+    for (const std::int32_t x : u) add(x);
+  }
+}
+
 void Checksum::flush() {
   XXH64_update(static_cast<XXH64_state_t*>(state_), buffer_, used_);
   used_ = 0;
@@ -660,8 +812,31 @@ std::uint64_t data_bytes(const Volume& volume) noexcept {
          static_cast<std::uint64_t>(sample_bytes(volume.type));
 }
 
-Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name) {
-  return std::visit([&](const auto& im) { return export_image(im, values, name); }, image);
+Volume volume_header_of(const AnyImage& image, VolumeValues values, const std::string& name) {
+  return std::visit(
+      [&](const auto& im) {
+        double gamma = 0.0;
+        return export_header(im, values, name, gamma);
+      },
+      image);
+}
+
+std::string stream_samples(const AnyImage& image, const Volume& header,
+                           const SampleStreamOptions& options, const SampleSink& sink) {
+  return std::visit([&](const auto& im) { return stream_image(im, header, options, sink); }, image);
+}
+
+Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name,
+                 const SampleStreamOptions& options) {
+  Volume v = volume_header_of(image, values, name);
+  v.data.resize(static_cast<std::size_t>(data_bytes(v)));
+  std::size_t at = 0;
+  v.keys["checksum"] =
+      stream_samples(image, v, options, [&](std::span<const std::byte> bytes, bool) {
+        std::memcpy(v.data.data() + at, bytes.data(), bytes.size());
+        at += bytes.size();
+      });
+  return v;
 }
 
 AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
@@ -764,35 +939,50 @@ std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std:
   return out;
 }
 
-std::vector<std::byte> deflate_bytes(std::span<const std::byte> raw, bool gzip) {
-  z_stream z{};
+Deflater::Deflater(bool gzip) : state_(new z_stream{}), buffer_(std::size_t{1} << 20) {
+  auto* z = static_cast<z_stream*>(state_);
   // Fixed level, window and memory level: the same image gives the same bytes (with one zlib).
-  if (deflateInit2(&z, 6, Z_DEFLATED, gzip ? 15 + 16 : 15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+  if (deflateInit2(z, 6, Z_DEFLATED, gzip ? 15 + 16 : 15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+    delete z;
     throw Error("cannot start zlib");
-  std::vector<std::byte> out;
-  constexpr std::size_t kStep = std::size_t{1} << 24;
-  std::vector<std::byte> buf(kStep);
-  std::size_t in_done = 0;
-  int rc = Z_OK;
-  while (rc != Z_STREAM_END) {
-    const std::size_t in_now = std::min(kStep, raw.size() - in_done);
-    z.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(raw.data() + in_done));
-    z.avail_in = static_cast<uInt>(in_now);
-    const bool last = in_done + in_now == raw.size();
-    do {
-      z.next_out = reinterpret_cast<Bytef*>(buf.data());
-      z.avail_out = static_cast<uInt>(buf.size());
-      rc = deflate(&z, last ? Z_FINISH : Z_NO_FLUSH);
-      if (rc == Z_STREAM_ERROR) {
-        deflateEnd(&z);
-        throw Error("zlib: deflate failed");
-      }
-      out.insert(out.end(), buf.begin(),
-                 buf.begin() + static_cast<std::ptrdiff_t>(buf.size() - z.avail_out));
-    } while (z.avail_out == 0);
-    in_done += in_now - z.avail_in;
   }
-  deflateEnd(&z);
+}
+
+Deflater::~Deflater() {
+  auto* z = static_cast<z_stream*>(state_);
+  deflateEnd(z);
+  delete z;
+}
+
+void Deflater::add(std::span<const std::byte> raw, bool last,
+                   const std::function<void(std::span<const std::byte>)>& out) {
+  auto* z = static_cast<z_stream*>(state_);
+  constexpr std::size_t kStep = std::size_t{1} << 24;  // avail_in is 32 bits
+  std::size_t in_done = 0;
+  do {
+    const std::size_t in_now = std::min(kStep, raw.size() - in_done);
+    z->next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(raw.data() + in_done));
+    z->avail_in = static_cast<uInt>(in_now);
+    const bool finish = last && in_done + in_now == raw.size();
+    int rc = Z_OK;
+    do {
+      z->next_out = reinterpret_cast<Bytef*>(buffer_.data());
+      z->avail_out = static_cast<uInt>(buffer_.size());
+      rc = deflate(z, finish ? Z_FINISH : Z_NO_FLUSH);
+      if (rc == Z_STREAM_ERROR) throw Error("zlib: deflate failed");
+      const std::size_t made = buffer_.size() - z->avail_out;
+      if (made) out(std::span<const std::byte>(buffer_.data(), made));
+    } while (z->avail_out == 0 || (finish && rc != Z_STREAM_END));
+    in_done += in_now - z->avail_in;
+  } while (in_done < raw.size());
+}
+
+std::vector<std::byte> deflate_bytes(std::span<const std::byte> raw, bool gzip) {
+  std::vector<std::byte> out;
+  Deflater d(gzip);
+  d.add(raw, true, [&](std::span<const std::byte> piece) {
+    out.insert(out.end(), piece.begin(), piece.end());
+  });
   return out;
 }
 

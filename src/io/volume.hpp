@@ -12,8 +12,10 @@
 //           of signed distances (negative inside, world units), rounded down in magnitude by a
 //           stated tolerance so that every claim stays a lower bound.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <span>
 #include <string>
@@ -21,6 +23,8 @@
 #include <vector>
 
 #include "cedar/detail/format.hpp"
+#include "cedar/exec.hpp"
+#include "cedar/io/image_io.hpp"
 #include "cedar/io/nrrd.hpp"
 #include "core/errors.hpp"
 
@@ -76,9 +80,55 @@ struct Volume {
   std::int64_t count() const noexcept;
 };
 
-/// Export. Throws cedar::Error naming `name` when `values` is distance and the image is not a
-/// CDR. The keys include cedar_checksum (checksum_of).
-Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name);
+/// How the samples of an export are made (stream_samples).
+struct SampleStreamOptions {
+  Exec exec;  ///< workers filling slabs (the bytes do not depend on it)
+  /// Cells per slab (rounded to whole planes of the last axis, whole tiles when ≥ 8 planes): the
+  /// memory is about (threads + 1) slabs of 4 + sample_bytes bytes per cell.
+  std::int64_t slab_cells = std::int64_t{1} << 23;
+};
+
+/// Receives the samples in order, one slab at a time, never concurrently; `last` on the last.
+using SampleSink = std::function<void(std::span<const std::byte> samples, bool last)>;
+
+/// Tests only: when > 0, the slab size of the writers (many slabs on a small image).
+inline std::int64_t test_slab_cells = 0;
+
+/// The stream options of a writer: its threads (0: all), the default slab size.
+inline SampleStreamOptions writer_stream_options(const ImageWriteOptions& options) {
+  SampleStreamOptions o;
+  o.exec.threads = options.threads;
+  if (test_slab_cells > 0) o.slab_cells = test_slab_cells;
+  return o;
+}
+
+/// A file held in memory, written like an AtomicFileWriter (append, write_at, size).
+struct ByteVectorOut {
+  std::vector<std::byte> bytes;
+  std::uint64_t size() const noexcept { return bytes.size(); }
+  void append(std::span<const std::byte> b) { bytes.insert(bytes.end(), b.begin(), b.end()); }
+  void write_at(std::uint64_t at, std::span<const std::byte> b) {
+    std::copy(b.begin(), b.end(), bytes.begin() + static_cast<std::ptrdiff_t>(at));
+  }
+};
+
+/// Export without the samples: the geometry, the type and the keys, with a placeholder
+/// cedar_checksum of the real one's length (16 hex digits). Throws cedar::Error naming `name`
+/// when `values` is distance and the image is not a CDR, or when the dense samples would not
+/// fit in memory. Nothing is allocated for the samples.
+Volume volume_header_of(const AnyImage& image, VolumeValues values, const std::string& name);
+
+/// The samples of the export `header` (volume_header_of of the same image and values), little-
+/// endian in sample order (axis 0 fastest), in slabs along the last axis filled in parallel and
+/// handed to `sink` in order. Returns the cedar_checksum (the same as checksum_of of the whole
+/// volume), computed on the way.
+std::string stream_samples(const AnyImage& image, const Volume& header,
+                           const SampleStreamOptions& options, const SampleSink& sink);
+
+/// Export with the samples in memory: volume_header_of, then stream_samples into data; the keys
+/// include cedar_checksum.
+Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& name,
+                 const SampleStreamOptions& options = {});
 
 /// The cedar_checksum of a volume (docs/format.md "Interchange: the cedar keys on import"): 16
 /// lowercase hex digits of XXH64, seed 0, over the lines "cedar_<key>=<value>\n" of every key but
@@ -101,6 +151,8 @@ class Checksum {
     const auto x = static_cast<std::uint32_t>(u);
     for (int k = 0; k < 4; ++k) buffer_[used_++] = static_cast<unsigned char>(x >> (8 * k));
   }
+  /// Many values at once (one hash update on a little-endian machine).
+  void add(std::span<const std::int32_t> u);
   std::string hex();
 
  private:
@@ -131,6 +183,23 @@ std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std:
                                      const std::string& source, const std::string& field);
 /// gzip (NRRD "encoding: gzip") or zlib (MetaImage "CompressedData = True") of `raw`.
 std::vector<std::byte> deflate_bytes(std::span<const std::byte> raw, bool gzip);
+
+/// deflate_bytes piece by piece: add() the input in order, the last piece with last = true; the
+/// compressed bytes go to `out` as they are made. One deflate stream is serial: the bytes are
+/// those of deflate_bytes of the whole input, however it is cut.
+class Deflater {
+ public:
+  explicit Deflater(bool gzip);
+  ~Deflater();
+  Deflater(const Deflater&) = delete;
+  Deflater& operator=(const Deflater&) = delete;
+  void add(std::span<const std::byte> raw, bool last,
+           const std::function<void(std::span<const std::byte>)>& out);
+
+ private:
+  void* state_;  // z_stream
+  std::vector<std::byte> buffer_;
+};
 
 /// The largest ratio of decompressed to compressed size deflate allows (about 1032:1); a header
 /// claiming more samples than that is rejected before anything is allocated.

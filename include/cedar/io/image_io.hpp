@@ -37,6 +37,7 @@ struct ImageReadOptions {
   int bits = 0;             ///< bits per value b (m = 2^(b−1) − 1); 0: 8
   double tolerance = -1.0;  ///< bound on the samples' error in world units; < 0: σ/256
   std::string grid;         ///< .vdb only: the grid's name; empty: the first FloatGrid
+  int threads = 0;          ///< .cedar: threads decoding the chunks of version 2 (0: all)
 };
 
 /// What the samples of an exported volume are (.nrrd, .mha, .mhd).
@@ -50,7 +51,9 @@ struct ImageWriteOptions {
   bool compress = false;  ///< NRRD "encoding: gzip" / MetaImage "CompressedData = True"
   /// .cedar only: the native format version (docs/format.md), 1 or 2; 0: the default (2).
   int native_version = 0;
-  /// .cedar: threads compressing the chunks of version 2 (0: all; the bytes do not change).
+  /// Threads (0: all; the bytes do not change): .cedar compressing the chunks of version 2;
+  /// .nrrd / .mha / .mhd making the samples, slab by slab, while one thread checksums, deflates
+  /// and writes them in order.
   int threads = 0;
 };
 

@@ -11,12 +11,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <new>
 #include <type_traits>
 
@@ -93,6 +95,38 @@ bool on_border(const Index<n>& size, std::int64_t k) noexcept {
   return false;
 }
 
+/// Calls f(k) for every sample k in [0, count), in parallel blocks (in the caller's arena). f
+/// throws cedar::Error for a bad sample; the error of the smallest such k is the one thrown
+/// (f(k) is called again for it), whatever the threads.
+template <class F>
+void for_samples(std::int64_t count, F&& f) {
+  std::atomic<std::int64_t> first_bad{count};
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, std::int64_t{1} << 16),
+                    [&](const tbb::blocked_range<std::int64_t>& r) {
+                      if (r.begin() > first_bad.load(std::memory_order_relaxed)) return;
+                      for (std::int64_t k = r.begin(); k < r.end(); ++k) {
+                        try {
+                          f(k);
+                        } catch (const Error&) {
+                          std::int64_t seen = first_bad.load();
+                          while (k < seen && !first_bad.compare_exchange_weak(seen, k)) {
+                          }
+                          return;
+                        }
+                      }
+                    });
+  if (const std::int64_t k = first_bad.load(); k < count) {
+    f(k);  // throws the message of the first bad sample
+    throw Error("internal: sample " + std::to_string(k) + " failed once only");
+  }
+}
+
+/// Samples decoded to cell values, not zeroed first (every one is written).
+using CellValues = std::unique_ptr<std::int32_t[]>;
+inline CellValues cell_values(std::int64_t count) {
+  return CellValues(new std::int32_t[static_cast<std::size_t>(count)]);
+}
+
 // A dense export holds every cell's sample in memory (twice, with the encoded file): refused
 // before anything is allocated when that exceeds half the machine's memory, with the numbers.
 void check_dense_size(const std::string& name, std::int64_t cells, int sample_bytes) {
@@ -110,8 +144,7 @@ void check_dense_size(const std::string& name, std::int64_t cells, int sample_by
 
 // ---- grids from and to dense arrays ---------------------------------------------------------
 template <int n>
-Grid<n> grid_from(const Index<n>& size, int width, std::int32_t fill,
-                  const std::vector<std::int32_t>& u) {
+Grid<n> grid_from(const Index<n>& size, int width, std::int32_t fill, const std::int32_t* u) {
   using G = Grid<n>;
   Grid<n> grid(size, width, fill);
   const Index<n> per_axis = grid.chunk_counts();
@@ -148,7 +181,7 @@ Grid<n> grid_from(const Index<n>& size, int width, std::int32_t fill,
                             std::int64_t k = 0;
                             for (int i = 0; i < n; ++i)
                               k += (base[i] + ((q >> (3 * i)) & 7)) * stride[i];
-                            values[static_cast<std::size_t>(q)] = u[static_cast<std::size_t>(k)];
+                            values[static_cast<std::size_t>(q)] = u[k];
                           }
                           builder.set_values(t, values, mask);
                         }
@@ -571,10 +604,11 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
   }
 
   const std::int64_t count = v.count();
-  std::vector<std::int32_t> u(static_cast<std::size_t>(count));
-  for (std::int64_t k = 0; k < count; ++k) {
+  CellValues u = cell_values(count);
+  const bool integers = values == "integers";
+  for_samples(count, [&](std::int64_t k) {
     std::int64_t x = 0;
-    if (values == "integers") {
+    if (integers) {
       x = integer_sample(v, k);
     } else {
       // A distance export holds float32 γ·u: u is the nearest integer to x/γ, which must be
@@ -594,13 +628,13 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
            std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi) +
                " for a " + kind);
     }
-    u[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(x);
-  }
+    u[k] = static_cast<std::int32_t>(x);
+  });
   // Issue 11: the checksum over the keys and the decoded values. Exports of cedar before it have
   // none and are read as before (docs/decisions.md "Interchange checksums").
   if (const auto it = v.keys.find("checksum"); it != v.keys.end()) {
     Checksum sum(v.keys);
-    for (const std::int32_t x : u) sum.add(x);
+    sum.add(std::span<const std::int32_t>(u.get(), static_cast<std::size_t>(count)));
     const std::string computed = sum.hex();
     if (it->second != computed) {
       fail(source, "cedar_checksum",
@@ -613,7 +647,7 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
   const auto made = [&](auto im, std::int32_t m) {
     im.frame = frame;
     im.surround = s32;
-    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(m), s32, u);
+    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(m), s32, u.get());
     return AnyImage(std::move(im));
   };
   if (kind == "bir") return made(Bir<n>{}, 1);
@@ -646,19 +680,20 @@ AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
   }
   const Frame<n> frame = frame_of<n>(v, v.sigma, origin, source);
   const std::int64_t count = v.count();
-  std::vector<std::int32_t> u(static_cast<std::size_t>(count));
-  bool border_all = true;
+  CellValues u = cell_values(count);
+  std::atomic<bool> border_all{true};  // every border sample inside (an AND: any order)
   if (!is_float(v.type)) {
     // A binary or label volume: every non-zero sample is interior (docs/decisions.md).
-    for (std::int64_t k = 0; k < count; ++k) {
+    for_samples(count, [&](std::int64_t k) {
       const bool inside = integer_sample(v, k) != 0;
-      u[static_cast<std::size_t>(k)] = inside ? 1 : 0;
-      if (on_border<n>(frame.size, k)) border_all = border_all && inside;
-    }
+      u[k] = inside ? 1 : 0;
+      if (!inside && on_border<n>(frame.size, k))
+        border_all.store(false, std::memory_order_relaxed);
+    });
     Bir<n> im;
     im.frame = frame;
     im.surround = border_all ? 1 : 0;
-    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), im.surround, u);
+    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), im.surround, u.get());
     return im;
   }
   // A distance volume (SPEC §3.1 under the stated assumption: signed distances in world units,
@@ -676,7 +711,7 @@ AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
   // positions and cedar's rounded centre enclosures (a few ulp of the largest coordinate).
   const double type_rounding = v.type == SampleType::float32 ? 0x1p-24 : 0x1p-53;
   const double position = extent * 0x1p-50 * n;
-  for (std::int64_t k = 0; k < count; ++k) {
+  for_samples(count, [&](std::int64_t k) {
     const double d = float_sample(v, k);
     if (!std::isfinite(d))
       fail(source, cell_name<n>(frame.size, k), "is " + format_number(d) + ", not a distance");
@@ -684,14 +719,14 @@ AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
     // ℓ = |d| − ε rounded down (one step below the nearest), a lower bound of the true distance.
     const double lower = std::nextafter(std::fabs(d) - error, 0.0);
     const std::int32_t mag = lower > 0 ? magnitude_for(q, lower) : 0;
-    u[static_cast<std::size_t>(k)] = d < 0 ? -mag : mag;
-    if (on_border<n>(frame.size, k)) border_all = border_all && d < 0;
-  }
+    u[k] = d < 0 ? -mag : mag;
+    if (!(d < 0) && on_border<n>(frame.size, k)) border_all.store(false, std::memory_order_relaxed);
+  });
   Cdr<n> im;
   im.frame = frame;
   im.quant = q;
   im.surround = border_all ? -q.m : q.m;
-  im.grid = grid_from<n>(frame.size, Grid<n>::width_for(q.m), im.surround, u);
+  im.grid = grid_from<n>(frame.size, Grid<n>::width_for(q.m), im.surround, u.get());
   return im;
 }
 
@@ -841,6 +876,13 @@ Volume volume_of(const AnyImage& image, VolumeValues values, const std::string& 
 
 AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
                   const std::string& source) {
+  Exec exec;
+  exec.threads = options.threads;  // decoding and checking samples, building the grid
+  return detail::in_arena(exec, [&] { return image_in_arena(volume, options, source); });
+}
+
+AnyImage image_in_arena(const Volume& volume, const VolumeReadOptions& options,
+                        const std::string& source) {
   switch (volume.dimension) {
     case 1:
       return import_volume<1>(volume, options, source);

@@ -166,6 +166,9 @@ class Checksum {
 /// (the same names in NRRD key/values, MetaImage fields and OpenVDB grid metadata).
 AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
                   const std::string& source);
+/// image_of in the caller's task arena (options.threads ignored).
+AnyImage image_in_arena(const Volume& volume, const VolumeReadOptions& options,
+                        const std::string& source);
 
 /// Checks a volume's geometry before any sample is allocated: 1 ≤ n ≤ 4, sizes within the
 /// limits of frame.hpp, spacing finite and > 0, origin finite. Messages name `source` and the

@@ -114,7 +114,8 @@ void write_image(const std::string& path, const AnyImage& image, const ImageWrit
       return write_metaimage(path, image, options);
     case ImageFormat::vdb:
 #if CEDAR_HAVE_OPENVDB
-      if (const Cdr<3>* cdr = std::get_if<Cdr<3>>(&image)) return write_vdb(path, *cdr);
+      if (const Cdr<3>* cdr = std::get_if<Cdr<3>>(&image))
+        return write_vdb(path, *cdr, options.threads);
       throw Error(path + ": a .vdb level set holds a 3-dimensional cdr; this is " +
                   describe(image) + " (a 3-D BIR or TIR converts with --to cdr)");
 #else

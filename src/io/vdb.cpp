@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 #include <xxhash.h>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -172,7 +173,7 @@ void deterministic_uuid(std::vector<std::byte>& bytes) {
 
 }  // namespace
 
-void write_vdb(const std::string& path, const Cdr<3>& cdr) {
+void write_vdb(const std::string& path, const Cdr<3>& cdr, int threads) {
   initialize();
   Quant q;
   try {
@@ -185,11 +186,14 @@ void write_vdb(const std::string& path, const Cdr<3>& cdr) {
                    ": a .vdb stores float32 distances, which hold "
                    "gamma * u exactly enough to re-import only for m <= 2^21 (at most 22 bits)");
   }
-  // The cedar key/values (the same as NRRD's), and the integer samples to place.
-  // The grid holds distances (cedar_values = distance); the checksum covers that key too.
-  Volume keys = io_detail::volume_of(AnyImage(cdr), VolumeValues::integers, path);
+  // The cedar key/values (the same as NRRD's); the grid holds distances (cedar_values =
+  // distance), and the checksum covers that key too, over the integer values (checksum_of).
+  Volume keys = io_detail::volume_header_of(AnyImage(cdr), VolumeValues::integers, path);
   keys.keys["values"] = "distance";
-  keys.keys["checksum"] = io_detail::checksum_of(keys, q.gamma);
+  io_detail::SampleStreamOptions stream;
+  stream.exec.threads = threads;
+  keys.keys["checksum"] = io_detail::stream_samples(AnyImage(cdr), keys, stream,
+                                                    [](std::span<const std::byte>, bool) {});
   const float delta = static_cast<float>(q.delta());
   try {
     openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(delta);
@@ -204,28 +208,45 @@ void write_vdb(const std::string& path, const Cdr<3>& cdr) {
     grid->setTransform(xf);
     for (const auto& [key, value] : keys.keys)
       grid->insertMeta("cedar_" + key, openvdb::StringMetadata(value));
+    // Cell by cell: +m is the background (nothing set), −m inactive −δ, any other u active γ·u.
+    // A cedar tile is an OpenVDB leaf (8³ at multiples of 8): a uniform +m tile sets nothing, and
+    // a uniform −m tile inside the grid is an inactive −δ tile at the leaf level — what its 512
+    // inactive −δ voxels become in prune() below, so the tree is the same.
     auto acc = grid->getAccessor();
-    const std::int64_t count = keys.count();
-    const int b = io_detail::sample_bytes(keys.type);
-    for (std::int64_t k = 0; k < count; ++k) {
-      std::uint64_t raw = 0;
-      for (int j = b - 1; j >= 0; --j)
-        raw = (raw << 8) |
-              std::to_integer<std::uint64_t>(keys.data[static_cast<std::size_t>(k * b + j)]);
-      const std::int32_t u = b == 1   ? static_cast<std::int8_t>(raw)
-                             : b == 2 ? static_cast<std::int16_t>(raw)
-                                      : static_cast<std::int32_t>(raw);
-      if (u == q.m) continue;  // the background
-      std::int64_t rest = k;
-      const auto x = static_cast<openvdb::Int32>(rest % cdr.frame.size[0]);
-      rest /= cdr.frame.size[0];
-      const auto y = static_cast<openvdb::Int32>(rest % cdr.frame.size[1]);
-      const auto z = static_cast<openvdb::Int32>(rest / cdr.frame.size[1]);
-      const openvdb::Coord c(x, y, z);
+    const Index<3> size = cdr.frame.size;
+    const Index<3> tiles = cdr.grid.tile_counts();
+    std::array<std::int32_t, Grid<3>::kTileCells> values{};
+    const auto set = [&](const openvdb::Coord& c, std::int32_t u) {
+      if (u == q.m) return;  // the background
       if (u == -q.m) {
         acc.setValueOff(c, -delta);
       } else {
         acc.setValueOn(c, static_cast<float>(q.gamma * u));
+      }
+    };
+    Index<3> t{};
+    for (t[2] = 0; t[2] < tiles[2]; ++t[2]) {
+      for (t[1] = 0; t[1] < tiles[1]; ++t[1]) {
+        for (t[0] = 0; t[0] < tiles[0]; ++t[0]) {
+          bool whole = true;
+          for (int i = 0; i < 3; ++i) whole = whole && (t[i] + 1) * 8 <= size[i];
+          const bool uniform = cdr.grid.tile_uniform(t);
+          const std::int32_t fill = uniform ? cdr.grid.tile_value(t) : 0;
+          if (uniform && fill == q.m) continue;
+          const openvdb::Coord base(static_cast<openvdb::Int32>(t[0] * 8),
+                                    static_cast<openvdb::Int32>(t[1] * 8),
+                                    static_cast<openvdb::Int32>(t[2] * 8));
+          if (uniform && fill == -q.m && whole) {
+            grid->tree().addTile(1, base, -delta, false);
+            continue;
+          }
+          if (!uniform) cdr.grid.read_tile(t, values);
+          for (int c = 0; c < Grid<3>::kTileCells; ++c) {
+            const openvdb::Coord p = base.offsetBy(c & 7, (c >> 3) & 7, c >> 6);
+            if (p[0] >= size[0] || p[1] >= size[1] || p[2] >= size[2]) continue;
+            set(p, uniform ? fill : values[static_cast<std::size_t>(c)]);
+          }
+        }
       }
     }
     grid->tree().prune();  // uniform inactive −δ leaves become tiles (values unchanged)

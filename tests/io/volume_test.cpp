@@ -300,5 +300,37 @@ TEST(Volume, WritersGiveTheSameBytesForAnyThreadsAndSlabs) {
   fs::remove_all(dir);
 }
 
+TEST(Volume, ImportNamesTheFirstBadSampleForAnyThreads) {
+  // A CDR export (int8 samples) with two out-of-range samples in different parallel blocks:
+  // the message names the first, on 1, 2 and 3 threads.
+  Cdr<3> im;
+  const Index<3> size{200, 200, 5};
+  im.frame = Frame<3>::make(0.5, Vec<3>{0, 0, 0}, size);
+  im.quant = Quant::make(0.5 / 127, 127, 8);
+  im.surround = 127;
+  im.grid = Grid<3>(size, Grid<3>::width_for(127), 127);
+  const std::vector<std::byte> good = encode_nrrd(AnyImage(im));
+  const std::string text(reinterpret_cast<const char*>(good.data()), good.size());
+  const std::size_t data = text.find("\n\n") + 2;
+  ASSERT_EQ(good.size() - data, std::size_t{200 * 200 * 5});
+  std::vector<std::byte> bad = good;
+  bad[data + 150000] = std::byte{0x80};  // -128
+  bad[data + 70001] = std::byte{0x80};
+  for (const int threads : {1, 2, 3}) {
+    ImageReadOptions r;
+    r.threads = threads;
+    try {
+      (void)decode_nrrd(bad, "x.nrrd", r);
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(
+          std::string(e.what()).find("x.nrrd: sample 70001 (cell (1, 150, 1)): -128 is outside"),
+          std::string::npos)
+          << e.what();
+    }
+    EXPECT_TRUE(decode_nrrd(good, "x.nrrd", r) == AnyImage(im));
+  }
+}
+
 }  // namespace
 }  // namespace cedar::test

@@ -79,7 +79,8 @@ inline std::string vdb_band_warning(const Cdr<3>& cdr, const std::string& path) 
 
 /// Writes atomically (temporary file next to `path`, then rename). Throws cedar::Error naming
 /// `path` for a CDR whose m exceeds 2²¹ or for any OpenVDB failure.
-void write_vdb(const std::string& path, const Cdr<3>& cdr);
+/// `threads` make the checksum's values (0: all); the bytes do not depend on it.
+void write_vdb(const std::string& path, const Cdr<3>& cdr, int threads = 0);
 
 /// Reads a level set grid into a CDR (see above). Every OpenVDB error becomes a cedar::Error
 /// "<path>: ...".

@@ -9,7 +9,9 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -117,6 +119,88 @@ TEST(Vdb, GridAsOpenVdbReadsIt) {
   });
   EXPECT_GT(active, 0);
   EXPECT_EQ(static_cast<std::int64_t>(grid->activeVoxelCount()), active);
+}
+
+/// Every value of a tree — voxels and tiles of every level — as (level, bounding box, value,
+/// active), in the tree's own order: two trees with the same list have the same structure.
+std::vector<std::string> tree_items(const openvdb::FloatTree& tree) {
+  std::vector<std::string> items;
+  for (auto it = tree.cbeginValueAll(); it; ++it) {
+    const openvdb::CoordBBox box = it.getBoundingBox();
+    char text[160];
+    std::snprintf(text, sizeof text, "%u %d %d %d %d %d %d %a %d", it.getLevel(), box.min()[0],
+                  box.min()[1], box.min()[2], box.max()[0], box.max()[1], box.max()[2],
+                  static_cast<double>(*it), it.isValueOn() ? 1 : 0);
+    items.emplace_back(text);
+  }
+  return items;
+}
+
+TEST(Vdb, TreeIsTheOneCellByCellWritingGives) {
+  // write_vdb builds the tree tile by tile (uniform +m tiles skipped, uniform −m tiles as one
+  // inactive tile). The oracle sets every cell (−m: inactive −δ, else active γ·u unless +m) and
+  // prunes: both trees must be the same, on grids whose sizes are not multiples of 8 (partial
+  // tiles at the faces) and with uniform ±m tiles and chunks inside.
+  const TempDir dir;
+  std::mt19937_64 rng = rng_for(19);
+  const int trials = static_cast<int>(cases(2, 8));
+  for (int trial = 0; trial < trials; ++trial) {
+    SCOPED_TRACE(seed_note() + ", trial " + std::to_string(trial));
+    std::uniform_int_distribution<std::int64_t> side(40, 110);
+    const Index<3> size{side(rng), side(rng), trial == 0 ? 64 : side(rng)};
+    const std::int32_t m = 127;
+    Cdr<3> cdr;
+    cdr.frame = Frame<3>::make(0.25, Vec<3>{-1, 0, 0.5}, size);
+    cdr.quant = Quant::make(0.5 / m, m, 8);
+    cdr.surround = m;
+    cdr.grid = Grid<3>(size, Grid<3>::width_for(m), m);
+    // A ball of −m inside, a band of values around its surface, +m outside.
+    const double r = 0.35 * static_cast<double>(std::min({size[0], size[1], size[2]})) + 2;
+    std::uniform_int_distribution<std::int32_t> noise(-3, 3);
+    for_each_cell<3>(cdr.frame, 0, [&](const Index<3>& p) {
+      double d2 = 0;
+      for (int i = 0; i < 3; ++i) d2 += std::pow(static_cast<double>(p[i]) - 0.5 * size[i], 2);
+      const double d = std::sqrt(d2) - r;
+      const std::int32_t u = d < -4  ? -m
+                             : d > 4 ? m
+                                     : static_cast<std::int32_t>(d * 20) + noise(rng);
+      cdr.grid.set(p, u);
+    });
+    // Through NRRD: its import stores each tile of equal values uniform (Grid::set does not).
+    cdr = std::get<Cdr<3>>(decode_nrrd(encode_nrrd(AnyImage(cdr)), "t.nrrd"));
+    std::int64_t inside_tiles = 0;
+    const Index<3> tiles = cdr.grid.tile_counts();
+    for (std::int64_t z = 0; z < tiles[2]; ++z)
+      for (std::int64_t y = 0; y < tiles[1]; ++y)
+        for (std::int64_t x = 0; x < tiles[0]; ++x) {
+          const Index<3> t{x, y, z};
+          inside_tiles += cdr.grid.tile_uniform(t) && cdr.grid.tile_value(t) == -m ? 1 : 0;
+        }
+    EXPECT_GT(inside_tiles, 0) << "no uniform -m tile: the test would not test them";
+    write_vdb(dir.file("t.vdb"), cdr, trial % 3);
+    openvdb::initialize();
+    openvdb::io::File file(dir.file("t.vdb"));
+    file.open();
+    const openvdb::FloatGrid::Ptr got =
+        openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("level_set"));
+    file.close();
+    ASSERT_TRUE(got);
+    const float delta = static_cast<float>(cdr.quant.delta());
+    openvdb::FloatGrid::Ptr want = openvdb::FloatGrid::create(delta);
+    auto acc = want->getAccessor();
+    for_each_cell<3>(cdr.frame, 0, [&](const Index<3>& p) {
+      const openvdb::Coord c(static_cast<int>(p[0]), static_cast<int>(p[1]),
+                             static_cast<int>(p[2]));
+      const std::int32_t u = cdr.grid.get(p);
+      if (u == -m) acc.setValueOff(c, -delta);
+      if (std::abs(u) < m) acc.setValueOn(c, static_cast<float>(cdr.quant.gamma * u));
+    });
+    want->tree().prune();
+    const std::vector<std::string> a = tree_items(got->tree()), b = tree_items(want->tree());
+    EXPECT_EQ(a.size(), b.size());
+    EXPECT_TRUE(a == b);
+    EXPECT_EQ(got->tree().leafCount(), want->tree().leafCount());
+  }
 }
 
 TEST(Vdb, OpenVdbSphereImportsValid) {

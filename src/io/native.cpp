@@ -2236,11 +2236,20 @@ void ChunkFileWriter<Image>::finish() {
 template <class Image>
 struct NativeStreamWriter<Image>::State {
   State(const std::string& p, const Image& model, const Exec& x)
-      : path(p), writer(p, model), exec(x) {}
+      : path(p), writer(p, model), exec(x) {
+    // One arena for every append: an arena made per batch of chunks (detail::in_arena) was left
+    // to the calling thread, its worker joining too late (issue 19: `cedar make --threads 2`
+    // encoded on one thread). exec.threads = 0 then runs the loops in this arena.
+    if (x.effective_threads() > 0) {
+      arena = std::make_unique<tbb::task_arena>(x.effective_threads());
+      exec.threads = 0;
+    }
+  }
   std::string path;
   native_detail::ChunkFileWriter<Image> writer;
   Exec exec;
-  std::vector<std::int64_t> chunks;  // reused from one append to the next
+  std::unique_ptr<tbb::task_arena> arena;  // null: the caller's arena
+  std::vector<std::int64_t> chunks;        // reused from one append to the next
 };
 
 template <class Image>
@@ -2258,8 +2267,8 @@ void NativeStreamWriter<Image>::append(const Image& image, std::int64_t first, s
     fail(s.path, "cannot write: chunks appended out of order (internal)");
   s.chunks.resize(static_cast<std::size_t>(last - first));
   for (std::int64_t k = first; k < last; ++k) s.chunks[static_cast<std::size_t>(k - first)] = k;
-  for (const EncodedChunk& c : native_detail::encode_chunks(image, s.chunks, s.exec, s.path))
-    s.writer.add(c);
+  const auto encode = [&] { return native_detail::encode_chunks(image, s.chunks, s.exec, s.path); };
+  for (const EncodedChunk& c : s.arena ? s.arena->execute(encode) : encode()) s.writer.add(c);
 }
 
 template <class Image>

@@ -276,6 +276,13 @@ TEST(Cli, CheckFailsOnABrokenImage) {
   const auto broken = nlohmann::json::parse(cedar("check --json " + out + " --shape " + disk).out);
   EXPECT_EQ(broken["correct"]["violated"], 1);
   EXPECT_EQ(broken["correct"]["undecided"], 0);
+  // --threads T: the same report, worst cells and all, for any thread count (as make and mesh).
+  for (const char* t : {"1", "3"}) {
+    const Result r_t = cedar("check --json " + out + " --shape " + disk + " --threads " + t);
+    EXPECT_EQ(r_t.status, 1) << t;
+    EXPECT_EQ(nlohmann::json::parse(r_t.out), broken) << "--threads " << t;
+  }
+  EXPECT_EQ(cedar("check " + out + " --threads -1").status, 2);
   EXPECT_EQ(cedar("check " + out).status, 1);  // inconsistent on its own
   // A scene of another dimension, and a non-CDR image, are errors.
   EXPECT_EQ(cedar("check " + out + " --shape " + kExamples + "ball.json").status, 1);

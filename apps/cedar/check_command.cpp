@@ -1,7 +1,7 @@
-// cedar check FILE [--shape SCENE|MESH] [--json] [--require-tight]: SPEC §5 — consistency and
-// maximality always, correctness and tightness against a scene or a mesh when one is given. Exit 0
-// only when no claim is violated: consistency and correctness fail the check, and so does a
-// correctness check that decided no claim at all (every claim undecided). Tightness and
+// cedar check FILE [--shape SCENE|MESH] [--json] [--require-tight] [--threads T]: SPEC §5 —
+// consistency and maximality always, correctness and tightness against a scene or a mesh when one
+// is given. Exit 0 only when no claim is violated: consistency and correctness fail the check, and
+// so does a correctness check that decided no claim at all (every claim undecided). Tightness and
 // maximality measure how much the image leaves unsaid — reported, and failing only on request
 // (--require-tight): a CDR converted from a TIR or resampled is correct for the shape but never
 // tight for it, and a CDR made from a shape is rarely maximal — see docs/decisions.md.
@@ -22,6 +22,7 @@
 #include "cedar/scene.hpp"
 #include "check_hook.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 #include "progress.hpp"
 
 namespace cedar::cli {
@@ -87,7 +88,7 @@ bool is_mesh_shape(const std::string& path) {
 
 template <int n>
 bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_path, bool as_json,
-           bool require_tight, double thicken) {
+           bool require_tight, double thicken, int threads) {
   nlohmann::json out;
   out["file"] = path;
   // A progress bar per check on a terminal (issue 11); none in pipes, logs or tests.
@@ -95,6 +96,7 @@ bool check(const std::string& path, const Cdr<n>& cdr, const std::string& scene_
   // name says what is checked, so that rank 0 refuses a rank checking another file or shape.
   const auto options = [&](ProgressBar& bar, const std::string& check) {
     CheckOptions o;
+    o.exec.threads = threads;
     o.exec.progress = [&bar](double f) { bar.update(f); };
     split_check(o, check + " of " + path + (scene_path.empty() ? "" : " against " + scene_path));
     return o;
@@ -177,6 +179,7 @@ void add_check_command(CLI::App& app) {
   auto as_json = std::make_shared<bool>(false);
   auto require_tight = std::make_shared<bool>(false);
   auto thicken = std::make_shared<double>(0.0);
+  auto threads = std::make_shared<int>(0);
   cmd->add_option("FILE", *path, "CDR image file (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
   cmd->add_option("--shape", *scene,
                   "Scene the image should represent (JSON), or a mesh (.stl .obj .ply .3mf)");
@@ -187,13 +190,15 @@ void add_check_command(CLI::App& app) {
   cmd->add_flag("--require-tight", *require_tight,
                 "Fail also when a value is lower than the shape allows (for images made "
                 "directly from the shape; converted images are correct but not tight)");
-  cmd->callback([path, scene, as_json, require_tight, thicken] {
+  cmd->add_option("--threads", *threads, "Worker threads (0: all)")->check(non_negative_number());
+  cmd->callback([path, scene, as_json, require_tight, thicken, threads] {
     const AnyImage image = read_image(*path);
     const bool ok = std::visit(
         [&](const auto& im) -> bool {
           using I = std::decay_t<decltype(im)>;
           if constexpr (I::kind == ImageKind::cdr) {
-            return check(*path, im, *scene, *as_json, *require_tight, *thicken);
+            return check(*path, im, *scene, *as_json, *require_tight, *thicken,
+                         threads_option(*threads));
           } else {
             throw Error(*path + ": holds a " + std::string(image_kind_name(I::kind)) +
                         "; cedar check checks CDRs (convert it first: cedar convert " + *path +

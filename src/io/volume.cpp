@@ -366,8 +366,10 @@ std::string stream_typed(const Grid<n>& grid, const Volume& header, double gamma
   const auto tokens =
       static_cast<std::size_t>(std::min<std::int64_t>(slabs, std::max(1, threads) + 1));
   struct Slab {
-    std::vector<T> samples;
-    std::vector<std::int32_t> sums;
+    // Not zeroed (fill_slab writes every cell of a slab): allocated once per ring slot, at the
+    // largest slab's size.
+    std::unique_ptr<T[]> samples;
+    std::unique_ptr<std::int32_t[]> sums;
     std::int64_t z0 = 0, z1 = 0;
   };
   std::vector<Slab> ring(tokens);
@@ -394,19 +396,22 @@ std::string stream_typed(const Grid<n>& grid, const Volume& header, double gamma
                 tbb::filter_mode::parallel,
                 [&](Slab* s) {
                   const auto cells = static_cast<std::size_t>((s->z1 - s->z0) * plane);
-                  s->samples.resize(cells);
-                  s->sums.resize(cells);
-                  fill_slab<n, T>(grid, codec, s->z0, s->z1, s->samples.data(), s->sums.data());
+                  if (!s->samples) {
+                    s->samples.reset(new T[static_cast<std::size_t>(planes * plane)]);
+                    s->sums.reset(new std::int32_t[static_cast<std::size_t>(planes * plane)]);
+                  }
+                  fill_slab<n, T>(grid, codec, s->z0, s->z1, s->samples.get(), s->sums.get());
                   if constexpr (std::endian::native != std::endian::little && sizeof(T) > 1) {
-                    auto* b = reinterpret_cast<std::byte*>(s->samples.data());
+                    auto* b = reinterpret_cast<std::byte*>(s->samples.get());
                     for (std::size_t k = 0; k < cells; ++k)
                       std::reverse(b + k * sizeof(T), b + (k + 1) * sizeof(T));
                   }
                   return s;
                 }) &
             tbb::make_filter<Slab*, void>(tbb::filter_mode::serial_in_order, [&](Slab* s) {
-              sum.add(s->sums);
-              sink(std::as_bytes(std::span<const T>(s->samples)), s->z1 == depth);
+              const auto cells = static_cast<std::size_t>((s->z1 - s->z0) * plane);
+              sum.add(std::span<const std::int32_t>(s->sums.get(), cells));
+              sink(std::as_bytes(std::span<const T>(s->samples.get(), cells)), s->z1 == depth);
             }));
   });
   if (stopped) throw Cancelled();

@@ -47,25 +47,33 @@ using detail::format_number;
 using detail::load_le;
 using detail::store_le;
 
-/// An integer sample, saturated to the int64 range (only uint64 can exceed it).
+/// An integer sample, saturated to the int64 range (only uint64 can exceed it). Each case
+/// loads a constant width (unrolled; this runs once per cell of an import).
 std::int64_t integer_sample(const Volume& v, std::int64_t k) noexcept {
-  const int b = sample_bytes(v.type);
-  const std::uint64_t x = load_le(v.data.data() + k * b, b);
+  const std::byte* d = v.data.data();
   switch (v.type) {
     case SampleType::int8:
-      return static_cast<std::int8_t>(x);
+      return static_cast<std::int8_t>(load_le(d + k, 1));
+    case SampleType::uint8:
+      return static_cast<std::int64_t>(load_le(d + k, 1));
     case SampleType::int16:
-      return static_cast<std::int16_t>(x);
+      return static_cast<std::int16_t>(load_le(d + 2 * k, 2));
+    case SampleType::uint16:
+      return static_cast<std::int64_t>(load_le(d + 2 * k, 2));
     case SampleType::int32:
-      return static_cast<std::int32_t>(x);
+      return static_cast<std::int32_t>(load_le(d + 4 * k, 4));
+    case SampleType::uint32:
+      return static_cast<std::int64_t>(load_le(d + 4 * k, 4));
     case SampleType::int64:
-      return static_cast<std::int64_t>(x);
-    case SampleType::uint64:
+      return static_cast<std::int64_t>(load_le(d + 8 * k, 8));
+    case SampleType::uint64: {
+      const std::uint64_t x = load_le(d + 8 * k, 8);
       return x > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
                  ? std::numeric_limits<std::int64_t>::max()
                  : static_cast<std::int64_t>(x);
-    default:
-      return static_cast<std::int64_t>(x);  // uint8, uint16, uint32
+    }
+    default:  // a float type: not an integer sample (callers check is_float first)
+      return static_cast<std::int64_t>(load_le(d + k * sample_bytes(v.type), sample_bytes(v.type)));
   }
 }
 

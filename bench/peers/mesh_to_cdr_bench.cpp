@@ -4,8 +4,9 @@
 //
 //   time    to_cdr (BVH build and closed check included) vs meshToLevelSet<FloatGrid>, each in a
 //           oneTBB arena of the same size (1 thread for the goal);
-//   memory  Grid::memory_bytes() vs FloatGrid::memUsage(), and with the BVH to_cdr holds while it
-//           runs (its triangles, enclosures and nodes; freed when it returns);
+//   memory  Grid::memory_bytes() vs FloatGrid::memUsage(), and with what to_cdr holds besides
+//           while it runs on 1 thread (the triangles binned by column of chunks, and the largest
+//           column's triangles and lists: scan_transient_bytes; freed when it returns);
 //   file    encode_native(...).size() vs a .vdb with half floats and the default compression;
 //
 // and per side: wrong signs (band cells of cedar with u ≠ 0, active voxels of OpenVDB, whose
@@ -32,8 +33,8 @@
 
 #include "cedar/io/native.hpp"
 #include "cedar/mesh_import.hpp"
-#include "mesh_import/bvh.hpp"
 #include "mesh_import/mesh_fixtures.hpp"
+#include "mesh_import/scan_convert.hpp"
 #include "test_ball.hpp"
 
 namespace {
@@ -189,7 +190,12 @@ int main(int argc, char** argv) {
                 ++c.wrong;
             }
         c.memory = cdr.grid.memory_bytes();
-        c.bvh = mesh_import::Bvh(mesh, mesh_import::Bvh::Enclosures::without_planes).memory_bytes();
+        {
+          mesh_import::ScanSetup setup;
+          setup.quant = cdr.quant;
+          setup.reach = setup.cap = cdr.quant.rad(m).hi;
+          c.bvh = mesh_import::scan_transient_bytes(mesh, ball.frame, setup);
+        }
         c.file = encode_native(cdr, "icosphere").size();
         // OpenVDB: active voxels.
         for (auto it = grid->cbeginValueOn(); it; ++it) {
@@ -240,9 +246,11 @@ int main(int argc, char** argv) {
                     c.seconds / v.seconds, c.cpu / v.cpu);
         std::printf("ratio memory %s %.3f (goal <= 0.25)\n", tag.c_str(),
                     static_cast<double>(c.memory) / static_cast<double>(v.memory));
-        std::printf("ratio memory with the BVH %s %.3f (cedar's BVH %llu B)\n", tag.c_str(),
-                    static_cast<double>(c.memory + c.bvh) / static_cast<double>(v.memory),
-                    static_cast<unsigned long long>(c.bvh));
+        std::printf(
+            "ratio memory with the triangles %s %.3f (cedar's column lists and largest column %llu "
+            "B)\n",
+            tag.c_str(), static_cast<double>(c.memory + c.bvh) / static_cast<double>(v.memory),
+            static_cast<unsigned long long>(c.bvh));
         std::printf("ratio file %s %.3f\n", tag.c_str(),
                     static_cast<double>(c.file) / static_cast<double>(v.file));
         std::fflush(stdout);

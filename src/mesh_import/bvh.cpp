@@ -86,6 +86,21 @@ bool exactly_collinear(const std::array<Vec<3>, 3>& v) {
 
 }  // namespace
 
+Triangle make_triangle(const Mesh<3>& mesh, std::uint32_t k, Enclosure& e) {
+  const auto& s = mesh.simplices[k];
+  Triangle t;
+  for (std::size_t j = 0; j < 3; ++j) t.v[j] = mesh.vertices[s[j]];
+  t.lo = t.hi = t.v[0];
+  for (std::size_t j = 1; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      t.lo[i] = std::min(t.lo[i], t.v[j][i]);
+      t.hi[i] = std::max(t.hi[i], t.v[j][i]);
+    }
+  t.collinear = exactly_collinear(t.v);
+  enclose(t, e);
+  return t;
+}
+
 Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
   // The splits permute indices into the triangles' boxes; the (large) triangles are then made
   // once, in the final order. nth_element's steps depend only on its comparisons, so the order
@@ -110,14 +125,8 @@ Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
   build_into(0, 0, static_cast<std::uint32_t>(n), 0);
   triangles_.reserve(n);
   for (const std::uint32_t k : order_) {
-    const auto& s = mesh.simplices[k];
-    Triangle& t = triangles_.emplace_back();
-    for (std::size_t j = 0; j < 3; ++j) t.v[j] = mesh.vertices[s[j]];
-    t.lo = boxes_[k][0];
-    t.hi = boxes_[k][1];
-    t.collinear = exactly_collinear(t.v);
     Enclosure e;
-    enclose(t, e);
+    Triangle& t = triangles_.emplace_back(make_triangle(mesh, k, e));
     if (which == Enclosures::all || !t.planes) {
       t.enclosure = static_cast<std::uint32_t>(enclosures_.size());
       enclosures_.push_back(e);

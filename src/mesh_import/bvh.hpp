@@ -49,6 +49,11 @@ struct Triangle {
   double plane_mu = 0.0, plane_span = 0.0;
 };
 
+/// Triangle k of the mesh (precondition: its indices in range), with its box, flags and plain
+/// bounds' directions; the kernel's enclosures in `e`. The BVH and the scan conversion
+/// (scan_convert.cpp, which makes them per column of chunks) both take their triangles from here.
+Triangle make_triangle(const Mesh<3>& mesh, std::uint32_t k, Enclosure& e);
+
 class Bvh {
  public:
   static constexpr std::uint32_t kLeafTriangles = 4;

@@ -523,13 +523,14 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
   // triangle box is on one side). Thickened: T beyond that.
   p.reach = margin;
   p.cap = p.kind == Kind::cdr ? claim : kInf;
-  // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
-  const Bvh bvh(mesh, p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
   MeshConverted<Image> result{std::move(image), {}};
   result.stats.triangles = static_cast<std::int64_t>(mesh.simplices.size());
   result.image.frame = frame;
   result.image.surround = p.kind == Kind::cdr ? p.quant.m : p.kind == Kind::tir ? 1 : 0;
   if (hierarchical || p.thick) {
+    // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
+    const Bvh bvh(mesh,
+                  p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
     result.image.grid =
         MeshRasterizer(bvh, frame, p, options).run(bytes, result.image.surround, result.stats);
   } else {
@@ -540,7 +541,7 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
     setup.quant = p.quant;
     setup.reach = p.reach;
     setup.cap = p.cap;
-    result.image.grid = mesh_import::scan_convert(bvh, frame, setup, options, bytes,
+    result.image.grid = mesh_import::scan_convert(mesh, frame, setup, options, bytes,
                                                   result.image.surround, result.stats);
   }
   return result;

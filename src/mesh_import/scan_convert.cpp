@@ -30,6 +30,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -151,9 +152,9 @@ bool prism_run(const Prism& p, double y, double z, double r, double x0, double x
 
 class Scanner {
  public:
-  Scanner(const Bvh& bvh, const Frame<3>& frame, const ScanSetup& setup,
+  Scanner(const Mesh<3>& mesh, const Frame<3>& frame, const ScanSetup& setup,
           const ConvertOptions& options)
-      : bvh_(bvh), frame_(frame), s_(setup), options_(options) {
+      : mesh_(mesh), frame_(frame), s_(setup), options_(options) {
     // Enumeration margins (see the file comment): a quarter cell plus far more than the
     // rounding of prism_run; a TIR's boxes are whole cells (half diagonal √3/2 σ), and a cell
     // more leaves room for the looser enclosures of wide boxes.
@@ -166,11 +167,13 @@ class Scanner {
     run_reach_ = s_.reach + margin_ + (s_.kind == Kind::tir ? 2.0 * frame_.sigma : 0.0);
     box_reach_ = run_reach_ + frame_.sigma;
     chunk_span_ = 2.0 * (kSide + 2) * frame_.sigma + 4.0 * box_reach_;
+    bin_reach_ = box_reach_ + 2.0 * frame_.sigma;
   }
 
   Grid<3> run(int value_bytes, std::int32_t fill, MeshConvertStats& stats) {
     Grid<3> grid(frame_.size, value_bytes, fill);
     const Index<3> per = grid.chunk_counts();
+    bin_columns(per);
     std::atomic<std::int64_t> blocks{0}, cells{0}, distances{0}, rays{0}, unproven{0};
     tbb::enumerable_thread_specific<std::unique_ptr<Column>> states;
     detail::parallel_chunks_in_arena(per[1] * per[2], options_.exec, [&](std::int64_t k) {
@@ -181,6 +184,7 @@ class Scanner {
       col.carried.assign(kRows, 0);
       col.count = Counters{};
       const std::int64_t cy = k % per[1], cz = k / per[1];
+      column_triangles(col, k, per[0]);
       for (std::int64_t cx = per[0]; cx-- > 0;) {
         col.c = Index<3>{cx, cy, cz};
         col.last = cx == per[0] - 1;
@@ -202,6 +206,21 @@ class Scanner {
     return grid;
   }
 
+  /// Bytes held besides the grid while run() works on one thread: the column lists and the
+  /// largest column's triangles, enclosures and chunk lists (each thread holds one column).
+  std::size_t transient_bytes(const Index<3>& per) {
+    bin_columns(per);
+    std::size_t largest = 0;
+    for (std::size_t c = 0; c + 1 < column_start_.size(); ++c)
+      largest = std::max<std::size_t>(largest, column_start_[c + 1] - column_start_[c]);
+    const std::size_t enclosures =
+        s_.kind == Kind::tir ? largest : 0;  // a closed CDR's few are not counted
+    return column_start_.capacity() * sizeof(std::uint64_t) +
+           column_list_.capacity() * sizeof(std::uint32_t) +
+           largest * (sizeof(Triangle) + 2 * sizeof(std::uint32_t)) +
+           enclosures * sizeof(Enclosure);
+  }
+
  private:
   struct Counters {
     std::int64_t blocks = 0, cells = 0, distances = 0, rays = 0, unproven = 0;
@@ -216,6 +235,12 @@ class Scanner {
     }
     const Grid<3>& grid;
     std::int32_t fill;
+    // The column's triangles (mesh order; made by make_triangle) and the kernel enclosures of
+    // those that need them; per chunk of the column (CSR by cx), the local indices of those
+    // whose box grown by bin_reach_ meets the chunk's x extent.
+    std::vector<Triangle> tris;
+    std::vector<Enclosure> enclosures;
+    std::vector<std::uint32_t> chunk_start, chunk_list, next;
     Index<3> c{}, base{}, extent{};
     bool last = false;
     // Per axis, chunk-relative, as in mesh_to_image.cpp: the box of cells lo ≤ p < hi is
@@ -236,6 +261,94 @@ class Scanner {
     std::array<std::uint8_t, kTileCells> in_grid{};
     Counters count;
   };
+
+  // The chunks [c0, c1] along axis i that the interval [lo, hi] grown by bin_reach_ meets, or
+  // more: bin_reach_ exceeds by 2σ all a query of a chunk looks beyond its cells (the reach and
+  // its margins; for the crossings, the half cell up to the next chunk's first centre), far more
+  // than the rounding of these quotients (below 10⁻¹⁵ of the coordinates; margin_ holds 10⁻⁹ of
+  // them). Round to nearest.
+  void chunk_range(int i, double lo, double hi, std::int64_t chunks, int& c0, int& c1) const {
+    const double width = double(kSide) * frame_.sigma;
+    const double last = double(chunks - 1);
+    c0 = static_cast<int>(
+        std::floor(std::clamp((lo - bin_reach_ - frame_.origin[i]) / width, 0.0, last)));
+    c1 = static_cast<int>(
+        std::floor(std::clamp((hi + bin_reach_ - frame_.origin[i]) / width, 0.0, last)));
+  }
+
+  static void box_of(const Mesh<3>& mesh, const std::array<std::uint32_t, 3>& s, Vec<3>& lo,
+                     Vec<3>& hi) {
+    lo = hi = mesh.vertices[s[0]];
+    for (std::size_t j = 1; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], mesh.vertices[s[j]][i]);
+        hi[i] = std::max(hi[i], mesh.vertices[s[j]][i]);
+      }
+  }
+
+  // Every triangle into the columns of chunks its grown box meets in y and z (two passes: count,
+  // then fill; mesh order within a column). Replaces the BVH's queries: a chunk's candidates are
+  // its column's triangles whose grown box meets it in x, a superset of what its queries keep,
+  // and the queries' exact tests then keep the same triangles.
+  void bin_columns(const Index<3>& per) {
+    const std::size_t columns = static_cast<std::size_t>(per[1] * per[2]);
+    column_start_.assign(columns + 1, 0);
+    const auto each = [&](auto&& add) {
+      for (std::size_t k = 0; k < mesh_.simplices.size(); ++k) {
+        Vec<3> lo, hi;
+        box_of(mesh_, mesh_.simplices[k], lo, hi);
+        int y0, y1, z0, z1;
+        chunk_range(1, lo[1], hi[1], per[1], y0, y1);
+        chunk_range(2, lo[2], hi[2], per[2], z0, z1);
+        for (int z = z0; z <= z1; ++z)
+          for (int y = y0; y <= y1; ++y)
+            add(static_cast<std::size_t>(y + per[1] * z), static_cast<std::uint32_t>(k));
+      }
+    };
+    each([&](std::size_t c, std::uint32_t) { ++column_start_[c + 1]; });
+    for (std::size_t c = 0; c < columns; ++c) column_start_[c + 1] += column_start_[c];
+    column_list_.assign(column_start_[columns], 0);
+    std::vector<std::uint64_t> next(column_start_.begin(), column_start_.end() - 1);
+    each([&](std::size_t c, std::uint32_t k) { column_list_[next[c]++] = k; });
+  }
+
+  // The column's triangles, and its chunks' lists (see Column).
+  [[gnu::noinline]] void column_triangles(Column& col, std::int64_t column,
+                                          std::int64_t chunks) const {
+    col.tris.clear();
+    col.enclosures.clear();
+    const auto c = static_cast<std::size_t>(column);
+    for (std::uint64_t j = column_start_[c]; j < column_start_[c + 1]; ++j) {
+      Enclosure e;
+      Triangle& t = col.tris.emplace_back(make_triangle(mesh_, column_list_[j], e));
+      if (s_.kind == Kind::tir || (s_.kind == Kind::cdr && !t.planes)) {
+        t.enclosure = static_cast<std::uint32_t>(col.enclosures.size());
+        col.enclosures.push_back(e);
+      }
+    }
+    col.chunk_start.assign(static_cast<std::size_t>(chunks) + 1, 0);
+    const auto each = [&](auto&& add) {
+      for (std::size_t k = 0; k < col.tris.size(); ++k) {
+        int x0, x1;
+        chunk_range(0, col.tris[k].lo[0], col.tris[k].hi[0], chunks, x0, x1);
+        for (int x = x0; x <= x1; ++x)
+          add(static_cast<std::size_t>(x), static_cast<std::uint32_t>(k));
+      }
+    };
+    each([&](std::size_t x, std::uint32_t) { ++col.chunk_start[x + 1]; });
+    for (std::size_t x = 0; x < static_cast<std::size_t>(chunks); ++x)
+      col.chunk_start[x + 1] += col.chunk_start[x];
+    col.chunk_list.assign(col.chunk_start.back(), 0);
+    col.next.assign(col.chunk_start.begin(), col.chunk_start.end() - 1);
+    each([&](std::size_t x, std::uint32_t k) { col.chunk_list[col.next[x]++] = k; });
+  }
+
+  // The candidates of the chunk col.c (local indices, increasing).
+  static std::span<const std::uint32_t> chunk_candidates(const Column& col) {
+    const auto x = static_cast<std::size_t>(col.c[0]);
+    return std::span<const std::uint32_t>(col.chunk_list.data() + col.chunk_start[x],
+                                          col.chunk_start[x + 1] - col.chunk_start[x]);
+  }
 
   [[gnu::noinline]] void setup_edges(Column& col) const {
     const RoundingScope scope(RoundingScope::Mode::upward);
@@ -267,11 +380,9 @@ class Scanner {
     const auto near = [&](const Vec<3>& tlo, const Vec<3>& thi) {
       return box_gap_squared(lo, hi, tlo, thi) <= reach2;
     };
-    const auto& tris = bvh_.triangles();
     col.near.clear();
-    bvh_.visit(near, [&](std::uint32_t k) {
-      if (near(tris[k].lo, tris[k].hi)) col.near.push_back(k);
-    });
+    for (const std::uint32_t k : chunk_candidates(col))
+      if (near(col.tris[k].lo, col.tris[k].hi)) col.near.push_back(k);
   }
 
   // The crossings of the chunk's rows (see the file comment), as events; then the winding numbers
@@ -289,11 +400,10 @@ class Scanner {
       return hi[0] >= xa && lo[0] <= xnext && lo[1] <= yhi && hi[1] >= ylo && lo[2] <= zhi &&
              hi[2] >= zlo;
     };
-    const auto& tris = bvh_.triangles();
+    const auto& tris = col.tris;
     col.crossing.clear();
-    bvh_.visit(meets, [&](std::uint32_t k) {
+    for (const std::uint32_t k : chunk_candidates(col))
       if (meets(tris[k].lo, tris[k].hi)) col.crossing.push_back(k);
-    });
     ++col.count.blocks;
     col.events.clear();
     for (const std::uint32_t k : col.crossing) {
@@ -399,7 +509,7 @@ class Scanner {
   [[gnu::noinline]] void scatter(Column& col) const {
     const RoundingScope scope(RoundingScope::Mode::upward);
     const double reach2 = upward::mul_up(s_.reach, s_.reach);
-    const auto& tris = bvh_.triangles();
+    const auto& tris = col.tris;
     for (const std::uint32_t k : col.near) {
       const Triangle& t = tris[k];
       std::array<int, 3> b0{}, b1{};
@@ -483,7 +593,7 @@ class Scanner {
               } else {
                 IBox<3> box;
                 for (int i = 0; i < 3; ++i) box[i] = Interval::raw(lo[i], hi[i]);
-                lb = point_triangle_lower_bound(box, t, bvh_.enclosure(t), acc);
+                lb = point_triangle_lower_bound(box, t, col.enclosures[t.enclosure], acc);
               }
               if (lb < acc && gap > 0.0) lb = upward::fmax2(lb, upward::sqrt_down(gap));
               if (lb < acc) acc = limit_of(lb);
@@ -597,20 +707,31 @@ class Scanner {
     col.bound.clear();
   }
 
-  const Bvh& bvh_;
+  const Mesh<3>& mesh_;
   const Frame<3>& frame_;
   const ScanSetup& s_;
   const ConvertOptions& options_;
-  double margin_ = 0.0, run_reach_ = 0.0, box_reach_ = 0.0, chunk_span_ = 0.0;
+  double margin_ = 0.0, run_reach_ = 0.0, box_reach_ = 0.0, chunk_span_ = 0.0, bin_reach_ = 0.0;
+  // The triangles by column of chunks (cy + per[1]·cz), CSR, mesh order (bin_columns).
+  std::vector<std::uint64_t> column_start_;
+  std::vector<std::uint32_t> column_list_;
   double inverse_sigma_ = 0.0;
 };
 
 }  // namespace
 
-Grid<3> scan_convert(const Bvh& bvh, const Frame<3>& frame, const ScanSetup& setup,
+Grid<3> scan_convert(const Mesh<3>& mesh, const Frame<3>& frame, const ScanSetup& setup,
                      const ConvertOptions& options, int value_bytes, std::int32_t fill,
                      MeshConvertStats& stats) {
-  return Scanner(bvh, frame, setup, options).run(value_bytes, fill, stats);
+  return Scanner(mesh, frame, setup, options).run(value_bytes, fill, stats);
+}
+
+std::size_t scan_transient_bytes(const Mesh<3>& mesh, const Frame<3>& frame,
+                                 const ScanSetup& setup) {
+  const ConvertOptions options;
+  Index<3> per;
+  for (int i = 0; i < 3; ++i) per[i] = (frame.size[i] + kSide - 1) / kSide;
+  return Scanner(mesh, frame, setup, options).transient_bytes(per);
 }
 
 }  // namespace cedar::mesh_import

@@ -27,8 +27,15 @@ struct ScanSetup {
 /// The grid of the image (values as mesh_to_image.cpp defines them). Chunks run by columns along
 /// axis 0 (one task per column, +x end first); options.chunk_filter selects the chunks computed
 /// (the others are left at `fill`). The result does not depend on the number of threads.
-Grid<3> scan_convert(const Bvh& bvh, const Frame<3>& frame, const ScanSetup& setup,
+/// PRECONDITION: the mesh passed check_mesh_input (closed, finite, indices in range). The
+/// triangles are binned by column of chunks and made per column (make_triangle): no BVH.
+Grid<3> scan_convert(const Mesh<3>& mesh, const Frame<3>& frame, const ScanSetup& setup,
                      const ConvertOptions& options, int value_bytes, std::int32_t fill,
                      MeshConvertStats& stats);
+
+/// What scan_convert holds besides the grid on one thread (the column lists, the largest
+/// column's triangles and lists; a TIR's enclosures): for mesh_to_cdr_bench's memory figure.
+std::size_t scan_transient_bytes(const Mesh<3>& mesh, const Frame<3>& frame,
+                                 const ScanSetup& setup);
 
 }  // namespace cedar::mesh_import

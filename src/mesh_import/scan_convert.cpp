@@ -28,6 +28,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <span>
@@ -505,6 +506,26 @@ class Scanner {
     return col.bound.data() + static_cast<std::size_t>(slot) * kTileCells;
   }
 
+  // The first k in [0, n] with a[k] ≥ v (strict: a[k] > v), for a increasing: what lower_bound
+  // (upper_bound) finds, found by stepping from the guess g — exact from any guess, and without a
+  // step from a good one (binary searches' branches were a tenth of the scatter's time).
+  template <bool strict>
+  static int first_beyond(const double* a, int n, double v, int g) noexcept {
+    const auto beyond = [&](int k) { return strict ? a[k] > v : a[k] >= v; };
+    g = std::clamp(g, 0, n);
+    while (g > 0 && beyond(g - 1)) --g;
+    while (g < n && !beyond(g)) ++g;
+    return g;
+  }
+  // The chunk-relative index k whose centre origin + σ(base + k + ½) is the first at or beyond
+  // v, estimated (first_beyond corrects it).
+  int guess(const Column& col, std::size_t axis, double v) const noexcept {
+    const auto i = static_cast<int>(axis);
+    const double f = (v - frame_.origin[i]) * inverse_sigma_ - 0.5 - double(col.base[i]);
+    // floor(f) + 1 (truncation of a positive number: one instruction).
+    return static_cast<int>(std::clamp(f, -2.0, double(kSide + 2)) + 3.0) - 2;
+  }
+
   // The distance bounds the chunk's near triangles scatter (see the file comment).
   [[gnu::noinline]] void scatter(Column& col) const {
     const RoundingScope scope(RoundingScope::Mode::upward);
@@ -520,9 +541,9 @@ class Scanner {
         const double hi = t.hi[static_cast<int>(i)] + box_reach_;
         const auto& high = col.high[i];
         const auto& low = col.low[i];
-        b0[i] = static_cast<int>(std::lower_bound(high.begin() + 1, high.begin() + 1 + e, lo) -
-                                 (high.begin() + 1));
-        b1[i] = static_cast<int>(std::upper_bound(low.begin(), low.begin() + e, hi) - low.begin());
+        // (lower_bound over high[1 … e] and upper_bound over low[0 … e − 1], from guesses.)
+        b0[i] = first_beyond<false>(high.data() + 1, e, lo, guess(col, i, lo));
+        b1[i] = first_beyond<true>(low.data(), e, hi, guess(col, i, hi));
         empty = empty || b0[i] >= b1[i];
       }
       if (empty) continue;
@@ -531,12 +552,30 @@ class Scanner {
       const Prism prism = prism_of(t, diagonal + chunk_span_, 0.25 * margin_);
       const auto& px = col.point[0];
       for (int z = b0[2]; z < b1[2]; ++z) {
-        for (int y = b0[1]; y < b1[1]; ++y) {
+        // The rows of this z whose y–z gap can be within reach: the z gap alone must be (the
+        // rounded-down sum is at least each part), and then the y gap within ry, where
+        // ry² ≥ reach²(1 + 2⁻³⁰) − gap_z² and ry ≥ margin_ (> 10⁻¹⁰⁰): a row whose y gap
+        // exceeds ry has a computed y–z gap above reach², which the row test below would skip.
+        const double zlo = col.low[2][static_cast<std::size_t>(z)];
+        const double zhi = col.high[2][static_cast<std::size_t>(z + 1)];
+        const double gap_z = gap_axis_squared(zlo, zhi, t.lo[2], t.hi[2]);
+        if (gap_z > reach2) continue;
+        int y0 = b0[1], y1 = b1[1];
+        if (margin_ > 1e-100) {
+          const double ry =
+              upward::sqrt_up(upward::fmax2(reach2 + reach2 * 0x1p-30 - gap_z, 0.0)) + margin_;
+          const double ylo = upward::sub_down(t.lo[1], ry), yhi = t.hi[1] + ry;
+          const int e = y1 - y0;
+          y0 += first_beyond<false>(col.high[1].data() + 1 + y0, e, ylo, guess(col, 1, ylo) - y0);
+          y1 = b0[1] +
+               first_beyond<true>(col.low[1].data() + b0[1], e, yhi, guess(col, 1, yhi) - b0[1]);
+        }
+        for (int y = y0; y < y1; ++y) {
           Vec<3> lo, hi;
           lo[1] = col.low[1][static_cast<std::size_t>(y)];
           hi[1] = col.high[1][static_cast<std::size_t>(y + 1)];
-          lo[2] = col.low[2][static_cast<std::size_t>(z)];
-          hi[2] = col.high[2][static_cast<std::size_t>(z + 1)];
+          lo[2] = zlo;
+          hi[2] = zhi;
           // The gap's and the plain bound's y and z parts, shared by the row (the same bits as
           // box_gap_squared and plain_lower_bound of each cell's box).
           const double gap_yz = box_gap_squared_yz(lo, hi, t.lo, t.hi);
@@ -549,19 +588,11 @@ class Scanner {
                            px[static_cast<std::size_t>(x0)], px[static_cast<std::size_t>(x1 - 1)],
                            xl, xh))
               continue;
-            // The centres k with xl ≤ px[k] ≤ xh (as a binary search would find them): px[k]
-            // is within far less than a cell of origin + σ(base + k + ½), so one below the
-            // floor of the fractional index lies below the first such k (the first beyond) by
-            // at most four steps, which the loops take (px increases).
-            const auto guess = [&](double x) {
-              const double f = (x - frame_.origin[0]) * inverse_sigma_ - 1.5 - double(col.base[0]);
-              return static_cast<int>(std::floor(std::clamp(f, double(x0), double(x1))));
-            };
-            int k0 = guess(xl), k1 = guess(xh);
-            while (k0 < x1 && px[static_cast<std::size_t>(k0)] < xl) ++k0;
-            while (k1 < x1 && px[static_cast<std::size_t>(k1)] <= xh) ++k1;
+            // The centres k with xl ≤ px[k] ≤ xh (as a binary search would find them).
+            const int e = x1 - x0;
+            const int k0 = x0 + first_beyond<false>(px.data() + x0, e, xl, guess(col, 0, xl) - x0);
+            x1 = x0 + first_beyond<true>(px.data() + x0, e, xh, guess(col, 0, xh) - x0);
             x0 = k0;
-            x1 = k1;
           }
           const bool plain = s_.kind == Kind::cdr && t.planes;
           PlainRow row{};

@@ -54,34 +54,48 @@ std::vector<std::uint32_t> weld(const Mesh<3>& mesh) {
 
 UnmatchedEdges unmatched_edges(const Mesh<3>& mesh) {
   const std::vector<std::uint32_t> id = weld(mesh);
-  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a — by sorting the edges by
+  // Net count per unordered pair {a < b}: +1 for a → b, −1 for b → a — by grouping the edges by
   // their pair's key and summing each key's run (a sum: the order within a run does not matter).
+  // Grouped by a counting sort on a (canonical numbers are vertex indices), then each a's few
+  // edges sorted by b: the pairs in key order, as one sort of all edges would give, in linear
+  // time (the sort of 4 M edges was 5 % of to_cdr's time at 1.3 M triangles).
   const auto key = [](std::uint32_t a, std::uint32_t b) {
     return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
   };
   struct Edge {
-    std::uint64_t key;
+    std::uint32_t b;  // the larger canonical number
     std::int32_t sign;
   };
-  std::vector<Edge> edges;
-  edges.reserve(mesh.simplices.size() * 3);
-  for (const auto& s : mesh.simplices) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
-      const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
-      if (a == b) continue;  // a collapsed edge matches itself
-      edges.push_back(Edge{key(a, b), a < b ? 1 : -1});
-    }
+  std::vector<std::size_t> start(mesh.vertices.size() + 1, 0);
+  const auto each_edge = [&](auto&& f) {
+    for (const auto& s : mesh.simplices)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = id[s[static_cast<std::size_t>(k)]];
+        const std::uint32_t b = id[s[static_cast<std::size_t>((k + 1) % 3)]];
+        if (a != b) f(a, b);  // a collapsed edge matches itself
+      }
+  };
+  each_edge([&](std::uint32_t a, std::uint32_t b) { ++start[std::min(a, b) + 1]; });
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) start[v + 1] += start[v];
+  std::vector<Edge> edges(start.back());
+  {
+    std::vector<std::size_t> next(start.begin(), start.end() - 1);
+    each_edge([&](std::uint32_t a, std::uint32_t b) {
+      edges[next[std::min(a, b)]++] = Edge{std::max(a, b), a < b ? 1 : -1};
+    });
   }
-  std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) { return a.key < b.key; });
   std::vector<std::pair<std::uint64_t, std::int64_t>> net;  // the pairs with a non-zero count
   UnmatchedEdges r;
-  for (std::size_t j = 0; j < edges.size();) {
-    const std::uint64_t k = edges[j].key;
-    std::int64_t c = 0;
-    for (; j < edges.size() && edges[j].key == k; ++j) c += edges[j].sign;
-    if (c != 0) net.emplace_back(k, c);
-    r.count += c < 0 ? -c : c;
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) {
+    const auto first = edges.begin() + start[v], last = edges.begin() + start[v + 1];
+    std::sort(first, last, [](const Edge& x, const Edge& y) { return x.b < y.b; });
+    for (auto j = first; j != last;) {
+      const std::uint32_t b = j->b;
+      std::int64_t c = 0;
+      for (; j != last && j->b == b; ++j) c += j->sign;
+      if (c != 0) net.emplace_back(key(static_cast<std::uint32_t>(v), b), c);
+      r.count += c < 0 ? -c : c;
+    }
   }
   if (r.count == 0) return r;
   // The first unmatched edge in mesh order, with the direction that is in excess.

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 #include <string>
 
 #include "cedar/mesh_extract.hpp"
@@ -246,6 +247,82 @@ TEST(MeshInput, OpenMeshesAreRefusedWithTheFirstUnmatchedEdge) {
   twice.simplices.push_back(twice.simplices[0]);
   EXPECT_EQ(unmatched_edges(twice).count, 3);
   EXPECT_EQ(unmatched_edges(box_mesh({0, 0, 0}, {1, 1, 1})).count, 0);
+}
+
+// unmatched_edges against a brute-force count: directed edges keyed by their endpoints'
+// coordinates (−0 = +0) in a map, the net count |n(a → b) − n(b → a)| of every pair summed, and
+// the first triangle in mesh order holding an edge of a pair's excess direction. Random closed
+// meshes (with duplicated vertices, zero-area triangles, opposite pairs), then opened or not by
+// random edits: triangles removed, duplicated, reversed, or added between existing vertices.
+TEST(MeshInput, UnmatchedEdgesAgreeWithABruteForceCountOnRandomEditedMeshes) {
+  auto rng = rng_for(1717);
+  SCOPED_TRACE(seed_note());
+  using Point = std::array<double, 3>;
+  const auto point = [](const Vec<3>& v) { return Point{v[0] + 0.0, v[1] + 0.0, v[2] + 0.0}; };
+  const std::size_t count = cases(40, 400);
+  for (std::size_t k = 0; k < count; ++k) {
+    std::string what;
+    Mesh<3> m = random_closed_mesh(rng, what);
+    const int edits = static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t t = rng() % m.simplices.size();
+      switch (rng() % 4) {
+        case 0:
+          m.simplices.erase(m.simplices.begin() + static_cast<std::ptrdiff_t>(t));
+          break;
+        case 1:
+          m.simplices.push_back(m.simplices[t]);
+          break;
+        case 2:
+          std::swap(m.simplices[t][1], m.simplices[t][2]);
+          break;
+        default:
+          m.simplices.push_back({static_cast<std::uint32_t>(rng() % m.vertices.size()),
+                                 static_cast<std::uint32_t>(rng() % m.vertices.size()),
+                                 static_cast<std::uint32_t>(rng() % m.vertices.size())});
+      }
+    }
+    std::map<std::pair<Point, Point>, std::int64_t> directed;
+    for (const auto& s : m.simplices)
+      for (int j = 0; j < 3; ++j) {
+        const Point a = point(m.vertices[s[static_cast<std::size_t>(j)]]);
+        const Point b = point(m.vertices[s[static_cast<std::size_t>((j + 1) % 3)]]);
+        if (a != b) ++directed[{a, b}];
+      }
+    const auto excess = [&](const Point& a, const Point& b) {
+      const auto f = directed.find({a, b});
+      const auto r = directed.find({b, a});
+      return (f == directed.end() ? 0 : f->second) - (r == directed.end() ? 0 : r->second);
+    };
+    std::int64_t expected = 0;
+    for (const auto& [ab, n] : directed)
+      if (ab.first < ab.second || directed.find({ab.second, ab.first}) == directed.end()) {
+        const std::int64_t d = excess(ab.first, ab.second);
+        expected += d < 0 ? -d : d;
+      }
+    std::int64_t first = -1;
+    for (std::size_t t = 0; t < m.simplices.size() && first < 0; ++t)
+      for (int j = 0; j < 3 && first < 0; ++j) {
+        const auto& s = m.simplices[t];
+        const Point a = point(m.vertices[s[static_cast<std::size_t>(j)]]);
+        const Point b = point(m.vertices[s[static_cast<std::size_t>((j + 1) % 3)]]);
+        if (a != b && excess(a, b) > 0) first = static_cast<std::int64_t>(t);
+      }
+    const UnmatchedEdges u = unmatched_edges(m);
+    ASSERT_EQ(u.count, expected) << "mesh " << k << " (" << what << "), " << edits << " edits";
+    if (expected > 0) {
+      ASSERT_EQ(u.first_triangle, first) << "mesh " << k << " (" << what << ")";
+      const auto& s = m.simplices[static_cast<std::size_t>(first)];
+      bool found = false;
+      for (int j = 0; j < 3; ++j)
+        found = found ||
+                (point(u.first_from) == point(m.vertices[s[static_cast<std::size_t>(j)]]) &&
+                 point(u.first_to) == point(m.vertices[s[static_cast<std::size_t>((j + 1) % 3)]]) &&
+                 excess(point(u.first_from), point(u.first_to)) > 0);
+      EXPECT_TRUE(found) << "mesh " << k
+                         << ": the first edge is not an excess edge of its triangle";
+    }
+  }
 }
 
 TEST(MeshInput, NonFiniteEmptyAndOutOfRangeAreRefused) {

@@ -142,13 +142,6 @@ void make_from_mesh(const MeshMakeArgs& a) {
   const StreamPlan plan =
       plan_stream<3>(a.stream, a.memory_bytes, a.output, frame, width,
                      options.exec.effective_threads() > 0 ? options.exec.effective_threads() : 2);
-  if (plan.stream && a.thicken > 0) {
-    // The thickened solid is computed by the hierarchical path over the whole domain, which does
-    // not take ConvertOptions::chunk_filter: windows would each compute the whole image.
-    throw Error(std::string(a.stream ? "--stream" : "--memory-limit") +
-                ": a thickened mesh (--thicken) is made whole, not window by window; " +
-                (a.stream ? "drop --stream" : "raise --memory-limit") + " (docs/cli.md)");
-  }
   ProgressBar bar("cedar make " + a.output);
   options.exec.progress = [&bar](double f) { bar.update(f); };
   const MeshSolid solid{a.thicken};

@@ -61,6 +61,10 @@ class MeshRasterizer {
     const Index<3> per_axis = grid.chunk_counts();
     std::atomic<std::int64_t> blocks{0}, cells{0}, distances{0}, rays{0}, unproven{0};
     detail::parallel_chunks_in_arena(grid.chunk_count(), options_.exec, [&](std::int64_t k) {
+      // Chunks are independent here (a thickened solid's sides come from distances, a closed
+      // one's from a ray per scanline): the ones the filter leaves out stay at `fill`, and a
+      // window of chunks (cedar make --stream) is the whole image's, byte for byte.
+      if (options_.chunk_filter && !options_.chunk_filter(k)) return;
       Chunk ch(grid, detail::unlinear<3>(k, per_axis), fill);
       run_chunk(ch);
       grid.set_chunk(ch.c, std::move(ch.builder));

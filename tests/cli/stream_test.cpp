@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cedar/io/mesh_io.hpp"
 #include "support/cli_runner.hpp"
 #include "support/test_support.hpp"
 
@@ -122,18 +123,24 @@ TEST(StreamMake, MeshesGiveTheSameBytes) {
   expect_same_bytes(bracket, "--res 2 --kind bir", dir);
 }
 
-// A thickened mesh is made by the hierarchical path, which computes the whole image: refused
-// window by window rather than computing it once a window.
-TEST(StreamMake, RefusesAThickenedMeshWindowByWindow) {
+// A thickened mesh is made by the hierarchical path, whose chunks are independent: window by
+// window (2 to 5 windows here) it gives the same bytes, each window computing only its chunks;
+// an open surface too.
+TEST(StreamMake, ThickenedMeshesGiveTheSameBytes) {
   const Dir dir;
-  const std::string out = dir.file("t.cedar");
-  for (const char* how : {"--stream", "--memory-limit 1"}) {
-    const CliResult r =
-        run_cli("make " + kExamples + "bracket.stl --res 2 --thicken 0.5 " + how + " -o " + out);
-    EXPECT_EQ(r.status, 1) << how;
-    EXPECT_NE(r.err.find("--thicken"), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(out));
+  const std::string bracket = kExamples + "bracket.stl";
+  expect_same_bytes(bracket, "--res 5 --thicken 0.5", dir);
+  expect_same_bytes(bracket, "--res 4 --thicken 0.25 --kind tir", dir);
+  expect_same_bytes(bracket, "--res 4 --thicken 0.25 --kind bir", dir);
+  // An open cap (three faces of a pyramid): allowed only with --thicken.
+  const std::string cap = dir.file("cap.stl");
+  {
+    Mesh<3> m;
+    m.vertices = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}, {5, 5, 3}};
+    m.simplices = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}};
+    write_mesh(cap, m);
   }
+  expect_same_bytes(cap, "--res 16 --thicken 0.5", dir);
 }
 
 TEST(StreamMake, RefusesWhatItCannotStream) {

@@ -136,5 +136,51 @@ TEST(ScanConvert, ComplementaryChunkFiltersCombineIntoTheWholeImage) {
   EXPECT_EQ(left_at_surround, 0) << "chunks left out must stay at the surround value";
 }
 
+// ConvertOptions::chunk_filter on the hierarchical path (thickened solids; cedar make --stream):
+// images made with complementary filters are, chunk by chunk, the unfiltered image, and the
+// chunks a filter leaves out stay at the surround value — for a thickened open cap and for the
+// hierarchical path of a closed mesh.
+TEST(ScanConvert, HierarchicalChunkFiltersCombineIntoTheWholeImage) {
+  Mesh<3> cap = icosphere(2, 5.0, {8, 8, 8});
+  Mesh<3> open = cap;
+  open.simplices.clear();
+  for (const auto& s : cap.simplices)
+    if (cap.vertices[s[0]][2] > 7.0) open.simplices.push_back(s);
+  const double sigma = 1.0 / 16;
+  const Quant q = Quant::from_delta(2 * sigma, 8);
+  for (const bool thick : {true, false}) {
+    SCOPED_TRACE(thick ? "thickened open cap" : "closed icosphere, hierarchical");
+    const Mesh<3>& mesh = thick ? open : cap;
+    const MeshSolid solid{thick ? 0.25 : 0.0};
+    const Frame<3> frame = frame_for(mesh, sigma, 2 * sigma, solid);
+    ASSERT_GE(frame.size[0], 2 * Grid<3>::kChunkSide);
+    const auto make = [&](const ConvertOptions& o) {
+      return mesh_import::to_cdr_hierarchical(mesh, frame, q, o, solid).image;
+    };
+    const Cdr<3> whole = make({});
+    ConvertOptions even, odd;
+    even.chunk_filter = [](std::int64_t c) { return c % 2 == 0; };
+    odd.chunk_filter = [](std::int64_t c) { return c % 2 == 1; };
+    const Cdr<3> a = make(even), b = make(odd);
+    const Index<3> per = whole.grid.chunk_counts();
+    std::int64_t differ = 0, left_at_surround = 0, changed = 0;
+    for (std::int64_t z = 0; z < frame.size[2]; ++z)
+      for (std::int64_t y = 0; y < frame.size[1]; ++y)
+        for (std::int64_t x = 0; x < frame.size[0]; ++x) {
+          const Index<3> p{x, y, z};
+          const std::int64_t side = Grid<3>::kChunkSide;
+          const std::int64_t c = x / side + per[0] * (y / side + per[1] * (z / side));
+          const Cdr<3>& mine = c % 2 == 0 ? a : b;
+          const Cdr<3>& other = c % 2 == 0 ? b : a;
+          differ += mine.grid.get(p) != whole.grid.get(p);
+          left_at_surround += other.grid.get(p) != q.m;
+          changed += whole.grid.get(p) != q.m;
+        }
+    EXPECT_EQ(differ, 0);
+    EXPECT_EQ(left_at_surround, 0) << "chunks left out must stay at the surround value";
+    EXPECT_GT(changed, 0);
+  }
+}
+
 }  // namespace
 }  // namespace cedar::test

@@ -2,8 +2,8 @@
 // ball of SPEC §8 (centre (8,8,8) mm, radius 5 mm, domain [0,16]³), in one process, at voxel size
 // σ = 1/res mm, δ = 2σ (OpenVDB half width 2), b = 8; printed as ratios cedar / OpenVDB:
 //
-//   time    to_cdr (closed check and triangle binning included) vs meshToLevelSet<FloatGrid>, each in a
-//           oneTBB arena of the same size (1 thread for the goal);
+//   time    to_cdr (closed check and triangle binning included) vs meshToLevelSet<FloatGrid>,
+//           each in a oneTBB arena of the same size (1 thread for the goal);
 //   memory  Grid::memory_bytes() vs FloatGrid::memUsage(), and with what to_cdr holds besides
 //           while it runs on 1 thread (the triangles binned by column of chunks, and the largest
 //           column's triangles and lists: scan_transient_bytes; freed when it returns);

@@ -21,15 +21,20 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/detail/interval_upward.hpp"
 #include "core/errors.hpp"
+#include "core/huge_pages.hpp"
 #include "core/index.hpp"
 #include "core/parallel.hpp"
 #include "core/sabotage.hpp"
@@ -798,32 +803,120 @@ double smallest_angle(const V3 (&p)[3]) {
 
 }  // namespace
 
+namespace {
+
+/// The order key of a smallest angle (a double in [0, 180]): its float's bits. Rounding to float
+/// is monotone (x ≤ y ⇒ float(x) ≤ float(y)), and the bits of non-negative floats order as
+/// unsigned integers, so the keys order the angles up to ties within one float.
+std::uint32_t angle_key(double angle) {
+  const float f = static_cast<float>(angle);
+  if (!(f > 0.0F)) return 0;  // 0 and −0 alike
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &f, sizeof bits);
+  return bits;
+}
+
+/// The smallest angle of triangle t (0 when a vertex index is out of range).
+double smallest_angle_of(const Mesh<3>& mesh, std::size_t t) {
+  const auto& s = mesh.simplices[t];
+  for (const auto v : s) {
+    if (v >= mesh.vertices.size()) return 0.0;
+  }
+  const V3 p[3] = {mesh.vertices[s[0]], mesh.vertices[s[1]], mesh.vertices[s[2]]};
+  return smallest_angle(p);
+}
+
+/// Counts of keys by 16-bit digit, one histogram a thread (integer sums: the same for any order).
+using DigitCounts = std::vector<std::uint64_t>;
+
+DigitCounts merged(tbb::enumerable_thread_specific<DigitCounts>& per_thread) {
+  DigitCounts total(std::size_t{1} << 16, 0);
+  for (const DigitCounts& h : per_thread) {
+    for (std::size_t d = 0; d < total.size(); ++d) total[d] += h[d];
+  }
+  return total;
+}
+
+/// The digit holding the `rank`-th smallest (1-based) and how many lie in lower digits.
+std::pair<std::uint32_t, std::uint64_t> digit_of_rank(const DigitCounts& counts,
+                                                      std::uint64_t rank) {
+  std::uint64_t below = 0;
+  for (std::uint32_t d = 0; d < counts.size(); ++d) {
+    if (below + counts[d] >= rank) return {d, below};
+    below += counts[d];
+  }
+  return {static_cast<std::uint32_t>(counts.size() - 1), below};  // not reached: rank ≤ total
+}
+
+}  // namespace
+
+// The nearest-rank value is selected without sorting or storing doubles: each triangle's smallest
+// angle is computed once, in parallel, and kept as a 32-bit order key (angle_key); two parallel
+// histogram passes (high, then low 16 bits) find the key K holding the rank and how many angles
+// lie below it; only the triangles whose key is K have their angle computed again (the same
+// double: the same code on the same inputs) and are selected exactly. So the result is the double
+// nth_element over all the angles gave, for any thread count, with 4 bytes a triangle instead of
+// 8 and no serial pass over the mesh.
 double min_angle_percentile(const Mesh<3>& mesh, double percent, const Exec& exec) {
   const std::size_t count = mesh.simplices.size();
   if (count == 0) return 0.0;
-  std::vector<double> smallest(count, 0.0);
-  constexpr std::int64_t kPiece = 1 << 14;  // triangles a task
-  const auto pieces = static_cast<std::int64_t>((count + kPiece - 1) / kPiece);
-  Exec quiet = exec;
-  quiet.progress = nullptr;
-  detail::parallel_chunks_in_arena(pieces, quiet, [&](std::int64_t piece) {
-    const auto first = static_cast<std::size_t>(piece * kPiece);
-    const std::size_t last = std::min(count, first + static_cast<std::size_t>(kPiece));
-    for (std::size_t t = first; t < last; ++t) {
-      const auto& s = mesh.simplices[t];
-      bool ok = true;
-      for (const auto v : s) ok = ok && v < mesh.vertices.size();
-      if (!ok) continue;
-      const V3 p[3] = {mesh.vertices[s[0]], mesh.vertices[s[1]], mesh.vertices[s[2]]};
-      smallest[t] = smallest_angle(p);
-    }
-  });
   const double p = std::clamp(percent, 0.0, 100.0);
   auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(count)));
   rank = std::clamp<std::size_t>(rank, 1, count);
-  std::nth_element(smallest.begin(), smallest.begin() + static_cast<std::ptrdiff_t>(rank - 1),
-                   smallest.end());
-  return smallest[rank - 1];
+  constexpr std::int64_t kPiece = 1 << 14;  // triangles a task
+  const auto pieces = static_cast<std::int64_t>((count + kPiece - 1) / kPiece);
+  const auto piece_range = [count](std::int64_t piece) {
+    const auto first = static_cast<std::size_t>(piece * kPiece);
+    return std::pair{first, std::min(count, first + static_cast<std::size_t>(kPiece))};
+  };
+  Exec quiet = exec;
+  quiet.progress = nullptr;
+  // Uninitialised: every key is written by its piece, so the pages are first touched in parallel.
+  const std::unique_ptr<std::uint32_t[]> keys(new std::uint32_t[count]);
+  detail::advise_huge_pages(keys.get(), count * sizeof(std::uint32_t));
+  const auto histograms = [] {
+    return tbb::enumerable_thread_specific<DigitCounts>(
+        [] { return DigitCounts(std::size_t{1} << 16, 0); });
+  };
+  return detail::in_arena(quiet, [&] {
+    auto high = histograms();
+    detail::parallel_chunks(pieces, quiet, [&](std::int64_t piece) {
+      DigitCounts& h = high.local();
+      const auto [first, last] = piece_range(piece);
+      for (std::size_t t = first; t < last; ++t) {
+        keys[t] = angle_key(smallest_angle_of(mesh, t));
+        ++h[keys[t] >> 16];
+      }
+    });
+    const auto [high_found, high_below] = digit_of_rank(merged(high), rank);
+    const std::uint32_t high_digit = high_found;
+    const std::uint64_t below_high = high_below;
+    auto low = histograms();
+    detail::parallel_chunks(pieces, quiet, [&](std::int64_t piece) {
+      DigitCounts& h = low.local();
+      const auto [first, last] = piece_range(piece);
+      for (std::size_t t = first; t < last; ++t) {
+        if (keys[t] >> 16 == high_digit) ++h[keys[t] & 0xFFFFU];
+      }
+    });
+    const auto [low_digit, below_low] = digit_of_rank(merged(low), rank - below_high);
+    const std::uint32_t key = high_digit << 16 | low_digit;
+    // The angles of key K, piece by piece (their order does not matter to the selection).
+    std::vector<std::vector<double>> tied(static_cast<std::size_t>(pieces));
+    detail::parallel_chunks(pieces, quiet, [&](std::int64_t piece) {
+      const auto [first, last] = piece_range(piece);
+      for (std::size_t t = first; t < last; ++t) {
+        if (keys[t] == key)
+          tied[static_cast<std::size_t>(piece)].push_back(smallest_angle_of(mesh, t));
+      }
+    });
+    std::vector<double> angles;
+    for (const auto& piece : tied) angles.insert(angles.end(), piece.begin(), piece.end());
+    const std::size_t at = rank - below_high - below_low - 1;  // 0-based within key K
+    std::nth_element(angles.begin(), angles.begin() + static_cast<std::ptrdiff_t>(at),
+                     angles.end());
+    return angles[at];
+  });
 }
 
 namespace {

@@ -568,6 +568,25 @@ TEST(MeshBound, MinAnglePercentileByNearestRank) {
   EXPECT_EQ(min_angle_percentile(Mesh<3>{}), 0.0);
 }
 
+/// The smallest angle of triangle (a, b, c) in degrees by the definition: the minimum over its
+/// three corners (a non-finite one counts as 0), the angle written out independently of the
+/// library.
+double three_corner_smallest_angle(const V3& a, const V3& b, const V3& c) {
+  const V3 p[3] = {a, b, c};
+  double smallest = 180.0;
+  for (int k = 0; k < 3; ++k) {
+    const V3 &o = p[k], &x = p[(k + 1) % 3], &y = p[(k + 2) % 3];
+    const double u0 = x[0] - o[0], u1 = x[1] - o[1], u2 = x[2] - o[2];
+    const double w0 = y[0] - o[0], w1 = y[1] - o[1], w2 = y[2] - o[2];
+    const double c0 = u1 * w2 - u2 * w1, c1 = u2 * w0 - u0 * w2, c2 = u0 * w1 - u1 * w0;
+    const double angle =
+        std::atan2(std::sqrt(c0 * c0 + c1 * c1 + c2 * c2), u0 * w0 + u1 * w1 + u2 * w2) *
+        (180.0 / M_PI);
+    smallest = std::min(smallest, std::isfinite(angle) ? angle : 0.0);
+  }
+  return smallest;
+}
+
 // min_angle_percentile skips corners that cannot hold a triangle's smallest angle; the reference
 // here takes the minimum over all three corners (the definition), with the angle written out
 // independently. Random triangles of every shape — equilateral-ish, right isosceles (ties, as
@@ -577,21 +596,7 @@ TEST(MeshBound, MinAnglePercentileIsTheThreeCornerMinimum) {
   auto rng = rng_for(1411);
   SCOPED_TRACE(seed_note());
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const auto reference = [](const V3& a, const V3& b, const V3& c) {
-    const V3 p[3] = {a, b, c};
-    double smallest = 180.0;
-    for (int k = 0; k < 3; ++k) {
-      const V3 &o = p[k], &x = p[(k + 1) % 3], &y = p[(k + 2) % 3];
-      const double u0 = x[0] - o[0], u1 = x[1] - o[1], u2 = x[2] - o[2];
-      const double w0 = y[0] - o[0], w1 = y[1] - o[1], w2 = y[2] - o[2];
-      const double c0 = u1 * w2 - u2 * w1, c1 = u2 * w0 - u0 * w2, c2 = u0 * w1 - u1 * w0;
-      const double angle =
-          std::atan2(std::sqrt(c0 * c0 + c1 * c1 + c2 * c2), u0 * w0 + u1 * w1 + u2 * w2) *
-          (180.0 / M_PI);
-      smallest = std::min(smallest, std::isfinite(angle) ? angle : 0.0);
-    }
-    return smallest;
-  };
+  const auto reference = three_corner_smallest_angle;
   Mesh<3> mesh;
   std::vector<double> expected;
   for (int t = 0; t < 60000; ++t) {
@@ -645,6 +650,70 @@ TEST(MeshBound, MinAnglePercentileIsTheThreeCornerMinimum) {
     one.vertices = {mesh.vertices[3 * t], mesh.vertices[3 * t + 1], mesh.vertices[3 * t + 2]};
     one.simplices = {{0, 1, 2}};
     ASSERT_EQ(min_angle_percentile(one, 50.0), expected[t]) << "triangle " << t;
+  }
+}
+
+// The selection (issue 19): angles kept as float keys, the rank's key found by two histogram
+// passes, only that key's triangles resolved in double. The oracle is the definition: every
+// triangle's three-corner smallest angle, sorted, the nearest rank taken. The meshes are built so
+// that the float keys tie often while the doubles differ (families of triangles whose angles lie
+// within a few double ulps, so within one float), with exact duplicates, invalid vertex indices
+// (0°), and enough triangles for many pieces; every percentile on 1, 2 and 3 threads.
+TEST(MeshBound, MinAnglePercentileSelectsTheNearestRankAcrossFloatTies) {
+  auto rng = rng_for(1912);
+  SCOPED_TRACE(seed_note());
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int round = 0; round < 4; ++round) {
+    Mesh<3> mesh;
+    std::vector<double> expected;
+    const auto add = [&](const V3& a, const V3& b, const V3& c) {
+      const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+      mesh.vertices.insert(mesh.vertices.end(), {a, b, c});
+      mesh.simplices.push_back({base, base + 1, base + 2});
+      expected.push_back(three_corner_smallest_angle(a, b, c));
+    };
+    // A few families: an apex angle θ (degrees), each member's far vertex moved by a relative
+    // 1e-13 .. 1e-9, so the members' angles differ in their last double bits only.
+    const int families = 1 + round * 3;
+    const int triangles = 40000 + 30000 * round;
+    std::vector<double> apex(static_cast<std::size_t>(families));
+    for (double& theta : apex) theta = 0.5 + 50.0 * u(rng);
+    for (int t = 0; t < triangles; ++t) {
+      const int kind = static_cast<int>(u(rng) * 10);
+      const double theta = apex[static_cast<std::size_t>(t % families)] * M_PI / 180.0;
+      const V3 o{{u(rng), u(rng), u(rng)}};
+      if (kind < 6) {  // a family member, slightly moved
+        const double e = std::pow(10.0, -13.0 + 4.0 * u(rng)) * (u(rng) - 0.5);
+        add(o, V3{{o[0] + 1, o[1], o[2]}},
+            V3{{o[0] + std::cos(theta) * (1 + e), o[1] + std::sin(theta), o[2]}});
+      } else if (kind < 8) {  // the family's exact member (exact duplicates of the double)
+        add(V3{{0, 0, 0}}, V3{{1, 0, 0}}, V3{{std::cos(theta), std::sin(theta), 0}});
+      } else if (kind < 9) {  // anything
+        add(o, V3{{u(rng), u(rng), u(rng)}}, V3{{u(rng), u(rng), u(rng)}});
+      } else {  // a vertex index out of range: 0°
+        const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+        mesh.vertices.insert(mesh.vertices.end(), {o, o});
+        mesh.simplices.push_back({base, base + 1, 1u << 30});
+        expected.push_back(0.0);
+      }
+    }
+    std::sort(expected.begin(), expected.end());
+    std::size_t distinct_in_a_float = 0;  // neighbours that share a float but not a double
+    for (std::size_t k = 1; k < expected.size(); ++k) {
+      distinct_in_a_float += expected[k] != expected[k - 1] &&
+                             static_cast<float>(expected[k]) == static_cast<float>(expected[k - 1]);
+    }
+    ASSERT_GT(distinct_in_a_float, 100u) << "the mesh must exercise ties within one float";
+    for (const double percent : {0.0, 0.1, 1.0, 9.0, 10.0, 10.5, 25.0, 50.0, 77.7, 99.9, 100.0}) {
+      auto rank = static_cast<std::size_t>(
+          std::ceil(percent / 100.0 * static_cast<double>(expected.size())));
+      rank = std::clamp<std::size_t>(rank, 1, expected.size());
+      for (const int threads : {1, 2, 3}) {
+        const double got = min_angle_percentile(mesh, percent, Exec{.threads = threads});
+        ASSERT_EQ(got, expected[rank - 1])
+            << "round " << round << ", " << percent << " % on " << threads << " threads";
+      }
+    }
   }
 }
 

@@ -98,20 +98,49 @@ bool in_range(const Mesh<n>& mesh, const typename Mesh<n>::Simplex& s) {
   return true;
 }
 
+/// The centre of the finite vertices' bounding box (0 when there is none). Blocks of vertices
+/// are scanned in parallel (in the caller's arena) and their boxes merged in block order with
+/// the serial scan's std::min / std::max, so that the result is the serial scan's, bit for bit
+/// (which of +0 and −0 is kept included).
 template <int n>
 Vec<n> bounding_centre(const Mesh<n>& mesh) {
+  struct Box {
+    Vec<n> lo, hi;
+    bool any = false;
+  };
+  constexpr size_t kBlock = size_t{1} << 16;  // vertices a task
+  const size_t count = mesh.vertices.size();
+  std::vector<Box> boxes((count + kBlock - 1) / kBlock);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, boxes.size()), [&](const auto& r) {
+    for (size_t b = r.begin(); b != r.end(); ++b) {
+      Box& box = boxes[b];
+      for (int i = 0; i < n; ++i) {
+        box.lo[i] = std::numeric_limits<double>::infinity();
+        box.hi[i] = -std::numeric_limits<double>::infinity();
+      }
+      for (size_t k = b * kBlock, last = std::min(count, k + kBlock); k < last; ++k) {
+        const Vec<n>& v = mesh.vertices[k];
+        if (!finite<n>(v)) continue;
+        box.any = true;
+        for (int i = 0; i < n; ++i) {
+          box.lo[i] = std::min(box.lo[i], v[i]);
+          box.hi[i] = std::max(box.hi[i], v[i]);
+        }
+      }
+    }
+  });
   Vec<n> lo, hi;
   for (int i = 0; i < n; ++i) {
     lo[i] = std::numeric_limits<double>::infinity();
     hi[i] = -std::numeric_limits<double>::infinity();
   }
   bool any = false;
-  for (const Vec<n>& v : mesh.vertices) {
-    if (!finite<n>(v)) continue;
+  for (const Box& box : boxes) {
+    if (!box.any) continue;
     any = true;
     for (int i = 0; i < n; ++i) {
-      lo[i] = std::min(lo[i], v[i]);
-      hi[i] = std::max(hi[i], v[i]);
+      lo[i] = std::min(lo[i], box.lo[i]);
+      hi[i] = std::max(hi[i], box.hi[i]);
     }
   }
   Vec<n> c{};

@@ -11,11 +11,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
 #include <set>
 #include <string>
+
+#include <tbb/task_arena.h>
 #include <utility>
 #include <vector>
 
@@ -23,7 +27,9 @@
 #include "cedar/mesh.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
+#include "mesh/simplex_geometry.hpp"
 #include "mesh/vertex_link.hpp"
+#include "support/test_support.hpp"
 
 namespace cedar::test {
 namespace {
@@ -537,6 +543,70 @@ TEST(CheckMesh, Broken4D) {
   EXPECT_EQ(r.nonmanifold_vertices, 1);
   EXPECT_TRUE(r.closed());
   EXPECT_FALSE(r.ok());
+}
+
+// bounding_centre scans blocks of vertices in parallel (issue 19); the oracle is the serial scan
+// it replaced, written out here. Zeros of both signs, tiny values, non-finite vertices (skipped)
+// and a unique extreme vertex at block boundaries (blocks of 2¹⁶ vertices), on 1, 2 and 3
+// threads: the same bits.
+TEST(CheckMesh, BoundingCentreIsTheSerialScan) {
+  auto rng = rng_for(1913);
+  SCOPED_TRACE(seed_note());
+  const auto serial = [](const Mesh<3>& mesh) {
+    Vec<3> lo, hi;
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::numeric_limits<double>::infinity();
+      hi[i] = -std::numeric_limits<double>::infinity();
+    }
+    bool any = false;
+    for (const Vec<3>& v : mesh.vertices) {
+      if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) continue;
+      any = true;
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], v[i]);
+        hi[i] = std::max(hi[i], v[i]);
+      }
+    }
+    Vec<3> c{};
+    if (any)
+      for (int i = 0; i < 3; ++i) c[i] = lo[i] + (hi[i] - lo[i]) / 2;
+    return c;
+  };
+  std::uniform_int_distribution<int> pick(0, 9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const std::size_t count : {std::size_t{0}, std::size_t{5}, std::size_t{300000}}) {
+    for (int round = 0; round < 7; ++round) {
+      Mesh<3> mesh;
+      for (std::size_t k = 0; k < count; ++k) {
+        Vec<3> v;
+        for (int i = 0; i < 3; ++i) {
+          const int kind = pick(rng);
+          // Round 0: zeros of both signs only (the box is [±0, ±0]); later rounds mix in values.
+          v[i] = kind < 5 ? 0.0 : kind < 9 || round == 0 ? -0.0 : (u(rng) - 0.5) * 1e-300;
+          if (round >= 2 && kind == 9) v[i] = u(rng) < 0.5 ? -0.0 : 1.0;
+        }
+        if (round > 0 && pick(rng) == 0)
+          v[static_cast<std::size_t>(pick(rng) % 3)] =
+              pick(rng) < 5 ? std::numeric_limits<double>::quiet_NaN()
+                            : -std::numeric_limits<double>::infinity();
+        mesh.vertices.push_back(v);
+      }
+      if (count > 196607 && round >= 2) {
+        // The extreme vertex first in a block, last in one, or last of all.
+        const std::size_t at[] = {0, 65535, 65536, 196607, count - 1};
+        mesh.vertices[at[static_cast<std::size_t>(round - 2)]] = Vec<3>{{2.0, -2.0, 3.0}};
+      }
+      const Vec<3> want = serial(mesh);
+      for (const int threads : {1, 2, 3}) {
+        const Vec<3> got =
+            tbb::task_arena(threads).execute([&] { return mesh_detail::bounding_centre<3>(mesh); });
+        EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0)
+            << count << " vertices, round " << round << ", " << threads << " threads: (" << got[0]
+            << ", " << got[1] << ", " << got[2] << ") vs (" << want[0] << ", " << want[1] << ", "
+            << want[2] << ")";
+      }
+    }
+  }
 }
 
 }  // namespace

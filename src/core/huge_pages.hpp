@@ -8,8 +8,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <type_traits>
 #include <vector>
 
@@ -52,5 +55,50 @@ void resize_huge(std::vector<T>& v, std::size_t count) {
                     });
   v.resize(count);
 }
+
+/// A fixed-size array of trivially copyable T for scratch of hundreds of megabytes, advised huge
+/// pages and never initialised by a serial pass (std::vector::resize zeroes on one thread, after
+/// resize_huge's parallel touch: 14–27 % of profiles were first-touch page clearing, and the
+/// serial zeroing came on top). zeros(): zero-filled in parallel (inside the caller's arena), so
+/// the kernel's clearing of the fresh pages is spread too; uninitialised(): the caller writes
+/// every element it reads (in parallel, which is then the first touch).
+template <class T>
+class HugeArray {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_default_constructible_v<T>,
+                "the storage is written as bytes");
+
+ public:
+  HugeArray() = default;
+  static HugeArray uninitialised(std::size_t count) {
+    HugeArray a;
+    a.data_.reset(new T[count]);  // default-initialised: no value is written
+    a.size_ = count;
+    advise_huge_pages(a.data_.get(), count * sizeof(T));
+    return a;
+  }
+  static HugeArray zeros(std::size_t count) {
+    HugeArray a = uninitialised(count);
+    constexpr std::size_t kPiece = std::size_t{2} << 20;  // bytes a task
+    const std::size_t bytes = count * sizeof(T);
+    auto* storage = reinterpret_cast<unsigned char*>(a.data_.get());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (bytes + kPiece - 1) / kPiece, 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t p = r.begin(); p != r.end(); ++p) {
+                          const std::size_t at = p * kPiece;
+                          std::memset(storage + at, 0, std::min(kPiece, bytes - at));
+                        }
+                      });
+    return a;
+  }
+  std::size_t size() const noexcept { return size_; }
+  T* data() noexcept { return data_.get(); }
+  const T* data() const noexcept { return data_.get(); }
+  T& operator[](std::size_t k) noexcept { return data_[k]; }
+  const T& operator[](std::size_t k) const noexcept { return data_[k]; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  std::size_t size_ = 0;
+};
 
 }  // namespace cedar::detail

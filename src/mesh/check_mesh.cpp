@@ -256,7 +256,7 @@ SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problem
 /// Batches are whole blocks of vertices, chosen from the counts alone, so the same for any
 /// thread count.
 struct StarCounts {
-  std::vector<uint32_t> start;  // nv + 1
+  detail::HugeArray<uint32_t> start;  // nv + 1
 };
 
 /// Which simplex blocks can reach each chunk of kOwnerChunk vertices (from the blocks' reach),
@@ -363,11 +363,29 @@ StarCounts star_counts(const Mesh<n>& mesh, const SimplexClasses& classes, const
                        const Exec& exec) {
   const size_t nv = mesh.vertices.size();
   StarCounts c;
-  detail::resize_huge(c.start, nv + 1);  // zeros, first touched in parallel
+  c.start = detail::HugeArray<uint32_t>::zeros(nv + 1);  // zeroed in parallel
   for_each_corner_in<n>(mesh, classes, plan, 0, nv, exec, [&](uint32_t v, uint32_t, auto atomic) {
     (void)post_increment(c.start[v + 1], atomic);
   });
-  for (size_t v = 0; v < nv; ++v) c.start[v + 1] += c.start[v];
+  // The prefix sums, block by block in parallel: each block's total, their running sums in
+  // order, then each block's own sums from its offset (integers: the serial scan's values).
+  constexpr size_t kScanBlock = size_t{1} << 16;
+  const size_t blocks = block_count(nv + 1, kScanBlock);
+  std::vector<uint32_t> offset(blocks + 1, 0);
+  detail::parallel_chunks(static_cast<std::int64_t>(blocks), exec, [&](std::int64_t b) {
+    const size_t first = static_cast<size_t>(b) * kScanBlock;
+    uint32_t total = 0;
+    for (size_t v = first, last = std::min(nv + 1, first + kScanBlock); v < last; ++v)
+      total += c.start[v];
+    offset[static_cast<size_t>(b) + 1] = total;
+  });
+  for (size_t b = 0; b < blocks; ++b) offset[b + 1] += offset[b];
+  detail::parallel_chunks(static_cast<std::int64_t>(blocks), exec, [&](std::int64_t b) {
+    const size_t first = static_cast<size_t>(b) * kScanBlock;
+    uint32_t sum = offset[static_cast<size_t>(b)];
+    for (size_t v = first, last = std::min(nv + 1, first + kScanBlock); v < last; ++v)
+      c.start[v] = sum += c.start[v];
+  });
   return c;
 }
 
@@ -393,11 +411,16 @@ std::vector<std::array<size_t, 2>> star_batches(const StarCounts& c, size_t budg
 /// Fills `star` with the stars of the vertices [first, last) (star is sized to hold them).
 template <int n>
 void fill_stars(const Mesh<n>& mesh, const SimplexClasses& classes, const OwnerPlan& plan,
-                const StarCounts& c, size_t first, size_t last, std::vector<uint32_t>& cursor,
-                std::vector<uint32_t>& star, const Exec& exec) {
+                const StarCounts& c, size_t first, size_t last, detail::HugeArray<uint32_t>& cursor,
+                detail::HugeArray<uint32_t>& star, const Exec& exec) {
   const uint32_t base = c.start[first];
-  cursor.resize(last - first);
-  for (size_t v = first; v < last; ++v) cursor[v - first] = c.start[v] - base;
+  if (cursor.size() < last - first)
+    cursor = detail::HugeArray<uint32_t>::uninitialised(last - first);
+  tbb::parallel_for(tbb::blocked_range<size_t>(first, last, size_t{1} << 16),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t v = r.begin(); v != r.end(); ++v)
+                        cursor[v - first] = c.start[v] - base;
+                    });
   for_each_corner_in<n>(mesh, classes, plan, first, last, exec,
                         [&](uint32_t v, uint32_t s, auto atomic) {
                           star[post_increment(cursor[v - first], atomic)] = s;
@@ -607,12 +630,14 @@ VertexFacts check_vertices(const Mesh<n>& mesh, const SimplexClasses& classes, c
   const size_t budget =
       star_budget > 0 ? star_budget : std::max(size_t{1} << 23, (entries + 3) / 4);
   std::vector<VertexBlock<n>> blocks(block_count(nv, kVertexBlock));
-  std::vector<uint32_t> star, cursor;
+  detail::HugeArray<uint32_t> cursor;
   const std::vector<std::array<size_t, 2>> batches = star_batches(counts, budget);
   size_t most = 1;  // the largest batch: star is allocated once
   for (const auto& [first, last] : batches)
     most = std::max<size_t>(most, counts.start[last] - counts.start[first]);
-  detail::resize_huge(star, most);
+  // Every entry a batch reads is written by its fill_stars first (the counts are of the same
+  // corners), so the stars need no zeros.
+  detail::HugeArray<uint32_t> star = detail::HugeArray<uint32_t>::uninitialised(most);
   for (const auto& [batch_first, batch_last] : batches) {
     fill_stars<n>(mesh, classes, plan, counts, batch_first, batch_last, cursor, star, exec);
     const uint32_t base = counts.start[batch_first];

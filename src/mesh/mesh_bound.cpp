@@ -24,7 +24,6 @@
 #include <cstring>
 #include <functional>
 #include <limits>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -872,8 +871,7 @@ double min_angle_percentile(const Mesh<3>& mesh, double percent, const Exec& exe
   Exec quiet = exec;
   quiet.progress = nullptr;
   // Uninitialised: every key is written by its piece, so the pages are first touched in parallel.
-  const std::unique_ptr<std::uint32_t[]> keys(new std::uint32_t[count]);
-  detail::advise_huge_pages(keys.get(), count * sizeof(std::uint32_t));
+  detail::HugeArray<std::uint32_t> keys = detail::HugeArray<std::uint32_t>::uninitialised(count);
   const auto histograms = [] {
     return tbb::enumerable_thread_specific<DigitCounts>(
         [] { return DigitCounts(std::size_t{1} << 16, 0); });

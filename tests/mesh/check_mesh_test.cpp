@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -607,6 +608,50 @@ TEST(CheckMesh, BoundingCentreIsTheSerialScan) {
       }
     }
   }
+}
+
+// Many disjoint tetrahedra (issue 19: the star counts' prefix sums are taken block by block of 2¹⁶
+// vertices in parallel, and the stars filled without zeroing): 70 000 tetrahedra, 280 000
+// vertices, some with a face removed. The oracle counts by hand: a closed tetrahedron has Euler
+// characteristic 2, an opened one 1 and 3 open faces (its missing triangle's edges), and the
+// orientation is consistent. On 1 and 2 threads and with batched stars.
+TEST(CheckMesh, ManyTetrahedraAcrossScanBlocks) {
+  auto rng = rng_for(1914);
+  SCOPED_TRACE(seed_note());
+  std::uniform_real_distribution<double> u(-100.0, 100.0);
+  std::uniform_int_distribution<int> pick(0, 99);
+  Mesh<3> m;
+  std::int64_t opened = 0, closed = 0;
+  for (int t = 0; t < 70000; ++t) {
+    const auto b = static_cast<std::uint32_t>(m.vertices.size());
+    const Vec<3> o{{u(rng), u(rng), u(rng)}};
+    const double e = 0.25;
+    m.vertices.push_back(o);
+    m.vertices.push_back(Vec<3>{{o[0] + e, o[1], o[2]}});
+    m.vertices.push_back(Vec<3>{{o[0], o[1] + e, o[2]}});
+    m.vertices.push_back(Vec<3>{{o[0], o[1], o[2] + e}});
+    const bool open = pick(rng) == 0;
+    const int missing = open ? pick(rng) % 4 : -1;
+    const std::array<std::array<std::uint32_t, 3>, 4> faces = {
+        {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}}};
+    for (int f = 0; f < 4; ++f)
+      if (f != missing) m.simplices.push_back(faces[static_cast<std::size_t>(f)]);
+    (open ? opened : closed) += 1;
+  }
+  ASSERT_GT(opened, 100);
+  MeshCheckOptions one, two;
+  one.exec.threads = 1;
+  two.exec.threads = 2;
+  for (const std::size_t budget : {std::size_t{0}, std::size_t{100000}})
+    for (const MeshCheckOptions& o : {one, two}) {
+      SCOPED_TRACE("budget " + std::to_string(budget) + ", threads " +
+                   std::to_string(o.exec.threads));
+      const MeshReport r = mesh_detail::check_mesh_with_star_budget<3>(m, o, budget, 0);
+      EXPECT_EQ(r.open_faces, 3 * opened);
+      EXPECT_EQ(r.misoriented_faces, 0);
+      EXPECT_EQ(r.euler, 2 * closed + opened);
+      EXPECT_EQ(r.degenerate, 0);
+    }
 }
 
 }  // namespace

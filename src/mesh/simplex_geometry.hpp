@@ -12,6 +12,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "cedar/mesh.hpp"
 
@@ -195,25 +196,41 @@ bool simplex_terms(const Mesh<n>& mesh, size_t s, const Vec<n>& c, std::array<Ve
 /// caller's arena), each by one task: piece(k, first, last, terms) stores the terms of simplex s
 /// at terms[s − batch start]. The terms are then added in simplex order, area and volume apart,
 /// from +0 (a zero term leaves a partial sum as it was): the sums of one serial loop, bit for bit,
-/// for any thread count. The volume is divided by n! at the end.
+/// for any thread count. The volume is divided by n! at the end. The additions are one chain of
+/// dependent instructions, on one thread: while the caller adds a batch, the next batch's terms
+/// are computed by the other threads (two buffers), so that the chain does not leave them idle.
 constexpr size_t kSumPiece = size_t{1} << 14, kSumBatch = size_t{1} << 18;
 template <int n, class Piece>
 MeshSums sum_in_order(size_t count, Piece&& piece) {
   static_assert(kSumBatch % kSumPiece == 0);
-  std::vector<SimplexTerms> terms(std::min(kSumBatch, count));
-  MeshSums sums;
-  for (size_t first = 0; first < count; first += kSumBatch) {
+  std::array<std::vector<SimplexTerms>, 2> terms;
+  for (auto& t : terms) t.resize(std::min(kSumBatch, count));
+  const auto compute = [&](size_t first, SimplexTerms* into) {
     const size_t m = std::min(kSumBatch, count - first);
     const size_t pieces = (m + kSumPiece - 1) / kSumPiece;
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, pieces, 1), [&](const tbb::blocked_range<size_t>& r) {
-          for (size_t k = r.begin(); k != r.end(); ++k) {
-            const size_t lo = first + k * kSumPiece;
-            piece(lo / kSumPiece, lo, std::min(count, lo + kSumPiece), terms.data() - first);
-          }
-        });
-    for (size_t i = 0; i < m; ++i) sums.area += terms[i].area;
-    for (size_t i = 0; i < m; ++i) sums.volume += terms[i].volume;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, pieces, 1),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t k = r.begin(); k != r.end(); ++k) {
+                          const size_t lo = first + k * kSumPiece;
+                          piece(lo / kSumPiece, lo, std::min(count, lo + kSumPiece), into - first);
+                        }
+                      });
+  };
+  MeshSums sums;
+  if (count > 0) compute(0, terms[0].data());
+  for (size_t first = 0, b = 0; first < count; first += kSumBatch, ++b) {
+    const size_t next = first + kSumBatch;
+    tbb::task_group ahead;
+    if (next < count) ahead.run([&, next, b] { compute(next, terms[(b + 1) % 2].data()); });
+    const SimplexTerms* t = terms[b % 2].data();
+    double area = sums.area, volume = sums.volume;
+    for (size_t i = 0, m = std::min(kSumBatch, count - first); i < m; ++i) {
+      area += t[i].area;
+      volume += t[i].volume;
+    }
+    sums.area = area;
+    sums.volume = volume;
+    ahead.wait();  // rethrows what the next batch's pieces threw (cancellation)
   }
   sums.volume /= factorial(n);
   return sums;

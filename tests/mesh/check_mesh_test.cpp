@@ -610,35 +610,46 @@ TEST(CheckMesh, BoundingCentreIsTheSerialScan) {
   }
 }
 
-// Many disjoint tetrahedra (issue 19: the star counts' prefix sums are taken block by block of 2¹⁶
-// vertices in parallel, and the stars filled without zeroing): 70 000 tetrahedra, 280 000
+// Many disjoint tetrahedra of random sizes (issue 19: the star counts' prefix sums are taken
+// block by block of 2¹⁶ vertices in parallel, the stars filled without zeroing, and the area and
+// volume terms added a batch of 2¹⁸ while the next batch is computed): 100 000 tetrahedra, 400 000
 // vertices, some with a face removed. The oracle counts by hand: a closed tetrahedron has Euler
 // characteristic 2, an opened one 1 and 3 open faces (its missing triangle's edges), and the
-// orientation is consistent. On 1 and 2 threads and with batched stars.
+// orientation is consistent; the closed ones alone have the tetrahedra's area and volume. On 1
+// and 2 threads and with batched stars.
 TEST(CheckMesh, ManyTetrahedraAcrossScanBlocks) {
   auto rng = rng_for(1914);
   SCOPED_TRACE(seed_note());
   std::uniform_real_distribution<double> u(-100.0, 100.0);
   std::uniform_int_distribution<int> pick(0, 99);
-  Mesh<3> m;
+  Mesh<3> m, whole;  // whole: the closed tetrahedra only
   std::int64_t opened = 0, closed = 0;
-  for (int t = 0; t < 70000; ++t) {
-    const auto b = static_cast<std::uint32_t>(m.vertices.size());
+  double area = 0, volume = 0;  // of the closed ones
+  for (int t = 0; t < 100000; ++t) {
     const Vec<3> o{{u(rng), u(rng), u(rng)}};
-    const double e = 0.25;
-    m.vertices.push_back(o);
-    m.vertices.push_back(Vec<3>{{o[0] + e, o[1], o[2]}});
-    m.vertices.push_back(Vec<3>{{o[0], o[1] + e, o[2]}});
-    m.vertices.push_back(Vec<3>{{o[0], o[1], o[2] + e}});
+    const double e = 0.35 + u(rng) / 400;  // 0.1 .. 0.6
+    const std::array<Vec<3>, 4> corners = {o, Vec<3>{{o[0] + e, o[1], o[2]}},
+                                           Vec<3>{{o[0], o[1] + e, o[2]}},
+                                           Vec<3>{{o[0], o[1], o[2] + e}}};
     const bool open = pick(rng) == 0;
     const int missing = open ? pick(rng) % 4 : -1;
-    const std::array<std::array<std::uint32_t, 3>, 4> faces = {
-        {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}}};
-    for (int f = 0; f < 4; ++f)
-      if (f != missing) m.simplices.push_back(faces[static_cast<std::size_t>(f)]);
+    for (Mesh<3>* into : {&m, &whole}) {
+      if (into == &whole && open) continue;
+      const auto b = static_cast<std::uint32_t>(into->vertices.size());
+      into->vertices.insert(into->vertices.end(), corners.begin(), corners.end());
+      const std::array<std::array<std::uint32_t, 3>, 4> faces = {
+          {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}}};
+      for (int f = 0; f < 4; ++f)
+        if (f != missing) into->simplices.push_back(faces[static_cast<std::size_t>(f)]);
+    }
     (open ? opened : closed) += 1;
+    if (!open) {
+      area += e * e * (1.5 + std::sqrt(3.0) / 2);
+      volume += e * e * e / 6;
+    }
   }
   ASSERT_GT(opened, 100);
+  ASSERT_GT(whole.simplices.size(), std::size_t{1} << 18);
   MeshCheckOptions one, two;
   one.exec.threads = 1;
   two.exec.threads = 2;
@@ -651,6 +662,10 @@ TEST(CheckMesh, ManyTetrahedraAcrossScanBlocks) {
       EXPECT_EQ(r.misoriented_faces, 0);
       EXPECT_EQ(r.euler, 2 * closed + opened);
       EXPECT_EQ(r.degenerate, 0);
+      const MeshReport w = mesh_detail::check_mesh_with_star_budget<3>(whole, o, budget, 0);
+      EXPECT_TRUE(w.ok());
+      EXPECT_NEAR(w.area, area, 1e-9 * area);
+      EXPECT_NEAR(w.volume, volume, 1e-9 * volume);
     }
 }
 

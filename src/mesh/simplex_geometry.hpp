@@ -199,12 +199,13 @@ bool simplex_terms(const Mesh<n>& mesh, size_t s, const Vec<n>& c, std::array<Ve
 /// for any thread count. The volume is divided by n! at the end. The additions are one chain of
 /// dependent instructions, on one thread: while the caller adds a batch, the next batch's terms
 /// are computed by the other threads (two buffers), so that the chain does not leave them idle.
-constexpr size_t kSumPiece = size_t{1} << 14, kSumBatch = size_t{1} << 18;
+constexpr size_t kSumPiece = size_t{1} << 14, kSumBatch = size_t{1} << 16;
 template <int n, class Piece>
 MeshSums sum_in_order(size_t count, Piece&& piece) {
   static_assert(kSumBatch % kSumPiece == 0);
   std::array<std::vector<SimplexTerms>, 2> terms;
-  for (auto& t : terms) t.resize(std::min(kSumBatch, count));
+  terms[0].resize(std::min(kSumBatch, count));
+  if (count > kSumBatch) terms[1].resize(kSumBatch);
   const auto compute = [&](size_t first, SimplexTerms* into) {
     const size_t m = std::min(kSumBatch, count - first);
     const size_t pieces = (m + kSumPiece - 1) / kSumPiece;

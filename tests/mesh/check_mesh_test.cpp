@@ -612,7 +612,7 @@ TEST(CheckMesh, BoundingCentreIsTheSerialScan) {
 
 // Many disjoint tetrahedra of random sizes (issue 19: the star counts' prefix sums are taken
 // block by block of 2¹⁶ vertices in parallel, the stars filled without zeroing, and the area and
-// volume terms added a batch of 2¹⁸ while the next batch is computed): 100 000 tetrahedra, 400 000
+// volume terms added a batch of 2¹⁶ while the next batch is computed): 100 000 tetrahedra, 400 000
 // vertices, some with a face removed. The oracle counts by hand: a closed tetrahedron has Euler
 // characteristic 2, an opened one 1 and 3 open faces (its missing triangle's edges), and the
 // orientation is consistent; the closed ones alone have the tetrahedra's area and volume. On 1
@@ -649,7 +649,7 @@ TEST(CheckMesh, ManyTetrahedraAcrossScanBlocks) {
     }
   }
   ASSERT_GT(opened, 100);
-  ASSERT_GT(whole.simplices.size(), std::size_t{1} << 18);
+  ASSERT_GT(whole.simplices.size(), 4 * mesh_detail::kSumBatch);
   MeshCheckOptions one, two;
   one.exec.threads = 1;
   two.exec.threads = 2;

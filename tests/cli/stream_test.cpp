@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cedar/io/mesh_io.hpp"
 #include "support/cli_runner.hpp"
 #include "support/test_support.hpp"
@@ -48,7 +50,7 @@ std::string bytes_of(const std::string& path) {
 }
 
 /// Makes `scene` plainly and streamed (several windows: a 1-byte budget gives the smallest,
-/// 2 chunks a thread), and requires the same bytes.
+/// 2 chunks a thread — the case must have more chunks than that), and requires the same bytes.
 void expect_same_bytes(const std::string& scene, const std::string& options, const Dir& dir) {
   SCOPED_TRACE(scene + " " + options);
   const std::string plain = dir.file("plain.cedar");
@@ -59,6 +61,8 @@ void expect_same_bytes(const std::string& scene, const std::string& options, con
                                 "--threads " + std::to_string(threads) + " --json -o " + streamed);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("\"streamed\": true"), std::string::npos) << r.out;
+    // One window would be the plain path in disguise: every case here must cut the image.
+    EXPECT_GE(nlohmann::json::parse(r.out).value("windows", 0), 2) << r.out;
     EXPECT_EQ(bytes_of(streamed), bytes_of(plain)) << threads << " threads";
     if (threads == 2) continue;
     const CliResult automatic =
@@ -83,7 +87,7 @@ TEST(StreamMake, ExamplesGiveTheSameBytes) {
   const Dir dir;
   for (const char* scene : {"ball.json", "bracket.json", "csg.json", "tolerance.json"})
     expect_same_bytes(kExamples + scene, "--res 8", dir);
-  expect_same_bytes(kExamples + "bracket.json", "--res 3 --kind tir", dir);
+  expect_same_bytes(kExamples + "bracket.json", "--res 6 --kind tir", dir);
   expect_same_bytes(kExamples + "ball.json", "--res 10 --kind bir", dir);
   expect_same_bytes(kExamples + "ball.json", "--res 9 --bits 16", dir);
   expect_same_bytes(kExamples + "disk.json", "--res 40", dir);  // 2-D
@@ -118,9 +122,11 @@ TEST(StreamMake, RandomScenesGiveTheSameBytes) {
 TEST(StreamMake, MeshesGiveTheSameBytes) {
   const Dir dir;
   const std::string bracket = kExamples + "bracket.stl";
-  expect_same_bytes(bracket, "--res 3", dir);
-  expect_same_bytes(bracket, "--res 2 --kind tir", dir);
-  expect_same_bytes(bracket, "--res 2 --kind bir", dir);
+  // Resolutions with several windows each (15, 8 and 8 at a 1-byte budget; at --res 3 the whole
+  // bracket is 2 chunks, one window, and showed nothing).
+  expect_same_bytes(bracket, "--res 8", dir);
+  expect_same_bytes(bracket, "--res 6 --kind tir", dir);
+  expect_same_bytes(bracket, "--res 6 --kind bir", dir);
 }
 
 // A thickened mesh is made by the hierarchical path, whose chunks are independent: window by

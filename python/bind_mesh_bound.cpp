@@ -59,7 +59,8 @@ void bind_mesh_bound(py::module_& mod) {
   mod.def("mesh_bound", &mesh_bound_py, arg("cdr"), arg("mesh"), py::kw_only(), arg("threads") = 0,
           "The certificate of a mesh (vertices, faces) against a 3-D CDR: a dict with "
           "hausdorff_bound (every point of the mesh within it of the boundary of every shape the "
-          "CDR is correct for), hausdorff_bound_reverse (None: not proven), separates, "
+          "CDR is correct for), hausdorff_bound_reverse (every point of that boundary within it of "
+          "the mesh; None: not proven), separates, "
           "min_angle_p1 (degrees) and triangles — the keys of `cedar mesh --certify --json`");
 }
 

@@ -45,6 +45,7 @@ set(CEDAR_LIBRARY_SOURCES
   mesh/check_mesh.cpp
   mesh/kuhn.cpp
   mesh/mesh_bound.cpp
+  mesh/mesh_bound_reverse.cpp
   mesh/mesh_measures.cpp
   mesh/polylines.cpp
   mesh/self_intersections.cpp

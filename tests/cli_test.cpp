@@ -697,14 +697,20 @@ TEST(Cli, MeshCertifyReportsTheBound) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const double bound = j.at("hausdorff_bound").get<double>();
-  EXPECT_TRUE(j.at("hausdorff_bound_reverse").is_null());
+  // ε′ (docs/mesh_bound.md "The reverse side ε′"): the library's value for the same mesh.
+  const double reverse = j.at("hausdorff_bound_reverse").get<double>();
   EXPECT_FALSE(j.at("separates").get<bool>()) << "plain meshes sag into the balls";
   EXPECT_EQ(j.at("min_angle_p1"), p.at("min_angle_p1"));
   // The library's certificate of the same mesh, and the exact distance of every vertex.
   const cedar::AnyImage any = cedar::read_image(image);
   const auto& cdr = std::get<cedar::Cdr<3>>(any);
   const cedar::Mesh<3> mesh = cedar::to_mesh<3>(cdr);
-  EXPECT_EQ(bound, cedar::mesh_bound(cdr, mesh).hausdorff_bound);
+  const cedar::MeshBound library = cedar::mesh_bound(cdr, mesh);
+  EXPECT_EQ(bound, library.hausdorff_bound);
+  ASSERT_TRUE(library.hausdorff_bound_reverse.has_value());
+  EXPECT_EQ(reverse, *library.hausdorff_bound_reverse);
+  EXPECT_GT(reverse, 0.0);
+  EXPECT_LT(reverse, 1.0) << "about 0.6 sigma at b = 8";
   for (const auto& v : cedar::read_mesh<3>(out).vertices) {
     const double d = std::fabs(std::hypot(v[0] - 8.0, v[1] - 8.0, v[2] - 8.0) - 5.0);
     ASSERT_LE(d, bound);
@@ -714,7 +720,8 @@ TEST(Cli, MeshCertifyReportsTheBound) {
   const Result text = cedar("mesh " + image + " -o " + out + " --certify");
   ASSERT_EQ(text.status, 0) << text.err;
   EXPECT_NE(text.out.find("hausdorff bound "), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("reverse bound none"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("reverse bound "), std::string::npos) << text.out;
+  EXPECT_EQ(text.out.find("reverse bound none"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("separates    no"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("min angle p1 "), std::string::npos) << text.out;
   // Only a 3-D CDR has balls to certify with: anything else is refused before any work.

@@ -89,11 +89,27 @@ struct MeshBound {
 
 /// The certificate of `mesh` against `cdr`: ε = max over the triangles of BoundField::triangle
 /// (vertices not used by any triangle are not points of M), separates = every triangle
-/// separates. ε′ is left empty (docs/mesh_bound.md "The reverse side": what is provable and what
-/// this release checks). Parallel over pieces of triangles; the same result for any thread
-/// count. Throws cedar::Error naming the triangle when a vertex index is out of range or a
-/// coordinate is not finite.
-MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec = {});
+/// separates, and (when `reverse`) ε′ = hausdorff_bound_reverse(cdr, mesh). Parallel over pieces
+/// of triangles; the same result for any thread count. Throws cedar::Error naming the triangle
+/// when a vertex index is out of range or a coordinate is not finite.
+MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec = {},
+                     bool reverse = true);
+
+/// ε′: a certified upper bound of d(x, M) for every point x of ∂A, for every shape A the CDR is
+/// correct for (docs/mesh_bound.md "The reverse side ε′"). Needs only M closed (every directed
+/// edge matched by its reverse); the cell centres are classified by M's exact winding number.
+/// Empty (null) when M is empty or not closed, when the CDR has no uncertain cell (one sign
+/// only), when the clip distance is too small for a cell's ball to cover its own box
+/// (γ(m − ½) ≤ (√3/2)σ: the surround's uncertain region would be unbounded), or when an
+/// uncertain cell has no centre of one side within 4 cells. Deterministic for any thread count.
+std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& mesh,
+                                              const Exec& exec = {});
+
+namespace detail {
+/// Throws cedar::Error naming the triangle or vertex when an index is out of range or a used
+/// vertex has a coordinate that is not finite (mesh_bound's input check).
+void check_mesh_for_bound(const Mesh<3>& mesh);
+}  // namespace detail
 
 /// The quality part of MeshBound alone (cheap, no CDR): the smallest interior angle of each
 /// triangle in degrees, and its 1st percentile by the nearest-rank rule (the ⌈N/100⌉-th

@@ -776,7 +776,7 @@ Mesh<3> adaptive_mesh(const Cdr<3>& cdr, const MeshOptions& options, AdaptiveSta
   AdaptiveStats& s = stats ? *stats : local;
   double e = options.max_error;
   if (e == 0) {
-    s.plain_bound = mesh_bound(cdr, mesh, options.exec).hausdorff_bound;
+    s.plain_bound = mesh_bound(cdr, mesh, options.exec, /*reverse=*/false).hausdorff_bound;
     e = default_max_error(cdr, s.plain_bound);
   }
   return detail::in_arena(options.exec,

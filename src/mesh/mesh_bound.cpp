@@ -881,7 +881,7 @@ void read_block(const Cdr<3>& cdr, const Index<3>& key, std::int64_t margin, det
 
 }  // namespace
 
-MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
+void detail::check_mesh_for_bound(const Mesh<3>& mesh) {
   const std::size_t count = mesh.simplices.size();
   for (std::size_t t = 0; t < count; ++t) {
     for (const auto v : mesh.simplices[t]) {
@@ -898,6 +898,11 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
       }
     }
   }
+}
+
+MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec, bool reverse) {
+  const std::size_t count = mesh.simplices.size();
+  detail::check_mesh_for_bound(mesh);
   MeshBound out;
   out.triangles = static_cast<std::int64_t>(count);
   out.min_angle_p1 = min_angle_percentile(mesh, 1.0, exec);
@@ -997,6 +1002,7 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec) {
   }
   out.hausdorff_bound = refined_max;
   out.separates = !met.load();
+  if (reverse) out.hausdorff_bound_reverse = hausdorff_bound_reverse(cdr, mesh, exec);
   return out;
 }
 

@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "cedar/adaptive_mesh.hpp"
 #include "cedar/convert.hpp"
 #include "cedar/mesh.hpp"
 #include "cedar/mesh_bound.hpp"
@@ -159,6 +160,127 @@ Violations epsilon_violations(const Cdr<3>& cdr, const Mesh<3>& mesh, const Tria
     }
   }
   return v;
+}
+
+// ---- the reverse side ε′ (docs/mesh_bound.md "The reverse side ε′") ------------------------
+//
+// Oracles: the exact rational point–triangle distance and the exact winding number of
+// tests/oracles/mesh_oracle.hpp (a ray in a random generic direction: shares nothing with the
+// library's axis-parallel perturbed crossings), exact sphere distances and the boundary sampler
+// of tests/oracles (points within a rigorous e_q of ∂A).
+
+::oracle::SoupMesh soup_of(const Mesh<3>& mesh) {
+  ::oracle::SoupMesh s;
+  for (const V3& v : mesh.vertices) s.vertices.push_back({v[0], v[1], v[2]});
+  for (const auto& t : mesh.simplices) s.triangles.push_back({t[0], t[1], t[2]});
+  return s;
+}
+
+::oracle::DPoint dpoint(const V3& p) {
+  return {p[0], p[1], p[2]};
+}
+
+/// Exactly: d(p, M) ≤ r (r a double, exact as a rational).
+bool within(const ::oracle::ExactMesh& m, const V3& p, double r) {
+  const ::oracle::Q rq(r);
+  return m.distance2_at_most(::oracle::to_q(dpoint(p)), dpoint(p), rq * rq, r);
+}
+
+/// The closest point of triangle abc to p in long double (Ericson's regions): for reporting how
+/// loose ε′ is only, never for a verdict.
+long double approx_triangle_distance(const V3& pd, const V3& ad, const V3& bd, const V3& cd) {
+  using L = long double;
+  L p[3], a[3], b[3], c[3];
+  for (int i = 0; i < 3; ++i) p[i] = pd[i], a[i] = ad[i], b[i] = bd[i], c[i] = cd[i];
+  const auto dot = [](const L* x, const L* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  L ab[3], ac[3], ap[3], q[3];
+  for (int i = 0; i < 3; ++i) ab[i] = b[i] - a[i], ac[i] = c[i] - a[i], ap[i] = p[i] - a[i];
+  const auto seg = [&](const L* u, const L* v) {
+    L uv[3], up[3];
+    for (int i = 0; i < 3; ++i) uv[i] = v[i] - u[i], up[i] = p[i] - u[i];
+    const L len2 = dot(uv, uv);
+    const L t = len2 > 0 ? std::clamp(dot(up, uv) / len2, L(0), L(1)) : L(0);
+    L s = 0;
+    for (int i = 0; i < 3; ++i) s += (u[i] + t * uv[i] - p[i]) * (u[i] + t * uv[i] - p[i]);
+    return std::sqrt(s);
+  };
+  const L d00 = dot(ab, ab), d01 = dot(ab, ac), d11 = dot(ac, ac);
+  const L den = d00 * d11 - d01 * d01;
+  if (den > 0) {
+    const L d20 = dot(ap, ab), d21 = dot(ap, ac);
+    const L v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+    if (v >= 0 && w >= 0 && v + w <= 1) {
+      L s = 0;
+      for (int i = 0; i < 3; ++i)
+        q[i] = a[i] + v * ab[i] + w * ac[i], s += (q[i] - p[i]) * (q[i] - p[i]);
+      return std::sqrt(s);
+    }
+  }
+  return std::min({seg(a, b), seg(b, c), seg(c, a)});
+}
+
+long double approx_mesh_distance(const Mesh<3>& mesh, const V3& p) {
+  long double best = INFINITY;
+  for (const auto& t : mesh.simplices)
+    best = std::min(best, approx_triangle_distance(p, mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                                   mesh.vertices[t[2]]));
+  return best;
+}
+
+/// Points on the test ball's sphere (centre (8, 8, 8), radius 5) in random directions, rounded to
+/// doubles: each within 1e-13 of the sphere (checked).
+std::vector<V3> sphere_points(std::mt19937_64& rng, int count) {
+  std::normal_distribution<double> normal;
+  std::vector<V3> out;
+  while (static_cast<int>(out.size()) < count) {
+    const double d[3] = {normal(rng), normal(rng), normal(rng)};
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(len > 1e-3)) continue;
+    V3 x;
+    for (int i = 0; i < 3; ++i) x[i] = 8.0 + 5.0 * d[i] / len;
+    out.push_back(x);
+  }
+  return out;
+}
+
+/// Every sphere point x̃ has d(x̃, M) ≤ ε′ + 1e-12 exactly (x̃ is within 1e-13 of a point x of
+/// ∂A, and d(x, M) ≤ ε′ is the claim); returns the largest approximate d(x̃, M) (for reports).
+double check_sphere(const Mesh<3>& mesh, double reverse, std::mt19937_64& rng, int count) {
+  const ::oracle::ExactMesh exact(soup_of(mesh));
+  double worst = 0;
+  for (const V3& x : sphere_points(rng, count)) {
+    EXPECT_LE(ball_distance(x), 1e-13L);
+    EXPECT_TRUE(within(exact, x, reverse + 1e-12))
+        << "a point of the sphere (" << x[0] << ", " << x[1] << ", " << x[2]
+        << ") farther than ε′ = " << reverse << " from the mesh";
+    if (::testing::Test::HasFailure()) return worst;
+    worst = std::max(worst, static_cast<double>(approx_mesh_distance(mesh, x)));
+  }
+  return worst;
+}
+
+/// About `count` of the boundary sampler's points q of the (instantiated) scene, each within a
+/// rigorous e_q of a point x of ∂A: d(x, M) ≤ ε′ is the claim, so d(q, M) ≤ ε′ + e_q (+10⁻¹² for
+/// the sum's rounding), decided exactly. Returns how many were checked.
+std::int64_t boundary_within(const nlohmann::json& scene, const Cdr<3>& cdr, const Mesh<3>& mesh,
+                             double reverse, std::size_t count) {
+  const oracle::Oracle shape(scene["shape"], 3);
+  const oracle::BoundarySampler boundary =
+      sampler_for<3>(shape, cdr.frame, 0.0, cdr.frame.sigma / 2);
+  const ::oracle::ExactMesh exact(soup_of(mesh));
+  const auto xyz = boundary.point_coordinates();
+  const auto err = boundary.point_errors();
+  const std::size_t stride = std::max<std::size_t>(1, err.size() / count);
+  std::int64_t checked = 0;
+  for (std::size_t p = 0; p < err.size(); p += stride) {
+    const V3 q{{xyz[3 * p], xyz[3 * p + 1], xyz[3 * p + 2]}};
+    EXPECT_TRUE(within(exact, q, reverse + err[p] + 1e-12))
+        << "boundary point (" << q[0] << ", " << q[1] << ", " << q[2] << ") farther than ε′ "
+        << reverse;
+    if (::testing::Test::HasFailure()) return checked;
+    ++checked;
+  }
+  return checked;
 }
 
 // ---- the test ball ---------------------------------------------------------------------------
@@ -487,6 +609,12 @@ TEST(MeshBound, Examples) {
     check_scene_mesh(scene, cdr, mesh, mb, std::max<std::size_t>(1, mesh.simplices.size() / 3000),
                      rng, unconfirmed, checked);
     EXPECT_LE(unconfirmed * 100, checked);
+    // ε′: that member's boundary points within it of the mesh.
+    ASSERT_TRUE(mb.hausdorff_bound_reverse.has_value());
+    const std::int64_t points = boundary_within(scene, cdr, mesh, *mb.hausdorff_bound_reverse, 300);
+    std::printf("[ info ] %s: eps' %.4g (%.3g sigma), %lld boundary points within it\n", name,
+                *mb.hausdorff_bound_reverse, *mb.hausdorff_bound_reverse / sigma,
+                static_cast<long long>(points));
   }
 }
 
@@ -659,7 +787,9 @@ TEST(MeshBound, SameResultForAnyThreadCount) {
     EXPECT_EQ(m->separates, one.separates);
     EXPECT_EQ(m->min_angle_p1, one.min_angle_p1);
     EXPECT_EQ(m->triangles, one.triangles);
+    EXPECT_EQ(m->hausdorff_bound_reverse, one.hausdorff_bound_reverse);
   }
+  EXPECT_TRUE(one.hausdorff_bound_reverse.has_value());
 }
 
 TEST(MeshBound, BadInputIsRefusedByName) {
@@ -684,6 +814,252 @@ TEST(MeshBound, BadInputIsRefusedByName) {
   EXPECT_EQ(none.hausdorff_bound, 0.0);
   EXPECT_TRUE(none.separates);
   EXPECT_FALSE(none.hausdorff_bound_reverse.has_value());
+}
+
+TEST(MeshBound, ReversePlainMeshCentresLieOnTheirSide) {
+  // The construction's claim (docs/mesh_bound.md): the plain mesh is the zero set of the
+  // piecewise-linear interpolant of the centre values, so every centre with u < 0 has one winding
+  // number and every centre with u ≥ 0 (zeros are sampled +γ/4) another — 0 on the surround's
+  // side, ±1 on the other — checked exactly at the rounded centres of random images (thin walls,
+  // point contacts, zeros; either surround) and the test ball.
+  auto rng = rng_for(1414);
+  SCOPED_TRACE(seed_note());
+  std::vector<Cdr<3>> images;
+  for (std::size_t k = 0; k < cases(30, 150); ++k) {
+    Cdr<3> cdr;
+    const auto side = static_cast<std::int64_t>(3 + rng() % 5);
+    const Index<3> size{{side, side, side}};
+    const std::int32_t m = (rng() % 2) ? 2 : 5;
+    cdr.frame = Frame<3>::make(0.5, Vec<3>{{0.25, -1.0, 3.0}}, size);
+    cdr.quant = Quant::make(0.5 / m, m, 4);
+    cdr.surround = (rng() % 2 ? 1 : -1) * m;
+    cdr.grid = Grid<3>(size, 1, cdr.surround);
+    Index<3> q;
+    for (q[2] = 0; q[2] < side; ++q[2])
+      for (q[1] = 0; q[1] < side; ++q[1])
+        for (q[0] = 0; q[0] < side; ++q[0])
+          cdr.grid.set(
+              q, static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(2 * m + 1)) - m);
+    images.push_back(std::move(cdr));
+  }
+  images.push_back(test_ball(1, 8));
+  std::int64_t checked = 0;
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const Cdr<3>& cdr = images[k];
+    MeshOptions options;
+    options.allow_thin_band = true;
+    const Mesh<3> mesh = to_mesh<3>(cdr, options);
+    if (mesh.simplices.empty()) continue;
+    const ::oracle::ExactMesh exact(soup_of(mesh));
+    Index<3> q;
+    for (q[2] = -1; q[2] <= cdr.frame.size[2]; ++q[2])
+      for (q[1] = -1; q[1] <= cdr.frame.size[1]; ++q[1])
+        for (q[0] = -1; q[0] <= cdr.frame.size[0]; ++q[0]) {
+          V3 p;
+          for (int i = 0; i < 3; ++i)
+            p[i] = cdr.frame.origin[i] + cdr.frame.sigma * (static_cast<double>(q[i]) + 0.5);
+          const auto w = exact.winding_number(::oracle::to_q(dpoint(p)), dpoint(p));
+          ASSERT_TRUE(w.has_value()) << "image " << k << ": a centre lies on the mesh";
+          const bool surround_side = (cdr.value(q) < 0) == (cdr.surround < 0);
+          ASSERT_EQ(std::abs(*w), surround_side ? 0 : 1)
+              << "image " << k << " cell (" << q[0] << ", " << q[1] << ", " << q[2] << ") value "
+              << cdr.value(q) << " surround " << cdr.surround << " winding number " << *w;
+          ++checked;
+        }
+  }
+  std::printf("[ info ] %lld centres of %zu images on their side\n",
+              static_cast<long long>(checked), images.size());
+}
+
+TEST(MeshBound, ReverseBoundOnTheTestBall) {
+  auto rng = rng_for(1415);
+  SCOPED_TRACE(seed_note());
+  for (const int res : {1, 2, 4}) {
+    for (const int bits : {4, 8, 16}) {
+      const double sigma = 1.0 / res;
+      const Cdr<3> cdr = test_ball(res, bits);
+      for (const bool adaptive : {false, true}) {
+        if (adaptive && res == 4 && bits != 8) continue;  // time: one adaptive case at 1/σ = 4
+        MeshOptions options;
+        options.adaptive = adaptive;
+        const Mesh<3> mesh = to_mesh<3>(cdr, options);
+        const MeshBound mb = mesh_bound(cdr, mesh);
+        SCOPED_TRACE("1/sigma " + std::to_string(res) + " b " + std::to_string(bits) +
+                     (adaptive ? " adaptive" : " plain"));
+        ASSERT_TRUE(mb.hausdorff_bound_reverse.has_value());
+        const double reverse = *mb.hausdorff_bound_reverse;
+        const double worst = check_sphere(mesh, reverse, rng, res == 4 ? 150 : 300);
+        if (::testing::Test::HasFailure()) return;
+        std::printf(
+            "[ info ] 1/sigma %d b %2d %-8s: eps' %.4g = %.3f sigma, worst sampled d(x, M) %.3g, "
+            "eps' / worst %.1f\n",
+            res, bits, adaptive ? "adaptive" : "plain", reverse, reverse / sigma, worst,
+            reverse / worst);
+        EXPECT_LT(reverse, 2 * sigma);
+      }
+    }
+  }
+}
+
+TEST(MeshBound, ReverseBoundOnRandomCsgScenes) {
+  auto rng = rng_for(1416);
+  SCOPED_TRACE(seed_note());
+  const auto count = static_cast<std::int64_t>(cases(50, 200));
+  std::int64_t meshes = 0, points = 0, nulls = 0;
+  double worst_sigmas = 0;
+  for (std::int64_t k = 0; meshes < count && k < 2 * count; ++k) {
+    const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
+    const double sigma = (rng() % 2) ? 1.0 : 0.5;
+    const int bits = std::array<int, 3>{4, 8, 16}[rng() % 3];
+    const Cdr<3> cdr = cdr_of(scene, sigma, bits);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    if (mesh.simplices.empty()) continue;
+    SCOPED_TRACE("scene " + std::to_string(k) + " sigma " + std::to_string(sigma) + " b " +
+                 std::to_string(bits) + ": " + scene.dump());
+    const std::optional<double> reverse = hausdorff_bound_reverse(cdr, mesh);
+    ++meshes;
+    if (!reverse) {
+      ++nulls;  // an uncertain cell with no centre of another winding number within 4 cells
+      continue;
+    }
+    worst_sigmas = std::max(worst_sigmas, *reverse / sigma);
+    points += boundary_within(scene, cdr, mesh, *reverse, 200);
+    if (::testing::Test::HasFailure()) return;
+  }
+  std::printf(
+      "[ info ] %lld meshes (%lld with eps' null), %lld boundary points within eps'; worst eps' "
+      "%.3g sigma\n",
+      static_cast<long long>(meshes), static_cast<long long>(nulls), static_cast<long long>(points),
+      worst_sigmas);
+  EXPECT_EQ(meshes, count);
+  EXPECT_LE(nulls * 10, meshes) << "eps' should be provable on nearly every scene";
+}
+
+TEST(MeshBound, ReverseBoundCoversTheUncertainRegionOfRandomImages) {
+  // The theorem is about every point of the uncertain region, not only ∂A of one shape: random
+  // images (no shape behind them), random points in no ball (brute force), each within ε′ of the
+  // mesh exactly.
+  auto rng = rng_for(1417);
+  SCOPED_TRACE(seed_note());
+  std::int64_t images = 0, bounded = 0, points = 0;
+  for (std::size_t k = 0; k < cases(30, 150); ++k) {
+    Cdr<3> cdr;
+    const auto side = static_cast<std::int64_t>(3 + rng() % 6);
+    const Index<3> size{{side, side, side}};
+    const std::int32_t m = 4;
+    cdr.frame = Frame<3>::make(0.5, Vec<3>{{-0.75, 0.5, 2.0}}, size);
+    cdr.quant = Quant::make(0.25, m, 4);  // rad(m) = 0.875 > (√3/2)σ
+    cdr.surround = (rng() % 2 ? 1 : -1) * m;
+    cdr.grid = Grid<3>(size, 1, cdr.surround);
+    Index<3> q;
+    for (q[2] = 0; q[2] < side; ++q[2])
+      for (q[1] = 0; q[1] < side; ++q[1])
+        for (q[0] = 0; q[0] < side; ++q[0])
+          cdr.grid.set(
+              q, rng() % 16 == 0 ? (rng() % 2 ? 4 : -4) : static_cast<std::int32_t>(rng() % 5) - 2);
+    MeshOptions options;
+    options.allow_thin_band = true;
+    const Mesh<3> mesh = to_mesh<3>(cdr, options);
+    if (mesh.simplices.empty()) continue;
+    ++images;
+    const std::optional<double> reverse = hausdorff_bound_reverse(cdr, mesh);
+    if (!reverse) continue;
+    ++bounded;
+    const ::oracle::ExactMesh exact(soup_of(mesh));
+    // Candidates: random points of the boxes of cells with |u| ≤ 1, where gaps are likely.
+    std::vector<Index<3>> small;
+    for (q[2] = 0; q[2] < side; ++q[2])
+      for (q[1] = 0; q[1] < side; ++q[1])
+        for (q[0] = 0; q[0] < side; ++q[0])
+          if (std::abs(cdr.value(q)) <= 1) small.push_back(q);
+    if (small.empty()) continue;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int s = 0; s < 2000; ++s) {
+      const Index<3>& c = small[rng() % small.size()];
+      V3 x;
+      for (int i = 0; i < 3; ++i)
+        x[i] = cdr.frame.origin[i] + cdr.frame.sigma * (static_cast<double>(c[i]) + unit(rng));
+      const auto near = brute_nearest(cdr, x);
+      if (near[0].gap < 1e-9L || near[1].gap < 1e-9L) continue;  // in (or at) a ball
+      ASSERT_TRUE(within(exact, x, *reverse))
+          << "image " << k << ": an uncertain point (" << x[0] << ", " << x[1] << ", " << x[2]
+          << ") farther than ε′ = " << *reverse << " from the mesh";
+      ++points;
+    }
+  }
+  std::printf("[ info ] %lld images with a mesh, %lld with eps', %lld uncertain points within\n",
+              static_cast<long long>(images), static_cast<long long>(bounded),
+              static_cast<long long>(points));
+  // Null is right where a gap lies near no part of the mesh (a zero cell among positive ones:
+  // a shape could have a speck there); the points checked must be many all the same.
+  EXPECT_GE(bounded * 2, images);
+  EXPECT_GT(points, 1000);
+}
+
+TEST(MeshBound, ReverseBoundSeesAMeshMovedInward) {
+  // A cap of the plain mesh (within 25° of the +z pole, fading out by 45°) moved 3σ towards the
+  // centre: the connectivity is unchanged, so the mesh stays closed, and the pole of the sphere is
+  // now about 3σ from it.
+  auto rng = rng_for(1418);
+  SCOPED_TRACE(seed_note());
+  const int res = 2;
+  const double sigma = 1.0 / res;
+  const Cdr<3> cdr = test_ball(res, 8);
+  Mesh<3> mesh = to_mesh<3>(cdr);
+  const std::optional<double> before = hausdorff_bound_reverse(cdr, mesh);
+  ASSERT_TRUE(before.has_value());
+  for (V3& v : mesh.vertices) {
+    const double d[3] = {v[0] - 8, v[1] - 8, v[2] - 8};
+    const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    const double angle = std::acos(std::clamp(d[2] / r, -1.0, 1.0)) * 180 / M_PI;
+    const double w = std::clamp((45 - angle) / 20, 0.0, 1.0);
+    const double scale = (r - 3 * sigma * w) / r;
+    for (int i = 0; i < 3; ++i) v[i] = 8 + d[i] * scale;
+  }
+  const std::optional<double> after = hausdorff_bound_reverse(cdr, mesh);
+  ASSERT_TRUE(after.has_value());
+  const ::oracle::ExactMesh exact(soup_of(mesh));
+  const V3 pole{{8, 8, 13}};
+  const double shown = 2.9 * sigma;
+  const ::oracle::Q s2 = ::oracle::Q(shown) * ::oracle::Q(shown);
+  ASSERT_TRUE(exact.distance2_at_least(::oracle::to_q(dpoint(pole)), dpoint(pole), s2, shown))
+      << "the sabotage did not move the mesh away from the pole";
+  EXPECT_GE(*after, shown);
+  const double worst = check_sphere(mesh, *after, rng, 300);
+  std::printf(
+      "[ info ] eps' before %.4g (%.3f sigma), after moving a cap 3 sigma in %.4g (%.3f "
+      "sigma); worst sampled d(x, M) %.4g\n",
+      *before, *before / sigma, *after, *after / sigma, worst);
+  EXPECT_LT(*before, 2 * sigma);
+}
+
+TEST(MeshBound, ReverseBoundIsNullWhereUnproven) {
+  const Cdr<3> cdr = test_ball(1, 8);
+  const Mesh<3> mesh = to_mesh<3>(cdr);
+  ASSERT_TRUE(hausdorff_bound_reverse(cdr, mesh).has_value());
+  // An open mesh: no winding number.
+  Mesh<3> open = mesh;
+  open.simplices.pop_back();
+  EXPECT_FALSE(hausdorff_bound_reverse(cdr, open).has_value());
+  EXPECT_FALSE(mesh_bound(cdr, open).hausdorff_bound_reverse.has_value());
+  // No mesh.
+  EXPECT_FALSE(hausdorff_bound_reverse(cdr, Mesh<3>{}).has_value());
+  // An image of one sign: no uncertain cell, nothing to bound (whatever the mesh).
+  Cdr<3> inside = cdr;
+  inside.grid = Grid<3>(cdr.frame.size, cdr.grid.value_bytes(), -cdr.quant.m);
+  inside.surround = -cdr.quant.m;
+  EXPECT_FALSE(hausdorff_bound_reverse(inside, mesh).has_value());
+  // A clip distance below the half-diagonal: the surround's balls leave gaps everywhere.
+  const Scene<3> s = parse_scene_as<3>(kTestBall, "test ball");
+  const Cdr<3> narrow =
+      to_cdr<3>(s.shape, frame_covering<3>(*s.domain, 1.0), Quant::from_delta(0.8, 8));
+  MeshOptions options;
+  options.allow_thin_band = true;
+  const Mesh<3> narrow_mesh = to_mesh<3>(narrow, options);
+  ASSERT_FALSE(narrow_mesh.simplices.empty());
+  EXPECT_FALSE(hausdorff_bound_reverse(narrow, narrow_mesh).has_value());
+  // And not computed when not asked for.
+  EXPECT_FALSE(mesh_bound(cdr, mesh, {}, false).hausdorff_bound_reverse.has_value());
 }
 
 }  // namespace

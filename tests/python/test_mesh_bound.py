@@ -1,5 +1,5 @@
 """cedar.mesh_bound (issue 14, docs/mesh_bound.md) equals `cedar mesh --certify --json`: the same
-keys and the same values for the same CDR and mesh; every vertex of the test ball's mesh is within
+keys and the same values (eps' included) for the same CDR and mesh; every vertex of the test ball's mesh is within
 the bound of the exact sphere; a vertex pushed 3 sigma out raises the bound past 3 sigma; and bad
 input raises cedar.Error naming the problem."""
 
@@ -24,7 +24,10 @@ def test_mesh_bound_equals_cedar_mesh_certify(cli, examples, tmp_path):
                              "--json").stdout)
     for key in KEYS:
         assert got[key] == printed[key], key
-    assert got["hausdorff_bound_reverse"] is None
+    # eps' (docs/mesh_bound.md "The reverse side"): proven for the plain mesh (its exact check
+    # against the sphere is MeshBound.ReverseBoundOnTheTestBall); about 0.6 sigma at b = 8.
+    assert got["hausdorff_bound_reverse"] is not None
+    assert 0 < got["hausdorff_bound_reverse"] < 0.5
     assert got["triangles"] == len(mesh[1])
     # The exact sphere: centre (8, 8, 8), radius 5.
     vertices = mesh[0]

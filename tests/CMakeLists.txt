@@ -476,7 +476,8 @@ endif()
 # ---- CI budget: single tests that run in the release build only (docs/testing.md) ----
 # Each is the heaviest of a family whose smaller members still run under ASan.
 cedar_release_only(shape_test Shape.WeakOperatorsKeepTheContract3D)
-cedar_release_only(mesh_bound_test MeshBound.RandomCsgScenes MeshBound.TestBallEveryPointWithinTheBound)
+cedar_release_only(mesh_bound_test MeshBound.RandomCsgScenes MeshBound.TestBallEveryPointWithinTheBound
+                   MeshBound.ReverseBoundOnTheTestBall)
 cedar_release_only(cdr_to_mesh_test CdrToMesh.TestBallAtEverySizeAndWidth)
 cedar_release_only(scan_convert_test
                    ScanConvert.SameValuesAsTheHierarchicalPathOnTheBenchIcosphereAndTheBracket)

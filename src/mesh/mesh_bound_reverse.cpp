@@ -567,54 +567,43 @@ std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& 
       }
       g.triangles = std::move(sorted);
     };
-    // Coarse: each cell's box as one leaf. Then, as mesh_bound does, refinement in decreasing
-    // order of the coarse bounds, in fixed batches, each refining with `enough` = the largest
-    // value so far (a box at or below it cannot raise the maximum), until the next coarse bound
-    // is no more than that: the schedule is fixed, so the result is the same for any threads.
-    // Every value taken is an upper bound over its box, so the result is sound whatever `enough`.
-    std::vector<double> coarse(pending.size());
-    detail::parallel_chunks_in_arena(static_cast<std::int64_t>(pending.size()), quiet,
-                                     [&](std::int64_t k) {
-                                       Gathered g;
-                                       RoundingScope scope(RoundingScope::Mode::upward);
-                                       gather(pending[static_cast<std::size_t>(k)], g);
-                                       double c = box_bound(g.lo, g.hi, 0, 0.0, g);
-                                       // No pair and no triangle for the whole box: its pieces may
-                                       // still be covered by balls or closer to a candidate, so
-                                       // look at them before looking farther.
-                                       if (c == kInf) c = box_bound(g.lo, g.hi, kDepth, 0.0, g);
-                                       coarse[static_cast<std::size_t>(k)] = c;
-                                     });
-    std::vector<Index<3>> next;
-    std::vector<std::size_t> order;
-    for (std::size_t k = 0; k < pending.size(); ++k) {
-      if (coarse[k] == kInf) {
-        next.push_back(pending[k]);  // no pair and no triangle near: look farther
-      } else {
-        order.push_back(k);
-      }
-    }
-    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-      return coarse[x] != coarse[y] ? coarse[x] > coarse[y] : x < y;
+    // One cell's bound, subdivided where it is above `enough` (+∞: no pair and no triangle near
+    // some uncovered piece of it at this reach).
+    const auto cell_bound = [&](const Index<3>& q, double enough) {
+      Gathered g;
+      RoundingScope scope(RoundingScope::Mode::upward);
+      gather(q, g);
+      return box_bound(g.lo, g.hi, kDepth, enough, g);
+    };
+    // Let R* be the largest fully refined cell bound (enough = 0). First every 16th cell fully
+    // refined: their largest S is ≤ R*. Then every cell with enough = max(S, the result so far):
+    // a piece at or below that is not split further, so each cell's value is its fully refined
+    // one or at most `enough` ≤ R*, and the maximum is exactly R* — one pass, the same for any
+    // thread count (each cell's value depends on nothing but `enough`, fixed before the pass).
+    const auto count = static_cast<std::int64_t>(pending.size());
+    const std::int64_t samples = (count + 15) / 16;
+    std::vector<double> values(pending.size());
+    detail::parallel_chunks_in_arena(samples, quiet, [&](std::int64_t k) {
+      values[static_cast<std::size_t>(16 * k)] =
+          cell_bound(pending[static_cast<std::size_t>(16 * k)], 0.0);
     });
-    constexpr std::size_t kBatch = 256;
-    std::vector<double> refined(kBatch);
-    for (std::size_t first = 0; first < order.size() && coarse[order[first]] > result;
-         first += kBatch) {
-      const std::size_t n = std::min(kBatch, order.size() - first);
-      const double enough = result;
-      detail::parallel_chunks_in_arena(static_cast<std::int64_t>(n), quiet, [&](std::int64_t k) {
-        const std::size_t cell = order[first + static_cast<std::size_t>(k)];
-        double r = coarse[cell];
-        if (r > enough) {
-          Gathered g;
-          RoundingScope scope(RoundingScope::Mode::upward);
-          gather(pending[cell], g);
-          r = std::min(r, box_bound(g.lo, g.hi, kDepth, enough, g));
-        }
-        refined[static_cast<std::size_t>(k)] = r;
-      });
-      for (std::size_t k = 0; k < n; ++k) result = std::max(result, refined[k]);
+    double enough = result;
+    for (std::int64_t k = 0; k < samples; ++k) {
+      const double v = values[static_cast<std::size_t>(16 * k)];
+      if (v != kInf) enough = std::max(enough, v);
+    }
+    detail::parallel_chunks_in_arena(count, quiet, [&](std::int64_t k) {
+      if (k % 16 == 0) return;  // a sample: fully refined already
+      values[static_cast<std::size_t>(k)] =
+          cell_bound(pending[static_cast<std::size_t>(k)], enough);
+    });
+    std::vector<Index<3>> next;
+    for (std::size_t k = 0; k < pending.size(); ++k) {
+      if (values[k] == kInf) {
+        next.push_back(pending[k]);  // an uncovered piece with no candidate: look farther
+      } else {
+        result = std::max(result, values[k]);
+      }
     }
     pending = std::move(next);
   }

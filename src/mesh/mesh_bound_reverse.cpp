@@ -23,6 +23,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <span>
@@ -417,6 +418,14 @@ std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& 
   detail::check_mesh_for_bound(mesh);
   if (mesh.simplices.empty() || !closed_cycle(mesh)) return std::nullopt;
   const Frame<3>& f = cdr.frame;
+  // Rows are found by (coordinate − origin)/σ in plain arithmetic with a row to spare: safe while
+  // that quotient is below 2⁴⁰ in magnitude (its error is then below 2⁻¹² of a row). A mesh
+  // reaching farther is not bounded (null) rather than risk a missed crossing.
+  for (const auto& t : mesh.simplices)
+    for (const auto v : t)
+      for (int i = 0; i < 3; ++i)
+        if (!(std::fabs((mesh.vertices[v][i] - f.origin[i]) / f.sigma) <= 1099511627776.0))
+          return std::nullopt;
   const Quant& quant = cdr.quant;
   // k0: the smallest |u| whose ball certainly covers its own cell box, γ(|u| − ½) > (√3/2)σ
   // (exact geometry: the farthest point of a cell box from its centre is a corner).
@@ -488,15 +497,27 @@ std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& 
   double result = 0;
   for (int reach = 1; reach <= kMaxCentreReach && !pending.empty(); ++reach) {
     // The centres within `reach` of every pending cell, classified exactly.
-    std::vector<Index<3>> wanted;
-    for (const Index<3>& q : pending) {
-      Index<3> r;
-      for (r[2] = q[2] - reach; r[2] <= q[2] + reach; ++r[2])
-        for (r[1] = q[1] - reach; r[1] <= q[1] + reach; ++r[1])
-          for (r[0] = q[0] - reach; r[0] <= q[0] + reach; ++r[0]) wanted.push_back(r);
+    // (Gathered in pieces of 4 096 cells, each sorted and merged in: the neighbourhoods overlap
+    // heavily, so the union is a few times the cells, not (2·reach + 1)³ times.)
+    std::vector<Index<3>> wanted, piece, merged;
+    for (std::size_t first = 0; first < pending.size(); first += 4096) {
+      piece.clear();
+      const std::size_t last = std::min(pending.size(), first + 4096);
+      for (std::size_t k = first; k < last; ++k) {
+        const Index<3>& q = pending[k];
+        Index<3> r;
+        for (r[2] = q[2] - reach; r[2] <= q[2] + reach; ++r[2])
+          for (r[1] = q[1] - reach; r[1] <= q[1] + reach; ++r[1])
+            for (r[0] = q[0] - reach; r[0] <= q[0] + reach; ++r[0]) piece.push_back(r);
+      }
+      std::sort(piece.begin(), piece.end(), row_less);
+      piece.erase(std::unique(piece.begin(), piece.end()), piece.end());
+      merged.clear();
+      std::merge(wanted.begin(), wanted.end(), piece.begin(), piece.end(),
+                 std::back_inserter(merged), row_less);
+      merged.erase(std::unique(merged.begin(), merged.end()), merged.end());
+      std::swap(wanted, merged);
     }
-    std::sort(wanted.begin(), wanted.end(), row_less);
-    wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
     const Centres centres = classify(cdr, mesh, std::move(wanted), exec);
 
     // Reads what cell q's bound needs (upward scope).

@@ -1044,6 +1044,10 @@ TEST(MeshBound, ReverseBoundIsNullWhereUnproven) {
   EXPECT_FALSE(mesh_bound(cdr, open).hausdorff_bound_reverse.has_value());
   // No mesh.
   EXPECT_FALSE(hausdorff_bound_reverse(cdr, Mesh<3>{}).has_value());
+  // A closed mesh reaching more than 2^40 cells from the origin (rows not safely found).
+  Mesh<3> far = mesh;
+  far.vertices[far.simplices[0][0]][0] = 1e20;
+  EXPECT_FALSE(hausdorff_bound_reverse(cdr, far).has_value());
   // An image of one sign: no uncertain cell, nothing to bound (whatever the mesh).
   Cdr<3> inside = cdr;
   inside.grid = Grid<3>(cdr.frame.size, cdr.grid.value_bytes(), -cdr.quant.m);

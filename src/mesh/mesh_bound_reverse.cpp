@@ -494,6 +494,19 @@ std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& 
   // is all of one sign and ∂A is empty for every A: nothing to bound (reported as null).
   if (pending.empty()) return std::nullopt;
 
+  // The triangles' boxes in floats (steering only: which triangles a cell looks at), read
+  // without touching the vertices.
+  std::vector<std::array<float, 6>> boxes(mesh.simplices.size());
+  for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
+    const auto& s = mesh.simplices[t];
+    for (int i = 0; i < 3; ++i) {
+      const double a = mesh.vertices[s[0]][i], b = mesh.vertices[s[1]][i],
+                   c = mesh.vertices[s[2]][i];
+      boxes[t][static_cast<std::size_t>(i)] = static_cast<float>(std::min({a, b, c}));
+      boxes[t][static_cast<std::size_t>(3 + i)] = static_cast<float>(std::max({a, b, c}));
+    }
+  }
+
   double result = 0;
   for (int reach = 1; reach <= kMaxCentreReach && !pending.empty(); ++reach) {
     // The centres within `reach` of every pending cell, classified exactly.
@@ -563,21 +576,20 @@ std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& 
       std::vector<std::pair<double, std::uint32_t>> keyed;
       const double near_enough = 0.75 * f.sigma;
       for (const std::uint32_t t : centres.row_triangles(q)) {
-        const auto& s = mesh.simplices[t];
-        const V3& a = mesh.vertices[s[0]];
-        const V3& b = mesh.vertices[s[1]];
-        const V3& c = mesh.vertices[s[2]];
+        const std::array<float, 6>& tb = boxes[t];
         double box_gap = 0, centre_gap = 0;
         for (int i = 0; i < 3; ++i) {
-          const double tlo = std::min({a[i], b[i], c[i]}), thi = std::max({a[i], b[i], c[i]});
+          const double tlo = tb[static_cast<std::size_t>(i)];
+          const double thi = tb[static_cast<std::size_t>(3 + i)];
           const double e = std::max({0.0, tlo - g.hi[i], g.lo[i] - thi});
           box_gap = std::max(box_gap, e);
           const double d = std::max({0.0, tlo - g.centre[i], g.centre[i] - thi});
           centre_gap += d * d;
         }
         if (box_gap > near_enough) continue;  // far from the cell: nearer ones will do
+        const auto& s = mesh.simplices[t];
         keyed.push_back({std::sqrt(centre_gap), static_cast<std::uint32_t>(g.triangles.size())});
-        g.triangles.push_back({a, b, c});
+        g.triangles.push_back({mesh.vertices[s[0]], mesh.vertices[s[1]], mesh.vertices[s[2]]});
       }
       std::sort(keyed.begin(), keyed.end());
       std::vector<std::array<V3, 3>> sorted(keyed.size());

@@ -61,6 +61,10 @@ class MeshRasterizer {
     const Index<3> per_axis = grid.chunk_counts();
     std::atomic<std::int64_t> blocks{0}, cells{0}, distances{0}, rays{0}, unproven{0};
     detail::parallel_chunks_in_arena(grid.chunk_count(), options_.exec, [&](std::int64_t k) {
+      // Chunks are independent here (a thickened solid's sides come from distances, a closed
+      // one's from a ray per scanline): the ones the filter leaves out stay at `fill`, and a
+      // window of chunks (cedar make --stream) is the whole image's, byte for byte.
+      if (options_.chunk_filter && !options_.chunk_filter(k)) return;
       Chunk ch(grid, detail::unlinear<3>(k, per_axis), fill);
       run_chunk(ch);
       grid.set_chunk(ch.c, std::move(ch.builder));
@@ -523,13 +527,14 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
   // triangle box is on one side). Thickened: T beyond that.
   p.reach = margin;
   p.cap = p.kind == Kind::cdr ? claim : kInf;
-  // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
-  const Bvh bvh(mesh, p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
   MeshConverted<Image> result{std::move(image), {}};
   result.stats.triangles = static_cast<std::int64_t>(mesh.simplices.size());
   result.image.frame = frame;
   result.image.surround = p.kind == Kind::cdr ? p.quant.m : p.kind == Kind::tir ? 1 : 0;
   if (hierarchical || p.thick) {
+    // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
+    const Bvh bvh(mesh,
+                  p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
     result.image.grid =
         MeshRasterizer(bvh, frame, p, options).run(bytes, result.image.surround, result.stats);
   } else {
@@ -540,7 +545,7 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
     setup.quant = p.quant;
     setup.reach = p.reach;
     setup.cap = p.cap;
-    result.image.grid = mesh_import::scan_convert(bvh, frame, setup, options, bytes,
+    result.image.grid = mesh_import::scan_convert(mesh, frame, setup, options, bytes,
                                                   result.image.surround, result.stats);
   }
   return result;

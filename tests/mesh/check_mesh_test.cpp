@@ -9,13 +9,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
 #include <set>
 #include <string>
+
+#include <tbb/task_arena.h>
 #include <utility>
 #include <vector>
 
@@ -23,7 +28,9 @@
 #include "cedar/mesh.hpp"
 #include "cedar/mesh_check.hpp"
 #include "cedar/mesh_extract.hpp"
+#include "mesh/simplex_geometry.hpp"
 #include "mesh/vertex_link.hpp"
+#include "support/test_support.hpp"
 
 namespace cedar::test {
 namespace {
@@ -537,6 +544,129 @@ TEST(CheckMesh, Broken4D) {
   EXPECT_EQ(r.nonmanifold_vertices, 1);
   EXPECT_TRUE(r.closed());
   EXPECT_FALSE(r.ok());
+}
+
+// bounding_centre scans blocks of vertices in parallel (issue 19); the oracle is the serial scan
+// it replaced, written out here. Zeros of both signs, tiny values, non-finite vertices (skipped)
+// and a unique extreme vertex at block boundaries (blocks of 2¹⁶ vertices), on 1, 2 and 3
+// threads: the same bits.
+TEST(CheckMesh, BoundingCentreIsTheSerialScan) {
+  auto rng = rng_for(1913);
+  SCOPED_TRACE(seed_note());
+  const auto serial = [](const Mesh<3>& mesh) {
+    Vec<3> lo, hi;
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::numeric_limits<double>::infinity();
+      hi[i] = -std::numeric_limits<double>::infinity();
+    }
+    bool any = false;
+    for (const Vec<3>& v : mesh.vertices) {
+      if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) continue;
+      any = true;
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], v[i]);
+        hi[i] = std::max(hi[i], v[i]);
+      }
+    }
+    Vec<3> c{};
+    if (any)
+      for (int i = 0; i < 3; ++i) c[i] = lo[i] + (hi[i] - lo[i]) / 2;
+    return c;
+  };
+  std::uniform_int_distribution<int> pick(0, 9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const std::size_t count : {std::size_t{0}, std::size_t{5}, std::size_t{300000}}) {
+    for (int round = 0; round < 7; ++round) {
+      Mesh<3> mesh;
+      for (std::size_t k = 0; k < count; ++k) {
+        Vec<3> v;
+        for (int i = 0; i < 3; ++i) {
+          const int kind = pick(rng);
+          // Round 0: zeros of both signs only (the box is [±0, ±0]); later rounds mix in values.
+          v[i] = kind < 5 ? 0.0 : kind < 9 || round == 0 ? -0.0 : (u(rng) - 0.5) * 1e-300;
+          if (round >= 2 && kind == 9) v[i] = u(rng) < 0.5 ? -0.0 : 1.0;
+        }
+        if (round > 0 && pick(rng) == 0)
+          v[static_cast<std::size_t>(pick(rng) % 3)] =
+              pick(rng) < 5 ? std::numeric_limits<double>::quiet_NaN()
+                            : -std::numeric_limits<double>::infinity();
+        mesh.vertices.push_back(v);
+      }
+      if (count > 196607 && round >= 2) {
+        // The extreme vertex first in a block, last in one, or last of all.
+        const std::size_t at[] = {0, 65535, 65536, 196607, count - 1};
+        mesh.vertices[at[static_cast<std::size_t>(round - 2)]] = Vec<3>{{2.0, -2.0, 3.0}};
+      }
+      const Vec<3> want = serial(mesh);
+      for (const int threads : {1, 2, 3}) {
+        const Vec<3> got =
+            tbb::task_arena(threads).execute([&] { return mesh_detail::bounding_centre<3>(mesh); });
+        EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0)
+            << count << " vertices, round " << round << ", " << threads << " threads: (" << got[0]
+            << ", " << got[1] << ", " << got[2] << ") vs (" << want[0] << ", " << want[1] << ", "
+            << want[2] << ")";
+      }
+    }
+  }
+}
+
+// Many disjoint tetrahedra of random sizes (issue 19: the star counts' prefix sums are taken
+// block by block of 2¹⁶ vertices in parallel, the stars filled without zeroing, and the area and
+// volume terms added a batch of 2¹⁶ while the next batch is computed): 100 000 tetrahedra, 400 000
+// vertices, some with a face removed. The oracle counts by hand: a closed tetrahedron has Euler
+// characteristic 2, an opened one 1 and 3 open faces (its missing triangle's edges), and the
+// orientation is consistent; the closed ones alone have the tetrahedra's area and volume. On 1
+// and 2 threads and with batched stars.
+TEST(CheckMesh, ManyTetrahedraAcrossScanBlocks) {
+  auto rng = rng_for(1914);
+  SCOPED_TRACE(seed_note());
+  std::uniform_real_distribution<double> u(-100.0, 100.0);
+  std::uniform_int_distribution<int> pick(0, 99);
+  Mesh<3> m, whole;  // whole: the closed tetrahedra only
+  std::int64_t opened = 0, closed = 0;
+  double area = 0, volume = 0;  // of the closed ones
+  for (int t = 0; t < 100000; ++t) {
+    const Vec<3> o{{u(rng), u(rng), u(rng)}};
+    const double e = 0.35 + u(rng) / 400;  // 0.1 .. 0.6
+    const std::array<Vec<3>, 4> corners = {o, Vec<3>{{o[0] + e, o[1], o[2]}},
+                                           Vec<3>{{o[0], o[1] + e, o[2]}},
+                                           Vec<3>{{o[0], o[1], o[2] + e}}};
+    const bool open = pick(rng) == 0;
+    const int missing = open ? pick(rng) % 4 : -1;
+    for (Mesh<3>* into : {&m, &whole}) {
+      if (into == &whole && open) continue;
+      const auto b = static_cast<std::uint32_t>(into->vertices.size());
+      into->vertices.insert(into->vertices.end(), corners.begin(), corners.end());
+      const std::array<std::array<std::uint32_t, 3>, 4> faces = {
+          {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}}};
+      for (int f = 0; f < 4; ++f)
+        if (f != missing) into->simplices.push_back(faces[static_cast<std::size_t>(f)]);
+    }
+    (open ? opened : closed) += 1;
+    if (!open) {
+      area += e * e * (1.5 + std::sqrt(3.0) / 2);
+      volume += e * e * e / 6;
+    }
+  }
+  ASSERT_GT(opened, 100);
+  ASSERT_GT(whole.simplices.size(), 4 * mesh_detail::kSumBatch);
+  MeshCheckOptions one, two;
+  one.exec.threads = 1;
+  two.exec.threads = 2;
+  for (const std::size_t budget : {std::size_t{0}, std::size_t{100000}})
+    for (const MeshCheckOptions& o : {one, two}) {
+      SCOPED_TRACE("budget " + std::to_string(budget) + ", threads " +
+                   std::to_string(o.exec.threads));
+      const MeshReport r = mesh_detail::check_mesh_with_star_budget<3>(m, o, budget, 0);
+      EXPECT_EQ(r.open_faces, 3 * opened);
+      EXPECT_EQ(r.misoriented_faces, 0);
+      EXPECT_EQ(r.euler, 2 * closed + opened);
+      EXPECT_EQ(r.degenerate, 0);
+      const MeshReport w = mesh_detail::check_mesh_with_star_budget<3>(whole, o, budget, 0);
+      EXPECT_TRUE(w.ok());
+      EXPECT_NEAR(w.area, area, 1e-9 * area);
+      EXPECT_NEAR(w.volume, volume, 1e-9 * volume);
+    }
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <string>
 #include <string_view>
 
@@ -257,18 +256,8 @@ template <class Out>
 std::uint64_t stream_data(const AnyImage& image, Volume& v, const VolumeWriteOptions& options,
                           Out& out) {
   const std::uint64_t start = out.size();
-  std::optional<io_detail::Deflater> z;
-  if (options.compress) z.emplace(false);
-  const auto put = [&](std::span<const std::byte> piece) { out.append(piece); };
-  v.keys["checksum"] =
-      io_detail::stream_samples(image, v, io_detail::writer_stream_options(options),
-                                [&](std::span<const std::byte> samples, bool last) {
-                                  if (z) {
-                                    z->add(samples, last, put);
-                                  } else {
-                                    out.append(samples);
-                                  }
-                                });
+  v.keys["checksum"] = io_detail::stream_samples_into(
+      image, v, io_detail::writer_stream_options(options), options.compress, false, out);
   return out.size() - start;
 }
 

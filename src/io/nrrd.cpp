@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstring>
 #include <map>
-#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -146,18 +145,8 @@ void encode_into(const AnyImage& image, Volume v, const VolumeWriteOptions& opti
   const std::uint64_t at = out.size();
   const std::string placeholder = header_text(v, options.compress);
   out.append(bytes_of(placeholder));
-  std::optional<io_detail::Deflater> z;
-  if (options.compress) z.emplace(true);
-  const auto put = [&](std::span<const std::byte> piece) { out.append(piece); };
-  v.keys["checksum"] =
-      io_detail::stream_samples(image, v, io_detail::writer_stream_options(options),
-                                [&](std::span<const std::byte> samples, bool last) {
-                                  if (z) {
-                                    z->add(samples, last, put);
-                                  } else {
-                                    out.append(samples);
-                                  }
-                                });
+  v.keys["checksum"] = io_detail::stream_samples_into(
+      image, v, io_detail::writer_stream_options(options), options.compress, true, out);
   const std::string header = header_text(v, options.compress);
   if (header.size() != placeholder.size())
     fail(name, "cedar_checksum", "internal: the header changed length");

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -203,6 +204,25 @@ class Deflater {
   void* state_;  // z_stream
   std::vector<std::byte> buffer_;
 };
+
+/// stream_samples of `header` appended to `out` (a ByteVectorOut or an AtomicFileWriter) as they
+/// are made: raw, or deflated on the way when `compress` (gzip framing for NRRD, zlib for
+/// MetaImage). Returns the cedar_checksum of the samples.
+template <class Out>
+std::string stream_samples_into(const AnyImage& image, const Volume& header,
+                                const SampleStreamOptions& options, bool compress, bool gzip,
+                                Out& out) {
+  std::optional<Deflater> z;
+  if (compress) z.emplace(gzip);
+  const auto put = [&](std::span<const std::byte> piece) { out.append(piece); };
+  return stream_samples(image, header, options, [&](std::span<const std::byte> samples, bool last) {
+    if (z) {
+      z->add(samples, last, put);
+    } else {
+      out.append(samples);
+    }
+  });
+}
 
 /// The largest ratio of decompressed to compressed size deflate allows (about 1032:1); a header
 /// claiming more samples than that is rejected before anything is allocated.

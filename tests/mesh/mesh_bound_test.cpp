@@ -546,6 +546,31 @@ void check_scene_mesh(const nlohmann::json& scene, const Cdr<3>& cdr, const Mesh
   }
 }
 
+/// A random CSG scene (rasterizable_csg_scene), σ ∈ {1, ½}, b ∈ {4, 8, 16}, its CDR and plain
+/// mesh: the draws of both random-scene tests (RandomCsgScenes, ReverseBoundOnRandomCsgScenes).
+struct CsgCase {
+  nlohmann::json scene;
+  double sigma;
+  int bits;
+  Cdr<3> cdr;
+  Mesh<3> mesh;
+  std::string trace(std::int64_t k) const {
+    return "scene " + std::to_string(k) + " sigma " + std::to_string(sigma) + " b " +
+           std::to_string(bits) + ": " + scene.dump();
+  }
+};
+
+template <class Rng>
+CsgCase random_csg_case(Rng& rng) {
+  CsgCase c;
+  c.scene = rasterizable_csg_scene<3>(rng);
+  c.sigma = (rng() % 2) ? 1.0 : 0.5;
+  c.bits = std::array<int, 3>{4, 8, 16}[rng() % 3];
+  c.cdr = cdr_of(c.scene, c.sigma, c.bits);
+  c.mesh = to_mesh<3>(c.cdr);
+  return c;
+}
+
 TEST(MeshBound, RandomCsgScenes) {
   auto rng = rng_for(1404);
   SCOPED_TRACE(seed_note());
@@ -554,15 +579,11 @@ TEST(MeshBound, RandomCsgScenes) {
   double worst_sigmas = 0;
   // Scenes until `count` of them give a mesh (a shape may miss the lattice entirely).
   for (std::int64_t k = 0; meshes < count && k < 2 * count; ++k) {
-    const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
-    const double sigma = (rng() % 2) ? 1.0 : 0.5;
-    const int bits = std::array<int, 3>{4, 8, 16}[rng() % 3];
-    const Cdr<3> cdr = cdr_of(scene, sigma, bits);
-    const Mesh<3> mesh = to_mesh<3>(cdr);
+    const CsgCase c = random_csg_case(rng);
+    const auto& [scene, sigma, bits, cdr, mesh] = c;
     if (mesh.simplices.empty()) continue;
+    SCOPED_TRACE(c.trace(k));
     const MeshBound mb = mesh_bound(cdr, mesh);
-    SCOPED_TRACE("scene " + std::to_string(k) + " sigma " + std::to_string(sigma) + " b " +
-                 std::to_string(bits) + ": " + scene.dump());
     ASSERT_TRUE(std::isfinite(mb.hausdorff_bound));
     ++meshes;
     separating += mb.separates ? 1 : 0;
@@ -977,14 +998,10 @@ TEST(MeshBound, ReverseBoundOnRandomCsgScenes) {
   std::int64_t meshes = 0, points = 0, nulls = 0;
   double worst_sigmas = 0;
   for (std::int64_t k = 0; meshes < count && k < 2 * count; ++k) {
-    const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
-    const double sigma = (rng() % 2) ? 1.0 : 0.5;
-    const int bits = std::array<int, 3>{4, 8, 16}[rng() % 3];
-    const Cdr<3> cdr = cdr_of(scene, sigma, bits);
-    const Mesh<3> mesh = to_mesh<3>(cdr);
+    const CsgCase c = random_csg_case(rng);
+    const auto& [scene, sigma, bits, cdr, mesh] = c;
     if (mesh.simplices.empty()) continue;
-    SCOPED_TRACE("scene " + std::to_string(k) + " sigma " + std::to_string(sigma) + " b " +
-                 std::to_string(bits) + ": " + scene.dump());
+    SCOPED_TRACE(c.trace(k));
     const std::optional<double> reverse = hausdorff_bound_reverse(cdr, mesh);
     ++meshes;
     if (!reverse) {

@@ -106,6 +106,38 @@ TEST(ScanConvert, SameValuesAsTheHierarchicalPathOnTheBenchIcosphereAndTheBracke
   expect_same(bracket);
 }
 
+/// ConvertOptions scanning only the chunks k with k % 2 == parity (Grid's chunk order).
+ConvertOptions chunks_of_parity(std::int64_t parity) {
+  ConvertOptions o;
+  o.chunk_filter = [parity](std::int64_t c) { return c % 2 == parity; };
+  return o;
+}
+
+/// Cell by cell, `a` (made of the even chunks) and `b` (the odd ones) against `whole`: cells
+/// where the image that made a cell's chunk differs from `whole`, cells of the other image not
+/// left at the surround value m, and cells of `whole` not at m.
+struct SplitCounts {
+  std::int64_t differ = 0, left_at_surround = 0, changed = 0;
+};
+SplitCounts compare_split(const Cdr<3>& whole, const Cdr<3>& a, const Cdr<3>& b, int m) {
+  const Index<3> per = whole.grid.chunk_counts();
+  const Index<3> size = whole.frame.size;
+  const std::int64_t side = Grid<3>::kChunkSide;
+  SplitCounts n;
+  for (std::int64_t z = 0; z < size[2]; ++z)
+    for (std::int64_t y = 0; y < size[1]; ++y)
+      for (std::int64_t x = 0; x < size[0]; ++x) {
+        const Index<3> p{x, y, z};
+        const std::int64_t c = x / side + per[0] * (y / side + per[1] * (z / side));
+        const Cdr<3>& mine = c % 2 == 0 ? a : b;
+        const Cdr<3>& other = c % 2 == 0 ? b : a;
+        n.differ += mine.grid.get(p) != whole.grid.get(p);
+        n.left_at_surround += other.grid.get(p) != m;
+        n.changed += whole.grid.get(p) != m;
+      }
+  return n;
+}
+
 // ConvertOptions::chunk_filter: images made with complementary filters combine, chunk by chunk,
 // into the unfiltered image (the winding numbers are still carried through the chunks left out).
 TEST(ScanConvert, ComplementaryChunkFiltersCombineIntoTheWholeImage) {
@@ -115,25 +147,11 @@ TEST(ScanConvert, ComplementaryChunkFiltersCombineIntoTheWholeImage) {
   const Frame<3> frame = frame_for(mesh, sigma, 2 * sigma);
   ASSERT_GE(frame.size[0], 2 * Grid<3>::kChunkSide);
   const Cdr<3> whole = to_cdr(mesh, frame, q);
-  ConvertOptions even, odd;
-  even.chunk_filter = [](std::int64_t c) { return c % 2 == 0; };
-  odd.chunk_filter = [](std::int64_t c) { return c % 2 == 1; };
-  const Cdr<3> a = to_cdr(mesh, frame, q, even), b = to_cdr(mesh, frame, q, odd);
-  const Index<3> per = whole.grid.chunk_counts();
-  std::int64_t differ = 0, left_at_surround = 0;
-  for (std::int64_t z = 0; z < frame.size[2]; ++z)
-    for (std::int64_t y = 0; y < frame.size[1]; ++y)
-      for (std::int64_t x = 0; x < frame.size[0]; ++x) {
-        const Index<3> p{x, y, z};
-        const std::int64_t side = Grid<3>::kChunkSide;
-        const std::int64_t c = x / side + per[0] * (y / side + per[1] * (z / side));
-        const Cdr<3>& mine = c % 2 == 0 ? a : b;
-        const Cdr<3>& other = c % 2 == 0 ? b : a;
-        differ += mine.grid.get(p) != whole.grid.get(p);
-        left_at_surround += other.grid.get(p) != q.m;
-      }
-  EXPECT_EQ(differ, 0);
-  EXPECT_EQ(left_at_surround, 0) << "chunks left out must stay at the surround value";
+  const Cdr<3> a = to_cdr(mesh, frame, q, chunks_of_parity(0));
+  const Cdr<3> b = to_cdr(mesh, frame, q, chunks_of_parity(1));
+  const SplitCounts n = compare_split(whole, a, b, q.m);
+  EXPECT_EQ(n.differ, 0);
+  EXPECT_EQ(n.left_at_surround, 0) << "chunks left out must stay at the surround value";
 }
 
 // ConvertOptions::chunk_filter on the hierarchical path (thickened solids; cedar make --stream):
@@ -158,27 +176,11 @@ TEST(ScanConvert, HierarchicalChunkFiltersCombineIntoTheWholeImage) {
       return mesh_import::to_cdr_hierarchical(mesh, frame, q, o, solid).image;
     };
     const Cdr<3> whole = make({});
-    ConvertOptions even, odd;
-    even.chunk_filter = [](std::int64_t c) { return c % 2 == 0; };
-    odd.chunk_filter = [](std::int64_t c) { return c % 2 == 1; };
-    const Cdr<3> a = make(even), b = make(odd);
-    const Index<3> per = whole.grid.chunk_counts();
-    std::int64_t differ = 0, left_at_surround = 0, changed = 0;
-    for (std::int64_t z = 0; z < frame.size[2]; ++z)
-      for (std::int64_t y = 0; y < frame.size[1]; ++y)
-        for (std::int64_t x = 0; x < frame.size[0]; ++x) {
-          const Index<3> p{x, y, z};
-          const std::int64_t side = Grid<3>::kChunkSide;
-          const std::int64_t c = x / side + per[0] * (y / side + per[1] * (z / side));
-          const Cdr<3>& mine = c % 2 == 0 ? a : b;
-          const Cdr<3>& other = c % 2 == 0 ? b : a;
-          differ += mine.grid.get(p) != whole.grid.get(p);
-          left_at_surround += other.grid.get(p) != q.m;
-          changed += whole.grid.get(p) != q.m;
-        }
-    EXPECT_EQ(differ, 0);
-    EXPECT_EQ(left_at_surround, 0) << "chunks left out must stay at the surround value";
-    EXPECT_GT(changed, 0);
+    const Cdr<3> a = make(chunks_of_parity(0)), b = make(chunks_of_parity(1));
+    const SplitCounts n = compare_split(whole, a, b, q.m);
+    EXPECT_EQ(n.differ, 0);
+    EXPECT_EQ(n.left_at_surround, 0) << "chunks left out must stay at the surround value";
+    EXPECT_GT(n.changed, 0);
   }
 }
 

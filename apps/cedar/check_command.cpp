@@ -192,7 +192,7 @@ void add_check_command(CLI::App& app) {
                 "directly from the shape; converted images are correct but not tight)");
   cmd->add_option("--threads", *threads, "Worker threads (0: all)")->check(non_negative_number());
   cmd->callback([path, scene, as_json, require_tight, thicken, threads] {
-    const AnyImage image = read_image(*path);
+    const AnyImage image = read_image_threads(*path, *threads);
     const bool ok = std::visit(
         [&](const auto& im) -> bool {
           using I = std::decay_t<decltype(im)>;

@@ -92,7 +92,7 @@ void add_csg_command(CLI::App& app) {
     if (a->operation != "complement" && a->inputs.size() < 2)
       throw CLI::ValidationError("csg " + a->operation + " takes two or more input images");
     std::vector<AnyImage> all;
-    for (const std::string& path : a->inputs) all.push_back(read_image(path));
+    for (const std::string& path : a->inputs) all.push_back(read_image_threads(path, a->threads));
     std::visit([&](const auto& first) { run_csg(*a, first, all); }, all.front());
   });
 }

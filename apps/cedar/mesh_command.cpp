@@ -395,7 +395,7 @@ void add_mesh_command(CLI::App& app) {
   cmd->callback([a] {
     naming_file({a->input, a->output}, [&] {
       PhaseClock clock(a->verbose);
-      const AnyImage image = read_image(a->input);
+      const AnyImage image = read_image_threads(a->input, a->threads);
       clock.phase("read");
       std::visit(
           [&](const auto& im) {

@@ -41,7 +41,7 @@ void add_offset_command(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
     if (!std::isfinite(a->by)) throw CLI::ValidationError("--by must be a finite number");
-    visit_cdr(a->input, "offset", [&](const auto& im) {
+    visit_cdr(a->input, "offset", a->threads, [&](const auto& im) {
       constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
       warn_about_delta<n>(a->input, im, a->by, false);
       const std::int64_t grown = offset_growth<n>(im, a->by);

@@ -22,11 +22,11 @@
 
 namespace cedar::cli {
 
-/// Reads `input` (any image format) and calls f(cdr) with the CDR it holds; any other kind is
-/// refused with a message naming `command` and the conversion to make.
+/// Reads `input` (any image format, on `threads` decoding threads) and calls f(cdr) with the CDR
+/// it holds; any other kind is refused with a message naming `command` and the conversion to make.
 template <class F>
-void visit_cdr(const std::string& input, const std::string& command, F&& f) {
-  const AnyImage image = read_image(input);
+void visit_cdr(const std::string& input, const std::string& command, int threads, F&& f) {
+  const AnyImage image = read_image_threads(input, threads);
   std::visit(
       [&](const auto& im) {
         using Image = std::decay_t<decltype(im)>;

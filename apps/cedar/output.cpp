@@ -101,6 +101,12 @@ int threads_option(int requested) {
   return cores;
 }
 
+AnyImage read_image_threads(const std::string& path, int threads) {
+  ImageReadOptions r;
+  r.threads = threads;
+  return read_image(path, r);
+}
+
 namespace {
 int format_version_given = 0;  // --format-version (0: not given)
 }  // namespace

@@ -90,4 +90,8 @@ ImageWriteOptions image_write_options(int threads = 0);
 /// (more workers than cores only cost memory; 65 537 crashed oneTBB), with a note on stderr.
 int threads_option(int requested);
 
+/// read_image of `path` (any image format) with --threads T's decoding threads (a version-2
+/// .cedar's chunks; 0: all), so that --threads 1 reads on one thread too.
+AnyImage read_image_threads(const std::string& path, int threads);
+
 }  // namespace cedar::cli

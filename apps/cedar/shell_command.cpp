@@ -96,7 +96,7 @@ void add_shell_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
-    visit_cdr(a->input, "shell", [&](const auto& im) {
+    visit_cdr(a->input, "shell", a->threads, [&](const auto& im) {
       constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
       ShellOptions<n> options;
       options.outward = a->outward;

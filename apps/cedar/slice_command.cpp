@@ -22,6 +22,7 @@
 #include "cedar/io/layer_files.hpp"
 #include "cedar/slice.hpp"
 #include "commands.hpp"
+#include "output.hpp"
 
 namespace cedar::cli {
 namespace {
@@ -144,7 +145,7 @@ void add_slice_command(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([a] {
-    const AnyImage image = read_image(a->input);
+    const AnyImage image = read_image_threads(a->input, a->threads);
     std::visit(
         [&](const auto& im) {
           using I = std::decay_t<decltype(im)>;

@@ -490,5 +490,9 @@ cedar_release_only(render_test RenderFigures.ScriptMakesEveryFigure)
 cedar_release_only(hardening_test Hardening.Bug6ResampledSurroundIsCertifiedOrRefused)
 cedar_release_only(resample_test Resample.CsgScenesStayCorrect3D)
 cedar_release_only(cli_test Cli.MadeImagesOfTheAnalyticExamplesAreValid)
+# 69 s and 24 s under ASan: ExamplesGiveTheSameBytes streams through the CLI there, and
+# ScanConvert.*ChunkFilters* covers the meshes' chunk filters (thickened too) in the library.
+cedar_release_only(stream_test StreamMake.ThickenedMeshesGiveTheSameBytes
+                   StreamMake.MeshesGiveTheSameBytes)
 cedar_release_only(accuracy_study_test QuickStudy.TablesHaveTheColumnsAndFiniteValues
                    QuickStudy.ErrorsScaleAsSpec8Expects)

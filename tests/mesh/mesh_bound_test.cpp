@@ -906,6 +906,25 @@ TEST(MeshBound, BadInputIsRefusedByName) {
   EXPECT_FALSE(none.hausdorff_bound_reverse.has_value());
 }
 
+/// A random cube image for the property tests: side³ cells of σ = 0.5 at `origin`, quantisation
+/// (γ, m, 4 bits), a random surround ±m (one draw), then every cell's value from draw(), in index
+/// order (axis 0 fastest).
+template <class Rng, class Draw>
+Cdr<3> random_cube_image(Rng& rng, std::int64_t side, std::int32_t m, double gamma,
+                         const Vec<3>& origin, Draw&& draw) {
+  Cdr<3> cdr;
+  const Index<3> size{{side, side, side}};
+  cdr.frame = Frame<3>::make(0.5, origin, size);
+  cdr.quant = Quant::make(gamma, m, 4);
+  cdr.surround = (rng() % 2 ? 1 : -1) * m;
+  cdr.grid = Grid<3>(size, 1, cdr.surround);
+  Index<3> q;
+  for (q[2] = 0; q[2] < side; ++q[2])
+    for (q[1] = 0; q[1] < side; ++q[1])
+      for (q[0] = 0; q[0] < side; ++q[0]) cdr.grid.set(q, draw());
+  return cdr;
+}
+
 TEST(MeshBound, ReversePlainMeshCentresLieOnTheirSide) {
   // The construction's claim (docs/mesh_bound.md): the plain mesh is the zero set of the
   // piecewise-linear interpolant of the centre values, so every centre with u < 0 has one winding
@@ -916,21 +935,11 @@ TEST(MeshBound, ReversePlainMeshCentresLieOnTheirSide) {
   SCOPED_TRACE(seed_note());
   std::vector<Cdr<3>> images;
   for (std::size_t k = 0; k < cases(30, 150); ++k) {
-    Cdr<3> cdr;
     const auto side = static_cast<std::int64_t>(3 + rng() % 5);
-    const Index<3> size{{side, side, side}};
     const std::int32_t m = (rng() % 2) ? 2 : 5;
-    cdr.frame = Frame<3>::make(0.5, Vec<3>{{0.25, -1.0, 3.0}}, size);
-    cdr.quant = Quant::make(0.5 / m, m, 4);
-    cdr.surround = (rng() % 2 ? 1 : -1) * m;
-    cdr.grid = Grid<3>(size, 1, cdr.surround);
-    Index<3> q;
-    for (q[2] = 0; q[2] < side; ++q[2])
-      for (q[1] = 0; q[1] < side; ++q[1])
-        for (q[0] = 0; q[0] < side; ++q[0])
-          cdr.grid.set(
-              q, static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(2 * m + 1)) - m);
-    images.push_back(std::move(cdr));
+    images.push_back(random_cube_image(rng, side, m, 0.5 / m, Vec<3>{{0.25, -1.0, 3.0}}, [&] {
+      return static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(2 * m + 1)) - m;
+    }));
   }
   images.push_back(test_ball(1, 8));
   std::int64_t checked = 0;
@@ -1029,20 +1038,11 @@ TEST(MeshBound, ReverseBoundCoversTheUncertainRegionOfRandomImages) {
   SCOPED_TRACE(seed_note());
   std::int64_t images = 0, bounded = 0, points = 0;
   for (std::size_t k = 0; k < cases(30, 150); ++k) {
-    Cdr<3> cdr;
     const auto side = static_cast<std::int64_t>(3 + rng() % 6);
-    const Index<3> size{{side, side, side}};
-    const std::int32_t m = 4;
-    cdr.frame = Frame<3>::make(0.5, Vec<3>{{-0.75, 0.5, 2.0}}, size);
-    cdr.quant = Quant::make(0.25, m, 4);  // rad(m) = 0.875 > (√3/2)σ
-    cdr.surround = (rng() % 2 ? 1 : -1) * m;
-    cdr.grid = Grid<3>(size, 1, cdr.surround);
-    Index<3> q;
-    for (q[2] = 0; q[2] < side; ++q[2])
-      for (q[1] = 0; q[1] < side; ++q[1])
-        for (q[0] = 0; q[0] < side; ++q[0])
-          cdr.grid.set(
-              q, rng() % 16 == 0 ? (rng() % 2 ? 4 : -4) : static_cast<std::int32_t>(rng() % 5) - 2);
+    // m = 4, γ = 0.25: rad(m) = 0.875 > (√3/2)σ.
+    const Cdr<3> cdr = random_cube_image(rng, side, 4, 0.25, Vec<3>{{-0.75, 0.5, 2.0}}, [&] {
+      return rng() % 16 == 0 ? (rng() % 2 ? 4 : -4) : static_cast<std::int32_t>(rng() % 5) - 2;
+    });
     MeshOptions options;
     options.allow_thin_band = true;
     const Mesh<3> mesh = to_mesh<3>(cdr, options);
@@ -1054,6 +1054,7 @@ TEST(MeshBound, ReverseBoundCoversTheUncertainRegionOfRandomImages) {
     const ::oracle::ExactMesh exact(soup_of(mesh));
     // Candidates: random points of the boxes of cells with |u| ≤ 1, where gaps are likely.
     std::vector<Index<3>> small;
+    Index<3> q;
     for (q[2] = 0; q[2] < side; ++q[2])
       for (q[1] = 0; q[1] < side; ++q[1])
         for (q[0] = 0; q[0] < side; ++q[0])

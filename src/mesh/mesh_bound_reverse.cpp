@@ -32,6 +32,7 @@
 #include "cedar/detail/frame_upward.hpp"
 #include "cedar/detail/interval_upward.hpp"
 #include "cedar/mesh_bound.hpp"
+#include "cedar/mesh_import.hpp"
 #include "core/parallel.hpp"
 #include "mesh_import/bvh.hpp"
 #include "mesh_import/winding_number.hpp"
@@ -50,38 +51,11 @@ constexpr int kCoverReach = 2;
 /// The centres' search grows 1, 2, … up to this many cells around a cell before giving up.
 constexpr int kMaxCentreReach = 4;
 
-/// True when every directed edge (a, b) of the triangles is matched by a (b, a), with multiplicity:
-/// the mesh is a 2-cycle, so its winding number is an integer constant off M.
-bool closed_cycle(const Mesh<3>& mesh) {
-  std::vector<std::uint64_t> forward, backward;
-  forward.reserve(3 * mesh.simplices.size());
-  backward.reserve(3 * mesh.simplices.size());
-  for (const auto& s : mesh.simplices) {
-    for (int k = 0; k < 3; ++k) {
-      const std::uint64_t a = s[static_cast<std::size_t>(k)];
-      const std::uint64_t b = s[static_cast<std::size_t>((k + 1) % 3)];
-      forward.push_back(a << 32 | b);
-      backward.push_back(b << 32 | a);
-    }
-  }
-  std::sort(forward.begin(), forward.end());
-  std::sort(backward.begin(), backward.end());
-  return forward == backward;
-}
-
 /// Cells ordered by (z, y, x): the rows along x are contiguous.
 bool row_less(const Index<3>& a, const Index<3>& b) {
   for (int i = 2; i >= 0; --i)
     if (a[i] != b[i]) return a[i] < b[i];
   return false;
-}
-
-/// The rounded centre of cell q (round-to-nearest; the same double every time, for the winding
-/// number and the distances alike).
-V3 rounded_centre(const Frame<3>& f, const Index<3>& q) {
-  V3 p;
-  for (int i = 0; i < 3; ++i) p[i] = f.origin[i] + f.sigma * (static_cast<double>(q[i]) + 0.5);
-  return p;
 }
 
 /// Classified centres, sorted by row_less.
@@ -123,7 +97,8 @@ Centres classify(const Cdr<3>& cdr, const Mesh<3>& mesh, std::vector<Index<3>> c
   out.winding.assign(count, 0);
   if (count == 0) return out;
   const Frame<3>& f = cdr.frame;
-  for (std::size_t k = 0; k < count; ++k) out.point[k] = rounded_centre(f, out.cell[k]);
+  // The rounded centres (the same doubles for the winding numbers and the distances alike).
+  for (std::size_t k = 0; k < count; ++k) out.point[k] = f.centre_point(out.cell[k]);
   // Rows: runs of equal (y, z).
   std::vector<std::size_t> row_start;
   for (std::size_t k = 0; k < count; ++k) {
@@ -416,7 +391,9 @@ double box_bound(const double (&lo)[3], const double (&hi)[3], int depth, double
 std::optional<double> hausdorff_bound_reverse(const Cdr<3>& cdr, const Mesh<3>& mesh,
                                               const Exec& exec) {
   detail::check_mesh_for_bound(mesh);
-  if (mesh.simplices.empty() || !closed_cycle(mesh)) return std::nullopt;
+  // A 2-cycle (every directed edge matched, with multiplicity, vertices by coordinates: the
+  // closed check of mesh import): its winding number is an integer constant off M.
+  if (mesh.simplices.empty() || unmatched_edges(mesh).count != 0) return std::nullopt;
   const Frame<3>& f = cdr.frame;
   // Rows are found by (coordinate − origin)/σ in plain arithmetic with a row to spare: safe while
   // that quotient is below 2⁴⁰ in magnitude (its error is then below 2⁻¹² of a row). A mesh

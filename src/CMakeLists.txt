@@ -40,6 +40,7 @@ set(CEDAR_LIBRARY_SOURCES
   io/layer_masks.cpp
   io/png.cpp
   mesh/adaptive_mesh.cpp
+  mesh/coarse_start.cpp
   mesh/bir_to_mesh.cpp
   mesh/cdr_to_mesh.cpp
   mesh/check_mesh.cpp

@@ -153,6 +153,9 @@ add_dependencies(render_test cedar_cli)
 cedar_test(cdr_to_mesh_test SOURCES mesh/cdr_to_mesh_test.cpp LONG)
 # issue 14; release_only: serial and ~85 s of CPU in release, several times that under ASan
 cedar_test(adaptive_mesh_test SOURCES mesh/adaptive_mesh_test.cpp LABELS release_only LONG)
+# Issue 14 (speed): the coarse start's estimate image against the exact ball.
+cedar_test(coarse_start_test SOURCES mesh/coarse_start_test.cpp)
+target_include_directories(coarse_start_test PRIVATE ${PROJECT_SOURCE_DIR}/src)  # mesh/coarse_start.hpp
 # SPEC §7, appendix A, Alg 10: Kuhn decomposition, mesh checks, BIR / TIR → BMR.
 cedar_test(kuhn_test SOURCES mesh/kuhn_test.cpp)
 cedar_test(check_mesh_test SOURCES mesh/check_mesh_test.cpp)

@@ -10,15 +10,21 @@
 // (the adaptive meshing takes seconds, not microseconds; the ratios are of single runs on the given
 // threads).
 //
-//   build/release/bench/adaptive_bench [--res 16,32] [--bits 8,16] [--threads 1]
+//   build/release/bench/adaptive_bench [--res 16,32] [--bits 8,16] [--threads 1] [--quick 1]
+//
+// --quick 1 skips the E = σ/4 mesh and OpenVDB's adaptivity bisection (columns a(s/4) and vdb(=)
+// print 0) for profiling runs. Every run prints a hash of the adaptive mesh (vertex bits and
+// triangles, FNV-1a) so that a change meant to keep the output can be checked to keep it.
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -96,6 +102,19 @@ double cpu_seconds() {
   return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
 }
 
+/// FNV-1a over the vertex coordinates' bits and the triangles' indices.
+std::uint64_t mesh_hash(const Mesh<3>& m) {
+  std::uint64_t h = 1469598103934665603ull;
+  const auto mix = [&](std::uint64_t x) {
+    for (int i = 0; i < 8; ++i) h = (h ^ ((x >> (8 * i)) & 0xff)) * 1099511628211ull;
+  };
+  for (const auto& p : m.vertices)
+    for (int i = 0; i < 3; ++i) mix(std::bit_cast<std::uint64_t>(p[i]));
+  for (const auto& t : m.simplices)
+    for (const auto v : t) mix(v);
+  return h;
+}
+
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -107,6 +126,7 @@ int main(int argc, char** argv) {
     const std::vector<int> resolutions = list_option(argc, argv, "--res", {16, 32, 64});
     const std::vector<int> widths = list_option(argc, argv, "--bits", {8, 16});
     const int threads = list_option(argc, argv, "--threads", {1}).front();
+    const bool quick = list_option(argc, argv, "--quick", {0}).front() != 0;
     openvdb::initialize();
     std::printf("adaptive_bench (issue 14): the test ball, delta = 2 sigma; %d thread(s) of %u\n",
                 threads, std::thread::hardware_concurrency());
@@ -151,7 +171,7 @@ int main(int argc, char** argv) {
         const double c3 = cpu_seconds();
         options.adaptive = true;
         options.max_error = sigma / 4;
-        const Mesh<3> quarter = cedar::adaptive_mesh(cdr, options);
+        const Mesh<3> quarter = quick ? Mesh<3>{} : cedar::adaptive_mesh(cdr, options);
         const double c4 = cpu_seconds();
         const cedar::MeshBound bound = cedar::mesh_bound(cdr, adaptive, options.exec);
         const double c5 = cpu_seconds();
@@ -159,11 +179,11 @@ int main(int argc, char** argv) {
                           ep = vertex_error(plain);
         // OpenVDB's adaptivity for the same max vertex error: bisection (error grows with it).
         double lo = 0, hi = 1;
-        for (int k = 0; k < 14; ++k) {
+        for (int k = 0; k < (quick ? 0 : 14); ++k) {
           const double mid = (lo + hi) / 2;
           (vertex_error(openvdb_mesh(*grid, mid)).max <= ea.max ? lo : hi) = mid;
         }
-        const Mesh<3> vdb_matched = openvdb_mesh(*grid, lo);
+        const Mesh<3> vdb_matched = quick ? Mesh<3>{} : openvdb_mesh(*grid, lo);
         std::printf(
             "%4d %3d | %9zu %9zu %9zu %9zu %9zu | %5.1f %5.1f %5.1f | %9.3g %9.3g %9.3g | %8.3g "
             "%8.3g | %8.3f %8.3f %6.1f\n",
@@ -188,6 +208,12 @@ int main(int argc, char** argv) {
             static_cast<long long>(stats.relocations), static_cast<long long>(stats.proposals),
             static_cast<long long>(stats.certificate_asked),
             static_cast<long long>(stats.certified));
+        std::printf(
+            "     (coarse start k = %d, %lld triangles; adaptive mesh hash %016llx; its bound "
+            "%.17g, reverse %.17g)\n",
+            stats.coarse_factor, static_cast<long long>(stats.coarse_triangles),
+            static_cast<unsigned long long>(mesh_hash(adaptive)), bound.hausdorff_bound,
+            bound.hausdorff_bound_reverse.value_or(-1.0));
         std::fflush(stdout);
       }
     }

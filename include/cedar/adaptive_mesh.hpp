@@ -25,6 +25,10 @@ struct AdaptiveStats {
   /// Where the proposed changes went (for profiles): every proposal, those that reached the
   /// certificate (passed topology, shape and self-intersection tests), and those it certified.
   std::int64_t proposals = 0, certificate_asked = 0, certified = 0;
+  /// The coarse start (docs/adaptive_mesh.md): the factor k of the coarse lattice whose checked
+  /// and certified mesh the collapses began from (1: the plain mesh), and its triangle count.
+  int coarse_factor = 1;
+  std::int64_t coarse_triangles = 0;
 };
 
 /// The default E for a plain mesh of certified bound `plain_bound`: max(1.5 · plain_bound, σ/4).

@@ -27,9 +27,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <numbers>
 #include <queue>
@@ -41,7 +45,10 @@
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/mesh_bound.hpp"
+#include "cedar/mesh_check.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "core/parallel.hpp"
+#include "mesh/coarse_start.hpp"
 #include "mesh/triangle_intersection.hpp"
 
 namespace cedar {
@@ -263,6 +270,16 @@ class Surface {
   mutable uint64_t query_ = 0;
 };
 
+/// The least coordinates of the vertices (0 for none): the origin of the spatial hashes.
+V3 mesh_lower_corner(const std::vector<V3>& pos) {
+  V3 lo{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+         std::numeric_limits<double>::infinity()}};
+  for (const V3& p : pos)
+    for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], p[i]);
+  if (pos.empty()) lo = V3{};
+  return lo;
+}
+
 /// The target of the certificate's decisions for an error E: (E − γ/16) / (1 + 1/16), a
 /// little below E. mesh_bound stops refining a triangle once its bound is within 1/16 (relative)
 /// or γ/16 of its vertices' ε (docs/mesh_bound.md), so a triangle decided ≤ this target gets a
@@ -273,7 +290,8 @@ double decision_target(const Cdr<3>& cdr, double e) {
 
 class Adapter {
  public:
-  Adapter(const Cdr<3>& cdr, Mesh<3>&& mesh, double max_error, const Exec& exec)
+  Adapter(const Cdr<3>& cdr, Mesh<3>&& mesh, const Surface& surface, double max_error,
+          const Exec& exec)
       : field_(cdr),
         max_error_(max_error),
         target_(decision_target(cdr, max_error)),
@@ -285,7 +303,7 @@ class Adapter {
         incident_(pos_.size()),
         version_(pos_.size(), 0),
         hash_(lower_corner(), 2 * cdr.frame.sigma),
-        surface_(pos_, tri_, lower_corner(), cdr.frame.sigma) {
+        surface_(surface) {
     for (uint32_t t = 0; t < tri_.size(); ++t) {
       for (const uint32_t v : tri_[t]) {
         incident_[v].push_back(t);
@@ -295,21 +313,23 @@ class Adapter {
       hash_.insert(t, lo, hi);
     }
     seen_.assign(tri_.size(), 0);
+    ring_stamp_.assign(pos_.size(), 0);
+    moved_stamp_.assign(pos_.size(), 0);
     removed_mark_.assign(tri_.size(), 0);
     quadric_.resize(pos_.size());
     for (uint32_t v = 0; v < pos_.size(); ++v) quadric_[v] = plane_quadric(v);
   }
 
   void run(AdaptiveStats& stats) {
-    // Collapses, then shape, then collapses again where the better shape allows more.
-    for (int round = 0; round < 2; ++round) {
-      stats.collapses += collapse_pass();
-      for (int sweep = 0; sweep < 3; ++sweep) {
-        stats.flips += flip_pass();
-        stats.relocations += relocate_pass();
-      }
-      progress(0.5 * (round + 1));
+    // One round of collapses, then the shape sweeps (issue 14, fourth round: a second round of
+    // collapses after the sweeps cost 27 % of the adaptation of the test ball at 1/σ = 8,
+    // b = 16, from the coarse start, for 1.4 % more collapses).
+    stats.collapses += collapse_pass();
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      stats.flips += flip_pass();
+      stats.relocations += relocate_pass();
     }
+    progress(1.0);
     stats.flips += flip_pass();
     stats.proposals += stats_.proposals;
     stats.certificate_asked += stats_.certificate_asked;
@@ -332,14 +352,7 @@ class Adapter {
 
  private:
   // ---- helpers ----------------------------------------------------------------------------
-  V3 lower_corner() const {
-    V3 lo{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-           std::numeric_limits<double>::infinity()}};
-    for (const V3& p : pos_)
-      for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], p[i]);
-    if (pos_.empty()) lo = V3{};
-    return lo;
-  }
+  V3 lower_corner() const { return mesh_lower_corner(pos_); }
   std::pair<V3, V3> box(const std::array<V3, 3>& p) const {
     V3 lo, hi;
     for (int i = 0; i < 3; ++i) {
@@ -420,7 +433,10 @@ class Adapter {
         if (mesh_detail::triangles_intersect(a, mesh_detail::Triangle{q, tri_[t]}).intersect)
           hit = true;
       });
-      if (hit) return false;
+      if (hit) {
+        outside_hit_ = true;  // depends on triangles beyond the change: not cached
+        return false;
+      }
       for (size_t j = 0; j < k; ++j)
         if (mesh_detail::triangles_intersect(a, mesh_detail::Triangle{pts[j], p.added[j]})
                 .intersect)
@@ -448,6 +464,12 @@ class Adapter {
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
   /// removed slots die), in order.
   void apply(const Proposal& p) {
+    ++clock_;
+    for (const uint32_t r : p.removed)
+      for (const uint32_t v : tri_[r]) ring_stamp_[v] = clock_;
+    for (const Tri& t : p.added)
+      for (const uint32_t v : t) ring_stamp_[v] = clock_;
+    if (p.moved != kNone) moved_stamp_[p.moved] = clock_;
     for (const uint32_t r : p.removed) {
       const auto [lo, hi] = box(tri_[r]);
       hash_.erase(r, lo, hi);
@@ -471,6 +493,24 @@ class Adapter {
       const auto [lo, hi] = box(tri_[r]);
       hash_.insert(r, lo, hi);
     }
+  }
+
+  /// Whether a proposal that failed (cached in `failed` under `key`) would be the same now: no
+  /// triangle at `ends` replaced since, and no vertex of them (`ends` and their neighbour lists
+  /// `a`, `b`) moved.
+  bool unchanged_since_failure(const std::unordered_map<uint64_t, uint64_t>& failed, uint64_t key,
+                               std::array<uint32_t, 2> ends, const std::vector<uint32_t>& a,
+                               const std::vector<uint32_t>& b) const {
+    const auto it = failed.find(key);
+    if (it == failed.end()) return false;
+    const uint64_t at = it->second;
+    for (const uint32_t w : ends)
+      if (ring_stamp_[w] > at || moved_stamp_[w] > at) return false;
+    for (const uint32_t w : a)
+      if (moved_stamp_[w] > at) return false;
+    for (const uint32_t w : b)
+      if (moved_stamp_[w] > at) return false;
+    return true;
   }
 
   double min_angle_of(const std::vector<uint32_t>& tris) const {
@@ -562,6 +602,9 @@ class Adapter {
     for (const uint32_t w : common)
       if (incident_[w].size() < 4) return false;
     if (incident_[u].size() + incident_[v].size() < 7) return false;  // keeps both ≥ 3 after
+    const uint64_t key = (static_cast<uint64_t>(u) << 32) | v;
+    if (unchanged_since_failure(collapse_failed_, key, {u, v}, nu, nv)) return false;
+    outside_hit_ = false;
     Proposal p;
     std::vector<uint32_t> touched;
     for (const uint32_t t : incident_[u]) touched.push_back(t);
@@ -602,6 +645,7 @@ class Adapter {
         return true;
       }
     }
+    if (!outside_hit_) collapse_failed_[key] = clock_;
     return false;
   }
 
@@ -710,15 +754,21 @@ class Adapter {
         p.old_normal.push_back(normal(q[0], q[1], q[2]));
       }
       p.moved = v;
+      neighbours(v, scratch_);
+      if (unchanged_since_failure(relocation_failed_, v, {v, v}, scratch_, {})) continue;
+      outside_hit_ = false;
       const double old_min = min_angle_of(p.removed);
+      bool moved = false;
       for (const double f : {1.0, 0.5}) {
         p.moved_to = surface_.project(add(pos_[v], scale(step, f)));
         if (acceptable(p, old_min, old_min, true)) {
           apply(p);
           ++done;
+          moved = true;
           break;
         }
       }
+      if (!moved && !outside_hit_) relocation_failed_[v] = clock_;
     }
     return done;
   }
@@ -733,16 +783,86 @@ class Adapter {
   std::vector<std::vector<uint32_t>> incident_;
   std::vector<uint64_t> version_;
   SpatialHash hash_;
-  Surface surface_;
+  const Surface& surface_;        // the plain mesh: where moved vertices go
   std::vector<Quadric> quadric_;  // Garland–Heckbert: of the original planes, summed on collapse
   std::vector<uint64_t> seen_, removed_mark_;
   uint64_t query_ = 0, change_ = 0;
   std::vector<uint32_t> scratch_;
+  // Failed proposals not retried while nothing they depend on changed (the same answer): a
+  // proposal around u and v (v = u for a relocation) depends on the triangles at u and v and
+  // the positions of their vertices. ring_stamp_[w] is the clock_ of the last change that
+  // replaced a triangle at w, moved_stamp_[w] of the last that moved w; a failure is cached
+  // (key → clock_ then) unless a self-intersection with a triangle beyond the change decided it
+  // (outside_hit_), which depends on more than that.
+  std::vector<uint64_t> ring_stamp_, moved_stamp_;
+  uint64_t clock_ = 0;
+  bool outside_hit_ = false;
+  std::unordered_map<uint64_t, uint64_t> collapse_failed_, relocation_failed_;
   uint64_t ticks_ = 0;
 
  public:
   AdaptiveStats stats_;  // the proposal counters, copied out by run()
 };
+
+/// V − E + F of a closed triangle mesh (E = 3F/2), counting the vertices triangles use.
+std::int64_t closed_euler(const Mesh<3>& m) {
+  std::vector<char> used(m.vertices.size(), 0);
+  for (const Tri& t : m.simplices)
+    for (const uint32_t v : t) used[v] = 1;
+  const auto v = static_cast<std::int64_t>(std::count(used.begin(), used.end(), 1));
+  return v - static_cast<std::int64_t>(m.simplices.size()) / 2;
+}
+
+/// The coarse start (docs/adaptive_mesh.md "The coarse start"): the plain mesh of the coarse
+/// estimate (src/mesh/coarse_start.hpp) at k = 4, else 2, its vertices moved onto the fine plain
+/// mesh (the surface estimate), accepted only if it is closed, manifold, oriented, free of
+/// degenerate triangles and self-intersections (check_mesh, exact), has the plain mesh's Euler
+/// characteristic, and every triangle is certified within `target`
+/// (BoundField::triangle_within) — the same promises a plain mesh brings to adapt_mesh, and
+/// every triangle as a collapse would have left it. Else the plain mesh itself (factor 1).
+Mesh<3> coarse_start(const Cdr<3>& cdr, Mesh<3>&& plain, Surface& surface, double target,
+                     const Exec& exec, AdaptiveStats& stats) {
+  stats.coarse_factor = 1;
+  const std::int64_t euler = closed_euler(plain);
+  const BoundField field(cdr);
+  for (const int k : {4, 2}) {
+    bool small = false;
+    for (int i = 0; i < 3; ++i) small = small || cdr.frame.size[i] < 2 * k;
+    if (small) continue;
+    detail::throw_if_cancelled(exec);
+    const Cdr<3> coarse = mesh_detail::coarse_estimate(cdr, k, exec);
+    MeshOptions options;
+    options.exec = exec;
+    Mesh<3> mesh = to_mesh<3>(coarse, options);
+    if (mesh.simplices.empty() || mesh.simplices.size() >= plain.simplices.size()) continue;
+    for (V3& p : mesh.vertices) p = surface.project(p);
+    if (closed_euler(mesh) != euler) continue;
+    // Cheap checks first, the certificate (stopping at the first failure), the exact
+    // self-intersection search last.
+    MeshCheckOptions check;
+    check.exec = exec;
+    if (!check_mesh<3>(mesh, check).ok()) continue;
+    std::atomic<bool> failed{false};
+    const auto count = static_cast<std::int64_t>(mesh.simplices.size());
+    const std::int64_t chunk = 256;
+    detail::parallel_chunks_in_arena((count + chunk - 1) / chunk, exec, [&](std::int64_t c) {
+      for (std::int64_t t = c * chunk; t < std::min(count, (c + 1) * chunk) && !failed; ++t) {
+        const Tri& tr = mesh.simplices[static_cast<size_t>(t)];
+        if (!field.triangle_within(mesh.vertices[tr[0]], mesh.vertices[tr[1]], mesh.vertices[tr[2]],
+                                   target))
+          failed = true;
+      }
+    });
+    if (failed) continue;
+    check.self_intersections = true;
+    const MeshReport report = check_mesh<3>(mesh, check);
+    if (!report.ok() || report.self_intersections != 0) continue;
+    stats.coarse_factor = k;
+    stats.coarse_triangles = count;
+    return mesh;
+  }
+  return std::move(plain);
+}
 
 }  // namespace
 
@@ -760,7 +880,10 @@ Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec
   s.max_error = max_error;
   s.plain_triangles = static_cast<std::int64_t>(mesh.simplices.size());
   if (mesh.simplices.empty()) return mesh;
-  Adapter adapter(cdr, std::move(mesh), max_error, exec);
+  Surface surface(mesh.vertices, mesh.simplices, mesh_lower_corner(mesh.vertices), cdr.frame.sigma);
+  Mesh<3> start =
+      coarse_start(cdr, std::move(mesh), surface, decision_target(cdr, max_error), exec, s);
+  Adapter adapter(cdr, std::move(start), surface, max_error, exec);
   adapter.run(s);
   return std::move(adapter).result();
 }

@@ -113,6 +113,11 @@ TEST(AdaptiveMesh, TestBallWithinTheBound) {
       const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
       expect_sound(mesh, what);
       EXPECT_EQ(check_mesh<3>(mesh).euler, 2);
+      // The coarse start (docs/adaptive_mesh.md) is taken on the ball from 1/σ = 4 on, so that
+      // these checks of the result cover the mesh it made too.
+      if (res >= 4) {
+        EXPECT_GT(stats.coarse_factor, 1);
+      }
       EXPECT_LT(mesh.simplices.size(), plain.simplices.size());
       const MeshBound bound = mesh_bound(cdr, mesh);
       const double sigma = 1.0 / res;
@@ -133,11 +138,11 @@ TEST(AdaptiveMesh, TestBallWithinTheBound) {
       std::printf(
           "[ info ] ball 1/sigma=%d b=%d: plain %zu, adaptive %zu triangles (%.3f); E %.4g "
           "(plain bound %.4g), bound %.4g, worst sampled distance %.4g, worst vertex %.4g, "
-          "min-angle p1 %.1f -> %.1f\n",
+          "min-angle p1 %.1f -> %.1f; coarse start k = %d\n",
           res, bits, plain.simplices.size(), mesh.simplices.size(),
           static_cast<double>(mesh.simplices.size()) / static_cast<double>(plain.simplices.size()),
           stats.max_error, stats.plain_bound, bound.hausdorff_bound, worst, worst_vertex,
-          min_angle_p1(plain), min_angle_p1(mesh));
+          min_angle_p1(plain), min_angle_p1(mesh), stats.coarse_factor);
     }
   }
 }
@@ -164,6 +169,7 @@ TEST(AdaptiveMesh, TooSmallABoundChangesNothing) {
   AdaptiveStats stats;
   const Mesh<3> mesh = adapt_mesh(cdr, plain, 1e-9, {}, &stats);
   EXPECT_EQ(stats.collapses + stats.flips + stats.relocations, 0);
+  EXPECT_EQ(stats.coarse_factor, 1) << "the coarse start's mesh cannot be certified either";
   EXPECT_TRUE(mesh.vertices == plain.vertices);
   EXPECT_TRUE(mesh.simplices == plain.simplices);
 }
@@ -208,7 +214,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
   auto rng = rng_for(1401);
   SCOPED_TRACE(seed_note());
   const std::size_t count = cases(6, 60);
-  std::size_t reduced = 0, meshed = 0;
+  std::size_t reduced = 0, meshed = 0, coarse = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
     const double sigma = (rng() % 2) ? 0.5 : 0.25;
@@ -222,6 +228,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
     AdaptiveStats stats;
     const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
     ++meshed;
+    coarse += stats.coarse_factor > 1;
     expect_sound(mesh, what, cdr.surround > 0);
     EXPECT_EQ(check_mesh<3>(mesh).euler, check_mesh<3>(plain).euler) << "topology kept";
     EXPECT_LE(mesh.simplices.size(), plain.simplices.size());
@@ -244,6 +251,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
   }
   EXPECT_GT(meshed, 0u);
   EXPECT_GE(reduced * 4, meshed * 3) << "most meshes get fewer triangles";
+  std::printf("[ info ] %zu of %zu scenes began from the coarse start\n", coarse, meshed);
 }
 
 TEST(AdaptiveMesh, Examples) {

@@ -1,0 +1,109 @@
+// Issue 14 (speed): the coarse estimate image of the adaptive mesher's coarse start
+// (src/mesh/coarse_start.hpp). Nothing here is certified: the mesh made from the estimate is
+// checked (closed, manifold, oriented, no self-intersection, the fine plain mesh's Euler
+// characteristic) and every triangle certified within the target by the adaptive mesher
+// (src/mesh/adaptive_mesh.cpp) before it is used; a wrong estimate can only make it fall back
+// to the fine plain mesh.
+
+#include "mesh/coarse_start.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <vector>
+
+#include "cedar/mesh_bound.hpp"
+#include "core/parallel.hpp"
+
+namespace cedar::mesh_detail {
+
+namespace {
+using std::int32_t;
+using std::int64_t;
+}  // namespace
+
+Cdr<3> coarse_estimate(const Cdr<3>& fine, int k, const Exec& exec) {
+  const double sigma = fine.frame.sigma, gamma = fine.quant.gamma;
+  const int32_t m = fine.quant.m;
+  Index<3> size;
+  for (int i = 0; i < 3; ++i) size[i] = (fine.frame.size[i] + k - 1) / k;
+  // Values in units of the fine γ, up to 4kσ (every coarse Kuhn edge, ≤ √3·kσ, unclipped).
+  const int64_t mc64 = std::min<int64_t>(
+      (int64_t{1} << 30), static_cast<int64_t>(std::ceil(4.0 * k * sigma / gamma)) + 1);
+  const int32_t mc = static_cast<int32_t>(std::max<int64_t>(mc64, m));
+  Cdr<3> out;
+  out.frame = Frame<3>::make(k * sigma, fine.frame.origin, size);
+  out.quant = Quant::make(gamma, mc, Quant::bits_for(mc));
+  out.surround = fine.surround < 0 ? -mc : mc;
+  const int bytes = Grid<3>::width_for(mc);
+  out.grid = Grid<3>(size, bytes, out.surround);
+  const int64_t nx = size[0], ny = size[1], nz = size[2];
+  const auto at = [&](int64_t x, int64_t y, int64_t z) { return (z * ny + y) * nx + x; };
+  // Pass 1: the sign and the fine interpolation at every coarse centre (a fine lattice corner:
+  // the centre of coarse cell q is the corner kq + k/2 of the fine cells).
+  std::vector<int8_t> sign(static_cast<size_t>(nx * ny * nz));
+  std::vector<double> interp(sign.size());
+  std::vector<char> clipped(sign.size());
+  detail::parallel_chunks_in_arena(nz, exec, [&](int64_t z) {
+    for (int64_t y = 0; y < ny; ++y)
+      for (int64_t x = 0; x < nx; ++x) {
+        const Index<3> j{k * x + k / 2, k * y + k / 2, k * z + k / 2};
+        double sum = 0;
+        bool clip = false;
+        for (int d = 0; d < 8; ++d) {
+          const Index<3> p{j[0] - 1 + (d & 1), j[1] - 1 + ((d >> 1) & 1), j[2] - 1 + (d >> 2)};
+          const int32_t u = fine.value(p);
+          sum += u == 0 ? 0.25 : u;  // the plain mesher's zero rule: 0 samples as +γ/4
+          clip = clip || std::abs(u) >= m;
+        }
+        const size_t c = static_cast<size_t>(at(x, y, z));
+        sign[c] = sum < 0 ? -1 : 1;
+        interp[c] = sum / 8;
+        clipped[c] = clip ? 1 : 0;
+      }
+  });
+  const int8_t outside = fine.surround < 0 ? -1 : 1;
+  const auto sign_at = [&](int64_t x, int64_t y, int64_t z) -> int8_t {
+    if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) return outside;
+    return sign[static_cast<size_t>(at(x, y, z))];
+  };
+  // Pass 2: values where a neighbour (the 26 of the Kuhn edges) has the other sign.
+  const BoundField field(fine);
+  std::vector<int32_t> value(sign.size());
+  detail::parallel_chunks_in_arena(nz, exec, [&](int64_t z) {
+    for (int64_t y = 0; y < ny; ++y)
+      for (int64_t x = 0; x < nx; ++x) {
+        const size_t c = static_cast<size_t>(at(x, y, z));
+        const int8_t s = sign[c];
+        bool near = false;
+        for (int64_t dz = -1; dz <= 1 && !near; ++dz)
+          for (int64_t dy = -1; dy <= 1 && !near; ++dy)
+            for (int64_t dx = -1; dx <= 1 && !near; ++dx)
+              near = sign_at(x + dx, y + dy, z + dz) != s;
+        if (!near) {
+          value[c] = s * mc;
+          continue;
+        }
+        double units;  // |distance| / γ
+        if (!clipped[c]) {
+          units = std::abs(interp[c]);
+        } else {
+          const Vec<3> centre = out.frame.centre_point(Index<3>{x, y, z});
+          const double e = field.point(centre);
+          units = std::isfinite(e) ? e / gamma : mc;
+        }
+        const double r = std::clamp(std::round(units), 1.0, static_cast<double>(mc));
+        value[c] = s * static_cast<int32_t>(r);
+      }
+  });
+  for (int64_t z = 0; z < nz; ++z)
+    for (int64_t y = 0; y < ny; ++y)
+      for (int64_t x = 0; x < nx; ++x) {
+        const int32_t v = value[static_cast<size_t>(at(x, y, z))];
+        if (v != out.surround) out.grid.set(Index<3>{x, y, z}, v);
+      }
+  return out;
+}
+
+}  // namespace cedar::mesh_detail

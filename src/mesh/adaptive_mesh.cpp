@@ -446,6 +446,7 @@ class Adapter {
     // stopping at the first that fails: the largest first (it is the likeliest to fail), ties by
     // position in the proposal.
     ++stats_.certificate_asked;
+    certificate_failed_ = true;  // until it passes
     std::vector<std::pair<double, size_t>> order(p.added.size());
     for (size_t k = 0; k < p.added.size(); ++k)
       order[k] = {-norm(normal(pts[k][0], pts[k][1], pts[k][2])), k};
@@ -458,6 +459,7 @@ class Adapter {
     if (p.moved != kNone && !field_.point_within(p.moved_to, target_)) return false;
     const bool yes = field_.triangles_within(ordered, target_);
     stats_.certified += yes ? 1 : 0;
+    certificate_failed_ = !yes;
     return yes;
   }
 
@@ -637,6 +639,7 @@ class Adapter {
     double cost = 0;
     for (const V3& x : candidates(u, v, cost)) {
       p.moved_to = x;
+      certificate_failed_ = false;
       if (acceptable(p, floor, old_min, false)) {
         apply(p);
         quadric_[u] = quadric_[u] + quadric_[v];
@@ -644,6 +647,9 @@ class Adapter {
         ++version_[v];
         return true;
       }
+      // The candidates come cheapest first: where the certificate refused one, the costlier
+      // ones (farther from the quadric's optimum) rarely pass and each would cost a decision.
+      if (certificate_failed_) break;
     }
     if (!outside_hit_) collapse_failed_[key] = clock_;
     return false;
@@ -797,6 +803,7 @@ class Adapter {
   std::vector<uint64_t> ring_stamp_, moved_stamp_;
   uint64_t clock_ = 0;
   bool outside_hit_ = false;
+  bool certificate_failed_ = false;  // the last acceptable() was refused by the certificate
   std::unordered_map<uint64_t, uint64_t> collapse_failed_, relocation_failed_;
   uint64_t ticks_ = 0;
 
@@ -830,7 +837,7 @@ Mesh<3> coarse_start(const Cdr<3>& cdr, Mesh<3>&& plain, Surface& surface, doubl
     for (int i = 0; i < 3; ++i) small = small || cdr.frame.size[i] < 2 * k;
     if (small) continue;
     detail::throw_if_cancelled(exec);
-    const Cdr<3> coarse = mesh_detail::coarse_estimate(cdr, k, exec);
+    const Cdr<3> coarse = mesh_detail::coarse_estimate(cdr, plain.vertices, k, exec);
     MeshOptions options;
     options.exec = exec;
     Mesh<3> mesh = to_mesh<3>(coarse, options);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <vector>
 
 #include "cedar/mesh_bound.hpp"
@@ -21,9 +22,11 @@ namespace cedar::mesh_detail {
 namespace {
 using std::int32_t;
 using std::int64_t;
+using std::uint32_t;
 }  // namespace
 
-Cdr<3> coarse_estimate(const Cdr<3>& fine, int k, const Exec& exec) {
+Cdr<3> coarse_estimate(const Cdr<3>& fine, const std::vector<Vec<3>>& surface, int k,
+                       const Exec& exec) {
   const double sigma = fine.frame.sigma, gamma = fine.quant.gamma;
   const int32_t m = fine.quant.m;
   Index<3> size;
@@ -68,6 +71,40 @@ Cdr<3> coarse_estimate(const Cdr<3>& fine, int k, const Exec& exec) {
     if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) return outside;
     return sign[static_cast<size_t>(at(x, y, z))];
   };
+  // The surface points in buckets of the coarse cells (counting sort: deterministic order).
+  const auto bucket_of = [&](const Vec<3>& p, Index<3>& b) {
+    for (int i = 0; i < 3; ++i)
+      b[i] = static_cast<int64_t>(std::floor((p[i] - out.frame.origin[i]) / out.frame.sigma));
+    return b[0] >= 0 && b[1] >= 0 && b[2] >= 0 && b[0] < nx && b[1] < ny && b[2] < nz;
+  };
+  std::vector<int64_t> start(static_cast<size_t>(nx * ny * nz) + 1, 0);
+  std::vector<uint32_t> order(surface.size());
+  {
+    Index<3> b;
+    for (const Vec<3>& p : surface)
+      if (bucket_of(p, b)) ++start[static_cast<size_t>(at(b[0], b[1], b[2])) + 1];
+    for (size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+    std::vector<int64_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t v = 0; v < surface.size(); ++v)
+      if (bucket_of(surface[v], b))
+        order[static_cast<size_t>(fill[static_cast<size_t>(at(b[0], b[1], b[2]))]++)] = v;
+  }
+  // The distance from a centre to the nearest surface point within 2 coarse cells (+∞ if none).
+  const auto nearest = [&](int64_t x, int64_t y, int64_t z) {
+    const Vec<3> c = out.frame.centre_point(Index<3>{x, y, z});
+    double best = std::numeric_limits<double>::infinity();
+    for (int64_t bz = std::max<int64_t>(0, z - 2); bz <= std::min(nz - 1, z + 2); ++bz)
+      for (int64_t by = std::max<int64_t>(0, y - 2); by <= std::min(ny - 1, y + 2); ++by)
+        for (int64_t bx = std::max<int64_t>(0, x - 2); bx <= std::min(nx - 1, x + 2); ++bx) {
+          const size_t b = static_cast<size_t>(at(bx, by, bz));
+          for (int64_t i = start[b]; i < start[b + 1]; ++i) {
+            const Vec<3>& p = surface[order[static_cast<size_t>(i)]];
+            const double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+            best = std::min(best, dx * dx + dy * dy + dz * dz);
+          }
+        }
+    return std::sqrt(best);
+  };
   // Pass 2: values where a neighbour (the 26 of the Kuhn edges) has the other sign.
   const BoundField field(fine);
   std::vector<int32_t> value(sign.size());
@@ -89,8 +126,11 @@ Cdr<3> coarse_estimate(const Cdr<3>& fine, int k, const Exec& exec) {
         if (!clipped[c]) {
           units = std::abs(interp[c]);
         } else {
-          const Vec<3> centre = out.frame.centre_point(Index<3>{x, y, z});
-          const double e = field.point(centre);
+          // The nearest surface point (the fine plain mesh's vertices: for a centre at distance
+          // D from a surface sampled at spacing s that is within s²/(2D) of the distance), else
+          // the certificate's upper bound of the distance to ∂A.
+          double e = nearest(x, y, z);
+          if (!std::isfinite(e)) e = field.point(out.frame.centre_point(Index<3>{x, y, z}));
           units = std::isfinite(e) ? e / gamma : mc;
         }
         const double r = std::clamp(std::round(units), 1.0, static_cast<double>(mc));

@@ -16,6 +16,8 @@
 #include <string>
 
 #include "cedar/cdr.hpp"
+#include "cedar/mesh.hpp"
+#include "cedar/mesh_extract.hpp"
 #include "mesh/mesh_fixtures.hpp"
 
 namespace cedar::test {
@@ -24,12 +26,13 @@ namespace {
 TEST(CoarseStart, EstimateAgainstExactDistance) {
   for (const auto& [res, bits] : {std::pair{2, 8}, {4, 8}, {4, 16}, {2, 4}}) {
     const Cdr<3> fine = test_ball(res, bits);
+    const Mesh<3> plain = to_mesh<3>(fine);
     const double sigma = fine.frame.sigma, gamma = fine.quant.gamma;
     for (const int k : {2, 4}) {
       const std::string what = "1/sigma " + std::to_string(res) + " b " + std::to_string(bits) +
                                " k " + std::to_string(k);
       SCOPED_TRACE(what);
-      const Cdr<3> est = mesh_detail::coarse_estimate(fine, k, {});
+      const Cdr<3> est = mesh_detail::coarse_estimate(fine, plain.vertices, k, {});
       ASSERT_EQ(est.frame.sigma, k * sigma);
       ASSERT_TRUE(est.frame.origin == fine.frame.origin);
       for (int i = 0; i < 3; ++i) ASSERT_EQ(est.frame.size[i], (fine.frame.size[i] + k - 1) / k);
@@ -72,8 +75,9 @@ TEST(CoarseStart, EstimateAgainstExactDistance) {
 
 TEST(CoarseStart, SameImageForAnyThreadCount) {
   const Cdr<3> fine = test_ball(4, 8);
-  const Cdr<3> a = mesh_detail::coarse_estimate(fine, 4, {.threads = 1});
-  const Cdr<3> b = mesh_detail::coarse_estimate(fine, 4, {.threads = 2});
+  const Mesh<3> plain = to_mesh<3>(fine);
+  const Cdr<3> a = mesh_detail::coarse_estimate(fine, plain.vertices, 4, {.threads = 1});
+  const Cdr<3> b = mesh_detail::coarse_estimate(fine, plain.vertices, 4, {.threads = 2});
   EXPECT_TRUE(a == b);
 }
 

@@ -20,11 +20,27 @@ a measured speed-up is lower (issue 19: 1.60 measured where this predicted 1.75)
     /usr/bin/python3 bench/amdahl_profile.py [--freq 500] [--serial-write] [--top 12] \\
         build/release/bin/cedar mesh ball64.cedar -o ball64.ply
 
+With --sched T the command runs with --threads T instead, under `perf sched record`, and each
+stretch of CPU time its threads got is sorted by how many of them wanted a CPU at that moment
+(running, or preempted and waiting in the run queue): with one, the work was serial; with T or
+more, it filled T cores. Time with none wanting is sleep (fsync, I/O, a join). On a shared machine
+the other jobs stretch every stretch alike, so the split holds; it is read from the scheduler, not
+from call stacks, so oneTBB pipelines and a thread of one's own (the overlapped write) count as
+what they are. It prints the CPU seconds by wanting count, the sleep, and the prediction for a
+quiet machine of T cores, T_T = Σ_k CPU_k / min(k, T) + sleep, against the 1-core work Σ_k CPU_k
+(which includes what the T threads cost beyond one: contention, spinning); --timeline S adds them
+per S seconds of the run.
+
+    /usr/bin/python3 bench/amdahl_profile.py --sched 2 [--timeline 0.1] \\
+        build/release/bin/cedar mesh ball64.cedar -o ball64.ply
+
 Needs perf (Debian: linux-perf) and permission to profile one's own processes
-(kernel.perf_event_paranoid ≤ 2).
+(kernel.perf_event_paranoid ≤ 2; perf sched needs the sched tracepoints, i.e. root or
+perf_event_paranoid ≤ -1).
 """
 
 import argparse
+import bisect
 import collections
 import os
 import re
@@ -65,16 +81,131 @@ def frame_name(frame):
     return name[:90]
 
 
+# perf sched timehist --state: time, [cpu], comm[tid] or comm[tid/pid], wait, sch delay, run (ms),
+# and the state the thread left the CPU in.
+TIMEHIST = re.compile(r"^\s*(\d+\.\d+)\s+\[\d+\]\s+(\S.*?)\[(\d+)(?:/(\d+))?\]\s+"
+                      r"([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+(\S+)")
+# Switched out still runnable (preempted): R; perf 6.1 prints the preempted state of newer kernels
+# (TASK_REPORT_MAX) as W. S, D and the rest are sleeps.
+RUNNABLE = ("R", "R+", "W")
+
+
+def sched_split(timehist_text, pid, threads, timeline):
+    """CPU seconds of process `pid` by the number of its threads wanting a CPU, and its sleep."""
+    edges = []  # (time, +1 / −1): a thread starts / stops wanting a CPU
+    runs = []  # (start, end) on a CPU
+    left = {}  # tid → the state it last left the CPU in
+    for line in timehist_text.splitlines():
+        m = TIMEHIST.match(line)
+        if not m or (m.group(4) or m.group(3)) != str(pid):
+            continue
+        t = float(m.group(1))
+        tid = m.group(3)
+        wait, delay, run = (float(m.group(k)) / 1e3 for k in (5, 6, 7))
+        start = t - run
+        wanting_from = start - delay
+        if left.get(tid) in RUNNABLE:
+            wanting_from -= wait  # the wait was in the run queue
+        edges += [(wanting_from, 1), (t, -1)]
+        runs.append((start, t))
+        left[tid] = m.group(8)
+    if not runs:
+        return None
+    edges.sort()
+    pieces = []  # (start, end, wanting)
+    count, at = 0, edges[0][0]
+    for time, d in edges:
+        if time > at:
+            pieces.append((at, time, count))
+        count, at = count + d, time
+    first, last = pieces[0][0], pieces[-1][1]
+    starts = [p[0] for p in pieces]
+    cpu = collections.Counter()
+    bins = int((last - first) / timeline) + 1 if timeline else 0
+    line_cpu = [collections.Counter() for _ in range(bins)]
+    for rs, re_ in runs:
+        i = max(0, bisect.bisect_right(starts, rs) - 1)
+        while i < len(pieces) and pieces[i][0] < re_:
+            s, e, k = pieces[i]
+            o = min(e, re_) - max(s, rs)
+            if o > 0:
+                cpu[min(max(k, 1), threads)] += o
+                if bins:
+                    line_cpu[min(int((max(s, rs) - first) / timeline), bins - 1)][
+                        min(max(k, 1), threads)] += o
+            i += 1
+    asleep = sum(e - s for s, e, k in pieces if k <= 0)
+    line_sleep = [0.0] * bins
+    for s, e, k in pieces:
+        if k <= 0 and bins:
+            line_sleep[min(int((s - first) / timeline), bins - 1)] += e - s
+    return cpu, asleep, last - first, line_cpu, line_sleep
+
+
+def sched_record(command, pid_dir):
+    """perf sched timehist --state of one run of `command`, and the command's pid."""
+    data = os.path.join(pid_dir, "sched.data")
+    pid_file = os.path.join(pid_dir, "pid")
+    # The command's own pid: the shell writes its pid, then execs the command in its place.
+    script = 'echo $$ > "$0"; exec "$@"'
+    subprocess.run(["perf", "sched", "record", "-q", "-o", data, "--", "sh", "-c", script,
+                    pid_file] + command, check=True, stdout=subprocess.DEVNULL)
+    pid = int(open(pid_file).read())
+    text = subprocess.run(["perf", "sched", "timehist", "-i", data, "--state"], check=True,
+                          capture_output=True, text=True, errors="replace").stdout
+    return text, pid
+
+
+def run_sched(a):
+    """One run on 1 thread and one on T, each split by the scheduler's record."""
+    found = {}
+    with tempfile.TemporaryDirectory(prefix="cedar-amdahl-") as work:
+        for t in (1, a.sched):
+            text, pid = sched_record(a.command + ["--threads", str(t)], work)
+            found[t] = sched_split(text, pid, t, a.timeline if t == a.sched else 0)
+            if found[t] is None:
+                print(f"amdahl_profile: no scheduler events of the command on {t} threads",
+                      file=sys.stderr)
+                return 1
+    cpu1, asleep1 = found[1][0], found[1][1]
+    t1 = sum(cpu1.values()) + asleep1
+    cpu, asleep, span, line_cpu, line_sleep = found[a.sched]
+    work = sum(cpu.values())
+    predicted = sum(c / k for k, c in cpu.items()) + asleep
+    print(f"amdahl_profile --sched {a.sched}: {' '.join(a.command)}")
+    print(f"1 thread: {sum(cpu1.values()):.3f} s CPU + {asleep1:.3f} s asleep = T1 {t1:.3f} s")
+    print(f"{a.sched} threads: CPU s by threads wanting a CPU " +
+          ", ".join(f"{k}{'+' if k == a.sched else ''}: {cpu[k]:.3f}"
+                    for k in range(1, a.sched + 1)) +
+          f" (all {work:.3f}, {work / max(t1 - asleep1, 1e-9):.3f}x the 1-thread CPU); asleep "
+          f"{asleep:.3f} s; span {span:.3f} s stretched by other jobs")
+    print(f"predicted T{a.sched} = sum of CPU_k / k + asleep = {predicted:.3f} s on {a.sched} "
+          f"quiet cores: speed-up T1/T{a.sched} {t1 / predicted:.2f}")
+    for b, c in enumerate(line_cpu):
+        print(f"  {b * a.timeline:7.2f} s: " +
+              "  ".join(f"cpu@{k} {1e3 * c[k]:6.1f} ms" for k in range(1, a.sched + 1)) +
+              f"  asleep {1e3 * line_sleep[b]:6.1f} ms")
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--freq", type=int, default=500, help="samples per second (perf -F)")
     ap.add_argument("--serial-write", action="store_true",
                     help="count the mesh file's write as serial (it overlaps only in cedar mesh)")
     ap.add_argument("--top", type=int, default=12, help="serial call paths to print")
+    ap.add_argument("--sched", type=int, default=0, metavar="T",
+                    help="split by the scheduler's record of a run on T threads instead")
+    ap.add_argument("--timeline", type=float, default=0.0, metavar="S",
+                    help="with --sched: the split per S seconds of the run")
     ap.add_argument("command", nargs=argparse.REMAINDER, help="the cedar command line")
     a = ap.parse_args()
     if not a.command:
         ap.error("give the cedar command line")
+    if a.sched < 0 or a.timeline < 0:
+        ap.error("--sched and --timeline take positive values")
+    if a.sched:
+        return run_sched(a)
     command = a.command + ["--threads", "1"]
     with tempfile.TemporaryDirectory(prefix="cedar-amdahl-") as work:
         data = os.path.join(work, "perf.data")

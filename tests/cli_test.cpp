@@ -545,7 +545,9 @@ TEST(Cli, MeshWritesWhileCheckingSameBytesAndPhases) {
       ASSERT_EQ(line.rfind("cedar: mesh: ", 0), 0u) << line;
       ASSERT_NE(line.find(" s wall "), std::string::npos) << line;
       ASSERT_NE(line.find(" s cpu "), std::string::npos) << line;
-      ASSERT_NE(line.find(" MB peak"), std::string::npos) << line;
+      ASSERT_NE(line.find(" MB peak "), std::string::npos) << line;
+      ASSERT_NE(line.find(" s system "), std::string::npos) << line;
+      ASSERT_EQ(line.substr(line.size() - 7), " faults") << line;
       std::istringstream words(line.substr(13));
       std::string phase;
       words >> phase;

@@ -74,18 +74,25 @@ bool is_svg(const std::string& path) {
 /// Issue 19: where the time of `cedar mesh` goes. Each phase() line gives the wall time and the
 /// process's CPU time (all threads, user + system) since the previous line and the peak resident
 /// memory so far (getrusage), so that waiting (wall ≫ CPU) and serial phases (CPU ≈ wall on
-/// several threads) show. Printed to stderr with --verbose only; nothing is printed otherwise.
+/// several threads) show; then the system part of that CPU time and the page faults taken, so
+/// that first touches of fresh memory (the kernel clearing pages) show where they happen. Printed
+/// to stderr with --verbose only; nothing is printed otherwise.
 class PhaseClock {
  public:
   explicit PhaseClock(bool on) : on_(on) { mark(); }
   void phase(const char* name) {
     if (!on_) return;
     const double wall0 = wall_, cpu0 = cpu_;
+    const double system0 = system_;
+    const long faults0 = faults_;
     mark();
     struct rusage usage {};
     ::getrusage(RUSAGE_SELF, &usage);
-    std::fprintf(stderr, "cedar: mesh: %-10s %8.3f s wall %8.3f s cpu %8.1f MB peak\n", name,
-                 wall_ - wall0, cpu_ - cpu0, static_cast<double>(usage.ru_maxrss) / 1024.0);
+    std::fprintf(stderr,
+                 "cedar: mesh: %-10s %8.3f s wall %8.3f s cpu %8.1f MB peak %8.3f s system %8ld "
+                 "faults\n",
+                 name, wall_ - wall0, cpu_ - cpu0, static_cast<double>(usage.ru_maxrss) / 1024.0,
+                 system_ - system0, faults_ - faults0);
   }
 
  private:
@@ -95,9 +102,15 @@ class PhaseClock {
     timespec t{};
     ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     cpu_ = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+    struct rusage usage {};
+    ::getrusage(RUSAGE_SELF, &usage);
+    system_ = static_cast<double>(usage.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(usage.ru_stime.tv_usec);
+    faults_ = usage.ru_minflt + usage.ru_majflt;
   }
   bool on_;
-  double wall_ = 0, cpu_ = 0;
+  double wall_ = 0, cpu_ = 0, system_ = 0;
+  long faults_ = 0;
 };
 
 /// Issue 19: the mesh file written on a thread of its own while the caller goes on, when more

@@ -76,6 +76,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstddef>
@@ -298,8 +299,14 @@ class Extractor {
       mask_offset_[k + 1] = mask_offset_[k] + points;
       row_offset_[k + 1] = row_offset_[k] + points / static_cast<uint64_t>(hi[0] - lo[0] + 1) + 1;
     }
-    detail::resize_huge(masks_, mask_offset_.back());
-    detail::resize_huge(row_prefix_, row_offset_.back());
+    // Not zeroed (issue 19: a serial zeroing of fresh pages, then the first touch again in pass
+    // 1): count_tile writes every entry of slot k's ranges [mask_offset_[k], mask_offset_[k + 1])
+    // and [row_offset_[k], row_offset_[k + 1]) — one sign pattern per owned point and one count
+    // per row plus the total, or zeros for a tile of one sign (what a zeroed array held) — and
+    // nothing reads an entry before pass 1 has ended. The pages are then first touched by the
+    // parallel pass 1, each by the thread that fills it.
+    masks_ = detail::HugeArray<Mask>::uninitialised(mask_offset_.back());
+    row_prefix_ = detail::HugeArray<RowCount>::uninitialised(row_offset_.back());
     simplices_.assign(active_.size(), 0);
     tbb::enumerable_thread_specific<Scratch<n>> scratch;
     // Pass 1 (parallel): what each tile owns and emits.
@@ -308,6 +315,8 @@ class Extractor {
                         Scratch<n>& sc = scratch.local();
                         for (size_t k = r.begin(); k != r.end(); ++k) count_tile(k, sc);
                       });
+    if (miscounted_.load())
+      throw Error("to_mesh: internal error: a tile's sign patterns did not fill its range");
     // Pass 2: offsets in tile order.
     vertex_offset_.assign(active_.size() + 1, 0);
     std::vector<uint64_t> simplex_offset(active_.size() + 1, 0);
@@ -636,9 +645,13 @@ class Extractor {
   /// emits the crossing); the simplices come from the table of cube sign patterns.
   void count_tile(size_t k, Scratch<n>& sc) {
     load_block(tile_of(active_[k]), sc);
-    if (!sc.any_negative || !sc.any_positive) return;  // no vertex, no simplex (all zeros)
     Mask* __restrict masks = masks_.data() + mask_offset_[k];
     RowCount* __restrict row_prefix = row_prefix_.data() + row_offset_[k];
+    if (!sc.any_negative || !sc.any_positive) {  // no vertex, no simplex: its entries are zeros
+      std::fill(masks, masks_.data() + mask_offset_[k + 1], Mask{0});
+      std::fill(row_prefix, row_prefix_.data() + row_offset_[k + 1], RowCount{0});
+      return;
+    }
     const int64_t row = sc.hi[0] - sc.lo[0] + 1;
     uint64_t simplices = 0;
     uint32_t vertices = 0;
@@ -662,8 +675,12 @@ class Extractor {
       }
       if (i == n) break;
     }
-    *row_prefix = static_cast<RowCount>(vertices);
+    *row_prefix++ = static_cast<RowCount>(vertices);
     simplices_[k] = simplices;
+    // The ranges were filled exactly (the arrays are not zeroed: run relies on it).
+    if (masks != masks_.data() + mask_offset_[k + 1] ||
+        row_prefix != row_prefix_.data() + row_offset_[k + 1])
+      miscounted_.store(true, std::memory_order_relaxed);
   }
 
   /// Pass 3 for the tile in active slot k.
@@ -1111,8 +1128,9 @@ class Extractor {
   // fastest), its vertices before each row of owned points and in all (row_prefix_, one more
   // entry than rows), its simplices.
   std::vector<uint64_t> mask_offset_, row_offset_;
-  std::vector<Mask> masks_;
-  std::vector<RowCount> row_prefix_;
+  detail::HugeArray<Mask> masks_;  // every entry written by count_tile (see run)
+  detail::HugeArray<RowCount> row_prefix_;
+  std::atomic<bool> miscounted_{false};  // pass 1 wrote other than its ranges (cannot happen)
   std::vector<uint64_t> simplices_;
   std::vector<uint64_t> vertex_offset_;  // pass 2, by active slot
 };

@@ -151,6 +151,9 @@ struct SimplexClasses {
   /// simplices (lo > hi for a block without any), so that the stars' passes visit only the
   /// blocks that can reach a range of vertices.
   std::vector<std::array<uint32_t, 2>> reach;
+  /// How many simplices are topological (counted per block in the parallel pass, then added:
+  /// integers, the serial count).
+  std::int64_t topological_count = 0;
 };
 
 /// Step 1 for one simplex: its problem, if any, and its classes. `t` and `p` are its terms and
@@ -228,21 +231,27 @@ SimplexClasses classify_simplices(const Mesh<n>& mesh, const Exec& exec, Problem
   detail::resize_huge(classes.usable, keep_usable ? count : 0);
   std::vector<BlockProblems> found(block_count(count, kSimplexBlock));
   classes.reach.assign(found.size(), {std::numeric_limits<uint32_t>::max(), 0});
+  std::vector<std::int64_t> topological(found.size(), 0);  // per block
   const Vec<n> c = bounding_centre<n>(mesh);
   sums = sum_in_order<n>(count, [&](size_t b, size_t first, size_t last, SimplexTerms* terms) {
     detail::throw_if_cancelled(exec);
     std::array<Vec<n>, n> p;
     auto& [lo, hi] = classes.reach[b];
+    std::int64_t tops = 0;
     for (size_t s = first; s < last; ++s) {
       const bool in_range = simplex_terms<n>(mesh, s, c, p, terms[s]);
       classify_simplex<n>(mesh, s, in_range, terms[s], p, classes, found[b]);
-      if (classes.topological[s])
+      if (classes.topological[s]) {
+        ++tops;
         for (const uint32_t v : mesh.simplices[s]) {
           lo = std::min(lo, v);
           hi = std::max(hi, v);
         }
+      }
     }
+    topological[b] = tops;
   });
+  for (const std::int64_t tops : topological) classes.topological_count += tops;
   for (BlockProblems& block : found) problems.absorb(block);
   return classes;
 }
@@ -704,9 +713,7 @@ VertexFacts check_vertices(const Mesh<n>& mesh, const SimplexClasses& classes, c
 
 /// Step 5: V − E (+ F − T) of the topological simplices.
 template <int n>
-std::int64_t euler_characteristic(const std::vector<char>& topological, const VertexFacts& f) {
-  std::int64_t top = 0;
-  for (const char t : topological) top += t;
+std::int64_t euler_characteristic(std::int64_t top, const VertexFacts& f) {
   if constexpr (n == 2) {
     return f.used - top;
   } else if constexpr (n == 3) {
@@ -762,7 +769,7 @@ MeshReport check_mesh_in_arena(const Mesh<n>& mesh, const MeshCheckOptions& opti
   r.nonmanifold_vertices = problems.count(kNonmanifold);
   for (std::string& note : notes) r.problems.push_back(std::move(note));
 
-  r.euler = euler_characteristic<n>(classes.topological, facts);
+  r.euler = euler_characteristic<n>(classes.topological_count, facts);
 
   // Step 6: orientation as a whole.
   if (r.open_faces == 0 && r.misoriented_faces == 0 && !mesh.simplices.empty() && !(r.volume > 0)) {

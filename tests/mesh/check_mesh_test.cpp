@@ -165,6 +165,53 @@ TEST(CheckMesh, ClosedSurfacesPass) {
   EXPECT_EQ(check_mesh<3>(cube()).self_intersections, -1);  // not asked for
 }
 
+// The Euler characteristic counts the topological simplices only (a triangle with a repeated or
+// out-of-range vertex is left out of it), summed block by block: many disjoint cubes over several
+// blocks of simplices, with such triangles scattered among them, keep χ = 2 per cube on 1 and 2
+// threads, and each is reported degenerate.
+TEST(CheckMesh, EulerCountsTopologicalTrianglesAcrossBlocks) {
+  for (const std::uint64_t seed : {1u, 2u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937_64 rng(seed);
+    const Mesh<3> one = cube();
+    const int cubes = 3000;  // 36 000 triangles: three blocks of 2^14 simplices
+    Mesh<3> m;
+    for (int c = 0; c < cubes; ++c) {
+      const auto base = static_cast<std::uint32_t>(m.vertices.size());
+      for (Vec<3> v : one.vertices) {
+        v[0] += 2.0 * c;
+        m.vertices.push_back(v);
+      }
+      for (auto s : one.simplices) {
+        for (auto& k : s) k += base;
+        m.simplices.push_back(s);
+      }
+    }
+    std::uniform_int_distribution<std::size_t> where(0, m.simplices.size());
+    std::uniform_int_distribution<std::uint32_t> vertex(
+        0, static_cast<std::uint32_t>(m.vertices.size() - 1));
+    const int bad = 40;
+    for (int k = 0; k < bad; ++k) {
+      const std::uint32_t a = vertex(rng), b = vertex(rng);
+      const std::array<std::uint32_t, 3> s =
+          k % 2 ? std::array<std::uint32_t, 3>{a, b, a}  // repeats a vertex
+                : std::array<std::uint32_t, 3>{a, b,
+                                               static_cast<std::uint32_t>(m.vertices.size() + k)};
+      m.simplices.insert(m.simplices.begin() + static_cast<std::ptrdiff_t>(where(rng)), s);
+    }
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE("threads " + std::to_string(threads));
+      MeshCheckOptions o;
+      o.exec.threads = threads;
+      const MeshReport r = check_mesh<3>(m, o);
+      EXPECT_EQ(r.euler, 2 * cubes);
+      EXPECT_EQ(r.degenerate, bad);
+      EXPECT_EQ(r.open_faces, 0);
+      EXPECT_EQ(r.nonmanifold_vertices, 0);
+    }
+  }
+}
+
 TEST(CheckMesh, RemovedTriangleIsOpen) {
   Mesh<3> m = cube();
   m.simplices.pop_back();

@@ -72,6 +72,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -429,9 +430,18 @@ class Extractor {
                           }
                         }
                       });
-    std::vector<int64_t> all;
-    for (const auto& v : found) all.insert(all.end(), v.begin(), v.end());
-    std::sort(all.begin(), all.end());
+    // Gathered and sorted in parallel (issue 19: ~5 ms on one thread at 1/σ = 64): the tiles are
+    // distinct, so any correct sort gives the same order.
+    std::vector<size_t> at(found.size() + 1, 0);
+    for (size_t j = 0; j < found.size(); ++j) at[j + 1] = at[j] + found[j].size();
+    std::vector<int64_t> all(at.back());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, found.size()),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t j = r.begin(); j != r.end(); ++j)
+                          std::copy(found[j].begin(), found[j].end(),
+                                    all.begin() + static_cast<std::ptrdiff_t>(at[j]));
+                      });
+    tbb::parallel_sort(all.begin(), all.end());
     return all;
   }
 

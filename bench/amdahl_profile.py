@@ -20,16 +20,19 @@ a measured speed-up is lower (issue 19: 1.60 measured where this predicted 1.75)
     /usr/bin/python3 bench/amdahl_profile.py [--freq 500] [--serial-write] [--top 12] \\
         build/release/bin/cedar mesh ball64.cedar -o ball64.ply
 
-With --sched T the command runs with --threads T instead, under `perf sched record`, and each
-stretch of CPU time its threads got is sorted by how many of them wanted a CPU at that moment
+With --sched T the command runs with --threads 1 and with --threads T under `perf sched record`
+instead, and each stretch of CPU time the T-thread run's threads got is sorted by how many of them
+wanted a CPU at that moment
 (running, or preempted and waiting in the run queue): with one, the work was serial; with T or
 more, it filled T cores. Time with none wanting is sleep (fsync, I/O, a join). On a shared machine
 the other jobs stretch every stretch alike, so the split holds; it is read from the scheduler, not
 from call stacks, so oneTBB pipelines and a thread of one's own (the overlapped write) count as
 what they are. It prints the CPU seconds by wanting count, the sleep, and the prediction for a
-quiet machine of T cores, T_T = Σ_k CPU_k / min(k, T) + sleep, against the 1-core work Σ_k CPU_k
-(which includes what the T threads cost beyond one: contention, spinning); --timeline S adds them
-per S seconds of the run.
+quiet machine of T cores, T_T = Σ_k CPU_k / min(k, T) + sleep, against T1 = the 1-thread run's
+CPU + sleep (a spinning oneTBB worker counts as wanting: beside a serial stretch it doubles that
+stretch's CPU, which the /2 halves again, so T_T stays right); --timeline S adds them per S seconds
+of the run. The two runs alternate --reps times (default 3) after an untimed warm-up
+run, and the medians are printed.
 
     /usr/bin/python3 bench/amdahl_profile.py --sched 2 [--timeline 0.1] \\
         build/release/bin/cedar mesh ball64.cedar -o ball64.ply
@@ -44,6 +47,7 @@ import bisect
 import collections
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -157,30 +161,47 @@ def sched_record(command, pid_dir):
 
 
 def run_sched(a):
-    """One run on 1 thread and one on T, each split by the scheduler's record."""
-    found = {}
+    """Runs on 1 thread and on T, alternated --reps times after one untimed warm-up run, each split
+    by the scheduler's record; the medians of T1 and of the predicted T_T."""
+    t1s, predictions, serials = [], [], []
     with tempfile.TemporaryDirectory(prefix="cedar-amdahl-") as work:
-        for t in (1, a.sched):
-            text, pid = sched_record(a.command + ["--threads", str(t)], work)
-            found[t] = sched_split(text, pid, t, a.timeline if t == a.sched else 0)
-            if found[t] is None:
-                print(f"amdahl_profile: no scheduler events of the command on {t} threads",
-                      file=sys.stderr)
-                return 1
-    cpu1, asleep1 = found[1][0], found[1][1]
-    t1 = sum(cpu1.values()) + asleep1
-    cpu, asleep, span, line_cpu, line_sleep = found[a.sched]
-    work = sum(cpu.values())
-    predicted = sum(c / k for k, c in cpu.items()) + asleep
+        # Warm-up: memory the machine took back since the last run (free page reporting under a
+        # hypervisor) is faulted in again at a cost (issue 19: up to 0.45 s of system time in
+        # to_mesh) by whichever run comes first.
+        subprocess.run(a.command + ["--threads", str(a.sched)], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for rep in range(a.reps):
+            found = {}
+            for t in (1, a.sched):
+                text, pid = sched_record(a.command + ["--threads", str(t)], work)
+                last = rep == a.reps - 1
+                found[t] = sched_split(text, pid, t, a.timeline if t == a.sched and last else 0)
+                if found[t] is None:
+                    print(f"amdahl_profile: no scheduler events of the command on {t} threads",
+                          file=sys.stderr)
+                    return 1
+            cpu1, asleep1 = found[1][0], found[1][1]
+            t1 = sum(cpu1.values()) + asleep1
+            cpu, asleep, span, line_cpu, line_sleep = found[a.sched]
+            work_t = sum(cpu.values())
+            predicted = sum(c / k for k, c in cpu.items()) + asleep
+            t1s.append(t1)
+            predictions.append(predicted)
+            serials.append(cpu[1])
+            print(f"run {rep + 1}: 1 thread {sum(cpu1.values()):.3f} s CPU + {asleep1:.3f} s "
+                  f"asleep = T1 {t1:.3f} s; {a.sched} threads: CPU s by threads wanting a CPU " +
+                  ", ".join(f"{k}{'+' if k == a.sched else ''}: {cpu[k]:.3f}"
+                            for k in range(1, a.sched + 1)) +
+                  f" (all {work_t / max(t1 - asleep1, 1e-9):.3f}x the 1-thread CPU), asleep "
+                  f"{asleep:.3f} s, span {span:.3f} s; predicted T{a.sched} {predicted:.3f} s: "
+                  f"{t1 / predicted:.2f}x")
+    t1 = statistics.median(t1s)
+    predicted = statistics.median(predictions)
     print(f"amdahl_profile --sched {a.sched}: {' '.join(a.command)}")
-    print(f"1 thread: {sum(cpu1.values()):.3f} s CPU + {asleep1:.3f} s asleep = T1 {t1:.3f} s")
-    print(f"{a.sched} threads: CPU s by threads wanting a CPU " +
-          ", ".join(f"{k}{'+' if k == a.sched else ''}: {cpu[k]:.3f}"
-                    for k in range(1, a.sched + 1)) +
-          f" (all {work:.3f}, {work / max(t1 - asleep1, 1e-9):.3f}x the 1-thread CPU); asleep "
-          f"{asleep:.3f} s; span {span:.3f} s stretched by other jobs")
-    print(f"predicted T{a.sched} = sum of CPU_k / k + asleep = {predicted:.3f} s on {a.sched} "
-          f"quiet cores: speed-up T1/T{a.sched} {t1 / predicted:.2f}")
+    print(f"median of {a.reps}: T1 {t1:.3f} s, serial CPU on {a.sched} threads "
+          f"{statistics.median(serials):.3f} s, predicted T{a.sched} = sum of CPU_k / k + asleep "
+          f"= {predicted:.3f} s on {a.sched} quiet cores: speed-up T1/T{a.sched} "
+          f"{t1 / predicted:.2f}")
     for b, c in enumerate(line_cpu):
         print(f"  {b * a.timeline:7.2f} s: " +
               "  ".join(f"cpu@{k} {1e3 * c[k]:6.1f} ms" for k in range(1, a.sched + 1)) +
@@ -197,12 +218,14 @@ def main():
     ap.add_argument("--sched", type=int, default=0, metavar="T",
                     help="split by the scheduler's record of a run on T threads instead")
     ap.add_argument("--timeline", type=float, default=0.0, metavar="S",
-                    help="with --sched: the split per S seconds of the run")
+                    help="with --sched: the split per S seconds of the (last) run")
+    ap.add_argument("--reps", type=int, default=3,
+                    help="with --sched: pairs of runs (1 and T threads, alternated); medians")
     ap.add_argument("command", nargs=argparse.REMAINDER, help="the cedar command line")
     a = ap.parse_args()
     if not a.command:
         ap.error("give the cedar command line")
-    if a.sched < 0 or a.timeline < 0:
+    if a.sched < 0 or a.timeline < 0 or a.reps < 1:
         ap.error("--sched and --timeline take positive values")
     if a.sched:
         return run_sched(a)

@@ -127,22 +127,30 @@ def sched_split(timehist_text, pid, threads, timeline):
     cpu = collections.Counter()
     bins = int((last - first) / timeline) + 1 if timeline else 0
     line_cpu = [collections.Counter() for _ in range(bins)]
+    def spread(a, b, add):
+        """add(bin, seconds) for the part of [a, b) in each timeline bin."""
+        k = min(int((a - first) / timeline), bins - 1)
+        while a < b:
+            end = b if k == bins - 1 else min(b, first + (k + 1) * timeline)
+            add(k, end - a)
+            a, k = end, k + 1
+
     for rs, re_ in runs:
         i = max(0, bisect.bisect_right(starts, rs) - 1)
         while i < len(pieces) and pieces[i][0] < re_:
             s, e, k = pieces[i]
-            o = min(e, re_) - max(s, rs)
-            if o > 0:
-                cpu[min(max(k, 1), threads)] += o
+            a, b = max(s, rs), min(e, re_)
+            wanting = min(max(k, 1), threads)
+            if b > a:
+                cpu[wanting] += b - a
                 if bins:
-                    line_cpu[min(int((max(s, rs) - first) / timeline), bins - 1)][
-                        min(max(k, 1), threads)] += o
+                    spread(a, b, lambda j, o: line_cpu[j].update({wanting: o}))
             i += 1
     asleep = sum(e - s for s, e, k in pieces if k <= 0)
     line_sleep = [0.0] * bins
     for s, e, k in pieces:
         if k <= 0 and bins:
-            line_sleep[min(int((s - first) / timeline), bins - 1)] += e - s
+            spread(s, e, lambda j, o: line_sleep.__setitem__(j, line_sleep[j] + o))
     return cpu, asleep, last - first, line_cpu, line_sleep
 
 

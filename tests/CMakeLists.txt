@@ -352,6 +352,11 @@ add_test(NAME outputs_manifest
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/manifest)
 set_tests_properties(outputs_manifest PROPERTIES LABELS "unit;manifest")
 
+# Issue 19: bench/amdahl_profile.py --sched's split of a scheduler record, on a hand-worked one.
+add_test(NAME AmdahlProfile.SchedSplitOfAHandWorkedRecord
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/amdahl_profile_test.py)
+set_tests_properties(AmdahlProfile.SchedSplitOfAHandWorkedRecord PROPERTIES LABELS "unit")
+
 # ---- validators (issue 12): every file cedar writes, handed to its ecosystem's own tool ----
 # Label "validators" (and "unit"). A validator whose tool is absent is skipped (exit 77) with a
 # message naming the Debian package; scripts/install-deps.sh installs every one of them.

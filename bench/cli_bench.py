@@ -30,7 +30,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BALL = os.path.join(HERE, "..", "examples", "ball.json")
-PHASE = re.compile(r"^cedar: mesh: (\S+)\s+([0-9.]+) s wall\s+([0-9.]+) s cpu\s+([0-9.]+) MB peak$")
+PHASE = re.compile(r"^cedar: mesh: (\S+)\s+([0-9.]+) s wall\s+([0-9.]+) s cpu\s+([0-9.]+) MB peak"
+                   r"(?:\s+([0-9.]+) s system\s+([0-9]+) faults)?$")
 
 
 def cpu_ticks():
@@ -72,12 +73,13 @@ def run(argv):
 
 
 def phases(err):
-    """The --verbose phase lines of `cedar mesh`: {phase: (wall, cpu, peak MB)}."""
+    """The --verbose phase lines of `cedar mesh`: {phase: (wall, cpu, peak MB, system s)} (system
+    0 from a cedar that does not print it)."""
     found = {}
     for line in err.splitlines():
         m = PHASE.match(line)
         if m:
-            found[m.group(1)] = tuple(float(m.group(i)) for i in (2, 3, 4))
+            found[m.group(1)] = tuple(float(m.group(i) or 0) for i in (2, 3, 4, 5))
     return found
 
 
@@ -142,7 +144,8 @@ def main():
                     "foreign": statistics.mean(r["foreign"] for r in rows[t]),
                 }
     print()
-    print("mesh phases (median over the repetitions; wall s / cpu s, peak MB at the phase's end)")
+    print("mesh phases (median over the repetitions; wall s / cpu s of which system s, peak MB at "
+          "the phase's end)")
     order = ["read", "to_mesh", "adaptive", "write", "checks", "min_angle", "certify",
              "write_wait", "free"]
     for (res, t), reps in sorted(phase_rows.items()):
@@ -152,7 +155,8 @@ def main():
             wall = statistics.median(r[p][0] for r in reps if p in r)
             cpu = statistics.median(r[p][1] for r in reps if p in r)
             peak = max(r[p][2] for r in reps if p in r)
-            cells.append(f"{p} {wall:.2f}/{cpu:.2f} ({peak:.0f})")
+            system = statistics.median(r[p][3] for r in reps if p in r)
+            cells.append(f"{p} {wall:.2f}/{cpu:.2f}/{system:.2f} ({peak:.0f})")
         print(f"  res={res} threads={t}: " + ", ".join(cells))
     print()
     for res in resolutions:

@@ -43,6 +43,8 @@ Mesh<3> adaptive_mesh(const Cdr<3>& cdr, const MeshOptions& options = {},
 /// plain mesh of `cdr`) within the certified bound `max_error`: every triangle created or moved
 /// is certified within max_error (BoundField::triangles_within, with a small margin below it so
 /// that mesh_bound's value stays ≤ max_error); triangles never touched keep their own bound.
+/// The collapses begin from a checked, certified mesh of a coarser lattice when one passes (the
+/// coarse start, docs/adaptive_mesh.md); `mesh` then serves as the surface estimate only.
 /// Serial, in a fixed order: the same bytes for any thread count.
 Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec& exec = {},
                    AdaptiveStats* stats = nullptr);

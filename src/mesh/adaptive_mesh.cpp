@@ -17,6 +17,11 @@
 //   ones;
 //   (4) the certificate: BoundField::triangles_within(new triangles, E′) — every point of every
 //   new triangle certainly within E′ = (E − γ/16)/(1 + 1/16) ≤ E (decision_target).
+// * Start. Where it passes, the collapses begin from the coarse start (coarse_start below): the
+//   plain mesh of a k = 8, 4 or 2 times coarser estimate image, its vertices on the plain mesh,
+//   accepted only if check_mesh finds it closed, manifold, oriented and free of
+//   self-intersections, its Euler characteristic is the plain mesh's and every triangle passes
+//   (4) — what a plain mesh and certified changes would give. Else the plain mesh.
 // * Order. Collapses come off a priority queue ordered by (quadric cost, u, v); the position is
 //   the quadric's minimiser when it is well conditioned and near the edge, else the better of the
 //   midpoint and the two ends; candidates are tried in order of cost. Flip and relocation sweeps
@@ -832,7 +837,7 @@ Mesh<3> coarse_start(const Cdr<3>& cdr, Mesh<3>&& plain, Surface& surface, doubl
   stats.coarse_factor = 1;
   const std::int64_t euler = closed_euler(plain);
   const BoundField field(cdr);
-  for (const int k : {4, 2}) {
+  for (const int k : {8, 4, 2}) {
     bool small = false;
     for (int i = 0; i < 3; ++i) small = small || cdr.frame.size[i] < 2 * k;
     if (small) continue;

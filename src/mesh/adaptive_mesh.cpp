@@ -326,15 +326,17 @@ class Adapter {
   }
 
   void run(AdaptiveStats& stats) {
-    // One round of collapses, then the shape sweeps (issue 14, fourth round: a second round of
-    // collapses after the sweeps cost 27 % of the adaptation of the test ball at 1/σ = 8,
-    // b = 16, from the coarse start, for 1.4 % more collapses).
-    stats.collapses += collapse_pass();
-    for (int sweep = 0; sweep < 3; ++sweep) {
-      stats.flips += flip_pass();
-      stats.relocations += relocate_pass();
+    // Collapses, then shape, then collapses again where the better shape allows more (on the
+    // ball the second round adds ~1.5 % of the collapses, on the bracket example most of them:
+    // one round left 6 666 triangles where two leave under 1 000).
+    for (int round = 0; round < 2; ++round) {
+      stats.collapses += collapse_pass();
+      for (int sweep = 0; sweep < 3; ++sweep) {
+        stats.flips += flip_pass();
+        stats.relocations += relocate_pass();
+      }
+      progress(0.5 * (round + 1));
     }
-    progress(1.0);
     stats.flips += flip_pass();
     stats.proposals += stats_.proposals;
     stats.certificate_asked += stats_.certificate_asked;
@@ -642,7 +644,14 @@ class Adapter {
     const double old_min = min_angle_of(touched);
     const double floor = std::min(kCollapseAngle, old_min);
     double cost = 0;
+    const V3 end_u = pos_[u], end_v = pos_[v];
+    bool refused = false;
     for (const V3& x : candidates(u, v, cost)) {
+      const bool end = x == end_u || x == end_v;
+      // Once the certificate refused a candidate, the other interior positions (projected
+      // minimiser, projected midpoint) rarely pass and each would cost a decision; the two ends
+      // are still tried (they keep a vertex where it is: at a sharp feature, the corner).
+      if (refused && !end) continue;
       p.moved_to = x;
       certificate_failed_ = false;
       if (acceptable(p, floor, old_min, false)) {
@@ -652,9 +661,7 @@ class Adapter {
         ++version_[v];
         return true;
       }
-      // The candidates come cheapest first: where the certificate refused one, the costlier
-      // ones (farther from the quadric's optimum) rarely pass and each would cost a decision.
-      if (certificate_failed_) break;
+      refused = refused || certificate_failed_;
     }
     if (!outside_hit_) collapse_failed_[key] = clock_;
     return false;

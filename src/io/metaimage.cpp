@@ -214,36 +214,33 @@ Header parse_header(std::span<const std::byte> bytes, const std::string& source)
   return h;
 }
 
-void load_data(Header& h, std::span<const std::byte> data, const std::string& source,
-               const std::string& data_name) {
-  Volume& v = h.volume;
+/// The samples: raw or zlib, their size checked against the `data_size` bytes of `data_name`
+/// (the file, or the data file) before anything is allocated; `raw` reads those bytes.
+std::unique_ptr<io_detail::SampleSource> data_source(const Header& h, std::uint64_t data_size,
+                                                     std::unique_ptr<io_detail::SampleSource> raw,
+                                                     const std::string& source,
+                                                     const std::string& data_name) {
+  const Volume& v = h.volume;
   const std::uint64_t need = io_detail::data_bytes(v);
   if (!h.compressed) {
-    if (data.size() != need) {
+    if (data_size != need) {
       fail(source, "DimSize",
            "the header declares " + std::to_string(need) + " bytes of data, " + data_name +
-               " holds " + std::to_string(data.size()));
+               " holds " + std::to_string(data_size));
     }
-    v.data.assign(data.begin(), data.end());
-  } else {
-    if (h.compressed_size >= 0 && static_cast<std::uint64_t>(h.compressed_size) != data.size()) {
-      fail(source, "CompressedDataSize",
-           std::to_string(h.compressed_size) + " disagrees with the " +
-               std::to_string(data.size()) + " bytes " + data_name + " holds");
-    }
-    if (need > data.size() * io_detail::kDeflateMaxExpansion + 64) {
-      fail(source, "DimSize",
-           "the header declares " + std::to_string(need) + " bytes of data, more than " +
-               std::to_string(data.size()) + " compressed bytes can hold");
-    }
-    v.data = io_detail::inflate_exact(data, need, source, "CompressedData");
+    return raw;
   }
-  const int b = io_detail::sample_bytes(v.type);
-  if (h.big && b > 1) {
-    for (std::size_t k = 0; k < v.data.size(); k += static_cast<std::size_t>(b))
-      std::reverse(v.data.begin() + static_cast<std::ptrdiff_t>(k),
-                   v.data.begin() + static_cast<std::ptrdiff_t>(k) + b);
+  if (h.compressed_size >= 0 && static_cast<std::uint64_t>(h.compressed_size) != data_size) {
+    fail(source, "CompressedDataSize",
+         std::to_string(h.compressed_size) + " disagrees with the " + std::to_string(data_size) +
+             " bytes " + data_name + " holds");
   }
+  if (need > data_size * io_detail::kDeflateMaxExpansion + 64) {
+    fail(source, "DimSize",
+         "the header declares " + std::to_string(need) + " bytes of data, more than " +
+             std::to_string(data_size) + " compressed bytes can hold");
+  }
+  return io_detail::inflate_source(std::move(raw), data_size, need, source, "CompressedData");
 }
 
 }  // namespace
@@ -322,37 +319,35 @@ AnyImage decode_metaimage(std::span<const std::byte> bytes, const std::string& s
     fail(source_name, "ElementDataFile",
          "'" + h.data_file + "': a MetaImage in memory must hold its data (LOCAL)");
   }
-  load_data(h, bytes.subspan(h.data_at), source_name, "the file");
-  return io_detail::image_of(h.volume, options, source_name);
+  const std::span<const std::byte> data = bytes.subspan(h.data_at);
+  const auto samples =
+      data_source(h, data.size(), io_detail::memory_source(data), source_name, "the file");
+  return io_detail::image_of(h.volume, *samples, h.big, options, source_name);
 }
 
 AnyImage read_metaimage(const std::string& path, const VolumeReadOptions& options) {
   namespace fs = std::filesystem;
-  const std::vector<std::byte> bytes = io_detail::read_whole_file(path);
-  Header h = parse_header(bytes, path);
+  // The header from the file's first bytes, then the samples slab by slab from the file or the
+  // data file: never the whole data in memory (docs/format.md "Interchange: memory").
+  std::uint64_t file_size = 0;
+  const std::vector<std::byte> head =
+      io_detail::read_file_head(path, io_detail::kMaxVolumeHeaderBytes + 1, file_size);
+  Header h = parse_header(head, path);
+  std::unique_ptr<io_detail::SampleSource> samples;
   if (h.data_file == "LOCAL") {
-    load_data(h, std::span<const std::byte>(bytes).subspan(h.data_at), path, "the file");
+    const std::uint64_t data_size = file_size - h.data_at;
+    samples = data_source(h, data_size, io_detail::file_source(path, h.data_at, data_size), path,
+                          "the file");
   } else {
     const fs::path data_path = fs::path(path).parent_path() / h.data_file;
     // The data file's real size is checked against the header before it is read.
     std::error_code ec;
     const auto size = fs::file_size(data_path, ec);
     if (ec) fail(path, "ElementDataFile", data_path.string() + ": cannot open: " + ec.message());
-    const std::uint64_t need = io_detail::data_bytes(h.volume);
-    if (!h.compressed && size != need) {
-      fail(path, "DimSize",
-           "the header declares " + std::to_string(need) + " bytes of data, " + data_path.string() +
-               " holds " + std::to_string(size));
-    }
-    if (h.compressed && need > size * io_detail::kDeflateMaxExpansion + 64) {
-      fail(path, "DimSize",
-           "the header declares " + std::to_string(need) + " bytes of data, more than " +
-               std::to_string(size) + " compressed bytes can hold");
-    }
-    const std::vector<std::byte> data = io_detail::read_whole_file(data_path.string());
-    load_data(h, data, path, data_path.string());
+    samples = data_source(h, size, io_detail::file_source(data_path.string(), 0, size), path,
+                          data_path.string());
   }
-  return io_detail::image_of(h.volume, options, path);
+  return io_detail::image_of(h.volume, *samples, h.big, options, path);
 }
 
 }  // namespace cedar

@@ -388,15 +388,18 @@ void read_origin(const Header& h, Volume& v) {
   }
 }
 
-/// The samples: raw or gzip, little- or big-endian, their size checked against the file before
-/// anything is allocated.
-void read_data(const Header& h, std::span<const std::byte> bytes, Volume& v) {
+/// The samples: raw or gzip, little- or big-endian, their size checked against the
+/// `data_size` bytes that follow the header before anything is allocated; `raw` reads those
+/// bytes. Returns the source of the samples and sets `big`.
+std::unique_ptr<io_detail::SampleSource> data_source(const Header& h, const Volume& v,
+                                                     std::uint64_t data_size,
+                                                     std::unique_ptr<io_detail::SampleSource> raw,
+                                                     bool& big) {
   const std::string& source = h.source;
   const auto get = [&](const std::string& name) { return h.get(name); };
   const auto require = [&](const std::string& name) -> const std::string& {
     return h.require(name);
   };
-  const std::size_t data_at = h.data_at;
   const std::string& encoding = require("encoding");
   const bool gzip = encoding == "gzip" || encoding == "gz";
   if (!gzip && encoding != "raw") {
@@ -406,7 +409,7 @@ void read_data(const Header& h, std::span<const std::byte> bytes, Volume& v) {
              "are not)");
   }
   const int b = io_detail::sample_bytes(v.type);
-  bool big = false;
+  big = false;
   if (const std::string* e = get("endian")) {
     if (*e != "little" && *e != "big")
       fail(source, "endian", "must be little or big, got '" + *e + "'");
@@ -417,31 +420,24 @@ void read_data(const Header& h, std::span<const std::byte> bytes, Volume& v) {
 
   // Sizes against the file before anything is allocated.
   const std::uint64_t need = io_detail::data_bytes(v);
-  const std::span<const std::byte> data = bytes.subspan(data_at);
-  if (!gzip && data.size() != need) {
+  if (!gzip && data_size != need) {
     fail(source, "sizes",
          "the header declares " + std::to_string(need) + " bytes of data, the file holds " +
-             std::to_string(data.size()));
+             std::to_string(data_size));
   }
-  if (gzip && need > data.size() * io_detail::kDeflateMaxExpansion + 64) {
+  if (gzip && need > data_size * io_detail::kDeflateMaxExpansion + 64) {
     fail(source, "sizes",
          "the header declares " + std::to_string(need) + " bytes of data, more than " +
-             std::to_string(data.size()) + " bytes of gzip can hold");
+             std::to_string(data_size) + " bytes of gzip can hold");
   }
-  if (gzip) {
-    v.data = io_detail::inflate_exact(data, need, source, "encoding");
-  } else {
-    v.data.assign(data.begin(), data.end());
-  }
-  if (big && b > 1) {
-    for (std::size_t k = 0; k < v.data.size(); k += static_cast<std::size_t>(b))
-      std::reverse(v.data.begin() + static_cast<std::ptrdiff_t>(k),
-                   v.data.begin() + static_cast<std::ptrdiff_t>(k) + b);
-  }
+  if (!gzip) return raw;
+  return io_detail::inflate_source(std::move(raw), data_size, need, source, "encoding");
 }
 
-Volume parse(std::span<const std::byte> bytes, const std::string& source) {
-  const Header h = read_header(bytes, source);
+/// The header and geometry (no samples) of the NRRD whose first bytes are `head` (all of the
+/// file, or at least its first kMaxVolumeHeaderBytes + 1).
+Volume parse_header(std::span<const std::byte> head, const std::string& source, Header& h) {
+  h = read_header(head, source);
   check_fields(h);
   Volume v;
   v.keys = h.keys;
@@ -450,7 +446,6 @@ Volume parse(std::span<const std::byte> bytes, const std::string& source) {
   read_spacing(h, v);
   read_origin(h, v);
   io_detail::check_geometry(v, source, "sizes", "space directions", "space origin");
-  read_data(h, bytes, v);
   return v;
 }
 
@@ -472,12 +467,27 @@ void write_nrrd(const std::string& path, const AnyImage& image, const VolumeWrit
 
 AnyImage decode_nrrd(std::span<const std::byte> bytes, const std::string& source_name,
                      const VolumeReadOptions& options) {
-  return io_detail::image_of(parse(bytes, source_name), options, source_name);
+  Header h;
+  const Volume v = parse_header(bytes, source_name, h);
+  const std::span<const std::byte> data = bytes.subspan(h.data_at);
+  bool big = false;
+  const auto samples = data_source(h, v, data.size(), io_detail::memory_source(data), big);
+  return io_detail::image_of(v, *samples, big, options, source_name);
 }
 
 AnyImage read_nrrd(const std::string& path, const VolumeReadOptions& options) {
-  const std::vector<std::byte> bytes = io_detail::read_whole_file(path);
-  return decode_nrrd(bytes, path, options);
+  // The header from the file's first bytes, then the samples slab by slab: never the whole file
+  // in memory (docs/format.md "Interchange: memory").
+  std::uint64_t file_size = 0;
+  const std::vector<std::byte> head =
+      io_detail::read_file_head(path, io_detail::kMaxVolumeHeaderBytes + 1, file_size);
+  Header h;
+  const Volume v = parse_header(head, path, h);
+  const std::uint64_t data_size = file_size - h.data_at;
+  bool big = false;
+  const auto samples =
+      data_source(h, v, data_size, io_detail::file_source(path, h.data_at, data_size), big);
+  return io_detail::image_of(v, *samples, big, options, path);
 }
 
 }  // namespace cedar

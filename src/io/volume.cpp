@@ -20,6 +20,7 @@
 #include <limits>
 #include <memory>
 #include <new>
+#include <optional>
 #include <type_traits>
 
 #include <tbb/blocked_range.h>
@@ -29,6 +30,7 @@
 
 #include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
+#include "core/atomic_file.hpp"
 #include "core/bytes.hpp"
 #include "core/errors.hpp"
 #include "core/parallel.hpp"
@@ -49,9 +51,8 @@ using detail::store_le;
 
 /// An integer sample, saturated to the int64 range (only uint64 can exceed it). Each case
 /// loads a constant width (unrolled; this runs once per cell of an import).
-std::int64_t integer_sample(const Volume& v, std::int64_t k) noexcept {
-  const std::byte* d = v.data.data();
-  switch (v.type) {
+std::int64_t integer_sample(const std::byte* d, SampleType type, std::int64_t k) noexcept {
+  switch (type) {
     case SampleType::int8:
       return static_cast<std::int8_t>(load_le(d + k, 1));
     case SampleType::uint8:
@@ -73,14 +74,21 @@ std::int64_t integer_sample(const Volume& v, std::int64_t k) noexcept {
                  : static_cast<std::int64_t>(x);
     }
     default:  // a float type: not an integer sample (callers check is_float first)
-      return static_cast<std::int64_t>(load_le(d + k * sample_bytes(v.type), sample_bytes(v.type)));
+      return static_cast<std::int64_t>(load_le(d + k * sample_bytes(type), sample_bytes(type)));
   }
 }
 
+double float_sample(const std::byte* d, SampleType type, std::int64_t k) noexcept {
+  if (type == SampleType::float32)
+    return std::bit_cast<float>(static_cast<std::uint32_t>(load_le(d + k * 4, 4)));
+  return std::bit_cast<double>(load_le(d + k * 8, 8));
+}
+
+std::int64_t integer_sample(const Volume& v, std::int64_t k) noexcept {
+  return integer_sample(v.data.data(), v.type, k);
+}
 double float_sample(const Volume& v, std::int64_t k) noexcept {
-  if (v.type == SampleType::float32)
-    return std::bit_cast<float>(static_cast<std::uint32_t>(load_le(v.data.data() + k * 4, 4)));
-  return std::bit_cast<double>(load_le(v.data.data() + k * 8, 8));
+  return float_sample(v.data.data(), v.type, k);
 }
 
 template <int n>
@@ -151,52 +159,154 @@ void check_dense_size(const std::string& name, std::int64_t cells, int sample_by
 }
 
 // ---- grids from and to dense arrays ---------------------------------------------------------
+/// The slabs an import reads (image_of): whole tile layers of the last axis, about 2^23 cells,
+/// and within one chunk layer (8, 16 or 32 planes) or whole chunk layers (a multiple of 64), so
+/// that every chunk's tiles arrive in the order of its tile index.
+inline std::int64_t read_slab_planes(std::int64_t plane) noexcept {
+  const std::int64_t target =
+      test_read_slab_cells > 0 ? test_read_slab_cells : std::int64_t{1} << 23;
+  const std::int64_t p = std::max<std::int64_t>(1, target / plane);
+  if (p >= kChunkSide) return p - p % kChunkSide;
+  return p >= 32 ? 32 : p >= 16 ? 16 : 8;
+}
+
+/// The tile t of chunk c: its first cell and whether it starts inside the grid.
 template <int n>
-Grid<n> grid_from(const Index<n>& size, int width, std::int32_t fill, const std::int32_t* u) {
+bool tile_base(const Index<n>& size, const Index<n>& c, int t, Index<n>& base) noexcept {
+  using G = Grid<n>;
+  bool inside = true;
+  for (int i = 0; i < n; ++i) {
+    base[i] = c[i] * G::kChunkSide + ((t >> (3 * i)) & 7) * G::kTileSide;
+    inside = inside && base[i] < size[i];
+  }
+  return inside;
+}
+
+template <int n>
+Index<n> unflatten(std::int64_t k, const Index<n>& per_axis) noexcept {
+  Index<n> c;
+  for (int i = 0; i < n; ++i) {
+    c[i] = k % per_axis[i];
+    k /= per_axis[i];
+  }
+  return c;
+}
+
+/// The grid of a volume whose samples come from `data` slab by slab (read_slab_planes): each slab
+/// is read (byte-swapped when `big`), decoded by decode(samples, first, cells, u) into the cell
+/// values u of samples [first, first + cells) (which throws for a bad sample, and is called for
+/// the slabs in order), and its tiles are stored in the builders of their chunks; a chunk is
+/// installed when its last tile layer is read. Every chunk gets the calls grid_from of the whole
+/// volume would make — the same tiles in the same order — so the grid is the same.
+template <int n, class Decode>
+Grid<n> grid_streamed(const Index<n>& size, int width, std::int32_t fill, SampleType type,
+                      SampleSource& data, bool big, Decode&& decode) {
   using G = Grid<n>;
   Grid<n> grid(size, width, fill);
   const Index<n> per_axis = grid.chunk_counts();
   std::array<std::int64_t, n> stride{};
   stride[0] = 1;
   for (int i = 1; i < n; ++i) stride[i] = stride[i - 1] * size[i - 1];
+  const std::int64_t plane = stride[n - 1];  // cells per unit of the last axis
+  const std::int64_t depth = size[n - 1];
+  const std::int64_t planes = std::min(depth, read_slab_planes(plane));
+  std::int64_t layer_chunks = 1;  // chunks per chunk layer of the last axis
+  for (int i = 0; i + 1 < n; ++i) layer_chunks *= per_axis[i];
+  Index<n> layer_axis = per_axis;  // the chunks of one layer
+  layer_axis[n - 1] = 1;
+  const auto b = static_cast<std::size_t>(sample_bytes(type));
+  std::vector<std::byte> buffer;
+  const CellValues u = cell_values(planes * plane);
+  std::vector<typename G::ChunkBuilder> builders;
+  constexpr int kLayerShift = 3 * (n - 1);  // tile index >> this: its tile layer in the chunk
+  for (std::int64_t z0 = 0; z0 < depth; z0 += planes) {
+    const std::int64_t z1 = std::min(depth, z0 + planes);
+    const std::int64_t first = z0 * plane, cells = (z1 - z0) * plane;
+    std::span<const std::byte> samples = data.next(static_cast<std::size_t>(cells) * b, buffer);
+    if (big && b > 1) {
+      if (samples.data() != buffer.data()) buffer.assign(samples.begin(), samples.end());
+      for (std::size_t k = 0; k < buffer.size(); k += b)
+        std::reverse(buffer.begin() + static_cast<std::ptrdiff_t>(k),
+                     buffer.begin() + static_cast<std::ptrdiff_t>(k + b));
+      samples = buffer;
+    }
+    decode(samples.data(), first, cells, u.get());
+    for (std::int64_t cz = z0 / G::kChunkSide; cz * G::kChunkSide < z1; ++cz) {
+      const std::int64_t c0 = cz * G::kChunkSide;
+      if (c0 >= z0) {
+        builders.clear();
+        for (std::int64_t j = 0; j < layer_chunks; ++j)
+          builders.push_back(grid.chunk_builder(fill));
+      }
+      // The tile layers of this chunk layer in the slab, and whether the layer ends in it.
+      const int ta = static_cast<int>((std::max(z0, c0) - c0) / G::kTileSide);
+      const int tb = static_cast<int>((std::min(z1, c0 + G::kChunkSide) - c0 + G::kTileSide - 1) /
+                                      G::kTileSide);
+      const bool ends = std::min(depth, c0 + G::kChunkSide) <= z1;
+      tbb::parallel_for(
+          tbb::blocked_range<std::int64_t>(0, layer_chunks, 1),
+          [&](const tbb::blocked_range<std::int64_t>& r) {
+            std::array<std::int32_t, G::kTileCells> values{};
+            std::array<std::uint8_t, G::kTileCells> mask{};
+            for (std::int64_t j = r.begin(); j < r.end(); ++j) {
+              Index<n> c = unflatten<n>(j, layer_axis);
+              c[n - 1] = cz;
+              typename G::ChunkBuilder& builder = builders[static_cast<std::size_t>(j)];
+              for (int t = ta << kLayerShift; t < (tb << kLayerShift); ++t) {
+                Index<n> base;
+                if (!tile_base<n>(size, c, t, base))
+                  continue;  // beyond the grid: stays the uniform fill, never read
+                grid.in_grid_mask(c, t, mask);
+                for (int q = 0; q < G::kTileCells; ++q) {
+                  if (!mask[static_cast<std::size_t>(q)]) {
+                    values[static_cast<std::size_t>(q)] = 0;
+                    continue;
+                  }
+                  std::int64_t k = -first;
+                  for (int i = 0; i < n; ++i) k += (base[i] + ((q >> (3 * i)) & 7)) * stride[i];
+                  values[static_cast<std::size_t>(q)] = u[static_cast<std::size_t>(k)];
+                }
+                builder.set_values(t, values, mask);
+              }
+              if (ends) grid.set_chunk(c, std::move(builder));
+            }
+          });
+    }
+  }
+  data.finish();
+  return grid;
+}
+
+/// The edge chunks of `grid` (those with tiles beyond its size) rebuilt with builders of fill
+/// `fill`: the grid grid_streamed would have built with that fill (the tiles beyond the grid are
+/// the only ones the fill reaches), for an import that learns its surround at the end.
+template <int n>
+void refill_edges(Grid<n>& grid, std::int32_t fill) {
+  using G = Grid<n>;
+  const Index<n> size = grid.size(), per_axis = grid.chunk_counts();
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, grid.chunk_count(), 1),
                     [&](const tbb::blocked_range<std::int64_t>& r) {
                       std::array<std::int32_t, G::kTileCells> values{};
                       std::array<std::uint8_t, G::kTileCells> mask{};
                       for (std::int64_t kc = r.begin(); kc < r.end(); ++kc) {
-                        Index<n> c;
-                        std::int64_t rest = kc;
-                        for (int i = 0; i < n; ++i) {
-                          c[i] = rest % per_axis[i];
-                          rest /= per_axis[i];
-                        }
+                        const Index<n> c = unflatten<n>(kc, per_axis);
+                        bool edge = false;
+                        for (int i = 0; i < n; ++i)
+                          edge = edge || (c[i] + 1) * G::kChunkSide > size[i];
+                        if (!edge) continue;
                         typename G::ChunkBuilder builder = grid.chunk_builder(fill);
                         for (int t = 0; t < G::kTilesPerChunk; ++t) {
                           Index<n> base;
-                          bool inside = true;
-                          for (int i = 0; i < n; ++i) {
-                            base[i] = c[i] * G::kChunkSide + ((t >> (3 * i)) & 7) * G::kTileSide;
-                            inside = inside && base[i] < size[i];
-                          }
-                          if (!inside)
-                            continue;  // beyond the grid: stays the uniform fill, never read
+                          if (!tile_base<n>(size, c, t, base)) continue;
                           grid.in_grid_mask(c, t, mask);
-                          for (int q = 0; q < G::kTileCells; ++q) {
-                            if (!mask[static_cast<std::size_t>(q)]) {
-                              values[static_cast<std::size_t>(q)] = 0;
-                              continue;
-                            }
-                            std::int64_t k = 0;
-                            for (int i = 0; i < n; ++i)
-                              k += (base[i] + ((q >> (3 * i)) & 7)) * stride[i];
-                            values[static_cast<std::size_t>(q)] = u[k];
-                          }
+                          Index<n> tile;
+                          for (int i = 0; i < n; ++i) tile[i] = base[i] / G::kTileSide;
+                          grid.read_tile(tile, values);  // padding cells read as 0
                           builder.set_values(t, values, mask);
                         }
                         grid.set_chunk(c, std::move(builder));
                       }
                     });
-  return grid;
 }
 
 template <int n>
@@ -526,7 +636,7 @@ void check_key_names(const Volume& v, const std::string& kind, const std::string
 }
 
 template <int n>
-AnyImage import_cedar(const Volume& v, const std::string& source) {
+AnyImage import_cedar(const Volume& v, SampleSource& data, bool big, const std::string& source) {
   const Keys keys{v, source};
   const std::string& kind = keys.text("kind");
   check_key_names(v, kind, source);
@@ -616,51 +726,57 @@ AnyImage import_cedar(const Volume& v, const std::string& source) {
     }
   }
 
-  const std::int64_t count = v.count();
-  CellValues u = cell_values(count);
   const bool integers = values == "integers";
-  for_samples(count, [&](std::int64_t k) {
-    std::int64_t x = 0;
-    if (integers) {
-      x = integer_sample(v, k);
-    } else {
-      // A distance export holds float32 γ·u: u is the nearest integer to x/γ, which must be
-      // unambiguous (within ¼ step), else the file was not written by cedar or was edited.
-      const double d = float_sample(v, k);
-      const double r = std::nearbyint(d / q.gamma);
-      if (!std::isfinite(d) || std::fabs(d / q.gamma - r) > 0.25 || std::fabs(r) > 2147483647.0) {
-        fail(source, cell_name<n>(frame.size, k),
-             format_number(d) +
-                 " is not gamma * an integer; remove the cedar_ keys to import "
-                 "it as a foreign distance volume");
+  // Issue 11: the checksum over the keys and the decoded values, taken slab by slab in sample
+  // order. Exports of cedar before it have none and are read as before (docs/decisions.md
+  // "Interchange checksums").
+  const auto stored = v.keys.find("checksum");
+  std::optional<Checksum> sum;
+  if (stored != v.keys.end()) sum.emplace(v.keys);
+  const auto decode = [&](const std::byte* d, std::int64_t first, std::int64_t cells,
+                          std::int32_t* u) {
+    for_samples(cells, [&](std::int64_t j) {
+      const std::int64_t k = first + j;  // the sample's index in the volume
+      std::int64_t x = 0;
+      if (integers) {
+        x = integer_sample(d, v.type, j);
+      } else {
+        // A distance export holds float32 γ·u: u is the nearest integer to x/γ, which must be
+        // unambiguous (within ¼ step), else the file was not written by cedar or was edited.
+        const double dist = float_sample(d, v.type, j);
+        const double r = std::nearbyint(dist / q.gamma);
+        if (!std::isfinite(dist) || std::fabs(dist / q.gamma - r) > 0.25 ||
+            std::fabs(r) > 2147483647.0) {
+          fail(source, cell_name<n>(frame.size, k),
+               format_number(dist) +
+                   " is not gamma * an integer; remove the cedar_ keys to import "
+                   "it as a foreign distance volume");
+        }
+        x = static_cast<std::int64_t>(r);
       }
-      x = static_cast<std::int64_t>(r);
-    }
-    if (x < lo || x > hi) {
-      fail(source, cell_name<n>(frame.size, k),
-           std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi) +
-               " for a " + kind);
-    }
-    u[k] = static_cast<std::int32_t>(x);
-  });
-  // Issue 11: the checksum over the keys and the decoded values. Exports of cedar before it have
-  // none and are read as before (docs/decisions.md "Interchange checksums").
-  if (const auto it = v.keys.find("checksum"); it != v.keys.end()) {
-    Checksum sum(v.keys);
-    sum.add(std::span<const std::int32_t>(u.get(), static_cast<std::size_t>(count)));
-    const std::string computed = sum.hex();
-    if (it->second != computed) {
-      fail(source, "cedar_checksum",
-           "mismatch (stored '" + it->second + "', computed " + computed +
-               " over the cedar_ keys and the values): the file was changed after cedar wrote "
-               "it; remove every cedar_ key to import it as a foreign volume");
-    }
-  }
+      if (x < lo || x > hi) {
+        fail(source, cell_name<n>(frame.size, k),
+             std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi) +
+                 " for a " + kind);
+      }
+      u[j] = static_cast<std::int32_t>(x);
+    });
+    if (sum) sum->add(std::span<const std::int32_t>(u, static_cast<std::size_t>(cells)));
+  };
   const auto s32 = static_cast<std::int32_t>(surround);
   const auto made = [&](auto im, std::int32_t m) {
     im.frame = frame;
     im.surround = s32;
-    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(m), s32, u.get());
+    im.grid = grid_streamed<n>(frame.size, Grid<n>::width_for(m), s32, v.type, data, big, decode);
+    if (sum) {
+      const std::string computed = sum->hex();
+      if (stored->second != computed) {
+        fail(source, "cedar_checksum",
+             "mismatch (stored '" + stored->second + "', computed " + computed +
+                 " over the cedar_ keys and the values): the file was changed after cedar wrote "
+                 "it; remove every cedar_ key to import it as a foreign volume");
+      }
+    }
     return AnyImage(std::move(im));
   };
   if (kind == "bir") return made(Bir<n>{}, 1);
@@ -681,8 +797,8 @@ std::int32_t magnitude_for(const Quant& q, double lower_bound) noexcept {
 }
 
 template <int n>
-AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
-                        const std::string& source) {
+AnyImage import_foreign(const Volume& v, SampleSource& data, bool big,
+                        const VolumeReadOptions& options, const std::string& source) {
   Vec<n> origin;
   double extent = 0;  // the largest coordinate magnitude of a sample
   for (int i = 0; i < n; ++i) {
@@ -692,21 +808,26 @@ AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
         extent, std::fabs(v.first_sample[ui]) + v.sigma * static_cast<double>(v.size[ui] + 1));
   }
   const Frame<n> frame = frame_of<n>(v, v.sigma, origin, source);
-  const std::int64_t count = v.count();
-  CellValues u = cell_values(count);
   std::atomic<bool> border_all{true};  // every border sample inside (an AND: any order)
+  // The surround (the grid builders' fill) is known only after the last sample: the grid is
+  // built with the outside value and its edge chunks rebuilt in the rare case every border
+  // sample is inside (refill_edges).
   if (!is_float(v.type)) {
     // A binary or label volume: every non-zero sample is interior (docs/decisions.md).
-    for_samples(count, [&](std::int64_t k) {
-      const bool inside = integer_sample(v, k) != 0;
-      u[k] = inside ? 1 : 0;
-      if (!inside && on_border<n>(frame.size, k))
-        border_all.store(false, std::memory_order_relaxed);
-    });
+    const auto decode = [&](const std::byte* d, std::int64_t first, std::int64_t cells,
+                            std::int32_t* u) {
+      for_samples(cells, [&](std::int64_t j) {
+        const bool inside = integer_sample(d, v.type, j) != 0;
+        u[j] = inside ? 1 : 0;
+        if (!inside && on_border<n>(frame.size, first + j))
+          border_all.store(false, std::memory_order_relaxed);
+      });
+    };
     Bir<n> im;
     im.frame = frame;
+    im.grid = grid_streamed<n>(frame.size, Grid<n>::width_for(1), 0, v.type, data, big, decode);
     im.surround = border_all ? 1 : 0;
-    im.grid = grid_from<n>(frame.size, Grid<n>::width_for(1), im.surround, u.get());
+    if (im.surround != 0) refill_edges<n>(im.grid, im.surround);
     return im;
   }
   // A distance volume (SPEC §3.1 under the stated assumption: signed distances in world units,
@@ -724,29 +845,35 @@ AnyImage import_foreign(const Volume& v, const VolumeReadOptions& options,
   // positions and cedar's rounded centre enclosures (a few ulp of the largest coordinate).
   const double type_rounding = v.type == SampleType::float32 ? 0x1p-24 : 0x1p-53;
   const double position = extent * 0x1p-50 * n;
-  for_samples(count, [&](std::int64_t k) {
-    const double d = float_sample(v, k);
-    if (!std::isfinite(d))
-      fail(source, cell_name<n>(frame.size, k), "is " + format_number(d) + ", not a distance");
-    const double error = tolerance + std::fabs(d) * type_rounding + position;
-    // ℓ = |d| − ε rounded down (one step below the nearest), a lower bound of the true distance.
-    const double lower = std::nextafter(std::fabs(d) - error, 0.0);
-    const std::int32_t mag = lower > 0 ? magnitude_for(q, lower) : 0;
-    u[k] = d < 0 ? -mag : mag;
-    if (!(d < 0) && on_border<n>(frame.size, k)) border_all.store(false, std::memory_order_relaxed);
-  });
+  const auto decode = [&](const std::byte* samples, std::int64_t first, std::int64_t cells,
+                          std::int32_t* u) {
+    for_samples(cells, [&](std::int64_t j) {
+      const std::int64_t k = first + j;
+      const double d = float_sample(samples, v.type, j);
+      if (!std::isfinite(d))
+        fail(source, cell_name<n>(frame.size, k), "is " + format_number(d) + ", not a distance");
+      const double error = tolerance + std::fabs(d) * type_rounding + position;
+      // ℓ = |d| − ε rounded down (one step below the nearest), a lower bound of the true distance.
+      const double lower = std::nextafter(std::fabs(d) - error, 0.0);
+      const std::int32_t mag = lower > 0 ? magnitude_for(q, lower) : 0;
+      u[j] = d < 0 ? -mag : mag;
+      if (!(d < 0) && on_border<n>(frame.size, k))
+        border_all.store(false, std::memory_order_relaxed);
+    });
+  };
   Cdr<n> im;
   im.frame = frame;
   im.quant = q;
+  im.grid = grid_streamed<n>(frame.size, Grid<n>::width_for(q.m), q.m, v.type, data, big, decode);
   im.surround = border_all ? -q.m : q.m;
-  im.grid = grid_from<n>(frame.size, Grid<n>::width_for(q.m), im.surround, u.get());
+  if (im.surround != q.m) refill_edges<n>(im.grid, im.surround);
   return im;
 }
 
 template <int n>
-AnyImage import_volume(const Volume& v, const VolumeReadOptions& options,
-                       const std::string& source) {
-  if (v.keys.count("kind")) return import_cedar<n>(v, source);
+AnyImage import_volume(const Volume& v, SampleSource& data, bool big,
+                       const VolumeReadOptions& options, const std::string& source) {
+  if (v.keys.count("kind")) return import_cedar<n>(v, data, big, source);
   if (!v.keys.empty()) {
     // cedar keys without cedar_kind: a damaged or misspelt export, never a foreign volume. A
     // misspelt key is named first.
@@ -755,7 +882,7 @@ AnyImage import_volume(const Volume& v, const VolumeReadOptions& options,
          "missing, but the file has cedar_" + v.keys.begin()->first +
              "; remove every cedar_ key to import the volume as a foreign one");
   }
-  return import_foreign<n>(v, options, source);
+  return import_foreign<n>(v, data, big, options, source);
 }
 
 }  // namespace
@@ -894,20 +1021,38 @@ AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
   return detail::in_arena(exec, [&] { return image_in_arena(volume, options, source); });
 }
 
-AnyImage image_in_arena(const Volume& volume, const VolumeReadOptions& options,
-                        const std::string& source) {
+namespace {
+AnyImage import_in_arena(const Volume& volume, SampleSource& data, bool big,
+                         const VolumeReadOptions& options, const std::string& source) {
   switch (volume.dimension) {
     case 1:
-      return import_volume<1>(volume, options, source);
+      return import_volume<1>(volume, data, big, options, source);
     case 2:
-      return import_volume<2>(volume, options, source);
+      return import_volume<2>(volume, data, big, options, source);
     case 3:
-      return import_volume<3>(volume, options, source);
+      return import_volume<3>(volume, data, big, options, source);
     case 4:
-      return import_volume<4>(volume, options, source);
+      return import_volume<4>(volume, data, big, options, source);
     default:
       fail(source, "dimension", "must be from 1 to 4, got " + std::to_string(volume.dimension));
   }
+}
+}  // namespace
+
+AnyImage image_in_arena(const Volume& volume, const VolumeReadOptions& options,
+                        const std::string& source) {
+  if (volume.data.size() != data_bytes(volume))
+    fail(source, "data", "internal: the samples do not match the sizes");
+  const std::unique_ptr<SampleSource> data = memory_source(volume.data);
+  return import_in_arena(volume, *data, false, options, source);
+}
+
+AnyImage image_of(const Volume& header, SampleSource& data, bool big_endian,
+                  const VolumeReadOptions& options, const std::string& source) {
+  Exec exec;
+  exec.threads = options.threads;  // decoding and checking samples, building the grid
+  return detail::in_arena(
+      exec, [&] { return import_in_arena(header, data, big_endian, options, source); });
 }
 
 void check_geometry(const Volume& v, const std::string& source, const std::string& size_field,
@@ -939,58 +1084,180 @@ void check_geometry(const Volume& v, const std::string& source, const std::strin
   }
 }
 
+// ---- sample sources -------------------------------------------------------------------------
+namespace {
+
+class MemorySource final : public SampleSource {
+ public:
+  explicit MemorySource(std::span<const std::byte> data) : data_(data) {}
+  std::span<const std::byte> next(std::size_t bytes, std::vector<std::byte>&) override {
+    if (bytes > data_.size() - at_) throw Error("internal: read past the end of the samples");
+    const std::span<const std::byte> piece = data_.subspan(at_, bytes);
+    at_ += bytes;
+    return piece;
+  }
+
+ private:
+  std::span<const std::byte> data_;
+  std::size_t at_ = 0;
+};
+
+class FileSource final : public SampleSource {
+ public:
+  FileSource(const std::string& path, std::uint64_t offset, std::uint64_t size)
+      : path_(path), at_(offset), end_(offset + size) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) fail_file(path, "cannot open: " + errno_text(errno));
+    fd_.emplace(fd);
+  }
+  std::span<const std::byte> next(std::size_t bytes, std::vector<std::byte>& buffer) override {
+    if (bytes > end_ - at_) throw Error("internal: read past the end of " + path_);
+    buffer.resize(bytes);
+    read_exact(fd_->get(), buffer.data(), bytes, at_, path_);
+    at_ += bytes;
+    return buffer;
+  }
+
+ private:
+  std::string path_;
+  std::optional<Fd> fd_;
+  std::uint64_t at_, end_;
+};
+
+/// inflate_exact piece by piece: the same checks and messages, at most kPiece bytes of input
+/// held at a time.
+class InflateSource final : public SampleSource {
+ public:
+  static constexpr std::size_t kPiece = std::size_t{1} << 20;
+
+  InflateSource(std::unique_ptr<SampleSource> in, std::uint64_t in_size, std::uint64_t expected,
+                const std::string& source, const std::string& field)
+      : in_(std::move(in)), in_left_(in_size), expected_(expected), source_(source), field_(field) {
+    if (inflateInit2(&z_, 15 + 32) != Z_OK) fail(source, field, "cannot start zlib");  // zlib/gzip
+  }
+  ~InflateSource() override { inflateEnd(&z_); }
+  InflateSource(const InflateSource&) = delete;
+  InflateSource& operator=(const InflateSource&) = delete;
+
+  std::span<const std::byte> next(std::size_t bytes, std::vector<std::byte>& buffer) override {
+    buffer.resize(bytes);
+    std::size_t got = 0;
+    while (got < bytes) {
+      if (ended_) {
+        fail(source_, field_,
+             "the compressed data decode to " + std::to_string(out_done_) +
+                 " bytes, the header declares " + std::to_string(expected_));
+      }
+      const std::size_t want = std::min<std::size_t>(bytes - got, std::size_t{1} << 30);
+      step(reinterpret_cast<Bytef*>(buffer.data() + got), want);
+      got += produced_;
+    }
+    return std::span<const std::byte>(buffer.data(), bytes);
+  }
+
+  void finish() override {
+    // With the output complete, one spare byte tells a longer stream from one that just ends.
+    while (!ended_) {
+      Bytef spare = 0;
+      step(&spare, 1);
+      if (produced_) {
+        fail(source_, field_,
+             "the compressed data decode to more than the " + std::to_string(expected_) +
+                 " bytes the header declares");
+      }
+    }
+    if (out_done_ != expected_) {
+      fail(source_, field_,
+           "the compressed data decode to " + std::to_string(out_done_) +
+               " bytes, the header declares " + std::to_string(expected_));
+    }
+    const std::uint64_t trailing = z_.avail_in + in_left_;
+    if (trailing) {
+      fail(source_, field_,
+           std::to_string(trailing) + " bytes follow the end of the compressed stream");
+    }
+  }
+
+ private:
+  /// One call of inflate into out[0, room): sets produced_, ended_; throws on a corrupt stream
+  /// or one that ends early.
+  void step(Bytef* out, std::size_t room) {
+    if (z_.avail_in == 0 && in_left_ > 0) {
+      const auto piece = static_cast<std::size_t>(std::min<std::uint64_t>(in_left_, kPiece));
+      const std::span<const std::byte> in = in_->next(piece, in_buffer_);
+      in_left_ -= piece;
+      z_.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in.data()));
+      z_.avail_in = static_cast<uInt>(in.size());
+    }
+    z_.next_out = out;
+    z_.avail_out = static_cast<uInt>(room);
+    const int rc = inflate(&z_, Z_NO_FLUSH);
+    produced_ = room - z_.avail_out;
+    out_done_ += produced_;
+    if (rc == Z_STREAM_END) {
+      ended_ = true;
+      return;
+    }
+    if (rc != Z_OK && rc != Z_BUF_ERROR)
+      fail(source_, field_,
+           std::string("corrupt compressed data: ") + (z_.msg ? z_.msg : "corrupt data"));
+    if (rc == Z_BUF_ERROR && z_.avail_in == 0 && in_left_ == 0 && produced_ == 0) {
+      fail(source_, field_,
+           "the compressed data end early (" +
+               std::to_string(out_done_ > expected_ ? expected_ : out_done_) + " of " +
+               std::to_string(expected_) + " bytes)");
+    }
+  }
+
+  std::unique_ptr<SampleSource> in_;
+  std::uint64_t in_left_;  // input bytes not yet taken from in_
+  std::uint64_t expected_, out_done_ = 0;
+  std::size_t produced_ = 0;
+  bool ended_ = false;
+  std::string source_, field_;
+  std::vector<std::byte> in_buffer_;
+  z_stream z_{};
+};
+
+}  // namespace
+
+std::vector<std::byte> read_file_head(const std::string& path, std::size_t max_bytes,
+                                      std::uint64_t& size) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail_file(path, "cannot open: " + errno_text(errno));
+  const Fd file(fd);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail_file(path, "cannot open: " + errno_text(errno));
+  if (!S_ISREG(st.st_mode)) fail_file(path, "cannot read: not a regular file");
+  size = static_cast<std::uint64_t>(st.st_size);
+  std::vector<std::byte> head(static_cast<std::size_t>(std::min<std::uint64_t>(size, max_bytes)));
+  read_exact(fd, head.data(), head.size(), 0, path);
+  return head;
+}
+
+std::unique_ptr<SampleSource> memory_source(std::span<const std::byte> data) {
+  return std::make_unique<MemorySource>(data);
+}
+
+std::unique_ptr<SampleSource> file_source(const std::string& path, std::uint64_t offset,
+                                          std::uint64_t size) {
+  return std::make_unique<FileSource>(path, offset, size);
+}
+
+std::unique_ptr<SampleSource> inflate_source(std::unique_ptr<SampleSource> compressed,
+                                             std::uint64_t compressed_size, std::uint64_t expected,
+                                             const std::string& source, const std::string& field) {
+  return std::make_unique<InflateSource>(std::move(compressed), compressed_size, expected, source,
+                                         field);
+}
+
 // ---- deflate --------------------------------------------------------------------------------
 std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::uint64_t expected,
                                      const std::string& source, const std::string& field) {
-  z_stream z{};
-  if (inflateInit2(&z, 15 + 32) != Z_OK) fail(source, field, "cannot start zlib");  // zlib or gzip
-  std::vector<std::byte> out(static_cast<std::size_t>(expected));
-  std::size_t in_done = 0, out_done = 0;
-  int rc = Z_OK;
-  constexpr std::size_t kStep = std::size_t{1} << 30;
-  while (rc != Z_STREAM_END) {
-    const std::size_t in_now = std::min(kStep, compressed.size() - in_done);
-    const std::size_t out_now = std::min(kStep, out.size() - out_done);
-    std::byte spare{};
-    z.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(compressed.data() + in_done));
-    z.avail_in = static_cast<uInt>(in_now);
-    // With the output full, one spare byte tells a longer stream from one that just ends.
-    z.next_out = reinterpret_cast<Bytef*>(out_now ? out.data() + out_done : &spare);
-    z.avail_out = static_cast<uInt>(out_now ? out_now : 1);
-    rc = inflate(&z, Z_NO_FLUSH);
-    in_done += in_now - z.avail_in;
-    const std::size_t produced = (out_now ? out_now : 1) - z.avail_out;
-    if (!out_now && produced) {
-      inflateEnd(&z);
-      fail(source, field,
-           "the compressed data decode to more than the " + std::to_string(expected) +
-               " bytes the header declares");
-    }
-    out_done += out_now ? produced : 0;
-    if (rc == Z_STREAM_END) break;
-    if (rc != Z_OK && rc != Z_BUF_ERROR) {
-      const std::string msg = z.msg ? z.msg : "corrupt data";
-      inflateEnd(&z);
-      fail(source, field, "corrupt compressed data: " + msg);
-    }
-    if (rc == Z_BUF_ERROR && in_done == compressed.size() && produced == 0) {
-      inflateEnd(&z);
-      fail(source, field,
-           "the compressed data end early (" + std::to_string(out_done) + " of " +
-               std::to_string(expected) + " bytes)");
-    }
-  }
-  inflateEnd(&z);
-  if (out_done != expected) {
-    fail(source, field,
-         "the compressed data decode to " + std::to_string(out_done) +
-             " bytes, the header declares " + std::to_string(expected));
-  }
-  if (in_done != compressed.size()) {
-    fail(source, field,
-         std::to_string(compressed.size() - in_done) +
-             " bytes follow the end of the compressed stream");
-  }
+  InflateSource z(memory_source(compressed), compressed.size(), expected, source, field);
+  std::vector<std::byte> out;
+  z.next(static_cast<std::size_t>(expected), out);
+  z.finish();
   return out;
 }
 

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -163,6 +164,38 @@ class Checksum {
   std::size_t used_ = 0;
 };
 
+/// The data of a volume (its samples, in sample order), read piece by piece so that an import
+/// never holds more than a slab of them: raw bytes of a file or of memory, or a zlib / gzip
+/// stream inflated on the way. Throws cedar::Error naming the source and field on a short,
+/// corrupt or overlong body.
+class SampleSource {
+ public:
+  virtual ~SampleSource() = default;
+  /// The next `bytes` bytes: in place (memory) or in `buffer` (resized to hold them).
+  virtual std::span<const std::byte> next(std::size_t bytes, std::vector<std::byte>& buffer) = 0;
+  /// After the last piece: throws if the data go on (more compressed output, trailing bytes).
+  virtual void finish() {}
+};
+/// The bytes of `data` (which must outlive the source), no copy.
+std::unique_ptr<SampleSource> memory_source(std::span<const std::byte> data);
+/// `size` bytes of the regular file `path` from `offset` ("<path>: cannot read: ..."); the
+/// caller has checked them against the file's size.
+std::unique_ptr<SampleSource> file_source(const std::string& path, std::uint64_t offset,
+                                          std::uint64_t size);
+/// The zlib or gzip stream of the `compressed_size` bytes of `compressed`, which must decode to
+/// exactly `expected` bytes (the messages of inflate_exact). Holds about 1 MiB of input.
+std::unique_ptr<SampleSource> inflate_source(std::unique_ptr<SampleSource> compressed,
+                                             std::uint64_t compressed_size, std::uint64_t expected,
+                                             const std::string& source, const std::string& field);
+
+/// The first min(max_bytes, size) bytes of the regular file `path`, and its size (the messages of
+/// read_whole_file).
+std::vector<std::byte> read_file_head(const std::string& path, std::size_t max_bytes,
+                                      std::uint64_t& size);
+
+/// Tests only: when > 0, the cells per slab of the readers (many slabs on a small image).
+inline std::int64_t test_read_slab_cells = 0;
+
 /// Import. `source` starts every message; the cedar keys are named "cedar_<key>" in messages
 /// (the same names in NRRD key/values, MetaImage fields and OpenVDB grid metadata).
 AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
@@ -170,6 +203,15 @@ AnyImage image_of(const Volume& volume, const VolumeReadOptions& options,
 /// image_of in the caller's task arena (options.threads ignored).
 AnyImage image_in_arena(const Volume& volume, const VolumeReadOptions& options,
                         const std::string& source);
+/// Import streamed: `header` holds no data (check_geometry passed, the data's size checked
+/// against the file); its data_bytes(header) bytes come from `data`, big-endian samples when
+/// `big_endian`. Slabs of whole tile layers along the last axis (about 2^23 cells) are read,
+/// decoded in parallel and built into the grid's chunks, so the memory is the image's
+/// memory_bytes() plus about 5 + sample_bytes bytes per cell of one slab; the first bad sample
+/// is the one named, whatever the threads. The same image, and the same messages, as image_of
+/// of the whole volume in memory.
+AnyImage image_of(const Volume& header, SampleSource& data, bool big_endian,
+                  const VolumeReadOptions& options, const std::string& source);
 
 /// Checks a volume's geometry before any sample is allocated: 1 ≤ n ≤ 4, sizes within the
 /// limits of frame.hpp, spacing finite and > 0, origin finite. Messages name `source` and the

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cedar/io/files.hpp"
+#include "cedar/io/native.hpp"
 #include "cedar/io/nrrd.hpp"
 #include "io/volume.hpp"
 #include "support/test_support.hpp"
@@ -330,6 +331,303 @@ TEST(Volume, ImportNamesTheFirstBadSampleForAnyThreads) {
     }
     EXPECT_TRUE(decode_nrrd(good, "x.nrrd", r) == AnyImage(im));
   }
+}
+
+// ---- streamed import (image_of of a SampleSource) -------------------------------------------
+
+/// The test's slab size for the readers, restored when it ends.
+struct ReadSlabCells {
+  explicit ReadSlabCells(std::int64_t cells) { io_detail::test_read_slab_cells = cells; }
+  ~ReadSlabCells() { io_detail::test_read_slab_cells = 0; }
+};
+
+/// The native (.cedar) bytes of an image: they depend on its tiling (which tiles and chunks are
+/// stored uniform), not only on its values.
+std::vector<std::byte> native_bytes(const AnyImage& image) {
+  return std::visit([](const auto& im) { return encode_native(im); }, image);
+}
+
+// A reader builds its grid slab by slab (whole tile layers, within a chunk layer or whole chunk
+// layers) straight into the chunks: for slabs of one tile layer (8 planes), 16 and 32 planes,
+// whole chunk layers and the default, on 1, 2 and 3 threads, every file (.nrrd raw and gzip, .mha,
+// .mhd) of random images of every dimension and kind reads back as the image (cell by cell), with
+// the native bytes of the in-memory read of one slab holding the whole volume.
+TEST(Volume, ReadersGiveTheSameImageForAnySlabAndThreads) {
+  namespace fs = std::filesystem;
+  std::mt19937_64 rng = rng_for(12);
+  const fs::path dir =
+      fs::temp_directory_path() / ("cedar_volume_read_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::vector<AnyImage> images = {
+      AnyImage(random_image<Cdr<3>>(rng, 127)), AnyImage(random_image<Tir<2>>(rng, 1)),
+      AnyImage(random_image<Bir<1>>(rng, 1)), AnyImage(random_image<Cdr<4>>(rng, 32767)),
+      AnyImage(random_image<Cdr<2>>(rng, 100000))};
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    for (const bool gzip : {false, true}) {
+      ImageWriteOptions w;
+      w.compress = gzip;
+      write_nrrd((dir / "a.nrrd").string(), images[k], w);
+      write_metaimage((dir / "a.mha").string(), images[k], w);
+      write_metaimage((dir / "a.mhd").string(), images[k], w);
+      const std::vector<std::byte> nrrd = file_bytes(dir / "a.nrrd");
+      std::vector<std::byte> reference;
+      {
+        const ReadSlabCells whole(std::int64_t{1} << 40);  // one slab: the whole volume
+        const AnyImage one = decode_nrrd(nrrd, "a.nrrd");
+        ASSERT_TRUE(one == images[k]) << seed_note() << ", image " << k;
+        reference = native_bytes(one);
+      }
+      for (const std::int64_t slab : {std::int64_t{0}, std::int64_t{1}, std::int64_t{300},
+                                      std::int64_t{5000}, std::int64_t{100000}}) {
+        for (const int threads : {1, 2, 3}) {
+          SCOPED_TRACE(seed_note() + ", image " + std::to_string(k) + (gzip ? " gzip" : " raw") +
+                       ", slab cells " + std::to_string(slab) + ", threads " +
+                       std::to_string(threads));
+          const ReadSlabCells slabs(slab);
+          ImageReadOptions r;
+          r.threads = threads;
+          for (const AnyImage& got :
+               {read_nrrd((dir / "a.nrrd").string(), r), decode_nrrd(nrrd, "a.nrrd", r),
+                read_metaimage((dir / "a.mha").string(), r),
+                read_metaimage((dir / "a.mhd").string(), r)}) {
+            EXPECT_TRUE(got == images[k]);
+            EXPECT_TRUE(native_bytes(got) == reference);
+          }
+        }
+      }
+      fs::remove(dir / (gzip ? "a.zraw" : "a.raw"));
+    }
+  }
+  fs::remove_all(dir);
+}
+
+/// A foreign NRRD (no cedar keys) of uint8 samples, axis 0 fastest.
+std::vector<std::byte> foreign_nrrd(const Index<3>& size, const std::vector<std::uint8_t>& s) {
+  std::string text = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: " + std::to_string(size[0]) +
+                     " " + std::to_string(size[1]) + " " + std::to_string(size[2]) +
+                     "\nencoding: raw\n\n";
+  std::vector<std::byte> out(text.size() + s.size());
+  std::memcpy(out.data(), text.data(), text.size());
+  std::memcpy(out.data() + text.size(), s.data(), s.size());
+  return out;
+}
+
+// A foreign label volume learns its surround only at its last sample (inside when every border
+// sample is): the reader builds with the outside fill and rebuilds the edge chunks when the
+// border is all inside. Checked against the samples cell by cell, and — for the tiling — against
+// the cedar export of the result read back (whose surround is known before the first sample), on
+// slabs of 8 planes to whole volumes and 1 to 3 threads.
+TEST(Volume, ForeignSurroundLearntAtTheEndGivesTheDirectBuild) {
+  std::mt19937_64 rng = rng_for(13);
+  for (int trial = 0; trial < 4; ++trial) {
+    std::uniform_int_distribution<std::int64_t> side(1, 150);
+    const Index<3> size{side(rng), side(rng) % 90 + 1, side(rng) % 20 + 1};
+    const bool border_inside = trial % 2 == 0;
+    std::vector<std::uint8_t> s(static_cast<std::size_t>(size[0] * size[1] * size[2]));
+    std::bernoulli_distribution coin(0.3);
+    std::size_t k = 0;
+    for (std::int64_t z = 0; z < size[2]; ++z)
+      for (std::int64_t y = 0; y < size[1]; ++y)
+        for (std::int64_t x = 0; x < size[0]; ++x, ++k) {
+          const bool border = x == 0 || y == 0 || z == 0 || x == size[0] - 1 || y == size[1] - 1 ||
+                              z == size[2] - 1;
+          // Samples random in the box [1, 40)^3 (inside the first chunk) and, when the border is
+          // inside, non-zero (1..255) everywhere else, so that whole edge chunks are inside (the
+          // fill decides whether they collapse to one value); random everywhere else.
+          const bool core = x >= 1 && y >= 1 && z >= 1 && x < 40 && y < 40 && z < 40;
+          s[k] = (border || !core) && border_inside
+                     ? static_cast<std::uint8_t>(1 + rng() % 255)
+                     : (coin(rng) ? static_cast<std::uint8_t>(rng() % 256) : 0);
+        }
+    const std::vector<std::byte> file = foreign_nrrd(size, s);
+    for (const std::int64_t slab : {std::int64_t{1}, std::int64_t{20000}, std::int64_t{0}}) {
+      for (const int threads : {1, 3}) {
+        SCOPED_TRACE(seed_note() + ", trial " + std::to_string(trial) + ", size " +
+                     std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
+                     std::to_string(size[2]) + ", slab " + std::to_string(slab) + ", threads " +
+                     std::to_string(threads));
+        const ReadSlabCells slabs(slab);
+        ImageReadOptions r;
+        r.threads = threads;
+        const AnyImage got = decode_nrrd(file, "f.nrrd", r);
+        ASSERT_TRUE(std::holds_alternative<Bir<3>>(got));
+        const Bir<3>& b = std::get<Bir<3>>(got);
+        bool all_inside = true;
+        k = 0;
+        for (std::int64_t z = 0; z < size[2]; ++z)
+          for (std::int64_t y = 0; y < size[1]; ++y)
+            for (std::int64_t x = 0; x < size[0]; ++x, ++k) {
+              const bool border = x == 0 || y == 0 || z == 0 || x == size[0] - 1 ||
+                                  y == size[1] - 1 || z == size[2] - 1;
+              if (border && s[k] == 0) all_inside = false;
+              ASSERT_EQ(b.grid.get(Index<3>{x, y, z}), s[k] != 0 ? 1 : 0)
+                  << x << " " << y << " " << z;
+            }
+        EXPECT_EQ(all_inside, border_inside || s.size() == 0);
+        EXPECT_EQ(b.surround, all_inside ? 1 : 0);
+        const AnyImage direct = decode_nrrd(encode_nrrd(got), "again.nrrd", r);
+        EXPECT_TRUE(native_bytes(direct) == native_bytes(got));
+        // The same chunks stored as one value, the same memory.
+        const Grid<3>& g = std::get<Bir<3>>(direct).grid;
+        EXPECT_EQ(g.memory_bytes(), b.grid.memory_bytes());
+        for (std::int64_t c = 0; c < g.chunk_count(); ++c) {
+          const Index<3> per = g.chunk_counts();
+          const Index<3> ci{c % per[0], c / per[0] % per[1], c / (per[0] * per[1])};
+          std::int32_t v1 = 0, v2 = 0;
+          const bool u1 = g.chunk_uniform(ci, v1), u2 = b.grid.chunk_uniform(ci, v2);
+          EXPECT_EQ(u1, u2) << "chunk " << c;
+          if (u1 && u2) {
+            EXPECT_EQ(v1, v2) << "chunk " << c;
+          }
+        }
+      }
+    }
+  }
+}
+
+// The first bad sample is named when the bad ones lie in different slabs, in one slab, and in
+// different parallel blocks of one slab, on 1, 2 and 3 threads.
+TEST(Volume, StreamedImportNamesTheFirstBadSample) {
+  Cdr<3> im;
+  const Index<3> size{100, 50, 40};
+  im.frame = Frame<3>::make(0.5, Vec<3>{0, 0, 0}, size);
+  im.quant = Quant::make(0.5 / 127, 127, 8);
+  im.surround = 127;
+  im.grid = Grid<3>(size, Grid<3>::width_for(127), 127);
+  const std::vector<std::byte> good = encode_nrrd(AnyImage(im));
+  const std::string text(reinterpret_cast<const char*>(good.data()), good.size());
+  const std::size_t data = text.find("\n\n") + 2;
+  ASSERT_EQ(good.size() - data, std::size_t{100 * 50 * 40});
+  // Slabs of 8 planes (40000 cells) with 1 slab cell; the default slab holds the volume.
+  const std::vector<std::pair<std::size_t, std::size_t>> pairs = {
+      {170001, 30002}, {30002, 170001}, {30002, 39999}, {100, 5}};
+  for (const auto& [a, b] : pairs) {
+    std::vector<std::byte> bad = good;
+    bad[data + a] = std::byte{0x80};
+    bad[data + b] = std::byte{0x80};
+    const std::size_t first = std::min(a, b);
+    const std::string want = "x.nrrd: sample " + std::to_string(first) + " (cell (" +
+                             std::to_string(first % 100) + ", " + std::to_string(first / 100 % 50) +
+                             ", " + std::to_string(first / 5000) + ")): -128 is outside";
+    for (const std::int64_t slab : {std::int64_t{1}, std::int64_t{0}}) {
+      for (const int threads : {1, 2, 3}) {
+        const ReadSlabCells slabs(slab);
+        ImageReadOptions r;
+        r.threads = threads;
+        try {
+          (void)decode_nrrd(bad, "x.nrrd", r);
+          ADD_FAILURE() << "accepted";
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+        }
+      }
+    }
+  }
+}
+
+// Hostile files: a header that claims far more samples than the body holds is refused from the
+// file's size (raw) or the most gzip can expand to, before anything of that size is allocated,
+// and a gzip body that ends early, or goes on, is refused as it is inflated — read from a file,
+// whose bytes are never read whole.
+TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("cedar_volume_hostile_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& header,
+                         std::span<const std::byte> body) {
+    std::vector<std::byte> bytes(header.size());
+    std::memcpy(bytes.data(), header.data(), header.size());
+    bytes.insert(bytes.end(), body.begin(), body.end());
+    write_file((dir / name).string(), bytes);
+    return (dir / name).string();
+  };
+  const auto error_of = [](const auto& f) {
+    try {
+      (void)f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string nrrd = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8000 8000 8000\n";
+  const std::vector<std::byte> ten(10, std::byte{1});
+  std::string p = write("raw.nrrd", nrrd + "encoding: raw\n\n", ten);
+  EXPECT_NE(error_of([&] { return read_nrrd(p); })
+                .find("raw.nrrd: sizes: the header declares 512000000000 bytes of data, the "
+                      "file holds 10"),
+            std::string::npos);
+  p = write("gz.nrrd", nrrd + "encoding: gzip\n\n", ten);
+  EXPECT_NE(error_of([&] { return read_nrrd(p); })
+                .find("gz.nrrd: sizes: the header declares 512000000000 bytes of data, more "
+                      "than 10 bytes of gzip can hold"),
+            std::string::npos);
+  // A gzip stream of 1 MB of random bytes: claimed as 3 MB it decodes to too little, as 0.5 MB
+  // to too much, cut in half it ends early; with a byte after it, that byte is named.
+  std::mt19937_64 rng = rng_for(14);
+  std::vector<std::byte> zeros(1000000);
+  for (std::byte& b : zeros) b = static_cast<std::byte>(rng() & 0xff);
+  std::vector<std::byte> z = io_detail::deflate_bytes(zeros, true);
+  const std::string mb3 = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100 100 300\n";
+  p = write("short.nrrd", mb3 + "encoding: gzip\n\n", z);
+  EXPECT_NE(error_of([&] { return read_nrrd(p); })
+                .find("short.nrrd: encoding: the compressed data decode to 1000000 bytes, the "
+                      "header declares 3000000"),
+            std::string::npos)
+      << error_of([&] { return read_nrrd(p); });
+  const std::string mb1 = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100 100 100\n";
+  const std::span<const std::byte> half(z.data(), z.size() / 2);
+  p = write("cut.nrrd", mb1 + "encoding: gzip\n\n", half);
+  EXPECT_NE(error_of([&] {
+              return read_nrrd(p);
+            }).find("cut.nrrd: encoding: the compressed data end early ("),
+            std::string::npos)
+      << error_of([&] { return read_nrrd(p); });
+  const std::string kb500 = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100 100 50\n";
+  p = write("long.nrrd", kb500 + "encoding: gzip\n\n", z);
+  EXPECT_NE(error_of([&] { return read_nrrd(p); })
+                .find("long.nrrd: encoding: the compressed data decode to more than the 500000 "
+                      "bytes the header declares"),
+            std::string::npos)
+      << error_of([&] { return read_nrrd(p); });
+  std::vector<std::byte> trailing = z;
+  trailing.push_back(std::byte{7});
+  p = write("trailing.nrrd", mb1 + "encoding: gzip\n\n", trailing);
+  EXPECT_NE(error_of([&] {
+              return read_nrrd(p);
+            }).find("trailing.nrrd: encoding: 1 bytes follow the end of the compressed stream"),
+            std::string::npos)
+      << error_of([&] { return read_nrrd(p); });
+  p = write("ok.nrrd", mb1 + "encoding: gzip\n\n", z);
+  EXPECT_EQ(error_of([&] { return read_nrrd(p); }), "accepted");
+  // MetaImage: the same from the header's file and from a data file.
+  const std::string mha =
+      "ObjectType = Image\nNDims = 3\nDimSize = 8000 8000 8000\n"
+      "ElementType = MET_UCHAR\nElementSpacing = 1 1 1\n";
+  p = write("raw.mha", mha + "ElementDataFile = LOCAL\n", ten);
+  EXPECT_NE(error_of([&] { return read_metaimage(p); })
+                .find("raw.mha: DimSize: the header declares 512000000000 bytes of data, the "
+                      "file holds 10"),
+            std::string::npos);
+  (void)write("d.raw", "", ten);
+  p = write("d.mhd", mha + "ElementDataFile = d.raw\n", {});
+  EXPECT_NE(error_of([&] { return read_metaimage(p); })
+                .find("d.mhd: DimSize: the header declares 512000000000 bytes of data, " +
+                      (dir / "d.raw").string() + " holds 10"),
+            std::string::npos)
+      << error_of([&] { return read_metaimage(p); });
+  const std::string mha3 =
+      "ObjectType = Image\nNDims = 3\nDimSize = 100 100 300\n"
+      "ElementType = MET_UCHAR\nElementSpacing = 1 1 1\nCompressedData = True\n";
+  std::vector<std::byte> zl = io_detail::deflate_bytes(zeros, false);
+  const std::span<const std::byte> zl_half(zl.data(), zl.size() / 2);
+  p = write("cut.mha", mha3 + "ElementDataFile = LOCAL\n", zl_half);
+  EXPECT_NE(error_of([&] {
+              return read_metaimage(p);
+            }).find("cut.mha: CompressedData: the compressed data end early ("),
+            std::string::npos)
+      << error_of([&] { return read_metaimage(p); });
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -101,10 +101,7 @@ Triangle make_triangle(const Mesh<3>& mesh, std::uint32_t k, Enclosure& e) {
   return t;
 }
 
-Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
-  // The splits permute indices into the triangles' boxes; the (large) triangles are then made
-  // once, in the final order. nth_element's steps depend only on its comparisons, so the order
-  // is the one sorting the triangles themselves would give.
+void Bvh::make_boxes(const Mesh<3>& mesh) {
   const std::size_t n = mesh.simplices.size();
   boxes_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -117,13 +114,10 @@ Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
         hi[i] = std::max(hi[i], mesh.vertices[s[j]][i]);
       }
   }
-  if (n == 0) return;
-  nodes_.reserve(2 * n / kLeafTriangles + 2);
-  nodes_.emplace_back();
-  order_.resize(n);
-  for (std::uint32_t k = 0; k < n; ++k) order_[k] = k;
-  build_into(0, 0, static_cast<std::uint32_t>(n), 0);
-  triangles_.reserve(n);
+}
+
+void Bvh::make_triangles(const Mesh<3>& mesh, Enclosures which) {
+  triangles_.reserve(order_.size());
   for (const std::uint32_t k : order_) {
     Enclosure e;
     Triangle& t = triangles_.emplace_back(make_triangle(mesh, k, e));
@@ -135,6 +129,76 @@ Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
   enclosures_.shrink_to_fit();
   boxes_ = {};
   order_ = {};
+}
+
+Bvh::Bvh(const Mesh<3>& mesh, Enclosures which) {
+  // The splits permute indices into the triangles' boxes; the (large) triangles are then made
+  // once, in the final order. nth_element's steps depend only on its comparisons, so the order
+  // is the one sorting the triangles themselves would give.
+  const std::size_t n = mesh.simplices.size();
+  make_boxes(mesh);
+  if (n == 0) return;
+  nodes_.reserve(2 * n / kLeafTriangles + 2);
+  nodes_.emplace_back();
+  order_.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) order_[k] = k;
+  build_into(0, 0, static_cast<std::uint32_t>(n), 0);
+  make_triangles(mesh, which);
+}
+
+Bvh::Bvh(const Mesh<3>& mesh, Enclosures which, const Keep& keep) {
+  // The whole mesh's tree gives the order (its leaves left to right: the order visit() lists
+  // triangles in); the kept triangles keep that order, in a tree of their own.
+  const std::size_t n = mesh.simplices.size();
+  make_boxes(mesh);
+  if (n == 0) return;
+  nodes_.reserve(2 * n / kLeafTriangles + 2);
+  nodes_.emplace_back();
+  order_.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) order_[k] = k;
+  build_into(0, 0, static_cast<std::uint32_t>(n), 0);
+  nodes_ = {};
+  std::size_t kept = 0;
+  for (const std::uint32_t k : order_)
+    if (keep(boxes_[k][0], boxes_[k][1])) order_[kept++] = k;
+  order_.resize(kept);
+  order_.shrink_to_fit();
+  if (kept == 0) {
+    boxes_ = {};
+    order_ = {};
+    return;
+  }
+  nodes_.reserve(2 * kept / kLeafTriangles + 2);
+  nodes_.emplace_back();
+  build_in_order(0, 0, static_cast<std::uint32_t>(kept));
+  make_triangles(mesh, which);
+}
+
+void Bvh::build_in_order(std::uint32_t slot, std::uint32_t first, std::uint32_t count) {
+  Node node;
+  node.lo = boxes_[order_[first]][0];
+  node.hi = boxes_[order_[first]][1];
+  for (std::uint32_t k = first + 1; k < first + count; ++k) {
+    const auto& box = boxes_[order_[k]];
+    for (int i = 0; i < 3; ++i) {
+      node.lo[i] = std::min(node.lo[i], box[0][i]);
+      node.hi[i] = std::max(node.hi[i], box[1][i]);
+    }
+  }
+  if (count <= kLeafTriangles) {  // halving: depth ≤ log2(2^32 / 4) = 30
+    node.first = first;
+    node.count = count;
+    nodes_[slot] = node;
+    return;
+  }
+  const std::uint32_t half = count / 2;
+  node.count = 0;
+  node.first = static_cast<std::uint32_t>(nodes_.size());
+  nodes_[slot] = node;
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  build_in_order(node.first, first, half);
+  build_in_order(node.first + 1, first + half, count - half);
 }
 
 // Fills node `slot` for triangles [first, first + count).

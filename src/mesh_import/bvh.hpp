@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "cedar/interval.hpp"
@@ -71,6 +72,17 @@ class Bvh {
   /// Precondition: every index in range (check_mesh_input).
   explicit Bvh(const Mesh<3>& mesh, Enclosures which = Enclosures::all);
 
+  /// Which triangles (by their exact box) a restricted BVH keeps.
+  using Keep = std::function<bool(const Vec<3>& lo, const Vec<3>& hi)>;
+  /// The BVH of the triangles whose box `keep` accepts, visited in the order the BVH of the whole
+  /// mesh visits them: the leaf order of Bvh(mesh) filtered by `keep`, in a tree split by
+  /// position in that order. So a query whose leaf test is by the triangle's box, and whose
+  /// answer holds only kept triangles, lists the same triangles in the same order as on
+  /// Bvh(mesh) (mesh_to_image.cpp's windows of --stream). Only the kept triangles are made and
+  /// enclosed; the whole mesh costs its boxes and order while building (about 80 bytes a
+  /// triangle, freed before the triangles are made).
+  Bvh(const Mesh<3>& mesh, Enclosures which, const Keep& keep);
+
   const std::vector<Triangle>& triangles() const noexcept { return triangles_; }
   /// PRECONDITION: t.enclosure != Triangle::kNoEnclosure.
   const Enclosure& enclosure(const Triangle& t) const noexcept { return enclosures_[t.enclosure]; }
@@ -104,6 +116,10 @@ class Bvh {
 
  private:
   void build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth);
+  /// build_into without reordering: triangles [first, first + count) of order_ halved by position.
+  void build_in_order(std::uint32_t slot, std::uint32_t first, std::uint32_t count);
+  void make_boxes(const Mesh<3>& mesh);
+  void make_triangles(const Mesh<3>& mesh, Enclosures which);
   std::vector<Triangle> triangles_;
   std::vector<Enclosure> enclosures_;
   std::vector<Node> nodes_;

@@ -11,6 +11,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -509,6 +510,59 @@ void check_surround(const Mesh<3>& mesh, const Frame<3>& frame, double claim, bo
               "; enlarge the domain (or give none, so that the mesh's box is padded)");
 }
 
+// The BVH of the triangles a window of chunks of a thickened solid can use. Its values come from
+// distances alone (no winding numbers): a chunk's candidates are the triangles Δ with
+// box_gap²(B_c, Δ) ≤ reach² (filter_upward: the leaf test is by Δ's exact box; the node tests
+// only prune), in the order of the BVH's leaves, and its blocks' and cells' lists are filtered
+// from those in order. B_c is the chunk's box of cell enclosures (setup_edges and box_of: the
+// ends edges(base).first and edges(base + extent).second per axis), so the cells' boxes, and
+// with them the whole cell diagonal, are inside it; reach = rad(m) + T (the claim of a saturated
+// value, about δ, plus the thickening). Let W be the box from the least first end to the greatest
+// second end over the accepted chunks: B_c ⊆ W for each. Per axis gap_axis_squared takes the
+// lower bounds −(hi − tlo) and −(thi − lo) in upward rounding, each monotone — non-increasing as
+// hi grows or lo falls — and so are the max with 0, the square rounded down and the sum rounded
+// down; so box_gap²(W, Δ) ≤ box_gap²(B_c, Δ) ≤ reach² for every candidate Δ of every accepted
+// chunk. The restricted BVH (Bvh(mesh, which, keep)) keeps exactly the Δ with box_gap²(W, Δ) ≤
+// reach², in the whole mesh's leaf order: every accepted chunk's candidate lists hold the same
+// triangles in the same order as on the whole mesh's BVH, and its values are the same, byte for
+// byte; chunks the filter rejects are never computed.
+Bvh window_bvh(const Mesh<3>& mesh, const Frame<3>& frame, const Params& p,
+               const std::function<bool(std::int64_t)>& accepted, Bvh::Enclosures which) {
+  Index<3> per_axis;  // the grid's chunk counts
+  std::int64_t chunks = 1;
+  for (int i = 0; i < 3; ++i) {
+    per_axis[i] = (frame.size[i] + G::kChunkSide - 1) / G::kChunkSide;
+    chunks *= per_axis[i];
+  }
+  Vec<3> wlo{kInf, kInf, kInf}, whi{-kInf, -kInf, -kInf};
+  bool any = false;
+  {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    for (std::int64_t k = 0; k < chunks; ++k) {
+      if (!accepted(k)) continue;
+      any = true;
+      const Index<3> c = detail::unlinear<3>(k, per_axis);
+      for (int i = 0; i < 3; ++i) {
+        const std::int64_t base = c[i] * G::kChunkSide;
+        const std::int64_t end = base + std::min<std::int64_t>(G::kChunkSide, frame.size[i] - base);
+        const double lo = p.kind == Kind::tir
+                              ? detail::CellBoxes<3>{}.edges(frame, i, base).first
+                              : detail::CentreBoxes<3>{}.edges(frame, i, base).first;
+        const double hi = p.kind == Kind::tir
+                              ? detail::CellBoxes<3>{}.edges(frame, i, end).second
+                              : detail::CentreBoxes<3>{}.edges(frame, i, end).second;
+        wlo[i] = std::min(wlo[i], lo);
+        whi[i] = std::max(whi[i], hi);
+      }
+    }
+  }
+  if (!any) return Bvh(mesh, which, [](const Vec<3>&, const Vec<3>&) { return false; });
+  return Bvh(mesh, which, [&](const Vec<3>& tlo, const Vec<3>& thi) {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    return mesh_import::box_gap_squared(wlo, whi, tlo, thi) <= upward::mul_up(p.reach, p.reach);
+  });
+}
+
 template <class Image>
 MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params p,
                              const ConvertOptions& options, const MeshSolid& solid, int bytes,
@@ -533,8 +587,12 @@ MeshConverted<Image> convert(const Mesh<3>& mesh, const Frame<3>& frame, Params 
   result.image.surround = p.kind == Kind::cdr ? p.quant.m : p.kind == Kind::tir ? 1 : 0;
   if (hierarchical || p.thick) {
     // A TIR bounds every cell with the kernel; a closed CDR only the triangles without planes.
-    const Bvh bvh(mesh,
-                  p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes);
+    const auto which = p.kind == Kind::tir ? Bvh::Enclosures::all : Bvh::Enclosures::without_planes;
+    // A window of chunks (options.chunk_filter: cedar make --stream, cedar-mpi) of a thickened
+    // solid needs only the triangles within reach of the window (window_bvh).
+    const Bvh bvh = p.thick && options.chunk_filter
+                        ? window_bvh(mesh, frame, p, options.chunk_filter, which)
+                        : Bvh(mesh, which);
     result.image.grid =
         MeshRasterizer(bvh, frame, p, options).run(bytes, result.image.surround, result.stats);
   } else {

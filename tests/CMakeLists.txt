@@ -422,6 +422,11 @@ cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LI
 # docs/mesh_import.md "Scan conversion": the new path against the hierarchical one, cell by cell.
 cedar_test(scan_convert_test SOURCES mesh_import/scan_convert_test.cpp LONG LIBS ${GMPXX_LIBRARY})
 target_include_directories(scan_convert_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The restricted BVH of a window of chunks (--stream, cedar-mpi of thickened meshes) against the
+# whole mesh's BVH, and windowed thickened conversions against the whole image.
+cedar_test(bvh_test SOURCES mesh_import/bvh_test.cpp LIBS ${GMPXX_LIBRARY})
+target_include_directories(bvh_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+cedar_release_only(bvh_test Bvh.ThickenedWindowsGiveTheWholeImagesChunks)  # 2 s; ASan: 10+ s
 # docs/mesh_import.md "Plane bound": the plain-double prefilter's bound against exact distances.
 cedar_test(point_triangle_distance_test SOURCES mesh_import/point_triangle_distance_test.cpp LIBS ${GMPXX_LIBRARY})
 target_include_directories(point_triangle_distance_test PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -152,15 +152,14 @@ Bvh::Bvh(const Mesh<3>& mesh, Enclosures which, const Keep& keep) {
   const std::size_t n = mesh.simplices.size();
   make_boxes(mesh);
   if (n == 0) return;
-  nodes_.reserve(2 * n / kLeafTriangles + 2);
-  nodes_.emplace_back();
+  std::vector<char> kept_flag(n);
+  for (std::size_t k = 0; k < n; ++k) kept_flag[k] = keep(boxes_[k][0], boxes_[k][1]) ? 1 : 0;
   order_.resize(n);
   for (std::uint32_t k = 0; k < n; ++k) order_[k] = k;
-  build_into(0, 0, static_cast<std::uint32_t>(n), 0);
-  nodes_ = {};
+  order_into(0, static_cast<std::uint32_t>(n), 0, kept_flag);
   std::size_t kept = 0;
   for (const std::uint32_t k : order_)
-    if (keep(boxes_[k][0], boxes_[k][1])) order_[kept++] = k;
+    if (kept_flag[k]) order_[kept++] = k;
   order_.resize(kept);
   order_.shrink_to_fit();
   if (kept == 0) {
@@ -172,6 +171,21 @@ Bvh::Bvh(const Mesh<3>& mesh, Enclosures which, const Keep& keep) {
   nodes_.emplace_back();
   build_in_order(0, 0, static_cast<std::uint32_t>(kept));
   make_triangles(mesh, which);
+}
+
+// build_into's order of triangles [first, first + count) without its nodes: the same box, axis
+// and split at every node, so the same order, but no descent into a part that holds no kept
+// triangle (its order is never used; the other parts' ranges do not depend on it).
+void Bvh::order_into(std::uint32_t first, std::uint32_t count, int depth,
+                     const std::vector<char>& kept) {
+  bool any = false;
+  for (std::uint32_t k = first; k < first + count && !any; ++k) any = kept[order_[k]] != 0;
+  if (!any || count <= kLeafTriangles || depth >= 100) return;
+  const int axis = split_axis(first, count);
+  split(first, count, axis);
+  const std::uint32_t half = count / 2;
+  order_into(first, half, depth + 1, kept);
+  order_into(first + half, count - half, depth + 1, kept);
 }
 
 void Bvh::build_in_order(std::uint32_t slot, std::uint32_t first, std::uint32_t count) {
@@ -201,29 +215,28 @@ void Bvh::build_in_order(std::uint32_t slot, std::uint32_t first, std::uint32_t 
   build_in_order(node.first + 1, first + half, count - half);
 }
 
-// Fills node `slot` for triangles [first, first + count).
-void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth) {
-  Node node;
-  node.lo = boxes_[order_[first]][0];
-  node.hi = boxes_[order_[first]][1];
+// The longest axis of the box of triangles [first, first + count) (the node's box in `box`).
+int Bvh::split_axis(std::uint32_t first, std::uint32_t count, Node* box) const {
+  Vec<3> lo = boxes_[order_[first]][0], hi = boxes_[order_[first]][1];
   for (std::uint32_t k = first + 1; k < first + count; ++k) {
-    const auto& box = boxes_[order_[k]];
+    const auto& b = boxes_[order_[k]];
     for (int i = 0; i < 3; ++i) {
-      node.lo[i] = std::min(node.lo[i], box[0][i]);
-      node.hi[i] = std::max(node.hi[i], box[1][i]);
+      lo[i] = std::min(lo[i], b[0][i]);
+      hi[i] = std::max(hi[i], b[1][i]);
     }
   }
-  // visit() keeps at most one pending sibling per level: the depth is capped well below its
-  // stack (median splits halve the count, so no real mesh comes near the cap).
-  if (count <= kLeafTriangles || depth >= 100) {
-    node.first = first;
-    node.count = count;
-    nodes_[slot] = node;
-    return;
+  if (box) {
+    box->lo = lo;
+    box->hi = hi;
   }
   int axis = 0;
   for (int i = 1; i < 3; ++i)
-    if (node.hi[i] - node.lo[i] > node.hi[axis] - node.lo[axis]) axis = i;
+    if (hi[i] - lo[i] > hi[axis] - lo[axis]) axis = i;
+  return axis;
+}
+
+// The median split of triangles [first, first + count) along `axis`.
+void Bvh::split(std::uint32_t first, std::uint32_t count, int axis) {
   // A total order (ties broken by the other axes): the split is the same on every run.
   const auto before = [axis, this](std::uint32_t ia, std::uint32_t ib) {
     const auto& a = boxes_[ia];
@@ -238,6 +251,22 @@ void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t coun
   const std::uint32_t half = count / 2;
   const auto begin = order_.begin() + first;
   std::nth_element(begin, begin + half, begin + count, before);
+}
+
+// Fills node `slot` for triangles [first, first + count).
+void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth) {
+  Node node;
+  const int axis = split_axis(first, count, &node);
+  // visit() keeps at most one pending sibling per level: the depth is capped well below its
+  // stack (median splits halve the count, so no real mesh comes near the cap).
+  if (count <= kLeafTriangles || depth >= 100) {
+    node.first = first;
+    node.count = count;
+    nodes_[slot] = node;
+    return;
+  }
+  split(first, count, axis);
+  const std::uint32_t half = count / 2;
   node.count = 0;
   node.first = static_cast<std::uint32_t>(nodes_.size());
   nodes_[slot] = node;

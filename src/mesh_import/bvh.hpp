@@ -79,8 +79,8 @@ class Bvh {
   /// position in that order. So a query whose leaf test is by the triangle's box, and whose
   /// answer holds only kept triangles, lists the same triangles in the same order as on
   /// Bvh(mesh) (mesh_to_image.cpp's windows of --stream). Only the kept triangles are made and
-  /// enclosed; the whole mesh costs its boxes and order while building (about 80 bytes a
-  /// triangle, freed before the triangles are made).
+  /// enclosed; the whole mesh costs its boxes, order and flags while building (about 53 bytes a
+  /// triangle, freed), and its tree is split only where a part holds a kept triangle.
   Bvh(const Mesh<3>& mesh, Enclosures which, const Keep& keep);
 
   const std::vector<Triangle>& triangles() const noexcept { return triangles_; }
@@ -118,6 +118,10 @@ class Bvh {
   void build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth);
   /// build_into without reordering: triangles [first, first + count) of order_ halved by position.
   void build_in_order(std::uint32_t slot, std::uint32_t first, std::uint32_t count);
+  void order_into(std::uint32_t first, std::uint32_t count, int depth,
+                  const std::vector<char>& kept);
+  int split_axis(std::uint32_t first, std::uint32_t count, Node* box = nullptr) const;
+  void split(std::uint32_t first, std::uint32_t count, int axis);
   void make_boxes(const Mesh<3>& mesh);
   void make_triangles(const Mesh<3>& mesh, Enclosures which);
   std::vector<Triangle> triangles_;

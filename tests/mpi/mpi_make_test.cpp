@@ -1,7 +1,8 @@
 // Issue 17 item 3 (docs/mpi.md): `mpirun -n P cedar-mpi make …` writes the bytes `cedar make …`
 // writes, for P = 1, 2, 3 — on the examples (bracket at --res 16 is the issue's acceptance), on
-// seeded random scenes in 2-D and 3-D, and on frames with fewer chunks than ranks; an error on
-// the ranks reaches the user once, with a non-zero exit and no output file.
+// seeded random scenes in 2-D and 3-D, on frames with fewer chunks than ranks, and on meshes
+// (closed, thickened, open thickened); an error on the ranks reaches the user once, with a non-zero
+// exit and no output file.
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cedar/io/mesh_io.hpp"
 #include "oracles/random_scene.hpp"
 #include "support/cli_runner.hpp"
 #include "support/temp_dir.hpp"
@@ -97,6 +99,20 @@ TEST(MpiMake, StreamedMakesAreIdentical) {
 }
 
 // The statistics of the ranks add up: --json reports what cedar reports (but the time).
+// Thickened meshes (docs/mpi.md: a mesh is made on rank 0 alone, as cedar makes it; the closed
+// bracket is in OtherCommandsRunOnRankZeroAlone): the bracket thickened as a TIR, and an open cap
+// thickened and streamed in windows, give cedar make's bytes for P = 1, 2, 3.
+TEST(MpiMake, ThickenedMeshesAreIdentical) {
+  TempDir dir("cedar_mpi");
+  expect_same_bytes(dir, kExamples + "bracket.stl", "--res 4 --thicken 0.25 --kind tir");
+  const std::string cap = dir.file("cap.stl");
+  Mesh<3> m;  // three faces of a pyramid: open, so allowed only with --thicken
+  m.vertices = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}, {5, 5, 3}};
+  m.simplices = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}};
+  write_mesh(cap, m);
+  expect_same_bytes(dir, cap, "--res 12 --thicken 0.5 --stream --memory-limit 1M");
+}
+
 TEST(MpiMake, JsonReportSumsTheRanksStatistics) {
   TempDir dir("cedar_mpi");
   const std::string scene = kExamples + "bracket.json";

@@ -517,49 +517,103 @@ void check_surround(const Mesh<3>& mesh, const Frame<3>& frame, double claim, bo
 // from those in order. B_c is the chunk's box of cell enclosures (setup_edges and box_of: the
 // ends edges(base).first and edges(base + extent).second per axis), so the cells' boxes, and
 // with them the whole cell diagonal, are inside it; reach = rad(m) + T (the claim of a saturated
-// value, about δ, plus the thickening). Let W be the box from the least first end to the greatest
-// second end over the accepted chunks: B_c ⊆ W for each. Per axis gap_axis_squared takes the
+// value, about δ, plus the thickening). The accepted chunks are covered by a few boxes of chunks;
+// the world box W of one is, per axis, from the least first end to the greatest second end of its
+// chunks' boxes, so B_c ⊆ W for the box W covering chunk c. Per axis gap_axis_squared takes the
 // lower bounds −(hi − tlo) and −(thi − lo) in upward rounding, each monotone — non-increasing as
 // hi grows or lo falls — and so are the max with 0, the square rounded down and the sum rounded
 // down; so box_gap²(W, Δ) ≤ box_gap²(B_c, Δ) ≤ reach² for every candidate Δ of every accepted
-// chunk. The restricted BVH (Bvh(mesh, which, keep)) keeps exactly the Δ with box_gap²(W, Δ) ≤
-// reach², in the whole mesh's leaf order: every accepted chunk's candidate lists hold the same
-// triangles in the same order as on the whole mesh's BVH, and its values are the same, byte for
-// byte; chunks the filter rejects are never computed.
+// chunk c. The restricted BVH (Bvh(mesh, which, keep)) keeps exactly the Δ with box_gap²(W, Δ) ≤
+// reach² for some W, in the whole mesh's leaf order: every accepted chunk's candidate lists hold
+// the same triangles in the same order as on the whole mesh's BVH, and its values are the same,
+// byte for byte; chunks the filter rejects are never computed.
 Bvh window_bvh(const Mesh<3>& mesh, const Frame<3>& frame, const Params& p,
                const std::function<bool(std::int64_t)>& accepted, Bvh::Enclosures which) {
   Index<3> per_axis;  // the grid's chunk counts
-  std::int64_t chunks = 1;
-  for (int i = 0; i < 3; ++i) {
-    per_axis[i] = (frame.size[i] + G::kChunkSide - 1) / G::kChunkSide;
-    chunks *= per_axis[i];
-  }
-  Vec<3> wlo{kInf, kInf, kInf}, whi{-kInf, -kInf, -kInf};
+  for (int i = 0; i < 3; ++i) per_axis[i] = (frame.size[i] + G::kChunkSide - 1) / G::kChunkSide;
+  // The admitted chunks as a few boxes of chunks [lo, hi): runs along x, merged along y (same x
+  // range, same layer), then along z (same x and y ranges). A window of --stream (consecutive
+  // chunks) is at most 5 boxes; a scattered filter (cedar-mpi's k mod P) is many, and then one
+  // box, their hull, stands for them all (kMaxBoxes).
+  struct Box {
+    Index<3> lo, hi;
+  };
+  constexpr std::size_t kMaxBoxes = 32;
+  std::vector<Box> boxes;
+  Box hull{per_axis, Index<3>{}};
   bool any = false;
-  {
-    const RoundingScope scope(RoundingScope::Mode::upward);
-    for (std::int64_t k = 0; k < chunks; ++k) {
-      if (!accepted(k)) continue;
-      any = true;
-      const Index<3> c = detail::unlinear<3>(k, per_axis);
-      for (int i = 0; i < 3; ++i) {
-        const std::int64_t base = c[i] * G::kChunkSide;
-        const std::int64_t end = base + std::min<std::int64_t>(G::kChunkSide, frame.size[i] - base);
-        const double lo = p.kind == Kind::tir
-                              ? detail::CellBoxes<3>{}.edges(frame, i, base).first
-                              : detail::CentreBoxes<3>{}.edges(frame, i, base).first;
-        const double hi = p.kind == Kind::tir
-                              ? detail::CellBoxes<3>{}.edges(frame, i, end).second
-                              : detail::CentreBoxes<3>{}.edges(frame, i, end).second;
-        wlo[i] = std::min(wlo[i], lo);
-        whi[i] = std::max(whi[i], hi);
+  for (std::int64_t z = 0; z < per_axis[2]; ++z) {
+    const std::size_t layer_first = boxes.size();
+    for (std::int64_t y = 0; y < per_axis[1]; ++y) {
+      for (std::int64_t x = 0; x < per_axis[0]; ++x) {
+        if (!accepted(x + per_axis[0] * (y + per_axis[1] * z))) continue;
+        const std::int64_t x0 = x;
+        while (x + 1 < per_axis[0] && accepted(x + 1 + per_axis[0] * (y + per_axis[1] * z))) ++x;
+        const Index<3> lo{x0, y, z}, hi{x + 1, y + 1, z + 1};
+        any = true;
+        for (int i = 0; i < 3; ++i) {
+          hull.lo[i] = std::min(hull.lo[i], lo[i]);
+          hull.hi[i] = std::max(hull.hi[i], hi[i]);
+        }
+        if (boxes.size() > kMaxBoxes) continue;  // the hull only
+        bool merged = false;
+        for (std::size_t b = layer_first; b < boxes.size() && !merged; ++b) {
+          Box& box = boxes[b];
+          if (box.lo[0] == lo[0] && box.hi[0] == hi[0] && box.hi[1] == y)
+            box.hi[1] = y + 1, merged = true;
+        }
+        if (!merged) boxes.push_back(Box{lo, hi});
       }
     }
   }
   if (!any) return Bvh(mesh, which, [](const Vec<3>&, const Vec<3>&) { return false; });
+  // Along z: a box continues an earlier one with the same x and y ranges ending at its layer.
+  std::vector<Box> merged;
+  for (const Box& box : boxes) {
+    bool joined = false;
+    for (Box& m : merged) {
+      if (m.lo[0] == box.lo[0] && m.hi[0] == box.hi[0] && m.lo[1] == box.lo[1] &&
+          m.hi[1] == box.hi[1] && m.hi[2] == box.lo[2]) {
+        m.hi[2] = box.hi[2];
+        joined = true;
+        break;
+      }
+    }
+    if (!joined) merged.push_back(box);
+  }
+  if (boxes.size() > kMaxBoxes || merged.size() > kMaxBoxes) merged.assign(1, hull);
+  // Each box's world box: per axis, the least first end and the greatest second end of its
+  // chunks' boxes of cell enclosures (setup_edges / box_of: edges(base).first and
+  // edges(base + extent).second).
+  std::vector<std::pair<Vec<3>, Vec<3>>> world;
+  {
+    const RoundingScope scope(RoundingScope::Mode::upward);
+    for (const Box& box : merged) {
+      Vec<3> wlo{kInf, kInf, kInf}, whi{-kInf, -kInf, -kInf};
+      for (int i = 0; i < 3; ++i) {
+        for (std::int64_t c = box.lo[i]; c < box.hi[i]; ++c) {
+          const std::int64_t base = c * G::kChunkSide;
+          const std::int64_t end =
+              base + std::min<std::int64_t>(G::kChunkSide, frame.size[i] - base);
+          const double lo = p.kind == Kind::tir
+                                ? detail::CellBoxes<3>{}.edges(frame, i, base).first
+                                : detail::CentreBoxes<3>{}.edges(frame, i, base).first;
+          const double hi = p.kind == Kind::tir
+                                ? detail::CellBoxes<3>{}.edges(frame, i, end).second
+                                : detail::CentreBoxes<3>{}.edges(frame, i, end).second;
+          wlo[i] = std::min(wlo[i], lo);
+          whi[i] = std::max(whi[i], hi);
+        }
+      }
+      world.emplace_back(wlo, whi);
+    }
+  }
   return Bvh(mesh, which, [&](const Vec<3>& tlo, const Vec<3>& thi) {
     const RoundingScope scope(RoundingScope::Mode::upward);
-    return mesh_import::box_gap_squared(wlo, whi, tlo, thi) <= upward::mul_up(p.reach, p.reach);
+    const double reach2 = upward::mul_up(p.reach, p.reach);
+    for (const auto& [wlo, whi] : world)
+      if (mesh_import::box_gap_squared(wlo, whi, tlo, thi) <= reach2) return true;
+    return false;
   });
 }
 

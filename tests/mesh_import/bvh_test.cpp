@@ -103,8 +103,8 @@ TEST(Bvh, RestrictedBvhKeepsTheWholeOrderAndAnswersQueriesAlike) {
 // A window (the chunks a filter accepts) of a thickened open cap, for a CDR and a TIR (a BIR takes
 // the same candidate lists):
 // the window's chunks are the whole image's (cells, and which are stored as one value), the
-// others stay at the surround. Windows: the last chunk alone, and the chunks of each layer along z
-// (the windows of cedar make --stream).
+// others stay at the surround. Windows: the last chunk alone, chunks 1 to 5 (consecutive, across
+// rows and layers), and the chunks of each layer along z (the windows of cedar make --stream).
 template <class Image, class Make>
 void expect_windows_match(const Frame<3>& frame, std::int32_t surround, Make&& make) {
   const Image whole = make(ConvertOptions{});
@@ -112,6 +112,7 @@ void expect_windows_match(const Frame<3>& frame, std::int32_t surround, Make&& m
   ASSERT_GE(whole.grid.chunk_count(), 8);
   std::vector<std::function<bool(std::int64_t)>> windows;
   windows.push_back([last = whole.grid.chunk_count() - 1](std::int64_t k) { return k == last; });
+  windows.push_back([](std::int64_t k) { return k >= 1 && k < 6; });  // across rows and layers
   for (std::int64_t z = 0; z < per[2]; ++z)
     windows.push_back([z, layer = per[0] * per[1]](std::int64_t k) { return k / layer == z; });
   for (std::size_t wi = 0; wi < windows.size(); ++wi) {

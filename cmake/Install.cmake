@@ -11,18 +11,20 @@ include(CMakePackageConfigHelpers)
 
 set(CEDAR_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/cedar)
 
-# The static library's link interface names cedar_native_deps (zstd, xxhash) and, with OpenVDB,
-# cedar_openvdb: both are exported with it (as cedar::detail_*), so that a consumer's link line
-# gets those libraries. cedar_warnings and cedar_fp are build-only (src/CMakeLists.txt).
+# The static library's link interface names cedar_native_deps (zstd, xxhash): exported with it
+# (as cedar::detail_native_deps), so that a consumer's link line gets those libraries.
+# cedar_warnings and cedar_fp are build-only (src/CMakeLists.txt). OpenVDB is not in the link
+# interface: libcedar dlopens the plugin libcedar_vdb.so, installed in <libdir>/cedar, where the
+# installed libcedar.a looks for it (src/io/plugin_loader.hpp; docs/decisions.md "OpenVDB as a
+# plugin").
 set(_cedar_export_targets cedar cedar_native_deps)
 set_target_properties(cedar_native_deps PROPERTIES EXPORT_NAME detail_native_deps)
-if(CEDAR_HAVE_OPENVDB)
-  list(APPEND _cedar_export_targets cedar_openvdb)
-  set_target_properties(cedar_openvdb PROPERTIES EXPORT_NAME detail_openvdb)
-endif()
 install(TARGETS ${_cedar_export_targets} EXPORT cedarTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(TARGET cedar_vdb)
+  install(TARGETS cedar_vdb LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/cedar)
+endif()
 if(TARGET cedar_cli)
   set_target_properties(cedar_cli PROPERTIES EXPORT_NAME cli)
   install(TARGETS cedar_cli EXPORT cedarTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

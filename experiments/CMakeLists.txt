@@ -11,7 +11,6 @@ target_include_directories(cedar_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cedar_experiments PUBLIC cedar PRIVATE nlohmann_json::nlohmann_json
                       cedar_warnings)
-if(CEDAR_HAVE_OPENVDB)
-  # No cedar_fp: OpenVDB's templates are compiled here and measured as their users build them.
-  target_link_libraries(cedar_experiments PRIVATE cedar_openvdb)
-endif()
+# With OpenVDB, openvdb_ball.cpp calls the OpenVDB plugin (src/io/vdb_plugin_abi.h), which holds
+# the rows' OpenVDB code (openvdb_ball_plugin.cpp, built in src/CMakeLists.txt without cedar_fp):
+# the CLI links no OpenVDB.

@@ -144,8 +144,36 @@ if(CEDAR_WITH_LIB3MF AND LIB3MF_INCLUDE_DIR AND LIB3MF_LIBRARY)
 else()
   message(STATUS "lib3mf not found (lib3mf-dev): no .3mf meshes")
 endif()
+# OpenVDB is a plugin (docs/decisions.md "OpenVDB as a plugin"): libopenvdb and its ten libraries
+# cost ~40 ms of loading at every start of a program linking them, so libcedar links none of
+# them. io/vdb.cpp (in libcedar) dlopens libcedar_vdb.so (io/vdb_plugin.cpp and the accuracy
+# study's OpenVDB rows, experiments/openvdb_ball_plugin.cpp) through io/plugin_loader.cpp on the
+# first .vdb, from build/<preset>/lib/cedar in the build tree and <prefix>/lib/cedar installed.
 if(CEDAR_HAVE_OPENVDB AND CEDAR_LIBRARY_PART STREQUAL "all")
-  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp)
-  target_link_libraries(cedar PRIVATE cedar_openvdb)
+  include(GNUInstallDirs)
+  set(CEDAR_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cedar)
+  set(CEDAR_PLUGIN_BUILD_DIR ${CEDAR_PLUGIN_BUILD_DIR} PARENT_SCOPE)
+  file(RELATIVE_PATH _cedar_plugin_relative ${CMAKE_INSTALL_FULL_BINDIR}
+       ${CMAKE_INSTALL_FULL_LIBDIR}/cedar)
+  set(CEDAR_PLUGIN_RELATIVE_DIR ${_cedar_plugin_relative} PARENT_SCOPE)  # tests/
+  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp
+                               ${CMAKE_CURRENT_SOURCE_DIR}/io/plugin_loader.cpp)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/io/plugin_loader.cpp PROPERTIES
+    COMPILE_DEFINITIONS "CEDAR_PLUGIN_RELATIVE_DIR=\"${_cedar_plugin_relative}\";CEDAR_PLUGIN_BUILD_DIR=\"${CEDAR_PLUGIN_BUILD_DIR}\";CEDAR_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/cedar\"")
+  target_link_libraries(cedar PRIVATE ${CMAKE_DL_LIBS})
   target_compile_definitions(cedar PUBLIC CEDAR_HAVE_OPENVDB=1)
+  # The accuracy study's rows: without cedar_fp (OpenVDB measured as its users build it).
+  add_library(cedar_vdb_ball OBJECT ${PROJECT_SOURCE_DIR}/experiments/openvdb_ball_plugin.cpp)
+  target_include_directories(cedar_vdb_ball PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(cedar_vdb_ball PRIVATE cedar_openvdb cedar_warnings)
+  add_library(cedar_vdb MODULE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb_plugin.cpp
+                               $<TARGET_OBJECTS:cedar_vdb_ball>)
+  target_link_libraries(cedar_vdb PRIVATE cedar_openvdb cedar_warnings cedar_fp)
+  # Default visibility, as the library's own users build with OpenVDB: hidden template statics
+  # (Grid<FloatTree>'s type names) crash openvdb::initialize(). libopenvdb's location is kept in
+  # the installed RPATH.
+  set_target_properties(cedar_vdb_ball PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(cedar_vdb PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CEDAR_PLUGIN_BUILD_DIR}
+                        INSTALL_RPATH_USE_LINK_PATH ON)
+  add_dependencies(cedar cedar_vdb)  # whatever links libcedar has its plugin built
 endif()

@@ -121,6 +121,14 @@ cedar_test(volume_test SOURCES io/volume_test.cpp LIBS cedar_native_deps ZLIB::Z
 target_include_directories(volume_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(vdb_test SOURCES io/vdb_test.cpp LIBS cedar_openvdb)
+  # The OpenVDB plugin's loader (src/io/plugin_loader.hpp): search order, missing / broken plugin.
+  cedar_test(plugin_loader_test SOURCES io/plugin_loader_test.cpp)
+  target_include_directories(plugin_loader_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(plugin_loader_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>"
+    CEDAR_TEST_PLUGIN_RELATIVE_DIR="${CEDAR_PLUGIN_RELATIVE_DIR}"
+    CEDAR_TEST_PLUGIN_BUILD_DIR="${CEDAR_PLUGIN_BUILD_DIR}"
+    CEDAR_TEST_SOME_SHARED_OBJECT="$<TARGET_FILE:ZLIB::ZLIB>")
+  add_dependencies(plugin_loader_test cedar_cli)
 endif()
 foreach(client vtk_reads_exports openvdb_reads_exports)
   add_test(NAME clients.${client}

@@ -1,7 +1,9 @@
 // A consumer of the installed library (examples/consumer/CMakeLists.txt): makes a CDR of a 3-D
 // scene, checks it (consistent, and correct for the scene's shape), meshes it, checks the mesh
-// (closed, manifold, oriented) and writes it as STL. Prints "check passed" and exits 0 only when
-// every check passes; the ctest examples.consumer looks for both, and for the STL.
+// (closed, manifold, oriented) and writes it as STL; with OpenVDB, writes the CDR as OUT.stl.vdb
+// and reads it back (libcedar loads its OpenVDB plugin from the install). Prints "check passed"
+// and exits 0 only when every check passes; the ctest examples.consumer looks for both, and for
+// the STL.
 // Usage: consumer SCENE.json OUT.stl
 
 #include <cstdio>
@@ -9,6 +11,7 @@
 
 #include <cedar/convert.hpp>
 #include <cedar/io/mesh_io.hpp>
+#include <cedar/io/vdb.hpp>
 #include <cedar/mesh_check.hpp>
 #include <cedar/mesh_extract.hpp>
 #include <cedar/properties.hpp>
@@ -44,7 +47,15 @@ int main(int argc, char** argv) {
     std::printf("mesh: %zu triangles, closed %d, manifold %d, oriented %d; wrote %s\n",
                 mesh.simplices.size(), mesh_report.closed(), mesh_report.manifold(),
                 mesh_report.oriented(), argv[2]);
-    const bool ok = consistent.ok() && correct.ok() && mesh_report.closed() &&
+    bool vdb_ok = true;
+#if CEDAR_HAVE_OPENVDB
+    const std::string vdb = std::string(argv[2]) + ".vdb";
+    write_vdb(vdb, cdr);
+    vdb_ok = read_vdb(vdb) == cdr;
+    std::printf("vdb: wrote %s, read back %s\n", vdb.c_str(),
+                vdb_ok ? "the same CDR" : "ANOTHER CDR");
+#endif
+    const bool ok = vdb_ok && consistent.ok() && correct.ok() && mesh_report.closed() &&
                     mesh_report.manifold() && mesh_report.oriented() && !mesh.simplices.empty();
     std::printf("%s\n", ok ? "check passed" : "check FAILED");
     return ok ? 0 : 1;

@@ -33,7 +33,10 @@ run("configure examples/consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/con
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
 run("build examples/consumer" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 set(stl ${WORK_DIR}/bracket.stl)
-run("consumer" ${WORK_DIR}/build/consumer ${SOURCE_DIR}/examples/bracket.json ${stl})
+# The install was moved from its configured prefix: CEDAR_PLUGIN_DIR names its plugin directory
+# (lib/cedar, where libcedar_vdb.so is), as docs/cli.md says such a consumer does.
+run("consumer" ${CMAKE_COMMAND} -E env CEDAR_PLUGIN_DIR=${prefix}/lib/cedar
+    ${WORK_DIR}/build/consumer ${SOURCE_DIR}/examples/bracket.json ${stl})
 message(STATUS "${last_output}")
 if(NOT last_output MATCHES "check passed")
   message(FATAL_ERROR "consumer test: the consumer did not print \"check passed\"")
@@ -45,6 +48,23 @@ file(SIZE ${stl} bytes)
 if(bytes LESS 134)  # 80-byte header, 4-byte count, 50 bytes a triangle
   message(FATAL_ERROR "consumer test: ${stl} has ${bytes} bytes, not a binary STL of a triangle")
 endif()
-# The installed program works too.
+# The installed program works too, and finds its OpenVDB plugin next to itself (bin/../lib/cedar).
 run("installed cedar" ${prefix}/bin/cedar --version)
 message(STATUS "installed cedar: ${last_output}")
+if(EXISTS ${stl}.vdb)
+  if(NOT EXISTS ${prefix}/lib/cedar/libcedar_vdb.so)
+    message(FATAL_ERROR "consumer test: the install has no lib/cedar/libcedar_vdb.so")
+  endif()
+  run("installed cedar info .vdb" ${prefix}/bin/cedar info ${stl}.vdb)
+  if(NOT last_output MATCHES "kind +cdr, 3-D")
+    message(FATAL_ERROR "consumer test: installed cedar info ${stl}.vdb:\n${last_output}")
+  endif()
+  # Without the plugin (an empty CEDAR_PLUGIN_DIR): a clear error, exit 1, nothing written.
+  file(MAKE_DIRECTORY ${WORK_DIR}/no-plugins)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env CEDAR_PLUGIN_DIR=${WORK_DIR}/no-plugins
+                          ${prefix}/bin/cedar convert ${stl}.vdb -o ${WORK_DIR}/again.vdb
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 1 OR NOT err MATCHES "no-plugins/libcedar_vdb.so" OR EXISTS ${WORK_DIR}/again.vdb)
+    message(FATAL_ERROR "consumer test: without the plugin, cedar convert gave ${rc}: ${err}")
+  endif()
+endif()

@@ -1,25 +1,22 @@
 // SPEC §9: OpenVDB level sets in and out (include/cedar/io/vdb.hpp). Compiled only when OpenVDB
 // is found. The sample ↔ image mapping and the SPEC §3.1 quantisation are those of volume.cpp
-// (certified there); this file only moves float32 samples between a FloatGrid and a dense Volume.
-// Checked: OpenVDB 10's headers compile warning-free and run correctly under cedar_fp's
-// -frounding-math, so this file keeps the library's flags.
+// (certified there); OpenVDB itself is in the plugin libcedar_vdb.so (src/io/vdb_plugin.cpp,
+// loaded on first use by plugin_loader.cpp), which only moves float32 samples between a
+// FloatGrid and the plain buffers of src/io/vdb_plugin_abi.h.
 
 #include "cedar/io/vdb.hpp"
-
-#include <openvdb/io/File.h>
-#include <openvdb/math/Maps.h>
-#include <openvdb/openvdb.h>
 
 #include <unistd.h>
 #include <xxhash.h>
 #include <array>
-#include <bit>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 
 #include "cedar/detail/format.hpp"
 #include "core/atomic_file.hpp"
+#include "io/plugin_loader.hpp"
+#include "io/vdb_plugin_abi.h"
 #include "volume.hpp"
 
 namespace cedar {
@@ -28,7 +25,6 @@ namespace {
 using io_detail::SampleType;
 using io_detail::Volume;
 
-constexpr const char* kGridName = "level_set";
 /// float32 holds γ·u to ½ ulp: u is recovered exactly while |u|·2⁻²⁴ < ¼.
 constexpr std::int32_t kMaxExactM = std::int32_t{1} << 21;
 /// A foreign grid's bounding box is read densely (4 bytes a voxel): at most 2²⁸ voxels (1 GiB).
@@ -38,73 +34,42 @@ constexpr std::int64_t kMaxDenseVoxels = std::int64_t{1} << 28;
   throw Error(path + ": " + what);
 }
 
-void initialize() {
-  static const bool once = [] {
-    openvdb::initialize();
-    return true;
-  }();
-  (void)once;
-}
+}  // namespace
 
-void put_float(Volume& v, std::int64_t k, float x) {
-  const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
-  for (int b = 0; b < 4; ++b)
-    v.data[static_cast<std::size_t>(k * 4 + b)] = static_cast<std::byte>((bits >> (8 * b)) & 0xFF);
-}
+namespace io_detail {
 
-/// Reads the dense box lo ≤ p < lo + size of the grid into a float32 Volume.
-Volume dense(const openvdb::FloatGrid& grid, const openvdb::Coord& lo,
-             const std::vector<std::int64_t>& size) {
-  Volume v;
-  v.dimension = 3;
-  v.size = size;
-  v.type = SampleType::float32;
-  v.data.resize(static_cast<std::size_t>(v.count() * 4));
-  const auto acc = grid.getConstAccessor();
-  std::int64_t k = 0;
-  for (std::int64_t z = 0; z < size[2]; ++z)
-    for (std::int64_t y = 0; y < size[1]; ++y)
-      for (std::int64_t x = 0; x < size[0]; ++x, ++k) {
-        const openvdb::Coord c(lo.x() + static_cast<openvdb::Int32>(x),
-                               lo.y() + static_cast<openvdb::Int32>(y),
-                               lo.z() + static_cast<openvdb::Int32>(z));
-        put_float(v, k, acc.getValue(c));
-      }
-  return v;
-}
-
-Cdr<3> read_grid(const openvdb::FloatGrid& grid, const VolumeReadOptions& options,
-                 const std::string& path) {
-  if (grid.getGridClass() == openvdb::GRID_FOG_VOLUME ||
-      grid.getGridClass() == openvdb::GRID_STAGGERED)
-    fail(path, "grid " + grid.getName() + ": class " +
-                   openvdb::GridBase::gridClassToString(grid.getGridClass()) +
-                   ", not a level set (signed distances)");
-  const openvdb::math::Transform& xf = grid.transform();
-  const std::string map = xf.baseMap()->type();
-  if (!xf.isLinear() || !xf.hasUniformScale() ||
-      (map != openvdb::math::UniformScaleMap::mapType() &&
-       map != openvdb::math::UniformScaleTranslateMap::mapType() &&
-       map != openvdb::math::ScaleMap::mapType() &&
-       map != openvdb::math::ScaleTranslateMap::mapType() &&
-       map != openvdb::math::TranslationMap::mapType())) {
-    fail(path, "grid " + grid.getName() + ": transform " + map +
-                   ": cedar needs a uniform scale and a translation (no rotation, no frustum)");
+const cedar_vdb_plugin_api& vdb_plugin(const std::string& subject, const std::string& needs) {
+  const auto entry = reinterpret_cast<cedar_vdb_plugin_entry>(
+      plugin_symbol("cedar_vdb", CEDAR_VDB_PLUGIN_ENTRY, subject, needs));
+  const cedar_vdb_plugin_api* api = entry();
+  if (api == nullptr || api->abi != CEDAR_VDB_PLUGIN_ABI) {
+    throw Error(subject + ": " + needs + ": its interface version is " +
+                (api ? std::to_string(api->abi) : std::string("unknown")) + ", this cedar needs " +
+                std::to_string(CEDAR_VDB_PLUGIN_ABI) +
+                " (a plugin of another cedar build: reinstall, or set CEDAR_PLUGIN_DIR)");
   }
-  const openvdb::Vec3d voxel = xf.voxelSize();
-  // Volume keys: the grid's cedar_ string metadata (cedar's own file) or none (foreign).
+  return *api;
+}
+
+}  // namespace io_detail
+
+namespace {
+
+/// The message buffer of a plugin call.
+struct PluginError {
+  std::array<char, 4096> text{};
+};
+
+/// Reads the grid that `r` holds into a CDR (the dense box: cedar's own cells, or the foreign
+/// grid's active voxels grown by one).
+Cdr<3> read_grid(const cedar_vdb_plugin_api& api, const cedar_vdb_reader* r,
+                 const VolumeReadOptions& options, const std::string& path) {
+  const std::string name = api.read_name(r);
   std::map<std::string, std::string> keys;
-  for (auto it = grid.beginMeta(); it != grid.endMeta(); ++it) {
-    if (it->first.rfind("cedar_", 0) != 0) continue;  // other metadata: the writer's business
-    if (!it->second || it->second->typeName() != "string") {
-      fail(path, "grid " + grid.getName() + ": " + it->first +
-                     ": cedar metadata must be strings, got a " +
-                     (it->second ? it->second->typeName() : std::string("null")));
-    }
-    keys[it->first.substr(6)] = it->second->str();
-  }
+  for (std::size_t i = 0; i < api.read_key_count(r); ++i)
+    keys[api.read_key(r, i)] = api.read_value(r, i);
   Volume v;
-  openvdb::Coord lo;
+  std::array<std::int32_t, 3> lo{};
   std::vector<std::int64_t> size(3);
   if (keys.count("kind")) {
     // cedar's own: the domain is cells 0 ≤ p < N (voxel index p ↔ cell p).
@@ -121,27 +86,36 @@ Cdr<3> read_grid(const openvdb::FloatGrid& grid, const VolumeReadOptions& option
       if (cells > kMaxDenseVoxels)
         fail(path, "cedar_size: more than " + std::to_string(kMaxDenseVoxels) + " cells");
     }
-    lo = openvdb::Coord(0, 0, 0);
   } else {
-    const openvdb::CoordBBox box = grid.evalActiveVoxelBoundingBox();
-    if (box.empty()) fail(path, "grid " + grid.getName() + ": no active voxels");
+    std::int32_t min[3], max[3];
+    if (api.read_active_box(r, min, max) == 0) fail(path, "grid " + name + ": no active voxels");
     // One voxel of margin: the border samples are then background (outside the band).
-    lo = box.min() - openvdb::Coord(1, 1, 1);
     std::int64_t cells = 1;
     for (int i = 0; i < 3; ++i) {
+      lo[static_cast<std::size_t>(i)] = min[i] - 1;
       size[static_cast<std::size_t>(i)] =
-          static_cast<std::int64_t>(box.max()[i]) - static_cast<std::int64_t>(box.min()[i]) + 3;
+          static_cast<std::int64_t>(max[i]) - static_cast<std::int64_t>(min[i]) + 3;
       cells *= size[static_cast<std::size_t>(i)];
       if (cells > kMaxDenseVoxels) {
-        fail(path, "grid " + grid.getName() + ": the active voxels span more than " +
+        fail(path, "grid " + name + ": the active voxels span more than " +
                        std::to_string(kMaxDenseVoxels) + " voxels");
       }
     }
   }
-  v = dense(grid, lo, size);
+  v.dimension = 3;
+  v.size = size;
+  v.type = SampleType::float32;
+  v.data.resize(static_cast<std::size_t>(v.count() * 4));
+  PluginError error;
+  if (api.read_dense(r, lo.data(), size.data(), reinterpret_cast<unsigned char*>(v.data.data()),
+                     error.text.data(), error.text.size()) != 0)
+    fail(path, error.text.data());
   v.keys = std::move(keys);
-  v.sigma = voxel[0];
-  const openvdb::Vec3d first = xf.indexToWorld(openvdb::Vec3d(lo.x(), lo.y(), lo.z()));
+  v.sigma = api.read_voxel_size(r);
+  const double index[3] = {static_cast<double>(lo[0]), static_cast<double>(lo[1]),
+                           static_cast<double>(lo[2])};
+  double first[3];
+  api.index_to_world(r, index, first);
   v.first_sample = {first[0], first[1], first[2]};
   io_detail::check_geometry(v, path, "grid bounding box", "grid voxel size", "grid transform");
   AnyImage image = io_detail::image_of(v, options, path);
@@ -174,7 +148,7 @@ void deterministic_uuid(std::vector<std::byte>& bytes) {
 }  // namespace
 
 void write_vdb(const std::string& path, const Cdr<3>& cdr, int threads) {
-  initialize();
+  const cedar_vdb_plugin_api& api = io_detail::vdb_plugin(path);
   Quant q;
   try {
     q = Quant::make(cdr.quant.gamma, cdr.quant.m, cdr.quant.bits);
@@ -194,91 +168,59 @@ void write_vdb(const std::string& path, const Cdr<3>& cdr, int threads) {
   stream.exec.threads = threads;
   keys.keys["checksum"] = io_detail::stream_samples(AnyImage(cdr), keys, stream,
                                                     [](std::span<const std::byte>, bool) {});
-  const float delta = static_cast<float>(q.delta());
+  std::vector<const char*> names, values;
+  for (const auto& [key, value] : keys.keys) {
+    names.push_back(key.c_str());
+    values.push_back(value.c_str());
+  }
+  // OpenVDB writes to a path: a temporary file next to the target, read back and written
+  // atomically (temp + fsync + rename) like every other cedar writer.
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string temp =
+      (dir / ("." + target.filename().string() + io_detail::unique_suffix() + ".vdb")).string();
+  cedar_vdb_write_args a{};
+  a.path = temp.c_str();
+  a.delta = static_cast<float>(q.delta());
+  a.gamma = q.gamma;
+  a.m = q.m;
+  a.sigma = cdr.frame.sigma;
+  const Index<3> tiles = cdr.grid.tile_counts();
+  for (int i = 0; i < 3; ++i) {
+    a.origin[i] = cdr.frame.origin[static_cast<std::size_t>(i)];
+    a.size[i] = cdr.frame.size[static_cast<std::size_t>(i)];
+    a.tiles[i] = tiles[static_cast<std::size_t>(i)];
+  }
+  a.key_count = names.size();
+  a.keys = names.data();
+  a.values = values.data();
+  a.tile_context = const_cast<Cdr<3>*>(&cdr);
+  a.tile = [](void* context, const std::int64_t t[3], std::int32_t* out, std::int32_t* fill) {
+    const Cdr<3>& image = *static_cast<const Cdr<3>*>(context);
+    const Index<3> tile{t[0], t[1], t[2]};
+    if (image.grid.tile_uniform(tile)) {
+      *fill = image.grid.tile_value(tile);
+      return 1;
+    }
+    image.grid.read_tile(tile, std::span<std::int32_t>(out, Grid<3>::kTileCells));
+    return 0;
+  };
   try {
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(delta);
-    grid->setName(kGridName);
-    grid->setGridClass(openvdb::GRID_LEVEL_SET);
-    grid->setSaveFloatAsHalf(false);
-    openvdb::math::Transform::Ptr xf =
-        openvdb::math::Transform::createLinearTransform(cdr.frame.sigma);
-    xf->postTranslate(openvdb::Vec3d(cdr.frame.origin[0] + 0.5 * cdr.frame.sigma,
-                                     cdr.frame.origin[1] + 0.5 * cdr.frame.sigma,
-                                     cdr.frame.origin[2] + 0.5 * cdr.frame.sigma));
-    grid->setTransform(xf);
-    for (const auto& [key, value] : keys.keys)
-      grid->insertMeta("cedar_" + key, openvdb::StringMetadata(value));
-    // Cell by cell: +m is the background (nothing set), −m inactive −δ, any other u active γ·u.
-    // A cedar tile is an OpenVDB leaf (8³ at multiples of 8): a uniform +m tile sets nothing, and
-    // a uniform −m tile inside the grid is an inactive −δ tile at the leaf level — what its 512
-    // inactive −δ voxels become in prune() below, so the tree is the same.
-    auto acc = grid->getAccessor();
-    const Index<3> size = cdr.frame.size;
-    const Index<3> tiles = cdr.grid.tile_counts();
-    std::array<std::int32_t, Grid<3>::kTileCells> values{};
-    const auto set = [&](const openvdb::Coord& c, std::int32_t u) {
-      if (u == q.m) return;  // the background
-      if (u == -q.m) {
-        acc.setValueOff(c, -delta);
-      } else {
-        acc.setValueOn(c, static_cast<float>(q.gamma * u));
-      }
-    };
-    Index<3> t{};
-    for (t[2] = 0; t[2] < tiles[2]; ++t[2]) {
-      for (t[1] = 0; t[1] < tiles[1]; ++t[1]) {
-        for (t[0] = 0; t[0] < tiles[0]; ++t[0]) {
-          bool whole = true;
-          for (int i = 0; i < 3; ++i) whole = whole && (t[i] + 1) * 8 <= size[i];
-          const bool uniform = cdr.grid.tile_uniform(t);
-          const std::int32_t fill = uniform ? cdr.grid.tile_value(t) : 0;
-          if (uniform && fill == q.m) continue;
-          const openvdb::Coord base(static_cast<openvdb::Int32>(t[0] * 8),
-                                    static_cast<openvdb::Int32>(t[1] * 8),
-                                    static_cast<openvdb::Int32>(t[2] * 8));
-          if (uniform && fill == -q.m && whole) {
-            grid->tree().addTile(1, base, -delta, false);
-            continue;
-          }
-          if (!uniform) cdr.grid.read_tile(t, values);
-          for (int c = 0; c < Grid<3>::kTileCells; ++c) {
-            const openvdb::Coord p = base.offsetBy(c & 7, (c >> 3) & 7, c >> 6);
-            if (p[0] >= size[0] || p[1] >= size[1] || p[2] >= size[2]) continue;
-            set(p, uniform ? fill : values[static_cast<std::size_t>(c)]);
-          }
-        }
-      }
-    }
-    grid->tree().prune();  // uniform inactive −δ leaves become tiles (values unchanged)
-    // OpenVDB writes to a path: a temporary file next to the target, read back and written
-    // atomically (temp + fsync + rename) like every other cedar writer.
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    const std::string temp =
-        (dir / ("." + target.filename().string() + io_detail::unique_suffix() + ".vdb")).string();
-    try {
-      openvdb::io::File file(temp);
-      file.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
-      file.write(openvdb::GridCPtrVec{grid});
-      file.close();
-      std::vector<std::byte> bytes = io_detail::read_whole_file(temp);
-      ::unlink(temp.c_str());
-      deterministic_uuid(bytes);
-      io_detail::write_file_atomic(path, bytes);
-    } catch (...) {
-      ::unlink(temp.c_str());
-      throw;
-    }
-  } catch (const Error&) {
+    PluginError error;
+    if (api.write_grid(&a, error.text.data(), error.text.size()) != 0)
+      fail(path, error.text.data());
+    std::vector<std::byte> bytes = io_detail::read_whole_file(temp);
+    ::unlink(temp.c_str());
+    deterministic_uuid(bytes);
+    io_detail::write_file_atomic(path, bytes);
+  } catch (...) {
+    ::unlink(temp.c_str());
     throw;
-  } catch (const std::exception& e) {
-    fail(path, std::string("cannot write: OpenVDB: ") + e.what());
   }
 }
 
 Cdr<3> read_vdb(const std::string& path, const VolumeReadOptions& options) {
-  initialize();
   {
     // Regular files only, with the usual messages ("cannot open: ...").
     std::error_code ec;
@@ -286,37 +228,17 @@ Cdr<3> read_vdb(const std::string& path, const VolumeReadOptions& options) {
     if (ec || !std::filesystem::exists(st)) fail(path, "cannot open: No such file or directory");
     if (!std::filesystem::is_regular_file(st)) fail(path, "cannot read: not a regular file");
   }
-  try {
-    openvdb::io::File file(path);
-    file.open(false);
-    openvdb::GridBase::Ptr chosen;
-    std::string names;
-    for (auto it = file.beginName(); it != file.endName(); ++it)
-      names += (names.empty() ? "" : ", ") + *it;
-    if (!options.grid.empty()) {
-      if (!file.hasGrid(options.grid))
-        fail(path, "--grid: no grid named '" + options.grid + "' (the file has: " + names + ")");
-      chosen = file.readGrid(options.grid);
-      if (!chosen->isType<openvdb::FloatGrid>())
-        fail(path,
-             "--grid " + options.grid + ": a " + chosen->valueType() + " grid, not a float grid");
-    } else {
-      const openvdb::GridPtrVecPtr grids = file.getGrids();
-      for (const openvdb::GridBase::Ptr& g : *grids) {
-        if (g->isType<openvdb::FloatGrid>()) {
-          chosen = g;
-          break;
-        }
-      }
-      if (!chosen) fail(path, "no float grid (a level set) in the file (grids: " + names + ")");
-    }
-    file.close();
-    return read_grid(*openvdb::gridPtrCast<openvdb::FloatGrid>(chosen), options, path);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    fail(path, std::string("cannot read: OpenVDB: ") + e.what());
-  }
+  const cedar_vdb_plugin_api& api = io_detail::vdb_plugin(path);
+  PluginError error;
+  cedar_vdb_reader* r =
+      api.read_open(path.c_str(), options.grid.c_str(), error.text.data(), error.text.size());
+  if (r == nullptr) fail(path, error.text.data());
+  struct Close {
+    const cedar_vdb_plugin_api& api;
+    cedar_vdb_reader* r;
+    ~Close() { api.read_close(r); }
+  } close{api, r};
+  return read_grid(api, r, options, path);
 }
 
 }  // namespace cedar

@@ -1,0 +1,110 @@
+// Finds and loads libcedar's plugins (src/io/plugin_loader.hpp).
+
+#include "io/plugin_loader.hpp"
+
+#include <dlfcn.h>
+#include <limits.h>
+#include <link.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "cedar/error.hpp"
+
+#ifndef CEDAR_PLUGIN_RELATIVE_DIR
+#error \
+    "CEDAR_PLUGIN_RELATIVE_DIR (bin → lib/cedar), CEDAR_PLUGIN_BUILD_DIR and CEDAR_PLUGIN_INSTALL_DIR come from src/CMakeLists.txt"
+#endif
+
+namespace cedar::io_detail {
+namespace {
+
+/// The file of the binary that holds this code: a shared object's path from its link map, or
+/// the program's from /proc/self/exe (the main program's link-map name is empty).
+std::string own_binary() {
+  Dl_info info{};
+  link_map* map = nullptr;
+  if (dladdr1(reinterpret_cast<void*>(&own_binary), &info, reinterpret_cast<void**>(&map),
+              RTLD_DL_LINKMAP) != 0 &&
+      map != nullptr && map->l_name != nullptr && map->l_name[0] != '\0') {
+    char resolved[PATH_MAX];
+    if (::realpath(map->l_name, resolved) != nullptr) return resolved;
+    return map->l_name;
+  }
+  char exe[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) return "";
+  exe[n] = '\0';
+  return exe;
+}
+
+struct Loaded {
+  void* handle = nullptr;
+  std::string path;
+};
+
+}  // namespace
+
+std::vector<std::string> plugin_directories() {
+  if (const char* dir = std::getenv("CEDAR_PLUGIN_DIR"); dir != nullptr && dir[0] != '\0')
+    return {dir};
+  std::vector<std::string> dirs;
+  const auto add = [&](const std::filesystem::path& d) {
+    const std::string s = d.lexically_normal().string();
+    for (const std::string& e : dirs)
+      if (e == s) return;
+    dirs.push_back(s);
+  };
+  if (const std::string self = own_binary(); !self.empty())
+    add(std::filesystem::path(self).parent_path() / CEDAR_PLUGIN_RELATIVE_DIR);
+  add(CEDAR_PLUGIN_BUILD_DIR);
+  add(CEDAR_PLUGIN_INSTALL_DIR);
+  return dirs;
+}
+
+void* plugin_symbol(const std::string& name, const char* symbol, const std::string& subject,
+                    const std::string& needs) {
+  static std::mutex mutex;
+  static std::map<std::string, Loaded> loaded;  // only successes: a fixed install is retried
+  const std::lock_guard<std::mutex> lock(mutex);
+  const std::string prefix = subject + ": " + needs + ": ";
+  auto it = loaded.find(name);
+  if (it == loaded.end()) {
+    const std::string file = "lib" + name + ".so";
+    std::string tried;
+    for (const std::string& dir : plugin_directories()) {
+      const std::string path = (std::filesystem::path(dir) / file).string();
+      std::error_code ec;
+      if (!std::filesystem::exists(path, ec)) {
+        tried += (tried.empty() ? "" : ", ") + path;
+        continue;
+      }
+      // RTLD_LOCAL: the plugin's libraries stay out of the program's symbol namespace.
+      void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (handle == nullptr) {
+        const char* why = ::dlerror();
+        throw Error(prefix + "cannot load " + path + ": " + (why ? why : "dlopen failed"));
+      }
+      it = loaded.emplace(name, Loaded{handle, path}).first;
+      break;
+    }
+    if (it == loaded.end()) {
+      throw Error(prefix + file + " not found (tried " + tried +
+                  "; set CEDAR_PLUGIN_DIR to the directory that holds it)");
+    }
+  }
+  ::dlerror();
+  void* address = ::dlsym(it->second.handle, symbol);
+  if (address == nullptr) {
+    const char* why = ::dlerror();
+    throw Error(prefix + "cannot load " + it->second.path + ": " +
+                (why ? why : std::string(symbol) + ": no such symbol"));
+  }
+  return address;
+}
+
+}  // namespace cedar::io_detail

@@ -1,0 +1,27 @@
+#pragma once
+// Plugins of libcedar (docs/decisions.md "OpenVDB as a plugin"): shared objects that libcedar
+// dlopens on first use, so that a program pays for a heavy library (libopenvdb) only when it
+// reads or writes its files. Looked for, in this order:
+//   1. $CEDAR_PLUGIN_DIR/lib<name>.so, when CEDAR_PLUGIN_DIR is set (then nowhere else);
+//   2. next to the binary that holds libcedar (the program, the Python module, a consumer's
+//      shared object; dladdr, or /proc/self/exe for a program): <its dir>/<bin → lib/cedar>,
+//      which is <prefix>/lib/cedar for an installed bin/cedar and build/<preset>/lib/cedar for the
+//      build tree's bin/cedar;
+//   3. the build tree's lib/cedar (the Python module and the tests run from there);
+//   4. the configured install prefix's lib/cedar (consumers of an installed libcedar.a).
+
+#include <string>
+#include <vector>
+
+namespace cedar::io_detail {
+
+/// The directories plugin_symbol searches, in order (the rules above).
+std::vector<std::string> plugin_directories();
+
+/// The address of `symbol` in the plugin lib<name>.so, loaded once (thread-safe). Throws
+/// cedar::Error "<subject>: <needs>: …" naming the paths tried, or the one path that failed and
+/// dlerror()'s reason.
+void* plugin_symbol(const std::string& name, const char* symbol, const std::string& subject,
+                    const std::string& needs);
+
+}  // namespace cedar::io_detail

@@ -1,0 +1,118 @@
+// libcedar's plugins (src/io/plugin_loader.hpp): where the OpenVDB plugin is looked for, and what
+// a user sees when it is missing or broken — the file, the plugin path tried and the reason
+// (dlerror), exit status 1, nothing written. The CLI is run with CEDAR_PLUGIN_DIR pointed at
+// directories made here.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "io/plugin_loader.hpp"
+#include "support/cli_runner.hpp"
+#include "support/temp_dir.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using cedar::test::CliResult;
+using cedar::test::TempDir;
+
+const std::string kBall = std::string(CEDAR_SOURCE_DIR) + "/examples/ball.json";
+
+CliResult cedar_with_plugins(const std::string& dir, const std::string& args) {
+  return cedar::test::run_cli(args, "CEDAR_PLUGIN_DIR='" + dir + "'");
+}
+
+/// The files of `dir` (the outputs and any temporary file a failed write left).
+std::vector<std::string> files_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  return names;
+}
+
+TEST(PluginLoader, OverrideIsTheOnlyDirectoryAndDefaultsStartNextToTheBinary) {
+  ASSERT_EQ(::setenv("CEDAR_PLUGIN_DIR", "/some/where", 1), 0);
+  EXPECT_EQ(cedar::io_detail::plugin_directories(), std::vector<std::string>{"/some/where"});
+  ASSERT_EQ(::unsetenv("CEDAR_PLUGIN_DIR"), 0);
+  const std::vector<std::string> dirs = cedar::io_detail::plugin_directories();
+  ASSERT_FALSE(dirs.empty());
+  // This test program holds libcedar: the first directory is its own, bin → lib/cedar applied.
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  EXPECT_EQ(dirs[0],
+            (exe.parent_path() / CEDAR_TEST_PLUGIN_RELATIVE_DIR).lexically_normal().string());
+  EXPECT_NE(std::find(dirs.begin(), dirs.end(),
+                      fs::path(CEDAR_TEST_PLUGIN_BUILD_DIR).lexically_normal().string()),
+            dirs.end());
+}
+
+TEST(PluginLoader, MissingPluginNamesFileAndPathTriedAndWritesNothing) {
+  const TempDir plugins("cedar_no_plugins"), out("cedar_plugin_out");
+  const std::string vdb = out.file("ball.vdb");
+  const CliResult r =
+      cedar_with_plugins(plugins.path.string(), "make " + kBall + " --res 4 -o " + vdb);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(r.err,
+            "cedar: error: " + vdb +
+                ": .vdb files need cedar's OpenVDB plugin: libcedar_vdb.so not found (tried " +
+                plugins.file("libcedar_vdb.so") +
+                "; set CEDAR_PLUGIN_DIR to the directory that holds it)\n");
+  EXPECT_TRUE(files_in(out.path).empty());
+  // Reading: the same message, naming the input.
+  const std::string native = out.file("ball.cedar");
+  ASSERT_EQ(cedar::test::run_cli("make " + kBall + " --res 4 -o " + vdb).status, 0);
+  const CliResult info =
+      cedar_with_plugins(plugins.path.string(), "convert " + vdb + " -o " + native);
+  EXPECT_EQ(info.status, 1);
+  EXPECT_NE(info.err.find("cedar: error: " + vdb +
+                          ": .vdb files need cedar's OpenVDB plugin: "
+                          "libcedar_vdb.so not found (tried " +
+                          plugins.file("libcedar_vdb.so")),
+            std::string::npos)
+      << info.err;
+  EXPECT_FALSE(fs::exists(native));
+}
+
+TEST(PluginLoader, BrokenPluginNamesItsPathAndDlerror) {
+  const TempDir plugins("cedar_bad_plugins"), out("cedar_plugin_out");
+  const std::string vdb = out.file("ball.vdb"), plugin = plugins.file("libcedar_vdb.so");
+  {
+    std::ofstream f(plugin);
+    f << std::string(200, 'x') << "\n";  // not an ELF file
+  }
+  CliResult r = cedar_with_plugins(plugins.path.string(), "make " + kBall + " --res 4 -o " + vdb);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(
+      r.err.rfind("cedar: error: " + vdb +
+                      ": .vdb files need cedar's OpenVDB plugin: cannot load " + plugin + ": ",
+                  0),
+      0u)
+      << r.err;
+  EXPECT_NE(r.err.find("invalid ELF header"), std::string::npos) << r.err;  // dlerror's reason
+  EXPECT_TRUE(files_in(out.path).empty());
+  // A shared object without the plugin's entry point (libz): dlsym's reason.
+  fs::copy_file(CEDAR_TEST_SOME_SHARED_OBJECT, plugin, fs::copy_options::overwrite_existing);
+  r = cedar_with_plugins(plugins.path.string(), "make " + kBall + " --res 4 -o " + vdb);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(": .vdb files need cedar's OpenVDB plugin: cannot load " + plugin + ": "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("undefined symbol: cedar_vdb_plugin"), std::string::npos) << r.err;
+  EXPECT_TRUE(files_in(out.path).empty());
+}
+
+TEST(PluginLoader, OverrideAtTheBuiltPluginGivesTheSameBytes) {
+  const TempDir out("cedar_plugin_out");
+  ASSERT_EQ(cedar::test::run_cli("make " + kBall + " --res 4 -o " + out.file("a.vdb")).status, 0);
+  const CliResult r = cedar_with_plugins(CEDAR_TEST_PLUGIN_BUILD_DIR,
+                                         "make " + kBall + " --res 4 -o " + out.file("b.vdb"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(cedar::test::slurp_file(out.file("a.vdb")), cedar::test::slurp_file(out.file("b.vdb")));
+  EXPECT_FALSE(cedar::test::slurp_file(out.file("a.vdb")).empty());
+}
+
+}  // namespace

@@ -135,12 +135,25 @@ if(CEDAR_WITH_LIB3MF)
   find_path(LIB3MF_INCLUDE_DIR Model/COM/NMR_DLLInterfaces.h PATH_SUFFIXES lib3mf)
   find_library(LIB3MF_LIBRARY NAMES 3MF lib3MF)
 endif()
+# Not linked (docs/decisions.md "OpenVDB as a plugin"): io/threemf.cpp dlopens lib3mf by its
+# soname on the first .3mf (io/plugin_loader.cpp), so that other commands do not load it.
 if(CEDAR_WITH_LIB3MF AND LIB3MF_INCLUDE_DIR AND LIB3MF_LIBRARY)
   message(STATUS "lib3mf found (${LIB3MF_LIBRARY}): .3mf meshes")
+  get_filename_component(_lib3mf_file ${LIB3MF_LIBRARY} REALPATH)
+  get_filename_component(CEDAR_LIB3MF_SONAME ${_lib3mf_file} NAME)
+  if(CMAKE_OBJDUMP)
+    execute_process(COMMAND ${CMAKE_OBJDUMP} -p ${_lib3mf_file} OUTPUT_VARIABLE _lib3mf_headers
+                    ERROR_QUIET)
+    if(_lib3mf_headers MATCHES "SONAME +([^\n ]+)")
+      set(CEDAR_LIB3MF_SONAME ${CMAKE_MATCH_1})
+    endif()
+  endif()
   target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/threemf.cpp)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/io/threemf.cpp PROPERTIES
+                              COMPILE_DEFINITIONS "CEDAR_LIB3MF_SONAME=\"${CEDAR_LIB3MF_SONAME}\"")
   target_include_directories(cedar SYSTEM PRIVATE ${LIB3MF_INCLUDE_DIR})
-  target_link_libraries(cedar PRIVATE ${LIB3MF_LIBRARY})
   target_compile_definitions(cedar PUBLIC CEDAR_HAVE_LIB3MF=1)
+  set(_cedar_plugin_loader ON)
 else()
   message(STATUS "lib3mf not found (lib3mf-dev): no .3mf meshes")
 endif()
@@ -149,19 +162,16 @@ endif()
 # them. io/vdb.cpp (in libcedar) dlopens libcedar_vdb.so (io/vdb_plugin.cpp and the accuracy
 # study's OpenVDB rows, experiments/openvdb_ball_plugin.cpp) through io/plugin_loader.cpp on the
 # first .vdb, from build/<preset>/lib/cedar in the build tree and <prefix>/lib/cedar installed.
+include(GNUInstallDirs)
+set(CEDAR_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cedar)
+set(CEDAR_PLUGIN_BUILD_DIR ${CEDAR_PLUGIN_BUILD_DIR} PARENT_SCOPE)  # tests/
+file(RELATIVE_PATH CEDAR_PLUGIN_RELATIVE_DIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/cedar)
+set(CEDAR_PLUGIN_RELATIVE_DIR ${CEDAR_PLUGIN_RELATIVE_DIR} PARENT_SCOPE)
 if(CEDAR_HAVE_OPENVDB AND CEDAR_LIBRARY_PART STREQUAL "all")
-  include(GNUInstallDirs)
-  set(CEDAR_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cedar)
-  set(CEDAR_PLUGIN_BUILD_DIR ${CEDAR_PLUGIN_BUILD_DIR} PARENT_SCOPE)
-  file(RELATIVE_PATH _cedar_plugin_relative ${CMAKE_INSTALL_FULL_BINDIR}
-       ${CMAKE_INSTALL_FULL_LIBDIR}/cedar)
-  set(CEDAR_PLUGIN_RELATIVE_DIR ${_cedar_plugin_relative} PARENT_SCOPE)  # tests/
-  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp
-                               ${CMAKE_CURRENT_SOURCE_DIR}/io/plugin_loader.cpp)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/io/plugin_loader.cpp PROPERTIES
-    COMPILE_DEFINITIONS "CEDAR_PLUGIN_RELATIVE_DIR=\"${_cedar_plugin_relative}\";CEDAR_PLUGIN_BUILD_DIR=\"${CEDAR_PLUGIN_BUILD_DIR}\";CEDAR_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/cedar\"")
-  target_link_libraries(cedar PRIVATE ${CMAKE_DL_LIBS})
+  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/vdb.cpp)
   target_compile_definitions(cedar PUBLIC CEDAR_HAVE_OPENVDB=1)
+  set(_cedar_plugin_loader ON)
   # The accuracy study's rows: without cedar_fp (OpenVDB measured as its users build it).
   add_library(cedar_vdb_ball OBJECT ${PROJECT_SOURCE_DIR}/experiments/openvdb_ball_plugin.cpp)
   target_include_directories(cedar_vdb_ball PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -176,4 +186,10 @@ if(CEDAR_HAVE_OPENVDB AND CEDAR_LIBRARY_PART STREQUAL "all")
   set_target_properties(cedar_vdb PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CEDAR_PLUGIN_BUILD_DIR}
                         INSTALL_RPATH_USE_LINK_PATH ON)
   add_dependencies(cedar cedar_vdb)  # whatever links libcedar has its plugin built
+endif()
+if(_cedar_plugin_loader)
+  target_sources(cedar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/plugin_loader.cpp)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/io/plugin_loader.cpp PROPERTIES
+    COMPILE_DEFINITIONS "CEDAR_PLUGIN_RELATIVE_DIR=\"${CEDAR_PLUGIN_RELATIVE_DIR}\";CEDAR_PLUGIN_BUILD_DIR=\"${CEDAR_PLUGIN_BUILD_DIR}\";CEDAR_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/cedar\"")
+  target_link_libraries(cedar PRIVATE ${CMAKE_DL_LIBS})
 endif()

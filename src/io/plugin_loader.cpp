@@ -66,11 +66,43 @@ std::vector<std::string> plugin_directories() {
   return dirs;
 }
 
+namespace {
+
+std::mutex loaded_mutex;
+std::map<std::string, Loaded> loaded;  // only successes: a fixed install is retried
+
+void* symbol_of(const Loaded& library, const char* symbol, const std::string& prefix) {
+  ::dlerror();
+  void* address = ::dlsym(library.handle, symbol);
+  if (address == nullptr) {
+    const char* why = ::dlerror();
+    throw Error(prefix + "cannot load " + library.path + ": " +
+                (why ? why : std::string(symbol) + ": no such symbol"));
+  }
+  return address;
+}
+
+}  // namespace
+
+void* library_symbol(const std::string& soname, const char* symbol, const std::string& subject,
+                     const std::string& needs) {
+  const std::lock_guard<std::mutex> lock(loaded_mutex);
+  const std::string prefix = subject + ": " + needs + ": ";
+  auto it = loaded.find(soname);
+  if (it == loaded.end()) {
+    void* handle = ::dlopen(soname.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle == nullptr) {
+      const char* why = ::dlerror();
+      throw Error(prefix + "cannot load " + soname + ": " + (why ? why : "dlopen failed"));
+    }
+    it = loaded.emplace(soname, Loaded{handle, soname}).first;
+  }
+  return symbol_of(it->second, symbol, prefix);
+}
+
 void* plugin_symbol(const std::string& name, const char* symbol, const std::string& subject,
                     const std::string& needs) {
-  static std::mutex mutex;
-  static std::map<std::string, Loaded> loaded;  // only successes: a fixed install is retried
-  const std::lock_guard<std::mutex> lock(mutex);
+  const std::lock_guard<std::mutex> lock(loaded_mutex);
   const std::string prefix = subject + ": " + needs + ": ";
   auto it = loaded.find(name);
   if (it == loaded.end()) {
@@ -97,14 +129,7 @@ void* plugin_symbol(const std::string& name, const char* symbol, const std::stri
                   "; set CEDAR_PLUGIN_DIR to the directory that holds it)");
     }
   }
-  ::dlerror();
-  void* address = ::dlsym(it->second.handle, symbol);
-  if (address == nullptr) {
-    const char* why = ::dlerror();
-    throw Error(prefix + "cannot load " + it->second.path + ": " +
-                (why ? why : std::string(symbol) + ": no such symbol"));
-  }
-  return address;
+  return symbol_of(it->second, symbol, prefix);
 }
 
 }  // namespace cedar::io_detail

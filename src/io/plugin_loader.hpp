@@ -9,6 +9,8 @@
 //      build tree's bin/cedar;
 //   3. the build tree's lib/cedar (the Python module and the tests run from there);
 //   4. the configured install prefix's lib/cedar (consumers of an installed libcedar.a).
+// A library whose own interface is C on plain data (lib3mf's v1 interface) is its own plugin:
+// library_symbol dlopens it by its soname, found as the system finds libraries.
 
 #include <string>
 #include <vector>
@@ -23,5 +25,10 @@ std::vector<std::string> plugin_directories();
 /// dlerror()'s reason.
 void* plugin_symbol(const std::string& name, const char* symbol, const std::string& subject,
                     const std::string& needs);
+
+/// The address of `symbol` in the shared library `soname` (dlopen's own search), loaded once.
+/// Throws cedar::Error "<subject>: <needs>: cannot load <soname>: <dlerror>".
+void* library_symbol(const std::string& soname, const char* symbol, const std::string& subject,
+                     const std::string& needs);
 
 }  // namespace cedar::io_detail

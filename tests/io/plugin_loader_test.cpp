@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cedar/error.hpp"
 #include "io/plugin_loader.hpp"
 #include "support/cli_runner.hpp"
 #include "support/temp_dir.hpp"
@@ -103,6 +104,34 @@ TEST(PluginLoader, BrokenPluginNamesItsPathAndDlerror) {
       << r.err;
   EXPECT_NE(r.err.find("undefined symbol: cedar_vdb_plugin"), std::string::npos) << r.err;
   EXPECT_TRUE(files_in(out.path).empty());
+}
+
+// library_symbol (lib3mf's loader, io/threemf.cpp): dlopen's own search by soname.
+TEST(PluginLoader, LibraryBySonameGivesItsSymbolsOrNamesTheReason) {
+  using cedar::io_detail::library_symbol;
+  EXPECT_NE(library_symbol("libz.so.1", "zlibVersion", "a.3mf", "needs"), nullptr);
+  try {
+    library_symbol("libcedar-no-such-library.so.9", "f", "a.3mf", ".3mf files need lib3mf");
+    ADD_FAILURE() << "no error";
+  } catch (const cedar::Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("a.3mf: .3mf files need lib3mf: cannot load "
+                                          "libcedar-no-such-library.so.9: ",
+                                          0),
+              0u)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
+  }
+  try {
+    library_symbol("libz.so.1", "cedar_no_such_symbol", "a.3mf", ".3mf files need lib3mf");
+    ADD_FAILURE() << "no error";
+  } catch (const cedar::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("a.3mf: .3mf files need lib3mf: cannot load libz.so.1: "),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("undefined symbol: cedar_no_such_symbol"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(PluginLoader, OverrideAtTheBuiltPluginGivesTheSameBytes) {

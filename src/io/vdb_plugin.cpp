@@ -30,6 +30,7 @@ void cedar_vdb_plugin_ball_free(cedar_vdb_ball* ball);
 
 struct cedar_vdb_reader {
   openvdb::FloatGrid::Ptr grid;
+  std::string name;  // getName() returns a copy: read_name's pointer points here
   std::vector<std::string> keys, values;  // the cedar_ metadata, prefix removed, sorted by key
 };
 
@@ -207,13 +208,14 @@ cedar_vdb_reader* read_open(const char* path, const char* grid_name, char* error
     }
     file.close();
     r->grid = openvdb::gridPtrCast<openvdb::FloatGrid>(chosen);
+    r->name = r->grid->getName();
     check_grid(*r->grid, *r);
   });
   return rc == 0 ? r.release() : nullptr;
 }
 
 const char* read_name(const cedar_vdb_reader* r) {
-  return r->grid->getName().c_str();
+  return r->name.c_str();
 }
 
 double read_voxel_size(const cedar_vdb_reader* r) {

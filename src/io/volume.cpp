@@ -1124,8 +1124,8 @@ class FileSource final : public SampleSource {
   std::uint64_t at_, end_;
 };
 
-/// inflate_exact piece by piece: the same checks and messages, at most kPiece bytes of input
-/// held at a time.
+/// A zlib or gzip stream inflated piece by piece (exact size checked), at most kPiece bytes of
+/// input held at a time.
 class InflateSource final : public SampleSource {
  public:
   static constexpr std::size_t kPiece = std::size_t{1} << 20;
@@ -1252,15 +1252,6 @@ std::unique_ptr<SampleSource> inflate_source(std::unique_ptr<SampleSource> compr
 }
 
 // ---- deflate --------------------------------------------------------------------------------
-std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::uint64_t expected,
-                                     const std::string& source, const std::string& field) {
-  InflateSource z(memory_source(compressed), compressed.size(), expected, source, field);
-  std::vector<std::byte> out;
-  z.next(static_cast<std::size_t>(expected), out);
-  z.finish();
-  return out;
-}
-
 Deflater::Deflater(bool gzip) : state_(new z_stream{}), buffer_(std::size_t{1} << 20) {
   auto* z = static_cast<z_stream*>(state_);
   // Fixed level, window and memory level: the same image gives the same bytes (with one zlib).

@@ -183,7 +183,8 @@ std::unique_ptr<SampleSource> memory_source(std::span<const std::byte> data);
 std::unique_ptr<SampleSource> file_source(const std::string& path, std::uint64_t offset,
                                           std::uint64_t size);
 /// The zlib or gzip stream of the `compressed_size` bytes of `compressed`, which must decode to
-/// exactly `expected` bytes (the messages of inflate_exact). Holds about 1 MiB of input.
+/// exactly `expected` bytes; throws "<source>: <field>: ..." on a corrupt stream or a size
+/// mismatch, never allocating more than `expected`. Holds about 1 MiB of input.
 std::unique_ptr<SampleSource> inflate_source(std::unique_ptr<SampleSource> compressed,
                                              std::uint64_t compressed_size, std::uint64_t expected,
                                              const std::string& source, const std::string& field);
@@ -222,11 +223,6 @@ void check_geometry(const Volume& volume, const std::string& source, const std::
 /// The bytes the samples of `volume` need, after check_geometry (no overflow).
 std::uint64_t data_bytes(const Volume& volume) noexcept;
 
-/// Inflates a zlib or gzip stream that must decode to exactly `expected` bytes. Throws
-/// "<source>: <field>: ..." on a corrupt stream or a size mismatch; never allocates more than
-/// `expected` bytes.
-std::vector<std::byte> inflate_exact(std::span<const std::byte> compressed, std::uint64_t expected,
-                                     const std::string& source, const std::string& field);
 /// gzip (NRRD "encoding: gzip") or zlib (MetaImage "CompressedData = True") of `raw`.
 std::vector<std::byte> deflate_bytes(std::span<const std::byte> raw, bool gzip);
 

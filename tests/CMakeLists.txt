@@ -121,6 +121,14 @@ cedar_test(volume_test SOURCES io/volume_test.cpp LIBS cedar_native_deps ZLIB::Z
 target_include_directories(volume_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CEDAR_HAVE_OPENVDB)
   cedar_test(vdb_test SOURCES io/vdb_test.cpp LIBS cedar_openvdb)
+  # The OpenVDB plugin's loader (src/io/plugin_loader.hpp): search order, missing / broken plugin.
+  cedar_test(plugin_loader_test SOURCES io/plugin_loader_test.cpp)
+  target_include_directories(plugin_loader_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(plugin_loader_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>"
+    CEDAR_TEST_PLUGIN_RELATIVE_DIR="${CEDAR_PLUGIN_RELATIVE_DIR}"
+    CEDAR_TEST_PLUGIN_BUILD_DIR="${CEDAR_PLUGIN_BUILD_DIR}"
+    CEDAR_TEST_SOME_SHARED_OBJECT="$<TARGET_FILE:ZLIB::ZLIB>")
+  add_dependencies(plugin_loader_test cedar_cli)
 endif()
 foreach(client vtk_reads_exports openvdb_reads_exports)
   add_test(NAME clients.${client}
@@ -430,6 +438,11 @@ cedar_test(mesh_to_image_test SOURCES mesh_import/mesh_to_image_test.cpp LONG LI
 # docs/mesh_import.md "Scan conversion": the new path against the hierarchical one, cell by cell.
 cedar_test(scan_convert_test SOURCES mesh_import/scan_convert_test.cpp LONG LIBS ${GMPXX_LIBRARY})
 target_include_directories(scan_convert_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The restricted BVH of a window of chunks (--stream, cedar-mpi of thickened meshes) against the
+# whole mesh's BVH, and windowed thickened conversions against the whole image.
+cedar_test(bvh_test SOURCES mesh_import/bvh_test.cpp LIBS ${GMPXX_LIBRARY})
+target_include_directories(bvh_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+cedar_release_only(bvh_test Bvh.ThickenedWindowsGiveTheWholeImagesChunks)  # 2 s; ASan: 10+ s
 # docs/mesh_import.md "Plane bound": the plain-double prefilter's bound against exact distances.
 cedar_test(point_triangle_distance_test SOURCES mesh_import/point_triangle_distance_test.cpp LIBS ${GMPXX_LIBRARY})
 target_include_directories(point_triangle_distance_test PRIVATE ${PROJECT_SOURCE_DIR}/src)

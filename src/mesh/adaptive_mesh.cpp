@@ -323,6 +323,8 @@ class Adapter {
     removed_mark_.assign(tri_.size(), 0);
     quadric_.resize(pos_.size());
     for (uint32_t v = 0; v < pos_.size(); ++v) quadric_[v] = plane_quadric(v);
+    for (const Tri& t : tri_) volume_ += det(points(t));
+    start_volume_ = volume_;
   }
 
   void run(AdaptiveStats& stats) {
@@ -419,6 +421,10 @@ class Adapter {
     }
     if (new_min < angle_floor) return false;
     if (must_raise && !(new_min > old_min + 1e-9)) return false;
+    // The enclosed volume keeps its sign: a few large triangles can each turn by less than 60°
+    // and still turn a thin part inside out, without any self-intersection (a random CSG scene,
+    // 464 plain triangles → 4, volume 0.99 → −0.053, seed 20261214).
+    if (!(keeps_volume_sign(volume_ + volume_change(p, pts)))) return false;
     // (3) self-intersections: against the others near each new triangle, then among the new.
     ++change_;
     for (const uint32_t r : p.removed) removed_mark_[r] = change_;  // replaced: not tested
@@ -473,6 +479,12 @@ class Adapter {
   /// Applies an accepted proposal: the removed triangles' slots take the added ones (extra
   /// removed slots die), in order.
   void apply(const Proposal& p) {
+    {
+      std::vector<std::array<V3, 3>> pts(p.added.size());
+      for (size_t k = 0; k < p.added.size(); ++k)
+        pts[k] = {where(p.added[k][0], p), where(p.added[k][1], p), where(p.added[k][2], p)};
+      volume_ += volume_change(p, pts);
+    }
     ++clock_;
     for (const uint32_t r : p.removed)
       for (const uint32_t v : tri_[r]) ring_stamp_[v] = clock_;
@@ -502,6 +514,24 @@ class Adapter {
       const auto [lo, hi] = box(tri_[r]);
       hash_.insert(r, lo, hi);
     }
+  }
+
+  /// 6× the signed volume under a triangle (a · (b × c)); their sum over a closed mesh is 6× the
+  /// enclosed volume.
+  static long double det(const std::array<V3, 3>& t) {
+    const V3 n = cross(t[1], t[2]);
+    return static_cast<long double>(t[0][0]) * n[0] + static_cast<long double>(t[0][1]) * n[1] +
+           static_cast<long double>(t[0][2]) * n[2];
+  }
+  long double volume_change(const Proposal& p, const std::vector<std::array<V3, 3>>& added) const {
+    long double d = 0;
+    for (const auto& t : added) d += det(t);
+    for (const uint32_t r : p.removed) d -= det(points(tri_[r]));
+    return d;
+  }
+  /// The same sign as the start's volume, and not within 10⁻⁶ of it of zero.
+  bool keeps_volume_sign(long double v) const {
+    return start_volume_ > 0 ? v > 1e-6L * start_volume_ : v < 1e-6L * start_volume_;
   }
 
   /// Whether a proposal that failed (cached in `failed` under `key`) would be the same now: no
@@ -815,6 +845,7 @@ class Adapter {
   std::vector<uint64_t> ring_stamp_, moved_stamp_;
   uint64_t clock_ = 0;
   bool outside_hit_ = false;
+  long double volume_ = 0, start_volume_ = 0;  // 6× the enclosed volume: now, at the start
   bool certificate_failed_ = false;  // the last acceptable() was refused by the certificate
   std::unordered_map<uint64_t, uint64_t> collapse_failed_, relocation_failed_;
   uint64_t ticks_ = 0;

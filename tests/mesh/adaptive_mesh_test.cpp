@@ -300,6 +300,19 @@ TEST(AdaptiveMesh, EnclosedVolumeConverges) {
   }
 }
 
+TEST(AdaptiveMesh, ThinSceneIsNotTurnedInsideOut) {
+  // Scene 30 of RandomCsgScenes under seed 20261214: a thin CSG shape whose 464 plain triangles
+  // the collapses took down to 4 of enclosed volume −0.053 (inside out, every normal within 60°
+  // of the one it replaced, no self-intersection) before changes had to keep the volume's sign.
+  const nlohmann::json scene = nlohmann::json::parse(
+      R"({"dimension":3,"domain":{"max":[16,16,16],"min":[0,0,0]},"shape":{"difference":[{"difference":[{"box":{"center":[7.009149601665115,8.184312891928533,7.783275599285441],"half":[2.5756116082163736,1.6910295898701282,1.3496634514863968]}},{"box":{"center":[7.009149601665115,8.184312891928533,7.783275599285441],"half":[2.371317329165408,1.4867353108191628,1.1453691724354313]}}]},{"difference":[{"complement":{"union":[{"ball":{"center":[8.5,8.5,7.0],"radius":1.75}},{"ball":{"center":[8.5,5.75,7.0],"radius":1.0}}]}},{"translate":{"by":[7.141264303222678,8.862053169251721,8.634414342796504],"shape":{"rotate":{"axis":[0.10136706605248962,-1.3785284439030976,-0.4627207143695405],"degrees":135.0,"shape":{"translate":{"by":[-7.141264303222678,-8.862053169251721,-8.634414342796504],"shape":{"union":[{"translate":{"by":[4.722743549184687,7.575820250195784,10.85678664483349],"shape":{"rotate":{"axis":[0.0,1.0,0.0],"degrees":60.0,"shape":{"rounded_box":{"center":[0.0,0.0,0.0],"half":[1.6921747862932048,2.0961976068504415,1.0497436316813429],"radius":0.7264897341634676}}}}}},{"capsule":{"a":[7.999179217195828,8.364208373883507,9.316876678396174],"b":[8.390411697808092,7.031880987130616,9.239453153423955],"radius":0.4362858078107877}}]}}}}}}}]}]}})");
+  const Cdr<3> cdr = cdr_of(scene, 0.5, 8);
+  AdaptiveStats stats;
+  const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
+  expect_sound(mesh, "thin scene");
+  EXPECT_LE(mesh_bound(cdr, mesh).hausdorff_bound, stats.max_error);
+}
+
 TEST(AdaptiveMesh, SameBytesForAnyThreadCount) {
   auto rng = rng_for(1402);
   const std::vector<Cdr<3>> inputs{test_ball(2, 16),

@@ -113,6 +113,11 @@ TEST(AdaptiveMesh, TestBallWithinTheBound) {
       const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
       expect_sound(mesh, what);
       EXPECT_EQ(check_mesh<3>(mesh).euler, 2);
+      // The coarse start (docs/adaptive_mesh.md) is taken on the ball from 1/σ = 4 on, so that
+      // these checks of the result cover the mesh it made too.
+      if (res >= 4) {
+        EXPECT_GT(stats.coarse_factor, 1);
+      }
       EXPECT_LT(mesh.simplices.size(), plain.simplices.size());
       const MeshBound bound = mesh_bound(cdr, mesh);
       const double sigma = 1.0 / res;
@@ -133,11 +138,11 @@ TEST(AdaptiveMesh, TestBallWithinTheBound) {
       std::printf(
           "[ info ] ball 1/sigma=%d b=%d: plain %zu, adaptive %zu triangles (%.3f); E %.4g "
           "(plain bound %.4g), bound %.4g, worst sampled distance %.4g, worst vertex %.4g, "
-          "min-angle p1 %.1f -> %.1f\n",
+          "min-angle p1 %.1f -> %.1f; coarse start k = %d\n",
           res, bits, plain.simplices.size(), mesh.simplices.size(),
           static_cast<double>(mesh.simplices.size()) / static_cast<double>(plain.simplices.size()),
           stats.max_error, stats.plain_bound, bound.hausdorff_bound, worst, worst_vertex,
-          min_angle_p1(plain), min_angle_p1(mesh));
+          min_angle_p1(plain), min_angle_p1(mesh), stats.coarse_factor);
     }
   }
 }
@@ -164,6 +169,7 @@ TEST(AdaptiveMesh, TooSmallABoundChangesNothing) {
   AdaptiveStats stats;
   const Mesh<3> mesh = adapt_mesh(cdr, plain, 1e-9, {}, &stats);
   EXPECT_EQ(stats.collapses + stats.flips + stats.relocations, 0);
+  EXPECT_EQ(stats.coarse_factor, 1) << "the coarse start's mesh cannot be certified either";
   EXPECT_TRUE(mesh.vertices == plain.vertices);
   EXPECT_TRUE(mesh.simplices == plain.simplices);
 }
@@ -208,7 +214,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
   auto rng = rng_for(1401);
   SCOPED_TRACE(seed_note());
   const std::size_t count = cases(6, 60);
-  std::size_t reduced = 0, meshed = 0;
+  std::size_t reduced = 0, meshed = 0, coarse = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const nlohmann::json scene = rasterizable_csg_scene<3>(rng);
     const double sigma = (rng() % 2) ? 0.5 : 0.25;
@@ -222,6 +228,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
     AdaptiveStats stats;
     const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
     ++meshed;
+    coarse += stats.coarse_factor > 1;
     expect_sound(mesh, what, cdr.surround > 0);
     EXPECT_EQ(check_mesh<3>(mesh).euler, check_mesh<3>(plain).euler) << "topology kept";
     EXPECT_LE(mesh.simplices.size(), plain.simplices.size());
@@ -244,6 +251,7 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
   }
   EXPECT_GT(meshed, 0u);
   EXPECT_GE(reduced * 4, meshed * 3) << "most meshes get fewer triangles";
+  std::printf("[ info ] %zu of %zu scenes began from the coarse start\n", coarse, meshed);
 }
 
 TEST(AdaptiveMesh, Examples) {
@@ -290,6 +298,19 @@ TEST(AdaptiveMesh, EnclosedVolumeConverges) {
     EXPECT_LT(e, previous) << "1/sigma " << res;
     previous = e;
   }
+}
+
+TEST(AdaptiveMesh, ThinSceneIsNotTurnedInsideOut) {
+  // Scene 30 of RandomCsgScenes under seed 20261214: a thin CSG shape whose 464 plain triangles
+  // the collapses took down to 4 of enclosed volume −0.053 (inside out, every normal within 60°
+  // of the one it replaced, no self-intersection) before changes had to keep the volume's sign.
+  const nlohmann::json scene = nlohmann::json::parse(
+      R"({"dimension":3,"domain":{"max":[16,16,16],"min":[0,0,0]},"shape":{"difference":[{"difference":[{"box":{"center":[7.009149601665115,8.184312891928533,7.783275599285441],"half":[2.5756116082163736,1.6910295898701282,1.3496634514863968]}},{"box":{"center":[7.009149601665115,8.184312891928533,7.783275599285441],"half":[2.371317329165408,1.4867353108191628,1.1453691724354313]}}]},{"difference":[{"complement":{"union":[{"ball":{"center":[8.5,8.5,7.0],"radius":1.75}},{"ball":{"center":[8.5,5.75,7.0],"radius":1.0}}]}},{"translate":{"by":[7.141264303222678,8.862053169251721,8.634414342796504],"shape":{"rotate":{"axis":[0.10136706605248962,-1.3785284439030976,-0.4627207143695405],"degrees":135.0,"shape":{"translate":{"by":[-7.141264303222678,-8.862053169251721,-8.634414342796504],"shape":{"union":[{"translate":{"by":[4.722743549184687,7.575820250195784,10.85678664483349],"shape":{"rotate":{"axis":[0.0,1.0,0.0],"degrees":60.0,"shape":{"rounded_box":{"center":[0.0,0.0,0.0],"half":[1.6921747862932048,2.0961976068504415,1.0497436316813429],"radius":0.7264897341634676}}}}}},{"capsule":{"a":[7.999179217195828,8.364208373883507,9.316876678396174],"b":[8.390411697808092,7.031880987130616,9.239453153423955],"radius":0.4362858078107877}}]}}}}}}}]}]}})");
+  const Cdr<3> cdr = cdr_of(scene, 0.5, 8);
+  AdaptiveStats stats;
+  const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
+  expect_sound(mesh, "thin scene");
+  EXPECT_LE(mesh_bound(cdr, mesh).hausdorff_bound, stats.max_error);
 }
 
 TEST(AdaptiveMesh, SameBytesForAnyThreadCount) {

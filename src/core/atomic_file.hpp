@@ -54,6 +54,12 @@ class Fd {
     fd_ = -1;
     return r == 0 ? 0 : errno;
   }
+  /// Gives the descriptor up without closing it.
+  int release() noexcept {
+    const int fd = fd_;
+    fd_ = -1;
+    return fd;
+  }
 
  private:
   int fd_;
@@ -361,17 +367,27 @@ inline void read_exact(int fd, std::byte* into, std::size_t bytes, std::uint64_t
   }
 }
 
-/// The whole content of a regular file. ("<path>: cannot open: ...", "<path>: cannot read: not
-/// a regular file"). The allocation is the file's real size, never a size the file claims.
-inline std::vector<std::byte> read_whole_file(const std::string& path) {
+/// Opens the regular file `path` for reading and sets `size` to its real size; the caller owns
+/// the descriptor. ("<path>: cannot open: ...", "<path>: cannot read: not a regular file": a
+/// FIFO or a device is refused before any read could block on it.)
+inline int open_regular_file(const std::string& path, std::uint64_t& size) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) fail_file(path, "cannot open: " + errno_text(errno));
-  const Fd file(fd);
+  Fd file(fd);
   struct stat st {};
   if (::fstat(fd, &st) != 0) fail_file(path, "cannot open: " + errno_text(errno));
   if (!S_ISREG(st.st_mode)) fail_file(path, "cannot read: not a regular file");
-  std::vector<std::byte> bytes(static_cast<std::size_t>(st.st_size));
-  read_exact(fd, bytes.data(), bytes.size(), 0, path);
+  size = static_cast<std::uint64_t>(st.st_size);
+  return file.release();
+}
+
+/// The whole content of a regular file (the errors of open_regular_file). The allocation is the
+/// file's real size, never a size the file claims.
+inline std::vector<std::byte> read_whole_file(const std::string& path) {
+  std::uint64_t size = 0;
+  const Fd file(open_regular_file(path, size));
+  std::vector<std::byte> bytes(static_cast<std::size_t>(size));
+  read_exact(file.get(), bytes.data(), bytes.size(), 0, path);
   return bytes;
 }
 

@@ -6,8 +6,6 @@
 
 #include "cedar/io/native.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 #include <xxhash.h>
 #include <zstd.h>
@@ -1872,8 +1870,8 @@ std::vector<std::byte> encode_image_v2(const ImageBase<n>& image, const Encoding
 }
 
 // ---- files (src/io/atomic_file.hpp) ---------------------------------------------------------
-using io_detail::errno_text;
 using io_detail::Fd;
+using io_detail::open_regular_file;
 using io_detail::read_exact;
 using io_detail::write_file_atomic;
 
@@ -1886,15 +1884,9 @@ struct OpenFile {
 
 OpenFile open_and_parse(const std::string& path) {
   OpenFile f;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) fail(path, "cannot open: " + errno_text(errno));
-  f.fd = std::make_unique<Fd>(fd);
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) fail(path, "cannot open: " + errno_text(errno));
-  if (!S_ISREG(st.st_mode)) fail(path, "cannot read: not a regular file");
-  f.bytes = static_cast<std::uint64_t>(st.st_size);
+  f.fd = std::make_unique<Fd>(open_regular_file(path, f.bytes));
   f.head.resize(static_cast<std::size_t>(std::min<std::uint64_t>(f.bytes, kNativeHeaderBytes)));
-  read_exact(fd, f.head.data(), f.head.size(), 0, path);
+  read_exact(f.fd->get(), f.head.data(), f.head.size(), 0, path);
   f.header = parse_header(f.head, f.bytes, path);
   return f;
 }

@@ -33,6 +33,7 @@
 #include "core/atomic_file.hpp"
 #include "core/bytes.hpp"
 #include "core/errors.hpp"
+#include "core/index.hpp"
 #include "core/parallel.hpp"
 
 namespace cedar {
@@ -182,16 +183,6 @@ bool tile_base(const Index<n>& size, const Index<n>& c, int t, Index<n>& base) n
   return inside;
 }
 
-template <int n>
-Index<n> unflatten(std::int64_t k, const Index<n>& per_axis) noexcept {
-  Index<n> c;
-  for (int i = 0; i < n; ++i) {
-    c[i] = k % per_axis[i];
-    k /= per_axis[i];
-  }
-  return c;
-}
-
 /// The grid of a volume whose samples come from `data` slab by slab (read_slab_planes): each slab
 /// is read (byte-swapped when `big`), decoded by decode(samples, first, cells, u) into the cell
 /// values u of samples [first, first + cells) (which throws for a bad sample, and is called for
@@ -249,7 +240,7 @@ Grid<n> grid_streamed(const Index<n>& size, int width, std::int32_t fill, Sample
             std::array<std::int32_t, G::kTileCells> values{};
             std::array<std::uint8_t, G::kTileCells> mask{};
             for (std::int64_t j = r.begin(); j < r.end(); ++j) {
-              Index<n> c = unflatten<n>(j, layer_axis);
+              Index<n> c = detail::unlinear<n>(j, layer_axis);
               c[n - 1] = cz;
               typename G::ChunkBuilder& builder = builders[static_cast<std::size_t>(j)];
               for (int t = ta << kLayerShift; t < (tb << kLayerShift); ++t) {
@@ -289,7 +280,7 @@ void refill_edges(Grid<n>& grid, std::int32_t fill) {
                       std::array<std::int32_t, G::kTileCells> values{};
                       std::array<std::uint8_t, G::kTileCells> mask{};
                       for (std::int64_t kc = r.begin(); kc < r.end(); ++kc) {
-                        const Index<n> c = unflatten<n>(kc, per_axis);
+                        const Index<n> c = detail::unlinear<n>(kc, per_axis);
                         bool edge = false;
                         for (int i = 0; i < n; ++i)
                           edge = edge || (c[i] + 1) * G::kChunkSide > size[i];
@@ -1106,9 +1097,8 @@ class FileSource final : public SampleSource {
  public:
   FileSource(const std::string& path, std::uint64_t offset, std::uint64_t size)
       : path_(path), at_(offset), end_(offset + size) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) fail_file(path, "cannot open: " + errno_text(errno));
-    fd_.emplace(fd);
+    std::uint64_t bytes = 0;
+    fd_.emplace(open_regular_file(path, bytes));
   }
   std::span<const std::byte> next(std::size_t bytes, std::vector<std::byte>& buffer) override {
     if (bytes > end_ - at_) throw Error("internal: read past the end of " + path_);
@@ -1223,15 +1213,9 @@ class InflateSource final : public SampleSource {
 
 std::vector<std::byte> read_file_head(const std::string& path, std::size_t max_bytes,
                                       std::uint64_t& size) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) fail_file(path, "cannot open: " + errno_text(errno));
-  const Fd file(fd);
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) fail_file(path, "cannot open: " + errno_text(errno));
-  if (!S_ISREG(st.st_mode)) fail_file(path, "cannot read: not a regular file");
-  size = static_cast<std::uint64_t>(st.st_size);
+  const Fd file(open_regular_file(path, size));
   std::vector<std::byte> head(static_cast<std::size_t>(std::min<std::uint64_t>(size, max_bytes)));
-  read_exact(fd, head.data(), head.size(), 0, path);
+  read_exact(file.get(), head.data(), head.size(), 0, path);
   return head;
 }
 

@@ -301,19 +301,34 @@ TEST(Volume, WritersGiveTheSameBytesForAnyThreadsAndSlabs) {
   fs::remove_all(dir);
 }
 
+/// A CDR of `size` cells, all at the surround m = 127 (int8 samples), its NRRD export and the
+/// offset of the export's samples, for tests that plant bad samples.
+struct Int8Export {
+  Cdr<3> image;
+  std::vector<std::byte> nrrd;
+  std::size_t data = 0;
+};
+
+Int8Export int8_export(const Index<3>& size) {
+  Int8Export ex;
+  ex.image.frame = Frame<3>::make(0.5, Vec<3>{0, 0, 0}, size);
+  ex.image.quant = Quant::make(0.5 / 127, 127, 8);
+  ex.image.surround = 127;
+  ex.image.grid = Grid<3>(size, Grid<3>::width_for(127), 127);
+  ex.nrrd = encode_nrrd(AnyImage(ex.image));
+  const std::string text(reinterpret_cast<const char*>(ex.nrrd.data()), ex.nrrd.size());
+  ex.data = text.find("\n\n") + 2;
+  EXPECT_EQ(ex.nrrd.size() - ex.data, static_cast<std::size_t>(size[0] * size[1] * size[2]));
+  return ex;
+}
+
 TEST(Volume, ImportNamesTheFirstBadSampleForAnyThreads) {
   // A CDR export (int8 samples) with two out-of-range samples in different parallel blocks:
   // the message names the first, on 1, 2 and 3 threads.
-  Cdr<3> im;
-  const Index<3> size{200, 200, 5};
-  im.frame = Frame<3>::make(0.5, Vec<3>{0, 0, 0}, size);
-  im.quant = Quant::make(0.5 / 127, 127, 8);
-  im.surround = 127;
-  im.grid = Grid<3>(size, Grid<3>::width_for(127), 127);
-  const std::vector<std::byte> good = encode_nrrd(AnyImage(im));
-  const std::string text(reinterpret_cast<const char*>(good.data()), good.size());
-  const std::size_t data = text.find("\n\n") + 2;
-  ASSERT_EQ(good.size() - data, std::size_t{200 * 200 * 5});
+  const Int8Export ex = int8_export({200, 200, 5});
+  const Cdr<3>& im = ex.image;
+  const std::vector<std::byte>& good = ex.nrrd;
+  const std::size_t data = ex.data;
   std::vector<std::byte> bad = good;
   bad[data + 150000] = std::byte{0x80};  // -128
   bad[data + 70001] = std::byte{0x80};
@@ -488,16 +503,9 @@ TEST(Volume, ForeignSurroundLearntAtTheEndGivesTheDirectBuild) {
 // The first bad sample is named when the bad ones lie in different slabs, in one slab, and in
 // different parallel blocks of one slab, on 1, 2 and 3 threads.
 TEST(Volume, StreamedImportNamesTheFirstBadSample) {
-  Cdr<3> im;
-  const Index<3> size{100, 50, 40};
-  im.frame = Frame<3>::make(0.5, Vec<3>{0, 0, 0}, size);
-  im.quant = Quant::make(0.5 / 127, 127, 8);
-  im.surround = 127;
-  im.grid = Grid<3>(size, Grid<3>::width_for(127), 127);
-  const std::vector<std::byte> good = encode_nrrd(AnyImage(im));
-  const std::string text(reinterpret_cast<const char*>(good.data()), good.size());
-  const std::size_t data = text.find("\n\n") + 2;
-  ASSERT_EQ(good.size() - data, std::size_t{100 * 50 * 40});
+  const Int8Export ex = int8_export({100, 50, 40});
+  const std::vector<std::byte>& good = ex.nrrd;
+  const std::size_t data = ex.data;
   // Slabs of 8 planes (40000 cells) with 1 slab cell; the default slab holds the volume.
   const std::vector<std::pair<std::size_t, std::size_t>> pairs = {
       {170001, 30002}, {30002, 170001}, {30002, 39999}, {100, 5}};

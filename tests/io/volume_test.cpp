@@ -544,8 +544,10 @@ TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
   fs::create_directories(dir);
   const auto write = [&](const std::string& name, const std::string& header,
                          std::span<const std::byte> body) {
-    std::vector<std::byte> bytes(header.size());
-    std::memcpy(bytes.data(), header.data(), header.size());
+    // (Not memcpy: the empty header of a data file would pass it the null data() of an empty
+    // vector, which UBSan rejects.)
+    const auto* h = reinterpret_cast<const std::byte*>(header.data());
+    std::vector<std::byte> bytes(h, h + header.size());
     bytes.insert(bytes.end(), body.begin(), body.end());
     write_file((dir / name).string(), bytes);
     return (dir / name).string();

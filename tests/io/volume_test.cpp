@@ -560,18 +560,21 @@ TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
     }
     return std::string("accepted");
   };
+  // A read of `path` (read_nrrd or read_metaimage) fails with a message that holds `want`.
+  const auto expect_error = [&](bool meta, const std::string& path, const std::string& want) {
+    const std::string got = error_of([&] { return meta ? read_metaimage(path) : read_nrrd(path); });
+    EXPECT_NE(got.find(want), std::string::npos) << got;
+  };
   const std::string nrrd = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8000 8000 8000\n";
   const std::vector<std::byte> ten(10, std::byte{1});
   std::string p = write("raw.nrrd", nrrd + "encoding: raw\n\n", ten);
-  EXPECT_NE(error_of([&] { return read_nrrd(p); })
-                .find("raw.nrrd: sizes: the header declares 512000000000 bytes of data, the "
-                      "file holds 10"),
-            std::string::npos);
+  expect_error(false, p,
+               "raw.nrrd: sizes: the header declares 512000000000 bytes of data, the "
+               "file holds 10");
   p = write("gz.nrrd", nrrd + "encoding: gzip\n\n", ten);
-  EXPECT_NE(error_of([&] { return read_nrrd(p); })
-                .find("gz.nrrd: sizes: the header declares 512000000000 bytes of data, more "
-                      "than 10 bytes of gzip can hold"),
-            std::string::npos);
+  expect_error(false, p,
+               "gz.nrrd: sizes: the header declares 512000000000 bytes of data, more "
+               "than 10 bytes of gzip can hold");
   // A gzip stream of 1 MB of random bytes: claimed as 3 MB it decodes to too little, as 0.5 MB
   // to too much, cut in half it ends early; with a byte after it, that byte is named.
   std::mt19937_64 rng = rng_for(14);
@@ -580,34 +583,23 @@ TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
   std::vector<std::byte> z = io_detail::deflate_bytes(zeros, true);
   const std::string mb3 = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100 100 300\n";
   p = write("short.nrrd", mb3 + "encoding: gzip\n\n", z);
-  EXPECT_NE(error_of([&] { return read_nrrd(p); })
-                .find("short.nrrd: encoding: the compressed data decode to 1000000 bytes, the "
-                      "header declares 3000000"),
-            std::string::npos)
-      << error_of([&] { return read_nrrd(p); });
+  expect_error(false, p,
+               "short.nrrd: encoding: the compressed data decode to 1000000 bytes, the "
+               "header declares 3000000");
   const std::string mb1 = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100 100 100\n";
   const std::span<const std::byte> half(z.data(), z.size() / 2);
   p = write("cut.nrrd", mb1 + "encoding: gzip\n\n", half);
-  EXPECT_NE(error_of([&] {
-              return read_nrrd(p);
-            }).find("cut.nrrd: encoding: the compressed data end early ("),
-            std::string::npos)
-      << error_of([&] { return read_nrrd(p); });
+  expect_error(false, p, "cut.nrrd: encoding: the compressed data end early (");
   const std::string kb500 = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100 100 50\n";
   p = write("long.nrrd", kb500 + "encoding: gzip\n\n", z);
-  EXPECT_NE(error_of([&] { return read_nrrd(p); })
-                .find("long.nrrd: encoding: the compressed data decode to more than the 500000 "
-                      "bytes the header declares"),
-            std::string::npos)
-      << error_of([&] { return read_nrrd(p); });
+  expect_error(false, p,
+               "long.nrrd: encoding: the compressed data decode to more than the 500000 "
+               "bytes the header declares");
   std::vector<std::byte> trailing = z;
   trailing.push_back(std::byte{7});
   p = write("trailing.nrrd", mb1 + "encoding: gzip\n\n", trailing);
-  EXPECT_NE(error_of([&] {
-              return read_nrrd(p);
-            }).find("trailing.nrrd: encoding: 1 bytes follow the end of the compressed stream"),
-            std::string::npos)
-      << error_of([&] { return read_nrrd(p); });
+  expect_error(false, p,
+               "trailing.nrrd: encoding: 1 bytes follow the end of the compressed stream");
   p = write("ok.nrrd", mb1 + "encoding: gzip\n\n", z);
   EXPECT_EQ(error_of([&] { return read_nrrd(p); }), "accepted");
   // MetaImage: the same from the header's file and from a data file.
@@ -615,28 +607,21 @@ TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
       "ObjectType = Image\nNDims = 3\nDimSize = 8000 8000 8000\n"
       "ElementType = MET_UCHAR\nElementSpacing = 1 1 1\n";
   p = write("raw.mha", mha + "ElementDataFile = LOCAL\n", ten);
-  EXPECT_NE(error_of([&] { return read_metaimage(p); })
-                .find("raw.mha: DimSize: the header declares 512000000000 bytes of data, the "
-                      "file holds 10"),
-            std::string::npos);
+  expect_error(true, p,
+               "raw.mha: DimSize: the header declares 512000000000 bytes of data, the "
+               "file holds 10");
   (void)write("d.raw", "", ten);
   p = write("d.mhd", mha + "ElementDataFile = d.raw\n", {});
-  EXPECT_NE(error_of([&] { return read_metaimage(p); })
-                .find("d.mhd: DimSize: the header declares 512000000000 bytes of data, " +
-                      (dir / "d.raw").string() + " holds 10"),
-            std::string::npos)
-      << error_of([&] { return read_metaimage(p); });
+  expect_error(true, p,
+               "d.mhd: DimSize: the header declares 512000000000 bytes of data, " +
+                   (dir / "d.raw").string() + " holds 10");
   const std::string mha3 =
       "ObjectType = Image\nNDims = 3\nDimSize = 100 100 300\n"
       "ElementType = MET_UCHAR\nElementSpacing = 1 1 1\nCompressedData = True\n";
   std::vector<std::byte> zl = io_detail::deflate_bytes(zeros, false);
   const std::span<const std::byte> zl_half(zl.data(), zl.size() / 2);
   p = write("cut.mha", mha3 + "ElementDataFile = LOCAL\n", zl_half);
-  EXPECT_NE(error_of([&] {
-              return read_metaimage(p);
-            }).find("cut.mha: CompressedData: the compressed data end early ("),
-            std::string::npos)
-      << error_of([&] { return read_metaimage(p); });
+  expect_error(true, p, "cut.mha: CompressedData: the compressed data end early (");
   fs::remove_all(dir);
 }
 

@@ -8,7 +8,6 @@
 // plane, a few cells and the default size.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <xxhash.h>
 #include <zlib.h>
 
@@ -24,6 +23,7 @@
 #include "cedar/io/native.hpp"
 #include "cedar/io/nrrd.hpp"
 #include "io/volume.hpp"
+#include "support/temp_dir.hpp"
 #include "support/test_support.hpp"
 
 namespace cedar::test {
@@ -248,12 +248,19 @@ std::vector<std::byte> file_bytes(const std::filesystem::path& p) {
   return read_file(p.string());
 }
 
+/// `image` written as dir/a.nrrd, dir/a.mha and dir/a.mhd (with its a.raw or a.zraw).
+void write_volumes(const std::filesystem::path& dir, const AnyImage& image,
+                   const ImageWriteOptions& w) {
+  write_nrrd((dir / "a.nrrd").string(), image, w);
+  write_metaimage((dir / "a.mha").string(), image, w);
+  write_metaimage((dir / "a.mhd").string(), image, w);
+}
+
 TEST(Volume, WritersGiveTheSameBytesForAnyThreadsAndSlabs) {
   namespace fs = std::filesystem;
   std::mt19937_64 rng = rng_for(11);
-  const fs::path dir =
-      fs::temp_directory_path() / ("cedar_volume_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const TempDir tmp("cedar_volume");
+  const fs::path& dir = tmp.path;
   const std::vector<AnyImage> images = {AnyImage(random_image<Cdr<3>>(rng, 127)),
                                         AnyImage(random_image<Tir<2>>(rng, 1)),
                                         AnyImage(random_image<Cdr<3>>(rng, 32767))};
@@ -272,9 +279,7 @@ TEST(Volume, WritersGiveTheSameBytesForAnyThreadsAndSlabs) {
             w.threads = threads;
             w.compress = gzip;
             w.values = values;
-            write_nrrd((dir / "a.nrrd").string(), images[k], w);
-            write_metaimage((dir / "a.mha").string(), images[k], w);
-            write_metaimage((dir / "a.mhd").string(), images[k], w);
+            write_volumes(dir, images[k], w);
             std::vector<std::vector<std::byte>> got = {
                 file_bytes(dir / "a.nrrd"), file_bytes(dir / "a.mha"), file_bytes(dir / "a.mhd"),
                 file_bytes(dir / (gzip ? "a.zraw" : "a.raw"))};
@@ -298,7 +303,6 @@ TEST(Volume, WritersGiveTheSameBytesForAnyThreadsAndSlabs) {
       }
     }
   }
-  fs::remove_all(dir);
 }
 
 /// A CDR of `size` cells, all at the surround m = 127 (int8 samples), its NRRD export and the
@@ -370,9 +374,8 @@ std::vector<std::byte> native_bytes(const AnyImage& image) {
 TEST(Volume, ReadersGiveTheSameImageForAnySlabAndThreads) {
   namespace fs = std::filesystem;
   std::mt19937_64 rng = rng_for(12);
-  const fs::path dir =
-      fs::temp_directory_path() / ("cedar_volume_read_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const TempDir tmp("cedar_volume");
+  const fs::path& dir = tmp.path;
   const std::vector<AnyImage> images = {
       AnyImage(random_image<Cdr<3>>(rng, 127)), AnyImage(random_image<Tir<2>>(rng, 1)),
       AnyImage(random_image<Bir<1>>(rng, 1)), AnyImage(random_image<Cdr<4>>(rng, 32767)),
@@ -381,9 +384,7 @@ TEST(Volume, ReadersGiveTheSameImageForAnySlabAndThreads) {
     for (const bool gzip : {false, true}) {
       ImageWriteOptions w;
       w.compress = gzip;
-      write_nrrd((dir / "a.nrrd").string(), images[k], w);
-      write_metaimage((dir / "a.mha").string(), images[k], w);
-      write_metaimage((dir / "a.mhd").string(), images[k], w);
+      write_volumes(dir, images[k], w);
       const std::vector<std::byte> nrrd = file_bytes(dir / "a.nrrd");
       std::vector<std::byte> reference;
       {
@@ -413,7 +414,6 @@ TEST(Volume, ReadersGiveTheSameImageForAnySlabAndThreads) {
       fs::remove(dir / (gzip ? "a.zraw" : "a.raw"));
     }
   }
-  fs::remove_all(dir);
 }
 
 /// A foreign NRRD (no cedar keys) of uint8 samples, axis 0 fastest.
@@ -539,9 +539,8 @@ TEST(Volume, StreamedImportNamesTheFirstBadSample) {
 // whose bytes are never read whole.
 TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
   namespace fs = std::filesystem;
-  const fs::path dir =
-      fs::temp_directory_path() / ("cedar_volume_hostile_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const TempDir tmp("cedar_volume");
+  const fs::path& dir = tmp.path;
   const auto write = [&](const std::string& name, const std::string& header,
                          std::span<const std::byte> body) {
     // (Not memcpy: the empty header of a data file would pass it the null data() of an empty
@@ -622,7 +621,6 @@ TEST(Volume, ShortAndLongBodiesAreRefusedFromTheFile) {
   const std::span<const std::byte> zl_half(zl.data(), zl.size() / 2);
   p = write("cut.mha", mha3 + "ElementDataFile = LOCAL\n", zl_half);
   expect_error(true, p, "cut.mha: CompressedData: the compressed data end early (");
-  fs::remove_all(dir);
 }
 
 }  // namespace

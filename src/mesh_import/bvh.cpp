@@ -190,29 +190,13 @@ void Bvh::order_into(std::uint32_t first, std::uint32_t count, int depth,
 
 void Bvh::build_in_order(std::uint32_t slot, std::uint32_t first, std::uint32_t count) {
   Node node;
-  node.lo = boxes_[order_[first]][0];
-  node.hi = boxes_[order_[first]][1];
-  for (std::uint32_t k = first + 1; k < first + count; ++k) {
-    const auto& box = boxes_[order_[k]];
-    for (int i = 0; i < 3; ++i) {
-      node.lo[i] = std::min(node.lo[i], box[0][i]);
-      node.hi[i] = std::max(node.hi[i], box[1][i]);
-    }
-  }
-  if (count <= kLeafTriangles) {  // halving: depth ≤ log2(2^32 / 4) = 30
-    node.first = first;
-    node.count = count;
-    nodes_[slot] = node;
-    return;
-  }
+  (void)split_axis(first, count, &node);  // the box only
+  // Halving: depth ≤ log2(2^32 / 4) = 30.
+  const std::uint32_t child = store_node(slot, node, first, count, count <= kLeafTriangles);
+  if (child == 0) return;
   const std::uint32_t half = count / 2;
-  node.count = 0;
-  node.first = static_cast<std::uint32_t>(nodes_.size());
-  nodes_[slot] = node;
-  nodes_.emplace_back();
-  nodes_.emplace_back();
-  build_in_order(node.first, first, half);
-  build_in_order(node.first + 1, first + half, count - half);
+  build_in_order(child, first, half);
+  build_in_order(child + 1, first + half, count - half);
 }
 
 // The longest axis of the box of triangles [first, first + count) (the node's box in `box`).
@@ -253,27 +237,35 @@ void Bvh::split(std::uint32_t first, std::uint32_t count, int axis) {
   std::nth_element(begin, begin + half, begin + count, before);
 }
 
+std::uint32_t Bvh::store_node(std::uint32_t slot, Node node, std::uint32_t first,
+                              std::uint32_t count, bool leaf) {
+  if (leaf) {
+    node.first = first;
+    node.count = count;
+    nodes_[slot] = node;
+    return 0;
+  }
+  node.count = 0;
+  node.first = static_cast<std::uint32_t>(nodes_.size());
+  nodes_[slot] = node;
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  return node.first;
+}
+
 // Fills node `slot` for triangles [first, first + count).
 void Bvh::build_into(std::uint32_t slot, std::uint32_t first, std::uint32_t count, int depth) {
   Node node;
   const int axis = split_axis(first, count, &node);
   // visit() keeps at most one pending sibling per level: the depth is capped well below its
   // stack (median splits halve the count, so no real mesh comes near the cap).
-  if (count <= kLeafTriangles || depth >= 100) {
-    node.first = first;
-    node.count = count;
-    nodes_[slot] = node;
-    return;
-  }
-  split(first, count, axis);
+  const bool leaf = count <= kLeafTriangles || depth >= 100;
+  if (!leaf) split(first, count, axis);
+  const std::uint32_t child = store_node(slot, node, first, count, leaf);
+  if (child == 0) return;
   const std::uint32_t half = count / 2;
-  node.count = 0;
-  node.first = static_cast<std::uint32_t>(nodes_.size());
-  nodes_[slot] = node;
-  nodes_.emplace_back();
-  nodes_.emplace_back();
-  build_into(node.first, first, half, depth + 1);
-  build_into(node.first + 1, first + half, count - half, depth + 1);
+  build_into(child, first, half, depth + 1);
+  build_into(child + 1, first + half, count - half, depth + 1);
 }
 
 }  // namespace cedar::mesh_import

@@ -121,6 +121,10 @@ class Bvh {
   void order_into(std::uint32_t first, std::uint32_t count, int depth,
                   const std::vector<char>& kept);
   int split_axis(std::uint32_t first, std::uint32_t count, Node* box = nullptr) const;
+  /// Stores `node` (its box set) at `slot`: as the leaf of triangles [first, first + count), or
+  /// as the parent of two new slots, the first of which it returns (0 for a leaf).
+  std::uint32_t store_node(std::uint32_t slot, Node node, std::uint32_t first, std::uint32_t count,
+                           bool leaf);
   void split(std::uint32_t first, std::uint32_t count, int axis);
   void make_boxes(const Mesh<3>& mesh);
   void make_triangles(const Mesh<3>& mesh, Enclosures which);

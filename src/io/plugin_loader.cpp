@@ -82,6 +82,17 @@ void* symbol_of(const Loaded& library, const char* symbol, const std::string& pr
   return address;
 }
 
+// dlopen of `file` (a path or a soname), or "<prefix>cannot load <file>: <dlerror>". RTLD_LOCAL:
+// the library's own dependencies stay out of the program's symbol namespace.
+Loaded open_library(const std::string& file, const std::string& prefix) {
+  void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* why = ::dlerror();
+    throw Error(prefix + "cannot load " + file + ": " + (why ? why : "dlopen failed"));
+  }
+  return Loaded{handle, file};
+}
+
 }  // namespace
 
 void* library_symbol(const std::string& soname, const char* symbol, const std::string& subject,
@@ -90,12 +101,7 @@ void* library_symbol(const std::string& soname, const char* symbol, const std::s
   const std::string prefix = subject + ": " + needs + ": ";
   auto it = loaded.find(soname);
   if (it == loaded.end()) {
-    void* handle = ::dlopen(soname.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (handle == nullptr) {
-      const char* why = ::dlerror();
-      throw Error(prefix + "cannot load " + soname + ": " + (why ? why : "dlopen failed"));
-    }
-    it = loaded.emplace(soname, Loaded{handle, soname}).first;
+    it = loaded.emplace(soname, open_library(soname, prefix)).first;
   }
   return symbol_of(it->second, symbol, prefix);
 }
@@ -115,13 +121,7 @@ void* plugin_symbol(const std::string& name, const char* symbol, const std::stri
         tried += (tried.empty() ? "" : ", ") + path;
         continue;
       }
-      // RTLD_LOCAL: the plugin's libraries stay out of the program's symbol namespace.
-      void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-      if (handle == nullptr) {
-        const char* why = ::dlerror();
-        throw Error(prefix + "cannot load " + path + ": " + (why ? why : "dlopen failed"));
-      }
-      it = loaded.emplace(name, Loaded{handle, path}).first;
+      it = loaded.emplace(name, open_library(path, prefix)).first;
       break;
     }
     if (it == loaded.end()) {

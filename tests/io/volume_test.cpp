@@ -326,6 +326,19 @@ Int8Export int8_export(const Index<3>& size) {
   return ex;
 }
 
+/// decode_nrrd of `bytes` (named x.nrrd) on `threads` threads fails with a message holding `want`.
+void expect_decode_error(const std::vector<std::byte>& bytes, int threads,
+                         const std::string& want) {
+  ImageReadOptions r;
+  r.threads = threads;
+  try {
+    (void)decode_nrrd(bytes, "x.nrrd", r);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+  }
+}
+
 TEST(Volume, ImportNamesTheFirstBadSampleForAnyThreads) {
   // A CDR export (int8 samples) with two out-of-range samples in different parallel blocks:
   // the message names the first, on 1, 2 and 3 threads.
@@ -337,17 +350,9 @@ TEST(Volume, ImportNamesTheFirstBadSampleForAnyThreads) {
   bad[data + 150000] = std::byte{0x80};  // -128
   bad[data + 70001] = std::byte{0x80};
   for (const int threads : {1, 2, 3}) {
+    expect_decode_error(bad, threads, "x.nrrd: sample 70001 (cell (1, 150, 1)): -128 is outside");
     ImageReadOptions r;
     r.threads = threads;
-    try {
-      (void)decode_nrrd(bad, "x.nrrd", r);
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      EXPECT_NE(
-          std::string(e.what()).find("x.nrrd: sample 70001 (cell (1, 150, 1)): -128 is outside"),
-          std::string::npos)
-          << e.what();
-    }
     EXPECT_TRUE(decode_nrrd(good, "x.nrrd", r) == AnyImage(im));
   }
 }
@@ -520,14 +525,7 @@ TEST(Volume, StreamedImportNamesTheFirstBadSample) {
     for (const std::int64_t slab : {std::int64_t{1}, std::int64_t{0}}) {
       for (const int threads : {1, 2, 3}) {
         const ReadSlabCells slabs(slab);
-        ImageReadOptions r;
-        r.threads = threads;
-        try {
-          (void)decode_nrrd(bad, "x.nrrd", r);
-          ADD_FAILURE() << "accepted";
-        } catch (const Error& e) {
-          EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
-        }
+        expect_decode_error(bad, threads, want);
       }
     }
   }

@@ -682,6 +682,7 @@ TEST(Cli, MeshNoCheckWritesTheSameFileAndSkipsTheChecks) {
 
 #include <variant>
 
+#include "cedar/adaptive_mesh.hpp"
 #include "cedar/image.hpp"
 #include "cedar/io/image_io.hpp"
 #include "cedar/mesh_bound.hpp"
@@ -747,6 +748,40 @@ TEST(Cli, MeshCertifyReportsTheBound) {
   EXPECT_EQ(cedar("mesh " + disk + " -o " + svg + " --certify").status, 1);
   EXPECT_FALSE(std::filesystem::exists(svg));
   for (const auto& f : {image, out, tir, disk}) std::filesystem::remove(f);
+}
+
+// Issue 14 (docs/adaptive_mesh.md "The coarse start"): --adaptive --json reports the coarse
+// start's factor k as `coarse_start` — the library's AdaptiveStats::coarse_factor for the same
+// image (the test ball at 1/σ = 4 starts from a coarser lattice, k > 1), and 1 where no coarse
+// mesh can be certified (a --max-error far below the plain mesh's bound) — and in the text's
+// `adaptive` line.
+TEST(Cli, MeshAdaptiveReportsTheCoarseStart) {
+  const std::string ball = kExamples + "ball.json";
+  const std::string image = temp_path("mesh-coarse.cedar"), out = temp_path("mesh-coarse.stl");
+  ASSERT_EQ(cedar("make " + ball + " --res 4 -o " + image).status, 0);
+  const Result r = cedar("mesh " + image + " -o " + out + " --adaptive --json --threads 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const cedar::AnyImage any = cedar::read_image(image);
+  const auto& cdr = std::get<cedar::Cdr<3>>(any);
+  cedar::AdaptiveStats stats;
+  const cedar::Mesh<3> mesh = cedar::adaptive_mesh(cdr, {.adaptive = true}, &stats);
+  EXPECT_EQ(j.at("coarse_start").get<int>(), stats.coarse_factor);
+  EXPECT_GT(stats.coarse_factor, 1) << "the test ball at 1/sigma = 4 starts coarse";
+  EXPECT_EQ(j.at("simplices").get<std::int64_t>(),
+            static_cast<std::int64_t>(mesh.simplices.size()));
+  const std::string small = temp_path("mesh-coarse-small.cedar");
+  ASSERT_EQ(cedar("make " + ball + " --res 2 -o " + small).status, 0);
+  const Result tight =
+      cedar("mesh " + small + " -o " + out + " --adaptive --max-error 1e-6 --json");
+  ASSERT_EQ(tight.status, 0) << tight.err;
+  EXPECT_EQ(nlohmann::json::parse(tight.out).at("coarse_start").get<int>(), 1);
+  const Result text = cedar("mesh " + image + " -o " + out + " --adaptive");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("(coarse start " + std::to_string(stats.coarse_factor) + ")"),
+            std::string::npos)
+      << text.out;
+  for (const auto& f : {image, small, out}) std::filesystem::remove(f);
 }
 
 }  // namespace

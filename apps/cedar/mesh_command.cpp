@@ -288,16 +288,19 @@ void run(const MeshArgs& a, const Image& image, PhaseClock& clock) {
               << format_number(adapted.max_error)
               << " where the plain mesh's own triangles already did (they were kept)\n";
   }
-  // --adaptive adds the E kept and the plain mesh's size to the certificate's keys.
+  // --adaptive adds the E kept, the plain mesh's size and the coarse start's factor k (1: the
+  // collapses began from the plain mesh) to the certificate's keys.
   const auto add_adaptive = [&](nlohmann::json& j) {
     if (!a.adaptive) return;
     j["max_error"] = adapted.max_error;
     j["plain_triangles"] = adapted.plain_triangles;
+    j["coarse_start"] = adapted.coarse_factor;
   };
   const auto print_adaptive = [&](std::ostream& o) {
     if (!a.adaptive) return;
     o << "adaptive    " << adapted.plain_triangles << " -> " << mesh.simplices.size()
-      << " triangles within max-error " << format_number(adapted.max_error) << "\n";
+      << " triangles within max-error " << format_number(adapted.max_error) << " (coarse start "
+      << adapted.coarse_factor << ")\n";
   };
   if (a.no_check) {
     const auto nv = static_cast<std::int64_t>(mesh.vertices.size());

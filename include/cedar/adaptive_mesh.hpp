@@ -29,6 +29,9 @@ struct AdaptiveStats {
   /// and certified mesh the collapses began from (1: the plain mesh), and its triangle count.
   int coarse_factor = 1;
   std::int64_t coarse_triangles = 0;
+  /// The edges the coarse start's repair split (where its lattice cut across sharp features)
+  /// before it was accepted; 0 when it needed none or the plain mesh is the start.
+  std::int64_t coarse_splits = 0;
 };
 
 /// The default E for a plain mesh of certified bound `plain_bound`: max(1.5 · plain_bound, σ/4).

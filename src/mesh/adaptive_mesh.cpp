@@ -19,6 +19,7 @@
 //   new triangle certainly within E′ = (E − γ/16)/(1 + 1/16) ≤ E (decision_target).
 // * Start. Where it passes, the collapses begin from the coarse start (coarse_start below): the
 //   plain mesh of a k = 8, 4 or 2 times coarser estimate image, its vertices on the plain mesh,
+//   the triangles the certificate refuses (chords across sharp features) split until none is,
 //   accepted only if check_mesh finds it closed, manifold, oriented and free of
 //   self-intersections, its Euler characteristic is the plain mesh's and every triangle passes
 //   (4) — what a plain mesh and certified changes would give. Else the plain mesh.
@@ -54,6 +55,7 @@
 #include "cedar/mesh_extract.hpp"
 #include "core/parallel.hpp"
 #include "mesh/coarse_start.hpp"
+#include "mesh/self_intersections.hpp"
 #include "mesh/triangle_intersection.hpp"
 
 namespace cedar {
@@ -246,8 +248,17 @@ class Surface {
     }
   }
   /// The closest point of the plain mesh within about h of p, or p itself when none is.
-  V3 project(const V3& p) const {
-    const V3 lo{{p[0] - h_, p[1] - h_, p[2] - h_}}, hi{{p[0] + h_, p[1] + h_, p[2] + h_}};
+  V3 project(const V3& p) const { return project(p, h_); }
+  /// project(p), or when no triangle is within about h of p, the closest point within about
+  /// `reach` (the coarse start's vertices and chords across a crease may lie farther off).
+  V3 project_far(const V3& p, double reach) const {
+    const V3 q = project(p, h_);
+    return q == p ? project(p, reach) : q;
+  }
+  /// The closest point of the plain mesh within about `reach` of p, or p itself when none is.
+  V3 project(const V3& p, double reach) const {
+    const V3 lo{{p[0] - reach, p[1] - reach, p[2] - reach}},
+        hi{{p[0] + reach, p[1] + reach, p[2] + reach}};
     double best = std::numeric_limits<double>::infinity();
     V3 out = p;
     uint32_t best_t = kNone;
@@ -863,9 +874,95 @@ std::int64_t closed_euler(const Mesh<3>& m) {
   return v - static_cast<std::int64_t>(m.simplices.size()) / 2;
 }
 
+/// True when no two vertices share a position (two coarse vertices projected onto one point of
+/// the plain mesh would make triangles that the exact checks, which identify vertices by their
+/// coordinates, could take for neighbours).
+bool distinct_positions(std::vector<V3> p) {
+  std::sort(p.begin(), p.end(), [](const V3& x, const V3& y) {
+    return x[0] != y[0] ? x[0] < y[0] : x[1] != y[1] ? x[1] < y[1] : x[2] < y[2];
+  });
+  return std::adjacent_find(p.begin(), p.end()) == p.end();
+}
+
+/// The repair of a coarse start (docs/adaptive_mesh.md "The coarse start"): every triangle of
+/// `mesh` (closed, manifold, oriented, non-degenerate) is decided within `target`; the refused
+/// ones, and once none is refused both triangles of every exactly intersecting pair, have an
+/// edge split at its midpoint moved onto the surface estimate (the edge whose midpoint moves
+/// farthest: the chord across a crease; mesh_detail::split_sagging_edges), and only the
+/// triangles replaced or added are decided again. True when a round ends with every triangle
+/// certified, check_mesh content and no self-intersection: the acceptance of the coarse start.
+/// False when a round refuses more than an eighth of the triangles (the repair is for local
+/// failures: the sharp features the coarse lattice cuts across), the refusals do not fall over
+/// kPatience rounds, the mesh reaches half of `plain_count` triangles, a split leaves a
+/// degenerate triangle, or kRounds rounds do not end it. Every answer is a yes/no per triangle
+/// or a conjunction of such, and the splits are serial: the same mesh for any thread count.
+bool repair_coarse_start(Mesh<3>& mesh, const BoundField& field, const Surface& surface,
+                         double target, double reach, size_t plain_count, const Exec& exec,
+                         std::int64_t& splits) {
+  splits = 0;
+  constexpr int kRounds = 16, kPatience = 3;
+  std::vector<std::int64_t> history;  // the refusals of each round
+  std::vector<char> fresh(mesh.simplices.size(), 1), certified(mesh.simplices.size(), 0);
+  const auto place = [&](const V3& p) { return surface.project_far(p, reach); };
+  for (int round = 0; round < kRounds; ++round) {
+    detail::throw_if_cancelled(exec);
+    const auto count = static_cast<std::int64_t>(mesh.simplices.size());
+    if (round > 0 && 2 * mesh.simplices.size() >= plain_count) return false;
+    certified.resize(mesh.simplices.size(), 0);
+    // Stop as soon as the refusals certainly exceed the budget: the answer (too many) is then
+    // the same whatever the order the chunks ran in.
+    const std::int64_t budget = count / 8;
+    std::atomic<std::int64_t> refused{0};
+    const std::int64_t chunk = 256;
+    detail::parallel_chunks_in_arena((count + chunk - 1) / chunk, exec, [&](std::int64_t c) {
+      for (std::int64_t t = c * chunk; t < std::min(count, (c + 1) * chunk); ++t) {
+        const auto ts = static_cast<size_t>(t);
+        if (!fresh[ts]) continue;
+        if (refused.load(std::memory_order_relaxed) > budget) return;
+        const Tri& tr = mesh.simplices[ts];
+        certified[ts] = field.triangle_within(mesh.vertices[tr[0]], mesh.vertices[tr[1]],
+                                              mesh.vertices[tr[2]], target)
+                            ? 1
+                            : 0;
+        if (!certified[ts]) ++refused;
+      }
+    });
+    if (refused.load() > budget) return false;
+    history.push_back(refused.load());
+    // No progress over kPatience rounds: what is left is not what splits fix.
+    if (history.size() > kPatience && history.back() > 0 &&
+        history.back() >= history[history.size() - 1 - kPatience])
+      return false;
+    std::vector<uint32_t> bad;
+    for (uint32_t t = 0; t < mesh.simplices.size(); ++t)
+      if (!certified[t]) bad.push_back(t);
+    if (bad.empty()) {
+      MeshCheckOptions check;
+      check.exec = exec;
+      const MeshReport report = check_mesh<3>(mesh, check);
+      if (!report.ok()) return false;
+      const std::vector<char> usable(mesh.simplices.size(), 1);
+      for (const mesh_detail::IntersectingPair& pair :
+           mesh_detail::self_intersections(mesh, usable)) {
+        bad.push_back(pair.s);
+        bad.push_back(pair.t);
+      }
+      if (bad.empty()) return true;
+      std::sort(bad.begin(), bad.end());
+      bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+    }
+    std::fill(fresh.begin(), fresh.end(), 0);
+    const std::int64_t split = mesh_detail::split_sagging_edges(mesh, bad, place, fresh);
+    if (split == 0) return false;
+    splits += split;
+  }
+  return false;
+}
+
 /// The coarse start (docs/adaptive_mesh.md "The coarse start"): the plain mesh of the coarse
-/// estimate (src/mesh/coarse_start.hpp) at k = 4, else 2, its vertices moved onto the fine plain
-/// mesh (the surface estimate), accepted only if it is closed, manifold, oriented, free of
+/// estimate (src/mesh/coarse_start.hpp) at k = 8, else 4, else 2, its vertices moved onto the
+/// fine plain mesh (the surface estimate) and repaired where it cuts across sharp features
+/// (repair_coarse_start), accepted only if it is closed, manifold, oriented, free of
 /// degenerate triangles and self-intersections (check_mesh, exact), has the plain mesh's Euler
 /// characteristic, and every triangle is certified within `target`
 /// (BoundField::triangle_within) — the same promises a plain mesh brings to adapt_mesh, and
@@ -885,28 +982,22 @@ Mesh<3> coarse_start(const Cdr<3>& cdr, Mesh<3>&& plain, Surface& surface, doubl
     options.exec = exec;
     Mesh<3> mesh = to_mesh<3>(coarse, options);
     if (mesh.simplices.empty() || mesh.simplices.size() >= plain.simplices.size()) continue;
-    for (V3& p : mesh.vertices) p = surface.project(p);
+    // A coarse vertex where the coarse lattice rounds off a sharp feature may lie more than σ
+    // from the plain mesh: then the nearest point within kσ.
+    for (V3& p : mesh.vertices) p = surface.project_far(p, k * cdr.frame.sigma);
+    if (!distinct_positions(mesh.vertices)) continue;
     if (closed_euler(mesh) != euler) continue;
-    // Cheap checks first, the certificate (stopping at the first failure), the exact
-    // self-intersection search last.
+    // Cheap checks first, then the certificate of every triangle and the exact
+    // self-intersection search, with the repair between them.
     MeshCheckOptions check;
     check.exec = exec;
     if (!check_mesh<3>(mesh, check).ok()) continue;
-    std::atomic<bool> failed{false};
+    std::int64_t splits = 0;
+    if (!repair_coarse_start(mesh, field, surface, target, k * cdr.frame.sigma,
+                             plain.simplices.size(), exec, splits))
+      continue;
     const auto count = static_cast<std::int64_t>(mesh.simplices.size());
-    const std::int64_t chunk = 256;
-    detail::parallel_chunks_in_arena((count + chunk - 1) / chunk, exec, [&](std::int64_t c) {
-      for (std::int64_t t = c * chunk; t < std::min(count, (c + 1) * chunk) && !failed; ++t) {
-        const Tri& tr = mesh.simplices[static_cast<size_t>(t)];
-        if (!field.triangle_within(mesh.vertices[tr[0]], mesh.vertices[tr[1]], mesh.vertices[tr[2]],
-                                   target))
-          failed = true;
-      }
-    });
-    if (failed) continue;
-    check.self_intersections = true;
-    const MeshReport report = check_mesh<3>(mesh, check);
-    if (!report.ok() || report.self_intersections != 0) continue;
+    stats.coarse_splits = splits;
     stats.coarse_factor = k;
     stats.coarse_triangles = count;
     return mesh;

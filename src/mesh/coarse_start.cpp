@@ -8,10 +8,14 @@
 #include "mesh/coarse_start.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "cedar/mesh_bound.hpp"
@@ -144,6 +148,92 @@ Cdr<3> coarse_estimate(const Cdr<3>& fine, const std::vector<Vec<3>>& surface, i
         if (v != out.surround) out.grid.set(Index<3>{x, y, z}, v);
       }
   return out;
+}
+
+std::int64_t split_sagging_edges(Mesh<3>& mesh, const std::vector<std::uint32_t>& bad,
+                                 const std::function<Vec<3>(const Vec<3>&)>& place,
+                                 std::vector<char>& fresh) {
+  using Tri = std::array<uint32_t, 3>;
+  const auto key = [](uint32_t a, uint32_t b) { return (std::uint64_t{a} << 32) | b; };
+  // Directed edge (a, b) → the triangle holding it in its orientation (one in a closed,
+  // oriented manifold). Only untouched triangles are looked up, whose entries stay valid.
+  std::unordered_map<std::uint64_t, uint32_t> owner;
+  owner.reserve(3 * mesh.simplices.size());
+  for (uint32_t t = 0; t < mesh.simplices.size(); ++t) {
+    const Tri& tr = mesh.simplices[t];
+    for (int i = 0; i < 3; ++i) owner.emplace(key(tr[i], tr[(i + 1) % 3]), t);
+  }
+  // The vertex positions (bit patterns, +0 = −0): a placed point that is one already is refused.
+  const auto bits = [](const Vec<3>& p) {
+    std::array<std::uint64_t, 3> out{};
+    for (int i = 0; i < 3; ++i) {
+      const double x = p[i] == 0 ? 0.0 : p[i];
+      std::memcpy(&out[static_cast<size_t>(i)], &x, sizeof x);
+    }
+    return out;
+  };
+  const auto hash = [](const std::array<std::uint64_t, 3>& k) {
+    return static_cast<size_t>(k[0] * 0x9E3779B97F4A7C15ULL ^ (k[1] + 0x632BE59BD9B4E019ULL) * 31 ^
+                               k[2] * 0xC2B2AE3D27D4EB4FULL);
+  };
+  std::unordered_set<std::array<std::uint64_t, 3>, decltype(hash)> positions(
+      2 * mesh.vertices.size(), hash);
+  for (const Vec<3>& p : mesh.vertices) positions.insert(bits(p));
+  std::vector<char> touched(mesh.simplices.size(), 0);
+  fresh.resize(mesh.simplices.size(), 0);
+  std::int64_t splits = 0;
+  const auto length2 = [&](uint32_t a, uint32_t b) {
+    double l = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double d = mesh.vertices[a][i] - mesh.vertices[b][i];
+      l += d * d;
+    }
+    return l;
+  };
+  for (const uint32_t t : bad) {
+    if (t >= touched.size() || touched[t]) continue;
+    const Tri tr = mesh.simplices[t];
+    // The edge whose midpoint place() moves farthest (the chord cutting across a crease the
+    // most), ties to the longer, then the first. When its placed point is already a vertex
+    // (placing onto a crease may land on one) the triangle is left as it is: a split there would
+    // only stack triangles.
+    int e = 0;
+    double most = -1, longest = -1;
+    Vec<3> at{};
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t x = tr[i], y = tr[(i + 1) % 3];
+      Vec<3> mid;
+      for (int j = 0; j < 3; ++j) mid[j] = 0.5 * (mesh.vertices[x][j] + mesh.vertices[y][j]);
+      const Vec<3> q = place(mid);
+      double moved = 0;
+      for (int j = 0; j < 3; ++j) moved += (q[j] - mid[j]) * (q[j] - mid[j]);
+      const double l = length2(x, y);
+      if (moved > most || (moved == most && l > longest)) most = moved, longest = l, e = i, at = q;
+    }
+    if (positions.count(bits(at)) != 0) continue;
+    const uint32_t a = tr[e], b = tr[(e + 1) % 3], c = tr[(e + 2) % 3];
+    const auto it = owner.find(key(b, a));
+    if (it == owner.end() || touched[it->second]) continue;
+    const uint32_t u = it->second;
+    uint32_t d = 0;
+    for (const uint32_t w : mesh.simplices[u])
+      if (w != a && w != b) d = w;
+    const auto m = static_cast<uint32_t>(mesh.vertices.size());
+    mesh.vertices.push_back(at);
+    positions.insert(bits(at));
+    mesh.simplices[t] = Tri{a, m, c};
+    mesh.simplices[u] = Tri{b, m, d};
+    mesh.simplices.push_back(Tri{m, b, c});
+    mesh.simplices.push_back(Tri{m, a, d});
+    touched[t] = touched[u] = 1;
+    touched.push_back(1);
+    touched.push_back(1);
+    fresh[t] = fresh[u] = 1;
+    fresh.push_back(1);
+    fresh.push_back(1);
+    ++splits;
+  }
+  return splits;
 }
 
 }  // namespace cedar::mesh_detail

@@ -254,6 +254,48 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
   std::printf("[ info ] %zu of %zu scenes began from the coarse start\n", coarse, meshed);
 }
 
+// The coarse start's repair (docs/adaptive_mesh.md "The coarse start"): a small machined part —
+// a plate with a boss on it (a concave crease around the boss's foot, convex ones at every rim)
+// and a hole through both — whose coarse mesh cuts across the creases, so some of its triangles
+// are over E′ until their chords are split onto the plain mesh. The start is then coarse (the
+// factor and the splits are reported), and the result is checked as every adaptive mesh is:
+// sound, the plain mesh's topology, its bound recomputed from scratch on the finished mesh ≤ E,
+// and sampled points of its triangles within that bound of the exact shape (the CSG oracle).
+TEST(AdaptiveMesh, CoarseStartRepairedAtSharpEdges) {
+  const nlohmann::json scene = nlohmann::json::parse(R"({"difference": [
+      {"union": [{"box": {"center": [4, 4, 2], "half": [3, 3, 1]}},
+                 {"cylinder": {"center": [4, 4, 3.5], "axis": [0, 0, 1], "radius": 2,
+                               "half_length": 1.5}}]},
+      {"cylinder": {"center": [4, 4, 3], "axis": [0, 0, 1], "radius": 0.8, "half_length": 3}}]})");
+  const nlohmann::json shape_scene = {{"dimension", 3}, {"shape", scene}};
+  const Cdr<3> cdr = cdr_of(shape_scene, 0.25, 8);
+  const Mesh<3> plain = to_mesh<3>(cdr);
+  AdaptiveStats stats;
+  const Mesh<3> mesh = adaptive_mesh(cdr, {.adaptive = true}, &stats);
+  std::printf(
+      "[ info ] plain %zu, coarse start k = %d (%lld triangles, %lld splits), adaptive %zu "
+      "triangles, min-angle p1 %.1f\n",
+      plain.simplices.size(), stats.coarse_factor, static_cast<long long>(stats.coarse_triangles),
+      static_cast<long long>(stats.coarse_splits), mesh.simplices.size(), min_angle_p1(mesh));
+  EXPECT_GT(stats.coarse_factor, 1);
+  EXPECT_GT(stats.coarse_splits, 0) << "the coarse mesh needed the repair";
+  expect_sound(mesh, "part");
+  EXPECT_EQ(check_mesh<3>(mesh).euler, check_mesh<3>(plain).euler) << "topology kept";
+  EXPECT_LT(mesh.simplices.size(), plain.simplices.size());
+  const double bound = mesh_bound(cdr, mesh).hausdorff_bound;
+  EXPECT_LE(bound, stats.max_error);
+  const oracle::Oracle shape(scene, 3);
+  for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
+    const Vec<3> n = simplex_normal<3>(mesh, t);
+    const double l = std::hypot(n[0], n[1], n[2]);
+    const std::array<double, 3> unit{n[0] / l, n[1] / l, n[2] / l};
+    for (const Vec<3>& p : samples(mesh, t))
+      ASSERT_TRUE(within(shape, p, unit, bound))
+          << "triangle " << t << " point (" << p[0] << ", " << p[1] << ", " << p[2]
+          << ") farther than the bound " << bound << " from the boundary";
+  }
+}
+
 TEST(AdaptiveMesh, Examples) {
   std::vector<const char*> names{"csg.json", "ball.json"};
   if (full_run()) names.push_back("bracket.json");  // 64 172 plain triangles: the long run

@@ -2,6 +2,8 @@
 (OBJ keeps the shortest decimals that read back exactly, so the comparison is exact), and
 write_mesh writes the same STL bytes as `cedar mesh -o x.stl`."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,36 @@ def test_adaptive_to_mesh_equals_cedar_mesh_adaptive(cli, examples, tmp_path):
     cli("make", examples / "ball.json", "-o", bir_path, "--res", 1, "--kind", "bir")
     with pytest.raises(cedar.Error, match="adaptive=True needs a 3-D CDR"):
         cedar.to_mesh(cedar.read(str(bir_path)), adaptive=True)
+
+
+def test_adaptive_mesh_reports_the_coarse_start(cli, examples, tmp_path):
+    """Issue 14: cedar.adaptive_mesh gives the mesh of to_mesh(adaptive=True) and what the mesher
+    did, with the keys `cedar mesh --adaptive --json` prints: coarse_start (the factor k of the
+    coarse lattice the collapses began from) equals the CLI's, for the test ball at 1/sigma = 4
+    (a coarse start, k > 1) and with a max_error no coarse mesh meets (1: the plain mesh)."""
+    image_path = tmp_path / "k.cedar"
+    cli("make", examples / "ball.json", "-o", image_path, "--res", 4)
+    image = cedar.read(str(image_path))
+    got = cedar.adaptive_mesh(image)
+    vertices, faces = cedar.to_mesh(image, adaptive=True)
+    np.testing.assert_array_equal(got["vertices"], vertices)
+    np.testing.assert_array_equal(got["faces"], faces)
+    report = json.loads(
+        cli("mesh", image_path, "-o", tmp_path / "a.stl", "--adaptive", "--json").stdout)
+    assert got["coarse_start"] == report["coarse_start"]
+    assert got["coarse_start"] > 1
+    assert got["plain_triangles"] == report["plain_triangles"]
+    assert got["max_error"] == report["max_error"]
+    assert 0 < got["coarse_triangles"] < got["plain_triangles"]
+    assert got["collapses"] > 0
+    small_path = tmp_path / "s.cedar"
+    cli("make", examples / "ball.json", "-o", small_path, "--res", 1)
+    tight = cedar.adaptive_mesh(cedar.read(str(small_path)), max_error=1e-6)
+    assert tight["coarse_start"] == 1
+    assert tight["coarse_splits"] == 0
+    _, plain_faces = cedar.to_mesh(cedar.read(str(small_path)))
+    np.testing.assert_array_equal(tight["faces"], plain_faces)  # nothing can change
+    bir_path = tmp_path / "b.cedar"
+    cli("make", examples / "ball.json", "-o", bir_path, "--res", 1, "--kind", "bir")
+    with pytest.raises(cedar.Error, match="adaptive_mesh needs a 3-D CDR"):
+        cedar.adaptive_mesh(cedar.read(str(bir_path)))

@@ -32,8 +32,13 @@ constexpr io_detail::SampleTypeName kTypes[] = {
     {"MET_FLOAT", SampleType::float32},   {"MET_DOUBLE", SampleType::float64},
 };
 
+/// Width of CompressedDataSize in a single-file .mha: the header is written before the data, so
+/// the size is written last, into a field of fixed width (the digits, then spaces: MetaIO and
+/// cedar read the number and ignore the trailing blanks), wide enough for any 64-bit size.
+constexpr std::size_t kPaddedSizeWidth = 20;
+
 std::string header_text(const Volume& v, bool compress, std::uint64_t compressed_size,
-                        const std::string& data_file) {
+                        const std::string& data_file, bool pad_size = false) {
   const auto n = static_cast<std::size_t>(v.dimension);
   std::string h;
   h += "ObjectType = Image\n";
@@ -41,7 +46,11 @@ std::string header_text(const Volume& v, bool compress, std::uint64_t compressed
   h += "BinaryData = True\n";
   h += "BinaryDataByteOrderMSB = False\n";
   h += std::string("CompressedData = ") + (compress ? "True" : "False") + "\n";
-  if (compress) h += "CompressedDataSize = " + std::to_string(compressed_size) + "\n";
+  if (compress) {
+    std::string size = std::to_string(compressed_size);
+    if (pad_size) size.resize(kPaddedSizeWidth, ' ');
+    h += "CompressedDataSize = " + size + "\n";
+  }
   h += "TransformMatrix =";
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j) h += i == j ? " 1" : " 0";
@@ -258,24 +267,19 @@ std::uint64_t stream_data(const AnyImage& image, Volume& v, const VolumeWriteOpt
   return out.size() - start;
 }
 
-/// A single-file MetaImage into `out`. Uncompressed: the header with a placeholder checksum of
-/// the same length, the samples streamed, the header rewritten. Compressed: the header holds the
-/// compressed size, so the compressed data are made first (in memory), then header and data.
+/// A single-file MetaImage into `out`: the header with a placeholder checksum (and, compressed, a
+/// placeholder CompressedDataSize) of the same length, the samples streamed (deflated on the way
+/// when compressed), then the header rewritten in place. Nothing but a slab of samples and the
+/// deflater's buffer is held in memory.
 template <class Out>
 void encode_single(const AnyImage& image, Volume v, const VolumeWriteOptions& options,
                    const std::string& name, Out& out) {
-  if (options.compress) {
-    io_detail::ByteVectorOut data;
-    const std::uint64_t size = stream_data(image, v, options, data);
-    out.append(bytes_of(header_text(v, true, size, "LOCAL")));
-    out.append(data.bytes);
-    return;
-  }
+  const bool compress = options.compress;
   const std::uint64_t at = out.size();
-  const std::vector<std::byte> placeholder = bytes_of(header_text(v, false, 0, "LOCAL"));
+  const std::vector<std::byte> placeholder = bytes_of(header_text(v, compress, 0, "LOCAL", true));
   out.append(placeholder);
-  (void)stream_data(image, v, options, out);
-  const std::vector<std::byte> header = bytes_of(header_text(v, false, 0, "LOCAL"));
+  const std::uint64_t size = stream_data(image, v, options, out);
+  const std::vector<std::byte> header = bytes_of(header_text(v, compress, size, "LOCAL", true));
   if (header.size() != placeholder.size())
     fail(name, "cedar_checksum", "internal: the header changed length");
   out.write_at(at, header);

@@ -8,8 +8,12 @@
 // plane, a few cells and the default size.
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <xxhash.h>
 #include <zlib.h>
+
+#include <algorithm>
 
 #include <bit>
 #include <cmath>
@@ -302,6 +306,135 @@ TEST(Volume, WritersGiveTheSameBytesForAnyThreadsAndSlabs) {
         fs::remove(dir / (gzip ? "a.zraw" : "a.raw"));
       }
     }
+  }
+}
+
+/// A CDR of `size` cells of noise in [-m, m] (int16 for m = 32767): compresses badly, so that its
+/// zlib stream outgrows the Deflater's 1 MiB buffer and a file size limit is met mid-stream.
+Cdr<3> noisy_cdr(std::mt19937_64& rng, const Index<3>& size, std::int32_t m) {
+  Cdr<3> im;
+  im.frame = Frame<3>::make(0.5, Vec<3>{0, 0, 0}, size);
+  im.quant = Quant::make(0.5 / m, m, Quant::bits_for(m));
+  im.surround = m;
+  im.grid = Grid<3>(size, Grid<3>::width_for(m), m);
+  std::uniform_int_distribution<std::int32_t> value(-m, m);
+  for (std::int64_t z = 0; z < size[2]; ++z)
+    for (std::int64_t y = 0; y < size[1]; ++y)
+      for (std::int64_t x = 0; x < size[0]; ++x) im.grid.set(Index<3>{x, y, z}, value(rng));
+  return im;
+}
+
+/// The cell-by-cell samples of `image` (integers), by dense_oracle.
+std::vector<std::byte> oracle_samples(const AnyImage& image) {
+  const Volume header = io_detail::volume_header_of(image, VolumeValues::integers, "image");
+  std::vector<std::byte> bytes;
+  std::vector<std::int32_t> sums;
+  std::visit([&](const auto& im) { dense_oracle(im.grid, header.type, 0.0, bytes, sums); }, image);
+  return bytes;
+}
+
+// A compressed .mha is streamed: its header (written first) holds CompressedDataSize in a field
+// of 20 characters (the digits, then blanks), filled in once the data are written. The field
+// names exactly the bytes after the header, and those bytes are one zlib stream (inflated here
+// by zlib itself) of the samples cell by cell — for small images and one whose stream is longer
+// than the Deflater's buffer, on 1, 2 and 3 threads and slabs of one plane and the default.
+TEST(Volume, CompressedMhaHoldsItsStreamedSizeAndTheSamples) {
+  namespace fs = std::filesystem;
+  std::mt19937_64 rng = rng_for(13);
+  const TempDir tmp("cedar_volume");
+  const std::vector<AnyImage> images = {
+      AnyImage(random_image<Cdr<3>>(rng, 127)), AnyImage(random_image<Tir<2>>(rng, 1)),
+      AnyImage(random_image<Cdr<4>>(rng, 32767)), AnyImage(random_image<Bir<1>>(rng, 1)),
+      AnyImage(noisy_cdr(rng, Index<3>{85, 87, 89}, 32767))};  // 1.3 MB
+  const std::string path = tmp.file("a.mha");
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const std::vector<std::byte> want = oracle_samples(images[k]);
+    std::vector<std::byte> first;
+    for (const std::int64_t slab : {std::int64_t{0}, std::int64_t{1}}) {
+      for (const int threads : {1, 2, 3}) {
+        SCOPED_TRACE(seed_note() + ", image " + std::to_string(k) + ", slab " +
+                     std::to_string(slab) + ", threads " + std::to_string(threads));
+        const SlabCells slabs(slab);
+        ImageWriteOptions w;
+        w.threads = threads;
+        w.compress = true;
+        write_metaimage(path, images[k], w);
+        const std::vector<std::byte> bytes = file_bytes(path);
+        const std::string text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        const std::string end = "ElementDataFile = LOCAL\n", field = "\nCompressedDataSize = ";
+        const std::size_t data_at = text.find(end) + end.size();
+        const std::size_t at = text.find(field);
+        ASSERT_NE(text.find(end), std::string::npos);
+        ASSERT_LT(at, data_at);
+        const std::string value = text.substr(at + field.size(), 21);
+        ASSERT_EQ(value.back(), '\n') << "the size field is not 20 characters: '" << value << "'";
+        const std::size_t digits = value.find_first_not_of("0123456789");
+        ASSERT_GT(digits, 0u);
+        EXPECT_EQ(value.find_first_not_of(' ', digits), 20u) << "'" << value << "'";
+        EXPECT_EQ(std::stoull(value.substr(0, digits)), bytes.size() - data_at);
+        std::vector<std::byte> samples(want.size() + 1);
+        uLongf made = samples.size();
+        ASSERT_EQ(::uncompress(reinterpret_cast<Bytef*>(samples.data()), &made,
+                               reinterpret_cast<const Bytef*>(bytes.data() + data_at),
+                               bytes.size() - data_at),
+                  Z_OK);
+        samples.resize(made);
+        EXPECT_TRUE(samples == want) << "the inflated data are not the cells' samples";
+        ImageReadOptions r;
+        r.threads = threads;
+        EXPECT_TRUE(read_metaimage(path, r) == images[k]);
+        if (first.empty()) first = bytes;
+        EXPECT_TRUE(bytes == first) << "the bytes depend on threads or slabs";
+        EXPECT_TRUE(encode_metaimage(images[k], w, path) == bytes);
+      }
+    }
+  }
+}
+
+/// The files of `dir`, temporaries included.
+std::vector<std::string> names_in(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// A compressed export cut mid-stream (a file size limit of 256 KiB, met inside write(2) once the
+// streamed data outgrow it; SIGXFSZ ignored, so write fails with EFBIG) throws an error naming
+// the file, leaves no temporary file, and the file that was there before is untouched.
+TEST(Volume, CompressedExportCutMidWriteLeavesTheOldFile) {
+  std::mt19937_64 rng = rng_for(14);
+  const TempDir tmp("cedar_volume");
+  const AnyImage small(random_image<Cdr<3>>(rng, 127));
+  const AnyImage big(noisy_cdr(rng, Index<3>{64, 64, 64}, 32767));  // 0.5 MB of zlib
+  for (const char* name : {"a.mha", "a.nrrd"}) {
+    SCOPED_TRACE(seed_note() + ", " + name);
+    const std::string path = tmp.file(name);
+    ImageWriteOptions w;
+    w.compress = true;
+    const bool nrrd = std::string(name) == "a.nrrd";
+    nrrd ? write_nrrd(path, small, w) : write_metaimage(path, small, w);
+    const std::vector<std::byte> before = file_bytes(path);
+    const std::vector<std::string> files = names_in(tmp.path);
+    rlimit old{};
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+    void (*old_handler)(int) = ::signal(SIGXFSZ, SIG_IGN);
+    rlimit cut = old;
+    cut.rlim_cur = 256 * 1024;
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &cut), 0);
+    std::string error;
+    try {
+      nrrd ? write_nrrd(path, big, w) : write_metaimage(path, big, w);
+    } catch (const Error& e) {
+      error = e.what();
+    }
+    ::setrlimit(RLIMIT_FSIZE, &old);
+    ::signal(SIGXFSZ, old_handler);
+    EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << "'" << error << "'";
+    EXPECT_NE(error.find("File too large"), std::string::npos) << error;
+    EXPECT_TRUE(file_bytes(path) == before) << "the old file was changed";
+    EXPECT_EQ(names_in(tmp.path), files) << "a temporary file was left";
   }
 }
 

@@ -6,8 +6,9 @@ converted back to .cedar is byte-identical to the original.
 
 usage: vtk_reads_exports.py CEDAR SOURCE_DIR WORK_DIR
 Exit 77 (ctest SKIP_RETURN_CODE) only when the vtk python module is absent.
-CEDAR_CLIENT_SABOTAGE=1 flips the last byte of every export before VTK reads it: the test must
-then fail (this shows that the value comparison bites).
+Every export is written raw and compressed (--gzip). CEDAR_CLIENT_SABOTAGE=1 flips a byte of the
+samples of every export before VTK reads it (the last, or one in the middle of compressed data):
+the test must then fail (this shows that the value comparison bites).
 """
 import json
 import os
@@ -60,20 +61,36 @@ for scene, res, kinds in (("ball.json", "1", (("cdr", "8"), ("bir", None))),
         images.append(name)
 
 readers = {".nrrd": vtkNrrdReader, ".mha": vtkMetaImageReader, ".mhd": vtkMetaImageReader}
+
+
+def sabotage(out, ext, gz):
+    """Flips a byte of the samples: the last (raw), or one in the middle of the compressed data."""
+    data_file = out.replace(".mhd", ".zraw" if gz else ".raw")
+    raw = bytearray(open(data_file, "rb").read())
+    at = len(raw) - 1
+    if gz:
+        start = 0
+        if ext != ".mhd":
+            end = b"ElementDataFile = LOCAL\n" if ext == ".mha" else b"\n\n"
+            start = raw.index(end) + len(end)
+        at = start + (len(raw) - start) // 2
+    raw[at] ^= 0x40
+    open(data_file, "wb").write(bytes(raw))
+
+
 for image in images:
     dump = json.loads(run("dump", image, "--json"))
     n, size, sigma = dump["n"], dump["size"], dump["sigma"]
-    for ext, cls in readers.items():
+    # Raw and compressed (--gzip: gzip NRRD, zlib MetaImage; a .mha streams its data after a
+    # header whose CompressedDataSize is filled in last, in a fixed-width field).
+    for ext, cls, gz in ((e, c, g) for e, c in readers.items() for g in (False, True)):
         for as_ in ("integers", "distance"):
             if as_ == "distance" and dump["kind"] != "cdr":
                 continue
-            out = image.replace(".cedar", f"_{as_}{ext}")
-            run("convert", image, "-o", out, "--as", as_)
+            out = image.replace(".cedar", f"_{as_}{'_gz' if gz else ''}{ext}")
+            run("convert", image, "-o", out, "--as", as_, *(["--gzip"] if gz else []))
             if os.environ.get("CEDAR_CLIENT_SABOTAGE") == "1":
-                data_file = out.replace(".mhd", ".raw")
-                raw = bytearray(open(data_file, "rb").read())
-                raw[-1] ^= 0x40
-                open(data_file, "wb").write(bytes(raw))
+                sabotage(out, ext, gz)
             if as_ == "integers" and os.environ.get("CEDAR_CLIENT_SABOTAGE") != "1":
                 # Back to .cedar: the same bytes (the acceptance criterion of the CLI).
                 back = out + ".cedar"
@@ -113,6 +130,6 @@ for image in images:
             check(ok and len(values) == len(expect_values),
                   f"{what}: values differ (count {len(values)} vs {len(expect_values)}, first at {bad})")
 
-print(f"{len(images)} images, each exported as .nrrd, .mha, .mhd (and --as distance); "
+print(f"{len(images)} images, each exported as .nrrd, .mha, .mhd, raw and --gzip (and --as distance); "
       f"{len(failures)} failures")
 sys.exit(1 if failures else 0)

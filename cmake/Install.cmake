@@ -45,5 +45,8 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/cedarConfig.cmake.in
 # 0.x: a minor version may break the API, so only the same minor version is compatible.
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/cedarConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
+# cedar_plugin_directory.cpp.in: find_package(cedar) compiles it into the consumer, naming the
+# install's plugin directory (cmake/cedarConfig.cmake.in).
 install(FILES ${PROJECT_BINARY_DIR}/cedarConfig.cmake ${PROJECT_BINARY_DIR}/cedarConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/cedar_plugin_directory.cpp.in
         DESTINATION ${CEDAR_INSTALL_CMAKEDIR})

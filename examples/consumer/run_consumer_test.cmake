@@ -1,8 +1,10 @@
 # ctest examples.consumer (label consumer): install cedar from the build tree into a fresh
-# temporary prefix, configure and build examples/consumer against it with find_package(cedar),
-# run it on examples/bracket.json, and require "check passed" and a binary STL of at least one
-# triangle. Arguments: -DBUILD_DIR (cedar's build tree) -DSOURCE_DIR (cedar's source tree)
-# -DWORK_DIR (scratch, emptied first) -DGENERATOR.
+# temporary prefix, move the prefix, configure and build examples/consumer against the moved
+# prefix with find_package(cedar), run it on examples/bracket.json without CEDAR_PLUGIN_DIR, and
+# require "check passed", a binary STL of at least one triangle and (with OpenVDB) the moved
+# install's plugin loaded; then the moved bin/cedar, and the missing-plugin errors. Arguments:
+# -DBUILD_DIR (cedar's build tree) -DSOURCE_DIR (cedar's source tree) -DWORK_DIR (scratch,
+# emptied first) -DGENERATOR.
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run_consumer_test.cmake: -D${v}=... is required")
@@ -15,14 +17,18 @@ function(run what)
     message(FATAL_ERROR "consumer test: ${what} failed (${rc}):\n${out}\n${err}")
   endif()
   set(last_output "${out}" PARENT_SCOPE)
+  set(last_error "${err}" PARENT_SCOPE)
 endfunction()
 
 file(REMOVE_RECURSE ${WORK_DIR})
-set(prefix ${WORK_DIR}/prefix)
-run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+# Installed into one prefix, then moved: the consumer must follow the install to where it is now.
+set(installed ${WORK_DIR}/installed)
+set(prefix ${WORK_DIR}/moved)
+run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${installed})
+file(RENAME ${installed} ${prefix})
 foreach(f lib/cmake/cedar/cedarConfig.cmake lib/cmake/cedar/cedarConfigVersion.cmake
-          lib/cmake/cedar/cedarTargets.cmake include/cedar/cdr.hpp include/cedar/version.hpp
-          bin/cedar)
+          lib/cmake/cedar/cedarTargets.cmake lib/cmake/cedar/cedar_plugin_directory.cpp.in
+          include/cedar/cdr.hpp include/cedar/version.hpp bin/cedar)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "consumer test: the install has no ${f}")
   endif()
@@ -33,13 +39,19 @@ run("configure examples/consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/con
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
 run("build examples/consumer" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 set(stl ${WORK_DIR}/bracket.stl)
-# The install was moved from its configured prefix: CEDAR_PLUGIN_DIR names its plugin directory
-# (lib/cedar, where libcedar_vdb.so is), as docs/cli.md says such a consumer does.
-run("consumer" ${CMAKE_COMMAND} -E env CEDAR_PLUGIN_DIR=${prefix}/lib/cedar
+# Without CEDAR_PLUGIN_DIR: find_package(cedar) compiled the moved install's lib/cedar into the
+# consumer (cmake/cedar_plugin_directory.cpp.in). The build tree's lib/cedar is on the loader's
+# list too, so LD_DEBUG=files shows which libcedar_vdb.so was loaded: it must be the moved one.
+run("consumer" ${CMAKE_COMMAND} -E env --unset=CEDAR_PLUGIN_DIR LD_DEBUG=files
     ${WORK_DIR}/build/consumer ${SOURCE_DIR}/examples/bracket.json ${stl})
 message(STATUS "${last_output}")
 if(NOT last_output MATCHES "check passed")
   message(FATAL_ERROR "consumer test: the consumer did not print \"check passed\"")
+endif()
+string(FIND "${last_error}" "file=${prefix}/lib/cedar/libcedar_vdb.so " loaded)
+if(EXISTS ${stl}.vdb AND loaded EQUAL -1)
+  message(FATAL_ERROR
+          "consumer test: the consumer did not load ${prefix}/lib/cedar/libcedar_vdb.so:\n${last_error}")
 endif()
 if(NOT EXISTS ${stl})
   message(FATAL_ERROR "consumer test: no ${stl}")
@@ -55,9 +67,14 @@ if(EXISTS ${stl}.vdb)
   if(NOT EXISTS ${prefix}/lib/cedar/libcedar_vdb.so)
     message(FATAL_ERROR "consumer test: the install has no lib/cedar/libcedar_vdb.so")
   endif()
-  run("installed cedar info .vdb" ${prefix}/bin/cedar info ${stl}.vdb)
+  run("installed cedar info .vdb" ${CMAKE_COMMAND} -E env --unset=CEDAR_PLUGIN_DIR LD_DEBUG=files
+      ${prefix}/bin/cedar info ${stl}.vdb)
   if(NOT last_output MATCHES "kind +cdr, 3-D")
     message(FATAL_ERROR "consumer test: installed cedar info ${stl}.vdb:\n${last_output}")
+  endif()
+  string(FIND "${last_error}" "file=${prefix}/lib/cedar/libcedar_vdb.so " loaded)
+  if(loaded EQUAL -1)
+    message(FATAL_ERROR "consumer test: the moved cedar did not load its own plugin:\n${last_error}")
   endif()
   # Without the plugin (an empty CEDAR_PLUGIN_DIR): a clear error, exit 1, nothing written.
   file(MAKE_DIRECTORY ${WORK_DIR}/no-plugins)
@@ -66,5 +83,14 @@ if(EXISTS ${stl}.vdb)
                   RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
   if(NOT rc EQUAL 1 OR NOT err MATCHES "no-plugins/libcedar_vdb.so" OR EXISTS ${WORK_DIR}/again.vdb)
     message(FATAL_ERROR "consumer test: without the plugin, cedar convert gave ${rc}: ${err}")
+  endif()
+  # The same for the consumer: CEDAR_PLUGIN_DIR still comes first, and alone.
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env CEDAR_PLUGIN_DIR=${WORK_DIR}/no-plugins
+                          ${WORK_DIR}/build/consumer ${SOURCE_DIR}/examples/bracket.json
+                          ${WORK_DIR}/again.stl
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 1 OR NOT err MATCHES "not found \\(tried [^,;]*no-plugins/libcedar_vdb.so;"
+     OR EXISTS ${WORK_DIR}/again.stl.vdb)
+    message(FATAL_ERROR "consumer test: without the plugin, the consumer gave ${rc}: ${err}")
   endif()
 endif()

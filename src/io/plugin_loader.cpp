@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -47,7 +48,28 @@ struct Loaded {
   std::string path;
 };
 
+// The directories add_plugin_directory named. Function-local statics: a static initialiser of
+// another translation unit may add one before this file's globals would be constructed.
+std::mutex& added_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<std::string>& added_directories() {
+  static std::vector<std::string> dirs;
+  return dirs;
+}
+
 }  // namespace
+
+void add_plugin_directory(const char* dir) {
+  if (dir == nullptr || dir[0] == '\0') return;
+  std::filesystem::path p = std::filesystem::path(dir).lexically_normal();
+  if (!p.has_filename() && p != p.root_path()) p = p.parent_path();  // "a/b/" is "a/b"
+  const std::string s = p.string();
+  const std::lock_guard<std::mutex> lock(added_mutex());
+  std::vector<std::string>& dirs = added_directories();
+  if (std::find(dirs.begin(), dirs.end(), s) == dirs.end()) dirs.push_back(s);
+}
 
 std::vector<std::string> plugin_directories() {
   if (const char* dir = std::getenv("CEDAR_PLUGIN_DIR"); dir != nullptr && dir[0] != '\0')
@@ -59,6 +81,10 @@ std::vector<std::string> plugin_directories() {
       if (e == s) return;
     dirs.push_back(s);
   };
+  {
+    const std::lock_guard<std::mutex> lock(added_mutex());
+    for (const std::string& d : added_directories()) add(d);
+  }
   if (const std::string self = own_binary(); !self.empty())
     add(std::filesystem::path(self).parent_path() / CEDAR_PLUGIN_RELATIVE_DIR);
   add(CEDAR_PLUGIN_BUILD_DIR);

@@ -51,6 +51,24 @@ TEST(PluginLoader, OverrideIsTheOnlyDirectoryAndDefaultsStartNextToTheBinary) {
             dirs.end());
 }
 
+// add_plugin_directory (find_package(cedar)'s generated source calls it for a consumer): the
+// directories it names come after CEDAR_PLUGIN_DIR — which still stands alone — and before the
+// binary's own, in the order added, each once.
+TEST(PluginLoader, AddedDirectoriesComeFirstAfterTheOverride) {
+  ASSERT_EQ(::unsetenv("CEDAR_PLUGIN_DIR"), 0);
+  const std::vector<std::string> before = cedar::io_detail::plugin_directories();
+  cedar::io_detail::add_plugin_directory("/added/one/");
+  cedar::io_detail::add_plugin_directory("/added/./two");
+  cedar::io_detail::add_plugin_directory("/added/one");
+  cedar::io_detail::add_plugin_directory("");
+  std::vector<std::string> want = {"/added/one", "/added/two"};
+  want.insert(want.end(), before.begin(), before.end());
+  EXPECT_EQ(cedar::io_detail::plugin_directories(), want);
+  ASSERT_EQ(::setenv("CEDAR_PLUGIN_DIR", "/some/where", 1), 0);
+  EXPECT_EQ(cedar::io_detail::plugin_directories(), std::vector<std::string>{"/some/where"});
+  ASSERT_EQ(::unsetenv("CEDAR_PLUGIN_DIR"), 0);
+}
+
 TEST(PluginLoader, MissingPluginNamesFileAndPathTriedAndWritesNothing) {
   const TempDir plugins("cedar_no_plugins"), out("cedar_plugin_out");
   const std::string vdb = out.file("ball.vdb");

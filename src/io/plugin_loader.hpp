@@ -3,10 +3,9 @@
 // dlopens on first use, so that a program pays for a heavy library (libopenvdb) only when it
 // reads or writes its files. Looked for, in this order:
 //   1. $CEDAR_PLUGIN_DIR/lib<name>.so, when CEDAR_PLUGIN_DIR is set (then nowhere else);
-//   2. the directories add_plugin_directory named, in the order they were added:
-//   find_package(cedar)
-//      makes every program that links cedar::cedar add the plugin directory of the install it was
-//      configured against (cmake/cedar_plugin_directory.cpp.in), wherever that install was moved;
+//   2. the directories add_plugin_directory named, in the order they were added: find_package
+//      (cedar) makes every program that links cedar::cedar add the plugin directory of the install
+//      it was configured against (cmake/cedar_plugin_directory.cpp.in), wherever it was moved;
 //   3. next to the binary that holds libcedar (the program, the Python module, a consumer's
 //      shared object; dladdr, or /proc/self/exe for a program): <its dir>/<bin → lib/cedar>,
 //      which is <prefix>/lib/cedar for an installed bin/cedar and build/<preset>/lib/cedar for the

@@ -36,6 +36,14 @@ pybind11_add_module(cedar_python MODULE NO_EXTRAS cedar_module.cpp bind_mesh_imp
 set_target_properties(cedar_python PROPERTIES OUTPUT_NAME _cedar
                       LIBRARY_OUTPUT_DIRECTORY ${CEDAR_PYTHON_DIR}/cedar)
 target_link_libraries(cedar_python PRIVATE cedar cedar_warnings)
+# The module registers the OpenVDB plugin's directory relative to its own file (the build tree's
+# python/cedar → lib/cedar), so a build tree that was moved still finds the plugin
+# (docs/python.md; the loader's rule 2, src/io/plugin_loader.hpp).
+if(CEDAR_HAVE_OPENVDB)
+  file(RELATIVE_PATH _cedar_module_plugin_dir ${CEDAR_PYTHON_DIR}/cedar ${CEDAR_PLUGIN_BUILD_DIR})
+  target_compile_definitions(cedar_python PRIVATE
+                             CEDAR_MODULE_PLUGIN_DIR="${_cedar_module_plugin_dir}")
+endif()
 configure_file(cedar/__init__.py ${CEDAR_PYTHON_DIR}/cedar/__init__.py COPYONLY)
 
 if(CEDAR_BUILD_TESTS AND TARGET cedar_cli)

@@ -13,8 +13,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <span>
@@ -595,10 +598,37 @@ void write_mesh_py(const std::string& path, const InArray<double>& v,
 }  // namespace
 }  // namespace cedar::python
 
+#ifdef CEDAR_MODULE_PLUGIN_DIR
+namespace cedar::io_detail {
+void add_plugin_directory(const char* dir);  // src/io/plugin_loader.hpp
+}
+
+namespace cedar::python {
+namespace {
+/// Adds <this module's directory>/CEDAR_MODULE_PLUGIN_DIR (the build tree's lib/cedar) to the
+/// plugin search: the loader's own "next to the binary" rule is made for bin/ → lib/cedar, and
+/// the compiled-in build path is wrong once the build tree is moved.
+void add_module_plugin_directory() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&add_module_plugin_directory), &info) == 0 ||
+      info.dli_fname == nullptr || info.dli_fname[0] == '\0')
+    return;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::canonical(info.dli_fname, ec);
+  if (ec) return;
+  io_detail::add_plugin_directory((self.parent_path() / CEDAR_MODULE_PLUGIN_DIR).c_str());
+}
+}  // namespace
+}  // namespace cedar::python
+#endif
+
 PYBIND11_MODULE(_cedar, mod) {
   using namespace cedar;
   using namespace cedar::python;
   using py::arg;
+#ifdef CEDAR_MODULE_PLUGIN_DIR
+  add_module_plugin_directory();
+#endif
   mod.doc() = "cedar: certified clipped signed distance images of shapes (docs/python.md)";
   mod.attr("__version__") = version_string;
   py::register_exception<Error>(mod, "Error", PyExc_RuntimeError);

@@ -2,6 +2,7 @@
 writes, and read back to the same values."""
 
 import os
+import re
 
 import numpy as np
 import pytest
@@ -86,3 +87,36 @@ def test_write_errors_are_cedar_errors(made, tmp_path):
     with pytest.raises(cedar.Error):
         image.write(str(tmp_path / "x.stl"))  # not an image format
     assert not (tmp_path / "x.stl").exists()
+
+
+def test_moved_module_finds_its_moved_plugin(made, tmp_path):
+    """The module registers <its directory>/../../lib/cedar for the OpenVDB plugin: a copy of the
+    build tree's python/cedar and lib/cedar elsewhere (a moved build tree) loads the copied plugin,
+    without CEDAR_PLUGIN_DIR. LD_DEBUG=files names the file loaded: the build tree's own plugin
+    is also on the search list, so the .vdb round trip alone would pass without the rule."""
+    if os.environ.get("CEDAR_HAVE_OPENVDB") != "TRUE":
+        pytest.skip("cedar built without OpenVDB")
+    import shutil
+    import subprocess
+    import sys
+    module_dir = os.path.dirname(cedar.__file__)
+    plugin = os.path.join(module_dir, "..", "..", "lib", "cedar", "libcedar_vdb.so")
+    assert os.path.isfile(plugin), plugin
+    moved = tmp_path / "moved"
+    shutil.copytree(module_dir, moved / "python" / "cedar",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    (moved / "lib" / "cedar").mkdir(parents=True)
+    shutil.copy2(plugin, moved / "lib" / "cedar" / "libcedar_vdb.so")
+    env = {k: v for k, v in os.environ.items() if k != "CEDAR_PLUGIN_DIR"}
+    env.update(PYTHONPATH=str(moved / "python"), LD_DEBUG="files")
+    script = ("import sys, numpy, cedar; i = cedar.read(sys.argv[1]); i.write(sys.argv[2]); "
+              "b = cedar.read(sys.argv[2]); assert b.shape == i.shape and b.kind == 'cdr'; "
+              "assert cedar.__file__.startswith(sys.argv[3]), cedar.__file__")
+    run = subprocess.run([sys.executable, "-c", script, str(made / "bracket.cedar"),
+                          str(tmp_path / "x.vdb"), str(moved)],
+                         env=env, cwd=tmp_path, capture_output=True, text=True, check=False)
+    own = [line for line in run.stderr.splitlines() if not re.match(r"\s*\d+:", line)]
+    assert run.returncode == 0, "\n".join(own)
+    loaded = [line for line in run.stderr.splitlines()
+              if "libcedar_vdb.so" in line and "calling init" in line]
+    assert loaded and all(str(moved / "lib" / "cedar") in line for line in loaded), loaded

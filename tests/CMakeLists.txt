@@ -91,6 +91,11 @@ cedar_test(stream_test SOURCES cli/stream_test.cpp LONG)
 target_compile_definitions(stream_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:cedar_cli>")
 add_dependencies(stream_test cedar_cli)
 target_link_libraries(stream_test PRIVATE nlohmann_json::nlohmann_json)
+# Every JSON key the CLI prints is named in docs/cli.md (every command with --json, each form).
+add_test(NAME Cli.JsonKeysAreNamedInCliMd
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/json_keys_test.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Cli.JsonKeysAreNamedInCliMd PROPERTIES LABELS unit)
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
 cedar_test(grid_test SOURCES grid_test.cpp)

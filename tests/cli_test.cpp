@@ -77,6 +77,17 @@ TEST(Cli, UsageErrorsExitTwo) {
   const Result r = cedar("scene");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err.rfind("cedar: error: ", 0), 0u) << r.err;
+  // docs/cli.md "Messages": an unknown option names it and suggests the nearest, also before
+  // any command (where CLI11 alone said only "A subcommand is required").
+  for (const char* args : {"--verison", "--verison scene x.json", "--versoin=1"}) {
+    const Result u = cedar(args);
+    EXPECT_EQ(u.status, 2) << args;
+    EXPECT_NE(u.err.find("unknown option --ver"), std::string::npos) << args << ": " << u.err;
+    EXPECT_NE(u.err.find("did you mean --version?"), std::string::npos) << args << ": " << u.err;
+  }
+  const Result far = cedar("--frobnicate");
+  EXPECT_EQ(far.status, 2);
+  EXPECT_NE(far.err.find("unknown option --frobnicate\n"), std::string::npos) << far.err;
 }
 
 }  // namespace

@@ -71,6 +71,13 @@ std::string usage_message(const CLI::App& app, const CLI::ParseError& e, int arg
     const std::string near = nearest(argv[1], commands);
     return what + (near.empty() ? "" : "; did you mean '" + near + "'?");
   }
+  // `cedar --verison` alone: CLI11 says only that a subcommand is required, before it looks at
+  // the option (--help and --version themselves never get here).
+  if (argc > 1 && std::string(argv[1]).rfind("--", 0) == 0) {
+    const std::string word = std::string(argv[1]).substr(0, std::string(argv[1]).find('='));
+    const std::string near = nearest(word, {"--help", "--version"});
+    return "unknown option " + word + (near.empty() ? "" : "; did you mean " + near + "?");
+  }
   const std::string unexpected = "argument was not expected: ";
   const std::size_t at = what.find(unexpected);
   if (at != std::string::npos) {

@@ -713,7 +713,7 @@ PYBIND11_MODULE(_cedar, mod) {
   mod.def("check", &check_py, arg("image"), arg("shape") = py::none(), py::kw_only(),
           arg("thicken") = py::none(), arg("threads") = 0,
           "The report of `cedar check --json` as a dict; shape: a scene, its path, or a mesh "
-          "file (correctness only; thicken: the mesh's thickening)");
+          "file (correctness and tightness; thicken: the mesh's thickening)");
   mod.def("to_mesh", &to_mesh_py, arg("image"), py::kw_only(), arg("threads") = 0,
           arg("allow_thin_band") = false, arg("seed") = 0, arg("adaptive") = false,
           arg("max_error") = 0.0,

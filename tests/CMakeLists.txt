@@ -96,6 +96,10 @@ add_test(NAME Cli.JsonKeysAreNamedInCliMd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/json_keys_test.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Cli.JsonKeysAreNamedInCliMd PROPERTIES LABELS unit)
+# README.md and docs/*.md: the paths, pictures and sections they name exist.
+add_test(NAME Docs.LinksResolve
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/links_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.LinksResolve PROPERTIES LABELS unit)
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
 cedar_test(grid_test SOURCES grid_test.cpp)

@@ -96,6 +96,12 @@ add_test(NAME Cli.JsonKeysAreNamedInCliMd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/json_keys_test.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Cli.JsonKeysAreNamedInCliMd PROPERTIES LABELS unit)
+# Every option of every command's --help is in its docs/cli.md section, and every option a
+# section's synopsis shows is in --help.
+add_test(NAME Cli.HelpOptionsMatchCliMd
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_options_test.py
+                 $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Cli.HelpOptionsMatchCliMd PROPERTIES LABELS unit)
 # README.md and docs/*.md: the paths, pictures and sections they name exist.
 add_test(NAME Docs.LinksResolve
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/links_test.py ${PROJECT_SOURCE_DIR})

@@ -92,20 +92,21 @@ target_compile_definitions(stream_test PRIVATE CEDAR_CLI_PATH="$<TARGET_FILE:ced
 add_dependencies(stream_test cedar_cli)
 target_link_libraries(stream_test PRIVATE nlohmann_json::nlohmann_json)
 # Every JSON key the CLI prints is named in docs/cli.md (every command with --json, each form).
+# These three check documents, not memory: release build only (release_only keeps them out of ASan).
 add_test(NAME Cli.JsonKeysAreNamedInCliMd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/json_keys_test.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.JsonKeysAreNamedInCliMd PROPERTIES LABELS unit)
+set_tests_properties(Cli.JsonKeysAreNamedInCliMd PROPERTIES LABELS "unit;release_only")
 # Every option of every command's --help is in its docs/cli.md section, and every option a
 # section's synopsis shows is in --help.
 add_test(NAME Cli.HelpOptionsMatchCliMd
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_options_test.py
                  $<TARGET_FILE:cedar_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.HelpOptionsMatchCliMd PROPERTIES LABELS unit)
+set_tests_properties(Cli.HelpOptionsMatchCliMd PROPERTIES LABELS "unit;release_only")
 # README.md and docs/*.md: the paths, pictures and sections they name exist.
 add_test(NAME Docs.LinksResolve
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/links_test.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(Docs.LinksResolve PROPERTIES LABELS unit)
+set_tests_properties(Docs.LinksResolve PROPERTIES LABELS "unit;release_only")
 cedar_test(oracle_selftest SOURCES oracles/oracle_selftest.cpp)
 cedar_test(frame_test SOURCES frame_test.cpp)
 cedar_test(grid_test SOURCES grid_test.cpp)

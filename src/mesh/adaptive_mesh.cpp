@@ -892,10 +892,11 @@ bool distinct_positions(std::vector<V3> p) {
 /// triangles replaced or added are decided again. True when a round ends with every triangle
 /// certified, check_mesh content and no self-intersection: the acceptance of the coarse start.
 /// False when a round refuses more than an eighth of the triangles (the repair is for local
-/// failures: the sharp features the coarse lattice cuts across), the refusals do not fall over
-/// kPatience rounds, the mesh reaches half of `plain_count` triangles, a split leaves a
-/// degenerate triangle, or kRounds rounds do not end it. Every answer is a yes/no per triangle
-/// or a conjunction of such, and the splits are serial: the same mesh for any thread count.
+/// failures: the sharp features the coarse lattice cuts across), the
+/// refusals do not fall over kPatience rounds, the mesh reaches half of `plain_count` triangles, a
+/// split leaves a degenerate triangle, or kRounds rounds do not end it. Every answer is a yes/no
+/// per triangle or a conjunction of such, and the splits are serial: the same mesh for any thread
+/// count.
 bool repair_coarse_start(Mesh<3>& mesh, const BoundField& field, const Surface& surface,
                          double target, double reach, size_t plain_count, const Exec& exec,
                          std::int64_t& splits) {

@@ -470,8 +470,10 @@ bool triangles_within_in(const Cdr<3>& cdr, double reach, const Values& values,
 /// upward scope; p checked). Windows of growing threshold t: the balls skipped (outside the
 /// window, or filtered by for_each_near_ball) are more than t from p, so once both sides are ≤ t
 /// the result is ε(p) up to rounding.
+/// `nearest` (when given) receives the ball of each side that gave the bound (r_hi < 0 for none).
 template <class Values>
-double point_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& p) {
+double point_in(const Cdr<3>& cdr, double reach, const Values& values, const V3& p,
+                Ball* nearest = nullptr) {
   const double sigma = cdr.frame.sigma;
   const double cap = BoundField::kMaxReachCells * sigma;
   for (double t = 0.25 * sigma;; t = std::min(2.0 * t, cap)) {
@@ -479,13 +481,55 @@ double point_in(const Cdr<3>& cdr, double reach, const Values& values, const V3&
     if (!cell_window(cdr.frame, p, p, reach + t, lo, hi)) {
       detail::fail("mesh_bound", "point", "lies more than 2^40 cells from the image's origin");
     }
-    if (!values.covers(lo, hi)) return point_in(cdr, reach, ImageValues{&cdr}, p);
+    if (!values.covers(lo, hi)) return point_in(cdr, reach, ImageValues{&cdr}, p, nearest);
     double best[2] = {kInf, kInf};
+    Ball found[2];
+    found[0].r_hi = found[1].r_hi = -1;
     for_each_near_ball(cdr, values, lo, hi, p, t, [&](const Ball& b, int side) {
-      best[side] = std::min(best[side], ball_gap_up(b, p));
+      const double gap = ball_gap_up(b, p);
+      if (gap < best[side]) best[side] = gap, found[side] = b;
     });
-    if ((best[0] <= t && best[1] <= t) || t >= cap) return std::max(best[0], best[1]);
+    if ((best[0] <= t && best[1] <= t) || t >= cap) {
+      if (nearest) nearest[0] = found[0], nearest[1] = found[1];
+      return std::max(best[0], best[1]);
+    }
   }
+}
+
+/// A cell and its value, 16 bytes: the ball a vertex's bound came from, kept for mesh_bound's
+/// pass 2 (u = 0: none).
+struct BallCell {
+  std::int32_t q[3] = {0, 0, 0};
+  std::int32_t u = 0;
+};
+
+/// The cell of ball b of `side` (found by for_each_near_ball from the image's values), when its
+/// index fits and the image holds that value there; else u = 0. Checked against the image, so a
+/// ball rebuilt from it (ball_of) is one of the CDR's own.
+BallCell cell_of(const Cdr<3>& cdr, const Ball& b, int side) {
+  BallCell out;
+  if (!(b.r_hi >= 0)) return out;
+  Index<3> q;
+  for (int i = 0; i < 3; ++i) {
+    const double x = std::round((b.mid[i] - cdr.frame.origin[i]) / cdr.frame.sigma - 0.5);
+    if (!(std::fabs(x) < 2.0e9)) return out;
+    q[i] = static_cast<std::int64_t>(x);
+  }
+  const double k = std::round(b.r_hi / cdr.quant.gamma + 0.5);
+  if (!(k >= 1 && k < 2.0e9)) return out;
+  const auto u = static_cast<std::int32_t>(side == 1 ? k : -k);
+  if (cdr.value(q) != u) return out;
+  const Ball again = ball_of(cdr, q, u);
+  for (int i = 0; i < 3; ++i) {
+    if (!(again.centre[static_cast<std::size_t>(i)].lo ==
+              b.centre[static_cast<std::size_t>(i)].lo &&
+          again.centre[static_cast<std::size_t>(i)].hi == b.centre[static_cast<std::size_t>(i)].hi))
+      return out;
+  }
+  if (again.r_hi != b.r_hi || again.r_lo != b.r_lo) return out;
+  for (int i = 0; i < 3; ++i) out.q[i] = static_cast<std::int32_t>(q[i]);
+  out.u = u;
+  return out;
 }
 
 /// A certified upper bound of max ε over the closed triangle abc (inside the upward scope;
@@ -972,6 +1016,31 @@ void read_block(const Cdr<3>& cdr, const Index<3>& key, std::int64_t margin, det
 
 }  // namespace
 
+namespace {
+
+/// max over the sides of min over the vertices' balls of that side (pass 1's) of the ball's
+/// largest gap at the three vertices, rounded up (inside the upward scope): a certified upper
+/// bound of max ε over the closed triangle abc (+∞ when a vertex has no ball of a side).
+double vertex_balls_bound(const Cdr<3>& cdr, const std::vector<std::array<BallCell, 2>>& balls,
+                          const std::array<std::uint32_t, 3>& tri, const V3& a, const V3& b,
+                          const V3& c) {
+  double out = 0;
+  for (std::size_t side = 0; side < 2; ++side) {
+    double best = kInf;
+    for (const std::uint32_t v : tri) {
+      const BallCell& cell = balls[v][side];
+      if (cell.u == 0) continue;
+      const Ball ball = ball_of(cdr, Index<3>{cell.q[0], cell.q[1], cell.q[2]}, cell.u);
+      best = std::min(best,
+                      std::max({ball_gap_up(ball, a), ball_gap_up(ball, b), ball_gap_up(ball, c)}));
+    }
+    out = std::max(out, best);
+  }
+  return out;
+}
+
+}  // namespace
+
 void detail::check_mesh_for_bound(const Mesh<3>& mesh) {
   const std::size_t count = mesh.simplices.size();
   for (std::size_t t = 0; t < count; ++t) {
@@ -1018,6 +1087,8 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec, b
   const Buckets vb = bucket(cdr.frame, used_vertices.size(),
                             [&](std::size_t k) { return mesh.vertices[used_vertices[k]]; });
   std::vector<double> vertex_bound(used_vertices.size(), 0.0);
+  // The ball of each side each vertex's bound came from (by vertex index): pass 2's cheap bound.
+  std::vector<std::array<BallCell, 2>> vertex_balls(mesh.vertices.size());
   detail::parallel_chunks_in_arena(
       static_cast<std::int64_t>(vb.block.size()), exec, [&](std::int64_t g) {
         const auto gs = static_cast<std::size_t>(g);
@@ -1026,8 +1097,12 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec, b
         RoundingScope scope(RoundingScope::Mode::upward);
         for (std::size_t k = vb.start[gs]; k < vb.start[gs + 1]; ++k) {
           const std::uint32_t item = vb.items[k];
+          Ball nearest[2];
           vertex_bound[item] =
-              point_in(cdr, reach, WindowValues{&w}, mesh.vertices[used_vertices[item]]);
+              point_in(cdr, reach, WindowValues{&w}, mesh.vertices[used_vertices[item]], nearest);
+          for (int side = 0; side < 2; ++side)
+            vertex_balls[used_vertices[item]][static_cast<std::size_t>(side)] =
+                cell_of(cdr, nearest[side], side);
         }
       });
   double floor_bound = 0;
@@ -1053,7 +1128,15 @@ MeshBound mesh_bound(const Cdr<3>& cdr, const Mesh<3>& mesh, const Exec& exec, b
           const V3& a = mesh.vertices[s[0]];
           const V3& b = mesh.vertices[s[1]];
           const V3& c = mesh.vertices[s[2]];
-          coarse[t] = triangle_in(cdr, reach, values, a, b, c, floor_bound, 0);
+          // A cheap certified bound first: for each side, the ball one vertex's bound came
+          // from covers the whole triangle within its largest gap at the three vertices (the
+          // distance to a ball is convex). If that is no more than the vertices' largest ε, the
+          // triangle cannot raise the maximum — whatever its refined bound, it is at most
+          // this — so the gather of its own candidates is skipped (the result is the same).
+          const double cheap = vertex_balls_bound(cdr, vertex_balls, s, a, b, c);
+          coarse[t] = cheap <= floor_bound
+                          ? cheap
+                          : triangle_in(cdr, reach, values, a, b, c, floor_bound, 0);
           if (!met.load(std::memory_order_relaxed) && !separates_in(cdr, reach, values, a, b, c)) {
             met = true;
           }

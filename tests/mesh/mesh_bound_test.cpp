@@ -601,6 +601,39 @@ TEST(MeshBound, RandomCsgScenes) {
   EXPECT_LE(unconfirmed * 100, checked) << "membership should decide nearly every sample";
 }
 
+// Pass 2 skips the gather of a triangle whose vertices' own balls already bound it by the largest
+// vertex ε (docs/mesh_bound.md "Cost"): such a triangle cannot raise the maximum. Recomputed from
+// scratch on every triangle of the mesh — BoundField::triangle, its own gather and refinement,
+// nothing kept from mesh_bound's passes — no triangle's bound exceeds mesh_bound's value, and the
+// largest of them is not far below it (the value is a maximum over triangles, not a floor).
+// The test ball at b = 4, 8, 16 and seeded random CSG scenes.
+TEST(MeshBound, EveryTriangleFromScratchWithinTheBound) {
+  auto rng = rng_for(1405);
+  SCOPED_TRACE(seed_note());
+  std::vector<std::pair<Cdr<3>, std::string>> images;
+  for (const int bits : {4, 8, 16})
+    images.emplace_back(test_ball(2, bits), "ball b " + std::to_string(bits));
+  for (int k = 0; k < 6; ++k) {
+    CsgCase c = random_csg_case(rng);
+    images.emplace_back(std::move(c.cdr), c.trace(k));
+  }
+  for (const auto& [cdr, what] : images) {
+    SCOPED_TRACE(what);
+    const Mesh<3> mesh = to_mesh<3>(cdr);
+    if (mesh.simplices.empty()) continue;
+    const MeshBound mb = mesh_bound(cdr, mesh);
+    const BoundField field(cdr);
+    double largest = 0;
+    for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
+      const auto [a, b, c] = corners(mesh, t);
+      const double own = field.triangle(a, b, c);
+      ASSERT_LE(own, mb.hausdorff_bound) << "triangle " << t;
+      largest = std::max(largest, own);
+    }
+    EXPECT_GE(largest * (1 + 1.0 / 16) + cdr.quant.gamma / 16, mb.hausdorff_bound);
+  }
+}
+
 TEST(MeshBound, Examples) {
   auto rng = rng_for(1405);
   SCOPED_TRACE(seed_note());

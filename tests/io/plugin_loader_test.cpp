@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -51,11 +52,24 @@ TEST(PluginLoader, OverrideIsTheOnlyDirectoryAndDefaultsStartNextToTheBinary) {
             dirs.end());
 }
 
+/// The directories `dirs`, one string for a message.
+std::string joined(const std::vector<std::string>& dirs) {
+  std::string s = "{";
+  for (const std::string& d : dirs) s += " " + d;
+  return s + " }";
+}
+
 // add_plugin_directory (find_package(cedar)'s generated source calls it for a consumer): the
 // directories it names come after CEDAR_PLUGIN_DIR — which still stands alone — and before the
-// binary's own, in the order added, each once.
-TEST(PluginLoader, AddedDirectoriesComeFirstAfterTheOverride) {
-  ASSERT_EQ(::unsetenv("CEDAR_PLUGIN_DIR"), 0);
+// binary's own, in the order added, each once. The directories added stay added for the rest of
+// the process, so this runs in a child process of its own (a death test): the other tests of this
+// program, in whatever order or repetition (--gtest_shuffle, --gtest_repeat), see a program that
+// added none.
+/// The checks of AddedDirectoriesComeFirstAfterTheOverride, run in its child process: writes what
+/// was wrong to stderr and exits 0 only when nothing was.
+[[noreturn]] void check_added_directories_and_exit() {
+  std::string why;
+  if (::unsetenv("CEDAR_PLUGIN_DIR") != 0) why += "unsetenv failed\n";
   const std::vector<std::string> before = cedar::io_detail::plugin_directories();
   cedar::io_detail::add_plugin_directory("/added/one/");
   cedar::io_detail::add_plugin_directory("/added/./two");
@@ -63,10 +77,20 @@ TEST(PluginLoader, AddedDirectoriesComeFirstAfterTheOverride) {
   cedar::io_detail::add_plugin_directory("");
   std::vector<std::string> want = {"/added/one", "/added/two"};
   want.insert(want.end(), before.begin(), before.end());
-  EXPECT_EQ(cedar::io_detail::plugin_directories(), want);
-  ASSERT_EQ(::setenv("CEDAR_PLUGIN_DIR", "/some/where", 1), 0);
-  EXPECT_EQ(cedar::io_detail::plugin_directories(), std::vector<std::string>{"/some/where"});
-  ASSERT_EQ(::unsetenv("CEDAR_PLUGIN_DIR"), 0);
+  if (const auto got = cedar::io_detail::plugin_directories(); got != want)
+    why += "added: got " + joined(got) + ", want " + joined(want) + "\n";
+  if (::setenv("CEDAR_PLUGIN_DIR", "/some/where", 1) != 0) why += "setenv failed\n";
+  const std::vector<std::string> alone = {"/some/where"};
+  if (const auto got = cedar::io_detail::plugin_directories(); got != alone)
+    why += "with CEDAR_PLUGIN_DIR: got " + joined(got) + ", want " + joined(alone) + "\n";
+  std::fputs(why.c_str(), stderr);
+  std::fflush(stderr);
+  std::_Exit(why.empty() ? 0 : 1);
+}
+
+TEST(PluginLoader, AddedDirectoriesComeFirstAfterTheOverride) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(check_added_directories_and_exit(), ::testing::ExitedWithCode(0), "");
 }
 
 TEST(PluginLoader, MissingPluginNamesFileAndPathTriedAndWritesNothing) {

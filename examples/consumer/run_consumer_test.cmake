@@ -2,7 +2,8 @@
 # temporary prefix, move the prefix, configure and build examples/consumer against the moved
 # prefix with find_package(cedar), run it on examples/bracket.json without CEDAR_PLUGIN_DIR, and
 # require "check passed", a binary STL of at least one triangle and (with OpenVDB) the moved
-# install's plugin loaded; then the moved bin/cedar, and the missing-plugin errors. Arguments:
+# install's plugin loaded; a nested find_package(cedar) in a unity build; then the moved
+# bin/cedar, and the missing-plugin errors. Arguments:
 # -DBUILD_DIR (cedar's build tree) -DSOURCE_DIR (cedar's source tree) -DWORK_DIR (scratch,
 # emptied first) -DGENERATOR.
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR GENERATOR)
@@ -23,7 +24,7 @@ endfunction()
 file(REMOVE_RECURSE ${WORK_DIR})
 # Installed into one prefix, then moved: the consumer must follow the install to where it is now.
 set(installed ${WORK_DIR}/installed)
-set(prefix ${WORK_DIR}/moved)
+set(prefix "${WORK_DIR}/moved é")  # a space and a non-ASCII letter: the generated source quotes it
 run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${installed})
 file(RENAME ${installed} ${prefix})
 foreach(f lib/cmake/cedar/cedarConfig.cmake lib/cmake/cedar/cedarConfigVersion.cmake
@@ -38,6 +39,21 @@ run("configure examples/consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/con
     -B ${WORK_DIR}/build -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
 run("build examples/consumer" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+# find_package(cedar) again in a subdirectory, which sees the parent's cedar::cedar: the target
+# still has one generated source (two redefined its variable in a unity build: a compile error).
+file(WRITE ${WORK_DIR}/nested/CMakeLists.txt
+     "cmake_minimum_required(VERSION 3.25)\nproject(nested LANGUAGES CXX)\n"
+     "set(CMAKE_CXX_STANDARD 20)\nfind_package(cedar 0.1 REQUIRED)\nadd_subdirectory(sub)\n")
+file(WRITE ${WORK_DIR}/nested/sub/CMakeLists.txt
+     "find_package(cedar 0.1 REQUIRED)\n"
+     "add_executable(consumer \"${SOURCE_DIR}/examples/consumer/main.cpp\")\n"
+     "target_link_libraries(consumer PRIVATE cedar::cedar)\n"
+     "set_target_properties(consumer PROPERTIES UNITY_BUILD ON)\n")
+run("configure a nested find_package(cedar)" ${CMAKE_COMMAND} -S ${WORK_DIR}/nested
+    -B ${WORK_DIR}/nested-build -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
+run("build a nested find_package(cedar) in a unity build" ${CMAKE_COMMAND} --build
+    ${WORK_DIR}/nested-build)
 set(stl ${WORK_DIR}/bracket.stl)
 # Without CEDAR_PLUGIN_DIR: find_package(cedar) compiled the moved install's lib/cedar into the
 # consumer (cmake/cedar_plugin_directory.cpp.in). The build tree's lib/cedar is on the loader's

@@ -18,7 +18,8 @@ import sys
 
 
 def help_options(cedar, words):
-    p = subprocess.run([cedar] + words + ["--help"], capture_output=True, text=True)
+    p = subprocess.run([cedar] + words + ["--help"], capture_output=True, text=True,
+                       encoding="utf-8")
     if p.returncode != 0:
         raise SystemExit(f"cedar {' '.join(words)} --help: exit {p.returncode}: {p.stderr}")
     # {long: short or None}; `-o,--output` is documented as `-o OUT`.

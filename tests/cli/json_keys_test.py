@@ -51,7 +51,8 @@ def main():
     with tempfile.TemporaryDirectory(prefix="cedar_json_keys_") as tmp:
 
         def run(args, expect_json=True):
-            p = subprocess.run([cedar] + args, cwd=tmp, capture_output=True, text=True)
+            p = subprocess.run([cedar] + args, cwd=tmp, capture_output=True, text=True,
+                               encoding="utf-8")
             if p.returncode != 0:
                 failures.append(f"cedar {' '.join(args)}: exit {p.returncode}: {p.stderr.strip()}")
                 return None

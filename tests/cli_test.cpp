@@ -88,6 +88,12 @@ TEST(Cli, UsageErrorsExitTwo) {
   const Result far = cedar("--frobnicate");
   EXPECT_EQ(far.status, 2);
   EXPECT_NE(far.err.find("unknown option --frobnicate\n"), std::string::npos) << far.err;
+  // "--" is the end of the options, not an unknown option.
+  for (const char* args : {"--", "-- scene x.json"}) {
+    const Result end = cedar(args);
+    EXPECT_EQ(end.status, 2) << args;
+    EXPECT_EQ(end.err.find("unknown option"), std::string::npos) << args << ": " << end.err;
+  }
 }
 
 }  // namespace

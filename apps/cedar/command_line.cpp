@@ -72,8 +72,9 @@ std::string usage_message(const CLI::App& app, const CLI::ParseError& e, int arg
     return what + (near.empty() ? "" : "; did you mean '" + near + "'?");
   }
   // `cedar --verison` alone: CLI11 says only that a subcommand is required, before it looks at
-  // the option (--help and --version themselves never get here).
-  if (argc > 1 && std::string(argv[1]).rfind("--", 0) == 0) {
+  // the option (--help and --version themselves never get here). A bare "--" ends the options:
+  // it is not an unknown one.
+  if (argc > 1 && std::string(argv[1]).rfind("--", 0) == 0 && std::string(argv[1]) != "--") {
     const std::string word = std::string(argv[1]).substr(0, std::string(argv[1]).find('='));
     const std::string near = nearest(word, {"--help", "--version"});
     return "unknown option " + word + (near.empty() ? "" : "; did you mean " + near + "?");

@@ -7,9 +7,12 @@
 // distances, .nrrd, .mha, .mhd) give the same bytes for 1, 2 and 3 threads and for slabs of one
 // plane, a few cells and the default size.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <xxhash.h>
 #include <zlib.h>
 
@@ -21,6 +24,7 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cedar/io/files.hpp"
@@ -318,9 +322,25 @@ Cdr<3> noisy_cdr(std::mt19937_64& rng, const Index<3>& size, std::int32_t m) {
   im.surround = m;
   im.grid = Grid<3>(size, Grid<3>::width_for(m), m);
   std::uniform_int_distribution<std::int32_t> value(-m, m);
-  for (std::int64_t z = 0; z < size[2]; ++z)
-    for (std::int64_t y = 0; y < size[1]; ++y)
-      for (std::int64_t x = 0; x < size[0]; ++x) im.grid.set(Index<3>{x, y, z}, value(rng));
+  // Chunk by chunk, tile by tile (Grid::set re-encodes a whole tile per cell: 9 s for 85·87·89).
+  constexpr int side = Grid<3>::kChunkTiles;
+  const auto chunks = [&](int i) {
+    return (size[i] + Grid<3>::kChunkSide - 1) / Grid<3>::kChunkSide;
+  };
+  std::vector<std::int32_t> values(Grid<3>::kTileCells);
+  std::vector<std::uint8_t> mask(Grid<3>::kTileCells);
+  for (std::int64_t cz = 0; cz < chunks(2); ++cz)
+    for (std::int64_t cy = 0; cy < chunks(1); ++cy)
+      for (std::int64_t cx = 0; cx < chunks(0); ++cx) {
+        const Index<3> c{cx, cy, cz};
+        Grid<3>::ChunkBuilder chunk = im.grid.chunk_builder(m);
+        for (int tile = 0; tile < side * side * side; ++tile) {
+          im.grid.in_grid_mask(c, tile, mask);
+          for (std::size_t k = 0; k < values.size(); ++k) values[k] = mask[k] ? value(rng) : 0;
+          chunk.set_values(tile, values, mask);
+        }
+        im.grid.set_chunk(c, std::move(chunk));
+      }
   return im;
 }
 
@@ -435,6 +455,63 @@ TEST(Volume, CompressedExportCutMidWriteLeavesTheOldFile) {
     EXPECT_NE(error.find("File too large"), std::string::npos) << error;
     EXPECT_TRUE(file_bytes(path) == before) << "the old file was changed";
     EXPECT_EQ(names_in(tmp.path), files) << "a temporary file was left";
+  }
+}
+
+/// All the bytes a reader of the FIFO `fifo` gets while `write` writes it (run in a thread that
+/// opens the FIFO for reading; if `write` throws before opening it, the FIFO is opened for writing
+/// here and closed, so that the reader sees an end and the error is passed on).
+template <class Write>
+std::vector<std::byte> read_fifo_while(const std::string& fifo, Write write) {
+  std::vector<std::byte> got;
+  std::thread reader([&] {
+    const int fd = ::open(fifo.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    std::byte buf[65536];
+    for (ssize_t r; (r = ::read(fd, buf, sizeof buf)) != 0;) {
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) break;
+      got.insert(got.end(), buf, buf + r);
+    }
+    ::close(fd);
+  });
+  try {
+    write();
+  } catch (...) {
+    if (const int fd = ::open(fifo.c_str(), O_WRONLY | O_CLOEXEC); fd >= 0) ::close(fd);
+    reader.join();
+    throw;
+  }
+  reader.join();
+  return got;
+}
+
+// A compressed .mha to an output that cannot be seeked (a FIFO, like -o /dev/stdout on a pipe):
+// the header's CompressedDataSize is filled in after the data, so the writer keeps the file in
+// memory and writes it whole; the reader gets the very bytes of the regular file, the FIFO stays
+// a FIFO and no temporary file is left — for a small image and one whose zlib stream is longer
+// than the Deflater's buffer.
+TEST(Volume, CompressedMhaToAFifoIsTheRegularFilesBytes) {
+  std::mt19937_64 rng = rng_for(15);
+  const TempDir tmp("cedar_volume");
+  const std::string regular = tmp.file("a.mha"), fifo = tmp.file("pipe.mha");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::vector<AnyImage> images = {AnyImage(random_image<Cdr<3>>(rng, 127)),
+                                        AnyImage(noisy_cdr(rng, Index<3>{85, 87, 89}, 32767))};
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    SCOPED_TRACE(seed_note() + ", image " + std::to_string(k));
+    ImageWriteOptions w;
+    w.compress = true;
+    write_metaimage(regular, images[k], w);
+    const std::vector<std::byte> want = file_bytes(regular);
+    const std::vector<std::byte> got =
+        read_fifo_while(fifo, [&] { write_metaimage(fifo, images[k], w); });
+    EXPECT_EQ(got.size(), want.size());
+    EXPECT_TRUE(got == want) << "the FIFO's bytes are not the regular file's";
+    struct stat st {};
+    ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+    EXPECT_EQ(names_in(tmp.path), (std::vector<std::string>{"a.mha", "pipe.mha"}));
   }
 }
 

@@ -50,13 +50,15 @@ struct Loaded {
 
 // The directories add_plugin_directory named. Function-local statics: a static initialiser of
 // another translation unit may add one before this file's globals would be constructed.
+// Never destroyed: a static destructor of another translation unit (a consumer's) may still
+// open a .vdb at exit, after this file's statics would be gone.
 std::mutex& added_mutex() {
-  static std::mutex m;
-  return m;
+  static auto* m = new std::mutex;
+  return *m;
 }
 std::vector<std::string>& added_directories() {
-  static std::vector<std::string> dirs;
-  return dirs;
+  static auto* dirs = new std::vector<std::string>;
+  return *dirs;
 }
 
 }  // namespace

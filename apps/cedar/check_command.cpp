@@ -184,7 +184,7 @@ void add_check_command(CLI::App& app) {
   cmd->add_option("--shape", *scene,
                   "Scene the image should represent (JSON), or a mesh (.stl .obj .ply .3mf)");
   cmd->add_option("--thicken", *thicken, "With a mesh: the image is of the mesh thickened by T")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   cmd->add_flag("--json", *as_json,
                 "Print {consistent, maximal, correct, tight} as one JSON object");
   cmd->add_flag("--require-tight", *require_tight,

@@ -78,22 +78,25 @@ void add_csg_command(CLI::App& app) {
   cmd->add_option("-o,--output", a->output, "Output image, format by extension")->required();
   cmd->add_option("--sigma", a->sigma,
                   "Cell size of the common frame (CDRs; default: the first input's)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--bits", a->bits,
                   "Bits per value of the result (CDRs; delta stays the first input's)")
       ->check(CLI::Range(2, 32));
   add_format_version_option(cmd);
-  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")->check(non_negative_number());
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
     if (a->operation == "complement" && a->inputs.size() != 1)
       throw CLI::ValidationError("csg complement takes exactly one input image");
     if (a->operation != "complement" && a->inputs.size() < 2)
       throw CLI::ValidationError("csg " + a->operation + " takes two or more input images");
+    refuse_output_over_input(a->output, a->inputs);  // before any work (issue 11, bug 7)
     std::vector<AnyImage> all;
     for (const std::string& path : a->inputs) all.push_back(read_image_threads(path, a->threads));
-    std::visit([&](const auto& first) { run_csg(*a, first, all); }, all.front());
+    // "k.cedar: csg: …" (issue 11: every message names a file first).
+    naming_file({a->inputs.front(), a->output}, [&] {
+      std::visit([&](const auto& first) { run_csg(*a, first, all); }, all.front());
+    });
   });
 }
 

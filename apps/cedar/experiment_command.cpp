@@ -108,11 +108,11 @@ void add_experiment_command(CLI::App& app) {
   accuracy->add_flag("--quick", a->quick,
                      "Small study: 1/sigma in {1, 2, 4, 8}, b in {4, 6, 8}, meshes at 1/sigma = 2");
   accuracy->add_option("--threads", a->threads, "Worker threads (0: all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   accuracy
       ->add_option("--ply-res", a->ply_res,
                    "Resolution of the coloured PLY meshes (0: none; default 4, quick 2)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   accuracy->add_flag("--no-openvdb", a->no_openvdb, "Leave out the OpenVDB rows");
   accuracy->add_flag("--no-plots", a->no_plots, "Do not run experiments/plot.py");
   accuracy->callback([a] { run(*a); });

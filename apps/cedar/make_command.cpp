@@ -290,7 +290,7 @@ void add_make_command(CLI::App& app) {
   add_format_version_option(cmd);
   cmd->add_option("--thicken", a->thicken,
                   "Mesh input: certify the solid within T of the triangles (open surfaces)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   cmd->add_option("--domain", a->domain, "Mesh input: the domain x0,y0,z0,x1,y1,z1")
       ->delimiter(',')
       ->expected(6);
@@ -317,7 +317,8 @@ void add_make_command(CLI::App& app) {
           a->thicken,     a->domain,      a->json, a->stream,
           a->memory_bytes};
       if (!runs_unsplit_work()) return;  // cedar-mpi: rank 0 makes it alone (docs/mpi.md)
-      return make_from_mesh(m);
+      // "b.stl: domain: …" (issue 11): the mesh's own box or --domain, like a scene's.
+      return naming_file({a->scene, a->output}, [&] { make_from_mesh(m); });
     }
     if (cmd->count("--thicken") || cmd->count("--domain"))
       throw CLI::ValidationError("--thicken and --domain apply to mesh inputs only");

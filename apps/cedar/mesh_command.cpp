@@ -384,7 +384,7 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--verbose", a->verbose,
                 "Print each phase's wall and CPU time and the peak memory so far to stderr");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   cmd->add_option("--seed", a->seed,
                   "TIR: seed of the TIR -> BIR dilation's tie breaks (SPEC 6.6)");
   cmd->add_flag("--self-intersections", a->self_intersections,

@@ -36,22 +36,25 @@ void add_offset_command(CLI::App& app) {
   cmd->add_option("--by", a->by, "Offset distance R in world units (R < 0 shrinks)")->required();
   cmd->add_option("-o,--output", a->output, "Output image, format by extension")->required();
   add_format_version_option(cmd);
-  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")->check(non_negative_number());
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
     if (!std::isfinite(a->by)) throw CLI::ValidationError("--by must be a finite number");
-    visit_cdr(a->input, "offset", a->threads, [&](const auto& im) {
-      constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
-      warn_about_delta<n>(a->input, im, a->by, false);
-      const std::int64_t grown = offset_growth<n>(im, a->by);
-      run_operation("offset", a->output, a->json, a->threads,
-                    [&](const Exec& exec) {
-                      OffsetOptions options;
-                      options.exec = exec;
-                      return offset_with_stats<n>(im, a->by, options);
-                    },
-                    {{"by", a->by}, {"grown_cells", grown}});
+    refuse_output_over_input(a->output, {a->input});  // before any work (issue 11, bug 7)
+    // "k.cedar: grown_frame: …" (issue 11: every message names a file first).
+    naming_file({a->input, a->output}, [&] {
+      visit_cdr(a->input, "offset", a->threads, [&](const auto& im) {
+        constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+        warn_about_delta<n>(a->input, im, a->by, false);
+        const std::int64_t grown = offset_growth<n>(im, a->by);
+        run_operation("offset", a->output, a->json, a->threads,
+                      [&](const Exec& exec) {
+                        OffsetOptions options;
+                        options.exec = exec;
+                        return offset_with_stats<n>(im, a->by, options);
+                      },
+                      {{"by", a->by}, {"grown_cells", grown}});
+      });
     });
   });
 }

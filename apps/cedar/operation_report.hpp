@@ -54,7 +54,7 @@ void run_operation(const std::string& command, const std::string& output, bool j
                    Run&& run, nlohmann::json extra = nlohmann::json::object()) {
   ProgressBar bar("cedar " + command + " " + output);
   Exec exec;
-  exec.threads = threads;
+  exec.threads = threads_option(threads);  // clamped (issue 11, bug 3)
   exec.progress = [&bar](double f) { bar.update(f); };
   const auto t0 = std::chrono::steady_clock::now();
   auto done = run(exec);

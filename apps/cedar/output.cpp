@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <thread>
+#include <vector>
 
 #include "cedar/error.hpp"
 #include "cedar/exec.hpp"
@@ -65,14 +67,66 @@ void naming_file(std::initializer_list<std::string> files, const std::function<v
   }
 }
 
-void refuse_output_over_input(const std::string& output,
-                              std::initializer_list<std::string> inputs) {
+namespace {
+
+// The files besides `path` that reading or writing it touches: a .mhd's data file. Written, it is
+// <stem>.raw or <stem>.zraw (write_metaimage); read, its header's ElementDataFile names it
+// (relative to the header's directory; LOCAL and LIST name none). Without them an output .mhd
+// could overwrite an input's data, or an input named x.raw (read as .cedar), through x.raw.
+std::vector<std::string> mhd_written_data(const std::string& path) {
+  if (image_format_of(path) != ImageFormat::metaimage ||
+      std::filesystem::path(path).extension() != ".mhd")
+    return {};
+  return {std::filesystem::path(path).replace_extension(".raw").string(),
+          std::filesystem::path(path).replace_extension(".zraw").string()};
+}
+
+std::vector<std::string> mhd_read_data(const std::string& path) {
+  if (image_format_of(path) != ImageFormat::metaimage) return {};
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  // A header is a few hundred bytes; a hostile one without ElementDataFile is read no further.
+  for (int lines = 0; lines < 4096 && std::getline(in, line); ++lines) {
+    const std::size_t eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    std::string key = line.substr(0, eq), value = line.substr(eq + 1);
+    const auto trim = [](std::string& t) {
+      const std::size_t a = t.find_first_not_of(" \t\r"), b = t.find_last_not_of(" \t\r");
+      t = a == std::string::npos ? "" : t.substr(a, b - a + 1);
+    };
+    trim(key);
+    trim(value);
+    if (key != "ElementDataFile") continue;
+    if (value.empty() || value == "LOCAL" || value == "LIST" || value.rfind("LIST ", 0) == 0)
+      return {};
+    const std::filesystem::path data(value);
+    return {data.is_absolute() ? value
+                               : (std::filesystem::path(path).parent_path() / data).string()};
+  }
+  return {};
+}
+
+}  // namespace
+
+void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs) {
+  std::vector<std::string> written = {output};
+  for (const std::string& data : mhd_written_data(output)) written.push_back(data);
   for (const std::string& input : inputs) {
     if (input.empty()) continue;
-    std::error_code ec;
-    if (std::filesystem::equivalent(output, input, ec) && !ec) {
-      throw Error(output + ": output: is the same file as the input " + input +
-                  "; refusing to overwrite it (give another -o)");
+    std::vector<std::string> read = {input};
+    for (const std::string& data : mhd_read_data(input)) read.push_back(data);
+    for (const std::string& w : written) {
+      for (const std::string& r : read) {
+        std::error_code ec;
+        if (!std::filesystem::equivalent(w, r, ec) || ec) continue;
+        if (w == output && r == input) {
+          throw Error(output + ": output: is the same file as the input " + input +
+                      "; refusing to overwrite it (give another -o)");
+        }
+        throw Error(output + ": output: would write " + w + ", which is the same file as " +
+                    (r == input ? "the input " + input : input + "'s data file " + r) +
+                    "; refusing to overwrite it (give another -o)");
+      }
     }
   }
 }
@@ -96,6 +150,9 @@ std::ostream& summary_stream(const std::string& output) {
 int threads_option(int requested) {
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   if (requested <= 0 || cores <= 0 || requested <= cores) return requested;
+  static bool noted = false;  // once per process: the read and the work both ask
+  if (noted) return cores;
+  noted = true;
   std::cerr << "cedar: note: --threads " << requested << ": this machine runs " << cores
             << " threads at once; using " << cores << "\n";
   return cores;
@@ -103,7 +160,7 @@ int threads_option(int requested) {
 
 AnyImage read_image_threads(const std::string& path, int threads) {
   ImageReadOptions r;
-  r.threads = threads;
+  r.threads = threads_option(threads);  // clamped like the work's (issue 11, bug 3)
   return read_image(path, r);
 }
 
@@ -121,7 +178,7 @@ void add_format_version_option(CLI::App* cmd) {
 ImageWriteOptions image_write_options(int threads) {
   ImageWriteOptions w;
   w.native_version = format_version_given;
-  w.threads = threads;
+  w.threads = threads_option(threads);  // clamped: the writer's threads too (issue 11, bug 3)
   return w;
 }
 

@@ -69,8 +69,9 @@ CLI::Validator non_negative_number();
 void naming_file(std::initializer_list<std::string> files, const std::function<void()>& f);
 
 /// Refuses (cedar::Error, before any work) an output path that names the same file as one of
-/// the inputs (std::filesystem::equivalent: the same path, a hard link, a symbolic link).
-void refuse_output_over_input(const std::string& output, std::initializer_list<std::string> inputs);
+/// the inputs (std::filesystem::equivalent: the same path, a hard link, a symbolic link), counting
+/// a .mhd's data file on either side (the output's <stem>.raw / .zraw, an input's ElementDataFile).
+void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs);
 
 /// Refuses an image output whose extension is none of cedar's image formats.
 void check_image_output(const std::string& output);
@@ -87,7 +88,8 @@ void add_format_version_option(CLI::App* cmd);
 ImageWriteOptions image_write_options(int threads = 0);
 
 /// The worker threads to use for --threads T: T, or the machine's concurrency when T exceeds it
-/// (more workers than cores only cost memory; 65 537 crashed oneTBB), with a note on stderr.
+/// (more workers than cores only cost memory; 65 537 crashed oneTBB), with a note on stderr (once
+/// per process).
 int threads_option(int requested);
 
 /// read_image of `path` (any image format) with --threads T's decoding threads (a version-2

@@ -83,7 +83,7 @@ void add_shell_command(CLI::App& app) {
   cmd->add_option("IN", a->input, "Input CDR (.cedar, .nrrd, .mha, .mhd, .vdb)")->required();
   cmd->add_option("--thickness", a->thickness, "Wall thickness T in world units")
       ->required()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_flag("--outward", a->outward, "The shell around the outside (A + B_T minus A: a mould)");
   cmd->add_option("--drain", a->drains,
                   "Drain hole X,Y,Z,D[,AX,AY,AZ]: diameter D from the point along the axis "
@@ -92,24 +92,27 @@ void add_shell_command(CLI::App& app) {
       ->allow_extra_args(false);
   cmd->add_option("-o,--output", a->output, "Output image, format by extension")->required();
   add_format_version_option(cmd);
-  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a->threads, "Worker threads (0: all)")->check(non_negative_number());
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
-    visit_cdr(a->input, "shell", a->threads, [&](const auto& im) {
-      constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
-      ShellOptions<n> options;
-      options.outward = a->outward;
-      for (const std::string& d : a->drains) options.drains.push_back(parse_drain<n>(d));
-      warn_about_delta<n>(a->input, im, a->thickness, true);
-      run_operation(
-          "shell", a->output, a->json, a->threads,
-          [&](const Exec& exec) {
-            ShellOptions<n> o = options;
-            o.exec = exec;
-            return shell_with_stats<n>(im, a->thickness, o);
-          },
-          {{"thickness", a->thickness}, {"outward", a->outward}, {"drains", a->drains.size()}});
+    refuse_output_over_input(a->output, {a->input});  // before any work (issue 11, bug 7)
+    // "k.cedar: grown_frame: …" (issue 11: every message names a file first).
+    naming_file({a->input, a->output}, [&] {
+      visit_cdr(a->input, "shell", a->threads, [&](const auto& im) {
+        constexpr int n = image_dimension<std::decay_t<decltype(im)>>;
+        ShellOptions<n> options;
+        options.outward = a->outward;
+        for (const std::string& d : a->drains) options.drains.push_back(parse_drain<n>(d));
+        warn_about_delta<n>(a->input, im, a->thickness, true);
+        run_operation(
+            "shell", a->output, a->json, a->threads,
+            [&](const Exec& exec) {
+              ShellOptions<n> o = options;
+              o.exec = exec;
+              return shell_with_stats<n>(im, a->thickness, o);
+            },
+            {{"thickness", a->thickness}, {"outward", a->outward}, {"drains", a->drains.size()}});
+      });
     });
   });
 }

@@ -35,6 +35,7 @@ struct SliceArgs {
   double start = std::numeric_limits<double>::quiet_NaN();
   double sigma = 0.0, pixel = 0.0;
   bool uncertain = false, json = false;
+  bool sigma_given = false, pixel_given = false, start_given = false;
   int threads = 0;
 };
 
@@ -61,14 +62,17 @@ int axis_of(const std::string& text) {
 void run(const SliceArgs& a, const Cdr<3>& cdr) {
   const Target target = target_of(a.output);  // before any work: a bad output writes nothing
   const int axis = axis_of(a.axis);
-  if (a.sigma < 0.0 || !std::isfinite(a.sigma)) {
+  // 0 is "not given" inside; given, each must be a real value (--start nan was the default).
+  if (a.sigma_given && !(a.sigma > 0.0 && std::isfinite(a.sigma))) {
     throw Error("--sigma: must be a finite number > 0, got " + format_number(a.sigma));
   }
-  if (a.pixel < 0.0 || !std::isfinite(a.pixel)) {
+  if (a.pixel_given && !(a.pixel > 0.0 && std::isfinite(a.pixel))) {
     throw Error("--pixel: must be a finite number > 0, got " + format_number(a.pixel));
   }
+  if (a.start_given && !std::isfinite(a.start))
+    throw Error("--start: must be a finite number, got " + format_number(a.start));
   SliceLayersOptions options;
-  options.exec.threads = a.threads;
+  options.exec.threads = threads_option(a.threads);  // clamped (issue 11, bug 3)
   options.axis = axis;
   options.start = a.start;
   options.sigma = a.sigma;
@@ -143,14 +147,19 @@ void add_slice_command(CLI::App& app) {
                 "PNG masks: grey where the certificate decides nothing (default: the contours)");
   cmd->add_flag("--json", a->json, "Print the layers as one JSON object");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->callback([a] {
+      ->check(non_negative_number());
+  cmd->callback([a, cmd] {
+    a->sigma_given = cmd->count("--sigma") > 0;
+    a->pixel_given = cmd->count("--pixel") > 0;
+    a->start_given = cmd->count("--start") > 0;
+    target_of(a->output);  // before any work: a bad output writes nothing
+    refuse_output_over_input(a->output, {a->input});  // (issue 11, bug 7)
     const AnyImage image = read_image_threads(a->input, a->threads);
     std::visit(
         [&](const auto& im) {
           using I = std::decay_t<decltype(im)>;
           if constexpr (std::is_same_v<I, Cdr<3>>) {
-            run(*a, im);
+            naming_file({a->input, a->output}, [&] { run(*a, im); });
           } else {
             throw Error(a->input + ": holds " + describe_kind(I::kind, image_dimension<I>) +
                         "; cedar slice cuts 3-D CDRs (make one with cedar make or convert)");

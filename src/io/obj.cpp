@@ -132,7 +132,7 @@ Mesh<n> decode_obj(std::span<const std::byte> bytes, const std::string& source_n
                " is not a vertex reference (a non-zero integer, optionally /texture/normal)");
         const auto count = static_cast<std::int64_t>(mesh.vertices.size());
         if (k < 0) {
-          if (-k > count)
+          if (k < -count)  // not -k > count: -k overflows for INT64_MIN
             fail(std::string(kw) + ": relative vertex index " + std::to_string(k) +
                  " before the first vertex (" + std::to_string(count) + " so far)");
           k = count + k;

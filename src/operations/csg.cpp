@@ -11,6 +11,7 @@
 #include <string>
 
 #include "cedar/convert.hpp"
+#include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "operations/combine.hpp"
 
@@ -41,14 +42,26 @@ Frame<n> csg_frame(const std::vector<Frame<n>>& frames, double sigma) {
       lo = std::min(lo, f.origin[i]);
       hi = std::max(hi, f.domain()[i].hi);
     }
+    // The cell count in closed form before any loop (issue 11, bug 2): at --sigma 1e-300 the
+    // loops below added 1 to 1.6e301, which never changes it, and hung.
+    const double span = (hi - lo) / sigma;
+    if (!(span <= static_cast<double>(kMaxCellsPerAxis))) {
+      throw Error("csg: sigma: the frame covering every input's domain would have " +
+                  (std::isfinite(span) ? detail::format_number(std::ceil(span))
+                                       : std::string("over 1e308")) +
+                  " cells along axis " + std::to_string(i) + " at sigma " +
+                  detail::format_number(sigma) + ", more than " + std::to_string(kMaxCellsPerAxis));
+    }
     // The origin on the first frame's lattice (o₁ + kσ) at or below every domain's start, and
-    // enough cells to reach past every domain's end.
+    // enough cells to reach past every domain's end; a few steps fix the rounding of floor and
+    // ceil, and more than that means the coordinates are too far out for cells of size σ.
     double k = std::floor((lo - first.origin[i]) / sigma);
-    while (first.origin[i] + k * sigma > lo) k -= 1.0;
+    for (int fix = 0; fix < 4 && first.origin[i] + k * sigma > lo; ++fix) k -= 1.0;
     origin[i] = first.origin[i] + k * sigma;
     double cells = std::ceil((hi - origin[i]) / sigma);
-    while (origin[i] + cells * sigma < hi) cells += 1.0;
-    if (!(cells >= 1.0 && cells <= static_cast<double>(kMaxCellsPerAxis))) {
+    for (int fix = 0; fix < 4 && origin[i] + cells * sigma < hi; ++fix) cells += 1.0;
+    if (origin[i] > lo || origin[i] + cells * sigma < hi || !(cells >= 1.0) ||
+        cells > static_cast<double>(kMaxCellsPerAxis)) {
       throw Error("csg: the frame covering every input's domain would have " +
                   std::to_string(cells) + " cells along axis " + std::to_string(i));
     }

@@ -24,17 +24,18 @@ RgbImage layer_mask(const Layer& layer, const MaskOptions& options) {
   }
   std::array<double, 2> extent;
   std::array<std::int64_t, 2> count;
+  std::array<double, 2> wide;
   for (int i = 0; i < 2; ++i) {
     extent[i] = f.sigma * static_cast<double>(f.size[i]);
-    count[i] = static_cast<std::int64_t>(std::ceil(extent[i] / pixel * (1.0 - 1e-12)));
-    if (count[i] < 1) count[i] = 1;
+    wide[i] = std::max(1.0, std::ceil(extent[i] / pixel * (1.0 - 1e-12)));
   }
-  if (count[0] * count[1] > (std::int64_t{1} << 28) || count[0] > (1 << 30) ||
-      count[1] > (1 << 30)) {
+  // Checked in double before the casts: at pixel 1e-300 the cast was undefined and drew 1 x 1.
+  if (!(wide[0] * wide[1] <= static_cast<double>(std::int64_t{1} << 28))) {
     throw Error("layer mask: pixel " + detail::format_number(pixel) + " gives " +
-                std::to_string(count[0]) + " x " + std::to_string(count[1]) +
+                detail::format_number(wide[0]) + " x " + detail::format_number(wide[1]) +
                 " pixels (at most 2^28)");
   }
+  for (int i = 0; i < 2; ++i) count[i] = static_cast<std::int64_t>(wide[i]);
   const int width = static_cast<int>(count[0]), height = static_cast<int>(count[1]);
   RgbImage image = RgbImage::filled(width, height, 0, 0, 0);
   std::vector<std::pair<double, int>> crossings;

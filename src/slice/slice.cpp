@@ -703,10 +703,27 @@ Frame<2> slice_frame(const Frame<3>& frame, int axis, double sigma) {
     throw Error("slice: sigma must be a finite number > 0, got " + detail::format_number(sigma));
   }
   Index<2> size;
+  double widest = 0.0;
   for (int i = 0; i < 2; ++i) {
     const double extent = frame.sigma * static_cast<double>(frame.size[p[i]]);
-    size[i] = std::max<std::int64_t>(
-        1, static_cast<std::int64_t>(std::ceil(extent / sigma * (1.0 - 1e-12))));
+    widest = std::max(widest, extent);
+    // Counted in double and checked before the cast: at sigma 1e-300 the cast was undefined.
+    const double cells = std::ceil(extent / sigma * (1.0 - 1e-12));
+    if (!(cells <= static_cast<double>(kMaxCellsPerAxis))) {
+      throw Error(
+          "slice: sigma " + detail::format_number(sigma) + " gives " +
+          (std::isfinite(cells) ? detail::format_number(cells) : std::string("over 1e308")) +
+          " cells along plane axis " + std::to_string(i) + ", more than " +
+          std::to_string(kMaxCellsPerAxis));
+    }
+    size[i] = std::max<std::int64_t>(1, static_cast<std::int64_t>(cells));
+  }
+  // Cells wider than the whole cross-section claim nothing more, and the columns each one's
+  // ring reaches grow with sigma / the CDR's sigma (at 1e308 it asked for all memory).
+  if (sigma > widest) {
+    throw Error("slice: sigma " + detail::format_number(sigma) +
+                " is larger than the cross-section (" + detail::format_number(widest) +
+                " wide): one cell of that size already covers it");
   }
   return Frame<2>::make(sigma, Vec<2>{{frame.origin[p[0]], frame.origin[p[1]]}}, size);
 }

@@ -623,4 +623,188 @@ TEST(Hardening, RuleImportsDoNotTakeMetadataOnTrust) {
 #endif
 }
 
+// ---- issue 11 again, round 7: the commands added since (csg, offset, shell, slice, make MESH) ---
+
+// A 3-D CDR of the ball (0.07 s), for the tests below.
+std::string ball_cdr(const TempDir& dir, const std::string& name = "k.cedar") {
+  const std::string k = dir.file(name);
+  const CliResult r = run_cli("make " + kExamples + "ball.json --res 2 -o " + k);
+  EXPECT_EQ(r.status, 0) << r.err;
+  return k;
+}
+
+std::size_t occurrences(const std::string& s, const std::string& part) {
+  std::size_t count = 0;
+  for (std::size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) ++count;
+  return count;
+}
+
+// csg, offset and shell wrote over their input (-o k.cedar on k.cedar, or through a link), and
+// slice through a link named .svg: refused before any work, as make/convert/render/mesh do.
+TEST(Hardening, Round7OperationsRefuseOutputOverInput) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir), other = ball_cdr(dir, "other.cedar");
+  const std::string image = slurp_file(k);
+  fs::create_symlink(k, dir.file("link.cedar"));
+  fs::create_symlink(k, dir.file("link.svg"));
+  for (const std::string& args :
+       {"csg union " + other + " " + k + " -o " + k, "csg complement " + k + " -o " + k,
+        "csg intersection " + k + " " + other + " -o " + dir.file("link.cedar"),
+        "offset " + k + " --by 0.5 -o " + k, "shell " + k + " --thickness 0.5 -o " + k,
+        "slice " + k + " --layer 1 -o " + dir.file("link.svg")}) {
+    const CliResult r = run_cli(args);
+    EXPECT_EQ(r.status, 1) << args << "\n" << r.err;
+    EXPECT_TRUE(contains(r.err, ": output: is the same file as the input ")) << r.err;
+    EXPECT_EQ(slurp_file(k), image) << args << ": the input was overwritten";
+  }
+}
+
+// An .mhd output writes its data to <stem>.raw: it overwrote an input of that name (any other
+// extension is read as .cedar), and an input .mhd's own data file (its ElementDataFile).
+TEST(Hardening, Round7MhdDataFileOverAnInputIsRefused) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir);
+  const std::string image = slurp_file(k);
+  const std::string raw = dir.file("x.raw");
+  fs::copy_file(k, raw);
+  CliResult r = run_cli("convert " + raw + " -o " + dir.file("x.mhd"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "x.mhd: output: would write " + raw)) << r.err;
+  EXPECT_EQ(slurp_file(raw), image) << "x.raw was overwritten";
+  EXPECT_FALSE(fs::exists(dir.file("x.mhd")));
+  // p.mhd's data is q.raw; writing q.mhd would replace it.
+  ASSERT_EQ(run_cli("convert " + k + " -o " + dir.file("p.mhd")).status, 0);
+  fs::rename(dir.file("p.raw"), dir.file("q.raw"));
+  const std::string header = slurp_file(dir.file("p.mhd"));
+  const std::size_t at = header.find("ElementDataFile = p.raw");
+  ASSERT_NE(at, std::string::npos) << header;
+  write_text(dir.file("p.mhd"), header.substr(0, at) + "ElementDataFile = q.raw\n");
+  const std::string data = slurp_file(dir.file("q.raw"));
+  r = run_cli("convert " + dir.file("p.mhd") + " --to bir -o " + dir.file("q.mhd"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "p.mhd's data file ")) << r.err;
+  EXPECT_EQ(slurp_file(dir.file("q.raw")), data) << "p.mhd's data was overwritten";
+  // Writing another .mhd from it is fine.
+  r = run_cli("convert " + dir.file("p.mhd") + " -o " + dir.file("r.mhd"));
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
+// csg --sigma 1e-300 hung (the covering frame's cells counted by adding 1 to 1.6e301): refused in
+// closed form, naming sigma and the axis.
+TEST(Hardening, Round7CsgHugeFrameIsRefusedInClosedForm) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir), out = dir.file("u.cedar");
+  for (const char* sigma : {"1e-300", "1e-100"}) {
+    const CliResult r = run_cli("csg union " + k + " " + k + " --sigma " + sigma + " -o " + out);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_TRUE(starts_with(r.err, "cedar: error: " + k +
+                                       ": csg: sigma: the frame covering every "
+                                       "input's domain would have"))
+        << r.err;
+    EXPECT_TRUE(contains(r.err, "cells along axis 0 at sigma " + std::string(sigma))) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// Number options that used CLI11's own checks took nan (csg --sigma nan was ignored, shell
+// --thickness nan failed late) or printed DBL_MAX in 309 digits (--thicken -1, --threads -1):
+// every one is a usage error saying what it must be.
+TEST(Hardening, Round7EveryNumberOptionRefusesNanAndNegatives) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir), out = dir.file("o.cedar");
+  const std::string stl = dir.file("k.stl");
+  ASSERT_EQ(run_cli("mesh " + k + " --no-check -o " + stl).status, 0);
+  for (const std::string& args :
+       {"csg union " + k + " " + k + " --sigma nan -o " + out,
+        "csg union " + k + " " + k + " --sigma -1 -o " + out,
+        "csg complement " + k + " --threads -1 -o " + out,
+        "shell " + k + " --thickness nan -o " + out, "shell " + k + " --thickness -1 -o " + out,
+        "offset " + k + " --by 1 --threads -1 -o " + out,
+        "slice " + k + " --layer 1 --threads -1 -o " + dir.file("o.svg"),
+        "mesh " + k + " --threads -1 -o " + dir.file("o.stl"),
+        "check " + k + " --shape " + stl + " --thicken nan",
+        "make " + stl + " --res 2 --thicken nan -o " + out,
+        "make " + stl + " --res 2 --thicken -1 -o " + out,
+        "make " + stl + " --res 2 --thicken inf -o " + out}) {
+    const CliResult r = run_cli(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_TRUE(contains(r.err, ": must be a finite number >")) << args << "\n" << r.err;
+    EXPECT_LT(r.err.size(), 300u) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+// slice: --start nan was taken as "not given" and --sigma 0 / --pixel 0 likewise; --sigma 1e308
+// ran out of memory; --sigma 1e-300 and --pixel 1e-300 cast 1.6e301 to an integer (undefined:
+// the mask came out 1 x 1 pixel). Each is an error naming the file and the option, writing nothing.
+TEST(Hardening, Round7SliceParametersAreCheckedBeforeUse) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir), svg = dir.file("o.svg"), masks = dir.file("masks") + "/";
+  struct Case {
+    std::string args, expect, output;
+  };
+  const std::vector<Case> cases = {
+      {"--start nan -o " + svg, "--start: must be a finite number, got nan", svg},
+      {"--sigma 0 -o " + svg, "--sigma: must be a finite number > 0, got 0", svg},
+      {"--pixel 0 -o " + masks, "--pixel: must be a finite number > 0, got 0", masks},
+      {"--sigma 1e308 -o " + svg, "slice: sigma 1e+308 is larger than the cross-section", svg},
+      {"--sigma 1e-300 -o " + svg, "cells along plane axis 0, more than 2147483648", svg},
+      {"--pixel 1e-300 -o " + masks, "layer mask: pixel 1e-300 gives", masks},
+  };
+  for (const Case& c : cases) {
+    const CliResult r = run_cli("slice " + k + " --layer 1 " + c.args);
+    EXPECT_EQ(r.status, 1) << c.args << "\n" << r.err;
+    EXPECT_TRUE(starts_with(r.err, "cedar: error: " + k + ": ")) << r.err;
+    EXPECT_TRUE(contains(r.err, c.expect)) << r.err;
+    EXPECT_FALSE(fs::exists(c.output + "layer_0000.png")) << c.args;
+    EXPECT_FALSE(fs::exists(svg)) << c.args;
+  }
+}
+
+// csg, offset, shell, slice and check passed --threads 65537 to oneTBB unclamped (and make and
+// the writers to the .cedar encoder): every command clamps it, notes it once, writes the same
+// bytes as with --threads 1.
+TEST(Hardening, Round7EveryCommandClampsThreads) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir);
+  for (const std::string& op :
+       {"csg complement " + k, "offset " + k + " --by 0.5", "shell " + k + " --thickness 0.5"}) {
+    const std::string one = dir.file("one.cedar"), many = dir.file("many.cedar");
+    ASSERT_EQ(run_cli(op + " --threads 1 -o " + one).status, 0);
+    const CliResult r = run_cli(op + " --threads 65537 -o " + many);
+    ASSERT_EQ(r.status, 0) << op << "\n" << r.err;
+    EXPECT_EQ(occurrences(r.err, "cedar: note: --threads 65537: this machine runs"), 1u) << r.err;
+    EXPECT_FALSE(contains(r.err, "TBB")) << r.err;
+    EXPECT_EQ(slurp_file(one), slurp_file(many)) << op;
+  }
+  for (const std::string& args :
+       {"slice " + k + " --layer 4 -o " + dir.file("s.svg"), "check " + k}) {
+    const CliResult r = run_cli(args + " --threads 65537");
+    EXPECT_EQ(r.status, 0) << args << "\n" << r.err;
+    EXPECT_EQ(occurrences(r.err, "cedar: note: --threads 65537"), 1u) << r.err;
+    EXPECT_FALSE(contains(r.err, "TBB")) << r.err;
+  }
+}
+
+// make MESH: a mesh whose box is too large for the cells did not name the file ("domain: axis
+// 0: …"); an OBJ relative index of -2^63 was negated (undefined) and reported as index 3.
+TEST(Hardening, Round7MeshInputMessagesNameTheFile) {
+  const TempDir dir("hardening");
+  const std::string huge = dir.file("huge.obj"), min = dir.file("min.obj");
+  write_text(huge, "v -3e38 0 0\nv 3e38 0 0\nv 0 1 0\nf 1 2 3\n");
+  write_text(min, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n");
+  CliResult r = run_cli("make " + huge + " --res 2 --thicken 0.5 -o " + dir.file("o.cedar"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(starts_with(r.err, "cedar: error: " + huge + ": domain: axis 0: ")) << r.err;
+  r = run_cli("make " + huge + " --res 2 --thicken 0.5 --domain nan,0,0,1,1,1 -o " +
+              dir.file("o.cedar"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(starts_with(r.err, "cedar: error: " + huge + ": domain: axis 0: min nan")) << r.err;
+  r = run_cli("make " + min + " --res 2 --thicken 0.5 -o " + dir.file("o.cedar"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, min + ": line 4: f: relative vertex index -9223372036854775808"))
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("o.cedar")));
+}
+
 }  // namespace

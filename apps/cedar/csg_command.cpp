@@ -91,6 +91,7 @@ void add_csg_command(CLI::App& app) {
     if (a->operation != "complement" && a->inputs.size() < 2)
       throw CLI::ValidationError("csg " + a->operation + " takes two or more input images");
     refuse_output_over_input(a->output, a->inputs);  // before any work (issue 11, bug 7)
+    check_image_output(a->output);
     std::vector<AnyImage> all;
     for (const std::string& path : a->inputs) all.push_back(read_image_threads(path, a->threads));
     // "k.cedar: csg: …" (issue 11: every message names a file first).

@@ -41,6 +41,7 @@ void add_offset_command(CLI::App& app) {
   cmd->callback([a] {
     if (!std::isfinite(a->by)) throw CLI::ValidationError("--by must be a finite number");
     refuse_output_over_input(a->output, {a->input});  // before any work (issue 11, bug 7)
+    check_image_output(a->output);
     // "k.cedar: grown_frame: …" (issue 11: every message names a file first).
     naming_file({a->input, a->output}, [&] {
       visit_cdr(a->input, "offset", a->threads, [&](const auto& im) {

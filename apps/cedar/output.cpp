@@ -109,6 +109,10 @@ std::vector<std::string> mhd_read_data(const std::string& path) {
 }  // namespace
 
 void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs) {
+  // A directory (or a link to one) was refused only by the final rename, after all the work.
+  std::error_code dir_ec;
+  if (std::filesystem::is_directory(output, dir_ec))
+    throw Error(output + ": output: is a directory; give a file name (-o DIR/NAME.EXT)");
   std::vector<std::string> written = {output};
   for (const std::string& data : mhd_written_data(output)) written.push_back(data);
   for (const std::string& input : inputs) {

@@ -70,7 +70,8 @@ void naming_file(std::initializer_list<std::string> files, const std::function<v
 
 /// Refuses (cedar::Error, before any work) an output path that names the same file as one of
 /// the inputs (std::filesystem::equivalent: the same path, a hard link, a symbolic link), counting
-/// a .mhd's data file on either side (the output's <stem>.raw / .zraw, an input's ElementDataFile).
+/// a .mhd's data file on either side (the output's <stem>.raw / .zraw, an input's ElementDataFile),
+/// and an output that is a directory (or a link to one).
 void refuse_output_over_input(const std::string& output, const std::vector<std::string>& inputs);
 
 /// Refuses an image output whose extension is none of cedar's image formats.

@@ -96,6 +96,7 @@ void add_shell_command(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print the report as one JSON object (docs/cli.md)");
   cmd->callback([a] {
     refuse_output_over_input(a->output, {a->input});  // before any work (issue 11, bug 7)
+    check_image_output(a->output);
     // "k.cedar: grown_frame: …" (issue 11: every message names a file first).
     naming_file({a->input, a->output}, [&] {
       visit_cdr(a->input, "shell", a->threads, [&](const auto& im) {

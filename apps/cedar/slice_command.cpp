@@ -152,8 +152,8 @@ void add_slice_command(CLI::App& app) {
     a->sigma_given = cmd->count("--sigma") > 0;
     a->pixel_given = cmd->count("--pixel") > 0;
     a->start_given = cmd->count("--start") > 0;
-    target_of(a->output);  // before any work: a bad output writes nothing
-    refuse_output_over_input(a->output, {a->input});  // (issue 11, bug 7)
+    // Before any work: a bad output writes nothing (issue 11, bug 7); masks go to a directory.
+    if (target_of(a->output) != Target::masks) refuse_output_over_input(a->output, {a->input});
     const AnyImage image = read_image_threads(a->input, a->threads);
     std::visit(
         [&](const auto& im) {

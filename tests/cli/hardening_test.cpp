@@ -807,4 +807,35 @@ TEST(Hardening, Round7MeshInputMessagesNameTheFile) {
   EXPECT_FALSE(fs::exists(dir.file("o.cedar")));
 }
 
+// An output that is a directory (or a link to one) was refused by the final rename, after all
+// the work; csg, offset and shell checked the output's extension only when writing. Both are
+// refused before the input is read (offset and shell warn about the input's delta once read).
+TEST(Hardening, Round7BadOutputsAreRefusedBeforeAnyWork) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir);
+  for (const char* name : {"d.cedar", "d.stl", "d.png", "d.svg"})
+    fs::create_directory(dir.file(name));
+  fs::create_directory_symlink(dir.file("d.cedar"), dir.file("link.cedar"));
+  for (const std::string& args :
+       {"make " + kExamples + "ball.json --res 2 -o " + dir.file("d.cedar"),
+        "convert " + k + " --to tir -o " + dir.file("link.cedar"),
+        "mesh " + k + " -o " + dir.file("d.stl"), "render " + k + " -o " + dir.file("d.png"),
+        "csg complement " + k + " -o " + dir.file("d.cedar"),
+        "offset " + k + " --by 1 -o " + dir.file("d.cedar"),
+        "slice " + k + " --layer 1 -o " + dir.file("d.svg")}) {
+    const CliResult r = run_cli(args);
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_TRUE(contains(r.err, ": output: is a directory")) << args << "\n" << r.err;
+  }
+  for (const std::string& args : {"csg complement " + k + " -o " + dir.file("x.stl"),
+                                  "offset " + k + " --by 1 -o " + dir.file("x.png"),
+                                  "shell " + k + " --thickness 1 -o " + dir.file("x")}) {
+    const CliResult r = run_cli(args);
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_TRUE(contains(r.err, ": output: unknown image extension")) << r.err;
+    EXPECT_FALSE(contains(r.err, "warning")) << "the input was read first:\n" << r.err;
+  }
+  EXPECT_TRUE(temporaries(dir.path).empty());
+}
+
 }  // namespace

@@ -299,10 +299,7 @@ class AtomicFileWriter {
       committed_ = true;
       return;
     }
-    if (::fsync(fd_) != 0) abandon("flushing " + temp_, errno);
-    const int fd = fd_;
-    fd_ = -1;
-    if (::close(fd) != 0) abandon("closing " + temp_, errno);
+    close_unpublished();
     if (::rename(temp_.c_str(), target_.c_str()) != 0)
       abandon("renaming " + temp_ + " over it", errno);
     TemporaryFiles::remove(slot_);
@@ -313,6 +310,16 @@ class AtomicFileWriter {
       (void)::fsync(dfd);
       ::close(dfd);
     }
+  }
+  /// Flushes and closes the temporary file, which stays unpublished until commit() (or removed by
+  /// discard()): many files published together (a directory of layer masks) without holding a
+  /// descriptor each. Nothing may be appended after it.
+  void close_unpublished() {
+    if (special_ || fd_ < 0) return;
+    if (::fsync(fd_) != 0) abandon("flushing " + temp_, errno);
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) abandon("closing " + temp_, errno);
   }
   /// Removes the temporary file (nothing was published).
   void discard() noexcept {

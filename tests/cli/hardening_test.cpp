@@ -838,4 +838,24 @@ TEST(Hardening, Round7BadOutputsAreRefusedBeforeAnyWork) {
   EXPECT_TRUE(temporaries(dir.path).empty());
 }
 
+// slice's PNG masks were published one by one: a write cut at layer 5 (a full disk, or here a
+// file size limit of 2 KiB that the middle layers' masks exceed) left layers 0..4 in place as if
+// they were the run's output. Now none is renamed into place before all are written.
+TEST(Hardening, Round7SliceMasksArePublishedAllOrNone) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir), masks = dir.file("masks") + "/";
+  const std::string args = "slice " + k + " --layer 1 --pixel 0.02 -o " + masks;
+  const CliResult r = run_cli(args, "ulimit -f 4;");  // 4 blocks: 2 KiB (sh), or 4 KiB
+  EXPECT_NE(r.status, 0) << r.err;
+  std::vector<std::string> published;
+  if (fs::exists(masks)) {
+    for (const auto& e : fs::directory_iterator(masks)) published.push_back(e.path().string());
+  }
+  EXPECT_TRUE(published.empty()) << published.front();
+  // Without the limit the same run writes every layer (the limit was what stopped it).
+  const CliResult ok = run_cli(args);
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_TRUE(fs::exists(masks + "layer_0015.png"));
+}
+
 }  // namespace

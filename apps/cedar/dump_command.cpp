@@ -90,9 +90,12 @@ void add_dump_command(CLI::App& app) {
     const std::int64_t claimed = native ? read_native_info(*path).cells : 0;
     const auto refuse_large = [&](std::int64_t cells) {
       if (cells > kDumpLimit) {
-        throw Error(*path + ": " + std::to_string(cells) +
-                    " cells; cedar dump refuses images over " + std::to_string(kDumpLimit) +
-                    " cells (use cedar info)");
+        // kDumpLimit + 1 stands for "more" (a region's count is capped before it overflows).
+        const std::string count = cells == kDumpLimit + 1
+                                      ? "more than " + std::to_string(kDumpLimit)
+                                      : std::to_string(cells);
+        throw Error(*path + ": " + count + " cells; cedar dump refuses images over " +
+                    std::to_string(kDumpLimit) + " cells (use cedar info)");
       }
     };
     if (!region->empty()) {
@@ -110,9 +113,11 @@ void add_dump_command(CLI::App& app) {
       std::int64_t cells = 1;
       for (std::size_t i = 0; i < box.lo.size(); ++i) {
         if (box.hi[i] <= box.lo[i]) break;  // read_region names the empty axis
-        cells = box.hi[i] - box.lo[i] > kDumpLimit
+        // In double: hi - lo of int64 extremes overflowed (undefined behaviour).
+        const double extent = static_cast<double>(box.hi[i]) - static_cast<double>(box.lo[i]);
+        cells = extent > static_cast<double>(kDumpLimit)
                     ? kDumpLimit + 1
-                    : std::min(cells * (box.hi[i] - box.lo[i]), kDumpLimit + 1);
+                    : std::min(cells * static_cast<std::int64_t>(extent), kDumpLimit + 1);
       }
       refuse_large(cells);
       const RegionRead r = read_region(*path, box);

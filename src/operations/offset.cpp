@@ -166,8 +166,15 @@ std::int64_t growth(const Cdr<n>& cdr, const Tir<n>& tir, double r) {
     const Interval gap = Interval(cdr.frame.sigma) * Interval(static_cast<double>(room + g) + 0.5);
     return gap.lo - lattice_slack<n>(cdr.frame, grown, g) >= need;
   };
-  std::int64_t g = std::max<std::int64_t>(
-      0, static_cast<std::int64_t>(std::ceil(need / cdr.frame.sigma - 0.5)) - room - 1);
+  // In double first: at R = 1e308 the cast was undefined (and the frame cannot grow that far).
+  const double cells = std::ceil(need / cdr.frame.sigma - 0.5);
+  if (!(cells <= static_cast<double>(kMaxCellsPerAxis))) {
+    throw Error("offset: R = " + detail::format_number(r) + " needs the domain to grow by " +
+                (std::isfinite(cells) ? detail::format_number(cells) : std::string("over 1e308")) +
+                " cells of size " + detail::format_number(cdr.frame.sigma) +
+                " on every side, more than " + std::to_string(kMaxCellsPerAxis));
+  }
+  std::int64_t g = std::max<std::int64_t>(0, static_cast<std::int64_t>(cells) - room - 1);
   while (!enough(g)) ++g;
   return g;
 }

@@ -858,4 +858,21 @@ TEST(Hardening, Round7SliceMasksArePublishedAllOrNone) {
   EXPECT_TRUE(fs::exists(masks + "layer_0015.png"));
 }
 
+// Found under UBSan: offset --by 1e308 cast 2e308 cells of growth to an integer ("grown_frame:
+// cells must be >= 0" in a release build), dump --region of int64 extremes subtracted them
+// (overflow). Both are refused in double, saying what was too large.
+TEST(Hardening, Round7HugeOffsetsAndRegionsAreCountedWithoutOverflow) {
+  const TempDir dir("hardening");
+  const std::string k = ball_cdr(dir), out = dir.file("o.cedar");
+  CliResult r = run_cli("offset " + k + " --by 1e308 -o " + out);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, k + ": offset: R = 1e+308 needs the domain to grow by over 1e308 "
+                                  "cells of size 0.5 on every side"))
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run_cli("dump " + k + " --json --region -9223372036854775808,0,0,9223372036854775807,1,1");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, k + ": more than 10000000 cells; cedar dump refuses")) << r.err;
+}
+
 }  // namespace

@@ -162,9 +162,7 @@ void make_chunks(const MakeArgs& a, const Shape<n>& shape, const Frame<n>& frame
 template <int n>
 void make(const Scene<n>& scene, const MakeArgs& a) {
   const double sigma = a.sigma > 0 ? a.sigma : 1.0 / a.res;
-  const double delta = a.delta > 0         ? a.delta
-                       : a.delta_cells > 0 ? a.delta_cells * sigma
-                                           : default_delta(a.output, sigma);
+  const double delta = make_delta(a.output, sigma, a.delta, a.delta_cells, a.kind == "cdr");
   const Frame<n> frame = frame_for<n>(scene, sigma, delta);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;

@@ -132,9 +132,7 @@ void make_from_mesh(const MeshMakeArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const Mesh<3> mesh = read_mesh<3>(a.mesh);
   check_mesh_input(mesh, a.mesh, !(a.thicken > 0));
-  const double delta = a.delta > 0         ? a.delta
-                       : a.delta_cells > 0 ? a.delta_cells * a.sigma
-                                           : default_delta(a.output, a.sigma);
+  const double delta = make_delta(a.output, a.sigma, a.delta, a.delta_cells, a.kind == "cdr");
   const Frame<3> frame = frame_of(mesh, a, delta);
   ConvertOptions options;
   options.exec.threads = threads_option(a.threads);  // clamped, as for scenes (issue 11)

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "cedar/detail/format.hpp"
 #include "cedar/error.hpp"
 #include "cedar/exec.hpp"
 #include "cedar/io/image_io.hpp"
@@ -27,6 +28,18 @@ void warn_about_vdb(const std::string& path, const Cdr<3>& cdr) {
 
 double default_delta(const std::string& path, double sigma) {
   return image_format_of(path) == ImageFormat::vdb ? vdb_delta(sigma) : 2 * sigma;
+}
+
+double make_delta(const std::string& path, double sigma, double delta, double delta_cells,
+                  bool cdr) {
+  if (delta > 0) return delta;
+  const double d = delta_cells > 0 ? delta_cells * sigma : default_delta(path, sigma);
+  if (cdr && !std::isfinite(d)) {
+    throw Error(std::string("delta: ") +
+                (delta_cells > 0 ? "--delta-cells times sigma" : "the default delta, 2 sigma,") +
+                " overflows at sigma " + detail::format_number(sigma) + "; give --delta");
+  }
+  return d;
 }
 
 namespace {

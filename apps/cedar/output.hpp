@@ -49,6 +49,13 @@ inline void warn_about_output(const std::string& path, const AnyImage& image) {
 /// seed's study).
 double default_delta(const std::string& path, double sigma);
 
+/// make's clip distance: --delta D, else --delta-cells C times sigma, else default_delta. One that
+/// overflows (--sigma 1e308: 2σ = inf) is refused saying where it came from, instead of Quant's
+/// "delta: must be a finite number > 0, got inf" for a --delta the user never gave. Only a CDR
+/// (`cdr`) needs a finite one: a BIR or TIR uses it only to pad a scene's box.
+double make_delta(const std::string& path, double sigma, double delta, double delta_cells,
+                  bool cdr);
+
 // ---- issue 11: the rules every command that writes a file follows (docs/cli.md "Outputs") ----
 
 /// A Vec as a std::vector (for JSON printouts).

@@ -875,4 +875,21 @@ TEST(Hardening, Round7HugeOffsetsAndRegionsAreCountedWithoutOverflow) {
   EXPECT_TRUE(contains(r.err, k + ": more than 10000000 cells; cedar dump refuses")) << r.err;
 }
 
+// make --res 1e-308 (sigma 1e308) failed with "delta: must be a finite number > 0, got inf", a
+// --delta never given: the default 2 sigma overflowed. Now the message says so; a BIR, which
+// needs no delta, is still made.
+TEST(Hardening, Round7OverflowingDefaultDeltaIsNamed) {
+  const TempDir dir("hardening");
+  const std::string out = dir.file("o.cedar");
+  CliResult r = run_cli("make " + kExamples + "ball.json --res 1e-308 -o " + out);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err,
+                       "ball.json: delta: the default delta, 2 sigma, overflows at sigma "
+                       "1e+308; give --delta"))
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run_cli("make " + kExamples + "ball.json --res 1e-308 --kind bir -o " + out);
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
 }  // namespace

@@ -838,14 +838,15 @@ TEST(Hardening, Round7BadOutputsAreRefusedBeforeAnyWork) {
   EXPECT_TRUE(temporaries(dir.path).empty());
 }
 
-// slice's PNG masks were published one by one: a write cut at layer 5 (a full disk, or here a
-// file size limit of 2 KiB that the middle layers' masks exceed) left layers 0..4 in place as if
+// slice's PNG masks were published one by one: a write cut at layer 2 (a full disk, or here a
+// file size limit of 1 KiB that the middle layers' masks exceed) left layers 0..1 in place as if
 // they were the run's output. Now none is renamed into place before all are written.
 TEST(Hardening, Round7SliceMasksArePublishedAllOrNone) {
   const TempDir dir("hardening");
   const std::string k = ball_cdr(dir), masks = dir.file("masks") + "/";
-  const std::string args = "slice " + k + " --layer 1 --pixel 0.02 -o " + masks;
-  const CliResult r = run_cli(args, "ulimit -f 4;");  // 4 blocks: 2 KiB (sh), or 4 KiB
+  // Masks of 909, 909, 1827, 2003, … bytes; sh's ulimit -f counts 512-byte blocks: 1 KiB.
+  const std::string args = "slice " + k + " --layer 2 --pixel 0.03 -o " + masks;
+  const CliResult r = run_cli(args, "ulimit -f 2;");
   EXPECT_NE(r.status, 0) << r.err;
   std::vector<std::string> published;
   if (fs::exists(masks)) {
@@ -855,7 +856,7 @@ TEST(Hardening, Round7SliceMasksArePublishedAllOrNone) {
   // Without the limit the same run writes every layer (the limit was what stopped it).
   const CliResult ok = run_cli(args);
   ASSERT_EQ(ok.status, 0) << ok.err;
-  EXPECT_TRUE(fs::exists(masks + "layer_0015.png"));
+  EXPECT_TRUE(fs::exists(masks + "layer_0007.png"));
 }
 
 // Found under UBSan: offset --by 1e308 cast 2e308 cells of growth to an integer ("grown_frame:

@@ -162,9 +162,7 @@ void make_chunks(const MakeArgs& a, const Shape<n>& shape, const Frame<n>& frame
 template <int n>
 void make(const Scene<n>& scene, const MakeArgs& a) {
   const double sigma = a.sigma > 0 ? a.sigma : 1.0 / a.res;
-  const double delta = a.delta > 0         ? a.delta
-                       : a.delta_cells > 0 ? a.delta_cells * sigma
-                                           : default_delta(a.output, sigma);
+  const double delta = make_delta(a.output, sigma, a.delta, a.delta_cells, a.kind == "cdr");
   const Frame<n> frame = frame_for<n>(scene, sigma, delta);
   ProgressBar bar("cedar make " + a.output);
   ConvertOptions options;
@@ -290,7 +288,7 @@ void add_make_command(CLI::App& app) {
   add_format_version_option(cmd);
   cmd->add_option("--thicken", a->thicken,
                   "Mesh input: certify the solid within T of the triangles (open surfaces)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   cmd->add_option("--domain", a->domain, "Mesh input: the domain x0,y0,z0,x1,y1,z1")
       ->delimiter(',')
       ->expected(6);
@@ -317,7 +315,8 @@ void add_make_command(CLI::App& app) {
           a->thicken,     a->domain,      a->json, a->stream,
           a->memory_bytes};
       if (!runs_unsplit_work()) return;  // cedar-mpi: rank 0 makes it alone (docs/mpi.md)
-      return make_from_mesh(m);
+      // "b.stl: domain: …" (issue 11): the mesh's own box or --domain, like a scene's.
+      return naming_file({a->scene, a->output}, [&] { make_from_mesh(m); });
     }
     if (cmd->count("--thicken") || cmd->count("--domain"))
       throw CLI::ValidationError("--thicken and --domain apply to mesh inputs only");

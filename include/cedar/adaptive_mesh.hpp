@@ -48,7 +48,8 @@ Mesh<3> adaptive_mesh(const Cdr<3>& cdr, const MeshOptions& options = {},
 /// that mesh_bound's value stays ≤ max_error); triangles never touched keep their own bound.
 /// The collapses begin from a checked, certified mesh of a coarser lattice when one passes (the
 /// coarse start, docs/adaptive_mesh.md); `mesh` then serves as the surface estimate only.
-/// Serial, in a fixed order: the same bytes for any thread count.
+/// Serial, in a fixed order: the same bytes for any thread count. A max_error above
+/// min(4δ, the diagonal of the image's box) is taken as that (stats->max_error is the E used).
 Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec& exec = {},
                    AdaptiveStats* stats = nullptr);
 

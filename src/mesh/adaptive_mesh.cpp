@@ -1012,11 +1012,29 @@ double default_max_error(const Cdr<3>& cdr, double plain_bound) noexcept {
   return std::max(1.5 * plain_bound, cdr.frame.sigma / 4);
 }
 
+namespace {
+/// E above min(4δ, the image box's diagonal) is taken as that: a mesh certified within the
+/// smaller bound is within the larger, and every decision gathers the balls within E of its
+/// triangles, so an enormous E made each decision read the whole image (and --max-error 1e308
+/// failed in mesh_bound with "lies more than 2^40 cells from the image's origin"). 4δ is twice
+/// the reach of the largest ball beyond the clip distance: far more than the plain mesh's bound
+/// (about 0.2σ) and than any E a coarse mesh of the CDR needs.
+double capped_max_error(const Cdr<3>& cdr, double e) noexcept {
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double side = cdr.frame.sigma * static_cast<double>(cdr.frame.size[i]);
+    d2 += side * side;
+  }
+  return std::min({e, std::sqrt(d2), 4 * cdr.quant.gamma * cdr.quant.m});
+}
+}  // namespace
+
 Mesh<3> adapt_mesh(const Cdr<3>& cdr, Mesh<3> mesh, double max_error, const Exec& exec,
                    AdaptiveStats* stats) {
   if (!(max_error >= 0) || !std::isfinite(max_error))
     throw Error("to_mesh: max_error " + detail::format_number(max_error) +
                 " is not a finite non-negative length");
+  max_error = capped_max_error(cdr, max_error);
   AdaptiveStats local;
   AdaptiveStats& s = stats ? *stats : local;
   s.max_error = max_error;

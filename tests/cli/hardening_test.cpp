@@ -13,6 +13,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -894,3 +896,26 @@ TEST(Hardening, Round7OverflowingDefaultDeltaIsNamed) {
 }
 
 }  // namespace
+
+// --max-error 1e308 failed in mesh_bound ("lies more than 2^40 cells from the image's origin"),
+// and an E of the image's size made every decision read the whole image. An E above min(4δ, the
+// box's diagonal) is taken as that bound: the same mesh as with that E given, certified within it.
+TEST(Hardening, Round7HugeMaxErrorIsCappedAndCertified) {
+  const TempDir dir("hardening");
+  const std::string k = dir.file("k.cedar");
+  ASSERT_EQ(run_cli("make " + kExamples + "ball.json --res 1 -o " + k).status, 0);
+  CliResult r =
+      run_cli("mesh " + k + " -o " + dir.file("huge.stl") + " --adaptive --max-error 1e308 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto huge = nlohmann::json::parse(r.out);
+  const double e = huge.at("max_error").get<double>();
+  EXPECT_TRUE(e > 0 && e < 1e300) << r.out;
+  EXPECT_LE(huge.at("hausdorff_bound").get<double>(), e) << r.out;
+  std::ostringstream given;
+  given << std::setprecision(17) << e;
+  r = run_cli("mesh " + k + " -o " + dir.file("capped.stl") + " --adaptive --max-error " +
+              given.str() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out).at("max_error").get<double>(), e) << r.out;
+  EXPECT_EQ(slurp_file(dir.file("huge.stl")), slurp_file(dir.file("capped.stl")));
+}

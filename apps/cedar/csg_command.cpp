@@ -95,7 +95,10 @@ void add_csg_command(CLI::App& app) {
     std::vector<AnyImage> all;
     for (const std::string& path : a->inputs) all.push_back(read_image_threads(path, a->threads));
     // "k.cedar: csg: …" (issue 11: every message names a file first).
-    naming_file({a->inputs.front(), a->output}, [&] {
+    // A message that already names any input (a kind or dimension mismatch) is left as it is.
+    std::vector<std::string> files = a->inputs;
+    files.push_back(a->output);
+    naming_file(files, [&] {
       std::visit([&](const auto& first) { run_csg(*a, first, all); }, all.front());
     });
   });

@@ -66,7 +66,7 @@ CLI::Validator non_negative_number() {
   return finite_number(true);
 }
 
-void naming_file(std::initializer_list<std::string> files, const std::function<void()>& f) {
+void naming_file(const std::vector<std::string>& files, const std::function<void()>& f) {
   try {
     f();
   } catch (const Cancelled&) {
@@ -76,7 +76,7 @@ void naming_file(std::initializer_list<std::string> files, const std::function<v
     for (const std::string& file : files) {
       if (!file.empty() && what.compare(0, file.size() + 1, file + ":") == 0) throw;
     }
-    throw Error(*files.begin() + ": " + what);
+    throw Error(files.front() + ": " + what);
   }
 }
 

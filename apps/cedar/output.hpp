@@ -3,7 +3,6 @@
 // today, that a .vdb level set's band is narrower than OpenVDB's tools need (issue 12).
 
 #include <functional>
-#include <initializer_list>
 #include <iosfwd>
 #include <string>
 #include <type_traits>
@@ -73,7 +72,7 @@ CLI::Validator non_negative_number();
 
 /// Runs f; a cedar::Error whose message names none of `files` ("<file>: …") is rethrown as
 /// "<files[0]>: <message>", so that every message is "file: field: problem" (docs/cli.md).
-void naming_file(std::initializer_list<std::string> files, const std::function<void()>& f);
+void naming_file(const std::vector<std::string>& files, const std::function<void()>& f);
 
 /// Refuses (cedar::Error, before any work) an output path that names the same file as one of
 /// the inputs (std::filesystem::equivalent: the same path, a hard link, a symbolic link), counting

@@ -109,7 +109,8 @@ def test_csg_of_three_resampled_cdrs(made, cli, tmp_path, name, word):
     assert r.returncode == 1
     with pytest.raises(cedar.Error) as e:
         getattr(cedar, name)(*images, sigma=0.4)
-    assert r.stderr.strip().splitlines()[-1] == "cedar: error: " + str(e.value)
+    # The CLI names the first input of a message that names no file (docs/cli.md "Messages").
+    assert r.stderr.strip().splitlines()[-1] == f"cedar: error: {paths[0]}: {e.value}"
 
 
 @pytest.mark.parametrize("suffix", ["", "_tir", "_bir"])

@@ -210,6 +210,21 @@ bool within(const oracle::Oracle& shape, const Vec<3>& p, const std::array<doubl
   return inside && outside;
 }
 
+/// The sampled points of every step-th triangle are within(…, bound) of the exact boundary
+/// (fails at the first that is not, naming it).
+void expect_samples_within(const Mesh<3>& mesh, const oracle::Oracle& shape, double bound,
+                           std::size_t step) {
+  for (std::size_t t = 0; t < mesh.simplices.size(); t += step) {
+    const Vec<3> n = simplex_normal<3>(mesh, t);
+    const double l = std::hypot(n[0], n[1], n[2]);
+    const std::array<double, 3> unit{n[0] / l, n[1] / l, n[2] / l};
+    for (const Vec<3>& p : samples(mesh, t))
+      ASSERT_TRUE(within(shape, p, unit, bound))
+          << "triangle " << t << " point (" << p[0] << ", " << p[1] << ", " << p[2]
+          << ") farther than the bound " << bound << " from the boundary";
+  }
+}
+
 TEST(AdaptiveMesh, RandomCsgScenes) {
   auto rng = rng_for(1401);
   SCOPED_TRACE(seed_note());
@@ -237,16 +252,8 @@ TEST(AdaptiveMesh, RandomCsgScenes) {
     EXPECT_LE(bound, stats.max_error);
     // Sampled points of up to 200 triangles spread over the mesh.
     const oracle::Oracle shape(scene["shape"], 3);
-    const std::size_t step = std::max<std::size_t>(1, mesh.simplices.size() / 200);
-    for (std::size_t t = 0; t < mesh.simplices.size(); t += step) {
-      const Vec<3> n = simplex_normal<3>(mesh, t);
-      const double l = std::hypot(n[0], n[1], n[2]);
-      const std::array<double, 3> unit{n[0] / l, n[1] / l, n[2] / l};
-      for (const Vec<3>& p : samples(mesh, t))
-        ASSERT_TRUE(within(shape, p, unit, bound))
-            << "triangle " << t << " point (" << p[0] << ", " << p[1] << ", " << p[2]
-            << ") farther than the bound " << bound << " from the boundary";
-    }
+    expect_samples_within(mesh, shape, bound,
+                          std::max<std::size_t>(1, mesh.simplices.size() / 200));
     if (::testing::Test::HasFailure()) return;
   }
   EXPECT_GT(meshed, 0u);
@@ -285,15 +292,7 @@ TEST(AdaptiveMesh, CoarseStartRepairedAtSharpEdges) {
   const double bound = mesh_bound(cdr, mesh).hausdorff_bound;
   EXPECT_LE(bound, stats.max_error);
   const oracle::Oracle shape(scene, 3);
-  for (std::size_t t = 0; t < mesh.simplices.size(); ++t) {
-    const Vec<3> n = simplex_normal<3>(mesh, t);
-    const double l = std::hypot(n[0], n[1], n[2]);
-    const std::array<double, 3> unit{n[0] / l, n[1] / l, n[2] / l};
-    for (const Vec<3>& p : samples(mesh, t))
-      ASSERT_TRUE(within(shape, p, unit, bound))
-          << "triangle " << t << " point (" << p[0] << ", " << p[1] << ", " << p[2]
-          << ") farther than the bound " << bound << " from the boundary";
-  }
+  expect_samples_within(mesh, shape, bound, 1);
 }
 
 TEST(AdaptiveMesh, Examples) {

@@ -169,9 +169,28 @@ inline bool is_special_output(const std::string& path) {
 /// Writes `bytes` to `path` atomically: a unique temporary file in the target's directory,
 /// write, fsync, rename over `path`. On any failure the temporary file is removed and
 /// cedar::Error names `path` ("<path>: cannot write: ..."). A path that is a symbolic link to a
-/// regular file writes the file it links to (the link stays); a path that exists and is not a
+/// regular file, or a dangling one, writes the file it links to (output_target; the link
+/// stays); a path that exists and is not a
 /// regular file (a FIFO, a device) is written directly, without a temporary file. Temporary
 /// files that dead writers left for the same target are removed first.
+/// The file an output path names: a symbolic link, or a chain of them, is followed to the file
+/// it names — which need not exist yet (a dangling link gets its target created, as a shell's
+/// redirection does) — so that the temporary is renamed over that file and the link is kept.
+/// (weakly_canonical left a dangling link itself as the target, and the rename replaced it.)
+/// Throws cedar::Error after 40 links (a loop), before anything is written.
+inline std::filesystem::path output_target(const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  for (int links = 0;; ++links) {
+    std::error_code error;
+    if (!fs::is_symlink(fs::symlink_status(target, error)) || error) return target;
+    if (links == 40) fail_file(path, "cannot write: " + errno_text(ELOOP));
+    const fs::path next = fs::read_symlink(target, error);
+    if (error) fail_file(path, "cannot write: reading the link: " + error.message());
+    target = (next.is_absolute() ? next : target.parent_path() / next).lexically_normal();
+  }
+}
+
 inline void write_file_atomic(const std::string& path, std::span<const std::byte> bytes) {
   namespace fs = std::filesystem;
   if (path.empty()) fail_file("\"\"", "cannot write: not a file name");
@@ -185,12 +204,7 @@ inline void write_file_atomic(const std::string& path, std::span<const std::byte
       fail_file(path, "cannot write: closing: " + errno_text(err));
     return;
   }
-  fs::path target(path);
-  std::error_code link_error;
-  if (fs::is_symlink(fs::symlink_status(target, link_error))) {
-    const fs::path resolved = fs::weakly_canonical(target, link_error);
-    if (!link_error) target = resolved;  // write the file the link names, keep the link
-  }
+  const fs::path target = output_target(path);
   if (!target.has_filename()) fail_file(path, "cannot write: not a file name");
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   remove_stale_temporaries(dir, target.filename().string());
@@ -243,12 +257,7 @@ class AtomicFileWriter {
       special_ = true;
       return;
     }
-    fs::path target(path);
-    std::error_code link_error;
-    if (fs::is_symlink(fs::symlink_status(target, link_error))) {
-      const fs::path resolved = fs::weakly_canonical(target, link_error);
-      if (!link_error) target = resolved;
-    }
+    const fs::path target = output_target(path);
     if (!target.has_filename()) fail_file(path, "cannot write: not a file name");
     dir_ = target.has_parent_path() ? target.parent_path() : fs::path(".");
     target_ = target;

@@ -919,3 +919,28 @@ TEST(Hardening, Round7HugeMaxErrorIsCappedAndCertified) {
   EXPECT_EQ(nlohmann::json::parse(r.out).at("max_error").get<double>(), e) << r.out;
   EXPECT_EQ(slurp_file(dir.file("huge.stl")), slurp_file(dir.file("capped.stl")));
 }
+
+// An output through a dangling symbolic link replaced the link with a regular file (the writer
+// took the link itself as its target): now the file the link names is created and the link
+// stays, through a chain of relative links too; a loop of links is an error with nothing written.
+TEST(Hardening, Round7OutputThroughADanglingLinkKeepsTheLink) {
+  const TempDir dir("hardening");
+  const std::string make = "make " + kExamples + "ball.json --res 2 -o ";
+  fs::create_directory(dir.file("sub"));
+  fs::create_symlink("sub/made.cedar", dir.file("first.cedar"));  // dangling, relative
+  fs::create_symlink("first.cedar", dir.file("link.cedar"));      // a chain of two
+  CliResult r = run_cli(make + dir.file("link.cedar"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir.file("link.cedar"))));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir.file("first.cedar"))));
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir.file("sub/made.cedar"))));
+  r = run_cli("info " + dir.file("link.cedar"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  fs::create_symlink("loop_b.cedar", dir.file("loop_a.cedar"));
+  fs::create_symlink("loop_a.cedar", dir.file("loop_b.cedar"));
+  r = run_cli(make + dir.file("loop_a.cedar"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "loop_a.cedar: cannot write: ")) << r.err;
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir.file("loop_a.cedar"))));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir.file("loop_b.cedar"))));
+}

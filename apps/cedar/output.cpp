@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <thread>
 #include <vector>
@@ -16,6 +15,7 @@
 #include "cedar/error.hpp"
 #include "cedar/exec.hpp"
 #include "cedar/io/image_io.hpp"
+#include "cedar/io/nrrd.hpp"
 #include "cedar/io/vdb.hpp"
 
 namespace cedar::cli {
@@ -82,41 +82,24 @@ void naming_file(const std::vector<std::string>& files, const std::function<void
 
 namespace {
 
-// The files besides `path` that reading or writing it touches: a .mhd's data file. Written, it is
-// <stem>.raw or <stem>.zraw (write_metaimage); read, its header's ElementDataFile names it
-// (relative to the header's directory; LOCAL and LIST name none). Without them an output .mhd
-// could overwrite an input's data, or an input named x.raw (read as .cedar), through x.raw.
+// The files besides `path` that reading or writing it touches: a .mhd's data file, as the
+// MetaImage writer names it (<stem>.raw or .zraw) or as an input header's ElementDataFile names
+// it. Without them an output .mhd could overwrite an input's data, or an input named x.raw (read
+// as .cedar), through x.raw.
 std::vector<std::string> mhd_written_data(const std::string& path) {
-  if (image_format_of(path) != ImageFormat::metaimage ||
-      std::filesystem::path(path).extension() != ".mhd")
-    return {};
-  return {std::filesystem::path(path).replace_extension(".raw").string(),
-          std::filesystem::path(path).replace_extension(".zraw").string()};
+  if (image_format_of(path) != ImageFormat::metaimage) return {};
+  std::vector<std::string> files;
+  for (const bool compress : {false, true})
+    if (std::string f = metaimage_written_data_file(path, compress); !f.empty())
+      files.push_back(std::move(f));
+  return files;
 }
 
 std::vector<std::string> mhd_read_data(const std::string& path) {
   if (image_format_of(path) != ImageFormat::metaimage) return {};
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  // A header is a few hundred bytes; a hostile one without ElementDataFile is read no further.
-  for (int lines = 0; lines < 4096 && std::getline(in, line); ++lines) {
-    const std::size_t eq = line.find('=');
-    if (eq == std::string::npos) continue;
-    std::string key = line.substr(0, eq), value = line.substr(eq + 1);
-    const auto trim = [](std::string& t) {
-      const std::size_t a = t.find_first_not_of(" \t\r"), b = t.find_last_not_of(" \t\r");
-      t = a == std::string::npos ? "" : t.substr(a, b - a + 1);
-    };
-    trim(key);
-    trim(value);
-    if (key != "ElementDataFile") continue;
-    if (value.empty() || value == "LOCAL" || value == "LIST" || value.rfind("LIST ", 0) == 0)
-      return {};
-    const std::filesystem::path data(value);
-    return {data.is_absolute() ? value
-                               : (std::filesystem::path(path).parent_path() / data).string()};
-  }
-  return {};
+  std::string f = metaimage_data_file(path);
+  if (f.empty()) return {};
+  return {std::move(f)};
 }
 
 }  // namespace

@@ -295,6 +295,25 @@ std::vector<std::byte> encode_metaimage(const AnyImage& image, const VolumeWrite
   return std::move(out.bytes);
 }
 
+std::string metaimage_written_data_file(const std::string& path, bool compress) {
+  std::filesystem::path p(path);
+  if (p.extension() != ".mhd") return {};
+  return p.replace_extension(compress ? ".zraw" : ".raw").string();
+}
+
+std::string metaimage_data_file(const std::string& path) {
+  try {
+    std::uint64_t file_size = 0;
+    const std::vector<std::byte> head =
+        io_detail::read_file_head(path, io_detail::kMaxVolumeHeaderBytes + 1, file_size);
+    const Header h = parse_header(head, path);
+    if (h.data_file == "LOCAL") return {};
+    return (std::filesystem::path(path).parent_path() / h.data_file).string();
+  } catch (const Error&) {
+    return {};  // read_metaimage refuses it before touching a data file
+  }
+}
+
 void write_metaimage(const std::string& path, const AnyImage& image,
                      const VolumeWriteOptions& options) {
   namespace fs = std::filesystem;
@@ -306,8 +325,7 @@ void write_metaimage(const std::string& path, const AnyImage& image,
     file.commit();
     return;
   }
-  const fs::path data_path =
-      fs::path(target).replace_extension(options.compress ? ".zraw" : ".raw");
+  const fs::path data_path = metaimage_written_data_file(path, options.compress);
   // Data first: a header is never left pointing at a missing or partial data file.
   io_detail::AtomicFileWriter data(data_path.string());
   const std::uint64_t size = stream_data(image, v, options, data);

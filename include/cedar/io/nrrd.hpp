@@ -67,5 +67,12 @@ AnyImage decode_metaimage(std::span<const std::byte> bytes, const std::string& s
                           const VolumeReadOptions& options = {});
 /// .mha, or .mhd whose ElementDataFile names a file (relative to the header's directory).
 AnyImage read_metaimage(const std::string& path, const VolumeReadOptions& options = {});
+/// The data file read_metaimage(path) reads besides the header: ElementDataFile joined to the
+/// header's directory; empty for LOCAL (a .mha) and when `path` holds no MetaImage header that
+/// read_metaimage would accept (it then fails before reading any data).
+std::string metaimage_data_file(const std::string& path);
+/// The data file write_metaimage(path, …) writes besides the header: <stem>.raw, or <stem>.zraw
+/// when compressed, for a path ending in .mhd; empty otherwise (a single .mha file).
+std::string metaimage_written_data_file(const std::string& path, bool compress);
 
 }  // namespace cedar
